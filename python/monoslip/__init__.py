@@ -12,11 +12,12 @@ from .simulate import Result, Scenario, simulate
 from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
 from .regions import SlipRegions, slip_regions
 from . import indices
+from .verification import verify
 from ._blas import one_thread as one_blas_thread
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection",
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
-           "slip_regions", "indices", "one_blas_thread"]
+           "slip_regions", "indices", "one_blas_thread", "verify"]
 __version__ = "0.1.0"

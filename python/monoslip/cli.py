@@ -1,4 +1,4 @@
-"""Command line: ``monoslip beam``, ``monoslip run``, ``monoslip sweep``."""
+"""Command line: ``monoslip beam``, ``monoslip run``, ``monoslip sweep``, ``monoslip verify``."""
 from __future__ import annotations
 
 import argparse
@@ -107,6 +107,25 @@ def _sweep(args) -> int:
     return sweep_main(ns)
 
 
+def _verify(args) -> int:
+    from .verification import verify
+
+    mode = "quick" if args.quick else "full"
+    print(f"monoslip verify ({mode}): every oracle family against the package", flush=True)
+    report = verify(quick=args.quick, out=args.out, families=args.family,
+                    progress=not args.quiet)
+    print()
+    print(report.table())
+    if args.out is not None:
+        print(f"wrote {Path(args.out) / 'verification.md'}, "
+              f"{Path(args.out) / 'verification.json'} and {len(report.convergences)} "
+              f"figures in {Path(args.out) / 'figures'}")
+    if not report.passed:
+        print(f"monoslip verify: {len(report.failures)} check(s) FAILED", file=sys.stderr)
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="monoslip", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -135,6 +154,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="local worker count (default: all cores)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     w.set_defaults(func=_sweep)
+    v = sub.add_parser("verify", help="run the verification cases against their oracles")
+    v.add_argument("--quick", action="store_true",
+                   help="reduced cases, under a minute (the test suite runs this)")
+    v.add_argument("--out", default=None,
+                   help="directory for verification.md, verification.json and figures/")
+    v.add_argument("--family", action="append", default=None,
+                   help="only this oracle family (repeatable; default all)")
+    v.add_argument("--quiet", action="store_true", help="no per-case progress lines")
+    v.set_defaults(func=_verify)
     return p
 
 

@@ -1,0 +1,2 @@
+"""The verification cases; importing this package registers them (one module per area)."""
+from . import beam, dynamics, signals  # noqa: F401

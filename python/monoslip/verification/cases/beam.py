@@ -1,0 +1,1 @@
+"""Verification cases (filled in by the case authors)."""

@@ -1,0 +1,1 @@
+"""Verification cases: comfort weightings and irregularity statistics."""
