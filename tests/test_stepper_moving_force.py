@@ -1,12 +1,13 @@
 """Moving constant force on a simply supported composite beam against Fryba's modal series.
 
-Oracle (written here, independent of the package): at a connection stiffness of 1e12 N/m^2
+Oracle (``monoslip.verification.oracles``, shared with ``monoslip verify``; independent of
+the FE model and the stepper): at a connection stiffness of 1e12 N/m^2
 the beam is, for vertical bending, the Euler-Bernoulli beam of the partial-interaction
 theory (DESIGN 6), whose simply supported modes are exactly sin(n pi z / L) with
 ``omega_n = (n pi / L)^2 sqrt(EI_eff,n / m)``.  A force P (up +) entering at z = 0 at speed V
 drives each mode as ``q_n'' + 2 zeta_n omega_n q_n' + omega_n^2 q_n = 2 P / (m L)
 sin(n pi V t / L)`` while it is on the span, after which the mode vibrates freely; both
-phases are solved in closed form below (Fryba, Vibration of Solids and Structures under
+phases are solved in closed form there (Fryba, Vibration of Solids and Structures under
 Moving Loads, ch. 1).  Damping: the package's Rayleigh damping C = a0 M + a1 K is classical,
 so the modal ratios ``zeta_n = a0 / (2 omega_n) + a1 omega_n / 2`` are exact for it.
 
@@ -23,6 +24,8 @@ import pytest
 import monoslip as ms
 from monoslip import _core
 from monoslip.simulate import Scenario, simulate
+from monoslip.verification.oracles import fryba_midspan as fryba_series
+from monoslip.verification.oracles import ss_bending_omega
 
 L = 30.0
 P = -100e3  # N, a weight (up +)
@@ -39,61 +42,13 @@ def make_beam(damping_ratio: float, axial_inertia: bool = False,
 
 def closed_form_omega(sec, n: np.ndarray) -> np.ndarray:
     """omega_n [rad/s] of the simply supported partial-interaction beam (DESIGN 6)."""
-    EA = 1.0 / (1.0 / sec.concrete.EA + 1.0 / sec.steel.EA)
-    EI0 = sec.concrete.EI_x + sec.steel.EI_x
-    EIinf = EI0 + EA * sec.h**2
-    beta_c = EA * sec.h**2 / EI0
-    aL = np.sqrt(K_CONN * (1.0 / EA + sec.h**2 / EI0)) * L
-    EI_n = EI0 + (EIinf - EI0) / (1.0 + (1.0 + beta_c) * (n * np.pi) ** 2 / aL**2)
-    return (n * np.pi / L) ** 2 * np.sqrt(EI_n / sec.mass_per_length)
-
-
-def sdof_harmonic(t, w, zeta, Om, F0, T):
-    """q(t) of q'' + 2 zeta w q' + w^2 q = F0 sin(Om t) on [0, T], zero initial state, then
-    free vibration; vectorised over modes (w, zeta, Om, F0 shape (n,1)), t shape (m,)."""
-    t = np.asarray(t)[None, :]
-    wd = w * np.sqrt(1.0 - zeta**2)
-    D = (w**2 - Om**2) ** 2 + (2 * zeta * w * Om) ** 2
-    res = np.abs(D) < 1e-20 * w**4  # exact undamped resonance: the limit form
-    Dsafe = np.where(res, 1.0, D)
-    A = np.where(res, 0.0, F0 * (w**2 - Om**2) / Dsafe)
-    B = np.where(res, 0.0, -F0 * 2 * zeta * w * Om / Dsafe)
-    C1 = -B
-    C2 = (zeta * w * C1 - A * Om) / wd
-
-    def forced(tt):
-        q = A * np.sin(Om * tt) + B * np.cos(Om * tt) + np.exp(-zeta * w * tt) * (
-            C1 * np.cos(wd * tt) + C2 * np.sin(wd * tt))
-        dq = A * Om * np.cos(Om * tt) - B * Om * np.sin(Om * tt) + np.exp(-zeta * w * tt) * (
-            (-zeta * w * C1 + wd * C2) * np.cos(wd * tt) + (-zeta * w * C2 - wd * C1)
-            * np.sin(wd * tt))
-        # undamped resonance: q = F0 / (2 w^2) (sin w t - w t cos w t)
-        qr = F0 / (2 * w**2) * (np.sin(w * tt) - w * tt * np.cos(w * tt))
-        dqr = F0 / 2 * tt * np.sin(w * tt)
-        return np.where(res, qr, q), np.where(res, dqr, dq)
-
-    q_in, _ = forced(np.clip(t, 0.0, T))
-    qT, vT = forced(np.full((1, 1), T))
-    tau = np.clip(t - T, 0.0, None)
-    q_free = np.exp(-zeta * w * tau) * (qT * np.cos(wd * tau)
-                                        + (vT + zeta * w * qT) / wd * np.sin(wd * tau))
-    return np.where(t <= T, np.where(t >= 0.0, q_in, 0.0), q_free)
+    return ss_bending_omega(sec, K_CONN, L, n)
 
 
 def fryba_midspan(beam, speed, t, t_enter, damped):
-    sec = beam.section
-    n = np.arange(1, N_MODES + 1, 2, dtype=float)[:, None]  # even modes vanish at midspan
-    w = closed_form_omega(sec, n)
-    if damped:
-        a0, a1 = beam.rayleigh_coefficients()
-        zeta = a0 / (2 * w) + a1 * w / 2
-    else:
-        zeta = np.zeros_like(w)
-    zeta = np.minimum(zeta, 0.999)  # the highest terms are overdamped; they are ~1e-8 anyway
-    Om = n * np.pi * speed / L
-    F0 = 2.0 * P / (sec.mass_per_length * L) * np.ones_like(w)
-    q = sdof_harmonic(t - t_enter, w, zeta, Om, F0, L / speed)
-    return (np.sin(n * np.pi / 2) * q).sum(axis=0)
+    return fryba_series(beam.section, K_CONN, L, P, speed, t, t_enter,
+                        rayleigh=beam.rayleigh_coefficients() if damped else None,
+                        n_max=N_MODES)
 
 
 @pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])

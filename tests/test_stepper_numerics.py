@@ -19,7 +19,9 @@ import pytest
 import monoslip as ms
 from monoslip import _core
 from monoslip.simulate import Scenario, simulate
-from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
+from monoslip.vehicle import Train
+from monoslip.verification.cases.dynamics import crossing_energy_balance, quarter_car
+from monoslip.verification.cases.dynamics import train_stepper as stepper_for
 
 L = 30.0
 P = -100e3
@@ -29,45 +31,6 @@ def make_beam(damping_ratio, elements=10, axial_inertia=False):
     return ms.TrackBeam(spans=[L], connection=ms.Connection(1e12, lines=1),
                         elements_per_span=elements, damping_ratio=damping_ratio,
                         axial_inertia=axial_inertia)
-
-
-def quarter_car(damped=True) -> Car:
-    cs, ct = (2e4, 3e3) if damped else (0.0, 0.0)
-    body = Body("body", 15_900.0, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
-    bogie = Body("bogie", 5_500.0, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
-    springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), 4e5, cs, 1.5e5, 0.0) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, ct)
-             for s in (1, -1) for dz in (0.75, -0.75)]
-    car = Car((body, bogie), springs, tyres, length=4.0)
-    return car.without(*[n for n in car.dof_names() if not n.endswith(".bounce")])
-
-
-def stepper_for(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **override):
-    s = beam.section
-    tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), -np.ones(len(tt))])
-    a0, a1 = beam.rayleigh_coefficients()
-    kw = dict(
-        Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
-        elem_start=np.ascontiguousarray(beam.elem_start),
-        elem_length=np.ascontiguousarray(beam.elem_length), elem_dofs=beam.elem_free_dofs,
-        elem_seg=np.zeros(beam.n_elements, dtype=np.int64),
-        seg_range=np.array([[0, beam.n_dof]], dtype=np.int64), props=beam.props,
-        lines=beam.lines, Mv=np.ascontiguousarray(train.mass_matrix()),
-        Kv=np.ascontiguousarray(train.stiffness_matrix()),
-        Cv=np.ascontiguousarray(train.damping_matrix()),
-        Fv=np.ascontiguousarray(train.gravity_force(9.81)), tyre=np.ascontiguousarray(tyre),
-        tyre_row=np.ascontiguousarray(tt.vehicle_row), load=np.zeros((0, 6)), prof_z0=0.0,
-        prof_dz=1.0, prof=np.zeros((0, 4)), dt=dt, gamma=gamma, beta=beta, speed=speed,
-        z_ref0=z_ref0, quasi_static=False)
-    kw.update(override)
-    return _core.Stepper(**kw), tt
-
-
-def run_quiet(st, n, nv):
-    return st.run(n, n, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
-                  np.zeros((0, nv)), np.zeros(0, np.int64), False)
 
 
 def observed_orders(errors):
@@ -130,72 +93,19 @@ def test_quarter_car_crossing_converges_at_order_two():
 # -- energy --------------------------------------------------------------------------------
 
 
-def contact_rows(beam, tt, z, nb):
-    """Rows b_i (n_tyre, nb) of each tyre's beam-side normal displacement at stations z;
-    zero for a tyre off the beam (rigid ground)."""
-    B = np.zeros((len(tt), nb))
-    on = (z >= 0.0) & (z <= L)
-    if np.any(on):
-        e, xi = beam.locate(np.clip(z, 0.0, L))
-        for i in np.nonzero(on)[0]:
-            row, _ = _core.contact_beam_rows(beam.props, beam.lines,
-                                             float(beam.elem_length[e[i]]), float(xi[i]),
-                                             float(tt.x_beam[i]), float(tt.y_beam[i]),
-                                             float(tt.nx[i]), float(tt.ny[i]))
-            d = beam.elem_free_dofs[e[i]]
-            np.add.at(B[i], d[d >= 0], row[d >= 0])
-    return B
-
-
 def test_undamped_crossing_energy_balance_to_round_off():
-    beam = make_beam(0.0, elements=10)
     train = Train([quarter_car(damped=False)])
-    Mb, Kb, _ = beam.matrices()
-    Mv, Kv = train.mass_matrix(), train.stiffness_matrix()
-    Fv = train.gravity_force(9.81)
-    speed, dt, z_ref0 = 25.0, 1e-3, -2.0
-    st, tt = stepper_for(beam, train, speed, dt, z_ref0)
-    assert np.all(tt.c == 0) and np.all(tt.preload == 0)
-    nb, nv = beam.n_dof, train.n_dof
-
-    def tyre_bt(t):  # rows of the tyre deflections over (q_b, q_v)
-        return np.hstack([contact_rows(beam, tt, z_ref0 + tt.z_offset + speed * t, nb),
-                          -tt.vehicle_row])
-
-    def energy(state, Bt):
-        qb, vb, _, qv, vv, _, _ = state
-        q = np.concatenate([qb, qv])
-        d = Bt @ q
-        return (0.5 * vb @ Mb @ vb + 0.5 * qb @ Kb @ qb + 0.5 * vv @ Mv @ vv
-                + 0.5 * qv @ Kv @ qv + 0.5 * np.sum(tt.k * d**2) - Fv @ qv), q
-
-    n_steps = 1700  # 1.7 s: entry at 0.05 s, exit by 1.37 s, then free vibration
-    state, t = st.state(), st.time
-    Bt = tyre_bt(t)
-    E0, q = energy(state, Bt)
-    residual, moving_work, E, beam_energy = [], 0.0, [E0], 0.0
-    for _ in range(n_steps):
-        run_quiet(st, 1, nv)
-        Bt1 = tyre_bt(st.time)
-        state1 = st.state()
-        E1, q1 = energy(state1, Bt1)
-        # 1/2 q_n^T (K_{n+1} - K_n) q_{n+1}, K_tyres = sum k b~ b~^T
-        w = 0.5 * np.sum(tt.k * ((Bt1 @ q) * (Bt1 @ q1) - (Bt @ q) * (Bt @ q1)))
-        residual.append(E1 - E[-1] - w)
-        moving_work += w
-        E.append(E1)
-        beam_energy = max(beam_energy, 0.5 * state1[0] @ Kb @ state1[0])
-        Bt, q = Bt1, q1
-        # the stepper's tyre forces are the spring law at the solved state
-        np.testing.assert_allclose(state1[6], tt.k * (Bt1 @ q1), rtol=1e-9,
-                                   atol=1e-9 * 2e5)
-    residual, E = np.array(residual), np.array(E)
+    # 1.7 s: entry at 0.05 s, exit by 1.37 s, then free vibration
+    r = crossing_energy_balance(make_beam(0.0, elements=10), train, 25.0, 1e-3, -2.0, 1700)
+    residual, E, moving_work = r["residual"], r["E"], r["work"]
     scale = 0.5 * (15_900.0 + 5_500.0) * 9.81 * 1e-2  # weight x ~1 cm: the energies in play [J]
     drift = np.abs(np.cumsum(residual)).max() / scale
     tail = np.ptp(E[-300:]) / scale  # last 0.3 s: every tyre on rigid ground, beam free
     print(f"\n  undamped crossing: moving-contact work {moving_work:.4e} J; energy balance "
           f"residual per step max {np.abs(residual).max() / scale:.1e}, accumulated "
           f"{drift:.1e}, tail energy variation {tail:.1e} (of {scale:.0f} J)")
+    # the stepper's tyre forces are the spring law at the solved state
+    assert r["force_err"] < 1e-9 * 2e5
     # round-off: E is a sum of terms up to |Fv q_v| ~ 1e4 J computed from states whose
     # velocities come from c1 q + h cancellations (relative noise ~1e-12 to 1e-10)
     assert drift < 1e-8
@@ -204,7 +114,7 @@ def test_undamped_crossing_energy_balance_to_round_off():
     # the beam's strain energy are far above the residual
     assert abs(moving_work) > 1e-2 * scale
     assert abs(E[-1] - E[0] - moving_work) < 1e-8 * scale
-    assert beam_energy > 1e-2 * scale
+    assert r["beam_energy"] > 1e-2 * scale
 
 
 # -- refusals ------------------------------------------------------------------------------

@@ -24,6 +24,7 @@ import monoslip as ms
 from monoslip import _core
 from monoslip.simulate import (Scenario, _empty_vehicle, _no_profiles, _stepper_beam_args,
                                genalpha_parameters, simulate)
+from monoslip.verification.cases.dynamics import quarter_car
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
 
@@ -32,16 +33,7 @@ def small_beam(elements=6, span=12.0, damping_ratio=0.02):
                         elements_per_span=elements, damping_ratio=damping_ratio)
 
 
-def bounce_car(damped=True, length=4.0) -> Car:
-    """Body and bogie in bounce only, two axles of bilateral running tyres."""
-    cs, ct = (2e4, 3e3) if damped else (0.0, 0.0)
-    body = Body("body", 15_900.0, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
-    bogie = Body("bogie", 5_500.0, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
-    springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), 4e5, cs, 1.5e5, 0.0) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, ct)
-             for s in (1, -1) for dz in (0.75, -0.75)]
-    car = Car((body, bogie), springs, tyres, length=length)
-    return car.without(*[n for n in car.dof_names() if not n.endswith(".bounce")])
+bounce_car = quarter_car  # body and bogie in bounce only, two axles of bilateral running tyres
 
 
 def rel_err(x, ref):

@@ -2,10 +2,11 @@
 
 * a moving sprung mass (one mass on one tyre) and a monorail quarter car (car-body share on
   two air springs over a bogie on four running tyres) crossing a simply supported beam,
-  against a modal-coupled ODE reference written here: closed-form Euler-Bernoulli modes of
+  against a modal-coupled ODE reference (``monoslip.verification.oracles.modal_vehicle_ode``,
+  shared with ``monoslip verify``): closed-form Euler-Bernoulli modes of
   the composite beam (full interaction, DESIGN 6), the vehicle's equations written by hand,
   the tyre law ``f = k d + c d'`` with the convective rate ``d/dt v(z_c(t), t) = v_t + V v_z``,
-  integrated with ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-10) piecewise between the
+  integrated with ``scipy.integrate.solve_ivp`` (LSODA, rtol 1e-10) piecewise between the
   tyres' entry and exit times;
 * a train crossing so slowly that it is parked at every instant: the beam state equals
   ``beam.static`` under the tyre forces, and the tyre forces carry the train's weight;
@@ -15,13 +16,14 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
-import scipy.integrate
 
 import monoslip as ms
-from monoslip import _core
 from monoslip.simulate import Scenario, simulate
-from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
+from monoslip.verification.cases import dynamics as dyn
+from monoslip.verification.cases.dynamics import midspan_probe
+from monoslip.verification.cases.dynamics import train_stepper as stepper_for
+from monoslip.verification.oracles import modal_vehicle_ode
+from monoslip.vehicle import Train
 
 L = 30.0
 G = 9.81
@@ -35,16 +37,6 @@ def make_beam(damping_ratio=0.02, elements=20):
                         axial_inertia=False)
 
 
-def closed_form_omega(sec, n):
-    EA = 1.0 / (1.0 / sec.concrete.EA + 1.0 / sec.steel.EA)
-    EI0 = sec.concrete.EI_x + sec.steel.EI_x
-    EIinf = EI0 + EA * sec.h**2
-    beta_c = EA * sec.h**2 / EI0
-    aL = np.sqrt(K_CONN * (1.0 / EA + sec.h**2 / EI0)) * L
-    EI_n = EI0 + (EIinf - EI0) / (1.0 + (1.0 + beta_c) * (n * np.pi) ** 2 / aL**2)
-    return (n * np.pi / L) ** 2 * np.sqrt(EI_n / sec.mass_per_length)
-
-
 # -- vehicles, built with the package's data structures -----------------------------------------
 
 SM_MASS, SM_K, SM_C = 10_000.0, 3.55e6, 1.2e4  # 3.0 Hz, 10 % damping on a rigid track
@@ -53,112 +45,24 @@ QC_KS, QC_CS = 4.0e5, 2.0e4  # per air spring, two springs
 QC_KT, QC_CT = 1.5e6, 3.0e3  # per running tyre, four tyres (two axles at +-0.75 m)
 
 
-def sprung_mass_car() -> Car:
-    """One mass on one running tyre on the beam centreline: a bogie with only its bounce
-    kept; the car body is present (Car needs one) but all its DOFs are masked and it has no
-    suspension, so it neither weighs on nor moves the bogie."""
-    body = Body("body", 1000.0, (0.0, 2.0, 0.0), 1e3, 1e3, 1e3)
-    mass = Body("mass", SM_MASS, (0.0, 0.2, 0.0), 1e3, 1e3, 1e3)
-    car = Car((body, mass), (), (Tyre(1, "running", (0.0, 0.0, 0.0), SM_K, SM_C),),
-              length=2.0)
-    return car.without(*[n for n in car.dof_names() if n != "mass.bounce"])
+def sprung_mass_car():
+    """One mass on one running tyre on the beam centreline (the car body masked)."""
+    return dyn.sprung_mass_car(SM_MASS, SM_K, SM_C)
 
 
-def quarter_car() -> Car:
-    body = Body("body", QC_BODY, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
-    bogie = Body("bogie", QC_BOGIE, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
-    springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), QC_KS, QC_CS, 1.5e5, 1.5e4) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), QC_KT, QC_CT)
-             for s in (1, -1) for dz in (0.75, -0.75)]
-    car = Car((body, bogie), springs, tyres, length=4.0)
-    return car.without(*[n for n in car.dof_names() if not n.endswith(".bounce")])
+def quarter_car():
+    """Body share on two air springs over the bogie on four running tyres, bounce only (the
+    data QC_* restate for the hand-written reference)."""
+    return dyn.quarter_car(damped=True)
 
 
-# -- the reference: modal-coupled ODEs -----------------------------------------------------------
+# -- the reference: modal-coupled ODEs (monoslip.verification.oracles) -----------------------
 
 
 def modal_reference(beam, Mv, Kv, Cv, Fv, A, z_start, k, c, speed, t_out, n_modes=N_MODES):
-    """Beam modes phi_n = sqrt(2 / (m L)) sin(n pi z / L), modal damping from the Rayleigh
-    coefficients; vehicle M u'' + C u' + K u = Fv + A^T f; beam q_n'' + 2 z w q_n' + w^2 q_n
-    = -sum_i phi_n(z_i) f_i; tyre i at z_i = z_start_i + V t, on the beam for 0 <= z_i <= L,
-    otherwise on rigid ground; the train starts in static equilibrium on the ground.
-    Returns midspan deflection, vehicle accelerations (n_t, nv) and tyre forces (n_t, nt)."""
-    sec = beam.section
-    n = np.arange(1, n_modes + 1, dtype=float)
-    w = closed_form_omega(sec, n)
-    a0, a1 = beam.rayleigh_coefficients()
-    zeta = a0 / (2 * w) + a1 * w / 2
-    s = np.sqrt(2.0 / (sec.mass_per_length * L))
-    kn = n * np.pi / L
-    nv = Mv.shape[0]
-    Minv = np.linalg.inv(Mv)
-
-    def forces(t, y):
-        q, u, dq, du = y[:n_modes], y[n_modes:n_modes + nv], y[n_modes + nv:2 * n_modes + nv], \
-            y[2 * n_modes + nv:]
-        z = z_start + speed * t
-        on = ((z >= 0.0) & (z <= L))[:, None]
-        ph = np.where(on, s * np.sin(kn * z[:, None]), 0.0)
-        dph = np.where(on, s * kn * np.cos(kn * z[:, None]), 0.0)
-        f = k * (ph @ q - A @ u) + c * (ph @ dq + speed * (dph @ q) - A @ du)
-        return f, ph, q, u, dq, du
-
-    def rhs(t, y):
-        f, ph, q, u, dq, du = forces(t, y)
-        ddq = -2 * zeta * w * dq - w**2 * q - ph.T @ f
-        ddu = Minv @ (Fv - Cv @ du - Kv @ u + A.T @ f)
-        return np.concatenate([dq, du, ddq, ddu])
-
-    u0 = np.linalg.solve(Kv + A.T @ (k[:, None] * A), Fv)
-    y = np.concatenate([np.zeros(n_modes), u0, np.zeros(n_modes + nv)])
-    # breakpoints: every tyre's entry and exit (the tyre law is not smooth there)
-    cuts = np.concatenate([(0.0 - z_start) / speed, (L - z_start) / speed])
-    cuts = np.unique(np.clip(np.concatenate([[0.0, t_out[-1]], cuts]), 0.0, t_out[-1]))
-    Y = np.zeros((y.size, t_out.size))
-    for ta, tb in zip(cuts[:-1], cuts[1:]):
-        if tb - ta < 1e-12:
-            continue
-        sol = scipy.integrate.solve_ivp(rhs, (ta, tb), y, method="DOP853", rtol=1e-10,
-                                        atol=1e-14, dense_output=True)
-        assert sol.success
-        sel = (t_out >= ta) & (t_out <= tb)
-        Y[:, sel] = sol.sol(t_out[sel])
-        y = sol.y[:, -1]
-    v_mid = (s * np.sin(kn * L / 2)) @ Y[:n_modes]
-    acc = np.array([rhs(t, Y[:, j])[2 * n_modes + nv:] for j, t in enumerate(t_out)])
-    f = np.array([forces(t, Y[:, j])[0] for j, t in enumerate(t_out)])
-    return v_mid, acc, f
-
-
-# -- a direct stepper run (for vehicle DOFs that simulate() has no channel for) ------------------
-
-
-def stepper_for(beam, train, speed, dt, z_ref0):
-    s = beam.section
-    tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), -np.ones(len(tt))])
-    a0, a1 = beam.rayleigh_coefficients()
-    st = _core.Stepper(
-        Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
-        elem_start=np.ascontiguousarray(beam.elem_start),
-        elem_length=np.ascontiguousarray(beam.elem_length), elem_dofs=beam.elem_free_dofs,
-        elem_seg=np.zeros(beam.n_elements, dtype=np.int64),
-        seg_range=np.array([[0, beam.n_dof]], dtype=np.int64), props=beam.props,
-        lines=beam.lines, Mv=np.ascontiguousarray(train.mass_matrix()),
-        Kv=np.ascontiguousarray(train.stiffness_matrix()),
-        Cv=np.ascontiguousarray(train.damping_matrix()),
-        Fv=np.ascontiguousarray(train.gravity_force(G)), tyre=np.ascontiguousarray(tyre),
-        tyre_row=np.ascontiguousarray(tt.vehicle_row), load=np.zeros((0, 6)), prof_z0=0.0,
-        prof_dz=1.0, prof=np.zeros((0, 4)), dt=dt, gamma=0.5, beta=0.25, speed=speed,
-        z_ref0=z_ref0, quasi_static=False)
-    return st, tt
-
-
-def midspan_probe(beam):
-    e, xi = beam.locate([L / 2])
-    row = _core.field_rows(beam.props, beam.lines, float(beam.elem_length[e[0]]), float(xi[0]))
-    return int(e[0]), np.ascontiguousarray(row[0])  # field 0: v
+    """The modal ODE oracle on this file's span and connection, the beam's Rayleigh damping."""
+    return modal_vehicle_ode(beam.section, K_CONN, L, beam.rayleigh_coefficients(), Mv, Kv,
+                             Cv, Fv, A, z_start, k, c, speed, t_out, n_modes=n_modes)
 
 
 def test_moving_sprung_mass_against_modal_ode():
