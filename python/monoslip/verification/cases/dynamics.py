@@ -248,15 +248,20 @@ def sprung_mass(quick: bool) -> list:
     """A 10 t mass on one tyre (3 Hz, 10 % damped on rigid ground) crossing a 30 m span
     (2 % damped, 20 elements) against the modal ODE oracle (12 modes, solve_ivp)."""
     beam = ss_beam(0.02, elements=20)
-    train = Train([sprung_mass_car()])
-    m, k, c = 10_000.0, 3.55e6, 1.2e4
     dt, z_ref0 = 5e-4, -2.0
     e, row = midspan_probe(beam)
+    base = (10_000.0, 3.55e6, 1.2e4)  # mass [kg], tyre k [N/m], c [N s/m]: 3 Hz, 10 %
+    runs = [(base, 25.0)]
+    if not quick:
+        # below ~20 m/s the acceleration's peak falls while the tyre-force error floor
+        # (3e-5 mg, independent of dt and speed: mesh and truncation) stays; at 15 m/s the
+        # history error is 2.5e-3 of the peak, beyond the test's 2e-3, so speeds stay at
+        # 25-40 m/s; 5 t and 20 t at 3 Hz, and a stiff 10 t (5 Hz)
+        runs += [(base, 32.0), (base, 40.0), ((5_000.0, 1.8e6, 6e3), 25.0),
+                 ((20_000.0, 7.1e6, 2.4e4), 25.0), ((10_000.0, 1e7, 2e4), 25.0)]
     out = []
-    # below ~20 m/s the acceleration's peak falls while the tyre-force error floor (3e-5 mg,
-    # independent of dt and speed: mesh and truncation) stays; at 15 m/s the history error
-    # is 2.5e-3 of the peak, beyond the test's 2e-3, so the sweep stays at 25-40 m/s
-    for speed in ((25.0,) if quick else (25.0, 32.0, 40.0)):
+    for (m, k, c), speed in runs:
+        train = Train([sprung_mass_car(m, k, c)])
         st, tt = train_stepper(beam, train, speed, dt, z_ref0)
         n = int(round(((L - z_ref0 - tt.z_offset.min()) / speed + 0.5) / dt))
         r = st.run(n, 1, np.array([e], np.int64), row[None, :], np.array([0], np.int64),
@@ -264,7 +269,8 @@ def sprung_mass(quick: bool) -> list:
         v_ref, a_ref, f_ref = oracles.modal_vehicle_ode(
             beam.section, K_FULL, L, beam.rayleigh_coefficients(), [[m]], [[0.0]], [[0.0]],
             [-m * G], [[1.0]], z_ref0 + tt.z_offset, [k], [c], speed, r["time"])
-        out += _vehicle_checks(f"sprung mass at {speed:g} m/s", r["beam"][:, 0], v_ref,
+        out += _vehicle_checks(f"sprung mass {m / 1e3:g} t, {k:.3g} N/m at {speed:g} m/s",
+                               r["beam"][:, 0], v_ref,
                                r["vehicle"][:, 0], a_ref[:, 0], r["forces"][:, 0],
                                f_ref[:, 0], m * G)
     return out
@@ -274,7 +280,6 @@ def sprung_mass(quick: bool) -> list:
 def quarter_car_ode(quick: bool) -> list:
     """Body share on two air springs over a bogie on four running tyres (bounce only),
     through ``simulate``, against the hand-written 2-DOF vehicle in the modal ODE oracle."""
-    beam = ss_beam(0.02, elements=20)
     train = Train([quarter_car()])
     mb, mg, ks, cs, kt, ct = 15_900.0, 5_500.0, 8e5, 4e4, 1.5e6, 3e3  # springs: two summed
     Mv = np.diag([mb, mg])
@@ -282,15 +287,22 @@ def quarter_car_ode(quick: bool) -> list:
     Cv = np.array([[cs, -cs], [-cs, cs]])
     A = np.array([[0.0, 1.0]] * 4)  # every tyre moves with the bogie bounce
     out = []
-    for speed in ((25.0,) if quick else (15.0, 25.0, 40.0)):
+    runs = [(K_FULL, 25.0)]
+    if not quick:
+        runs += [(K_FULL, 15.0), (K_FULL, 40.0), (1e8, 25.0), (1e9, 25.0), (1e10, 25.0)]
+    for kc, speed in runs:
+        # partial interaction: the span's vertical modes are still sin(n pi z / L), with
+        # EI_eff,n (no axial inertia), so the oracle holds for any connection stiffness
+        beam = ss_beam(0.02, k=kc, elements=20)
         sc = Scenario(beam, train=train, speed=speed, dt=5e-4, tail=0.5,
                       stations={"mid": L / 2}, reference=False)
         res = simulate(sc)
         v_ref, a_ref, f_ref = oracles.modal_vehicle_ode(
-            beam.section, K_FULL, L, beam.rayleigh_coefficients(), Mv, Kv, Cv,
+            beam.section, kc, L, beam.rayleigh_coefficients(), Mv, Kv, Cv,
             -G * np.array([mb, mg]), A, sc.z_ref0 + sc.tyre_table.z_offset, np.full(4, kt),
             np.full(4, ct), speed, res.time)
-        out += _vehicle_checks(f"quarter car at {speed:g} m/s", res.channel("beam.mid.v"),
+        out += _vehicle_checks(f"quarter car at {speed:g} m/s, k {kc:.0e} N/m^2",
+                               res.channel("beam.mid.v"),
                                v_ref, res.channel("car0.floor.mid.ay"), a_ref[:, 0],
                                res.channel("tyres.force"), f_ref, (mb + mg) * G / 4)
     return out
@@ -364,13 +376,20 @@ def _dt_study(beam, alpha, divs, ref_div, **kw):
 
 @case("time_step", "Newmark order, moving force")
 def newmark_order_moving_force(quick: bool) -> list:
-    """Average-acceleration Newmark, moving force at alpha = 0.5 on the damped 30 m span:
-    rms midspan error against a run at T1/3200 for dt = T1/50 ... T1/400."""
-    dts, err = _dt_study(ss_beam(0.02), 0.5, (50, 100, 200, 400), 3200)
-    return _order_checks("time_step", "dt_newmark_moving_force",
-                         "Newmark, moving force (alpha 0.5, 2 % damping)", dts, err, 2.0, 0.1,
-                         "second order; reference error 1/64 of the finest; measured "
-                         "1.95-2.02 (the test's tolerance 0.1)")
+    """Average-acceleration Newmark, moving force on the damped 30 m span: rms midspan error
+    against a run at T1/3200 for dt = T1/50 ... T1/400 (quick: alpha 0.5, full interaction,
+    the test; full: also alpha 0.25 and 1 and k = 1e9 N/m^2)."""
+    runs = [(0.5, K_FULL)] + ([] if quick else [(0.25, K_FULL), (1.0, K_FULL), (0.5, 1e9)])
+    out = []
+    for alpha, k in runs:
+        dts, err = _dt_study(ss_beam(0.02, k=k), alpha, (50, 100, 200, 400), 3200)
+        out += _order_checks(
+            "time_step", f"dt_newmark_moving_force_a{int(round(100 * alpha)):03d}_k1e"
+            f"{int(round(np.log10(k)))}",
+            f"Newmark, moving force (alpha {alpha:g}, k {k:.0e} N/m^2, 2 % damping)", dts,
+            err, 2.0, 0.1, "second order; reference error 1/64 of the finest; measured "
+            "1.95-2.02 (the test's tolerance 0.1)")
+    return out
 
 
 @case("time_step", "Newmark order, quarter car crossing")
@@ -556,31 +575,39 @@ def modal_all_modes(quick: bool) -> list:
 @case("modal_vs_exact", "modal truncation error falls; static correction helps")
 def modal_truncation(quick: bool) -> list:
     """Modal error against exact (max over midspan deflection and support slip) for 4 ... 32
-    modes, with and without the static correction of the truncated modes."""
-    beam = _small(elements=8, span=16.0)
+    modes, with and without the static correction of the truncated modes (quick: k = 1e9
+    N/m^2, the test; full: also 1e8 and 1e10 N/m^2)."""
     kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.2,
               reference=False)
-    exact = simulate(Scenario(beam, **kw))
-    ns = (4, 8, 16, 32)
-    errs = {}
-    for corr in (True, False):
-        for n in ns:
-            res = simulate(Scenario(beam, method="modal", n_modes=n, static_correction=corr,
-                                    **kw))
-            errs[corr, n] = max(_rel(res.channel(c), exact.channel(c))
-                                for c in ("beam.midspan.v", "beam.left_support.slip"))
-    fam = "modal_vs_exact"
-    out = [Check(fam, f"{n1} vs {n0} modes, corrected", "error ratio e(n1) / e(n0) [-]",
-                 errs[True, n1] / errs[True, n0], 0.0, 1.0, mode="abs",
-                 note="more modes, smaller error (< 1: the error falls)")
-           for n0, n1 in zip(ns[:-1], ns[1:])]
-    out += [Check(fam, f"{n} modes", "error ratio corrected / plain [-]",
-                  errs[True, n] / errs[False, n], 0.0, 1 / 3, mode="abs",
-                  note="the truncated modes' static flexibility dominates plain truncation; "
-                       "measured factors 55-100, 3 required (the test's)")
-             for n in ns]
-    out.append(Check(fam, "32 modes, corrected", "max|diff| / peak [-]", errs[True, 32], 0.0,
-                     1e-3, mode="abs", note="measured 4.3e-4 (the test's bound)"))
+    fam, ns = "modal_vs_exact", (4, 8, 16, 32)
+    out = []
+    for k in ((1e9,) if quick else (1e8, 1e9, 1e10)):
+        beam = _small(k=k, elements=8, span=16.0)
+        exact = simulate(Scenario(beam, **kw))
+        errs = {}
+        for corr in (True, False):
+            for n in ns:
+                res = simulate(Scenario(beam, method="modal", n_modes=n,
+                                        static_correction=corr, **kw))
+                errs[corr, n] = max(_rel(res.channel(c), exact.channel(c))
+                                    for c in ("beam.midspan.v", "beam.left_support.slip"))
+        tag = f"k {k:.0e} N/m^2"
+        out += [Check(fam, f"{n1} vs {n0} modes, corrected, {tag}",
+                      "error ratio e(n1) / e(n0) [-]", errs[True, n1] / errs[True, n0], 0.0,
+                      1.0, mode="abs", note="more modes, smaller error (< 1: the error "
+                      "falls); a stiffer connection converges more slowly in the modes (the "
+                      "support slip's boundary layer): at 1e11 N/m^2 16 -> 32 modes stalls")
+                for n0, n1 in zip(ns[:-1], ns[1:])]
+        out += [Check(fam, f"{n} modes, {tag}", "error ratio corrected / plain [-]",
+                      errs[True, n] / errs[False, n], 0.0, 1 / 3, mode="abs",
+                      note="the truncated modes' static flexibility dominates plain "
+                           "truncation; measured factors 45-105, 3 required (the test's)")
+                for n in ns]
+        if k == 1e9:
+            out.append(Check(fam, f"32 modes, corrected, {tag}", "max|diff| / peak [-]",
+                             errs[True, 32], 0.0, 1e-3, mode="abs",
+                             note="measured 4.3e-4 (the test's bound; at 1e10 N/m^2 it is "
+                                  "2.8e-3: slower modal convergence of the slip)"))
     return out
 
 
@@ -589,21 +616,27 @@ def partitioned(quick: bool) -> list:
     """The partitioned iteration's fixed point is the monolithic step: error against the
     exact stepper within 30 x its tolerance, falling with it; and the modal (every mode) and
     partitioned options under generalised-alpha equal the exact generalised-alpha run."""
-    beam = _small(elements=8, span=16.0)
     kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.2,
               reference=False)
-    exact = simulate(Scenario(beam, **kw))
     chans = ("beam.midspan.v", "car0.floor.mid.ay", "tyres.force")
     out = []
-    for tol in ((1e-4, 1e-10) if quick else (1e-4, 1e-6, 1e-7, 1e-8, 1e-10)):
+    runs = [(1e9, 1e-4), (1e9, 1e-10)]
+    if not quick:
+        runs += [(1e9, 1e-6), (1e9, 1e-7), (1e9, 1e-8)] + [(k, t) for k in (1e8, 1e10)
+                                                            for t in (1e-4, 1e-7, 1e-10)]
+    exact = {}
+    for k, tol in runs:
+        beam = _small(k=k, elements=8, span=16.0)
+        if k not in exact:
+            exact[k] = simulate(Scenario(beam, **kw))
         res = simulate(Scenario(beam, method="partitioned", tol=tol, **kw))
         for c in chans:
             # the floor acceleration (a small difference of large terms) has a round-off
             # floor of 3e-9 to 6e-9 (the every-mode modal run): 1e-8 is added for it
             floor = 1e-8 if c.endswith(".ay") else 0.0
-            out.append(Check("modal_vs_exact", f"partitioned, tol {tol:.0e}",
+            out.append(Check("modal_vs_exact", f"partitioned, tol {tol:.0e}, k {k:.0e} N/m^2",
                              f"{c} max|diff| / peak [-]",
-                             _rel(res.channel(c), exact.channel(c)), 0.0, 30 * tol + floor,
+                             _rel(res.channel(c), exact[k].channel(c)), 0.0, 30 * tol + floor,
                              mode="abs", note="the step residual maps onto the response "
                              "with a gain of order one and does not accumulate: measured "
                              "error/tol 0.01-8, 30 allowed (the test's), plus 1e-8 of "
