@@ -56,7 +56,27 @@ class Connection:
         check.choice("Connection.lines", self.lines, (1, 2))
 
     def line_array(self, section: CompositeSection) -> np.ndarray:
-        """Rows (k [N/m^2], x [m], y [m], omega_concrete [m^2], omega_steel [m^2])."""
+        """Stud-line table passed to the C core, one row per line.
+
+        Parameters
+        ----------
+        section : CompositeSection
+            Cross-section whose stud lines (``lines == 2``) or reference axis and layer
+            centroids (``lines == 1``) give the line positions.
+
+        Returns
+        -------
+        ndarray
+            (n_lines, 5) rows (k [N/m^2], x [m], y [m], omega_concrete [m^2],
+            omega_steel [m^2]); with ``lines == 1`` one row on the reference axis x_ref,
+            at the first stud line's height (or midway between the layer centroids),
+            zero sectorial coordinates.
+
+        Raises
+        ------
+        ValueError
+            ``lines == 2`` and the section has fewer than two stud lines.
+        """
         if self.lines == 2:
             if len(section.stud_lines) < 2:
                 raise ValueError("Connection.lines = 2 needs a section with stud lines "
@@ -83,6 +103,8 @@ class Modes:
         'lateral bending', 'torsion' or 'axial'.
     energy_fractions : ndarray
         (n_modes, 4) share of each group in that order.
+    beam : TrackBeam
+        The beam the modes belong to (used by :meth:`field` to evaluate the shapes).
     """
 
     frequencies: np.ndarray
@@ -97,7 +119,29 @@ class Modes:
         return 2.0 * np.pi * self.frequencies
 
     def field(self, i: int, z, name: str = "v") -> np.ndarray:
-        """Mode ``i`` evaluated at stations ``z`` [m]: 'v', 'w' [m], 'twist' [rad] or 'slip'."""
+        """Mode ``i`` evaluated at stations ``z``.
+
+        Parameters
+        ----------
+        i : int
+            Mode index, 0 for the lowest frequency.
+        z : float or array_like
+            Stations along the beam [m], within [0, beam.length].
+        name : {'v', 'w', 'twist', 'slip', 'connector'}
+            Field: vertical 'v' or lateral 'w' displacement [m], 'twist' theta_z [rad],
+            mean interface 'slip' [m], connector force per length [N/m].  Mass-normalised
+            shapes: the values are per unit modal amplitude (kg^-1/2 times these units).
+
+        Returns
+        -------
+        ndarray
+            The field, same shape as ``z``.
+
+        Raises
+        ------
+        ValueError
+            A station lies off the beam, or ``name`` is unknown.
+        """
         return self.beam._field(self.shapes[i], z, name)
 
 
@@ -105,6 +149,16 @@ class BeamResponse:
     """A displacement state of the beam (static solution or a time step).
 
     All outputs are evaluated with the element shape functions at stations ``z`` [m].
+    Every method takes ``z`` as a float or array_like of stations [m] within
+    [0, beam.length], returns an array of the same shape, and raises ``ValueError`` for a
+    station off the beam.
+
+    Parameters
+    ----------
+    beam : TrackBeam
+        The beam whose mesh and section interpret ``q``.
+    q : ndarray
+        (beam.n_dof,) displacement vector over the free DOFs, SI units (m, rad).
     """
 
     def __init__(self, beam: "TrackBeam", q: np.ndarray):
@@ -112,28 +166,108 @@ class BeamResponse:
         self.q = q  #: free-DOF displacement vector
 
     def deflection(self, z) -> np.ndarray:
-        """Vertical displacement of the reference axis, positive up [m]."""
+        """Vertical displacement v of the reference axis, positive up [m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            v(z) [m], same shape as ``z``.
+        """
         return self.beam._field(self.q, z, "v")
 
     def lateral(self, z) -> np.ndarray:
-        """Lateral displacement of the reference axis, positive to the left (+x) [m]."""
+        """Lateral displacement w of the reference axis, positive to the left (+x) [m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            w(z) [m], same shape as ``z``.
+        """
         return self.beam._field(self.q, z, "w")
 
     def twist(self, z) -> np.ndarray:
-        """Twist theta_z about the beam axis, positive x towards y [rad]."""
+        """Twist theta_z about the beam axis, positive x towards y [rad].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            theta_z(z) [rad], same shape as ``z``.
+        """
         return self.beam._field(self.q, z, "twist")
 
     def slip(self, z, line: int | None = None) -> np.ndarray:
-        """Interface slip s = (steel - concrete) longitudinal displacement at a stud line [m];
-        the mean over the lines when ``line`` is None."""
+        """Interface slip s = (steel - concrete) longitudinal displacement at a stud line [m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+        line : int, optional
+            Stud line index, 0 <= line < number of lines; None (default) gives the mean
+            over the lines.
+
+        Returns
+        -------
+        ndarray
+            s(z) [m], same shape as ``z``.
+
+        Raises
+        ------
+        ValueError
+            ``line`` is out of range or a station lies off the beam.
+        """
         return self.beam._field(self.q, z, "slip", line=line)
 
     def axial_force(self, z, layer) -> np.ndarray:
-        """Axial force in 'concrete' (1) or 'steel' (2), tension positive [N]."""
+        """Axial force N = EA du/dz in one layer, tension positive [N].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+        layer : {'concrete', 1, 'steel', 2}
+            The layer: the slab ('concrete' or 1) or the girder ('steel' or 2).
+
+        Returns
+        -------
+        ndarray
+            N(z) [N], same shape as ``z``.
+
+        Raises
+        ------
+        ValueError
+            ``layer`` is none of the four accepted values.
+        """
         return self.beam._field(self.q, z, "axial", layer=layer)
 
     def connector_force(self, z) -> np.ndarray:
-        """Connector shear force per unit length, sum of k_I s_I over the lines [N/m]."""
+        """Connector shear force per unit length, sum of k_I s_I over the lines [N/m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            Shear flow q(z) [N/m], same shape as ``z``.
+        """
         return self.beam._field(self.q, z, "connector")
 
 
@@ -256,7 +390,26 @@ class TrackBeam:
         return np.concatenate([[0.0], np.cumsum(self.spans)[:-1]])
 
     def locate(self, z) -> tuple[np.ndarray, np.ndarray]:
-        """Element index and local coordinate xi in [-1, 1] of stations ``z`` [m]."""
+        """Element index and local coordinate of stations along the beam.
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations [m], within [0, length] (a relative 1e-12 past the end is accepted).
+
+        Returns
+        -------
+        e : ndarray of int
+            Element index of each station (flattened); a station on an element boundary
+            belongs to the element on its right, the beam's end to the last element.
+        xi : ndarray
+            Local coordinate in [-1, 1] within that element (flattened).
+
+        Raises
+        ------
+        ValueError
+            A station lies off the beam.
+        """
         z = check.real_array("z", z, "m")
         if np.any(z < 0.0) or np.any(z > self.length * (1 + 1e-12)):
             bad = z[(z < 0.0) | (z > self.length * (1 + 1e-12))].ravel()[0]
@@ -356,18 +509,71 @@ class TrackBeam:
         return F
 
     def solve(self, F: np.ndarray) -> np.ndarray:
-        """Static displacements K q = F over the free DOFs (LAPACK banded Cholesky)."""
+        """Static displacements K q = F over the free DOFs (LAPACK banded Cholesky).
+
+        Parameters
+        ----------
+        F : ndarray
+            (n_dof,) load vector over the free DOFs [N, N m], e.g. from
+            :meth:`load_vector`.
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) displacements q [m, rad].
+        """
         F = np.ascontiguousarray(F, dtype=np.float64)
         return _core.band_solve(self.Kb, F)
 
     def static(self, point_loads=(), lateral_loads=(), torques=(),
                distributed_load: float = 0.0) -> BeamResponse:
-        """Static response to the loads of :meth:`load_vector` (same parameters)."""
+        """Static response to point, lateral, torque and distributed loads.
+
+        Parameters
+        ----------
+        point_loads : sequence of (z, Fy) or (z, Fy, x)
+            Vertical forces Fy [N] (positive up) at station z [m] and lateral position
+            x [m] (default: the reference axis).
+        lateral_loads : sequence of (z, Fx) or (z, Fx, y)
+            Lateral forces Fx [N] (positive left) at height y [m] (default: y_ref).
+        torques : sequence of (z, T)
+            Torques about the beam axis T [N m] (positive x towards y).
+        distributed_load : float
+            Uniform vertical load over the whole beam [N/m] (positive up).
+
+        Returns
+        -------
+        BeamResponse
+            The displacement state; evaluate it with its methods at stations [m].
+
+        Raises
+        ------
+        TypeError, ValueError
+            A load is not a tuple of the stated length of finite reals, or a station lies
+            off the beam (see :meth:`load_vector`).
+        """
         F = self.load_vector(point_loads, lateral_loads, torques, distributed_load)
         return BeamResponse(self, self.solve(F))
 
     def self_weight_load(self, g: float = 9.81) -> np.ndarray:
-        """Load vector of the beam's own weight [N] (gravity g [m/s^2] acting along -y)."""
+        """Load vector of the beam's own weight, gravity acting along -y.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration [m/s^2], >= 0 (default 9.81).
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) consistent load vector [N, N m] of the uniform load
+            -(section mass + nonstructural mass) g [N/m].
+
+        Raises
+        ------
+        ValueError
+            ``g`` is negative or not finite.
+        """
         g = check.nonnegative("g", g, "m/s^2")
         m = self.section.mass_per_length + self.nonstructural_mass
         return self.load_vector(distributed_load=-m * g)
@@ -426,7 +632,20 @@ class TrackBeam:
 
     # -- field evaluation ------------------------------------------------------------------
     def element_vectors(self, q: np.ndarray, elems: np.ndarray) -> np.ndarray:
-        """Element DOF vectors (len(elems), 32) of a free-DOF vector (held DOFs are zero)."""
+        """Element DOF vectors of a free-DOF vector (held DOFs are zero).
+
+        Parameters
+        ----------
+        q : ndarray
+            (n_dof,) vector over the free DOFs [m, rad].
+        elems : ndarray of int
+            Element indices, 0 <= e < n_elements.
+
+        Returns
+        -------
+        ndarray
+            (len(elems), 32) element vectors in the C core's local DOF order.
+        """
         q_full = np.zeros(self.n_full)
         q_full[self.free_index >= 0] = q
         return np.ascontiguousarray(q_full[self.elem_full_dofs[elems]])

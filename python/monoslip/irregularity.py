@@ -268,8 +268,14 @@ def _check_band(wavelengths) -> tuple[float, float]:
 class ProfileGrid:
     """Uniform samples of the three profiles for the C kernel ``ms_profile_eval``.
 
-    ``z0`` first station [m], ``dz`` spacing [m], ``samples`` (3, n) [m] (running, left,
-    right).
+    Attributes
+    ----------
+    z0 : float
+        Station of the first sample [m].
+    dz : float
+        Sample spacing [m], > 0.
+    samples : ndarray
+        (3, n) profile values [m] of the running surface, left face and right face.
     """
 
     z0: float
@@ -277,7 +283,21 @@ class ProfileGrid:
     samples: np.ndarray
 
     def evaluate(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Interpolated values (3, len(z)) [m] and slopes at stations z [m] (through C)."""
+        """Interpolated values and slopes at stations, through the C kernel
+        ``ms_profile_eval`` (4-point cubic Lagrange), the stepper's own interpolation.
+
+        Parameters
+        ----------
+        z : array_like
+            Stations [m], flattened; outside the grid the end sample is held, slope 0.
+
+        Returns
+        -------
+        r : ndarray
+            (3, len(z)) profiles [m] (running, left, right).
+        dr : ndarray
+            (3, len(z)) slopes dr/dz [-].
+        """
         z = np.ascontiguousarray(z, dtype=np.float64).reshape(-1)
         return _core.profile_eval(self.z0, self.dz, self.samples, z)
 
@@ -413,12 +433,19 @@ class Irregularity:
         Parameters
         ----------
         amplitude : float
-            [m].
+            Amplitude [m].
         wavelength : float
-            [m], > 0.
+            Wavelength along the beam [m], > 0.
         phase : float
-            [rad].
+            Phase at z = 0 [rad].
         surface : {"running", "left", "right"}
+            The surface the profile lies on (default the running surface); the others
+            stay smooth.
+
+        Raises
+        ------
+        TypeError, ValueError
+            A value is not a finite number, ``wavelength`` <= 0 or ``surface`` unknown.
         """
         a = _num(amplitude, "amplitude", "m")
         lam = _num(wavelength, "wavelength", "m")
@@ -432,8 +459,30 @@ class Irregularity:
     def step(
         cls, height: float, z_joint: float, ramp: float = 0.0, surface: str = "running"
     ) -> Irregularity:
-        """A step of ``height`` [m] at a beam joint at ``z_joint`` [m], with an optional
-        half-cosine ramp of length ``ramp`` [m] (>= 0)."""
+        """A step at a beam joint, optionally smoothed by a half-cosine ramp.
+
+        Parameters
+        ----------
+        height : float
+            Step height [m]; r = 0 before the joint and ``height`` after it.
+        z_joint : float
+            Station of the joint [m].
+        ramp : float
+            Length of the half-cosine ramp centred on the joint [m], >= 0; 0 (default)
+            is a sharp step (slope 0 everywhere).
+        surface : {"running", "left", "right"}
+            The surface the profile lies on (default the running surface); the others
+            stay smooth.
+
+        Returns
+        -------
+        Irregularity
+
+        Raises
+        ------
+        TypeError, ValueError
+            A value is not a finite number, ``ramp`` < 0 or ``surface`` unknown.
+        """
         h = _num(height, "height", "m")
         zj = _num(z_joint, "z_joint", "m")
         rp = _num(ramp, "ramp", "m")
@@ -445,7 +494,29 @@ class Irregularity:
     def from_samples(
         cls, z: Sequence[float], r: Sequence[float], surface: str = "running"
     ) -> Irregularity:
-        """Measured samples r(z) [m] at increasing stations z [m] (at least 4)."""
+        """A measured profile, interpolated by a not-a-knot cubic spline; outside the
+        samples the end value is held (slope 0).
+
+        Parameters
+        ----------
+        z : sequence of float
+            Stations [m], strictly increasing, at least 4.
+        r : sequence of float
+            Profile values r(z) [m], same length as ``z``.
+        surface : {"running", "left", "right"}
+            The surface the profile lies on (default the running surface); the others
+            stay smooth.
+
+        Returns
+        -------
+        Irregularity
+
+        Raises
+        ------
+        ValueError
+            Shapes differ or are shorter than 4, a value is not finite, ``z`` is not
+            strictly increasing, or ``surface`` is unknown.
+        """
         z = np.asarray(z, dtype=np.float64)
         r = np.asarray(r, dtype=np.float64)
         if z.ndim != 1 or z.shape != r.shape or z.size < 4:
@@ -458,8 +529,29 @@ class Irregularity:
 
     @classmethod
     def from_file(cls, path: str | os.PathLike, surface: str = "running") -> Irregularity:
-        """Samples from a text file of two columns, z [m] and r [m] (``numpy.loadtxt``;
-        ``#`` comments allowed)."""
+        """A measured profile from a text file, see :meth:`from_samples`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Text file of two whitespace-separated columns, station z [m] and profile r [m]
+            (read by ``numpy.loadtxt``; ``#`` comments allowed).
+        surface : {"running", "left", "right"}
+            The surface the profile lies on (default the running surface); the others
+            stay smooth.
+
+        Returns
+        -------
+        Irregularity
+
+        Raises
+        ------
+        ValueError
+            The file does not hold two columns, or the samples fail
+            :meth:`from_samples`' checks.
+        OSError
+            The file cannot be read.
+        """
         data = np.loadtxt(path, ndmin=2)
         if data.shape[1] != 2:
             raise ValueError(f"path: {path} must hold two columns, z [m] and r [m]")
@@ -488,14 +580,48 @@ class Irregularity:
 
     @property
     def is_smooth(self) -> bool:
+        """True when all three surfaces are smooth (no profile on any of them)."""
         return all(p is None for p in self.surfaces)
 
     def profiles(self, z: Sequence[float]) -> np.ndarray:
-        """Exact profiles (3, len(z)) [m] (running, left, right) at stations z [m]."""
+        """Exact profiles (evaluated analytically, not from a grid).
+
+        Parameters
+        ----------
+        z : sequence of float
+            Stations [m], finite; flattened.
+
+        Returns
+        -------
+        ndarray
+            (3, len(z)) profiles r [m] of the running surface, left and right faces; rows
+            of smooth surfaces are zero.
+
+        Raises
+        ------
+        ValueError
+            A station is not finite.
+        """
         return self._eval(z)[0]
 
     def slopes(self, z: Sequence[float]) -> np.ndarray:
-        """Exact slopes dr/dz (3, len(z)) at stations z [m]."""
+        """Exact slopes dr/dz (evaluated analytically, not from a grid).
+
+        Parameters
+        ----------
+        z : sequence of float
+            Stations [m], finite; flattened.
+
+        Returns
+        -------
+        ndarray
+            (3, len(z)) slopes dr/dz [-] of the running surface, left and right faces.
+
+        Raises
+        ------
+        ValueError
+            A station is not finite.
+        """
         return self._eval(z)[1]
 
     def _eval(self, z):

@@ -52,6 +52,7 @@ class SlipRegions:
     Attributes
     ----------
     metrics : list of str
+        The summary keys analysed, in order.
     tol : float
         Tolerance [-].
     stiffness : ndarray
@@ -74,6 +75,9 @@ class SlipRegions:
         Metric -> index into ``stiffness`` of the critical value (-1 if not settled).
     alpha_per_sqrt_k : float
         alpha(k) L / sqrt(k) [m/N^0.5]: alpha L of any stiffness is ``sqrt(k) * this``.
+    units : dict
+        Metric -> unit string for labels (optional; :func:`slip_regions` leaves it
+        empty).
     """
 
     metrics: list
@@ -101,22 +105,78 @@ class SlipRegions:
         return {m: self.critical_index[m] >= 0 for m in self.metrics}
 
     def alpha_L_of(self, k) -> np.ndarray:
-        """alpha L at stiffness ``k`` [N/m^2]."""
+        """Dimensionless connection parameter alpha L of the swept beam at a stiffness.
+
+        Parameters
+        ----------
+        k : float or array_like
+            Connection stiffness per unit length [N/m^2], >= 0.
+
+        Returns
+        -------
+        ndarray
+            alpha L [-] = sqrt(k) * ``alpha_per_sqrt_k``, same shape as ``k``.
+        """
         return np.sqrt(np.asarray(k, dtype=float)) * self.alpha_per_sqrt_k
 
     def stiffness_of_alpha_L(self, aL) -> np.ndarray:
-        """Stiffness [N/m^2] at which alpha L equals ``aL``."""
+        """Connection stiffness at which alpha L takes a value (inverse of
+        :meth:`alpha_L_of`).
+
+        Parameters
+        ----------
+        aL : float or array_like
+            Dimensionless connection parameter alpha L [-], >= 0.
+
+        Returns
+        -------
+        ndarray
+            Stiffness k [N/m^2] = (aL / ``alpha_per_sqrt_k``)^2, same shape as ``aL``.
+        """
         return (np.asarray(aL, dtype=float) / self.alpha_per_sqrt_k) ** 2
 
     def smooth(self, metric: str | None = None) -> np.ndarray:
-        """Boolean mask over ``stiffness`` of the smooth region (overall if None)."""
+        """Mask of the smooth region: stiffnesses at or above the critical stiffness.
+
+        Parameters
+        ----------
+        metric : str or None
+            A metric of :attr:`metrics`; None (default) uses the overall critical stiffness
+            (the largest over the metrics).
+
+        Returns
+        -------
+        ndarray of bool
+            Over ``stiffness``; all False when the curve does not settle in the sweep.
+
+        Raises
+        ------
+        KeyError
+            ``metric`` was not analysed.
+        """
         kc = self.critical_stiffness["overall" if metric is None else metric]
         if not math.isfinite(kc):
             return np.zeros(self.stiffness.size, dtype=bool)
         return self.stiffness >= kc
 
     def fluctuating(self, metric: str | None = None) -> np.ndarray:
-        """Boolean mask over ``stiffness`` of the fluctuating region (overall if None)."""
+        """Mask of the fluctuating region, the complement of :meth:`smooth`.
+
+        Parameters
+        ----------
+        metric : str or None
+            A metric of :attr:`metrics`; None (default): overall.
+
+        Returns
+        -------
+        ndarray of bool
+            Over ``stiffness``.
+
+        Raises
+        ------
+        KeyError
+            ``metric`` was not analysed.
+        """
         return ~self.smooth(metric)
 
     @property
@@ -154,7 +214,18 @@ class SlipRegions:
         return out
 
     def to_csv(self, path) -> Path:
-        """Write the table as CSV."""
+        """Write :attr:`table` as CSV, one row per metric plus 'overall'.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Output file (overwritten); floats are written with ``repr`` (round-trip exact).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         import csv
 
         path = Path(path)
@@ -168,7 +239,19 @@ class SlipRegions:
         return path
 
     def to_json(self, path) -> Path:
-        """Write the table, the tolerance and the curves as JSON."""
+        """Write the table, the tolerance and the curves as JSON.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Output file (overwritten): keys ``tol``, ``alpha_per_sqrt_k`` [m/N^0.5],
+            ``regions`` (:meth:`rows`), ``stiffness`` [N/m^2] and ``curves``; NaN as null.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         path = Path(path)
         doc = {"tol": self.tol, "alpha_per_sqrt_k": self.alpha_per_sqrt_k,
                "regions": self.rows(),

@@ -168,6 +168,8 @@ class CompositeSection:
     Parameters
     ----------
     concrete, steel : LayerProperties
+        Slab (layer 1) and girder (layer 2) properties; the concrete centroid must lie
+        above the steel centroid.
     stud_lines : tuple of StudLine
         The stud lines used when a connection asks for them (``Connection(lines=2)``).
     width : float
@@ -232,13 +234,41 @@ class CompositeSection:
         return self.concrete.mass_per_length + self.steel.mass_per_length
 
     def alpha(self, stiffness: float) -> float:
-        """Connection parameter alpha = sqrt(k (1/EA* + h^2/EI0)) [1/m] for a connection
-        stiffness per unit length ``stiffness`` [N/m^2]."""
+        """Connection parameter alpha = sqrt(k (1/EA* + h^2/EI0)) of Newmark's theory.
+
+        Parameters
+        ----------
+        stiffness : float
+            Connection stiffness k per unit length of beam [N/m^2], >= 0.
+
+        Returns
+        -------
+        float
+            alpha [1/m]; alpha L is the dimensionless degree of interaction of a span L.
+
+        Raises
+        ------
+        ValueError
+            ``stiffness`` is negative or not finite.
+        """
         k = check.nonnegative("stiffness", stiffness, "N/m^2")
         return float(np.sqrt(k * (1.0 / self.EA_star + self.h ** 2 / self.EI0)))
 
     def flat(self, nonstructural_mass: float = 0.0) -> np.ndarray:
-        """Property vector of the C section layout (csrc/element.h)."""
+        """Property vector of the C section layout (csrc/element.h, ``ms_section``).
+
+        Parameters
+        ----------
+        nonstructural_mass : float
+            Extra mass on the reference axis [kg/m] (guideway equipment), appended last.
+
+        Returns
+        -------
+        ndarray
+            The 15 concrete-layer numbers, the 15 steel-layer numbers (see
+            :meth:`LayerProperties.flat`), then x_ref [m], y_ref [m] and
+            ``nonstructural_mass`` [kg/m].
+        """
         return np.array(self.concrete.flat() + self.steel.flat()
                         + [self.x_ref, self.y_ref, nonstructural_mass], dtype=np.float64)
 
@@ -260,6 +290,18 @@ class CompositeSection:
         top_flange, bottom_flange, web : float
             Plate thicknesses [m].
         concrete, steel : Material
+            Slab and girder materials (default C50 concrete, Q345 steel).
+
+        Returns
+        -------
+        CompositeSection
+            With one stud line over each web (share 0.5 each) at the steel top, y = D.
+
+        Raises
+        ------
+        ValueError
+            A dimension is not positive, the flanges fill the box depth, or the webs fill
+            the width.
 
         Notes
         -----
@@ -303,7 +345,20 @@ class CompositeSection:
         return cls.box()
 
     def with_reference_axis(self, x_ref: float, y_ref: float) -> "CompositeSection":
-        """The same section with another reference (twist) axis [m]."""
+        """The same section with another reference (twist) axis.
+
+        Parameters
+        ----------
+        x_ref : float
+            Lateral position of the new reference axis [m].
+        y_ref : float
+            Height of the new reference axis [m].
+
+        Returns
+        -------
+        CompositeSection
+            A copy with v, w and theta_z carried by the axis (x_ref, y_ref).
+        """
         return replace(self, x_ref=x_ref, y_ref=y_ref)
 
 

@@ -36,6 +36,7 @@ class Scenario:
     Parameters
     ----------
     beam : TrackBeam
+        The composite track beam the train crosses.
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
     speed : float
@@ -171,6 +172,8 @@ class Scenario:
     # -- the run protocol -------------------------------------------------------------------
     @property
     def tyre_table(self):
+        """Every tyre of the train as a contact with this beam (:class:`TyreTable`), placed
+        on the section's running surface y_top [m] and reference axis (x_ref, y_ref) [m]."""
         s = self.beam.section
         return self.train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
 
@@ -209,6 +212,7 @@ class Scenario:
 
     @property
     def n_steps(self) -> int:
+        """Number of time steps, ceil(duration / dt) (before decimation)."""
         return int(math.ceil(self.duration / self.dt - 1e-9))
 
 
@@ -657,7 +661,25 @@ class Result:
         return cls(out["time"].copy(), ch, reference, events, meta)
 
     def channel(self, name: str) -> np.ndarray:
-        """Time history of a named channel (see :attr:`channels`)."""
+        """Time history of a named channel.
+
+        Parameters
+        ----------
+        name : str
+            Channel name, e.g. ``"beam.midspan.v"`` [m], ``"beam.left_support.slip"`` [m],
+            ``"car0.floor.mid.ay"`` [m/s^2] or ``"tyres.force"`` [N] (see :attr:`channels`
+            for the units).
+
+        Returns
+        -------
+        ndarray
+            The history, one row per output time (``tyres.force``: one column per tyre).
+
+        Raises
+        ------
+        KeyError
+            No channel of that name.
+        """
         if name not in self.channels:
             raise KeyError(f"unknown channel {name!r}; available: {sorted(self.channels)[:12]}...")
         return self.channels[name]
@@ -726,8 +748,20 @@ class Result:
 
     # -- persistence -----------------------------------------------------------------------
     def save(self, path) -> Path:
-        """Write ``<path>.npz`` (time, channels, reference, events) and ``<path>.json``
-        (meta and summary).  Returns the .npz path."""
+        """Write the result to two files next to each other.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Base path; its suffix is replaced: ``<path>.npz`` gets time, channels, reference
+            and events (compressed), ``<path>.json`` the meta data and :meth:`summary`.
+            Missing parent directories are created.
+
+        Returns
+        -------
+        pathlib.Path
+            The .npz path.
+        """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {"time": self.time}
@@ -742,7 +776,23 @@ class Result:
 
     @classmethod
     def load(cls, path) -> "Result":
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The base path given to :meth:`save` (or either of its two files); both the
+            .npz and the .json file must exist.
+
+        Returns
+        -------
+        Result
+
+        Raises
+        ------
+        OSError
+            A file is missing or unreadable.
+        """
         path = Path(path)
         with np.load(path.with_suffix(".npz")) as z:
             time = z["time"]
@@ -753,8 +803,20 @@ class Result:
         return cls(time, ch, ref, ev, meta)
 
     def plot(self, channels: Sequence[str] | None = None):
-        """Figure of the chosen channels against time (default: midspan deflection, slip at
-        the left support, mid-car floor accelerations of the first car)."""
+        """Figure of the chosen channels against time, one panel each, with the
+        quasi-static reference where it was run.
+
+        Parameters
+        ----------
+        channels : sequence of str or None
+            Channel names (see :attr:`channels`); None: midspan deflection [m], slip at the
+            left support [m] and the first car's mid-floor vertical and lateral
+            accelerations [m/s^2], those that exist.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         from .plotting import plot_time_histories
 
         if channels is None:

@@ -278,14 +278,49 @@ class ScenarioSpec:
         return res.summary()
 
     def with_values(self, **values) -> "ScenarioSpec":
-        """A copy with the given fields (or the alias ``span``) replaced."""
+        """A copy with some fields replaced.
+
+        Parameters
+        ----------
+        **values
+            Field name -> new value, in the field's unit (e.g. ``speed`` [m/s],
+            ``connection_stiffness`` [N/m^2]); the alias ``span`` [m] sets every span.
+
+        Returns
+        -------
+        ScenarioSpec
+
+        Raises
+        ------
+        ValueError
+            A name is neither a field nor ``span``, ``span`` is not > 0, or the new
+            values fail the field checks.
+        """
         return dataclasses.replace(self, **_field_values(values, len(self.spans)))
 
     @classmethod
     def from_scenario(cls, sc, moving_forces=None) -> "ScenarioSpec":
         """The recipe of an existing Scenario: its beam parameters, its train (as the
         ``hitachi_large`` preset when it is one, so ``load`` and ``cars`` stay sweepable),
-        its irregularity object (so ``seed`` is not sweepable) and its run parameters."""
+        its irregularity object (so ``seed`` is not sweepable) and its run parameters.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario to describe.
+        moving_forces : sequence of (offset [m], Fy [N]) or None
+            Run these constant moving forces instead of the train (as in
+            :func:`simulate`); None (default): the train.
+
+        Returns
+        -------
+        ScenarioSpec
+
+        Raises
+        ------
+        TypeError
+            ``sc`` is not a Scenario.
+        """
         from . import _core
         from .simulate import Scenario, default_stations
         from .vehicle import Car
@@ -574,6 +609,7 @@ class SweepResult:
     seconds : ndarray
         Run time of each case [s] (as recorded when it was computed).
     store : Path or None
+        Directory of the finished cases, if the sweep used one.
     """
 
     def __init__(self, spec, axes, shape, params, summary, keys, seconds, store=None):
@@ -595,6 +631,7 @@ class SweepResult:
 
     @property
     def metrics(self) -> list:
+        """Names of the summary columns, sorted."""
         return sorted(self.summary)
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -606,20 +643,70 @@ class SweepResult:
         raise KeyError(f"{name!r} is neither an axis ({list(self.params)}) nor a summary key")
 
     def grid(self, name: str) -> np.ndarray:
-        """A column reshaped to the Cartesian grid ``shape``."""
+        """A column reshaped to the Cartesian grid ``shape``.
+
+        Parameters
+        ----------
+        name : str
+            An axis name or a summary key (values in that quantity's SI unit).
+
+        Returns
+        -------
+        ndarray
+            Of shape ``shape``, axes in the order of ``axes``.
+
+        Raises
+        ------
+        ValueError
+            The sweep is an explicit case list (no grid).
+        KeyError
+            ``name`` is neither an axis nor a summary key.
+        """
         if self.shape is None:
             raise ValueError("grid() needs a Cartesian sweep; this one is a list of cases")
         return np.asarray(self[name]).reshape(self.shape)
 
     def columns(self, metrics: Iterable[str] | None = None) -> dict:
-        """Parameters then the chosen (default all) summary columns."""
+        """Parameter columns, then the chosen summary columns.
+
+        Parameters
+        ----------
+        metrics : iterable of str or None
+            Summary keys to include, in order; None (default): every metric, sorted.
+
+        Returns
+        -------
+        dict
+            Name -> ndarray (n_cases,).
+
+        Raises
+        ------
+        KeyError
+            A metric is not a summary key.
+        """
         out = dict(self.params)
         for m in (self.metrics if metrics is None else metrics):
             out[m] = self[m]
         return out
 
     def to_pandas(self, metrics: Iterable[str] | None = None):
-        """A ``pandas.DataFrame``: one row per case, axis columns then metric columns."""
+        """The table as a ``pandas.DataFrame``.
+
+        Parameters
+        ----------
+        metrics : iterable of str or None
+            Summary keys to include, in order; None (default): every metric, sorted.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per case, axis columns then metric columns.
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed.
+        """
         try:
             import pandas as pd
         except ImportError as exc:
@@ -627,8 +714,24 @@ class SweepResult:
         return pd.DataFrame(self.columns(metrics))
 
     def to_xarray(self, metrics: Iterable[str] | None = None):
-        """An ``xarray.Dataset``: one variable per metric over the axes (Cartesian sweeps)
-        or over a 'case' dimension with the axes as coordinates (case lists)."""
+        """The table as an ``xarray.Dataset``.
+
+        Parameters
+        ----------
+        metrics : iterable of str or None
+            Summary keys to include, in order; None (default): every metric, sorted.
+
+        Returns
+        -------
+        xarray.Dataset
+            One variable per metric over the axes (Cartesian sweeps) or over a 'case'
+            dimension with the axes as coordinates (case lists).
+
+        Raises
+        ------
+        ImportError
+            xarray is not installed.
+        """
         try:
             import xarray as xr
         except ImportError as exc:
@@ -642,7 +745,20 @@ class SweepResult:
         return xr.Dataset({m: ("case", self.summary[m]) for m in names}, coords=coords)
 
     def to_csv(self, path, metrics: Iterable[str] | None = None) -> Path:
-        """Write the table as CSV (one row per case)."""
+        """Write the table as CSV, one row per case.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Output file (overwritten); header row of column names.
+        metrics : iterable of str or None
+            Summary keys to include, in order; None (default): every metric, sorted.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         import csv
 
         cols = self.columns(metrics)
@@ -655,7 +771,20 @@ class SweepResult:
         return path
 
     def to_json(self, path, metrics: Iterable[str] | None = None) -> Path:
-        """Write the table as JSON: {"axes", "cases": [{axis..., metric...}]}."""
+        """Write the table as JSON: ``{"axes": [...], "cases": [{axis..., metric...}]}``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Output file (overwritten).
+        metrics : iterable of str or None
+            Summary keys to include, in order; None (default): every metric, sorted.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         cols = self.columns(metrics)
         rows = [{c: _json_value(cols[c][i]) for c in cols} for i in range(len(self))]
         path = Path(path)
@@ -891,9 +1020,29 @@ def load_sweep(store) -> list:
 # -- the slip study and the command line -----------------------------------------------------
 
 def slip_study(scenario=None, stiffness=None, **kw) -> SweepResult:
-    """The slip study: ``scenario`` (default scenario if None) over connection stiffnesses
-    ``stiffness`` [N/m^2] (default 61 log-spaced values 1e5 - 1e11); keywords go to
-    :func:`sweep`."""
+    """The slip study: a scenario swept over the connection stiffness.
+
+    Parameters
+    ----------
+    scenario : ScenarioSpec, Scenario or None
+        The base case (see :func:`sweep`); None: the default scenario.
+    stiffness : array_like or None
+        1-D connection stiffnesses per unit length [N/m^2], >= 0; None (default): 61
+        log-spaced values from 1e5 to 1e11.
+    **kw
+        Further keywords of :func:`sweep` (``executor``, ``store``, ``replicates``, other
+        axes ...).
+
+    Returns
+    -------
+    SweepResult
+        With a ``connection_stiffness`` axis, ready for :func:`slip_regions`.
+
+    Raises
+    ------
+    ValueError
+        ``stiffness`` is not a 1-D array of finite values >= 0.
+    """
     k = DEFAULT_STIFFNESSES if stiffness is None else check.real_array(
         "stiffness", stiffness, "N/m^2", ndim=1, low=0.0)
     return sweep(scenario, connection_stiffness=k, **kw)

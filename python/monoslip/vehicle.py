@@ -258,6 +258,14 @@ class Coupler:
         object.__setattr__(self, "height", _finite(self.height, "Coupler.height", "m"))
 
     def elements(self) -> list[tuple[tuple[float, ...], float, float]]:
+        """(direction, k, c) of the three directional spring–dashpots.
+
+        Returns
+        -------
+        list of (tuple of float, float, float)
+            Unit direction (x, y, z), stiffness k [N/m] and damping c [N·s/m]: longitudinal
+            (along z), lateral (x) and vertical (y), in that order.
+        """
         return [
             ((0.0, 0.0, 1.0), self.k_longitudinal, self.c_longitudinal),
             ((1.0, 0.0, 0.0), self.k_lateral, self.c_lateral),
@@ -602,8 +610,25 @@ class Car:
         return [n for n, k in zip(names, self.keep) if k]
 
     def without(self, *dofs: str) -> Car:
-        """A copy with DOFs removed: ``"surge"`` removes every body's surge (giving the 15-DOF
-        model of Lee, Kim & Kawatani 2005), ``"bogie_front.yaw"`` one DOF."""
+        """A copy of the car with DOFs removed (held at zero).
+
+        Parameters
+        ----------
+        *dofs : str
+            A DOF kind from ``DOF_NAMES`` removes it on every body (``"surge"`` gives the
+            15-DOF model of Lee, Kim & Kawatani 2005); a full name ``"<body>.<dof>"`` such
+            as ``"bogie_front.yaw"`` removes one DOF.
+
+        Returns
+        -------
+        Car
+            The copy; ``dof_names()`` lists what is kept.
+
+        Raises
+        ------
+        ValueError
+            A name is neither a DOF kind nor one of the car's DOF names.
+        """
         names = [f"{b.name}.{d}" for b in self.bodies for d in DOF_NAMES]
         keep = list(self.keep)
         for d in dofs:
@@ -645,7 +670,24 @@ class Car:
         return self.modes().frequencies
 
     def static(self, g: float = 9.81) -> StaticState:
-        """Static equilibrium on a rigid track under gravity ``g`` [m/s²]."""
+        """Static equilibrium of the car alone on a rigid, smooth track under gravity.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration [m/s²] acting along -y (default 9.81).
+
+        Returns
+        -------
+        StaticState
+            DOFs [m, rad], tyre forces [N] and deflections [m], suspension forces [N].
+
+        Raises
+        ------
+        ValueError
+            ``g`` is not finite, or the car is a mechanism on a rigid track that the load
+            moves.
+        """
         flat = self._flat()
         return _static(flat.matrices(), flat, g)
 
@@ -864,7 +906,26 @@ class Train:
     def hitachi_large(
         cls, cars: int = 4, load: str = "AW2", couplers: Coupler | None = None
     ) -> Train:
-        """``cars`` Hitachi large-type cars at the 15.0 m pitch (DESIGN §1.3)."""
+        """A train of identical Hitachi large-type cars at the 15.0 m pitch (DESIGN §1.3).
+
+        Parameters
+        ----------
+        cars : int
+            Number of cars, >= 1 (default 4).
+        load : {"AW0", "AW2", "AW3"}
+            Passenger load of every car, see :meth:`Car.hitachi_large`.
+        couplers : Coupler or None
+            Spring–dashpot between consecutive car bodies; None (default): uncoupled.
+
+        Returns
+        -------
+        Train
+
+        Raises
+        ------
+        ValueError
+            ``cars`` is not an integer >= 1 or ``load`` is not one of the three.
+        """
         if not isinstance(cars, (int, np.integer)) or isinstance(cars, bool) or cars < 1:
             raise ValueError(f"cars must be an integer >= 1, got {cars!r}")
         car = Car.hitachi_large(load)
@@ -906,7 +967,23 @@ class Train:
         return self._mat_cache.C.copy()
 
     def gravity_force(self, g: float = 9.81) -> np.ndarray:
-        """Generalised gravity force (n_dof,) [N] for acceleration ``g`` [m/s²] downwards."""
+        """Generalised gravity force on the train's DOFs.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration [m/s²] acting along -y (default 9.81).
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) forces [N] and moments [N·m] conjugate to the DOFs.
+
+        Raises
+        ------
+        ValueError
+            ``g`` is not finite.
+        """
         return _finite(g, "g", "m/s^2") * self._mat_cache.g
 
     def tyres(
@@ -973,8 +1050,25 @@ class Train:
         return _modes(self._mat_cache, self.dof_names())
 
     def static(self, g: float = 9.81) -> StaticState:
-        """Static equilibrium on a rigid, smooth track under gravity ``g`` [m/s²]: tyre and
-        air-spring pre-deflections with the side-tyre pre-loads."""
+        """Static equilibrium on a rigid, smooth track under gravity: tyre and air-spring
+        pre-deflections with the side-tyre pre-loads.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration [m/s²] acting along -y (default 9.81).
+
+        Returns
+        -------
+        StaticState
+            DOFs [m, rad], tyre forces [N] and deflections [m], suspension forces [N].
+
+        Raises
+        ------
+        ValueError
+            ``g`` is not finite, or the train is a mechanism on a rigid track that the load
+            moves.
+        """
         return _static(self._mat_cache, self._flat_cache, g)
 
     def __repr__(self) -> str:
