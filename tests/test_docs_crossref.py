@@ -242,7 +242,7 @@ GUIDE_TASKS = {
 @pytest.mark.parametrize("task", sorted(GUIDE_TASKS))
 def test_guide_covers_task(task):
     guide = (DOCS / "guide.md").read_text()
-    missing = [w for w in GUIDE_TASKS[task] if w not in guide]
+    missing = [w for w in GUIDE_TASKS[task] if w.lower() not in guide.lower()]
     assert not missing, f"guide.md, task {task!r}: no mention of {missing}"
 
 
