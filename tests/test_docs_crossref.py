@@ -255,3 +255,31 @@ def test_guide_has_a_verifying_section():
     for word in ("case", "quantity", "computed", "reference", "error", "tol", "pass",
                  "exit", "1", "convergence"):
         assert word in body, word
+
+
+def _resolve_api(name: str):
+    """The object ``monoslip.<name>`` names (a package attribute or a submodule's)."""
+    import importlib
+
+    head, *rest = name.split(".")
+    try:
+        obj = importlib.import_module(f"monoslip.{head}") if head in _SUBMODULES or \
+            not hasattr(monoslip, head) else getattr(monoslip, head)
+    except ImportError:
+        return None
+    for attr in rest:
+        if not hasattr(obj, attr):
+            return None
+        obj = getattr(obj, attr)
+    return obj
+
+
+def test_guide_python_api_names_resolve():
+    """Every ``ms.<name>`` / ``monoslip.<name>`` in the guide, prose and code blocks alike,
+    is a name the package has (a renamed function would leave the guide stale)."""
+    text = (DOCS / "guide.md").read_text()
+    names = sorted(set(re.findall(r"\b(?:ms|monoslip)\.([A-Za-z_][\w.]*\w)", text)))
+    assert len(names) > 20  # the guide is written against the API
+    stale = [n for n in names if _resolve_api(n) is None]
+    assert not stale, f"guide.md names {stale}, which monoslip does not have"
+    assert _resolve_api("TrackBeam.no_such_method") is None  # the resolver can say no
