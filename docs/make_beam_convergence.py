@@ -3,14 +3,13 @@ and prints the table quoted in docs/beam_convergence.md.
 
 Run from the repository root:  PYTHONPATH=python python3 docs/make_beam_convergence.py
 
-Errors are measured against Newmark's closed forms (tests/conftest.py): the midspan
+Errors are measured against Newmark's closed forms (monoslip.verification.oracles): the midspan
 deflection under a uniform load and the first vertical bending frequency (no axial or rotary
 inertia), for three connection stiffnesses, on 1..16 elements over a 30 m span.
 """
 from __future__ import annotations
 
 import os
-import sys
 
 import matplotlib
 
@@ -19,22 +18,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 import monoslip as ms  # noqa: E402
-from conftest import newmark_frequencies, newmark_uniform  # noqa: E402
+from monoslip.verification.oracles import (newmark_frequencies, newmark_uniform,  # noqa: E402
+                                           vertical_mode_indices)
 
 L, Q = 30.0, 50e3
 SEC = ms.CompositeSection.reference()
 NS = np.array([1, 2, 4, 6, 8, 12, 16])
 STIFFNESSES = (1e7, 1e8, 1e9)
-
-
-def first_vertical(modes):
-    z = np.linspace(0, L, 61)
-    ref = np.sin(np.pi * z / L)
-    macs = [abs(modes.field(i, z, "v") @ ref) / (np.linalg.norm(modes.field(i, z, "v")) + 1e-300)
-            for i in range(len(modes.frequencies))]
-    return modes.frequencies[int(np.argmax(macs))]
 
 
 def errors(k):
@@ -45,7 +36,8 @@ def errors(k):
         b = ms.TrackBeam(spans=[L], section=SEC, connection=ms.Connection(stiffness=k, lines=1),
                          elements_per_span=int(n), axial_inertia=False)
         ev.append(abs(-b.static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref)
-        ef.append(abs(first_vertical(b.modes(6)) - f_ref) / f_ref)
+        m = b.modes(6)
+        ef.append(abs(m.frequencies[vertical_mode_indices(m, L, 1)[0]] - f_ref) / f_ref)
     return np.array(ev), np.array(ef)
 
 

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from conftest import newmark_constants, newmark_frequencies
+from monoslip.verification.oracles import (newmark_constants, newmark_frequencies,
+                                           vertical_mode_indices)
 
 L = 30.0
 SEC = ms.CompositeSection.reference()
@@ -19,23 +20,9 @@ def beam(k, n=30, **kw):
 
 
 def vertical_modes(modes, count=3, min_mac=0.99):
-    """Indices of the modes whose vertical shape is sin(n pi z / L), n = 1..count, picked by
-    the shape itself (modal assurance criterion), not by the package's classification."""
-    out = []
-    for n in range(1, count + 1):
-        ref = np.sin(n * np.pi * ZS / L)
-        best, best_mac = None, 0.0
-        for i in range(len(modes.frequencies)):
-            v = modes.field(i, ZS, "v")
-            nv = np.linalg.norm(v)
-            if nv == 0.0:
-                continue
-            mac = abs(v @ ref) / (nv * np.linalg.norm(ref))
-            if mac > best_mac:
-                best, best_mac = i, mac
-        assert best_mac > min_mac, (n, best_mac)
-        out.append(best)
-    return out
+    """Indices of the modes shaped sin(n pi z / L), n = 1..count (by MAC, not by the
+    package's classification)."""
+    return vertical_mode_indices(modes, L, count, min_mac)
 
 
 def test_vertical_frequencies_match_closed_form():

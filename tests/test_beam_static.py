@@ -1,18 +1,18 @@
 """Static response of the composite beam against closed forms (DESIGN 6, 1.1).
 
-Oracles: Newmark's partial-interaction solution (derived in conftest.py), the two limits of
-no interaction and full interaction, St Venant torsion, Benscoter's warping torsion (ODE
-solved here with scipy's solve_bvp), lateral bending of the summed layers and the torque of
-an eccentric load about the shear centre.
+Oracles (monoslip.verification.oracles): Newmark's partial-interaction solution, the two
+limits of no interaction and full interaction, St Venant torsion, Benscoter's warping torsion
+(ODE solved with scipy's solve_bvp), lateral bending of the summed layers and the torque of an
+eccentric load about the shear centre.
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_bvp
 
 import monoslip as ms
-from conftest import newmark_constants, newmark_point, newmark_point_design, newmark_uniform
+from monoslip.verification.oracles import (benscoter_twist, general_section, newmark_constants,
+                                           newmark_point, newmark_point_design, newmark_uniform)
 
 L = 30.0
 P = 100e3  # N, downward magnitude
@@ -135,19 +135,6 @@ def test_limit_full_interaction():
 
 
 # -- torsion and lateral bending -----------------------------------------------------------------
-def _general_section(Iw=0.0, xs=0.0, ys_equal=False, Is=(1.1e-2, 2.9e-3)):
-    """Two symmetric layers given directly (a general section).  With ys_equal both shear
-    centres sit at one height, so the twist does not bend the layers laterally."""
-    conc = ms.Material(E=3.45e10, nu=0.2, rho=2600.0)
-    steel = ms.Material(E=2.06e11, nu=0.3, rho=7850.0)
-    y_s1, y_s2 = (1.0, 1.0) if ys_equal else (1.45, 0.60)
-    c = ms.LayerProperties(material=conc, A=0.255, Ix=1.9e-3, Iy=1.5e-2, J=6.0e-3, Iw=Iw * 0.3,
-                           Is=Is[0], Ip=1.7e-2, xc=0.0, yc=1.45, xs=xs, ys=y_s1)
-    s = ms.LayerProperties(material=steel, A=0.078, Ix=2.1e-2, Iy=9.3e-3, J=1.9e-2, Iw=Iw,
-                           Is=Is[1], Ip=3.0e-2, xc=0.0, yc=0.62, xs=xs, ys=y_s2)
-    return ms.CompositeSection(concrete=c, steel=s)
-
-
 def test_st_venant_torsion():
     # Uniform torsion: Iw = 0 and a vanishing warping-shear constant (Is = 1e-12 m^4, which
     # decouples beta from theta and keeps K regular), so the twist is St Venant's: a midspan
@@ -156,7 +143,7 @@ def test_st_venant_torsion():
     # layers' shear centres sit at one height so the twist does not bend them laterally.
     # (With Iw = 0 but Is ~ J the exact beta = theta' jumps at the torque; the continuous
     # beta cannot follow, and the twist converges only O(h): 0.9 % stiff at 1 m elements.)
-    sec = _general_section(Iw=0.0, ys_equal=True, Is=(1e-12, 1e-12))
+    sec = general_section(Iw=0.0, ys_equal=True, Is=(1e-12, 1e-12))
     T = 1e5
     gj = sec.concrete.material.G * sec.concrete.J + sec.steel.material.G * sec.steel.J
     st = beam(1.3e9, section=sec).static(torques=[(0.5 * L, T)])
@@ -165,50 +152,14 @@ def test_st_venant_torsion():
     assert abs(st.deflection(0.5 * L)) < 1e-15 and abs(st.lateral(0.5 * L)) < 1e-15
 
 
-def _benscoter_twist(layers, T, L, EIe=0.0):
-    """Midspan twist under a midspan torque T, fork supports, warping free, from Benscoter's
-    equations solved on the half span with solve_bvp.  Energy per unit length
-      1/2 [GJ theta'^2 + EIe theta''^2 + sum_r (EIw_r beta_r'^2 + GIs_r (theta' - beta_r)^2)].
-    Half span: torque T/2 = GJ th' + sum GIs_r (th' - b_r) - EIe th'''; EIw_r b_r'' =
-    -GIs_r (th' - b_r); th(0) = 0, b_r'(0) = 0 (no bimoment), [EIe: th''(0) = 0, th'(L/2)=0],
-    b_r(L/2) = 0 (antisymmetry)."""
-    GJ = sum(l.material.G * l.J for l in layers)
-    GIs = [l.material.G * l.Is for l in layers]
-    EIw = [l.material.E * l.Iw for l in layers]
-    zz = np.linspace(0.0, 0.5 * L, 3001)
-    if EIe == 0.0:
-        def f(z, y):
-            th, b1, db1, b2, db2 = y
-            dth = (0.5 * T + GIs[0] * b1 + GIs[1] * b2) / (GJ + GIs[0] + GIs[1])
-            return np.vstack([dth, db1, -GIs[0] * (dth - b1) / EIw[0], db2,
-                              -GIs[1] * (dth - b2) / EIw[1]])
-
-        def bc(a, b):
-            return np.array([a[0], a[2], a[4], b[1], b[3]])
-        y0 = np.zeros((5, zz.size))
-    else:
-        def f(z, y):
-            th, dth, d2th, b1, db1, b2, db2 = y
-            d3th = (GJ * dth + GIs[0] * (dth - b1) + GIs[1] * (dth - b2) - 0.5 * T) / EIe
-            return np.vstack([dth, d2th, d3th, db1, -GIs[0] * (dth - b1) / EIw[0], db2,
-                              -GIs[1] * (dth - b2) / EIw[1]])
-
-        def bc(a, b):
-            return np.array([a[0], a[2], a[4], a[6], b[1], b[3], b[5]])
-        y0 = np.zeros((7, zz.size))
-    sol = solve_bvp(f, bc, zz, y0, tol=1e-10, max_nodes=500000)
-    assert sol.success, sol.message
-    return float(sol.sol(0.5 * L)[0])
-
-
 def test_benscoter_warping_torsion():
     """Warping torsion (Iw > 0) of a general section whose layer shear centres share one
     height: the FE twist converges to the Benscoter solution.  Tolerance 1e-3 at 30 elements
     (measured ~2e-4: the warping layer of width sqrt(EIw/GIs) ~ 0.5 m near the load is only
     partly resolved by 1 m elements) and a falling error under refinement."""
-    sec = _general_section(Iw=2.4e-4, ys_equal=True)
+    sec = general_section(Iw=2.4e-4, ys_equal=True)
     T = 1e5
-    ref = _benscoter_twist((sec.concrete, sec.steel), T, L)
+    ref = benscoter_twist((sec.concrete, sec.steel), T, L)
     errs = [abs(beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L) - ref)
             / ref for n in (30, 60, 120)]
     gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
@@ -231,7 +182,7 @@ def test_twist_with_layer_shear_centre_offsets():
     T = 1e5
     lay = (sec.concrete, sec.steel)
     EIe = sum(l.EI_y * (l.ys - sec.y_ref) ** 2 for l in lay)
-    ref = _benscoter_twist(lay, T, L, EIe)
+    ref = benscoter_twist(lay, T, L, EIe)
     th = beam(1.3e9, lines=1, n=60).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
     assert th == pytest.approx(ref, rel=1e-3)
 
@@ -257,7 +208,7 @@ def test_eccentric_vertical_load_twists_about_shear_centre():
     T = P (x_c - x_s): theta_mid = T L / (4 G J) (twist linear -> exact, 1e-9) with the
     deflection at the shear centre unchanged (1e-9)."""
     xs = 0.1
-    sec = _general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
+    sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     assert sec.x_ref == pytest.approx(xs, rel=1e-12)
     gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
     b = beam(1.3e9, section=sec)
@@ -281,7 +232,7 @@ def test_reference_axis_choice_does_not_change_the_physics():
     change of variables v = v_s - x_s theta: a load through the shear centre still must not
     twist the beam."""
     xs = 0.1
-    sec = _general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
+    sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
     st = beam(1.3e9, section=sec.with_reference_axis(0.0, sec.y_ref)).static(
         point_loads=[(0.5 * L, -P, xs)])

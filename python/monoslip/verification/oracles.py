@@ -1,0 +1,334 @@
+"""Independent oracles of the verification cases and of the test suite.
+
+Closed forms, series and second methods, written once here: ``monoslip verify`` compares the
+package with them and the tests import them from here. An oracle never calls the code under
+test (no finite element, no stepper); it takes its input data (layer properties, loads)
+and computes the answer by other means. Each area has its own headed section.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from scipy.integrate import solve_bvp
+
+from ..section import CompositeSection, LayerProperties, Material
+
+# =============================================================================================
+# beam oracles
+#
+# Newmark's partial interaction (static and modal), St Venant and Benscoter torsion, and the
+# choice of a vertical mode by its shape. The section objects are read only for their layer
+# data (E, A, I, centroid heights), never for the section's own composite properties, which
+# the tests check against these.
+# =============================================================================================
+
+
+def newmark_constants(sec, k: float):
+    """Newmark's constants of a two-layer beam (the notation of every ``newmark_*`` oracle).
+
+    Newmark's partial-interaction theory of a two-layer beam, simply supported on a span L.
+    Notation (DESIGN 6): EA* = (1/E1A1 + 1/E2A2)^-1, EI0 = E1I1 + E2I2, EI_inf = EI0 + EA* h^2,
+    alpha^2 = k (1/EA* + h^2/EI0), c = k h / EI0.
+
+    Derivation (written here once; the oracles only evaluate it).  Let N be the tension in
+    the steel (= compression in the slab) and M the sagging moment (M > 0 for downward
+    loads).  Moment equilibrium M = M1 + M2 + N h with M_r = E_r I_r v'' (v up, sagging means
+    v'' > 0) gives
+        v'' = (M - h N) / EI0.
+    The connector shear flow on the steel is -k s, so the steel equilibrium N' - k s = 0 gives
+        s = N' / k.
+    Slip compatibility at the interface (plane sections in each layer,
+    u_r(y) = u_r - (y - yc_r) v')
+        s' = eps_steel(y_I) - eps_slab(y_I) = N/EA* - h v''.
+    Eliminating s and v'' gives the governing ODE
+        N'' - alpha^2 N = -c M,   N(0) = N(L) = 0.
+    Central point load P (downward magnitude), 0 <= z <= L/2 (the rest by symmetry):
+        N = c P / (2 alpha^2) [z - sinh(alpha z) / (alpha cosh(alpha L/2))],
+        s = h P / (2 EI0 alpha^2) [1 - cosh(alpha z) / cosh(alpha L/2)],
+        v_mid = P L^3/(48 EI0) - (h/EI0) int_0^{L/2} N z dz
+              = P L^3/(48 EI0) - (h c P)/(2 EI0 alpha^2) [L^3/24 - L/(2 alpha^2)
+                                                          + tanh(alpha L/2)/alpha^3]
+    (unit-load method, the unit-load moment being z/2).  Uniform load q (downward magnitude):
+        N = c/alpha^2 [M - q/alpha^2 + q/alpha^2 cosh(alpha (z - L/2)) / cosh(alpha L/2)],
+        s = c/(k alpha^2) [q (L/2 - z) + q/alpha sinh(alpha (z - L/2)) / cosh(alpha L/2)],
+        v_mid = 5 q L^4/(384 EI0)
+                - (h c)/(EI0 alpha^2) [5 q L^4/384 - q L^2/(8 alpha^2)
+                                       + q/alpha^4 (1 - sech(alpha L/2))].
+    At the left support s(0) > 0 (the steel's top fibre moves further along +z than the
+    slab's bottom fibre) and s(L) = -s(0): the sign the element must reproduce.
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Its ``concrete`` and ``steel`` layers (E [Pa], A [m^2], Ix [m^4], yc [m]) are used.
+    k : float
+        Connection stiffness [N/m^2] (shear flow per unit slip), > 0.
+
+    Returns
+    -------
+    tuple of float
+        (EA* [N], EI0 [N m^2], EI_inf [N m^2], h [m], alpha [1/m], c [1/m^2]).
+    """
+    c1, s1 = sec.concrete, sec.steel
+    ea1, ea2 = c1.material.E * c1.A, s1.material.E * s1.A
+    ei0 = c1.material.E * c1.Ix + s1.material.E * s1.Ix
+    h = c1.yc - s1.yc
+    ea_star = ea1 * ea2 / (ea1 + ea2)
+    alpha = np.sqrt(k * (1.0 / ea_star + h * h / ei0))
+    return ea_star, ei0, ei0 + ea_star * h * h, h, alpha, k * h / ei0
+
+
+def _cosh_ratio(a, x, half):
+    """cosh(a x) / cosh(a half) for 0 <= x <= half, without overflow."""
+    return np.exp(a * (x - half)) * (1.0 + np.exp(-2.0 * a * x)) / (1.0 + np.exp(-2.0 * a * half))
+
+
+def _sinh_ratio(a, x, half):
+    """sinh(a x) / cosh(a half) for 0 <= x <= half, without overflow."""
+    return np.exp(a * (x - half)) * (1.0 - np.exp(-2.0 * a * x)) / (1.0 + np.exp(-2.0 * a * half))
+
+
+def newmark_point(sec, k: float, L: float, P: float, z):
+    """Simply supported span under a central point load (derivation: :func:`newmark_constants`).
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Layer data (see :func:`newmark_constants`).
+    k : float
+        Connection stiffness [N/m^2], > 0.
+    L : float
+        Span [m].
+    P : float
+        Downward magnitude of the load at z = L/2 [N].
+    z : array_like
+        Stations [m], 0 <= z <= L.
+
+    Returns
+    -------
+    v_mid : float
+        Midspan deflection, downward positive [m].
+    s : ndarray
+        Slip at ``z`` [m] (positive at the left support).
+    N : ndarray
+        Tension in the steel at ``z`` [N] (the slab carries -N).
+    """
+    _, ei0, _, h, a, c = newmark_constants(sec, k)
+    z = np.asarray(z, dtype=float)
+    zz = np.minimum(z, L - z)
+    sign = np.where(z <= 0.5 * L, 1.0, -1.0)
+    N = c * P / (2 * a * a) * (zz - _sinh_ratio(a, zz, 0.5 * L) / a)
+    s = sign * h * P / (2 * ei0 * a * a) * (1.0 - _cosh_ratio(a, zz, 0.5 * L))
+    v = P * L ** 3 / (48 * ei0) - h * c * P / (2 * ei0 * a * a) * (
+        L ** 3 / 24 - L / (2 * a * a) + np.tanh(0.5 * a * L) / a ** 3)
+    return v, s, N
+
+
+def newmark_point_design(sec, k: float, L: float, P: float) -> float:
+    """DESIGN 6's form of the midspan deflection [m] (downward) of :func:`newmark_point`: a
+    cross-check of the derivation. Parameters as there (k [N/m^2], L [m], P [N])."""
+    ea_star, ei0, ei_inf, h, a, _ = newmark_constants(sec, k)
+    aL = a * L
+    beta = ea_star * h * h / ei0
+    return P * L ** 3 / (48 * ei_inf) * (1 + 12 * beta / aL ** 2 * (1 - 2 * np.tanh(aL / 2) / aL))
+
+
+def newmark_uniform(sec, k: float, L: float, q: float, z):
+    """Simply supported span under a uniform load (derivation: :func:`newmark_constants`).
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Layer data (see :func:`newmark_constants`).
+    k : float
+        Connection stiffness [N/m^2], > 0.
+    L : float
+        Span [m].
+    q : float
+        Downward magnitude of the load [N/m].
+    z : array_like
+        Stations [m], 0 <= z <= L.
+
+    Returns
+    -------
+    v_mid : float
+        Midspan deflection, downward positive [m].
+    s : ndarray
+        Slip at ``z`` [m].
+    N : ndarray
+        Tension in the steel at ``z`` [N].
+    """
+    _, ei0, _, h, a, c = newmark_constants(sec, k)
+    z = np.asarray(z, dtype=float)
+    u = np.abs(z - 0.5 * L)  # distance from midspan
+    sign = np.where(z <= 0.5 * L, 1.0, -1.0)
+    M = 0.5 * q * z * (L - z)
+    N = c / a ** 2 * (M - q / a ** 2 * (1.0 - _cosh_ratio(a, u, 0.5 * L)))
+    s = c / (k * a * a) * (q * (0.5 * L - z) - sign * q / a * _sinh_ratio(a, u, 0.5 * L))
+    x = 0.5 * a * L
+    one_minus_sech = 2.0 * np.sinh(0.5 * x) ** 2 / np.cosh(x) if x < 300 else 1.0
+    v = 5 * q * L ** 4 / (384 * ei0) - h * c / (ei0 * a * a) * (
+        5 * q * L ** 4 / 384 - q * L * L / (8 * a * a) + q / a ** 4 * one_minus_sech)
+    return v, s, N
+
+
+def newmark_frequencies(sec, k: float, L: float, n_modes: int,
+                        mass_per_length: float) -> np.ndarray:
+    """Vertical bending frequencies [Hz] of modes 1..n_modes of a simply supported span (no
+    axial or rotary inertia):
+    EI_eff,n = EI0 + (EI_inf - EI0) / (1 + (1 + beta)(n pi)^2 / (alpha L)^2) (DESIGN 6),
+    f_n = (n pi / L)^2 sqrt(EI_eff,n / m) / (2 pi).
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Layer data (see :func:`newmark_constants`).
+    k : float
+        Connection stiffness [N/m^2], > 0.
+    L : float
+        Span [m].
+    n_modes : int
+        Number of modes, >= 1.
+    mass_per_length : float
+        Mass per unit length [kg/m].
+    """
+    ea_star, ei0, ei_inf, h, a, _ = newmark_constants(sec, k)
+    beta = ea_star * h * h / ei0
+    n = np.arange(1, n_modes + 1)
+    aL = a * L
+    ei_eff = ei0 + (ei_inf - ei0) / (1 + (1 + beta) * (n * np.pi) ** 2 / aL ** 2)
+    return (n * np.pi / L) ** 2 * np.sqrt(ei_eff / mass_per_length) / (2 * np.pi)
+
+
+def euler_bernoulli_frequencies(EI: float, L: float, n_modes: int,
+                                mass_per_length: float) -> np.ndarray:
+    """Bending frequencies [Hz] of a simply supported Euler-Bernoulli span,
+    f_n = (n pi / L)^2 sqrt(EI / m) / (2 pi): the k -> 0 (EI0) and k -> inf (EI_inf) limits
+    of :func:`newmark_frequencies`. EI [N m^2], L [m], mass_per_length [kg/m]."""
+    n = np.arange(1, n_modes + 1)
+    return (n * np.pi / L) ** 2 * np.sqrt(EI / mass_per_length) / (2 * np.pi)
+
+
+def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> float:
+    """Midspan twist [rad] under a midspan torque, fork supports, warping free, from
+    Benscoter's equations solved on the half span with scipy's ``solve_bvp``.
+
+    Energy per unit length
+      1/2 [GJ theta'^2 + EIe theta''^2 + sum_r (EIw_r beta_r'^2 + GIs_r (theta' - beta_r)^2)].
+    Half span: torque T/2 = GJ th' + sum GIs_r (th' - b_r) - EIe th'''; EIw_r b_r'' =
+    -GIs_r (th' - b_r); th(0) = 0, b_r'(0) = 0 (no bimoment), [EIe: th''(0) = 0,
+    th'(L/2) = 0], b_r(L/2) = 0 (antisymmetry).
+
+    Parameters
+    ----------
+    layers : sequence of LayerProperties
+        The two layers (G [Pa], E [Pa], J [m^4], Is [m^4], Iw [m^6], Iw > 0).
+    T : float
+        Torque at midspan [N m].
+    L : float
+        Span [m].
+    EIe : float
+        Extra warping-like stiffness multiplying theta''^2 [N m^4] (default 0).
+
+    Raises
+    ------
+    RuntimeError
+        If ``solve_bvp`` does not converge.
+    """
+    GJ = sum(l.material.G * l.J for l in layers)
+    GIs = [l.material.G * l.Is for l in layers]
+    EIw = [l.material.E * l.Iw for l in layers]
+    zz = np.linspace(0.0, 0.5 * L, 3001)
+    if EIe == 0.0:
+        def f(z, y):
+            th, b1, db1, b2, db2 = y
+            dth = (0.5 * T + GIs[0] * b1 + GIs[1] * b2) / (GJ + GIs[0] + GIs[1])
+            return np.vstack([dth, db1, -GIs[0] * (dth - b1) / EIw[0], db2,
+                              -GIs[1] * (dth - b2) / EIw[1]])
+
+        def bc(a, b):
+            return np.array([a[0], a[2], a[4], b[1], b[3]])
+        y0 = np.zeros((5, zz.size))
+    else:
+        def f(z, y):
+            th, dth, d2th, b1, db1, b2, db2 = y
+            d3th = (GJ * dth + GIs[0] * (dth - b1) + GIs[1] * (dth - b2) - 0.5 * T) / EIe
+            return np.vstack([dth, d2th, d3th, db1, -GIs[0] * (dth - b1) / EIw[0], db2,
+                              -GIs[1] * (dth - b2) / EIw[1]])
+
+        def bc(a, b):
+            return np.array([a[0], a[2], a[4], a[6], b[1], b[3], b[5]])
+        y0 = np.zeros((7, zz.size))
+    sol = solve_bvp(f, bc, zz, y0, tol=1e-10, max_nodes=500000)
+    if not sol.success:
+        raise RuntimeError(f"benscoter_twist: solve_bvp did not converge: {sol.message}")
+    return float(sol.sol(0.5 * L)[0])
+
+
+def general_section(Iw: float = 0.0, xs: float = 0.0, ys_equal: bool = False,
+                    Is: tuple = (1.1e-2, 2.9e-3)):
+    """Two symmetric layers given directly (a general section), the input of the torsion
+    oracles.  With ``ys_equal`` both shear centres sit at one height, so the twist does not
+    bend the layers laterally.
+
+    Parameters
+    ----------
+    Iw : float
+        Warping constant of the steel [m^6]; the slab gets 0.3 Iw.
+    xs : float
+        Lateral shear-centre position of both layers [m] (centroids at x = 0).
+    ys_equal : bool
+        Both shear centres at y = 1.0 m (else 1.45 m and 0.60 m).
+    Is : (float, float)
+        Warping-shear constants of slab and steel [m^4].
+    """
+    conc = Material(E=3.45e10, nu=0.2, rho=2600.0)
+    steel = Material(E=2.06e11, nu=0.3, rho=7850.0)
+    y_s1, y_s2 = (1.0, 1.0) if ys_equal else (1.45, 0.60)
+    c = LayerProperties(material=conc, A=0.255, Ix=1.9e-3, Iy=1.5e-2, J=6.0e-3, Iw=Iw * 0.3,
+                        Is=Is[0], Ip=1.7e-2, xc=0.0, yc=1.45, xs=xs, ys=y_s1)
+    s = LayerProperties(material=steel, A=0.078, Ix=2.1e-2, Iy=9.3e-3, J=1.9e-2, Iw=Iw,
+                        Is=Is[1], Ip=3.0e-2, xc=0.0, yc=0.62, xs=xs, ys=y_s2)
+    return CompositeSection(concrete=c, steel=s)
+
+
+def vertical_mode_indices(modes, L: float, count: int = 3, min_mac: float = 0.99) -> list:
+    """Indices of the modes whose vertical shape is the exact simply supported shape
+    sin(n pi z / L), n = 1..count, picked by the shape itself (modal assurance criterion on
+    121 stations), not by the package's classification.
+
+    Parameters
+    ----------
+    modes : Modes
+        The package's modes (``frequencies`` and ``field(i, z, "v")`` are read).
+    L : float
+        Span [m].
+    count : int
+        How many vertical modes.
+    min_mac : float
+        Least modal assurance criterion accepted, in (0, 1].
+
+    Raises
+    ------
+    RuntimeError
+        If no mode reaches ``min_mac`` for some n.
+    """
+    zs = np.linspace(0.0, L, 121)
+    out = []
+    for n in range(1, count + 1):
+        ref = np.sin(n * np.pi * zs / L)
+        best, best_mac = None, 0.0
+        for i in range(len(modes.frequencies)):
+            v = modes.field(i, zs, "v")
+            nv = np.linalg.norm(v)
+            if nv == 0.0:
+                continue
+            mac = abs(v @ ref) / (nv * np.linalg.norm(ref))
+            if mac > best_mac:
+                best, best_mac = i, mac
+        if best_mac <= min_mac:
+            raise RuntimeError(f"vertical_mode_indices: no mode like sin({n} pi z/L): "
+                               f"best MAC {best_mac:.4f} <= min_mac {min_mac}")
+        out.append(best)
+    return out
