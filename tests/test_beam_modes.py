@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.verification.oracles import (newmark_constants, newmark_frequencies,
-                                           vertical_mode_indices)
+from monoslip.verification.oracles import (euler_bernoulli_frequencies, newmark_constants,
+                                           newmark_frequencies, vertical_mode_indices)
 
 L = 30.0
 SEC = ms.CompositeSection.reference()
@@ -75,11 +75,10 @@ def test_frequency_limits():
     Euler-Bernoulli beam, f_n with EI_inf.  At k = 1e-2 and 1e14 N/m^2 the closed form is
     within 1e-5 of its limit; tolerance 1e-5."""
     _, ei0, ei_inf, _, _, _ = newmark_constants(SEC, 1.0)
-    n = np.arange(1, 4)
     for k, ei in ((1e-2, ei0), (1e14, ei_inf)):
         m = beam(k, axial_inertia=False).modes(12)
         idx = vertical_modes(m)
-        f = (n * np.pi / L) ** 2 * np.sqrt(ei / SEC.mass_per_length) / (2 * np.pi)
+        f = euler_bernoulli_frequencies(ei, L, 3, SEC.mass_per_length)
         assert np.allclose(m.frequencies[idx], f, rtol=1e-5, atol=0.0), (k, m.frequencies[idx], f)
 
 
