@@ -120,6 +120,9 @@ def _verify(args) -> int:
         print(f"wrote {Path(args.out) / 'verification.md'}, "
               f"{Path(args.out) / 'verification.json'} and {len(report.convergences)} "
               f"figures in {Path(args.out) / 'figures'}")
+    if not report.checks:
+        print("monoslip verify: no check ran", file=sys.stderr)
+        return 1
     if not report.passed:
         print(f"monoslip verify: {len(report.failures)} check(s) FAILED", file=sys.stderr)
         return 1
