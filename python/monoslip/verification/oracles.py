@@ -137,27 +137,9 @@ def newmark_point_design(sec, k: float, L: float, P: float) -> float:
 def newmark_uniform(sec, k: float, L: float, q: float, z):
     """Simply supported span under a uniform load (derivation: :func:`newmark_constants`).
 
-    Parameters
-    ----------
-    sec : CompositeSection
-        Layer data (see :func:`newmark_constants`).
-    k : float
-        Connection stiffness [N/m^2], > 0.
-    L : float
-        Span [m].
-    q : float
-        Downward magnitude of the load [N/m].
-    z : array_like
-        Stations [m], 0 <= z <= L.
-
-    Returns
-    -------
-    v_mid : float
-        Midspan deflection, downward positive [m].
-    s : ndarray
-        Slip at ``z`` [m].
-    N : ndarray
-        Tension in the steel at ``z`` [N].
+    Parameters and returns as :func:`newmark_point`, with ``q`` the downward magnitude of
+    the uniform load [N/m] in place of ``P``: (v_mid downward [m], slip s(z) [m], steel
+    tension N(z) [N]).
     """
     _, ei0, _, h, a, c = newmark_constants(sec, k)
     z = np.asarray(z, dtype=float)
