@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from conftest import newmark_constants, newmark_frequencies
+from monoslip.verification.oracles import (euler_bernoulli_frequencies, newmark_constants,
+                                           newmark_frequencies, vertical_mode_indices)
 
 L = 30.0
 SEC = ms.CompositeSection.reference()
@@ -19,23 +20,9 @@ def beam(k, n=30, **kw):
 
 
 def vertical_modes(modes, count=3, min_mac=0.99):
-    """Indices of the modes whose vertical shape is sin(n pi z / L), n = 1..count, picked by
-    the shape itself (modal assurance criterion), not by the package's classification."""
-    out = []
-    for n in range(1, count + 1):
-        ref = np.sin(n * np.pi * ZS / L)
-        best, best_mac = None, 0.0
-        for i in range(len(modes.frequencies)):
-            v = modes.field(i, ZS, "v")
-            nv = np.linalg.norm(v)
-            if nv == 0.0:
-                continue
-            mac = abs(v @ ref) / (nv * np.linalg.norm(ref))
-            if mac > best_mac:
-                best, best_mac = i, mac
-        assert best_mac > min_mac, (n, best_mac)
-        out.append(best)
-    return out
+    """Indices of the modes shaped sin(n pi z / L), n = 1..count (by MAC, not by the
+    package's classification)."""
+    return vertical_mode_indices(modes, L, count, min_mac)
 
 
 def test_vertical_frequencies_match_closed_form():
@@ -88,11 +75,10 @@ def test_frequency_limits():
     Euler-Bernoulli beam, f_n with EI_inf.  At k = 1e-2 and 1e14 N/m^2 the closed form is
     within 1e-5 of its limit; tolerance 1e-5."""
     _, ei0, ei_inf, _, _, _ = newmark_constants(SEC, 1.0)
-    n = np.arange(1, 4)
     for k, ei in ((1e-2, ei0), (1e14, ei_inf)):
         m = beam(k, axial_inertia=False).modes(12)
         idx = vertical_modes(m)
-        f = (n * np.pi / L) ** 2 * np.sqrt(ei / SEC.mass_per_length) / (2 * np.pi)
+        f = euler_bernoulli_frequencies(ei, L, 3, SEC.mass_per_length)
         assert np.allclose(m.frequencies[idx], f, rtol=1e-5, atol=0.0), (k, m.frequencies[idx], f)
 
 
