@@ -193,13 +193,6 @@ def _doc_rows() -> dict:
 # A stated range: a bound (>, >=, <, <=), an interval [a, b) / (a, b], a count a..b, or a
 # set of choices ('a' or 'b').
 _RANGE = re.compile(r"[<>]=?|[\[(].*,.*[\])]|\d\.\.\d|\bor\b")
-# Numeric keys whose KEYS help text states no range yet; fixing them is a change to
-# python/monoslip/scenario_file.py (code, not a docstring).  The test fails once this set is
-# stale in either direction.
-RANGE_NOT_IN_KEYS = {("run", "speed_kmh"), ("run", "approach"), ("run", "floor_height"),
-                     ("sweep", "stiffness")}
-
-
 def test_scenario_file_doc_lists_every_key_with_unit_and_default():
     rows = _doc_rows()
     for section, keys in scenario_file.KEYS.items():
@@ -221,7 +214,7 @@ def test_scenario_file_doc_states_the_range_of_numeric_keys():
                                       and not isinstance(key.default, bool))
         if numeric and not _RANGE.search(meaning):
             missing.add((section, name))
-    assert missing == RANGE_NOT_IN_KEYS
+    assert not missing, f"numeric keys without a range in their help: {sorted(missing)}"
 
 
 # -- docs/guide.md --------------------------------------------------------------------------
