@@ -108,3 +108,32 @@ def test_bad_family_is_refused(capsys):
         verify(quick=True, families=["statics"])
     assert cli.main(["verify", "--quick", "--family", "statics"]) == 2
     assert "families" in capsys.readouterr().err
+
+
+def test_committed_report_is_current(quick_report):
+    """docs/verification.md is regenerated when numbers change: every quick row that the
+    committed full report also holds (same family, case and quantity) agrees with it to 5 % of
+    its tolerance — far above rounding differences between machines, far below a change a
+    user could see. Regenerate with ``monoslip verify --out docs``."""
+    import pathlib
+
+    committed_path = pathlib.Path(__file__).parents[1] / "docs" / "verification.json"
+    committed = json.loads(committed_path.read_text())
+    assert committed["passed"] is True and committed["quick"] is False
+    rows = {(c["family"], c["case"], c["quantity"]): c for c in committed["checks"]}
+    report, _ = quick_report
+    shared = [c for c in report.checks if (c.family, c.case, c.quantity) in rows]
+    # the quick cases are subsets of the full sweeps; a few rows (seed counts, run lengths)
+    # are quick-only by construction
+    assert len(shared) >= 0.85 * len(report.checks)
+    stale = []
+    for c in shared:
+        old = rows[(c.family, c.case, c.quantity)]["computed"]
+        scale = 1.0 if c.mode == "abs" else abs(c.scale if c.scale is not None else c.reference)
+        if not abs(c.computed - float(old)) <= 0.05 * c.tol * scale:
+            stale.append(f"{c.family} | {c.case} | {c.quantity}: now {c.computed!r}, "
+                         f"committed {old!r}")
+    assert not stale, "docs/verification.md is stale (monoslip verify --out docs):\n" + \
+        "\n".join(stale)
+    md = committed_path.with_suffix(".md").read_text()
+    assert f"{len(committed['checks'])} checks" in md and "**PASS**" in md

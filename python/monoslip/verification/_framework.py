@@ -279,7 +279,8 @@ class VerificationReport:
                "## Largest errors relative to their tolerance", "",
                "| family | case | quantity | error | tol |", "|---|---|---|---|---|"]
         for c in self.worst(8):
-            out.append(f"| {c.family} | {c.case} | {c.quantity} | {_fmt_err(c)} | "
+            out.append(f"| {c.family} | {_cell(c.case)} | {_cell(c.quantity)} | "
+                       f"{_fmt_err(c)} | "
                        f"{_fmt_tol(c)} |")
         for fam in self.families():
             out += ["", f"## {fam}: {FAMILIES[fam]}", "",
@@ -289,7 +290,7 @@ class VerificationReport:
             for c in self.checks:
                 if c.family != fam:
                     continue
-                out.append(f"| {c.case} | {c.quantity} | {c.computed:.6g} | "
+                out.append(f"| {_cell(c.case)} | {_cell(c.quantity)} | {c.computed:.6g} | "
                            f"{c.reference:.6g} | {_fmt_err(c)} | {_fmt_tol(c)} | "
                            f"{'pass' if c.passed else '**FAIL**'} |")
                 if c.note and c.note not in notes:
@@ -333,6 +334,11 @@ class VerificationReport:
 
 def _ratio(c: Check) -> float:
     return c.error / c.tol
+
+
+def _cell(text: str) -> str:
+    """Text safe inside a Markdown table cell."""
+    return text.replace("|", "\\|")
 
 
 def _fmt_err(c: Check) -> str:

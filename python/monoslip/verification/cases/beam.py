@@ -29,12 +29,16 @@ SPEC = ("1e-3: the DESIGN 1.2 accuracy spec at 1 m elements (no slip locking), a
         "measured: deflections and frequencies < 1e-7, axial forces < 1e-4, slip up to 5e-4 "
         "(at the supports under a uniform load at k = 1e12, where the boundary layer "
         "1/alpha = 5 cm is finer than an element)")
+TIGHT = ("1e-6: deflections and frequencies converge at order 6 (mesh family) and measure "
+         "< 1e-7 at 1 m elements, so 1e-6 flags any change of the model long before the "
+         "1e-3 DESIGN 1.2 spec would")
 
 
 def _stiffnesses(quick: bool) -> np.ndarray:
     """Connection stiffnesses [N/m^2]: 13 log-spaced over the DESIGN 1.2 range 1e3..1e12, or
-    its ends and the reference connection in quick mode."""
-    return np.array([1e3, K_DESIGN, 1e12]) if quick else np.logspace(3, 12, 13)
+    its ends and the reference connection in quick mode (the full run includes them too)."""
+    return np.array([1e3, K_DESIGN, 1e12]) if quick else np.sort(
+        np.append(np.logspace(3, 12, 13), K_DESIGN))
 
 
 def _beam(k: float, lines: int = 1, n: int = 30, section=SEC, **kw) -> TrackBeam:
@@ -82,7 +86,7 @@ def _static_checks(load: str, k: float, lines: int) -> list:
         prof = "1e-3 (spec) over the whole span (no interior layer); error relative to the peak"
     return [
         Check("static", c, "midspan deflection, downward [m]", -st.deflection(0.5 * L), v,
-              1e-3, note=SPEC),
+              1e-6, note=TIGHT),
         Check("static", c, "slip at the left support [m]", st.slip(0.0), s[0], 1e-3,
               note=SPEC),
         _worst("static", c, "slip [m]", st.slip(Z), s, 1e-3, prof, far),
@@ -138,7 +142,7 @@ def static_self_weight(quick: bool) -> list:
     note = SPEC + "; the reference carries the DESIGN 1.1 sign"
     return [
         Check("static", c, "midspan deflection (v, up positive) [m]", st.deflection(0.5 * L),
-              -v, 1e-3, note=note),
+              -v, 1e-6, note=TIGHT + "; the reference carries the DESIGN 1.1 sign"),
         Check("static", c, "slip at the left support [m]", st.slip(0.0), s[0], 1e-3, note=note),
         Check("static", c, "slip at the right support [m]", st.slip(L), s[2], 1e-3, note=note),
         Check("static", c, "steel axial force at midspan [N]", st.axial_force(0.5 * L, "steel"),
@@ -167,8 +171,9 @@ def modal_frequencies(quick: bool) -> list:
                                             rotary_inertia=False), 3)
             c = f"k = {k:.1e} N/m^2, {lines} line{'s' if lines > 1 else ''}"
             out += [Check("modal", c, f"vertical frequency {n} [Hz]", f[n - 1], f_ref[n - 1],
-                          1e-3, note=SPEC + "; sin(n pi z/L) is the exact mode shape, and two "
-                                            "stud lines give the same vertical modes by symmetry")
+                          1e-6, note=TIGHT + "; sin(n pi z/L) is the exact mode shape, and "
+                                             "two stud lines give the same vertical modes by "
+                                             "symmetry")
                     for n in (1, 2, 3)]
     return out
 

@@ -343,6 +343,7 @@ def _order_checks(family, name, title, dts, err, expected, tol, note) -> list:
     pair = np.log(np.array(err[:-1]) / np.array(err[1:])) / np.log(
         np.array(dts[:-1]) / np.array(dts[1:]))
     worst = float(pair[np.argmax(np.abs(pair - expected))])
+    title = f"{title}, dt {dts[0]:.3g}..{dts[-1]:.3g} s ({len(dts)} steps)"
     return [Convergence(family, name, title, dts, err, "time step dt [s]", expected,
                         ylabel="rms error / peak"),
             Check(family, title, "observed order (least squares) [-]", observed_order(dts, err),

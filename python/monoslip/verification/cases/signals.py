@@ -199,10 +199,11 @@ def irregularity_interpolation(quick: bool) -> list:
                        "grid spacing dz [m]", 3.0,
                        ylabel="max slope error / slope amplitude [-]")]
     note = "asymptotic orders 4 (value) and 3 (slope); 0.3 for the pre-asymptotic range"
-    out.append(Check("irregularity", "sine profile, dz = lambda/10 ... lambda/40",
+    grid = f"sine profile, dz = lambda/10 ... lambda/40 ({len(dzs)} grids)"
+    out.append(Check("irregularity", grid,
                      "observed order, value [-]", observed_order(dzs, ev), 4.0, 0.3,
                      mode="abs", note=note))
-    out.append(Check("irregularity", "sine profile, dz = lambda/10 ... lambda/40",
+    out.append(Check("irregularity", grid,
                      "observed order, slope [-]", observed_order(dzs, es), 3.0, 0.3,
                      mode="abs", note=note))
     return out
