@@ -809,8 +809,8 @@ static const char *stepper_error_text(int status)
         return "a factorisation failed (LAPACK info %d): the effective matrix is singular or "
                "not positive definite";
     case MS_STEP_BLOWUP:
-        return "the solution became non-finite at step %d: the run is unstable (time step "
-               "too large for the chosen integrator, or absurd parameters)";
+        return "the solution blew up at step %d: the run is unstable (time step too large "
+               "for the chosen integrator, or absurd parameters)";
     case MS_STEP_CYCLING:
         return "the set of tyres in contact did not settle at step %d";
     case MS_STEP_NOT_OFF_BEAM:
@@ -828,6 +828,45 @@ static int set_stepper_error(int status, int detail)
     else
         PyErr_Format(status == MS_STEP_LAPACK ? PyExc_ArithmeticError : PyExc_RuntimeError,
                      stepper_error_text(status), detail);
+    return -1;
+}
+
+/* RuntimeError naming the step, the time and the quantity that left the run guard's bounds
+ * (non-finite, or a runaway past ms_blowup.bound), with the same facts as attributes step,
+ * time [s], quantity (name), index, value and bound for the Python layer. */
+static int set_blowup_error(const ms_stepper *st)
+{
+    static const char *const names[MS_Q_COUNT] = {
+        "beam displacement",    "beam velocity",    "beam acceleration",
+        "modal coordinate",     "modal velocity",   "modal acceleration",
+        "vehicle displacement", "vehicle velocity", "vehicle acceleration"};
+    static const char *const what[MS_Q_COUNT] = {"free DOF", "free DOF", "free DOF", "mode", "mode",
+                                                 "mode",     "DOF",      "DOF",      "DOF"};
+    ms_blowup b;
+    ms_stepper_get_blowup(st, &b);
+    const int q = b.quantity >= 0 && b.quantity < MS_Q_COUNT ? b.quantity : 0;
+    char msg[512];
+    PyOS_snprintf(msg, sizeof msg,
+                  "the solution blew up at step %lld (t = %.6g s): %s, %s %d, = %.6g is %s "
+                  "(guard bound |x| <= %.3g): the run is unstable (time step too large for the "
+                  "chosen integrator, or absurd parameters)",
+                  (long long)b.step, b.t, names[q], what[q], b.index, b.value,
+                  isfinite(b.value) ? "a runaway" : "non-finite", b.bound);
+    PyObject *exc = PyObject_CallFunction(PyExc_RuntimeError, "s", msg);
+    if (!exc)
+        return -1;
+    PyObject *attrs =
+        Py_BuildValue("{sLsdsssisdsd}", "step", (long long)b.step, "time", b.t, "quantity",
+                      names[q], "index", b.index, "value", b.value, "bound", b.bound);
+    PyObject *key, *value;
+    Py_ssize_t pos = 0;
+    int err = attrs == NULL;
+    while (!err && PyDict_Next(attrs, &pos, &key, &value))
+        err = PyObject_SetAttr(exc, key, value);
+    Py_XDECREF(attrs);
+    if (!err)
+        PyErr_SetObject(PyExc_RuntimeError, exc);
+    Py_DECREF(exc);
     return -1;
 }
 
@@ -1246,6 +1285,10 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
     status = ms_stepper_run(self->st, n_steps, &out, &detail);
     Py_END_ALLOW_THREADS;
     self->busy = 0;
+    if (status == MS_STEP_BLOWUP) {
+        set_blowup_error(self->st);
+        goto fail;
+    }
     if (status != MS_STEP_OK) {
         set_stepper_error(status, detail);
         goto fail;

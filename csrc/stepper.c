@@ -1,6 +1,7 @@
 /* Coupled train-beam stepper (see stepper.h for the method). */
 #include "stepper.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +11,7 @@
 
 #define MAX_ACTIVE_SET_ITER 50
 #define RESYNC_STEPS 16
+#define GUARD_STEPS 64 /* steps between full scans of the state by the run guard */
 
 /* A tyre's beam rows compressed to the free DOFs they touch. */
 typedef struct {
@@ -81,6 +83,9 @@ struct ms_stepper {
     double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
     double *T;                   /* nt x nb: compliance columns of the channels */
     double *rkhat;               /* 1 / khat */
+    double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
+    double bound_q;              /* run guard: largest |displacement| [m or rad] */
+    ms_blowup blowup;            /* what stopped the last run with MS_STEP_BLOWUP */
 };
 
 static int solve_active_set(ms_stepper *st, double t1, ms_stepper_output *o, int64_t n,
@@ -124,19 +129,19 @@ void ms_stepper_free(ms_stepper *st)
     free(st->a_idx);
     free(st->a_val);
     double *arrays[] = {
-        st->Kb,   st->Mb,     st->Kfac,     st->elem_start, st->elem_length,  st->Mv,
-        st->Kv,   st->Cv,     st->Fv,       st->Kv_eff,     st->Kv_lu,        st->X,
-        st->W,    st->tyre,   st->A,        st->load,       st->prof_samples, st->qb,
-        st->vb,   st->ab,     st->qv,       st->vv,         st->av,           st->f,
-        st->Rb,   st->Rb2,    st->Rtot,     st->mq,         st->mv,           st->ma,
-        st->kq,   st->kv,     st->ka,       st->hvb,        st->hab,          st->tmpb,
-        st->Rv,   st->hvv,    st->hav,      st->qv0,        st->kappa,        st->ftil,
-        st->psi,  st->S,      st->H,        st->rhs,        st->prof_r,       st->prof_dr,
-        st->Fcur, st->Fprev,  st->Rv_extra, st->Phi,        st->w2,           st->khat,
-        st->cmod, st->eta,    st->deta,     st->ddeta,      st->heta_v,       st->heta_a,
-        st->eta0, st->fm,     st->fm_prev,  st->bPhi,       st->gPhi,         st->HR,
-        st->gcRF, st->sl_val, st->fk,       st->fr,         st->fr_prev,      st->T,
-        st->rkhat};
+        st->Kb,    st->Mb,     st->Kfac,     st->elem_start, st->elem_length,  st->Mv,
+        st->Kv,    st->Cv,     st->Fv,       st->Kv_eff,     st->Kv_lu,        st->X,
+        st->W,     st->tyre,   st->A,        st->load,       st->prof_samples, st->qb,
+        st->vb,    st->ab,     st->qv,       st->vv,         st->av,           st->f,
+        st->Rb,    st->Rb2,    st->Rtot,     st->mq,         st->mv,           st->ma,
+        st->kq,    st->kv,     st->ka,       st->hvb,        st->hab,          st->tmpb,
+        st->Rv,    st->hvv,    st->hav,      st->qv0,        st->kappa,        st->ftil,
+        st->psi,   st->S,      st->H,        st->rhs,        st->prof_r,       st->prof_dr,
+        st->Fcur,  st->Fprev,  st->Rv_extra, st->Phi,        st->w2,           st->khat,
+        st->cmod,  st->eta,    st->deta,     st->ddeta,      st->heta_v,       st->heta_a,
+        st->eta0,  st->fm,     st->fm_prev,  st->bPhi,       st->gPhi,         st->HR,
+        st->gcRF,  st->sl_val, st->fk,       st->fr,         st->fr_prev,      st->T,
+        st->rkhat, st->phimax};
     for (size_t i = 0; i < sizeof(arrays) / sizeof(arrays[0]); ++i)
         free(arrays[i]);
     free(st->Z);
@@ -683,6 +688,10 @@ int ms_stepper_create(const ms_stepper_desc *d, const ms_lapack *la, ms_stepper 
     st->Kfac = dup(NULL, band, &ok);
     st->elem_start = dup(d->elem_start, (size_t)d->n_elem, &ok);
     st->elem_length = dup(d->elem_length, (size_t)d->n_elem, &ok);
+    /* run guard bound: 1e3 x the beam length (see scan_state) */
+    st->bound_q = d->n_elem > 0 ? 1e3 * fabs(d->elem_start[d->n_elem - 1] +
+                                             d->elem_length[d->n_elem - 1] - d->elem_start[0])
+                                : HUGE_VAL;
     st->elem_dofs = xcalloc((size_t)d->n_elem * MS_ELEM_NDOF, sizeof(int64_t), &ok);
     st->elem_seg = xcalloc((size_t)d->n_elem, sizeof(int64_t), &ok);
     st->seg_range = xcalloc((size_t)d->n_seg * 2, sizeof(int64_t), &ok);
@@ -728,6 +737,7 @@ int ms_stepper_create(const ms_stepper_desc *d, const ms_lapack *la, ms_stepper 
     st->gPhi = dup(NULL, (size_t)nt * nm, &ok);
     st->HR = dup(NULL, (size_t)nt * nt, &ok);
     st->rkhat = dup(NULL, (size_t)nm, &ok);
+    st->phimax = dup(NULL, (size_t)nm, &ok);
     st->sl_val = dup(NULL, (size_t)(d->nl + nt) * MS_ELEM_NDOF, &ok);
     st->sl_idx = xcalloc((size_t)(d->nl + nt) * MS_ELEM_NDOF, sizeof(int), &ok);
     st->dof_seg = xcalloc((size_t)nb, sizeof(int), &ok);
@@ -781,8 +791,10 @@ int ms_stepper_create(const ms_stepper_desc *d, const ms_lapack *la, ms_stepper 
         goto fail;
     /* modal data: Phi (nb x nm), Khat and damping per mode */
     for (int k = 0; k < nm; ++k) {
-        for (int i = 0; i < nb; ++i)
+        for (int i = 0; i < nb; ++i) {
             st->Phi[(size_t)i * nm + k] = d->modes[(size_t)k * nb + i];
+            st->phimax[k] = fmax(st->phimax[k], fabs(d->modes[(size_t)k * nb + i]));
+        }
         st->w2[k] = d->omega2[k];
         st->cmod[k] = st->a0 + st->a1 * st->w2[k];
         st->khat[k] = (1.0 + st->c1 * st->a1) * st->w2[k] + st->c2e + st->c1 * st->a0;
@@ -1558,6 +1570,55 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
     return status;
 }
 
+/* Run guard: every entry of the state must be finite and bounded.  Displacements and
+ * rotations [m, rad] by 1e3 x the beam length (a physical deflection is below 1e-2 of it,
+ * a rotation below 1 rad, so the bound is ~1e5 times any real state yet 1e190 times below
+ * the 1e200s a runaway would write); velocities by that bound / dt and accelerations by
+ * bound / dt^2 (the same displacement in one step).  A modal coordinate eta_k is bounded
+ * through its largest mode-shape entry: |eta_k| max_i |Phi_ik| <= bound.  Returns 1 and
+ * fills st->blowup with the first offending entry. */
+static int scan_state(ms_stepper *st, int64_t n)
+{
+    const int modal = st->method == MS_METHOD_MODAL;
+    const double bq = st->bound_q, bv = bq / st->dt, ba = bq / (st->dt * st->dt);
+    const struct {
+        const double *x;
+        int n;
+        const double *scale;
+        int quantity;
+        double bound;
+    } blk[] = {
+        {modal ? st->eta : st->qb, modal ? st->nm : st->nb, modal ? st->phimax : NULL,
+         modal ? MS_Q_MODAL_DISP : MS_Q_BEAM_DISP, bq},
+        {modal ? st->deta : st->vb, modal ? st->nm : st->nb, modal ? st->phimax : NULL,
+         modal ? MS_Q_MODAL_VEL : MS_Q_BEAM_VEL, bv},
+        {modal ? st->ddeta : st->ab, modal ? st->nm : st->nb, modal ? st->phimax : NULL,
+         modal ? MS_Q_MODAL_ACC : MS_Q_BEAM_ACC, ba},
+        {st->qv, st->nv, NULL, MS_Q_VEH_DISP, bq},
+        {st->vv, st->nv, NULL, MS_Q_VEH_VEL, bv},
+        {st->av, st->nv, NULL, MS_Q_VEH_ACC, ba},
+    };
+    for (size_t b = 0; b < sizeof(blk) / sizeof(blk[0]); ++b)
+        for (int i = 0; i < blk[b].n; ++i) {
+            const double s = blk[b].scale ? blk[b].scale[i] : 1.0;
+            if (!(fabs(blk[b].x[i]) * s <= blk[b].bound)) {
+                st->blowup = (ms_blowup){.step = n,
+                                         .t = st->t,
+                                         .quantity = blk[b].quantity,
+                                         .index = i,
+                                         .value = blk[b].x[i],
+                                         .bound = s > 0.0 ? blk[b].bound / s : blk[b].bound};
+                return 1;
+            }
+        }
+    return 0;
+}
+
+void ms_stepper_get_blowup(const ms_stepper *st, ms_blowup *b)
+{
+    *b = st->blowup;
+}
+
 static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int64_t *k_outp,
                      int *detail)
 {
@@ -1675,12 +1736,14 @@ static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int6
             }
         }
         st->t = t1;
-        /* guard: a non-finite state stops the run with the step index */
-        const int bad_beam = modal ? !isfinite(st->eta[nm - 1] + st->ddeta[0])
-                                   : !isfinite(st->qb[nb - 1]) ||
-                                         (n % 64 == 0 && !isfinite(st->ab[0] + st->vb[nb / 2]));
-        if (bad_beam || (nv > 0 && !isfinite(st->qv[nv - 1]))) {
-            *detail = (int)n;
+        /* guard: a few entries every step, the whole state every GUARD_STEPS steps */
+        const double bq = st->bound_q;
+        const int cheap_bad =
+            (modal ? !(fabs(st->eta[nm - 1]) * st->phimax[nm - 1] <= bq) || !isfinite(st->ddeta[0])
+                   : !(fabs(st->qb[nb - 1]) <= bq)) ||
+            (nv > 0 && !(fabs(st->qv[nv - 1]) <= bq));
+        if ((cheap_bad || n % GUARD_STEPS == 0) && scan_state(st, n)) {
+            *detail = (int)(n > INT_MAX ? INT_MAX : n);
             return MS_STEP_BLOWUP;
         }
         if (n % o->decimate == 0)

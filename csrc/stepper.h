@@ -153,6 +153,32 @@ double ms_stepper_time(const ms_stepper *st);
 void ms_stepper_state(const ms_stepper *st, double *qb, double *vb, double *ab, double *qv,
                       double *vv, double *av, double *f);
 void ms_stepper_get_stats(const ms_stepper *st, ms_stepper_stats *s);
+
+/* Quantities the run guard names: beam (exact, partitioned, quasi-static), modal coordinates
+ * (modal method) and vehicle DOFs, each as displacement, velocity and acceleration. */
+enum {
+    MS_Q_BEAM_DISP,
+    MS_Q_BEAM_VEL,
+    MS_Q_BEAM_ACC,
+    MS_Q_MODAL_DISP,
+    MS_Q_MODAL_VEL,
+    MS_Q_MODAL_ACC,
+    MS_Q_VEH_DISP,
+    MS_Q_VEH_VEL,
+    MS_Q_VEH_ACC,
+    MS_Q_COUNT
+};
+
+/* What stopped the last run with MS_STEP_BLOWUP: step of that run, time [s], quantity
+ * (MS_Q_*), its index (free beam DOF, mode or vehicle DOF), its value and the bound. */
+typedef struct {
+    int64_t step;
+    double t;
+    int quantity, index;
+    double value, bound;
+} ms_blowup;
+
+void ms_stepper_get_blowup(const ms_stepper *st, ms_blowup *b);
 /* Replace the velocities (displacements and accelerations are kept): releases the model from
  * a perturbed state.  Modal: the beam velocity is projected, eta' = Phi^T M v_b. */
 void ms_stepper_set_velocity(ms_stepper *st, const double *vb, const double *vv);
