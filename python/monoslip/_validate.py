@@ -1,25 +1,42 @@
 """Input checks shared by the public API: one function per rule, each raising an error that
-names the parameter, its unit and the allowed range."""
+names the parameter, its unit and the allowed range.
+
+Every public constructor and function validates through these helpers (and nothing else), so
+that one concept (a finite real in a range, an integer count, a vector, a band, a seed, ...)
+is checked and worded in one place.  The messages read ``<name> [<unit>] ...`` so that a
+caller can always find the parameter and its unit in the text.
+"""
 from __future__ import annotations
 
 import math
 from numbers import Integral, Real
+from typing import Sequence
 
 import numpy as np
+
+_REAL_TYPES = (Real, np.floating, np.integer)
+
+
+def _rule(low: float, high: float, low_open: bool, high_open: bool) -> str:
+    parts = []
+    if low > -math.inf:
+        parts.append(f"{'>' if low_open else '>='} {low:g}")
+    if high < math.inf:
+        parts.append(f"{'<' if high_open else '<='} {high:g}")
+    return "finite" + "".join(f" and {p}" for p in parts)
 
 
 def real(name: str, value, unit: str, *, low: float = -math.inf, high: float = math.inf,
          low_open: bool = False, high_open: bool = False) -> float:
     """Return ``value`` as a float after checking it is a finite real in the given range."""
-    if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
-        raise TypeError(f"{name} must be a real number [{unit}], got {type(value).__name__}")
+    if isinstance(value, bool) or not isinstance(value, _REAL_TYPES):
+        raise TypeError(f"{name} [{unit}] must be a real number, got {type(value).__name__}")
     v = float(value)
     lo_ok = v > low if low_open else v >= low
     hi_ok = v < high if high_open else v <= high
     if not math.isfinite(v) or not (lo_ok and hi_ok):
-        lo = f"({low}" if low_open else f"[{low}"
-        hi = f"{high})" if high_open else f"{high}]"
-        raise ValueError(f"{name} = {value!r} {unit} is outside the allowed range {lo}, {hi} {unit}")
+        raise ValueError(f"{name} [{unit}] = {value!r} is outside the allowed range: must be "
+                         f"{_rule(low, high, low_open, high_open)} {unit}")
     return v
 
 
@@ -33,37 +50,159 @@ def nonnegative(name: str, value, unit: str) -> float:
     return real(name, value, unit, low=0.0)
 
 
+def optional_real(name: str, value, unit: str, **bounds) -> float | None:
+    """None, or a finite real in the range of :func:`real`."""
+    return None if value is None else real(name, value, unit, **bounds)
+
+
 def integer(name: str, value, *, low: int, high: int | None = None) -> int:
     """An integer in [low, high]."""
     if isinstance(value, bool) or not isinstance(value, (Integral, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+        raise TypeError(f"{name} [-] must be an integer, got {type(value).__name__}")
     v = int(value)
     if v < low or (high is not None and v > high):
         rng = f"[{low}, {high}]" if high is not None else f">= {low}"
-        raise ValueError(f"{name} = {v} is outside the allowed range {rng}")
+        raise ValueError(f"{name} [-] = {v} is outside the allowed range {rng}")
     return v
 
 
+def seed(name: str, value) -> int:
+    """A seed of ``numpy.random.default_rng``: a non-negative integer (ValueError otherwise,
+    whatever the type, since a seed is a value rather than a quantity)."""
+    if isinstance(value, bool) or not isinstance(value, (Integral, np.integer)) or value < 0:
+        raise ValueError(f"{name} [-] must be a non-negative integer, got "
+                         f"{type(value).__name__} {value!r}")
+    return int(value)
+
+
+def boolean(name: str, value) -> bool:
+    """A bool (Python or NumPy)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a bool, got {type(value).__name__}")
+    return bool(value)
+
+
+def instance(name: str, value, types, what: str, *, optional: bool = False):
+    """An instance of ``types`` (or None when ``optional``)."""
+    if optional and value is None:
+        return None
+    if not isinstance(value, types):
+        raise TypeError(f"{name} must be {what}{' or None' if optional else ''}, got "
+                        f"{type(value).__name__}")
+    return value
+
+
+def vector(name: str, value: Sequence[float], n: int, unit: str) -> tuple[float, ...]:
+    """A sequence of ``n`` finite reals, returned as a tuple of floats."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} [{unit}] must be a sequence of {n} numbers, got str")
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise TypeError(f"{name} [{unit}] must be a sequence of {n} numbers, got "
+                        f"{type(value).__name__}") from None
+    if len(items) != n:
+        raise ValueError(f"{name} [{unit}] must have {n} components, got {len(items)}")
+    return tuple(real(f"{name}[{i}]", x, unit) for i, x in enumerate(items))
+
+
+def band(name: str, value, unit: str) -> tuple[float, float]:
+    """A pair (low, high) with 0 < low < high."""
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} [{unit}] must be a pair (low, high)") from None
+    lo = real(f"{name}[0]", lo, unit)
+    hi = real(f"{name}[1]", hi, unit)
+    if not 0.0 < lo < hi:
+        raise ValueError(f"{name} [{unit}] = ({lo:g}, {hi:g}) is an empty band: need "
+                         f"0 < low < high")
+    return lo, hi
+
+
 def real_array(name: str, value, unit: str, *, ndim: int | None = None,
-               low: float = -math.inf, low_open: bool = False) -> np.ndarray:
-    """A finite float64 array (copy), optionally of fixed dimension and bounded below."""
+               low: float = -math.inf, low_open: bool = False, min_len: int = 0,
+               increasing: bool = False) -> np.ndarray:
+    """A finite float64 array (copy), optionally of fixed dimension, at least ``min_len``
+    long along its first axis, bounded below and (1-D) strictly increasing."""
     try:
         a = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of real numbers [{unit}]") from exc
+        raise TypeError(f"{name} [{unit}] must be an array of real numbers") from exc
     if ndim is not None and a.ndim != ndim:
-        raise ValueError(f"{name} must be {ndim}-dimensional [{unit}], got shape {a.shape}")
+        raise ValueError(f"{name} [{unit}] must be a {ndim}-D array, got shape {a.shape}")
+    if min_len and (a.ndim == 0 or a.shape[0] < min_len):
+        raise ValueError(f"{name} [{unit}] must have at least {min_len} samples, got "
+                         f"{a.size if a.ndim else 0}")
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite [{unit}]")
+        raise ValueError(f"{name} [{unit}] must be finite (no NaN or inf)")
     bad = (a <= low) if low_open else (a < low)
     if np.any(bad):
         op = ">" if low_open else ">="
-        raise ValueError(f"{name} must be {op} {low} {unit}, got {a[bad].ravel()[0]!r}")
+        raise ValueError(f"{name} [{unit}] must be {op} {low:g}, got {a[bad].ravel()[0]!r}")
+    if increasing and np.any(np.diff(a) <= 0):
+        raise ValueError(f"{name} [{unit}] must be strictly increasing")
     return a
 
 
 def choice(name: str, value, allowed) -> object:
     """One of a fixed set of values."""
-    if value not in allowed:
+    try:
+        ok = value in allowed
+    except TypeError:  # an unhashable value looked up in a dict or set
+        ok = False
+    if not ok:
         raise ValueError(f"{name} = {value!r} is not one of {sorted(map(str, allowed))}")
     return value
+
+
+def fields(obj, names: Sequence[str], unit: str, rule=real, prefix: str | None = None) -> None:
+    """Check the named fields of a (frozen) dataclass with ``rule`` and store the converted
+    values; the error names ``<Class>.<field>`` (or ``<prefix>.<field>``)."""
+    p = type(obj).__name__ if prefix is None else prefix
+    for a in names:
+        object.__setattr__(obj, a, rule(f"{p}.{a}", getattr(obj, a), unit))
+
+
+# ---- named rules shared by several entry points ---------------------------------------------
+# A parameter that several public objects take (Scenario and ScenarioSpec, TrackBeam and
+# ScenarioSpec, Irregularity and ScenarioSpec, ...) has its rule here once; each of them calls
+# ``param(key, value, name)``.  key -> (helper, unit, bounds).
+PARAMS: dict = {
+    "speed": (real, "m/s", dict(low=0.0, high=300.0, low_open=True)),
+    "dt": (real, "s", dict(low=0.0, high=0.05, low_open=True)),
+    "tail": (real, "s", dict(low=0.0)),
+    "gamma": (real, "-", dict(low=0.5, high=1.0)),
+    "decimate": (integer, None, dict(low=1)),
+    "g": (real, "m/s^2", dict(low=0.0)),
+    "floor_height": (real, "m", dict(low=0.0, high=5.0)),
+    "tol": (real, "-", dict(low=0.0, high=0.1, low_open=True)),
+    "max_iter": (integer, None, dict(low=1, high=100_000)),
+    "rho_inf": (real, "-", dict(low=0.0, high=1.0)),
+    "modal_cutoff": (real, "Hz", dict(low=0.0, low_open=True)),
+    "elements_per_span": (integer, None, dict(low=1, high=2000)),
+    "damping_ratio": (real, "-", dict(low=0.0, high=1.0, high_open=True)),
+    "damping_frequency": (real, "Hz", dict(low=0.0, low_open=True)),
+    "nonstructural_mass": (real, "kg/m", dict(low=0.0)),
+    "connection_stiffness": (real, "N/m^2", dict(low=0.0)),
+    "connection_lines": (choice, None, dict(allowed=(1, 2))),
+    "cars": (integer, None, dict(low=1, high=100)),
+    "g0": (real, "m^3", dict(low=0.0)),
+    "alignment_g0": (real, "m^3", dict(low=0.0)),
+    "n_harmonics": (integer, None, dict(low=1, high=1_000_000)),
+    "seed": (seed, None, {}),
+    "method": (choice, None, dict(allowed=("exact", "modal", "partitioned"))),
+    "integrator": (choice, None, dict(allowed=("newmark", "generalized-alpha"))),
+}
+
+
+def param(key: str, value, name: str | None = None):
+    """Check ``value`` by the shared rule ``PARAMS[key]``; the error names ``name`` (default
+    ``key``)."""
+    helper, unit, bounds = PARAMS[key]
+    name = key if name is None else name
+    if helper is choice:
+        return choice(name, value, bounds["allowed"])
+    if unit is None:
+        return helper(name, value, **bounds)
+    return helper(name, value, unit, **bounds)

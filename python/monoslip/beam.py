@@ -52,8 +52,8 @@ class Connection:
     lines: int = 2
 
     def __post_init__(self):
-        check.nonnegative("Connection.stiffness", self.stiffness, "N/m^2")
-        check.choice("Connection.lines", self.lines, (1, 2))
+        check.param("connection_stiffness", self.stiffness, "Connection.stiffness")
+        check.param("connection_lines", self.lines, "Connection.lines")
 
     def line_array(self, section: CompositeSection) -> np.ndarray:
         """Rows (k [N/m^2], x [m], y [m], omega_concrete [m^2], omega_steel [m^2])."""
@@ -175,19 +175,17 @@ class TrackBeam:
             raise ValueError("spans must hold at least one span length [m]")
         self.spans = spans
         self.section = section if section is not None else CompositeSection.reference()
-        if not isinstance(self.section, CompositeSection):
-            raise TypeError("section must be a CompositeSection")
+        check.instance("section", self.section, CompositeSection, "a CompositeSection")
         self.connection = connection if connection is not None else Connection()
-        if not isinstance(self.connection, Connection):
-            raise TypeError("connection must be a Connection")
-        self.elements_per_span = check.integer("elements_per_span", elements_per_span, low=1,
-                                               high=2000)
-        self.damping_ratio = check.real("damping_ratio", damping_ratio, "-", low=0.0, high=1.0,
-                                        high_open=True)
-        self.damping_frequency = check.positive("damping_frequency", damping_frequency, "Hz")
+        check.instance("connection", self.connection, Connection, "a Connection")
+        for name, flag in (("continuous", continuous), ("axial_inertia", axial_inertia),
+                           ("rotary_inertia", rotary_inertia)):
+            check.boolean(name, flag)
+        self.elements_per_span = check.param("elements_per_span", elements_per_span)
+        self.damping_ratio = check.param("damping_ratio", damping_ratio)
+        self.damping_frequency = check.param("damping_frequency", damping_frequency)
         self.continuous = bool(continuous)
-        self.nonstructural_mass = check.nonnegative("nonstructural_mass", nonstructural_mass,
-                                                    "kg/m")
+        self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
         self.inertia = ((_core.INERTIA_AXIAL if axial_inertia else 0)
                         | (_core.INERTIA_ROTARY if rotary_inertia else 0))
         self.props = self.section.flat(self.nonstructural_mass)

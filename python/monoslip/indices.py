@@ -29,6 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
+from . import _validate as check
+
 __all__ = [
     "ISO2631_WEIGHTINGS",
     "SPERLING_BAND",
@@ -54,37 +56,11 @@ Weighting = Union[str, None, NDArray[np.float64]]
 
 
 def _check_dt(dt: float) -> float:
-    try:
-        dt = float(dt)
-    except (TypeError, ValueError):
-        raise TypeError(f"dt [s] must be a real number, got {dt!r}") from None
-    if not math.isfinite(dt) or dt <= 0.0:
-        raise ValueError(f"dt [s] must be finite and > 0, got {dt!r}")
-    return dt
+    return check.positive("dt", dt, "s")
 
 
 def _check_record(acc: ArrayLike, name: str = "acc", min_len: int = 2) -> NDArray[np.float64]:
-    try:
-        a = np.asarray(acc, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} [m/s²] must be a 1-D array of real numbers") from None
-    if a.ndim != 1:
-        raise ValueError(f"{name} [m/s²] must be a 1-D array (one sample per time step), got shape {a.shape}")
-    if a.size < min_len:
-        raise ValueError(f"{name} [m/s²] must have at least {min_len} samples, got {a.size}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} [m/s²] must be finite (no NaN or inf)")
-    return a
-
-
-def _check_positive(x: float, name: str, unit: str) -> float:
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} [{unit}] must be a real number, got {x!r}") from None
-    if not math.isfinite(x) or x <= 0.0:
-        raise ValueError(f"{name} [{unit}] must be finite and > 0, got {x!r}")
-    return x
+    return check.real_array(name, acc, "m/s²", ndim=1, min_len=min_len)
 
 
 def _check_duration(n: int, dt: float, need: float, name: str, why: str) -> None:
@@ -122,15 +98,12 @@ def sperling_correction(f: ArrayLike, direction: str = "vertical") -> NDArray[np
     numpy.ndarray
         F(f) [dimensionless], same shape as ``f``.
     """
-    f = np.asarray(f, dtype=np.float64)
-    if not np.all(np.isfinite(f)) or np.any(f < 0):
-        raise ValueError("f [Hz] must be finite and ≥ 0")
+    f = check.real_array("f", f, "Hz", low=0.0)
+    check.choice("direction", direction, ("vertical", "lateral"))
     if direction == "vertical":
         c, f_a, k_b, f_b = 0.325, 5.9, 400.0, 20.0
-    elif direction == "lateral":
-        c, f_a, k_b, f_b = 0.8, 5.4, 650.0, 26.0
     else:
-        raise ValueError(f"direction must be 'vertical' or 'lateral', got {direction!r}")
+        c, f_a, k_b, f_b = 0.8, 5.4, 650.0, 26.0
     with np.errstate(divide="ignore"):
         out = np.where(f < f_a, c * f**2, np.where(f <= f_b, k_b / np.where(f > 0, f, 1.0) ** 2, 1.0))
     return np.where(f < 0.5, 0.0, out)
@@ -210,10 +183,8 @@ def sperling(
     """
     dt = _check_dt(dt)
     a = _check_record(acc)
-    if direction not in ("vertical", "lateral"):
-        raise ValueError(f"direction must be 'vertical' or 'lateral', got {direction!r}")
-    if method not in ("fft", "filter"):
-        raise ValueError(f"method must be 'fft' or 'filter', got {method!r}")
+    check.choice("direction", direction, ("vertical", "lateral"))
+    check.choice("method", method, ("fft", "filter"))
     try:
         f_lo, f_hi = (float(band[0]), float(band[1]))
     except (TypeError, ValueError, IndexError):
@@ -275,8 +246,7 @@ ISO2631_WEIGHTINGS: dict[str, _WeightingParams] = {
 
 
 def _params(name: str) -> _WeightingParams:
-    if name not in ISO2631_WEIGHTINGS:
-        raise ValueError(f"weighting name must be one of {sorted(ISO2631_WEIGHTINGS)}, got {name!r}")
+    check.choice("weighting name", name, ISO2631_WEIGHTINGS)
     return ISO2631_WEIGHTINGS[name]
 
 
@@ -342,9 +312,7 @@ def iso2631_weight_magnitude(name: str, f: ArrayLike) -> NDArray[np.float64]:
         |W(f)| [dimensionless], same shape as ``f``.
     """
     z, p, k = _analog_zpk(name)
-    f = np.asarray(f, dtype=np.float64)
-    if not np.all(np.isfinite(f)) or np.any(f < 0):
-        raise ValueError("f [Hz] must be finite and ≥ 0")
+    f = check.real_array("f", f, "Hz", low=0.0)
     _, h = signal.freqs_zpk(z, p, k, worN=2 * math.pi * f.ravel())
     return np.abs(h).reshape(f.shape)
 
@@ -376,7 +344,7 @@ def iso2631_weighting(name: str = "Wk", fs: float = 1000.0) -> NDArray[np.float6
         ``sos`` array for ``scipy.signal.sosfilt``.
     """
     p = _params(name)
-    fs = _check_positive(fs, "fs", "Hz")
+    fs = check.positive("fs", fs, "Hz")
     if fs <= 2.0 * p.f2:
         raise ValueError(f"fs [Hz] must be > {2 * p.f2:g} (twice the band-limiting corner f2), got {fs:g}")
 
@@ -403,12 +371,7 @@ def _apply_weighting(a: NDArray[np.float64], dt: float, weighting: Weighting, na
 
 
 def _skip_samples(n: int, dt: float, skip: float, name: str = "acc") -> int:
-    try:
-        skip = float(skip)
-    except (TypeError, ValueError):
-        raise TypeError(f"skip [s] must be a real number, got {skip!r}") from None
-    if not math.isfinite(skip) or skip < 0:
-        raise ValueError(f"skip [s] must be finite and ≥ 0, got {skip!r}")
+    skip = check.nonnegative("skip", skip, "s")
     i0 = int(round(skip / dt))
     if i0 >= n:
         raise ValueError(f"skip [s] = {skip:g} must be shorter than the {name} record ({n * dt:g} s)")
@@ -486,11 +449,10 @@ def running_rms(
     """
     dt = _check_dt(dt)
     a = _check_record(acc)
-    tau = _check_positive(tau, "tau", "s")
+    tau = check.positive("tau", tau, "s")
     if tau < dt:
         raise ValueError(f"tau [s] must be ≥ dt = {dt:g}, got {tau:g}")
-    if mode not in ("linear", "exponential"):
-        raise ValueError(f"mode must be 'linear' or 'exponential', got {mode!r}")
+    check.choice("mode", mode, ("linear", "exponential"))
     x2 = _apply_weighting(a, dt, weighting) ** 2
     if mode == "linear":
         m = int(round(tau / dt))
@@ -592,13 +554,9 @@ def point_vibration_total(
     """
     vals = []
     for nm, v in (("awx", awx), ("awy", awy), ("awz", awz)):
-        v = np.asarray(v, dtype=np.float64)
-        if not np.all(np.isfinite(v)) or np.any(v < 0):
-            raise ValueError(f"{nm} [m/s²] must be finite and ≥ 0")
-        vals.append(v)
-    kk = np.asarray(k, dtype=np.float64)
-    if kk.shape != (3,) or not np.all(np.isfinite(kk)) or np.any(kk < 0):
-        raise ValueError(f"k [dimensionless] must be three finite factors ≥ 0, got {k!r}")
+        vals.append(check.real_array(nm, v, "m/s²", low=0.0))
+    kk = np.array(check.vector("k", k, 3, "dimensionless"))
+    check.real_array("k", kk, "dimensionless", low=0.0)
     out = np.sqrt((kk[0] * vals[0]) ** 2 + (kk[1] * vals[1]) ** 2 + (kk[2] * vals[2]) ** 2)
     return float(out) if out.ndim == 0 else out
 

@@ -27,24 +27,14 @@ import numpy as np
 import scipy.interpolate
 
 from . import _core
+from . import _validate as check
 
 SURFACES = {"running": 0, "left": 1, "right": 2}
 PSD = Union[Callable[[np.ndarray], np.ndarray], tuple, np.ndarray]
 
 
-def _num(value, name: str, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number ({unit}), not {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite ({unit}), got {value!r}")
-    return v
-
-
 def _surface(surface: str) -> int:
-    if surface not in SURFACES:
-        raise ValueError(f"surface must be one of {sorted(SURFACES)}, got {surface!r}")
-    return SURFACES[surface]
+    return SURFACES[check.choice("surface", surface, SURFACES)]
 
 
 # ---- single profiles ------------------------------------------------------------------------
@@ -239,28 +229,6 @@ def _harmonic(psd, band: tuple[float, float], n_harm: int, rng, name: str) -> Ha
     return HarmonicProfile(n0, dn, np.sqrt(2.0 * g * dn), phase)
 
 
-def _check_seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ValueError(f"seed must be a non-negative integer, got {type(seed).__name__} {seed!r}")
-    if seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed}")
-    return int(seed)
-
-
-def _check_band(wavelengths) -> tuple[float, float]:
-    try:
-        lo, hi = wavelengths
-    except (TypeError, ValueError):
-        raise ValueError("wavelengths must be a pair (shortest, longest) in m") from None
-    lo = _num(lo, "wavelengths[0]", "m")
-    hi = _num(hi, "wavelengths[1]", "m")
-    if not (0.0 < lo < hi):
-        raise ValueError(
-            f"wavelengths = ({lo}, {hi}) m is an empty band: need 0 < shortest < longest"
-        )
-    return 1.0 / hi, 1.0 / lo
-
-
 # ---- the three-surface irregularity ---------------------------------------------------------
 
 
@@ -337,12 +305,8 @@ class Irregularity:
             "independent": left and right faces get their own phases; "alignment": one
             lateral deviation e(z) of the beam moves both faces, r_left = e, r_right = −e.
         """
-        g0 = _num(g0, "g0", "m^3")
-        if g0 < 0:
-            raise ValueError(f"g0 must be >= 0 m^3, got {g0}")
-        ag = 0.0 if alignment_g0 is None else _num(alignment_g0, "alignment_g0", "m^3")
-        if ag < 0:
-            raise ValueError(f"alignment_g0 must be >= 0 m^3, got {ag}")
+        g0 = check.param("g0", g0)
+        ag = 0.0 if alignment_g0 is None else check.param("alignment_g0", alignment_g0)
 
         def iso(level: float) -> Callable[[np.ndarray], np.ndarray]:
             return lambda n: level * (np.asarray(n) / 0.1) ** -2
@@ -384,14 +348,11 @@ class Irregularity:
         faces : {"independent", "alignment"}
             See :meth:`iso8608`.
         """
-        seed = _check_seed(seed)
-        band = _check_band(wavelengths)
-        if isinstance(n_harmonics, bool) or not isinstance(n_harmonics, (int, np.integer)):
-            raise ValueError("n_harmonics must be an integer >= 1")
-        if not 1 <= n_harmonics <= 1_000_000:
-            raise ValueError(f"n_harmonics must be in [1, 1e6], got {n_harmonics}")
-        if faces not in ("independent", "alignment"):
-            raise ValueError(f"faces must be 'independent' or 'alignment', got {faces!r}")
+        seed = check.param("seed", seed)
+        lam_lo, lam_hi = check.band("wavelengths", wavelengths, "m")
+        band = (1.0 / lam_hi, 1.0 / lam_lo)
+        n_harmonics = check.param("n_harmonics", n_harmonics)
+        check.choice("faces", faces, ("independent", "alignment"))
         rng = np.random.default_rng(seed)
         run = _harmonic(_psd_function(psd, "psd"), band, int(n_harmonics), rng, "psd")
         left = right = None
@@ -420,11 +381,9 @@ class Irregularity:
             [rad].
         surface : {"running", "left", "right"}
         """
-        a = _num(amplitude, "amplitude", "m")
-        lam = _num(wavelength, "wavelength", "m")
-        if lam <= 0:
-            raise ValueError(f"wavelength must be > 0 m, got {lam}")
-        ph = _num(phase, "phase", "rad")
+        a = check.real("amplitude", amplitude, "m")
+        lam = check.positive("wavelength", wavelength, "m")
+        ph = check.real("phase", phase, "rad")
         p = HarmonicProfile(1.0 / lam, 1.0 / lam, np.array([a]), np.array([ph]))
         return cls._on(surface, p)
 
@@ -434,11 +393,9 @@ class Irregularity:
     ) -> Irregularity:
         """A step of ``height`` [m] at a beam joint at ``z_joint`` [m], with an optional
         half-cosine ramp of length ``ramp`` [m] (>= 0)."""
-        h = _num(height, "height", "m")
-        zj = _num(z_joint, "z_joint", "m")
-        rp = _num(ramp, "ramp", "m")
-        if rp < 0:
-            raise ValueError(f"ramp must be >= 0 m, got {rp}")
+        h = check.real("height", height, "m")
+        zj = check.real("z_joint", z_joint, "m")
+        rp = check.nonnegative("ramp", ramp, "m")
         return cls._on(surface, StepProfile(h, zj, rp))
 
     @classmethod
@@ -446,14 +403,10 @@ class Irregularity:
         cls, z: Sequence[float], r: Sequence[float], surface: str = "running"
     ) -> Irregularity:
         """Measured samples r(z) [m] at increasing stations z [m] (at least 4)."""
-        z = np.asarray(z, dtype=np.float64)
-        r = np.asarray(r, dtype=np.float64)
-        if z.ndim != 1 or z.shape != r.shape or z.size < 4:
-            raise ValueError("z and r must be 1-D arrays of equal length >= 4 (m)")
-        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
-            raise ValueError("z and r must be finite (m)")
-        if np.any(np.diff(z) <= 0):
-            raise ValueError("z must be strictly increasing (m)")
+        z = check.real_array("z", z, "m", ndim=1, min_len=4, increasing=True)
+        r = check.real_array("r", r, "m", ndim=1, min_len=4)
+        if z.shape != r.shape:
+            raise ValueError(f"z [m] and r [m] must have equal lengths, got {z.size}, {r.size}")
         return cls._on(surface, SampledProfile(z, r))
 
     @classmethod
@@ -499,9 +452,7 @@ class Irregularity:
         return self._eval(z)[1]
 
     def _eval(self, z):
-        z = np.asarray(z, dtype=np.float64).reshape(-1)
-        if not np.all(np.isfinite(z)):
-            raise ValueError("z must be finite (m)")
+        z = check.real_array("z", z, "m").reshape(-1)
         r = np.zeros((3, z.size))
         dr = np.zeros((3, z.size))
         for i, p in enumerate(self.surfaces):
@@ -530,13 +481,9 @@ class Irregularity:
         dz : float or None
             Spacing [m]; None: :meth:`default_dz`.
         """
-        z0 = _num(z0, "z0", "m")
-        z1 = _num(z1, "z1", "m")
-        if not z1 > z0:
-            raise ValueError(f"need z0 < z1 (m), got {z0}, {z1}")
-        dz = self.default_dz() if dz is None else _num(dz, "dz", "m")
-        if not dz > 0:
-            raise ValueError(f"dz must be > 0 m, got {dz}")
+        z0 = check.real("z0", z0, "m")
+        z1 = check.real("z1", z1, "m", low=z0, low_open=True)
+        dz = self.default_dz() if dz is None else check.positive("dz", dz, "m")
         n = int(math.ceil((z1 - z0) / dz)) + 1
         if n > 50_000_000:
             raise ValueError(f"grid of {n} samples is too large: increase dz (m)")

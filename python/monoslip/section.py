@@ -157,6 +157,11 @@ class StudLine:
     omega_concrete: float = 0.0
     omega_steel: float = 0.0
 
+    def __post_init__(self):
+        check.fields(self, ("x", "y"), "m")
+        check.fields(self, ("share",), "-", lambda n, v, u: check.real(n, v, u, low=0.0, high=1.0))
+        check.fields(self, ("omega_concrete", "omega_steel"), "m^2")
+
 
 @dataclass(frozen=True)
 class CompositeSection:
@@ -189,8 +194,16 @@ class CompositeSection:
     y_ref: float | None = None
 
     def __post_init__(self):
+        check.instance("CompositeSection.concrete", self.concrete, LayerProperties,
+                       "a LayerProperties")
+        check.instance("CompositeSection.steel", self.steel, LayerProperties, "a LayerProperties")
+        object.__setattr__(self, "stud_lines", tuple(self.stud_lines))
+        for i, line in enumerate(self.stud_lines):
+            check.instance(f"CompositeSection.stud_lines[{i}]", line, StudLine, "a StudLine")
         check.positive("CompositeSection.width", self.width, "m")
         check.real("CompositeSection.y_top", self.y_top, "m")
+        check.optional_real("CompositeSection.x_ref", self.x_ref, "m")
+        check.optional_real("CompositeSection.y_ref", self.y_ref, "m")
         if self.concrete.yc <= self.steel.yc:
             raise ValueError("CompositeSection: the concrete centroid must lie above the steel "
                              f"centroid (yc {self.concrete.yc} m <= {self.steel.yc} m)")

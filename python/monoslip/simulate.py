@@ -124,16 +124,14 @@ class Scenario:
     park: bool = False
 
     def __post_init__(self):
-        if not isinstance(self.beam, TrackBeam):
-            raise TypeError("Scenario.beam must be a TrackBeam")
+        check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
         if self.train is None:
             self.train = Train.hitachi_large(cars=4, load="AW2")
-        if not isinstance(self.train, Train):
-            raise TypeError("Scenario.train must be a Train")
-        if self.irregularity is not None and not isinstance(self.irregularity, Irregularity):
-            raise TypeError("Scenario.irregularity must be an Irregularity or None")
-        check.real("Scenario.speed", self.speed, "m/s", low=0.0, high=300.0, low_open=True)
-        check.real("Scenario.dt", self.dt, "s", low=0.0, high=0.05, low_open=True)
+        check.instance("Scenario.train", self.train, Train, "a Train")
+        check.instance("Scenario.irregularity", self.irregularity, Irregularity,
+                       "an Irregularity", optional=True)
+        check.param("speed", self.speed, "Scenario.speed")
+        check.param("dt", self.dt, "Scenario.dt")
         self._check_options()
         if self.approach is None and self.park:
             tt = self.tyre_table
@@ -143,15 +141,16 @@ class Scenario:
         if self.approach is None:
             self.approach = max(c.length for c in self.train.cars)
         check.real("Scenario.approach", self.approach, "m", low=-float(self.beam.length))
-        check.nonnegative("Scenario.tail", self.tail, "s")
-        check.real("Scenario.gamma", self.gamma, "-", low=0.5, high=1.0)
+        check.param("tail", self.tail, "Scenario.tail")
+        check.param("gamma", self.gamma, "Scenario.gamma")
         check.real("Scenario.beta", self.beta, "-", low=0.25 * (self.gamma + 0.5) ** 2 - 1e-12,
                    high=0.5)
-        check.integer("Scenario.decimate", self.decimate, low=1)
-        check.nonnegative("Scenario.g", self.g, "m/s^2")
-        check.real("Scenario.floor_height", self.floor_height, "m", low=0.0, high=5.0)
+        check.param("decimate", self.decimate, "Scenario.decimate")
+        check.param("g", self.g, "Scenario.g")
+        check.param("floor_height", self.floor_height, "Scenario.floor_height")
         if self.stations is None:
             self.stations = default_stations(self.beam)
+        check.instance("Scenario.stations", self.stations, dict, "a dict {name: z [m]}")
         for name, where in self.stations.items():
             if not isinstance(name, str) or not name or "." in name:
                 raise ValueError(f"Scenario.stations: name {name!r} must be a non-empty str "
@@ -164,9 +163,31 @@ class Scenario:
             if span is not None:
                 check.integer(f"Scenario.stations[{name!r}] span", span, low=0,
                               high=len(self.beam.spans) - 1)
+        self._check_resolution()
         n = self.n_steps
         if n > 50_000_000:
             raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
+
+    def _check_resolution(self):
+        """dt must resolve what the run is asked to carry: the shortest irregularity
+        wavelength passes a tyre at speed / wavelength [Hz], and the modal cut-off is a
+        frequency [Hz]; both must lie below the Nyquist frequency 1 / (2 dt)."""
+        nyquist = 0.5 / self.dt
+        if self.irregularity is not None and not self.irregularity.is_smooth:
+            lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
+            f = self.speed / lam
+            if f > nyquist:
+                raise ValueError(
+                    f"Scenario.dt [s] = {self.dt:g} does not resolve the irregularity: its "
+                    f"shortest wavelength {lam:g} m passes at speed / wavelength = {f:g} Hz, "
+                    f"above the Nyquist frequency 1/(2 dt) = {nyquist:g} Hz; need dt <= "
+                    f"{lam / (2.0 * self.speed):g} s")
+        if self.method == "modal" and self.modal_cutoff is not None \
+                and self.modal_cutoff > nyquist:
+            raise ValueError(
+                f"Scenario.modal_cutoff [Hz] = {self.modal_cutoff:g} is above the Nyquist "
+                f"frequency 1/(2 dt) = {nyquist:g} Hz of Scenario.dt = {self.dt:g} s; need "
+                f"dt <= {0.5 / self.modal_cutoff:g} s or a lower cut-off")
 
     # -- the run protocol -------------------------------------------------------------------
     @property
@@ -181,22 +202,21 @@ class Scenario:
         return -float(self.approach) - float(np.max(self.tyre_table.z_offset)) - 1e-9
 
     def _check_options(self):
-        check.choice("Scenario.method", self.method, ("exact", "modal", "partitioned"))
-        check.choice("Scenario.integrator", self.integrator, ("newmark", "generalized-alpha"))
-        for name in ("static_correction", "park"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise TypeError(f"Scenario.{name} must be a bool")
+        check.param("method", self.method, "Scenario.method")
+        check.param("integrator", self.integrator, "Scenario.integrator")
+        for name in ("static_correction", "park", "reference"):
+            check.boolean(f"Scenario.{name}", getattr(self, name))
+        if self.n_modes is not None:
+            check.integer("Scenario.n_modes", self.n_modes, low=1, high=self.beam.n_dof)
+        if self.modal_cutoff is not None:
+            check.param("modal_cutoff", self.modal_cutoff, "Scenario.modal_cutoff")
         if self.method == "modal":
             if (self.n_modes is None) == (self.modal_cutoff is None):
                 raise ValueError("Scenario: method='modal' needs exactly one of n_modes (count, "
                                  ">= 1) and modal_cutoff (frequency [Hz], > 0)")
-            if self.n_modes is not None:
-                check.integer("Scenario.n_modes", self.n_modes, low=1, high=self.beam.n_dof)
-            else:
-                check.positive("Scenario.modal_cutoff", self.modal_cutoff, "Hz")
-        check.real("Scenario.tol", self.tol, "-", low=0.0, high=0.1, low_open=True)
-        check.integer("Scenario.max_iter", self.max_iter, low=1, high=100_000)
-        check.real("Scenario.rho_inf", self.rho_inf, "-", low=0.0, high=1.0)
+        check.param("tol", self.tol, "Scenario.tol")
+        check.param("max_iter", self.max_iter, "Scenario.max_iter")
+        check.param("rho_inf", self.rho_inf, "Scenario.rho_inf")
 
     @property
     def duration(self) -> float:
@@ -385,7 +405,7 @@ METHOD_CODES = {"exact": 0, "modal": 1, "partitioned": 2}
 def genalpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
     """Chung-Hulbert generalised-alpha parameters (alpha_m, alpha_f, gamma, beta) for the
     spectral radius ``rho_inf`` [-] in [0, 1] at infinite frequency."""
-    rho = check.real("rho_inf", rho_inf, "-", low=0.0, high=1.0)
+    rho = check.param("rho_inf", rho_inf)
     am = (2.0 * rho - 1.0) / (rho + 1.0)
     af = rho / (rho + 1.0)
     return am, af, 0.5 - am + af, 0.25 * (1.0 - am + af) ** 2
@@ -528,13 +548,36 @@ def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
     your own with results equal to serial runs bit for bit, hold ``ms.one_blas_thread()``
     in the thread that starts them (``ms.sweep`` does this).
     """
-    if not isinstance(scenario, Scenario):
-        raise TypeError("scenario must be a Scenario")
+    check.instance("scenario", scenario, Scenario, "a Scenario")
+    check.boolean("compare_exact", compare_exact)
     # every factorisation, eigenproblem and solve of the run on one BLAS thread: the results
     # then do not depend on how many runs share the process (threads give serial results
     # bit for bit)
-    with one_thread():
-        return _simulate(scenario, moving_forces, compare_exact)
+    try:
+        with one_thread():
+            return _simulate(scenario, moving_forces, compare_exact)
+    except RuntimeError as exc:
+        if not hasattr(exc, "quantity"):  # not the stepper's run guard
+            raise
+        raise _blowup_error(exc, scenario, moving_forces) from exc
+
+
+def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeError:
+    """The stepper's run-guard error (step, time, quantity) with the scenario's context and,
+    for a vehicle DOF, its name."""
+    what = exc.quantity
+    if what.startswith("vehicle") and moving_forces is None:
+        names = sc.train.dof_names()
+        if 0 <= exc.index < len(names):
+            what = f"{what} of {names[exc.index]}"
+    context = (f"method={sc.method!r}, integrator={sc.integrator!r}, dt={sc.dt:g} s, "
+               f"speed={sc.speed:g} m/s, gamma={sc.gamma:g}, beta={sc.beta:g}"
+               + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
+               + (", moving forces" if moving_forces is not None else ""))
+    err = RuntimeError(f"simulate: {exc} [{what}; scenario: {context}]")
+    for a in ("step", "time", "quantity", "index", "value", "bound"):
+        setattr(err, a, getattr(exc, a))
+    return err
 
 
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":

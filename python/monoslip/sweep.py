@@ -204,25 +204,16 @@ class ScenarioSpec:
         if spans.ndim != 1 or spans.size == 0:
             raise ValueError("spans must be a non-empty sequence of span lengths [m]")
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
-        check.integer("elements_per_span", self.elements_per_span, low=1, high=2000)
-        check.nonnegative("connection_stiffness", self.connection_stiffness, "N/m^2")
-        check.choice("connection_lines", self.connection_lines, (1, 2))
-        check.real("damping_ratio", self.damping_ratio, "-", low=0.0, high=1.0, high_open=True)
-        check.positive("damping_frequency", self.damping_frequency, "Hz")
-        check.nonnegative("nonstructural_mass", self.nonstructural_mass, "kg/m")
-        check.integer("cars", self.cars, low=1, high=100)
+        for key in ("elements_per_span", "connection_stiffness", "connection_lines",
+                    "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
+                    "g0", "alignment_g0", "seed", "n_harmonics", "dt", "tail", "decimate", "g",
+                    "floor_height", "gamma", "method", "integrator", "tol", "max_iter",
+                    "rho_inf"):
+            check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
         if self.train is None:
-            check.choice("load", self.load, _LOADS)
-        check.real("speed", self.speed, "m/s", low=0.0, high=300.0, low_open=True)
+            check.choice("ScenarioSpec.load", self.load, _LOADS)
         if isinstance(self.irregularity, str):
-            check.choice("irregularity", self.irregularity, ("iso8608", "none"))
-        check.nonnegative("g0", self.g0, "m^3")
-        check.nonnegative("alignment_g0", self.alignment_g0, "m^3")
-        check.integer("seed", self.seed, low=0)
-        check.integer("n_harmonics", self.n_harmonics, low=1)
-        check.real("dt", self.dt, "s", low=0.0, high=0.05, low_open=True)
-        check.nonnegative("tail", self.tail, "s")
-        check.integer("decimate", self.decimate, low=1)
+            check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
             mf = np.asarray(self.moving_forces, dtype=np.float64)
             if mf.ndim != 2 or mf.shape[1] != 2 or mf.shape[0] == 0 or not np.isfinite(mf).all():

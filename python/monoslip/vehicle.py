@@ -27,6 +27,7 @@ import numpy as np
 import scipy.linalg
 
 from . import _core
+from . import _validate as check
 
 DOF_NAMES = ("surge", "sway", "bounce", "roll", "pitch", "yaw")
 KIND_CODES = {"running": 0, "guide": 1, "stabilizing": 2}
@@ -34,38 +35,16 @@ KIND_NAMES = {v: k for k, v in KIND_CODES.items()}
 _TOL = 1e-6  # m; how close a tyre's contact point must be to the beam envelope
 
 
-def _finite(value: float, name: str, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number ({unit}), not {type(value).__name__}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite ({unit}), got {value!r}")
-    return v
+def _body_index(name: str, value, unit: str) -> int:
+    """An index into ``Car.bodies`` (range against the car is checked by :class:`Car`)."""
+    return check.integer(name, value, low=0)
 
 
-def _positive(value: float, name: str, unit: str) -> float:
-    v = _finite(value, name, unit)
-    if not v > 0.0:
-        raise ValueError(f"{name} must be > 0 {unit}, got {v!r}")
-    return v
-
-
-def _nonneg(value: float, name: str, unit: str) -> float:
-    v = _finite(value, name, unit)
-    if v < 0.0:
-        raise ValueError(f"{name} must be >= 0 {unit}, got {v!r}")
-    return v
-
-
-def _vec(value: Sequence[float], n: int, name: str, unit: str) -> tuple[float, ...]:
-    try:
-        items = tuple(value)
-    except TypeError:
-        raise TypeError(f"{name} must be a sequence of {n} numbers ({unit})") from None
-    if len(items) != n:
-        raise ValueError(f"{name} must have {n} components ({unit}), got {len(items)}")
-    return tuple(_finite(x, f"{name}[{i}]", unit) for i, x in enumerate(items))
+def _spring_dashpots(obj) -> None:
+    """The three stiffnesses [N/m] and dampings [N s/m] of an AirSpring or a Coupler, >= 0."""
+    axes = ("vertical", "lateral", "longitudinal")
+    check.fields(obj, [f"k_{a}" for a in axes], "N/m", check.nonnegative)
+    check.fields(obj, [f"c_{a}" for a in axes], "N s/m", check.nonnegative)
 
 
 # ---- building blocks ------------------------------------------------------------------------
@@ -99,12 +78,13 @@ class Body:
     products: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
+        check.instance("Body.name", self.name, str, "a str")
         p = f"Body {self.name!r}"
-        object.__setattr__(self, "mass", _positive(self.mass, f"{p}.mass", "kg"))
-        object.__setattr__(self, "cg", _vec(self.cg, 3, f"{p}.cg", "m"))
-        for attr in ("roll_inertia", "pitch_inertia", "yaw_inertia"):
-            object.__setattr__(self, attr, _positive(getattr(self, attr), f"{p}.{attr}", "kg m^2"))
-        object.__setattr__(self, "products", _vec(self.products, 3, f"{p}.products", "kg m^2"))
+        object.__setattr__(self, "mass", check.positive(f"{p}.mass", self.mass, "kg"))
+        object.__setattr__(self, "cg", check.vector(f"{p}.cg", self.cg, 3, "m"))
+        check.fields(self, ("roll_inertia", "pitch_inertia", "yaw_inertia"), "kg m^2",
+                     check.positive, prefix=p)
+        object.__setattr__(self, "products", check.vector(f"{p}.products", self.products, 3, "kg m^2"))
         if np.linalg.eigvalsh(self.inertia_tensor()).min() <= 0.0:
             raise ValueError(
                 f"{p}: inertia tensor (roll_inertia, pitch_inertia, yaw_inertia, products) "
@@ -152,11 +132,9 @@ class AirSpring:
     upper: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _vec(self.position, 3, "AirSpring.position", "m"))
-        for a in ("k_vertical", "k_lateral", "k_longitudinal"):
-            object.__setattr__(self, a, _nonneg(getattr(self, a), f"AirSpring.{a}", "N/m"))
-        for a in ("c_vertical", "c_lateral", "c_longitudinal"):
-            object.__setattr__(self, a, _nonneg(getattr(self, a), f"AirSpring.{a}", "N s/m"))
+        check.fields(self, ("lower", "upper"), "-", _body_index)
+        object.__setattr__(self, "position", check.vector("AirSpring.position", self.position, 3, "m"))
+        _spring_dashpots(self)
 
     def elements(self) -> list[tuple[tuple[float, ...], float, float]]:
         """(direction, k, c) of the three directional spring–dashpots."""
@@ -204,14 +182,15 @@ class Tyre:
     unilateral: bool | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in KIND_CODES:
-            raise ValueError(f"Tyre.kind must be one of {sorted(KIND_CODES)}, got {self.kind!r}")
-        object.__setattr__(self, "position", _vec(self.position, 3, "Tyre.position", "m"))
-        object.__setattr__(self, "k", _nonneg(self.k, "Tyre.k", "N/m"))
-        object.__setattr__(self, "c", _nonneg(self.c, "Tyre.c", "N s/m"))
-        object.__setattr__(self, "preload", _nonneg(self.preload, "Tyre.preload", "N"))
+        check.choice("Tyre.kind", self.kind, KIND_CODES)
+        check.fields(self, ("body",), "-", _body_index)
+        object.__setattr__(self, "position", check.vector("Tyre.position", self.position, 3, "m"))
+        check.fields(self, ("k",), "N/m", check.nonnegative)
+        check.fields(self, ("c",), "N s/m", check.nonnegative)
+        check.fields(self, ("preload",), "N", check.nonnegative)
         if self.unilateral is None:
             object.__setattr__(self, "unilateral", self.kind != "running")
+        object.__setattr__(self, "unilateral", check.boolean("Tyre.unilateral", self.unilateral))
 
     @property
     def normal(self) -> tuple[float, float, float]:
@@ -251,11 +230,8 @@ class Coupler:
     height: float = 1.0
 
     def __post_init__(self) -> None:
-        for a in ("k_longitudinal", "k_lateral", "k_vertical"):
-            object.__setattr__(self, a, _nonneg(getattr(self, a), f"Coupler.{a}", "N/m"))
-        for a in ("c_longitudinal", "c_lateral", "c_vertical"):
-            object.__setattr__(self, a, _nonneg(getattr(self, a), f"Coupler.{a}", "N s/m"))
-        object.__setattr__(self, "height", _finite(self.height, "Coupler.height", "m"))
+        _spring_dashpots(self)
+        object.__setattr__(self, "height", check.real("Coupler.height", self.height, "m"))
 
     def elements(self) -> list[tuple[tuple[float, ...], float, float]]:
         return [
@@ -469,7 +445,7 @@ def _modes(mat: VehicleMatrices, names: Sequence[str]) -> VehicleModes:
 
 
 def _static(mat: VehicleMatrices, flat: _Flat, g: float) -> StaticState:
-    g = _finite(g, "g", "m/s^2")
+    g = check.real("g", g, "m/s^2")
     k = flat.tyre[:, 6]
     pre = flat.tyre[:, 8]
     A = mat.K + mat.Kt
@@ -535,24 +511,22 @@ class Car:
         if len(self.bodies) < 2:
             raise ValueError("Car.bodies must hold the car body and at least one bogie")
         for i, b in enumerate(self.bodies):
-            if not isinstance(b, Body):
-                raise TypeError(f"Car.bodies[{i}] must be a Body, not {type(b).__name__}")
-        object.__setattr__(self, "length", _positive(self.length, "Car.length", "m"))
-        hw = _positive(self.envelope_half_width, "Car.envelope_half_width", "m")
-        depth = _positive(self.envelope_depth, "Car.envelope_depth", "m")
+            check.instance(f"Car.bodies[{i}]", b, Body, "a Body")
+        check.instance("Car.name", self.name, str, "a str")
+        object.__setattr__(self, "length", check.positive("Car.length", self.length, "m"))
+        hw = check.positive("Car.envelope_half_width", self.envelope_half_width, "m")
+        depth = check.positive("Car.envelope_depth", self.envelope_depth, "m")
         object.__setattr__(self, "envelope_half_width", hw)
         object.__setattr__(self, "envelope_depth", depth)
         nb = len(self.bodies)
         for i, s in enumerate(self.air_springs):
-            if not isinstance(s, AirSpring):
-                raise TypeError(f"Car.air_springs[{i}] must be an AirSpring")
+            check.instance(f"Car.air_springs[{i}]", s, AirSpring, "an AirSpring")
             if not (0 <= s.upper < nb and 0 <= s.lower < nb and s.upper != s.lower):
                 raise ValueError(
                     f"Car.air_springs[{i}]: upper/lower must be distinct body indices in [0, {nb})"
                 )
         for i, t in enumerate(self.tyres):
-            if not isinstance(t, Tyre):
-                raise TypeError(f"Car.tyres[{i}] must be a Tyre")
+            check.instance(f"Car.tyres[{i}]", t, Tyre, "a Tyre")
             if not 1 <= t.body < nb:
                 raise ValueError(f"Car.tyres[{i}].body must be a bogie index in [1, {nb})")
             self._check_envelope(i, t)
@@ -837,19 +811,17 @@ class Train:
         if not cars:
             raise ValueError("cars must hold at least one Car")
         for i, c in enumerate(cars):
-            if not isinstance(c, Car):
-                raise TypeError(f"cars[{i}] must be a Car, not {type(c).__name__}")
+            check.instance(f"cars[{i}]", c, Car, "a Car")
         n_gap = len(cars) - 1
         if pitch is None:
             gaps = [0.5 * (cars[i].length + cars[i + 1].length) for i in range(n_gap)]
         elif np.ndim(pitch) == 0:
-            gaps = [_positive(pitch, "pitch", "m")] * n_gap
+            gaps = [check.positive("pitch", pitch, "m")] * n_gap
         else:
-            gaps = [_positive(p, f"pitch[{i}]", "m") for i, p in enumerate(pitch)]
+            gaps = [check.positive(f"pitch[{i}]", p, "m") for i, p in enumerate(pitch)]
             if len(gaps) != n_gap:
                 raise ValueError(f"pitch must have {n_gap} entries (m), got {len(gaps)}")
-        if couplers is not None and not isinstance(couplers, Coupler):
-            raise TypeError("couplers must be a Coupler or None")
+        check.instance("couplers", couplers, Coupler, "a Coupler", optional=True)
         origins = [-0.5 * cars[0].length]
         for gp in gaps:
             origins.append(origins[-1] - gp)
@@ -865,8 +837,7 @@ class Train:
         cls, cars: int = 4, load: str = "AW2", couplers: Coupler | None = None
     ) -> Train:
         """``cars`` Hitachi large-type cars at the 15.0 m pitch (DESIGN §1.3)."""
-        if not isinstance(cars, (int, np.integer)) or isinstance(cars, bool) or cars < 1:
-            raise ValueError(f"cars must be an integer >= 1, got {cars!r}")
+        cars = check.param("cars", cars)
         car = Car.hitachi_large(load)
         return cls([car] * int(cars), pitch=car.length, couplers=couplers)
 
@@ -907,7 +878,7 @@ class Train:
 
     def gravity_force(self, g: float = 9.81) -> np.ndarray:
         """Generalised gravity force (n_dof,) [N] for acceleration ``g`` [m/s²] downwards."""
-        return _finite(g, "g", "m/s^2") * self._mat_cache.g
+        return check.real("g", g, "m/s^2") * self._mat_cache.g
 
     def tyres(
         self,
@@ -932,12 +903,12 @@ class Train:
         x_centre : float or None
             x of the beam centreline in section coordinates [m].
         """
-        y_top = _finite(y_top, "y_top", "m")
-        x_ref = _finite(x_ref, "x_ref", "m")
-        _finite(y_ref, "y_ref", "m")
-        xc = x_ref if x_centre is None else _finite(x_centre, "x_centre", "m")
+        y_top = check.real("y_top", y_top, "m")
+        x_ref = check.real("x_ref", x_ref, "m")
+        check.real("y_ref", y_ref, "m")
+        xc = x_ref if x_centre is None else check.real("x_centre", x_centre, "m")
         if half_width is not None:
-            hw = _positive(half_width, "half_width", "m")
+            hw = check.positive("half_width", half_width, "m")
             for i, c in enumerate(self.cars):
                 if abs(c.envelope_half_width - hw) > _TOL:
                     raise ValueError(
