@@ -847,7 +847,7 @@ static int set_blowup_error(const ms_stepper *st)
     const int q = b.quantity >= 0 && b.quantity < MS_Q_COUNT ? b.quantity : 0;
     char msg[512];
     PyOS_snprintf(msg, sizeof msg,
-                  "the solution blew up at step %lld (t = %.6g s): %s, %s %d, = %.6g is %s "
+                  "the solution blew up at step %lld (t = %.6g s): %s (%s %d) = %.6g is %s "
                   "(guard bound |x| <= %.3g): the run is unstable (time step too large for the "
                   "chosen integrator, or absurd parameters)",
                   (long long)b.step, b.t, names[q], what[q], b.index, b.value,

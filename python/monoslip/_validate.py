@@ -92,6 +92,20 @@ def instance(name: str, value, types, what: str, *, optional: bool = False):
     return value
 
 
+def path(name: str, value, *, exists: bool = False):
+    """A filesystem path (str or os.PathLike), returned as a ``pathlib.Path``; with
+    ``exists`` the file must exist."""
+    import os
+    from pathlib import Path
+
+    if not isinstance(value, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a path (str or os.PathLike), got {type(value).__name__}")
+    p = Path(value)
+    if exists and not p.exists():
+        raise ValueError(f"{name}: file {str(p)!r} does not exist")
+    return p
+
+
 def vector(name: str, value: Sequence[float], n: int, unit: str) -> tuple[float, ...]:
     """A sequence of ``n`` finite reals, returned as a tuple of floats."""
     if isinstance(value, (str, bytes)):

@@ -253,12 +253,14 @@ class TrackBeam:
         """Station of the left support of each span [m]."""
         return np.concatenate([[0.0], np.cumsum(self.spans)[:-1]])
 
-    def locate(self, z) -> tuple[np.ndarray, np.ndarray]:
-        """Element index and local coordinate xi in [-1, 1] of stations ``z`` [m]."""
-        z = check.real_array("z", z, "m")
+    def locate(self, z, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
+        """Element index and local coordinate xi in [-1, 1] of stations ``z`` [m] (``name``
+        is the parameter an error names)."""
+        z = check.real_array(name, z, "m")
         if np.any(z < 0.0) or np.any(z > self.length * (1 + 1e-12)):
             bad = z[(z < 0.0) | (z > self.length * (1 + 1e-12))].ravel()[0]
-            raise ValueError(f"station z = {bad} m is off the beam [0, {self.length}] m")
+            raise ValueError(f"{name}: station z = {bad} m is off the beam "
+                             f"[0, {self.length}] m")
         flat = z.ravel()
         e = np.clip(np.searchsorted(self.elem_start, flat, side="right") - 1, 0,
                     self.n_elements - 1)
@@ -304,9 +306,9 @@ class TrackBeam:
         return band_to_dense(self.Mb), band_to_dense(self.Kb), band_to_dense(self.Cb)
 
     # -- loads and static analysis ---------------------------------------------------------
-    def _rows(self, z: float) -> tuple[np.ndarray, np.ndarray]:
+    def _rows(self, z: float, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
         """Free-DOF indices and (6, 32) shape rows (v, v', w, w', tz, tz') at station z."""
-        e, xi = self.locate([z])
+        e, xi = self.locate([z], name)
         return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0])
 
     def _scatter(self, F: np.ndarray, dofs: np.ndarray, row: np.ndarray, value: float):
@@ -333,15 +335,15 @@ class TrackBeam:
         F = np.zeros(self.n_dof)
         for i, load in enumerate(point_loads):
             z, fy, x = _unpack_load(f"point_loads[{i}]", load, s.x_ref, "Fy [N]", "x [m]")
-            dofs, R = self._rows(z)
+            dofs, R = self._rows(z, f"point_loads[{i}]")
             self._scatter(F, dofs, R[0] + (x - s.x_ref) * R[4], fy)
         for i, load in enumerate(lateral_loads):
             z, fx, y = _unpack_load(f"lateral_loads[{i}]", load, s.y_ref, "Fx [N]", "y [m]")
-            dofs, R = self._rows(z)
+            dofs, R = self._rows(z, f"lateral_loads[{i}]")
             self._scatter(F, dofs, R[2] - (y - s.y_ref) * R[4], fx)
         for i, load in enumerate(torques):
             z, t, _ = _unpack_load(f"torques[{i}]", load, 0.0, "T [N m]", None)
-            dofs, R = self._rows(z)
+            dofs, R = self._rows(z, f"torques[{i}]")
             self._scatter(F, dofs, R[4], t)
         q = check.real("distributed_load", distributed_load, "N/m")
         if q != 0.0:

@@ -413,7 +413,7 @@ class Irregularity:
     def from_file(cls, path: str | os.PathLike, surface: str = "running") -> Irregularity:
         """Samples from a text file of two columns, z [m] and r [m] (``numpy.loadtxt``;
         ``#`` comments allowed)."""
-        data = np.loadtxt(path, ndmin=2)
+        data = np.loadtxt(check.path("path", path, exists=True), ndmin=2)
         if data.shape[1] != 2:
             raise ValueError(f"path: {path} must hold two columns, z [m] and r [m]")
         return cls.from_samples(data[:, 0], data[:, 1], surface)

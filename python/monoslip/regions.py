@@ -208,7 +208,8 @@ def _columns(sweep) -> tuple[dict, float]:
         c = sec.alpha(1.0) * L
         return cols, c
     if not isinstance(sweep, Mapping):
-        raise TypeError("slip_regions needs a SweepResult or a mapping of columns")
+        raise TypeError(f"sweep must be a SweepResult or a mapping of columns, got "
+                        f"{type(sweep).__name__}")
     if STIFFNESS not in sweep:
         raise ValueError("slip_regions: the columns must include 'connection_stiffness' "
                          "(N/m^2)")
@@ -259,14 +260,19 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
     metrics = list(metrics)
     for m in metrics:
         if m not in cols or m == STIFFNESS:
-            raise ValueError(f"slip_regions: metric {m!r} is not a column of the sweep")
+            raise ValueError(f"slip_regions: metrics: {m!r} is not a column of the sweep")
     k_all = check.real_array(STIFFNESS, cols[STIFFNESS], "N/m^2", ndim=1, low=0.0)
     ks, inverse = np.unique(k_all, return_inverse=True)
     if ks.size < min_plateau + 1:
-        raise ValueError(f"slip_regions needs at least {min_plateau + 1} distinct "
-                         f"connection stiffnesses (N/m^2), got {ks.size}")
+        raise ValueError(f"slip_regions: min_plateau = {min_plateau} needs at least "
+                         f"{min_plateau + 1} distinct connection stiffnesses (N/m^2), got "
+                         f"{ks.size}")
     absolute = {m for m in metrics if _ABSOLUTE.search(m)} if absolute is None \
         else set(absolute)
+    for m in absolute:
+        if m not in metrics:
+            raise ValueError(f"slip_regions: absolute: {m!r} is not one of the metrics "
+                             f"{metrics}")
     curves, spread, limit, band, absd, kc, aL, idx = {}, {}, {}, {}, {}, {}, {}, {}
     for m in metrics:
         y_all = np.asarray(cols[m], dtype=float)

@@ -189,7 +189,7 @@ def load(path) -> ScenarioFile:
     try:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
-        raise ValueError(f"scenario file {str(path)!r} does not exist") from None
+        raise ValueError(f"path: scenario file {str(path)!r} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
     return parse(data, str(path))

@@ -32,9 +32,10 @@ class Material:
     rho: float
 
     def __post_init__(self):
-        check.positive("Material.E", self.E, "Pa")
-        check.real("Material.nu", self.nu, "-", low=0.0, high=0.5, high_open=True)
-        check.positive("Material.rho", self.rho, "kg/m^3")
+        check.fields(self, ("E",), "Pa", check.positive)
+        check.fields(self, ("nu",), "-",
+                     lambda n, v, u: check.real(n, v, u, low=0.0, high=0.5, high_open=True))
+        check.fields(self, ("rho",), "kg/m^3", check.positive)
 
     @property
     def G(self) -> float:
@@ -88,15 +89,12 @@ class LayerProperties:
     ys: float
 
     def __post_init__(self):
-        check.positive("LayerProperties.A", self.A, "m^2")
-        check.positive("LayerProperties.Ix", self.Ix, "m^4")
-        check.positive("LayerProperties.Iy", self.Iy, "m^4")
-        check.nonnegative("LayerProperties.J", self.J, "m^4")
-        check.nonnegative("LayerProperties.Iw", self.Iw, "m^6")
-        check.nonnegative("LayerProperties.Is", self.Is, "m^4")
-        check.positive("LayerProperties.Ip", self.Ip, "m^4")
-        for name in ("xc", "yc", "xs", "ys"):
-            check.real(f"LayerProperties.{name}", getattr(self, name), "m")
+        check.instance("LayerProperties.material", self.material, Material, "a Material")
+        check.fields(self, ("A",), "m^2", check.positive)
+        check.fields(self, ("Ix", "Iy", "Ip"), "m^4", check.positive)
+        check.fields(self, ("J", "Is"), "m^4", check.nonnegative)
+        check.fields(self, ("Iw",), "m^6", check.nonnegative)
+        check.fields(self, ("xc", "yc", "xs", "ys"), "m")
 
     @property
     def EA(self) -> float:
@@ -288,6 +286,8 @@ class CompositeSection:
         ``c = (b^2 - t^2)/(b^2 + t^2)`` (exact for the inscribed ellipse; an assumption for
         the rectangle), ``I_w = c^2 b^3 t^3 / 144`` and ``I_s = I_p - J``.
         """
+        for name, mat in (("concrete", concrete), ("steel", steel)):
+            check.instance(name, mat, Material, "a Material")
         b = check.positive("width", width, "m")
         ts = check.positive("slab_thickness", slab_thickness, "m")
         D = check.positive("box_depth", box_depth, "m")

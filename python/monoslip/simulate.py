@@ -771,7 +771,7 @@ class Result:
     def save(self, path) -> Path:
         """Write ``<path>.npz`` (time, channels, reference, events) and ``<path>.json``
         (meta and summary).  Returns the .npz path."""
-        path = Path(path)
+        path = check.path("path", path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {"time": self.time}
         arrays.update({f"ch:{k}": v for k, v in self.channels.items()})
@@ -786,8 +786,9 @@ class Result:
     @classmethod
     def load(cls, path) -> "Result":
         """Read a result written by :meth:`save`."""
-        path = Path(path)
-        with np.load(path.with_suffix(".npz")) as z:
+        path = check.path("path", path).with_suffix(".npz")
+        check.path("path", path, exists=True)
+        with np.load(path) as z:
             time = z["time"]
             ch = {k[3:]: z[k] for k in z.files if k.startswith("ch:")}
             ref = {k[4:]: z[k] for k in z.files if k.startswith("ref:")}
@@ -804,4 +805,10 @@ class Result:
             channels = [c for c in ("beam.midspan.v", "beam.left_support.slip",
                                     "car0.floor.mid.ay", "car0.floor.mid.ax")
                         if c in self.channels]
-        return plot_time_histories(self, channels)
+        if isinstance(channels, str):
+            channels = [channels]
+        for c in channels:
+            if c not in self.channels:
+                raise ValueError(f"channels: {c!r} is not a channel of this result (see "
+                                 f"Result.channels)")
+        return plot_time_histories(self, list(channels))

@@ -221,7 +221,11 @@ class ScenarioSpec:
                                  "(offset [m], Fy [N]) pairs")
             object.__setattr__(self, "moving_forces",
                                tuple((float(a), float(b)) for a, b in mf))
-        object.__setattr__(self, "wavelengths", tuple(float(w) for w in self.wavelengths))
+        object.__setattr__(self, "wavelengths", check.band("ScenarioSpec.wavelengths",
+                                                           self.wavelengths, "m"))
+        for key in ("continuous", "axial_inertia", "rotary_inertia", "reference",
+                    "static_correction", "park"):
+            check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
 
     # -- building --------------------------------------------------------------------------
     def build(self):
@@ -384,7 +388,7 @@ def _hash(desc) -> str:
 def derive_seeds(seed: int, n: int) -> np.ndarray:
     """``n`` roughness seeds derived deterministically from ``seed``
     (``SeedSequence(seed).spawn(n)``, the first 32-bit word of each child's state)."""
-    seed = check.integer("seed", seed, low=0)
+    seed = check.param("seed", seed)
     n = check.integer("replicates", n, low=1)
     kids = np.random.SeedSequence(seed).spawn(n)
     return np.array([int(k.generate_state(1, dtype=np.uint32)[0]) for k in kids],
@@ -759,6 +763,9 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
                          "'iso8608', g0=..., seed=...))")
     if batch_size is not None:
         batch_size = check.integer("batch_size", batch_size, low=1)
+    check.boolean("progress", progress)
+    if store is not None:
+        store = check.path("store", store)
 
     specs = [spec.with_values(**c) for c in combos]
     keys = [s.key() for s in specs]

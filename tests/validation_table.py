@@ -1,0 +1,585 @@
+"""The table of input checks of the public API: one row per rule with a bad value.
+
+This module is the single source of ``docs/validation.md`` (written by
+``docs/make_validation.py``) and of the per-rule tests (``tests/test_validation_rules.py``),
+so the documentation and the tests cannot drift apart.
+
+A row is ``Rule(target, param, unit, rule, exc, bad)``: calling ``TARGETS[target]`` with
+``param = bad`` (every other argument valid) must raise ``exc`` whose message names ``param``
+and, for a physical unit, the unit.  ``EXEMPT`` lists the parameters that accept every value
+of their type, with the reason.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import os
+import tempfile
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+
+import monoslip as ms
+from monoslip import indices as ix
+from monoslip import scenario_file
+from monoslip.simulate import Result
+from monoslip.sweep import ScenarioSpec
+
+NAN, INF = math.nan, math.inf
+
+
+class Rule(NamedTuple):
+    target: str
+    param: str
+    unit: str
+    rule: str
+    exc: type
+    bad: Any
+    match: str | None = None  # text the message must hold (default: the parameter name)
+
+
+# ---- small valid objects the calls start from -----------------------------------------------
+
+@functools.lru_cache(maxsize=None)
+def small_beam() -> ms.TrackBeam:
+    return ms.TrackBeam(spans=[10.0], elements_per_span=4)
+
+
+@functools.lru_cache(maxsize=None)
+def small_train() -> ms.Train:
+    return ms.Train.hitachi_large(cars=1)
+
+
+def _fields(obj) -> dict:
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+
+
+@functools.lru_cache(maxsize=None)
+def _profile_file() -> str:
+    fd, path = tempfile.mkstemp(suffix=".txt", prefix="monoslip-profile-")
+    os.close(fd)
+    np.savetxt(path, np.column_stack([np.arange(5.0), np.zeros(5)]))
+    return path
+
+
+def _psd(n):
+    return 1e-6 * (np.asarray(n) / 0.1) ** -2.0
+
+
+def _result() -> Result:
+    t = np.arange(5) * 1e-3
+    return Result(t, {"beam.midspan.v": np.zeros(5)}, {}, {}, {"dt": 1e-3})
+
+
+def _columns() -> dict:
+    k = np.logspace(6, 10, 6)
+    return {"connection_stiffness": k, "m": 1.0 + 1.0 / k}
+
+
+def _call(fn: Callable, base: Callable[[], dict] = dict) -> Callable:
+    """``fn`` called with ``base()`` and one parameter replaced."""
+    def call(param, value):
+        kw = base()
+        kw[param] = value
+        return fn(**kw)
+    return call
+
+
+def _sweep(**kw):
+    axes = kw.pop("axes", {"connection_stiffness": [1e9]})
+    return ms.sweep(**kw, **axes)
+
+
+def _spec_base() -> dict:
+    return dict(spans=(10.0,), elements_per_span=4, cars=1, irregularity="none", tail=0.0)
+
+
+def _scenario_base() -> dict:
+    return dict(beam=small_beam(), train=small_train())
+
+
+TARGETS: dict[str, Callable] = {
+    "Material": _call(ms.Material, lambda: dict(E=30e9, nu=0.2, rho=2500.0)),
+    "LayerProperties": _call(ms.LayerProperties,
+                             lambda: _fields(ms.CompositeSection.reference().concrete)),
+    "StudLine": _call(ms.StudLine, lambda: dict(x=0.3, y=1.3, share=0.5)),
+    "CompositeSection": _call(ms.CompositeSection,
+                              lambda: _fields(ms.CompositeSection.reference())),
+    "CompositeSection.box": _call(ms.CompositeSection.box),
+    "Connection": _call(ms.Connection),
+    "TrackBeam": _call(ms.TrackBeam, lambda: dict(spans=(10.0,), elements_per_span=4)),
+    "TrackBeam.static": _call(lambda **kw: small_beam().static(**kw)),
+    "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
+    "AirSpring": _call(ms.AirSpring, lambda: dict(lower=1, position=(0.0, 1.0, 0.0),
+                                                  k_vertical=1e5, c_vertical=1e3,
+                                                  k_lateral=1e5, c_lateral=1e3)),
+    "Body": _call(ms.Body, lambda: dict(name="b", mass=1e3, cg=(0.0, 1.0, 0.0),
+                                        roll_inertia=1e3, pitch_inertia=1e3, yaw_inertia=1e3)),
+    "Tyre": _call(ms.Tyre, lambda: dict(body=1, kind="running", position=(0.0, 0.0, 1.0),
+                                        k=1e6, c=1e3)),
+    "Coupler": _call(ms.Coupler),
+    "Car": _call(ms.Car, lambda: _fields(ms.Car.hitachi_large())),
+    "Car.hitachi_large": _call(ms.Car.hitachi_large),
+    "Train": _call(ms.Train, lambda: dict(cars=[ms.Car.hitachi_large()] * 2)),
+    "Train.hitachi_large": _call(ms.Train.hitachi_large, lambda: dict(cars=1)),
+    "Train.tyres": _call(lambda **kw: small_train().tyres(**kw),
+                         lambda: dict(y_top=1.6, x_ref=0.0, y_ref=1.0)),
+    "Irregularity": _call(ms.Irregularity),
+    "Irregularity.iso8608": _call(ms.Irregularity.iso8608, lambda: dict(n_harmonics=16)),
+    "Irregularity.from_psd": _call(ms.Irregularity.from_psd,
+                                   lambda: dict(psd=_psd, n_harmonics=16)),
+    "Irregularity.sine": _call(ms.Irregularity.sine, lambda: dict(amplitude=1e-3,
+                                                                  wavelength=5.0)),
+    "Irregularity.step": _call(ms.Irregularity.step, lambda: dict(height=1e-3, z_joint=5.0)),
+    "Irregularity.from_samples": _call(ms.Irregularity.from_samples,
+                                       lambda: dict(z=[0.0, 1.0, 2.0, 3.0],
+                                                    r=[0.0, 1e-3, 0.0, -1e-3])),
+    "Irregularity.from_file": _call(ms.Irregularity.from_file,
+                                    lambda: dict(path=_profile_file())),
+    "Irregularity.grid": _call(lambda **kw: ms.Irregularity.sine(1e-3, 5.0).grid(**kw),
+                               lambda: dict(z0=0.0, z1=10.0)),
+    "Scenario": _call(ms.Scenario, _scenario_base),
+    "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
+    "Result.save": _call(lambda **kw: _result().save(**kw)),
+    "Result.load": _call(Result.load),
+    "Result.plot": _call(lambda **kw: _result().plot(**kw)),
+    "ScenarioSpec": _call(lambda **kw: ScenarioSpec(**kw).build(), _spec_base),
+    "sweep": _call(_sweep, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
+                                        executor="serial", progress=False)),
+    "slip_study": _call(ms.slip_study, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
+                                                    stiffness=[1e9], executor="serial",
+                                                    progress=False)),
+    "slip_regions": _call(ms.slip_regions, lambda: dict(sweep=_columns(), metrics=["m"])),
+    "indices.sperling": _call(ix.sperling, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
+    "indices.sperling_correction": _call(ix.sperling_correction, lambda: dict(f=[1.0])),
+    "indices.iso2631_weight_magnitude": _call(ix.iso2631_weight_magnitude,
+                                              lambda: dict(name="Wk", f=[1.0])),
+    "indices.iso2631_weighting": _call(ix.iso2631_weighting, lambda: dict(name="Wk", fs=1e3)),
+    "indices.weighted_rms": _call(ix.weighted_rms, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
+    "indices.running_rms": _call(ix.running_rms, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
+    "indices.mtvv": _call(ix.mtvv, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
+    "indices.vdv": _call(ix.vdv, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
+    "indices.point_vibration_total": _call(ix.point_vibration_total,
+                                           lambda: dict(awx=0.1, awy=0.1, awz=0.1)),
+    "indices.impact_factor": _call(ix.impact_factor, lambda: dict(dynamic=[2.0],
+                                                                  static=[1.0])),
+    "indices.unloading_margin": _call(ix.unloading_margin, lambda: dict(forces=[1.0, 2.0],
+                                                                        preload=1.0)),
+    "indices.comfort_summary": _call(ix.comfort_summary,
+                                     lambda: dict(acc_vertical=np.zeros(3000),
+                                                  acc_lateral=np.zeros(3000), dt=1e-3)),
+    "scenario_file.parse": _call(scenario_file.parse, lambda: dict(data={})),
+    "scenario_file.load": _call(scenario_file.load),
+}
+
+# The callables whose parameters the coverage test enumerates (signature or dataclass fields).
+SIGNATURES: dict[str, Callable] = {
+    "Material": ms.Material, "LayerProperties": ms.LayerProperties, "StudLine": ms.StudLine,
+    "CompositeSection": ms.CompositeSection, "CompositeSection.box": ms.CompositeSection.box,
+    "Connection": ms.Connection, "TrackBeam": ms.TrackBeam,
+    "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
+    "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
+    "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
+    "Train.hitachi_large": ms.Train.hitachi_large, "Train.tyres": ms.Train.tyres,
+    "Irregularity": ms.Irregularity, "Irregularity.iso8608": ms.Irregularity.iso8608,
+    "Irregularity.from_psd": ms.Irregularity.from_psd,
+    "Irregularity.sine": ms.Irregularity.sine, "Irregularity.step": ms.Irregularity.step,
+    "Irregularity.from_samples": ms.Irregularity.from_samples,
+    "Irregularity.from_file": ms.Irregularity.from_file,
+    "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
+    "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
+    "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
+    "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
+    **{f"indices.{n}": getattr(ix, n) for n in ix.__all__ if callable(getattr(ix, n))},
+    "scenario_file.parse": scenario_file.parse, "scenario_file.load": scenario_file.load,
+}
+
+EXEMPT: dict[tuple[str, str], str] = {
+    ("Car", "provenance"): "documentation only: any dict of (value, unit, source) is kept as is",
+    ("scenario_file.parse", "source"): "a label for messages: any str",
+    ("slip_study", "kw"): "forwarded to sweep, whose rows check each keyword",
+    ("Irregularity.none", "-"): "no parameters",
+}
+
+V, T = ValueError, TypeError
+POS, NONNEG, FIN = "finite, > 0", "finite, >= 0", "finite real"
+
+
+def _rows() -> list[Rule]:
+    r: list[Rule] = []
+
+    def add(target, param, unit, rule, exc, *bads, match=None):
+        for b in bads:
+            r.append(Rule(target, param, unit, rule, exc, b, match))
+
+    # -- section ---------------------------------------------------------------------------
+    add("Material", "E", "Pa", POS, V, 0.0, -1.0, NAN)
+    add("Material", "E", "Pa", "a real number", T, "30e9")
+    add("Material", "nu", "-", "finite, in [0, 0.5)", V, 0.5, -0.1)
+    add("Material", "rho", "kg/m^3", POS, V, 0.0, INF)
+    add("LayerProperties", "material", "-", "a Material", T, "C50")
+    for p, u in (("A", "m^2"), ("Ix", "m^4"), ("Iy", "m^4"), ("Ip", "m^4")):
+        add("LayerProperties", p, u, POS, V, 0.0)
+    for p, u in (("J", "m^4"), ("Is", "m^4"), ("Iw", "m^6")):
+        add("LayerProperties", p, u, NONNEG, V, -1.0)
+    for p in ("xc", "yc", "xs", "ys"):
+        add("LayerProperties", p, "m", FIN, V, NAN)
+    add("StudLine", "x", "m", FIN, V, INF)
+    add("StudLine", "y", "m", FIN, V, NAN)
+    add("StudLine", "share", "-", "finite, in [0, 1]", V, 1.5, -0.1)
+    add("StudLine", "omega_concrete", "m^2", FIN, V, NAN)
+    add("StudLine", "omega_steel", "m^2", FIN, T, "0")
+    add("CompositeSection", "concrete", "-", "a LayerProperties; centroid above the steel's",
+        T, "slab")
+    add("CompositeSection", "steel", "-", "a LayerProperties", T, None)
+    add("CompositeSection", "stud_lines", "-", "StudLine entries whose shares sum to 1", T,
+        ("line",))
+    add("CompositeSection", "stud_lines", "-", "StudLine entries whose shares sum to 1", V,
+        (ms.StudLine(0.3, 1.3, 0.3),), match="shares")
+    add("CompositeSection", "width", "m", POS, V, 0.0)
+    add("CompositeSection", "y_top", "m", FIN, V, NAN)
+    add("CompositeSection", "x_ref", "m", "None or finite", V, INF)
+    add("CompositeSection", "y_ref", "m", "None or finite", T, "1")
+    for p in ("width", "slab_thickness", "box_depth", "top_flange", "bottom_flange", "web"):
+        add("CompositeSection.box", p, "m", POS, V, 0.0)
+    add("CompositeSection.box", "top_flange", "m", "top_flange + bottom_flange < box_depth",
+        V, 1.29)
+    add("CompositeSection.box", "web", "m", "2 web < width", V, 0.5)
+    add("CompositeSection.box", "concrete", "-", "a Material", T, "C50")
+    add("CompositeSection.box", "steel", "-", "a Material", T, 345.0)
+    # -- beam ------------------------------------------------------------------------------
+    add("Connection", "stiffness", "N/m^2", NONNEG, V, -1.0, NAN)
+    add("Connection", "lines", "-", "1 or 2", V, 3)
+    add("TrackBeam", "spans", "m", "non-empty 1-D, finite, > 0", V, [], [10.0, -1.0], [[10.0]])
+    add("TrackBeam", "section", "-", "a CompositeSection", T, "box")
+    add("TrackBeam", "connection", "-", "a Connection", T, 1e9)
+    add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", V, 0, 2001)
+    add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", T, 4.0)
+    add("TrackBeam", "damping_ratio", "-", "finite, in [0, 1)", V, 1.0, -0.01)
+    add("TrackBeam", "damping_frequency", "Hz", POS, V, 0.0)
+    add("TrackBeam", "continuous", "-", "a bool", T, "yes")
+    add("TrackBeam", "nonstructural_mass", "kg/m", NONNEG, V, -1.0)
+    add("TrackBeam", "axial_inertia", "-", "a bool", T, 1)
+    add("TrackBeam", "rotary_inertia", "-", "a bool", T, None)
+    add("TrackBeam.static", "point_loads", "m", "(z [m] on the beam, Fy [N][, x [m]]), finite",
+        V, [(5.0, NAN)], [(50.0, -1e3)], [(1.0,)])
+    add("TrackBeam.static", "lateral_loads", "m", "(z [m] on the beam, Fx [N][, y [m]])", V,
+        [(5.0, 1e3, INF)])
+    add("TrackBeam.static", "torques", "m", "(z [m] on the beam, T [N m])", V,
+        [(5.0, 1e3, 0.0)], [(-1.0, 1e3)])
+    add("TrackBeam.static", "distributed_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.modes", "n", "-", "integer in [1, n_dof]", V, 0, 10**6)
+    add("TrackBeam.modes", "method", "-", "'banded' or 'dense'", V, "lanczos")
+    # -- vehicle ---------------------------------------------------------------------------
+    add("AirSpring", "lower", "-", "integer >= 0 (a body index of the car)", T, 1.5)
+    add("AirSpring", "upper", "-", "integer >= 0 (a body index of the car)", V, -1)
+    add("AirSpring", "position", "m", "3 finite reals", V, (0.0, 1.0), (0.0, NAN, 0.0))
+    for p in ("k_vertical", "k_lateral", "k_longitudinal"):
+        add("AirSpring", p, "N/m", NONNEG, V, -1.0)
+    for p in ("c_vertical", "c_lateral", "c_longitudinal"):
+        add("AirSpring", p, "N s/m", NONNEG, V, -1.0)
+    add("Body", "name", "-", "a str", T, 3)
+    add("Body", "mass", "kg", POS, V, 0.0, NAN)
+    add("Body", "cg", "m", "3 finite reals", V, (0.0, 1.0, INF))
+    add("Body", "cg", "m", "3 finite reals", T, 1.0)
+    for p in ("roll_inertia", "pitch_inertia", "yaw_inertia"):
+        add("Body", p, "kg m^2", POS, V, -1.0)
+    add("Body", "products", "kg m^2", "3 finite reals; inertia tensor positive definite", V,
+        (0.0, 0.0), (0.0, 5e3, 0.0), match="products")
+    add("Tyre", "body", "-", "integer >= 0; a bogie index in the car", V, -1)
+    add("Tyre", "kind", "-", "'running', 'guide' or 'stabilizing'", V, "side")
+    add("Tyre", "position", "m", "3 finite reals", V, (0.0, 0.0, NAN))
+    add("Tyre", "k", "N/m", NONNEG, V, -1.0)
+    add("Tyre", "c", "N s/m", NONNEG, V, -1.0)
+    add("Tyre", "preload", "N", NONNEG, V, -1.0)
+    add("Tyre", "unilateral", "-", "None or a bool", T, "no")
+    for p in ("k_longitudinal", "k_lateral", "k_vertical"):
+        add("Coupler", p, "N/m", NONNEG, V, -1.0)
+    for p in ("c_longitudinal", "c_lateral", "c_vertical"):
+        add("Coupler", p, "N s/m", NONNEG, V, -1.0)
+    add("Coupler", "height", "m", FIN, V, NAN)
+    car = ms.Car.hitachi_large()
+    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", V, car.bodies[:1])
+    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", T,
+        car.bodies[:1] + ("bogie",))
+    add("Car", "air_springs", "-", "AirSpring entries with distinct body indices in the car", V,
+        (dataclasses.replace(car.air_springs[0], lower=7),))
+    add("Car", "air_springs", "-", "AirSpring entries", T, ("spring",))
+    add("Car", "tyres", "-", "Tyre entries on a bogie, touching the beam envelope", V,
+        (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
+        (dataclasses.replace(car.tyres[0], body=0),))
+    add("Car", "tyres", "-", "Tyre entries", T, (1.0,))
+    add("Car", "length", "m", POS, V, 0.0)
+    add("Car", "envelope_half_width", "m", POS, V, -0.4)
+    add("Car", "envelope_depth", "m", POS, V, NAN)
+    add("Car", "keep", "-", "6 entries per body, not all False", V, (True,) * 5, (False,) * 18)
+    add("Car", "name", "-", "a str", T, None)
+    add("Car.hitachi_large", "load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW9")
+    add("Train", "cars", "-", "non-empty sequence of Car", V, [])
+    add("Train", "cars", "-", "non-empty sequence of Car", T, ["car"])
+    add("Train", "pitch", "m", "None, or finite > 0 (one per gap)", V, -15.0, [15.0, 15.0])
+    add("Train", "couplers", "-", "None or a Coupler", T, "coupler")
+    add("Train.hitachi_large", "cars", "-", "integer in [1, 100]", V, 0)
+    add("Train.hitachi_large", "cars", "-", "integer in [1, 100]", T, 2.0)
+    add("Train.hitachi_large", "load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW1")
+    add("Train.hitachi_large", "couplers", "-", "None or a Coupler", T, 5e6)
+    add("Train.tyres", "y_top", "m", FIN, V, NAN)
+    add("Train.tyres", "half_width", "m", "None, or > 0 and equal to the car envelope", V, 0.40,
+        -1.0)
+    add("Train.tyres", "x_ref", "m", FIN, V, INF)
+    add("Train.tyres", "y_ref", "m", FIN, T, "1")
+    add("Train.tyres", "x_centre", "m", "None or finite", V, NAN)
+    # -- irregularity ----------------------------------------------------------------------
+    for p in ("running", "left", "right"):
+        add("Irregularity", p, "-", "None or a Profile", T, "rough")
+    add("Irregularity.iso8608", "g0", "m^3", NONNEG, V, -1e-6)
+    add("Irregularity.iso8608", "seed", "-", "integer >= 0", V, -1, 1.5)
+    add("Irregularity.iso8608", "wavelengths", "m", "(shortest, longest), 0 < shortest < "
+        "longest", V, (80.0, 0.5), (0.0, 1.0), 5.0)
+    add("Irregularity.iso8608", "alignment_g0", "m^3", "None or finite >= 0", V, -1.0)
+    add("Irregularity.iso8608", "n_harmonics", "-", "integer in [1, 1e6]", V, 0)
+    add("Irregularity.iso8608", "faces", "-", "'independent' or 'alignment'", V, "mirror")
+    add("Irregularity.from_psd", "psd", "m^3", "callable G(n) >= 0, or table (n > 0 "
+        "increasing [cycles/m], G > 0 [m^3]) covering the band", V,
+        ([1.0, 0.5], [1e-6, 1e-6]), (lambda n: -np.ones_like(n)))
+    add("Irregularity.from_psd", "psd", "m^3", "a callable or a table", T, 3.0)
+    add("Irregularity.from_psd", "seed", "-", "integer >= 0", V, "1")
+    add("Irregularity.from_psd", "wavelengths", "m", "(shortest, longest), 0 < shortest < "
+        "longest", V, (2.0, 2.0))
+    add("Irregularity.from_psd", "alignment_psd", "-", "None, a callable or a table", T, 3.0)
+    add("Irregularity.from_psd", "n_harmonics", "-", "integer in [1, 1e6]", T, 16.0)
+    add("Irregularity.from_psd", "faces", "-", "'independent' or 'alignment'", V, "left")
+    add("Irregularity.sine", "amplitude", "m", FIN, V, NAN)
+    add("Irregularity.sine", "wavelength", "m", POS, V, 0.0)
+    add("Irregularity.sine", "phase", "rad", FIN, V, INF)
+    add("Irregularity.sine", "surface", "-", "'running', 'left' or 'right'", V, "top")
+    add("Irregularity.step", "height", "m", FIN, V, NAN)
+    add("Irregularity.step", "z_joint", "m", FIN, T, None)
+    add("Irregularity.step", "ramp", "m", NONNEG, V, -0.1)
+    add("Irregularity.step", "surface", "-", "'running', 'left' or 'right'", V, "bottom")
+    add("Irregularity.from_samples", "z", "m", "1-D, >= 4 samples, finite, strictly "
+        "increasing", V, [0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 2.0], [0.0, 1.0, NAN, 3.0])
+    add("Irregularity.from_samples", "r", "m", "1-D, finite, as long as z", V,
+        [0.0, 0.0, 0.0, INF], [0.0, 0.0, 0.0, 0.0, 0.0])
+    add("Irregularity.from_samples", "surface", "-", "'running', 'left' or 'right'", V, "up")
+    add("Irregularity.from_file", "path", "-", "an existing two-column text file", V,
+        "/nonexistent/profile.txt")
+    add("Irregularity.from_file", "path", "-", "a path", T, 3)
+    add("Irregularity.from_file", "surface", "-", "'running', 'left' or 'right'", V, "x")
+    add("Irregularity.grid", "z0", "m", FIN, V, NAN)
+    add("Irregularity.grid", "z1", "m", "finite, > z0", V, -1.0)
+    add("Irregularity.grid", "dz", "m", "None or finite > 0", V, 0.0)
+    # -- scenario --------------------------------------------------------------------------
+    add("Scenario", "beam", "-", "a TrackBeam", T, "beam")
+    add("Scenario", "train", "-", "None (hitachi_large x 4, AW2) or a Train", T, "train")
+    add("Scenario", "speed", "m/s", "finite, in (0, 300]", V, 0.0, 301.0)
+    add("Scenario", "irregularity", "-", "None or an Irregularity", T, "iso8608")
+    add("Scenario", "irregularity", "-", "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
+        V, ms.Irregularity.sine(1e-3, 0.02), match="dt")
+    add("Scenario", "dt", "s", "finite, in (0, 0.05]", V, 0.0, 0.1, NAN)
+    add("Scenario", "approach", "m", "None or finite >= -beam length", V, -100.0)
+    add("Scenario", "tail", "s", NONNEG, V, -1.0)
+    add("Scenario", "stations", "m", "dict {name without '.': z in [0, beam length] [m] or "
+        "(z, span index)}", V, {"a": 11.0}, {"a.b": 5.0})
+    add("Scenario", "stations", "-", "span index of a (z, span) station in [0, n_spans)", V,
+        {"a": (5.0, 3)})
+    add("Scenario", "stations", "-", "a dict", T, [5.0])
+    add("Scenario", "gamma", "-", "finite, in [0.5, 1]", V, 0.4)
+    add("Scenario", "beta", "-", "finite, in [(gamma + 1/2)^2 / 4, 1/2] (unconditionally "
+        "stable Newmark)", V, 0.2, 0.6)
+    add("Scenario", "decimate", "-", "integer >= 1", V, 0)
+    add("Scenario", "g", "m/s^2", NONNEG, V, -9.81)
+    add("Scenario", "floor_height", "m", "finite, in [0, 5]", V, 6.0)
+    add("Scenario", "reference", "-", "a bool", T, "yes")
+    add("Scenario", "method", "-", "'exact', 'modal' or 'partitioned'", V, "implicit")
+    add("Scenario", "n_modes", "-", "None or integer in [1, beam n_dof]; method 'modal' "
+        "needs exactly one of n_modes, modal_cutoff", V, 0, 10**6)
+    add("Scenario", "n_modes", "-", "None or integer", T, 5.5)
+    add("Scenario", "modal_cutoff", "Hz", "None or finite > 0, at most 1/(2 dt)", V, -5.0)
+    add("Scenario", "static_correction", "-", "a bool", T, 0)
+    add("Scenario", "tol", "-", "finite, in (0, 0.1]", V, 0.0, 0.5)
+    add("Scenario", "max_iter", "-", "integer in [1, 100000]", V, 0)
+    add("Scenario", "integrator", "-", "'newmark' or 'generalized-alpha'", V, "explicit")
+    add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
+    add("Scenario", "park", "-", "a bool", T, "no")
+    add("simulate", "scenario", "-", "a Scenario", T, "scenario")
+    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs",
+        V, [], [(0.0, NAN)])
+    add("simulate", "compare_exact", "-", "a bool", T, "yes")
+    add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
+    add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
+    add("Result.load", "path", "-", "a path", T, None)
+    add("Result.plot", "channels", "-", "None or names of channels of the result", V, ["nope"])
+    # -- sweeps ----------------------------------------------------------------------------
+    spec_rows = [
+        ("spans", "m", "non-empty 1-D, finite, > 0", V, (10.0, 0.0)),
+        ("elements_per_span", "-", "integer in [1, 2000]", V, 0),
+        ("connection_stiffness", "N/m^2", NONNEG, V, -1.0),
+        ("connection_lines", "-", "1 or 2", V, 3),
+        ("damping_ratio", "-", "finite, in [0, 1)", V, 1.0),
+        ("damping_frequency", "Hz", POS, V, 0.0),
+        ("continuous", "-", "a bool", T, "no"),
+        ("nonstructural_mass", "kg/m", NONNEG, V, -1.0),
+        ("axial_inertia", "-", "a bool", T, "yes"),
+        ("rotary_inertia", "-", "a bool", T, 2),
+        ("section", "-", "None or a CompositeSection", T, "box"),
+        ("cars", "-", "integer in [1, 100]", V, 0),
+        ("load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW5"),
+        ("train", "-", "None or a Train", T, "train"),
+        ("moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs", V, ()),
+        ("speed", "m/s", "finite, in (0, 300]", V, -1.0),
+        ("irregularity", "-", "'iso8608', 'none' or an Irregularity", V, "rough"),
+        ("g0", "m^3", NONNEG, V, -1.0),
+        ("alignment_g0", "m^3", NONNEG, V, -1.0),
+        ("seed", "-", "integer >= 0", V, -3),
+        ("wavelengths", "m", "(shortest, longest), 0 < shortest < longest", V, (1.0, 0.5)),
+        ("n_harmonics", "-", "integer in [1, 1e6]", V, 0),
+        ("dt", "s", "finite, in (0, 0.05]", V, 1.0),
+        ("approach", "m", "None or finite >= -beam length", V, -1e3),
+        ("tail", "s", NONNEG, V, -2.0),
+        ("gamma", "-", "finite, in [0.5, 1]", V, 2.0),
+        ("beta", "-", "finite, in [(gamma + 1/2)^2 / 4, 1/2]", V, 0.1),
+        ("decimate", "-", "integer >= 1", V, 0),
+        ("g", "m/s^2", NONNEG, V, -1.0),
+        ("floor_height", "m", "finite, in [0, 5]", V, -1.0),
+        ("reference", "-", "a bool", T, "yes"),
+        ("stations", "m", "as Scenario.stations", V, {"far": 50.0}),
+        ("method", "-", "'exact', 'modal' or 'partitioned'", V, "fast"),
+        ("n_modes", "-", "None or integer in [1, beam n_dof]", V, 0),
+        ("modal_cutoff", "Hz", "None or finite > 0", V, -1.0),
+        ("static_correction", "-", "a bool", T, "yes"),
+        ("tol", "-", "finite, in (0, 0.1]", V, 1.0),
+        ("max_iter", "-", "integer in [1, 100000]", V, 0),
+        ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
+        ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
+        ("park", "-", "a bool", T, "yes"),
+    ]
+    for p, u, rule, exc, bad in spec_rows:
+        add("ScenarioSpec", p, u, rule, exc, bad)
+    add("sweep", "scenario", "-", "None, a ScenarioSpec or a Scenario", T, "base")
+    add("sweep", "cases", "-", "non-empty list of dicts naming the same axes", V, [])
+    add("sweep", "executor", "-", "None, 'serial', 'threads', 'processes', an Executor or a "
+        "dask Client", V, "gpu")
+    add("sweep", "executor", "-", "as above", T, 3)
+    add("sweep", "workers", "-", "None or integer in [1, 1024]", V, 0)
+    add("sweep", "store", "-", "None or a path", T, 3.0)
+    add("sweep", "progress", "-", "a bool", T, "yes")
+    add("sweep", "batch_size", "-", "None or integer >= 1", V, 0)
+    add("sweep", "replicates", "-", "None or integer >= 1", V, 0)
+    add("sweep", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs", V,
+        [(0.0, INF)])
+    add("sweep", "axes", "-", "at least one axis; names of ScenarioSpec fields (or aliases); "
+        "values valid for that field", V, {"stifness": [1e9]}, {},
+        {"connection_stiffness": [-1.0]}, match="stifness|axis|connection_stiffness")
+    add("slip_study", "scenario", "-", "as sweep", T, 42)
+    add("slip_study", "stiffness", "N/m^2", "finite, >= 0", V, [-1.0])
+    add("slip_regions", "sweep", "N/m^2", "a SweepResult over connection_stiffness or a mapping "
+        "of equal-length columns with 'connection_stiffness' >= 0", V,
+        {"connection_stiffness": [1.0, -1.0, 2.0], "m": [1.0, 1.0, 1.0]},
+        match="connection_stiffness")
+    add("slip_regions", "sweep", "-", "as above", T, 3.0)
+    add("slip_regions", "metrics", "-", "None or summary keys that are columns of the sweep",
+        V, ["nope"])
+    add("slip_regions", "tol", "-", "finite, in (0, 1)", V, 0.0, 1.0)
+    add("slip_regions", "absolute", "-", "None or metric names", V, ["nope"])
+    add("slip_regions", "min_plateau", "-", "integer >= 1 (and fewer than the stiffness "
+        "values)", V, 0, 100)
+    # -- comfort indices -------------------------------------------------------------------
+    acc_1d = "1-D, >= 2 samples, finite; long enough for the band"
+    for fn in ("sperling", "weighted_rms", "running_rms", "mtvv", "vdv"):
+        t = f"indices.{fn}"
+        add(t, "acc", "m/s²", acc_1d, V, np.zeros((2, 2000)), [0.0, NAN], [0.0])
+        add(t, "acc", "m/s²", acc_1d, T, ["a", "b"])
+        add(t, "dt", "s", POS, V, 0.0, -1e-3)
+        add(t, "dt", "s", POS, T, "fast")
+    add("indices.sperling", "dt", "s", "<= 1/(2 band[1])", V, 0.02)
+    add("indices.sperling", "acc", "m/s²", "at least one period of band[0] long", V,
+        np.zeros(100), match="acc")
+    add("indices.sperling", "direction", "-", "'vertical' or 'lateral'", V, "sideways")
+    add("indices.sperling", "method", "-", "'fft' or 'filter'", V, "welch")
+    add("indices.sperling", "band", "Hz", "(f_low, f_high), 0.5 <= f_low < f_high", V,
+        (0.1, 40.0), (40.0, 20.0))
+    add("indices.sperling", "band", "Hz", "a pair", T, 5.0)
+    add("indices.sperling_correction", "f", "Hz", NONNEG, V, [-1.0], [NAN])
+    add("indices.sperling_correction", "direction", "-", "'vertical' or 'lateral'", V, "up")
+    add("indices.iso2631_weight_magnitude", "name", "-", "'Wk' or 'Wd'", V, "Wz")
+    add("indices.iso2631_weight_magnitude", "f", "Hz", NONNEG, V, [-1.0])
+    add("indices.iso2631_weighting", "name", "-", "'Wk' or 'Wd'", V, "Wb")
+    add("indices.iso2631_weighting", "fs", "Hz", "finite, > 2 f2 of the weighting", V, 150.0,
+        -1.0)
+    for fn in ("weighted_rms", "running_rms", "mtvv", "vdv"):
+        add(f"indices.{fn}", "weighting", "-", "'Wk', 'Wd', None or a finite sos array "
+            "(n_sections, 6)", V, np.ones((2, 5)), "Wx")
+    for fn in ("weighted_rms", "vdv"):
+        add(f"indices.{fn}", "skip", "s", "finite, >= 0, shorter than the record", V, -1.0,
+            10.0)
+    for fn in ("running_rms", "mtvv"):
+        add(f"indices.{fn}", "tau", "s", "finite, >= dt", V, 0.0, 1e-4)
+        add(f"indices.{fn}", "mode", "-", "'linear' or 'exponential'", V, "peak")
+    for p in ("awx", "awy", "awz"):
+        add("indices.point_vibration_total", p, "m/s²", NONNEG, V, -0.1, NAN)
+    add("indices.point_vibration_total", "k", "dimensionless", "three finite factors >= 0", V,
+        (1.0, 1.0), (1.0, -1.0, 1.0))
+    add("indices.impact_factor", "dynamic", "unit of the response", "non-empty, finite", V,
+        [], [NAN])
+    add("indices.impact_factor", "static", "unit of the response", "non-empty, finite, peak "
+        "!= 0", V, [0.0], [INF])
+    add("indices.unloading_margin", "forces", "N", "non-empty finite array (n,) or (n, "
+        "n_tyres)", V, [], [NAN])
+    add("indices.unloading_margin", "preload", "N", "finite, > 0; scalar or (n_tyres,)", V,
+        0.0, [1.0, 1.0])
+    add("indices.comfort_summary", "acc_vertical", "m/s²", acc_1d, V, [0.0, NAN])
+    add("indices.comfort_summary", "acc_lateral", "m/s²", acc_1d + "; as long as "
+        "acc_vertical", V, np.zeros(2999))
+    add("indices.comfort_summary", "dt", "s", POS, V, 0.0)
+    add("indices.comfort_summary", "k", "dimensionless", "three finite factors >= 0", V,
+        (1.0, 1.0, -1.0))
+    add("indices.comfort_summary", "skip", "s", "finite, >= 0, shorter than the record", V,
+        -5.0)
+    add("indices.comfort_summary", "sperling_method", "-", "'fft' or 'filter'", V, "psd",
+        match="method")
+    # -- scenario files --------------------------------------------------------------------
+    add("scenario_file.parse", "data", "-", "known [sections] and keys of the right type, "
+        "values valid for their ScenarioSpec field", V, {"bogus": {}}, {"beam": {"spam": 1}},
+        {"run": {"speed": "fast"}}, {"beam": {"damping_ratio": 2.0}},
+        {"sweep": {"tol": 2.0}}, {"sweep": {"stiffness": [1.0]}},
+        {"sweep": {"stiffness_count": 1}}, match=r"\[|tol|stiffness|unknown")
+    add("scenario_file.load", "path", "-", "None or an existing TOML file", V,
+        "/nonexistent/scenario.toml")
+    return r
+
+
+RULES: list[Rule] = _rows()
+
+
+def markdown() -> str:
+    """``docs/validation.md``: the table of checks, one line per (target, parameter, rule)."""
+    out = [
+        "# Input validation",
+        "",
+        "Every public constructor and function checks its inputs (helpers in",
+        "`python/monoslip/_validate.py`) and raises the exception below with a message that",
+        "names the parameter and its unit.  Generated by `docs/make_validation.py` from",
+        "`tests/validation_table.py`, which `tests/test_validation_rules.py` also runs: every",
+        "row has at least one bad-value test case (the count in the last column).",
+        "",
+        "A run that blows up stops with `RuntimeError` naming the step, the time and the",
+        "quantity (beam displacement / velocity / acceleration DOF, modal coordinate, vehicle",
+        "DOF): the stepper scans its whole state every 64 steps (and a few entries every step)",
+        "for non-finite values and for a runaway beyond 1e3 x the beam length (displacements",
+        "[m], rotations [rad]), that bound / dt (velocities) and / dt^2 (accelerations).",
+        "",
+        "| object / function | parameter | unit | allowed range / rule | exception | cases |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    seen: dict[tuple, int] = {}
+    for rule in RULES:
+        key = (rule.target, rule.param, rule.unit, rule.rule, rule.exc.__name__)
+        seen[key] = seen.get(key, 0) + 1
+    for (target, param, unit, text, exc), n in seen.items():
+        text = text.replace("|", "\\|")
+        out.append(f"| `{target}` | `{param}` | {unit} | {text} | `{exc}` | {n} |")
+    out += ["", "Parameters that accept every value of their type:", ""]
+    out += [f"- `{t}` `{p}`: {why}" for (t, p), why in EXEMPT.items() if p != "-"]
+    return "\n".join(out) + "\n"
