@@ -152,7 +152,7 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     try:
         spec = ScenarioSpec(**values)
     except (TypeError, ValueError) as exc:
-        msg = str(exc)
+        msg = str(exc).removeprefix("ScenarioSpec.")
         where = next((f"[{sec}] {name}" for sec, keys in KEYS.items()
                       for name, k in keys.items() if k.field and msg.startswith(k.field)), None)
         raise ValueError(f"{source}: {where + ': ' if where else ''}{msg}") from None

@@ -43,7 +43,9 @@ class Scenario:
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
     dt : float
-        Time step [s], in (0, 0.05] (default 1 ms).
+        Time step [s], in (0, 0.05] (default 1 ms); it must resolve the run's content:
+        speed / (shortest irregularity wavelength) and modal_cutoff [Hz] at most the
+        Nyquist frequency 1 / (2 dt).
     approach : float or None
         Distance the leading tyre runs on the rigid track before the beam [m]; default one
         car length (parked: the first car centred on the first span); >= -(beam length).
