@@ -169,6 +169,7 @@ TARGETS: dict[str, Callable] = {
     "indices.comfort_summary": _call(ix.comfort_summary,
                                      lambda: dict(acc_vertical=np.zeros(3000),
                                                   acc_lateral=np.zeros(3000), dt=1e-3)),
+    "verify": _call(ms.verify, lambda: dict(families=[])),
     "scenario_file.parse": _call(scenario_file.parse, lambda: dict(data={})),
     "scenario_file.load": _call(scenario_file.load),
 }
@@ -193,6 +194,7 @@ SIGNATURES: dict[str, Callable] = {
     "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
     **{f"indices.{n}": getattr(ix, n) for n in ix.__all__ if callable(getattr(ix, n))},
     "scenario_file.parse": scenario_file.parse, "scenario_file.load": scenario_file.load,
+    "verify": ms.verify,
 }
 
 EXEMPT: dict[tuple[str, str], str] = {
@@ -547,6 +549,11 @@ def _rows() -> list[Rule]:
         {"sweep": {"stiffness_count": 1}}, match=r"\[|tol|stiffness|unknown")
     add("scenario_file.load", "path", "-", "None or an existing TOML file", V,
         "/nonexistent/scenario.toml")
+    # -- verification ----------------------------------------------------------------------
+    add("verify", "quick", "-", "a bool", T, "yes")
+    add("verify", "out", "-", "None or a path", T, 3)
+    add("verify", "families", "-", "None or keys of verification.FAMILIES", V, ["nope"])
+    add("verify", "progress", "-", "a bool", T, 1)
     return r
 
 
