@@ -52,8 +52,8 @@ class Connection:
     lines: int = 2
 
     def __post_init__(self):
-        check.nonnegative("Connection.stiffness", self.stiffness, "N/m^2")
-        check.choice("Connection.lines", self.lines, (1, 2))
+        check.param("connection_stiffness", self.stiffness, "Connection.stiffness")
+        check.param("connection_lines", self.lines, "Connection.lines")
 
     def line_array(self, section: CompositeSection) -> np.ndarray:
         """Stud-line table passed to the C core, one row per line.
@@ -309,19 +309,17 @@ class TrackBeam:
             raise ValueError("spans must hold at least one span length [m]")
         self.spans = spans
         self.section = section if section is not None else CompositeSection.reference()
-        if not isinstance(self.section, CompositeSection):
-            raise TypeError("section must be a CompositeSection")
+        check.instance("section", self.section, CompositeSection, "a CompositeSection")
         self.connection = connection if connection is not None else Connection()
-        if not isinstance(self.connection, Connection):
-            raise TypeError("connection must be a Connection")
-        self.elements_per_span = check.integer("elements_per_span", elements_per_span, low=1,
-                                               high=2000)
-        self.damping_ratio = check.real("damping_ratio", damping_ratio, "-", low=0.0, high=1.0,
-                                        high_open=True)
-        self.damping_frequency = check.positive("damping_frequency", damping_frequency, "Hz")
+        check.instance("connection", self.connection, Connection, "a Connection")
+        for name, flag in (("continuous", continuous), ("axial_inertia", axial_inertia),
+                           ("rotary_inertia", rotary_inertia)):
+            check.boolean(name, flag)
+        self.elements_per_span = check.param("elements_per_span", elements_per_span)
+        self.damping_ratio = check.param("damping_ratio", damping_ratio)
+        self.damping_frequency = check.param("damping_frequency", damping_frequency)
         self.continuous = bool(continuous)
-        self.nonstructural_mass = check.nonnegative("nonstructural_mass", nonstructural_mass,
-                                                    "kg/m")
+        self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
         self.inertia = ((_core.INERTIA_AXIAL if axial_inertia else 0)
                         | (_core.INERTIA_ROTARY if rotary_inertia else 0))
         self.props = self.section.flat(self.nonstructural_mass)
@@ -389,13 +387,16 @@ class TrackBeam:
         """Station of the left support of each span [m]."""
         return np.concatenate([[0.0], np.cumsum(self.spans)[:-1]])
 
-    def locate(self, z) -> tuple[np.ndarray, np.ndarray]:
+    def locate(self, z, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
         """Element index and local coordinate of stations along the beam.
 
         Parameters
         ----------
         z : float or array_like
             Stations [m], within [0, length] (a relative 1e-12 past the end is accepted).
+        name : str
+            The parameter an error names (default ``"z"``; the load methods pass e.g.
+            ``"point_loads[0]"``).
 
         Returns
         -------
@@ -410,10 +411,11 @@ class TrackBeam:
         ValueError
             A station lies off the beam.
         """
-        z = check.real_array("z", z, "m")
+        z = check.real_array(name, z, "m")
         if np.any(z < 0.0) or np.any(z > self.length * (1 + 1e-12)):
             bad = z[(z < 0.0) | (z > self.length * (1 + 1e-12))].ravel()[0]
-            raise ValueError(f"station z = {bad} m is off the beam [0, {self.length}] m")
+            raise ValueError(f"{name}: station z = {bad} m is off the beam "
+                             f"[0, {self.length}] m")
         flat = z.ravel()
         e = np.clip(np.searchsorted(self.elem_start, flat, side="right") - 1, 0,
                     self.n_elements - 1)
@@ -459,9 +461,9 @@ class TrackBeam:
         return band_to_dense(self.Mb), band_to_dense(self.Kb), band_to_dense(self.Cb)
 
     # -- loads and static analysis ---------------------------------------------------------
-    def _rows(self, z: float) -> tuple[np.ndarray, np.ndarray]:
+    def _rows(self, z: float, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
         """Free-DOF indices and (6, 32) shape rows (v, v', w, w', tz, tz') at station z."""
-        e, xi = self.locate([z])
+        e, xi = self.locate([z], name)
         return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0])
 
     def _scatter(self, F: np.ndarray, dofs: np.ndarray, row: np.ndarray, value: float):
@@ -488,15 +490,15 @@ class TrackBeam:
         F = np.zeros(self.n_dof)
         for i, load in enumerate(point_loads):
             z, fy, x = _unpack_load(f"point_loads[{i}]", load, s.x_ref, "Fy [N]", "x [m]")
-            dofs, R = self._rows(z)
+            dofs, R = self._rows(z, f"point_loads[{i}]")
             self._scatter(F, dofs, R[0] + (x - s.x_ref) * R[4], fy)
         for i, load in enumerate(lateral_loads):
             z, fx, y = _unpack_load(f"lateral_loads[{i}]", load, s.y_ref, "Fx [N]", "y [m]")
-            dofs, R = self._rows(z)
+            dofs, R = self._rows(z, f"lateral_loads[{i}]")
             self._scatter(F, dofs, R[2] - (y - s.y_ref) * R[4], fx)
         for i, load in enumerate(torques):
             z, t, _ = _unpack_load(f"torques[{i}]", load, 0.0, "T [N m]", None)
-            dofs, R = self._rows(z)
+            dofs, R = self._rows(z, f"torques[{i}]")
             self._scatter(F, dofs, R[4], t)
         q = check.real("distributed_load", distributed_load, "N/m")
         if q != 0.0:

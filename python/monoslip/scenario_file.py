@@ -153,7 +153,7 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     try:
         spec = ScenarioSpec(**values)
     except (TypeError, ValueError) as exc:
-        msg = str(exc)
+        msg = str(exc).removeprefix("ScenarioSpec.")
         where = next((f"[{sec}] {name}" for sec, keys in KEYS.items()
                       for name, k in keys.items() if k.field and msg.startswith(k.field)), None)
         raise ValueError(f"{source}: {where + ': ' if where else ''}{msg}") from None
@@ -190,7 +190,7 @@ def load(path) -> ScenarioFile:
     try:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
-        raise ValueError(f"scenario file {str(path)!r} does not exist") from None
+        raise ValueError(f"path: scenario file {str(path)!r} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
     return parse(data, str(path))

@@ -416,6 +416,12 @@ def verify(quick: bool = False, out: str | Path | None = None,
     """
     from .._blas import one_thread
 
+    from .. import _validate as check
+
+    check.boolean("quick", quick)
+    check.boolean("progress", progress)
+    if out is not None:
+        check.path("out", out)
     wanted = list(FAMILIES) if families is None else list(families)
     for f in wanted:
         if f not in FAMILIES:
