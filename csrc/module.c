@@ -21,6 +21,9 @@
 
 typedef struct {
     ms_lapack lapack;
+    PyObject *singular_error; /* SingularMatrixError(ArithmeticError): matrix, pivot */
+    PyObject *eigen_error;    /* EigenproblemError(ArithmeticError): mode */
+    PyObject *runaway_error;  /* RunawayError(RuntimeError): step, time, quantity, ... */
 } module_state;
 
 static module_state *get_state(PyObject *module)
@@ -141,6 +144,37 @@ static PyObject *lapack_error(const char *what, int info)
     else
         PyErr_Format(PyExc_ArithmeticError, "%s failed: LAPACK info = %d", what, info);
     return NULL;
+}
+
+/* Raises type(msg) with the (name, value) pairs of attrs (a dict, stolen; NULL on a failed
+ * build) set as attributes of the exception.  Returns -1. */
+static int raise_with_attributes(PyObject *type, const char *msg, PyObject *attrs)
+{
+    PyObject *exc = attrs ? PyObject_CallFunction(type, "s", msg) : NULL;
+    PyObject *key, *value;
+    Py_ssize_t pos = 0;
+    int err = exc == NULL;
+    while (!err && PyDict_Next(attrs, &pos, &key, &value))
+        err = PyObject_SetAttr(exc, key, value);
+    if (!err)
+        PyErr_SetObject(type, exc);
+    Py_XDECREF(exc);
+    Py_XDECREF(attrs);
+    return -1;
+}
+
+/* SingularMatrixError: the factorisation of `matrix` (order n; 0: not stated) stopped at
+ * pivot `pivot` (1-based) with the given fault. */
+static int singular_error(const module_state *st, const char *matrix, const char *fault, int pivot,
+                          Py_ssize_t n, const char *hint)
+{
+    char msg[400], of[48] = "";
+    if (n > 0)
+        PyOS_snprintf(of, sizeof of, " of %zd", n);
+    PyOS_snprintf(msg, sizeof msg, "%s matrix is %s (pivot %d%s): %s", matrix, fault, pivot, of,
+                  hint);
+    return raise_with_attributes(st->singular_error, msg,
+                                 Py_BuildValue("{sssi}", "matrix", matrix, "pivot", pivot));
 }
 
 /* ---- entry points ----------------------------------------------------------------------- */
@@ -295,10 +329,8 @@ static PyObject *py_band_solve(module_state *st, PyObject *args)
     }
     if (info != 0) {
         if (info > 0)
-            PyErr_Format(PyExc_ArithmeticError,
-                         "stiffness matrix is not positive definite (pivot %d of %zd): "
-                         "the structure is a mechanism or a support is missing",
-                         info, (Py_ssize_t)n);
+            singular_error(st, "stiffness", "not positive definite", info, (Py_ssize_t)n,
+                           "the structure is a mechanism or a support is missing");
         else
             lapack_error("dpbtrs", info);
         goto fail;
@@ -359,7 +391,7 @@ static PyObject *eig_common(module_state *st, PyObject *args, int banded)
     z = new_array(2, zd);
     if (!w || !z)
         goto fail;
-    int info;
+    int info, bad_mode = 0;
     Py_BEGIN_ALLOW_THREADS;
     /* K and M are symmetric, so C order is the transposed layout LAPACK expects: dense
      * 'L' reads the upper triangle of the C array, which equals the lower. Eigenvectors come
@@ -367,19 +399,32 @@ static PyObject *eig_common(module_state *st, PyObject *args, int banded)
     if (banded)
         info = ms_eig_banded(&st->lapack, (int)n, (int)(c - 1), PyArray_DATA(k), PyArray_DATA(m),
                              (int)n_modes, PyArray_DATA((PyArrayObject *)w),
-                             PyArray_DATA((PyArrayObject *)z));
+                             PyArray_DATA((PyArrayObject *)z), &bad_mode);
     else
         info = ms_eig_dense(&st->lapack, (int)n, PyArray_DATA(k), PyArray_DATA(m), (int)n_modes,
-                            PyArray_DATA((PyArrayObject *)w), PyArray_DATA((PyArrayObject *)z));
+                            PyArray_DATA((PyArrayObject *)w), PyArray_DATA((PyArrayObject *)z),
+                            &bad_mode);
     Py_END_ALLOW_THREADS;
     if (info != 0) {
-        if (info > (int)n)
-            PyErr_Format(PyExc_ArithmeticError,
-                         "mass matrix is not positive definite (minor %d): a DOF has no "
-                         "inertia",
-                         info - (int)n);
-        else
-            lapack_error(banded ? "dsbgvx" : "dsygvx", info);
+        const char *solver = banded ? "dsbgvx" : "dsygvx";
+        char msg[200];
+        if (info > (int)n) {
+            singular_error(st, "mass", "not positive definite", info - (int)n, (Py_ssize_t)n,
+                           "a DOF has no inertia");
+        } else if (info > 0 || info == MS_EIG_SHORT) {
+            if (info > 0)
+                PyOS_snprintf(msg, sizeof msg,
+                              "%s: eigenvector of mode %d (and %d in all) "
+                              "failed to converge",
+                              solver, bad_mode, info);
+            else
+                PyOS_snprintf(msg, sizeof msg, "%s found fewer than the %zd modes asked for",
+                              solver, n_modes);
+            raise_with_attributes(st->eigen_error, msg,
+                                  Py_BuildValue("{si}", "mode", info > 0 ? bad_mode : 0));
+        } else {
+            lapack_error(solver, info);
+        }
         goto fail;
     }
     if (check_result(w, "eigensolver") || check_result(z, "eigensolver"))
@@ -821,20 +866,22 @@ static const char *stepper_error_text(int status)
     }
 }
 
-static int set_stepper_error(int status, int detail)
+static int set_stepper_error(const module_state *mst, int status, int detail)
 {
     if (status == MS_STEP_NOMEM)
         PyErr_NoMemory();
+    else if (status == MS_STEP_LAPACK)
+        singular_error(mst, "effective (coupled)", "singular or not positive definite", detail, 0,
+                       "the beam is a mechanism, a mass is missing or the time step is absurd");
     else
-        PyErr_Format(status == MS_STEP_LAPACK ? PyExc_ArithmeticError : PyExc_RuntimeError,
-                     stepper_error_text(status), detail);
+        PyErr_Format(PyExc_RuntimeError, stepper_error_text(status), detail);
     return -1;
 }
 
 /* RuntimeError naming the step, the time and the quantity that left the run guard's bounds
  * (non-finite, or a runaway past ms_blowup.bound), with the same facts as attributes step,
  * time [s], quantity (name), index, value and bound for the Python layer. */
-static int set_blowup_error(const ms_stepper *st)
+static int set_blowup_error(const module_state *mst, const ms_stepper *st)
 {
     static const char *const names[MS_Q_COUNT] = {
         "beam displacement",    "beam velocity",    "beam acceleration",
@@ -852,22 +899,10 @@ static int set_blowup_error(const ms_stepper *st)
                   "chosen integrator, or absurd parameters)",
                   (long long)b.step, b.t, names[q], what[q], b.index, b.value,
                   isfinite(b.value) ? "a runaway" : "non-finite", b.bound);
-    PyObject *exc = PyObject_CallFunction(PyExc_RuntimeError, "s", msg);
-    if (!exc)
-        return -1;
-    PyObject *attrs =
-        Py_BuildValue("{sLsdsssisdsd}", "step", (long long)b.step, "time", b.t, "quantity",
-                      names[q], "index", b.index, "value", b.value, "bound", b.bound);
-    PyObject *key, *value;
-    Py_ssize_t pos = 0;
-    int err = attrs == NULL;
-    while (!err && PyDict_Next(attrs, &pos, &key, &value))
-        err = PyObject_SetAttr(exc, key, value);
-    Py_XDECREF(attrs);
-    if (!err)
-        PyErr_SetObject(PyExc_RuntimeError, exc);
-    Py_DECREF(exc);
-    return -1;
+    return raise_with_attributes(mst->runaway_error, msg,
+                                 Py_BuildValue("{sLsdsssisdsd}", "step", (long long)b.step, "time",
+                                               b.t, "quantity", names[q], "index", b.index, "value",
+                                               b.value, "bound", b.bound));
 }
 
 /* A checked float64 array with given dims whose values are all finite. */
@@ -1172,7 +1207,7 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     status = ms_stepper_create(&d, &mst->lapack, &self->st, &detail);
     Py_END_ALLOW_THREADS;
     if (status != MS_STEP_OK) {
-        set_stepper_error(status, detail);
+        set_stepper_error(mst, status, detail);
         Py_DECREF(self);
         return NULL;
     }
@@ -1200,8 +1235,9 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
     PyObject *o_be, *o_br, *o_bs, *o_vr, *o_vs, *result = NULL;
     int tyre_forces;
     PyObject *time = NULL, *bout = NULL, *vout = NULL, *fout = NULL, *loss = NULL, *tens = NULL;
-    if (!PyArg_ParseTuple(args, "nnOOOOOp:run", &n_steps, &decimate, &o_be, &o_br, &o_bs, &o_vr,
-                          &o_vs, &tyre_forces))
+    const module_state *mst = PyType_GetModuleState(Py_TYPE(self));
+    if (!mst || !PyArg_ParseTuple(args, "nnOOOOOp:run", &n_steps, &decimate, &o_be, &o_br, &o_bs,
+                                  &o_vr, &o_vs, &tyre_forces))
         return NULL;
     if (n_steps < 0 || n_steps > (Py_ssize_t)1 << 40 || decimate < 1) {
         PyErr_SetString(PyExc_ValueError, "n_steps must be >= 0 and decimate >= 1");
@@ -1286,11 +1322,11 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
     Py_END_ALLOW_THREADS;
     self->busy = 0;
     if (status == MS_STEP_BLOWUP) {
-        set_blowup_error(self->st);
+        set_blowup_error(mst, self->st);
         goto fail;
     }
     if (status != MS_STEP_OK) {
-        set_stepper_error(status, detail);
+        set_stepper_error(mst, status, detail);
         goto fail;
     }
     if (check_result(time, "Stepper.run") || check_result(bout, "Stepper.run") ||
@@ -1513,6 +1549,27 @@ static int core_exec(PyObject *module)
     memset(st, 0, sizeof(*st));
     if (fill_lapack(&st->lapack) != 0)
         return -1;
+    st->singular_error = PyErr_NewExceptionWithDoc(
+        "monoslip._core.SingularMatrixError",
+        "A matrix factorisation met a zero or negative pivot.\n\nAttributes: matrix (which "
+        "matrix: 'stiffness', 'mass', 'effective (coupled)'), pivot (1-based LAPACK pivot).",
+        PyExc_ArithmeticError, NULL);
+    st->eigen_error = PyErr_NewExceptionWithDoc(
+        "monoslip._core.EigenproblemError",
+        "The generalised eigensolver did not deliver the requested modes.\n\nAttribute: mode "
+        "(1-based index of the first mode whose eigenvector failed to converge; 0 when fewer "
+        "modes than requested were found).",
+        PyExc_ArithmeticError, NULL);
+    st->runaway_error = PyErr_NewExceptionWithDoc(
+        "monoslip._core.RunawayError",
+        "A time-history run blew up.\n\nAttributes: step, time [s], quantity, index, value, "
+        "bound (the guard's bound on |value|).",
+        PyExc_RuntimeError, NULL);
+    if (!st->singular_error || !st->eigen_error || !st->runaway_error ||
+        PyModule_AddObjectRef(module, "SingularMatrixError", st->singular_error) < 0 ||
+        PyModule_AddObjectRef(module, "EigenproblemError", st->eigen_error) < 0 ||
+        PyModule_AddObjectRef(module, "RunawayError", st->runaway_error) < 0)
+        return -1;
     PyObject *stepper_type = PyType_FromModuleAndSpec(module, &Stepper_spec, NULL);
     if (!stepper_type)
         return -1;
@@ -1535,6 +1592,29 @@ static int core_exec(PyObject *module)
     return 0;
 }
 
+static int core_traverse(PyObject *module, visitproc visit, void *arg)
+{
+    module_state *st = get_state(module);
+    Py_VISIT(st->singular_error);
+    Py_VISIT(st->eigen_error);
+    Py_VISIT(st->runaway_error);
+    return 0;
+}
+
+static int core_clear(PyObject *module)
+{
+    module_state *st = get_state(module);
+    Py_CLEAR(st->singular_error);
+    Py_CLEAR(st->eigen_error);
+    Py_CLEAR(st->runaway_error);
+    return 0;
+}
+
+static void core_free(void *module)
+{
+    core_clear((PyObject *)module);
+}
+
 static PyModuleDef_Slot core_slots[] = {
     {Py_mod_exec, core_exec},
     {0, NULL},
@@ -1547,6 +1627,9 @@ static struct PyModuleDef core_module = {
     .m_size = sizeof(module_state),
     .m_methods = core_methods,
     .m_slots = core_slots,
+    .m_traverse = core_traverse,
+    .m_clear = core_clear,
+    .m_free = core_free,
 };
 
 PyMODINIT_FUNC PyInit__core(void)

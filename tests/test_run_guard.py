@@ -67,7 +67,7 @@ def test_negative_damping_runaway_names_step_and_vehicle_dof(setup):
     beam, train, z_ref0 = setup
     cv = np.ascontiguousarray(-1e7 * np.eye(train.n_dof))  # absurd: energy pumped in
     st, _ = stepper_for(beam, train, SPEED, DT, z_ref0, Cv=cv)
-    with pytest.raises(RuntimeError, match=r"blew up at step \d+") as info:
+    with pytest.raises(ms.RunawayError, match=r"blew up at step \d+") as info:
         run_quiet(st, 20_000, train.n_dof)
     exc = info.value
     step = _check_named(exc, "vehicle displacement")
@@ -86,7 +86,7 @@ def test_negative_damping_runaway_names_step_and_vehicle_dof(setup):
 def test_overflowing_load_is_reported_non_finite(setup):
     beam, train, z_ref0 = setup
     st, _ = stepper_for(beam, train, SPEED, DT, z_ref0, Fv=np.full(train.n_dof, 1e308))
-    with pytest.raises(RuntimeError, match=r"step 1 \(t = 0.001 s\)") as info:
+    with pytest.raises(ms.RunawayError, match=r"step 1 \(t = 0.001 s\)") as info:
         run_quiet(st, 100, train.n_dof)
     assert "non-finite" in str(info.value) and not np.isfinite(info.value.value)
     _check_named(info.value, "vehicle displacement")
@@ -100,7 +100,7 @@ def test_absurd_moving_force_through_simulate(setup, method, quantity):
     kw = dict(n_modes=5) if method == "modal" else {}
     sc = ms.Scenario(beam=beam, train=train, speed=SPEED, dt=DT, reference=False,
                      method=method, **kw)
-    with pytest.raises(RuntimeError, match=r"^simulate: the solution blew up at step") as info:
+    with pytest.raises(ms.RunawayError, match=r"^simulate: the solution blew up at step") as info:
         ms.simulate(sc, moving_forces=[(0.0, -1e16)])  # 1e16 N: absurd
     exc = info.value
     step = _check_named(exc, quantity)
@@ -115,7 +115,7 @@ def test_absurd_irregularity_through_simulate_names_the_vehicle_dof(setup):
     beam, train, _ = setup
     sc = ms.Scenario(beam=beam, train=train, speed=SPEED, dt=DT, reference=False,
                      irregularity=ms.Irregularity.sine(1e7, 5.0))  # a 10 000 km bump
-    with pytest.raises(RuntimeError, match=r"vehicle displacement of body\.bounce") as info:
+    with pytest.raises(ms.RunawayError, match=r"vehicle displacement of body\.bounce") as info:
         ms.simulate(sc)
     _check_named(info.value, "vehicle displacement")
     assert "method='exact'" in str(info.value)

@@ -14,10 +14,12 @@ from .regions import SlipRegions, slip_regions
 from . import indices
 from .verification import verify
 from ._blas import one_thread as one_blas_thread
+from ._core import EigenproblemError, RunawayError, SingularMatrixError
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection",
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
-           "slip_regions", "indices", "one_blas_thread", "verify"]
+           "slip_regions", "indices", "one_blas_thread", "verify",
+           "SingularMatrixError", "EigenproblemError", "RunawayError"]
 __version__ = "0.1.0"

@@ -562,9 +562,7 @@ def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
     try:
         with one_thread():
             return _simulate(scenario, moving_forces, compare_exact)
-    except RuntimeError as exc:
-        if not hasattr(exc, "quantity"):  # not the stepper's run guard
-            raise
+    except _core.RunawayError as exc:
         raise _blowup_error(exc, scenario, moving_forces) from exc
 
 
@@ -580,7 +578,7 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
                f"speed={sc.speed:g} m/s, gamma={sc.gamma:g}, beta={sc.beta:g}"
                + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
                + (", moving forces" if moving_forces is not None else ""))
-    err = RuntimeError(f"simulate: {exc} [{what}; scenario: {context}]")
+    err = _core.RunawayError(f"simulate: {exc} [{what}; scenario: {context}]")
     for a in ("step", "time", "quantity", "index", "value", "bound"):
         setattr(err, a, getattr(exc, a))
     return err
