@@ -80,3 +80,13 @@ def test_stepper_with_a_dof_without_stiffness_or_mass_names_the_effective_pivot(
         train_stepper(beam, train, 20.0, 1e-3, -5.0, Kb=kb, Mb=mb)
     assert info.value.matrix == "effective (coupled)"
     assert info.value.pivot == bad + 1
+
+
+def test_an_eigenvalue_beyond_the_double_range_is_an_eigenproblem_error():
+    # K = diag(-1e254, -1e254), M = diag(1e259, 1e-190): the lowest eigenvalue
+    # -1e254 / 1e-190 = -1e444 is not representable, so the solver cannot deliver mode 1
+    kb = np.array([[-1e254], [-1e254]])
+    mb = np.array([[1e259], [1e-190]])
+    with pytest.raises(ms.EigenproblemError, match="fewer than the 1 modes") as info:
+        _core.eig_banded(kb, mb, 1)
+    assert info.value.mode == 0
