@@ -79,9 +79,9 @@ def test_modal_error_falls_with_modes_and_static_correction_helps():
     for n in (4, 8, 16, 32):
         # the truncated modes' static flexibility is the dominant error of plain truncation
         # (slip at the support converges slowly in the modes); the correction removes it:
-        # measured factors 7-80; asking for 3 leaves room for another mesh or train
+        # measured factors 55-104; asking for 3 leaves room for another mesh or train
         assert errs[True, n] * 3 < errs[False, n]
-    assert errs[True, 32] < 1e-3  # measured 1.2e-4
+    assert errs[True, 32] < 1e-3  # measured 4.3e-4
 
 
 def test_modal_cutoff_and_compare_exact_report():
