@@ -76,7 +76,7 @@ def test_point_load_interior_layer_converges():
         errs.append(np.max(np.abs(st.slip(Z) - s)) / np.max(np.abs(s)))
     print("\nslip max error near the load, n = 30/60/120:", errs)
     assert errs[0] > errs[1] > errs[2]
-    assert errs[2] < 1e-3  # 120 elements (25 cm, 4.5 layer widths) resolve it to spec
+    assert errs[2] < 1e-3  # 120 elements (25 cm, 1.5 layer widths 1/alpha = 17 cm) reach spec
 
 
 @pytest.mark.parametrize("lines", [1, 2])
@@ -155,8 +155,8 @@ def test_st_venant_torsion():
 def test_benscoter_warping_torsion():
     """Warping torsion (Iw > 0) of a general section whose layer shear centres share one
     height: the FE twist converges to the Benscoter solution.  Tolerance 1e-3 at 30 elements
-    (measured ~2e-4: the warping layer of width sqrt(EIw/GIs) ~ 0.5 m near the load is only
-    partly resolved by 1 m elements) and a falling error under refinement."""
+    (measured 4.0e-5 / 3.1e-6 / 1.1e-7 at 30 / 60 / 120 elements: the warping layer near the
+    load is only partly resolved by 1 m elements) and a falling error under refinement."""
     sec = general_section(Iw=2.4e-4, ys_equal=True)
     T = 1e5
     ref = benscoter_twist((sec.concrete, sec.steel), T, L)
