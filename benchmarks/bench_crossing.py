@@ -100,15 +100,8 @@ def now() -> np.ndarray:
 def crossing_stepper(sc: S.Scenario):
     """The C stepper of ``simulate(sc)`` (train mode, smooth track) and its probes."""
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), -np.ones(len(tt))])
     st = _core.Stepper(**S._stepper_beam_args(beam),
-                       Mv=np.ascontiguousarray(train.mass_matrix()),
-                       Kv=np.ascontiguousarray(train.stiffness_matrix()),
-                       Cv=np.ascontiguousarray(train.damping_matrix()),
-                       Fv=np.ascontiguousarray(train.gravity_force(sc.g)),
-                       tyre=np.ascontiguousarray(tyre),
-                       tyre_row=np.ascontiguousarray(tt.vehicle_row),
+                       **S._stepper_vehicle_args(train, tt, sc.g, profiled=False),
                        load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=sc.gamma,
                        beta=sc.beta, speed=sc.speed, z_ref0=sc.z_ref0, quasi_static=False)
     return st, S._beam_probes(beam, sc.stations), S._vehicle_probes(train, sc.floor_height)

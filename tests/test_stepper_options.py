@@ -23,7 +23,7 @@ import pytest
 import monoslip as ms
 from monoslip import _core
 from monoslip.simulate import (Scenario, _empty_vehicle, _no_profiles, _stepper_beam_args,
-                               genalpha_parameters, simulate)
+                               _stepper_vehicle_args, genalpha_parameters, simulate)
 from monoslip.verification.cases.dynamics import quarter_car
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
@@ -280,20 +280,16 @@ def test_parked_undamped_train_released_conserves_energy(method):
     train = Train([bounce_car(damped=False)])
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), -np.ones(len(tt))])
+    veh = _stepper_vehicle_args(train, tt, 9.81, profiled=False)
+    veh["Cv"] = np.zeros_like(veh["Mv"])  # undamped: the energy is conserved
     opts = dict(method={"exact": 0, "modal": 1, "partitioned": 2}[method], allow_on_beam=True,
                 tol=1e-12)
     if method == "modal":
         modes = beam.modes(beam.n_dof)
         opts.update(modes=np.ascontiguousarray(modes.shapes),
                     omega2=np.ascontiguousarray(modes.omega ** 2))
-    Mv, Kv = train.mass_matrix(), train.stiffness_matrix()
-    st = _core.Stepper(**_stepper_beam_args(beam), Mv=np.ascontiguousarray(Mv),
-                       Kv=np.ascontiguousarray(Kv), Cv=np.zeros_like(Mv),
-                       Fv=np.ascontiguousarray(train.gravity_force(9.81)),
-                       tyre=np.ascontiguousarray(tyre),
-                       tyre_row=np.ascontiguousarray(tt.vehicle_row), load=np.zeros((0, 6)),
+    Mv, Kv = veh["Mv"], veh["Kv"]
+    st = _core.Stepper(**_stepper_beam_args(beam), **veh, load=np.zeros((0, 6)),
                        **_no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
                        z_ref0=beam.length / 2, quasi_static=False, **opts)
     qb0, _, _, qv0, _, _, f0 = st.state()

@@ -348,6 +348,19 @@ def _empty_vehicle() -> dict:
                 tyre_row=np.zeros((0, 0)))
 
 
+def _stepper_vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
+    """The train's stepper arguments: M, K, C, the gravity load for ``g`` [m/s^2] and the tyre
+    table ``tt`` with each tyre's profile index (-1, no profile, unless ``profiled``)."""
+    profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
+    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
+                            tt.preload, tt.unilateral.astype(float), profile])
+    return dict(Mv=np.ascontiguousarray(train.mass_matrix()),
+                Kv=np.ascontiguousarray(train.stiffness_matrix()),
+                Cv=np.ascontiguousarray(train.damping_matrix()),
+                Fv=np.ascontiguousarray(train.gravity_force(g)),
+                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(tt.vehicle_row))
+
+
 def _no_profiles() -> dict:
     return dict(prof_z0=0.0, prof_dz=1.0, prof=np.zeros((0, 4)))
 
@@ -613,11 +626,9 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     tt = sc.tyre_table
     z_ref0 = sc.z_ref0
     n_steps = sc.n_steps
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), tt.profile.astype(float)])
-    if sc.irregularity is None or sc.irregularity.is_smooth:
+    smooth = sc.irregularity is None or sc.irregularity.is_smooth
+    if smooth:
         prof = _no_profiles()
-        tyre[:, 9] = -1.0
     else:
         z_lo = z_ref0 + float(tt.z_offset.min()) - 1.0
         z_hi = z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1.0
@@ -626,12 +637,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
                     prof=np.ascontiguousarray(grid.samples))
     veh_probes = _vehicle_probes(train, sc.floor_height)
     st = _core.Stepper(**_stepper_beam_args(beam),
-                       Mv=np.ascontiguousarray(train.mass_matrix()),
-                       Kv=np.ascontiguousarray(train.stiffness_matrix()),
-                       Cv=np.ascontiguousarray(train.damping_matrix()),
-                       Fv=np.ascontiguousarray(train.gravity_force(sc.g)),
-                       tyre=np.ascontiguousarray(tyre),
-                       tyre_row=np.ascontiguousarray(tt.vehicle_row),
+                       **_stepper_vehicle_args(train, tt, sc.g, profiled=not smooth),
                        load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
                        quasi_static=False, **opts)
     _, _, _, _, _, _, f0 = st.state()

@@ -12,7 +12,8 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import Scenario, _no_profiles, _stepper_beam_args, simulate
+from monoslip.simulate import (Scenario, _no_profiles, _stepper_beam_args, _stepper_vehicle_args,
+                               simulate)
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
 from .. import oracles
@@ -82,14 +83,8 @@ def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **overri
     ``override`` replaces any keyword of ``_core.Stepper``.  Returns (stepper, tyre table)."""
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), -np.ones(len(tt))])
-    kw = dict(**_stepper_beam_args(beam), Mv=np.ascontiguousarray(train.mass_matrix()),
-              Kv=np.ascontiguousarray(train.stiffness_matrix()),
-              Cv=np.ascontiguousarray(train.damping_matrix()),
-              Fv=np.ascontiguousarray(train.gravity_force(G)), tyre=np.ascontiguousarray(tyre),
-              tyre_row=np.ascontiguousarray(tt.vehicle_row), load=np.zeros((0, 6)),
-              **_no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
+    kw = dict(**_stepper_beam_args(beam), **_stepper_vehicle_args(train, tt, G, profiled=False),
+              load=np.zeros((0, 6)), **_no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
               quasi_static=False)
     kw.update(override)
     return _core.Stepper(**kw), tt
