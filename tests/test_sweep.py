@@ -350,3 +350,19 @@ def test_cases_are_batched_for_generic_executors(serial):
     # about four tasks per worker: 12 cases on 1 worker -> batches of ceil(12 / 4) = 3
     assert ex.tasks == 4
     _same(serial, res)
+
+
+def test_recipe_defaults_equal_the_scenario_defaults():
+    """ScenarioSpec mirrors Scenario's run options as plain fields (a picklable recipe);
+    the shared fields must keep the same defaults (irregularity is a kind name in the recipe,
+    'iso8608', and an Irregularity object or None in the Scenario)."""
+    import dataclasses
+
+    from monoslip.simulate import Scenario
+
+    spec = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
+    shared = [f for f in dataclasses.fields(Scenario)
+              if f.name in spec and f.name != "irregularity"]
+    assert len(shared) >= 20
+    for f in shared:
+        assert spec[f.name] == f.default, f.name
