@@ -122,10 +122,12 @@ def test_dense_and_banded_agree_and_shapes_are_mass_normalised():
 
 def test_rayleigh_damping_ratio():
     # C = a0 M + a1 K gives zeta(w) = a0/(2w) + a1 w/2: equal to damping_ratio at the first
-    # vertical frequency and at 20 Hz (DESIGN 1.2), to rounding.
+    # vertical frequency and at 20 Hz (DESIGN 1.2).  f1 here is the dense solver's, the
+    # coefficients use the Lanczos f1: the two differ by ~1e-8 relative (round-off of this
+    # pencil, tests/test_rayleigh.py), which moves zeta(f1) by 6e-9 relative: bound 1e-6.
     b = beam(1.3e9, damping_ratio=0.02)
     a0, a1 = b.rayleigh_coefficients()
     f1 = b.modes(6).frequencies[vertical_modes(b.modes(6), 1)[0]]
     for f in (f1, 20.0):
         w = 2 * np.pi * f
-        assert a0 / (2 * w) + a1 * w / 2 == pytest.approx(0.02, rel=1e-9)
+        assert a0 / (2 * w) + a1 * w / 2 == pytest.approx(0.02, rel=1e-6)

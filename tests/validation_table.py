@@ -111,6 +111,8 @@ TARGETS: dict[str, Callable] = {
     "TrackBeam": _call(ms.TrackBeam, lambda: dict(spans=(10.0,), elements_per_span=4)),
     "TrackBeam.static": _call(lambda **kw: small_beam().static(**kw)),
     "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
+    "TrackBeam.first_vertical_frequency":
+        _call(lambda **kw: small_beam().first_vertical_frequency(**kw)),
     "AirSpring": _call(ms.AirSpring, lambda: dict(lower=1, position=(0.0, 1.0, 0.0),
                                                   k_vertical=1e5, c_vertical=1e3,
                                                   k_lateral=1e5, c_lateral=1e3)),
@@ -180,6 +182,7 @@ SIGNATURES: dict[str, Callable] = {
     "CompositeSection": ms.CompositeSection, "CompositeSection.box": ms.CompositeSection.box,
     "Connection": ms.Connection, "TrackBeam": ms.TrackBeam,
     "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
+    "TrackBeam.first_vertical_frequency": ms.TrackBeam.first_vertical_frequency,
     "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
     "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
     "Train.hitachi_large": ms.Train.hitachi_large, "Train.tyres": ms.Train.tyres,
@@ -272,7 +275,9 @@ def _rows() -> list[Rule]:
         [(5.0, 1e3, 0.0)], [(-1.0, 1e3)])
     add("TrackBeam.static", "distributed_load", "N/m", FIN, V, NAN)
     add("TrackBeam.modes", "n", "-", "integer in [1, n_dof]", V, 0, 10**6)
-    add("TrackBeam.modes", "method", "-", "'banded' or 'dense'", V, "lanczos")
+    add("TrackBeam.modes", "method", "-", "'banded', 'dense' or 'lanczos'", V, "arpack")
+    add("TrackBeam.first_vertical_frequency", "method", "-", "'banded', 'dense' or 'lanczos'",
+        V, "arpack")
     # -- vehicle ---------------------------------------------------------------------------
     add("AirSpring", "lower", "-", "integer >= 0 (a body index of the car)", T, 1.5)
     add("AirSpring", "upper", "-", "integer >= 0 (a body index of the car)", V, -1)

@@ -436,18 +436,15 @@ class TrackBeam:
     # -- matrices ------------------------------------------------------------------------
     def rayleigh_coefficients(self) -> tuple[float, float]:
         """(a0 [1/s], a1 [s]) of C = a0 M + a1 K, giving ``damping_ratio`` at the first
-        vertical bending frequency and at ``damping_frequency``."""
+        vertical bending frequency and at ``damping_frequency`` (mass-proportional,
+        a0 = 2 zeta omega1 and a1 = 0, when the two coincide)."""
         if self._rayleigh is None:
             if self.damping_ratio == 0.0:
                 self._rayleigh = (0.0, 0.0)
             else:
-                w1 = 2 * np.pi * self.first_vertical_frequency()
-                w2 = 2 * np.pi * self.damping_frequency
-                if abs(w2 - w1) < 1e-9 * w1:
-                    self._rayleigh = (self.damping_ratio * w1, 0.0)  # mass-proportional only
-                else:
-                    z = self.damping_ratio
-                    self._rayleigh = (2 * z * w1 * w2 / (w1 + w2), 2 * z / (w1 + w2))
+                self._rayleigh = rayleigh_pair(self.damping_ratio,
+                                               2 * np.pi * self.first_vertical_frequency(),
+                                               2 * np.pi * self.damping_frequency)
         return self._rayleigh
 
     @property
@@ -587,50 +584,76 @@ class TrackBeam:
         Parameters
         ----------
         n : int
-            Number of modes, 1 <= n <= n_dof.
-        method : {'banded', 'dense'}
-            LAPACK dsygvx on dense matrices (default: measured faster here, 0.06 s against
-            0.20 s for 10 modes of the default beam, because dsbgvx forms the full n x n
-            reduction matrix) or dsbgvx on the band matrices.  Massless DOFs (axial inertia
-            off) are condensed out statically (exact) and the dense path is used.
+            Number of modes, 1 <= n <= n_dof ('lanczos': n < n_dof).
+        method : {'dense', 'banded', 'lanczos'}
+            'dense' (default): LAPACK dsygvx on dense matrices (measured faster than
+            'banded' here, 0.06 s against 0.20 s for 10 modes of the default beam, because
+            dsbgvx forms the full n x n reduction matrix); massless DOFs (axial inertia off)
+            are condensed out statically (exact) and the dense path is used.  'banded':
+            dsbgvx on the band matrices.  'lanczos': shift-invert Lanczos (ARPACK through
+            ``scipy.sparse.linalg.eigsh``, shift 0) on the band Cholesky factor of K: work
+            and memory grow with n_dof kd^2, not n_dof^3 (a massless DOF needs no
+            condensation: K^-1 M keeps the exact static relation).
         """
-        n = check.integer("n", n, low=1, high=self.n_dof)
-        check.choice("method", method, ("banded", "dense"))
-        K, M = band_to_dense(self.Kb), band_to_dense(self.Mb)
-        massless = ~M.any(axis=1)
-        with one_thread():
-            if np.any(massless):
-                lam, shapes = _condensed_modes(K, M, massless, n)
-            elif method == "banded":
-                lam, shapes = _core.eig_banded(self.Kb, self.Mb, n)
-            else:
-                lam, shapes = _core.eig_dense(K, M, n)
+        check.choice("method", method, ("banded", "dense", "lanczos"))
+        if method == "lanczos":
+            n = check.integer("n", n, low=1, high=self.n_dof - 1)
+            M = band_to_sparse(self.Mb)
+            with one_thread():
+                lam, shapes = _lanczos_lowest(_stiffness_inverse(self.Kb), M, n)
+        else:
+            n = check.integer("n", n, low=1, high=self.n_dof)
+            K, M = band_to_dense(self.Kb), band_to_dense(self.Mb)
+            massless = ~M.any(axis=1)
+            with one_thread():
+                if np.any(massless):
+                    lam, shapes = _condensed_modes(K, M, massless, n)
+                elif method == "banded":
+                    lam, shapes = _core.eig_banded(self.Kb, self.Mb, n)
+                else:
+                    lam, shapes = _core.eig_dense(K, M, n)
         freqs = np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi)
         fractions = self._energy_fractions(M, shapes)
         kinds = [MODE_KINDS[int(np.argmax(f))] for f in fractions]
         return Modes(frequencies=freqs, shapes=shapes, kind=kinds, energy_fractions=fractions,
                      beam=self)
 
-    def _energy_fractions(self, M: np.ndarray, shapes: np.ndarray) -> np.ndarray:
-        """Share of each DOF group in a mode's kinetic energy.  Kinetic, not strain, energy:
-        at full interaction half of a bending mode's strain energy sits in the layers' axial
-        strains, while its motion is transverse."""
-        out = np.zeros((shapes.shape[0], len(MODE_KINDS)))
-        for g in range(len(MODE_KINDS)):
-            sel = self._dof_group == g
-            out[:, g] = np.einsum("mi,ij,mj->m", shapes[:, sel], M[np.ix_(sel, sel)],
-                                  shapes[:, sel])
-        out = np.abs(out)
-        return out / out.sum(axis=1, keepdims=True)
+    def _energy_fractions(self, M, shapes: np.ndarray) -> np.ndarray:
+        return _kinetic_fractions(M, shapes, self._dof_group)
 
-    def first_vertical_frequency(self) -> float:
-        """Frequency of the lowest vertical bending mode [Hz]."""
-        for n in (6, 12, 24):
-            m = self.modes(min(n, self.n_dof))
-            for f, k in zip(m.frequencies, m.kind):
-                if k == "vertical bending":
-                    return float(f)
-        raise ArithmeticError("no vertical bending mode among the lowest 24 modes")
+    def first_vertical_frequency(self, method: str = "lanczos") -> float:
+        """Frequency of the lowest vertical bending mode [Hz].
+
+        Parameters
+        ----------
+        method : {'lanczos', 'dense', 'banded'}
+            Eigensolver (see :meth:`modes`).  'lanczos' (default) asks for the lowest 4
+            modes, then twice as many until one is a vertical bending mode; spans in series
+            are independent beams (block-diagonal K and M), so each distinct span is solved
+            once, on its own DOFs, and the lowest of their frequencies returned.  Its cost
+            grows with the DOFs of the distinct spans, not with the cube of the whole.
+        """
+        check.choice("method", method, ("banded", "dense", "lanczos"))
+        if method != "lanczos":
+            for n in (6, 12, 24):
+                m = self.modes(min(n, self.n_dof), method=method)
+                for f, k in zip(m.frequencies, m.kind):
+                    if k == "vertical bending":
+                        return float(f)
+            raise ArithmeticError("no vertical bending mode among the lowest 24 modes")
+        if self.continuous or len(self.spans) == 1:
+            blocks = [(0, self.n_dof)]
+        else:
+            blocks = [(int(d[d >= 0].min()), int(d[d >= 0].max()) + 1)
+                      for d in (self.elem_free_dofs[self.elem_span == s]
+                                for s in range(len(self.spans)))]
+        found = {}
+        for lo, hi in blocks:
+            key = (self.Kb[lo:hi].tobytes(), self.Mb[lo:hi].tobytes())
+            if key not in found:
+                found[key] = _first_vertical_lanczos(self.Kb[lo:hi], self.Mb[lo:hi],
+                                                     self._dof_group[lo:hi])
+        return min(found.values())
 
     # -- field evaluation ------------------------------------------------------------------
     def element_vectors(self, q: np.ndarray, elems: np.ndarray) -> np.ndarray:
@@ -698,6 +721,91 @@ def _condensed_modes(K: np.ndarray, M: np.ndarray, massless: np.ndarray, n: int)
     shapes[:, r] = zr
     shapes[:, m] = -(Kmm_inv_Kmr @ zr.T).T
     return lam, shapes
+
+
+def rayleigh_pair(zeta: float, w1: float, w2: float) -> tuple[float, float]:
+    """(a0 [1/s], a1 [s]) of Rayleigh damping with ratio ``zeta`` [-] at the circular
+    frequencies ``w1`` and ``w2`` [rad/s] (either order): zeta(w) = a0/(2 w) + a1 w/2.
+    Coincident anchors (within 1e-9 relative) give mass-proportional damping a0 = 2 zeta w1,
+    a1 = 0, which has the ratio zeta at w1."""
+    if abs(w2 - w1) <= 1e-9 * w1:
+        return 2.0 * zeta * w1, 0.0
+    return 2.0 * zeta * w1 * w2 / (w1 + w2), 2.0 * zeta / (w1 + w2)
+
+
+def _stiffness_inverse(Kb: np.ndarray):
+    """K^-1 as a LinearOperator through the band Cholesky factor of K (band storage)."""
+    from scipy.linalg import lapack
+    import scipy.sparse.linalg as spla
+
+    factor, info = lapack.dpbtrf(np.asfortranarray(Kb.T), lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"stiffness matrix not positive definite (dpbtrf info "
+                                    f"{info}): a rigid-body motion is not held")
+
+    def solve(x):
+        return lapack.dpbtrs(factor, x, lower=1)[0]
+
+    return spla.LinearOperator((Kb.shape[0],) * 2, dtype=np.float64, matvec=solve)
+
+
+def _lanczos_lowest(K_inv, M, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``n`` eigenpairs of K x = lam M x (K positive definite, given by ``K_inv`` from
+    :func:`_stiffness_inverse`; M sparse, positive semi-definite) by shift-invert Lanczos at
+    shift 0: ARPACK iterates with K^-1 M, each step one band Cholesky solve.  The start
+    vector is fixed (seeded), so every run gives the same result; tol=0 asks for machine
+    precision.  Shapes are M-normalised, sorted by eigenvalue, largest component positive."""
+    import scipy.sparse.linalg as spla
+
+    n_dof = K_inv.shape[0]
+    v0 = np.random.default_rng(20240601).standard_normal(n_dof)
+    lam, vec = spla.eigsh(K_inv, k=n, M=M, sigma=0.0, which="LM", OPinv=K_inv, v0=v0, tol=0.0)
+    order = np.argsort(lam)
+    lam, shapes = lam[order], vec[:, order].T
+    shapes /= np.sqrt(np.einsum("mi,im->m", shapes, M @ shapes.T))[:, None]
+    big = np.argmax(np.abs(shapes), axis=1)
+    shapes *= np.sign(shapes[np.arange(n), big])[:, None]
+    return lam, np.ascontiguousarray(shapes)
+
+
+def _kinetic_fractions(M, shapes: np.ndarray, groups: np.ndarray) -> np.ndarray:
+    """Share of each DOF group (``MODE_KINDS`` order) in each mode's kinetic energy, M dense
+    or sparse.  Kinetic, not strain, energy: at full interaction half of a bending mode's
+    strain energy sits in the layers' axial strains, while its motion is transverse."""
+    out = np.zeros((shapes.shape[0], len(MODE_KINDS)))
+    for g in range(len(MODE_KINDS)):
+        part = np.where(groups == g, shapes, 0.0)  # the group's block of M
+        out[:, g] = np.einsum("mi,im->m", part, M @ part.T)
+    out = np.abs(out)
+    return out / out.sum(axis=1, keepdims=True)
+
+
+def _first_vertical_lanczos(Kb: np.ndarray, Mb: np.ndarray, groups: np.ndarray) -> float:
+    """Lowest vertical bending frequency [Hz] of one beam (band K, M; DOF groups)."""
+    M = band_to_sparse(Mb)
+    n_dof, n = Kb.shape[0], 4
+    with one_thread():
+        K_inv = _stiffness_inverse(Kb)
+        while True:
+            n = min(n, n_dof - 1)
+            lam, shapes = _lanczos_lowest(K_inv, M, n)
+            kind = np.argmax(_kinetic_fractions(M, shapes, groups), axis=1)
+            hit = np.nonzero(kind == MODE_KINDS.index("vertical bending"))[0]
+            if hit.size:
+                return float(np.sqrt(max(lam[hit[0]], 0.0)) / (2 * np.pi))
+            if n == n_dof - 1:
+                raise ArithmeticError(f"no vertical bending mode among the lowest {n} modes")
+            n *= 2
+
+
+def band_to_sparse(ab: np.ndarray):
+    """scipy.sparse CSR symmetric matrix from lower band storage ab[j, d] = A[j + d, j]."""
+    import scipy.sparse as sp
+
+    n, kd1 = ab.shape
+    diags = [ab[: n - d, d] for d in range(kd1)]
+    lower = sp.diags(diags, [-d for d in range(kd1)], shape=(n, n), format="csr")
+    return (lower + sp.diags(diags[1:], list(range(1, kd1)), shape=(n, n), format="csr")).tocsr()
 
 
 def band_to_dense(ab: np.ndarray) -> np.ndarray:
