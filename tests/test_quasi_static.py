@@ -1,0 +1,79 @@
+"""The quasi-static reference by influence lines against the per-step band solve (a second
+method: the C stepper with quasi_static=1 solves K q = F(t) at every step)."""
+from __future__ import annotations
+
+import importlib
+
+import monoslip as ms
+import numpy as np
+import pytest
+from monoslip.sweep import ScenarioSpec
+
+sim = importlib.import_module("monoslip.simulate")
+
+
+def _running_table(sc, f0):
+    tt = sc.tyre_table
+    run = tt.kind == sim.RUNNING
+    return sim._moving_load_table(tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run],
+                                  tt.nx[run], tt.ny[run])
+
+
+def _worst(a, b, probes):
+    """Largest difference between two probe histories (n_out, n_probe), per probe relative to
+    the largest |value| of the same quantity over all stations (a support's axial force is ~0
+    and round-off there is relative to the midspan's)."""
+    qty = np.array([p[0].rsplit(".", 1)[1] for p in probes])
+    worst = 0.0
+    for q in np.unique(qty):
+        cols = qty == q
+        scale = np.abs(b[:, cols]).max()
+        if scale == 0.0:  # accelerations: zero in both (no inertia)
+            assert np.abs(a[:, cols]).max() == 0.0
+            continue
+        worst = max(worst, np.abs(a[:, cols] - b[:, cols]).max() / scale)
+    return worst
+
+
+def _compare(sc, table, z_ref0, n_steps):
+    probes = sim._beam_probes(sc.beam, sc.stations)
+    a = sim._quasi_static(sc, table, z_ref0, n_steps, probes)
+    b = sim._quasi_static_stepped(sc, table, z_ref0, n_steps, probes)
+    assert np.array_equal(a["time"], b["time"])
+    return _worst(a["beam"], b["beam"], probes)
+
+
+# Bound 1e-8 relative: each method solves with K (condition number 1.2e7 for the default
+# beam), so either carries round-off up to ~kappa * eps = 3e-9 relative; measured 2e-10 to
+# 5e-10 on these cases.
+@pytest.mark.parametrize("kw", [{}, {"speed": 120 / 3.6}, {"decimate": 7},
+                                {"spans": (30.0, 25.0, 30.0)},
+                                {"spans": (30.0, 30.0), "continuous": True},
+                                {"park": True, "approach": -20.0, "tail": 0.3}])
+def test_influence_lines_match_per_step_solve(kw):
+    sc = ScenarioSpec(**{"irregularity": "none", "tail": 0.5, **kw}).build()
+    tt = sc.tyre_table
+    f0 = 4e4 + 1e3 * np.arange(len(tt))  # distinct forces, so a mixed-up load shows
+    assert _compare(sc, _running_table(sc, f0), sc.z_ref0, sc.n_steps) < 1e-8
+
+
+def test_moving_forces_and_lateral_kinds():
+    # loads of several kinds (x, y, nx, ny): vertical, lateral at a side face, eccentric
+    sc = ScenarioSpec(irregularity="none", tail=0.2, elements_per_span=12).build()
+    table = sim._moving_load_table([0.0, -3.0, -3.0, -7.5], [1e5, -2e4, 3e4, 5e4],
+                                   [0.0, 0.4, -0.4, 0.3], [0.78, 0.5, 0.5, 1.6],
+                                   [0.0, 1.0, -1.0, 0.0], [1.0, 0.0, 0.0, 1.0])
+    z_ref0 = -0.5
+    n = int(np.ceil((sc.beam.length + 8.5) / sc.speed / sc.dt))
+    assert _compare(sc, table, z_ref0, n) < 1e-8
+
+
+def test_simulated_reference_is_the_influence_line_one():
+    sc = ScenarioSpec(tail=0.3).build()
+    res = ms.simulate(sc)
+    probes = sim._beam_probes(sc.beam, sc.stations)
+    table = _running_table(sc, res.events["static_tyre_force"])
+    b = sim._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)
+    disp = [j for j, p in enumerate(probes) if p[3] == sim.SRC_DISP]
+    a = np.column_stack([res.reference[probes[j][0]] for j in disp])
+    assert _worst(a, b["beam"][:, disp], [probes[j] for j in disp]) < 1e-8
