@@ -1,4 +1,4 @@
-"""Performance of the coupled stepper, side by side in one run (DESIGN 7).
+"""Performance of the coupled stepper, side by side in one run (targets: benchmarks/README.md).
 
     python benchmarks/bench_crossing.py [--repeat 3] [--blas-threads 1] [--numpy-steps N]
                                         [--no-opensees] [--json PATH]
@@ -324,7 +324,7 @@ def main(argv=None) -> dict:
     overhead = us["trivial dpbtrs (1 x 1) loop"]
     floor_py = us["floor: dpbtrs loop from Python"] - overhead
     solve_cc = us["stepper's solve pair in C (no load)"]
-    floor = floor_py  # DESIGN 7: one dpbtrs solve pair per step
+    floor = floor_py  # the floor: one dpbtrs solve pair per step
     step = us["Stepper.run"]
     ratios = {
         "Stepper.run / floor (goal <= 2)": step / floor,

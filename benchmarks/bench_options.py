@@ -1,4 +1,4 @@
-"""Stepper options side by side on the default crossing (DESIGN 7).
+"""Stepper options side by side on the default crossing (targets: benchmarks/README.md).
 
 30 m span, 30 elements, 4-car hitachi_large at AW2, 60 km/h, dt = 1 ms, smooth track, no
 quasi-static reference.  For each option: microseconds per step (best of ``--repeat`` runs

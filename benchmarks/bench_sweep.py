@@ -5,7 +5,7 @@ run, and the results compared bit for bit.
     PYTHONPATH=python python3 benchmarks/bench_sweep.py [--cases N] [--workers W]
                                                         [--executors serial,threads,...]
 
-Target (DESIGN 7): the 61-run study under 15 s with the default executor on 2 cores.
+Target (benchmarks/README.md): the 61-run study under 15 s with the default executor on 2 cores.
 """
 from __future__ import annotations
 

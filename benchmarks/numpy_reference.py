@@ -1,6 +1,6 @@
 """A straightforward NumPy/SciPy implementation of the coupled train-beam equations.
 
-This is the code a researcher would write for the model of DESIGN 1.6, with no attention to
+This is the code a researcher would write for the model of docs/theory.md §9–10, with no attention to
 speed beyond using sparse matrices: at every time step it builds the tyres' contact rows,
 assembles the coupled effective matrix of beam and train (scipy.sparse, or dense) and solves
 it with SciPy (``spsolve`` / ``scipy.linalg.solve``).  It is the speed baseline of

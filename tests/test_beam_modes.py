@@ -1,4 +1,4 @@
-"""Natural frequencies of the composite beam against closed forms (DESIGN 6)."""
+"""Natural frequencies of the composite beam against closed forms (Newmark partial interaction, docs/theory.md §3.3)."""
 from __future__ import annotations
 
 import numpy as np
@@ -122,7 +122,7 @@ def test_dense_and_banded_agree_and_shapes_are_mass_normalised():
 
 def test_rayleigh_damping_ratio():
     # C = a0 M + a1 K gives zeta(w) = a0/(2w) + a1 w/2: equal to damping_ratio at the first
-    # vertical frequency and at 20 Hz (DESIGN 1.2), to rounding.
+    # vertical frequency and at 20 Hz (docs/theory.md §5), to rounding.
     b = beam(1.3e9, damping_ratio=0.02)
     a0, a1 = b.rayleigh_coefficients()
     f1 = b.modes(6).frequencies[vertical_modes(b.modes(6), 1)[0]]

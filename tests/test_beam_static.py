@@ -1,4 +1,4 @@
-"""Static response of the composite beam against closed forms (DESIGN 6, 1.1).
+"""Static response of the composite beam against closed forms (docs/theory.md §1, §3.3).
 
 Oracles (monoslip.verification.oracles): Newmark's partial-interaction solution, the two
 limits of no interaction and full interaction, St Venant torsion, Benscoter's warping torsion
@@ -17,7 +17,7 @@ from monoslip.verification.oracles import (benscoter_twist, general_section, new
 L = 30.0
 P = 100e3  # N, downward magnitude
 Q = 50e3  # N/m, downward magnitude
-STIFFNESSES = np.logspace(3, 12, 13)  # N/m^2, log-spaced over the DESIGN 1.2 range
+STIFFNESSES = np.logspace(3, 12, 13)  # N/m^2, log-spaced over the slip-locking range (theory §2.6)
 SEC = ms.CompositeSection.reference()
 Z = np.linspace(0.0, L, 301)
 
@@ -29,7 +29,7 @@ def beam(k, lines=1, n=30, section=SEC, **kw):
 
 # -- Newmark partial interaction --------------------------------------------------------------
 def test_oracle_matches_design_form():
-    # Two independent derivations of the same v_mid (unit-load integral vs DESIGN 6 form);
+    # Two independent derivations of the same v_mid (unit-load integral vs the closed form);
     # both are closed forms in double precision, so they agree to rounding.
     for k in STIFFNESSES:
         v1, _, _ = newmark_point(SEC, k, L, P, 0.0)
@@ -40,7 +40,7 @@ def test_oracle_matches_design_form():
 def test_point_load_matches_newmark(lines):
     """Central point load, 30 elements of 1 m, 13 stiffnesses 1e3..1e12 N/m^2.
 
-    Tolerance 1e-3 (DESIGN 1.2: no slip locking at 1 m elements).  Measured: deflection
+    Tolerance 1e-3 (theory §2.6: no slip locking at 1 m elements).  Measured: deflection
     < 1e-7, N and slip < 1e-4 away from the load.  Under a point load the slip flips sign over
     a layer of width 1/alpha around the load (5 cm at k = 1e12), which no 1 m element resolves:
     slip and N are compared outside |z - L/2| < 3 m (three elements) here, and the layer's
@@ -99,7 +99,7 @@ def test_uniform_load_matches_newmark(lines):
 
 
 def test_signs_under_gravity():
-    """DESIGN 1.1: under gravity the beam sags, the slab is in compression, the steel in
+    """Signs (docs/theory.md §1): under gravity the beam sags, the slab is in compression, the steel in
     tension, and the slip at the left support is positive (steel moves further along +z
     than the slab at the interface), as the closed form s(0) = h P/(2 EI0 a^2)(1 - sech) > 0
     says; antisymmetric at the right support."""
@@ -171,7 +171,7 @@ def test_benscoter_warping_torsion():
 
 @pytest.mark.xfail(strict=True, reason=(
     "element.c interpolates theta_z with C0 cubics, but the energy holds theta_z'' through the "
-    "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, DESIGN 1.2).  Kinks at "
+    "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, theory §2.4).  Kinks at "
     "the nodes cost nothing, so the FE drops the sum E I_y e_r^2 theta''^2 (3.0e8 N m^4 for "
     "the reference section, 6x the steel's E I_w) and converges to the twist without it: "
     "+2.65% at midspan under a midspan torque, not falling with refinement."))

@@ -1,6 +1,6 @@
 """Tyre–beam contact rows and tyre forces (csrc/contact.c).
 
-Oracle: the element's interpolation written here from its definition (DESIGN §1.2 and the
+Oracle: the element's interpolation written here from its definition (docs/theory.md §2.2, §7 and the
 DOF layout documented in element.h): v, w quintic Hermite with value and slope at ξ = −1, 0,
 1; θz cubic with value at −1, 0, 1 and slope at 0.  The shape polynomials are obtained by
 solving the interpolation conditions with numpy, not copied from the C tables.

@@ -124,7 +124,7 @@ def test_bad_input():
 
 def _newmark_ratio(aL, beta_c):
     """Midspan deflection under a midspan point load over its full-interaction value
-    (DESIGN 6, Newmark partial interaction)."""
+    (Newmark partial interaction, docs/theory.md §3.3)."""
     return 1.0 + 12.0 * beta_c / aL ** 2 * (1.0 - 2.0 * np.tanh(aL / 2.0) / aL)
 
 

@@ -40,7 +40,7 @@ def test_summary_metrics_are_the_peaks_of_the_channels(small_run):
     f = small_run.channel("tyres.force")
     side = small_run.events["tyre_kind"] != 0
     assert s["car0.side_tyre_unloading_margin"] == pytest.approx(
-        np.min(f[:, side]) / 10e3, rel=1e-12)  # pre-load 10 kN (DESIGN 1.3)
+        np.min(f[:, side]) / 10e3, rel=1e-12)  # pre-load 10 kN (docs/theory.md §6.3)
     with pytest.raises(KeyError, match="unknown channel"):
         small_run.channel("beam.nowhere.v")
 

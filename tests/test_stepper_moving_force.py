@@ -3,7 +3,7 @@
 Oracle (``monoslip.verification.oracles``, shared with ``monoslip verify``; independent of
 the FE model and the stepper): at a connection stiffness of 1e12 N/m^2
 the beam is, for vertical bending, the Euler-Bernoulli beam of the partial-interaction
-theory (DESIGN 6), whose simply supported modes are exactly sin(n pi z / L) with
+theory (docs/theory.md §3.3), whose simply supported modes are exactly sin(n pi z / L) with
 ``omega_n = (n pi / L)^2 sqrt(EI_eff,n / m)``.  A force P (up +) entering at z = 0 at speed V
 drives each mode as ``q_n'' + 2 zeta_n omega_n q_n' + omega_n^2 q_n = 2 P / (m L)
 sin(n pi V t / L)`` while it is on the span, after which the mode vibrates freely; both
@@ -41,7 +41,7 @@ def make_beam(damping_ratio: float, axial_inertia: bool = False,
 
 
 def closed_form_omega(sec, n: np.ndarray) -> np.ndarray:
-    """omega_n [rad/s] of the simply supported partial-interaction beam (DESIGN 6)."""
+    """omega_n [rad/s] of the simply supported partial-interaction beam (docs/theory.md §3.3)."""
     return ss_bending_omega(sec, K_CONN, L, n)
 
 

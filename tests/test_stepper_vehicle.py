@@ -4,7 +4,7 @@
   two air springs over a bogie on four running tyres) crossing a simply supported beam,
   against a modal-coupled ODE reference (``monoslip.verification.oracles.modal_vehicle_ode``,
   shared with ``monoslip verify``): closed-form Euler-Bernoulli modes of
-  the composite beam (full interaction, DESIGN 6), the vehicle's equations written by hand,
+  the composite beam (full interaction, docs/theory.md §3.3), the vehicle's equations written by hand,
   the tyre law ``f = k d + c d'`` with the convective rate ``d/dt v(z_c(t), t) = v_t + V v_z``,
   integrated with ``scipy.integrate.solve_ivp`` (LSODA, rtol 1e-10) piecewise between the
   tyres' entry and exit times;
@@ -40,7 +40,7 @@ def make_beam(damping_ratio=0.02, elements=20):
 # -- vehicles, built with the package's data structures -----------------------------------------
 
 SM_MASS, SM_K, SM_C = 10_000.0, 3.55e6, 1.2e4  # 3.0 Hz, 10 % damping on a rigid track
-QC_BODY, QC_BOGIE = 31_800.0 / 2, 5_500.0  # AW2 car body share per bogie, bogie (DESIGN 1.3)
+QC_BODY, QC_BOGIE = 31_800.0 / 2, 5_500.0  # AW2 car body share per bogie, bogie (docs/theory.md §6.3)
 QC_KS, QC_CS = 4.0e5, 2.0e4  # per air spring, two springs
 QC_KT, QC_CT = 1.5e6, 3.0e3  # per running tyre, four tyres (two axles at +-0.75 m)
 

@@ -60,7 +60,7 @@ def test_cartesian_order_matches_single_runs(serial):
     direct = simulate(sc).summary()
     for m, v in direct.items():
         assert serial.grid(m)[i, j] == v or (np.isnan(v) and np.isnan(serial.grid(m)[i, j]))
-    # alpha L of every case is sec.alpha(k) L with alpha^2 = k (1/EA* + h^2/EI0) (DESIGN 6)
+    # alpha L of every case is sec.alpha(k) L with alpha^2 = k (1/EA* + h^2/EI0) (docs/theory.md §3.3)
     sec = ms.CompositeSection.reference()
     aL = np.sqrt(serial.params["connection_stiffness"] * (1 / sec.EA_star
                                                           + sec.h ** 2 / sec.EI0)) * 10.0

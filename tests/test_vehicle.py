@@ -117,7 +117,7 @@ def test_preset_frequencies_near_design_estimates(capsys):
     with capsys.disabled():
         print(f"\n  hitachi_large AW2 on a rigid track: body bounce {fb:.3f} Hz, "
               f"body pitch {fp:.3f} Hz, bogie bounce {fw:.3f} Hz")
-    # DESIGN §1.3 quotes rounded single-DOF estimates (1.1, 1.25, 5.5 Hz); the coupled model
+    # The preset's single-DOF estimates are 1.1, 1.25 and 5.5 Hz (rounded); the coupled model
     # has the tyres in series with the air springs, which lowers body modes by a few percent.
     assert abs(fb - 1.1) / 1.1 < 0.10
     assert abs(fp - 1.25) / 1.25 < 0.10

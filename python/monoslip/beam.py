@@ -425,7 +425,7 @@ class TrackBeam:
     # -- connection parameter ----------------------------------------------------------------
     @property
     def alpha(self) -> float:
-        """Connection parameter alpha [1/m] (DESIGN 6)."""
+        """Connection parameter alpha [1/m] (docs/theory.md §3.3)."""
         return self.section.alpha(self.connection.stiffness)
 
     @property

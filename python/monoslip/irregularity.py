@@ -1,4 +1,4 @@
-"""Surface irregularities of the running surface and of the two side faces (DESIGN §1.5).
+"""Surface irregularities of the running surface and of the two side faces (docs/theory.md §8).
 
 A profile ``r(z)`` [m] is a function of the beam station z [m]; positive ``r`` means the
 surface stands out along its outward normal (a bump on the running surface, a face moved

@@ -1,4 +1,4 @@
-"""Slip-region analysis of a connection-stiffness sweep (DESIGN 2).
+"""Slip-region analysis of a connection-stiffness sweep (docs/theory.md §12).
 
 For every chosen response (a key of ``Result.summary()``) the sweep gives a curve y(k) over
 the connection stiffness k [N/m^2].  The rule, applied to each curve:

@@ -1,5 +1,5 @@
 """Scenario files (TOML): sections ``[beam]``, ``[train]``, ``[run]``, ``[irregularity]``,
-``[sweep]``.  Every key has a unit and a default (the embedded default scenario, DESIGN 5);
+``[sweep]``.  Every key has a unit and a default (the embedded default scenario, docs/scenario_file.md);
 an unknown section or key, or an out-of-range value, is an error that names the key.
 
 The table :data:`KEYS` is the reference (``docs/scenario_file.md`` is generated from it).

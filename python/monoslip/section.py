@@ -166,7 +166,7 @@ class CompositeSection:
     """A concrete slab (layer 1) over a steel girder (layer 2).
 
     Build with :meth:`box` (properties computed from the geometry), :meth:`reference`
-    (DESIGN 1.2 section) or directly from two :class:`LayerProperties` (a general section).
+    (the reference section of docs/theory.md §3) or directly from two :class:`LayerProperties` (a general section).
 
     Parameters
     ----------
@@ -218,7 +218,7 @@ class CompositeSection:
         if self.stud_lines and abs(shares - 1.0) > 1e-12:
             raise ValueError(f"CompositeSection.stud_lines: shares must sum to 1, got {shares}")
 
-    # -- composite properties (Newmark's partial-interaction theory, DESIGN 6) ------------
+    # -- composite properties (Newmark's partial-interaction theory, docs/theory.md §3.3) ------------
     @property
     def h(self) -> float:
         """Distance between the layer centroids [m]."""
@@ -353,7 +353,7 @@ class CompositeSection:
 
     @classmethod
     def reference(cls) -> "CompositeSection":
-        """DESIGN 1.2 reference section: 0.85 x 0.30 m C50 slab on a 1.30 m Q345 box
+        """Reference section (assumed, docs/theory.md §3): 0.85 x 0.30 m C50 slab on a 1.30 m Q345 box
         (flanges 20 / 25 mm, webs 16 mm flush with the sides), one stud line per web."""
         return cls.box()
 

@@ -1,6 +1,6 @@
 """Scenario, the run protocol, and results of a coupled train-beam simulation.
 
-Run protocol (DESIGN 1.6): the train stands in static equilibrium under gravity on the rigid
+Run protocol (docs/theory.md §10): the train stands in static equilibrium under gravity on the rigid
 approach (tyre and air-spring pre-deflections, side pre-loads), runs ``approach`` metres on
 the rigid track, crosses the beam, and the run continues for a free-vibration ``tail`` after
 the last tyre has left.  Beam responses are measured from the beam's equilibrium under its

@@ -87,7 +87,7 @@ _ALIASES = {"span": "spans"}
 class ScenarioSpec:
     """Plain parameters of a scenario; :meth:`build` makes the :class:`Scenario`.
 
-    The defaults are the embedded default scenario (DESIGN 5): reference section, one 30 m
+    The defaults are the embedded default scenario (docs/scenario_file.md): reference section, one 30 m
     span of 30 elements, two stud lines of 1.3e9 N/m^2 in total, 2 % damping, a 4-car
     ``hitachi_large`` train at AW2, 60 km/h, ISO 8608 roughness with seed 1, dt = 1 ms.
 

@@ -1,6 +1,6 @@
-"""Straddle monorail cars and trains as rigid multi-body systems (DESIGN §1.3, §1.4).
+"""Straddle monorail cars and trains as rigid multi-body systems (docs/theory.md §6, §7).
 
-Axes (DESIGN §1.1): ``z`` forward (direction of travel), ``y`` up, ``x`` lateral to the
+Axes (docs/theory.md §1): ``z`` forward (direction of travel), ``y`` up, ``x`` lateral to the
 left.  A car's own coordinates have their origin on the beam centreline, on the running
 surface, midway along the car; a train's ``z`` origin is the front of its first car.
 
@@ -478,7 +478,7 @@ def _static(mat: VehicleMatrices, flat: _Flat, g: float) -> StaticState:
 
 @dataclass(frozen=True)
 class Car:
-    """A car: rigid bodies, air springs and tyres (DESIGN §1.3).
+    """A car: rigid bodies, air springs and tyres (docs/theory.md §6).
 
     Parameters
     ----------
@@ -669,7 +669,7 @@ class Car:
 
     @classmethod
     def hitachi_large(cls, load: str = "AW2") -> Car:
-        """Hitachi large-type straddle monorail car (Chongqing lines 2 and 3), DESIGN §1.3.
+        """Hitachi large-type straddle monorail car (Chongqing lines 2 and 3), docs/theory.md §6.3.
 
         Parameters
         ----------
@@ -684,7 +684,9 @@ class Car:
 
 # ---- the Hitachi large-type preset ----------------------------------------------------------
 
-_A = "assumed (DESIGN §1.3)"
+# No complete published parameter set of this car is available: the values are assumed,
+# chosen to be representative of the type (docs/theory.md §6.3).
+_A = "assumed (representative of the Hitachi large type; no published parameter set)"
 _HITACHI = {
     "length": (15.0, "m", f"{_A}: car pitch 15.0 m"),
     "bogie_spacing": (9.6, "m", f"{_A}: bogie centres 9.6 m apart"),
@@ -696,8 +698,8 @@ _HITACHI = {
     "guide_tyre_y": (-0.35, "m", f"{_A}: guide tyres 0.35 m below the running surface"),
     "stabilizing_tyre_y": (-1.10, "m", f"{_A}: stabilizing tyres 1.10 m below it"),
     "stabilizing_tyre_z": (0.0, "m", "assumed: one per side at the bogie centre"),
-    "envelope_half_width": (0.425, "m", "DESIGN §1.2: Hitachi large-type envelope 0.85 m wide"),
-    "envelope_depth": (1.6, "m", "DESIGN §1.2: envelope 1.6 m total depth"),
+    "envelope_half_width": (0.425, "m", "assumed: Hitachi large-type beam envelope 0.85 m wide"),
+    "envelope_depth": (1.6, "m", "assumed: beam envelope 1.6 m total depth"),
     "body_mass_AW0": (18000.0, "kg", f"{_A}: car body tare"),
     "passengers_AW2": (13800.0, "kg", f"{_A}: 230 passengers x 60 kg"),
     "axle_load_cap": (11000.0, "kg", f"{_A}: AW3 capped by the 11 t axle load (4 axles)"),
@@ -718,8 +720,8 @@ _HITACHI = {
     "air_spring_k_longitudinal": (
         0.0,
         "N/m",
-        "assumed 0: DESIGN §1.3 gives no longitudinal suspension; surge couples only "
-        "through an optional longitudinal stiffness, so it is a free (zero-frequency) motion "
+        "assumed 0: no longitudinal suspension value is available; surge couples only "
+        "through this stiffness and couplers, so it is a free (zero-frequency) motion "
         "on a rigid track",
     ),
     "air_spring_c_longitudinal": (0.0, "N s/m", "assumed 0 (see air_spring_k_longitudinal)"),
@@ -878,7 +880,7 @@ class Train:
     def hitachi_large(
         cls, cars: int = 4, load: str = "AW2", couplers: Coupler | None = None
     ) -> Train:
-        """A train of identical Hitachi large-type cars at the 15.0 m pitch (DESIGN §1.3).
+        """A train of identical Hitachi large-type cars at the 15.0 m pitch (docs/theory.md §6.3).
 
         Parameters
         ----------

@@ -28,7 +28,7 @@ def newmark_constants(sec, k: float):
     """Newmark's constants of a two-layer beam (the notation of every ``newmark_*`` oracle).
 
     Newmark's partial-interaction theory of a two-layer beam, simply supported on a span L.
-    Notation (DESIGN 6): EA* = (1/E1A1 + 1/E2A2)^-1, EI0 = E1I1 + E2I2, EI_inf = EI0 + EA* h^2,
+    Notation (docs/theory.md §3.3): EA* = (1/E1A1 + 1/E2A2)^-1, EI0 = E1I1 + E2I2, EI_inf = EI0 + EA* h^2,
     alpha^2 = k (1/EA* + h^2/EI0), c = k h / EI0.
 
     Derivation (written here once; the oracles only evaluate it).  Let N be the tension in
@@ -126,7 +126,7 @@ def newmark_point(sec, k: float, L: float, P: float, z):
 
 
 def newmark_point_design(sec, k: float, L: float, P: float) -> float:
-    """DESIGN 6's form of the midspan deflection [m] (downward) of :func:`newmark_point`: a
+    """The closed form of the midspan deflection [m] (downward) of :func:`newmark_point`: a
     cross-check of the derivation. Parameters as there (k [N/m^2], L [m], P [N])."""
     ea_star, ei0, ei_inf, h, a, _ = newmark_constants(sec, k)
     aL = a * L
@@ -159,7 +159,7 @@ def newmark_frequencies(sec, k: float, L: float, n_modes: int,
                         mass_per_length: float) -> np.ndarray:
     """Vertical bending frequencies [Hz] of modes 1..n_modes of a simply supported span (no
     axial or rotary inertia):
-    EI_eff,n = EI0 + (EI_inf - EI0) / (1 + (1 + beta)(n pi)^2 / (alpha L)^2) (DESIGN 6),
+    EI_eff,n = EI0 + (EI_inf - EI0) / (1 + (1 + beta)(n pi)^2 / (alpha L)^2) (Newmark partial interaction),
     f_n = (n pi / L)^2 sqrt(EI_eff,n / m) / (2 pi).
 
     Parameters
@@ -321,7 +321,7 @@ def vertical_mode_indices(modes, L: float, count: int = 3, min_mac: float = 0.99
 #
 # A simply supported composite beam of span L with connection stiffness k [N/m^2] is, for
 # vertical bending, an Euler-Bernoulli beam whose modes are exactly sin(n pi z / L), with the
-# partial-interaction frequencies of DESIGN 6 (no axial or rotary inertia).  A point force P
+# closed-form partial-interaction frequencies (no axial or rotary inertia).  A point force P
 # (up +) entering at z = 0 at speed V drives each mode as
 #     q_n'' + 2 zeta_n omega_n q_n' + omega_n^2 q_n = 2 P / (m L) sin(n pi V t / L)
 # while it is on the span and the mode vibrates freely after (Fryba, Vibration of Solids and

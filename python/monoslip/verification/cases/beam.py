@@ -21,24 +21,24 @@ L = 30.0  # m, span
 P = 100e3  # N, downward magnitude of the point load
 Q = 50e3  # N/m, downward magnitude of the uniform load
 T = 1e5  # N m, midspan torque of the torsion cases
-K_DESIGN = 1.3e9  # N/m^2, the reference connection (DESIGN 1.2)
+K_REF = 1.3e9  # N/m^2, the reference connection (docs/theory.md §3)
 Z = np.linspace(0.0, L, 301)  # m, stations of the profile comparisons
 SEC = CompositeSection.reference()
 
-SPEC = ("1e-3: the DESIGN 1.2 accuracy spec at 1 m elements (no slip locking), as the tests; "
+SPEC = ("1e-3: the element's accuracy spec at 1 m elements (no slip locking), as the tests; "
         "measured: deflections and frequencies < 1e-7, axial forces < 1e-4, slip up to 5e-4 "
         "(at the supports under a uniform load at k = 1e12, where the boundary layer "
         "1/alpha = 5 cm is finer than an element)")
 TIGHT = ("1e-6: deflections and frequencies converge at order 6 (mesh family) and measure "
          "< 1e-7 at 1 m elements, so 1e-6 flags any change of the model long before the "
-         "1e-3 DESIGN 1.2 spec would")
+         "1e-3 spec would")
 
 
 def _stiffnesses(quick: bool) -> np.ndarray:
-    """Connection stiffnesses [N/m^2]: 13 log-spaced over the DESIGN 1.2 range 1e3..1e12, or
+    """Connection stiffnesses [N/m^2]: 13 log-spaced over the slip-locking range 1e3..1e12 (theory §2.6), or
     its ends and the reference connection in quick mode (the full run includes them too)."""
-    return np.array([1e3, K_DESIGN, 1e12]) if quick else np.sort(
-        np.append(np.logspace(3, 12, 13), K_DESIGN))
+    return np.array([1e3, K_REF, 1e12]) if quick else np.sort(
+        np.append(np.logspace(3, 12, 13), K_REF))
 
 
 def _beam(k: float, lines: int = 1, n: int = 30, section=SEC, **kw) -> TrackBeam:
@@ -131,18 +131,18 @@ def static_point_layer(quick: bool) -> list:
 
 @case("static", "self weight: signs of slip and axial forces")
 def static_self_weight(quick: bool) -> list:
-    """DESIGN 1.1 signs under gravity (two stud lines, reference connection): the slab in
+    """Signs of theory §1 under gravity (two stud lines, reference connection): the slab in
     compression, the steel in tension, the slip positive at the left support and negative at
     the right, all compared with their signed closed-form values."""
-    b = _beam(K_DESIGN, lines=2)
+    b = _beam(K_REF, lines=2)
     st = BeamResponse(b, b.solve(b.self_weight_load()))
     q = 9.81 * SEC.mass_per_length
-    v, s, N = newmark_uniform(SEC, K_DESIGN, L, q, np.array([0.0, 0.5 * L, L]))
-    c = f"self weight {q:.4g} N/m, k = {K_DESIGN:.1e}, 2 lines"
-    note = SPEC + "; the reference carries the DESIGN 1.1 sign"
+    v, s, N = newmark_uniform(SEC, K_REF, L, q, np.array([0.0, 0.5 * L, L]))
+    c = f"self weight {q:.4g} N/m, k = {K_REF:.1e}, 2 lines"
+    note = SPEC + "; the reference carries the sign of theory §1"
     return [
         Check("static", c, "midspan deflection (v, up positive) [m]", st.deflection(0.5 * L),
-              -v, 1e-6, note=TIGHT + "; the reference carries the DESIGN 1.1 sign"),
+              -v, 1e-6, note=TIGHT + "; the reference carries the sign of theory §1"),
         Check("static", c, "slip at the left support [m]", st.slip(0.0), s[0], 1e-3, note=note),
         Check("static", c, "slip at the right support [m]", st.slip(L), s[2], 1e-3, note=note),
         Check("static", c, "steel axial force at midspan [N]", st.axial_force(0.5 * L, "steel"),
@@ -224,7 +224,7 @@ def torsion_st_venant(quick: bool) -> list:
     coupling)."""
     sec = general_section(Iw=0.0, ys_equal=True, Is=(1e-12, 1e-12))
     gj = _gj(sec)
-    st = _beam(K_DESIGN, section=sec).static(torques=[(0.5 * L, T)])
+    st = _beam(K_REF, section=sec).static(torques=[(0.5 * L, T)])
     c = "St Venant: midspan torque, Iw = 0"
     zero = "no bending under a pure torque: rounding only (1e-15 m abs)"
     return [
@@ -249,7 +249,7 @@ def torsion_benscoter(quick: bool) -> list:
     ns = (30,) if quick else (30, 60, 120)
     out, errs = [], []
     for n in ns:
-        th = _beam(K_DESIGN, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
+        th = _beam(K_REF, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
         errs.append(abs(th - ref) / abs(ref))
         out.append(Check("torsion", f"Benscoter: midspan torque, {n} elements",
                          "twist at midspan [rad]", th, ref, 1e-3,
@@ -269,7 +269,7 @@ def torsion_lateral(quick: bool) -> list:
     eiy = sum(l.material.E * l.Iy for l in (SEC.concrete, SEC.steel))
     gj = _gj(SEC)
     for lines in (1, 2):
-        st = _beam(K_DESIGN, lines=lines).static(lateral_loads=[(0.5 * L, P)])
+        st = _beam(K_REF, lines=lines).static(lateral_loads=[(0.5 * L, P)])
         c = f"lateral P at midspan, {lines} line{'s' if lines > 1 else ''}"
         out += [
             Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L),
@@ -283,10 +283,10 @@ def torsion_lateral(quick: bool) -> list:
     xs = 0.1  # m, shear centres off the centroids
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     gj = _gj(sec)
-    b = _beam(K_DESIGN, section=sec)
+    b = _beam(K_REF, section=sec)
     at_sc = b.static(point_loads=[(0.5 * L, -P, xs)])
     at_c = b.static(point_loads=[(0.5 * L, -P, 0.0)])
-    v_ref = newmark_point(sec, K_DESIGN, L, P, 0.0)[0]
+    v_ref = newmark_point(sec, K_REF, L, P, 0.0)[0]
     c_sc = f"P at the shear centre x = {xs} m"
     c_c = f"P at the centroid x = 0 (sc x = {xs} m)"
     out += [
