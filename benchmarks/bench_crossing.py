@@ -44,6 +44,7 @@ sys.path.insert(0, str(HERE.parent / "python"))
 
 import monoslip as ms  # noqa: E402
 from monoslip import _core  # noqa: E402
+from monoslip import _stepper_args as sa  # noqa: E402
 S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
 
 import numpy_reference  # noqa: E402
@@ -100,9 +101,9 @@ def now() -> np.ndarray:
 def crossing_stepper(sc: S.Scenario):
     """The C stepper of ``simulate(sc)`` (train mode, smooth track) and its probes."""
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
-    st = _core.Stepper(**S._stepper_beam_args(beam),
-                       **S._stepper_vehicle_args(train, tt, sc.g, profiled=False),
-                       load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=sc.gamma,
+    st = _core.Stepper(**sa.beam_args(beam),
+                       **sa.vehicle_args(train, tt, sc.g, profiled=False),
+                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
                        beta=sc.beta, speed=sc.speed, z_ref0=sc.z_ref0, quasi_static=False)
     return st, S._beam_probes(beam, sc.stations), S._vehicle_probes(train, sc.floor_height)
 
@@ -136,8 +137,8 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The stepper's own solve pair, one per step inside C: a quasi-static stepper with no
     load (its matrix is K, of the same size and band as Kb^; its solve is whatever the
     stepper uses: LAPACK dpbtrs, or since 53c33a0 blocked level-2 BLAS)."""
-    st = _core.Stepper(**S._stepper_beam_args(sc.beam), **S._empty_vehicle(),
-                       load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=0.5,
+    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
+                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=0.5,
                        beta=0.25, speed=sc.speed, z_ref0=-1.0, quasi_static=True)
     t = now()
     S._run(st, n_steps, 1, [], [], False)
@@ -147,8 +148,8 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
 def beam_newmark_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The beam-only Newmark step in C with no load: the floor's solve pair plus the
     Newmark vector updates and the banded product(s) of the right-hand side."""
-    st = _core.Stepper(**S._stepper_beam_args(sc.beam), **S._empty_vehicle(),
-                       load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=sc.gamma,
+    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
+                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
                        beta=sc.beta, speed=sc.speed, z_ref0=-1.0, quasi_static=False)
     t = now()
     S._run(st, n_steps, 1, [], [], False)
@@ -170,7 +171,7 @@ def moving_force_setup(sc: S.Scenario, forces: list):
     duration = (sc.beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
     n_steps = int(math.ceil(duration / sc.dt - 1e-9))
     s, one = sc.beam.section, np.ones(mf.shape[0])
-    table = S._moving_load_table(mf[:, 0], mf[:, 1], s.x_ref * one, s.y_ref * one, 0.0 * one,
+    table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref * one, s.y_ref * one, 0.0 * one,
                                  one)
     return z_ref0, n_steps, table
 
@@ -189,8 +190,8 @@ def moving_force_run(sc: S.Scenario, forces: list) -> tuple[np.ndarray, np.ndarr
     t = now()
     z_ref0, n_steps, table = moving_force_setup(sc, forces)
     probes = S._beam_probes(sc.beam, sc.stations)
-    st = _core.Stepper(**S._stepper_beam_args(sc.beam), **S._empty_vehicle(), load=table,
-                       **S._no_profiles(), dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
+    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(), load=table,
+                       **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
                        speed=sc.speed, z_ref0=z_ref0, quasi_static=False)
     out = S._run(st, n_steps, sc.decimate, probes, [], False)
     names = [p[0] for p in probes]

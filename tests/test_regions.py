@@ -160,6 +160,11 @@ def test_reduced_study_critical_matches_partial_interaction_theory():
     y = reg.curves["beam.midspan.v.peak"]
     r = _newmark_ratio(aL, beta_c)
     assert np.allclose(y / y[-1], r / r[-1], rtol=0.03)
+    # SweepResult.slip_regions is the same analysis of the same table, exactly
+    same = sw.slip_regions(metrics=["beam.midspan.v.peak"], tol=tol)
+    assert same.critical_stiffness == reg.critical_stiffness
+    assert same.alpha_per_sqrt_k == reg.alpha_per_sqrt_k
+    assert np.array_equal(same.curves["beam.midspan.v.peak"], y)
 
 
 # -- figures -------------------------------------------------------------------------------

@@ -22,8 +22,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import (Scenario, _empty_vehicle, _no_profiles, _stepper_beam_args,
-                               _stepper_vehicle_args, genalpha_parameters, simulate)
+from monoslip import _stepper_args as sa
+from monoslip.simulate import Scenario, genalpha_parameters, simulate
 from monoslip.verification.cases.dynamics import quarter_car
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
@@ -175,10 +175,10 @@ def sdof_stepper(k, m, dt, **opts):
     """A beam at rest and a one-DOF oscillator (no tyres): free vibration of k, m."""
     beam = small_beam(elements=2, span=6.0, damping_ratio=0.0)
     z = np.zeros((0, 10))
-    st = _core.Stepper(**_stepper_beam_args(beam),
+    st = _core.Stepper(**sa.beam_args(beam),
                        Mv=np.array([[m]]), Kv=np.array([[k]]), Cv=np.zeros((1, 1)),
                        Fv=np.zeros(1), tyre=z, tyre_row=np.zeros((0, 1)), load=np.zeros((0, 6)),
-                       **_no_profiles(), dt=dt, z_ref0=-100.0, speed=1.0, quasi_static=False,
+                       **sa.no_profiles(), dt=dt, z_ref0=-100.0, speed=1.0, quasi_static=False,
                        **opts)
     return st, beam
 
@@ -280,7 +280,7 @@ def test_parked_undamped_train_released_conserves_energy(method):
     train = Train([bounce_car(damped=False)])
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    veh = _stepper_vehicle_args(train, tt, 9.81, profiled=False)
+    veh = sa.vehicle_args(train, tt, 9.81, profiled=False)
     veh["Cv"] = np.zeros_like(veh["Mv"])  # undamped: the energy is conserved
     opts = dict(method={"exact": 0, "modal": 1, "partitioned": 2}[method], allow_on_beam=True,
                 tol=1e-12)
@@ -289,8 +289,8 @@ def test_parked_undamped_train_released_conserves_energy(method):
         opts.update(modes=np.ascontiguousarray(modes.shapes),
                     omega2=np.ascontiguousarray(modes.omega ** 2))
     Mv, Kv = veh["Mv"], veh["Kv"]
-    st = _core.Stepper(**_stepper_beam_args(beam), **veh, load=np.zeros((0, 6)),
-                       **_no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
+    st = _core.Stepper(**sa.beam_args(beam), **veh, load=np.zeros((0, 6)),
+                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
                        z_ref0=beam.length / 2, quasi_static=False, **opts)
     qb0, _, _, qv0, _, _, f0 = st.state()
     assert np.sum(f0) == pytest.approx(train.total_mass * 9.81, rel=1e-10)
@@ -416,8 +416,8 @@ def test_modal_cutoff_below_first_mode_is_refused():
 
 def test_core_refuses_bad_option_arrays():
     beam = small_beam(elements=2, span=6.0)
-    base = dict(**_stepper_beam_args(beam), **_empty_vehicle(), load=np.zeros((0, 6)),
-                **_no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0, z_ref0=-1.0,
+    base = dict(**sa.beam_args(beam), **sa.empty_vehicle(), load=np.zeros((0, 6)),
+                **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0, z_ref0=-1.0,
                 quasi_static=False)
     with pytest.raises(ValueError, match="modes"):
         _core.Stepper(**base, method=1, modes=np.zeros((2, beam.n_dof + 1)),

@@ -4,7 +4,6 @@ different-scenario guard, tables and bad input."""
 from __future__ import annotations
 
 import concurrent.futures as cf
-import importlib
 import json
 import os
 import signal
@@ -18,11 +17,10 @@ import numpy as np
 import pytest
 
 import monoslip as ms
+from monoslip import _executors
 from monoslip.simulate import Scenario, simulate
 from monoslip.sweep import ScenarioSpec, derive_seeds, sweep
 
-# the module (``monoslip.sweep`` may be the function once the package exports it)
-sweep_mod = importlib.import_module("monoslip.sweep")
 ROOT = Path(__file__).resolve().parents[1]
 # a tiny crossing: 10 m span of 4 elements, one car, coarse dt (a few tens of ms per run)
 TINY = ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3,
@@ -104,13 +102,13 @@ def test_store_roundtrip_and_resume_reuses_cases(tmp_path, monkeypatch, serial):
     for m in first.summary:
         assert np.array_equal(first.summary[m], serial.summary[m][:6], equal_nan=True)
     calls = []
-    real = sweep_mod._run_batch
+    real = _executors.run_batch
 
     def counting(batch):
         calls.extend(k for k, _ in batch)
         return real(batch)
 
-    monkeypatch.setattr(sweep_mod, "_run_batch", counting)
+    monkeypatch.setattr(_executors, "run_batch", counting)
     full = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor="serial", store=store,
                  progress=False)
     assert len(calls) == 6  # only the 6 new cases ran
@@ -293,7 +291,7 @@ def test_sweep_main_with_a_scheduler(tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
     import argparse
 
-    from monoslip.sweep import sweep_main
+    from monoslip.cli import sweep_main
 
     k = np.logspace(6.0, 11.0, 8)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,

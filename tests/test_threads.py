@@ -11,8 +11,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
+from monoslip import _stepper_args as sa
 from monoslip._blas import one_thread
-from monoslip.simulate import _empty_vehicle, _no_profiles, _stepper_beam_args
 
 
 def _case(k):
@@ -38,8 +38,8 @@ def test_threads_give_the_serial_results_bit_for_bit():
 
 def test_one_stepper_from_two_threads_is_refused():
     beam = ms.TrackBeam(spans=[30.0], elements_per_span=30)
-    st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=np.zeros((0, 6)),
-                       **_no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0,
+    st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=np.zeros((0, 6)),
+                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0,
                        z_ref0=-10.0, quasi_static=False)
     e = np.zeros(0, dtype=np.int64)
     args = (e, np.zeros((0, 32)), e, np.zeros((0, 0)), e, False)

@@ -15,6 +15,7 @@ from . import indices
 from .verification import verify
 from ._blas import one_thread as one_blas_thread
 from ._core import EigenproblemError, RunawayError, SingularMatrixError
+from ._version import __version__ as __version__
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection",
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
@@ -22,4 +23,3 @@ __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Conne
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
            "slip_regions", "indices", "one_blas_thread", "verify",
            "SingularMatrixError", "EigenproblemError", "RunawayError"]
-__version__ = "0.1.0"

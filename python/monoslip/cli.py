@@ -3,16 +3,23 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
+from . import scenario_file
+from .beam import Connection, TrackBeam
+from .regions import DEFAULT_SLIP_METRICS
+from .section import CompositeSection
+from .simulate import simulate
+from .sweep import slip_study
+from .verification import verify
+
 
 def _beam_report(args) -> int:
-    from .beam import Connection, TrackBeam
-    from .section import CompositeSection
-
     sec = CompositeSection.reference()
     beam = TrackBeam(spans=[args.span], section=sec, connection=Connection(args.stiffness),
                      elements_per_span=args.elements)
@@ -54,7 +61,7 @@ def _beam_report(args) -> int:
         print(f"    {i:2d}  {m['frequency_Hz']:8.3f} Hz  {m['kind']}")
     (out / "beam_summary.json").write_text(json.dumps(summary, indent=2))
 
-    from .plotting import plot_beam_state
+    from .plotting import plot_beam_state  # matplotlib: after main() picks the backend
 
     fig = plot_beam_state(beam, state, modes, z)
     fig.savefig(out / "beam.png", dpi=150)
@@ -63,9 +70,7 @@ def _beam_report(args) -> int:
 
 
 def _run(args) -> int:
-    from . import scenario_file
-    from .plotting import plot_time_histories
-    from .simulate import simulate
+    from .plotting import plot_time_histories  # matplotlib: after main() picks the backend
 
     sf = scenario_file.load(args.scenario)
     sc = sf.spec.build()
@@ -96,9 +101,6 @@ def _run(args) -> int:
 
 
 def _sweep(args) -> int:
-    from . import scenario_file
-    from .sweep import sweep_main
-
     sf = scenario_file.load(args.scenario)
     ns = argparse.Namespace(scenario=sf.spec, out=args.out, scheduler=args.scheduler,
                             workers=args.workers, stiffness=sf.stiffness,
@@ -108,8 +110,6 @@ def _sweep(args) -> int:
 
 
 def _verify(args) -> int:
-    from .verification import verify
-
     mode = "quick" if args.quick else "full"
     print(f"monoslip verify ({mode}): every oracle family against the package", flush=True)
     report = verify(quick=args.quick, out=args.out, families=args.family,
@@ -126,6 +126,83 @@ def _verify(args) -> int:
     if not report.passed:
         print(f"monoslip verify: {len(report.failures)} check(s) FAILED", file=sys.stderr)
         return 1
+    return 0
+
+
+def sweep_main(args) -> int:
+    """``monoslip sweep [scenario.toml] [--out DIR] [--scheduler ADDRESS] [--workers N]``.
+
+    ``args`` has ``.scenario`` (Scenario, ScenarioSpec or None for the default), ``.out``
+    (directory), ``.scheduler`` (Dask scheduler address or None), ``.workers`` (int or
+    None); optional ``.stiffness`` (sequence [N/m^2]), ``.metrics``, ``.tol``,
+    ``.progress``.  Runs the slip study, prints the critical stiffness per metric with
+    alpha L, writes ``sweep.csv``/``sweep.json`` (every case), ``slip_regions.csv``/
+    ``slip_regions.json``, the store ``store/`` and ``slip_regions.png`` under ``out``.
+    """
+    from .plotting_sweep import plot_slip_regions  # matplotlib: after main() picks the backend
+
+    out = Path(getattr(args, "out", None) or "out")
+    out.mkdir(parents=True, exist_ok=True)
+    chosen = getattr(args, "metrics", None)
+    metrics = list(chosen or DEFAULT_SLIP_METRICS)
+    tol = float(getattr(args, "tol", None) or 0.01)
+    stiffness = getattr(args, "stiffness", None)
+    progress = bool(getattr(args, "progress", True))
+    workers = getattr(args, "workers", None)
+    scheduler = getattr(args, "scheduler", None)
+    client = None
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError as exc:
+            raise ValueError("--scheduler needs dask.distributed "
+                             "(pip install 'dask[distributed]')") from exc
+        client = Client(scheduler)
+        executor = client
+    else:
+        executor = None
+    try:
+        t0 = time.perf_counter()
+        sw = slip_study(getattr(args, "scenario", None), stiffness=stiffness,
+                        executor=executor, workers=workers, store=out / "store",
+                        progress=progress)
+        wall = time.perf_counter() - t0
+    finally:
+        if client is not None:
+            client.close()
+    missing = [m for m in metrics if m not in sw.summary]
+    if missing and not chosen:  # e.g. Sperling needs runs of 2.5 s or longer
+        print(f"monoslip sweep: the runs give no {', '.join(missing)}; left out")
+        metrics = [m for m in metrics if m in sw.summary]
+        missing = [] if metrics else missing
+    if missing:
+        raise ValueError(f"metrics {missing} are not in the run summaries (available: "
+                         f"{sw.metrics[:8]}...)")
+    reg = sw.slip_regions(metrics=metrics, tol=tol)
+    sw.to_csv(out / "sweep.csv", metrics=["alpha_L"] + metrics)
+    sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
+    reg.to_csv(out / "slip_regions.csv")
+    reg.to_json(out / "slip_regions.json")
+    fig = plot_slip_regions(reg)
+    fig.savefig(out / "slip_regions.png", dpi=200)
+    print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
+    print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
+    for m in metrics:
+        kc = reg.critical_stiffness[m]
+        if math.isfinite(kc):
+            print(f"  {m:34s} {reg.limit[m]:12.4g} {kc:19.3g} {reg.alpha_L[m]:8.2f}")
+        else:
+            print(f"  {m:34s} {reg.limit[m]:12.4g} {'not settled':>19s} {'-':>8s}")
+    kc = reg.critical_stiffness["overall"]
+    if math.isfinite(kc):
+        print(f"  {'overall (max over metrics)':34s} {'':12s} {kc:19.3g} "
+              f"{reg.alpha_L['overall']:8.2f}")
+    else:
+        print(f"  {'overall (max over metrics)':34s} {'':12s} {'not settled':>19s} {'-':>8s}")
+        print("  (a response has not settled inside the sweep: extend the stiffness range "
+              "or refine it)")
+    print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
+          f"{out / 'slip_regions.png'} and the store {out / 'store'}")
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Slip-region analysis of a connection-stiffness sweep (DESIGN 2).
+"""Slip-region analysis of a connection-stiffness sweep (docs/theory.md, section 12).
 
 For every chosen response (a key of ``Result.summary()``) the sweep gives a curve y(k) over
 the connection stiffness k [N/m^2].  The rule, applied to each curve:
@@ -38,8 +38,14 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 
 from . import _validate as check
+from .section import CompositeSection
 
-__all__ = ["SlipRegions", "slip_regions"]
+__all__ = ["SlipRegions", "slip_regions", "DEFAULT_SLIP_METRICS"]
+
+#: the responses of the default slip study (keys of ``Result.summary()``)
+DEFAULT_SLIP_METRICS = ("beam.midspan.v.peak", "beam.left_support.slip.peak",
+                        "car0.floor.mid.ay.peak", "car0.sperling_v",
+                        "beam.midspan.v.impact_factor")
 
 _ABSOLUTE = re.compile(r"\.slip\.(peak|dynamic)$")
 STIFFNESS = "connection_stiffness"
@@ -269,30 +275,33 @@ class SlipRegions:
 
 
 def _columns(sweep) -> tuple[dict, float]:
-    """Column mapping and alpha L per sqrt(k) from a SweepResult or a mapping."""
-    from .sweep import SweepResult
+    """Column mapping and alpha L per sqrt(k) from a SweepResult or a mapping.
 
-    c = math.nan
-    if isinstance(sweep, SweepResult):
-        if STIFFNESS not in sweep.params:
-            raise ValueError("slip_regions needs a sweep over 'connection_stiffness' (N/m^2); "
-                             f"this one sweeps {list(sweep.params)}")
-        cols = dict(sweep.summary)
-        cols[STIFFNESS] = np.asarray(sweep.params[STIFFNESS], dtype=float)
-        from .section import CompositeSection
-
-        sec = sweep.spec.section if sweep.spec.section is not None else \
-            CompositeSection.reference()
-        spans = sweep.params.get("span", None)
-        if spans is not None and np.unique(spans).size > 1:
-            raise ValueError("slip_regions: the sweep has several spans; select one span "
-                             "(alpha L depends on it)")
-        L = float(np.max(spans)) if spans is not None else float(max(sweep.spec.spans))
-        c = sec.alpha(1.0) * L
-        return cols, c
-    if not isinstance(sweep, Mapping):
+    A SweepResult is known by its ``spec``, ``params`` and ``summary``: this module sits
+    below the sweep machinery (``regions -> sweep``) and does not import it.
+    """
+    if isinstance(sweep, Mapping):
+        return _mapping_columns(sweep)
+    if not all(hasattr(sweep, a) for a in ("spec", "params", "summary")):
         raise TypeError(f"sweep must be a SweepResult or a mapping of columns, got "
                         f"{type(sweep).__name__}")
+    if STIFFNESS not in sweep.params:
+        raise ValueError("slip_regions needs a sweep over 'connection_stiffness' (N/m^2); "
+                         f"this one sweeps {list(sweep.params)}")
+    cols = dict(sweep.summary)
+    cols[STIFFNESS] = np.asarray(sweep.params[STIFFNESS], dtype=float)
+    sec = sweep.spec.section if sweep.spec.section is not None else \
+        CompositeSection.reference()
+    spans = sweep.params.get("span", None)
+    if spans is not None and np.unique(spans).size > 1:
+        raise ValueError("slip_regions: the sweep has several spans; select one span "
+                         "(alpha L depends on it)")
+    L = float(np.max(spans)) if spans is not None else float(max(sweep.spec.spans))
+    return cols, sec.alpha(1.0) * L
+
+
+def _mapping_columns(sweep: Mapping) -> tuple[dict, float]:
+    c = math.nan
     if STIFFNESS not in sweep:
         raise ValueError("slip_regions: the columns must include 'connection_stiffness' "
                          "(N/m^2)")
@@ -330,8 +339,6 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
     -------
     SlipRegions
     """
-    from .sweep import DEFAULT_SLIP_METRICS
-
     tol = check.real("tol", tol, "-", low=0.0, high=1.0, low_open=True, high_open=True)
     min_plateau = check.integer("min_plateau", min_plateau, low=1)
     cols, c = _columns(sweep)

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .sweep import DEFAULT_SLIP_METRICS, ScenarioSpec
+from .recipe import ScenarioSpec
+from .regions import DEFAULT_SLIP_METRICS
 
 if sys.version_info >= (3, 11):
     import tomllib

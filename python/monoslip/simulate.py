@@ -19,6 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _core
+from . import _stepper_args as sa
 from ._blas import one_thread
 from . import _validate as check
 from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
@@ -323,48 +324,6 @@ def _vehicle_probes(train: Train, floor_height: float):
     return probes
 
 
-def _stepper_beam_args(beam: TrackBeam) -> dict:
-    if beam.continuous:
-        seg_of_elem = np.zeros(beam.n_elements, dtype=np.int64)
-    else:
-        seg_of_elem = beam.elem_span.astype(np.int64)
-    n_seg = int(seg_of_elem.max()) + 1
-    seg_range = np.zeros((n_seg, 2), dtype=np.int64)
-    for s in range(n_seg):
-        d = beam.elem_free_dofs[seg_of_elem == s]
-        d = d[d >= 0]
-        seg_range[s] = (d.min(), d.max() + 1)
-    a0, a1 = beam.rayleigh_coefficients()
-    return dict(Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
-                elem_start=np.ascontiguousarray(beam.elem_start),
-                elem_length=np.ascontiguousarray(beam.elem_length),
-                elem_dofs=beam.elem_free_dofs, elem_seg=seg_of_elem,
-                seg_range=seg_range, props=beam.props, lines=beam.lines)
-
-
-def _empty_vehicle() -> dict:
-    z = np.zeros((0, 0))
-    return dict(Mv=z, Kv=z, Cv=z, Fv=np.zeros(0), tyre=np.zeros((0, 10)),
-                tyre_row=np.zeros((0, 0)))
-
-
-def _stepper_vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
-    """The train's stepper arguments: M, K, C, the gravity load for ``g`` [m/s^2] and the tyre
-    table ``tt`` with each tyre's profile index (-1, no profile, unless ``profiled``)."""
-    profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), profile])
-    return dict(Mv=np.ascontiguousarray(train.mass_matrix()),
-                Kv=np.ascontiguousarray(train.stiffness_matrix()),
-                Cv=np.ascontiguousarray(train.damping_matrix()),
-                Fv=np.ascontiguousarray(train.gravity_force(g)),
-                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(tt.vehicle_row))
-
-
-def _no_profiles() -> dict:
-    return dict(prof_z0=0.0, prof_dz=1.0, prof=np.zeros((0, 4)))
-
-
 def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0):
     nv_cols = veh_probes[0][1].size if veh_probes else nv
     with one_thread():
@@ -385,18 +344,11 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
     return out
 
 
-def _moving_load_table(offsets, forces, x, y, nx, ny) -> np.ndarray:
-    """Rows (offset, x, y, nx, ny, force) of the stepper's moving loads; scalars broadcast."""
-    cols = np.broadcast_arrays(*(np.asarray(c, dtype=np.float64)
-                                 for c in (offsets, x, y, nx, ny, forces)))
-    return np.ascontiguousarray(np.column_stack(cols)).reshape(-1, 6)
-
-
 def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int,
                   probes) -> dict:
     beam = sc.beam
-    st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=load_table,
-                       **_no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
+    st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=load_table,
+                       **sa.no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
                        speed=0.0 if sc.park else sc.speed, z_ref0=z_ref0, quasi_static=True)
     return _run(st, n_steps, sc.decimate, probes, [], False)
 
@@ -611,11 +563,11 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
-        table = _moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
+        table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
         if sc.park:
             n_steps = sc.n_steps
-        st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=table,
-                           **_no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
+        st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
+                           **sa.no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
                            **opts)
         out = _run(st, n_steps, sc.decimate, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
@@ -628,7 +580,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     n_steps = sc.n_steps
     smooth = sc.irregularity is None or sc.irregularity.is_smooth
     if smooth:
-        prof = _no_profiles()
+        prof = sa.no_profiles()
     else:
         z_lo = z_ref0 + float(tt.z_offset.min()) - 1.0
         z_hi = z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1.0
@@ -636,8 +588,8 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
         prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
                     prof=np.ascontiguousarray(grid.samples))
     veh_probes = _vehicle_probes(train, sc.floor_height)
-    st = _core.Stepper(**_stepper_beam_args(beam),
-                       **_stepper_vehicle_args(train, tt, sc.g, profiled=not smooth),
+    st = _core.Stepper(**sa.beam_args(beam),
+                       **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
                        load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
                        quasi_static=False, **opts)
     _, _, _, _, _, _, f0 = st.state()
@@ -645,7 +597,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
-        table = _moving_load_table(tt.z_offset[run_sel], -f0[run_sel], tt.x_beam[run_sel],
+        table = sa.moving_load_table(tt.z_offset[run_sel], -f0[run_sel], tt.x_beam[run_sel],
                                    tt.y_beam[run_sel], tt.nx[run_sel], tt.ny[run_sel])
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")

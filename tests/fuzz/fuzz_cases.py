@@ -6,10 +6,10 @@ processes, so a crash is counted rather than ending the run).
 
 A *case* is ``(name, call, args, kwargs)``; ``call(*args, **kwargs)`` is a valid call built
 from a small beam exactly as ``monoslip.simulate`` builds its Stepper arguments
-(``_stepper_beam_args``, ``_empty_vehicle``, ``_no_profiles``).  ``mutate_case`` perturbs it
-(dtype, byte order, contiguity, alignment, read-only, shape, empty, special values, wrong
-types, missing or extra arguments), ``check_call`` runs it and reports anything that is not
-one of the allowed Python exceptions or that modified an input.
+(``monoslip._stepper_args``: ``beam_args``, ``empty_vehicle``, ``no_profiles``).
+``mutate_case`` perturbs it (dtype, byte order, contiguity, alignment, read-only, shape, empty,
+special values, wrong types, missing or extra arguments), ``check_call`` runs it and reports
+anything that is not one of the allowed Python exceptions or that modified an input.
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import _empty_vehicle, _no_profiles, _stepper_beam_args
+from monoslip import _stepper_args as sa
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
 ALLOWED = (TypeError, ValueError, ArithmeticError, RuntimeError, MemoryError)
@@ -54,7 +54,7 @@ def model():
     tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
                             tt.preload, tt.unilateral.astype(float), np.zeros(len(tt))])
     Mv, Kv = train.mass_matrix(), train.stiffness_matrix()
-    stepper = dict(**_stepper_beam_args(beam), Mv=np.ascontiguousarray(Mv),
+    stepper = dict(**sa.beam_args(beam), Mv=np.ascontiguousarray(Mv),
                    Kv=np.ascontiguousarray(Kv), Cv=np.ascontiguousarray(0.01 * Kv),
                    Fv=np.ascontiguousarray(train.gravity_force(9.81)),
                    tyre=np.ascontiguousarray(tyre),
@@ -62,8 +62,8 @@ def model():
                    load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]),
                    prof_z0=-2.0, prof_dz=0.5, prof=prof, dt=2e-3, gamma=0.5, beta=0.25,
                    speed=10.0, z_ref0=beam.length / 2, quasi_static=False, allow_on_beam=True)
-    quasi = dict(**_stepper_beam_args(beam), **_empty_vehicle(),
-                 load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]), **_no_profiles(),
+    quasi = dict(**sa.beam_args(beam), **sa.empty_vehicle(),
+                 load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]), **sa.no_profiles(),
                  dt=2e-3, gamma=0.5, beta=0.25, speed=10.0, z_ref0=-1.0, quasi_static=True)
     modes = beam.modes(6)
     modal = dict(stepper, method=1, modes=np.ascontiguousarray(modes.shapes),

@@ -12,8 +12,8 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import (Scenario, _no_profiles, _stepper_beam_args, _stepper_vehicle_args,
-                               simulate)
+from monoslip import _stepper_args as sa
+from monoslip.simulate import Scenario, simulate
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
 from .. import oracles
@@ -83,8 +83,8 @@ def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **overri
     ``override`` replaces any keyword of ``_core.Stepper``.  Returns (stepper, tyre table)."""
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    kw = dict(**_stepper_beam_args(beam), **_stepper_vehicle_args(train, tt, G, profiled=False),
-              load=np.zeros((0, 6)), **_no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
+    kw = dict(**sa.beam_args(beam), **sa.vehicle_args(train, tt, G, profiled=False),
+              load=np.zeros((0, 6)), **sa.no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
               quasi_static=False)
     kw.update(override)
     return _core.Stepper(**kw), tt
@@ -177,8 +177,8 @@ def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
     [m], speed 0, applied from rest at t = 0."""
     load = np.array([[0.0, x, beam.section.y_ref, 0.0, 1.0, P]])
     z0 = np.zeros((0, 0))
-    return _core.Stepper(**_stepper_beam_args(beam), Mv=z0, Kv=z0, Cv=z0, Fv=np.zeros(0),
-                         tyre=np.zeros((0, 10)), tyre_row=z0, load=load, **_no_profiles(),
+    return _core.Stepper(**sa.beam_args(beam), Mv=z0, Kv=z0, Cv=z0, Fv=np.zeros(0),
+                         tyre=np.zeros((0, 10)), tyre_row=z0, load=load, **sa.no_profiles(),
                          dt=dt, gamma=gamma, beta=beta, speed=0.0, z_ref0=z,
                          quasi_static=False)
 

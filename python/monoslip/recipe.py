@@ -1,0 +1,321 @@
+"""The recipe of a scenario (:class:`ScenarioSpec`): plain, picklable parameters that
+build a :class:`~monoslip.simulate.Scenario`, with a canonical description and key, and the
+seeds of replicate runs (see :mod:`monoslip.sweep`)."""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from . import _core
+from . import _validate as check
+from ._identity import canonical, content_hash, plain
+from .beam import Connection, TrackBeam
+from .irregularity import Irregularity
+from .simulate import Scenario, default_stations, simulate
+from .vehicle import Car, Train
+
+__all__ = ["ScenarioSpec", "derive_seeds"]
+
+_LOADS = ("AW0", "AW2", "AW3")
+#: sweep-axis aliases: ``span`` sets every span
+AXIS_ALIASES = {"span": "spans"}
+
+
+@dataclass(frozen=True)
+class ScenarioSpec:
+    """Plain parameters of a scenario; :meth:`build` makes the :class:`Scenario`.
+
+    The defaults are the embedded default scenario: reference section, one 30 m
+    span of 30 elements, two stud lines of 1.3e9 N/m^2 in total, 2 % damping, a 4-car
+    ``hitachi_large`` train at AW2, 60 km/h, ISO 8608 roughness with seed 1, dt = 1 ms.
+
+    Parameters
+    ----------
+    spans : tuple of float
+        Span lengths [m], each > 0.  The sweep axis ``span`` sets every span.
+    elements_per_span : int
+        Elements per span, >= 1.
+    connection_stiffness : float
+        Connection stiffness per unit length, summed over stud lines [N/m^2], >= 0.
+    connection_lines : int
+        1 (one smeared line) or 2 (the section's stud lines).
+    damping_ratio : float
+        Rayleigh damping ratio [-] in [0, 1).
+    damping_frequency : float
+        Second Rayleigh anchor frequency [Hz], > 0.
+    continuous : bool
+        One beam continuous over the spans (True) or simply supported spans (False).
+    nonstructural_mass : float
+        Equipment mass on the beam axis [kg/m], >= 0.
+    axial_inertia, rotary_inertia : bool
+        Inertia terms of the beam (see ``TrackBeam``).
+    section : CompositeSection or None
+        Cross-section; None is ``CompositeSection.reference()``.
+    cars : int
+        Number of ``hitachi_large`` cars, >= 1 (ignored when ``train`` is given).
+    load : str
+        Load case of the ``hitachi_large`` cars: 'AW0', 'AW2' or 'AW3'.
+    train : Train or None
+        A custom train; None builds ``Train.hitachi_large(cars, load)``.
+    moving_forces : tuple of (offset [m], Fy [N]) or None
+        Run constant moving forces (``simulate(..., moving_forces=...)``) instead of the train.
+    speed : float
+        Train speed [m/s], in (0, 300].
+    irregularity : {'iso8608', 'none'} or Irregularity
+        'iso8608': ``Irregularity.iso8608(g0, seed, wavelengths, alignment_g0, n_harmonics)``;
+        'none': smooth track; an Irregularity object is used as it is (then ``seed`` is not
+        a sweep axis).
+    g0 : float
+        ISO 8608 G0 of the running surface [m^3], >= 0.
+    alignment_g0 : float
+        ISO 8608 G0 of the side faces [m^3], >= 0 (0: smooth faces).
+    seed : int
+        Seed of the roughness, a non-negative integer.
+    wavelengths : (float, float)
+        Roughness band (shortest, longest) [m].
+    n_harmonics : int
+        Harmonics per roughness profile, >= 1.
+    dt, approach, tail, gamma, beta, decimate, g, floor_height, reference, stations
+        As in ``Scenario``: time step [s], approach length [m] (None: one car length),
+        free-vibration tail [s], Newmark parameters [-], output decimation [-], gravity
+        [m/s^2], floor height [m], quasi-static reference run, stations {name: z [m]}.
+    method, n_modes, modal_cutoff, static_correction, tol, max_iter, integrator, rho_inf, park
+        Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned', modes kept
+        [-] or cut-off [Hz], static correction, partitioned tolerance [-] and iterations,
+        'newmark' | 'generalized-alpha', spectral radius [-], parked train.
+    """
+
+    spans: tuple = (30.0,)
+    elements_per_span: int = 30
+    connection_stiffness: float = 1.3e9
+    connection_lines: int = 2
+    damping_ratio: float = 0.02
+    damping_frequency: float = 20.0
+    continuous: bool = False
+    nonstructural_mass: float = 0.0
+    axial_inertia: bool = True
+    rotary_inertia: bool = False
+    section: Any = None
+    cars: int = 4
+    load: str = "AW2"
+    train: Any = None
+    moving_forces: tuple | None = None
+    speed: float = 60.0 / 3.6
+    irregularity: Any = "iso8608"
+    g0: float = 16e-6
+    alignment_g0: float = 4e-6
+    seed: int = 1
+    wavelengths: tuple = (0.5, 80.0)
+    n_harmonics: int = 2048
+    dt: float = 1e-3
+    approach: float | None = None
+    tail: float = 2.0
+    gamma: float = 0.5
+    beta: float = 0.25
+    decimate: int = 1
+    g: float = 9.81
+    floor_height: float = 1.1
+    reference: bool = True
+    stations: Any = None
+    method: str = "exact"
+    n_modes: int | None = None
+    modal_cutoff: float | None = None
+    static_correction: bool = True
+    tol: float = 1e-9
+    max_iter: int = 50
+    integrator: str = "newmark"
+    rho_inf: float = 0.8
+    park: bool = False
+
+    def __post_init__(self):
+        # numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.type in ("float", "float | None") and isinstance(v, (int, float, np.number)) \
+                    and not isinstance(v, bool):
+                object.__setattr__(self, f.name, float(v))
+            elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+                object.__setattr__(self, f.name, int(v))
+        # cheap checks of the plain parameters; the model objects check the rest in build()
+        spans = np.atleast_1d(check.real_array("spans", self.spans, "m", low=0.0,
+                                               low_open=True))
+        if spans.ndim != 1 or spans.size == 0:
+            raise ValueError("spans must be a non-empty sequence of span lengths [m]")
+        object.__setattr__(self, "spans", tuple(float(s) for s in spans))
+        for key in ("elements_per_span", "connection_stiffness", "connection_lines",
+                    "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
+                    "g0", "alignment_g0", "seed", "n_harmonics", "dt", "tail", "decimate", "g",
+                    "floor_height", "gamma", "method", "integrator", "tol", "max_iter",
+                    "rho_inf"):
+            check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
+        if self.train is None:
+            check.choice("ScenarioSpec.load", self.load, _LOADS)
+        if isinstance(self.irregularity, str):
+            check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
+        if self.moving_forces is not None:
+            mf = np.asarray(self.moving_forces, dtype=np.float64)
+            if mf.ndim != 2 or mf.shape[1] != 2 or mf.shape[0] == 0 or not np.isfinite(mf).all():
+                raise ValueError("moving_forces must be a non-empty sequence of finite "
+                                 "(offset [m], Fy [N]) pairs")
+            object.__setattr__(self, "moving_forces",
+                               tuple((float(a), float(b)) for a, b in mf))
+        object.__setattr__(self, "wavelengths", check.band("ScenarioSpec.wavelengths",
+                                                           self.wavelengths, "m"))
+        for key in ("continuous", "axial_inertia", "rotary_inertia", "reference",
+                    "static_correction", "park"):
+            check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
+
+    # -- building --------------------------------------------------------------------------
+    def build(self):
+        """The :class:`~monoslip.simulate.Scenario` of this recipe."""
+        beam = TrackBeam(spans=list(self.spans), section=self.section,
+                         connection=Connection(float(self.connection_stiffness),
+                                               int(self.connection_lines)),
+                         elements_per_span=int(self.elements_per_span),
+                         damping_ratio=float(self.damping_ratio),
+                         damping_frequency=float(self.damping_frequency),
+                         continuous=bool(self.continuous),
+                         nonstructural_mass=float(self.nonstructural_mass),
+                         axial_inertia=bool(self.axial_inertia),
+                         rotary_inertia=bool(self.rotary_inertia))
+        train = self.train if self.train is not None else \
+            Train.hitachi_large(cars=int(self.cars), load=self.load)
+        if isinstance(self.irregularity, str):
+            irr = None if self.irregularity == "none" else Irregularity.iso8608(
+                g0=float(self.g0), seed=int(self.seed), wavelengths=self.wavelengths,
+                alignment_g0=float(self.alignment_g0), n_harmonics=int(self.n_harmonics))
+        else:
+            irr = self.irregularity
+        return Scenario(beam=beam, train=train, speed=float(self.speed), irregularity=irr,
+                        dt=float(self.dt), approach=self.approach, tail=float(self.tail),
+                        stations=None if self.stations is None else dict(self.stations),
+                        gamma=float(self.gamma), beta=float(self.beta),
+                        decimate=int(self.decimate), g=float(self.g),
+                        floor_height=float(self.floor_height), reference=bool(self.reference),
+                        method=self.method, n_modes=self.n_modes,
+                        modal_cutoff=self.modal_cutoff,
+                        static_correction=bool(self.static_correction), tol=float(self.tol),
+                        max_iter=int(self.max_iter), integrator=self.integrator,
+                        rho_inf=float(self.rho_inf), park=bool(self.park))
+
+    def run(self) -> dict:
+        """Build, simulate and return ``Result.summary()``."""
+        res = simulate(self.build(), moving_forces=self.moving_forces)
+        return res.summary()
+
+    def with_values(self, **values) -> "ScenarioSpec":
+        """A copy with some fields replaced.
+
+        Parameters
+        ----------
+        **values
+            Field name -> new value, in the field's unit (e.g. ``speed`` [m/s],
+            ``connection_stiffness`` [N/m^2]); the alias ``span`` [m] sets every span.
+
+        Returns
+        -------
+        ScenarioSpec
+
+        Raises
+        ------
+        ValueError
+            A name is neither a field nor ``span``, ``span`` is not > 0, or the new
+            values fail the field checks.
+        """
+        return dataclasses.replace(self, **_field_values(values, len(self.spans)))
+
+    @classmethod
+    def from_scenario(cls, sc, moving_forces=None) -> "ScenarioSpec":
+        """The recipe of an existing Scenario: its beam parameters, its train (as the
+        ``hitachi_large`` preset when it is one, so ``load`` and ``cars`` stay sweepable),
+        its irregularity object (so ``seed`` is not sweepable) and its run parameters.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario to describe.
+        moving_forces : sequence of (offset [m], Fy [N]) or None
+            Run these constant moving forces instead of the train (as in
+            :func:`simulate`); None (default): the train.
+
+        Returns
+        -------
+        ScenarioSpec
+
+        Raises
+        ------
+        TypeError
+            ``sc`` is not a Scenario.
+        """
+        if not isinstance(sc, Scenario):
+            raise TypeError("from_scenario needs a Scenario")
+        b = sc.beam
+        kw: dict = dict(spans=tuple(float(s) for s in b.spans),
+                        elements_per_span=b.elements_per_span,
+                        connection_stiffness=float(b.connection.stiffness),
+                        connection_lines=b.connection.lines, damping_ratio=b.damping_ratio,
+                        damping_frequency=b.damping_frequency, continuous=b.continuous,
+                        nonstructural_mass=b.nonstructural_mass,
+                        axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
+                        rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
+                        section=b.section, speed=float(sc.speed), dt=float(sc.dt),
+                        approach=float(sc.approach), tail=float(sc.tail), gamma=sc.gamma,
+                        beta=sc.beta, decimate=sc.decimate, g=sc.g,
+                        floor_height=sc.floor_height, reference=sc.reference,
+                        moving_forces=moving_forces, method=sc.method, n_modes=sc.n_modes,
+                        modal_cutoff=sc.modal_cutoff, static_correction=sc.static_correction,
+                        tol=sc.tol, max_iter=sc.max_iter, integrator=sc.integrator,
+                        rho_inf=sc.rho_inf, park=sc.park)
+        if sc.stations != default_stations(b):
+            kw["stations"] = tuple(sorted(sc.stations.items()))
+        tr = sc.train
+        preset = None
+        for load in _LOADS:
+            car = Car.hitachi_large(load)
+            if tr.couplers is None and all(c == car for c in tr.cars) and \
+                    all(abs(p - car.length) < 1e-12 for p in tr.pitch):
+                preset = load
+                break
+        if preset is not None:
+            kw.update(cars=len(tr.cars), load=preset)
+        else:
+            kw["train"] = tr
+        kw["irregularity"] = "none" if sc.irregularity is None else sc.irregularity
+        return cls(**kw)
+
+    # -- identity --------------------------------------------------------------------------
+    def describe(self) -> dict:
+        """A canonical JSON-able description (arrays by shape, dtype and SHA-256)."""
+        return {f.name: canonical(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    def key(self) -> str:
+        """SHA-256 of :meth:`describe` (hex)."""
+        return content_hash(self.describe())
+
+
+def _field_values(values: Mapping, n_spans: int) -> dict:
+    names = {f.name for f in dataclasses.fields(ScenarioSpec)}
+    out = {}
+    for k, v in values.items():
+        name = AXIS_ALIASES.get(k, k)
+        if name not in names:
+            raise ValueError(f"unknown sweep axis {k!r}; an axis is a ScenarioSpec field "
+                             f"({', '.join(sorted(names))}) or 'span'")
+        if k == "span":
+            v = (check.positive("span", v, "m"),) * n_spans
+        out[name] = plain(v)
+    return out
+
+
+def derive_seeds(seed: int, n: int) -> np.ndarray:
+    """``n`` roughness seeds derived deterministically from ``seed``
+    (``SeedSequence(seed).spawn(n)``, the first 32-bit word of each child's state)."""
+    seed = check.param("seed", seed)
+    n = check.integer("replicates", n, low=1)
+    kids = np.random.SeedSequence(seed).spawn(n)
+    return np.array([int(k.generate_state(1, dtype=np.uint32)[0]) for k in kids],
+                    dtype=np.int64)
+
