@@ -1,6 +1,9 @@
 """Result persistence and the plotting helpers of a run and of beam modes."""
 from __future__ import annotations
 
+import dataclasses
+import pickle
+
 import numpy as np
 import pytest
 
@@ -29,6 +32,22 @@ def test_save_load_round_trip(small_run, tmp_path):
         np.testing.assert_array_equal(back.reference[k], v)
     assert back.meta == res.meta
     assert back.summary() == res.summary()
+
+
+def test_result_is_a_dataclass_that_pickles_whole(small_run):
+    res = small_run
+    assert [f.name for f in dataclasses.fields(ms.Result)] == ["time", "channels", "reference",
+                                                               "events", "meta"]
+    back = pickle.loads(pickle.dumps(res))
+    assert set(back.channels) == set(res.channels) and back.meta == res.meta
+    for k, v in res.channels.items():
+        np.testing.assert_array_equal(back.channels[k], v)
+    for k, v in res.events.items():
+        np.testing.assert_array_equal(back.events[k], v)
+    assert back.summary() == res.summary()
+    # the repr names the run, not every sample; equality is identity (arrays)
+    assert repr(res).startswith(f"Result({res.time.size} times") and len(repr(res)) < 120
+    assert res == res and back != res
 
 
 def test_summary_metrics_are_the_peaks_of_the_channels(small_run):

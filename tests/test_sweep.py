@@ -256,6 +256,19 @@ def test_tables(serial, tmp_path):
     assert len(doc["cases"]) == 12 and doc["axes"] == ["connection_stiffness", "seed"]
 
 
+def test_sweep_result_is_a_dataclass_that_pickles_whole(serial):
+    import dataclasses
+    import pickle
+
+    assert [f.name for f in dataclasses.fields(ms.SweepResult)] == [
+        "spec", "axes", "shape", "params", "summary", "keys", "seconds", "store"]
+    back = pickle.loads(pickle.dumps(serial))
+    _same(serial, back)
+    assert back.spec == serial.spec and back.keys == serial.keys and back.shape == serial.shape
+    assert repr(back) == repr(serial) == "SweepResult(12 cases, axes=['connection_stiffness', " \
+        f"'seed'], {len(serial.summary)} metrics)"
+
+
 def test_bad_input(tmp_path):
     with pytest.raises(ValueError, match="unknown sweep axis 'stifness'"):
         sweep(TINY, stifness=[1e9], executor="serial", progress=False)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -604,6 +604,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     return _attach_options(res, sc, st, opts, compare_exact, None)
 
 
+@dataclass(eq=False)  # histories are arrays: equality is identity
 class Result:
     """Time histories and summary of one run.
 
@@ -624,12 +625,16 @@ class Result:
         Scenario parameters that produced the result.
     """
 
-    def __init__(self, time, channels, reference, events, meta):
-        self.time = time
-        self.channels = channels
-        self.reference = reference
-        self.events = events
-        self.meta = meta
+    time: np.ndarray
+    channels: dict
+    reference: dict
+    events: dict
+    meta: dict
+
+    def __repr__(self) -> str:
+        t_end = float(self.time[-1]) if self.time.size else 0.0
+        return (f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
+                f"mode={self.meta.get('mode')!r})")
 
     @classmethod
     def _build(cls, sc, out, ref, beam_probes, veh_probes, tyres, mode):
