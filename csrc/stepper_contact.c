@@ -1,0 +1,545 @@
+/* The contact system of one step: the vehicle Schur data (W, X), channels, compliance, the
+ * Schur solve, the partitioned alternative and the active set of unilateral tyres. */
+#include "stepper_internal.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "contact.h"
+
+/* Kv' = Kv^ + sum_active d_i a_i a_i^T, its LU, X = Kv'^-1 A^T, W = I - D A X. */
+int refresh_vehicle(ms_stepper *st, double c1)
+{
+    const int nv = st->nv, nt = st->nt;
+    memcpy(st->Kv_lu, st->Kv_eff, (size_t)nv * nv * sizeof(double));
+    for (int i = 0; i < nt; ++i) {
+        if (!st->active[i])
+            continue;
+        const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+        const double d = t[MS_T_K] + c1 * t[MS_T_C];
+        const double *a = st->A + (size_t)i * nv;
+        for (int r = 0; r < nv; ++r)
+            for (int c = 0; c < nv; ++c)
+                st->Kv_lu[(size_t)c * nv + r] += d * a[r] * a[c];
+    }
+    int info = lu(&st->la, nv, st->Kv_lu, st->ipiv_v);
+    if (info)
+        return info;
+    /* X (nv x nt, column i = Kv'^-1 a_i) */
+    for (int i = 0; i < nt; ++i)
+        memcpy(st->X + (size_t)i * nv, st->A + (size_t)i * nv, (size_t)nv * sizeof(double));
+    info = lu_solve(&st->la, nv, st->Kv_lu, st->ipiv_v, nt, st->X);
+    if (info)
+        return info;
+    for (int i = 0; i < nt; ++i) {
+        const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+        const double d = st->active[i] ? t[MS_T_K] + c1 * t[MS_T_C] : 0.0;
+        const double *a = st->A + (size_t)i * nv;
+        for (int j = 0; j < nt; ++j) {
+            const double *x = st->X + (size_t)j * nv;
+            double s = 0.0;
+            for (int r = 0; r < nv; ++r)
+                s += a[r] * x[r];
+            st->W[(size_t)i * nt + j] = (i == j ? 1.0 : 0.0) - d * s;
+        }
+    }
+    return 0;
+}
+
+/* Channel compliance through a dense block inverse per independent beam:
+ * H[q nC + p] = w_p . B b_q with w = g (exact, B = Kb^-1) or gc (modal, B = R).  (Forming
+ * B b_q over the DOF range the channels touch and reading it at each channel costs more: the
+ * train spans the whole beam, measured 1.5x the instructions of these pairwise sums.) */
+static void channel_compliance(ms_stepper *st, double *const *blocks, int use_gc, int nC, double *H)
+{
+    /* B is symmetric, so each entry B[i_a, j_c] read for H_pq = w_p . B b_q also gives
+     * H_qp = w_q . B b_p: one pass over the pairs p <= q, half the indexed reads. */
+    for (int q = 0; q < nC; ++q) {
+        const contact_rows *cj = st->chan_rows[q];
+        const double *wq = use_gc ? cj->gc : cj->g;
+        for (int p = 0; p <= q; ++p) {
+            const contact_rows *ci = st->chan_rows[p];
+            const double *wp = use_gc ? ci->gc : ci->g;
+            double h_pq = 0.0, h_qp = 0.0;
+            if (ci->seg == cj->seg) {
+                const int64_t b0 = st->seg_range[2 * ci->seg];
+                const int64_t n = st->seg_range[2 * ci->seg + 1] - b0;
+                const double *B = blocks[ci->seg];
+                for (int a = 0; a < ci->nnz; ++a) {
+                    const double *brow = B + (ci->idx[a] - b0) * n - b0;
+                    double sb = 0.0, sw = 0.0;
+                    for (int c = 0; c < cj->nnz; ++c) {
+                        const double z = brow[cj->idx[c]];
+                        sb += z * cj->b[c];
+                        sw += z * wq[c];
+                    }
+                    h_pq += wp[a] * sb;
+                    h_qp += ci->b[a] * sw;
+                }
+            }
+            H[(size_t)q * nC + p] = h_pq;
+            if (p != q)
+                H[(size_t)p * nC + q] = h_qp;
+        }
+    }
+}
+
+/* Shared start of a step at t1: tyre rows, kappa (the known part of each active tyre's
+ * force), the list J of active tyres on the beam, the vehicle right side and
+ * q_v0 = Kv'^-1 (R_v + A^T kappa).  Returns nJ, or -1 with the LAPACK info in *detail. */
+static int step_prologue(ms_stepper *st, double t1, int *detail)
+{
+    const int nv = st->nv, nt = st->nt, modal = st->method == MS_METHOD_MODAL;
+    for (int r = 0; r < nv; ++r) {
+        double s = st->Fv[r];
+        for (int c = 0; c < nv; ++c)
+            s -= st->Mv[(size_t)c * nv + r] * st->hav[c] + st->Cv[(size_t)c * nv + r] * st->hvv[c];
+        st->Rv[r] = st->genalpha ? s + st->Rv_extra[r] : s;
+    }
+    int nJ = 0;
+    for (int i = 0; i < nt; ++i) {
+        const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+        const double z = st->z_ref0 + t[MS_T_Z] + st->speed * t1;
+        double r, dr;
+        tyre_rows(st, i, z);
+        profile_at(st, i, z, &r, &dr);
+        contact_rows *cr = &st->rows[i];
+        if (!st->active[i]) {
+            st->kappa[i] = 0.0;
+            continue;
+        }
+        const double ahv = adot(st, i, st->hvv);
+        double bhv = 0.0;
+        if (cr->on_beam && modal) {
+            const double *bp = st->bPhi + (size_t)i * st->nm;
+            for (int k = 0; k < st->nm; ++k)
+                bhv += bp[k] * st->heta_v[k];
+        } else if (cr->on_beam) {
+            bhv = sparse_dot(cr->idx, cr->b, cr->nnz, st->hvb);
+        }
+        st->kappa[i] = t[MS_T_PRELOAD] + t[MS_T_K] * r + t[MS_T_C] * (bhv + st->speed * dr - ahv);
+        if (cr->on_beam)
+            st->J[nJ++] = i;
+    }
+    memcpy(st->qv0, st->Rv, (size_t)nv * sizeof(double));
+    for (int i = 0; i < nt; ++i)
+        if (st->kappa[i] != 0.0)
+            aaxpy(st, i, st->kappa[i], st->qv0);
+    int info = lu_solve(&st->la, nv, st->Kv_lu, st->ipiv_v, 1, st->qv0);
+    if (info) {
+        *detail = info;
+        return -1;
+    }
+    return nJ;
+}
+
+/* Shared end of a step: q_v = q_v0 + X_J psi_J and every active tyre's force, given
+ * psi_p = g_p . q_b for the tyres on the beam (in st->psi, indexed like J). */
+static void step_epilogue(ms_stepper *st, int nJ)
+{
+    const int nv = st->nv, nt = st->nt;
+    memcpy(st->qv, st->qv0, (size_t)nv * sizeof(double));
+    for (int p = 0; p < nJ; ++p) {
+        const double *x = st->X + (size_t)st->J[p] * nv;
+        for (int c = 0; c < nv; ++c)
+            st->qv[c] += x[c] * st->psi[p];
+    }
+    memset(st->f, 0, (size_t)nt * sizeof(double));
+    for (int p = 0; p < nJ; ++p)
+        st->f[st->J[p]] = st->psi[p];
+    for (int i = 0; i < nt; ++i) {
+        if (!st->active[i])
+            continue;
+        const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+        const double d = t[MS_T_K] + st->c1 * t[MS_T_C];
+        st->f[i] += st->kappa[i] - d * adot(st, i, st->qv);
+    }
+}
+
+/* Channels: a tyre and its mirror on the beam (same station and stiffness, negated beam row:
+ * the left/right guide and stabilizing pairs) load the beam along one row, so the contact
+ * system is written over channels c with force F_c = f_base - f_mirror:
+ *   (I + X Hc) F = X Psi0 + Ftil,  Hc = gamma_c . Kb^-1 beta_c',
+ *   X_cc' = sum_{i in c, j in c'} s_i s_j W_ij.
+ * A split pair of running tyres (exact method) gives two channels, its v and theta_z rows.
+ * Returns the number of channels nC. */
+static int build_channels(ms_stepper *st, int nJ, int modal)
+{
+    int nC = 0, n_split = 0;
+    for (int p = 0; p < nJ; ++p) {
+        const int i = st->J[p], m = st->mirror[i], sp = st->split[i];
+        const int m_on = m >= 0 && st->active[m] && st->rows[m].on_beam;
+        const int s_on = !modal && sp >= 0 && st->active[sp] && st->rows[sp].on_beam;
+        if ((m_on && m < i) || (s_on && sp < i))
+            continue; /* counted with its base */
+        if (s_on) {
+            const double ai = lever_arm(st, st->tyre + (size_t)i * MS_STEP_TYRE_NPROP);
+            const double aj = lever_arm(st, st->tyre + (size_t)sp * MS_STEP_TYRE_NPROP);
+            for (int which = 0; which < 2; ++which) {
+                contact_rows *r = &st->split_rows[n_split++];
+                split_channel_rows(st, i, which, r);
+                st->chan_base[nC] = i;
+                st->chan_mirror[nC] = -1;
+                st->chan_rows[nC] = r;
+                st->chan_m1[nC] = i;
+                st->chan_m2[nC] = sp;
+                st->chan_t1[nC] = which == 0 ? 1.0 : ai;
+                st->chan_t2[nC] = which == 0 ? 1.0 : aj;
+                nC++;
+            }
+            continue;
+        }
+        st->chan_base[nC] = i;
+        st->chan_mirror[nC] = m_on ? m : -1;
+        st->chan_rows[nC] = &st->rows[i];
+        st->chan_m1[nC] = i;
+        st->chan_m2[nC] = m_on ? m : -1;
+        st->chan_t1[nC] = 1.0;
+        st->chan_t2[nC] = -1.0;
+        st->chan_of[i] = nC;
+        st->chan_sign[i] = 1;
+        if (m_on) {
+            st->chan_of[m] = nC;
+            st->chan_sign[m] = -1;
+        }
+        nC++;
+    }
+    st->nC = nC;
+    return nC;
+}
+
+/* Modal channel data: psi0_c = g Phi eta0 + gc R F_moving and
+ * H = (g Phi) Khat^-1 (b Phi)^T + gc R b^T (column-major nC x nC). */
+static void modal_channel_system(ms_stepper *st, int nC, double *H)
+{
+    const int nm = st->nm;
+    for (int c = 0; c < nC; ++c) {
+        const int i = st->chan_base[c];
+        const contact_rows *ci = &st->rows[i];
+        const double *gp = st->gPhi + (size_t)i * nm;
+        double s = 0.0, r = 0.0;
+        for (int k = 0; k < nm; ++k)
+            s += gp[k] * st->eta0[k];
+        if (st->static_corr)
+            for (int a = 0; a < ci->nnz; ++a)
+                r += ci->gc[a] * rflex_load(st, ci->idx[a], 0, st->n_ml);
+        st->gcRF[c] = r;
+        st->psi[c] = s + r;
+    }
+    if (st->static_corr)
+        channel_compliance(st, st->R, 1, nC, st->HR);
+    else
+        memset(st->HR, 0, (size_t)nC * nC * sizeof(double));
+    for (int q = 0; q < nC; ++q) {
+        const double *bq = st->bPhi + (size_t)st->chan_base[q] * nm;
+        for (int p = 0; p < nC; ++p) {
+            const double *gp = st->gPhi + (size_t)st->chan_base[p] * nm;
+            double h = 0.0;
+            for (int k = 0; k < nm; ++k)
+                h += gp[k] * bq[k] * st->rkhat[k];
+            H[(size_t)q * nC + p] = h + st->HR[(size_t)q * nC + p];
+        }
+    }
+}
+
+/* The Schur solve over the channels: X and the right side from W and ftil, then
+ * (I + X H) F = X psi0 + ftil for the channel forces F in st->kappa_c.  Returns the LAPACK
+ * info. */
+static int schur_solve(ms_stepper *st, int nC, const double *H)
+{
+    const int nt = st->nt;
+    const ms_lapack *la = &st->la;
+    double *X = st->Xc; /* column-major nC x nC */
+    for (int p = 0; p < nC; ++p) {
+        const int ip = st->chan_m1[p], mp = st->chan_m2[p];
+        const double tp = st->chan_t1[p], up = st->chan_t2[p];
+        const double *w = st->W + (size_t)ip * nt, *wm = mp >= 0 ? st->W + (size_t)mp * nt : NULL;
+        for (int q = 0; q < nC; ++q) {
+            const int iq = st->chan_m1[q], mq = st->chan_m2[q];
+            const double tq = st->chan_t1[q], uq = st->chan_t2[q];
+            double x = tp * (tq * w[iq] + (mq >= 0 ? uq * w[mq] : 0.0));
+            if (wm)
+                x += up * (tq * wm[iq] + (mq >= 0 ? uq * wm[mq] : 0.0));
+            X[(size_t)q * nC + p] = x;
+        }
+        st->rhs[p] = tp * st->ftil[ip] + (mp >= 0 ? up * st->ftil[mp] : 0.0);
+    }
+    for (int p = 0; p < nC; ++p) {
+        double s = st->rhs[p];
+        for (int q = 0; q < nC; ++q)
+            s += X[(size_t)q * nC + p] * st->psi[q];
+        st->kappa_c[p] = s;
+    }
+    /* S = I + X H (BLAS dgemm, all column-major nC x nC) */
+    memset(st->S, 0, (size_t)nC * nC * sizeof(double));
+    for (int p = 0; p < nC; ++p)
+        st->S[(size_t)p * nC + p] = 1.0;
+    if (nC > 0) {
+        char no = 'N';
+        double one = 1.0;
+        la->dgemm(&no, &no, &nC, &nC, &nC, &one, X, &nC, (double *)H, &nC, &one, st->S, &nC);
+    }
+    int info = lu(la, nC, st->S, st->ipiv_s);
+    if (!info)
+        info = lu_solve(la, nC, st->S, st->ipiv_s, 1, st->kappa_c);
+    return info;
+}
+
+/* Exact beam after the Schur solve: q_b = Kb^-1 (R_b - sum_c beta_c F_c) (with no tyre on the
+ * beam that is q_b0), and psi_p = g_p . q_b over J. */
+static void exact_beam_update(ms_stepper *st, int nJ, int nC)
+{
+    const int nb = st->nb;
+    if (nC == 0) {
+        memcpy(st->qb, st->Rb2, (size_t)nb * sizeof(double));
+        memcpy(st->Rtot, st->Rb, (size_t)nb * sizeof(double));
+    } else {
+        memcpy(st->Rtot, st->Rb, (size_t)nb * sizeof(double));
+        for (int c = 0; c < nC; ++c) {
+            const contact_rows *cj = st->chan_rows[c];
+            for (int a = 0; a < cj->nnz; ++a)
+                st->Rtot[cj->idx[a]] -= cj->b[a] * st->kappa_c[c];
+        }
+        memcpy(st->qb, st->Rtot, (size_t)nb * sizeof(double));
+        ms_block_band_cholsolve(&st->la, &st->Lblk, st->qb);
+    }
+    for (int p = 0; p < nJ; ++p) {
+        const contact_rows *cj = &st->rows[st->J[p]];
+        st->psi[p] = sparse_dot(cj->idx, cj->g, cj->nnz, st->qb);
+    }
+}
+
+/* Modal beam after the Schur solve: eta = eta0 - Khat^-1 sum_c (b Phi)_c F_c; the beam load for
+ * the static correction; u_c = g Phi eta + gc R F = g Phi eta + gc R F_moving - sum_c' HR_cc' F_c'
+ * and psi over J. */
+static void modal_beam_update(ms_stepper *st, int nJ, int nC)
+{
+    const int nm = st->nm;
+    memcpy(st->eta, st->eta0, (size_t)nm * sizeof(double));
+    int n = st->n_ml;
+    for (int c = 0; c < nC; ++c) {
+        const int j = st->chan_base[c];
+        const double *bq = st->bPhi + (size_t)j * nm, F = st->kappa_c[c];
+        for (int k = 0; k < nm; ++k)
+            st->eta[k] -= bq[k] * F / st->khat[k];
+        const contact_rows *cj = &st->rows[j];
+        for (int a = 0; a < cj->nnz; ++a) {
+            st->sl_idx[n] = cj->idx[a];
+            st->sl_val[n] = -cj->b[a] * F;
+            n++;
+        }
+    }
+    st->n_sl = n;
+    for (int c = 0; c < nC; ++c) {
+        const double *gp = st->gPhi + (size_t)st->chan_base[c] * nm;
+        double u = st->gcRF[c];
+        for (int k = 0; k < nm; ++k)
+            u += gp[k] * st->eta[k];
+        for (int q = 0; q < nC; ++q)
+            u -= st->HR[(size_t)q * nC + c] * st->kappa_c[q];
+        st->rhs[c] = u;
+    }
+    for (int p = 0; p < nJ; ++p) {
+        const int i = st->J[p];
+        st->psi[p] = st->chan_sign[i] * st->rhs[st->chan_of[i]];
+    }
+}
+
+/* One coupled step from t to t + dt with the current active set, exact or modal beam; fills
+ * qb (or eta and the sparse beam load), qv, f. */
+static int coupled_solve(ms_stepper *st, double t1, int *detail)
+{
+    const int nb = st->nb, nt = st->nt;
+    const int modal = st->method == MS_METHOD_MODAL && !st->static_solve;
+    const int nJ = step_prologue(st, t1, detail);
+    if (nJ < 0)
+        return MS_STEP_LAPACK;
+    /* q_b0 = Kb^-1 R_b (exact); modal: eta0 was formed by the caller */
+    if (!modal) {
+        memcpy(st->Rb2, st->Rb, (size_t)nb * sizeof(double));
+        ms_block_band_cholsolve(&st->la, &st->Lblk, st->Rb2);
+    }
+    for (int i = 0; i < nt; ++i) {
+        const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+        const double d = st->active[i] ? t[MS_T_K] + st->c1 * t[MS_T_C] : 0.0;
+        st->ftil[i] = d != 0.0 ? st->kappa[i] - d * adot(st, i, st->qv0) : st->kappa[i];
+    }
+    const int nC = build_channels(st, nJ, modal);
+    double *H = st->H; /* column-major nC x nC */
+    if (!modal) {
+        for (int c = 0; c < nC; ++c) {
+            const contact_rows *ci = st->chan_rows[c];
+            st->psi[c] = sparse_dot(ci->idx, ci->g, ci->nnz, st->Rb2);
+        }
+        channel_compliance(st, st->Z, 0, nC, H);
+    } else {
+        modal_channel_system(st, nC, H);
+    }
+    const int info = schur_solve(st, nC, H);
+    if (info) {
+        *detail = info;
+        return MS_STEP_LAPACK;
+    }
+    if (!modal)
+        exact_beam_update(st, nJ, nC);
+    else
+        modal_beam_update(st, nJ, nC);
+    step_epilogue(st, nJ);
+    return MS_STEP_OK;
+}
+
+/* Partitioned step: beam solve with given tyre forces <-> vehicle solve with given beam
+ * displacements, Aitken-relaxed on the forces of the tyres on the beam. */
+static int partitioned_solve(ms_stepper *st, double t1, int *detail)
+{
+    const int nb = st->nb, nt = st->nt;
+    const int nJ = step_prologue(st, t1, detail);
+    if (nJ < 0)
+        return MS_STEP_LAPACK;
+    for (int p = 0; p < nJ; ++p)
+        st->fk[p] = st->f[st->J[p]]; /* predictor: the forces of the last step */
+    int it = 0;
+    double res = 0.0, omega = 1.0;
+    for (;;) {
+        memcpy(st->Rtot, st->Rb, (size_t)nb * sizeof(double));
+        for (int p = 0; p < nJ; ++p) {
+            const contact_rows *cj = &st->rows[st->J[p]];
+            for (int a = 0; a < cj->nnz; ++a)
+                st->Rtot[cj->idx[a]] -= cj->b[a] * st->fk[p];
+        }
+        memcpy(st->qb, st->Rtot, (size_t)nb * sizeof(double));
+        ms_block_band_cholsolve(&st->la, &st->Lblk, st->qb);
+        for (int p = 0; p < nJ; ++p) {
+            const contact_rows *cj = &st->rows[st->J[p]];
+            st->psi[p] = sparse_dot(cj->idx, cj->g, cj->nnz, st->qb);
+        }
+        step_epilogue(st, nJ);
+        it++;
+        double fmax = 1.0, rmax = 0.0;
+        for (int p = 0; p < nJ; ++p) {
+            const double fn = st->f[st->J[p]];
+            st->fr[p] = fn - st->fk[p];
+            fmax = fmax > fabs(fn) ? fmax : fabs(fn);
+            rmax = rmax > fabs(st->fr[p]) ? rmax : fabs(st->fr[p]);
+        }
+        res = rmax / fmax;
+        if (nJ == 0 || res <= st->tol || it >= st->max_iter)
+            break;
+        if (it > 1) { /* Aitken: omega <- -omega r_prev.(r - r_prev) / |r - r_prev|^2 */
+            double num = 0.0, den = 0.0;
+            for (int p = 0; p < nJ; ++p) {
+                const double dr = st->fr[p] - st->fr_prev[p];
+                num += st->fr_prev[p] * dr;
+                den += dr * dr;
+            }
+            if (den > 0.0)
+                omega = -omega * num / den;
+        }
+        for (int p = 0; p < nJ; ++p) {
+            st->fk[p] += omega * st->fr[p];
+            st->fr_prev[p] = st->fr[p];
+        }
+    }
+    (void)nt;
+    st->part_on_beam = nJ > 0;
+    if (nJ == 0)
+        return MS_STEP_OK; /* no interface: one pass is the exact step, not counted */
+    st->stats.iterations += it;
+    if (it > st->stats.max_iterations)
+        st->stats.max_iterations = it;
+    if (res > st->stats.max_residual)
+        st->stats.max_residual = res;
+    if (res > st->tol && nJ > 0)
+        st->stats.unconverged++;
+    return MS_STEP_OK;
+}
+
+/* Force a lost unilateral tyre would carry if it were in contact at the solved state. */
+static double trial_force(ms_stepper *st, int i, double t1)
+{
+    const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+    const int nv = st->nv;
+    const double z = st->z_ref0 + t[MS_T_Z] + st->speed * t1;
+    double r, dr;
+    profile_at(st, i, z, &r, &dr);
+    const contact_rows *cr = &st->rows[i];
+    const double *a = st->A + (size_t)i * nv;
+    double aq = 0.0, ahv = 0.0;
+    for (int c = 0; c < nv; ++c) {
+        aq += a[c] * st->qv[c];
+        ahv += a[c] * (st->c1 * st->qv[c] + st->hvv[c]);
+    }
+    double bq = 0.0, bv = 0.0, dbq = 0.0;
+    if (cr->on_beam && st->method == MS_METHOD_MODAL && !st->static_solve) {
+        const double cv = st->static_solve ? 0.0 : t[MS_T_C] * st->speed;
+        const double *bp = st->bPhi + (size_t)i * st->nm;
+        for (int k = 0; k < st->nm; ++k)
+            bv += bp[k] * (st->c1 * st->eta[k] + st->heta_v[k]);
+        for (int k = 0; k < cr->nnz; ++k) {
+            const double qb = modal_value(st, cr->idx[k], MS_SRC_DISP);
+            bq += cr->b[k] * qb;
+            if (cv != 0.0) /* gc = k b + cV b' recovers b' */
+                dbq += (cr->gc[k] - t[MS_T_K] * cr->b[k]) / cv * qb;
+        }
+    } else if (cr->on_beam) {
+        const double d = t[MS_T_K] + st->c1 * t[MS_T_C];
+        const double cv = st->static_solve ? 0.0 : t[MS_T_C] * st->speed;
+        for (int k = 0; k < cr->nnz; ++k) {
+            const double b = cr->b[k], qb = st->qb[cr->idx[k]];
+            bq += b * qb;
+            bv += b * (st->c1 * qb + st->hvb[cr->idx[k]]);
+            /* g = d b + cV b' recovers b' */
+            if (cv != 0.0)
+                dbq += (cr->g[k] - d * b) / cv * qb;
+        }
+    }
+    const double delta = bq - aq + r;
+    const double V = st->static_solve ? 0.0 : st->speed;
+    const double ddelta = st->static_solve ? 0.0 : bv + V * dbq - ahv + V * dr;
+    return t[MS_T_PRELOAD] + t[MS_T_K] * delta + t[MS_T_C] * ddelta;
+}
+
+/* The coupled solve at t1 with the active set made consistent (unilateral tyres leave and
+ * re-enter until no force changes sign).  n is the step index for the error detail. */
+int solve_active_set(ms_stepper *st, double t1, ms_stepper_output *o, int64_t n, int *detail)
+{
+    int iter = 0;
+    for (;;) {
+        int status = st->method == MS_METHOD_PARTITIONED && !st->static_solve
+                         ? partitioned_solve(st, t1, detail)
+                         : coupled_solve(st, t1, detail);
+        if (status != MS_STEP_OK)
+            return status;
+        int changed = 0;
+        for (int i = 0; i < st->nt; ++i) {
+            const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
+            if (t[MS_T_UNILATERAL] == 0.0) {
+                if (st->f[i] < 0.0 && o && o->tension_count)
+                    o->tension_count[i] += (iter == 0);
+                continue;
+            }
+            if (st->active[i] && st->f[i] < 0.0) {
+                st->active[i] = 0;
+                changed = 1;
+                if (o && o->loss_count)
+                    o->loss_count[i]++;
+            } else if (!st->active[i] && trial_force(st, i, t1) > 0.0) {
+                st->active[i] = 1;
+                changed = 1;
+            }
+        }
+        if (!changed)
+            return MS_STEP_OK;
+        if (++iter > MAX_ACTIVE_SET_ITER) {
+            *detail = (int)n;
+            return MS_STEP_CYCLING;
+        }
+        int info = refresh_vehicle(st, st->c1);
+        if (info) {
+            *detail = info;
+            return MS_STEP_LAPACK;
+        }
+    }
+}

@@ -1,0 +1,175 @@
+/* Internal to the stepper (stepper_*.c): the stepper object, the compressed tyre rows, small
+ * inline helpers and the functions the stepper files share.  Not part of the C API. */
+#ifndef MONOSLIP_STEPPER_INTERNAL_H
+#define MONOSLIP_STEPPER_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "assembly.h"
+#include "stepper.h"
+
+#if defined(__GNUC__)
+#define MS_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define MS_INTERNAL
+#endif
+
+#define MAX_ACTIVE_SET_ITER 50
+#define RESYNC_STEPS 16
+#define GUARD_STEPS 64 /* steps between full scans of the state by the run guard */
+
+/* A tyre's beam rows compressed to the free DOFs they touch. */
+typedef struct {
+    int on_beam, seg, nnz, elem;
+    double xi;
+    int idx[MS_ELEM_NDOF];
+    double b[MS_ELEM_NDOF], g[MS_ELEM_NDOF];
+    double gc[MS_ELEM_NDOF]; /* k b + c V b': the rows seen by a quasi-static displacement */
+} contact_rows;
+
+struct ms_stepper {
+    ms_lapack la;
+    int nb, kd, n_elem, nv, nt, nl, n_seg, quasi_static;
+    ms_section sec;
+    double *Kb, *Mb, *Kfac, a0, a1;
+    ms_block_band Lblk, Mblk, Kblk; /* factor of Kb^, M and K in dense blocks */
+    double *elem_start, *elem_length;
+    int64_t *elem_dofs, *elem_seg, *seg_range;
+    double **Z; /* dense inverse of Kb^ per independent beam */
+    double *Mv, *Kv, *Cv, *Fv, *Kv_eff, *Kv_lu, *X, *W;
+    int *ipiv_v;
+    double *tyre, *A, *load;
+    int *active;
+    double *prof_samples;
+    ms_profile_grid grid;
+    double dt, gamma, beta, speed, z_ref0, c1, c2, t;
+    /* state */
+    double *qb, *vb, *ab, *qv, *vv, *av, *f;
+    /* workspace */
+    double *Rb, *Rb2, *Rtot, *hvb, *hab, *tmpb, *Rv, *hvv, *hav, *qv0;
+    /* M and K times the beam state, carried by Newmark's own recurrence so that a step needs
+     * one band product (M q) instead of two: K q follows from Kb^ q = R_tot. */
+    double *mq, *mv, *ma, *kq, *kv, *ka;
+    double *kappa, *ftil, *psi, *S, *H, *rhs, *prof_r, *prof_dr;
+    int *J, *ipiv_s, *mirror, *chan_base, *chan_mirror;
+    /* channels of the exact step: beam rows and up to two member tyres with coefficients
+     * (b_i = sum_c T_ic beta_c); split pairs of running tyres use v and theta_z rows */
+    int *split, *chan_m1, *chan_m2;
+    double *chan_t1, *chan_t2;
+    const contact_rows **chan_rows;
+    contact_rows *split_rows;
+    double *Xc, *kappa_c;
+    contact_rows *rows;
+    int nC, static_solve;
+    /* options */
+    int method, allow_on_beam, genalpha;
+    double alpha_m, alpha_f, c2e; /* c2e = c2 (1 - am) / (1 - af): mass coefficient of Kb^ */
+    double *Fcur, *Fprev, *Rv_extra;
+    /* modal */
+    int nm, static_corr;
+    double *Phi; /* nb x nm row-major */
+    double *w2, *khat, *cmod, *eta, *deta, *ddeta, *heta_v, *heta_a, *eta0, *fm, *fm_prev;
+    double *bPhi, *gPhi; /* nt x nm: rows of each tyre on the beam times Phi */
+    double **R;          /* residual flexibility per independent beam, n x n row-major */
+    double *HR;          /* nt x nt, R part of the channel compliance (column-major) */
+    double *gcRF;        /* per channel: gc . R F_moving */
+    int *dof_seg, *chan_of, *chan_sign;
+    int n_sl, n_ml; /* sparse beam load at t_{n+1}: moving loads first, then tyre channels */
+    int *sl_idx;
+    double *sl_val;
+    /* partitioned */
+    double tol, omega_aitken;
+    int max_iter;
+    double *fk, *fr, *fr_prev;
+    int part_on_beam;   /* the last partitioned solve had tyres on the beam */
+    int *a_nnz, *a_idx; /* the vehicle rows A compressed: nonzero DOFs of each tyre's row */
+    double *a_val;
+    ms_stepper_stats stats;
+    double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
+    double *T;                   /* nt x nb: compliance columns of the channels */
+    double *rkhat;               /* 1 / khat */
+    double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
+    double bound_q;              /* run guard: largest |displacement| [m or rad] */
+    ms_blowup blowup;            /* what stopped the last run with MS_STEP_BLOWUP */
+};
+
+/* Dense LU of an n x n matrix (column-major or symmetric) via the table. */
+static inline int lu(const ms_lapack *la, int n, double *a, int *ipiv)
+{
+    int info = 0;
+    if (n == 0)
+        return 0;
+    la->dgetrf(&n, &n, a, &n, ipiv, &info);
+    return info;
+}
+
+static inline int lu_solve(const ms_lapack *la, int n, const double *a, const int *ipiv, int nrhs,
+                           double *b)
+{
+    char trans = 'N';
+    int info = 0;
+    if (n == 0 || nrhs == 0)
+        return 0;
+    la->dgetrs(&trans, &n, &nrhs, (double *)a, &n, (int *)ipiv, b, &n, &info);
+    return info;
+}
+
+/* Residual flexibility R(i, j) of two free DOFs (0 across independent beams). */
+static inline double rflex(const ms_stepper *st, int i, int j)
+{
+    const int s = st->dof_seg[i];
+    if (s != st->dof_seg[j])
+        return 0.0;
+    const int64_t b0 = st->seg_range[2 * s], n = st->seg_range[2 * s + 1] - b0;
+    return st->R[s][(i - b0) * n + (j - b0)];
+}
+
+static inline double sparse_dot(const int *idx, const double *v, int nnz, const double *x)
+{
+    double s = 0.0;
+    for (int a = 0; a < nnz; ++a)
+        s += v[a] * x[idx[a]];
+    return s;
+}
+
+/* a_i . x and y += alpha a_i over the nonzero entries of tyre i's vehicle row. */
+static inline double adot(const ms_stepper *st, int i, const double *x)
+{
+    const int *idx = st->a_idx + (size_t)i * st->nv;
+    const double *v = st->a_val + (size_t)i * st->nv;
+    double s = 0.0;
+    for (int k = 0; k < st->a_nnz[i]; ++k)
+        s += v[k] * x[idx[k]];
+    return s;
+}
+
+static inline void aaxpy(const ms_stepper *st, int i, double alpha, double *y)
+{
+    const int *idx = st->a_idx + (size_t)i * st->nv;
+    const double *v = st->a_val + (size_t)i * st->nv;
+    for (int k = 0; k < st->a_nnz[i]; ++k)
+        y[idx[k]] += alpha * v[k];
+}
+
+static inline double lever_arm(const ms_stepper *st, const double *t)
+{
+    return -t[MS_T_NX] * (t[MS_T_Y] - st->sec.y_ref) + t[MS_T_NY] * (t[MS_T_X] - st->sec.x_ref);
+}
+
+/* stepper_rows.c: where tyres and loads touch the beam */
+MS_INTERNAL int locate(const ms_stepper *st, double z, double *xi);
+MS_INTERNAL void tyre_rows(ms_stepper *st, int i, double z);
+MS_INTERNAL void split_channel_rows(ms_stepper *st, int i, int which, contact_rows *out);
+MS_INTERNAL double rflex_load(const ms_stepper *st, int i, int from, int to);
+MS_INTERNAL double modal_value(const ms_stepper *st, int i, int src);
+MS_INTERNAL void moving_loads(const ms_stepper *st, double t, double *F);
+MS_INTERNAL void moving_loads_sparse(ms_stepper *st, double t);
+MS_INTERNAL void profile_at(ms_stepper *st, int i, double z, double *r, double *dr);
+
+/* stepper_contact.c: the vehicle Schur data and the coupled contact solve */
+MS_INTERNAL int refresh_vehicle(ms_stepper *st, double c1);
+MS_INTERNAL int solve_active_set(ms_stepper *st, double t1, ms_stepper_output *o, int64_t n,
+                                 int *detail);
+
+#endif

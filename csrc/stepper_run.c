@@ -1,0 +1,423 @@
+/* The integrators (Newmark / generalised-alpha, exact, modal, partitioned, quasi-static), the
+ * run guard and the output. */
+#include "stepper_internal.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "contact.h"
+
+static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int64_t *k_outp,
+                     int *detail);
+
+static double probe_value(const ms_stepper *st, int64_t e, const double *row, const double *x)
+{
+    const int64_t *dofs = st->elem_dofs + e * MS_ELEM_NDOF;
+    double s = 0.0;
+    for (int a = 0; a < MS_ELEM_NDOF; ++a)
+        if (dofs[a] >= 0)
+            s += row[a] * x[dofs[a]];
+    return s;
+}
+
+double ms_stepper_time(const ms_stepper *st)
+{
+    return st->t;
+}
+
+void ms_stepper_state(const ms_stepper *st, double *qb, double *vb, double *ab, double *qv,
+                      double *vv, double *av, double *f)
+{
+    const size_t nb = (size_t)st->nb * sizeof(double), nv = (size_t)st->nv * sizeof(double);
+    if (st->method == MS_METHOD_MODAL) {
+        for (int i = 0; i < st->nb; ++i) {
+            qb[i] = modal_value(st, i, MS_SRC_DISP);
+            vb[i] = modal_value(st, i, MS_SRC_VEL);
+            ab[i] = modal_value(st, i, MS_SRC_ACC);
+        }
+    } else {
+        memcpy(qb, st->qb, nb);
+        memcpy(vb, st->vb, nb);
+        memcpy(ab, st->ab, nb);
+    }
+    memcpy(qv, st->qv, nv);
+    memcpy(vv, st->vv, nv);
+    memcpy(av, st->av, nv);
+    memcpy(f, st->f, (size_t)st->nt * sizeof(double));
+}
+
+static void write_output(const ms_stepper *st, ms_stepper_output *o, int64_t k)
+{
+    o->time[k] = st->t;
+    if (st->method == MS_METHOD_MODAL && st->probe_phi) {
+        /* probe p: (row Phi) . eta (or eta', eta'') + (row R) . F for displacements */
+        const int nm = st->nm;
+        for (int p = 0; p < o->n_beam; ++p) {
+            const double *rp = st->probe_phi + (size_t)p * nm;
+            const int src = (int)o->beam_src[p];
+            const double *x = src == MS_SRC_DISP  ? st->eta
+                              : src == MS_SRC_VEL ? st->deta
+                                                  : st->ddeta;
+            double s = 0.0;
+            for (int m = 0; m < nm; ++m)
+                s += rp[m] * x[m];
+            if (src == MS_SRC_DISP && st->static_corr) {
+                const double *rr = st->probe_r + (size_t)p * st->nb;
+                for (int q = 0; q < st->n_sl; ++q)
+                    s += rr[st->sl_idx[q]] * st->sl_val[q];
+            }
+            o->beam_out[k * o->n_beam + p] = s;
+        }
+    }
+    for (int p = 0; p < o->n_beam && st->method != MS_METHOD_MODAL; ++p) {
+        const double *src = o->beam_src[p] == MS_SRC_DISP  ? st->qb
+                            : o->beam_src[p] == MS_SRC_VEL ? st->vb
+                                                           : st->ab;
+        o->beam_out[k * o->n_beam + p] =
+            probe_value(st, o->beam_elem[p], o->beam_row + (size_t)p * MS_ELEM_NDOF, src);
+    }
+    for (int p = 0; p < o->n_veh; ++p) {
+        const double *src = o->veh_src[p] == MS_SRC_DISP  ? st->qv
+                            : o->veh_src[p] == MS_SRC_VEL ? st->vv
+                                                          : st->av;
+        const double *row = o->veh_row + (size_t)p * st->nv;
+        double s = 0.0;
+        for (int c = 0; c < st->nv; ++c)
+            s += row[c] * src[c];
+        o->veh_out[k * o->n_veh + p] = s;
+    }
+    if (o->tyre_forces)
+        memcpy(o->force_out + k * st->nt, st->f, (size_t)st->nt * sizeof(double));
+}
+
+/* Generalised-alpha: the known parts of the alpha-point equations, divided by 1 - af:
+ * beam (exact) into Rb, modal into eta0, vehicle into Rv_extra. */
+static void genalpha_terms(ms_stepper *st, double rf, double ra, double rm1)
+{
+    const int nv = st->nv, nt = st->nt;
+    for (int r = 0; r < nv; ++r) {
+        double s = rf * st->Fv[r];
+        for (int c = 0; c < nv; ++c) {
+            const size_t k = (size_t)c * nv + r;
+            s -= rm1 * st->Mv[k] * st->hav[c] + ra * st->Mv[k] * st->av[c] +
+                 rf * (st->Cv[k] * st->vv[c] + st->Kv[k] * st->qv[c]);
+        }
+        st->Rv_extra[r] = s;
+    }
+    for (int i = 0; i < nt; ++i) {
+        if (st->f[i] == 0.0)
+            continue;
+        const double *a = st->A + (size_t)i * nv;
+        for (int c = 0; c < nv; ++c)
+            st->Rv_extra[c] += rf * a[c] * st->f[i];
+        const contact_rows *cr = &st->rows[i]; /* rows of t_n */
+        if (!cr->on_beam)
+            continue;
+        if (st->method == MS_METHOD_MODAL) {
+            const double *bp = st->bPhi + (size_t)i * st->nm;
+            for (int k = 0; k < st->nm; ++k)
+                st->eta0[k] -= rf * bp[k] * st->f[i];
+        } else {
+            for (int a2 = 0; a2 < cr->nnz; ++a2)
+                st->Rb[cr->idx[a2]] -= rf * cr->b[a2] * st->f[i];
+        }
+    }
+}
+
+int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *detail)
+{
+    const int nb = st->nb, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
+    int64_t k_out = 0;
+    *detail = 0;
+    if (o->decimate < 1)
+        o->decimate = 1;
+    if (modal) {
+        st->probe_phi = calloc((size_t)(o->n_beam ? o->n_beam : 1) * nm, sizeof(double));
+        st->probe_r = calloc((size_t)(o->n_beam ? o->n_beam : 1) * nb, sizeof(double));
+        if (!st->probe_phi || !st->probe_r) {
+            free(st->probe_phi);
+            free(st->probe_r);
+            st->probe_phi = st->probe_r = NULL;
+            return MS_STEP_NOMEM;
+        }
+        for (int p = 0; p < o->n_beam; ++p) {
+            const int64_t *dofs = st->elem_dofs + o->beam_elem[p] * MS_ELEM_NDOF;
+            const double *row = o->beam_row + (size_t)p * MS_ELEM_NDOF;
+            double *rp = st->probe_phi + (size_t)p * nm, *rr = st->probe_r + (size_t)p * nb;
+            for (int a = 0; a < MS_ELEM_NDOF; ++a) {
+                if (dofs[a] < 0 || row[a] == 0.0)
+                    continue;
+                const double *phi = st->Phi + (size_t)dofs[a] * nm;
+                for (int m = 0; m < nm; ++m)
+                    rp[m] += row[a] * phi[m];
+                if (st->static_corr)
+                    for (int j = 0; j < nb; ++j)
+                        rr[j] += row[a] * rflex(st, (int)dofs[a], j);
+            }
+        }
+    }
+    const int status = run_steps(st, n_steps, o, &k_out, detail);
+    free(st->probe_phi);
+    free(st->probe_r);
+    st->probe_phi = st->probe_r = NULL;
+    return status;
+}
+
+/* Run guard: every entry of the state must be finite and bounded.  Displacements and
+ * rotations [m, rad] by 1e3 x the beam length (a physical deflection is below 1e-2 of it,
+ * a rotation below 1 rad, so the bound is ~1e5 times any real state yet 1e190 times below
+ * the 1e200s a runaway would write); velocities by that bound / dt and accelerations by
+ * bound / dt^2 (the same displacement in one step).  A modal coordinate eta_k is bounded
+ * through its largest mode-shape entry: |eta_k| max_i |Phi_ik| <= bound.  Returns 1 and
+ * fills st->blowup with the first offending entry. */
+static int scan_state(ms_stepper *st, int64_t n)
+{
+    const int modal = st->method == MS_METHOD_MODAL;
+    const double bq = st->bound_q, bv = bq / st->dt, ba = bq / (st->dt * st->dt);
+    const struct {
+        const double *x;
+        int n;
+        const double *scale;
+        int quantity;
+        double bound;
+    } blk[] = {
+        {modal ? st->eta : st->qb, modal ? st->nm : st->nb, modal ? st->phimax : NULL,
+         modal ? MS_Q_MODAL_DISP : MS_Q_BEAM_DISP, bq},
+        {modal ? st->deta : st->vb, modal ? st->nm : st->nb, modal ? st->phimax : NULL,
+         modal ? MS_Q_MODAL_VEL : MS_Q_BEAM_VEL, bv},
+        {modal ? st->ddeta : st->ab, modal ? st->nm : st->nb, modal ? st->phimax : NULL,
+         modal ? MS_Q_MODAL_ACC : MS_Q_BEAM_ACC, ba},
+        {st->qv, st->nv, NULL, MS_Q_VEH_DISP, bq},
+        {st->vv, st->nv, NULL, MS_Q_VEH_VEL, bv},
+        {st->av, st->nv, NULL, MS_Q_VEH_ACC, ba},
+    };
+    for (size_t b = 0; b < sizeof(blk) / sizeof(blk[0]); ++b)
+        for (int i = 0; i < blk[b].n; ++i) {
+            const double s = blk[b].scale ? blk[b].scale[i] : 1.0;
+            if (!(fabs(blk[b].x[i]) * s <= blk[b].bound)) {
+                st->blowup = (ms_blowup){.step = n,
+                                         .t = st->t,
+                                         .quantity = blk[b].quantity,
+                                         .index = i,
+                                         .value = blk[b].x[i],
+                                         .bound = s > 0.0 ? blk[b].bound / s : blk[b].bound};
+                return 1;
+            }
+        }
+    return 0;
+}
+
+void ms_stepper_get_blowup(const ms_stepper *st, ms_blowup *b)
+{
+    *b = st->blowup;
+}
+
+/* Newmark: q' = c1 q + hv, q'' = c2 q + ha at t1, hv = h1 q + h2 v + h3 a,
+ * ha = g1 q + g2 v + g3 a; alpha-point weights divided by 1 - af: rm = (1 - am)/(1 - af),
+ * ra = am/(1 - af), rf = af/(1 - af) (Newmark: 1, 0, 0). */
+typedef struct {
+    double h1, h2, h3, g1, g2, g3, rm, ra, rf;
+} step_coef;
+
+static step_coef step_coefficients(const ms_stepper *st)
+{
+    const double g = st->gamma, b = st->beta, dt = st->dt;
+    const double af = st->alpha_f, am = st->alpha_m;
+    return (step_coef){.h1 = -st->c1,
+                       .h2 = -(g / b - 1.0),
+                       .h3 = -dt * (g / (2.0 * b) - 1.0),
+                       .g1 = -st->c2,
+                       .g2 = -1.0 / (b * dt),
+                       .g3 = -(1.0 / (2.0 * b) - 1.0),
+                       .rm = (1.0 - am) / (1.0 - af),
+                       .ra = am / (1.0 - af),
+                       .rf = af / (1.0 - af)};
+}
+
+/* Modal predictor: eta0 = Phi^T F_a - rm ha - ra a - c hv - rf (c v + w2 eta) (divided by
+ * Khat after the generalised-alpha terms). */
+static void modal_predictor(ms_stepper *st, double t1, const step_coef *k)
+{
+    const int nm = st->nm;
+    if (st->nl > 0)
+        moving_loads_sparse(st, t1);
+    memset(st->fm, 0, (size_t)nm * sizeof(double));
+    for (int s = 0; s < st->n_ml; ++s) {
+        const double *phi = st->Phi + (size_t)st->sl_idx[s] * nm;
+        for (int m = 0; m < nm; ++m)
+            st->fm[m] += phi[m] * st->sl_val[s];
+    }
+    for (int m = 0; m < nm; ++m) {
+        st->heta_v[m] = k->h1 * st->eta[m] + k->h2 * st->deta[m] + k->h3 * st->ddeta[m];
+        st->heta_a[m] = k->g1 * st->eta[m] + k->g2 * st->deta[m] + k->g3 * st->ddeta[m];
+        st->eta0[m] = st->fm[m] + k->rf * st->fm_prev[m] - k->rm * st->heta_a[m] -
+                      k->ra * st->ddeta[m] - st->cmod[m] * st->heta_v[m] -
+                      k->rf * (st->cmod[m] * st->deta[m] + st->w2[m] * st->eta[m]);
+    }
+}
+
+/* Beam predictor (exact, partitioned): R_b = F(t1) - M (ha + a0 hv) - a1 K hv, from the
+ * carried products M q, K q (generalised-alpha: at the alpha point). */
+static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
+{
+    double *F = st->genalpha ? st->Fcur : st->Rb;
+    moving_loads(st, t1, F);
+    for (int i = 0; i < st->nb; ++i) {
+        st->hvb[i] = k->h1 * st->qb[i] + k->h2 * st->vb[i] + k->h3 * st->ab[i];
+        st->hab[i] = k->g1 * st->qb[i] + k->g2 * st->vb[i] + k->g3 * st->ab[i];
+        const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
+        const double mha = k->g1 * st->mq[i] + k->g2 * st->mv[i] + k->g3 * st->ma[i];
+        const double khv = k->h1 * st->kq[i] + k->h2 * st->kv[i] + k->h3 * st->ka[i];
+        if (st->genalpha)
+            st->Rb[i] = F[i] + k->rf * st->Fprev[i] - k->rm * mha - k->ra * st->ma[i] -
+                        st->a0 * mhv - st->a1 * khv -
+                        k->rf * (st->a0 * st->mv[i] + st->a1 * st->kv[i] + st->kq[i]);
+        else
+            st->Rb[i] -= mha + st->a0 * mhv + st->a1 * khv;
+    }
+}
+
+/* Beam corrector: M q' by one band product; K q' from Kb^ q' = R_tot.  The carried M v, M a,
+ * K v, K a obey a recurrence with a double eigenvalue -1, so round-off in them grows
+ * linearly: every RESYNC_STEPS steps they are recomputed from v and a. */
+static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
+{
+    const int nb = st->nb;
+    memset(st->tmpb, 0, (size_t)nb * sizeof(double));
+    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb);
+    const double alpha_k = 1.0 + st->c1 * st->a1, alpha_m = st->c2e + st->c1 * st->a0;
+    for (int i = 0; i < nb; ++i) {
+        const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
+        const double mha = k->g1 * st->mq[i] + k->g2 * st->mv[i] + k->g3 * st->ma[i];
+        const double khv = k->h1 * st->kq[i] + k->h2 * st->kv[i] + k->h3 * st->ka[i];
+        const double kha = k->g1 * st->kq[i] + k->g2 * st->kv[i] + k->g3 * st->ka[i];
+        st->mq[i] = st->tmpb[i];
+        st->kq[i] = (st->Rtot[i] - alpha_m * st->mq[i]) / alpha_k;
+        st->mv[i] = st->c1 * st->mq[i] + mhv;
+        st->ma[i] = st->c2 * st->mq[i] + mha;
+        st->kv[i] = st->c1 * st->kq[i] + khv;
+        st->ka[i] = st->c2 * st->kq[i] + kha;
+        st->vb[i] = st->c1 * st->qb[i] + st->hvb[i];
+        st->ab[i] = st->c2 * st->qb[i] + st->hab[i];
+    }
+    if (n % RESYNC_STEPS == 0) {
+        memset(st->mv, 0, (size_t)nb * sizeof(double));
+        memset(st->ma, 0, (size_t)nb * sizeof(double));
+        memset(st->kv, 0, (size_t)nb * sizeof(double));
+        memset(st->ka, 0, (size_t)nb * sizeof(double));
+        ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->vb, st->mv);
+        ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->ab, st->ma);
+        ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->vb, st->kv);
+        ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->ab, st->ka);
+    }
+    if (st->genalpha)
+        memcpy(st->Fprev, st->Fcur, (size_t)nb * sizeof(double));
+}
+
+/* One dynamic step to t1 (step n of the run): predictors, the coupled solve with its active
+ * set, correctors.  Returns MS_STEP_*. */
+static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k,
+                        ms_stepper_output *o, int *detail)
+{
+    const int nv = st->nv, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
+    if (modal)
+        modal_predictor(st, t1, k);
+    else
+        beam_predictor(st, t1, k);
+    for (int i = 0; i < nv; ++i) {
+        st->hvv[i] = k->h1 * st->qv[i] + k->h2 * st->vv[i] + k->h3 * st->av[i];
+        st->hav[i] = k->g1 * st->qv[i] + k->g2 * st->vv[i] + k->g3 * st->av[i];
+    }
+    if (st->genalpha)
+        genalpha_terms(st, k->rf, k->ra, k->rm - 1.0);
+    if (modal)
+        for (int m = 0; m < nm; ++m)
+            st->eta0[m] /= st->khat[m];
+    const int status = solve_active_set(st, t1, o, n, detail);
+    if (status != MS_STEP_OK)
+        return status;
+    if (st->method == MS_METHOD_PARTITIONED && st->part_on_beam)
+        st->stats.steps++;
+    if (modal) {
+        for (int m = 0; m < nm; ++m) {
+            st->deta[m] = st->c1 * st->eta[m] + st->heta_v[m];
+            st->ddeta[m] = st->c2 * st->eta[m] + st->heta_a[m];
+        }
+        if (st->genalpha)
+            memcpy(st->fm_prev, st->fm, (size_t)nm * sizeof(double));
+    } else {
+        beam_corrector(st, n, k);
+    }
+    for (int i = 0; i < nv; ++i) {
+        st->vv[i] = st->c1 * st->qv[i] + st->hvv[i];
+        st->av[i] = st->c2 * st->qv[i] + st->hav[i];
+    }
+    return MS_STEP_OK;
+}
+
+/* Run guard after step n: a few entries every step, the whole state every GUARD_STEPS steps.
+ * Returns 1 (st->blowup filled) when the state ran away. */
+static int guard_tripped(ms_stepper *st, int64_t n)
+{
+    const int nb = st->nb, nv = st->nv, nm = st->nm;
+    const double bq = st->bound_q;
+    const int cheap_bad =
+        (st->method == MS_METHOD_MODAL
+             ? !(fabs(st->eta[nm - 1]) * st->phimax[nm - 1] <= bq) || !isfinite(st->ddeta[0])
+             : !(fabs(st->qb[nb - 1]) <= bq)) ||
+        (nv > 0 && !(fabs(st->qv[nv - 1]) <= bq));
+    return (cheap_bad || n % GUARD_STEPS == 0) && scan_state(st, n);
+}
+
+static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int64_t *k_outp,
+                     int *detail)
+{
+    const step_coef k = step_coefficients(st);
+    int64_t k_out = *k_outp;
+    write_output(st, o, k_out++);
+    for (int64_t n = 1; n <= n_steps; ++n) {
+        const double t1 = st->t + st->dt;
+        if (st->quasi_static) {
+            moving_loads(st, t1, st->qb);
+            ms_block_band_cholsolve(&st->la, &st->Lblk, st->qb);
+        } else {
+            const int status = dynamic_step(st, t1, n, &k, o, detail);
+            if (status != MS_STEP_OK)
+                return status;
+        }
+        st->t = t1;
+        if (guard_tripped(st, n)) {
+            *detail = (int)(n > INT_MAX ? INT_MAX : n);
+            return MS_STEP_BLOWUP;
+        }
+        if (n % o->decimate == 0)
+            write_output(st, o, k_out++);
+    }
+    *k_outp = k_out;
+    return MS_STEP_OK;
+}
+
+void ms_stepper_get_stats(const ms_stepper *st, ms_stepper_stats *s)
+{
+    *s = st->stats;
+}
+
+void ms_stepper_set_velocity(ms_stepper *st, const double *vb, const double *vv)
+{
+    const int nb = st->nb;
+    memcpy(st->vb, vb, (size_t)nb * sizeof(double));
+    memcpy(st->vv, vv, (size_t)st->nv * sizeof(double));
+    memset(st->mv, 0, (size_t)nb * sizeof(double));
+    memset(st->kv, 0, (size_t)nb * sizeof(double));
+    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->vb, st->mv);
+    ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->vb, st->kv);
+    if (st->method == MS_METHOD_MODAL)
+        for (int k = 0; k < st->nm; ++k) {
+            double s = 0.0;
+            for (int i = 0; i < nb; ++i)
+                s += st->Phi[(size_t)i * st->nm + k] * st->mv[i];
+            st->deta[k] = s;
+        }
+}
