@@ -10,12 +10,13 @@ import pytest
 from monoslip.sweep import ScenarioSpec
 
 sim = importlib.import_module("monoslip.simulate")
+sa = importlib.import_module("monoslip._stepper_args")
 
 
 def _running_table(sc, f0):
     tt = sc.tyre_table
     run = tt.kind == sim.RUNNING
-    return sim._moving_load_table(tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run],
+    return sa.moving_load_table(tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run],
                                   tt.nx[run], tt.ny[run])
 
 
@@ -60,7 +61,7 @@ def test_influence_lines_match_per_step_solve(kw):
 def test_moving_forces_and_lateral_kinds():
     # loads of several kinds (x, y, nx, ny): vertical, lateral at a side face, eccentric
     sc = ScenarioSpec(irregularity="none", tail=0.2, elements_per_span=12).build()
-    table = sim._moving_load_table([0.0, -3.0, -3.0, -7.5], [1e5, -2e4, 3e4, 5e4],
+    table = sa.moving_load_table([0.0, -3.0, -3.0, -7.5], [1e5, -2e4, 3e4, 5e4],
                                    [0.0, 0.4, -0.4, 0.3], [0.78, 0.5, 0.5, 1.6],
                                    [0.0, 1.0, -1.0, 0.0], [1.0, 0.0, 0.0, 1.0])
     z_ref0 = -0.5
