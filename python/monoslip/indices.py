@@ -21,6 +21,7 @@ Contents
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Sequence, Union
@@ -348,12 +349,22 @@ def iso2631_weighting(name: str = "Wk", fs: float = 1000.0) -> NDArray[np.float6
     if fs <= 2.0 * p.f2:
         raise ValueError(f"fs [Hz] must be > {2 * p.f2:g} (twice the band-limiting corner f2), got {fs:g}")
 
+    return _weighting_sos(name, float(fs)).copy()
+
+
+@functools.lru_cache(maxsize=32)
+def _weighting_sos(name: str, fs: float) -> NDArray[np.float64]:
+    """The design of :func:`iso2631_weighting` (checked arguments), cached and read-only: a
+    run's summary filters 2 directions of every car at one rate."""
+
     def warp(w: float) -> float:
         return 2.0 * fs * math.tan(w / (2.0 * fs))
 
     z, pp, k = _analog_zpk(name, warp)
     zd, pd, kd = signal.bilinear_zpk(z, pp, k, fs)
-    return signal.zpk2sos(zd, pd, kd)
+    sos = signal.zpk2sos(zd, pd, kd)
+    sos.setflags(write=False)
+    return sos
 
 
 def _apply_weighting(a: NDArray[np.float64], dt: float, weighting: Weighting, name: str = "acc") -> NDArray[np.float64]:
@@ -361,8 +372,10 @@ def _apply_weighting(a: NDArray[np.float64], dt: float, weighting: Weighting, na
         return a
     if isinstance(weighting, str):
         p = _params(weighting)
-        _check_duration(a.size, dt, 1.0 / p.f1, name, f"one period of the band-limiting corner f1 = {p.f1:g} Hz")
-        sos = iso2631_weighting(weighting, 1.0 / dt)
+        _check_duration(a.shape[-1], dt, 1.0 / p.f1, name, f"one period of the band-limiting corner f1 = {p.f1:g} Hz")
+        if 1.0 / dt <= 2.0 * p.f2:
+            iso2631_weighting(weighting, 1.0 / dt)  # raises, naming fs
+        sos = _weighting_sos(weighting, 1.0 / dt).copy()  # sosfilt needs a writable array
     else:
         sos = np.asarray(weighting, dtype=np.float64)
         if sos.ndim != 2 or sos.shape[1] != 6 or not np.all(np.isfinite(sos)):
@@ -453,18 +466,27 @@ def running_rms(
     if tau < dt:
         raise ValueError(f"tau [s] must be ≥ dt = {dt:g}, got {tau:g}")
     check.choice("mode", mode, ("linear", "exponential"))
-    x2 = _apply_weighting(a, dt, weighting) ** 2
+    return _running_rms_rows(_apply_weighting(a, dt, weighting), dt, tau, mode)
+
+
+def _running_rms_rows(aw: NDArray[np.float64], dt: float, tau: float, mode: str) -> NDArray[np.float64]:
+    """:func:`running_rms` of already weighted records along the last axis (checked input)."""
+    x2 = aw**2
     if mode == "linear":
         m = int(round(tau / dt))
         # cumulative trapezoid integral I[i] = ∫_0^{t_i} a² dt
-        cum = np.concatenate(([0.0], np.cumsum(0.5 * dt * (x2[1:] + x2[:-1]))))
-        lagged = np.concatenate((np.zeros(min(m, cum.size)), cum[:-m] if m < cum.size else np.zeros(0)))
+        zero = np.zeros(x2.shape[:-1] + (1,))
+        cum = np.concatenate((zero, np.cumsum(0.5 * dt * (x2[..., 1:] + x2[..., :-1]), axis=-1)), axis=-1)
+        n = cum.shape[-1]
+        lagged = np.zeros_like(cum)
+        if m < n:
+            lagged[..., m:] = cum[..., : n - m]
         ms = (cum - lagged) / (m * dt)
     else:
         r = dt / (2.0 * tau)
         c = (1.0 - r) / (1.0 + r)
         b = r / (1.0 + r)
-        ms = signal.lfilter([b, b], [1.0, -c], x2)  # y(0) = b·x0: trapezoid from x(-dt) = 0
+        ms = signal.lfilter([b, b], [1.0, -c], x2, axis=-1)  # y(0) = b·x0: trapezoid from x(-dt) = 0
     return np.sqrt(np.maximum(ms, 0.0))
 
 
@@ -674,15 +696,57 @@ def comfort_summary(
         raise ValueError(
             f"acc_vertical and acc_lateral [m/s²] must have the same length, got {av_.size} and {al_.size}"
         )
+    rows = _comfort_rows(av_[None], al_[None], dt, k=k, skip=skip, sperling_method=sperling_method)
+    return {key: float(v[0]) for key, v in rows.items()}
+
+
+def _comfort_rows(
+    acc_vertical: ArrayLike,
+    acc_lateral: ArrayLike,
+    dt: float,
+    *,
+    k: Sequence[float] = (1.0, 1.0, 1.0),
+    skip: float = 0.0,
+    sperling_method: str = "fft",
+) -> dict[str, NDArray[np.float64]]:
+    """:func:`comfort_summary` of several floor points at once (e.g. every car of a train):
+    each weighting filter is applied once to all records (and once, not three times, per
+    record for a_w, VDV and MTVV).
+
+    Parameters
+    ----------
+    acc_vertical, acc_lateral : array_like, shape (m, n)
+        Vertical and lateral floor accelerations [m/s²] of m points, same shape.
+    dt : float
+        Sampling step [s], > 0, 1/dt > 200 Hz.
+    k : (float, float, float)
+        ISO 2631-1 multiplying factors for a_v [dimensionless].
+    skip : float
+        Initial duration [s] left out of a_w and VDV.
+    sperling_method : {"fft", "filter"}
+        See :func:`sperling`.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The keys of :func:`comfort_summary`, each of shape (m,), in the same units.
+    """
+    dt = _check_dt(dt)
+    av_ = check.real_array("acc_vertical", acc_vertical, "m/s²", ndim=2)
+    al_ = check.real_array("acc_lateral", acc_lateral, "m/s²", ndim=2)
+    if av_.shape != al_.shape or av_.shape[1] < 2:
+        raise ValueError(f"acc_vertical and acc_lateral [m/s²] must have the same shape (m, n >= 2), "
+                         f"got {av_.shape} and {al_.shape}")
+    i0 = _skip_samples(av_.shape[1], dt, skip)
     out = {
-        "sperling_v": sperling(av_, dt, "vertical", sperling_method),
-        "sperling_l": sperling(al_, dt, "lateral", sperling_method),
-        "aw_v": weighted_rms(av_, dt, "Wk", skip=skip),
-        "aw_l": weighted_rms(al_, dt, "Wd", skip=skip),
+        "sperling_v": np.array([sperling(a, dt, "vertical", sperling_method) for a in av_]),
+        "sperling_l": np.array([sperling(a, dt, "lateral", sperling_method) for a in al_]),
     }
-    out["av"] = point_vibration_total(0.0, out["aw_l"], out["aw_v"], k)
-    out["vdv_v"] = vdv(av_, dt, "Wk", skip=skip)
-    out["vdv_l"] = vdv(al_, dt, "Wd", skip=skip)
-    out["mtvv_v"] = mtvv(av_, dt, "Wk")
-    out["mtvv_l"] = mtvv(al_, dt, "Wd")
-    return {key: float(v) for key, v in out.items()}
+    for key, acc, name in (("v", av_, "Wk"), ("l", al_, "Wd")):
+        aw = _apply_weighting(acc, dt, name)
+        out[f"aw_{key}"] = np.sqrt(np.mean(aw[:, i0:] ** 2, axis=1))
+        out[f"vdv_{key}"] = (np.sum(aw[:, i0:] ** 4, axis=1) * dt) ** 0.25
+        out[f"mtvv_{key}"] = np.max(_running_rms_rows(aw, dt, 1.0, "linear"), axis=1)
+    out["av"] = np.asarray(point_vibration_total(0.0, out["aw_l"], out["aw_v"], k), dtype=float)
+    order = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_l", "mtvv_v", "mtvv_l")
+    return {key: out[key] for key in order}

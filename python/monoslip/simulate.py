@@ -823,22 +823,26 @@ class Result:
                     if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")) and \
                             np.max(np.abs(r)) > 0:
                         s[f"{name}.impact_factor"] = float(indices.impact_factor(x, r))
-        cars = {n.split(".")[0] for n in self.channels if n.startswith("car")}
-        for car in sorted(cars):
+        cars = sorted({n.split(".")[0] for n in self.channels if n.startswith("car")})
+        rated = [c for c in cars if f"{c}.floor.mid.ay" in self.channels
+                 and f"{c}.floor.mid.ax" in self.channels]
+        comfort = {}
+        if rated and self.dt > 0 and self.time[-1] >= 2.5:
+            try:  # every car's mid-floor point at once: one filter pass per direction
+                comfort = indices._comfort_rows(
+                    [self.channels[f"{c}.floor.mid.ay"] for c in rated],
+                    [self.channels[f"{c}.floor.mid.ax"] for c in rated], self.dt)
+            except ValueError:
+                comfort = {}
+        for car in cars:
             for where in ("front", "mid", "rear"):
                 for axis in ("ay", "ax"):
                     key = f"{car}.floor.{where}.{axis}"
                     if key in self.channels:
                         s[f"{key}.peak"] = float(np.max(np.abs(self.channels[key])))
-            av = self.channels.get(f"{car}.floor.mid.ay")
-            al = self.channels.get(f"{car}.floor.mid.ax")
-            if av is not None and self.dt > 0 and self.time[-1] >= 2.5:
-                try:
-                    comfort = indices.comfort_summary(av, al, self.dt)
-                except ValueError:
-                    comfort = {}
+            if car in rated:
                 for k, v in comfort.items():
-                    s[f"{car}.{k}"] = float(v)
+                    s[f"{car}.{k}"] = float(v[rated.index(car)])
         if "tyres.force" in self.channels:
             f = self.channels["tyres.force"]
             kind = self.events["tyre_kind"]
