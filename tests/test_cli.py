@@ -69,6 +69,27 @@ def test_sweep_command_on_a_scenario_file(tmp_path):
     assert "beam.midspan.v.peak" in json.dumps(reg)
 
 
+def test_sweep_searches_by_default_and_full_grid_runs_every_point(tmp_path, capsys):
+    # 13 grid points: the adaptive search runs fewer, --full-grid (or [sweep] full_grid) all
+    # 13; both report the same critical stiffness per metric
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL.replace("stiffness_count = 4", "stiffness_count = 13"))
+    results = {}
+    for name, extra in (("search", []), ("full", ["--full-grid"])):
+        out = tmp_path / name
+        assert cli.main(["sweep", str(f), "--out", str(out), "--quiet", "--workers", "2",
+                         *extra]) == 0
+        results[name] = json.loads((out / "slip_regions.json").read_text())
+        rows = (out / "sweep.csv").read_text().count("\n") - 1
+        assert (rows < 13) if name == "search" else (rows == 13)
+    assert "adaptive search" in capsys.readouterr().out
+    crit = {n: {r["metric"]: r["critical_stiffness"] for r in res["regions"]}
+            for n, res in results.items()}
+    assert crit["search"] == crit["full"]
+    f.write_text(SMALL.replace("stiffness_count = 4", "stiffness_count = 13\nfull_grid = true"))
+    assert scenario_file.load(f).full_grid is True
+
+
 @pytest.mark.parametrize("text,words", [
     ("[beam]\nspanz = [3.0]\n", ["spanz", "[beam]"]),
     ("[bridge]\nx = 1\n", ["[bridge]"]),

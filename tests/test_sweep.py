@@ -261,7 +261,7 @@ def test_sweep_result_is_a_dataclass_that_pickles_whole(serial):
     import pickle
 
     assert [f.name for f in dataclasses.fields(ms.SweepResult)] == [
-        "spec", "axes", "shape", "params", "summary", "keys", "seconds", "store"]
+        "spec", "axes", "shape", "params", "summary", "keys", "seconds", "store", "search"]
     back = pickle.loads(pickle.dumps(serial))
     _same(serial, back)
     assert back.spec == serial.spec and back.keys == serial.keys and back.shape == serial.shape

@@ -153,6 +153,9 @@ TARGETS: dict[str, Callable] = {
                                                     stiffness=[1e9], executor="serial",
                                                     progress=False)),
     "slip_regions": _call(ms.slip_regions, lambda: dict(sweep=_columns(), metrics=["m"])),
+    "slip_search": _call(ms.slip_search, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
+                                                      stiffness=[1e8, 1e9, 1e10],
+                                                      executor="serial", progress=False)),
     "indices.sperling": _call(ix.sperling, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
     "indices.sperling_correction": _call(ix.sperling_correction, lambda: dict(f=[1.0])),
     "indices.iso2631_weight_magnitude": _call(ix.iso2631_weight_magnitude,
@@ -195,6 +198,7 @@ SIGNATURES: dict[str, Callable] = {
     "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
     "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
     "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
+    "slip_search": ms.slip_search,
     **{f"indices.{n}": getattr(ix, n) for n in ix.__all__ if callable(getattr(ix, n))},
     "scenario_file.parse": scenario_file.parse, "scenario_file.load": scenario_file.load,
     "verify": ms.verify,
@@ -204,6 +208,10 @@ EXEMPT: dict[tuple[str, str], str] = {
     ("Car", "provenance"): "documentation only: any dict of (value, unit, source) is kept as is",
     ("scenario_file.parse", "source"): "a label for messages: any str",
     ("slip_study", "kw"): "forwarded to sweep, whose rows check each keyword",
+    ("slip_search", "sweep_kw"): "forwarded to sweep, whose rows check each keyword",
+    ("slip_search", "metrics"): "checked by slip_regions after the first round (the runs' "
+                                "summary keys are known only then)",
+    ("slip_search", "absolute"): "checked by slip_regions after the first round",
     ("Irregularity.none", "-"): "no parameters",
 }
 
@@ -481,6 +489,15 @@ def _rows() -> list[Rule]:
         {"connection_stiffness": [-1.0]}, match="stifness|axis|connection_stiffness")
     add("slip_study", "scenario", "-", "as sweep", T, 42)
     add("slip_study", "stiffness", "N/m^2", "finite, >= 0", V, [-1.0])
+    add("slip_search", "scenario", "-", "as sweep", T, 42)
+    add("slip_search", "stiffness", "N/m^2", "finite, >= 0, >= 3 distinct values", V, [-1.0],
+        [1e9, 1e9, 2e9])
+    add("slip_search", "tol", "-", "finite, in (0, 1)", V, 0.0, 1.0)
+    add("slip_search", "min_plateau", "-", "integer >= 1", V, 0)
+    add("slip_search", "coarse", "-", "integer >= 3", V, 2)
+    add("slip_search", "quiet", "-", "finite, in (0, 1]", V, 0.0, 1.5)
+    add("slip_search", "spread", "-", "finite, > 0", V, 0.0)
+    add("slip_search", "store", "-", "None or a directory path", T, 3.5)
     add("slip_regions", "sweep", "N/m^2", "a SweepResult over connection_stiffness or a mapping "
         "of equal-length columns with 'connection_stiffness' >= 0", V,
         {"connection_stiffness": [1.0, -1.0, 2.0], "m": [1.0, 1.0, 1.0]},

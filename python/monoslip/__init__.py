@@ -11,6 +11,7 @@ from .irregularity import Irregularity, ProfileGrid
 from .simulate import Result, Scenario, simulate
 from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
 from .regions import SlipRegions, slip_regions
+from .search import slip_search
 from . import indices
 from .verification import verify
 from ._blas import one_thread as one_blas_thread
@@ -21,5 +22,5 @@ __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Conne
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
-           "slip_regions", "indices", "one_blas_thread", "verify",
+           "slip_regions", "slip_search", "indices", "one_blas_thread", "verify",
            "SingularMatrixError", "EigenproblemError", "RunawayError"]

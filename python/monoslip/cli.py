@@ -13,6 +13,7 @@ import numpy as np
 from . import scenario_file
 from .beam import Connection, TrackBeam
 from .regions import DEFAULT_SLIP_METRICS
+from .search import slip_search
 from .section import CompositeSection
 from .simulate import simulate
 from .sweep import slip_study
@@ -105,7 +106,8 @@ def _sweep(args) -> int:
     ns = argparse.Namespace(scenario=sf.spec, out=args.out, scheduler=args.scheduler,
                             workers=args.workers, stiffness=sf.stiffness,
                             metrics=sf.metrics if args.scenario else None, tol=sf.tol,
-                            progress=not args.quiet)
+                            progress=not args.quiet,
+                            full_grid=bool(args.full_grid or sf.full_grid))
     return sweep_main(ns)
 
 
@@ -135,9 +137,12 @@ def sweep_main(args) -> int:
     ``args`` has ``.scenario`` (Scenario, ScenarioSpec or None for the default), ``.out``
     (directory), ``.scheduler`` (Dask scheduler address or None), ``.workers`` (int or
     None); optional ``.stiffness`` (sequence [N/m^2]), ``.metrics``, ``.tol``,
-    ``.progress``.  Runs the slip study, prints the critical stiffness per metric with
-    alpha L, writes ``sweep.csv``/``sweep.json`` (every case), ``slip_regions.csv``/
-    ``slip_regions.json``, the store ``store/`` and ``slip_regions.png`` under ``out``.
+    ``.progress``, ``.full_grid``.  Runs the slip study (by default the adaptive search of
+    :func:`~monoslip.search.slip_search`, which runs only the grid points that locate each
+    metric's critical stiffness; ``.full_grid`` runs every point), prints the critical
+    stiffness per metric with alpha L, writes ``sweep.csv``/``sweep.json`` (every case run),
+    ``slip_regions.csv``/``slip_regions.json``, the store ``store/`` and
+    ``slip_regions.png`` under ``out``.
     """
     from .plotting_sweep import plot_slip_regions  # matplotlib: after main() picks the backend
 
@@ -161,11 +166,18 @@ def sweep_main(args) -> int:
         executor = client
     else:
         executor = None
+    full_grid = bool(getattr(args, "full_grid", False))
     try:
         t0 = time.perf_counter()
-        sw = slip_study(getattr(args, "scenario", None), stiffness=stiffness,
-                        executor=executor, workers=workers, store=out / "store",
-                        progress=progress)
+        if full_grid:
+            sw = slip_study(getattr(args, "scenario", None), stiffness=stiffness,
+                            executor=executor, workers=workers, store=out / "store",
+                            progress=progress)
+        else:
+            sw = slip_search(getattr(args, "scenario", None), stiffness=stiffness,
+                             metrics=chosen, tol=tol, executor=executor, workers=workers,
+                             store=out / "store", progress=progress)
+            metrics = list(sw.search["metrics"])
         wall = time.perf_counter() - t0
     finally:
         if client is not None:
@@ -183,9 +195,16 @@ def sweep_main(args) -> int:
     sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
-    fig = plot_slip_regions(reg)
+    fig = plot_slip_regions(reg, caption=None if sw.search is None else
+                            f"{sw.search['cases_run']} of {sw.search['grid_points']} grid "
+                            "points run (adaptive search)")
     fig.savefig(out / "slip_regions.png", dpi=200)
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
+    if sw.search is not None:
+        s = sw.search
+        n = len(s["rounds"])
+        print(f"  adaptive search: {s['cases_run']} of the {s['grid_points']} grid points run "
+              f"in {n} round{'s' if n != 1 else ''} (--full-grid runs all)")
     print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
     for m in metrics:
         kc = reg.critical_stiffness[m]
@@ -233,6 +252,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--workers", type=int, default=None,
                    help="local worker count (default: all cores)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.add_argument("--full-grid", action="store_true",
+                   help="run every grid point (default: adaptive search for the critical "
+                        "stiffness, same answer in fewer runs)")
     w.set_defaults(func=_sweep)
     v = sub.add_parser("verify", help="run the verification cases against their oracles")
     v.add_argument("--quick", action="store_true",

@@ -50,14 +50,16 @@ def _where(name: str) -> str:
     return ""
 
 
-def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: float = COLUMN_WIDTH):
+def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: float = COLUMN_WIDTH,
+                      caption: str | None = None):
     """Responses against connection stiffness (log axis), one panel per metric.
 
     The fluctuating region (below the overall critical stiffness) is shaded, the smooth
     region left clear; each metric's own critical value is a solid vertical line, the
     overall one dashed; the tolerance band about the limit is the grey strip; where several
     cases share a stiffness (seeds) their range is drawn around the median.  The top axis
-    shows alpha L = alpha(k) L.
+    shows alpha L = alpha(k) L.  The markers are the stiffnesses run (an adaptive search
+    runs only some grid points; ``caption`` can say so under the title).
     """
     ms = list(regions.metrics if metrics is None else metrics)
     n = len(ms)
@@ -112,6 +114,8 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
     if math.isfinite(kc_all):
         title += (f": critical k = {kc_all:.2g} N/m$^2$, "
                   f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}")
+    if caption:
+        title += f"\n{caption}"
     fig.suptitle(title, fontsize=8)
     return fig
 

@@ -45,7 +45,7 @@ __all__ = ["SlipRegions", "slip_regions", "DEFAULT_SLIP_METRICS"]
 #: the responses of the default slip study (keys of ``Result.summary()``)
 DEFAULT_SLIP_METRICS = ("beam.midspan.v.peak", "beam.left_support.slip.peak",
                         "car0.floor.mid.ay.peak", "car0.sperling_v",
-                        "beam.midspan.v.impact_factor")
+                        "beam.midspan.v.impact_factor", "beam.midspan.v_acc.peak")
 
 _ABSOLUTE = re.compile(r"\.slip\.(peak|dynamic)$")
 STIFFNESS = "connection_stiffness"

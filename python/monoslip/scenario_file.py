@@ -91,6 +91,8 @@ KEYS = {
         "stiffness": Key("", "N/m^2", None, "explicit stiffness list (instead of min/max/count), >= 2 values >= 0"),
         "metrics": Key("", "-", list(DEFAULT_SLIP_METRICS), "summary keys of the slip study"),
         "tol": Key("", "-", 0.01, "relative tolerance of the smooth region, (0, 1)"),
+        "full_grid": Key("", "-", False, "run every grid point (true) instead of the adaptive "
+                         "search for the critical stiffness (false)"),
     },
 }
 
@@ -104,6 +106,7 @@ class ScenarioFile:
     metrics: list = field(default_factory=lambda: list(DEFAULT_SLIP_METRICS))
     tol: float = 0.01
     source: str = "<default>"
+    full_grid: bool = False
 
 
 def _type_check(section: str, key: str, value, default):
@@ -180,7 +183,8 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     metrics = list(sweep.get("metrics", DEFAULT_SLIP_METRICS))
     if not metrics or not all(isinstance(m, str) for m in metrics):
         raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
-    return ScenarioFile(spec=spec, stiffness=stiff, metrics=metrics, tol=tol, source=source)
+    return ScenarioFile(spec=spec, stiffness=stiff, metrics=metrics, tol=tol, source=source,
+                        full_grid=bool(sweep.get("full_grid", False)))
 
 
 def load(path) -> ScenarioFile:

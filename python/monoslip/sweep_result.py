@@ -38,6 +38,9 @@ class SweepResult:
         Run time of each case [s] (as recorded when it was computed).
     store : Path or None
         Directory of the finished cases, if the sweep used one.
+    search : dict or None
+        For :func:`~monoslip.search.slip_search`: the stiffness grid [N/m^2], the
+        stiffnesses run in each round [N/m^2] and the search settings; None for a sweep.
     """
 
     spec: ScenarioSpec
@@ -48,6 +51,7 @@ class SweepResult:
     keys: list
     seconds: np.ndarray
     store: Path | None = None
+    search: dict | None = None
 
     def __len__(self) -> int:
         return len(self.keys)
