@@ -359,7 +359,8 @@ static int coupled_solve(ms_stepper *st, double t1, int *detail)
     /* q_b0 = Kb^-1 R_b (exact); modal: eta0 was formed by the caller */
     if (!modal) {
         memcpy(st->Rb2, st->Rb, (size_t)nb * sizeof(double));
-        ms_block_band_cholsolve(&st->la, &st->Lblk, st->Rb2);
+        if (!st->beam_untouched) /* else R_b = 0 and q_b0 = 0 exactly */
+            ms_block_band_cholsolve(&st->la, &st->Lblk, st->Rb2);
     }
     for (int i = 0; i < nt; ++i) {
         const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;

@@ -91,7 +91,11 @@ struct ms_stepper {
     double *rkhat;               /* 1 / khat */
     double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
     double bound_q;              /* run guard: largest |displacement| [m or rad] */
-    ms_blowup blowup;            /* what stopped the last run with MS_STEP_BLOWUP */
+    /* exact Newmark: while no tyre or moving load has reached the beam and its state is
+     * exactly zero, the beam update is skipped (it would give exactly zero) */
+    int beam_untouched;
+    double reach_lo, reach_hi; /* smallest and largest z offset of the tyres and loads */
+    ms_blowup blowup;          /* what stopped the last run with MS_STEP_BLOWUP */
 };
 
 /* Dense LU of an n x n matrix (column-major or symmetric) via the table. */

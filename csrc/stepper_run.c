@@ -126,6 +126,40 @@ static void genalpha_terms(ms_stepper *st, double rf, double ra, double rm1)
     }
 }
 
+/* Whether the exact Newmark beam starts this run untouched: its state (q, v, a and the
+ * carried M and K products) exactly zero.  Also the reach of the tyres and loads along z. */
+static void beam_idle_setup(ms_stepper *st)
+{
+    int zero = st->method == MS_METHOD_EXACT && !st->genalpha && !st->quasi_static;
+    const double *state[] = {st->qb, st->vb, st->ab, st->mq, st->mv,
+                             st->ma, st->kq, st->kv, st->ka};
+    for (size_t s = 0; zero && s < sizeof state / sizeof *state; ++s)
+        for (int i = 0; zero && i < st->nb; ++i)
+            zero = state[s][i] == 0.0;
+    st->beam_untouched = zero;
+    st->reach_lo = INFINITY;
+    st->reach_hi = -INFINITY;
+    for (int i = 0; i < st->nt; ++i) {
+        const double z = st->tyre[(size_t)i * MS_STEP_TYRE_NPROP + MS_T_Z];
+        st->reach_lo = fmin(st->reach_lo, z);
+        st->reach_hi = fmax(st->reach_hi, z);
+    }
+    for (int l = 0; l < st->nl; ++l) {
+        const double z = st->load[(size_t)l * MS_STEP_LOAD_NPROP + MS_L_Z];
+        st->reach_lo = fmin(st->reach_lo, z);
+        st->reach_hi = fmax(st->reach_hi, z);
+    }
+}
+
+/* Whether any tyre or moving load may be on the beam at t1 (conservative: the span of
+ * their stations overlaps the beam). */
+static int may_load_beam(const ms_stepper *st, double t1)
+{
+    const double shift = st->z_ref0 + st->speed * t1;
+    const double end = st->elem_start[st->n_elem - 1] + st->elem_length[st->n_elem - 1];
+    return !(st->reach_hi + shift < st->elem_start[0] || st->reach_lo + shift > end);
+}
+
 int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *detail)
 {
     const int nb = st->nb, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
@@ -158,6 +192,7 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
             }
         }
     }
+    beam_idle_setup(st);
     const int status = run_steps(st, n_steps, o, &k_out, detail);
     free(st->probe_phi);
     free(st->probe_r);
@@ -322,8 +357,12 @@ static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k
                         ms_stepper_output *o, int *detail)
 {
     const int nv = st->nv, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
+    if (st->beam_untouched && may_load_beam(st, t1))
+        st->beam_untouched = 0;
     if (modal)
         modal_predictor(st, t1, k);
+    else if (st->beam_untouched)
+        memset(st->Rb, 0, (size_t)st->nb * sizeof(double)); /* F = 0 on a beam at rest */
     else
         beam_predictor(st, t1, k);
     for (int i = 0; i < nv; ++i) {
@@ -347,7 +386,7 @@ static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k
         }
         if (st->genalpha)
             memcpy(st->fm_prev, st->fm, (size_t)nm * sizeof(double));
-    } else {
+    } else if (!st->beam_untouched) {
         beam_corrector(st, n, k);
     }
     for (int i = 0; i < nv; ++i) {
