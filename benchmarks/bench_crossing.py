@@ -147,9 +147,12 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
 
 def beam_newmark_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The beam-only Newmark step in C with no load: the floor's solve pair plus the
-    Newmark vector updates and the banded product(s) of the right-hand side."""
+    Newmark vector updates and the banded product(s) of the right-hand side.  A zero force
+    starts on the beam, so the stepper never takes the beam for idle (it skips the update
+    of a beam at rest that nothing has reached)."""
+    zero_force = sa.moving_load_table([1.0], [0.0], 0.0, sc.beam.section.y_ref, 0.0, 1.0)
     st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
-                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
+                       load=zero_force, **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
                        beta=sc.beta, speed=sc.speed, z_ref0=-1.0, quasi_static=False)
     t = now()
     S._run(st, n_steps, 1, [], [], False)

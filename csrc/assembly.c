@@ -218,12 +218,25 @@ int ms_block_band_invert_diagonal(const ms_lapack *la, ms_block_band *L)
 
 void ms_block_band_cholsolve(const ms_lapack *la, const ms_block_band *L, double *x)
 {
+    ms_block_band_cholsolve_part(la, L, x, L->n);
+}
+
+/* The blocks that hold the first n rows (at least one block when n > 0). */
+static int leading_blocks(const ms_block_band *b, int n)
+{
+    const int k = (n + b->bs - 1) / b->bs;
+    return k < b->nblk ? k : b->nblk;
+}
+
+void ms_block_band_cholsolve_part(const ms_lapack *la, const ms_block_band *L, double *x, int n)
+{
     char no = 'N', tr = 'T';
     int bs = L->bs, inc = 1;
     double one = 1.0, minus = -1.0, zero = 0.0;
     const size_t blk = (size_t)bs * (size_t)bs;
     double *w = L->work;
-    for (int k = 0; k < L->nblk; ++k) { /* L y = b */
+    const int nblk = leading_blocks(L, n);
+    for (int k = 0; k < nblk; ++k) { /* L y = b */
         int m = block_rows(L, k);
         double *xk = x + (size_t)k * bs;
         if (k > 0) {
@@ -234,10 +247,10 @@ void ms_block_band_cholsolve(const ms_lapack *la, const ms_block_band *L, double
         la->dgemv(&no, &m, &m, &one, L->diag + k * blk, &bs, xk, &inc, &zero, w, &inc);
         memcpy(xk, w, (size_t)m * sizeof(double));
     }
-    for (int k = L->nblk - 1; k >= 0; --k) { /* L^T x = y */
+    for (int k = nblk - 1; k >= 0; --k) { /* L^T x = y */
         int m = block_rows(L, k);
         double *xk = x + (size_t)k * bs;
-        if (k < L->nblk - 1) {
+        if (k < nblk - 1) {
             int mr = block_rows(L, k + 1), mc = bs;
             la->dgemv(&tr, &mr, &mc, &minus, L->sub + k * blk, &bs, xk + bs, &inc, &one, xk, &inc);
         }
@@ -249,16 +262,23 @@ void ms_block_band_cholsolve(const ms_lapack *la, const ms_block_band *L, double
 void ms_block_band_symv(const ms_lapack *la, const ms_block_band *A, double alpha, const double *x,
                         double *y)
 {
+    ms_block_band_symv_part(la, A, alpha, x, y, A->n);
+}
+
+void ms_block_band_symv_part(const ms_lapack *la, const ms_block_band *A, double alpha,
+                             const double *x, double *y, int n)
+{
     char no = 'N', tr = 'T';
     int bs = A->bs, inc = 1;
     double one = 1.0;
     const size_t blk = (size_t)bs * (size_t)bs;
-    for (int k = 0; k < A->nblk; ++k) {
+    const int nblk = leading_blocks(A, n);
+    for (int k = 0; k < nblk; ++k) {
         int m = block_rows(A, k);
         const double *xk = x + (size_t)k * bs;
         double *yk = y + (size_t)k * bs;
         la->dgemv(&no, &m, &m, &alpha, A->diag + k * blk, &bs, (double *)xk, &inc, &one, yk, &inc);
-        if (k + 1 < A->nblk) {
+        if (k + 1 < nblk) {
             int mr = block_rows(A, k + 1), mc = bs;
             /* y_{k+1} += S_k x_k, y_k += S_k^T x_{k+1} */
             la->dgemv(&no, &mr, &mc, &alpha, A->sub + k * blk, &bs, (double *)xk, &inc, &one,

@@ -56,6 +56,12 @@ void ms_block_band_cholsolve(const ms_lapack *la, const ms_block_band *L, double
 /* y <- y + alpha A x for symmetric A in bb. */
 void ms_block_band_symv(const ms_lapack *la, const ms_block_band *A, double alpha, const double *x,
                         double *y);
+/* The same on the blocks holding the first n rows only, for a matrix block-diagonal between
+ * rows below n and the rest, with x (and, for the solve, the right side) zero beyond n: rows
+ * beyond n are not touched, the others come out bit for bit as from the whole. */
+void ms_block_band_cholsolve_part(const ms_lapack *la, const ms_block_band *L, double *x, int n);
+void ms_block_band_symv_part(const ms_lapack *la, const ms_block_band *A, double alpha,
+                             const double *x, double *y, int n);
 
 /* Failures of ms_eig_banded / ms_eig_dense besides LAPACK's own info. */
 enum { MS_EIG_NOMEM = -1, MS_EIG_SHORT = -2 /* fewer eigenpairs found than asked for */ };

@@ -303,7 +303,7 @@ static void exact_beam_update(ms_stepper *st, int nJ, int nC)
                 st->Rtot[cj->idx[a]] -= cj->b[a] * st->kappa_c[c];
         }
         memcpy(st->qb, st->Rtot, (size_t)nb * sizeof(double));
-        ms_block_band_cholsolve(&st->la, &st->Lblk, st->qb);
+        ms_block_band_cholsolve_part(&st->la, &st->Lblk, st->qb, st->n_act);
     }
     for (int p = 0; p < nJ; ++p) {
         const contact_rows *cj = &st->rows[st->J[p]];
@@ -359,8 +359,8 @@ static int coupled_solve(ms_stepper *st, double t1, int *detail)
     /* q_b0 = Kb^-1 R_b (exact); modal: eta0 was formed by the caller */
     if (!modal) {
         memcpy(st->Rb2, st->Rb, (size_t)nb * sizeof(double));
-        if (!st->beam_untouched) /* else R_b = 0 and q_b0 = 0 exactly */
-            ms_block_band_cholsolve(&st->la, &st->Lblk, st->Rb2);
+        /* beyond n_act R_b = 0 and q_b0 = 0 exactly */
+        ms_block_band_cholsolve_part(&st->la, &st->Lblk, st->Rb2, st->n_act);
     }
     for (int i = 0; i < nt; ++i) {
         const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;

@@ -91,9 +91,10 @@ struct ms_stepper {
     double *rkhat;               /* 1 / khat */
     double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
     double bound_q;              /* run guard: largest |displacement| [m or rad] */
-    /* exact Newmark: while no tyre or moving load has reached the beam and its state is
-     * exactly zero, the beam update is skipped (it would give exactly zero) */
-    int beam_untouched;
+    /* exact Newmark: the beam DOFs [0, n_act) are stepped; the spans beyond (in series) have
+     * not been reached by a tyre or load and are exactly at rest, so their update would give
+     * exactly zero (n_act = 0: the whole beam is idle) */
+    int n_act;
     double reach_lo, reach_hi; /* smallest and largest z offset of the tyres and loads */
     ms_blowup blowup;          /* what stopped the last run with MS_STEP_BLOWUP */
 };

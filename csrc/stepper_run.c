@@ -136,7 +136,7 @@ static void beam_idle_setup(ms_stepper *st)
     for (size_t s = 0; zero && s < sizeof state / sizeof *state; ++s)
         for (int i = 0; zero && i < st->nb; ++i)
             zero = state[s][i] == 0.0;
-    st->beam_untouched = zero;
+    st->n_act = zero ? 0 : st->nb;
     st->reach_lo = INFINITY;
     st->reach_hi = -INFINITY;
     for (int i = 0; i < st->nt; ++i) {
@@ -151,13 +151,22 @@ static void beam_idle_setup(ms_stepper *st)
     }
 }
 
-/* Whether any tyre or moving load may be on the beam at t1 (conservative: the span of
- * their stations overlaps the beam). */
-static int may_load_beam(const ms_stepper *st, double t1)
+/* Extend the stepped DOFs [0, n_act) over every independent beam (span in series) that a
+ * tyre or moving load may touch at t1 (conservative: the range of their stations overlaps
+ * an element of it).  Beams are numbered along z, and once stepped a beam stays stepped. */
+static void reach_beams(ms_stepper *st, double t1)
 {
+    if (st->n_act >= st->nb)
+        return;
     const double shift = st->z_ref0 + st->speed * t1;
-    const double end = st->elem_start[st->n_elem - 1] + st->elem_length[st->n_elem - 1];
-    return !(st->reach_hi + shift < st->elem_start[0] || st->reach_lo + shift > end);
+    const double lo = st->reach_lo + shift, hi = st->reach_hi + shift;
+    int seg = -1;
+    for (int e = 0; e < st->n_elem; ++e)
+        if (!(hi < st->elem_start[e] || lo > st->elem_start[e] + st->elem_length[e]) &&
+            st->elem_seg[e] > seg)
+            seg = (int)st->elem_seg[e];
+    if (seg >= 0 && st->seg_range[2 * seg + 1] > st->n_act)
+        st->n_act = (int)st->seg_range[2 * seg + 1];
 }
 
 int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *detail)
@@ -299,7 +308,7 @@ static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
 {
     double *F = st->genalpha ? st->Fcur : st->Rb;
     moving_loads(st, t1, F);
-    for (int i = 0; i < st->nb; ++i) {
+    for (int i = 0; i < st->n_act; ++i) { /* beyond n_act R_b = F = 0: a beam at rest */
         st->hvb[i] = k->h1 * st->qb[i] + k->h2 * st->vb[i] + k->h3 * st->ab[i];
         st->hab[i] = k->g1 * st->qb[i] + k->g2 * st->vb[i] + k->g3 * st->ab[i];
         const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
@@ -319,11 +328,11 @@ static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
  * linearly: every RESYNC_STEPS steps they are recomputed from v and a. */
 static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
 {
-    const int nb = st->nb;
+    const int nb = st->nb, na = st->n_act; /* beyond na the state stays exactly zero */
     memset(st->tmpb, 0, (size_t)nb * sizeof(double));
-    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb);
+    ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb, na);
     const double alpha_k = 1.0 + st->c1 * st->a1, alpha_m = st->c2e + st->c1 * st->a0;
-    for (int i = 0; i < nb; ++i) {
+    for (int i = 0; i < na; ++i) {
         const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
         const double mha = k->g1 * st->mq[i] + k->g2 * st->mv[i] + k->g3 * st->ma[i];
         const double khv = k->h1 * st->kq[i] + k->h2 * st->kv[i] + k->h3 * st->ka[i];
@@ -342,10 +351,10 @@ static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
         memset(st->ma, 0, (size_t)nb * sizeof(double));
         memset(st->kv, 0, (size_t)nb * sizeof(double));
         memset(st->ka, 0, (size_t)nb * sizeof(double));
-        ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->vb, st->mv);
-        ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->ab, st->ma);
-        ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->vb, st->kv);
-        ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->ab, st->ka);
+        ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->vb, st->mv, na);
+        ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->ab, st->ma, na);
+        ms_block_band_symv_part(&st->la, &st->Kblk, 1.0, st->vb, st->kv, na);
+        ms_block_band_symv_part(&st->la, &st->Kblk, 1.0, st->ab, st->ka, na);
     }
     if (st->genalpha)
         memcpy(st->Fprev, st->Fcur, (size_t)nb * sizeof(double));
@@ -357,11 +366,10 @@ static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k
                         ms_stepper_output *o, int *detail)
 {
     const int nv = st->nv, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
-    if (st->beam_untouched && may_load_beam(st, t1))
-        st->beam_untouched = 0;
+    reach_beams(st, t1);
     if (modal)
         modal_predictor(st, t1, k);
-    else if (st->beam_untouched)
+    else if (st->n_act == 0)
         memset(st->Rb, 0, (size_t)st->nb * sizeof(double)); /* F = 0 on a beam at rest */
     else
         beam_predictor(st, t1, k);
@@ -386,7 +394,7 @@ static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k
         }
         if (st->genalpha)
             memcpy(st->fm_prev, st->fm, (size_t)nm * sizeof(double));
-    } else if (!st->beam_untouched) {
+    } else if (st->n_act > 0) {
         beam_corrector(st, n, k);
     }
     for (int i = 0; i < nv; ++i) {

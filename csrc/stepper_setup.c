@@ -288,6 +288,7 @@ static void copy_scalars(ms_stepper *st, const ms_stepper_desc *d, const ms_lapa
 {
     st->la = *la;
     st->nb = d->nb;
+    st->n_act = d->nb; /* every beam DOF stepped until a run finds the beam idle */
     st->kd = d->kd;
     st->n_elem = d->n_elem;
     st->nv = d->nv;

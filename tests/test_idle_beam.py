@@ -1,7 +1,8 @@
-"""The exact stepper skips the beam update while nothing has reached the beam and it is exactly
-at rest; the results are bit for bit those of a run that updates it every step (second
-method: the same run with a zero-force moving load on the beam from the first step, which
-keeps every beam update on and adds exactly nothing to the load vector)."""
+"""The exact stepper skips the update of the beam (of each span in series) while no tyre or load
+has reached it and it is exactly at rest; the results are bit for bit those of a run that
+updates every span at every step (second method: the same run with a zero-force moving load
+on the last span from the first step, which marks the whole beam as reached and adds exactly
+nothing to the load vector)."""
 from __future__ import annotations
 
 import importlib
@@ -18,9 +19,9 @@ sa = importlib.import_module("monoslip._stepper_args")
 
 def _run(sc, extra_load: bool):
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
-    # a zero force at the beam's start at t = 0 (it moves with the train)
-    load = sa.moving_load_table([-sc.z_ref0 + 1e-3], [0.0], 0.0, beam.section.y_ref, 0.0, 1.0) \
-        if extra_load else np.zeros((0, 6))
+    # a zero force on the last span at t = 0 (it moves with the train)
+    load = sa.moving_load_table([beam.length - 0.5 - sc.z_ref0], [0.0], 0.0, beam.section.y_ref,
+                                0.0, 1.0) if extra_load else np.zeros((0, 6))
     grid = sc.irregularity.grid(sc.z_ref0 + float(tt.z_offset.min()) - 1.0,
                                 sc.z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1)
     st = _core.Stepper(**sa.beam_args(beam), **sa.vehicle_args(train, tt, sc.g, profiled=True),
@@ -32,13 +33,18 @@ def _run(sc, extra_load: bool):
                     True)
 
 
-@pytest.mark.parametrize("kw", [{}, {"spans": (20.0, 20.0)},
+@pytest.mark.parametrize("kw", [{}, {"spans": (20.0, 20.0)}, {"spans": (15.0, 20.0, 15.0)},
                                 {"spans": (20.0, 20.0), "continuous": True}])
 def test_skipping_the_idle_beam_is_bit_identical(kw):
     sc = ScenarioSpec(**{"cars": 1, "tail": 0.2, "elements_per_span": 10, **kw}).build()
     a, b = _run(sc, False), _run(sc, True)
     for key in ("time", "beam", "vehicle", "forces", "loss_count", "tension_count"):
         assert np.array_equal(a[key], b[key]), key
-    # the approach really was skipped: the beam is exactly at rest until the first tyre
+    # the approach really was skipped: the beam is exactly at rest until the first tyre, and
+    # a later span in series until the train reaches it
     first = np.argmax(np.any(a["beam"] != 0.0, axis=1))
     assert first > 100 and np.all(a["beam"][:first] == 0.0)
+    probes = sim._beam_probes(sc.beam, sc.stations)
+    last = [j for j, p in enumerate(probes) if p[0].startswith(f"beam.span{len(sc.beam.spans)}_")]
+    if last and not sc.beam.continuous:
+        assert np.argmax(np.any(a["beam"][:, last] != 0.0, axis=1)) > first + 100
