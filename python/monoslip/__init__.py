@@ -5,21 +5,22 @@ All quantities are SI: N, m, kg, s, rad; connection stiffness is per unit length
 N/m^2.
 """
 from .section import CompositeSection, LayerProperties, Material, StudLine
-from .beam import BeamResponse, Connection, Modes, TrackBeam
+from .beam import BeamResponse, Connection, Modes, Studs, TrackBeam
 from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
 from .irregularity import Irregularity, ProfileGrid
 from .simulate import Result, Scenario, simulate
 from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
 from .regions import SlipRegions, slip_regions
-from . import indices
+from . import fatigue, indices
+from .fatigue import FatigueCheck, SNCurve
 from .verification import verify
 from ._blas import one_thread as one_blas_thread
 from ._core import EigenproblemError, RunawayError, SingularMatrixError
 
-__all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection",
+__all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection", "Studs",
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
-           "slip_regions", "indices", "one_blas_thread", "verify",
+           "slip_regions", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread", "verify",
            "SingularMatrixError", "EigenproblemError", "RunawayError"]
 __version__ = "0.1.0"

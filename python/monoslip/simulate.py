@@ -22,10 +22,12 @@ from . import _core
 from ._blas import one_thread
 from . import _validate as check
 from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
+_validate_instance = check.instance
 RUNNING, GUIDE, STABILIZING = 0, 1, 2
 
 
@@ -93,6 +95,11 @@ class Scenario:
     park : bool
         The train stands still (speed 0) for ``tail`` seconds.  ``speed`` is ignored.  By
         default (``approach`` None) the first car stands centred on the first span.
+    fatigue : FatigueCheck or None
+        Settings of the fatigue check in ``Result.summary()`` and ``Result.fatigue()``
+        (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
+        The run records the fatigue channels (connector force, steel N and M at every
+        element end) when this is given or the connection has a stud layout.
 
     Notes
     -----
@@ -125,9 +132,16 @@ class Scenario:
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
+    fatigue: FatigueCheck | None = None
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
+        check.instance("Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck",
+                       optional=True)
+        if self.fatigue is not None and self.fatigue.response == "quasi-static" \
+                and not self.reference:
+            raise ValueError("Scenario.fatigue: response='quasi-static' needs "
+                             "Scenario.reference = True")
         if self.train is None:
             self.train = Train.hitachi_large(cars=4, load="AW2")
         check.instance("Scenario.train", self.train, Train, "a Train")
@@ -514,8 +528,34 @@ def error_vs_exact(res: "Result", exact: "Result") -> dict:
     return out
 
 
+def _fatigue_probes(sc: Scenario) -> tuple[list, dict | None]:
+    """The fatigue channels' probes and inputs (none unless the connection has a stud
+    layout or the scenario a FatigueCheck)."""
+    if sc.beam.connection.studs is None and sc.fatigue is None:
+        return [], None
+    from .fatigue import along_probes
+
+    return along_probes(sc.beam, lambda b, z, sp: _station_rows(b, z, sp), SRC_DISP)
+
+
+def _attach_fatigue(res: "Result", sc: Scenario) -> None:
+    """Stack the fatigue channels and keep what Result.fatigue needs in the meta data."""
+    _, inputs = _fatigue_probes(sc)
+    if inputs is None:
+        return
+    from dataclasses import asdict
+    from .fatigue import collect_along
+
+    n = len(inputs["stations_m"])
+    collect_along(res.channels, n, inputs["lines"])
+    collect_along(res.reference, n, inputs["lines"])
+    res.meta["fatigue_inputs"] = inputs
+    res.meta["fatigue"] = asdict(sc.fatigue if sc.fatigue is not None else FatigueCheck())
+
+
 def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: bool,
                     moving_forces) -> "Result":
+    _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
@@ -599,7 +639,7 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
 
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     beam = sc.beam
-    beam_probes = _beam_probes(beam, sc.stations)
+    beam_probes = _beam_probes(beam, sc.stations) + _fatigue_probes(sc)[0]
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
@@ -773,6 +813,8 @@ class Result:
                     comfort = {}
                 for k, v in comfort.items():
                     s[f"{car}.{k}"] = float(v)
+        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
+            s.update(self.fatigue().summary())
         if "tyres.force" in self.channels:
             f = self.channels["tyres.force"]
             kind = self.events["tyre_kind"]
@@ -794,6 +836,43 @@ class Result:
             s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
             s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
         return s
+
+    def fatigue(self, check: FatigueCheck | None = None, studs=None):
+        """Fatigue of the studs and of the steel flanges at every element end of the beam,
+        for this train at the check's traffic (EN 1994-2 6.8, EN 1993-1-9).
+
+        Parameters
+        ----------
+        check : FatigueCheck or None
+            Traffic (trains per day, years), detail categories, partial factors and the
+            response counted; None: the scenario's ``fatigue`` (or the defaults).
+        studs : Studs or None
+            Stud layout when the run's connection has none (a plain
+            ``Connection(stiffness)``).
+
+        Returns
+        -------
+        FatigueResult
+            Per-station damage, life [years], damage-equivalent ranges at 2e6 cycles [Pa]
+            and the governing station of each detail (``.summary()`` for the scalars,
+            ``.plot()`` for the damage along the beam).
+
+        Raises
+        ------
+        ValueError
+            The run has no fatigue channels, or the stud geometry is unknown.
+        """
+        from . import fatigue as fat
+
+        if check is None:
+            saved = self.meta.get("fatigue")
+            check = fat.FatigueCheck(**saved) if saved else fat.FatigueCheck()
+        _validate_instance("check", check, fat.FatigueCheck, "a FatigueCheck")
+        key = (repr(check), repr(studs))
+        cache = self.__dict__.setdefault("_fatigue_cache", {})
+        if key not in cache:
+            cache[key] = fat.traffic([(self, check.trains_per_day)], check.years, check, studs)
+        return cache[key]
 
     # -- persistence -----------------------------------------------------------------------
     def save(self, path) -> Path:

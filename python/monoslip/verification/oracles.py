@@ -588,3 +588,90 @@ def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A,
     acc = (MFv[:, None] - MCv @ du - MKv @ u + MA @ f.T).T
     v_mid = (s * np.sin(kn * L / 2)) @ q
     return v_mid, acc, f
+
+
+# =============================================================================================
+# fatigue oracles
+#
+# The connector force of Newmark's partial interaction under a point load anywhere on a simply
+# supported span (its influence line), and the fatigue numbers worked by hand from a list of
+# ranges: the Eurocode curves written out (no monoslip.fatigue code), the ASTM E1049-85
+# worked example.
+# =============================================================================================
+
+#: ASTM E1049-85 (2011) Fig. 6 / section 5.4.4 worked example: the history and its rainflow
+#: count {range: cycles} (half cycles included)
+ASTM_E1049_HISTORY = (-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0)
+ASTM_E1049_COUNTS = {3.0: 0.5, 4.0: 1.5, 6.0: 0.5, 8.0: 1.0, 9.0: 0.5}
+
+
+def newmark_point_load(sec, k: float, L: float, a: float, P: float, z):
+    """Simply supported span under a downward point load P at z = a (Newmark, derivation in
+    :func:`newmark_constants`): N'' - alpha^2 N = -c M with N(0) = N(L) = 0 gives
+    N = (c / alpha^2) [M - P g], g the Green's function of d^2/dz^2 - alpha^2,
+    g(z) = sinh(alpha z<) sinh(alpha (L - z>)) / (alpha sinh(alpha L)); the connector force
+    per length is q = k s = N'.
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Layer data (see :func:`newmark_constants`).
+    k : float
+        Connection stiffness [N/m^2], > 0.
+    L : float
+        Span [m].
+    a : float
+        Load position [m], 0 <= a <= L.
+    P : float
+        Downward magnitude of the load [N].
+    z : array_like
+        Stations [m], 0 <= z <= L.
+
+    Returns
+    -------
+    q : ndarray
+        Connector force per length, all lines [N/m] (positive where the slip is, at the
+        left support).
+    N : ndarray
+        Tension in the steel [N].
+    curvature : ndarray
+        v'' = (M - h N) / EI0 [1/m] (sagging positive).
+    """
+    _, ei0, _, h, al, c = newmark_constants(sec, k)
+    z = np.asarray(z, dtype=float)
+    left = z <= a
+    M = np.where(left, P * (L - a) * z / L, P * a * (L - z) / L)
+    dM = np.where(left, P * (L - a) / L, -P * a / L)
+
+    def ratio(x, y, plus):  # {sinh|cosh}(al x) sinh(al y) / sinh(al L), x + y <= L
+        ex = 1 + np.exp(-2 * al * x) if plus else 1 - np.exp(-2 * al * x)
+        return (np.exp(al * (x + y - L)) * ex * (1 - np.exp(-2 * al * y))
+                / (2 * (1 - np.exp(-2 * al * L))))
+
+    zl, zr = np.minimum(z, a), np.maximum(z, a)  # z< and z> of the Green's function
+    g = ratio(zl, L - zr, False) / al
+    dg = np.where(left, ratio(z, L - a, True), -ratio(L - z, a, True))
+    N = c / al ** 2 * (M - P * g)
+    q = c / al ** 2 * (dM - P * dg)
+    return q, N, (M - h * N) / ei0
+
+
+def miner_by_hand(ranges, counts, delta_c: float, m1: float, knee: bool, m2: float = 5.0,
+                  gamma_Ff: float = 1.0, gamma_Mf: float = 1.0) -> float:
+    """Miner's sum of EN 1993-1-9 7.1 (knee) or EN 1994-2 6.8.3 (no knee), written out:
+    N = 2e6 (dc/r)^m1 above dD = (2/5)^(1/3) dc, N = 5e6 (dD/r)^5 down to
+    dL = (5/100)^(1/5) dD, no damage below; r = gamma_Ff * range, the curve over gamma_Mf.
+    Ranges and delta_c in one unit (e.g. Pa)."""
+    dc = delta_c / gamma_Mf
+    dD = dc * 0.4 ** (1.0 / 3.0)
+    dL = dD * 0.05 ** 0.2
+    total = 0.0
+    for r, n in zip(ranges, counts):
+        r = gamma_Ff * abs(r)
+        if r == 0.0:
+            continue
+        if not knee or r >= dD:
+            total += n / (2e6 * (dc / r) ** m1)
+        elif r >= dL:
+            total += n / (5e6 * (dD / r) ** m2)
+    return total
