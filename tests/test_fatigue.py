@@ -206,11 +206,13 @@ def test_moving_force_ranges_follow_the_influence_line():
         tau = 0.5 * 0.30 / 2 / (np.pi * 0.011 ** 2)  # per line, per stud, per area
         # the history 0 -> hi -> lo -> 0 is three half cycles (ASTM)
         rng = tau * (hi - lo)
-        assert f["studs"].max_range[j] == pytest.approx(rng, rel=3e-3)
+        # measured <= 2.6e-7: the connector force at element ends is close to exact; the
+        # 1 cm load steps and the 1 mm oracle grid sample the peak
+        assert f["studs"].max_range[j] == pytest.approx(rng, rel=1e-5)
         hand = 0.5 * (curve.damage([tau * hi], [1.0]) + curve.damage([rng], [1.0])
                       + curve.damage([tau * -lo], [1.0]))
-        # the range carries the element's ~1e-3 error; m = 8 makes it ~1e-2 on the damage
-        assert f["studs"].damage_per_passage[j] == pytest.approx(hand, rel=2.5e-2)
+        # m = 8 turns the range error into 8 times as much on the damage
+        assert f["studs"].damage_per_passage[j] == pytest.approx(hand, rel=1e-4)
         assert f["studs"].damage[j] == pytest.approx(
             f["studs"].damage_per_passage[j] * 100 * 365 * 50, rel=1e-12)
     s = res.summary()

@@ -33,6 +33,8 @@ FAMILIES: dict[str, str] = {
     "modal_vs_exact": "modal superposition against the exact (full) solution",
     "comfort": "ISO 2631-1 frequency weightings and Sperling's index",
     "irregularity": "irregularity statistics against the ISO 8608 PSD",
+    "fatigue": "rainflow (ASTM E1049-85), Eurocode S-N damage by hand, stud force from "
+               "Newmark's influence line",
 }
 
 
