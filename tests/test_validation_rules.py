@@ -19,8 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 # public names that are results, not inputs: built by the package, not by a user's values
 # (the exception classes are raised by the package, never called with a user's values)
 OUTPUTS = {"BeamResponse", "Modes", "TyreTable", "ProfileGrid", "SweepResult", "SlipRegions",
-           "Result", "one_blas_thread", "indices", "SingularMatrixError", "EigenproblemError",
-           "RunawayError"}
+           "Result", "one_blas_thread", "indices", "fatigue", "SingularMatrixError",
+           "EigenproblemError", "RunawayError"}
 
 
 def _case_id(rule) -> str:

@@ -72,6 +72,14 @@ def _result() -> Result:
     return Result(t, {"beam.midspan.v": np.zeros(5)}, {}, {}, {"dt": 1e-3})
 
 
+@functools.lru_cache(maxsize=None)
+def _studs_result() -> Result:
+    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4,
+                        connection=ms.Connection.reference_studs())
+    return ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
+                       moving_forces=[(0.0, -1e5)])
+
+
 def _columns() -> dict:
     k = np.logspace(6, 10, 6)
     return {"connection_stiffness": k, "m": 1.0 + 1.0 / k}
@@ -108,6 +116,15 @@ TARGETS: dict[str, Callable] = {
                               lambda: _fields(ms.CompositeSection.reference())),
     "CompositeSection.box": _call(ms.CompositeSection.box),
     "Connection": _call(ms.Connection),
+    "Connection.from_studs": _call(ms.Connection.from_studs,
+                                   lambda: dict(diameter=0.022, spacing=0.3)),
+    "Studs": _call(ms.Studs, lambda: dict(diameter=0.022, spacing=0.3)),
+    "FatigueCheck": _call(ms.FatigueCheck),
+    "SNCurve": _call(ms.SNCurve, lambda: dict(delta_c=80e6)),
+    "SNCurve.studs": _call(ms.SNCurve.studs),
+    "SNCurve.steel": _call(ms.SNCurve.steel, lambda: dict(detail_category=80e6)),
+    "fatigue.traffic": _call(ms.fatigue.traffic, lambda: dict(mix=[(_studs_result(), 10.0)])),
+    "Result.fatigue": _call(lambda **kw: _studs_result().fatigue(**kw)),
     "TrackBeam": _call(ms.TrackBeam, lambda: dict(spans=(10.0,), elements_per_span=4)),
     "TrackBeam.static": _call(lambda **kw: small_beam().static(**kw)),
     "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
@@ -179,6 +196,10 @@ SIGNATURES: dict[str, Callable] = {
     "Material": ms.Material, "LayerProperties": ms.LayerProperties, "StudLine": ms.StudLine,
     "CompositeSection": ms.CompositeSection, "CompositeSection.box": ms.CompositeSection.box,
     "Connection": ms.Connection, "TrackBeam": ms.TrackBeam,
+    "Connection.from_studs": ms.Connection.from_studs, "Studs": ms.Studs,
+    "FatigueCheck": ms.FatigueCheck, "SNCurve": ms.SNCurve, "SNCurve.studs": ms.SNCurve.studs,
+    "SNCurve.steel": ms.SNCurve.steel, "fatigue.traffic": ms.fatigue.traffic,
+    "Result.fatigue": Result.fatigue,
     "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
     "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
     "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
@@ -253,9 +274,56 @@ def _rows() -> list[Rule]:
     # -- beam ------------------------------------------------------------------------------
     add("Connection", "stiffness", "N/m^2", NONNEG, V, -1.0, NAN)
     add("Connection", "lines", "-", "1 or 2", V, 3)
+    add("Connection", "studs", "-", "None or a Studs", T, 0.022)
+    add("Connection", "studs", "-", "a Studs giving this stiffness and lines", V,
+        ms.Studs(diameter=0.022, spacing=0.2), match="from_studs")
+    studs_rules = (("diameter", "m", "finite, in [0.010, 0.030]", V, 0.05, 0.0),
+                   ("spacing", "m", POS, V, 0.0, -0.2),
+                   ("per_row", "-", "integer in [1, 10]", V, 0, 11),
+                   ("lines", "-", "1 or 2", V, 3),
+                   ("stud_stiffness", "N/m", POS, V, 0.0),
+                   ("fu", "Pa", "finite, in [3e8, 6e8]", V, 450.0, 1e9))
+    for target in ("Studs", "Connection.from_studs"):
+        for p, u, rule, exc, *bads in studs_rules:
+            add(target, p, u, rule, exc, *bads)
+    add("Studs", "per_row", "-", "integer in [1, 10]", T, 2.0)
+    add("Connection.from_studs", "stud_stiffness", "N/m", "None or finite > 0", T, "1e8")
+    # -- fatigue ---------------------------------------------------------------------------
+    add("FatigueCheck", "trains_per_day", "1/day", POS, V, 0.0)
+    add("FatigueCheck", "years", "years", POS, V, -1.0)
+    for p in ("bottom_flange_category", "top_flange_category"):
+        add("FatigueCheck", p, "Pa", "finite, in [3.6e7, 1.6e8]", V, 80.0, 200e6)
+    add("FatigueCheck", "stud_category", "Pa", POS, V, 0.0)
+    for p in ("gamma_Ff", "gamma_Mf", "gamma_Mf_s"):
+        add("FatigueCheck", p, "-", "finite, in [1, 2]", V, 0.9, 2.5)
+    add("FatigueCheck", "response", "-", "'dynamic' or 'quasi-static'", V, "static")
+    add("FatigueCheck", "y_bottom", "m", FIN, V, NAN)
+    add("FatigueCheck", "y_top", "m", "None or finite", V, INF)
+    add("SNCurve", "delta_c", "Pa", POS, V, 0.0)
+    add("SNCurve", "m1", "-", POS, V, -3.0)
+    add("SNCurve", "m2", "-", POS, V, 0.0)
+    add("SNCurve", "knee", "-", "a bool", T, "yes")
+    add("SNCurve", "gamma_Ff", "-", "finite, in [1, 2]", V, 0.5)
+    add("SNCurve", "gamma_Mf", "-", "finite, in [1, 2]", V, NAN)
+    add("SNCurve.studs", "delta_c", "Pa", POS, V, -90e6)
+    add("SNCurve.studs", "gamma_Ff", "-", "finite, in [1, 2]", V, 3.0)
+    add("SNCurve.studs", "gamma_Mf_s", "-", "finite, in [1, 2]", V, 0.0)
+    add("SNCurve.steel", "detail_category", "Pa", "finite, in [3.6e7, 1.6e8]", V, 80.0)
+    add("SNCurve.steel", "gamma_Ff", "-", "finite, in [1, 2]", V, 0.99)
+    add("SNCurve.steel", "gamma_Mf", "-", "finite, in [1, 2]", V, INF)
+    add("fatigue.traffic", "mix", "-", "non-empty sequence of (Result, trains/day > 0)", V,
+        [], [(None,)])
+    add("fatigue.traffic", "mix", "1/day", "trains per day > 0", V,
+        [(_studs_result(), 0.0)], match="trains per day")
+    add("fatigue.traffic", "years", "years", POS, V, 0.0)
+    add("fatigue.traffic", "check_", "-", "None or a FatigueCheck", T, "x")
+    add("fatigue.traffic", "studs", "-", "None or a Studs", T, 0.3)
+    add("Result.fatigue", "check", "-", "None or a FatigueCheck", T, {"years": 50})
+    add("Result.fatigue", "studs", "-", "None or a Studs", T, "22 mm")
     add("TrackBeam", "spans", "m", "non-empty 1-D, finite, > 0", V, [], [10.0, -1.0], [[10.0]])
     add("TrackBeam", "section", "-", "a CompositeSection", T, "box")
     add("TrackBeam", "connection", "-", "a Connection", T, 1e9)
+    add("Scenario", "fatigue", "-", "None or a FatigueCheck", T, "EN 1993-1-9")
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", V, 0, 2001)
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", T, 4.0)
     add("TrackBeam", "damping_ratio", "-", "finite, in [0, 1)", V, 1.0, -0.01)

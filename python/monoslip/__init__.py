@@ -21,6 +21,7 @@ __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Conne
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
-           "slip_regions", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread", "verify",
+           "slip_regions", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread",
+           "verify",
            "SingularMatrixError", "EigenproblemError", "RunawayError"]
 __version__ = "0.1.0"

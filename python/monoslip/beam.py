@@ -103,8 +103,18 @@ class Studs:
         return 0.8 * min(self.fu, 500e6) * self.area
 
     def spacing_for(self, stiffness: float) -> float:
-        """Row spacing [m] that gives ``stiffness`` [N/m^2] (> 0) with this stud, per_row
-        and lines."""
+        """Row spacing that gives a connection stiffness with this stud, per_row and lines.
+
+        Parameters
+        ----------
+        stiffness : float
+            Connection stiffness per unit length, all lines [N/m^2], > 0.
+
+        Returns
+        -------
+        float
+            lines * per_row * k_sc / stiffness [m].
+        """
         k = check.positive("stiffness", stiffness, "N/m^2")
         return self.lines * self.per_row * self.stud_stiffness / k
 

@@ -32,6 +32,10 @@ N_L = 1.0e8
 #: days per year of the traffic [-]
 DAYS_PER_YEAR = 365.0
 DETAILS = ("studs", "bottom_flange", "top_flange")
+
+__all__ = ["turning_points", "rainflow_cycles", "SNCurve", "FatigueCheck",
+           "stud_shear_stress", "steel_fibre_stress", "traffic", "FatigueResult",
+           "DetailFatigue"]
 _RESPONSES = ("dynamic", "quasi-static")
 
 
@@ -145,8 +149,8 @@ class SNCurve:
         -------
         SNCurve
         """
-        return cls(delta_c=delta_c, m1=8.0, m2=8.0, knee=False, gamma_Ff=gamma_Ff,
-                   gamma_Mf=gamma_Mf_s)
+        g = check.real("gamma_Mf_s", gamma_Mf_s, "-", low=1.0, high=2.0)
+        return cls(delta_c=delta_c, m1=8.0, m2=8.0, knee=False, gamma_Ff=gamma_Ff, gamma_Mf=g)
 
     @classmethod
     def steel(cls, detail_category: float, gamma_Ff: float = 1.0,
@@ -484,9 +488,10 @@ def passage_damage(result, check_: FatigueCheck | None = None, studs=None) -> di
 
 @dataclass
 class DetailFatigue:
-    """Fatigue of one detail along the beam under a traffic.
+    """Fatigue of one detail along the beam under a traffic (an output of
+    :func:`traffic`).
 
-    Attributes
+    Parameters
     ----------
     curve : SNCurve
         The S-N curve used.
@@ -517,9 +522,10 @@ class DetailFatigue:
 
 @dataclass
 class FatigueResult:
-    """Fatigue of studs and flanges at every station along the beam.
+    """Fatigue of studs and flanges at every station along the beam (an output of
+    :func:`traffic` and ``Result.fatigue``).
 
-    Attributes
+    Parameters
     ----------
     z : ndarray
         Stations [m] (every element end of every span).
@@ -610,6 +616,7 @@ def traffic(mix: Sequence, years: float = 100.0, check_: FatigueCheck | None = N
     if not isinstance(mix, (list, tuple)) or not mix:
         raise ValueError("mix must be a non-empty sequence of (Result, trains per day "
                          "[1/day]) pairs")
+    check.instance("check_", check_, FatigueCheck, "a FatigueCheck", optional=True)
     fc = FatigueCheck() if check_ is None else check_
     parts = []
     for i, item in enumerate(mix):
