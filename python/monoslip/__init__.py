@@ -16,6 +16,7 @@ from .fatigue import FatigueCheck, SNCurve
 from .verification import verify
 from ._blas import one_thread as one_blas_thread
 from ._core import EigenproblemError, RunawayError, SingularMatrixError
+from ._version import __version__ as __version__
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection", "Studs",
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
@@ -24,4 +25,3 @@ __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Conne
            "slip_regions", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread",
            "verify",
            "SingularMatrixError", "EigenproblemError", "RunawayError"]
-__version__ = "0.1.0"
