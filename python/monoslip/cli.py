@@ -95,9 +95,32 @@ def _run(args) -> int:
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
         fig.savefig(out / f"run_{'beam' if i == 0 else 'vehicle'}.png", dpi=150)
+    written = [out / "run_beam.png", out / "run_vehicle.png"]
+    if "fatigue.studs.damage" in summary:
+        _print_fatigue(res, summary)
+        res.fatigue().plot().savefig(out / "run_fatigue.png", dpi=150)
+        written.append(out / "run_fatigue.png")
     print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
-          f"{out / 'run_beam.png'}, {out / 'run_vehicle.png'}")
+          f"{', '.join(str(w) for w in written)}")
     return 0
+
+
+def _print_fatigue(res, summary: dict) -> None:
+    """The fatigue block of ``monoslip run``: each detail at its governing station."""
+    fc = res.fatigue().check
+    st = res.fatigue().studs
+    print(f"  fatigue: {st.diameter * 1e3:g} mm studs, {st.per_row} per row x {st.lines} "
+          f"line(s) every {st.spacing:.3g} m; {fc.trains_per_day:g} trains/day for "
+          f"{fc.years:g} years = {summary['fatigue.passages']:.4g} passages ({fc.response})")
+    print(f"  {'detail':14s} {'station [m]':>11s} {'D/passage':>11s} {'D design':>10s} "
+          f"{'life [y]':>10s} {'dS_E,2 [MPa]':>13s} {'limit [MPa]':>12s}")
+    for name, d in res.fatigue().details.items():
+        g = f"fatigue.{name}"
+        lim = d.curve.delta_c / (d.curve.gamma_Ff * d.curve.gamma_Mf) / 1e6
+        print(f"  {name:14s} {summary[g + '.station']:11.3g} "
+              f"{summary[g + '.damage_per_passage']:11.4g} {summary[g + '.damage']:10.4g} "
+              f"{summary[g + '.life_years']:10.4g} {summary[g + '.equivalent_range'] / 1e6:13.4g}"
+              f" {lim:12.4g}")
 
 
 def _sweep(args) -> int:
@@ -183,7 +206,12 @@ def sweep_main(args) -> int:
     sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
-    fig = plot_slip_regions(reg)
+    fat = _stud_fatigue(sw)
+    if fat is not None:
+        cols = ["alpha_L"] + metrics + [m for m in FATIGUE_METRICS if m in sw.summary]
+        sw.to_csv(out / "sweep.csv", metrics=cols)
+        sw.to_json(out / "sweep.json", metrics=cols)
+    fig = plot_slip_regions(reg, fatigue=fat)
     fig.savefig(out / "slip_regions.png", dpi=200)
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
     print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
@@ -201,9 +229,51 @@ def sweep_main(args) -> int:
         print(f"  {'overall (max over metrics)':34s} {'':12s} {'not settled':>19s} {'-':>8s}")
         print("  (a response has not settled inside the sweep: extend the stiffness range "
               "or refine it)")
+    if fat is not None:
+        k1, kx = fat["k_damage_1"], fat["k_governs"]
+        print(f"  stud fatigue: design-life damage {fat['studs'][-1]:.3g} at k = "
+              f"{fat['k'][-1]:.3g} ... {fat['studs'][0]:.3g} at k = {fat['k'][0]:.3g} N/m^2; "
+              f"damage 1 at k = " + (f"{k1:.3g}" if math.isfinite(k1) else "-") +
+              " N/m^2; studs govern over the bottom flange below k = "
+              + (f"{kx:.3g}" if math.isfinite(kx) else "-") + " N/m^2")
     print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
           f"{out / 'slip_regions.png'} and the store {out / 'store'}")
     return 0
+
+
+#: the fatigue columns of the slip study's table
+FATIGUE_METRICS = ("fatigue.studs.spacing", "fatigue.studs.damage", "fatigue.studs.max_range",
+                   "fatigue.studs.equivalent_range", "fatigue.studs.station",
+                   "fatigue.bottom_flange.damage", "fatigue.top_flange.damage")
+
+
+def _crossing(k, y, level) -> float:
+    """Largest k where log y crosses log level, going down in k (log-linear between cases);
+    NaN if it does not cross."""
+    with np.errstate(divide="ignore"):
+        d = np.log(np.maximum(y, 1e-300)) - np.log(np.maximum(level, 1e-300))
+    idx = np.nonzero((d[:-1] > 0) != (d[1:] > 0))[0]
+    if idx.size == 0:
+        return math.nan
+    i = idx[-1]
+    t = d[i] / (d[i] - d[i + 1])
+    return float(np.exp(np.log(k[i]) + t * (np.log(k[i + 1]) - np.log(k[i]))))
+
+
+def _stud_fatigue(sw) -> dict | None:
+    """Median stud and bottom-flange design damage per stiffness of a slip study, and the
+    stiffnesses where the stud damage reaches 1 and where it passes the bottom flange's."""
+    if "fatigue.studs.damage" not in sw.summary:
+        return None
+    k_all = np.asarray(sw.params["connection_stiffness"], dtype=float)
+    k = np.unique(k_all[k_all > 0])
+    med = {}
+    for name in ("studs", "bottom_flange"):
+        y = np.asarray(sw.summary[f"fatigue.{name}.damage"], dtype=float)
+        med[name] = np.array([np.nanmedian(y[k_all == kk]) for kk in k])
+    return {"k": k, "studs": med["studs"], "bottom_flange": med["bottom_flange"],
+            "k_damage_1": _crossing(k, med["studs"], np.ones_like(k)),
+            "k_governs": _crossing(k, med["studs"], med["bottom_flange"])}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -50,8 +50,12 @@ def _where(name: str) -> str:
     return ""
 
 
-def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: float = COLUMN_WIDTH):
-    """Responses against connection stiffness (log axis), one panel per metric.
+def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: float = COLUMN_WIDTH,
+                      fatigue: dict | None = None):
+    """Responses against connection stiffness (log axis), one panel per metric, and, with
+    ``fatigue`` ({'k', 'studs', 'bottom_flange', 'k_damage_1', 'k_governs'}: stiffnesses
+    [N/m^2], design-life damages [-] and the stiffnesses where the stud damage reaches 1
+    and passes the bottom flange's), a last panel of stud fatigue over the stiffness.
 
     The fluctuating region (below the overall critical stiffness) is shaded, the smooth
     region left clear; each metric's own critical value is a solid vertical line, the
@@ -60,7 +64,7 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
     shows alpha L = alpha(k) L.
     """
     ms = list(regions.metrics if metrics is None else metrics)
-    n = len(ms)
+    n = len(ms) + (fatigue is not None)
     fig, axes = plt.subplots(n, 1, figsize=(width, 0.6 + 1.35 * n), sharex=True,
                              squeeze=False, constrained_layout=True)
     k = regions.stiffness
@@ -107,6 +111,8 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
             sec.set_xscale("log")
             sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
             sec.tick_params(labelsize=7)
+    if fatigue is not None:
+        _fatigue_panel(axes[-1, 0], fatigue, kc_all)
     axes[-1, 0].set_xlabel("connection stiffness k [N/m$^2$]", fontsize=7)
     title = "Slip regions"
     if math.isfinite(kc_all):
@@ -114,6 +120,31 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
                   f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}")
     fig.suptitle(title, fontsize=8)
     return fig
+
+
+def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
+    """Design-life damage of the studs and of the bottom flange over the stiffness."""
+    k = fat["k"]
+    ax.loglog(k, fat["studs"], "o-", color="C2", ms=2.2, lw=0.9, label="studs")
+    ax.loglog(k, fat["bottom_flange"], "s-", color="C1", ms=2.0, lw=0.9,
+              label="bottom flange")
+    ax.axhline(1.0, color="k", lw=0.7, ls=":")
+    if math.isfinite(kc_all):
+        ax.axvspan(k.min(), kc_all, color="C3", alpha=0.08, lw=0)
+        ax.axvline(kc_all, color="k", ls="--", lw=0.8)
+    notes = []
+    if math.isfinite(fat["k_governs"]):
+        ax.axvline(fat["k_governs"], color="C2", lw=1.0)
+        notes.append(f"studs govern below {fat['k_governs']:.2g} N/m$^2$")
+    if math.isfinite(fat["k_damage_1"]):
+        notes.append(f"stud D = 1 at {fat['k_damage_1']:.2g} N/m$^2$")
+    ax.text(0.02, 0.04, "; ".join(notes) or "studs never govern in the sweep",
+            transform=ax.transAxes, fontsize=6, ha="left", va="bottom",
+            bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0))
+    ax.set_ylabel("fatigue damage\nover design life [-]", fontsize=7)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3, lw=0.4, which="both")
+    ax.legend(fontsize=5.5, loc="upper right", frameon=False)
 
 
 def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",

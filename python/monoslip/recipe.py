@@ -12,7 +12,7 @@ import numpy as np
 from . import _core
 from . import _validate as check
 from ._identity import canonical, content_hash, plain
-from .beam import Connection, TrackBeam
+from .beam import Connection, Studs, TrackBeam
 from .irregularity import Irregularity
 from .simulate import Scenario, default_stations, simulate
 from .vehicle import Car, Train
@@ -86,6 +86,13 @@ class ScenarioSpec:
         Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned', modes kept
         [-] or cut-off [Hz], static correction, partitioned tolerance [-] and iterations,
         'newmark' | 'generalized-alpha', spectral radius [-], parked train.
+    studs : Studs or None
+        The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
+        its row spacing is the one that gives ``connection_stiffness``
+        (``Studs.spacing_for``), so a stiffness sweep varies the studs per metre of a fixed
+        stud.  None: a plain connection (no fatigue of the studs).
+    fatigue : FatigueCheck or None
+        Settings of the fatigue check (``Scenario.fatigue``).
     """
 
     spans: tuple = (30.0,)
@@ -129,6 +136,8 @@ class ScenarioSpec:
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
+    studs: Any = None
+    fatigue: Any = None
 
     def __post_init__(self):
         # numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key
@@ -172,8 +181,7 @@ class ScenarioSpec:
     def build(self):
         """The :class:`~monoslip.simulate.Scenario` of this recipe."""
         beam = TrackBeam(spans=list(self.spans), section=self.section,
-                         connection=Connection(float(self.connection_stiffness),
-                                               int(self.connection_lines)),
+                         connection=self._connection(),
                          elements_per_span=int(self.elements_per_span),
                          damping_ratio=float(self.damping_ratio),
                          damping_frequency=float(self.damping_frequency),
@@ -199,7 +207,20 @@ class ScenarioSpec:
                         modal_cutoff=self.modal_cutoff,
                         static_correction=bool(self.static_correction), tol=float(self.tol),
                         max_iter=int(self.max_iter), integrator=self.integrator,
-                        rho_inf=float(self.rho_inf), park=bool(self.park))
+                        rho_inf=float(self.rho_inf), park=bool(self.park),
+                        fatigue=self.fatigue)
+
+    def _connection(self) -> Connection:
+        """The connection: from the stud type at the spacing that gives the stiffness."""
+        k, lines = float(self.connection_stiffness), int(self.connection_lines)
+        if self.studs is None or k == 0.0:
+            return Connection(k, lines)
+        check.instance("ScenarioSpec.studs", self.studs, Studs, "a Studs")
+        if self.studs.lines != lines:
+            raise ValueError(f"ScenarioSpec.studs: {self.studs.lines} stud line(s) but "
+                             f"connection_lines = {lines}")
+        st = dataclasses.replace(self.studs, spacing=self.studs.spacing_for(k))
+        return Connection(k, lines, studs=st)
 
     def run(self) -> dict:
         """Build, simulate and return ``Result.summary()``."""
@@ -268,7 +289,8 @@ class ScenarioSpec:
                         moving_forces=moving_forces, method=sc.method, n_modes=sc.n_modes,
                         modal_cutoff=sc.modal_cutoff, static_correction=sc.static_correction,
                         tol=sc.tol, max_iter=sc.max_iter, integrator=sc.integrator,
-                        rho_inf=sc.rho_inf, park=sc.park)
+                        rho_inf=sc.rho_inf, park=sc.park, studs=b.connection.studs,
+                        fatigue=sc.fatigue)
         if sc.stations != default_stations(b):
             kw["stations"] = tuple(sorted(sc.stations.items()))
         tr = sc.train

@@ -1,6 +1,6 @@
 """Scenario files (TOML): sections ``[beam]``, ``[train]``, ``[run]``, ``[irregularity]``,
-``[sweep]``.  Every key has a unit and a default (the embedded default scenario, DESIGN 5);
-an unknown section or key, or an out-of-range value, is an error that names the key.
+``[fatigue]``, ``[sweep]``.  Every key has a unit and a default (the embedded default
+scenario, DESIGN 5); an unknown section or key, or an out-of-range value, is an error that names the key.
 
 The table :data:`KEYS` is the reference (``docs/scenario_file.md`` is generated from it).
 """
@@ -84,6 +84,27 @@ KEYS = {
         "wavelengths": Key("wavelengths", "m", [0.5, 80.0], "band (shortest, longest), > 0"),
         "n_harmonics": Key("n_harmonics", "-", 2048, "harmonics per profile, >= 1"),
     },
+    "fatigue": {
+        "stud_diameter": Key("", "m", None, "stud shank diameter, [0.010, 0.030]; gives the "
+                             "connection a stud layout (fatigue is then checked)"),
+        "stud_spacing": Key("", "m", None, "row spacing, > 0; sets the connection stiffness "
+                            "(instead of [beam] connection_stiffness)"),
+        "studs_per_row": Key("", "-", 2, "studs per row in each line, 1..10"),
+        "stud_stiffness": Key("", "N/m", 1e8, "slip modulus of one stud, > 0 (EN 1994-1-1 "
+                              "A.3(4))"),
+        "stud_fu": Key("", "Pa", 450e6, "stud steel ultimate strength, [300e6, 600e6]"),
+        "trains_per_day": Key("", "1/day", 360.0, "passages per day, > 0"),
+        "years": Key("", "years", 100.0, "design life, > 0"),
+        "bottom_flange_category": Key("", "Pa", 80e6, "EN 1993-1-9 detail category of the "
+                                      "bottom flange, [36e6, 160e6]"),
+        "top_flange_category": Key("", "Pa", 80e6, "detail category of the top flange (stud "
+                                   "welds), [36e6, 160e6]"),
+        "stud_category": Key("", "Pa", 90e6, "stud reference strength dtau_c, > 0"),
+        "gamma_Ff": Key("", "-", 1.0, "partial factor on fatigue loads, [1, 2]"),
+        "gamma_Mf": Key("", "-", 1.35, "partial factor on steel details, [1, 2]"),
+        "gamma_Mf_s": Key("", "-", 1.0, "partial factor on studs, [1, 2]"),
+        "response": Key("", "-", "dynamic", "'dynamic' or 'quasi-static' histories"),
+    },
     "sweep": {
         "stiffness_min": Key("", "N/m^2", 1e5, "smallest connection stiffness, > 0"),
         "stiffness_max": Key("", "N/m^2", 1e11, "largest connection stiffness, > min"),
@@ -126,6 +147,7 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     """Scenario from the parsed TOML tables ``data``."""
     values: dict = {}
     sweep: dict = {}
+    fat: dict = {}
     for section, table in data.items():
         if section not in KEYS:
             raise ValueError(f"{source}: unknown section [{section}] (allowed: "
@@ -140,6 +162,8 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
             _type_check(section, key, value, k.default)
             if section == "sweep":
                 sweep[key] = value
+            elif section == "fatigue":
+                fat[key] = value
             elif section == "train" and key == "preset":
                 if value != "hitachi_large":
                     raise ValueError(f"[train] preset = {value!r}: only 'hitachi_large'")
@@ -152,6 +176,7 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
             else:
                 values[k.field] = value
     try:
+        values.update(_fatigue_values(fat, values))
         spec = ScenarioSpec(**values)
     except (TypeError, ValueError) as exc:
         msg = str(exc).removeprefix("ScenarioSpec.")
@@ -181,6 +206,43 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     if not metrics or not all(isinstance(m, str) for m in metrics):
         raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
     return ScenarioFile(spec=spec, stiffness=stiff, metrics=metrics, tol=tol, source=source)
+
+
+_STUD_KEYS = {"stud_diameter": "diameter", "stud_spacing": "spacing",
+              "studs_per_row": "per_row", "stud_stiffness": "stud_stiffness", "stud_fu": "fu"}
+
+
+def _fatigue_values(fat: dict, values: dict) -> dict:
+    """ScenarioSpec fields of the [fatigue] table: studs (and the stiffness they give) and a
+    FatigueCheck."""
+    from .beam import Studs
+    from .fatigue import FatigueCheck
+
+    out: dict = {}
+    studs = {_STUD_KEYS[k]: v for k, v in fat.items() if k in _STUD_KEYS}
+    if studs:
+        if "diameter" not in studs:
+            raise ValueError("[fatigue]: the stud keys need stud_diameter [m]")
+        if "spacing" in studs and "connection_stiffness" in values:
+            raise ValueError("[fatigue] stud_spacing and [beam] connection_stiffness both set "
+                             "the connection stiffness: give one")
+        lines = int(values.get("connection_lines", 2))
+        try:
+            st = Studs(**{"spacing": 1.0, **studs}, lines=lines)
+        except (TypeError, ValueError) as exc:
+            name = str(exc).split(" ")[0].removeprefix("Studs.")
+            key = next((k for k, f in _STUD_KEYS.items() if f == name), name)
+            raise ValueError(f"[fatigue] {key}: {exc}") from None
+        if "spacing" in studs:
+            out["connection_stiffness"] = st.stiffness
+        out["studs"] = st
+    rest = {k: v for k, v in fat.items() if k not in _STUD_KEYS}
+    if rest:
+        try:
+            out["fatigue"] = FatigueCheck(**rest)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"[fatigue] {str(exc).removeprefix('FatigueCheck.')}") from None
+    return out
 
 
 def load(path) -> ScenarioFile:
