@@ -231,18 +231,21 @@ def sweep_main(args) -> int:
               "or refine it)")
     if fat is not None:
         k1, kx = fat["k_damage_1"], fat["k_governs"]
-        print(f"  stud fatigue: design-life damage {fat['studs'][-1]:.3g} at k = "
-              f"{fat['k'][-1]:.3g} ... {fat['studs'][0]:.3g} at k = {fat['k'][0]:.3g} N/m^2; "
-              f"damage 1 at k = " + (f"{k1:.3g}" if math.isfinite(k1) else "-") +
-              " N/m^2; studs govern over the bottom flange below k = "
-              + (f"{kx:.3g}" if math.isfinite(kx) else "-") + " N/m^2")
+        b = fat["buildable"]
+        print(f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
+              f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
+              f" N/m^2; damage 1 at k = " + (f"{k1:.3g}" if math.isfinite(k1) else "-")
+              + " N/m^2; studs govern over the bottom flange below k = "
+              + (f"{kx:.3g}" if math.isfinite(kx) else "-") + " N/m^2; rows 5d..0.8 m apart: "
+              + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep"))
     print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
           f"{out / 'slip_regions.png'} and the store {out / 'store'}")
     return 0
 
 
 #: the fatigue columns of the slip study's table
-FATIGUE_METRICS = ("fatigue.studs.spacing", "fatigue.studs.damage", "fatigue.studs.max_range",
+FATIGUE_METRICS = ("fatigue.studs.spacing", "fatigue.studs.diameter", "fatigue.studs.damage",
+                   "fatigue.studs.max_range",
                    "fatigue.studs.equivalent_range", "fatigue.studs.station",
                    "fatigue.bottom_flange.damage", "fatigue.top_flange.damage")
 
@@ -271,7 +274,14 @@ def _stud_fatigue(sw) -> dict | None:
     for name in ("studs", "bottom_flange"):
         y = np.asarray(sw.summary[f"fatigue.{name}.damage"], dtype=float)
         med[name] = np.array([np.nanmedian(y[k_all == kk]) for kk in k])
+    # the layouts EN 1994-1-1 allows: rows 5 d (6.6.5.7(4)) to 800 mm (6.6.5.5(3)) apart
+    spacing = np.array([np.nanmedian(np.asarray(sw.summary["fatigue.studs.spacing"])[
+        k_all == kk]) for kk in k])
+    d = float(np.nanmedian(sw.summary["fatigue.studs.diameter"]))
+    ok = (spacing >= 5 * d) & (spacing <= 0.8)
+    buildable = (float(k[ok].min()), float(k[ok].max())) if np.any(ok) else None
     return {"k": k, "studs": med["studs"], "bottom_flange": med["bottom_flange"],
+            "buildable": buildable, "diameter": d,
             "k_damage_1": _crossing(k, med["studs"], np.ones_like(k)),
             "k_governs": _crossing(k, med["studs"], med["bottom_flange"])}
 

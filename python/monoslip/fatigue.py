@@ -561,10 +561,11 @@ class FatigueResult:
         """Scalars at each detail's governing station: '<prefix>.<detail>.damage' (design
         life) [-], '.damage_per_passage' [-], '.life_years' [years], '.equivalent_range'
         [Pa], '.max_range' [Pa], '.station' [m]; '<prefix>.passages' [-],
-        '<prefix>.studs.spacing' [m], '<prefix>.studs.peak_force_ratio' (largest force on a
+        '<prefix>.studs.spacing' and '.diameter' [m], '<prefix>.studs.peak_force_ratio' (largest force on a
         stud over 0.8 fu pi d^2/4 [-])."""
         s = {f"{prefix}.passages": float(self.passages),
              f"{prefix}.studs.spacing": float(self.studs.spacing),
+             f"{prefix}.studs.diameter": float(self.studs.diameter),
              f"{prefix}.studs.peak_force_ratio": self.peak_stud_force / self.studs.resistance}
         for name, d in self.details.items():
             g = d.governing

@@ -130,21 +130,27 @@ def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
               label="bottom flange")
     ax.axhline(1.0, color="k", lw=0.7, ls=":")
     if math.isfinite(kc_all):
-        ax.axvspan(k.min(), kc_all, color="C3", alpha=0.08, lw=0)
         ax.axvline(kc_all, color="k", ls="--", lw=0.8)
+    b = fat.get("buildable")
+    label = "rows not 5d-0.8 m apart"
+    for lo, hi in ((k.min(), b[0]), (b[1], k.max())) if b else ((k.min(), k.max()),):
+        if hi > lo:
+            ax.axvspan(lo, hi, facecolor="0.85", edgecolor="0.6", hatch="///", lw=0,
+                       alpha=0.5, label=label)
+            label = None
     notes = []
     if math.isfinite(fat["k_governs"]):
         ax.axvline(fat["k_governs"], color="C2", lw=1.0)
         notes.append(f"studs govern below {fat['k_governs']:.2g} N/m$^2$")
     if math.isfinite(fat["k_damage_1"]):
         notes.append(f"stud D = 1 at {fat['k_damage_1']:.2g} N/m$^2$")
-    ax.text(0.02, 0.04, "; ".join(notes) or "studs never govern in the sweep",
-            transform=ax.transAxes, fontsize=6, ha="left", va="bottom",
-            bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0))
+    ax.set_title("; ".join(notes) or "studs never govern in the sweep", fontsize=6, pad=2)
+    top = max(np.nanmax(fat["studs"]), np.nanmax(fat["bottom_flange"]), 1.0)
+    ax.set_ylim(1e-6, top * 30.0)
     ax.set_ylabel("fatigue damage\nover design life [-]", fontsize=7)
     ax.tick_params(labelsize=7)
-    ax.grid(alpha=0.3, lw=0.4, which="both")
-    ax.legend(fontsize=5.5, loc="upper right", frameon=False)
+    ax.grid(alpha=0.3, lw=0.4)
+    ax.legend(fontsize=5.5, loc="upper right", framealpha=0.9, edgecolor="none")
 
 
 def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",
