@@ -4,6 +4,8 @@ on the Eurocode curves, Newmark's partial-interaction closed form for the connec
 and the closed-form influence line of a moving force."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -263,3 +265,77 @@ def test_result_fatigue_survives_save_and_load(tmp_path):
     back = ms.Result.load(res.save(tmp_path / "run"))
     a, b = res.fatigue().summary(), back.fatigue().summary()
     assert a == b
+
+
+# -- where a user meets it: recipe, scenario file, command line, slip study ------------------
+
+def test_recipe_studs_follow_the_stiffness():
+    from monoslip.sweep import ScenarioSpec
+
+    stud = ms.Studs(diameter=0.019, spacing=1.0, per_row=3)
+    spec = ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, connection_stiffness=6e8,
+                        studs=stud, irregularity="none", tail=0.0)
+    conn = spec.build().beam.connection
+    assert conn.stiffness == 6e8
+    # by hand: spacing = lines per_row k_sc / k = 2 * 3 * 1e8 / 6e8 = 1 m
+    assert conn.studs.spacing == pytest.approx(1.0, rel=1e-15)
+    conn2 = spec.with_values(connection_stiffness=1.2e9).build().beam.connection
+    assert conn2.studs.spacing == pytest.approx(0.5, rel=1e-15)
+    back = ScenarioSpec.from_scenario(spec.build())
+    assert back.studs == conn.studs
+    with pytest.raises(ValueError, match="connection_lines"):
+        ScenarioSpec(connection_lines=1, studs=stud).build()
+
+
+def test_scenario_file_fatigue_section():
+    from monoslip import scenario_file
+
+    f = scenario_file.parse({"fatigue": {"stud_diameter": 0.022, "stud_spacing": 0.3,
+                                         "studs_per_row": 2, "years": 50.0,
+                                         "bottom_flange_category": 71e6}})
+    assert f.spec.connection_stiffness == pytest.approx(4e8 / 0.3, rel=1e-15)
+    assert f.spec.fatigue == ms.FatigueCheck(years=50.0, bottom_flange_category=71e6)
+    with pytest.raises(ValueError, match="stud_spacing"):
+        scenario_file.parse({"beam": {"connection_stiffness": 1e9},
+                             "fatigue": {"stud_diameter": 0.022, "stud_spacing": 0.3}})
+    with pytest.raises(ValueError, match=r"\[fatigue\] stud_diameter"):
+        scenario_file.parse({"fatigue": {"stud_diameter": 0.05}})
+    with pytest.raises(ValueError, match=r"\[fatigue\] years"):
+        scenario_file.parse({"fatigue": {"years": -1.0}})
+
+
+def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
+    from monoslip import cli
+
+    f = tmp_path / "studs.toml"
+    f.write_text("[beam]\nspans = [10.0]\nelements_per_span = 4\n[train]\ncars = 1\n"
+                 "[run]\ntail = 0.0\n[irregularity]\nkind = \"none\"\n"
+                 "[fatigue]\nstud_diameter = 0.022\nstud_spacing = 0.3\n")
+    out = tmp_path / "out"
+    assert cli.main(["run", str(f), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    data = json.loads((out / "run.json").read_text())["summary"]
+    for detail in ("studs", "bottom_flange", "top_flange"):
+        assert detail in text
+        assert f"fatigue.{detail}.damage" in data
+    assert f"{data['fatigue.studs.damage']:.4g}" in text
+    assert (out / "run_fatigue.png").stat().st_size > 10_000
+
+
+def test_stud_fatigue_crossing_and_panel():
+    from monoslip.cli import _crossing
+    from monoslip.plotting_sweep import _fatigue_panel
+    import matplotlib.pyplot as plt
+
+    k = np.logspace(6, 10, 5)
+    d = 1e2 / (k / 1e6) ** 2  # 100, 1, 1e-2, ...: crosses 1 at the second point
+    assert _crossing(k, d, np.ones_like(k)) == pytest.approx(1e7, rel=1e-12)
+    # log-linear between cases: d = 10 at k = 10^6.5
+    assert _crossing(k, d, np.full_like(k, 10.0)) == pytest.approx(10 ** 6.5, rel=1e-12)
+    assert np.isnan(_crossing(k, d, np.full_like(k, 1e9)))
+    fig, ax = plt.subplots()
+    _fatigue_panel(ax, {"k": k, "studs": d, "bottom_flange": np.ones_like(k),
+                        "k_damage_1": 1e7, "k_governs": 1e7, "buildable": (1e7, 1e9),
+                        "diameter": 0.022}, 1e9)
+    assert "studs govern below 1e+07" in ax.get_title()
+    plt.close(fig)
