@@ -6,10 +6,9 @@ from __future__ import annotations
 
 import json
 
+import monoslip as ms
 import numpy as np
 import pytest
-
-import monoslip as ms
 from monoslip import fatigue as fat
 from monoslip.verification import oracles as orc
 
@@ -323,9 +322,9 @@ def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
 
 
 def test_stud_fatigue_crossing_and_panel():
-    from monoslip.cli import _crossing
-    from monoslip.plotting_sweep import _fatigue_panel
     import matplotlib.pyplot as plt
+    from monoslip.fatigue import _crossing
+    from monoslip.plotting_sweep import _fatigue_panel
 
     k = np.logspace(6, 10, 5)
     d = 1e2 / (k / 1e6) ** 2  # 100, 1, 1e-2, ...: crosses 1 at the second point
@@ -339,3 +338,15 @@ def test_stud_fatigue_crossing_and_panel():
                         "diameter": 0.022}, 1e9)
     assert "studs govern below 1e+07" in ax.get_title()
     plt.close(fig)
+
+
+def test_every_fatigue_key_has_a_unit():
+    conn = ms.Connection.reference_studs()
+    beam = ms.TrackBeam(spans=[10.0], connection=conn, elements_per_span=4)
+    res = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
+                      moving_forces=[(0.0, -1e5)])
+    for k in res.fatigue().summary():
+        assert k.rsplit(".", 1)[-1] in fat.SUMMARY_UNITS, k
+    for k in res.channels:
+        if k.startswith("along."):
+            assert k.rsplit(".", 1)[-1] in fat.CHANNEL_UNITS, k

@@ -524,6 +524,8 @@ def _rows() -> list[Rule]:
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
+        ("studs", "-", "None or a Studs", T, "22 mm"),
+        ("fatigue", "-", "None or a FatigueCheck", T, {"years": 100}),
     ]
     for p, u, rule, exc, bad in spec_rows:
         add("ScenarioSpec", p, u, rule, exc, bad)

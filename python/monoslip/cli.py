@@ -12,6 +12,7 @@ import numpy as np
 
 from . import scenario_file
 from .beam import Connection, TrackBeam
+from .fatigue import FATIGUE_METRICS, stiffness_trade_off
 from .regions import DEFAULT_SLIP_METRICS
 from .section import CompositeSection
 from .simulate import simulate
@@ -206,7 +207,7 @@ def sweep_main(args) -> int:
     sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
-    fat = _stud_fatigue(sw)
+    fat = stiffness_trade_off(sw)
     if fat is not None:
         cols = ["alpha_L"] + metrics + [m for m in FATIGUE_METRICS if m in sw.summary]
         sw.to_csv(out / "sweep.csv", metrics=cols)
@@ -241,49 +242,6 @@ def sweep_main(args) -> int:
     print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
           f"{out / 'slip_regions.png'} and the store {out / 'store'}")
     return 0
-
-
-#: the fatigue columns of the slip study's table
-FATIGUE_METRICS = ("fatigue.studs.spacing", "fatigue.studs.diameter", "fatigue.studs.damage",
-                   "fatigue.studs.max_range",
-                   "fatigue.studs.equivalent_range", "fatigue.studs.station",
-                   "fatigue.bottom_flange.damage", "fatigue.top_flange.damage")
-
-
-def _crossing(k, y, level) -> float:
-    """Largest k where log y crosses log level, going down in k (log-linear between cases);
-    NaN if it does not cross."""
-    with np.errstate(divide="ignore"):
-        d = np.log(np.maximum(y, 1e-300)) - np.log(np.maximum(level, 1e-300))
-    idx = np.nonzero((d[:-1] > 0) != (d[1:] > 0))[0]
-    if idx.size == 0:
-        return math.nan
-    i = idx[-1]
-    t = d[i] / (d[i] - d[i + 1])
-    return float(np.exp(np.log(k[i]) + t * (np.log(k[i + 1]) - np.log(k[i]))))
-
-
-def _stud_fatigue(sw) -> dict | None:
-    """Median stud and bottom-flange design damage per stiffness of a slip study, and the
-    stiffnesses where the stud damage reaches 1 and where it passes the bottom flange's."""
-    if "fatigue.studs.damage" not in sw.summary:
-        return None
-    k_all = np.asarray(sw.params["connection_stiffness"], dtype=float)
-    k = np.unique(k_all[k_all > 0])
-    med = {}
-    for name in ("studs", "bottom_flange"):
-        y = np.asarray(sw.summary[f"fatigue.{name}.damage"], dtype=float)
-        med[name] = np.array([np.nanmedian(y[k_all == kk]) for kk in k])
-    # the layouts EN 1994-1-1 allows: rows 5 d (6.6.5.7(4)) to 800 mm (6.6.5.5(3)) apart
-    spacing = np.array([np.nanmedian(np.asarray(sw.summary["fatigue.studs.spacing"])[
-        k_all == kk]) for kk in k])
-    d = float(np.nanmedian(sw.summary["fatigue.studs.diameter"]))
-    ok = (spacing >= 5 * d) & (spacing <= 0.8)
-    buildable = (float(k[ok].min()), float(k[ok].max())) if np.any(ok) else None
-    return {"k": k, "studs": med["studs"], "bottom_flange": med["bottom_flange"],
-            "buildable": buildable, "diameter": d,
-            "k_damage_1": _crossing(k, med["studs"], np.ones_like(k)),
-            "k_governs": _crossing(k, med["studs"], med["bottom_flange"])}
 
 
 def build_parser() -> argparse.ArgumentParser:

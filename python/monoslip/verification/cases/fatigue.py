@@ -65,11 +65,11 @@ def influence_line(quick: bool) -> list:
     L, P = 30.0, 3e5
     conn = Connection.reference_studs()
     beam = TrackBeam(spans=[L], connection=conn, elements_per_span=30)
-    sc = Scenario(beam=beam, speed=10.0, dt=1e-3 if not quick else 2e-3, approach=1.0,
+    sc = Scenario(beam=beam, speed=10.0, dt=1e-3, approach=1.0,
                   tail=0.0, fatigue=fat.FatigueCheck(response="quasi-static"))
     f = simulate(sc, moving_forces=[(0.0, -P)]).fatigue()
     per = 0.5 * conn.studs.spacing / conn.studs.per_row / conn.studs.area
-    a = np.linspace(0.0, L, 6001 if quick else 30001)
+    a = np.linspace(0.0, L, 6001)  # load positions 5 mm apart
     out = []
     for j in ((0, 15) if quick else (0, 3, 7, 15)):
         il = np.array([newmark_point_load(beam.section, conn.stiffness, L, aa, P,
@@ -78,7 +78,7 @@ def influence_line(quick: bool) -> list:
         out.append(Check("fatigue", f"3e5 N at 10 m/s over 30 m, k = 1.33e9 N/m^2, "
                          f"z = {f.z[j]:g} m", "stud shear range per passage [Pa]",
                          f["studs"].max_range[j], per * (hi - lo), 2e-5,
-                         note="measured <= 3e-7 (full grid): the connector force of 1 m "
-                              "elements is close to exact at their ends; the load steps "
-                              "1-2 cm and the oracle's load grid 1-5 mm sample the peak"))
+                         note="measured <= 3e-7: the connector force of 1 m elements is "
+                              "close to exact at their ends; the load steps 1 cm and the "
+                              "oracle's load grid 5 mm sample the peak"))
     return out
