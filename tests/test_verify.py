@@ -3,6 +3,9 @@ from __future__ import annotations
 
 import json
 import math
+import re
+
+import numpy as np
 
 import pytest
 
@@ -110,30 +113,154 @@ def test_bad_family_is_refused(capsys):
     assert "families" in capsys.readouterr().err
 
 
-def test_committed_report_is_current(quick_report):
-    """docs/verification.md is regenerated when numbers change: every quick row that the
-    committed full report also holds (same family, case and quantity) agrees with it to 5 % of
-    its tolerance — far above rounding differences between machines, far below a change a
-    user could see. Regenerate with ``monoslip verify --out docs``."""
+# ---- staleness of the committed report -------------------------------------------------------
+#
+# docs/verification.json is produced on one machine; the quick run here may use other BLAS
+# kernels (OpenBLAS picks SkylakeX, Haswell, Sandybridge, ... by CPU), whose different
+# summation orders change results at round-off level. Each row is therefore compared at a
+# bound that covers that round-off for *its* quantity, and still far below any change of the
+# model (a 1e-6 relative change of one input fires, see the perturbation test below). The
+# round-off sizes were measured by running the quick report under OPENBLAS_CORETYPE =
+# SkylakeX, Haswell and Sandybridge; each bound keeps a margin of >= 7x over the worst.
+#
+#   kind of row                        bound
+#   value of the model (deflection,    max(5 % of the row's tolerance, ROUNDOFF_VALUE * |v|):
+#   force, energy, ...)                1e-8 relative; measured spread <= 1.5e-10 (the
+#                                      lateral deflection, whose error is itself rounding)
+#   a natural frequency                max(5 % of the tolerance, ROUNDOFF_FREQUENCY * |f|):
+#                                      1e-6; the condensation of the massless DOFs loses
+#                                      digits at extreme k, measured spread <= 1.4e-7 (k = 1e14)
+#   an observed convergence order      5 % of its tolerance (0.025 for the mesh orders, 0.005
+#                                      for the time-step ones), valid because every fit keeps
+#                                      its errors far above the rounding floor
+#                                      (test_convergence_fits_sit_above_the_rounding_floor)
+#   an error or a difference that is   same pass/fail status and the same decade (a factor
+#   the row's value (reference 0; a    <= 10), or both 1000x inside the tolerance: these are
+#   worst-station row)                 differences of two nearly equal runs, or of a profile
+#                                      at a station that rounding may move; measured to vary
+#                                      by a factor <= 3 at 1e-13 .. 1e-8
+ROUNDOFF_VALUE = 1e-8
+ROUNDOFF_FREQUENCY = 1e-6
+ORDER_FRACTION = 0.05
+DECADE = 10.0
+#: Relative rounding floor of the error sequences of each convergence record (prefix of its
+#: name), measured spread across the kernels above x 3..10: static solve, eigen solve,
+#: a time integration, and the pure-NumPy profile interpolation.
+ROUNDOFF_FLOOR = {"beam_mesh_v": 1e-11, "beam_mesh_f": 1e-10, "dt_": 1e-8, "profile": 1e-12}
+
+
+def _row_key(family, case, quantity):
+    # the station of a worst-station row is chosen by its error, which rounding may move
+    return family, case, re.sub(r", worst z = [-0-9.]+ m", "", quantity)
+
+
+def _is_order(c) -> bool:
+    return "observed order" in c.quantity or "error ratio" in c.quantity
+
+
+def _is_difference(c) -> bool:
+    return c.reference == 0.0 or "worst z" in c.quantity
+
+
+def _stale(c, old: dict) -> str | None:
+    """Why row ``c`` of this run disagrees with committed row ``old`` beyond round-off."""
+    scale = 1.0 if c.mode == "abs" else abs(c.scale if c.scale is not None else c.reference)
+    if _is_order(c):
+        bound = ORDER_FRACTION * c.tol * scale
+        ok = abs(c.computed - old["computed"]) <= bound
+        how = f"order moved by more than {bound:.3g}"
+    elif _is_difference(c):
+        e_new, e_old = c.error, float(old["error"])
+        tiny = max(e_new, e_old) <= 1e-3 * c.tol
+        same_decade = 0 < e_new <= DECADE * e_old and 0 < e_old <= DECADE * e_new
+        ok = c.passed == old["passed"] and (tiny or same_decade)
+        how = f"error {e_new:.3g} vs {e_old:.3g}: not within a decade or status changed"
+    else:
+        floor = ROUNDOFF_FREQUENCY if "frequency" in c.quantity else ROUNDOFF_VALUE
+        bound = max(ORDER_FRACTION * c.tol * scale, floor * abs(old["computed"]))
+        ok = abs(c.computed - old["computed"]) <= bound
+        how = f"value moved by more than {bound:.3g}"
+    if ok:
+        return None
+    return (f"{c.family} | {c.case} | {c.quantity}: now {c.computed!r}, committed "
+            f"{old['computed']!r} ({how})")
+
+
+def _committed():
     import pathlib
 
-    committed_path = pathlib.Path(__file__).parents[1] / "docs" / "verification.json"
-    committed = json.loads(committed_path.read_text())
+    path = pathlib.Path(__file__).parents[1] / "docs" / "verification.json"
+    return path, json.loads(path.read_text())
+
+
+def _stale_rows(checks, committed) -> tuple[list[str], int]:
+    rows = {_row_key(c["family"], c["case"], c["quantity"]): c for c in committed["checks"]}
+    shared = [c for c in checks if _row_key(c.family, c.case, c.quantity) in rows]
+    return [s for c in shared
+            if (s := _stale(c, rows[_row_key(c.family, c.case, c.quantity)]))], len(shared)
+
+
+def test_committed_report_is_current(quick_report):
+    """docs/verification.md is regenerated when numbers change: every quick row that the
+    committed full report also holds (same family, case and quantity) agrees with it at the
+    round-off bound of its kind (table above). Regenerate with ``monoslip verify --out docs``."""
+    committed_path, committed = _committed()
     assert committed["passed"] is True and committed["quick"] is False
-    rows = {(c["family"], c["case"], c["quantity"]): c for c in committed["checks"]}
     report, _ = quick_report
-    shared = [c for c in report.checks if (c.family, c.case, c.quantity) in rows]
+    stale, n_shared = _stale_rows(report.checks, committed)
     # the quick cases are subsets of the full sweeps; a few rows (seed counts, run lengths)
     # are quick-only by construction
-    assert len(shared) >= 0.85 * len(report.checks)
-    stale = []
-    for c in shared:
-        old = rows[(c.family, c.case, c.quantity)]["computed"]
-        scale = 1.0 if c.mode == "abs" else abs(c.scale if c.scale is not None else c.reference)
-        if not abs(c.computed - float(old)) <= 0.05 * c.tol * scale:
-            stale.append(f"{c.family} | {c.case} | {c.quantity}: now {c.computed!r}, "
-                         f"committed {old!r}")
+    assert n_shared >= 0.85 * len(report.checks)
     assert not stale, "docs/verification.md is stale (monoslip verify --out docs):\n" + \
         "\n".join(stale)
     md = committed_path.with_suffix(".md").read_text()
     assert f"{len(committed['checks'])} checks" in md and "**PASS**" in md
+
+
+def test_a_small_model_change_makes_the_report_stale(monkeypatch):
+    """The round-off bounds still catch a real change: the static cases' point load 1e-6
+    larger (a model input) moves the point-load deflections by 1e-6 relative, 20x the
+    bound of those rows (5 % of their 1e-6 tolerance)."""
+    from monoslip.verification.cases import beam as beam_cases
+
+    monkeypatch.setattr(beam_cases, "P", beam_cases.P * (1 + 1e-6))
+    report = verify(quick=True, families=["static"])
+    stale, n_shared = _stale_rows(report.checks, _committed()[1])
+    assert n_shared > 0
+    assert any("point load" in s and "deflection" in s for s in stale), stale
+
+
+def _order_shift_bound(h, error, floor) -> float:
+    """Largest change of the least-squares order, or of any one-refinement order, when every
+    error moves by ``floor`` relative (rounding): sum_i |w_i| floor / e_i with w the
+    least-squares slope weights on log h."""
+    x, e = np.log(np.asarray(h)), np.asarray(error)
+    w = (x - x.mean()) / np.sum((x - x.mean()) ** 2)
+    ls = float(np.sum(np.abs(w) * floor / e))
+    pairs = [(floor / e[i] + floor / e[i + 1]) / abs(x[i] - x[i + 1]) for i in range(len(e) - 1)]
+    return max([ls] + pairs)
+
+
+def test_convergence_fits_sit_above_the_rounding_floor(quick_report):
+    """Observed orders are compared across machines at 5 % of their tolerance; that is honest
+    only when rounding (ROUNDOFF_FLOOR, relative to each error) cannot move a fitted order by
+    as much: every fit, committed and quick, stays in the asymptotic range above the floor."""
+    report, _ = quick_report
+    committed = _committed()[1]
+    records = [(v.family, v.name, v.h, v.error, report.checks) for v in report.convergences]
+    rows = [Check(**{k: c[k] for k in ("family", "case", "quantity", "computed", "reference",
+                                        "tol", "mode", "scale")}) for c in committed["checks"]]
+    records += [(v["family"], v["name"], v["h"], v["error"], rows)
+                for v in committed["convergences"]]
+    too_close = []
+    for family, name, h, error, checks in records:
+        # the order row of this record: its least-squares order is the row's value
+        order = _framework.observed_order(h, error)
+        tol = min(c.tol for c in checks if c.family == family and _is_order(c)
+                  and abs(c.computed - order) <= 1e-9)
+        floor = next(f for prefix, f in ROUNDOFF_FLOOR.items() if name.startswith(prefix))
+        shift = _order_shift_bound(h, error, floor)
+        if not shift <= ORDER_FRACTION * tol:
+            too_close.append(f"{name}: rounding may move its order by {shift:.3g}, "
+                             f"> {ORDER_FRACTION} x its tolerance {tol}")
+    assert not too_close, "\n".join(too_close)

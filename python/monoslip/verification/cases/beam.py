@@ -273,8 +273,9 @@ def torsion_lateral(quick: bool) -> list:
         c = f"lateral P at midspan, {lines} line{'s' if lines > 1 else ''}"
         out += [
             Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L),
-                  P * L ** 3 / (48 * eiy), 1e-9,
-                  note="w is quintic Hermite and the exact w cubic: agreement to rounding"),
+                  P * L ** 3 / (48 * eiy), 1e-8,
+                  note="w is quintic Hermite and the exact w cubic: agreement to rounding, "
+                       "measured 2e-10 .. 5e-10 across BLAS kernels; 1e-8 keeps a 20x margin"),
             Check("torsion", c, "largest twist along the span [rad]",
                   float(np.max(np.abs(st.twist(Z)))), 0.0, 1e-9 * P * 1.0 * L / (4 * gj),
                   mode="abs", note="no twist: below 1e-9 of the twist of the same load at a "
@@ -306,16 +307,18 @@ def torsion_lateral(quick: bool) -> list:
     return out
 
 
-#: Mesh-convergence stiffnesses [N/m^2] (alpha L = 1.7, 5.5, 17) and element counts. The fit
-#: keeps to the asymptotic range above the rounding floor (~1e-11 static, ~1e-9 eigen): even
-#: n for the deflection (midspan on a node), n = 3..6 for the frequency at k = 1e7, whose
-#: n = 8 error (2e-10) already sits on the eigen-solver floor.
+#: Mesh-convergence stiffnesses [N/m^2] (alpha L = 1.7, 5.5, 17) and element counts. Every
+#: fitted error sits far above the rounding floor that differs between machines (BLAS
+#: kernels: <= 1e-11 relative for the static solve, <= 1e-10 for the eigen solve, measured),
+#: so the observed order moves by < 0.01 across machines (``ROUNDOFF_FLOOR`` in
+#: tests/test_verify.py bounds it): even n for the deflection (midspan on a node), and the
+#: frequency on n = 2..4, whose n = 6 error at k = 1e7 (2e-9) is only 20x that floor.
 MESH_K = (1e7, 1e8, 1e9)
-MESH_NS_V = (4, 6, 8, 12)
-MESH_NS_F = {1e7: (3, 4, 6), 1e8: (4, 6, 8), 1e9: (4, 6, 8)}
+MESH_NS_V = {1e7: (4, 6), 1e8: (4, 6, 8), 1e9: (4, 6)}
+MESH_NS_F = (2, 3, 4)
 ORDER_NOTE = ("expected 6: cubic axial fields give an O(h^3) energy-norm error and a linear "
               "functional or an eigenvalue converges at its square; tol 0.5 abs (the test "
-              "accepts 5.5..6.8; measured 6.0..6.4)")
+              "accepts 5.5..6.8; measured 5.97..6.41)")
 
 
 @case("mesh", "mesh convergence of deflection and frequency")
@@ -328,12 +331,12 @@ def mesh_convergence(quick: bool) -> list:
         v_ref = newmark_uniform(SEC, k, L, Q, 0.0)[0]
         f_ref = newmark_frequencies(SEC, k, L, 1, SEC.mass_per_length)[0]
         ev = [abs(-_beam(k, n=n).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
-              for n in MESH_NS_V]
+              for n in MESH_NS_V[k]]
         ef = [abs(_vertical_frequencies(_beam(k, n=n, axial_inertia=False), 1, 4)[0] - f_ref)
-              / f_ref for n in MESH_NS_F[k]]
+              / f_ref for n in MESH_NS_F]
         tag = f"{k:.0e}".replace("+", "")
-        for what, ns, e, name in (("midspan deflection, uniform load", MESH_NS_V, ev, "v_mid"),
-                                  ("first vertical frequency", MESH_NS_F[k], ef, "f1")):
+        for what, ns, e, name in (("midspan deflection, uniform load", MESH_NS_V[k], ev, "v_mid"),
+                                  ("first vertical frequency", MESH_NS_F, ef, "f1")):
             h = [L / n for n in ns]
             out.append(Convergence("mesh", f"beam_mesh_{name}_k{tag}",
                                    f"{what}, k = {k:.0e} N/m^2", h, e,

@@ -445,13 +445,20 @@ def genalpha_rho_one(quick: bool) -> list:
               reference=False)
     nm = simulate(Scenario(beam, **kw))
     ga = simulate(Scenario(beam, integrator="generalized-alpha", rho_inf=1.0, **kw))
+    # The same recurrence up to floating-point order, so the difference is rounding, and its
+    # size depends on the BLAS kernel: measured 5e-13 for deflection, slip and forces, and
+    # 4.8e-8 .. 1.1e-7 for the floor acceleration (a small difference of large terms) under
+    # OpenBLAS SkylakeX, Haswell and Sandybridge kernels. The bounds keep a 10x margin over
+    # that; a wrong coefficient of either integrator differs at O(dt^2), > 1e-4.
+    tols = {"beam.midspan.v": 1e-9, "beam.left_support.slip": 1e-9, "car0.floor.mid.ay": 1e-6,
+            "tyres.force": 1e-9}
     return [Check("time_step", "Hitachi car, 20 m/s: generalised-alpha rho 1 vs Newmark",
-                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, 1e-7,
+                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, tol,
                   mode="abs", note="the same recurrence up to floating-point order: measured "
-                                   "5e-13 (deflection, slip, forces), 4e-8 (floor "
-                                   "acceleration, a small difference of large terms)")
-            for c in ("beam.midspan.v", "beam.left_support.slip", "car0.floor.mid.ay",
-                      "tyres.force")]
+                                   "5e-13 (deflection, slip, forces), 5e-8 .. 1.1e-7 across "
+                                   "BLAS kernels (floor acceleration, a small difference of "
+                                   "large terms); 10x margin over rounding")
+            for c, tol in tols.items()]
 
 
 def crossing_energy_balance(beam, train, speed, dt, z_ref0, n_steps) -> dict:
