@@ -2,7 +2,7 @@
 elements, reference section, two stud lines), dense (dsygvx) against banded (dsbgvx)
 eigen-solution, measured side by side in one run.
 
-Run:  PYTHONPATH=python python3 benchmarks/bench_beam.py [--repeat N]
+Run (after pip install .):  python3 benchmarks/bench_beam.py [--repeat N]
 """
 from __future__ import annotations
 

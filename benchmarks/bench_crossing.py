@@ -30,7 +30,6 @@ import json
 import math
 import os
 import platform
-import sys
 import time
 from pathlib import Path
 
@@ -38,12 +37,12 @@ import numpy as np
 import scipy
 import scipy.linalg.lapack as lapack
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parent / "python"))
+# The installed package (pip install .), never the source tree: python/ has no built _core.
+# The sibling modules (numpy_reference, opensees_moving_force) are found in this script's
+# directory, which Python puts first on sys.path.
+import monoslip as ms
+from monoslip import _core
 
-import monoslip as ms  # noqa: E402
-from monoslip import _core  # noqa: E402
 S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
 
 import numpy_reference  # noqa: E402
@@ -249,8 +248,12 @@ def main(argv=None) -> dict:
     sc_fi = S.Scenario(beam_fi, reference=False)
     forces = train_loads(sc_fi)
     os_prob = None
+    opensees_skipped = "skipped: --no-opensees" if args.no_opensees else None
     if not args.no_opensees:
         try:
+            # OpenSeesPy links the system BLAS/LAPACK (Debian's libblas3, liblapack3): without
+            # them its import fails with ImportError or OSError; that item is then skipped.
+            import openseespy.opensees  # noqa: F401
             import opensees_moving_force as osmf
             z_ref0, n_mf, _ = moving_force_setup(sc_fi, forces)
             a0, a1 = beam_fi.rayleigh_coefficients()
@@ -260,8 +263,9 @@ def main(argv=None) -> dict:
                 EI=beam_fi.section.EI_inf, mass_per_length=beam_fi.section.mass_per_length,
                 a0=a0, a1=a1, offsets=mf[:, 0], forces=mf[:, 1], speed=sc_fi.speed,
                 z_ref0=z_ref0, dt=sc_fi.dt, n_steps=n_mf, gamma=sc_fi.gamma, beta=sc_fi.beta)
-        except ImportError as exc:
-            print(f"  OpenSeesPy not available: {exc}")
+        except (ImportError, OSError) as exc:
+            opensees_skipped = f"skipped: OpenSeesPy cannot be loaded ({exc})"
+            print(f"  OpenSeesPy item {opensees_skipped}")
 
     best: dict[str, np.ndarray] = {}
 
@@ -343,7 +347,9 @@ def main(argv=None) -> dict:
     if "NumPy/SciPy reference, dense solve" in us:
         ratios["NumPy reference (dense solve) / Stepper.run"] = (
             us["NumPy/SciPy reference, dense solve"] / step)
-    if os_prob is not None:
+    if os_prob is None:
+        ratios["OpenSeesPy / monoslip moving forces"] = opensees_skipped
+    else:
         mono = us["monoslip moving forces"]
         ratios["OpenSeesPy -factorOnce analysis / monoslip moving forces (goal > 1)"] = (
             us["OpenSeesPy (Linear -factorOnce) analysis"] / mono)
@@ -356,7 +362,7 @@ def main(argv=None) -> dict:
           f"pair in C {solve_cc:.2f} us/step")
     print("== ratios (CPU time)")
     for k, v in ratios.items():
-        print(f"  {k:70s} {v:8.2f}")
+        print(f"  {k:70s} {v if isinstance(v, str) else f'{v:8.2f}'}")
 
     # agreement
     def rel(x, y):
@@ -377,7 +383,9 @@ def main(argv=None) -> dict:
         a_c = res.channel("car0.floor.mid.ay")[:m]
         a_np = ref_out["vehicle"][:, ref_out["vehicle_names"].index("car0.floor.mid.ay")]
         agree[key_a] = rel(a_c, a_np)
-    if os_prob is not None:
+    if os_prob is None:
+        agree["OpenSees vs monoslip moving-force midspan v"] = opensees_skipped
+    else:
         agree["OpenSees vs monoslip moving-force midspan v (max |diff| / peak)"] = rel(
             v_ms, o1["v_mid"])
         agree["monoslip moving-force peak midspan v [m]"] = float(np.max(np.abs(v_ms)))

@@ -7,7 +7,7 @@ whose one-time cost is listed apart) and the error against the exact monolithic 
 result (max over the main channels of max|x - x_exact| / scale, see
 monoslip.simulate.error_vs_exact; for generalised-alpha that is its numerical damping).
 
-    PYTHONPATH=python python3 benchmarks/bench_options.py [--repeat 3]
+    python3 benchmarks/bench_options.py [--repeat 3]    (after pip install .)
 """
 from __future__ import annotations
 

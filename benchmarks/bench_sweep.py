@@ -2,7 +2,7 @@
 connection stiffnesses 1e5 - 1e11 N/m^2) with each executor, measured side by side in one
 run, and the results compared bit for bit.
 
-    PYTHONPATH=python python3 benchmarks/bench_sweep.py [--cases N] [--workers W]
+    python3 benchmarks/bench_sweep.py [--cases N] [--workers W]    (after pip install .)
                                                         [--executors serial,threads,...]
 
 Target (benchmarks/README.md): the 61-run study under 15 s with the default executor on 2 cores.

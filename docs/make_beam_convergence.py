@@ -1,7 +1,8 @@
 """Mesh convergence of the composite beam element: writes docs/figures/beam_convergence.png
 and prints the table quoted in docs/beam_convergence.md.
 
-Run from the repository root:  PYTHONPATH=python python3 docs/make_beam_convergence.py
+Run from the repository root, with the package installed (pip install .):
+    python3 docs/make_beam_convergence.py
 
 Errors are measured against Newmark's closed forms (monoslip.verification.oracles): the midspan
 deflection under a uniform load and the first vertical bending frequency (no axial or rotary

@@ -1,6 +1,6 @@
 """Write docs/validation.md from the table of checks in tests/validation_table.py.
 
-    PYTHONPATH=python python3 docs/make_validation.py
+    python3 docs/make_validation.py    (with the package installed: pip install .)
 """
 from __future__ import annotations
 

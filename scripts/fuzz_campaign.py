@@ -26,7 +26,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def worker(first: int, end: int, seed: int) -> None:
-    sys.path[:0] = [os.path.join(ROOT, "tests", "fuzz"), os.path.join(ROOT, "python")]
+    # the installed package (or the build that PYTHONPATH names, as scripts/asan.sh does)
+    sys.path[:0] = [os.path.join(ROOT, "tests", "fuzz")]
     warnings.simplefilter("ignore")
     import random
 

@@ -102,6 +102,27 @@ def test_scenario_reference_lists_every_key():
             assert f"`{k}`" in md
 
 
+def test_shipped_default_scenario_file_is_the_embedded_default(tmp_path, capsys):
+    """monoslip/data/default_scenario.toml (the package data) is generated from KEYS, parses
+    to the same ScenarioSpec and sweep settings as no file, and --print-scenario prints it
+    as a file that runs back in."""
+    text = scenario_file.default_file_text()
+    assert text == scenario_file.default_toml(), \
+        "regenerate python/monoslip/data/default_scenario.toml from default_toml()"
+    path = tmp_path / "default.toml"
+    for command in ("run", "sweep"):
+        assert cli.main([command, "--print-scenario"]) == 0
+        assert capsys.readouterr().out == text
+    path.write_text(text)
+    shipped, embedded = scenario_file.load(path), scenario_file.load(None)
+    assert shipped.spec == embedded.spec
+    np.testing.assert_array_equal(shipped.stiffness, embedded.stiffness)
+    assert (shipped.metrics, shipped.tol) == (embedded.metrics, embedded.tol)
+    for section, keys in scenario_file.KEYS.items():
+        assert f"[{section}]" in text
+        assert all(f"{k} = " in text for k in keys)
+
+
 def test_solution_options_travel_from_file_to_scenario_and_back():
     data = {"run": {"method": "partitioned", "tol": 1e-7, "integrator": "generalized-alpha",
                     "rho_inf": 0.6}}

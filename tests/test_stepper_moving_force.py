@@ -100,6 +100,40 @@ def test_fe_first_frequency_is_the_closed_form():
     assert rel[0] < 1e-6 and np.all(rel < 1e-4)
 
 
+def test_resonant_speed_above_300_m_s_is_accepted_and_matches_fryba():
+    """Speed has no round-number cap: Fryba's resonance alpha = V / (2 L f1) = 1 on the
+    reference section over the 22 m span (f1 = 8.27 Hz) is V = 364 m/s, accepted because dt
+    resolves the passage (V dt = 0.11 m per step on 2.2 m elements, <= half an element).
+
+    Tolerance 2e-3 of the static deflection, the budget of the test above: at resonance the
+    amplitude grows to ~1.6 v_static over ~12 rad of mode 1, and Newmark's period elongation
+    (w1 dt)^2 / 12 = 2.1e-5 per radian (dt = T1 / 400) gives ~4e-4 of v_static; mode 1 of the
+    ten quintic elements is within 1e-6 of the closed form; the series tail is ~2e-8.
+    Measured: 8.1e-4 (DAF 1.5486 against the series' 1.5482)."""
+    span = 22.0
+    beam = ms.TrackBeam(spans=[span], connection=ms.Connection(K_CONN, lines=1),
+                        elements_per_span=10, damping_ratio=0.0, axial_inertia=False)
+    sec = beam.section
+    f1 = float(ss_bending_omega(sec, K_CONN, span, [1.0])[0]) / (2 * np.pi)
+    speed = 2 * f1 * span  # alpha = 1
+    assert speed > 300.0
+    T1 = 1.0 / f1
+    sc = Scenario(beam, speed=speed, approach=0.0, tail=1.5 * T1, dt=T1 / 400,
+                  stations={"mid": span / 2}, reference=False)
+    res = simulate(sc, moving_forces=[(0.0, P)])
+    v = res.channel("beam.mid.v")
+    v_ref = fryba_series(sec, K_CONN, span, P, speed, res.time, 1e-9 / speed, n_max=N_MODES)
+    v_static = abs(P) * span**3 / (48 * sec.EI_inf)
+    err = np.max(np.abs(v - v_ref)) / v_static
+    print(f"\n  alpha 1 at {speed:.1f} m/s: DAF {np.max(np.abs(v)) / v_static:.5f} (series "
+          f"{np.max(np.abs(v_ref)) / v_static:.5f}), history error {err:.2e} of v_static")
+    assert err < 2e-3
+    # the bound is the time step's: the same run with dt 10x too coarse for the passage
+    with pytest.raises(ValueError, match=r"Scenario.speed \[m/s\].*dt"):
+        Scenario(beam, speed=speed, approach=0.0, dt=10 * 2.2 / (2 * speed),
+                 stations={"mid": span / 2}, reference=False)
+
+
 # -- force parked on the beam (speed 0) --------------------------------------------------------
 
 

@@ -375,7 +375,9 @@ def _rows() -> list[Rule]:
     # -- scenario --------------------------------------------------------------------------
     add("Scenario", "beam", "-", "a TrackBeam", T, "beam")
     add("Scenario", "train", "-", "None (hitachi_large x 4, AW2) or a Train", T, "train")
-    add("Scenario", "speed", "m/s", "finite, in (0, 300]", V, 0.0, 301.0)
+    add("Scenario", "speed", "m/s", "finite, > 0", V, 0.0, -1.0, INF, NAN)
+    add("Scenario", "speed", "m/s", "speed / shortest element length <= 1/(2 dt) (Nyquist: a "
+        "tyre crosses an element in >= 2 steps)", V, 2000.0, match="dt")
     add("Scenario", "irregularity", "-", "None or an Irregularity", T, "iso8608")
     add("Scenario", "irregularity", "-", "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
         V, ms.Irregularity.sine(1e-3, 0.02), match="dt")
@@ -430,7 +432,7 @@ def _rows() -> list[Rule]:
         ("load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW5"),
         ("train", "-", "None or a Train", T, "train"),
         ("moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs", V, ()),
-        ("speed", "m/s", "finite, in (0, 300]", V, -1.0),
+        ("speed", "m/s", "finite, > 0", V, INF),
         ("irregularity", "-", "'iso8608', 'none' or an Irregularity", V, "rough"),
         ("g0", "m^3", NONNEG, V, -1.0),
         ("alignment_g0", "m^3", NONNEG, V, -1.0),

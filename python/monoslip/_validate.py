@@ -183,7 +183,7 @@ def fields(obj, names: Sequence[str], unit: str, rule=real, prefix: str | None =
 # ScenarioSpec, Irregularity and ScenarioSpec, ...) has its rule here once; each of them calls
 # ``param(key, value, name)``.  key -> (helper, unit, bounds).
 PARAMS: dict = {
-    "speed": (real, "m/s", dict(low=0.0, high=300.0, low_open=True)),
+    "speed": (real, "m/s", dict(low=0.0, low_open=True)),  # dt bounds it (Scenario)
     "dt": (real, "s", dict(low=0.0, high=0.05, low_open=True)),
     "tail": (real, "s", dict(low=0.0)),
     "gamma": (real, "-", dict(low=0.5, high=1.0)),

@@ -62,11 +62,18 @@ def _beam_report(args) -> int:
     return 0
 
 
+PRINT_SCENARIO_HELP = ("print the default scenario file (TOML, every key at its default) and "
+                       "exit; save it, edit it and pass it back")
+
+
 def _run(args) -> int:
     from . import scenario_file
     from .plotting import plot_time_histories
     from .simulate import simulate
 
+    if args.print_scenario:
+        print(scenario_file.default_file_text(), end="")
+        return 0
     sf = scenario_file.load(args.scenario)
     sc = sf.spec.build()
     out = Path(args.out)
@@ -99,6 +106,9 @@ def _sweep(args) -> int:
     from . import scenario_file
     from .sweep import sweep_main
 
+    if args.print_scenario:
+        print(scenario_file.default_file_text(), end="")
+        return 0
     sf = scenario_file.load(args.scenario)
     ns = argparse.Namespace(scenario=sf.spec, out=args.out, scheduler=args.scheduler,
                             workers=args.workers, stiffness=sf.stiffness,
@@ -146,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", nargs="?", default=None,
                    help="scenario file (TOML); default: the embedded default scenario")
     r.add_argument("--out", default="out", help="output directory (default ./out)")
+    r.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     r.set_defaults(func=_run)
     w = sub.add_parser("sweep", help="the slip study over connection stiffness")
     w.add_argument("scenario", nargs="?", default=None,
@@ -156,6 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--workers", type=int, default=None,
                    help="local worker count (default: all cores)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     w.set_defaults(func=_sweep)
     v = sub.add_parser("verify", help="run the verification cases against their oracles")
     v.add_argument("--quick", action="store_true",

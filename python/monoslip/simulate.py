@@ -40,7 +40,9 @@ class Scenario:
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
     speed : float
-        Train speed [m/s], > 0 (default 60 km/h).
+        Train speed [m/s], finite, > 0 (default 60 km/h); ``dt`` must resolve the passage: a
+        tyre crosses the shortest element in at least two steps (speed dt <= shortest
+        element length / 2, the Nyquist rule for the element-passing frequency).
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
     dt : float
@@ -172,10 +174,19 @@ class Scenario:
             raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
 
     def _check_resolution(self):
-        """dt must resolve what the run is asked to carry: the shortest irregularity
-        wavelength passes a tyre at speed / wavelength [Hz], and the modal cut-off is a
-        frequency [Hz]; both must lie below the Nyquist frequency 1 / (2 dt)."""
+        """dt must resolve what the run is asked to carry: a tyre passes elements at
+        speed / element length [Hz], the shortest irregularity wavelength at speed /
+        wavelength [Hz], and the modal cut-off is a frequency [Hz]; all must lie below the
+        Nyquist frequency 1 / (2 dt)."""
         nyquist = 0.5 / self.dt
+        element = float(np.min(self.beam.elem_length))
+        if self.speed / element > nyquist:
+            raise ValueError(
+                f"Scenario.speed [m/s] = {self.speed:g} is too fast for Scenario.dt = "
+                f"{self.dt:g} s: a tyre passes the shortest element ({element:g} m) at "
+                f"speed / length = {self.speed / element:g} Hz, above the Nyquist frequency "
+                f"1/(2 dt) = {nyquist:g} Hz; need speed <= {element / (2.0 * self.dt):g} m/s "
+                f"or dt <= {element / (2.0 * self.speed):g} s")
         if self.irregularity is not None and not self.irregularity.is_smooth:
             lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
             f = self.speed / lam

@@ -87,8 +87,8 @@ _ALIASES = {"span": "spans"}
 class ScenarioSpec:
     """Plain parameters of a scenario; :meth:`build` makes the :class:`Scenario`.
 
-    The defaults are the embedded default scenario (docs/scenario_file.md): reference section, one 30 m
-    span of 30 elements, two stud lines of 1.3e9 N/m^2 in total, 2 % damping, a 4-car
+    The defaults are the embedded default scenario (docs/scenario_file.md): reference section,
+    one 30 m span of 30 elements, two stud lines of 1.3e9 N/m^2 in total, 2 % damping, a 4-car
     ``hitachi_large`` train at AW2, 60 km/h, ISO 8608 roughness with seed 1, dt = 1 ms.
 
     Parameters
@@ -122,7 +122,8 @@ class ScenarioSpec:
     moving_forces : tuple of (offset [m], Fy [N]) or None
         Run constant moving forces (``simulate(..., moving_forces=...)``) instead of the train.
     speed : float
-        Train speed [m/s], in (0, 300].
+        Train speed [m/s], finite, > 0; a tyre may cross at most half the shortest element
+        per time step (speed dt <= shortest element length / 2).
     irregularity : {'iso8608', 'none'} or Irregularity
         'iso8608': ``Irregularity.iso8608(g0, seed, wavelengths, alignment_g0, n_harmonics)``;
         'none': smooth track; an Irregularity object is used as it is (then ``seed`` is not
