@@ -1,10 +1,17 @@
 """Input checks shared by the public API: one function per rule, each raising an error that
 names the parameter, its unit and the allowed range.
 
-Every public constructor and function validates through these helpers (and nothing else), so
-that one concept (a finite real in a range, an integer count, a vector, a band, a seed, ...)
-is checked and worded in one place.  The messages read ``<name> [<unit>] ...`` so that a
-caller can always find the parameter and its unit in the text.
+Every public constructor and function checks each of its parameters on its own through these
+helpers, so that one concept (a finite real in a range, an integer count, a vector, a band, a
+seed, a list of pairs, ...) is checked and worded in one place.  The messages read
+``<name> [<unit>] ...`` so that a caller can always find the parameter and its unit in the
+text.
+
+A check that relates a value to other inputs or to the model built from them (a station off
+the beam, a tyre off the beam envelope, a time step that does not resolve the irregularity,
+a body index beyond the car's bodies, sweep axes given together with ``cases=``, a store of
+another sweep, a TOML key in the wrong section) is raised where that relation is known,
+with a message that names the parameters involved and what is allowed.
 """
 from __future__ import annotations
 
@@ -146,7 +153,8 @@ def real_array(name: str, value, unit: str, *, ndim: int | None = None,
     if ndim is not None and a.ndim != ndim:
         raise ValueError(f"{name} [{unit}] must be a {ndim}-D array, got shape {a.shape}")
     if min_len and (a.ndim == 0 or a.shape[0] < min_len):
-        raise ValueError(f"{name} [{unit}] must have at least {min_len} samples, got "
+        noun = "samples" if min_len > 1 else "value"
+        raise ValueError(f"{name} [{unit}] must have at least {min_len} {noun}, got "
                          f"{a.size if a.ndim else 0}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} [{unit}] must be finite (no NaN or inf)")
@@ -156,6 +164,22 @@ def real_array(name: str, value, unit: str, *, ndim: int | None = None,
         raise ValueError(f"{name} [{unit}] must be {op} {low:g}, got {a[bad].ravel()[0]!r}")
     if increasing and np.any(np.diff(a) <= 0):
         raise ValueError(f"{name} [{unit}] must be strictly increasing")
+    return a
+
+
+def pairs(name: str, value, what: str, unit: str) -> np.ndarray:
+    """A non-empty sequence of finite pairs, returned as a float64 array of shape (n, 2);
+    ``what`` names the two members with their units (e.g. ``"offset [m], Fy [N]"``) and
+    ``unit`` is the first member's unit."""
+    rule = f"{name} [{unit}] must be a non-empty sequence of finite ({what}) pairs"
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(rule) from None
+    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] == 0:
+        raise ValueError(f"{rule}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{rule}, got a NaN or inf")
     return a
 
 

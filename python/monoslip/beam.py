@@ -304,9 +304,7 @@ class TrackBeam:
                  damping_ratio: float = 0.02, damping_frequency: float = 20.0,
                  continuous: bool = False, nonstructural_mass: float = 0.0,
                  axial_inertia: bool = True, rotary_inertia: bool = False):
-        spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True)
-        if spans.size == 0:
-            raise ValueError("spans must hold at least one span length [m]")
+        spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True, min_len=1)
         self.spans = spans
         self.section = section if section is not None else CompositeSection.reference()
         check.instance("section", self.section, CompositeSection, "a CompositeSection")

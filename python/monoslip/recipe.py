@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from numbers import Real
 from typing import Any, Mapping
 
 import numpy as np
@@ -140,10 +141,9 @@ class ScenarioSpec:
             elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
                 object.__setattr__(self, f.name, int(v))
         # cheap checks of the plain parameters; the model objects check the rest in build()
-        spans = np.atleast_1d(check.real_array("spans", self.spans, "m", low=0.0,
-                                               low_open=True))
-        if spans.ndim != 1 or spans.size == 0:
-            raise ValueError("spans must be a non-empty sequence of span lengths [m]")
+        one = isinstance(self.spans, (Real, np.number))  # a single span length
+        spans = check.real_array("spans", (self.spans,) if one else self.spans, "m", ndim=1,
+                                 low=0.0, low_open=True, min_len=1)
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
         for key in ("elements_per_span", "connection_stiffness", "connection_lines",
                     "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
@@ -156,10 +156,7 @@ class ScenarioSpec:
         if isinstance(self.irregularity, str):
             check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
-            mf = np.asarray(self.moving_forces, dtype=np.float64)
-            if mf.ndim != 2 or mf.shape[1] != 2 or mf.shape[0] == 0 or not np.isfinite(mf).all():
-                raise ValueError("moving_forces must be a non-empty sequence of finite "
-                                 "(offset [m], Fy [N]) pairs")
+            mf = check.pairs("moving_forces", self.moving_forces, "offset [m], Fy [N]", "m")
             object.__setattr__(self, "moving_forces",
                                tuple((float(a), float(b)) for a, b in mf))
         object.__setattr__(self, "wavelengths", check.band("ScenarioSpec.wavelengths",
@@ -250,8 +247,7 @@ class ScenarioSpec:
         TypeError
             ``sc`` is not a Scenario.
         """
-        if not isinstance(sc, Scenario):
-            raise TypeError("from_scenario needs a Scenario")
+        check.instance("sc", sc, Scenario, "a Scenario")
         b = sc.beam
         kw: dict = dict(spans=tuple(float(s) for s in b.spans),
                         elements_per_span=b.elements_per_span,

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
+from . import _validate as check
 from .recipe import ScenarioSpec
 from .regions import DEFAULT_SLIP_METRICS
 
@@ -161,22 +161,17 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
-        stiff = np.array(sweep["stiffness"], dtype=float)
-        if stiff.ndim != 1 or stiff.size < 2 or not np.all(np.isfinite(stiff)) or np.any(stiff < 0):
-            raise ValueError("[sweep] stiffness must be a list of >= 2 values >= 0 N/m^2")
+        stiff = check.real_array("[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1,
+                                 low=0.0, min_len=2)
     else:
-        lo = float(sweep.get("stiffness_min", 1e5))
-        hi = float(sweep.get("stiffness_max", 1e11))
-        n = sweep.get("stiffness_count", 61)
-        if not (lo > 0 and hi > lo and np.isfinite(hi)):
-            raise ValueError(f"[sweep] need 0 < stiffness_min < stiffness_max (N/m^2), got "
-                             f"{lo}, {hi}")
-        if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 10000:
-            raise ValueError(f"[sweep] stiffness_count must be an integer in [2, 10000], got {n!r}")
+        lo, hi = check.band("[sweep] (stiffness_min, stiffness_max)",
+                            (sweep.get("stiffness_min", 1e5), sweep.get("stiffness_max", 1e11)),
+                            "N/m^2")
+        n = check.integer("[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2,
+                          high=10000)
         stiff = np.logspace(np.log10(lo), np.log10(hi), n)
-    tol = float(sweep.get("tol", 0.01))
-    if not 0 < tol < 1:
-        raise ValueError(f"[sweep] tol = {tol} must be in (0, 1)")
+    tol = check.real("[sweep] tol", sweep.get("tol", 0.01), "-", low=0.0, high=1.0,
+                     low_open=True, high_open=True)
     metrics = list(sweep.get("metrics", DEFAULT_SLIP_METRICS))
     if not metrics or not all(isinstance(m, str) for m in metrics):
         raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
@@ -187,11 +182,9 @@ def load(path) -> ScenarioFile:
     """Read a scenario file (TOML); None gives the embedded default scenario."""
     if path is None:
         return parse({}, "<default>")
-    path = Path(path)
+    path = check.path("path", path, exists=True)
     try:
         data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"path: scenario file {str(path)!r} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
     return parse(data, str(path))

@@ -555,11 +555,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
-        mf = np.array(moving_forces, dtype=np.float64).reshape(-1, 2) if len(moving_forces) else \
-            np.zeros((0, 2))
-        if mf.shape[0] == 0 or not np.all(np.isfinite(mf)):
-            raise ValueError("moving_forces must be a non-empty sequence of finite "
-                             "(offset [m], Fy [N]) pairs")
+        mf = check.pairs("moving_forces", moving_forces, "offset [m], Fy [N]", "m")
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))

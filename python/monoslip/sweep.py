@@ -63,6 +63,7 @@ from ._store import STORE_FORMAT, Store
 from ._version import __version__
 from .recipe import AXIS_ALIASES, ScenarioSpec, derive_seeds
 from .regions import DEFAULT_SLIP_METRICS
+from .simulate import Scenario
 from .sweep_result import SweepResult
 
 __all__ = ["ScenarioSpec", "SweepResult", "sweep", "load_sweep", "derive_seeds",
@@ -148,6 +149,7 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
         spec = scenario if moving_forces is None else dataclasses.replace(
             scenario, moving_forces=moving_forces)
     else:
+        check.instance("scenario", scenario, Scenario, "None, a ScenarioSpec or a Scenario")
         spec = ScenarioSpec.from_scenario(scenario, moving_forces=moving_forces)
     if replicates is not None:
         if "seed" in axes or cases is not None:

@@ -290,9 +290,7 @@ class VehicleModes:
     def find(self, dof: str) -> float:
         """Frequency [Hz] of the mode with the largest energy share in DOF ``dof`` (e.g.
         ``"body.bounce"``)."""
-        if dof not in self.dof_names:
-            raise ValueError(f"dof must be one of {self.dof_names}, got {dof!r}")
-        i = self.dof_names.index(dof)
+        i = self.dof_names.index(check.choice("dof", dof, self.dof_names))
         return float(self.frequencies[int(np.argmax(self.energy[:, i]))])
 
 
@@ -535,8 +533,7 @@ class Car:
                 )
         for i, t in enumerate(self.tyres):
             check.instance(f"Car.tyres[{i}]", t, Tyre, "a Tyre")
-            if not 1 <= t.body < nb:
-                raise ValueError(f"Car.tyres[{i}].body must be a bogie index in [1, {nb})")
+            check.integer(f"Car.tyres[{i}].body (a bogie index)", t.body, low=1, high=nb - 1)
             self._check_envelope(i, t)
         if self.keep is None:
             object.__setattr__(self, "keep", (True,) * (6 * nb))
@@ -732,8 +729,7 @@ _HITACHI = {
 
 
 def _hitachi_large(load: str) -> Car:
-    if load not in ("AW0", "AW2", "AW3"):
-        raise ValueError(f"load must be 'AW0', 'AW2' or 'AW3', got {load!r}")
+    check.choice("load", load, ("AW0", "AW2", "AW3"))
     P = {k: v[0] for k, v in _HITACHI.items()}
     prov = dict(_HITACHI)
     m_aw2 = P["body_mass_AW0"] + P["passengers_AW2"]
@@ -860,9 +856,8 @@ class Train:
         elif np.ndim(pitch) == 0:
             gaps = [check.positive("pitch", pitch, "m")] * n_gap
         else:
-            gaps = [check.positive(f"pitch[{i}]", p, "m") for i, p in enumerate(pitch)]
-            if len(gaps) != n_gap:
-                raise ValueError(f"pitch must have {n_gap} entries (m), got {len(gaps)}")
+            gaps = [check.positive(f"pitch[{i}]", p, "m")
+                    for i, p in enumerate(check.vector("pitch", pitch, n_gap, "m"))]
         check.instance("couplers", couplers, Coupler, "a Coupler", optional=True)
         origins = [-0.5 * cars[0].length]
         for gp in gaps:
