@@ -40,7 +40,7 @@ def main():
     print(f"{'assembly (TrackBeam(...))':34s} {1e3 * t_asm:12.2f} {1e3 * t_asm_min:10.2f}")
     res = {}
     for method in ("dense", "banded"):
-        m, t, tmin = timed(lambda: beam.modes(10, method=method), args.repeat)
+        m, t, tmin = timed(lambda method=method: beam.modes(10, method=method), args.repeat)
         res[method] = (m, t)
         print(f"{'10 modes, ' + method:34s} {1e3 * t:12.2f} {1e3 * tmin:10.2f}")
     (md, td), (mb, tb) = res["dense"], res["banded"]

@@ -45,6 +45,7 @@ sys.path.insert(0, str(HERE.parent / "python"))
 import monoslip as ms  # noqa: E402
 from monoslip import _core  # noqa: E402
 from monoslip import _stepper_args as sa  # noqa: E402
+
 S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
 
 import numpy_reference  # noqa: E402

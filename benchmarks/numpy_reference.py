@@ -38,6 +38,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from monoslip import _core
+
 S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
 
 MAX_ACTIVE_SET_ITER = 50

@@ -19,8 +19,11 @@ import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 import monoslip as ms  # noqa: E402
-from monoslip.verification.oracles import (newmark_frequencies, newmark_uniform,  # noqa: E402
-                                           vertical_mode_indices)
+from monoslip.verification.oracles import (  # noqa: E402
+    newmark_frequencies,
+    newmark_uniform,
+    vertical_mode_indices,
+)
 
 L, Q = 30.0, 50e3
 SEC = ms.CompositeSection.reference()
@@ -48,14 +51,14 @@ def order(ns, e, lo=4, hi=8):
 
 def main():
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
-    print("k [N/m^2]  alpha L  n: " + " ".join("%8d" % n for n in NS) + "   order(4..8)")
+    print("k [N/m^2]  alpha L  n: " + " ".join(f"{n:8d}" for n in NS) + "   order(4..8)")
     for k in STIFFNESSES:
         ev, ef = errors(k)
         aL = SEC.alpha(k) * L
         for ax, e, what in ((axes[0], ev, "v_mid"), (axes[1], ef, "f1")):
             ax.loglog(NS, e, "o-", label=f"k = {k:.0e} N/m², αL = {aL:.1f} (p = {order(NS, e):.2f})")
-            print(f"{k:9.0e}  {aL:7.2f}  {what:5s}" + " ".join("%8.1e" % x for x in e)
-                  + "   %.2f" % order(NS, e))
+            print(f"{k:9.0e}  {aL:7.2f}  {what:5s}" + " ".join(f"{x:8.1e}" for x in e)
+                  + f"   {order(NS, e):.2f}")
     for ax, title in zip(axes, ("midspan deflection, uniform load", "first vertical frequency")):
         ref = 3e-4 * (NS / NS[0]) ** -6.0
         ax.loglog(NS, ref, "k--", lw=1, label="slope −6")

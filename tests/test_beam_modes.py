@@ -5,8 +5,12 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.verification.oracles import (euler_bernoulli_frequencies, newmark_constants,
-                                           newmark_frequencies, vertical_mode_indices)
+from monoslip.verification.oracles import (
+    euler_bernoulli_frequencies,
+    newmark_constants,
+    newmark_frequencies,
+    vertical_mode_indices,
+)
 
 L = 30.0
 SEC = ms.CompositeSection.reference()
@@ -39,7 +43,7 @@ def test_vertical_frequencies_match_closed_form():
         err = np.abs(m.frequencies[idx] - f_ref) / f_ref
         worst = max(worst, err.max())
         assert np.all(err < 1e-3), (k, err)
-    print("\nvertical frequencies, worst rel err over 13 stiffnesses: %.1e" % worst)
+    print(f"\nvertical frequencies, worst rel err over 13 stiffnesses: {worst:.1e}")
 
 
 def test_axial_inertia_lowers_vertical_frequencies():
@@ -59,8 +63,7 @@ def test_axial_inertia_lowers_vertical_frequencies():
         third = [f for i, f in enumerate(m.frequencies)
                  if abs(m.field(i, ZS, "v") @ np.sin(3 * np.pi * ZS / L))
                  > 0.5 * np.linalg.norm(m.field(i, ZS, "v")) * np.linalg.norm(np.sin(3 * np.pi * ZS / L))]
-        print("  %.1e  %+.2e  %+.2e   mode-3 family %s Hz vs closed form %.3f Hz"
-              % (k, diff[0], diff[1], np.round(third, 3), f_ref[2]))
+        print(f"  {k:.1e}  {diff[0]:+.2e}  {diff[1]:+.2e}   mode-3 family {np.round(third, 3)} Hz vs closed form {f_ref[2]:.3f} Hz")
     # at full interaction the drop of mode 1 is 0.2 %, of mode 2 0.9 % (measured); the
     # drop must be real and bounded by the axial-to-bending mass ratio effect
     m = beam(1e12, axial_inertia=True).modes(6)
@@ -94,7 +97,7 @@ def test_frequency_convergence_order():
         m = beam(k, n=int(n), axial_inertia=False).modes(4)
         err.append(abs(m.frequencies[vertical_modes(m, 1)[0]] - f_ref) / f_ref)
     p = -np.polyfit(np.log(ns), np.log(err), 1)[0]
-    print("\nfrequency error", err, "observed order %.2f" % p)
+    print("\nfrequency error", err, f"observed order {p:.2f}")
     assert 5.5 <= p <= 6.8
 
 

@@ -107,9 +107,9 @@ def test_peer_converges_to_our_answer_at_second_order(ours, peers):
     rows = []
     for n, (v, s, f) in peers.items():
         rows.append((n, (v - v0) / v0, (s - s0) / s0, *((f - f0) / f0)))
-    print("\npeer - ours, relative: n, v_mid, end slip, f1..f4 (ours f = %s Hz)" % np.round(f0, 4))
+    print(f"\npeer - ours, relative: n, v_mid, end slip, f1..f4 (ours f = {np.round(f0, 4)} Hz)")
     for r in rows:
-        print("  %4d " % r[0] + " ".join("%+.2e" % x for x in r[1:]))
+        print(f"  {r[0]:4d} " + " ".join(f"{x:+.2e}" for x in r[1:]))
     e = np.abs(np.array([r[1:] for r in rows]))
     # 30 elements: the peer is within its O(dz^2) lumping error of ours -- 1e-3 for the
     # deflection (measured 8.4e-4), 1e-4 for the end slip (1.9e-5), 2e-3 for f1..f4 (1.3e-3)
@@ -130,8 +130,7 @@ def test_richardson_extrapolated_peer_matches_ours(ours, peers):
     vr = v2 + (v2 - v1) / 3
     fr = f2 + (f2 - f1) / 3
     sr = s2 + (s2 - s1) / 3
-    print("\nRichardson(60, 120) - ours: v %.1e, slip %.1e, f %s" % (
-        (vr - v0) / v0, (sr - s0) / s0, np.array2string((fr - f0) / f0, precision=1)))
+    print(f"\nRichardson(60, 120) - ours: v {(vr - v0) / v0:.1e}, slip {(sr - s0) / s0:.1e}, f {np.array2string((fr - f0) / f0, precision=1)}")
     assert vr == pytest.approx(v0, rel=1e-5)
     assert sr == pytest.approx(s0, rel=1e-5)
     assert np.allclose(fr, f0, rtol=1e-5, atol=0.0)

@@ -11,8 +11,14 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.verification.oracles import (benscoter_twist, general_section, newmark_constants,
-                                           newmark_point, newmark_point_design, newmark_uniform)
+from monoslip.verification.oracles import (
+    benscoter_twist,
+    general_section,
+    newmark_constants,
+    newmark_point,
+    newmark_point_design,
+    newmark_uniform,
+)
 
 L = 30.0
 P = 100e3  # N, downward magnitude
@@ -60,9 +66,9 @@ def test_point_load_matches_newmark(lines):
         assert ev < 1e-3, (k, ev)
         assert es < 1e-3, (k, es)
         assert eN < 1e-3 and eNc < 1e-3, (k, eN, eNc)
-    print("\npoint load, lines=%d: k, rel err v_mid, slip, N_steel, N_concrete" % lines)
+    print(f"\npoint load, lines={lines}: k, rel err v_mid, slip, N_steel, N_concrete")
     for row in worst:
-        print("  %.1e  %.1e  %.1e  %.1e  %.1e" % row)
+        print("  {:.1e}  {:.1e}  {:.1e}  {:.1e}  {:.1e}".format(*row))
 
 
 def test_point_load_interior_layer_converges():
@@ -93,9 +99,9 @@ def test_uniform_load_matches_newmark(lines):
         eNc = np.max(np.abs(st.axial_force(Z, "concrete") + N)) / np.max(N)
         worst.append((k, ev, es, eN, eNc))
         assert ev < 1e-3 and es < 1e-3 and eN < 1e-3 and eNc < 1e-3, worst[-1]
-    print("\nuniform load, lines=%d: k, rel err v_mid, slip, N_steel, N_concrete" % lines)
+    print(f"\nuniform load, lines={lines}: k, rel err v_mid, slip, N_steel, N_concrete")
     for row in worst:
-        print("  %.1e  %.1e  %.1e  %.1e  %.1e" % row)
+        print("  {:.1e}  {:.1e}  {:.1e}  {:.1e}  {:.1e}".format(*row))
 
 
 def test_signs_under_gravity():
@@ -162,7 +168,7 @@ def test_benscoter_warping_torsion():
     ref = benscoter_twist((sec.concrete, sec.steel), T, L)
     errs = [abs(beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L) - ref)
             / ref for n in (30, 60, 120)]
-    gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     print("\nBenscoter: theta_mid / St Venant = %.4f; FE rel err n=30/60/120:" % (ref * 4 * gj / (T * L)),
           errs)
     assert errs[0] < 1e-3
@@ -181,7 +187,7 @@ def test_twist_with_layer_shear_centre_offsets():
     sec = SEC
     T = 1e5
     lay = (sec.concrete, sec.steel)
-    EIe = sum(l.EI_y * (l.ys - sec.y_ref) ** 2 for l in lay)
+    EIe = sum(layer.EI_y * (layer.ys - sec.y_ref) ** 2 for layer in lay)
     ref = benscoter_twist(lay, T, L, EIe)
     th = beam(1.3e9, lines=1, n=60).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
     assert th == pytest.approx(ref, rel=1e-3)
@@ -194,7 +200,7 @@ def test_lateral_point_load():
         st = beam(1.3e9, lines=lines).static(lateral_loads=[(0.5 * L, P)])
         eiy = SEC.concrete.material.E * SEC.concrete.Iy + SEC.steel.material.E * SEC.steel.Iy
         assert st.lateral(0.5 * L) == pytest.approx(P * L ** 3 / (48 * eiy), rel=1e-9)
-        gj = sum(l.material.G * l.J for l in (SEC.concrete, SEC.steel))
+        gj = sum(layer.material.G * layer.J for layer in (SEC.concrete, SEC.steel))
         # "no twist": below 1e-9 of what the same load with a 1 m lever arm would give
         # (measured 4e-15 rad, rounding)
         assert np.max(np.abs(st.twist(Z))) < 1e-9 * P * 1.0 * L / (4 * gj)
@@ -210,7 +216,7 @@ def test_eccentric_vertical_load_twists_about_shear_centre():
     xs = 0.1
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     assert sec.x_ref == pytest.approx(xs, rel=1e-12)
-    gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     b = beam(1.3e9, section=sec)
     at_sc = b.static(point_loads=[(0.5 * L, -P, xs)])
     assert abs(at_sc.twist(0.5 * L)) < 1e-9 * P * xs * L / (4 * gj)
@@ -233,7 +239,7 @@ def test_reference_axis_choice_does_not_change_the_physics():
     twist the beam."""
     xs = 0.1
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
-    gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     st = beam(1.3e9, section=sec.with_reference_axis(0.0, sec.y_ref)).static(
         point_loads=[(0.5 * L, -P, xs)])
     assert abs(st.twist(0.5 * L)) < 1e-3 * P * xs * L / (4 * gj)
@@ -252,7 +258,7 @@ def test_deflection_convergence_order():
     err = [abs(-beam(k, n=int(n)).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
            for n in ns]
     p = -np.polyfit(np.log(ns), np.log(err), 1)[0]
-    print("\ndeflection error", err, "observed order %.2f" % p)
+    print("\ndeflection error", err, f"observed order {p:.2f}")
     assert 5.5 <= p <= 6.8
 
 

@@ -36,22 +36,22 @@ def cubic_basis():
 Q5, C3 = quintic_basis(), cubic_basis()
 
 
-def field(qe, names, slope_flags, basis, xi, l, deriv=0):
+def field(qe, names, slope_flags, basis, xi, le, deriv=0):
     """Field (or its z-derivative) at xi from nodal values; slopes given in d/dz."""
     val = 0.0
     for a, (name, is_slope) in enumerate(zip(names, slope_flags)):
         c = np.polynomial.polynomial.Polynomial(basis[:, a])
         if deriv:
             c = c.deriv()
-        dof = qe[IDX[name]] * (0.5 * l if is_slope else 1.0)  # d/dxi = (l/2) d/dz
-        val += dof * c(xi) * (2.0 / l) ** deriv
+        dof = qe[IDX[name]] * (0.5 * le if is_slope else 1.0)  # d/dxi = (le/2) d/dz
+        val += dof * c(xi) * (2.0 / le) ** deriv
     return val
 
 
-def surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, deriv=0):
-    v = field(qe, ["v_i", "tx_i", "v_k", "tx_k", "v_j", "tx_j"], [0, 1] * 3, Q5, xi, l, deriv)
-    w = field(qe, ["w_i", "ty_i", "w_k", "ty_k", "w_j", "ty_j"], [0, 1] * 3, Q5, xi, l, deriv)
-    tz = field(qe, ["tz_i", "tz_k", "tz'_k", "tz_j"], [0, 0, 1, 0], C3, xi, l, deriv)
+def surface_disp(qe, xi, le, xp, yp, nx, ny, x_ref, y_ref, deriv=0):
+    v = field(qe, ["v_i", "tx_i", "v_k", "tx_k", "v_j", "tx_j"], [0, 1] * 3, Q5, xi, le, deriv)
+    w = field(qe, ["w_i", "ty_i", "w_k", "ty_k", "w_j", "ty_j"], [0, 1] * 3, Q5, xi, le, deriv)
+    tz = field(qe, ["tz_i", "tz_k", "tz'_k", "tz_j"], [0, 0, 1, 0], C3, xi, le, deriv)
     ux = w - (yp - y_ref) * tz  # lateral at the point (rotation tz takes x to y)
     uy = v + (xp - x_ref) * tz
     return nx * ux + ny * uy
@@ -70,7 +70,7 @@ def test_beam_row_equals_surface_point_displacement(seed):
     rng = np.random.default_rng(seed)
     x_ref, y_ref = rng.uniform(-0.1, 0.1), rng.uniform(-0.8, 0.2)
     props, lines = section(x_ref, y_ref)
-    l = rng.uniform(0.5, 2.0)
+    le = rng.uniform(0.5, 2.0)
     qe = rng.normal(size=32)
     points = [  # (x_p, y_p, nx, ny): running surface, left and right faces, an oblique normal
         (0.2, 0.8, 0.0, 1.0),
@@ -80,9 +80,9 @@ def test_beam_row_equals_surface_point_displacement(seed):
     ]
     for xi in np.concatenate([[-1.0, 0.0, 1.0], rng.uniform(-1, 1, 5)]):
         for xp, yp, nx, ny in points:
-            row, drow = _core.contact_beam_rows(props, lines, l, xi, xp, yp, nx, ny)
-            ref = surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref)
-            dref = surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, deriv=1)
+            row, drow = _core.contact_beam_rows(props, lines, le, xi, xp, yp, nx, ny)
+            ref = surface_disp(qe, xi, le, xp, yp, nx, ny, x_ref, y_ref)
+            dref = surface_disp(qe, xi, le, xp, yp, nx, ny, x_ref, y_ref, deriv=1)
             # polynomials of degree 5 in xi with O(1) coefficients: rounding ~1e-14
             assert row @ qe == pytest.approx(ref, abs=1e-12)
             assert drow @ qe == pytest.approx(dref, abs=1e-11)
@@ -90,10 +90,10 @@ def test_beam_row_equals_surface_point_displacement(seed):
     xi = rng.uniform(-1, 1, 7)
     pts = np.array([points[i % 4] for i in range(7)])
     rows, drows = _core.contact_beam_rows_batch(
-        props, lines, np.full(7, l), xi, *(np.ascontiguousarray(pts[:, c]) for c in range(4))
+        props, lines, np.full(7, le), xi, *(np.ascontiguousarray(pts[:, c]) for c in range(4))
     )
     for i in range(7):
-        r, d = _core.contact_beam_rows(props, lines, l, xi[i], *pts[i])
+        r, d = _core.contact_beam_rows(props, lines, le, xi[i], *pts[i])
         np.testing.assert_array_equal(rows[i], r)
         np.testing.assert_array_equal(drows[i], d)
 

@@ -208,7 +208,7 @@ def test_scenario_file_doc_lists_every_key_with_unit_and_default():
 def test_scenario_file_doc_states_the_range_of_numeric_keys():
     rows = _doc_rows()
     missing = set()
-    for (section, name), (unit, default, meaning) in rows.items():
+    for (section, name), (_unit, _default, meaning) in rows.items():
         key = scenario_file.KEYS[section][name]
         numeric = key.unit != "-" or (isinstance(key.default, (int, float))
                                       and not isinstance(key.default, bool))

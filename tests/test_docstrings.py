@@ -119,7 +119,7 @@ def _gaps(qual: str, obj, kind: str) -> list[str]:
 PHYSICAL = {"z", "dt", "speed", "g", "height", "ramp", "z_joint", "x_ref", "y_ref",
             "amplitude", "wavelength", "phase", "z0", "z1", "dz", "stiffness", "k", "F", "aL",
             "fs", "f", "skip", "tail", "approach", "distributed_load", "nonstructural_mass",
-            "spans", "speed", "damping_ratio", "damping_frequency", "g0", "tol", "acc", "mass",
+            "spans", "damping_ratio", "damping_frequency", "g0", "tol", "acc", "mass",
             "preload", "y_top", "half_width", "x_centre", "width", "slab_thickness",
             "box_depth", "top_flange", "bottom_flange", "web"}
 _UNIT = re.compile(r"\[[^\]]+\]")

@@ -137,7 +137,7 @@ def test_no_growth(name):
             with pytest.raises(exc):
                 call(*args, **kwargs)
 
-        def once():
+        def once(call=call, args=args, kwargs=kwargs, exc=exc):  # this iteration's case
             # a plain except, not pytest.raises: its traceback cycles would hold blocks
             # until the next garbage collection
             try:

@@ -32,11 +32,11 @@ def test_eigensolver_names_the_mass_minor(solver):
     k = np.diag(np.arange(1.0, n + 1))
     m = np.eye(n)
     m[bad, bad] = 0.0  # the Cholesky factor of M stops at leading minor bad + 1
-    if solver == "dense":
-        call = lambda: _core.eig_dense(k, m, 2)  # noqa: E731
-    else:
-        call = lambda: _core.eig_banded(_band_diagonal(np.diag(k), 1),  # noqa: E731
-                                        _band_diagonal(np.diag(m), 1), 2)
+    def call():
+        if solver == "dense":
+            return _core.eig_dense(k, m, 2)
+        return _core.eig_banded(_band_diagonal(np.diag(k), 1), _band_diagonal(np.diag(m), 1), 2)
+
     with pytest.raises(ms.SingularMatrixError, match="mass matrix is not positive definite") \
             as info:
         call()

@@ -9,15 +9,15 @@ the beam's effective matrix).  They share only the inputs (matrices, tyre table,
 rows), so agreement to rounding checks the C elimination, its bookkeeping of tyres entering
 and leaving the beam, the convective damping term and the active-set rule.
 """
+import importlib
 import sys
 from pathlib import Path
-
-import importlib
 
 import numpy as np
 import pytest
 
 import monoslip as ms
+
 S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))

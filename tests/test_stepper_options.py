@@ -24,8 +24,8 @@ import monoslip as ms
 from monoslip import _core
 from monoslip import _stepper_args as sa
 from monoslip.simulate import Scenario, genalpha_parameters, simulate
-from monoslip.verification.cases.dynamics import quarter_car
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
+from monoslip.verification.cases.dynamics import quarter_car
 
 
 def small_beam(elements=6, span=12.0, damping_ratio=0.02):

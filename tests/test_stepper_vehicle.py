@@ -19,11 +19,11 @@ import numpy as np
 
 import monoslip as ms
 from monoslip.simulate import Scenario, simulate
+from monoslip.vehicle import Train
 from monoslip.verification.cases import dynamics as dyn
 from monoslip.verification.cases.dynamics import midspan_probe
 from monoslip.verification.cases.dynamics import train_stepper as stepper_for
 from monoslip.verification.oracles import modal_vehicle_ode
-from monoslip.vehicle import Train
 
 L = 30.0
 G = 9.81

@@ -199,7 +199,7 @@ def test_explicit_cases_and_axes_that_rebuild_the_model():
     assert res.shape is None
     assert list(res.params["load"]) == ["AW0", "AW3"]
     # load rebuilds the train: the running tyres carry its weight (static equilibrium)
-    for c, fmax in zip(cases, res["tyres.running.max_force"]):
+    for c in cases:
         sc = TINY.with_values(**c).build()
         assert sc.train.total_mass == ms.Train.hitachi_large(1, c["load"]).total_mass
         assert sc.speed == c["speed"]

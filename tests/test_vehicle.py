@@ -54,14 +54,14 @@ def kinetic(car, qd):
     T = 0.0
     for i, b in enumerate(car.bodies):
         t, w = body_motion(qd[6 * i : 6 * i + 6])
-        I = np.array(
+        inertia = np.array(
             [
                 [b.pitch_inertia, b.products[0], b.products[2]],
                 [b.products[0], b.yaw_inertia, b.products[1]],
                 [b.products[2], b.products[1], b.roll_inertia],
             ]
         )
-        T += 0.5 * b.mass * t @ t + 0.5 * w @ I @ w
+        T += 0.5 * b.mass * t @ t + 0.5 * w @ inertia @ w
     return T
 
 

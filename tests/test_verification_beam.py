@@ -5,8 +5,12 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.verification.oracles import (euler_bernoulli_frequencies, newmark_constants,
-                                           newmark_frequencies, vertical_mode_indices)
+from monoslip.verification.oracles import (
+    euler_bernoulli_frequencies,
+    newmark_constants,
+    newmark_frequencies,
+    vertical_mode_indices,
+)
 
 L = 30.0
 SEC = ms.CompositeSection.reference()

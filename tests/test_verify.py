@@ -10,8 +10,7 @@ import monoslip as ms
 from monoslip import cli
 from monoslip import indices as ix
 from monoslip.beam import BeamResponse
-from monoslip.verification import FAMILIES, Check, Convergence, verify
-from monoslip.verification import _framework
+from monoslip.verification import FAMILIES, Check, Convergence, _framework, verify
 
 
 @pytest.fixture(scope="module")

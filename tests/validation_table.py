@@ -16,7 +16,8 @@ import functools
 import math
 import os
 import tempfile
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -41,12 +42,12 @@ class Rule(NamedTuple):
 
 # ---- small valid objects the calls start from -----------------------------------------------
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def small_beam() -> ms.TrackBeam:
     return ms.TrackBeam(spans=[10.0], elements_per_span=4)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def small_train() -> ms.Train:
     return ms.Train.hitachi_large(cars=1)
 
@@ -55,7 +56,7 @@ def _fields(obj) -> dict:
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _profile_file() -> str:
     fd, path = tempfile.mkstemp(suffix=".txt", prefix="monoslip-profile-")
     os.close(fd)

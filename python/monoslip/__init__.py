@@ -4,18 +4,18 @@ the longitudinal slip between slab and girder resolved by the model.
 All quantities are SI: N, m, kg, s, rad; connection stiffness is per unit length of beam,
 N/m^2.
 """
-from .section import CompositeSection, LayerProperties, Material, StudLine
-from .beam import BeamResponse, Connection, Modes, TrackBeam
-from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
-from .irregularity import Irregularity, ProfileGrid
-from .simulate import Result, Scenario, simulate
-from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
-from .regions import SlipRegions, slip_regions
 from . import indices
-from .verification import verify
 from ._blas import one_thread as one_blas_thread
 from ._core import EigenproblemError, RunawayError, SingularMatrixError
 from ._version import __version__ as __version__
+from .beam import BeamResponse, Connection, Modes, TrackBeam
+from .irregularity import Irregularity, ProfileGrid
+from .regions import SlipRegions, slip_regions
+from .section import CompositeSection, LayerProperties, Material, StudLine
+from .simulate import Result, Scenario, simulate
+from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
+from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
+from .verification import verify
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection",
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",

@@ -11,7 +11,7 @@ import math
 import multiprocessing
 import os
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 from . import _validate as check
 from ._blas import one_thread

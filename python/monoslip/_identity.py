@@ -8,7 +8,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 

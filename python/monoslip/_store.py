@@ -66,11 +66,12 @@ class Store:
         try:
             rec = json.loads(p.read_text())
         except (OSError, ValueError):
-            warnings.warn(f"unreadable case file {p} is recomputed", RuntimeWarning)
+            warnings.warn(f"unreadable case file {p} is recomputed", RuntimeWarning,
+                          stacklevel=3)  # the caller of sweep()
             return None
         if rec.get("key") != key or rec.get("sweep_key") != sweep_key:
             warnings.warn(f"case file {p} does not belong to this sweep; recomputed",
-                          RuntimeWarning)
+                          RuntimeWarning, stacklevel=3)
             return None
         return rec
 

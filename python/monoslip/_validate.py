@@ -16,8 +16,8 @@ with a message that names the parameters involved and what is allowed.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from numbers import Integral, Real
-from typing import Sequence
 
 import numpy as np
 

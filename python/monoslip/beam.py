@@ -8,14 +8,14 @@ held only by the connectors.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
-from ._blas import one_thread
 from . import _validate as check
+from ._blas import one_thread
 from .section import CompositeSection
 
 END_NODE_DOFS = 9
@@ -111,7 +111,7 @@ class Modes:
     shapes: np.ndarray
     kind: list
     energy_fractions: np.ndarray
-    beam: "TrackBeam" = field(repr=False)
+    beam: TrackBeam = field(repr=False)
 
     @property
     def omega(self) -> np.ndarray:
@@ -161,7 +161,7 @@ class BeamResponse:
         (beam.n_dof,) displacement vector over the free DOFs, SI units (m, rad).
     """
 
-    def __init__(self, beam: "TrackBeam", q: np.ndarray):
+    def __init__(self, beam: TrackBeam, q: np.ndarray):
         self.beam = beam
         self.q = q  #: free-DOF displacement vector
 

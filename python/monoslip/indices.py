@@ -22,8 +22,8 @@ Contents
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,7 +48,7 @@ __all__ = [
     "weighted_rms",
 ]
 
-Weighting = Union[str, None, NDArray[np.float64]]
+Weighting = str | None | NDArray[np.float64]
 
 # ---------------------------------------------------------------------------
 # input checks
@@ -534,7 +534,7 @@ def vdv(acc: ArrayLike, dt: float, weighting: Weighting = "Wk", *, skip: float =
 
 def point_vibration_total(
     awx: ArrayLike, awy: ArrayLike, awz: ArrayLike, k: Sequence[float] = (1.4, 1.4, 1.0)
-) -> Union[float, NDArray[np.float64]]:
+) -> float | NDArray[np.float64]:
     """Vibration total value at one point (ISO 2631-1 Eq. 10).
 
     ``a_v = [ (k_x a_wx)² + (k_y a_wy)² + (k_z a_wz)² ]^½`` [m/s²].

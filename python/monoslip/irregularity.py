@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence, Union
 
 import numpy as np
 import scipy.interpolate
@@ -30,7 +30,7 @@ from . import _core
 from . import _validate as check
 
 SURFACES = {"running": 0, "left": 1, "right": 2}
-PSD = Union[Callable[[np.ndarray], np.ndarray], tuple, np.ndarray]
+PSD = Callable[[np.ndarray], np.ndarray] | tuple | np.ndarray
 
 
 def _surface(surface: str) -> int:

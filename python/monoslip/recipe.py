@@ -4,9 +4,10 @@ seeds of replicate runs (see :mod:`monoslip.sweep`)."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from numbers import Real
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -203,7 +204,7 @@ class ScenarioSpec:
         res = simulate(self.build(), moving_forces=self.moving_forces)
         return res.summary()
 
-    def with_values(self, **values) -> "ScenarioSpec":
+    def with_values(self, **values) -> ScenarioSpec:
         """A copy with some fields replaced.
 
         Parameters
@@ -225,7 +226,7 @@ class ScenarioSpec:
         return dataclasses.replace(self, **_field_values(values, len(self.spans)))
 
     @classmethod
-    def from_scenario(cls, sc, moving_forces=None) -> "ScenarioSpec":
+    def from_scenario(cls, sc, moving_forces=None) -> ScenarioSpec:
         """The recipe of an existing Scenario: its beam parameters, its train (as the
         ``hitachi_large`` preset when it is one, so ``load`` and ``cars`` stay sweepable),
         its irregularity object (so ``seed`` is not sweepable) and its run parameters.

@@ -287,7 +287,7 @@ class CompositeSection:
     @classmethod
     def box(cls, width: float = 0.85, slab_thickness: float = 0.30, box_depth: float = 1.30,
             top_flange: float = 0.020, bottom_flange: float = 0.025, web: float = 0.016,
-            concrete: Material = C50, steel: Material = Q345) -> "CompositeSection":
+            concrete: Material = C50, steel: Material = Q345) -> CompositeSection:
         """A rectangular slab on a single-cell steel box whose webs are flush with its sides.
 
         Parameters
@@ -352,12 +352,12 @@ class CompositeSection:
         return cls(concrete=slab, steel=girder, stud_lines=lines, width=b, y_top=D + ts)
 
     @classmethod
-    def reference(cls) -> "CompositeSection":
+    def reference(cls) -> CompositeSection:
         """DESIGN 1.2 reference section: 0.85 x 0.30 m C50 slab on a 1.30 m Q345 box
         (flanges 20 / 25 mm, webs 16 mm flush with the sides), one stud line per web."""
         return cls.box()
 
-    def with_reference_axis(self, x_ref: float, y_ref: float) -> "CompositeSection":
+    def with_reference_axis(self, x_ref: float, y_ref: float) -> CompositeSection:
         """The same section with another reference (twist) axis.
 
         Parameters

@@ -12,16 +12,16 @@ from __future__ import annotations
 import json
 import math
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
 from . import _stepper_args as sa
-from ._blas import one_thread
 from . import _validate as check
+from ._blas import one_thread
 from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
 from .irregularity import Irregularity
 from .vehicle import Train
@@ -393,7 +393,7 @@ def beam_modes_for(beam: TrackBeam, n_modes: int | None = None,
     return cache[key]
 
 
-_MODE_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MODE_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _beam_modes_uncached(beam, n_modes, cutoff):
@@ -445,7 +445,7 @@ def _channel_kind(name: str) -> str | None:
     return None
 
 
-def error_vs_exact(res: "Result", exact: "Result") -> dict:
+def error_vs_exact(res: Result, exact: Result) -> dict:
     """Relative differences of the main channels of ``res`` against ``exact``:
     {channel: max|x - x_exact| / scale}.  Main channels: beam deflections v and w and slip at
     every station, mid-car floor accelerations (ay, ax) and tyre forces; the scale is the
@@ -466,8 +466,8 @@ def error_vs_exact(res: "Result", exact: "Result") -> dict:
     return out
 
 
-def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: bool,
-                    moving_forces) -> "Result":
+def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bool,
+                    moving_forces) -> Result:
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
@@ -494,7 +494,7 @@ def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: 
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
-             compare_exact: bool = False) -> "Result":
+             compare_exact: bool = False) -> Result:
     """Run a scenario.
 
     Parameters
@@ -549,7 +549,7 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
     return err
 
 
-def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
+def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam = sc.beam
     beam_probes = _beam_probes(beam, sc.stations)
     s = beam.section
@@ -782,7 +782,7 @@ class Result:
         return npz
 
     @classmethod
-    def load(cls, path) -> "Result":
+    def load(cls, path) -> Result:
         """Read a result written by :meth:`save`.
 
         Parameters

@@ -20,8 +20,8 @@ couple the vehicle to the beam and are returned as a :class:`TyreTable` of conta
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Sequence
 
 import numpy as np
 import scipy.linalg

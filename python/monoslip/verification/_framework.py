@@ -14,9 +14,9 @@ import math
 import platform
 import time
 import traceback
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -414,9 +414,8 @@ def verify(quick: bool = False, out: str | Path | None = None,
         that raises is recorded as a failed check naming the exception, so the report always
         completes.
     """
-    from .._blas import one_thread
-
     from .. import _validate as check
+    from .._blas import one_thread
 
     check.boolean("quick", quick)
     check.boolean("progress", progress)

@@ -7,7 +7,7 @@ and computes the answer by other means. Each area has its own headed section.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.integrate import solve_bvp
@@ -218,9 +218,9 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
     RuntimeError
         If ``solve_bvp`` does not converge.
     """
-    GJ = sum(l.material.G * l.J for l in layers)
-    GIs = [l.material.G * l.Is for l in layers]
-    EIw = [l.material.E * l.Iw for l in layers]
+    GJ = sum(layer.material.G * layer.J for layer in layers)
+    GIs = [layer.material.G * layer.Is for layer in layers]
+    EIw = [layer.material.E * layer.Iw for layer in layers]
     zz = np.linspace(0.0, 0.5 * L, 3001)
     if EIe == 0.0:
         def f(z, y):

@@ -13,9 +13,16 @@ import numpy as np
 from ...beam import BeamResponse, Connection, TrackBeam
 from ...section import CompositeSection
 from .._framework import Check, Convergence, case, observed_order
-from ..oracles import (benscoter_twist, euler_bernoulli_frequencies, general_section,
-                       newmark_constants, newmark_frequencies, newmark_point,
-                       newmark_uniform, vertical_mode_indices)
+from ..oracles import (
+    benscoter_twist,
+    euler_bernoulli_frequencies,
+    general_section,
+    newmark_constants,
+    newmark_frequencies,
+    newmark_point,
+    newmark_uniform,
+    vertical_mode_indices,
+)
 
 L = 30.0  # m, span
 P = 100e3  # N, downward magnitude of the point load
@@ -210,7 +217,7 @@ def limits(quick: bool) -> list:
 
 def _gj(sec) -> float:
     """Summed St Venant stiffness G J of the layers [N m^2]."""
-    return sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    return sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
 
 
 EXACT = ("the exact twist is linear, which the cubic twist shapes represent exactly: "
@@ -266,7 +273,7 @@ def torsion_lateral(quick: bool) -> list:
     E I_y), without twist; a vertical load off the shear centre twists the beam by
     T = P (x_c - x_s), theta_mid = T L / (4 G J)."""
     out = []
-    eiy = sum(l.material.E * l.Iy for l in (SEC.concrete, SEC.steel))
+    eiy = sum(layer.material.E * layer.Iy for layer in (SEC.concrete, SEC.steel))
     gj = _gj(SEC)
     for lines in (1, 2):
         st = _beam(K_DESIGN, lines=lines).static(lateral_loads=[(0.5 * L, P)])
