@@ -4,8 +4,10 @@ seeds of replicate runs (see :mod:`monoslip.sweep`)."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from numbers import Real
+from typing import Any
 
 import numpy as np
 
@@ -141,10 +143,9 @@ class ScenarioSpec:
             elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
                 object.__setattr__(self, f.name, int(v))
         # cheap checks of the plain parameters; the model objects check the rest in build()
-        spans = np.atleast_1d(check.real_array("spans", self.spans, "m", low=0.0,
-                                               low_open=True))
-        if spans.ndim != 1 or spans.size == 0:
-            raise ValueError("spans must be a non-empty sequence of span lengths [m]")
+        one = isinstance(self.spans, (Real, np.number))  # a single span length
+        spans = check.real_array("spans", (self.spans,) if one else self.spans, "m", ndim=1,
+                                 low=0.0, low_open=True, min_len=1)
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
         for key in ("elements_per_span", "connection_stiffness", "connection_lines",
                     "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
@@ -157,10 +158,7 @@ class ScenarioSpec:
         if isinstance(self.irregularity, str):
             check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
-            mf = np.asarray(self.moving_forces, dtype=np.float64)
-            if mf.ndim != 2 or mf.shape[1] != 2 or mf.shape[0] == 0 or not np.isfinite(mf).all():
-                raise ValueError("moving_forces must be a non-empty sequence of finite "
-                                 "(offset [m], Fy [N]) pairs")
+            mf = check.pairs("moving_forces", self.moving_forces, "offset [m], Fy [N]", "m")
             object.__setattr__(self, "moving_forces",
                                tuple((float(a), float(b)) for a, b in mf))
         object.__setattr__(self, "wavelengths", check.band("ScenarioSpec.wavelengths",
@@ -207,7 +205,7 @@ class ScenarioSpec:
         res = simulate(self.build(), moving_forces=self.moving_forces)
         return res.summary()
 
-    def with_values(self, **values) -> "ScenarioSpec":
+    def with_values(self, **values) -> ScenarioSpec:
         """A copy with some fields replaced.
 
         Parameters
@@ -229,7 +227,7 @@ class ScenarioSpec:
         return dataclasses.replace(self, **_field_values(values, len(self.spans)))
 
     @classmethod
-    def from_scenario(cls, sc, moving_forces=None) -> "ScenarioSpec":
+    def from_scenario(cls, sc, moving_forces=None) -> ScenarioSpec:
         """The recipe of an existing Scenario: its beam parameters, its train (as the
         ``hitachi_large`` preset when it is one, so ``load`` and ``cars`` stay sweepable),
         its irregularity object (so ``seed`` is not sweepable) and its run parameters.
@@ -251,8 +249,7 @@ class ScenarioSpec:
         TypeError
             ``sc`` is not a Scenario.
         """
-        if not isinstance(sc, Scenario):
-            raise TypeError("from_scenario needs a Scenario")
+        check.instance("sc", sc, Scenario, "a Scenario")
         b = sc.beam
         kw: dict = dict(spans=tuple(float(s) for s in b.spans),
                         elements_per_span=b.elements_per_span,
