@@ -1,4 +1,4 @@
-"""Stepper options side by side on the default crossing (DESIGN 7).
+"""Stepper options side by side on the default crossing (targets: benchmarks/README.md).
 
 30 m span, 30 elements, 4-car hitachi_large at AW2, 60 km/h, dt = 1 ms, smooth track, no
 quasi-static reference.  For each option: microseconds per step (best of ``--repeat`` runs
@@ -7,7 +7,7 @@ whose one-time cost is listed apart) and the error against the exact monolithic 
 result (max over the main channels of max|x - x_exact| / scale, see
 monoslip.simulate.error_vs_exact; for generalised-alpha that is its numerical damping).
 
-    PYTHONPATH=python python3 benchmarks/bench_options.py [--repeat 3]
+    python3 benchmarks/bench_options.py [--repeat 3]    (after pip install .)
 """
 from __future__ import annotations
 

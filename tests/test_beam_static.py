@@ -1,4 +1,4 @@
-"""Static response of the composite beam against closed forms (DESIGN 6, 1.1).
+"""Static response of the composite beam against closed forms (docs/theory.md §1, §3.3).
 
 Oracles (monoslip.verification.oracles): Newmark's partial-interaction solution, the two
 limits of no interaction and full interaction, St Venant torsion, Benscoter's warping torsion
@@ -11,13 +11,19 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.verification.oracles import (benscoter_twist, general_section, newmark_constants,
-                                           newmark_point, newmark_point_design, newmark_uniform)
+from monoslip.verification.oracles import (
+    benscoter_twist,
+    general_section,
+    newmark_constants,
+    newmark_point,
+    newmark_point_design,
+    newmark_uniform,
+)
 
 L = 30.0
 P = 100e3  # N, downward magnitude
 Q = 50e3  # N/m, downward magnitude
-STIFFNESSES = np.logspace(3, 12, 13)  # N/m^2, log-spaced over the DESIGN 1.2 range
+STIFFNESSES = np.logspace(3, 12, 13)  # N/m^2, log-spaced over the slip-locking range (theory §2.6)
 SEC = ms.CompositeSection.reference()
 Z = np.linspace(0.0, L, 301)
 
@@ -29,7 +35,7 @@ def beam(k, lines=1, n=30, section=SEC, **kw):
 
 # -- Newmark partial interaction --------------------------------------------------------------
 def test_oracle_matches_design_form():
-    # Two independent derivations of the same v_mid (unit-load integral vs DESIGN 6 form);
+    # Two independent derivations of the same v_mid (unit-load integral vs the closed form);
     # both are closed forms in double precision, so they agree to rounding.
     for k in STIFFNESSES:
         v1, _, _ = newmark_point(SEC, k, L, P, 0.0)
@@ -40,7 +46,7 @@ def test_oracle_matches_design_form():
 def test_point_load_matches_newmark(lines):
     """Central point load, 30 elements of 1 m, 13 stiffnesses 1e3..1e12 N/m^2.
 
-    Tolerance 1e-3 (DESIGN 1.2: no slip locking at 1 m elements).  Measured: deflection
+    Tolerance 1e-3 (theory §2.6: no slip locking at 1 m elements).  Measured: deflection
     < 1e-7, N and slip < 1e-4 away from the load.  Under a point load the slip flips sign over
     a layer of width 1/alpha around the load (5 cm at k = 1e12), which no 1 m element resolves:
     slip and N are compared outside |z - L/2| < 3 m (three elements) here, and the layer's
@@ -60,9 +66,9 @@ def test_point_load_matches_newmark(lines):
         assert ev < 1e-3, (k, ev)
         assert es < 1e-3, (k, es)
         assert eN < 1e-3 and eNc < 1e-3, (k, eN, eNc)
-    print("\npoint load, lines=%d: k, rel err v_mid, slip, N_steel, N_concrete" % lines)
+    print(f"\npoint load, lines={lines}: k, rel err v_mid, slip, N_steel, N_concrete")
     for row in worst:
-        print("  %.1e  %.1e  %.1e  %.1e  %.1e" % row)
+        print("  {:.1e}  {:.1e}  {:.1e}  {:.1e}  {:.1e}".format(*row))
 
 
 def test_point_load_interior_layer_converges():
@@ -93,13 +99,13 @@ def test_uniform_load_matches_newmark(lines):
         eNc = np.max(np.abs(st.axial_force(Z, "concrete") + N)) / np.max(N)
         worst.append((k, ev, es, eN, eNc))
         assert ev < 1e-3 and es < 1e-3 and eN < 1e-3 and eNc < 1e-3, worst[-1]
-    print("\nuniform load, lines=%d: k, rel err v_mid, slip, N_steel, N_concrete" % lines)
+    print(f"\nuniform load, lines={lines}: k, rel err v_mid, slip, N_steel, N_concrete")
     for row in worst:
-        print("  %.1e  %.1e  %.1e  %.1e  %.1e" % row)
+        print("  {:.1e}  {:.1e}  {:.1e}  {:.1e}  {:.1e}".format(*row))
 
 
 def test_signs_under_gravity():
-    """DESIGN 1.1: under gravity the beam sags, the slab is in compression, the steel in
+    """Signs (docs/theory.md §1): under gravity the beam sags, the slab is in compression, the steel in
     tension, and the slip at the left support is positive (steel moves further along +z
     than the slab at the interface), as the closed form s(0) = h P/(2 EI0 a^2)(1 - sech) > 0
     says; antisymmetric at the right support."""
@@ -162,7 +168,7 @@ def test_benscoter_warping_torsion():
     ref = benscoter_twist((sec.concrete, sec.steel), T, L)
     errs = [abs(beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L) - ref)
             / ref for n in (30, 60, 120)]
-    gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     print("\nBenscoter: theta_mid / St Venant = %.4f; FE rel err n=30/60/120:" % (ref * 4 * gj / (T * L)),
           errs)
     assert errs[0] < 1e-3
@@ -171,7 +177,7 @@ def test_benscoter_warping_torsion():
 
 @pytest.mark.xfail(strict=True, reason=(
     "element.c interpolates theta_z with C0 cubics, but the energy holds theta_z'' through the "
-    "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, DESIGN 1.2).  Kinks at "
+    "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, theory §2.4).  Kinks at "
     "the nodes cost nothing, so the FE drops the sum E I_y e_r^2 theta''^2 (3.0e8 N m^4 for "
     "the reference section, 6x the steel's E I_w) and converges to the twist without it: "
     "+2.65% at midspan under a midspan torque, not falling with refinement."))
@@ -181,7 +187,7 @@ def test_twist_with_layer_shear_centre_offsets():
     sec = SEC
     T = 1e5
     lay = (sec.concrete, sec.steel)
-    EIe = sum(l.EI_y * (l.ys - sec.y_ref) ** 2 for l in lay)
+    EIe = sum(layer.EI_y * (layer.ys - sec.y_ref) ** 2 for layer in lay)
     ref = benscoter_twist(lay, T, L, EIe)
     th = beam(1.3e9, lines=1, n=60).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
     assert th == pytest.approx(ref, rel=1e-3)
@@ -194,7 +200,7 @@ def test_lateral_point_load():
         st = beam(1.3e9, lines=lines).static(lateral_loads=[(0.5 * L, P)])
         eiy = SEC.concrete.material.E * SEC.concrete.Iy + SEC.steel.material.E * SEC.steel.Iy
         assert st.lateral(0.5 * L) == pytest.approx(P * L ** 3 / (48 * eiy), rel=1e-9)
-        gj = sum(l.material.G * l.J for l in (SEC.concrete, SEC.steel))
+        gj = sum(layer.material.G * layer.J for layer in (SEC.concrete, SEC.steel))
         # "no twist": below 1e-9 of what the same load with a 1 m lever arm would give
         # (measured 4e-15 rad, rounding)
         assert np.max(np.abs(st.twist(Z))) < 1e-9 * P * 1.0 * L / (4 * gj)
@@ -210,7 +216,7 @@ def test_eccentric_vertical_load_twists_about_shear_centre():
     xs = 0.1
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     assert sec.x_ref == pytest.approx(xs, rel=1e-12)
-    gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     b = beam(1.3e9, section=sec)
     at_sc = b.static(point_loads=[(0.5 * L, -P, xs)])
     assert abs(at_sc.twist(0.5 * L)) < 1e-9 * P * xs * L / (4 * gj)
@@ -233,7 +239,7 @@ def test_reference_axis_choice_does_not_change_the_physics():
     twist the beam."""
     xs = 0.1
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
-    gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
+    gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     st = beam(1.3e9, section=sec.with_reference_axis(0.0, sec.y_ref)).static(
         point_loads=[(0.5 * L, -P, xs)])
     assert abs(st.twist(0.5 * L)) < 1e-3 * P * xs * L / (4 * gj)
@@ -252,7 +258,7 @@ def test_deflection_convergence_order():
     err = [abs(-beam(k, n=int(n)).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
            for n in ns]
     p = -np.polyfit(np.log(ns), np.log(err), 1)[0]
-    print("\ndeflection error", err, "observed order %.2f" % p)
+    print("\ndeflection error", err, f"observed order {p:.2f}")
     assert 5.5 <= p <= 6.8
 
 

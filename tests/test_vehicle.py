@@ -54,14 +54,14 @@ def kinetic(car, qd):
     T = 0.0
     for i, b in enumerate(car.bodies):
         t, w = body_motion(qd[6 * i : 6 * i + 6])
-        I = np.array(
+        inertia = np.array(
             [
                 [b.pitch_inertia, b.products[0], b.products[2]],
                 [b.products[0], b.yaw_inertia, b.products[1]],
                 [b.products[2], b.products[1], b.roll_inertia],
             ]
         )
-        T += 0.5 * b.mass * t @ t + 0.5 * w @ I @ w
+        T += 0.5 * b.mass * t @ t + 0.5 * w @ inertia @ w
     return T
 
 
@@ -117,7 +117,7 @@ def test_preset_frequencies_near_design_estimates(capsys):
     with capsys.disabled():
         print(f"\n  hitachi_large AW2 on a rigid track: body bounce {fb:.3f} Hz, "
               f"body pitch {fp:.3f} Hz, bogie bounce {fw:.3f} Hz")
-    # DESIGN §1.3 quotes rounded single-DOF estimates (1.1, 1.25, 5.5 Hz); the coupled model
+    # The preset's single-DOF estimates are 1.1, 1.25 and 5.5 Hz (rounded); the coupled model
     # has the tyres in series with the air springs, which lowers body modes by a few percent.
     assert abs(fb - 1.1) / 1.1 < 0.10
     assert abs(fp - 1.25) / 1.25 < 0.10

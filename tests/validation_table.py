@@ -16,7 +16,8 @@ import functools
 import math
 import os
 import tempfile
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -41,12 +42,12 @@ class Rule(NamedTuple):
 
 # ---- small valid objects the calls start from -----------------------------------------------
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def small_beam() -> ms.TrackBeam:
     return ms.TrackBeam(spans=[10.0], elements_per_span=4)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def small_train() -> ms.Train:
     return ms.Train.hitachi_large(cars=1)
 
@@ -55,7 +56,7 @@ def _fields(obj) -> dict:
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _profile_file() -> str:
     fd, path = tempfile.mkstemp(suffix=".txt", prefix="monoslip-profile-")
     os.close(fd)
@@ -443,7 +444,9 @@ def _rows() -> list[Rule]:
     # -- scenario --------------------------------------------------------------------------
     add("Scenario", "beam", "-", "a TrackBeam", T, "beam")
     add("Scenario", "train", "-", "None (hitachi_large x 4, AW2) or a Train", T, "train")
-    add("Scenario", "speed", "m/s", "finite, in (0, 300]", V, 0.0, 301.0)
+    add("Scenario", "speed", "m/s", "finite, > 0", V, 0.0, -1.0, INF, NAN)
+    add("Scenario", "speed", "m/s", "speed / shortest element length <= 1/(2 dt) (Nyquist: a "
+        "tyre crosses an element in >= 2 steps)", V, 2000.0, match="dt")
     add("Scenario", "irregularity", "-", "None or an Irregularity", T, "iso8608")
     add("Scenario", "irregularity", "-", "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
         V, ms.Irregularity.sine(1e-3, 0.02), match="dt")
@@ -498,7 +501,7 @@ def _rows() -> list[Rule]:
         ("load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW5"),
         ("train", "-", "None or a Train", T, "train"),
         ("moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs", V, ()),
-        ("speed", "m/s", "finite, in (0, 300]", V, -1.0),
+        ("speed", "m/s", "finite, > 0", V, INF),
         ("irregularity", "-", "'iso8608', 'none' or an Irregularity", V, "rough"),
         ("g0", "m^3", NONNEG, V, -1.0),
         ("alignment_g0", "m^3", NONNEG, V, -1.0),

@@ -1,17 +1,20 @@
 """Scenario files (TOML): sections ``[beam]``, ``[train]``, ``[run]``, ``[irregularity]``,
 ``[fatigue]``, ``[sweep]``.  Every key has a unit and a default (the embedded default
-scenario, DESIGN 5); an unknown section or key, or an out-of-range value, is an error that names the key.
+scenario, docs/scenario_file.md); an unknown section or key, or an out-of-range value, is an
+error that names the key.
 
-The table :data:`KEYS` is the reference (``docs/scenario_file.md`` is generated from it).
+The table :data:`KEYS` is the reference: ``docs/scenario_file.md`` and the shipped
+``monoslip/data/default_scenario.toml`` (``monoslip run --print-scenario``) are generated
+from it.
 """
 from __future__ import annotations
 
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
+from . import _validate as check
 from .recipe import ScenarioSpec
 from .regions import DEFAULT_SLIP_METRICS
 
@@ -52,9 +55,10 @@ KEYS = {
         "load": Key("load", "-", "AW2", "load case: 'AW0', 'AW2' or 'AW3'"),
     },
     "run": {
-        "speed": Key("speed", "m/s", 60.0 / 3.6, "train speed, (0, 300]"),
+        "speed": Key("speed", "m/s", 60.0 / 3.6,
+                     "train speed, > 0; speed dt <= shortest element / 2"),
         "speed_kmh": Key("speed", "km/h", 60.0,
-                         "train speed in km/h (instead of speed), (0, 1080]"),
+                         "train speed in km/h (instead of speed), > 0"),
         "dt": Key("dt", "s", 1e-3, "time step, (0, 0.05]"),
         "approach": Key("approach", "m", None, "rigid approach run (default: one car length); "
                         "negative: the train starts that far onto the beam; >= -beam length"),
@@ -186,22 +190,17 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
-        stiff = np.array(sweep["stiffness"], dtype=float)
-        if stiff.ndim != 1 or stiff.size < 2 or not np.all(np.isfinite(stiff)) or np.any(stiff < 0):
-            raise ValueError("[sweep] stiffness must be a list of >= 2 values >= 0 N/m^2")
+        stiff = check.real_array("[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1,
+                                 low=0.0, min_len=2)
     else:
-        lo = float(sweep.get("stiffness_min", 1e5))
-        hi = float(sweep.get("stiffness_max", 1e11))
-        n = sweep.get("stiffness_count", 61)
-        if not (lo > 0 and hi > lo and np.isfinite(hi)):
-            raise ValueError(f"[sweep] need 0 < stiffness_min < stiffness_max (N/m^2), got "
-                             f"{lo}, {hi}")
-        if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 10000:
-            raise ValueError(f"[sweep] stiffness_count must be an integer in [2, 10000], got {n!r}")
+        lo, hi = check.band("[sweep] (stiffness_min, stiffness_max)",
+                            (sweep.get("stiffness_min", 1e5), sweep.get("stiffness_max", 1e11)),
+                            "N/m^2")
+        n = check.integer("[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2,
+                          high=10000)
         stiff = np.logspace(np.log10(lo), np.log10(hi), n)
-    tol = float(sweep.get("tol", 0.01))
-    if not 0 < tol < 1:
-        raise ValueError(f"[sweep] tol = {tol} must be in (0, 1)")
+    tol = check.real("[sweep] tol", sweep.get("tol", 0.01), "-", low=0.0, high=1.0,
+                     low_open=True, high_open=True)
     metrics = list(sweep.get("metrics", DEFAULT_SLIP_METRICS))
     if not metrics or not all(isinstance(m, str) for m in metrics):
         raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
@@ -220,9 +219,13 @@ def _fatigue_values(fat: dict, values: dict) -> dict:
 
     out: dict = {}
     studs = {_STUD_KEYS[k]: v for k, v in fat.items() if k in _STUD_KEYS}
+    if studs and "diameter" not in studs:
+        changed = [k for k in fat if k in _STUD_KEYS and fat[k] != KEYS["fatigue"][k].default]
+        if changed:
+            raise ValueError(f"[fatigue] {', '.join(changed)}: the stud keys need "
+                             "stud_diameter [m]")
+        studs = {}  # the defaults of the shipped file: no stud layout
     if studs:
-        if "diameter" not in studs:
-            raise ValueError("[fatigue]: the stud keys need stud_diameter [m]")
         if "spacing" in studs and "connection_stiffness" in values:
             raise ValueError("[fatigue] stud_spacing and [beam] connection_stiffness both set "
                              "the connection stiffness: give one")
@@ -239,9 +242,11 @@ def _fatigue_values(fat: dict, values: dict) -> dict:
     rest = {k: v for k, v in fat.items() if k not in _STUD_KEYS}
     if rest:
         try:
-            out["fatigue"] = FatigueCheck(**rest)
+            fc = FatigueCheck(**rest)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"[fatigue] {str(exc).removeprefix('FatigueCheck.')}") from None
+        if fc != FatigueCheck():  # the defaults are no setting (as no [fatigue] at all)
+            out["fatigue"] = fc
     return out
 
 
@@ -249,14 +254,53 @@ def load(path) -> ScenarioFile:
     """Read a scenario file (TOML); None gives the embedded default scenario."""
     if path is None:
         return parse({}, "<default>")
-    path = Path(path)
+    path = check.path("path", path, exists=True)
     try:
         data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"path: scenario file {str(path)!r} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
     return parse(data, str(path))
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(value)
+
+
+#: Keys the default file leaves commented out: an alternative to another key.
+_ALTERNATIVES = {("run", "speed_kmh"), ("sweep", "stiffness")}
+
+
+def default_toml() -> str:
+    """The embedded default scenario as a TOML scenario file: every key at its default with
+    its unit and meaning as a comment; keys without a default (None) and alternatives to
+    another key are commented out. ``monoslip/data/default_scenario.toml`` holds this text."""
+    lines = ["# monoslip default scenario: every key at its default (units SI; see",
+             "# docs/scenario_file.md). Copy, edit, and pass the file to `monoslip run` or",
+             "# `monoslip sweep`. Generated by monoslip.scenario_file.default_toml()."]
+    for section, keys in KEYS.items():
+        lines += ["", f"[{section}]"]
+        for name, k in keys.items():
+            lines.append(f"# {k.help} [{k.unit}]")
+            if k.default is None:
+                lines.append(f"# {name} = ")
+            elif (section, name) in _ALTERNATIVES:
+                lines.append(f"# {name} = {_toml_value(k.default)}")
+            else:
+                lines.append(f"{name} = {_toml_value(k.default)}")
+    return "\n".join(lines) + "\n"
+
+
+def default_file_text() -> str:
+    """The shipped default scenario file (``monoslip/data/default_scenario.toml``)."""
+    from importlib.resources import files
+
+    return files("monoslip").joinpath("data", "default_scenario.toml").read_text()
 
 
 def reference_markdown() -> str:
