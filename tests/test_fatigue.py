@@ -2,13 +2,15 @@
 E1049-85 worked example and a second rainflow library (fatpack), Miner sums worked by hand
 on the Eurocode curves, Newmark's partial-interaction closed form for the connector force,
 and the closed-form influence line of a moving force."""
+
 from __future__ import annotations
 
 import json
 
-import monoslip as ms
 import numpy as np
 import pytest
+
+import monoslip as ms
 from monoslip import fatigue as fat
 from monoslip.verification import oracles as orc
 
@@ -17,6 +19,7 @@ rainflow = pytest.importorskip("rainflow")
 
 
 # -- rainflow ---------------------------------------------------------------------------------
+
 
 def test_astm_e1049_worked_example():
     r, c = fat.rainflow_cycles(orc.ASTM_E1049_HISTORY)
@@ -61,6 +64,7 @@ def test_turning_points_are_the_library_reversals():
 
 # -- S-N curves and Miner's sum ---------------------------------------------------------------
 
+
 def test_constant_amplitude_steel_by_hand():
     n = 10
     x = -50e6 * np.cos(2 * np.pi * np.linspace(0.0, n, 40 * n + 1))  # range 100 MPa, n cycles
@@ -75,9 +79,10 @@ def test_constant_amplitude_steel_by_hand():
 def test_constant_amplitude_studs_by_hand():
     curve = ms.SNCurve.studs()  # 90 MPa, m = 8, gamma 1.0
     # 120 MPa: N = 2e6 (90/120)^8 = 2e6 * 0.100113... cycles
-    assert curve.cycles([120e6])[0] == pytest.approx(2e6 * 0.75 ** 8, rel=1e-12)
+    assert curve.cycles([120e6])[0] == pytest.approx(2e6 * 0.75**8, rel=1e-12)
     assert curve.damage([120e6, 30e6], [3.0, 0.5]) == pytest.approx(
-        3.0 / (2e6 * 0.75 ** 8) + 0.5 / (2e6 * 3.0 ** 8), rel=1e-12)
+        3.0 / (2e6 * 0.75**8) + 0.5 / (2e6 * 3.0**8), rel=1e-12
+    )
     # no cut-off for studs: a tiny range still counts
     assert curve.damage([1e6], [1.0]) > 0.0
 
@@ -88,8 +93,11 @@ def test_history_straddling_the_knee():
     dL = dD * (5 / 100) ** (1 / 5)  # 28.7 MPa
     ranges = [1.3 * dD, 0.8 * dD, 1.01 * dL, 0.99 * dL]
     counts = [2.0, 5.0, 7.0, 1000.0]
-    hand = (2.0 / (2e6 * (dc / (1.3 * dD)) ** 3) + 5.0 / (5e6 * (dD / (0.8 * dD)) ** 5)
-            + 7.0 / (5e6 * (dD / (1.01 * dL)) ** 5))
+    hand = (
+        2.0 / (2e6 * (dc / (1.3 * dD)) ** 3)
+        + 5.0 / (5e6 * (dD / (0.8 * dD)) ** 5)
+        + 7.0 / (5e6 * (dD / (1.01 * dL)) ** 5)
+    )
     curve = ms.SNCurve.steel(dc, gamma_Ff=1.0, gamma_Mf=1.0)
     assert curve.damage(ranges, counts) == pytest.approx(hand, rel=1e-12)
     assert curve.delta_D == pytest.approx(dD, rel=1e-14)
@@ -97,8 +105,8 @@ def test_history_straddling_the_knee():
     # with partial factors (a second, written-out implementation)
     f = ms.SNCurve.steel(dc, gamma_Ff=1.1, gamma_Mf=1.35)
     assert f.damage(ranges, counts) == pytest.approx(
-        orc.miner_by_hand(ranges, counts, dc, 3.0, True, gamma_Ff=1.1, gamma_Mf=1.35),
-        rel=1e-12)
+        orc.miner_by_hand(ranges, counts, dc, 3.0, True, gamma_Ff=1.1, gamma_Mf=1.35), rel=1e-12
+    )
 
 
 def test_ranges_below_the_cut_off_do_no_damage():
@@ -114,8 +122,7 @@ def test_equivalent_range_single_slope():
     n = np.array([1e6, 3e5, 2e3])
     D = curve.damage(r, n)
     # by hand (m = 8, no factors): dtau_E,2 = (sum n r^8 / 2e6)^(1/8)
-    assert curve.equivalent_range(D) == pytest.approx((np.sum(n * r ** 8) / 2e6) ** 0.125,
-                                                      rel=1e-12)
+    assert curve.equivalent_range(D) == pytest.approx((np.sum(n * r**8) / 2e6) ** 0.125, rel=1e-12)
     # the Eurocode check gamma dS_E,2 <= dS_c / gamma holds exactly when D <= 1
     f = ms.SNCurve.steel(80e6, gamma_Ff=1.0, gamma_Mf=1.35)
     assert f.equivalent_range(1.0) == pytest.approx(80e6 / 1.35, rel=1e-14)
@@ -123,11 +130,13 @@ def test_equivalent_range_single_slope():
 
 # -- studs -------------------------------------------------------------------------------------
 
+
 def test_from_studs_stiffness_by_hand():
-    c = ms.Connection.from_studs(diameter=0.022, spacing=0.25, per_row=3, lines=2,
-                                 stud_stiffness=1.5e8)
+    c = ms.Connection.from_studs(
+        diameter=0.022, spacing=0.25, per_row=3, lines=2, stud_stiffness=1.5e8
+    )
     assert c.stiffness == pytest.approx(2 * 3 * 1.5e8 / 0.25, rel=1e-15)
-    assert c.studs.area == pytest.approx(np.pi * 0.011 ** 2, rel=1e-15)
+    assert c.studs.area == pytest.approx(np.pi * 0.011**2, rel=1e-15)
     ref = ms.Connection.reference_studs()
     assert ref.stiffness == pytest.approx(4 * 1e8 / 0.30, rel=1e-15)  # 1.333e9 N/m^2
     assert abs(ref.stiffness / 1.3e9 - 1) < 0.03
@@ -164,7 +173,7 @@ def test_static_stud_and_flange_stress_from_newmark(a):
     qn, Nn, curv = orc.newmark_point_load(beam.section, conn.stiffness, 30.0, a, P, z)
     studs = conn.studs
     # by hand: each of the two lines carries half; a stud carries q_line * s / per_row
-    tau_hand = 0.5 * qn * 0.30 / 2 / (np.pi * 0.011 ** 2)
+    tau_hand = 0.5 * qn * 0.30 / 2 / (np.pi * 0.011**2)
     tau = fat.stud_shear_stress(q_fe, studs)
     scale = np.max(np.abs(tau_hand))
     # the element converges to Newmark's slip to ~1e-3 of the peak at 1 m elements
@@ -175,8 +184,9 @@ def test_static_stud_and_flange_stress_from_newmark(a):
     st = beam.section.steel
     for y in (0.0, 1.3):
         sig_hand = Nn / st.A - st.material.E * curv * (y - st.yc)
-        sig = fat.steel_fibre_stress(ch["along.N_steel"][0], ch["along.M_steel"][0],
-                                     inputs["steel"], y)
+        sig = fat.steel_fibre_stress(
+            ch["along.N_steel"][0], ch["along.M_steel"][0], inputs["steel"], y
+        )
         err = np.abs(sig - sig_hand) / np.max(np.abs(sig_hand))
         # a station is read in the element that starts there; in the element that holds
         # the load the curvature has a kink the quintic v cannot follow (measured 5.8e-3
@@ -188,12 +198,12 @@ def test_static_stud_and_flange_stress_from_newmark(a):
 
 # -- end to end: a slow moving force -----------------------------------------------------------
 
+
 def test_moving_force_ranges_follow_the_influence_line():
     conn = ms.Connection.reference_studs()
     L, P = 30.0, 3e5
     beam = ms.TrackBeam(spans=[L], connection=conn, elements_per_span=30)
-    check = ms.FatigueCheck(response="quasi-static", trains_per_day=100.0, years=50.0,
-                            gamma_Mf=1.0)
+    check = ms.FatigueCheck(response="quasi-static", trains_per_day=100.0, years=50.0, gamma_Mf=1.0)
     sc = ms.Scenario(beam=beam, speed=10.0, dt=1e-3, approach=1.0, tail=0.0, fatigue=check)
     res = ms.simulate(sc, moving_forces=[(0.0, -P)])
     f = res.fatigue()
@@ -201,21 +211,26 @@ def test_moving_force_ranges_follow_the_influence_line():
     curve = ms.SNCurve.studs()
     for j in (0, 7, 15):  # left support, z = 7 m, midspan
         zj = f.z[j]
-        il = np.array([orc.newmark_point_load(beam.section, conn.stiffness, L, aa, P,
-                                              [zj])[0][0] for aa in a])
+        il = np.array(
+            [orc.newmark_point_load(beam.section, conn.stiffness, L, aa, P, [zj])[0][0] for aa in a]
+        )
         hi, lo = max(il.max(), 0.0), min(il.min(), 0.0)
-        tau = 0.5 * 0.30 / 2 / (np.pi * 0.011 ** 2)  # per line, per stud, per area
+        tau = 0.5 * 0.30 / 2 / (np.pi * 0.011**2)  # per line, per stud, per area
         # the history 0 -> hi -> lo -> 0 is three half cycles (ASTM)
         rng = tau * (hi - lo)
         # measured <= 2.6e-7: the connector force at element ends is close to exact; the
         # 1 cm load steps and the 1 mm oracle grid sample the peak
         assert f["studs"].max_range[j] == pytest.approx(rng, rel=1e-5)
-        hand = 0.5 * (curve.damage([tau * hi], [1.0]) + curve.damage([rng], [1.0])
-                      + curve.damage([tau * -lo], [1.0]))
+        hand = 0.5 * (
+            curve.damage([tau * hi], [1.0])
+            + curve.damage([rng], [1.0])
+            + curve.damage([tau * -lo], [1.0])
+        )
         # m = 8 turns the range error into 8 times as much on the damage
         assert f["studs"].damage_per_passage[j] == pytest.approx(hand, rel=1e-4)
         assert f["studs"].damage[j] == pytest.approx(
-            f["studs"].damage_per_passage[j] * 100 * 365 * 50, rel=1e-12)
+            f["studs"].damage_per_passage[j] * 100 * 365 * 50, rel=1e-12
+        )
     s = res.summary()
     assert s["fatigue.studs.station"] in (0.0, 30.0)
     assert s["fatigue.passages"] == 100 * 365 * 50
@@ -230,8 +245,7 @@ def test_plain_connection_asks_for_the_studs():
         res.fatigue()
     f = res.fatigue(studs=ms.Studs(diameter=0.022, spacing=0.3))
     assert f["studs"].damage.shape == (5,)
-    plain = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
-                        moving_forces=[(0.0, -1e5)])
+    plain = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0), moving_forces=[(0.0, -1e5)])
     with pytest.raises(ValueError, match="no fatigue channels"):
         plain.fatigue()
 
@@ -246,21 +260,19 @@ def test_traffic_mix_adds_damage():
     d1 = r1.fatigue(ms.FatigueCheck(trains_per_day=100.0, years=80.0))
     d2 = r2.fatigue(ms.FatigueCheck(trains_per_day=20.0, years=80.0))
     for name in fat.DETAILS:
-        np.testing.assert_allclose(mix[name].damage, d1[name].damage + d2[name].damage,
-                                   rtol=1e-12)
+        np.testing.assert_allclose(mix[name].damage, d1[name].damage + d2[name].damage, rtol=1e-12)
     g = mix["studs"].governing
-    assert mix["studs"].life_years[g] == pytest.approx(80.0 / mix["studs"].damage[g],
-                                                       rel=1e-12)
+    assert mix["studs"].life_years[g] == pytest.approx(80.0 / mix["studs"].damage[g], rel=1e-12)
     # stud stress is linear in the force: m = 8 makes the heavier train 2^8 times worse
-    np.testing.assert_allclose(d2["studs"].damage_per_passage,
-                               2 ** 8 * d1["studs"].damage_per_passage, rtol=1e-9)
+    np.testing.assert_allclose(
+        d2["studs"].damage_per_passage, 2**8 * d1["studs"].damage_per_passage, rtol=1e-9
+    )
 
 
 def test_result_fatigue_survives_save_and_load(tmp_path):
     conn = ms.Connection.reference_studs()
     beam = ms.TrackBeam(spans=[10.0], connection=conn, elements_per_span=4)
-    res = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
-                      moving_forces=[(0.0, -1e5)])
+    res = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0), moving_forces=[(0.0, -1e5)])
     back = ms.Result.load(res.save(tmp_path / "run"))
     a, b = res.fatigue().summary(), back.fatigue().summary()
     assert a == b
@@ -268,12 +280,20 @@ def test_result_fatigue_survives_save_and_load(tmp_path):
 
 # -- where a user meets it: recipe, scenario file, command line, slip study ------------------
 
+
 def test_recipe_studs_follow_the_stiffness():
     from monoslip.sweep import ScenarioSpec
 
     stud = ms.Studs(diameter=0.019, spacing=1.0, per_row=3)
-    spec = ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, connection_stiffness=6e8,
-                        studs=stud, irregularity="none", tail=0.0)
+    spec = ScenarioSpec(
+        spans=(10.0,),
+        elements_per_span=4,
+        cars=1,
+        connection_stiffness=6e8,
+        studs=stud,
+        irregularity="none",
+        tail=0.0,
+    )
     conn = spec.build().beam.connection
     assert conn.stiffness == 6e8
     # by hand: spacing = lines per_row k_sc / k = 2 * 3 * 1e8 / 6e8 = 1 m
@@ -289,14 +309,26 @@ def test_recipe_studs_follow_the_stiffness():
 def test_scenario_file_fatigue_section():
     from monoslip import scenario_file
 
-    f = scenario_file.parse({"fatigue": {"stud_diameter": 0.022, "stud_spacing": 0.3,
-                                         "studs_per_row": 2, "years": 50.0,
-                                         "bottom_flange_category": 71e6}})
+    f = scenario_file.parse(
+        {
+            "fatigue": {
+                "stud_diameter": 0.022,
+                "stud_spacing": 0.3,
+                "studs_per_row": 2,
+                "years": 50.0,
+                "bottom_flange_category": 71e6,
+            }
+        }
+    )
     assert f.spec.connection_stiffness == pytest.approx(4e8 / 0.3, rel=1e-15)
     assert f.spec.fatigue == ms.FatigueCheck(years=50.0, bottom_flange_category=71e6)
     with pytest.raises(ValueError, match="stud_spacing"):
-        scenario_file.parse({"beam": {"connection_stiffness": 1e9},
-                             "fatigue": {"stud_diameter": 0.022, "stud_spacing": 0.3}})
+        scenario_file.parse(
+            {
+                "beam": {"connection_stiffness": 1e9},
+                "fatigue": {"stud_diameter": 0.022, "stud_spacing": 0.3},
+            }
+        )
     with pytest.raises(ValueError, match=r"\[fatigue\] stud_diameter"):
         scenario_file.parse({"fatigue": {"stud_diameter": 0.05}})
     with pytest.raises(ValueError, match=r"\[fatigue\] years"):
@@ -307,9 +339,11 @@ def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
     from monoslip import cli
 
     f = tmp_path / "studs.toml"
-    f.write_text("[beam]\nspans = [10.0]\nelements_per_span = 4\n[train]\ncars = 1\n"
-                 "[run]\ntail = 0.0\n[irregularity]\nkind = \"none\"\n"
-                 "[fatigue]\nstud_diameter = 0.022\nstud_spacing = 0.3\n")
+    f.write_text(
+        "[beam]\nspans = [10.0]\nelements_per_span = 4\n[train]\ncars = 1\n"
+        '[run]\ntail = 0.0\n[irregularity]\nkind = "none"\n'
+        "[fatigue]\nstud_diameter = 0.022\nstud_spacing = 0.3\n"
+    )
     out = tmp_path / "out"
     assert cli.main(["run", str(f), "--out", str(out)]) == 0
     text = capsys.readouterr().out
@@ -323,6 +357,7 @@ def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
 
 def test_stud_fatigue_crossing_and_panel():
     import matplotlib.pyplot as plt
+
     from monoslip.fatigue import _crossing
     from monoslip.plotting_sweep import _fatigue_panel
 
@@ -330,12 +365,22 @@ def test_stud_fatigue_crossing_and_panel():
     d = 1e2 / (k / 1e6) ** 2  # 100, 1, 1e-2, ...: crosses 1 at the second point
     assert _crossing(k, d, np.ones_like(k)) == pytest.approx(1e7, rel=1e-12)
     # log-linear between cases: d = 10 at k = 10^6.5
-    assert _crossing(k, d, np.full_like(k, 10.0)) == pytest.approx(10 ** 6.5, rel=1e-12)
+    assert _crossing(k, d, np.full_like(k, 10.0)) == pytest.approx(10**6.5, rel=1e-12)
     assert np.isnan(_crossing(k, d, np.full_like(k, 1e9)))
     fig, ax = plt.subplots()
-    _fatigue_panel(ax, {"k": k, "studs": d, "bottom_flange": np.ones_like(k),
-                        "k_damage_1": 1e7, "k_governs": 1e7, "buildable": (1e7, 1e9),
-                        "diameter": 0.022}, 1e9)
+    _fatigue_panel(
+        ax,
+        {
+            "k": k,
+            "studs": d,
+            "bottom_flange": np.ones_like(k),
+            "k_damage_1": 1e7,
+            "k_governs": 1e7,
+            "buildable": (1e7, 1e9),
+            "diameter": 0.022,
+        },
+        1e9,
+    )
     assert "studs govern below 1e+07" in ax.get_title()
     plt.close(fig)
 
@@ -343,8 +388,7 @@ def test_stud_fatigue_crossing_and_panel():
 def test_every_fatigue_key_has_a_unit():
     conn = ms.Connection.reference_studs()
     beam = ms.TrackBeam(spans=[10.0], connection=conn, elements_per_span=4)
-    res = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
-                      moving_forces=[(0.0, -1e5)])
+    res = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0), moving_forces=[(0.0, -1e5)])
     for k in res.fatigue().summary():
         assert k.rsplit(".", 1)[-1] in fat.SUMMARY_UNITS, k
     for k in res.channels:

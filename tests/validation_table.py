@@ -73,7 +73,7 @@ def _result() -> Result:
     return Result(t, {"beam.midspan.v": np.zeros(5)}, {}, {}, {"dt": 1e-3})
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _studs_result() -> Result:
     beam = ms.TrackBeam(spans=[10.0], elements_per_span=4,
                         connection=ms.Connection.reference_studs())

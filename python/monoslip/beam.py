@@ -154,7 +154,7 @@ class Connection:
 
     @classmethod
     def from_studs(cls, diameter: float, spacing: float, per_row: int = 2, lines: int = 2,
-                   stud_stiffness: float | None = None, fu: float = 450e6) -> "Connection":
+                   stud_stiffness: float | None = None, fu: float = 450e6) -> Connection:
         """The connection of a stud layout: stiffness lines * per_row * k_sc / spacing.
 
         Parameters
@@ -190,7 +190,7 @@ class Connection:
         return cls(stiffness=studs.stiffness, lines=studs.lines, studs=studs)
 
     @classmethod
-    def reference_studs(cls) -> "Connection":
+    def reference_studs(cls) -> Connection:
         """The reference stud layout: 22 mm studs, 2 per row on each of the 2 web lines,
         rows every 0.30 m, k_sc = 100 kN/mm: 1.333e9 N/m^2 (the default 1.3e9 within 3 %)."""
         return cls.from_studs(diameter=0.022, spacing=0.30, per_row=2, lines=2)

@@ -13,6 +13,7 @@ Cycles: ASTM E1049-85 rainflow counting (half cycles kept) by the ``rainflow`` p
 turning points of each history.  Damage: Miner's sum D = sum n_i / N(gamma_Ff dS_i) on the
 curve divided by gamma_Mf.  Theory, sources and what is left out: docs/theory.md section 15.
 """
+
 from __future__ import annotations
 
 import math
@@ -35,9 +36,18 @@ DAYS_PER_YEAR = 365.0
 DETAILS = ("studs", "bottom_flange", "top_flange")
 
 #: units of the fatigue summary keys, by their last part ('fatigue.studs.damage' -> '-')
-SUMMARY_UNITS = {"damage": "-", "damage_per_passage": "-", "life_years": "years",
-                 "equivalent_range": "Pa", "max_range": "Pa", "station": "m", "passages": "-",
-                 "spacing": "m", "diameter": "m", "peak_force_ratio": "-"}
+SUMMARY_UNITS = {
+    "damage": "-",
+    "damage_per_passage": "-",
+    "life_years": "years",
+    "equivalent_range": "Pa",
+    "max_range": "Pa",
+    "station": "m",
+    "passages": "-",
+    "spacing": "m",
+    "diameter": "m",
+    "peak_force_ratio": "-",
+}
 #: units of the fatigue channels, by their last part ('along.M_steel' -> 'N m')
 CHANNEL_UNITS = {"connector_force": "N/m", "N_steel": "N", "M_steel": "N m"}
 
@@ -57,6 +67,7 @@ _RESPONSES = ("dynamic", "quasi-static")
 
 
 # -- cycle counting -------------------------------------------------------------------------
+
 
 def turning_points(x) -> np.ndarray:
     """The reversals of a history: first and last sample and every sample where the slope
@@ -111,6 +122,7 @@ def rainflow_cycles(x) -> tuple[np.ndarray, np.ndarray]:
 
 # -- S-N curves -------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SNCurve:
     """A Eurocode S-N curve: ``delta_c`` at N_c = 2e6 cycles on slope ``m1``; for a steel
@@ -146,12 +158,17 @@ class SNCurve:
         check.fields(self, ("delta_c",), "Pa", check.positive)
         check.fields(self, ("m1", "m2"), "-", check.positive)
         check.boolean("SNCurve.knee", self.knee)
-        check.fields(self, ("gamma_Ff", "gamma_Mf"), "-",
-                     lambda n, v, u: check.real(n, v, u, low=1.0, high=2.0))
+        check.fields(
+            self,
+            ("gamma_Ff", "gamma_Mf"),
+            "-",
+            lambda n, v, u: check.real(n, v, u, low=1.0, high=2.0),
+        )
 
     @classmethod
-    def studs(cls, delta_c: float = 90e6, gamma_Ff: float = 1.0,
-              gamma_Mf_s: float = 1.0) -> SNCurve:
+    def studs(
+        cls, delta_c: float = 90e6, gamma_Ff: float = 1.0, gamma_Mf_s: float = 1.0
+    ) -> SNCurve:
         """Headed studs in a solid slab, EN 1994-2 6.8.3(3): dtau_c = 90 N/mm^2 at 2e6,
         m = 8, no cut-off; gamma_Mf,s = 1.0 recommended (EN 1994-2 2.4.1.2(6)).
 
@@ -170,8 +187,9 @@ class SNCurve:
         return cls(delta_c=delta_c, m1=8.0, m2=8.0, knee=False, gamma_Ff=gamma_Ff, gamma_Mf=g)
 
     @classmethod
-    def steel(cls, detail_category: float, gamma_Ff: float = 1.0,
-              gamma_Mf: float = 1.35) -> SNCurve:
+    def steel(
+        cls, detail_category: float, gamma_Ff: float = 1.0, gamma_Mf: float = 1.35
+    ) -> SNCurve:
         """A steel detail of EN 1993-1-9 7.1 under normal stress: m = 3 to 5e6 cycles,
         m = 5 to 1e8, cut-off below.
 
@@ -265,6 +283,7 @@ class SNCurve:
 
 # -- the check's settings ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class FatigueCheck:
     """Settings of a fatigue check: traffic, detail categories, partial factors.
@@ -317,22 +336,32 @@ class FatigueCheck:
     def __post_init__(self):
         check.fields(self, ("trains_per_day",), "1/day", check.positive)
         check.fields(self, ("years",), "years", check.positive)
-        check.fields(self, ("bottom_flange_category", "top_flange_category"), "Pa",
-                     lambda n, v, u: check.real(n, v, u, low=36e6, high=160e6))
+        check.fields(
+            self,
+            ("bottom_flange_category", "top_flange_category"),
+            "Pa",
+            lambda n, v, u: check.real(n, v, u, low=36e6, high=160e6),
+        )
         check.fields(self, ("stud_category",), "Pa", check.positive)
-        check.fields(self, ("gamma_Ff", "gamma_Mf", "gamma_Mf_s"), "-",
-                     lambda n, v, u: check.real(n, v, u, low=1.0, high=2.0))
+        check.fields(
+            self,
+            ("gamma_Ff", "gamma_Mf", "gamma_Mf_s"),
+            "-",
+            lambda n, v, u: check.real(n, v, u, low=1.0, high=2.0),
+        )
         check.choice("FatigueCheck.response", self.response, _RESPONSES)
         check.fields(self, ("y_bottom",), "m")
         check.fields(self, ("y_top",), "m", check.optional_real)
 
     def curves(self) -> dict:
         """{detail: SNCurve} of the studs and both flanges."""
-        return {"studs": SNCurve.studs(self.stud_category, self.gamma_Ff, self.gamma_Mf_s),
-                "bottom_flange": SNCurve.steel(self.bottom_flange_category, self.gamma_Ff,
-                                               self.gamma_Mf),
-                "top_flange": SNCurve.steel(self.top_flange_category, self.gamma_Ff,
-                                            self.gamma_Mf)}
+        return {
+            "studs": SNCurve.studs(self.stud_category, self.gamma_Ff, self.gamma_Mf_s),
+            "bottom_flange": SNCurve.steel(
+                self.bottom_flange_category, self.gamma_Ff, self.gamma_Mf
+            ),
+            "top_flange": SNCurve.steel(self.top_flange_category, self.gamma_Ff, self.gamma_Mf),
+        }
 
     @property
     def passages(self) -> float:
@@ -341,6 +370,7 @@ class FatigueCheck:
 
 
 # -- stresses from the beam's forces ----------------------------------------------------------
+
 
 def stud_shear_stress(connector_force, studs) -> np.ndarray:
     """Shear stress of one stud tau = q s / (per_row pi d^2 / 4) [Pa].
@@ -381,11 +411,14 @@ def steel_fibre_stress(N, M, steel: dict, y: float) -> np.ndarray:
     ndarray
         sigma [Pa].
     """
-    return (np.asarray(N, dtype=np.float64) / steel["A"]
-            - np.asarray(M, dtype=np.float64) * (y - steel["yc"]) / steel["I"])
+    return (
+        np.asarray(N, dtype=np.float64) / steel["A"]
+        - np.asarray(M, dtype=np.float64) * (y - steel["yc"]) / steel["I"]
+    )
 
 
 # -- stations along the beam: probes and the inputs a Result keeps ----------------------------
+
 
 def along_stations(beam) -> tuple[np.ndarray, np.ndarray]:
     """The fatigue stations: every element end of every span, (z [m], span index)."""
@@ -418,12 +451,19 @@ def along_probes(beam, station_rows, src_disp: int) -> tuple[list, dict]:
         probes.append((f"along.{j}.N_steel", e, steel.EA * R[F_DU2], src_disp))
         probes.append((f"along.{j}.M_steel", e, steel.EI_x * R[F_D2V], src_disp))
     studs = beam.connection.studs
-    inputs = {"stations_m": z.tolist(), "station_span": span.tolist(),
-              "lines": int(k_lines.size),
-              "studs": None if studs is None else asdict(studs),
-              "steel": {"A": float(steel.A), "I": float(steel.Ix), "yc": float(steel.yc),
-                        "E": float(steel.material.E)},
-              "stud_line_y": float(s.stud_lines[0].y) if s.stud_lines else None}
+    inputs = {
+        "stations_m": z.tolist(),
+        "station_span": span.tolist(),
+        "lines": int(k_lines.size),
+        "studs": None if studs is None else asdict(studs),
+        "steel": {
+            "A": float(steel.A),
+            "I": float(steel.Ix),
+            "yc": float(steel.yc),
+            "E": float(steel.material.E),
+        },
+        "stud_line_y": float(s.stud_lines[0].y) if s.stud_lines else None,
+    }
     return probes, inputs
 
 
@@ -432,8 +472,13 @@ def collect_along(channels: dict, n_stations: int, n_lines: int) -> None:
     [N/m], 'along.N_steel' and 'along.M_steel' (n_t, n_z) [N, N m], in place."""
     if "along.0.N_steel" not in channels:
         return
-    q = np.stack([np.stack([channels.pop(f"along.{j}.q{i}") for i in range(n_lines)], axis=-1)
-                  for j in range(n_stations)], axis=1)
+    q = np.stack(
+        [
+            np.stack([channels.pop(f"along.{j}.q{i}") for i in range(n_lines)], axis=-1)
+            for j in range(n_stations)
+        ],
+        axis=1,
+    )
     N = np.stack([channels.pop(f"along.{j}.N_steel") for j in range(n_stations)], axis=1)
     M = np.stack([channels.pop(f"along.{j}.M_steel") for j in range(n_stations)], axis=1)
     channels["along.connector_force"] = q
@@ -442,6 +487,7 @@ def collect_along(channels: dict, n_stations: int, n_lines: int) -> None:
 
 
 # -- damage of one passage --------------------------------------------------------------------
+
 
 def _damage_columns(hist: np.ndarray, curve: SNCurve) -> tuple[np.ndarray, np.ndarray]:
     """Per column of a (n_t, n) history: (damage of one passage, largest cycle range)."""
@@ -462,36 +508,49 @@ def passage_damage(result, check_: FatigueCheck | None = None, studs=None) -> di
     fc = FatigueCheck() if check_ is None else check_
     inputs = result.meta.get("fatigue_inputs")
     if inputs is None:
-        raise ValueError("Result.fatigue: this run has no fatigue channels; give the beam a "
-                         "stud layout (Connection.from_studs) or the scenario a FatigueCheck "
-                         "(Scenario.fatigue) and run it again")
+        raise ValueError(
+            "Result.fatigue: this run has no fatigue channels; give the beam a "
+            "stud layout (Connection.from_studs) or the scenario a FatigueCheck "
+            "(Scenario.fatigue) and run it again"
+        )
     from .beam import Studs
 
     if studs is None and inputs["studs"] is not None:
         studs = Studs(**inputs["studs"])
     if studs is None:
-        raise ValueError("Result.fatigue: the stud geometry is unknown (a plain "
-                         "Connection(stiffness)); build the connection with "
-                         "Connection.from_studs(diameter [m], spacing [m], per_row, ...) or "
-                         "pass studs=Studs(...)")
+        raise ValueError(
+            "Result.fatigue: the stud geometry is unknown (a plain "
+            "Connection(stiffness)); build the connection with "
+            "Connection.from_studs(diameter [m], spacing [m], per_row, ...) or "
+            "pass studs=Studs(...)"
+        )
     check.instance("studs", studs, Studs, "a Studs")
     src = result.channels if fc.response == "dynamic" else result.reference
     if "along.connector_force" not in src:
-        raise ValueError(f"Result.fatigue: response={fc.response!r} needs the "
-                         + ("quasi-static reference run (Scenario.reference=True)"
-                            if fc.response == "quasi-static" else "dynamic channels"))
+        raise ValueError(
+            f"Result.fatigue: response={fc.response!r} needs the "
+            + (
+                "quasi-static reference run (Scenario.reference=True)"
+                if fc.response == "quasi-static"
+                else "dynamic channels"
+            )
+        )
     y_top = fc.y_top if fc.y_top is not None else inputs["stud_line_y"]
     if y_top is None:
-        raise ValueError("FatigueCheck.y_top [m]: the section has no stud lines; give the "
-                         "height of the top flange's upper face")
+        raise ValueError(
+            "FatigueCheck.y_top [m]: the section has no stud lines; give the "
+            "height of the top flange's upper face"
+        )
     curves = fc.curves()
     q = src["along.connector_force"]
     n_t, n_z, n_lines = q.shape
     tau = stud_shear_stress(q.reshape(n_t, n_z * n_lines), studs)
     d_s, r_s = _damage_columns(tau, curves["studs"])
-    out = {"z": np.asarray(inputs["stations_m"]), "span": np.asarray(inputs["station_span"]),
-           "studs": (d_s.reshape(n_z, n_lines).max(axis=1),
-                     r_s.reshape(n_z, n_lines).max(axis=1))}
+    out = {
+        "z": np.asarray(inputs["stations_m"]),
+        "span": np.asarray(inputs["station_span"]),
+        "studs": (d_s.reshape(n_z, n_lines).max(axis=1), r_s.reshape(n_z, n_lines).max(axis=1)),
+    }
     steel = inputs["steel"]
     for name, y in (("bottom_flange", fc.y_bottom), ("top_flange", y_top)):
         sig = steel_fibre_stress(src["along.N_steel"], src["along.M_steel"], steel, y)
@@ -502,6 +561,7 @@ def passage_damage(result, check_: FatigueCheck | None = None, studs=None) -> di
 
 
 # -- design life of a traffic -----------------------------------------------------------------
+
 
 @dataclass
 class DetailFatigue:
@@ -580,14 +640,21 @@ class FatigueResult:
         [Pa], '.max_range' [Pa], '.station' [m]; '<prefix>.passages' [-],
         '<prefix>.studs.spacing' and '.diameter' [m], '<prefix>.studs.peak_force_ratio'
         (largest force on a stud over 0.8 fu pi d^2/4 [-])."""
-        s = {f"{prefix}.passages": float(self.passages),
-             f"{prefix}.studs.spacing": float(self.studs.spacing),
-             f"{prefix}.studs.diameter": float(self.studs.diameter),
-             f"{prefix}.studs.peak_force_ratio": self.peak_stud_force / self.studs.resistance}
+        s = {
+            f"{prefix}.passages": float(self.passages),
+            f"{prefix}.studs.spacing": float(self.studs.spacing),
+            f"{prefix}.studs.diameter": float(self.studs.diameter),
+            f"{prefix}.studs.peak_force_ratio": self.peak_stud_force / self.studs.resistance,
+        }
         for name, d in self.details.items():
             g = d.governing
-            for key in ("damage", "damage_per_passage", "life_years", "equivalent_range",
-                        "max_range"):
+            for key in (
+                "damage",
+                "damage_per_passage",
+                "life_years",
+                "equivalent_range",
+                "max_range",
+            ):
                 s[f"{prefix}.{name}.{key}"] = float(getattr(d, key)[g])
             s[f"{prefix}.{name}.station"] = float(self.z[g])
         return s
@@ -604,8 +671,9 @@ class FatigueResult:
         return plot_fatigue_along(self)
 
 
-def traffic(mix: Sequence, years: float = 100.0, check_: FatigueCheck | None = None,
-            studs=None) -> FatigueResult:
+def traffic(
+    mix: Sequence, years: float = 100.0, check_: FatigueCheck | None = None, studs=None
+) -> FatigueResult:
     """Design-life fatigue of a train mix: D = sum_i n_i 365 years D_i (passage damage D_i
     of train i, n_i trains of it per day).
 
@@ -632,8 +700,9 @@ def traffic(mix: Sequence, years: float = 100.0, check_: FatigueCheck | None = N
     """
     years = check.positive("years", years, "years")
     if not isinstance(mix, (list, tuple)) or not mix:
-        raise ValueError("mix must be a non-empty sequence of (Result, trains per day "
-                         "[1/day]) pairs")
+        raise ValueError(
+            "mix must be a non-empty sequence of (Result, trains per day [1/day]) pairs"
+        )
     check.instance("check_", check_, FatigueCheck, "a FatigueCheck", optional=True)
     fc = FatigueCheck() if check_ is None else check_
     parts = []
@@ -655,22 +724,39 @@ def traffic(mix: Sequence, years: float = 100.0, check_: FatigueCheck | None = N
         top = np.max([p[name][1] for p, _ in parts], axis=0)
         with np.errstate(divide="ignore"):
             life = np.where(dmg > 0, years / np.where(dmg > 0, dmg, 1.0), np.inf)
-        details[name] = DetailFatigue(curve=curves[name], damage=dmg,
-                                      damage_per_passage=dmg / passages, max_range=top,
-                                      equivalent_range=curves[name].equivalent_range(dmg),
-                                      life_years=life)
-    return FatigueResult(z=z, span=parts[0][0]["span"], details=details, years=years,
-                         passages=passages, studs=parts[0][0]["studs_layout"],
-                         peak_stud_force=max(p["peak_stud_force"] for p, _ in parts), check=fc)
+        details[name] = DetailFatigue(
+            curve=curves[name],
+            damage=dmg,
+            damage_per_passage=dmg / passages,
+            max_range=top,
+            equivalent_range=curves[name].equivalent_range(dmg),
+            life_years=life,
+        )
+    return FatigueResult(
+        z=z,
+        span=parts[0][0]["span"],
+        details=details,
+        years=years,
+        passages=passages,
+        studs=parts[0][0]["studs_layout"],
+        peak_stud_force=max(p["peak_stud_force"] for p, _ in parts),
+        check=fc,
+    )
 
 
 # -- stud fatigue over the connection stiffness (the slip study) ---------------------------
 
 #: the fatigue columns of the slip study's table
-FATIGUE_METRICS = ("fatigue.studs.spacing", "fatigue.studs.diameter", "fatigue.studs.damage",
-                   "fatigue.studs.max_range",
-                   "fatigue.studs.equivalent_range", "fatigue.studs.station",
-                   "fatigue.bottom_flange.damage", "fatigue.top_flange.damage")
+FATIGUE_METRICS = (
+    "fatigue.studs.spacing",
+    "fatigue.studs.diameter",
+    "fatigue.studs.damage",
+    "fatigue.studs.max_range",
+    "fatigue.studs.equivalent_range",
+    "fatigue.studs.station",
+    "fatigue.bottom_flange.damage",
+    "fatigue.top_flange.damage",
+)
 
 
 def _crossing(k, y, level) -> float:
@@ -713,12 +799,18 @@ def stiffness_trade_off(sw) -> dict | None:
         y = np.asarray(sw.summary[f"fatigue.{name}.damage"], dtype=float)
         med[name] = np.array([np.nanmedian(y[k_all == kk]) for kk in k])
     # the layouts EN 1994-1-1 allows: rows 5 d (6.6.5.7(4)) to 800 mm (6.6.5.5(3)) apart
-    spacing = np.array([np.nanmedian(np.asarray(sw.summary["fatigue.studs.spacing"])[
-        k_all == kk]) for kk in k])
+    spacing = np.array(
+        [np.nanmedian(np.asarray(sw.summary["fatigue.studs.spacing"])[k_all == kk]) for kk in k]
+    )
     d = float(np.nanmedian(sw.summary["fatigue.studs.diameter"]))
     ok = (spacing >= 5 * d) & (spacing <= 0.8)
     buildable = (float(k[ok].min()), float(k[ok].max())) if np.any(ok) else None
-    return {"k": k, "studs": med["studs"], "bottom_flange": med["bottom_flange"],
-            "buildable": buildable, "diameter": d,
-            "k_damage_1": _crossing(k, med["studs"], np.ones_like(k)),
-            "k_governs": _crossing(k, med["studs"], med["bottom_flange"])}
+    return {
+        "k": k,
+        "studs": med["studs"],
+        "bottom_flange": med["bottom_flange"],
+        "buildable": buildable,
+        "diameter": d,
+        "k_damage_1": _crossing(k, med["studs"], np.ones_like(k)),
+        "k_governs": _crossing(k, med["studs"], med["bottom_flange"]),
+    }

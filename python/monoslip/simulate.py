@@ -501,12 +501,13 @@ def _fatigue_probes(sc: Scenario) -> tuple[list, dict | None]:
     return along_probes(sc.beam, lambda b, z, sp: _station_rows(b, z, sp), SRC_DISP)
 
 
-def _attach_fatigue(res: "Result", sc: Scenario) -> None:
+def _attach_fatigue(res: Result, sc: Scenario) -> None:
     """Stack the fatigue channels and keep what Result.fatigue needs in the meta data."""
     _, inputs = _fatigue_probes(sc)
     if inputs is None:
         return
     from dataclasses import asdict
+
     from .fatigue import collect_along
 
     n = len(inputs["stations_m"])
