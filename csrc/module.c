@@ -366,7 +366,8 @@ static PyObject *eig_common(module_state *st, PyObject *args, int banded)
     PyObject *k_obj, *m_obj, *w = NULL, *z = NULL, *result = NULL;
     PyArrayObject *k = NULL, *m = NULL;
     Py_ssize_t n_modes;
-    if (!PyArg_ParseTuple(args, "OOn", &k_obj, &m_obj, &n_modes))
+    if (!PyArg_ParseTuple(args, banded ? "OOn:eig_banded" : "OOn:eig_dense", &k_obj, &m_obj,
+                          &n_modes))
         goto fail;
     if (!PyArray_Check(k_obj) || PyArray_NDIM((PyArrayObject *)k_obj) != 2) {
         PyErr_SetString(PyExc_ValueError, "K must be a 2-dimensional numpy array");
@@ -845,6 +846,18 @@ typedef struct {
     int busy; /* set under the GIL while a run holds the stepper */
 } StepperObject;
 
+/* Every method and getter that touches the stepper's state refuses while a run holds it (the
+ * run releases the GIL); Stepper.run takes the flag before anything that could run Python
+ * code or release the GIL (allocations can run the garbage collector). */
+static int stepper_in_use(const StepperObject *self)
+{
+    if (!self->busy)
+        return 0;
+    PyErr_SetString(PyExc_RuntimeError, "this Stepper is already running in another thread; "
+                                        "use one Stepper per thread");
+    return -1;
+}
+
 static const char *stepper_error_text(int status)
 {
     switch (status) {
@@ -858,6 +871,8 @@ static const char *stepper_error_text(int status)
                "for the chosen integrator, or absurd parameters)";
     case MS_STEP_CYCLING:
         return "the set of tyres in contact did not settle at step %d";
+    case MS_STEP_OUTPUT:
+        return "internal error: the output is smaller than the run (%d)";
     case MS_STEP_NOT_OFF_BEAM:
         return "tyre %d is on the beam at t = 0: start the train on the approach "
                "(z < 0 for every tyre) or pass allow_on_beam=True";
@@ -923,6 +938,298 @@ static int positive_or_fail(double v, const char *name)
     return 0;
 }
 
+/* ---- Stepper arguments: one table of the arrays, cross-array validators ----------------- */
+
+/* Sizes the Stepper's arrays share, each bound by the first array that carries it. */
+enum { SZ_NB, SZ_KD1, SZ_NE, SZ_NSEG, SZ_NV, SZ_NT, SZ_NL, SZ_NPROF, SZ_NSAMP, SZ_NMODE, SZ_COUNT };
+#define SZ(k) (-1 - (k)) /* a dims entry naming a shared size; >= 0 is a fixed length */
+
+/* The array arguments in keyword order of the table below (modes, omega2: modal only). */
+enum {
+    A_KB,
+    A_MB,
+    A_ES,
+    A_EL,
+    A_ED,
+    A_ESEG,
+    A_SEG,
+    A_MV,
+    A_KV,
+    A_CV,
+    A_FV,
+    A_TYRE,
+    A_TROW,
+    A_LOAD,
+    A_PROF,
+    A_MODES,
+    A_OMEGA2,
+    A_COUNT
+};
+
+typedef struct {
+    const char *name;
+    int typenum; /* NPY_FLOAT64 (values must be finite) or NPY_INT64 */
+    int ndim;
+    npy_intp dims[2];
+} array_spec;
+
+static const array_spec stepper_arrays[A_COUNT] = {
+    [A_KB] = {"Kb", NPY_FLOAT64, 2, {SZ(SZ_NB), SZ(SZ_KD1)}},
+    [A_MB] = {"Mb", NPY_FLOAT64, 2, {SZ(SZ_NB), SZ(SZ_KD1)}},
+    [A_ES] = {"elem_start", NPY_FLOAT64, 1, {SZ(SZ_NE)}},
+    [A_EL] = {"elem_length", NPY_FLOAT64, 1, {SZ(SZ_NE)}},
+    [A_ED] = {"elem_dofs", NPY_INT64, 2, {SZ(SZ_NE), MS_ELEM_NDOF}},
+    [A_ESEG] = {"elem_seg", NPY_INT64, 1, {SZ(SZ_NE)}},
+    [A_SEG] = {"seg_range", NPY_INT64, 2, {SZ(SZ_NSEG), 2}},
+    [A_MV] = {"Mv", NPY_FLOAT64, 2, {SZ(SZ_NV), SZ(SZ_NV)}},
+    [A_KV] = {"Kv", NPY_FLOAT64, 2, {SZ(SZ_NV), SZ(SZ_NV)}},
+    [A_CV] = {"Cv", NPY_FLOAT64, 2, {SZ(SZ_NV), SZ(SZ_NV)}},
+    [A_FV] = {"Fv", NPY_FLOAT64, 1, {SZ(SZ_NV)}},
+    [A_TYRE] = {"tyre", NPY_FLOAT64, 2, {SZ(SZ_NT), MS_STEP_TYRE_NPROP}},
+    [A_TROW] = {"tyre_row", NPY_FLOAT64, 2, {SZ(SZ_NT), SZ(SZ_NV)}},
+    [A_LOAD] = {"load", NPY_FLOAT64, 2, {SZ(SZ_NL), MS_STEP_LOAD_NPROP}},
+    [A_PROF] = {"prof", NPY_FLOAT64, 2, {SZ(SZ_NPROF), SZ(SZ_NSAMP)}},
+    [A_MODES] = {"modes", NPY_FLOAT64, 2, {SZ(SZ_NMODE), SZ(SZ_NB)}},
+    [A_OMEGA2] = {"omega2", NPY_FLOAT64, 1, {SZ(SZ_NMODE)}},
+};
+
+/* Converter loop over the table: arrays 0..count-1 checked (dtype, shape, contiguity,
+ * finite values) into arr, the shared sizes bound on the way (size[] starts at -1). */
+static int convert_arrays(PyObject *const obj[], int count, PyArrayObject *arr[],
+                          npy_intp size[SZ_COUNT])
+{
+    for (int i = 0; i < count; ++i) {
+        const array_spec *sp = &stepper_arrays[i];
+        npy_intp dims[2];
+        for (int a = 0; a < sp->ndim; ++a)
+            dims[a] = sp->dims[a] >= 0 ? sp->dims[a] : size[-1 - sp->dims[a]];
+        arr[i] = sp->typenum == NPY_FLOAT64
+                     ? finite_array(obj[i], sp->name, sp->ndim, dims)
+                     : checked_array(obj[i], sp->name, sp->typenum, sp->ndim, dims);
+        if (!arr[i])
+            return -1;
+        for (int a = 0; a < sp->ndim; ++a)
+            if (sp->dims[a] < 0 && size[-1 - sp->dims[a]] < 0)
+                size[-1 - sp->dims[a]] = PyArray_DIM(arr[i], a);
+    }
+    return 0;
+}
+
+/* Cross-array: the band of Kb against elem_dofs, elements ordered along z without overlap. */
+static int check_beam_tables(PyArrayObject *const arr[], const npy_intp size[])
+{
+    const npy_intp nb = size[SZ_NB], kd1 = size[SZ_KD1], ne = size[SZ_NE];
+    if (nb < 1 || kd1 < 1 || kd1 > nb) {
+        PyErr_SetString(PyExc_ValueError, "Kb must have shape (n, kd + 1), 1 <= kd + 1 <= n");
+        return -1;
+    }
+    if (ne < 1 || ms_band_kd(ne, PyArray_DATA(arr[A_ED]), nb) != kd1 - 1) {
+        PyErr_SetString(PyExc_ValueError,
+                        "elem_dofs must index [-1, n) and span exactly the band of Kb");
+        return -1;
+    }
+    const double *est = PyArray_DATA(arr[A_ES]), *elen = PyArray_DATA(arr[A_EL]);
+    for (npy_intp e = 0; e < ne; ++e) {
+        if (!(elen[e] > 0.0) || (e > 0 && est[e] < est[e - 1] + elen[e - 1] * (1.0 - 1e-12))) {
+            PyErr_Format(PyExc_ValueError,
+                         "element %zd: lengths must be > 0 m and elements "
+                         "ordered along z without overlap",
+                         (Py_ssize_t)e);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Cross-array: the independent beams.  The seg_range rows tile the free DOFs [0, n) in
+ * order (every DOF belongs to exactly one beam: the kernels read the per-beam blocks by
+ * dof -> beam), elem_seg names a row, and each element's DOFs lie in its beam's range. */
+static int check_segments(PyArrayObject *const arr[], const npy_intp size[])
+{
+    const npy_intp nb = size[SZ_NB], ne = size[SZ_NE], n_seg = size[SZ_NSEG];
+    const int64_t *sr = PyArray_DATA(arr[A_SEG]), *es_idx = PyArray_DATA(arr[A_ESEG]);
+    for (npy_intp s = 0; s < n_seg; ++s) {
+        if (sr[2 * s] < 0 || sr[2 * s + 1] <= sr[2 * s] || sr[2 * s + 1] > nb) {
+            PyErr_Format(PyExc_ValueError, "seg_range[%zd] must satisfy 0 <= first < end <= n",
+                         (Py_ssize_t)s);
+            return -1;
+        }
+        const int64_t expect = s == 0 ? 0 : sr[2 * s - 1];
+        if (sr[2 * s] != expect || (s == n_seg - 1 && sr[2 * s + 1] != nb)) {
+            PyErr_Format(PyExc_ValueError,
+                         "seg_range must tile the free DOFs [0, %zd) in order: row %zd is "
+                         "[%lld, %lld), expected to %s at %lld",
+                         (Py_ssize_t)nb, (Py_ssize_t)s, (long long)sr[2 * s],
+                         (long long)sr[2 * s + 1], sr[2 * s] != expect ? "start" : "end",
+                         (long long)(sr[2 * s] != expect ? expect : nb));
+            return -1;
+        }
+    }
+    if (n_seg < 1) {
+        PyErr_SetString(PyExc_ValueError, "seg_range needs at least one row");
+        return -1;
+    }
+    for (npy_intp e = 0; e < ne; ++e) {
+        if (es_idx[e] < 0 || es_idx[e] >= n_seg) {
+            PyErr_Format(PyExc_ValueError, "elem_seg[%zd] must be in [0, %zd)", (Py_ssize_t)e,
+                         (Py_ssize_t)n_seg);
+            return -1;
+        }
+        const int64_t *dofs = (const int64_t *)PyArray_DATA(arr[A_ED]) + e * MS_ELEM_NDOF;
+        for (int a = 0; a < MS_ELEM_NDOF; ++a) {
+            if (dofs[a] >= 0 && (dofs[a] < sr[2 * es_idx[e]] || dofs[a] >= sr[2 * es_idx[e] + 1])) {
+                PyErr_Format(PyExc_ValueError, "element %zd has a DOF outside its seg_range",
+                             (Py_ssize_t)e);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* Cross-array: the tyre table against the profiles, the model size limits, the modes. */
+static int check_train_tables(PyArrayObject *const arr[], const npy_intp size[], int modal)
+{
+    const npy_intp nt = size[SZ_NT], n_prof = size[SZ_NPROF];
+    const double *tp = PyArray_DATA(arr[A_TYRE]);
+    for (npy_intp i = 0; i < nt; ++i) {
+        const double *t = tp + i * MS_STEP_TYRE_NPROP;
+        if (t[MS_T_K] < 0.0 || t[MS_T_C] < 0.0 ||
+            fabs(hypot(t[MS_T_NX], t[MS_T_NY]) - 1.0) > 1e-9 || t[MS_T_PROFILE] < -1.0 ||
+            t[MS_T_PROFILE] >= (double)n_prof || t[MS_T_PROFILE] != floor(t[MS_T_PROFILE])) {
+            PyErr_Format(PyExc_ValueError,
+                         "tyre[%zd]: k, c must be >= 0, (nx, ny) a unit vector and profile an "
+                         "index in [-1, %zd)",
+                         (Py_ssize_t)i, (Py_ssize_t)n_prof);
+            return -1;
+        }
+    }
+    if (size[SZ_NB] > 20000 || size[SZ_NV] > 5000 || nt > 5000 || n_prof > 16) {
+        PyErr_SetString(PyExc_ValueError, "model too large for the exact stepper "
+                                          "(beam DOFs <= 20000, train DOFs and tyres <= 5000, "
+                                          "profiles <= 16)");
+        return -1;
+    }
+    if (!modal)
+        return 0;
+    const double *w2 = PyArray_DATA(arr[A_OMEGA2]);
+    for (npy_intp k = 0; k < size[SZ_NMODE]; ++k)
+        if (!(w2[k] > 0.0)) {
+            PyErr_Format(PyExc_ValueError, "omega2[%zd] must be > 0 rad^2/s^2", (Py_ssize_t)k);
+            return -1;
+        }
+    if (size[SZ_NMODE] < 1 || size[SZ_NMODE] > size[SZ_NB]) {
+        PyErr_SetString(PyExc_ValueError, "modes must have shape (n_modes, n), 1 <= n_modes <= n");
+        return -1;
+    }
+    return 0;
+}
+
+/* The scalar arguments of Stepper(). */
+typedef struct {
+    double a0, a1, prof_z0, prof_dz, dt, gamma, beta, speed, z_ref0;
+    int quasi_static;
+    int method, static_correction, max_iter, allow_on_beam;
+    double tol, alpha_m, alpha_f;
+} stepper_scalars;
+
+/* Options and integration parameters, with the profile table's sampling. */
+static int check_scalars(const stepper_scalars *a, npy_intp n_prof, npy_intp n_samp, npy_intp nt)
+{
+    if (a->method < MS_METHOD_EXACT || a->method > MS_METHOD_PARTITIONED) {
+        PyErr_SetString(PyExc_ValueError, "method must be 0 (exact), 1 (modal) or 2 (partitioned)");
+        return -1;
+    }
+    if (!(a->tol > 0.0 && a->tol < 1.0) || a->max_iter < 1 || a->max_iter > 100000) {
+        PyErr_SetString(PyExc_ValueError, "tol must be in (0, 1) and max_iter in [1, 100000]");
+        return -1;
+    }
+    /* generalised alpha: stable for alpha_m <= alpha_f <= 1/2, gamma = 1/2 - alpha_m +
+     * alpha_f, beta >= 1/4 + (alpha_f - alpha_m)/2 */
+    const double am = a->alpha_m, af = a->alpha_f, gamma = a->gamma, beta = a->beta;
+    const int genalpha = am != 0.0 || af != 0.0;
+    if (!isfinite(am) || !isfinite(af) ||
+        (genalpha &&
+         !(am <= af && af <= 0.5 && am >= -1.0 && fabs(gamma - (0.5 - am + af)) < 1e-12 &&
+           beta >= 0.25 + 0.5 * (af - am) - 1e-12 && beta <= 2.0))) {
+        PyErr_SetString(PyExc_ValueError,
+                        "generalised alpha needs -1 <= alpha_m <= alpha_f <= 1/2, gamma = 1/2 - "
+                        "alpha_m + alpha_f and 1/4 + (alpha_f - alpha_m)/2 <= beta <= 2");
+        return -1;
+    }
+    if (positive_or_fail(a->dt, "dt") || !isfinite(a->speed) || a->speed < 0.0 ||
+        !isfinite(a->z_ref0) || (!genalpha && !(gamma >= 0.5 && gamma <= 1.0)) ||
+        (!genalpha && !(beta >= 0.25 * (0.5 + gamma) * (0.5 + gamma) - 1e-12 && beta <= 0.5)) ||
+        !isfinite(a->a0) || !isfinite(a->a1) || a->a0 < 0.0 || a->a1 < 0.0 ||
+        !isfinite(a->prof_z0) ||
+        (n_prof > 0 && (positive_or_fail(a->prof_dz, "prof_dz") || n_samp < 4))) {
+        if (!PyErr_Occurred())
+            PyErr_SetString(PyExc_ValueError,
+                            "need speed >= 0 m/s, finite z_ref0 [m], Rayleigh a0, a1 >= 0, "
+                            "Newmark 0.5 <= gamma <= 1 and (gamma + 1/2)^2 / 4 <= beta <= 1/2 "
+                            "(unconditionally stable), and >= 4 profile samples");
+        return -1;
+    }
+    if (a->quasi_static && nt > 0) {
+        PyErr_SetString(PyExc_ValueError, "quasi_static runs take moving loads only, no tyres");
+        return -1;
+    }
+    return 0;
+}
+
+static ms_stepper_desc stepper_desc(PyArrayObject *const arr[], const npy_intp size[],
+                                    const stepper_scalars *a, const ms_section *sec)
+{
+    const int modal = a->method == MS_METHOD_MODAL;
+    return (ms_stepper_desc){
+        .nb = (int)size[SZ_NB],
+        .kd = (int)(size[SZ_KD1] - 1),
+        .n_elem = (int)size[SZ_NE],
+        .Kb = PyArray_DATA(arr[A_KB]),
+        .Mb = PyArray_DATA(arr[A_MB]),
+        .a0 = a->a0,
+        .a1 = a->a1,
+        .elem_start = PyArray_DATA(arr[A_ES]),
+        .elem_length = PyArray_DATA(arr[A_EL]),
+        .elem_dofs = PyArray_DATA(arr[A_ED]),
+        .elem_seg = PyArray_DATA(arr[A_ESEG]),
+        .n_seg = (int)size[SZ_NSEG],
+        .seg_range = PyArray_DATA(arr[A_SEG]),
+        .section = sec,
+        .nv = (int)size[SZ_NV],
+        .Mv = PyArray_DATA(arr[A_MV]),
+        .Kv = PyArray_DATA(arr[A_KV]),
+        .Cv = PyArray_DATA(arr[A_CV]),
+        .Fv = PyArray_DATA(arr[A_FV]),
+        .nt = (int)size[SZ_NT],
+        .tyre = PyArray_DATA(arr[A_TYRE]),
+        .tyre_row = PyArray_DATA(arr[A_TROW]),
+        .nl = (int)size[SZ_NL],
+        .load = PyArray_DATA(arr[A_LOAD]),
+        .profiles = {.z0 = a->prof_z0,
+                     .dz = a->prof_dz,
+                     .n = (int)size[SZ_NSAMP],
+                     .n_prof = (int)size[SZ_NPROF],
+                     .samples = PyArray_DATA(arr[A_PROF])},
+        .dt = a->dt,
+        .gamma = a->gamma,
+        .beta = a->beta,
+        .speed = a->speed,
+        .z_ref0 = a->z_ref0,
+        .quasi_static = a->quasi_static,
+        .method = a->method,
+        .n_modes = modal ? (int)size[SZ_NMODE] : 0,
+        .modes = modal ? PyArray_DATA(arr[A_MODES]) : NULL,
+        .omega2 = modal ? PyArray_DATA(arr[A_OMEGA2]) : NULL,
+        .static_correction = a->static_correction,
+        .tol = a->tol,
+        .max_iter = a->max_iter,
+        .alpha_m = a->alpha_m,
+        .alpha_f = a->alpha_f,
+        .allow_on_beam = a->allow_on_beam,
+    };
+}
+
 static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
 {
     static char *kwlist[] = {"Kb",
@@ -962,246 +1269,40 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "alpha_f",
                              "allow_on_beam",
                              NULL};
-    PyObject *o_kb, *o_mb, *o_es, *o_el, *o_ed, *o_eseg, *o_seg, *o_props, *o_lines, *o_mv, *o_kv,
-        *o_cv, *o_fv, *o_tyre, *o_trow, *o_load, *o_prof;
-    double a0, a1, prof_z0, prof_dz, dt, gamma, beta, speed, z_ref0;
-    int quasi_static;
+    PyObject *o[A_COUNT] = {[A_MODES] = Py_None, [A_OMEGA2] = Py_None}, *o_props, *o_lines;
     /* options (csrc/stepper.h): keyword-only, defaults give the exact Newmark stepper */
-    int method = MS_METHOD_EXACT, static_correction = 1, max_iter = 50, allow_on_beam = 0;
-    double tol = 1e-10, alpha_m = 0.0, alpha_f = 0.0;
-    PyObject *o_modes = Py_None, *o_omega2 = Py_None;
-    PyArrayObject *modes = NULL, *omega2 = NULL;
-    StepperObject *self = NULL;
+    stepper_scalars a = {
+        .method = MS_METHOD_EXACT, .static_correction = 1, .max_iter = 50, .tol = 1e-10};
+    PyArrayObject *arr[A_COUNT] = {NULL};
+    npy_intp size[SZ_COUNT];
     ms_section sec;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddp:Stepper", kwlist, &o_kb, &o_mb, &a0,
-            &a1, &o_es, &o_el, &o_ed, &o_eseg, &o_seg, &o_props, &o_lines, &o_mv, &o_kv, &o_cv,
-            &o_fv, &o_tyre, &o_trow, &o_load, &prof_z0, &prof_dz, &o_prof, &dt, &gamma, &beta,
-            &speed, &z_ref0, &quasi_static, &method, &o_modes, &o_omega2, &static_correction, &tol,
-            &max_iter, &alpha_m, &alpha_f, &allow_on_beam))
+            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddp:Stepper", kwlist, &o[A_KB],
+            &o[A_MB], &a.a0, &a.a1, &o[A_ES], &o[A_EL], &o[A_ED], &o[A_ESEG], &o[A_SEG], &o_props,
+            &o_lines, &o[A_MV], &o[A_KV], &o[A_CV], &o[A_FV], &o[A_TYRE], &o[A_TROW], &o[A_LOAD],
+            &a.prof_z0, &a.prof_dz, &o[A_PROF], &a.dt, &a.gamma, &a.beta, &a.speed, &a.z_ref0,
+            &a.quasi_static, &a.method, &o[A_MODES], &o[A_OMEGA2], &a.static_correction, &a.tol,
+            &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam))
         return NULL;
-    if (method < MS_METHOD_EXACT || method > MS_METHOD_PARTITIONED) {
-        PyErr_SetString(PyExc_ValueError, "method must be 0 (exact), 1 (modal) or 2 (partitioned)");
+    for (int k = 0; k < SZ_COUNT; ++k)
+        size[k] = -1;
+    const int modal = a.method == MS_METHOD_MODAL;
+    if (check_scalars(&a, 0, 0, 0) || section_from_args(o_props, o_lines, &sec) ||
+        convert_arrays(o, modal ? A_COUNT : A_MODES, arr, size) || check_beam_tables(arr, size) ||
+        check_segments(arr, size) || check_train_tables(arr, size, modal) ||
+        check_scalars(&a, size[SZ_NPROF], size[SZ_NSAMP], size[SZ_NT]))
         return NULL;
-    }
-    if (!(tol > 0.0 && tol < 1.0) || max_iter < 1 || max_iter > 100000) {
-        PyErr_SetString(PyExc_ValueError, "tol must be in (0, 1) and max_iter in [1, 100000]");
-        return NULL;
-    }
-    /* generalised alpha: stable for alpha_m <= alpha_f <= 1/2, gamma = 1/2 - alpha_m +
-     * alpha_f, beta >= 1/4 + (alpha_f - alpha_m)/2 */
-    const int genalpha = alpha_m != 0.0 || alpha_f != 0.0;
-    if (!isfinite(alpha_m) || !isfinite(alpha_f) ||
-        (genalpha && !(alpha_m <= alpha_f && alpha_f <= 0.5 && alpha_m >= -1.0 &&
-                       fabs(gamma - (0.5 - alpha_m + alpha_f)) < 1e-12 &&
-                       beta >= 0.25 + 0.5 * (alpha_f - alpha_m) - 1e-12 && beta <= 2.0))) {
-        PyErr_SetString(PyExc_ValueError,
-                        "generalised alpha needs -1 <= alpha_m <= alpha_f <= 1/2, gamma = 1/2 - "
-                        "alpha_m + alpha_f and 1/4 + (alpha_f - alpha_m)/2 <= beta <= 2");
-        return NULL;
-    }
-    if (section_from_args(o_props, o_lines, &sec))
-        return NULL;
-    if (!PyArray_Check(o_kb) || PyArray_NDIM((PyArrayObject *)o_kb) != 2) {
-        PyErr_SetString(PyExc_ValueError, "Kb must be a 2-dimensional array (n, kd + 1)");
-        return NULL;
-    }
-    npy_intp nb = PyArray_DIM((PyArrayObject *)o_kb, 0),
-             kd1 = PyArray_DIM((PyArrayObject *)o_kb, 1);
-    if (nb < 1 || kd1 < 1 || kd1 > nb) {
-        PyErr_SetString(PyExc_ValueError, "Kb must have shape (n, kd + 1), 1 <= kd + 1 <= n");
-        return NULL;
-    }
-    npy_intp bd[2] = {nb, kd1}, any1[1] = {-1};
-    PyArrayObject *kb = finite_array(o_kb, "Kb", 2, bd),
-                  *mb = kb ? finite_array(o_mb, "Mb", 2, bd) : NULL;
-    PyArrayObject *es = mb ? finite_array(o_es, "elem_start", 1, any1) : NULL;
-    if (!es)
-        return NULL;
-    npy_intp ne = PyArray_DIM(es, 0), ne1[1] = {ne}, ned[2] = {ne, MS_ELEM_NDOF};
-    PyArrayObject *el = finite_array(o_el, "elem_length", 1, ne1);
-    PyArrayObject *ed = el ? checked_array(o_ed, "elem_dofs", NPY_INT64, 2, ned) : NULL;
-    PyArrayObject *eseg = ed ? checked_array(o_eseg, "elem_seg", NPY_INT64, 1, ne1) : NULL;
-    npy_intp sd[2] = {-1, 2};
-    PyArrayObject *seg = eseg ? checked_array(o_seg, "seg_range", NPY_INT64, 2, sd) : NULL;
-    if (!seg)
-        return NULL;
-    if (ne < 1 || ms_band_kd(ne, PyArray_DATA(ed), nb) != kd1 - 1) {
-        PyErr_SetString(PyExc_ValueError,
-                        "elem_dofs must index [-1, n) and span exactly the band of Kb");
-        return NULL;
-    }
-    const double *est = PyArray_DATA(es), *elen = PyArray_DATA(el);
-    for (npy_intp e = 0; e < ne; ++e) {
-        if (!(elen[e] > 0.0) || (e > 0 && est[e] < est[e - 1] + elen[e - 1] * (1.0 - 1e-12))) {
-            PyErr_Format(PyExc_ValueError,
-                         "element %zd: lengths must be > 0 m and elements "
-                         "ordered along z without overlap",
-                         (Py_ssize_t)e);
-            return NULL;
-        }
-    }
-    npy_intp n_seg = PyArray_DIM(seg, 0);
-    const int64_t *sr = PyArray_DATA(seg), *es_idx = PyArray_DATA(eseg);
-    for (npy_intp s = 0; s < n_seg; ++s) {
-        if (sr[2 * s] < 0 || sr[2 * s + 1] <= sr[2 * s] || sr[2 * s + 1] > nb) {
-            PyErr_Format(PyExc_ValueError, "seg_range[%zd] must satisfy 0 <= first < end <= n",
-                         (Py_ssize_t)s);
-            return NULL;
-        }
-    }
-    for (npy_intp e = 0; e < ne; ++e) {
-        if (es_idx[e] < 0 || es_idx[e] >= n_seg) {
-            PyErr_Format(PyExc_ValueError, "elem_seg[%zd] must be in [0, %zd)", (Py_ssize_t)e,
-                         (Py_ssize_t)n_seg);
-            return NULL;
-        }
-        const int64_t *dofs = (const int64_t *)PyArray_DATA(ed) + e * MS_ELEM_NDOF;
-        for (int a = 0; a < MS_ELEM_NDOF; ++a) {
-            if (dofs[a] >= 0 && (dofs[a] < sr[2 * es_idx[e]] || dofs[a] >= sr[2 * es_idx[e] + 1])) {
-                PyErr_Format(PyExc_ValueError, "element %zd has a DOF outside its seg_range",
-                             (Py_ssize_t)e);
-                return NULL;
-            }
-        }
-    }
-    if (!PyArray_Check(o_mv) || PyArray_NDIM((PyArrayObject *)o_mv) != 2) {
-        PyErr_SetString(PyExc_ValueError, "Mv must be a 2-dimensional array (nv, nv)");
-        return NULL;
-    }
-    npy_intp nv = PyArray_DIM((PyArrayObject *)o_mv, 0), vd[2] = {nv, nv}, v1[1] = {nv};
-    PyArrayObject *mv = finite_array(o_mv, "Mv", 2, vd);
-    PyArrayObject *kv = mv ? finite_array(o_kv, "Kv", 2, vd) : NULL;
-    PyArrayObject *cv = kv ? finite_array(o_cv, "Cv", 2, vd) : NULL;
-    PyArrayObject *fv = cv ? finite_array(o_fv, "Fv", 1, v1) : NULL;
-    npy_intp td[2] = {-1, MS_STEP_TYRE_NPROP};
-    PyArrayObject *tyre = fv ? finite_array(o_tyre, "tyre", 2, td) : NULL;
-    if (!tyre)
-        return NULL;
-    npy_intp nt = PyArray_DIM(tyre, 0), trd[2] = {nt, nv}, ld[2] = {-1, MS_STEP_LOAD_NPROP};
-    PyArrayObject *trow = finite_array(o_trow, "tyre_row", 2, trd);
-    PyArrayObject *load = trow ? finite_array(o_load, "load", 2, ld) : NULL;
-    npy_intp pd[2] = {-1, -1};
-    PyArrayObject *prof = load ? finite_array(o_prof, "prof", 2, pd) : NULL;
-    if (!prof)
-        return NULL;
-    const double *tp = PyArray_DATA(tyre);
-    for (npy_intp i = 0; i < nt; ++i) {
-        const double *t = tp + i * MS_STEP_TYRE_NPROP;
-        if (t[MS_T_K] < 0.0 || t[MS_T_C] < 0.0 ||
-            fabs(hypot(t[MS_T_NX], t[MS_T_NY]) - 1.0) > 1e-9 || t[MS_T_PROFILE] < -1.0 ||
-            t[MS_T_PROFILE] >= (double)PyArray_DIM(prof, 0) ||
-            t[MS_T_PROFILE] != floor(t[MS_T_PROFILE])) {
-            PyErr_Format(PyExc_ValueError,
-                         "tyre[%zd]: k, c must be >= 0, (nx, ny) a unit vector and profile an "
-                         "index in [-1, %zd)",
-                         (Py_ssize_t)i, (Py_ssize_t)PyArray_DIM(prof, 0));
-            return NULL;
-        }
-    }
-    if (nb > 20000 || nv > 5000 || nt > 5000 || PyArray_DIM(prof, 0) > 16) {
-        PyErr_SetString(PyExc_ValueError, "model too large for the exact stepper "
-                                          "(beam DOFs <= 20000, train DOFs and tyres <= 5000, "
-                                          "profiles <= 16)");
-        return NULL;
-    }
-    if (positive_or_fail(dt, "dt") || !isfinite(speed) || speed < 0.0 || !isfinite(z_ref0) ||
-        (!genalpha && !(gamma >= 0.5 && gamma <= 1.0)) ||
-        (!genalpha && !(beta >= 0.25 * (0.5 + gamma) * (0.5 + gamma) - 1e-12 && beta <= 0.5)) ||
-        !isfinite(a0) || !isfinite(a1) || a0 < 0.0 || a1 < 0.0 || !isfinite(prof_z0) ||
-        (PyArray_DIM(prof, 0) > 0 &&
-         (positive_or_fail(prof_dz, "prof_dz") || PyArray_DIM(prof, 1) < 4))) {
-        if (!PyErr_Occurred())
-            PyErr_SetString(PyExc_ValueError,
-                            "need speed >= 0 m/s, finite z_ref0 [m], Rayleigh a0, a1 >= 0, "
-                            "Newmark 0.5 <= gamma <= 1 and (gamma + 1/2)^2 / 4 <= beta <= 1/2 "
-                            "(unconditionally stable), and >= 4 profile samples");
-        return NULL;
-    }
-    if (quasi_static && nt > 0) {
-        PyErr_SetString(PyExc_ValueError, "quasi_static runs take moving loads only, no tyres");
-        return NULL;
-    }
-    npy_intp n_modes = 0;
-    if (method == MS_METHOD_MODAL) {
-        npy_intp md[2] = {-1, nb};
-        modes = finite_array(o_modes, "modes", 2, md);
-        if (!modes)
-            return NULL;
-        n_modes = PyArray_DIM(modes, 0);
-        npy_intp wd[1] = {n_modes};
-        omega2 = finite_array(o_omega2, "omega2", 1, wd);
-        if (!omega2)
-            return NULL;
-        const double *w2 = PyArray_DATA(omega2);
-        for (npy_intp k = 0; k < n_modes; ++k)
-            if (!(w2[k] > 0.0)) {
-                PyErr_Format(PyExc_ValueError, "omega2[%zd] must be > 0 rad^2/s^2", (Py_ssize_t)k);
-                return NULL;
-            }
-        if (n_modes < 1 || n_modes > nb) {
-            PyErr_SetString(PyExc_ValueError,
-                            "modes must have shape (n_modes, n), 1 <= n_modes <= n");
-            return NULL;
-        }
-    }
-    ms_stepper_desc d = {
-        .nb = (int)nb,
-        .kd = (int)(kd1 - 1),
-        .n_elem = (int)ne,
-        .Kb = PyArray_DATA(kb),
-        .Mb = PyArray_DATA(mb),
-        .a0 = a0,
-        .a1 = a1,
-        .elem_start = est,
-        .elem_length = elen,
-        .elem_dofs = PyArray_DATA(ed),
-        .elem_seg = es_idx,
-        .n_seg = (int)n_seg,
-        .seg_range = sr,
-        .section = &sec,
-        .nv = (int)nv,
-        .Mv = PyArray_DATA(mv),
-        .Kv = PyArray_DATA(kv),
-        .Cv = PyArray_DATA(cv),
-        .Fv = PyArray_DATA(fv),
-        .nt = (int)nt,
-        .tyre = tp,
-        .tyre_row = PyArray_DATA(trow),
-        .nl = (int)PyArray_DIM(load, 0),
-        .load = PyArray_DATA(load),
-        .profiles = {.z0 = prof_z0,
-                     .dz = prof_dz,
-                     .n = (int)PyArray_DIM(prof, 1),
-                     .n_prof = (int)PyArray_DIM(prof, 0),
-                     .samples = PyArray_DATA(prof)},
-        .dt = dt,
-        .gamma = gamma,
-        .beta = beta,
-        .speed = speed,
-        .z_ref0 = z_ref0,
-        .quasi_static = quasi_static,
-        .method = method,
-        .n_modes = (int)n_modes,
-        .modes = modes ? PyArray_DATA(modes) : NULL,
-        .omega2 = omega2 ? PyArray_DATA(omega2) : NULL,
-        .static_correction = static_correction,
-        .tol = tol,
-        .max_iter = max_iter,
-        .alpha_m = alpha_m,
-        .alpha_f = alpha_f,
-        .allow_on_beam = allow_on_beam,
-    };
+    const ms_stepper_desc d = stepper_desc(arr, size, &a, &sec);
     module_state *mst = (module_state *)PyType_GetModuleState(type);
     if (!mst)
         return NULL;
-    self = (StepperObject *)type->tp_alloc(type, 0);
+    StepperObject *self = (StepperObject *)type->tp_alloc(type, 0);
     if (!self)
         return NULL;
-    self->nb = (int)nb;
-    self->nv = (int)nv;
-    self->nt = (int)nt;
-    self->n_elem = (int)ne;
+    self->nb = d.nb;
+    self->nv = d.nv;
+    self->nt = d.nt;
+    self->n_elem = d.n_elem;
     int status, detail = 0;
     Py_BEGIN_ALLOW_THREADS;
     status = ms_stepper_create(&d, &mst->lapack, &self->st, &detail);
@@ -1229,41 +1330,25 @@ PyDoc_STRVAR(stepper_run_doc,
              "first): 'time' [s], 'beam' (n_out, n_beam), 'vehicle' (n_out, n_veh), 'forces'\n"
              "(n_out, n_tyre) [N], 'loss_count' and 'tension_count' (n_tyre,).");
 
-static PyObject *Stepper_run(StepperObject *self, PyObject *args)
+/* The probe arrays of Stepper.run, checked against the stepper (borrowed: args holds them
+ * for the whole call).  Fills the probe fields of *out; returns -1 with an exception. */
+static int run_probes(const StepperObject *self, PyObject *const o[5], ms_stepper_output *out)
 {
-    Py_ssize_t n_steps, decimate;
-    PyObject *o_be, *o_br, *o_bs, *o_vr, *o_vs, *result = NULL;
-    int tyre_forces;
-    PyObject *time = NULL, *bout = NULL, *vout = NULL, *fout = NULL, *loss = NULL, *tens = NULL;
-    const module_state *mst = PyType_GetModuleState(Py_TYPE(self));
-    if (!mst || !PyArg_ParseTuple(args, "nnOOOOOp:run", &n_steps, &decimate, &o_be, &o_br, &o_bs,
-                                  &o_vr, &o_vs, &tyre_forces))
-        return NULL;
-    if (n_steps < 0 || n_steps > (Py_ssize_t)1 << 40 || decimate < 1) {
-        PyErr_SetString(PyExc_ValueError, "n_steps must be >= 0 and decimate >= 1");
-        return NULL;
-    }
-    if (self->busy) {
-        PyErr_SetString(PyExc_RuntimeError,
-                        "this Stepper is already running in another thread; use one Stepper "
-                        "per thread");
-        return NULL;
-    }
     npy_intp any1[1] = {-1};
-    PyArrayObject *be = checked_array(o_be, "beam_elem", NPY_INT64, 1, any1);
+    PyArrayObject *be = checked_array(o[0], "beam_elem", NPY_INT64, 1, any1);
     if (!be)
-        return NULL;
+        return -1;
     npy_intp np_b = PyArray_DIM(be, 0), brd[2] = {np_b, MS_ELEM_NDOF}, bsd[1] = {np_b};
-    PyArrayObject *br = finite_array(o_br, "beam_row", 2, brd);
-    PyArrayObject *bs = br ? checked_array(o_bs, "beam_src", NPY_INT64, 1, bsd) : NULL;
+    PyArrayObject *br = finite_array(o[1], "beam_row", 2, brd);
+    PyArrayObject *bs = br ? checked_array(o[2], "beam_src", NPY_INT64, 1, bsd) : NULL;
     npy_intp vrd[2] = {-1, self->nv};
-    PyArrayObject *vr = bs ? finite_array(o_vr, "veh_row", 2, vrd) : NULL;
+    PyArrayObject *vr = bs ? finite_array(o[3], "veh_row", 2, vrd) : NULL;
     if (!vr)
-        return NULL;
+        return -1;
     npy_intp np_v = PyArray_DIM(vr, 0), vsd[1] = {np_v};
-    PyArrayObject *vs = checked_array(o_vs, "veh_src", NPY_INT64, 1, vsd);
+    PyArrayObject *vs = checked_array(o[4], "veh_src", NPY_INT64, 1, vsd);
     if (!vs)
-        return NULL;
+        return -1;
     const int64_t *bel = PyArray_DATA(be), *bsrc = PyArray_DATA(bs), *vsrc = PyArray_DATA(vs);
     for (npy_intp p = 0; p < np_b; ++p) {
         if (bel[p] < 0 || bel[p] >= self->n_elem || bsrc[p] < 0 || bsrc[p] > 2) {
@@ -1271,23 +1356,52 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
                          "beam probe %zd: element must be in [0, %d) and "
                          "source in {0, 1, 2}",
                          (Py_ssize_t)p, self->n_elem);
-            return NULL;
+            return -1;
         }
     }
     for (npy_intp p = 0; p < np_v; ++p) {
         if (vsrc[p] < 0 || vsrc[p] > 2) {
             PyErr_Format(PyExc_ValueError, "vehicle probe %zd: source must be in {0, 1, 2}",
                          (Py_ssize_t)p);
-            return NULL;
+            return -1;
         }
     }
-    npy_intp n_out = n_steps / decimate + 1;
-    if ((double)n_out * (double)(np_b + np_v + (tyre_forces ? self->nt : 0)) > 4e9) {
+    out->n_beam = (int)np_b;
+    out->beam_elem = bel;
+    out->beam_row = PyArray_DATA(br);
+    out->beam_src = bsrc;
+    out->n_veh = (int)np_v;
+    out->veh_row = PyArray_DATA(vr);
+    out->veh_src = vsrc;
+    return 0;
+}
+
+static PyObject *Stepper_run(StepperObject *self, PyObject *args)
+{
+    Py_ssize_t n_steps, decimate;
+    PyObject *o[5], *result = NULL;
+    int tyre_forces;
+    PyObject *time = NULL, *bout = NULL, *vout = NULL, *fout = NULL, *loss = NULL, *tens = NULL;
+    const module_state *mst = PyType_GetModuleState(Py_TYPE(self));
+    if (!mst || !PyArg_ParseTuple(args, "nnOOOOOp:run", &n_steps, &decimate, &o[0], &o[1], &o[2],
+                                  &o[3], &o[4], &tyre_forces))
+        return NULL;
+    if (n_steps < 0 || n_steps > (Py_ssize_t)1 << 40 || decimate < 1) {
+        PyErr_SetString(PyExc_ValueError, "n_steps must be >= 0 and decimate >= 1");
+        return NULL;
+    }
+    ms_stepper_output out = {.decimate = decimate, .tyre_forces = tyre_forces};
+    if (stepper_in_use(self) || run_probes(self, o, &out))
+        return NULL;
+    /* one size for the arrays and the kernel: rows = n_steps / decimate + 1 */
+    const npy_intp n_out = (npy_intp)ms_stepper_output_rows(n_steps, decimate);
+    if ((double)n_out * (double)(out.n_beam + out.n_veh + (tyre_forces ? self->nt : 0)) > 4e9) {
         PyErr_SetString(PyExc_MemoryError, "requested output exceeds 4e9 values: decimate "
                                            "or request fewer channels");
         return NULL;
     }
-    npy_intp td[1] = {n_out}, bo[2] = {n_out, np_b}, vo[2] = {n_out, np_v},
+    self->busy = 1; /* before the first allocation: nothing else may enter from here */
+    npy_intp td[1] = {n_out}, bo[2] = {n_out, out.n_beam}, vo[2] = {n_out, out.n_veh},
              fo[2] = {n_out, tyre_forces ? self->nt : 0}, nd[1] = {self->nt};
     time = new_array(1, td);
     bout = time ? new_array(2, bo) : NULL;
@@ -1297,30 +1411,17 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
     tens = loss ? PyArray_ZEROS(1, nd, NPY_INT64, 0) : NULL;
     if (!tens)
         goto fail;
-    ms_stepper_output out = {
-        .decimate = (int)(decimate > INT_MAX ? INT_MAX : decimate),
-        .n_beam = (int)np_b,
-        .beam_elem = bel,
-        .beam_row = PyArray_DATA(br),
-        .beam_src = bsrc,
-        .n_veh = (int)np_v,
-        .veh_row = PyArray_DATA(vr),
-        .veh_src = vsrc,
-        .tyre_forces = tyre_forces,
-        .time = PyArray_DATA((PyArrayObject *)time),
-        .beam_out = PyArray_DATA((PyArrayObject *)bout),
-        .veh_out = PyArray_DATA((PyArrayObject *)vout),
-        .force_out = PyArray_DATA((PyArrayObject *)fout),
-        .loss_count = PyArray_DATA((PyArrayObject *)loss),
-        .tension_count = PyArray_DATA((PyArrayObject *)tens),
-    };
-    /* the probe arrays stay alive: args holds references for the whole call */
+    out.n_out = n_out;
+    out.time = PyArray_DATA((PyArrayObject *)time);
+    out.beam_out = PyArray_DATA((PyArrayObject *)bout);
+    out.veh_out = PyArray_DATA((PyArrayObject *)vout);
+    out.force_out = PyArray_DATA((PyArrayObject *)fout);
+    out.loss_count = PyArray_DATA((PyArrayObject *)loss);
+    out.tension_count = PyArray_DATA((PyArrayObject *)tens);
     int status, detail = 0;
-    self->busy = 1;
     Py_BEGIN_ALLOW_THREADS;
     status = ms_stepper_run(self->st, n_steps, &out, &detail);
     Py_END_ALLOW_THREADS;
-    self->busy = 0;
     if (status == MS_STEP_BLOWUP) {
         set_blowup_error(mst, self->st);
         goto fail;
@@ -1335,6 +1436,7 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
     result = Py_BuildValue("{sOsOsOsOsOsO}", "time", time, "beam", bout, "vehicle", vout, "forces",
                            fout, "loss_count", loss, "tension_count", tens);
 fail:
+    self->busy = 0;
     Py_XDECREF(time);
     Py_XDECREF(bout);
     Py_XDECREF(vout);
@@ -1351,10 +1453,8 @@ static PyObject *Stepper_state(StepperObject *self, PyObject *Py_UNUSED(ignored)
     npy_intp b[1] = {self->nb}, v[1] = {self->nv}, t[1] = {self->nt};
     PyObject *a[7] = {NULL}, *result = NULL;
     const npy_intp *dims[7] = {b, b, b, v, v, v, t};
-    if (self->busy) {
-        PyErr_SetString(PyExc_RuntimeError, "this Stepper is running in another thread");
+    if (stepper_in_use(self))
         return NULL;
-    }
     for (int i = 0; i < 7; ++i)
         if (!(a[i] = new_array(1, dims[i])))
             goto fail;
@@ -1378,10 +1478,8 @@ PyDoc_STRVAR(stepper_stats_doc,
 static PyObject *Stepper_stats(StepperObject *self, PyObject *Py_UNUSED(ignored))
 {
     ms_stepper_stats s;
-    if (self->busy) {
-        PyErr_SetString(PyExc_RuntimeError, "this Stepper is running in another thread");
+    if (stepper_in_use(self))
         return NULL;
-    }
     ms_stepper_get_stats(self->st, &s);
     return Py_BuildValue("{sLsLsLsLsd}", "steps", (long long)s.steps, "iterations",
                          (long long)s.iterations, "max_iterations", (long long)s.max_iterations,
@@ -1398,10 +1496,8 @@ static PyObject *Stepper_set_velocity(StepperObject *self, PyObject *args)
     PyObject *o_vb, *o_vv;
     if (!PyArg_ParseTuple(args, "OO:set_velocity", &o_vb, &o_vv))
         return NULL;
-    if (self->busy) {
-        PyErr_SetString(PyExc_RuntimeError, "this Stepper is running in another thread");
+    if (stepper_in_use(self))
         return NULL;
-    }
     npy_intp bd[1] = {self->nb}, vd[1] = {self->nv};
     PyArrayObject *vb = finite_array(o_vb, "vb", 1, bd);
     PyArrayObject *vv = vb ? finite_array(o_vv, "vv", 1, vd) : NULL;
@@ -1413,6 +1509,8 @@ static PyObject *Stepper_set_velocity(StepperObject *self, PyObject *args)
 
 static PyObject *Stepper_get_time(StepperObject *self, void *Py_UNUSED(closure))
 {
+    if (stepper_in_use(self))
+        return NULL;
     return PyFloat_FromDouble(ms_stepper_time(self->st));
 }
 

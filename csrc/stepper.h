@@ -68,10 +68,11 @@ enum { MS_SRC_DISP = 0, MS_SRC_VEL = 1, MS_SRC_ACC = 2 };
 enum {
     MS_STEP_OK = 0,
     MS_STEP_NOMEM = 1,
-    MS_STEP_LAPACK = 2,      /* detail: LAPACK info */
-    MS_STEP_BLOWUP = 3,      /* detail: step index with a non-finite or runaway state */
-    MS_STEP_CYCLING = 4,     /* detail: step index where the contact set did not settle */
-    MS_STEP_NOT_OFF_BEAM = 5 /* detail: a tyre on the beam at t = 0 */
+    MS_STEP_LAPACK = 2,       /* detail: LAPACK info */
+    MS_STEP_BLOWUP = 3,       /* detail: step index with a non-finite or runaway state */
+    MS_STEP_CYCLING = 4,      /* detail: step index where the contact set did not settle */
+    MS_STEP_NOT_OFF_BEAM = 5, /* detail: a tyre on the beam at t = 0 */
+    MS_STEP_OUTPUT = 6        /* the output has fewer rows than the run writes */
 };
 
 enum { MS_METHOD_EXACT = 0, MS_METHOD_MODAL = 1, MS_METHOD_PARTITIONED = 2 };
@@ -126,9 +127,11 @@ typedef struct ms_stepper ms_stepper;
 int ms_stepper_create(const ms_stepper_desc *d, const ms_lapack *la, ms_stepper **out, int *detail);
 void ms_stepper_free(ms_stepper *st);
 
-/* Requested outputs, written every `decimate` steps starting with the state at entry. */
+/* Requested outputs, written every `decimate` steps starting with the state at entry:
+ * n_out = ms_stepper_output_rows(n_steps, decimate) rows. */
 typedef struct {
-    int decimate;
+    int64_t decimate;
+    int64_t n_out;            /* rows of time, beam_out, veh_out, force_out */
     int n_beam;               /* beam probes: value = row . (q_b | v_b | a_b) of element */
     const int64_t *beam_elem; /* n_beam */
     const double *beam_row;   /* n_beam x 32 */
@@ -145,7 +148,12 @@ typedef struct {
     int64_t *tension_count;   /* nt: steps with a tensile force in a bilateral tyre */
 } ms_stepper_output;
 
-/* Advance n_steps steps.  Returns MS_STEP_* with *detail. */
+/* Rows a run of n_steps steps writes with this decimate (>= 1): the entry state and every
+ * decimate-th step. */
+int64_t ms_stepper_output_rows(int64_t n_steps, int64_t decimate);
+
+/* Advance n_steps steps.  Returns MS_STEP_* with *detail (MS_STEP_OUTPUT: o->n_out is below
+ * ms_stepper_output_rows, nothing written). */
 int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *out, int *detail);
 
 /* Current state access (for tests and energy checks). */

@@ -68,10 +68,11 @@ static void channel_compliance(ms_stepper *st, double *const *blocks, int use_gc
                 const int64_t n = st->seg_range[2 * ci->seg + 1] - b0;
                 const double *B = blocks[ci->seg];
                 for (int a = 0; a < ci->nnz; ++a) {
-                    const double *brow = B + (ci->idx[a] - b0) * n - b0;
+                    /* row of DOF idx in the block of its beam (DOFs b0 .. b0 + n - 1) */
+                    const double *brow = B + (ci->idx[a] - b0) * n;
                     double sb = 0.0, sw = 0.0;
                     for (int c = 0; c < cj->nnz; ++c) {
-                        const double z = brow[cj->idx[c]];
+                        const double z = brow[cj->idx[c] - b0];
                         sb += z * cj->b[c];
                         sw += z * wq[c];
                     }
@@ -533,7 +534,7 @@ int solve_active_set(ms_stepper *st, double t1, ms_stepper_output *o, int64_t n,
         if (!changed)
             return MS_STEP_OK;
         if (++iter > MAX_ACTIVE_SET_ITER) {
-            *detail = (int)n;
+            *detail = (int)(n > INT_MAX ? INT_MAX : n);
             return MS_STEP_CYCLING;
         }
         int info = refresh_vehicle(st, st->c1);

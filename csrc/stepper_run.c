@@ -126,6 +126,11 @@ static void genalpha_terms(ms_stepper *st, double rf, double ra, double rm1)
     }
 }
 
+int64_t ms_stepper_output_rows(int64_t n_steps, int64_t decimate)
+{
+    return n_steps / (decimate < 1 ? 1 : decimate) + 1;
+}
+
 int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *detail)
 {
     const int nb = st->nb, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
@@ -133,6 +138,8 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
     *detail = 0;
     if (o->decimate < 1)
         o->decimate = 1;
+    if (n_steps < 0 || o->n_out < ms_stepper_output_rows(n_steps, o->decimate))
+        return MS_STEP_OUTPUT;
     if (modal) {
         st->probe_phi = calloc((size_t)(o->n_beam ? o->n_beam : 1) * nm, sizeof(double));
         st->probe_r = calloc((size_t)(o->n_beam ? o->n_beam : 1) * nb, sizeof(double));

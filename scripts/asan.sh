@@ -28,7 +28,7 @@ syms=$(nm -D python/monoslip/_core*.so)
 if [ $# -eq 0 ]; then
     set -- tests/fuzz tests/test_element.py tests/test_contact.py tests/test_vehicle.py \
         tests/test_irregularity.py tests/test_beam_static.py tests/test_stepper_options.py \
-        tests/test_named_errors.py tests/test_run_guard.py
+        tests/test_named_errors.py tests/test_run_guard.py tests/test_core_boundary.py
 fi
 echo "== pytest $* under ASan/UBSan"
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1

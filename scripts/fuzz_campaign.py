@@ -3,7 +3,9 @@
 
 Usage: python scripts/fuzz_campaign.py [--inputs 10000] [--seed 0] [--chunk 2000]
 
-Inputs are the perturbed valid calls of tests/fuzz/fuzz_cases.py, input i drawn from
+Inputs are the perturbed valid calls of tests/fuzz/fuzz_cases.py (for the Stepper and its
+methods 30 % start from a cross-array mutation: tables each valid but inconsistent with one
+another, counted on their own line), input i drawn from
 random.Random(seed * 10**9 + i).  They run in worker subprocesses, so a crash (segfault,
 abort) ends only its worker: the parent counts it, records the input's index (the worker
 announces each index before the call) and starts a new worker after it.  Prints the number
@@ -36,12 +38,12 @@ def worker(first: int, end: int, seed: int) -> None:
     for i in range(first, end):
         print(json.dumps({"start": i}), flush=True)
         r = random.Random(seed * 10 ** 9 + i)
-        name, call, args, kwargs = fc.random_case(r)
+        name, cross, call, args, kwargs = fc.labelled_random_case(r)
         outcome, error, res = fc.check_call(call, args, kwargs)
         if error is None and nonfinite(res):
             error = "returned a non-finite value"
-        print(json.dumps({"done": i, "name": name, "outcome": outcome, "error": error}),
-              flush=True)
+        print(json.dumps({"done": i, "name": name, "cross": cross, "outcome": outcome,
+                          "error": error}), flush=True)
 
 
 def main() -> int:
@@ -55,7 +57,7 @@ def main() -> int:
     if a.worker:
         worker(a.worker[0], a.worker[1], a.seed)
         return 0
-    counts = collections.Counter()
+    counts, cross = collections.Counter(), collections.Counter()
     crashes, violations = [], []
     done = 0
     i = 0
@@ -72,6 +74,8 @@ def main() -> int:
             last_done = rec["done"]
             done += 1
             counts[(rec["name"], rec["outcome"])] += 1
+            if rec["cross"]:
+                cross[rec["outcome"]] += 1
             if rec["error"]:
                 violations.append((rec["done"], rec["name"], rec["error"]))
         if p.returncode != 0:
@@ -86,6 +90,8 @@ def main() -> int:
         per[name][outcome] = n
     for name, d in per.items():
         print(f"{name:26s} " + ", ".join(f"{k} {v}" for k, v in d.items()))
+    print("cross-array inputs (tables valid alone, inconsistent together): "
+          + (", ".join(f"{k} {v}" for k, v in sorted(cross.items())) or "none"))
     print(f"inputs: {done}  crashes: {len(crashes)}  contract violations: {len(violations)}")
     for c in crashes:
         print("crash at input", c[0], "exit status", c[1], *c[2])

@@ -6,13 +6,21 @@ Oracles (independent of the code under test):
 - ``sys.getallocatedblocks()`` (pymalloc blocks: every PyObject header, tuple, dict, small
   buffer) does not grow with the number of calls: a leaked output array, tuple or dict is at
   least one block per call;
-- the process RSS (/proc/self/statm) does not grow: catches leaked malloc'd work buffers and
-  array data (numpy data and the stepper's C arrays live outside pymalloc).
+- the bytes glibc's malloc has handed out and not taken back (mallinfo2: uordblks + hblkhd)
+  do not grow: catches a leaked malloc'd work buffer or array data of any size (numpy data
+  and the stepper's C arrays live outside pymalloc); skipped where the C library has no
+  mallinfo2 (glibc < 2.33, musl, macOS);
+- the process RSS (/proc/self/statm) does not grow: the same leaks by another route, but only
+  from about 512 B per call (a smaller leaked chunk reuses the heap's free chunks: 96 B per
+  call over 3000 calls next to field_rows grew RSS by 16-20 KiB, below its tolerance).
+test_memory_probe_detects_retained_arrays is the positive control: a deliberately retained
+output, input reference and malloc'd buffer must each be reported.
 Valid calls and error paths (rejected before any allocation, and failing after the outputs or
 the stepper's C arrays were allocated) are both exercised.
 """
 from __future__ import annotations
 
+import ctypes
 import gc
 import os
 import sys
@@ -24,6 +32,27 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "fuzz"))
 import fuzz_cases as fc  # noqa: E402
 
 PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+class _MallInfo2(ctypes.Structure):
+    _fields_ = [(f, ctypes.c_size_t) for f in ("arena", "ordblks", "smblks", "hblks", "hblkhd",
+                                               "usmblks", "fsmblks", "uordblks", "fordblks",
+                                               "keepcost")]
+
+
+LIBC = ctypes.CDLL(None)
+LIBC.malloc.restype, LIBC.free.argtypes = ctypes.c_void_p, [ctypes.c_void_p]
+_mallinfo2 = getattr(LIBC, "mallinfo2", None)
+if _mallinfo2 is not None:
+    _mallinfo2.restype = _MallInfo2
+
+
+def malloc_in_use() -> int | None:
+    """Bytes malloc has handed out and not taken back (heap and mmapped chunks), or None."""
+    if _mallinfo2 is None:
+        return None
+    m = _mallinfo2()
+    return m.uordblks + m.hblkhd
 
 
 def rss() -> int:
@@ -123,6 +152,45 @@ BLOCK_TOL = 50
 # default), so a steady state can differ by one step; measured growth is 0 for every case.
 # A leak of >= 96 B per call over N_FAST calls is >= 288 KiB.
 RSS_TOL = 256 * 1024
+# malloc tolerance: 16 KiB.  Measured growth after the warm-up is 0 B for every case here (the
+# allocator's per-thread caches are settled by then); a leaked 56 B chunk per call over N_SLOW
+# calls is above it.
+MALLOC_TOL = 16 * 1024
+
+
+def growth(call, args, kwargs, n: int, exc=None) -> list[str]:
+    """What n repeated calls left behind: input refcounts changed, pymalloc blocks or RSS
+    grown past the tolerances (an empty list: nothing)."""
+    arrays = [v for v in list(args) + list(kwargs.values()) if isinstance(v, np.ndarray)]
+
+    def once():
+        # a plain except, not pytest.raises: its traceback cycles would hold blocks until the
+        # next garbage collection
+        try:
+            call(*args, **kwargs)
+        except fc.ALLOWED:
+            if exc is None:
+                raise
+
+    for _ in range(max(50, n // 10)):  # warm-up: free lists, caches, heap top
+        once()
+    gc.collect()
+    refs = [sys.getrefcount(a) for a in arrays]
+    blocks, mem, heap = sys.getallocatedblocks(), rss(), malloc_in_use()
+    for _ in range(n):
+        once()
+    gc.collect()
+    d_blocks, d_rss = sys.getallocatedblocks() - blocks, rss() - mem
+    problems = []
+    if heap is not None and malloc_in_use() - heap > MALLOC_TOL:
+        problems.append(f"malloc in use grew by {malloc_in_use() - heap} B")
+    if [sys.getrefcount(a) for a in arrays] != refs:
+        problems.append("refcount")
+    if d_blocks > BLOCK_TOL:
+        problems.append(f"{d_blocks} pymalloc blocks")
+    if d_rss > RSS_TOL:
+        problems.append(f"RSS grew by {d_rss} B")
+    return problems
 
 
 @pytest.mark.parametrize("name", fc.ENTRY_POINTS)
@@ -131,30 +199,54 @@ def test_no_growth(name):
         n = N_SLOW if name.startswith(("Stepper", "eig")) else N_FAST
         if name == "Stepper.run" and label == "valid":
             args[0] = 0  # one output row: the stepper's per-run work, not output size
-        arrays = [v for v in list(args) + list(kwargs.values()) if isinstance(v, np.ndarray)]
-
         if exc is not None:
             with pytest.raises(exc):
                 call(*args, **kwargs)
+        problems = growth(call, args, kwargs, n, exc)
+        assert not problems, f"{name} {label}: " + ", ".join(problems)
 
-        def once():
-            # a plain except, not pytest.raises: its traceback cycles would hold blocks
-            # until the next garbage collection
-            try:
-                call(*args, **kwargs)
-            except fc.ALLOWED:
-                if exc is None:
-                    raise
 
-        for _ in range(max(50, n // 10)):  # warm-up: free lists, caches, heap top
-            once()
-        gc.collect()
-        refs = [sys.getrefcount(a) for a in arrays]
-        blocks, mem = sys.getallocatedblocks(), rss()
-        for _ in range(n):
-            once()
-        gc.collect()
-        d_blocks, d_rss = sys.getallocatedblocks() - blocks, rss() - mem
-        assert [sys.getrefcount(a) for a in arrays] == refs, f"{name} {label}: refcount"
-        assert d_blocks <= BLOCK_TOL, f"{name} {label}: {d_blocks} pymalloc blocks"
-        assert d_rss <= RSS_TOL, f"{name} {label}: RSS grew by {d_rss} B"
+def test_memory_probe_detects_retained_arrays():
+    """Positive control: the probe must report each kind of leak it claims to catch, at the
+    smallest size and the fewest calls it is run with: a retained output row (pymalloc
+    blocks), a leaked reference to an input (refcount), a malloc'd 96 B work buffer never
+    freed (malloc in use; N_SLOW calls) and a 1 KiB one (RSS)."""
+    call, args, kwargs = fc.base_case("field_rows")
+    kept = []
+    buffers = np.zeros(2 * N_FAST, dtype=np.uintp)  # the leaked pointers, in no container
+    count = [0]  # that grows while the probe measures
+
+    def retain_output(*a, **k):
+        out = call(*a, **k)
+        kept.append(out[0].copy())  # one 32-double row: a pymalloc header + 256 B of data
+        return out
+
+    def retain_input(*a, **k):
+        kept.append(a[0])  # a reference to an input array (a missing Py_DECREF)
+        return call(*a, **k)
+
+    def retain_buffer(size):
+        def leak(*a, **k):
+            p = LIBC.malloc(size)
+            ctypes.memset(p, 1, size)
+            buffers[count[0]] = p
+            count[0] += 1
+            return call(*a, **k)
+        return leak
+
+    controls = [(retain_output, N_FAST, "pymalloc blocks"), (retain_input, N_FAST, "refcount"),
+                (retain_buffer(1024), N_FAST, "RSS")]
+    if malloc_in_use() is not None:
+        controls.append((retain_buffer(96), N_SLOW, "malloc"))
+    for leak, n, expect in controls:
+        kept.clear()
+        buffers[:] = 0
+        count[0] = 0
+        try:
+            problems = growth(leak, list(args), dict(kwargs), n)
+        finally:
+            for p in buffers[buffers != 0]:
+                LIBC.free(int(p))
+        assert any(expect in p for p in problems), f"{expect} leak: probe saw {problems}"
+    kept.clear()
+    assert growth(call, list(args), dict(kwargs), N_FAST) == []  # and the real call is clean

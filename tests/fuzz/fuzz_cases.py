@@ -8,7 +8,8 @@ A *case* is ``(name, call, args, kwargs)``; ``call(*args, **kwargs)`` is a valid
 from a small beam exactly as ``monoslip.simulate`` builds its Stepper arguments
 (``_stepper_beam_args``, ``_empty_vehicle``, ``_no_profiles``).  ``mutate_case`` perturbs it
 (dtype, byte order, contiguity, alignment, read-only, shape, empty, special values, wrong
-types, missing or extra arguments), ``check_call`` runs it and reports anything that is not
+types, missing or extra arguments); ``cross_case`` builds tables that are each valid but
+inconsistent with one another (``CROSS``); ``check_call`` runs it and reports anything that is not
 one of the allowed Python exceptions or that modified an input.
 """
 from __future__ import annotations
@@ -312,6 +313,138 @@ def mutate_case(r: random.Random, args: list, kwargs: dict, name: str):
     return args, kwargs
 
 
+# -- cross-array mutations --------------------------------------------------------------------
+# Tables each valid on its own (dtype, shape, contiguity, finite values) but inconsistent with
+# one another: segment ranges against the band size and the element DOFs, element DOFs against
+# n, tyre rows against nv, modes against n, probes against the stepper.  Every one of them
+# describes no model, so the boundary must refuse it with a ValueError (or TypeError) rather
+# than hand it to the kernels.  Each takes the keyword arguments (Stepper) or the argument
+# list (the methods) of a valid call and returns the mutated copy, or None where it does not
+# apply (no tyres, not modal).
+
+
+def _pad_band(a, rows=1, cols=0):
+    out = np.zeros((a.shape[0] + rows, a.shape[1] + cols))
+    out[:a.shape[0], :a.shape[1]] = a
+    out[a.shape[0]:, 0] = a[:, 0].max()
+    return out
+
+
+def _segments_split(kw, gap=0, overlap=0, swap=False):
+    n = kw["Kb"].shape[0]
+    m = n // 2
+    rows = [[0, m + overlap], [m + gap, n]]
+    kw["seg_range"] = np.array(rows[::-1] if swap else rows, dtype=np.int64)
+    dofs = kw["elem_dofs"]
+    kw["elem_seg"] = np.array([0 if d[d >= 0].max() < m else 1 for d in dofs], dtype=np.int64)
+    if swap:
+        kw["elem_seg"] = 1 - kw["elem_seg"]
+    return kw
+
+
+def _reach_across(kw):
+    dofs = kw["elem_dofs"].copy()
+    dofs[0, np.flatnonzero(dofs[0] >= 0)[0]] = kw["Kb"].shape[0] - 1  # still in [0, n)
+    kw["elem_dofs"] = dofs
+    return kw
+
+
+def _set(kw, **changes):
+    kw.update(changes)
+    return kw
+
+
+def _modal_only(fn):
+    return lambda kw: fn(kw) if kw.get("method") == 1 else None
+
+
+def _with_tyres(fn):
+    return lambda kw: fn(kw) if len(kw["tyre"]) else None
+
+
+STEPPER_CROSS = {
+    # seg_range against the band size n and the element DOFs (issue 12 hole 1)
+    "seg_range ends before n": lambda kw: _set(kw, seg_range=kw["seg_range"] - [[0, 1]]),
+    "seg_range ends past n": lambda kw: _set(kw, seg_range=kw["seg_range"] + [[0, 1]]),
+    "seg_range starts after 0": lambda kw: _set(kw, seg_range=kw["seg_range"] + [[1, 0]]),
+    "seg_range rows with a gap": lambda kw: _segments_split(kw, gap=1),
+    "seg_range rows overlapping": lambda kw: _segments_split(kw, overlap=2),
+    "seg_range rows out of order": lambda kw: _segments_split(kw, swap=True),
+    "seg_range extra row past n": lambda kw: _set(kw, seg_range=np.vstack(
+        [kw["seg_range"], [[kw["Kb"].shape[0], kw["Kb"].shape[0] + 1]]])),
+    "elem_seg names no row": lambda kw: _set(kw, elem_seg=kw["elem_seg"] + 1),
+    "band padded with a DOF no element or range covers": lambda kw: _set(
+        kw, Kb=_pad_band(kw["Kb"]), Mb=_pad_band(kw["Mb"]),
+        **({"modes": np.hstack([kw["modes"], np.zeros((len(kw["modes"]), 1))])}
+           if kw.get("method") == 1 else {})),
+    # the band against elem_dofs
+    "band wider than the elements span": lambda kw: _set(kw, Kb=_pad_band(kw["Kb"], 0, 1),
+                                                         Mb=_pad_band(kw["Mb"], 0, 1)),
+    "Mb one DOF shorter than Kb": lambda kw: _set(kw, Mb=np.ascontiguousarray(kw["Mb"][:-1])),
+    "elem_dofs shifted past n": lambda kw: _set(
+        kw, elem_dofs=np.where(kw["elem_dofs"] >= 0, kw["elem_dofs"] + 1, -1)),
+    "elem_dofs of one element reach across the band": lambda kw: _reach_across(kw),
+    "elements overlapping along z": lambda kw: _set(kw, elem_length=kw["elem_length"] * 2.0),
+    "elem_length one element short": lambda kw: _set(kw, elem_length=kw["elem_length"][:-1]),
+    # tyres and the train against nv, the profiles, the method
+    "tyre_row one column past nv": _with_tyres(lambda kw: _set(
+        kw, tyre_row=np.hstack([kw["tyre_row"], np.zeros((len(kw["tyre_row"]), 1))]))),
+    "train matrices one DOF smaller than tyre_row": _with_tyres(lambda kw: _set(
+        kw, **{k: np.ascontiguousarray(kw[k][:-1, :-1]) for k in ("Mv", "Kv", "Cv")},
+        Fv=kw["Fv"][:-1])),
+    "tyre table one row short of tyre_row": _with_tyres(lambda kw: _set(
+        kw, tyre=np.ascontiguousarray(kw["tyre"][:-1]))),
+    "tyre profile index past the profile table": _with_tyres(lambda kw: _set(
+        kw, tyre=np.column_stack([kw["tyre"][:, :-1], np.full(len(kw["tyre"]),
+                                                              float(len(kw["prof"])))]))),
+    "profiles removed under tyres that use them": _with_tyres(lambda kw: _set(
+        kw, prof=np.zeros((0, kw["prof"].shape[1])))),
+    "quasi-static with tyres": _with_tyres(lambda kw: _set(kw, quasi_static=True)),
+    # modes against n
+    "omega2 one mode short": _modal_only(lambda kw: _set(kw, omega2=kw["omega2"][:-1])),
+    "modes one DOF short of n": _modal_only(lambda kw: _set(
+        kw, modes=np.ascontiguousarray(kw["modes"][:, :-1]))),
+    "more modes than DOFs": _modal_only(lambda kw: _set(
+        kw, modes=np.tile(kw["modes"], (kw["Kb"].shape[0] // len(kw["modes"]) + 1, 1)),
+        omega2=np.tile(kw["omega2"], kw["Kb"].shape[0] // len(kw["modes"]) + 1))),
+}
+
+# Stepper.run(n_steps, decimate, beam_elem, beam_row, beam_src, veh_row, veh_src, tyre_forces)
+RUN_CROSS = {
+    "beam probe on element n_elem": lambda a, n_elem, nv: a[:2] + [
+        np.full_like(a[2], n_elem)] + a[3:],
+    "beam_src one probe short": lambda a, n_elem, nv: a[:4] + [a[4][:-1]] + a[5:],
+    "beam_row one probe more": lambda a, n_elem, nv: a[:3] + [np.vstack([a[3], a[3][:1]])] + a[4:],
+    "veh_row one column past nv": lambda a, n_elem, nv: a[:5] + [
+        np.zeros((a[5].shape[0], nv + 1))] + a[6:],
+    "veh_src one probe more": lambda a, n_elem, nv: a[:6] + [np.append(a[6], 0)] + a[7:],
+}
+
+# Stepper.set_velocity(vb, vv)
+SET_VELOCITY_CROSS = {
+    "vb one DOF past n": lambda a, nb, nv: [np.zeros(nb + 1), a[1]],
+    "vv one DOF past nv": lambda a, nb, nv: [a[0], np.zeros(nv + 1)],
+}
+
+CROSS = {"Stepper": STEPPER_CROSS, "Stepper.run": RUN_CROSS,
+         "Stepper.set_velocity": SET_VELOCITY_CROSS}
+
+
+def cross_case(name: str, label: str, variant: int = 0):
+    """(call, args, kwargs) of the valid call of ``name`` (variant as in base_case) with the
+    cross-array mutation ``label`` applied, or None where it does not apply."""
+    call, args, kwargs = base_case(name, variant)
+    if name == "Stepper":
+        kwargs = STEPPER_CROSS[label](kwargs)
+        return None if kwargs is None else (call, args, kwargs)
+    st = call.__self__
+    nb, nv = st.state()[0].size, st.state()[3].size
+    if name == "Stepper.run":
+        n_elem = len(model()["beam"].elem_length)
+        return call, RUN_CROSS[label](list(args), n_elem, nv), kwargs
+    return call, SET_VELOCITY_CROSS[label](list(args), nb, nv), kwargs
+
+
 def _snapshot(x):
     if isinstance(x, np.ndarray):
         body = repr(x.tolist()) if x.dtype.hasobject else x.tobytes()
@@ -352,10 +485,26 @@ def check_call(call, args, kwargs):
 
 
 def random_case(r: random.Random, name: str | None = None):
-    """(name, call, args, kwargs) of a valid call mutated at random (10 % left valid)."""
+    """(name, call, args, kwargs) of a valid call mutated at random (10 % left valid); for the
+    Stepper and its methods 30 % start from a cross-array mutation (CROSS)."""
+    name, _, call, args, kwargs = labelled_random_case(r, name)
+    return name, call, args, kwargs
+
+
+def labelled_random_case(r: random.Random, name: str | None = None):
+    """random_case with the cross-array mutation's label ('' for none) after the name."""
     if name is None:
         name = r.choice(ENTRY_POINTS)
-    call, args, kwargs = base_case(name, r.randrange(4))
+    variant = r.randrange(4)
+    if name in CROSS and r.random() < 0.3:  # tables valid alone, inconsistent together
+        label = r.choice(sorted(CROSS[name]))
+        case = cross_case(name, label, variant)
+        if case is not None:
+            call, args, kwargs = case
+            if r.random() < 0.3:  # and perturbed on top
+                mutate_case(r, args, kwargs, name)
+            return name, label, call, args, kwargs
+    call, args, kwargs = base_case(name, variant)
     if r.random() > 0.1:
         mutate_case(r, args, kwargs, name)
-    return name, call, args, kwargs
+    return name, "", call, args, kwargs

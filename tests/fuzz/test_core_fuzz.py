@@ -60,6 +60,24 @@ def test_random_mutations_raise_python_errors_only(name, r: random.Random):
     assert_contract(name, call, args, kwargs)
 
 
+@pytest.mark.parametrize("name,label", [(n, lab) for n, table in fc.CROSS.items()
+                                        for lab in table])
+def test_cross_array_inconsistency_is_refused(name, label):
+    """Tables each valid but inconsistent with one another describe no model: refused with a
+    ValueError (a shape that disagrees with another array's) for every stepper variant it
+    applies to, never handed to the kernels."""
+    applied = 0
+    for variant in range(4):
+        case = fc.cross_case(name, label, variant)
+        if case is None:
+            continue
+        applied += 1
+        call, args, kwargs = case
+        assert assert_contract(f"{name} {label}", call, args, kwargs) == "ValueError", \
+            f"{name} [{label}], variant {variant}: accepted"
+    assert applied, f"{label} applies to no variant"
+
+
 SYSTEMATIC = {
     "float32": lambda a: a.astype(np.float32),
     "int64": lambda a: a.astype(np.int64),
