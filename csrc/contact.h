@@ -1,4 +1,4 @@
-/* Tyre-beam point contact (DESIGN 1.4).
+/* Tyre-beam point contact (docs/theory.md section 7).
  *
  * Beam side.  At a contact point P = (xp, yp) of the section, in an element of length l at
  * local coordinate xi, the surface displacement along the unit outward normal n = (nx, ny) of

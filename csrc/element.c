@@ -196,13 +196,6 @@ static void slip_row_from(const ms_section *s, int line, const point_rows *P, do
                  L->w2 * P->b[1][i] + L->w1 * P->b[0][i];
 }
 
-void ms_shape_slip(const ms_section *s, int line, double xi, double l, double *row)
-{
-    point_rows P;
-    eval_point_rows(xi, l, &P);
-    slip_row_from(s, line, &P, row);
-}
-
 /* A += c * r r^T (32 x 32, row-major, full). */
 static void add_outer(double *A, double c, const double *r)
 {

@@ -1,4 +1,4 @@
-/* The 3-node, 32-DOF composite track beam element with interface slip (DESIGN 1.2).
+/* The 3-node, 32-DOF composite track beam element with interface slip (docs/theory.md section 2).
  *
  * Local DOF order (the seed's Eqs. 5-8):
  *   node i (0..8)   : u1 u2 v w tx ty tz b1 b2
@@ -67,12 +67,11 @@ enum {
 int ms_section_unpack(ms_section *s, const double *props, const double *lines, int n_lines);
 
 /* Shape-function rows (length 32) at local coordinate xi in [-1, 1] of an element of length
- * l: value and z-derivatives of v, w, tz, and the slip at every stud line.  Any output
- * pointer may be NULL. */
+ * l: value and z-derivatives of v, w, tz (the slip rows come with ms_element_field_rows).  Any
+ * output pointer may be NULL. */
 void ms_shape_v(double xi, double l, double *n, double *dn, double *d2n);
 void ms_shape_w(double xi, double l, double *n, double *dn, double *d2n);
 void ms_shape_tz(double xi, double l, double *n, double *dn, double *d2n);
-void ms_shape_slip(const ms_section *s, int line, double xi, double l, double *row);
 
 /* Element stiffness and mass, 32 x 32 row-major. */
 void ms_element_matrices(const ms_section *s, double l, int inertia, double *K, double *M);

@@ -1,5 +1,6 @@
-/* Surface irregularity profiles sampled on a uniform grid (DESIGN 1.5), evaluated by local
- * cubic (4-point Lagrange) interpolation: value error O(dz^4), slope error O(dz^3).
+/* Surface irregularity profiles sampled on a uniform grid (docs/theory.md section 8),
+ * evaluated by local cubic (4-point Lagrange) interpolation: value error O(dz^4), slope error
+ * O(dz^3).
  * Samples are row-major (n_prof x n): samples[p * n + i] = r_p(z0 + i dz).  Pure C. */
 #ifndef MONOSLIP_IRREGULARITY_H
 #define MONOSLIP_IRREGULARITY_H

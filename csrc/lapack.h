@@ -1,6 +1,7 @@
 /* One table of LAPACK (and a few BLAS) entry points.  The module fills it at import from SciPy's
- * scipy.linalg.cython_lapack capsules, so the process uses a single LAPACK/BLAS and the
- * package builds without one.  Kernels receive the table as an argument; nothing global. */
+ * scipy.linalg.cython_lapack and cython_blas capsules, so the process uses a single LAPACK/BLAS
+ * and the package builds without one.  Kernels receive the table as an argument; nothing
+ * global. */
 #ifndef MONOSLIP_LAPACK_H
 #define MONOSLIP_LAPACK_H
 
@@ -19,41 +20,32 @@ typedef void (*ms_dsbgvx_fn)(char *jobz, char *range, char *uplo, int *n, int *k
 typedef void (*ms_dgetrf_fn)(int *m, int *n, double *a, int *lda, int *ipiv, int *info);
 typedef void (*ms_dgetrs_fn)(char *trans, int *n, int *nrhs, double *a, int *lda, int *ipiv,
                              double *b, int *ldb, int *info);
-typedef void (*ms_dsyev_fn)(char *jobz, char *uplo, int *n, double *a, int *lda, double *w,
-                            double *work, int *lwork, int *info);
 
 typedef void (*ms_dtrtri_fn)(char *uplo, char *diag, int *n, double *a, int *lda, int *info);
-typedef void (*ms_dsbmv_fn)(char *uplo, int *n, int *k, double *alpha, double *a, int *lda,
-                            double *x, int *incx, double *beta, double *y, int *incy);
 typedef void (*ms_dgemv_fn)(char *trans, int *m, int *n, double *alpha, double *a, int *lda,
                             double *x, int *incx, double *beta, double *y, int *incy);
 
 typedef void (*ms_dgemm_fn)(char *ta, char *tb, int *m, int *n, int *k, double *alpha, double *a,
                             int *lda, double *b, int *ldb, double *beta, double *c, int *ldc);
-typedef void (*ms_dtrsv_fn)(char *uplo, char *trans, char *diag, int *n, double *a, int *lda,
-                            double *x, int *incx);
+
+/* The table, once: X(name, library) for each routine, library lapack or blas (SciPy's
+ * scipy.linalg.cython_<library> capsule), its function type ms_<name>_fn above.  The struct,
+ * the module's lookup and _core._lapack_names are all generated from this list. */
+#define MS_LAPACK_TABLE(X)                                                                         \
+    X(dpbtrf, lapack)                                                                              \
+    X(dpbtrs, lapack)                                                                              \
+    X(dsygvx, lapack)                                                                              \
+    X(dsbgvx, lapack)                                                                              \
+    X(dgetrf, lapack)                                                                              \
+    X(dgetrs, lapack)                                                                              \
+    X(dtrtri, lapack)                                                                              \
+    X(dgemv, blas)                                                                                 \
+    X(dgemm, blas)
 
 typedef struct {
-    ms_dpbtrf_fn dpbtrf;
-    ms_dpbtrs_fn dpbtrs;
-    ms_dsygvx_fn dsygvx;
-    ms_dsbgvx_fn dsbgvx;
-    ms_dgetrf_fn dgetrf;
-    ms_dgetrs_fn dgetrs;
-    ms_dsyev_fn dsyev;
-    ms_dtrtri_fn dtrtri;
-    ms_dsbmv_fn dsbmv; /* BLAS, from scipy.linalg.cython_blas */
-    ms_dgemv_fn dgemv;
-    ms_dtrsv_fn dtrsv;
-    ms_dgemm_fn dgemm;
+#define MS_LAPACK_FIELD(name, library) ms_##name##_fn name;
+    MS_LAPACK_TABLE(MS_LAPACK_FIELD)
+#undef MS_LAPACK_FIELD
 } ms_lapack;
-
-/* Names in the order the module looks them up (LAPACK from cython_lapack, then BLAS from
- * cython_blas). */
-#define MS_LAPACK_NAMES                                                                            \
-    {"dpbtrf", "dpbtrs", "dsygvx", "dsbgvx", "dgetrf", "dgetrs", "dsyev", "dtrtri"}
-#define MS_LAPACK_COUNT 8
-#define MS_BLAS_NAMES {"dsbmv", "dgemv", "dtrsv", "dgemm"}
-#define MS_BLAS_COUNT 4
 
 #endif

@@ -12,7 +12,9 @@
 #include <string.h>
 
 #include "assembly.h"
+#include "band.h"
 #include "contact.h"
+#include "eigen.h"
 #include "element.h"
 #include "irregularity.h"
 #include "lapack.h"
@@ -1591,52 +1593,60 @@ static PyMethodDef core_methods[] = {
 
 /* ---- module initialisation --------------------------------------------------------------- */
 
-/* Function pointers from a SciPy cython_* module's capsules, by name. */
-static int capsule_pointers(const char *module, const char **names, int count, void **ptrs)
+/* The function pointer of routine `name` from SciPy's scipy.linalg.cython_<library>. */
+static void *capsule_pointer(const char *library, const char *name)
 {
-    int status = -1;
-    PyObject *mod = PyImport_ImportModule(module);
+    void *ptr = NULL;
+    PyObject *mod = PyImport_ImportModule(library);
     PyObject *capi = mod ? PyObject_GetAttrString(mod, "__pyx_capi__") : NULL;
     if (!capi)
         goto fail;
-    for (int i = 0; i < count; ++i) {
-        PyObject *cap = PyDict_GetItemString(capi, names[i]); /* borrowed */
-        if (!cap || !PyCapsule_CheckExact(cap)) {
-            PyErr_Format(PyExc_ImportError, "%s lacks %s", module, names[i]);
-            goto fail;
-        }
-        ptrs[i] = PyCapsule_GetPointer(cap, PyCapsule_GetName(cap));
-        if (!ptrs[i])
-            goto fail;
+    PyObject *cap = PyDict_GetItemString(capi, name); /* borrowed */
+    if (!cap || !PyCapsule_CheckExact(cap)) {
+        PyErr_Format(PyExc_ImportError, "%s lacks %s", library, name);
+        goto fail;
     }
-    status = 0;
+    ptr = PyCapsule_GetPointer(cap, PyCapsule_GetName(cap));
 fail:
     Py_XDECREF(capi);
     Py_XDECREF(mod);
-    return status;
+    return ptr;
 }
 
+/* The table of lapack.h, entry by entry from MS_LAPACK_TABLE. */
 static int fill_lapack(ms_lapack *la)
 {
-    static const char *lapack_names[MS_LAPACK_COUNT] = MS_LAPACK_NAMES;
-    static const char *blas_names[MS_BLAS_COUNT] = MS_BLAS_NAMES;
-    void *lp[MS_LAPACK_COUNT] = {NULL}, *bp[MS_BLAS_COUNT] = {NULL};
-    if (capsule_pointers("scipy.linalg.cython_lapack", lapack_names, MS_LAPACK_COUNT, lp) ||
-        capsule_pointers("scipy.linalg.cython_blas", blas_names, MS_BLAS_COUNT, bp))
-        return -1;
-    la->dpbtrf = (ms_dpbtrf_fn)lp[0];
-    la->dpbtrs = (ms_dpbtrs_fn)lp[1];
-    la->dsygvx = (ms_dsygvx_fn)lp[2];
-    la->dsbgvx = (ms_dsbgvx_fn)lp[3];
-    la->dgetrf = (ms_dgetrf_fn)lp[4];
-    la->dgetrs = (ms_dgetrs_fn)lp[5];
-    la->dsyev = (ms_dsyev_fn)lp[6];
-    la->dtrtri = (ms_dtrtri_fn)lp[7];
-    la->dsbmv = (ms_dsbmv_fn)bp[0];
-    la->dgemv = (ms_dgemv_fn)bp[1];
-    la->dtrsv = (ms_dtrsv_fn)bp[2];
-    la->dgemm = (ms_dgemm_fn)bp[3];
+    void *p;
+#define MS_LAPACK_FILL(name, library)                                                              \
+    if (!(p = capsule_pointer("scipy.linalg.cython_" #library, #name)))                            \
+        return -1;                                                                                 \
+    la->name = (ms_##name##_fn)p;
+    MS_LAPACK_TABLE(MS_LAPACK_FILL)
+#undef MS_LAPACK_FILL
     return 0;
+}
+
+/* _core._lapack_names: ((routine, SciPy module), ...) in table order, for the Python side. */
+static int add_lapack_names(PyObject *module)
+{
+#define MS_LAPACK_NAME(name, library) {#name, "scipy.linalg.cython_" #library},
+    static const char *const names[][2] = {MS_LAPACK_TABLE(MS_LAPACK_NAME)};
+#undef MS_LAPACK_NAME
+    const Py_ssize_t n = (Py_ssize_t)(sizeof(names) / sizeof(names[0]));
+    PyObject *t = PyTuple_New(n);
+    for (Py_ssize_t i = 0; t && i < n; ++i) {
+        PyObject *pair = Py_BuildValue("(ss)", names[i][0], names[i][1]);
+        if (!pair) {
+            Py_CLEAR(t);
+            break;
+        }
+        PyTuple_SET_ITEM(t, i, pair); /* steals */
+    }
+    if (!t)
+        return -1;
+    const int added = PyModule_AddObjectRef(module, "_lapack_names", t);
+    Py_DECREF(t);
+    return added;
 }
 
 static int core_exec(PyObject *module)
@@ -1645,7 +1655,7 @@ static int core_exec(PyObject *module)
         return -1;
     module_state *st = get_state(module);
     memset(st, 0, sizeof(*st));
-    if (fill_lapack(&st->lapack) != 0)
+    if (fill_lapack(&st->lapack) != 0 || add_lapack_names(module) != 0)
         return -1;
     st->singular_error = PyErr_NewExceptionWithDoc(
         "monoslip._core.SingularMatrixError",

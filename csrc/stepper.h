@@ -1,39 +1,11 @@
-/* The coupled train-beam time stepper (DESIGN 1.6).
+/* The coupled train-beam time stepper (docs/theory.md section 9; the method in full, with its
+ * options, in docs/stepper.md).
  *
- * Equations: M q'' + C(t) q' + K(t) q = F(t) over q = (q_b beam free DOFs, q_v train DOFs),
- * coupled through the tyres (contact.h).  Newmark's family (gamma, beta; default average
- * acceleration 1/2, 1/4), solved monolithically and exactly at every step:
- *
- *   beam     Kb^ q_b = R_b - sum_J b_j f_j                 (Kb^ constant, banded)
- *   vehicle  Kv' q_v = R_v + A^T kappa + A^T psi           (Kv' = Kv^ + A^T D A, constant)
- *   tyres    f = psi - D A q_v + kappa,   psi_i = g_i . q_b, g_i = d_i b_i + c_i V b_i'
- *
- * with d_i = k_i + c_i gamma/(beta dt).  Eliminating q_v and q_b leaves, over the set J of
- * tyres on the beam, (I + W_JJ H) f_J = W_JJ psi0_J + f~_J with W = I - D A Kv'^-1 A^T
- * (constant) and H_ij = g_i . Kb^-1 b_j read from the dense inverse of Kb^ (per independent
- * beam).  Cost per step: two banded solve pairs, the beam's M and K products, and an |J|^2
- * contact system.  The inverse is exact, so the step has no iteration error; unilateral
- * tyres change the active set inside the step until it is consistent.
- *
- * Options (all keep the same tyre model and the same active-set logic):
- *  - method MS_METHOD_MODAL: q_b = Phi eta + R F_b with mass-normalised modes Phi
- *    (Phi^T M Phi = I, Phi^T K Phi = Omega^2), Rayleigh damping a0 + a1 omega^2 per mode, and the
- *    static correction R = K^-1 - Phi Omega^-2 Phi^T applied to the current beam load F_b
- *    (mode-acceleration: the correction is quasi-static, velocities and accelerations are
- *    modal; the tyre dashpots see the modal velocity plus the convective rate V b'.q_b of the
- *    full displacement).  The contact system is the same Schur complement with the compliance
- *    H_ij = (g_i Phi) Khat^-1 (b_j Phi)^T + gc_i R b_j, gc_i = k_i b_i + c_i V b_i'.
- *  - method MS_METHOD_PARTITIONED: per step, beam solve with given tyre forces <-> vehicle solve
- *    with given beam displacements, Aitken-relaxed fixed point on the forces of the tyres on the
- *    beam until max|f_new - f| <= tol max(max|f|, 1 N).
- *  - generalised-alpha (alpha_m, alpha_f; Chung-Hulbert): M a_{n+1-am} + C v_{n+1-af} +
- *    K q_{n+1-af} = F_{n+1-af}, with the tyre forces and loads averaged the same way,
- *    f_{n+1-af} = (1 - af) f_{n+1} + af f_n, so the monolithic contact solve stays exact.
- *    alpha_m = alpha_f = 0 is Newmark.
- *  - allow_on_beam: tyres (or moving loads) may stand on the beam at t = 0; the start is then
- *    the coupled static equilibrium (beam K and train under gravity, through the same Schur
- *    complement with the static stiffness), at rest.  Without it a tyre on the beam at t = 0
- *    is refused and moving loads on the beam at t = 0 are applied suddenly (M_b a_b = F_b).
+ * M q'' + C(t) q' + K(t) q = F(t) over q = (beam free DOFs, train DOFs), coupled through the
+ * tyres (contact.h); Newmark or generalised-alpha, solved monolithically and exactly at every
+ * step through a Schur complement over the tyres on the beam (method exact), or with the beam
+ * in modes plus a static correction (modal), or by a relaxed fixed point between beam and
+ * train (partitioned).  Unilateral tyres change the active set inside the step.
  * Pure C: no Python types. */
 #ifndef MONOSLIP_STEPPER_H
 #define MONOSLIP_STEPPER_H

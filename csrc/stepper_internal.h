@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "assembly.h"
+#include "band.h"
 #include "stepper.h"
 
 #if defined(__GNUC__)

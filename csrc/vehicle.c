@@ -93,8 +93,9 @@ int ms_vehicle_ndof(const ms_vehicle *v, const int64_t *keep)
     return nd;
 }
 
-void ms_vehicle_point_row(const ms_vehicle *v, int body, const double p[3], const double n[3],
-                          double *row)
+/* Row (length 6 n_body, zeroed first) giving n . D(P) of body `body` in terms of all DOFs. */
+static void ms_vehicle_point_row(const ms_vehicle *v, int body, const double p[3],
+                                 const double n[3], double *row)
 {
     const double *g = v->body + body * MS_BODY_NPROP + 1;
     const double d[3] = {p[0] - g[0], p[1] - g[1], p[2] - g[2]};

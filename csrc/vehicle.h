@@ -1,15 +1,15 @@
-/* Rigid multi-body vehicle (DESIGN 1.3): mass, suspension stiffness and damping, gravity and
- * tyre rows from a flat description, by Lagrange's equations on
+/* Rigid multi-body vehicle (docs/theory.md section 6): mass, suspension stiffness and
+ * damping, gravity and tyre rows from a flat description, by Lagrange's equations on
  *   T = sum_b 1/2 (m_b |t_b'|^2 + w_b' . I_b w_b'),
  *   U = sum_s 1/2 k_s (n_s . (D_a(P_s) - D_b(P_s)))^2,
  *   R = sum_s 1/2 c_s (n_s . (D_a'(P_s) - D_b'(P_s)))^2,
  * with the small-rotation displacement D(P) = t + w x (P - G) of a point P of a body whose
  * centre of gravity is G.
  *
- * Axes (DESIGN 1.1): z forward (direction of travel), y up, x lateral left.  Each body has 6
- * DOFs at its centre of gravity, in this order: surge (+z), sway (+x), bounce (+y), roll (about
- * +z), pitch (about +x), yaw (about +y); w = (pitch, yaw, roll) in (x, y, z) components.  Body
- * b owns DOFs 6b .. 6b + 5.
+ * Axes (docs/theory.md section 1): z forward (direction of travel), y up, x lateral left.
+ * Each body has 6 DOFs at its centre of gravity, in this order: surge (+z), sway (+x), bounce (+y),
+ * roll (about +z), pitch (about +x), yaw (about +y); w = (pitch, yaw, roll) in (x, y, z)
+ * components.  Body b owns DOFs 6b .. 6b + 5.
  *
  * Flat layouts (row-major double arrays, one row per item):
  *   body   : m, Gx, Gy, Gz, Ixx, Iyy, Izz, Ixy, Iyz, Ixz            (MS_BODY_NPROP)
@@ -57,10 +57,6 @@ typedef struct {
  * MS_VEH_BAD_STIFF and MS_VEH_BAD_NORMAL: springs first, then n_spring + tyre index).  keep may
  * be NULL (all DOFs kept). */
 int ms_vehicle_check(const ms_vehicle *v, const int64_t *keep, int *item);
-
-/* Row (length 6 n_body, zeroed first) giving n . D(P) of body `body` in terms of all DOFs. */
-void ms_vehicle_point_row(const ms_vehicle *v, int body, const double p[3], const double n[3],
-                          double *row);
 
 /* Number of DOFs left by keep (NULL: 6 n_body). */
 int ms_vehicle_ndof(const ms_vehicle *v, const int64_t *keep);

@@ -22,10 +22,13 @@ UndefinedBehaviorSanitizer, where the old code's invalid read aborted the proces
 """
 from __future__ import annotations
 
+import importlib
 import os
+import re
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -189,3 +192,20 @@ def test_exact_agrees_with_partitioned_on_the_second_independent_span():
         # partitioned: the same step iterated to a relative force change of 1e-12; measured
         # agreement ~1e-11 of the peak, 1e-8 still far below any wrong block read (O(1))
         assert np.max(np.abs(a - b)) <= 1e-8 * np.max(np.abs(b)), name
+
+
+def test_lapack_table_is_the_routines_the_kernels_call():
+    # the table is one X-macro list in csrc/lapack.h; _core._lapack_names is generated from
+    # it.  Every entry must resolve in SciPy's capsules (the process uses SciPy's single
+    # LAPACK/BLAS) and be called by some kernel (no dead entries), and every routine the
+    # kernels call through the table must be in it
+    names = _core._lapack_names
+    for routine, module in names:
+        assert routine in importlib.import_module(module).__pyx_capi__, routine
+    csrc = Path(__file__).resolve().parents[1] / "csrc"
+    called = set()
+    for f in csrc.glob("*.c"):
+        called |= set(re.findall(r"\b(?:la|lapack)->(d[a-z0-9]+)\(", f.read_text()))
+    for f in csrc.glob("*.h"):
+        called |= set(re.findall(r"\bla->(d[a-z0-9]+)\(", f.read_text()))
+    assert called == {routine for routine, _ in names}

@@ -1,4 +1,4 @@
-"""Short fuzz campaign over every ``monoslip._core`` entry point (hardening, DESIGN 3).
+"""Short fuzz campaign over every ``monoslip._core`` entry point (the C core's contract at its boundary).
 
 Oracle: the C core's contract, not its numbers.  Any call (valid, perturbed or absurd) must
 either return or raise one of TypeError / ValueError / ArithmeticError / RuntimeError /

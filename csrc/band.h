@@ -1,0 +1,45 @@
+/* Banded linear algebra of the beam: Cholesky solves in LAPACK symmetric band storage (lower,
+ * column-major, ldab = kd + 1: A(i, j) (i >= j) at ab[(i - j) + j * ldab]) and the same
+ * matrices cut into dense blocks for the time stepper's per-step solves and products.  Pure C;
+ * LAPACK/BLAS through the table (lapack.h). */
+#ifndef MONOSLIP_BAND_H
+#define MONOSLIP_BAND_H
+
+#include "lapack.h"
+
+/* Solve A X = B with A symmetric positive definite in band storage.  ab is overwritten by its
+ * Cholesky factor, b (n x nrhs, column-major) by X.  Returns LAPACK's info (> 0: the leading
+ * minor of that order is not positive definite). */
+int ms_band_solve(const ms_lapack *la, int n, int kd, double *ab, int nrhs, double *b);
+
+/* The two halves of ms_band_solve, for a factor reused at every time step. */
+int ms_band_factor(const ms_lapack *la, int n, int kd, double *ab);
+int ms_band_factored_solve(const ms_lapack *la, int n, int kd, const double *ab, int nrhs,
+                           double *b);
+
+/* A band matrix cut into dense blocks of kd x kd: block-bidiagonal for a Cholesky factor,
+ * block-tridiagonal (symmetric) for K or M.  Its solves and products are a few level-2 BLAS
+ * calls per block instead of dtbsv/dsbmv's level-1 call per column, which dominate for
+ * half-bandwidths of a few tens (measured 4x fewer instructions at kd = 31). */
+typedef struct {
+    int n, bs, nblk;
+    double *diag; /* nblk blocks bs x bs, column-major, ld = bs */
+    double *sub;  /* nblk - 1 blocks: rows of block k + 1 by columns of block k */
+    double *work; /* bs */
+} ms_block_band;
+
+/* From lower band storage; symmetric fills both triangles of the diagonal blocks (for
+ * products), otherwise only the lower (a Cholesky factor).  Returns 0 or -1 (memory). */
+int ms_block_band_init(ms_block_band *bb, int n, int kd, const double *ab, int symmetric);
+void ms_block_band_free(ms_block_band *bb);
+/* Replace the factor's diagonal blocks by their inverses (LAPACK dtrtri), so that each block
+ * step of ms_block_band_cholsolve is a dense product: one call whose inner loop runs the
+ * whole block, where dtrsv works column by column.  Returns LAPACK's info. */
+int ms_block_band_invert_diagonal(const ms_lapack *la, ms_block_band *L);
+/* x <- (L L^T)^-1 x with L the factor in bb, diagonal blocks inverted. */
+void ms_block_band_cholsolve(const ms_lapack *la, const ms_block_band *L, double *x);
+/* y <- y + alpha A x for symmetric A in bb. */
+void ms_block_band_symv(const ms_lapack *la, const ms_block_band *A, double alpha, const double *x,
+                        double *y);
+
+#endif
