@@ -1,39 +1,11 @@
-/* The coupled train-beam time stepper (DESIGN 1.6).
+/* The coupled train-beam time stepper (docs/theory.md section 9; the method in full, with its
+ * options, in docs/stepper.md).
  *
- * Equations: M q'' + C(t) q' + K(t) q = F(t) over q = (q_b beam free DOFs, q_v train DOFs),
- * coupled through the tyres (contact.h).  Newmark's family (gamma, beta; default average
- * acceleration 1/2, 1/4), solved monolithically and exactly at every step:
- *
- *   beam     Kb^ q_b = R_b - sum_J b_j f_j                 (Kb^ constant, banded)
- *   vehicle  Kv' q_v = R_v + A^T kappa + A^T psi           (Kv' = Kv^ + A^T D A, constant)
- *   tyres    f = psi - D A q_v + kappa,   psi_i = g_i . q_b, g_i = d_i b_i + c_i V b_i'
- *
- * with d_i = k_i + c_i gamma/(beta dt).  Eliminating q_v and q_b leaves, over the set J of
- * tyres on the beam, (I + W_JJ H) f_J = W_JJ psi0_J + f~_J with W = I - D A Kv'^-1 A^T
- * (constant) and H_ij = g_i . Kb^-1 b_j read from the dense inverse of Kb^ (per independent
- * beam).  Cost per step: two banded solve pairs, the beam's M and K products, and an |J|^2
- * contact system.  The inverse is exact, so the step has no iteration error; unilateral
- * tyres change the active set inside the step until it is consistent.
- *
- * Options (all keep the same tyre model and the same active-set logic):
- *  - method MS_METHOD_MODAL: q_b = Phi eta + R F_b with mass-normalised modes Phi
- *    (Phi^T M Phi = I, Phi^T K Phi = Omega^2), Rayleigh damping a0 + a1 omega^2 per mode, and the
- *    static correction R = K^-1 - Phi Omega^-2 Phi^T applied to the current beam load F_b
- *    (mode-acceleration: the correction is quasi-static, velocities and accelerations are
- *    modal; the tyre dashpots see the modal velocity plus the convective rate V b'.q_b of the
- *    full displacement).  The contact system is the same Schur complement with the compliance
- *    H_ij = (g_i Phi) Khat^-1 (b_j Phi)^T + gc_i R b_j, gc_i = k_i b_i + c_i V b_i'.
- *  - method MS_METHOD_PARTITIONED: per step, beam solve with given tyre forces <-> vehicle solve
- *    with given beam displacements, Aitken-relaxed fixed point on the forces of the tyres on the
- *    beam until max|f_new - f| <= tol max(max|f|, 1 N).
- *  - generalised-alpha (alpha_m, alpha_f; Chung-Hulbert): M a_{n+1-am} + C v_{n+1-af} +
- *    K q_{n+1-af} = F_{n+1-af}, with the tyre forces and loads averaged the same way,
- *    f_{n+1-af} = (1 - af) f_{n+1} + af f_n, so the monolithic contact solve stays exact.
- *    alpha_m = alpha_f = 0 is Newmark.
- *  - allow_on_beam: tyres (or moving loads) may stand on the beam at t = 0; the start is then
- *    the coupled static equilibrium (beam K and train under gravity, through the same Schur
- *    complement with the static stiffness), at rest.  Without it a tyre on the beam at t = 0
- *    is refused and moving loads on the beam at t = 0 are applied suddenly (M_b a_b = F_b).
+ * M q'' + C(t) q' + K(t) q = F(t) over q = (beam free DOFs, train DOFs), coupled through the
+ * tyres (contact.h); Newmark or generalised-alpha, solved monolithically and exactly at every
+ * step through a Schur complement over the tyres on the beam (method exact), or with the beam
+ * in modes plus a static correction (modal), or by a relaxed fixed point between beam and
+ * train (partitioned).  Unilateral tyres change the active set inside the step.
  * Pure C: no Python types. */
 #ifndef MONOSLIP_STEPPER_H
 #define MONOSLIP_STEPPER_H
@@ -68,10 +40,11 @@ enum { MS_SRC_DISP = 0, MS_SRC_VEL = 1, MS_SRC_ACC = 2 };
 enum {
     MS_STEP_OK = 0,
     MS_STEP_NOMEM = 1,
-    MS_STEP_LAPACK = 2,      /* detail: LAPACK info */
-    MS_STEP_BLOWUP = 3,      /* detail: step index with a non-finite or runaway state */
-    MS_STEP_CYCLING = 4,     /* detail: step index where the contact set did not settle */
-    MS_STEP_NOT_OFF_BEAM = 5 /* detail: a tyre on the beam at t = 0 */
+    MS_STEP_LAPACK = 2,       /* detail: LAPACK info */
+    MS_STEP_BLOWUP = 3,       /* detail: step index with a non-finite or runaway state */
+    MS_STEP_CYCLING = 4,      /* detail: step index where the contact set did not settle */
+    MS_STEP_NOT_OFF_BEAM = 5, /* detail: a tyre on the beam at t = 0 */
+    MS_STEP_OUTPUT = 6        /* the output has fewer rows than the run writes */
 };
 
 enum { MS_METHOD_EXACT = 0, MS_METHOD_MODAL = 1, MS_METHOD_PARTITIONED = 2 };
@@ -126,9 +99,11 @@ typedef struct ms_stepper ms_stepper;
 int ms_stepper_create(const ms_stepper_desc *d, const ms_lapack *la, ms_stepper **out, int *detail);
 void ms_stepper_free(ms_stepper *st);
 
-/* Requested outputs, written every `decimate` steps starting with the state at entry. */
+/* Requested outputs, written every `decimate` steps starting with the state at entry:
+ * n_out = ms_stepper_output_rows(n_steps, decimate) rows. */
 typedef struct {
-    int decimate;
+    int64_t decimate;
+    int64_t n_out;            /* rows of time, beam_out, veh_out, force_out */
     int n_beam;               /* beam probes: value = row . (q_b | v_b | a_b) of element */
     const int64_t *beam_elem; /* n_beam */
     const double *beam_row;   /* n_beam x 32 */
@@ -145,7 +120,12 @@ typedef struct {
     int64_t *tension_count;   /* nt: steps with a tensile force in a bilateral tyre */
 } ms_stepper_output;
 
-/* Advance n_steps steps.  Returns MS_STEP_* with *detail. */
+/* Rows a run of n_steps steps writes with this decimate (>= 1): the entry state and every
+ * decimate-th step. */
+int64_t ms_stepper_output_rows(int64_t n_steps, int64_t decimate);
+
+/* Advance n_steps steps.  Returns MS_STEP_* with *detail (MS_STEP_OUTPUT: o->n_out is below
+ * ms_stepper_output_rows, nothing written). */
 int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *out, int *detail);
 
 /* Current state access (for tests and energy checks). */
