@@ -253,8 +253,18 @@ def main(argv=None) -> dict:
     if not args.no_opensees:
         try:
             # OpenSeesPy links the system BLAS/LAPACK (Debian's libblas3, liblapack3): without
-            # them its import fails with ImportError or OSError; that item is then skipped.
+            # them its import fails (ImportError, OSError, or the RuntimeError "Failed to
+            # import openseespy" that its Linux wheel raises); that item is then skipped.
             import openseespy.opensees  # noqa: F401
+        except (ImportError, OSError, RuntimeError) as exc:
+            root = exc  # the first error of the chain names the missing library
+            while (root.__cause__ or root.__context__) is not None:
+                root = root.__cause__ or root.__context__
+            why = f"{type(exc).__name__}: {exc}" + (
+                f"; first error {type(root).__name__}: {root}" if root is not exc else "")
+            opensees_skipped = f"skipped: OpenSeesPy cannot be loaded ({why})"
+            print(f"  OpenSeesPy item {opensees_skipped}")
+        else:
             import opensees_moving_force as osmf
             z_ref0, n_mf, _ = moving_force_setup(sc_fi, forces)
             a0, a1 = beam_fi.rayleigh_coefficients()
@@ -264,9 +274,6 @@ def main(argv=None) -> dict:
                 EI=beam_fi.section.EI_inf, mass_per_length=beam_fi.section.mass_per_length,
                 a0=a0, a1=a1, offsets=mf[:, 0], forces=mf[:, 1], speed=sc_fi.speed,
                 z_ref0=z_ref0, dt=sc_fi.dt, n_steps=n_mf, gamma=sc_fi.gamma, beta=sc_fi.beta)
-        except (ImportError, OSError) as exc:
-            opensees_skipped = f"skipped: OpenSeesPy cannot be loaded ({exc})"
-            print(f"  OpenSeesPy item {opensees_skipped}")
 
     best: dict[str, np.ndarray] = {}
 
