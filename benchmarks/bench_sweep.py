@@ -1,7 +1,7 @@
 """Benchmark: the slip study, side by side in one run (targets: benchmarks/README.md).
 
-    python benchmarks/bench_sweep.py [--workers W] [--no-full] [--speeds 40,80,120]
-                                     [--spans] [--repeat 3] [--json PATH]
+    python3 benchmarks/bench_sweep.py [--workers W] [--no-full] [--speeds 40,80,120]
+                                      [--spans] [--repeat 3] [--json PATH]   (after pip install .)
 
 1. Per-case phases of the default case (CPU time, best of ``--repeat``), each beside the
    method it replaced: the Rayleigh frequency (dense dsygvx vs shift-invert Lanczos), the
@@ -29,16 +29,13 @@ import importlib
 import json
 import math
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "python"))
-
+# The installed package (pip install .), never the source tree: python/ has no built _core.
 import monoslip as ms
 from monoslip import _core
 from monoslip import _stepper_args as sa

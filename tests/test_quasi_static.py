@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import importlib
 
-import monoslip as ms
 import numpy as np
 import pytest
+
+import monoslip as ms
 from monoslip.sweep import ScenarioSpec
 
 sim = importlib.import_module("monoslip.simulate")

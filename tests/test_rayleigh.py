@@ -2,10 +2,11 @@
 and the Lanczos first frequency against the dense eigensolver."""
 from __future__ import annotations
 
-import monoslip as ms
 import numpy as np
 import pytest
 import scipy.linalg as sla
+
+import monoslip as ms
 from monoslip.beam import rayleigh_pair
 
 ZETA = 0.02

@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import math
 
-import monoslip as ms
 import numpy as np
 import pytest
+
+import monoslip as ms
 from monoslip.regions import slip_regions
 from monoslip.search import excursion_margin, search_grid
 from monoslip.sweep import ScenarioSpec, sweep
@@ -81,7 +82,9 @@ def test_an_excursion_narrower_than_an_accepted_gap_is_what_the_search_can_miss(
     spike = 45  # between the coarse points 42 and 48, far above the crossing (index 15)
     y = 2.0 - _step(X, 6.5, 0.2)
     y[spike] += 0.05
-    cols = lambda idx: {"connection_stiffness": GRID[idx], "s": y[idx]}
+    def cols(idx):
+        return {"connection_stiffness": GRID[idx], "s": y[idx]}
+
     full = slip_regions(cols(np.arange(GRID.size)), metrics=["s"])
     _, found, rounds = search_grid(GRID, lambda idx: cols(np.array(idx)),
                                    lambda c: slip_regions(c, metrics=["s"]))

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import scenario_file
 from .beam import Connection, TrackBeam
+from .fatigue import FATIGUE_METRICS, stiffness_trade_off
 from .regions import DEFAULT_SLIP_METRICS
 from .search import slip_search
 from .section import CompositeSection
@@ -70,9 +71,16 @@ def _beam_report(args) -> int:
     return 0
 
 
+PRINT_SCENARIO_HELP = ("print the default scenario file (TOML, every key at its default) and "
+                       "exit; save it, edit it and pass it back")
+
+
 def _run(args) -> int:
     from .plotting import plot_time_histories  # matplotlib: after main() picks the backend
 
+    if args.print_scenario:
+        print(scenario_file.default_file_text(), end="")
+        return 0
     sf = scenario_file.load(args.scenario)
     sc = sf.spec.build()
     out = Path(args.out)
@@ -96,12 +104,38 @@ def _run(args) -> int:
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
         fig.savefig(out / f"run_{'beam' if i == 0 else 'vehicle'}.png", dpi=150)
+    written = [out / "run_beam.png", out / "run_vehicle.png"]
+    if "fatigue.studs.damage" in summary:
+        _print_fatigue(res, summary)
+        res.fatigue().plot().savefig(out / "run_fatigue.png", dpi=150)
+        written.append(out / "run_fatigue.png")
     print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
-          f"{out / 'run_beam.png'}, {out / 'run_vehicle.png'}")
+          f"{', '.join(str(w) for w in written)}")
     return 0
 
 
+def _print_fatigue(res, summary: dict) -> None:
+    """The fatigue block of ``monoslip run``: each detail at its governing station."""
+    fc = res.fatigue().check
+    st = res.fatigue().studs
+    print(f"  fatigue: {st.diameter * 1e3:g} mm studs, {st.per_row} per row x {st.lines} "
+          f"line(s) every {st.spacing:.3g} m; {fc.trains_per_day:g} trains/day for "
+          f"{fc.years:g} years = {summary['fatigue.passages']:.4g} passages ({fc.response})")
+    print(f"  {'detail':14s} {'station [m]':>11s} {'D/passage':>11s} {'D design':>10s} "
+          f"{'life [y]':>10s} {'dS_E,2 [MPa]':>13s} {'limit [MPa]':>12s}")
+    for name, d in res.fatigue().details.items():
+        g = f"fatigue.{name}"
+        lim = d.curve.delta_c / (d.curve.gamma_Ff * d.curve.gamma_Mf) / 1e6
+        print(f"  {name:14s} {summary[g + '.station']:11.3g} "
+              f"{summary[g + '.damage_per_passage']:11.4g} {summary[g + '.damage']:10.4g} "
+              f"{summary[g + '.life_years']:10.4g} {summary[g + '.equivalent_range'] / 1e6:13.4g}"
+              f" {lim:12.4g}")
+
+
 def _sweep(args) -> int:
+    if args.print_scenario:
+        print(scenario_file.default_file_text(), end="")
+        return 0
     sf = scenario_file.load(args.scenario)
     ns = argparse.Namespace(scenario=sf.spec, out=args.out, scheduler=args.scheduler,
                             workers=args.workers, stiffness=sf.stiffness,
@@ -195,7 +229,12 @@ def sweep_main(args) -> int:
     sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
-    fig = plot_slip_regions(reg, caption=None if sw.search is None else
+    fat = stiffness_trade_off(sw)
+    if fat is not None:
+        cols = ["alpha_L"] + metrics + [m for m in FATIGUE_METRICS if m in sw.summary]
+        sw.to_csv(out / "sweep.csv", metrics=cols)
+        sw.to_json(out / "sweep.json", metrics=cols)
+    fig = plot_slip_regions(reg, fatigue=fat, caption=None if sw.search is None else
                             f"{sw.search['cases_run']} of {sw.search['grid_points']} grid "
                             "points run (adaptive search)")
     fig.savefig(out / "slip_regions.png", dpi=200)
@@ -220,6 +259,15 @@ def sweep_main(args) -> int:
         print(f"  {'overall (max over metrics)':34s} {'':12s} {'not settled':>19s} {'-':>8s}")
         print("  (a response has not settled inside the sweep: extend the stiffness range "
               "or refine it)")
+    if fat is not None:
+        k1, kx = fat["k_damage_1"], fat["k_governs"]
+        b = fat["buildable"]
+        print(f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
+              f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
+              f" N/m^2; damage 1 at k = " + (f"{k1:.3g}" if math.isfinite(k1) else "-")
+              + " N/m^2; studs govern over the bottom flange below k = "
+              + (f"{kx:.3g}" if math.isfinite(kx) else "-") + " N/m^2; rows 5d..0.8 m apart: "
+              + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep"))
     print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
           f"{out / 'slip_regions.png'} and the store {out / 'store'}")
     return 0
@@ -242,6 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", nargs="?", default=None,
                    help="scenario file (TOML); default: the embedded default scenario")
     r.add_argument("--out", default="out", help="output directory (default ./out)")
+    r.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     r.set_defaults(func=_run)
     w = sub.add_parser("sweep", help="the slip study over connection stiffness")
     w.add_argument("scenario", nargs="?", default=None,
@@ -255,6 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--full-grid", action="store_true",
                    help="run every grid point (default: adaptive search for the critical "
                         "stiffness, same answer in fewer runs)")
+    w.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     w.set_defaults(func=_sweep)
     v = sub.add_parser("verify", help="run the verification cases against their oracles")
     v.add_argument("--quick", action="store_true",

@@ -12,22 +12,24 @@ from __future__ import annotations
 import json
 import math
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from scipy import sparse
 
 from . import _core
 from . import _stepper_args as sa
-from ._blas import one_thread
 from . import _validate as check
+from ._blas import one_thread
 from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
+_validate_instance = check.instance
 RUNNING, GUIDE, STABILIZING = 0, 1, 2
 
 
@@ -42,7 +44,9 @@ class Scenario:
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
     speed : float
-        Train speed [m/s], > 0 (default 60 km/h).
+        Train speed [m/s], finite, > 0 (default 60 km/h); ``dt`` must resolve the passage: a
+        tyre crosses the shortest element in at least two steps (speed dt <= shortest
+        element length / 2, the Nyquist rule for the element-passing frequency).
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
     dt : float
@@ -95,6 +99,11 @@ class Scenario:
     park : bool
         The train stands still (speed 0) for ``tail`` seconds.  ``speed`` is ignored.  By
         default (``approach`` None) the first car stands centred on the first span.
+    fatigue : FatigueCheck or None
+        Settings of the fatigue check in ``Result.summary()`` and ``Result.fatigue()``
+        (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
+        The run records the fatigue channels (connector force, steel N and M at every
+        element end) when this is given or the connection has a stud layout.
 
     Notes
     -----
@@ -127,9 +136,16 @@ class Scenario:
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
+    fatigue: FatigueCheck | None = None
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
+        check.instance("Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck",
+                       optional=True)
+        if self.fatigue is not None and self.fatigue.response == "quasi-static" \
+                and not self.reference:
+            raise ValueError("Scenario.fatigue: response='quasi-static' needs "
+                             "Scenario.reference = True")
         if self.train is None:
             self.train = Train.hitachi_large(cars=4, load="AW2")
         check.instance("Scenario.train", self.train, Train, "a Train")
@@ -174,10 +190,19 @@ class Scenario:
             raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
 
     def _check_resolution(self):
-        """dt must resolve what the run is asked to carry: the shortest irregularity
-        wavelength passes a tyre at speed / wavelength [Hz], and the modal cut-off is a
-        frequency [Hz]; both must lie below the Nyquist frequency 1 / (2 dt)."""
+        """dt must resolve what the run is asked to carry: a tyre passes elements at
+        speed / element length [Hz], the shortest irregularity wavelength at speed /
+        wavelength [Hz], and the modal cut-off is a frequency [Hz]; all must lie below the
+        Nyquist frequency 1 / (2 dt)."""
         nyquist = 0.5 / self.dt
+        element = float(np.min(self.beam.elem_length))
+        if self.speed / element > nyquist:
+            raise ValueError(
+                f"Scenario.speed [m/s] = {self.speed:g} is too fast for Scenario.dt = "
+                f"{self.dt:g} s: a tyre passes the shortest element ({element:g} m) at "
+                f"speed / length = {self.speed / element:g} Hz, above the Nyquist frequency "
+                f"1/(2 dt) = {nyquist:g} Hz; need speed <= {element / (2.0 * self.dt):g} m/s "
+                f"or dt <= {element / (2.0 * self.speed):g} s")
         if self.irregularity is not None and not self.irregularity.is_smooth:
             lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
             f = self.speed / lam
@@ -502,7 +527,7 @@ def beam_modes_for(beam: TrackBeam, n_modes: int | None = None,
     return cache[key]
 
 
-_MODE_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MODE_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _beam_modes_uncached(beam, n_modes, cutoff):
@@ -554,7 +579,7 @@ def _channel_kind(name: str) -> str | None:
     return None
 
 
-def error_vs_exact(res: "Result", exact: "Result") -> dict:
+def error_vs_exact(res: Result, exact: Result) -> dict:
     """Relative differences of the main channels of ``res`` against ``exact``:
     {channel: max|x - x_exact| / scale}.  Main channels: beam deflections v and w and slip at
     every station, mid-car floor accelerations (ay, ax) and tyre forces; the scale is the
@@ -575,8 +600,35 @@ def error_vs_exact(res: "Result", exact: "Result") -> dict:
     return out
 
 
-def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: bool,
-                    moving_forces) -> "Result":
+def _fatigue_probes(sc: Scenario) -> tuple[list, dict | None]:
+    """The fatigue channels' probes and inputs (none unless the connection has a stud
+    layout or the scenario a FatigueCheck)."""
+    if sc.beam.connection.studs is None and sc.fatigue is None:
+        return [], None
+    from .fatigue import along_probes
+
+    return along_probes(sc.beam, lambda b, z, sp: _station_rows(b, z, sp), SRC_DISP)
+
+
+def _attach_fatigue(res: Result, sc: Scenario) -> None:
+    """Stack the fatigue channels and keep what Result.fatigue needs in the meta data."""
+    _, inputs = _fatigue_probes(sc)
+    if inputs is None:
+        return
+    from dataclasses import asdict
+
+    from .fatigue import collect_along
+
+    n = len(inputs["stations_m"])
+    collect_along(res.channels, n, inputs["lines"])
+    collect_along(res.reference, n, inputs["lines"])
+    res.meta["fatigue_inputs"] = inputs
+    res.meta["fatigue"] = asdict(sc.fatigue if sc.fatigue is not None else FatigueCheck())
+
+
+def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bool,
+                    moving_forces) -> Result:
+    _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
@@ -603,7 +655,7 @@ def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: 
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
-             compare_exact: bool = False) -> "Result":
+             compare_exact: bool = False) -> Result:
     """Run a scenario.
 
     Parameters
@@ -658,17 +710,13 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
     return err
 
 
-def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
+def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam = sc.beam
-    beam_probes = _beam_probes(beam, sc.stations)
+    beam_probes = _beam_probes(beam, sc.stations) + _fatigue_probes(sc)[0]
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
-        mf = np.array(moving_forces, dtype=np.float64).reshape(-1, 2) if len(moving_forces) else \
-            np.zeros((0, 2))
-        if mf.shape[0] == 0 or not np.all(np.isfinite(mf)):
-            raise ValueError("moving_forces must be a non-empty sequence of finite "
-                             "(offset [m], Fy [N]) pairs")
+        mf = check.pairs("moving_forces", moving_forces, "offset [m], Fy [N]", "m")
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
@@ -843,6 +891,8 @@ class Result:
             if car in rated:
                 for k, v in comfort.items():
                     s[f"{car}.{k}"] = float(v[rated.index(car)])
+        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
+            s.update(self.fatigue().summary())
         if "tyres.force" in self.channels:
             f = self.channels["tyres.force"]
             kind = self.events["tyre_kind"]
@@ -864,6 +914,43 @@ class Result:
             s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
             s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
         return s
+
+    def fatigue(self, check: FatigueCheck | None = None, studs=None):
+        """Fatigue of the studs and of the steel flanges at every element end of the beam,
+        for this train at the check's traffic (EN 1994-2 6.8, EN 1993-1-9).
+
+        Parameters
+        ----------
+        check : FatigueCheck or None
+            Traffic (trains per day, years), detail categories, partial factors and the
+            response counted; None: the scenario's ``fatigue`` (or the defaults).
+        studs : Studs or None
+            Stud layout when the run's connection has none (a plain
+            ``Connection(stiffness)``).
+
+        Returns
+        -------
+        FatigueResult
+            Per-station damage, life [years], damage-equivalent ranges at 2e6 cycles [Pa]
+            and the governing station of each detail (``.summary()`` for the scalars,
+            ``.plot()`` for the damage along the beam).
+
+        Raises
+        ------
+        ValueError
+            The run has no fatigue channels, or the stud geometry is unknown.
+        """
+        from . import fatigue as fat
+
+        if check is None:
+            saved = self.meta.get("fatigue")
+            check = fat.FatigueCheck(**saved) if saved else fat.FatigueCheck()
+        _validate_instance("check", check, fat.FatigueCheck, "a FatigueCheck")
+        key = (repr(check), repr(studs))
+        cache = self.__dict__.setdefault("_fatigue_cache", {})
+        if key not in cache:
+            cache[key] = fat.traffic([(self, check.trains_per_day)], check.years, check, studs)
+        return cache[key]
 
     # -- persistence -----------------------------------------------------------------------
     def save(self, path) -> Path:
@@ -899,7 +986,7 @@ class Result:
         return npz
 
     @classmethod
-    def load(cls, path) -> "Result":
+    def load(cls, path) -> Result:
         """Read a result written by :meth:`save`.
 
         Parameters

@@ -14,9 +14,9 @@ import math
 import platform
 import time
 import traceback
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -33,6 +33,8 @@ FAMILIES: dict[str, str] = {
     "modal_vs_exact": "modal superposition against the exact (full) solution",
     "comfort": "ISO 2631-1 frequency weightings and Sperling's index",
     "irregularity": "irregularity statistics against the ISO 8608 PSD",
+    "fatigue": "rainflow (ASTM E1049-85), Eurocode S-N damage by hand, stud force from "
+               "Newmark's influence line",
 }
 
 
@@ -414,9 +416,8 @@ def verify(quick: bool = False, out: str | Path | None = None,
         that raises is recorded as a failed check naming the exception, so the report always
         completes.
     """
-    from .._blas import one_thread
-
     from .. import _validate as check
+    from .._blas import one_thread
 
     check.boolean("quick", quick)
     check.boolean("progress", progress)
