@@ -126,17 +126,27 @@ static void genalpha_terms(ms_stepper *st, double rf, double ra, double rm1)
     }
 }
 
-/* Whether the exact Newmark beam starts this run untouched: its state (q, v, a and the
- * carried M and K products) exactly zero.  Also the reach of the tyres and loads along z. */
+/* The exact Newmark beam DOFs to step from the start of this run: up to the end of the last
+ * independent beam whose state (q, v, a and the carried M and K products) is not exactly
+ * zero (0: the whole beam at rest).  Also the reach of the tyres and loads along z. */
 static void beam_idle_setup(ms_stepper *st)
 {
-    int zero = st->method == MS_METHOD_EXACT && !st->genalpha && !st->quasi_static;
-    const double *state[] = {st->qb, st->vb, st->ab, st->mq, st->mv,
-                             st->ma, st->kq, st->kv, st->ka};
-    for (size_t s = 0; zero && s < sizeof state / sizeof *state; ++s)
-        for (int i = 0; zero && i < st->nb; ++i)
-            zero = state[s][i] == 0.0;
-    st->n_act = zero ? 0 : st->nb;
+    st->n_act = st->nb;
+    if (st->method == MS_METHOD_EXACT && !st->genalpha && !st->quasi_static) {
+        const double *state[] = {st->qb, st->vb, st->ab, st->mq, st->mv,
+                                 st->ma, st->kq, st->kv, st->ka};
+        int last = -1; /* the last DOF with a nonzero state */
+        for (size_t s = 0; s < sizeof state / sizeof *state; ++s)
+            for (int i = st->nb - 1; i > last; --i)
+                if (state[s][i] != 0.0) {
+                    last = i;
+                    break;
+                }
+        st->n_act = 0;
+        for (int s = 0; s < st->n_seg && last >= 0; ++s)
+            if (st->seg_range[2 * s] <= last && last < st->seg_range[2 * s + 1])
+                st->n_act = (int)st->seg_range[2 * s + 1];
+    }
     st->reach_lo = INFINITY;
     st->reach_hi = -INFINITY;
     for (int i = 0; i < st->nt; ++i) {

@@ -325,4 +325,4 @@ def test_load_bad_input():
     with pytest.raises(ValueError, match="n "):
         b.modes(0)
     with pytest.raises(ValueError, match="method"):
-        b.modes(3, method="lanczos")
+        b.modes(3, method="arpack")

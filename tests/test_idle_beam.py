@@ -34,12 +34,15 @@ def _run(sc, extra_load: bool):
 
 
 @pytest.mark.parametrize("kw", [{}, {"spans": (20.0, 20.0)}, {"spans": (15.0, 20.0, 15.0)},
-                                {"spans": (20.0, 20.0), "continuous": True}])
+                                {"spans": (20.0, 20.0), "continuous": True},
+                                {"spans": (20.0, 20.0, 20.0), "approach": -8.0}])
 def test_skipping_the_idle_beam_is_bit_identical(kw):
     sc = ScenarioSpec(**{"cars": 1, "tail": 0.2, "elements_per_span": 10, **kw}).build()
     a, b = _run(sc, False), _run(sc, True)
     for key in ("time", "beam", "vehicle", "forces", "loss_count", "tension_count"):
         assert np.array_equal(a[key], b[key]), key
+    if sc.approach < 0:  # started on the beam: the first span is loaded from the start
+        return
     # the approach really was skipped: the beam is exactly at rest until the first tyre, and
     # a later span in series until the train reaches it
     first = np.argmax(np.any(a["beam"] != 0.0, axis=1))
