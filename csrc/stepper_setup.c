@@ -190,27 +190,23 @@ static int beam_solver(ms_stepper *st, double ck, double cm, double **blocks, in
     }
     if (!blocks)
         return MS_STEP_OK;
+    /* Each independent beam is a diagonal block of Kb^ (and of its factor): its inverse comes
+     * from its own columns of the band factor, n x n work per beam instead of n x nb. */
     for (int s = 0; s < st->n_seg; ++s) {
         const int64_t b0 = st->seg_range[2 * s], n = st->seg_range[2 * s + 1] - b0;
         free(blocks[s]);
-        blocks[s] = malloc((size_t)n * (size_t)nb * sizeof(double));
+        blocks[s] = calloc((size_t)(n ? n * n : 1), sizeof(double));
         if (!blocks[s])
             return MS_STEP_NOMEM;
         double *cols = blocks[s];
-        memset(cols, 0, (size_t)n * (size_t)nb * sizeof(double));
         for (int64_t j = 0; j < n; ++j)
-            cols[j * nb + b0 + j] = 1.0;
-        info = ms_band_factored_solve(&st->la, nb, kd, st->Kfac, (int)n, cols);
+            cols[j * n + j] = 1.0;
+        info = ms_band_factored_solve(&st->la, (int)n, kd, st->Kfac + (size_t)b0 * (size_t)(kd + 1),
+                                      (int)n, cols);
         if (info) {
             *detail = info;
             return MS_STEP_LAPACK;
         }
-        /* keep the n x n block of the segment, row-major */
-        for (int64_t j = 0; j < n; ++j)
-            memmove(cols + j * n, cols + j * nb + b0, (size_t)n * sizeof(double));
-        double *shrunk = realloc(cols, (size_t)(n ? n * n : 1) * sizeof(double));
-        if (shrunk)
-            blocks[s] = shrunk;
     }
     return MS_STEP_OK;
 }
