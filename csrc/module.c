@@ -1460,6 +1460,10 @@ static PyObject *Stepper_state(StepperObject *self, PyObject *Py_UNUSED(ignored)
     for (int i = 0; i < 7; ++i)
         if (!(a[i] = new_array(1, dims[i])))
             goto fail;
+    /* again after the allocations (they can run the garbage collector, whose finalizers may
+     * release the GIL): no Python code runs between this check and the read */
+    if (stepper_in_use(self))
+        goto fail;
     ms_stepper_state(self->st, PyArray_DATA((PyArrayObject *)a[0]),
                      PyArray_DATA((PyArrayObject *)a[1]), PyArray_DATA((PyArrayObject *)a[2]),
                      PyArray_DATA((PyArrayObject *)a[3]), PyArray_DATA((PyArrayObject *)a[4]),

@@ -151,12 +151,10 @@ static void find_mirrors(ms_stepper *st)
         st->mirror[i] = -1;
     for (int i = 0; i < nt; ++i) {
         const double *a = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
-        const double arm_a =
-            -a[MS_T_NX] * (a[MS_T_Y] - st->sec.y_ref) + a[MS_T_NY] * (a[MS_T_X] - st->sec.x_ref);
+        const double arm_a = lever_arm(st, a);
         for (int j = i + 1; j < nt && st->mirror[i] < 0; ++j) {
             const double *b = st->tyre + (size_t)j * MS_STEP_TYRE_NPROP;
-            const double arm_b = -b[MS_T_NX] * (b[MS_T_Y] - st->sec.y_ref) +
-                                 b[MS_T_NY] * (b[MS_T_X] - st->sec.x_ref);
+            const double arm_b = lever_arm(st, b);
             if (st->mirror[j] < 0 && a[MS_T_Z] == b[MS_T_Z] && a[MS_T_NX] == -b[MS_T_NX] &&
                 a[MS_T_NY] == -b[MS_T_NY] && arm_a == -arm_b && a[MS_T_K] == b[MS_T_K] &&
                 a[MS_T_C] == b[MS_T_C]) {

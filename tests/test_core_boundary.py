@@ -209,3 +209,10 @@ def test_lapack_table_is_the_routines_the_kernels_call():
     for f in csrc.glob("*.h"):
         called |= set(re.findall(r"\bla->(d[a-z0-9]+)\(", f.read_text()))
     assert called == {routine for routine, _ in names}
+
+
+@pytest.mark.parametrize("name", ["eig_banded", "eig_dense"])
+def test_eigensolver_argument_errors_name_the_function(name):
+    # the format string lacked ":name", so the error said only "function takes ..."
+    with pytest.raises(TypeError, match=rf"^{name}\(\) takes exactly 3 arguments"):
+        getattr(_core, name)(np.zeros((3, 3)))
