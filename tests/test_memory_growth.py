@@ -10,9 +10,11 @@ Oracles (independent of the code under test):
   do not grow: catches a leaked malloc'd work buffer or array data of any size (numpy data
   and the stepper's C arrays live outside pymalloc); skipped where the C library has no
   mallinfo2 (glibc < 2.33, musl, macOS);
-- the process RSS (/proc/self/statm) does not grow: the same leaks by another route, but only
-  from about 512 B per call (a smaller leaked chunk reuses the heap's free chunks: 96 B per
-  call over 3000 calls next to field_rows grew RSS by 16-20 KiB, below its tolerance).
+- the process RSS (/proc/self/statm) does not grow: a coarse backstop only.  A leaked chunk
+  first reuses the heap's free resident memory, so RSS misses small leaks (96 B per call over
+  3000 calls next to field_rows: 16-20 KiB) and, late in a long test process, even large
+  ones (3 MB of 1 KiB chunks went unseen after the rest of the suite); the malloc count is
+  the oracle for C buffers.
 test_memory_probe_detects_retained_arrays is the positive control: a deliberately retained
 output, input reference and malloc'd buffer must each be reported.
 Valid calls and error paths (rejected before any allocation, and failing after the outputs or
@@ -210,7 +212,8 @@ def test_memory_probe_detects_retained_arrays():
     """Positive control: the probe must report each kind of leak it claims to catch, at the
     smallest size and the fewest calls it is run with: a retained output row (pymalloc
     blocks), a leaked reference to an input (refcount), a malloc'd 96 B work buffer never
-    freed (malloc in use; N_SLOW calls) and a 1 KiB one (RSS)."""
+    freed (malloc in use, N_SLOW calls).  RSS, a backstop that the process's history can
+    blind (module docstring), has no control."""
     call, args, kwargs = fc.base_case("field_rows")
     kept = []
     buffers = np.zeros(2 * N_FAST, dtype=np.uintp)  # the leaked pointers, in no container
@@ -234,8 +237,7 @@ def test_memory_probe_detects_retained_arrays():
             return call(*a, **k)
         return leak
 
-    controls = [(retain_output, N_FAST, "pymalloc blocks"), (retain_input, N_FAST, "refcount"),
-                (retain_buffer(1024), N_FAST, "RSS")]
+    controls = [(retain_output, N_FAST, "pymalloc blocks"), (retain_input, N_FAST, "refcount")]
     if malloc_in_use() is not None:
         controls.append((retain_buffer(96), N_SLOW, "malloc"))
     for leak, n, expect in controls:
