@@ -1,4 +1,4 @@
-"""Performance of the coupled stepper, side by side in one run (DESIGN 7).
+"""Performance of the coupled stepper, side by side in one run (targets: benchmarks/README.md).
 
     python benchmarks/bench_crossing.py [--repeat 3] [--blas-threads 1] [--numpy-steps N]
                                         [--no-opensees] [--json PATH]
@@ -30,7 +30,6 @@ import json
 import math
 import os
 import platform
-import sys
 import time
 from pathlib import Path
 
@@ -38,12 +37,13 @@ import numpy as np
 import scipy
 import scipy.linalg.lapack as lapack
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parent / "python"))
+# The installed package (pip install .), never the source tree: python/ has no built _core.
+# The sibling modules (numpy_reference, opensees_moving_force) are found in this script's
+# directory, which Python puts first on sys.path.
+import monoslip as ms
+from monoslip import _core
+from monoslip import _stepper_args as sa
 
-import monoslip as ms  # noqa: E402
-from monoslip import _core  # noqa: E402
 S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
 
 import numpy_reference  # noqa: E402
@@ -100,9 +100,9 @@ def now() -> np.ndarray:
 def crossing_stepper(sc: S.Scenario):
     """The C stepper of ``simulate(sc)`` (train mode, smooth track) and its probes."""
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
-    st = _core.Stepper(**S._stepper_beam_args(beam),
-                       **S._stepper_vehicle_args(train, tt, sc.g, profiled=False),
-                       load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=sc.gamma,
+    st = _core.Stepper(**sa.beam_args(beam),
+                       **sa.vehicle_args(train, tt, sc.g, profiled=False),
+                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
                        beta=sc.beta, speed=sc.speed, z_ref0=sc.z_ref0, quasi_static=False)
     return st, S._beam_probes(beam, sc.stations), S._vehicle_probes(train, sc.floor_height)
 
@@ -136,8 +136,8 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The stepper's own solve pair, one per step inside C: a quasi-static stepper with no
     load (its matrix is K, of the same size and band as Kb^; its solve is whatever the
     stepper uses: LAPACK dpbtrs, or since 53c33a0 blocked level-2 BLAS)."""
-    st = _core.Stepper(**S._stepper_beam_args(sc.beam), **S._empty_vehicle(),
-                       load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=0.5,
+    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
+                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=0.5,
                        beta=0.25, speed=sc.speed, z_ref0=-1.0, quasi_static=True)
     t = now()
     S._run(st, n_steps, 1, [], [], False)
@@ -147,8 +147,8 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
 def beam_newmark_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The beam-only Newmark step in C with no load: the floor's solve pair plus the
     Newmark vector updates and the banded product(s) of the right-hand side."""
-    st = _core.Stepper(**S._stepper_beam_args(sc.beam), **S._empty_vehicle(),
-                       load=np.zeros((0, 6)), **S._no_profiles(), dt=sc.dt, gamma=sc.gamma,
+    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
+                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
                        beta=sc.beta, speed=sc.speed, z_ref0=-1.0, quasi_static=False)
     t = now()
     S._run(st, n_steps, 1, [], [], False)
@@ -170,7 +170,7 @@ def moving_force_setup(sc: S.Scenario, forces: list):
     duration = (sc.beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
     n_steps = int(math.ceil(duration / sc.dt - 1e-9))
     s, one = sc.beam.section, np.ones(mf.shape[0])
-    table = S._moving_load_table(mf[:, 0], mf[:, 1], s.x_ref * one, s.y_ref * one, 0.0 * one,
+    table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref * one, s.y_ref * one, 0.0 * one,
                                  one)
     return z_ref0, n_steps, table
 
@@ -189,8 +189,8 @@ def moving_force_run(sc: S.Scenario, forces: list) -> tuple[np.ndarray, np.ndarr
     t = now()
     z_ref0, n_steps, table = moving_force_setup(sc, forces)
     probes = S._beam_probes(sc.beam, sc.stations)
-    st = _core.Stepper(**S._stepper_beam_args(sc.beam), **S._empty_vehicle(), load=table,
-                       **S._no_profiles(), dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
+    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(), load=table,
+                       **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
                        speed=sc.speed, z_ref0=z_ref0, quasi_static=False)
     out = S._run(st, n_steps, sc.decimate, probes, [], False)
     names = [p[0] for p in probes]
@@ -249,8 +249,22 @@ def main(argv=None) -> dict:
     sc_fi = S.Scenario(beam_fi, reference=False)
     forces = train_loads(sc_fi)
     os_prob = None
+    opensees_skipped = "skipped: --no-opensees" if args.no_opensees else None
     if not args.no_opensees:
         try:
+            # OpenSeesPy links the system BLAS/LAPACK (Debian's libblas3, liblapack3): without
+            # them its import fails (ImportError, OSError, or the RuntimeError "Failed to
+            # import openseespy" that its Linux wheel raises); that item is then skipped.
+            import openseespy.opensees  # noqa: F401
+        except (ImportError, OSError, RuntimeError) as exc:
+            root = exc  # the first error of the chain names the missing library
+            while (root.__cause__ or root.__context__) is not None:
+                root = root.__cause__ or root.__context__
+            why = f"{type(exc).__name__}: {exc}" + (
+                f"; first error {type(root).__name__}: {root}" if root is not exc else "")
+            opensees_skipped = f"skipped: OpenSeesPy cannot be loaded ({why})"
+            print(f"  OpenSeesPy item {opensees_skipped}")
+        else:
             import opensees_moving_force as osmf
             z_ref0, n_mf, _ = moving_force_setup(sc_fi, forces)
             a0, a1 = beam_fi.rayleigh_coefficients()
@@ -260,8 +274,6 @@ def main(argv=None) -> dict:
                 EI=beam_fi.section.EI_inf, mass_per_length=beam_fi.section.mass_per_length,
                 a0=a0, a1=a1, offsets=mf[:, 0], forces=mf[:, 1], speed=sc_fi.speed,
                 z_ref0=z_ref0, dt=sc_fi.dt, n_steps=n_mf, gamma=sc_fi.gamma, beta=sc_fi.beta)
-        except ImportError as exc:
-            print(f"  OpenSeesPy not available: {exc}")
 
     best: dict[str, np.ndarray] = {}
 
@@ -324,7 +336,7 @@ def main(argv=None) -> dict:
     overhead = us["trivial dpbtrs (1 x 1) loop"]
     floor_py = us["floor: dpbtrs loop from Python"] - overhead
     solve_cc = us["stepper's solve pair in C (no load)"]
-    floor = floor_py  # DESIGN 7: one dpbtrs solve pair per step
+    floor = floor_py  # the floor: one dpbtrs solve pair per step
     step = us["Stepper.run"]
     ratios = {
         "Stepper.run / floor (goal <= 2)": step / floor,
@@ -343,7 +355,9 @@ def main(argv=None) -> dict:
     if "NumPy/SciPy reference, dense solve" in us:
         ratios["NumPy reference (dense solve) / Stepper.run"] = (
             us["NumPy/SciPy reference, dense solve"] / step)
-    if os_prob is not None:
+    if os_prob is None:
+        ratios["OpenSeesPy / monoslip moving forces"] = opensees_skipped
+    else:
         mono = us["monoslip moving forces"]
         ratios["OpenSeesPy -factorOnce analysis / monoslip moving forces (goal > 1)"] = (
             us["OpenSeesPy (Linear -factorOnce) analysis"] / mono)
@@ -356,7 +370,7 @@ def main(argv=None) -> dict:
           f"pair in C {solve_cc:.2f} us/step")
     print("== ratios (CPU time)")
     for k, v in ratios.items():
-        print(f"  {k:70s} {v:8.2f}")
+        print(f"  {k:70s} {v if isinstance(v, str) else f'{v:8.2f}'}")
 
     # agreement
     def rel(x, y):
@@ -377,7 +391,9 @@ def main(argv=None) -> dict:
         a_c = res.channel("car0.floor.mid.ay")[:m]
         a_np = ref_out["vehicle"][:, ref_out["vehicle_names"].index("car0.floor.mid.ay")]
         agree[key_a] = rel(a_c, a_np)
-    if os_prob is not None:
+    if os_prob is None:
+        agree["OpenSees vs monoslip moving-force midspan v"] = opensees_skipped
+    else:
         agree["OpenSees vs monoslip moving-force midspan v (max |diff| / peak)"] = rel(
             v_ms, o1["v_mid"])
         agree["monoslip moving-force peak midspan v [m]"] = float(np.max(np.abs(v_ms)))

@@ -35,7 +35,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import Scenario, _empty_vehicle, _no_profiles, _stepper_beam_args, simulate
+from monoslip._stepper_args import beam_args, empty_vehicle, no_profiles
+from monoslip.simulate import Scenario, simulate
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "fuzz"))
 import fuzz_cases as fc  # noqa: E402
@@ -110,8 +111,8 @@ def _tiny_quasi_static_stepper():
     """One-element beam, moving loads only: ~2 us a step, so 300 000 steps last ~0.5 s."""
     beam = ms.TrackBeam(spans=[3.0], connection=ms.Connection(1e9, lines=2),
                         elements_per_span=1, damping_ratio=0.02)
-    st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=np.zeros((0, 6)),
-                       **_no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=10.0,
+    st = _core.Stepper(**beam_args(beam), **empty_vehicle(), load=np.zeros((0, 6)),
+                       **no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=10.0,
                        z_ref0=-1.0, quasi_static=True)
     return st, beam.n_dof
 

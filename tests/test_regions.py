@@ -124,7 +124,7 @@ def test_bad_input():
 
 def _newmark_ratio(aL, beta_c):
     """Midspan deflection under a midspan point load over its full-interaction value
-    (DESIGN 6, Newmark partial interaction)."""
+    (Newmark partial interaction, docs/theory.md §3.3)."""
     return 1.0 + 12.0 * beta_c / aL ** 2 * (1.0 - 2.0 * np.tanh(aL / 2.0) / aL)
 
 
@@ -160,6 +160,11 @@ def test_reduced_study_critical_matches_partial_interaction_theory():
     y = reg.curves["beam.midspan.v.peak"]
     r = _newmark_ratio(aL, beta_c)
     assert np.allclose(y / y[-1], r / r[-1], rtol=0.03)
+    # SweepResult.slip_regions is the same analysis of the same table, exactly
+    same = sw.slip_regions(metrics=["beam.midspan.v.peak"], tol=tol)
+    assert same.critical_stiffness == reg.critical_stiffness
+    assert same.alpha_per_sqrt_k == reg.alpha_per_sqrt_k
+    assert np.array_equal(same.curves["beam.midspan.v.peak"], y)
 
 
 # -- figures -------------------------------------------------------------------------------

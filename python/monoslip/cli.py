@@ -3,16 +3,24 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
+from . import scenario_file
+from .beam import Connection, TrackBeam
+from .fatigue import FATIGUE_METRICS, stiffness_trade_off
+from .regions import DEFAULT_SLIP_METRICS
+from .section import CompositeSection
+from .simulate import simulate
+from .sweep import slip_study
+from .verification import verify
+
 
 def _beam_report(args) -> int:
-    from .beam import Connection, TrackBeam
-    from .section import CompositeSection
-
     sec = CompositeSection.reference()
     beam = TrackBeam(spans=[args.span], section=sec, connection=Connection(args.stiffness),
                      elements_per_span=args.elements)
@@ -54,7 +62,7 @@ def _beam_report(args) -> int:
         print(f"    {i:2d}  {m['frequency_Hz']:8.3f} Hz  {m['kind']}")
     (out / "beam_summary.json").write_text(json.dumps(summary, indent=2))
 
-    from .plotting import plot_beam_state
+    from .plotting import plot_beam_state  # matplotlib: after main() picks the backend
 
     fig = plot_beam_state(beam, state, modes, z)
     fig.savefig(out / "beam.png", dpi=150)
@@ -62,11 +70,16 @@ def _beam_report(args) -> int:
     return 0
 
 
-def _run(args) -> int:
-    from . import scenario_file
-    from .plotting import plot_time_histories
-    from .simulate import simulate
+PRINT_SCENARIO_HELP = ("print the default scenario file (TOML, every key at its default) and "
+                       "exit; save it, edit it and pass it back")
 
+
+def _run(args) -> int:
+    from .plotting import plot_time_histories  # matplotlib: after main() picks the backend
+
+    if args.print_scenario:
+        print(scenario_file.default_file_text(), end="")
+        return 0
     sf = scenario_file.load(args.scenario)
     sc = sf.spec.build()
     out = Path(args.out)
@@ -90,15 +103,38 @@ def _run(args) -> int:
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
         fig.savefig(out / f"run_{'beam' if i == 0 else 'vehicle'}.png", dpi=150)
+    written = [out / "run_beam.png", out / "run_vehicle.png"]
+    if "fatigue.studs.damage" in summary:
+        _print_fatigue(res, summary)
+        res.fatigue().plot().savefig(out / "run_fatigue.png", dpi=150)
+        written.append(out / "run_fatigue.png")
     print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
-          f"{out / 'run_beam.png'}, {out / 'run_vehicle.png'}")
+          f"{', '.join(str(w) for w in written)}")
     return 0
 
 
-def _sweep(args) -> int:
-    from . import scenario_file
-    from .sweep import sweep_main
+def _print_fatigue(res, summary: dict) -> None:
+    """The fatigue block of ``monoslip run``: each detail at its governing station."""
+    fc = res.fatigue().check
+    st = res.fatigue().studs
+    print(f"  fatigue: {st.diameter * 1e3:g} mm studs, {st.per_row} per row x {st.lines} "
+          f"line(s) every {st.spacing:.3g} m; {fc.trains_per_day:g} trains/day for "
+          f"{fc.years:g} years = {summary['fatigue.passages']:.4g} passages ({fc.response})")
+    print(f"  {'detail':14s} {'station [m]':>11s} {'D/passage':>11s} {'D design':>10s} "
+          f"{'life [y]':>10s} {'dS_E,2 [MPa]':>13s} {'limit [MPa]':>12s}")
+    for name, d in res.fatigue().details.items():
+        g = f"fatigue.{name}"
+        lim = d.curve.delta_c / (d.curve.gamma_Ff * d.curve.gamma_Mf) / 1e6
+        print(f"  {name:14s} {summary[g + '.station']:11.3g} "
+              f"{summary[g + '.damage_per_passage']:11.4g} {summary[g + '.damage']:10.4g} "
+              f"{summary[g + '.life_years']:10.4g} {summary[g + '.equivalent_range'] / 1e6:13.4g}"
+              f" {lim:12.4g}")
 
+
+def _sweep(args) -> int:
+    if args.print_scenario:
+        print(scenario_file.default_file_text(), end="")
+        return 0
     sf = scenario_file.load(args.scenario)
     ns = argparse.Namespace(scenario=sf.spec, out=args.out, scheduler=args.scheduler,
                             workers=args.workers, stiffness=sf.stiffness,
@@ -108,8 +144,6 @@ def _sweep(args) -> int:
 
 
 def _verify(args) -> int:
-    from .verification import verify
-
     mode = "quick" if args.quick else "full"
     print(f"monoslip verify ({mode}): every oracle family against the package", flush=True)
     report = verify(quick=args.quick, out=args.out, families=args.family,
@@ -126,6 +160,97 @@ def _verify(args) -> int:
     if not report.passed:
         print(f"monoslip verify: {len(report.failures)} check(s) FAILED", file=sys.stderr)
         return 1
+    return 0
+
+
+def sweep_main(args) -> int:
+    """``monoslip sweep [scenario.toml] [--out DIR] [--scheduler ADDRESS] [--workers N]``.
+
+    ``args`` has ``.scenario`` (Scenario, ScenarioSpec or None for the default), ``.out``
+    (directory), ``.scheduler`` (Dask scheduler address or None), ``.workers`` (int or
+    None); optional ``.stiffness`` (sequence [N/m^2]), ``.metrics``, ``.tol``,
+    ``.progress``.  Runs the slip study, prints the critical stiffness per metric with
+    alpha L, writes ``sweep.csv``/``sweep.json`` (every case), ``slip_regions.csv``/
+    ``slip_regions.json``, the store ``store/`` and ``slip_regions.png`` under ``out``.
+    """
+    from .plotting_sweep import plot_slip_regions  # matplotlib: after main() picks the backend
+
+    out = Path(getattr(args, "out", None) or "out")
+    out.mkdir(parents=True, exist_ok=True)
+    chosen = getattr(args, "metrics", None)
+    metrics = list(chosen or DEFAULT_SLIP_METRICS)
+    tol = float(getattr(args, "tol", None) or 0.01)
+    stiffness = getattr(args, "stiffness", None)
+    progress = bool(getattr(args, "progress", True))
+    workers = getattr(args, "workers", None)
+    scheduler = getattr(args, "scheduler", None)
+    client = None
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError as exc:
+            raise ValueError("--scheduler needs dask.distributed "
+                             "(pip install 'dask[distributed]')") from exc
+        client = Client(scheduler)
+        executor = client
+    else:
+        executor = None
+    try:
+        t0 = time.perf_counter()
+        sw = slip_study(getattr(args, "scenario", None), stiffness=stiffness,
+                        executor=executor, workers=workers, store=out / "store",
+                        progress=progress)
+        wall = time.perf_counter() - t0
+    finally:
+        if client is not None:
+            client.close()
+    missing = [m for m in metrics if m not in sw.summary]
+    if missing and not chosen:  # e.g. Sperling needs runs of 2.5 s or longer
+        print(f"monoslip sweep: the runs give no {', '.join(missing)}; left out")
+        metrics = [m for m in metrics if m in sw.summary]
+        missing = [] if metrics else missing
+    if missing:
+        raise ValueError(f"metrics {missing} are not in the run summaries (available: "
+                         f"{sw.metrics[:8]}...)")
+    reg = sw.slip_regions(metrics=metrics, tol=tol)
+    sw.to_csv(out / "sweep.csv", metrics=["alpha_L"] + metrics)
+    sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
+    reg.to_csv(out / "slip_regions.csv")
+    reg.to_json(out / "slip_regions.json")
+    fat = stiffness_trade_off(sw)
+    if fat is not None:
+        cols = ["alpha_L"] + metrics + [m for m in FATIGUE_METRICS if m in sw.summary]
+        sw.to_csv(out / "sweep.csv", metrics=cols)
+        sw.to_json(out / "sweep.json", metrics=cols)
+    fig = plot_slip_regions(reg, fatigue=fat)
+    fig.savefig(out / "slip_regions.png", dpi=200)
+    print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
+    print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
+    for m in metrics:
+        kc = reg.critical_stiffness[m]
+        if math.isfinite(kc):
+            print(f"  {m:34s} {reg.limit[m]:12.4g} {kc:19.3g} {reg.alpha_L[m]:8.2f}")
+        else:
+            print(f"  {m:34s} {reg.limit[m]:12.4g} {'not settled':>19s} {'-':>8s}")
+    kc = reg.critical_stiffness["overall"]
+    if math.isfinite(kc):
+        print(f"  {'overall (max over metrics)':34s} {'':12s} {kc:19.3g} "
+              f"{reg.alpha_L['overall']:8.2f}")
+    else:
+        print(f"  {'overall (max over metrics)':34s} {'':12s} {'not settled':>19s} {'-':>8s}")
+        print("  (a response has not settled inside the sweep: extend the stiffness range "
+              "or refine it)")
+    if fat is not None:
+        k1, kx = fat["k_damage_1"], fat["k_governs"]
+        b = fat["buildable"]
+        print(f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
+              f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
+              f" N/m^2; damage 1 at k = " + (f"{k1:.3g}" if math.isfinite(k1) else "-")
+              + " N/m^2; studs govern over the bottom flange below k = "
+              + (f"{kx:.3g}" if math.isfinite(kx) else "-") + " N/m^2; rows 5d..0.8 m apart: "
+              + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep"))
+    print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
+          f"{out / 'slip_regions.png'} and the store {out / 'store'}")
     return 0
 
 
@@ -146,6 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", nargs="?", default=None,
                    help="scenario file (TOML); default: the embedded default scenario")
     r.add_argument("--out", default="out", help="output directory (default ./out)")
+    r.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     r.set_defaults(func=_run)
     w = sub.add_parser("sweep", help="the slip study over connection stiffness")
     w.add_argument("scenario", nargs="?", default=None,
@@ -156,6 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--workers", type=int, default=None,
                    help="local worker count (default: all cores)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     w.set_defaults(func=_sweep)
     v = sub.add_parser("verify", help="run the verification cases against their oracles")
     v.add_argument("--quick", action="store_true",

@@ -1,6 +1,6 @@
 """Scenario, the run protocol, and results of a coupled train-beam simulation.
 
-Run protocol (DESIGN 1.6): the train stands in static equilibrium under gravity on the rigid
+Run protocol (docs/theory.md §10): the train stands in static equilibrium under gravity on the rigid
 approach (tyre and air-spring pre-deflections, side pre-loads), runs ``approach`` metres on
 the rigid track, crosses the beam, and the run continues for a free-vibration ``tail`` after
 the last tyre has left.  Beam responses are measured from the beam's equilibrium under its
@@ -12,20 +12,23 @@ from __future__ import annotations
 import json
 import math
 import weakref
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
-from ._blas import one_thread
+from . import _stepper_args as sa
 from . import _validate as check
+from ._blas import one_thread
 from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
+_validate_instance = check.instance
 RUNNING, GUIDE, STABILIZING = 0, 1, 2
 
 
@@ -40,7 +43,9 @@ class Scenario:
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
     speed : float
-        Train speed [m/s], > 0 (default 60 km/h).
+        Train speed [m/s], finite, > 0 (default 60 km/h); ``dt`` must resolve the passage: a
+        tyre crosses the shortest element in at least two steps (speed dt <= shortest
+        element length / 2, the Nyquist rule for the element-passing frequency).
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
     dt : float
@@ -93,6 +98,11 @@ class Scenario:
     park : bool
         The train stands still (speed 0) for ``tail`` seconds.  ``speed`` is ignored.  By
         default (``approach`` None) the first car stands centred on the first span.
+    fatigue : FatigueCheck or None
+        Settings of the fatigue check in ``Result.summary()`` and ``Result.fatigue()``
+        (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
+        The run records the fatigue channels (connector force, steel N and M at every
+        element end) when this is given or the connection has a stud layout.
 
     Notes
     -----
@@ -125,9 +135,16 @@ class Scenario:
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
+    fatigue: FatigueCheck | None = None
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
+        check.instance("Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck",
+                       optional=True)
+        if self.fatigue is not None and self.fatigue.response == "quasi-static" \
+                and not self.reference:
+            raise ValueError("Scenario.fatigue: response='quasi-static' needs "
+                             "Scenario.reference = True")
         if self.train is None:
             self.train = Train.hitachi_large(cars=4, load="AW2")
         check.instance("Scenario.train", self.train, Train, "a Train")
@@ -172,10 +189,19 @@ class Scenario:
             raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
 
     def _check_resolution(self):
-        """dt must resolve what the run is asked to carry: the shortest irregularity
-        wavelength passes a tyre at speed / wavelength [Hz], and the modal cut-off is a
-        frequency [Hz]; both must lie below the Nyquist frequency 1 / (2 dt)."""
+        """dt must resolve what the run is asked to carry: a tyre passes elements at
+        speed / element length [Hz], the shortest irregularity wavelength at speed /
+        wavelength [Hz], and the modal cut-off is a frequency [Hz]; all must lie below the
+        Nyquist frequency 1 / (2 dt)."""
         nyquist = 0.5 / self.dt
+        element = float(np.min(self.beam.elem_length))
+        if self.speed / element > nyquist:
+            raise ValueError(
+                f"Scenario.speed [m/s] = {self.speed:g} is too fast for Scenario.dt = "
+                f"{self.dt:g} s: a tyre passes the shortest element ({element:g} m) at "
+                f"speed / length = {self.speed / element:g} Hz, above the Nyquist frequency "
+                f"1/(2 dt) = {nyquist:g} Hz; need speed <= {element / (2.0 * self.dt):g} m/s "
+                f"or dt <= {element / (2.0 * self.speed):g} s")
         if self.irregularity is not None and not self.irregularity.is_smooth:
             lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
             f = self.speed / lam
@@ -323,48 +349,6 @@ def _vehicle_probes(train: Train, floor_height: float):
     return probes
 
 
-def _stepper_beam_args(beam: TrackBeam) -> dict:
-    if beam.continuous:
-        seg_of_elem = np.zeros(beam.n_elements, dtype=np.int64)
-    else:
-        seg_of_elem = beam.elem_span.astype(np.int64)
-    n_seg = int(seg_of_elem.max()) + 1
-    seg_range = np.zeros((n_seg, 2), dtype=np.int64)
-    for s in range(n_seg):
-        d = beam.elem_free_dofs[seg_of_elem == s]
-        d = d[d >= 0]
-        seg_range[s] = (d.min(), d.max() + 1)
-    a0, a1 = beam.rayleigh_coefficients()
-    return dict(Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
-                elem_start=np.ascontiguousarray(beam.elem_start),
-                elem_length=np.ascontiguousarray(beam.elem_length),
-                elem_dofs=beam.elem_free_dofs, elem_seg=seg_of_elem,
-                seg_range=seg_range, props=beam.props, lines=beam.lines)
-
-
-def _empty_vehicle() -> dict:
-    z = np.zeros((0, 0))
-    return dict(Mv=z, Kv=z, Cv=z, Fv=np.zeros(0), tyre=np.zeros((0, 10)),
-                tyre_row=np.zeros((0, 0)))
-
-
-def _stepper_vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
-    """The train's stepper arguments: M, K, C, the gravity load for ``g`` [m/s^2] and the tyre
-    table ``tt`` with each tyre's profile index (-1, no profile, unless ``profiled``)."""
-    profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), profile])
-    return dict(Mv=np.ascontiguousarray(train.mass_matrix()),
-                Kv=np.ascontiguousarray(train.stiffness_matrix()),
-                Cv=np.ascontiguousarray(train.damping_matrix()),
-                Fv=np.ascontiguousarray(train.gravity_force(g)),
-                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(tt.vehicle_row))
-
-
-def _no_profiles() -> dict:
-    return dict(prof_z0=0.0, prof_dz=1.0, prof=np.zeros((0, 4)))
-
-
 def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0):
     nv_cols = veh_probes[0][1].size if veh_probes else nv
     with one_thread():
@@ -385,18 +369,11 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
     return out
 
 
-def _moving_load_table(offsets, forces, x, y, nx, ny) -> np.ndarray:
-    """Rows (offset, x, y, nx, ny, force) of the stepper's moving loads; scalars broadcast."""
-    cols = np.broadcast_arrays(*(np.asarray(c, dtype=np.float64)
-                                 for c in (offsets, x, y, nx, ny, forces)))
-    return np.ascontiguousarray(np.column_stack(cols)).reshape(-1, 6)
-
-
 def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int,
                   probes) -> dict:
     beam = sc.beam
-    st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=load_table,
-                       **_no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
+    st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=load_table,
+                       **sa.no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
                        speed=0.0 if sc.park else sc.speed, z_ref0=z_ref0, quasi_static=True)
     return _run(st, n_steps, sc.decimate, probes, [], False)
 
@@ -441,7 +418,7 @@ def beam_modes_for(beam: TrackBeam, n_modes: int | None = None,
     return cache[key]
 
 
-_MODE_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MODE_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _beam_modes_uncached(beam, n_modes, cutoff):
@@ -493,7 +470,7 @@ def _channel_kind(name: str) -> str | None:
     return None
 
 
-def error_vs_exact(res: "Result", exact: "Result") -> dict:
+def error_vs_exact(res: Result, exact: Result) -> dict:
     """Relative differences of the main channels of ``res`` against ``exact``:
     {channel: max|x - x_exact| / scale}.  Main channels: beam deflections v and w and slip at
     every station, mid-car floor accelerations (ay, ax) and tyre forces; the scale is the
@@ -514,8 +491,35 @@ def error_vs_exact(res: "Result", exact: "Result") -> dict:
     return out
 
 
-def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: bool,
-                    moving_forces) -> "Result":
+def _fatigue_probes(sc: Scenario) -> tuple[list, dict | None]:
+    """The fatigue channels' probes and inputs (none unless the connection has a stud
+    layout or the scenario a FatigueCheck)."""
+    if sc.beam.connection.studs is None and sc.fatigue is None:
+        return [], None
+    from .fatigue import along_probes
+
+    return along_probes(sc.beam, lambda b, z, sp: _station_rows(b, z, sp), SRC_DISP)
+
+
+def _attach_fatigue(res: Result, sc: Scenario) -> None:
+    """Stack the fatigue channels and keep what Result.fatigue needs in the meta data."""
+    _, inputs = _fatigue_probes(sc)
+    if inputs is None:
+        return
+    from dataclasses import asdict
+
+    from .fatigue import collect_along
+
+    n = len(inputs["stations_m"])
+    collect_along(res.channels, n, inputs["lines"])
+    collect_along(res.reference, n, inputs["lines"])
+    res.meta["fatigue_inputs"] = inputs
+    res.meta["fatigue"] = asdict(sc.fatigue if sc.fatigue is not None else FatigueCheck())
+
+
+def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bool,
+                    moving_forces) -> Result:
+    _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
@@ -542,7 +546,7 @@ def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: 
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
-             compare_exact: bool = False) -> "Result":
+             compare_exact: bool = False) -> Result:
     """Run a scenario.
 
     Parameters
@@ -597,25 +601,21 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
     return err
 
 
-def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
+def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam = sc.beam
-    beam_probes = _beam_probes(beam, sc.stations)
+    beam_probes = _beam_probes(beam, sc.stations) + _fatigue_probes(sc)[0]
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
-        mf = np.array(moving_forces, dtype=np.float64).reshape(-1, 2) if len(moving_forces) else \
-            np.zeros((0, 2))
-        if mf.shape[0] == 0 or not np.all(np.isfinite(mf)):
-            raise ValueError("moving_forces must be a non-empty sequence of finite "
-                             "(offset [m], Fy [N]) pairs")
+        mf = check.pairs("moving_forces", moving_forces, "offset [m], Fy [N]", "m")
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
-        table = _moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
+        table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
         if sc.park:
             n_steps = sc.n_steps
-        st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=table,
-                           **_no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
+        st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
+                           **sa.no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
                            **opts)
         out = _run(st, n_steps, sc.decimate, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
@@ -628,7 +628,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     n_steps = sc.n_steps
     smooth = sc.irregularity is None or sc.irregularity.is_smooth
     if smooth:
-        prof = _no_profiles()
+        prof = sa.no_profiles()
     else:
         z_lo = z_ref0 + float(tt.z_offset.min()) - 1.0
         z_hi = z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1.0
@@ -636,8 +636,8 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
         prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
                     prof=np.ascontiguousarray(grid.samples))
     veh_probes = _vehicle_probes(train, sc.floor_height)
-    st = _core.Stepper(**_stepper_beam_args(beam),
-                       **_stepper_vehicle_args(train, tt, sc.g, profiled=not smooth),
+    st = _core.Stepper(**sa.beam_args(beam),
+                       **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
                        load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
                        quasi_static=False, **opts)
     _, _, _, _, _, _, f0 = st.state()
@@ -645,13 +645,14 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
-        table = _moving_load_table(tt.z_offset[run_sel], -f0[run_sel], tt.x_beam[run_sel],
+        table = sa.moving_load_table(tt.z_offset[run_sel], -f0[run_sel], tt.x_beam[run_sel],
                                    tt.y_beam[run_sel], tt.nx[run_sel], tt.ny[run_sel])
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
     return _attach_options(res, sc, st, opts, compare_exact, None)
 
 
+@dataclass(eq=False)  # histories are arrays: equality is identity
 class Result:
     """Time histories and summary of one run.
 
@@ -672,12 +673,16 @@ class Result:
         Scenario parameters that produced the result.
     """
 
-    def __init__(self, time, channels, reference, events, meta):
-        self.time = time
-        self.channels = channels
-        self.reference = reference
-        self.events = events
-        self.meta = meta
+    time: np.ndarray
+    channels: dict
+    reference: dict
+    events: dict
+    meta: dict
+
+    def __repr__(self) -> str:
+        t_end = float(self.time[-1]) if self.time.size else 0.0
+        return (f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
+                f"mode={self.meta.get('mode')!r})")
 
     @classmethod
     def _build(cls, sc, out, ref, beam_probes, veh_probes, tyres, mode):
@@ -773,6 +778,8 @@ class Result:
                     comfort = {}
                 for k, v in comfort.items():
                     s[f"{car}.{k}"] = float(v)
+        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
+            s.update(self.fatigue().summary())
         if "tyres.force" in self.channels:
             f = self.channels["tyres.force"]
             kind = self.events["tyre_kind"]
@@ -794,6 +801,43 @@ class Result:
             s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
             s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
         return s
+
+    def fatigue(self, check: FatigueCheck | None = None, studs=None):
+        """Fatigue of the studs and of the steel flanges at every element end of the beam,
+        for this train at the check's traffic (EN 1994-2 6.8, EN 1993-1-9).
+
+        Parameters
+        ----------
+        check : FatigueCheck or None
+            Traffic (trains per day, years), detail categories, partial factors and the
+            response counted; None: the scenario's ``fatigue`` (or the defaults).
+        studs : Studs or None
+            Stud layout when the run's connection has none (a plain
+            ``Connection(stiffness)``).
+
+        Returns
+        -------
+        FatigueResult
+            Per-station damage, life [years], damage-equivalent ranges at 2e6 cycles [Pa]
+            and the governing station of each detail (``.summary()`` for the scalars,
+            ``.plot()`` for the damage along the beam).
+
+        Raises
+        ------
+        ValueError
+            The run has no fatigue channels, or the stud geometry is unknown.
+        """
+        from . import fatigue as fat
+
+        if check is None:
+            saved = self.meta.get("fatigue")
+            check = fat.FatigueCheck(**saved) if saved else fat.FatigueCheck()
+        _validate_instance("check", check, fat.FatigueCheck, "a FatigueCheck")
+        key = (repr(check), repr(studs))
+        cache = self.__dict__.setdefault("_fatigue_cache", {})
+        if key not in cache:
+            cache[key] = fat.traffic([(self, check.trains_per_day)], check.years, check, studs)
+        return cache[key]
 
     # -- persistence -----------------------------------------------------------------------
     def save(self, path) -> Path:
@@ -829,7 +873,7 @@ class Result:
         return npz
 
     @classmethod
-    def load(cls, path) -> "Result":
+    def load(cls, path) -> Result:
         """Read a result written by :meth:`save`.
 
         Parameters

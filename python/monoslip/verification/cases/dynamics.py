@@ -12,8 +12,8 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import (Scenario, _no_profiles, _stepper_beam_args, _stepper_vehicle_args,
-                               simulate)
+from monoslip import _stepper_args as sa
+from monoslip.simulate import Scenario, simulate
 from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
 from .. import oracles
@@ -83,8 +83,8 @@ def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **overri
     ``override`` replaces any keyword of ``_core.Stepper``.  Returns (stepper, tyre table)."""
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    kw = dict(**_stepper_beam_args(beam), **_stepper_vehicle_args(train, tt, G, profiled=False),
-              load=np.zeros((0, 6)), **_no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
+    kw = dict(**sa.beam_args(beam), **sa.vehicle_args(train, tt, G, profiled=False),
+              load=np.zeros((0, 6)), **sa.no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
               quasi_static=False)
     kw.update(override)
     return _core.Stepper(**kw), tt
@@ -177,8 +177,8 @@ def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
     [m], speed 0, applied from rest at t = 0."""
     load = np.array([[0.0, x, beam.section.y_ref, 0.0, 1.0, P]])
     z0 = np.zeros((0, 0))
-    return _core.Stepper(**_stepper_beam_args(beam), Mv=z0, Kv=z0, Cv=z0, Fv=np.zeros(0),
-                         tyre=np.zeros((0, 10)), tyre_row=z0, load=load, **_no_profiles(),
+    return _core.Stepper(**sa.beam_args(beam), Mv=z0, Kv=z0, Cv=z0, Fv=np.zeros(0),
+                         tyre=np.zeros((0, 10)), tyre_row=z0, load=load, **sa.no_profiles(),
                          dt=dt, gamma=gamma, beta=beta, speed=0.0, z_ref0=z,
                          quasi_static=False)
 
@@ -445,13 +445,20 @@ def genalpha_rho_one(quick: bool) -> list:
               reference=False)
     nm = simulate(Scenario(beam, **kw))
     ga = simulate(Scenario(beam, integrator="generalized-alpha", rho_inf=1.0, **kw))
+    # The same recurrence up to floating-point order, so the difference is rounding, and its
+    # size depends on the BLAS kernel: measured 5e-13 for deflection, slip and forces, and
+    # 4.8e-8 .. 1.1e-7 for the floor acceleration (a small difference of large terms) under
+    # OpenBLAS SkylakeX, Haswell and Sandybridge kernels. The bounds keep a 10x margin over
+    # that; a wrong coefficient of either integrator differs at O(dt^2), > 1e-4.
+    tols = {"beam.midspan.v": 1e-9, "beam.left_support.slip": 1e-9, "car0.floor.mid.ay": 1e-6,
+            "tyres.force": 1e-9}
     return [Check("time_step", "Hitachi car, 20 m/s: generalised-alpha rho 1 vs Newmark",
-                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, 1e-7,
+                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, tol,
                   mode="abs", note="the same recurrence up to floating-point order: measured "
-                                   "5e-13 (deflection, slip, forces), 4e-8 (floor "
-                                   "acceleration, a small difference of large terms)")
-            for c in ("beam.midspan.v", "beam.left_support.slip", "car0.floor.mid.ay",
-                      "tyres.force")]
+                                   "5e-13 (deflection, slip, forces), 5e-8 .. 1.1e-7 across "
+                                   "BLAS kernels (floor acceleration, a small difference of "
+                                   "large terms); 10x margin over rounding")
+            for c, tol in tols.items()]
 
 
 def crossing_energy_balance(beam, train, speed, dt, z_ref0, n_steps) -> dict:
