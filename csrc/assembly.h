@@ -9,8 +9,8 @@
 #include "lapack.h"
 
 /* Lower band storage, column-major, ldab = kd + 1: A(i, j) (i >= j) at ab[(i - j) + j * ldab].
- * dofmap is n_elem x 32 row-major: global free index of each local DOF, or -1 if the DOF is
- * held by a support. */
+ * dofmap is n_elem x MS_ELEM_NDOF row-major: global free index of each local DOF, or -1 if the DOF
+ * is held by a support. */
 
 /* Half-bandwidth of the assembled matrices; -1 if an index is outside [-1, n_free). */
 int64_t ms_band_kd(int64_t n_elem, const int64_t *dofmap, int64_t n_free);

@@ -11,7 +11,7 @@ void ms_contact_beam_row(const ms_section *s, double l, double xi, double xp, do
     double nt[MS_ELEM_NDOF], dnt[MS_ELEM_NDOF];
     ms_shape_v(xi, l, nv, dnv, NULL);
     ms_shape_w(xi, l, nw, dnw, NULL);
-    ms_shape_tz(xi, l, nt, dnt, NULL);
+    ms_shape_tz(s->kind, xi, l, nt, dnt, NULL);
     /* twist lever of n . u: nx * (-(yp - y_ref)) + ny * (xp - x_ref) */
     const double arm = -nx * (yp - s->y_ref) + ny * (xp - s->x_ref);
     for (int i = 0; i < MS_ELEM_NDOF; ++i) {

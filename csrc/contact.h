@@ -6,8 +6,8 @@
  * (x_ref, y_ref) of the section (rotation tz about z takes x to y):
  *   u_x = w - (yp - y_ref) tz,    u_y = v + (xp - x_ref) tz,
  *   n . u = nx u_x + ny u_y = row . qe,
- * qe the 32 element DOFs; drow = d(row)/dz gives the convective rate V d/dz of a contact that
- * moves at speed V.
+ * qe the element DOFs (tz interpolated as the element kind s->kind says); drow = d(row)/dz gives
+ * the convective rate V d/dz of a contact that moves at speed V.
  *
  * Tyre.  Deformation (compression positive)
  *   delta = n . u_beam(P) - vehicle_row . q_v + r(z_tyre),
@@ -23,7 +23,7 @@
 
 #include "element.h"
 
-/* Rows (length 32, overwritten) for one contact point; drow may be NULL. */
+/* Rows (length MS_ELEM_NDOF, overwritten) for one contact point; drow may be NULL. */
 void ms_contact_beam_row(const ms_section *s, double l, double xi, double xp, double yp, double nx,
                          double ny, double *row, double *drow);
 

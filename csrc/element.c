@@ -1,15 +1,16 @@
 /* Composite beam element with interface slip: shape functions, energies, fields.
  *
- * v and w are quintic Hermite (value and slope at i, k, j); u1, u2, tz, b1, b2 are cubic
- * (value at i, k, j and z-derivative at k).  Stiffness and mass terms are integrated with
- * 6-point Gauss-Legendre, exact for every product here (degree <= 10).
+ * v and w are quintic Hermite (value and slope at i, k, j); u1, u2, b1, b2 are cubic (value at
+ * i, k, j and z-derivative at k); tz is quintic Hermite in the conforming element, cubic in
+ * the paper's.  Stiffness and mass terms are integrated with 6-point Gauss-Legendre, exact
+ * for every product here (degree <= 10).
  *
  * The connector energy is integrated with 4-point Gauss.  The slip s = u2 - u1 - h v' + ...
- * mixes a cubic u with a quartic v'; in the full-interaction limit an exactly integrated
- * k s^2 would force the quartic (Legendre P4) part of v' to zero and lock the element.  The
- * 4 Gauss points are the roots of P4, so the rule sees exactly the projection of the slip
- * onto the cubic space of u (the consistent slip field) and integrates its square exactly:
- * no locking, and no spurious zero-energy mode because every other term is exact. */
+ * mixes a cubic u with a quartic v' (and, conforming, a quartic tz'); in the full-interaction limit
+ * an exactly integrated k s^2 would force the quartic (Legendre P4) part of v' to zero and lock the
+ * element.  The 4 Gauss points are the roots of P4, so the rule sees exactly the projection of the
+ * slip onto the cubic space of u (the consistent slip field) and integrates its square exactly: no
+ * locking, and no spurious zero-energy mode because every other term is exact. */
 #include "element.h"
 
 #include <string.h>
@@ -20,6 +21,7 @@ static const int W_DOF[6] = {3, 5, 14, 16, 26, 28};
 static const int U1_DOF[4] = {0, 9, 10, 23};
 static const int U2_DOF[4] = {1, 11, 12, 24};
 static const int TZ_DOF[4] = {6, 17, 18, 29};
+static const int TZ_DOF_QUINTIC[6] = {6, 32, 17, 18, 29, 33};
 static const int B1_DOF[4] = {7, 19, 20, 30};
 static const int B2_DOF[4] = {8, 21, 22, 31};
 
@@ -64,7 +66,8 @@ static void poly_eval(const double *c, int n, double xi, double out[3])
     out[2] = d2p;
 }
 
-/* Rows of one field: n (value), dn (d/dz), d2n (d2/dz2); each of length 32, overwritten. */
+/* Rows of one field: n (value), dn (d/dz), d2n (d2/dz2); each of length MS_ELEM_NDOF,
+ * overwritten. */
 static void field_rows(const double (*coef)[6], const int *is_slope, const int *dof, int nshape,
                        int ncoef, double xi, double l, double *n, double *dn, double *d2n)
 {
@@ -108,9 +111,12 @@ void ms_shape_w(double xi, double l, double *n, double *dn, double *d2n)
     quintic_rows(W_DOF, xi, l, n, dn, d2n);
 }
 
-void ms_shape_tz(double xi, double l, double *n, double *dn, double *d2n)
+void ms_shape_tz(int kind, double xi, double l, double *n, double *dn, double *d2n)
 {
-    cubic_rows(TZ_DOF, xi, l, n, dn, d2n);
+    if (kind == MS_ELEM_CONFORMING)
+        quintic_rows(TZ_DOF_QUINTIC, xi, l, n, dn, d2n);
+    else
+        cubic_rows(TZ_DOF, xi, l, n, dn, d2n);
 }
 
 int ms_section_unpack(ms_section *s, const double *props, const double *lines, int n_lines)
@@ -140,6 +146,10 @@ int ms_section_unpack(ms_section *s, const double *props, const double *lines, i
     s->x_ref = props[2 * MS_LAYER_NPROP];
     s->y_ref = props[2 * MS_LAYER_NPROP + 1];
     s->mass_ns = props[2 * MS_LAYER_NPROP + 2];
+    const double kind = props[2 * MS_LAYER_NPROP + 3];
+    if (kind != (double)MS_ELEM_PAPER && kind != (double)MS_ELEM_CONFORMING)
+        return -2;
+    s->kind = (int)kind;
     s->n_lines = n_lines;
     for (int i = 0; i < n_lines; ++i) {
         const double *q = lines + i * MS_LINE_NPROP;
@@ -161,18 +171,18 @@ typedef struct {
     double b[2][MS_ELEM_NDOF], db[2][MS_ELEM_NDOF];
 } point_rows;
 
-static void eval_point_rows(double xi, double l, point_rows *P)
+static void eval_point_rows(int kind, double xi, double l, point_rows *P)
 {
     quintic_rows(V_DOF, xi, l, P->v, P->dv, P->d2v);
     quintic_rows(W_DOF, xi, l, P->w, P->dw, P->d2w);
-    ms_shape_tz(xi, l, P->tz, P->dtz, P->d2tz);
+    ms_shape_tz(kind, xi, l, P->tz, P->dtz, P->d2tz);
     cubic_rows(U1_DOF, xi, l, P->u[0], P->du[0], NULL);
     cubic_rows(U2_DOF, xi, l, P->u[1], P->du[1], NULL);
     cubic_rows(B1_DOF, xi, l, P->b[0], P->db[0], NULL);
     cubic_rows(B2_DOF, xi, l, P->b[1], P->db[1], NULL);
 }
 
-/* out = a*x + b*y (rows of length 32). */
+/* out = a*x + b*y (rows of length MS_ELEM_NDOF). */
 static void combine(double *out, double a, const double *x, double b, const double *y)
 {
     for (int i = 0; i < MS_ELEM_NDOF; ++i)
@@ -199,11 +209,11 @@ static void slip_row_from(const ms_section *s, int line, const point_rows *P, do
 void ms_shape_slip(const ms_section *s, int line, double xi, double l, double *row)
 {
     point_rows P;
-    eval_point_rows(xi, l, &P);
+    eval_point_rows(s->kind, xi, l, &P);
     slip_row_from(s, line, &P, row);
 }
 
-/* A += c * r r^T (32 x 32, row-major, full). */
+/* A += c * r r^T (MS_ELEM_NDOF square, row-major, full). */
 static void add_outer(double *A, double c, const double *r)
 {
     if (c == 0.0)
@@ -226,7 +236,7 @@ void ms_element_matrices(const ms_section *s, double l, int inertia, double *K, 
     memset(M, 0, MS_ELEM_NDOF * MS_ELEM_NDOF * sizeof(double));
     for (int g = 0; g < 6; ++g) {
         const double wt = GAUSS6_W[g] * 0.5 * l;
-        eval_point_rows(GAUSS6_X[g], l, &P);
+        eval_point_rows(s->kind, GAUSS6_X[g], l, &P);
         for (int r = 0; r < 2; ++r) {
             const ms_layer *L = &s->layer[r];
             const double as = L->xs - s->x_ref, es = L->ys - s->y_ref;
@@ -262,7 +272,7 @@ void ms_element_matrices(const ms_section *s, double l, int inertia, double *K, 
     }
     for (int g = 0; g < 4; ++g) {
         const double wt = GAUSS4_W[g] * 0.5 * l;
-        eval_point_rows(GAUSS4_X[g], l, &P);
+        eval_point_rows(s->kind, GAUSS4_X[g], l, &P);
         for (int i = 0; i < s->n_lines; ++i) {
             slip_row_from(s, i, &P, row);
             add_outer(K, wt * s->line[i].k, row);
@@ -281,7 +291,7 @@ static double dot(const double *a, const double *b)
 void ms_element_field_rows(const ms_section *s, double l, double xi, double *rows)
 {
     point_rows P;
-    eval_point_rows(xi, l, &P);
+    eval_point_rows(s->kind, xi, l, &P);
     const double *src[MS_NFIELD_BASE] = {P.v,   P.dv,   P.d2v,  P.w,    P.dw,   P.d2w,   P.tz,
                                          P.dtz, P.b[0], P.b[1], P.u[0], P.u[1], P.du[0], P.du[1]};
     for (int f = 0; f < MS_NFIELD_BASE; ++f)

@@ -115,9 +115,17 @@ static int section_from_args(PyObject *props_obj, PyObject *lines_obj, ms_sectio
     if (!lines || check_finite(lines, "lines"))
         return -1;
     int n_lines = (int)PyArray_DIM(lines, 0);
-    if (ms_section_unpack(s, PyArray_DATA(props), PyArray_DATA(lines), n_lines) != 0) {
+    const int status = ms_section_unpack(s, PyArray_DATA(props), PyArray_DATA(lines), n_lines);
+    if (status == -1) {
         PyErr_Format(PyExc_ValueError, "lines must have 0 to %d rows, got %d", MS_MAX_LINES,
                      n_lines);
+        return -1;
+    }
+    if (status == -2) {
+        PyErr_Format(PyExc_ValueError,
+                     "props[%d] (element kind) must be %d (paper) or %d (conforming), got %g",
+                     MS_SECTION_NPROP - 1, MS_ELEM_PAPER, MS_ELEM_CONFORMING,
+                     ((const double *)PyArray_DATA(props))[MS_SECTION_NPROP - 1]);
         return -1;
     }
     return 0;
@@ -181,7 +189,7 @@ static int singular_error(const module_state *st, const char *matrix, const char
 
 PyDoc_STRVAR(element_matrices_doc,
              "element_matrices(props, lines, length, inertia) -> (K, M)\n\n"
-             "Stiffness and mass (32 x 32) of one composite element of the given length [m].");
+             "Stiffness and mass (34 x 34) of one composite element of the given length [m].");
 
 static PyObject *py_element_matrices(PyObject *Py_UNUSED(module), PyObject *args)
 {
@@ -456,7 +464,7 @@ static PyObject *py_eig_dense(PyObject *module, PyObject *args)
 
 PyDoc_STRVAR(element_fields_doc,
              "element_fields(props, lines, lengths, qe, xi) -> F\n\n"
-             "Field values at points: lengths (p,) element length [m], qe (p, 32) element\n"
+             "Field values at points: lengths (p,) element length [m], qe (p, 34) element\n"
              "DOF vectors, xi (p,) local coordinates in [-1, 1].  F (p, 14 + n_lines).");
 
 static PyObject *py_element_fields(PyObject *Py_UNUSED(module), PyObject *args)
@@ -501,17 +509,24 @@ static PyObject *py_element_fields(PyObject *Py_UNUSED(module), PyObject *args)
 }
 
 PyDoc_STRVAR(shape_rows_doc,
-             "shape_rows(length, xi) -> R\n\n"
-             "Rows (6, 32) mapping element DOFs to v, v', w, w', theta_z, theta_z' at local\n"
-             "coordinate xi in [-1, 1] of an element of the given length [m].");
+             "shape_rows(length, xi, kind) -> R\n\n"
+             "Rows (6, 34) mapping element DOFs to v, v', w, w', theta_z, theta_z' at local\n"
+             "coordinate xi in [-1, 1] of an element of the given length [m]; kind is the\n"
+             "element kind (ELEM_PAPER or ELEM_CONFORMING), which sets theta_z's shapes.");
 
 static PyObject *py_shape_rows(PyObject *Py_UNUSED(module), PyObject *args)
 {
     double length, xi;
-    if (!PyArg_ParseTuple(args, "dd:shape_rows", &length, &xi))
+    int kind;
+    if (!PyArg_ParseTuple(args, "ddi:shape_rows", &length, &xi, &kind))
         return NULL;
     if (!(length > 0.0) || !isfinite(length) || !(xi >= -1.0 && xi <= 1.0)) {
         PyErr_SetString(PyExc_ValueError, "length must be > 0 m and xi in [-1, 1]");
+        return NULL;
+    }
+    if (kind != MS_ELEM_PAPER && kind != MS_ELEM_CONFORMING) {
+        PyErr_Format(PyExc_ValueError, "kind must be %d (paper) or %d (conforming), got %d",
+                     MS_ELEM_PAPER, MS_ELEM_CONFORMING, kind);
         return NULL;
     }
     npy_intp dims[2] = {6, MS_ELEM_NDOF};
@@ -521,7 +536,7 @@ static PyObject *py_shape_rows(PyObject *Py_UNUSED(module), PyObject *args)
     double *r = PyArray_DATA((PyArrayObject *)out);
     ms_shape_v(xi, length, r, r + MS_ELEM_NDOF, NULL);
     ms_shape_w(xi, length, r + 2 * MS_ELEM_NDOF, r + 3 * MS_ELEM_NDOF, NULL);
-    ms_shape_tz(xi, length, r + 4 * MS_ELEM_NDOF, r + 5 * MS_ELEM_NDOF, NULL);
+    ms_shape_tz(kind, xi, length, r + 4 * MS_ELEM_NDOF, r + 5 * MS_ELEM_NDOF, NULL);
     if (check_result(out, "shape_rows"))
         Py_CLEAR(out);
     return out;
@@ -657,7 +672,7 @@ PyDoc_STRVAR(contact_beam_rows_doc,
              "contact_beam_rows(props, lines, length, xi, x_p, y_p, nx, ny) -> (row, drow)\n\n"
              "Beam-surface displacement along the outward normal (nx, ny) at section point\n"
              "(x_p, y_p) [m] of an element of the given length [m] at xi in [-1, 1], as a row\n"
-             "over the 32 element DOFs, and its z-derivative row [1/m] (see contact.h).");
+             "over the 34 element DOFs, and its z-derivative row [1/m] (see contact.h).");
 
 static PyObject *py_contact_beam_rows(PyObject *Py_UNUSED(module), PyObject *args)
 {
@@ -693,7 +708,7 @@ PyDoc_STRVAR(contact_beam_rows_batch_doc,
              "contact_beam_rows_batch(props, lines, lengths, xi, x_p, y_p, nx, ny)\n"
              "    -> (rows, drows)\n\n"
              "contact_beam_rows over p points (every argument after lines of shape (p,));\n"
-             "rows and drows of shape (p, 32).");
+             "rows and drows of shape (p, 34).");
 
 static PyObject *py_contact_beam_rows_batch(PyObject *Py_UNUSED(module), PyObject *args)
 {
@@ -1446,7 +1461,7 @@ static PyType_Spec Stepper_spec = {
 
 PyDoc_STRVAR(field_rows_doc,
              "field_rows(props, lines, length, xi) -> R\n\n"
-             "Rows (14 + n_lines, 32) that map element DOFs to the element_fields values at\n"
+             "Rows (14 + n_lines, 34) that map element DOFs to the element_fields values at\n"
              "local coordinate xi in [-1, 1] of an element of the given length [m].");
 
 static PyObject *py_field_rows(PyObject *Py_UNUSED(module), PyObject *args)
@@ -1578,6 +1593,8 @@ static int core_exec(PyObject *module)
     if (added < 0)
         return -1;
     if (PyModule_AddIntConstant(module, "ELEM_NDOF", MS_ELEM_NDOF) ||
+        PyModule_AddIntConstant(module, "ELEM_PAPER", MS_ELEM_PAPER) ||
+        PyModule_AddIntConstant(module, "ELEM_CONFORMING", MS_ELEM_CONFORMING) ||
         PyModule_AddIntConstant(module, "SECTION_NPROP", MS_SECTION_NPROP) ||
         PyModule_AddIntConstant(module, "LAYER_NPROP", MS_LAYER_NPROP) ||
         PyModule_AddIntConstant(module, "LINE_NPROP", MS_LINE_NPROP) ||

@@ -378,7 +378,7 @@ static inline void aaxpy(const ms_stepper *st, int i, double alpha, double *y)
 }
 
 /* Loads and profiles at time t: the beam load vector into F (zeroed here). */
-/* Row of moving load l at time t (its element's 32 DOFs, scaled by its force); returns the
+/* Row of moving load l at time t (its element's DOFs, scaled by its force); returns the
  * element, or -1 while the load is off the beam. */
 static int load_row(const ms_stepper *st, int l, double t, double *row)
 {
@@ -638,7 +638,7 @@ static void split_channel_rows(ms_stepper *st, int i, int which, contact_rows *o
             drow[a] *= t[MS_T_NY];
         }
     } else {
-        ms_shape_tz(cr->xi, st->elem_length[e], row, drow, NULL);
+        ms_shape_tz(st->sec.kind, cr->xi, st->elem_length[e], row, drow, NULL);
     }
     compress_rows(st, t, e, cr->xi, row, drow, out);
 }

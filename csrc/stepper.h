@@ -82,7 +82,7 @@ typedef struct {
     const double *Kb, *Mb; /* band storage nb x (kd + 1) */
     double a0, a1;         /* Rayleigh C = a0 M + a1 K */
     const double *elem_start, *elem_length;
-    const int64_t *elem_dofs; /* n_elem x 32 free index or -1 */
+    const int64_t *elem_dofs; /* n_elem x MS_ELEM_NDOF free index or -1 */
     const int64_t *elem_seg;  /* independent beam of each element */
     int n_seg;
     const int64_t *seg_range; /* n_seg x 2: [first, end) free DOF of each independent beam */
@@ -131,7 +131,7 @@ typedef struct {
     int decimate;
     int n_beam;               /* beam probes: value = row . (q_b | v_b | a_b) of element */
     const int64_t *beam_elem; /* n_beam */
-    const double *beam_row;   /* n_beam x 32 */
+    const double *beam_row;   /* n_beam x MS_ELEM_NDOF */
     const int64_t *beam_src;  /* n_beam, MS_SRC_* */
     int n_veh;                /* vehicle probes: row . (q_v | v_v | a_v) */
     const double *veh_row;    /* n_veh x nv */

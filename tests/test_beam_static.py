@@ -135,7 +135,8 @@ def test_limit_full_interaction():
 
 
 # -- torsion and lateral bending -----------------------------------------------------------------
-def test_st_venant_torsion():
+@pytest.mark.parametrize("element", ["paper", "conforming"])
+def test_st_venant_torsion(element):
     # Uniform torsion: Iw = 0 and a vanishing warping-shear constant (Is = 1e-12 m^4, which
     # decouples beta from theta and keeps K regular), so the twist is St Venant's: a midspan
     # torque on fork supports gives theta_mid = T L / (4 G J_total).  The twist is linear,
@@ -143,48 +144,71 @@ def test_st_venant_torsion():
     # layers' shear centres sit at one height so the twist does not bend them laterally.
     # (With Iw = 0 but Is ~ J the exact beta = theta' jumps at the torque; the continuous
     # beta cannot follow, and the twist converges only O(h): 0.9 % stiff at 1 m elements.)
+    # This section has no theta'' stiffness, so the exact twist has a kink at the torque:
+    # the paper's C0 twist holds it exactly; the conforming element's C1 twist cannot
+    # (theory.md section 2.8) and converges O(h): measured -2.7e-3 / -1.4e-3 / -6.8e-4 at
+    # 30 / 60 / 120 elements; checked: error < 5e-3 and halving with the element size
+    # (ratio 1.8-2.2). A uniform torque (smooth twist) is exact for both (1e-9).
     sec = general_section(Iw=0.0, ys_equal=True, Is=(1e-12, 1e-12))
     T = 1e5
     gj = sec.concrete.material.G * sec.concrete.J + sec.steel.material.G * sec.steel.J
-    st = beam(1.3e9, section=sec).static(torques=[(0.5 * L, T)])
-    assert st.twist(0.5 * L) == pytest.approx(T * L / (4 * gj), rel=1e-9)
-    assert st.twist(0.25 * L) == pytest.approx(T * L / (8 * gj), rel=1e-9)
+    st = beam(1.3e9, section=sec, element=element).static(torques=[(0.5 * L, T)])
+    if element == "paper":
+        assert st.twist(0.5 * L) == pytest.approx(T * L / (4 * gj), rel=1e-9)
+        assert st.twist(0.25 * L) == pytest.approx(T * L / (8 * gj), rel=1e-9)
+    else:
+        errs = [abs(beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
+                    / (T * L / (4 * gj)) - 1.0) for n in (30, 60, 120)]
+        assert errs[0] < 5e-3
+        assert 1.8 < errs[0] / errs[1] < 2.2 and 1.8 < errs[1] / errs[2] < 2.2
     assert abs(st.deflection(0.5 * L)) < 1e-15 and abs(st.lateral(0.5 * L)) < 1e-15
+    uni = beam(1.3e9, section=sec, element=element).static(distributed_torque=T / L)
+    assert uni.twist(0.5 * L) == pytest.approx(T * L / (8 * gj), rel=1e-9)
 
 
-def test_benscoter_warping_torsion():
+@pytest.mark.parametrize("element", ["paper", "conforming"])
+def test_benscoter_warping_torsion(element):
     """Warping torsion (Iw > 0) of a general section whose layer shear centres share one
-    height: the FE twist converges to the Benscoter solution.  Tolerance 1e-3 at 30 elements
-    (measured 4.0e-5 / 3.1e-6 / 1.1e-7 at 30 / 60 / 120 elements: the warping layer near the
-    load is only partly resolved by 1 m elements) and a falling error under refinement."""
+    height: the FE twist converges to the Benscoter solution.  Paper element: tolerance 1e-3
+    at 30 elements (measured 4.0e-5 / 3.1e-6 / 1.1e-7 at 30 / 60 / 120 elements: the warping
+    layer near the load is only partly resolved by 1 m elements) and a falling error under
+    refinement.  Conforming element: no theta'' stiffness here (equal shear-centre heights),
+    the exact theta' jumps at the torque and the C1 twist converges O(h) (theory.md 2.8):
+    measured 2.2e-3 / 1.1e-3 / 5.5e-4; tolerance 3e-3 at 30 elements, falling."""
     sec = general_section(Iw=2.4e-4, ys_equal=True)
     T = 1e5
     ref = benscoter_twist((sec.concrete, sec.steel), T, L)
-    errs = [abs(beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L) - ref)
-            / ref for n in (30, 60, 120)]
+    errs = [abs(beam(1.3e9, section=sec, n=n, element=element).static(
+        torques=[(0.5 * L, T)]).twist(0.5 * L) - ref) / ref for n in (30, 60, 120)]
     gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
     print("\nBenscoter: theta_mid / St Venant = %.4f; FE rel err n=30/60/120:" % (ref * 4 * gj / (T * L)),
           errs)
-    assert errs[0] < 1e-3
+    assert errs[0] < (1e-3 if element == "paper" else 3e-3)
     assert errs[0] > errs[1] > errs[2]
 
 
-@pytest.mark.xfail(strict=True, reason=(
+PAPER_C0_TWIST = pytest.mark.xfail(strict=True, reason=(
     "element.c interpolates theta_z with C0 cubics, but the energy holds theta_z'' through the "
     "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, DESIGN 1.2).  Kinks at "
     "the nodes cost nothing, so the FE drops the sum E I_y e_r^2 theta''^2 (3.0e8 N m^4 for "
     "the reference section, 6x the steel's E I_w) and converges to the twist without it: "
     "+2.65% at midspan under a midspan torque, not falling with refinement."))
-def test_twist_with_layer_shear_centre_offsets():
+
+
+@pytest.mark.parametrize("element", [pytest.param("paper", marks=PAPER_C0_TWIST), "conforming"])
+def test_twist_with_layer_shear_centre_offsets(element):
     """Reference section, midspan torque: the Benscoter ODE including the term
-    sum_r E I_y,r e_r^2 theta''^2 that the lateral curvature of each layer brings in."""
+    sum_r E I_y,r e_r^2 theta''^2 that the lateral curvature of each layer brings in.  The
+    conforming element (theta_z C1) holds it: measured 4.2e-8 at 60 elements; asserted 1e-6
+    (the paper layout stays a documented strict xfail)."""
     sec = SEC
     T = 1e5
     lay = (sec.concrete, sec.steel)
     EIe = sum(l.EI_y * (l.ys - sec.y_ref) ** 2 for l in lay)
     ref = benscoter_twist(lay, T, L, EIe)
-    th = beam(1.3e9, lines=1, n=60).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
-    assert th == pytest.approx(ref, rel=1e-3)
+    th = beam(1.3e9, lines=1, n=60, element=element).static(
+        torques=[(0.5 * L, T)]).twist(0.5 * L)
+    assert th == pytest.approx(ref, rel=1e-6 if element == "conforming" else 1e-3)
 
 
 def test_lateral_point_load():
@@ -200,43 +224,54 @@ def test_lateral_point_load():
         assert np.max(np.abs(st.twist(Z))) < 1e-9 * P * 1.0 * L / (4 * gj)
 
 
-def test_eccentric_vertical_load_twists_about_shear_centre():
+@pytest.mark.parametrize("element", ["paper", "conforming"])
+def test_eccentric_vertical_load_twists_about_shear_centre(element):
     """Layers with their shear centres at x_s = 0.1 m off their centroids (x_c = 0), St Venant
     torsion (Iw = 0, equal shear-centre heights).  The section puts the reference axis at the
     shear centre (x_ref = sum EI_x x_s / sum EI_x = 0.1 m).  A vertical load there gives no
     twist and Newmark's deflection; the same load at the centroid twists the beam by
     T = P (x_c - x_s): theta_mid = T L / (4 G J) (twist linear -> exact, 1e-9) with the
-    deflection at the shear centre unchanged (1e-9)."""
+    deflection at the shear centre unchanged (1e-9).  The conforming element's C1 twist
+    cannot hold the kink of this section's twist (no theta'' stiffness, theory.md 2.8): its
+    twist is 2.7e-3 low at 30 elements (bound 5e-3), the rest as for the paper layout."""
     xs = 0.1
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     assert sec.x_ref == pytest.approx(xs, rel=1e-12)
     gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
-    b = beam(1.3e9, section=sec)
+    b = beam(1.3e9, section=sec, element=element)
     at_sc = b.static(point_loads=[(0.5 * L, -P, xs)])
     assert abs(at_sc.twist(0.5 * L)) < 1e-9 * P * xs * L / (4 * gj)
     v_ref = newmark_point(sec, 1.3e9, L, P, 0.0)[0]
     assert -at_sc.deflection(0.5 * L) == pytest.approx(v_ref, rel=1e-6)  # measured 1e-9
     at_c = b.static(point_loads=[(0.5 * L, -P, 0.0)])
-    assert at_c.twist(0.5 * L) == pytest.approx(-P * (0.0 - xs) * L / (4 * gj), rel=1e-9)
+    assert at_c.twist(0.5 * L) == pytest.approx(-P * (0.0 - xs) * L / (4 * gj),
+                                                rel=1e-9 if element == "paper" else 5e-3)
     assert at_c.deflection(0.5 * L) == pytest.approx(at_sc.deflection(0.5 * L), rel=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason=(
+PAPER_REFERENCE_AXIS = pytest.mark.xfail(strict=True, reason=(
     "same cause as test_twist_with_layer_shear_centre_offsets: with the reference axis off "
     "the shear centre (a_r = xs_r - x_ref != 0) the layer curvature v'' + a_r theta_z'' holds "
     "theta_z'' of the C0 twist; kinks of theta_z at nodes soften the bending for free and a "
     "load through the shear centre twists the beam (-2.4e-5 rad, half the twist of a 0.1 m "
     "eccentricity)."))
-def test_reference_axis_choice_does_not_change_the_physics():
+
+
+@pytest.mark.parametrize("element", [pytest.param("paper", marks=PAPER_REFERENCE_AXIS),
+                                     "conforming"])
+def test_reference_axis_choice_does_not_change_the_physics(element):
     """The same section with the reference axis moved to the centroids (x_ref = 0) is only a
     change of variables v = v_s - x_s theta: a load through the shear centre still must not
-    twist the beam."""
+    twist the beam, and the deflection at the shear centre (v + x_s theta) is unchanged."""
     xs = 0.1
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     gj = sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
-    st = beam(1.3e9, section=sec.with_reference_axis(0.0, sec.y_ref)).static(
+    st = beam(1.3e9, section=sec.with_reference_axis(0.0, sec.y_ref), element=element).static(
         point_loads=[(0.5 * L, -P, xs)])
     assert abs(st.twist(0.5 * L)) < 1e-3 * P * xs * L / (4 * gj)
+    at_sc = beam(1.3e9, section=sec, element=element).static(point_loads=[(0.5 * L, -P, xs)])
+    v_sc = st.deflection(0.5 * L) + xs * st.twist(0.5 * L)
+    assert v_sc == pytest.approx(at_sc.deflection(0.5 * L), rel=1e-6)
 
 
 # -- mesh convergence -------------------------------------------------------------------------

@@ -122,7 +122,7 @@ def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
 
 
 def advance(st, n):
-    st.run(n, n, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
+    st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)), np.zeros(0, np.int64),
            np.zeros((0, 0)), np.zeros(0, np.int64), False)
     return st.state()
 

@@ -165,10 +165,10 @@ def test_refuses_bad_arrays():
         st.run(2, 1, np.array([0], np.int64), np.zeros((1, 31)), np.array([0], np.int64),
                np.zeros((0, 2)), np.zeros(0, np.int64), False)
     with pytest.raises(ValueError, match="beam probe"):
-        st.run(2, 1, np.array([0], np.int64), np.zeros((1, 32)), np.array([7], np.int64),
+        st.run(2, 1, np.array([0], np.int64), np.zeros((1, _core.ELEM_NDOF)), np.array([7], np.int64),
                np.zeros((0, 2)), np.zeros(0, np.int64), False)
     with pytest.raises(ValueError, match="veh_row"):
-        st.run(2, 1, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
+        st.run(2, 1, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)), np.zeros(0, np.int64),
                np.zeros((1, 3)), np.array([0], np.int64), False)
     assert st.time == 0.0  # nothing ran
     with pytest.raises(ValueError, match="moving_forces"):

@@ -155,7 +155,7 @@ def test_slow_crossing_is_static_at_every_instant():
     for z_front in (9.0, 15.0, 22.4):  # front tyres at these stations
         t_target = (z_front - z_ref0 - tt.z_offset.max()) / speed
         n = int(round((t_target - st.time) / dt))
-        st.run(n, n, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
+        st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)), np.zeros(0, np.int64),
                np.zeros((0, 2)), np.zeros(0, np.int64), False)
         qb, vb, ab, qv, vv, av, f = st.state()
         z = z_ref0 + tt.z_offset + speed * st.time

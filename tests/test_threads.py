@@ -42,7 +42,7 @@ def test_one_stepper_from_two_threads_is_refused():
                        **_no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0,
                        z_ref0=-10.0, quasi_static=False)
     e = np.zeros(0, dtype=np.int64)
-    args = (e, np.zeros((0, 32)), e, np.zeros((0, 0)), e, False)
+    args = (e, np.zeros((0, _core.ELEM_NDOF)), e, np.zeros((0, 0)), e, False)
     started = threading.Event()
 
     def long_run():

@@ -18,13 +18,15 @@ from ._blas import one_thread
 from . import _validate as check
 from .section import CompositeSection
 
-END_NODE_DOFS = 9
+END_NODE_DOFS = 9  # the paper's end node; the conforming element adds tz' (offset DTZ)
 MID_NODE_DOFS = 14
 ELEM_NDOF = _core.ELEM_NDOF
 # local DOF offsets at an end node
-U1, U2, V, W, TX, TY, TZ, B1, B2 = range(END_NODE_DOFS)
+U1, U2, V, W, TX, TY, TZ, B1, B2, DTZ = range(END_NODE_DOFS + 1)
 _END_KIND = ("axial", "axial", "vertical", "lateral", "vertical", "lateral",
-             "torsion", "torsion", "torsion")
+             "torsion", "torsion", "torsion", "torsion")
+ELEMENTS = ("conforming", "paper")
+_ELEMENT_KIND = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 _MID_KIND = ("axial",) * 4 + ("vertical", "lateral", "vertical", "lateral") + ("torsion",) * 6
 MODE_KINDS = ("vertical bending", "lateral bending", "torsion", "axial")
 _GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
@@ -297,13 +299,21 @@ class TrackBeam:
         Include the layers' axial inertia (default True).
     rotary_inertia : bool
         Include the rotary inertia of bending (default False).
+    element : {'conforming', 'paper'}
+        Element layout (docs/theory.md section 2).  'conforming' (default): 34 DOFs, the
+        twist theta_z quintic Hermite with theta_z' at every node, so every term of the
+        energy is conforming and refinement converges to the continuum solution.  'paper':
+        the seed paper's 32-DOF element (theta_z cubic, C0), kept to reproduce the paper; its
+        torsion converges to a limit a few per cent off when the layers' shear centres lie
+        off the reference axis (section 2.8).
     """
 
     def __init__(self, spans: Sequence[float] = (30.0,), section: CompositeSection | None = None,
                  connection: Connection | None = None, elements_per_span: int = 30,
                  damping_ratio: float = 0.02, damping_frequency: float = 20.0,
                  continuous: bool = False, nonstructural_mass: float = 0.0,
-                 axial_inertia: bool = True, rotary_inertia: bool = False):
+                 axial_inertia: bool = True, rotary_inertia: bool = False,
+                 element: str = "conforming"):
         spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True)
         if spans.size == 0:
             raise ValueError("spans must hold at least one span length [m]")
@@ -322,7 +332,9 @@ class TrackBeam:
         self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
         self.inertia = ((_core.INERTIA_AXIAL if axial_inertia else 0)
                         | (_core.INERTIA_ROTARY if rotary_inertia else 0))
-        self.props = self.section.flat(self.nonstructural_mass)
+        self.element = check.choice("element", element, ELEMENTS)
+        self.element_kind = _ELEMENT_KIND[self.element]
+        self.props = self.section.flat(self.nonstructural_mass, self.element)
         self.lines = self.connection.line_array(self.section)
         self._build_mesh()
         self.Kb, self.Mb = _core.assemble(self.props, self.lines, self.elem_length,
@@ -332,34 +344,48 @@ class TrackBeam:
 
     # -- mesh and DOFs ---------------------------------------------------------------------
     def _build_mesh(self):
+        """Global numbering node by node (end node, middle node, end node, ...), so the band
+        stays narrow.  The conforming element's end node carries tz' as its 10th DOF, numbered
+        with the node; the paper element has no tz' at the end nodes, and its local DOFs 32
+        and 33 (whose rows are zero) get no global DOF (index -1)."""
         n_e = self.elements_per_span
+        n_end = END_NODE_DOFS + (self.element == "conforming")
         starts, lengths, elem_dofs, span_of = [], [], [], []
         supports = []  # (full DOF base of the node, hold steel axial)
         next_dof, z0 = 0, 0.0
+
+        def end_slopes(left, right):
+            if n_end == END_NODE_DOFS:
+                return [-1, -1]
+            return [left + DTZ, right + DTZ]
+
         for s, L in enumerate(self.spans):
             if s == 0 or not self.continuous:
                 left = next_dof
-                next_dof += END_NODE_DOFS
+                next_dof += n_end
                 supports.append((left, True))
             le = L / n_e
             for e in range(n_e):
                 mid, right = next_dof, next_dof + MID_NODE_DOFS
-                next_dof = right + END_NODE_DOFS
+                next_dof = right + n_end
                 elem_dofs.append(np.concatenate([np.arange(left, left + END_NODE_DOFS),
                                                  np.arange(mid, mid + MID_NODE_DOFS),
-                                                 np.arange(right, right + END_NODE_DOFS)]))
+                                                 np.arange(right, right + END_NODE_DOFS),
+                                                 end_slopes(left, right)]))
                 starts.append(z0 + e * le)
                 lengths.append(le)
                 span_of.append(s)
                 left = right
             supports.append((left, False))
             z0 += L
-        fixed = np.zeros(next_dof, dtype=bool)
+        # fork bearings: v = w = tz = 0, tz' and the warping free
+        fixed = np.zeros(next_dof + 1, dtype=bool)  # the last entry: "no DOF" (index -1)
+        fixed[-1] = True
         for base, hold_axial in supports:
             fixed[[base + V, base + W, base + TZ]] = True
             if hold_axial:
                 fixed[base + U2] = True
-        free_index = np.full(next_dof, -1, dtype=np.int64)
+        free_index = np.full(next_dof + 1, -1, dtype=np.int64)
         free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
         self.n_full = next_dof
         self.n_dof = int(np.count_nonzero(~fixed))
@@ -368,14 +394,16 @@ class TrackBeam:
         self.elem_span = np.array(span_of)
         self.elem_full_dofs = np.array(elem_dofs, dtype=np.int64)
         self.elem_free_dofs = np.ascontiguousarray(free_index[self.elem_full_dofs])
-        self.free_index = free_index
+        self.free_index = free_index[:-1]
         self.length = float(np.sum(self.spans))
-        kinds = np.empty(next_dof, dtype=object)
+        kinds = np.empty(next_dof + 1, dtype=object)
+        ends = (list(range(END_NODE_DOFS)) + list(range(END_NODE_DOFS + MID_NODE_DOFS,
+                                                         2 * END_NODE_DOFS + MID_NODE_DOFS)))
         for dofs in self.elem_full_dofs:
-            kinds[dofs[:END_NODE_DOFS]] = _END_KIND
+            kinds[dofs[ends]] = _END_KIND[:END_NODE_DOFS] * 2
             kinds[dofs[END_NODE_DOFS:END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
-            kinds[dofs[END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND
-        self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[~fixed]])
+            kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND[DTZ]
+        self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
 
     @property
     def n_elements(self) -> int:
@@ -462,16 +490,18 @@ class TrackBeam:
 
     # -- loads and static analysis ---------------------------------------------------------
     def _rows(self, z: float, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
-        """Free-DOF indices and (6, 32) shape rows (v, v', w, w', tz, tz') at station z."""
+        """Free-DOF indices and (6, 34) shape rows (v, v', w, w', tz, tz') at station z."""
         e, xi = self.locate([z], name)
-        return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0])
+        return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0],
+                                                           self.element_kind)
 
     def _scatter(self, F: np.ndarray, dofs: np.ndarray, row: np.ndarray, value: float):
         keep = dofs >= 0
         np.add.at(F, dofs[keep], value * row[keep])
 
     def load_vector(self, point_loads=(), lateral_loads=(), torques=(),
-                    distributed_load: float = 0.0) -> np.ndarray:
+                    distributed_load: float = 0.0, distributed_lateral_load: float = 0.0,
+                    distributed_torque: float = 0.0) -> np.ndarray:
         """Consistent load vector over the free DOFs [N, N m].
 
         Parameters
@@ -484,7 +514,13 @@ class TrackBeam:
         torques : sequence of (z, T)
             Torques about the beam axis T [N m] (positive x towards y).
         distributed_load : float
-            Uniform vertical load over the whole beam [N/m] (positive up).
+            Uniform vertical load over the whole beam [N/m] (positive up), on the reference
+            axis.
+        distributed_lateral_load : float
+            Uniform lateral load over the whole beam [N/m] (positive left), at y_ref.
+        distributed_torque : float
+            Uniform torque about the beam axis over the whole beam [N m/m] (positive x
+            towards y).
         """
         s = self.section
         F = np.zeros(self.n_dof)
@@ -500,14 +536,16 @@ class TrackBeam:
             z, t, _ = _unpack_load(f"torques[{i}]", load, 0.0, "T [N m]", None)
             dofs, R = self._rows(z, f"torques[{i}]")
             self._scatter(F, dofs, R[4], t)
-        q = check.real("distributed_load", distributed_load, "N/m")
-        if q != 0.0:
-            gx, gw = np.polynomial.legendre.leggauss(6)  # exact for the quintic v shapes
+        q = np.array([check.real("distributed_load", distributed_load, "N/m"),
+                      check.real("distributed_lateral_load", distributed_lateral_load, "N/m"),
+                      check.real("distributed_torque", distributed_torque, "N m/m")])
+        if np.any(q != 0.0):
+            gx, gw = np.polynomial.legendre.leggauss(6)  # exact for the quintic shapes
             for e in range(self.n_elements):
                 le = self.elem_length[e]
                 for x, w in zip(gx, gw):
-                    R = _core.shape_rows(le, float(x))
-                    self._scatter(F, self.elem_free_dofs[e], R[0], q * w * 0.5 * le)
+                    R = _core.shape_rows(le, float(x), self.element_kind)
+                    self._scatter(F, self.elem_free_dofs[e], q @ R[[0, 2, 4]], w * 0.5 * le)
         return F
 
     def solve(self, F: np.ndarray) -> np.ndarray:
@@ -528,7 +566,8 @@ class TrackBeam:
         return _core.band_solve(self.Kb, F)
 
     def static(self, point_loads=(), lateral_loads=(), torques=(),
-               distributed_load: float = 0.0) -> BeamResponse:
+               distributed_load: float = 0.0, distributed_lateral_load: float = 0.0,
+               distributed_torque: float = 0.0) -> BeamResponse:
         """Static response to point, lateral, torque and distributed loads.
 
         Parameters
@@ -542,6 +581,10 @@ class TrackBeam:
             Torques about the beam axis T [N m] (positive x towards y).
         distributed_load : float
             Uniform vertical load over the whole beam [N/m] (positive up).
+        distributed_lateral_load : float
+            Uniform lateral load over the whole beam [N/m] (positive left), at y_ref.
+        distributed_torque : float
+            Uniform torque about the beam axis over the whole beam [N m/m].
 
         Returns
         -------
@@ -554,7 +597,8 @@ class TrackBeam:
             A load is not a tuple of the stated length of finite reals, or a station lies
             off the beam (see :meth:`load_vector`).
         """
-        F = self.load_vector(point_loads, lateral_loads, torques, distributed_load)
+        F = self.load_vector(point_loads, lateral_loads, torques, distributed_load,
+                             distributed_lateral_load, distributed_torque)
         return BeamResponse(self, self.solve(F))
 
     def self_weight_load(self, g: float = 9.81) -> np.ndarray:
@@ -646,10 +690,11 @@ class TrackBeam:
         Returns
         -------
         ndarray
-            (len(elems), 32) element vectors in the C core's local DOF order.
+            (len(elems), 34) element vectors in the C core's local DOF order (the paper
+            element's local DOFs 32 and 33 are zero).
         """
-        q_full = np.zeros(self.n_full)
-        q_full[self.free_index >= 0] = q
+        q_full = np.zeros(self.n_full + 1)  # index -1: a local DOF with no global DOF, 0
+        q_full[:-1][self.free_index >= 0] = q
         return np.ascontiguousarray(q_full[self.elem_full_dofs[elems]])
 
     def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None):

@@ -265,23 +265,27 @@ class CompositeSection:
         k = check.nonnegative("stiffness", stiffness, "N/m^2")
         return float(np.sqrt(k * (1.0 / self.EA_star + self.h ** 2 / self.EI0)))
 
-    def flat(self, nonstructural_mass: float = 0.0) -> np.ndarray:
+    def flat(self, nonstructural_mass: float = 0.0, element: str = "conforming") -> np.ndarray:
         """Property vector of the C section layout (csrc/element.h, ``ms_section``).
 
         Parameters
         ----------
         nonstructural_mass : float
-            Extra mass on the reference axis [kg/m] (guideway equipment), appended last.
+            Extra mass on the reference axis [kg/m] (guideway equipment).
+        element : {'conforming', 'paper'}
+            Element layout (see :class:`TrackBeam`), appended last as its kind code.
 
         Returns
         -------
         ndarray
             The 15 concrete-layer numbers, the 15 steel-layer numbers (see
-            :meth:`LayerProperties.flat`), then x_ref [m], y_ref [m] and
-            ``nonstructural_mass`` [kg/m].
+            :meth:`LayerProperties.flat`), then x_ref [m], y_ref [m],
+            ``nonstructural_mass`` [kg/m] and the element kind (1.0 conforming, 0.0 paper).
         """
+        kind = {"conforming": 1.0, "paper": 0.0}[check.choice("element", element,
+                                                               ("conforming", "paper"))]
         return np.array(self.concrete.flat() + self.steel.flat()
-                        + [self.x_ref, self.y_ref, nonstructural_mass], dtype=np.float64)
+                        + [self.x_ref, self.y_ref, nonstructural_mass, kind], dtype=np.float64)
 
     # -- constructors -----------------------------------------------------------------------
     @classmethod

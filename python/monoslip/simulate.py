@@ -21,7 +21,7 @@ import numpy as np
 from . import _core
 from ._blas import one_thread
 from . import _validate as check
-from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
 from .irregularity import Irregularity
 from .vehicle import Train
 
@@ -376,7 +376,7 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
     out = stepper.run(
         n_steps, decimate,
         np.array([p[1] for p in beam_probes], dtype=np.int64),
-        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, 32)),
+        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
         np.array([p[3] for p in beam_probes], dtype=np.int64),
         np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
                                                                           nv_cols)),

@@ -115,11 +115,11 @@ def base_case(name: str, variant: int = 0):
     if name == "eig_dense":
         return _core.eig_dense, [np.ascontiguousarray(K), np.ascontiguousarray(M), 3], {}
     if name == "element_fields":
-        return _core.element_fields, [P, L, lens, rng.standard_normal((p, 32)) * 1e-3, xi], {}
+        return _core.element_fields, [P, L, lens, rng.standard_normal((p, _core.ELEM_NDOF)) * 1e-3, xi], {}
     if name == "field_rows":
         return _core.field_rows, [P, L, le, 0.25], {}
     if name == "shape_rows":
-        return _core.shape_rows, [le, -0.5], {}
+        return _core.shape_rows, [le, -0.5, _core.ELEM_CONFORMING], {}
     if name == "vehicle_matrices":
         v = m["vm"]
         return _core.vehicle_matrices, [v.body.copy(), v.spring.copy(), v.spring_bodies.copy(),
@@ -333,7 +333,7 @@ def check_call(call, args, kwargs):
         if isinstance(res, _core.Stepper):
             # a constructed stepper (possibly from absurd inputs) must also run safely
             try:
-                res.run(2, 1, np.zeros(0, dtype=np.int64), np.zeros((0, 32)),
+                res.run(2, 1, np.zeros(0, dtype=np.int64), np.zeros((0, _core.ELEM_NDOF)),
                         np.zeros(0, dtype=np.int64), np.zeros((0, res.state()[3].size)),
                         np.zeros(0, dtype=np.int64), True)
             except ALLOWED:

@@ -248,6 +248,93 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
     return float(sol.sol(0.5 * L)[0])
 
 
+def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
+                    distributed_torque: float = 0.0, n_terms: int = 20001) -> float:
+    """Midspan twist [rad] of one span on fork supports under a midspan torque and a uniform
+    torque, from a Fourier (Ritz) series of the full energy functional of docs/theory.md
+    (sections 2.4 and 2.5): every layer's bending with its shear-centre offsets (the
+    theta'' terms), St Venant and Benscoter warping torsion, and the connector energy of
+    every stud line with its twist lever c_theta and warping ordinates (with two lines the
+    slips at the two webs take opposite signs under twist and the connectors stiffen it).
+
+    Fork supports (v = w = theta = 0, moments, bimoments and axial forces free) make the
+    series exact: v, w, theta ~ sin(k z), u_r, beta_r ~ cos(k z), k = n pi / L, satisfy every
+    essential and natural end condition, and each n decouples (constant coefficients, the
+    slip is a sum of cos terms), so term n is the exact solution of a 7 x 7 system.  Only
+    the truncation of the sum remains: the terms fall as n^-4 when the section has a theta''
+    stiffness, as n^-2 otherwise (the twist has a kink at the torque); the tail beyond
+    ``n_terms`` is added from a fit c2 n^-2 + c4 n^-4 to the last two terms, summed with the
+    Hurwitz zeta function.
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Read for its two layers (material, A, Ix, Iy, J, Iw, Is, centroid, shear centre) and
+        its reference axis x_ref, y_ref [m] only.
+    lines : ndarray
+        (n_lines, 5) stud lines: k [N/m^2], x [m], y [m], omega_concrete [m^2],
+        omega_steel [m^2].
+    L : float
+        Span [m].
+    torque : float
+        Torque at midspan [N m].
+    distributed_torque : float
+        Uniform torque over the span [N m/m].
+    n_terms : int
+        Highest harmonic n summed (odd n only carry these symmetric loads).
+    """
+    from scipy.special import zeta
+
+    n = np.arange(1, n_terms + 1, 2, dtype=np.float64)
+    k = n * np.pi / L
+    N = n.size
+    A = np.zeros((N, 7, 7))
+    V, W, TH, U1, U2, B1, B2 = range(7)
+
+    def add(c, row):  # A += c row row^T, row (N, 7), c (N,) or scalar
+        A[:] += np.asarray(c)[..., None, None] * row[:, :, None] * row[:, None, :]
+
+    def e(i, scale=1.0):
+        r = np.zeros((N, 7))
+        r[:, i] = scale
+        return r
+
+    layers = (sec.concrete, sec.steel)
+    for r, lay in enumerate(layers):
+        E, G = lay.material.E, lay.material.G
+        a, ec = lay.xs - sec.x_ref, lay.ys - sec.y_ref
+        add(E * lay.A * k ** 2, e((U1, U2)[r]))
+        add(E * lay.Ix * k ** 4, e(V) + a * e(TH))
+        add(E * lay.Iy * k ** 4, e(W) - ec * e(TH))
+        add(E * lay.Iw * k ** 2, e((B1, B2)[r]))
+        add(G * lay.J * k ** 2, e(TH))
+        add(G * lay.Is, e(TH, 1.0) * k[:, None] - e((B1, B2)[r]))
+    c, st = layers
+    a1, a2 = c.xs - sec.x_ref, st.xs - sec.x_ref
+    e1, e2 = c.ys - sec.y_ref, st.ys - sec.y_ref
+    for kI, x, y, w1, w2 in np.asarray(lines, dtype=np.float64):
+        cv = (y - c.yc) - (y - st.yc)
+        cw = (x - c.xc) - (x - st.xc)
+        ct = (y - c.yc) * a1 - (y - st.yc) * a2 - (x - c.xc) * e1 + (x - st.xc) * e2
+        row = (e(U2) - e(U1) + k[:, None] * (cv * e(V) + cw * e(W) + ct * e(TH))
+               - w2 * e(B2) + w1 * e(B1))
+        add(kI, row)
+    sign = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi / 2)
+    f = np.zeros((N, 7))
+    f[:, TH] = torque * sign + distributed_torque * 2.0 / k
+    coef = np.linalg.solve(0.5 * L * A, f[..., None])[..., 0]
+    terms = coef[:, TH] * sign
+    total = float(np.sum(terms))
+    if torque != 0.0 and N >= 2:
+        # the point torque's terms are all of one sign; fit t = c2/n^2 + c4/n^4 to the last two
+        (na, nb), (ta, tb) = n[-2:], terms[-2:]
+        M = np.array([[na ** -2, na ** -4], [nb ** -2, nb ** -4]])
+        c2, c4 = np.linalg.solve(M, [ta, tb])
+        m0 = n_terms // 2 + 1  # next odd n = 2 m0 + 1
+        total += float(c2 * 2.0 ** -2 * zeta(2, m0 + 0.5) + c4 * 2.0 ** -4 * zeta(4, m0 + 0.5))
+    return total
+
+
 def general_section(Iw: float = 0.0, xs: float = 0.0, ys_equal: bool = False,
                     Is: tuple = (1.1e-2, 2.9e-3)):
     """Two symmetric layers given directly (a general section), the input of the torsion

@@ -92,8 +92,8 @@ def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **overri
 
 def run_quiet(st, n, nv):
     """Advance ``st`` by ``n`` steps recording nothing (``nv`` vehicle DOFs)."""
-    return st.run(n, n, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
-                  np.zeros((0, nv)), np.zeros(0, np.int64), False)
+    return st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
+                  np.zeros(0, np.int64), np.zeros((0, nv)), np.zeros(0, np.int64), False)
 
 
 def midspan_probe(beam, z=None):
