@@ -2,8 +2,9 @@
 
 Oracle: the element's interpolation written here from its definition (DESIGN §1.2 and the
 DOF layout documented in element.h): v, w quintic Hermite with value and slope at ξ = −1, 0,
-1; θz cubic with value at −1, 0, 1 and slope at 0.  The shape polynomials are obtained by
-solving the interpolation conditions with numpy, not copied from the C tables.
+1; θz quintic Hermite too in the conforming element, cubic (value at −1, 0, 1 and slope at
+0) in the paper's.  The shape polynomials are obtained by solving the interpolation
+conditions with numpy, not copied from the C tables.
 """
 
 import numpy as np
@@ -14,7 +15,9 @@ from monoslip import _core
 # DOF layout of element.h
 NODE_I = ["u1", "u2", "v", "w", "tx", "ty", "tz", "b1", "b2"]
 NODE_K = ["u1", "u1'", "u2", "u2'", "v", "w", "tx", "ty", "tz", "tz'", "b1", "b1'", "b2", "b2'"]
-LAYOUT = [f"{n}_i" for n in NODE_I] + [f"{n}_k" for n in NODE_K] + [f"{n}_j" for n in NODE_I]
+LAYOUT = ([f"{n}_i" for n in NODE_I] + [f"{n}_k" for n in NODE_K] + [f"{n}_j" for n in NODE_I]
+          + ["tz'_i", "tz'_j"])
+KINDS = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 IDX = {n: i for i, n in enumerate(LAYOUT)}
 
 
@@ -48,30 +51,36 @@ def field(qe, names, slope_flags, basis, xi, l, deriv=0):
     return val
 
 
-def surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, deriv=0):
+def surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, deriv=0, element="conforming"):
     v = field(qe, ["v_i", "tx_i", "v_k", "tx_k", "v_j", "tx_j"], [0, 1] * 3, Q5, xi, l, deriv)
     w = field(qe, ["w_i", "ty_i", "w_k", "ty_k", "w_j", "ty_j"], [0, 1] * 3, Q5, xi, l, deriv)
-    tz = field(qe, ["tz_i", "tz_k", "tz'_k", "tz_j"], [0, 0, 1, 0], C3, xi, l, deriv)
+    if element == "conforming":
+        tz = field(qe, ["tz_i", "tz'_i", "tz_k", "tz'_k", "tz_j", "tz'_j"], [0, 1] * 3, Q5, xi,
+                   l, deriv)
+    else:
+        tz = field(qe, ["tz_i", "tz_k", "tz'_k", "tz_j"], [0, 0, 1, 0], C3, xi, l, deriv)
     ux = w - (yp - y_ref) * tz  # lateral at the point (rotation tz takes x to y)
     uy = v + (xp - x_ref) * tz
     return nx * ux + ny * uy
 
 
-def section(x_ref, y_ref):
+def section(x_ref, y_ref, element="conforming"):
     props = np.zeros(_core.SECTION_NPROP)
     props[: 2 * _core.LAYER_NPROP] = 1.0  # layer properties are not used by the contact rows
     props[2 * _core.LAYER_NPROP] = x_ref
     props[2 * _core.LAYER_NPROP + 1] = y_ref
+    props[-1] = KINDS[element]
     return props, np.zeros((0, _core.LINE_NPROP))
 
 
+@pytest.mark.parametrize("element", list(KINDS))
 @pytest.mark.parametrize("seed", range(4))
-def test_beam_row_equals_surface_point_displacement(seed):
+def test_beam_row_equals_surface_point_displacement(seed, element):
     rng = np.random.default_rng(seed)
     x_ref, y_ref = rng.uniform(-0.1, 0.1), rng.uniform(-0.8, 0.2)
-    props, lines = section(x_ref, y_ref)
+    props, lines = section(x_ref, y_ref, element)
     l = rng.uniform(0.5, 2.0)
-    qe = rng.normal(size=32)
+    qe = rng.normal(size=_core.ELEM_NDOF)
     points = [  # (x_p, y_p, nx, ny): running surface, left and right faces, an oblique normal
         (0.2, 0.8, 0.0, 1.0),
         (0.425, 0.45, 1.0, 0.0),
@@ -81,8 +90,8 @@ def test_beam_row_equals_surface_point_displacement(seed):
     for xi in np.concatenate([[-1.0, 0.0, 1.0], rng.uniform(-1, 1, 5)]):
         for xp, yp, nx, ny in points:
             row, drow = _core.contact_beam_rows(props, lines, l, xi, xp, yp, nx, ny)
-            ref = surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref)
-            dref = surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, deriv=1)
+            ref = surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, 0, element)
+            dref = surface_disp(qe, xi, l, xp, yp, nx, ny, x_ref, y_ref, 1, element)
             # polynomials of degree 5 in xi with O(1) coefficients: rounding ~1e-14
             assert row @ qe == pytest.approx(ref, abs=1e-12)
             assert drow @ qe == pytest.approx(dref, abs=1e-11)
@@ -98,14 +107,15 @@ def test_beam_row_equals_surface_point_displacement(seed):
         np.testing.assert_array_equal(drows[i], d)
 
 
-def test_pure_twist_loads_pairs_in_opposite_senses():
+@pytest.mark.parametrize("element", list(KINDS))
+def test_pure_twist_loads_pairs_in_opposite_senses(element):
     """Hand-worked: constant twist θ = 1e-3 rad about a twist centre at y_ref = 0.  Guide
     tyres at y = +0.5 m, stabilizing at y = −0.25 m on the faces x = ±0.425 m; k = 1e6 N/m,
     pre-load 10 kN.  Face points above the centre move by −0.5 θ in x (to the right), below
     by +0.25 θ (to the left).  n·u: left guide −0.5e-3 m, right guide +0.5e-3 m, left
     stabilizing +0.25e-3 m, right stabilizing −0.25e-3 m; forces 9500, 10500, 10250, 9750 N."""
-    props, lines = section(0.0, 0.0)
-    qe = np.zeros(32)
+    props, lines = section(0.0, 0.0, element)
+    qe = np.zeros(_core.ELEM_NDOF)
     theta = 1e-3
     qe[[IDX["tz_i"], IDX["tz_k"], IDX["tz_j"]]] = theta  # tz' = 0: uniform twist
     tyres = [(0.425, 0.5, 1.0), (-0.425, 0.5, -1.0), (0.425, -0.25, 1.0), (-0.425, -0.25, -1.0)]

@@ -260,6 +260,7 @@ def _rows() -> list[Rule]:
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", T, 4.0)
     add("TrackBeam", "damping_ratio", "-", "finite, in [0, 1)", V, 1.0, -0.01)
     add("TrackBeam", "damping_frequency", "Hz", POS, V, 0.0)
+    add("TrackBeam", "element", "-", "'conforming' or 'paper'", V, "hermite")
     add("TrackBeam", "continuous", "-", "a bool", T, "yes")
     add("TrackBeam", "nonstructural_mass", "kg/m", NONNEG, V, -1.0)
     add("TrackBeam", "axial_inertia", "-", "a bool", T, 1)
@@ -271,6 +272,8 @@ def _rows() -> list[Rule]:
     add("TrackBeam.static", "torques", "m", "(z [m] on the beam, T [N m])", V,
         [(5.0, 1e3, 0.0)], [(-1.0, 1e3)])
     add("TrackBeam.static", "distributed_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.static", "distributed_lateral_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.static", "distributed_torque", "N m/m", FIN, V, NAN)
     add("TrackBeam.modes", "n", "-", "integer in [1, n_dof]", V, 0, 10**6)
     add("TrackBeam.modes", "method", "-", "'banded' or 'dense'", V, "lanczos")
     # -- vehicle ---------------------------------------------------------------------------
