@@ -135,7 +135,7 @@ def run(sc: S.Scenario, n_steps: int | None = None, dense: bool = False) -> dict
                 np.ascontiguousarray(xi), np.ascontiguousarray(tt.x_beam[on]),
                 np.ascontiguousarray(tt.y_beam[on]), np.ascontiguousarray(tt.nx[on]),
                 np.ascontiguousarray(tt.ny[on]))
-            dofs = beam.elem_free_dofs[e]  # (m, 32)
+            dofs = beam.elem_free_dofs[e]  # (m, ELEM_NDOF); -1: no free DOF
             keep = dofs >= 0
             ii = np.broadcast_to(np.nonzero(on)[0][:, None], dofs.shape)
             rows_i, cols = ii[keep], dofs[keep]

@@ -25,14 +25,14 @@ def vertical_modes(modes, count=3, min_mac=0.99):
     return vertical_mode_indices(modes, L, count, min_mac)
 
 
-def test_vertical_frequencies_match_closed_form():
+def test_vertical_frequencies_match_closed_form(element):
     """First three vertical bending frequencies, no axial or rotary inertia (the closed
     form's assumptions), 30 elements, 13 stiffnesses 1e3..1e12 N/m^2.  Tolerance 1e-3
     (spec); measured < 3e-8 (the sine is the exact mode shape, and the element converges
     at O(h^6), see test_frequency_convergence_order)."""
     worst = 0.0
     for k in STIFFNESSES:
-        m = beam(k, axial_inertia=False, rotary_inertia=False).modes(12)
+        m = beam(k, axial_inertia=False, rotary_inertia=False, element=element).modes(12)
         idx = vertical_modes(m)
         assert [m.kind[i] for i in idx] == ["vertical bending"] * 3
         f_ref = newmark_frequencies(SEC, k, L, 3, SEC.mass_per_length)
@@ -70,13 +70,13 @@ def test_axial_inertia_lowers_vertical_frequencies():
     assert -0.02 < diff[0] < -1e-3 and -0.05 < diff[1] < -1e-3
 
 
-def test_frequency_limits():
+def test_frequency_limits(element):
     """k -> 0: two layers bending independently, f_n with EI0; k -> inf: one composite
     Euler-Bernoulli beam, f_n with EI_inf.  At k = 1e-2 and 1e14 N/m^2 the closed form is
     within 1e-5 of its limit; tolerance 1e-5."""
     _, ei0, ei_inf, _, _, _ = newmark_constants(SEC, 1.0)
     for k, ei in ((1e-2, ei0), (1e14, ei_inf)):
-        m = beam(k, axial_inertia=False).modes(12)
+        m = beam(k, axial_inertia=False, element=element).modes(12)
         idx = vertical_modes(m)
         f = euler_bernoulli_frequencies(ei, L, 3, SEC.mass_per_length)
         assert np.allclose(m.frequencies[idx], f, rtol=1e-5, atol=0.0), (k, m.frequencies[idx], f)
@@ -98,7 +98,7 @@ def test_frequency_convergence_order():
     assert 5.5 <= p <= 6.8
 
 
-def test_dense_and_banded_agree_and_shapes_are_mass_normalised():
+def test_dense_and_banded_agree_and_shapes_are_mass_normalised(element):
     # Oracle: scipy.linalg.eigh on the dense pencil.  dense (dsygvx) matches it to 1e-8: the
     # package runs LAPACK on one BLAS thread, scipy here on the default count, and the
     # blocked reductions round differently by up to eps * lambda_max / lambda_1 (~1e-8 for
@@ -106,7 +106,7 @@ def test_dense_and_banded_agree_and_shapes_are_mass_normalised():
     # split-Cholesky band reduction, abstol = 0) to 1e-7 (measured 9e-9 on mode 2).
     import scipy.linalg as sla
 
-    b = beam(1.3e9, axial_inertia=True)
+    b = beam(1.3e9, axial_inertia=True, element=element)
     md, mb = b.modes(10, method="dense"), b.modes(10, method="banded")
     M, K, _ = b.matrices()
     f_ref = np.sqrt(sla.eigh(K, M, eigvals_only=True, subset_by_index=[0, 9])) / (2 * np.pi)

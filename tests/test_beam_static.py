@@ -37,7 +37,7 @@ def test_oracle_matches_design_form():
 
 
 @pytest.mark.parametrize("lines", [1, 2])
-def test_point_load_matches_newmark(lines):
+def test_point_load_matches_newmark(lines, element):
     """Central point load, 30 elements of 1 m, 13 stiffnesses 1e3..1e12 N/m^2.
 
     Tolerance 1e-3 (DESIGN 1.2: no slip locking at 1 m elements).  Measured: deflection
@@ -50,7 +50,7 @@ def test_point_load_matches_newmark(lines):
     far = np.abs(Z - 0.5 * L) >= 3.0
     worst = []
     for k in STIFFNESSES:
-        st = beam(k, lines).static(point_loads=[(0.5 * L, -P)])
+        st = beam(k, lines, element=element).static(point_loads=[(0.5 * L, -P)])
         v, s, N = newmark_point(SEC, k, L, P, Z)
         ev = abs(-st.deflection(0.5 * L) - v) / v
         es = np.max(np.abs(st.slip(Z) - s)[far]) / np.max(np.abs(s))
@@ -80,12 +80,12 @@ def test_point_load_interior_layer_converges():
 
 
 @pytest.mark.parametrize("lines", [1, 2])
-def test_uniform_load_matches_newmark(lines):
+def test_uniform_load_matches_newmark(lines, element):
     """Uniform load: no interior layer, so slip, N and deflection are compared over the
     whole beam, 1e-3 relative (spec).  Measured worst: see the printed table."""
     worst = []
     for k in STIFFNESSES:
-        st = beam(k, lines).static(distributed_load=-Q)
+        st = beam(k, lines, element=element).static(distributed_load=-Q)
         v, s, N = newmark_uniform(SEC, k, L, Q, Z)
         ev = abs(-st.deflection(0.5 * L) - v) / v
         es = np.max(np.abs(st.slip(Z) - s)) / np.max(np.abs(s))
@@ -117,19 +117,19 @@ def test_signs_under_gravity():
 
 
 # -- limits -------------------------------------------------------------------------------------
-def test_limit_no_interaction():
+def test_limit_no_interaction(element):
     # k -> 0: two independent layers sharing v, deflection P L^3 / (48 EI0).  At k = 1e-2
     # N/m^2 the interaction term is O((alpha L)^2) ~ 1e-11; tolerance 1e-6 covers rounding.
     _, ei0, _, _, _, _ = newmark_constants(SEC, 1.0)
-    st = beam(1e-2).static(point_loads=[(0.5 * L, -P)])
+    st = beam(1e-2, element=element).static(point_loads=[(0.5 * L, -P)])
     assert -st.deflection(0.5 * L) == pytest.approx(P * L ** 3 / (48 * ei0), rel=1e-6)
 
 
-def test_limit_full_interaction():
+def test_limit_full_interaction(element):
     # k -> inf: one composite Euler-Bernoulli beam P L^3 / (48 EI_inf).  At k = 1e14 the
     # closed form is 12 beta/(aL)^2 ~ 1e-6 above the limit; tolerance 1e-5.
     _, _, ei_inf, _, _, _ = newmark_constants(SEC, 1.0)
-    st = beam(1e14).static(point_loads=[(0.5 * L, -P)])
+    st = beam(1e14, element=element).static(point_loads=[(0.5 * L, -P)])
     assert -st.deflection(0.5 * L) == pytest.approx(P * L ** 3 / (48 * ei_inf), rel=1e-5)
     assert abs(st.slip(0.0)) < 1e-9  # m; the slip vanishes
 
@@ -211,17 +211,20 @@ def test_twist_with_layer_shear_centre_offsets(element):
     assert th == pytest.approx(ref, rel=1e-6 if element == "conforming" else 1e-3)
 
 
-def test_lateral_point_load():
+def test_lateral_point_load(element):
     # Lateral load at the reference height y_ref: w_mid = P L^3 / (48 sum E I_y) and no
     # twist.  w is quintic Hermite, the exact w is cubic: agreement to rounding (1e-9).
+    # A uniform lateral load q: w_mid = 5 q L^4 / (384 sum E I_y), w quartic: exact (1e-9).
     for lines in (1, 2):
-        st = beam(1.3e9, lines=lines).static(lateral_loads=[(0.5 * L, P)])
+        st = beam(1.3e9, lines=lines, element=element).static(lateral_loads=[(0.5 * L, P)])
         eiy = SEC.concrete.material.E * SEC.concrete.Iy + SEC.steel.material.E * SEC.steel.Iy
         assert st.lateral(0.5 * L) == pytest.approx(P * L ** 3 / (48 * eiy), rel=1e-9)
         gj = sum(l.material.G * l.J for l in (SEC.concrete, SEC.steel))
         # "no twist": below 1e-9 of what the same load with a 1 m lever arm would give
         # (measured 4e-15 rad, rounding)
         assert np.max(np.abs(st.twist(Z))) < 1e-9 * P * 1.0 * L / (4 * gj)
+        uni = beam(1.3e9, lines=lines, element=element).static(distributed_lateral_load=Q)
+        assert uni.lateral(0.5 * L) == pytest.approx(5 * Q * L ** 4 / (384 * eiy), rel=1e-9)
 
 
 @pytest.mark.parametrize("element", ["paper", "conforming"])

@@ -25,11 +25,6 @@ ELEMENTS = ("conforming", "paper")
 N_LIVE = {"conforming": 34, "paper": 32}  # DOFs that carry energy
 
 
-@pytest.fixture(params=ELEMENTS)
-def element(request):
-    return request.param
-
-
 def matrices(k=1.3e9, lines=2, inertia=_core.INERTIA_AXIAL, length=LE, sec=SEC,
              element="conforming"):
     """K, M over the element's live DOFs (the paper element's columns 32, 33 must be 0)."""

@@ -24,10 +24,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import numpy_reference as NR  # noqa: E402
 
 
-def _short_scenario(irregularity=None):
+def _short_scenario(irregularity=None, element="conforming"):
     """1 car over a 10 m span of 10 elements, entering 0.5 m after the start: 1357 steps of
     1 ms at 60 km/h, every tyre crosses the whole beam."""
-    beam = ms.TrackBeam(spans=[10.0], elements_per_span=10)
+    beam = ms.TrackBeam(spans=[10.0], elements_per_span=10, element=element)
     train = ms.Train.hitachi_large(cars=1, load="AW2")
     return S.Scenario(beam, train=train, approach=0.5, tail=0.0, reference=False,
                       irregularity=irregularity)
@@ -64,16 +64,16 @@ def _compare(sc):
     return res, ref
 
 
-def test_smooth_crossing_matches_c_stepper():
-    res, _ = _compare(_short_scenario())
+def test_smooth_crossing_matches_c_stepper(element):
+    res, _ = _compare(_short_scenario(element=element))
     # the case is not trivial: the beam deflects under the car
     assert np.max(np.abs(res.channel("beam.midspan.v"))) > 1e-4
 
 
-def test_rough_crossing_with_contact_loss_matches_c_stepper():
+def test_rough_crossing_with_contact_loss_matches_c_stepper(element):
     # strong alignment roughness makes guide/stabilizing tyres lose and regain contact
     irr = ms.Irregularity.iso8608(g0=16e-6, seed=3, alignment_g0=400e-6)
-    res, ref = _compare(_short_scenario(irr))
+    res, ref = _compare(_short_scenario(irr, element))
     assert res.events["loss_count"].sum() > 0  # the active-set path was exercised
     beam = dict(zip(ref["beam_names"], ref["beam"].T))
     assert _rel(res.channel("beam.midspan.w"), beam["beam.midspan.w"]) < 1e-9

@@ -34,10 +34,10 @@ N_MODES = 199  # odd terms up to n = 199: series tail ~ 1/(6 n^3) ~ 2e-8 of the 
 
 
 def make_beam(damping_ratio: float, axial_inertia: bool = False,
-              elements: int = 10) -> ms.TrackBeam:
+              elements: int = 10, element: str = "conforming") -> ms.TrackBeam:
     return ms.TrackBeam(spans=[L], connection=ms.Connection(K_CONN, lines=1),
                         elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=axial_inertia)
+                        axial_inertia=axial_inertia, element=element)
 
 
 def closed_form_omega(sec, n: np.ndarray) -> np.ndarray:
@@ -53,8 +53,8 @@ def fryba_midspan(beam, speed, t, t_enter, damped):
 
 @pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])
 @pytest.mark.parametrize("alpha", [0.1, 0.3, 0.5, 1.0])
-def test_moving_force_midspan_history_matches_fryba_series(alpha, damped):
-    beam = make_beam(0.02 if damped else 0.0)
+def test_moving_force_midspan_history_matches_fryba_series(alpha, damped, element):
+    beam = make_beam(0.02 if damped else 0.0, element=element)
     sec = beam.section
     w1 = float(closed_form_omega(sec, np.array([1.0]))[0])
     f1 = w1 / (2 * np.pi)
@@ -127,9 +127,9 @@ def advance(st, n):
     return st.state()
 
 
-def test_parked_force_undamped_conserves_energy_to_round_off():
+def test_parked_force_undamped_conserves_energy_to_round_off(element):
     # axial inertia on: a force on the beam at t = 0 needs M_b a(0) = F(0) with M_b regular
-    beam = make_beam(0.0, axial_inertia=True)
+    beam = make_beam(0.0, axial_inertia=True, element=element)
     M, K, _ = beam.matrices()
     z, x = 11.3, 0.1  # off-centre and off-axis: bending, torsion and slip all move
     F = beam.load_vector(point_loads=[(z, P, x)])

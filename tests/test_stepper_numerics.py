@@ -27,10 +27,10 @@ L = 30.0
 P = -100e3
 
 
-def make_beam(damping_ratio, elements=10, axial_inertia=False):
+def make_beam(damping_ratio, elements=10, axial_inertia=False, element="conforming"):
     return ms.TrackBeam(spans=[L], connection=ms.Connection(1e12, lines=1),
                         elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=axial_inertia)
+                        axial_inertia=axial_inertia, element=element)
 
 
 def observed_orders(errors):
@@ -60,8 +60,8 @@ def test_moving_force_converges_at_order_two():
     assert np.all(np.abs(p - 2.0) < 0.1)
 
 
-def test_quarter_car_crossing_converges_at_order_two():
-    beam = make_beam(0.02)
+def test_quarter_car_crossing_converges_at_order_two(element):
+    beam = make_beam(0.02, element=element)
     train = Train([quarter_car()])
     speed, z_ref0 = 25.0, -2.0
     T = 1.4  # the car is on the beam from 0.05 s to 1.37 s
@@ -93,10 +93,10 @@ def test_quarter_car_crossing_converges_at_order_two():
 # -- energy --------------------------------------------------------------------------------
 
 
-def test_undamped_crossing_energy_balance_to_round_off():
+def test_undamped_crossing_energy_balance_to_round_off(element):
     train = Train([quarter_car(damped=False)])
     # 1.7 s: entry at 0.05 s, exit by 1.37 s, then free vibration
-    r = crossing_energy_balance(make_beam(0.0, elements=10), train, 25.0, 1e-3, -2.0, 1700)
+    r = crossing_energy_balance(make_beam(0.0, elements=10, element=element), train, 25.0, 1e-3, -2.0, 1700)
     residual, E, moving_work = r["residual"], r["E"], r["work"]
     scale = 0.5 * (15_900.0 + 5_500.0) * 9.81 * 1e-2  # weight x ~1 cm: the energies in play [J]
     drift = np.abs(np.cumsum(residual)).max() / scale

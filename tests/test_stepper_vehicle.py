@@ -31,10 +31,10 @@ K_CONN = 1e12  # N/m^2: the composite EB beam (EI_eff,1 within 3e-5 of EI_inf)
 N_MODES = 12  # oracle truncation: 12 -> 16 modes moves the peak deflection by 4e-5
 
 
-def make_beam(damping_ratio=0.02, elements=20):
+def make_beam(damping_ratio=0.02, elements=20, element="conforming"):
     return ms.TrackBeam(spans=[L], connection=ms.Connection(K_CONN, lines=1),
                         elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=False)
+                        axial_inertia=False, element=element)
 
 
 # -- vehicles, built with the package's data structures -----------------------------------------
@@ -65,8 +65,8 @@ def modal_reference(beam, Mv, Kv, Cv, Fv, A, z_start, k, c, speed, t_out, n_mode
                              Cv, Fv, A, z_start, k, c, speed, t_out, n_modes=n_modes)
 
 
-def test_moving_sprung_mass_against_modal_ode():
-    beam = make_beam()
+def test_moving_sprung_mass_against_modal_ode(element):
+    beam = make_beam(element=element)
     train = Train([sprung_mass_car()])
     speed, dt = 25.0, 5e-4
     z_ref0 = -2.0  # the tyre (car centre, 1 m behind the front) starts 1 m before the beam
@@ -101,8 +101,8 @@ def test_moving_sprung_mass_against_modal_ode():
     assert hist_f < 2e-4
 
 
-def test_quarter_car_against_modal_ode():
-    beam = make_beam()
+def test_quarter_car_against_modal_ode(element):
+    beam = make_beam(element=element)
     train = Train([quarter_car()])
     speed, dt = 25.0, 5e-4
     sc = Scenario(beam, train=train, speed=speed, dt=dt, tail=0.5, stations={"mid": L / 2},
@@ -155,8 +155,8 @@ def test_slow_crossing_is_static_at_every_instant():
     for z_front in (9.0, 15.0, 22.4):  # front tyres at these stations
         t_target = (z_front - z_ref0 - tt.z_offset.max()) / speed
         n = int(round((t_target - st.time) / dt))
-        st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)), np.zeros(0, np.int64),
-               np.zeros((0, 2)), np.zeros(0, np.int64), False)
+        st.run(n, n, np.zeros(0, np.int64), np.zeros((0, ms.beam.ELEM_NDOF)),
+               np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0, np.int64), False)
         qb, vb, ab, qv, vv, av, f = st.state()
         z = z_ref0 + tt.z_offset + speed * st.time
         assert np.all((z > 0) & (z < L))
@@ -174,8 +174,8 @@ def test_slow_crossing_is_static_at_every_instant():
     assert checked == 3
 
 
-def test_symmetric_train_vertical_irregularity_has_no_lateral_response():
-    beam = ms.TrackBeam(spans=[20.0], elements_per_span=10)  # reference section, 2 stud lines
+def test_symmetric_train_vertical_irregularity_has_no_lateral_response(element):
+    beam = ms.TrackBeam(spans=[20.0], elements_per_span=10, element=element)  # reference section, 2 stud lines
     train = Train.hitachi_large(cars=1, load="AW2")
     irr = ms.Irregularity.sine(3e-3, 5.0, surface="running")
     sc = Scenario(beam, train=train, speed=15.0, irregularity=irr, dt=2e-3, tail=0.5,
