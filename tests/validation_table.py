@@ -459,6 +459,7 @@ def _rows() -> list[Rule]:
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
+        ("element", "-", "'conforming' or 'paper'", V, "hermite"),
     ]
     for p, u, rule, exc, bad in spec_rows:
         add("ScenarioSpec", p, u, rule, exc, bad)

@@ -207,6 +207,7 @@ PARAMS: dict = {
     "seed": (seed, None, {}),
     "method": (choice, None, dict(allowed=("exact", "modal", "partitioned"))),
     "integrator": (choice, None, dict(allowed=("newmark", "generalized-alpha"))),
+    "element": (choice, None, dict(allowed=("conforming", "paper"))),
 }
 
 

@@ -332,7 +332,7 @@ class TrackBeam:
         self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
         self.inertia = ((_core.INERTIA_AXIAL if axial_inertia else 0)
                         | (_core.INERTIA_ROTARY if rotary_inertia else 0))
-        self.element = check.choice("element", element, ELEMENTS)
+        self.element = check.param("element", element)
         self.element_kind = _ELEMENT_KIND[self.element]
         self.props = self.section.flat(self.nonstructural_mass, self.element)
         self.lines = self.connection.line_array(self.section)

@@ -44,6 +44,8 @@ KEYS = {
         "nonstructural_mass": Key("nonstructural_mass", "kg/m", 0.0, "equipment mass, >= 0"),
         "axial_inertia": Key("axial_inertia", "-", True, "include the layers' axial inertia"),
         "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
+        "element": Key("element", "-", "conforming",
+                       "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)"),
     },
     "train": {
         "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large')"),

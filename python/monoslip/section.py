@@ -282,8 +282,7 @@ class CompositeSection:
             :meth:`LayerProperties.flat`), then x_ref [m], y_ref [m],
             ``nonstructural_mass`` [kg/m] and the element kind (1.0 conforming, 0.0 paper).
         """
-        kind = {"conforming": 1.0, "paper": 0.0}[check.choice("element", element,
-                                                               ("conforming", "paper"))]
+        kind = {"conforming": 1.0, "paper": 0.0}[check.param("element", element)]
         return np.array(self.concrete.flat() + self.steel.flat()
                         + [self.x_ref, self.y_ref, nonstructural_mass, kind], dtype=np.float64)
 

@@ -690,7 +690,8 @@ class Result:
         meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
-                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate)}
+                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
+                "beam_element": sc.beam.element}
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()

@@ -111,6 +111,8 @@ class ScenarioSpec:
         Equipment mass on the beam axis [kg/m], >= 0.
     axial_inertia, rotary_inertia : bool
         Inertia terms of the beam (see ``TrackBeam``).
+    element : {'conforming', 'paper'}
+        Beam element layout (see ``TrackBeam``; default 'conforming').
     section : CompositeSection or None
         Cross-section; None is ``CompositeSection.reference()``.
     cars : int
@@ -157,6 +159,7 @@ class ScenarioSpec:
     nonstructural_mass: float = 0.0
     axial_inertia: bool = True
     rotary_inertia: bool = False
+    element: str = "conforming"
     section: Any = None
     cars: int = 4
     load: str = "AW2"
@@ -208,7 +211,7 @@ class ScenarioSpec:
                     "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
                     "g0", "alignment_g0", "seed", "n_harmonics", "dt", "tail", "decimate", "g",
                     "floor_height", "gamma", "method", "integrator", "tol", "max_iter",
-                    "rho_inf"):
+                    "rho_inf", "element"):
             check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
         if self.train is None:
             check.choice("ScenarioSpec.load", self.load, _LOADS)
@@ -244,7 +247,8 @@ class ScenarioSpec:
                          continuous=bool(self.continuous),
                          nonstructural_mass=float(self.nonstructural_mass),
                          axial_inertia=bool(self.axial_inertia),
-                         rotary_inertia=bool(self.rotary_inertia))
+                         rotary_inertia=bool(self.rotary_inertia),
+                         element=self.element)
         train = self.train if self.train is not None else \
             Train.hitachi_large(cars=int(self.cars), load=self.load)
         if isinstance(self.irregularity, str):
@@ -331,7 +335,7 @@ class ScenarioSpec:
                         nonstructural_mass=b.nonstructural_mass,
                         axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
                         rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
-                        section=b.section, speed=float(sc.speed), dt=float(sc.dt),
+                        element=b.element, section=b.section, speed=float(sc.speed), dt=float(sc.dt),
                         approach=float(sc.approach), tail=float(sc.tail), gamma=sc.gamma,
                         beta=sc.beta, decimate=sc.decimate, g=sc.g,
                         floor_height=sc.floor_height, reference=sc.reference,
