@@ -545,7 +545,9 @@ class TrackBeam:
                 le = self.elem_length[e]
                 for x, w in zip(gx, gw):
                     R = _core.shape_rows(le, float(x), self.element_kind)
-                    self._scatter(F, self.elem_free_dofs[e], q @ R[[0, 2, 4]], w * 0.5 * le)
+                    for qi, row in zip(q, R[[0, 2, 4]]):  # v, w, tz rows
+                        if qi != 0.0:
+                            self._scatter(F, self.elem_free_dofs[e], row, qi * w * 0.5 * le)
         return F
 
     def solve(self, F: np.ndarray) -> np.ndarray:
