@@ -1,4 +1,4 @@
-/* The 3-node composite track beam element with interface slip (DESIGN 1.2).
+/* The 3-node composite track beam element with interface slip (docs/theory.md section 2).
  *
  * Local DOF order (the seed's Eqs. 5-8, then two appended):
  *   node i (0..8)   : u1 u2 v w tx ty tz b1 b2

@@ -1,6 +1,6 @@
 """Tyre–beam contact rows and tyre forces (csrc/contact.c).
 
-Oracle: the element's interpolation written here from its definition (DESIGN §1.2 and the
+Oracle: the element's interpolation written here from its definition (docs/theory.md §2.2, §7 and the
 DOF layout documented in element.h): v, w quintic Hermite with value and slope at ξ = −1, 0,
 1; θz quintic Hermite too in the conforming element, cubic (value at −1, 0, 1 and slope at
 0) in the paper's.  The shape polynomials are obtained by solving the interpolation
