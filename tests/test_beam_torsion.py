@@ -134,3 +134,28 @@ def test_no_locking_in_the_limits(case):
         assert abs(twist(sec, 2, 120, "point", k=k) / ref - 1.0) < 3e-5
     else:
         assert err60 <= 1e-5
+
+
+def test_moving_torque_and_lateral_force_follow_the_static_solution():
+    """Moving loads beyond vertical forces: a torque and a lateral force travelling at
+    1 m/s over a damped 30 m span (conforming element).  The run's quasi-static reference
+    (the stepper's moving-load rows, solved statically each step) must equal the static
+    solution of TrackBeam.static (load vector and banded solve, an independent path) with
+    the loads at the same station, at several instants; and the dynamic run, 1 m/s being
+    far below any critical speed, stays within 1 % of it.  Measured: the quasi-static
+    reference agrees to 1e-12 relative, the dynamic run to 2e-3."""
+    beam = ms.TrackBeam([L], elements_per_span=30)
+    Fx = 2e4
+    sc = ms.Scenario(beam, speed=1.0, dt=0.02, approach=0.0, tail=0.0, reference=True)
+    res = ms.simulate(sc, moving_forces=[(0.0, 0.0, Fx, T)])
+    t = res.time
+    twist_q, w_q = res.reference["beam.midspan.twist"], res.reference["beam.midspan.w"]
+    twist_d = res.channel("beam.midspan.twist")
+    scale_t = np.max(np.abs(twist_q))
+    for z in (7.3, 15.0, 21.9):
+        i = int(np.argmin(np.abs(t * 1.0 - z)))
+        zi = float(t[i] * 1.0)
+        st = beam.static(torques=[(zi, T)], lateral_loads=[(zi, Fx)])
+        assert twist_q[i] == pytest.approx(float(st.twist(0.5 * L)), rel=1e-9, abs=1e-12 * scale_t)
+        assert w_q[i] == pytest.approx(float(st.lateral(0.5 * L)), rel=1e-9)
+        assert abs(twist_d[i] - twist_q[i]) < 1e-2 * scale_t

@@ -96,7 +96,8 @@ def test_quarter_car_crossing_converges_at_order_two(element):
 def test_undamped_crossing_energy_balance_to_round_off(element):
     train = Train([quarter_car(damped=False)])
     # 1.7 s: entry at 0.05 s, exit by 1.37 s, then free vibration
-    r = crossing_energy_balance(make_beam(0.0, elements=10, element=element), train, 25.0, 1e-3, -2.0, 1700)
+    r = crossing_energy_balance(make_beam(0.0, elements=10, element=element), train, 25.0, 1e-3,
+                                -2.0, 1700)
     residual, E, moving_work = r["residual"], r["E"], r["work"]
     scale = 0.5 * (15_900.0 + 5_500.0) * 9.81 * 1e-2  # weight x ~1 cm: the energies in play [J]
     drift = np.abs(np.cumsum(residual)).max() / scale

@@ -146,9 +146,10 @@ def test_genalpha_rho_one_is_newmark():
         e = rel_err(ga.channel(name), nm.channel(name))
         print(f"\n  rho_inf = 1 vs Newmark, {name}: {e:.1e}")
         # identical recurrence up to the order of the floating-point operations: measured
-        # 5e-13 for deflection, slip and tyre forces, 4e-8 for the floor acceleration (a
-        # small difference of large terms, and the (-1)^n round-off mode of rho = 1)
-        assert e < 1e-7
+        # 5e-13 for deflection, slip and tyre forces, 1.0e-7 for the floor acceleration (a
+        # small difference of large terms, and the (-1)^n round-off mode of rho = 1; 4e-8
+        # with the paper's element); 1e-6 for other BLAS builds, a real difference is >1e-3
+        assert e < 1e-6
 
 
 def test_genalpha_converges_at_order_two():
@@ -230,11 +231,11 @@ def test_genalpha_damps_a_stiff_mode_by_the_spectral_radius(rho):
     assert abs(decay - rad) < (0.01 if rho > 0 else 0.1) * max(rad, 0.01)
 
 
-@pytest.mark.parametrize("kw", [dict(method="modal", n_modes=94),
+@pytest.mark.parametrize("kw", [dict(method="modal", n_modes=99),
                                 dict(method="partitioned", tol=1e-11)])
 def test_options_combine_with_generalised_alpha(kw):
     beam = small_beam(elements=4, span=10.0)
-    assert beam.n_dof == 94
+    assert beam.n_dof == 99  # every mode (94 with the paper's 32-DOF element)
     base = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.3,
                 reference=False, integrator="generalized-alpha", rho_inf=0.6)
     ex = simulate(Scenario(beam, **base))
@@ -372,7 +373,7 @@ def hopping_car() -> Car:
 
 @pytest.mark.parametrize("kw, bound", [
     # every mode: the exact model (measured 1.3e-10)
-    (dict(method="modal", n_modes=186), 1e-7),
+    (dict(method="modal", n_modes=195), 1e-7),
     # converged to 1e-10 (measured 1.3e-10)
     (dict(method="partitioned", tol=1e-10), 1e-7),
     # rho = 1: Newmark (measured 4e-9: the lift-off instants are round-off sensitive)
@@ -380,7 +381,7 @@ def hopping_car() -> Car:
 ])
 def test_options_follow_exact_through_contact_loss(kw, bound):
     beam = small_beam(elements=8, span=16.0)
-    assert beam.n_dof == 186
+    assert beam.n_dof == 195  # every mode (186 with the paper's 32-DOF element)
     sc = Scenario(beam, train=Train([hopping_car()]), irregularity=ms.Irregularity.sine(0.06, 1.3),
                   speed=20.0, dt=1e-3, tail=0.2, reference=False, **kw)
     res = simulate(sc, compare_exact=True)

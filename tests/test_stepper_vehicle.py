@@ -175,7 +175,8 @@ def test_slow_crossing_is_static_at_every_instant():
 
 
 def test_symmetric_train_vertical_irregularity_has_no_lateral_response(element):
-    beam = ms.TrackBeam(spans=[20.0], elements_per_span=10, element=element)  # reference section, 2 stud lines
+    # reference section, 2 stud lines
+    beam = ms.TrackBeam(spans=[20.0], elements_per_span=10, element=element)
     train = Train.hitachi_large(cars=1, load="AW2")
     irr = ms.Irregularity.sine(3e-3, 5.0, surface="running")
     sc = Scenario(beam, train=train, speed=15.0, irregularity=irr, dt=2e-3, tail=0.5,

@@ -409,8 +409,9 @@ def _rows() -> list[Rule]:
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
-    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs",
-        V, [], [(0.0, NAN)])
+    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N][, Fx "
+        "[N][, T [N m]]]) rows", V, [], [(0.0, NAN)], [(0.0, 1.0, 2.0, 3.0, 4.0)],
+        [(0.0, 1.0, 0.0, np.inf)])
     add("simulate", "compare_exact", "-", "a bool", T, "yes")
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")

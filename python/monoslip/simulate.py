@@ -500,10 +500,12 @@ def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
     Parameters
     ----------
     scenario : Scenario
-    moving_forces : sequence of (offset [m], Fy [N]) or None
-        If given, the train is replaced by constant vertical forces (positive up; a weight
-        is negative) at stations ``offset`` relative to the train reference point (negative
-        behind), applied on the beam axis; no vehicle dynamics.  The leading force starts
+    moving_forces : sequence of (offset [m], Fy [N][, Fx [N][, T [N m]]]) or None
+        If given, the train is replaced by constant moving loads at stations ``offset``
+        relative to the train reference point (negative behind): a vertical force Fy
+        (positive up; a weight is negative) on the reference axis, optionally a lateral
+        force Fx (positive left) at the reference height y_ref and a torque T about the
+        beam axis (positive x towards y); no vehicle dynamics.  The leading load starts
         ``approach`` metres before the beam.
     compare_exact : bool
         Also run the exact monolithic Newmark solution of the same scenario and report
@@ -549,21 +551,42 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
     return err
 
 
+def _moving_force_rows(moving_forces) -> np.ndarray:
+    """(n, 4) rows (offset [m], Fy [N], Fx [N], T [N m]) of ``moving_forces``, whose rows
+    are (offset, Fy), (offset, Fy, Fx) or (offset, Fy, Fx, T)."""
+    try:
+        rows = [np.asarray(r, dtype=np.float64).ravel() for r in moving_forces]
+    except (TypeError, ValueError) as exc:
+        raise ValueError("moving_forces must be a sequence of (offset [m], Fy [N][, Fx [N]"
+                         "[, T [N m]]]) rows of finite numbers") from exc
+    if not rows or any(r.size not in (2, 3, 4) or not np.all(np.isfinite(r)) for r in rows):
+        raise ValueError("moving_forces must be a non-empty sequence of (offset [m], Fy [N]"
+                         "[, Fx [N][, T [N m]]]) rows of finite numbers")
+    out = np.zeros((len(rows), 4))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     beam = sc.beam
     beam_probes = _beam_probes(beam, sc.stations)
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
-        mf = np.array(moving_forces, dtype=np.float64).reshape(-1, 2) if len(moving_forces) else \
-            np.zeros((0, 2))
-        if mf.shape[0] == 0 or not np.all(np.isfinite(mf)):
-            raise ValueError("moving_forces must be a non-empty sequence of finite "
-                             "(offset [m], Fy [N]) pairs")
+        mf = _moving_force_rows(moving_forces)
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
         table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
+        lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
+        if lat.size or tor.size:
+            # a lateral force along +x at y_ref; a torque T as the couple of two vertical
+            # forces +-T / (1 m) at x_ref +- 0.5 m, whose bending rows cancel exactly
+            table = np.concatenate([
+                table, sa.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
+                sa.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
+                sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0)])
         if sc.park:
             n_steps = sc.n_steps
         st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,

@@ -362,9 +362,13 @@ def _plot_convergence(v: Convergence):
     i = int(np.argmax(h))
     ax.loglog(h, e[i] * (h / h[i]) ** v.expected_order, "k--",
               label=f"slope {v.expected_order:g}")
+    from matplotlib.ticker import NullFormatter
+
+    ax.set_xticks(h, [f"{x:.3g}" for x in h])  # the computed points, never overlapping
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(v.xlabel)
     ax.set_ylabel(v.ylabel)
-    ax.set_title(v.title)
+    ax.set_title(v.title, fontsize="medium")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()

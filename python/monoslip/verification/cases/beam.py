@@ -13,8 +13,8 @@ import numpy as np
 from ...beam import BeamResponse, Connection, TrackBeam
 from ...section import CompositeSection
 from .._framework import Check, Convergence, case, observed_order
-from ..oracles import (benscoter_twist, euler_bernoulli_frequencies, general_section,
-                       newmark_constants, newmark_frequencies, newmark_point,
+from ..oracles import (benscoter_twist, euler_bernoulli_frequencies, fork_span_twist,
+                       general_section, newmark_constants, newmark_frequencies, newmark_point,
                        newmark_uniform, vertical_mode_indices)
 
 L = 30.0  # m, span
@@ -213,96 +213,183 @@ def _gj(sec) -> float:
     return sum(l.material.G * l.J for l in (sec.concrete, sec.steel))
 
 
-EXACT = ("the exact twist is linear, which the cubic twist shapes represent exactly: "
+EXACT = ("the exact twist is linear, which the paper element's cubic twist represents exactly: "
          "agreement to rounding (1e-9)")
+KINK = ("conforming element: this section has no theta'' stiffness, the exact twist has a kink "
+        "at the torque that its C1 twist cannot hold (theory.md §2.2a): O(h), measured 2.7e-3 "
+        "at 30 elements; tol 5e-3")
+ELEMENTS = ("conforming", "paper")
 
 
-@case("torsion", "St Venant torsion under a midspan torque")
+@case("torsion", "St Venant torsion under a midspan torque and a uniform torque")
 def torsion_st_venant(quick: bool) -> list:
     """Iw = 0 and a vanishing warping-shear constant (Is = 1e-12 m^4): St Venant's twist,
-    theta = T z / (2 G J) on fork supports; shear centres at one height (no lateral
-    coupling)."""
+    theta = T z / (2 G J) on fork supports under a midspan torque, t z (L - z) / (2 G J) under
+    a uniform torque t; shear centres at one height (no lateral coupling); both elements."""
     sec = general_section(Iw=0.0, ys_equal=True, Is=(1e-12, 1e-12))
     gj = _gj(sec)
-    st = _beam(K_REF, section=sec).static(torques=[(0.5 * L, T)])
-    c = "St Venant: midspan torque, Iw = 0"
-    zero = "no bending under a pure torque: rounding only (1e-15 m abs)"
-    return [
-        Check("torsion", c, "twist at midspan [rad]", st.twist(0.5 * L), T * L / (4 * gj), 1e-9,
-              note=EXACT),
-        Check("torsion", c, "twist at quarter span [rad]", st.twist(0.25 * L), T * L / (8 * gj),
-              1e-9, note=EXACT),
-        Check("torsion", c, "vertical deflection at midspan [m]", st.deflection(0.5 * L), 0.0,
-              1e-15, mode="abs", note=zero),
-        Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L), 0.0,
-              1e-15, mode="abs", note=zero),
-    ]
+    out = []
+    for el in ELEMENTS:
+        b = _beam(K_REF, section=sec, element=el)
+        st = b.static(torques=[(0.5 * L, T)])
+        uni = b.static(distributed_torque=T / L)
+        c = f"St Venant: midspan torque, Iw = 0, {el}"
+        zero = "no bending under a pure torque: rounding only (1e-15 m abs)"
+        tol, note = (1e-9, EXACT) if el == "paper" else (5e-3, KINK)
+        out += [
+            Check("torsion", c, "twist at midspan [rad]", st.twist(0.5 * L), T * L / (4 * gj),
+                  tol, note=note),
+            Check("torsion", c, "twist at quarter span [rad]", st.twist(0.25 * L),
+                  T * L / (8 * gj), tol, note=note),
+            Check("torsion", c, "vertical deflection at midspan [m]", st.deflection(0.5 * L),
+                  0.0, 1e-15, mode="abs", note=zero),
+            Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L), 0.0,
+                  1e-15, mode="abs", note=zero),
+            Check("torsion", f"St Venant: uniform torque, Iw = 0, {el}", "twist at midspan [rad]",
+                  uni.twist(0.5 * L), T * L / (8 * gj), 1e-9,
+                  note="the exact twist is a parabola, in both elements' twist spaces: "
+                       "rounding (1e-9)"),
+        ]
+    return out
 
 
 @case("torsion", "Benscoter warping torsion against solve_bvp")
 def torsion_benscoter(quick: bool) -> list:
     """Warping torsion (Iw > 0) of a general section whose layer shear centres share one
     height: the FE midspan twist against Benscoter's ODE solved by scipy's solve_bvp, at
-    30, 60 and 120 elements (30 only in quick mode), and the error falling under refinement."""
+    30, 60 and 120 elements (30 only in quick mode), and the error falling under refinement;
+    both elements."""
     sec = general_section(Iw=2.4e-4, ys_equal=True)
     ref = benscoter_twist((sec.concrete, sec.steel), T, L)
     ns = (30,) if quick else (30, 60, 120)
-    out, errs = [], []
-    for n in ns:
-        th = _beam(K_REF, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
-        errs.append(abs(th - ref) / abs(ref))
-        out.append(Check("torsion", f"Benscoter: midspan torque, {n} elements",
-                         "twist at midspan [rad]", th, ref, 1e-3,
-                         note="1e-3 (spec): the warping layer of width sqrt(EIw/GIs) ~ 0.5 m "
-                              "at the torque is only partly resolved by 1 m elements; "
-                              "solve_bvp runs at tol 1e-10"))
-    return out + _falling("torsion", "Benscoter", ns, errs,
-                          "pre-asymptotic near the warping layer")
+    out = []
+    for el in ELEMENTS:
+        errs = []
+        for n in ns:
+            th = _beam(K_REF, section=sec, n=n, element=el).static(
+                torques=[(0.5 * L, T)]).twist(0.5 * L)
+            errs.append(abs(th - ref) / abs(ref))
+            note = ("1e-3 (spec): the warping layer of width sqrt(EIw/GIs) ~ 0.5 m at the "
+                    "torque is only partly resolved by 1 m elements; solve_bvp runs at tol "
+                    "1e-10" if el == "paper" else
+                    "3e-3: no theta'' stiffness (equal shear-centre heights), theta' jumps at "
+                    "the torque and the conforming C1 twist converges O(h) (theory.md §2.2a); "
+                    "measured 2.2e-3 / 1.1e-3 / 5.5e-4 at 30 / 60 / 120 elements")
+            out.append(Check("torsion", f"Benscoter: midspan torque, {n} elements, {el}",
+                             "twist at midspan [rad]", th, ref,
+                             1e-3 if el == "paper" else 3e-3, note=note))
+        out += _falling("torsion", f"Benscoter, {el}", ns, errs,
+                        "pre-asymptotic near the warping layer")
+    return out
+
+
+SECOND_BOX = dict(width=1.1, slab_thickness=0.25, box_depth=1.8, top_flange=0.024,
+                  bottom_flange=0.030, web=0.014)
+
+
+@case("torsion", "twist with the layers' shear-centre offsets and stud-line torsion")
+def torsion_coupled(quick: bool) -> list:
+    """The full functional (theta'' in the layers' curvatures, the stud lines' torsional
+    stiffness) against the Fourier series ``fork_span_twist``: midspan twist under a midspan
+    torque and a uniform torque, reference section and a second box, one and two stud lines,
+    15/30/60/120 elements (60 only in quick mode).  Conforming element: tol 1e-4 at 60
+    elements, the observed order from 30 to 60 under the point torque.  Paper element: its
+    documented limit off the oracle (theory.md §2.8), bounded by 3 %."""
+    sections = {"reference": SEC, "second box": CompositeSection.box(**SECOND_BOX)}
+    out = []
+    ns = (60,) if quick else (15, 30, 60, 120)
+    for sname, sec in sections.items():
+        for lines in (1, 2):
+            ln = Connection(K_REF, lines).line_array(sec)
+            for load in ("point", "uniform"):
+                kw = {"torque": T} if load == "point" else {"distributed_torque": T / L}
+                ref = fork_span_twist(sec, ln, L, **kw)
+                c = f"{sname}, {lines} line{'s' if lines > 1 else ''}, {load} torque"
+                errs = {}
+                for n in ns:
+                    b = _beam(K_REF, lines=lines, n=n, section=sec)
+                    st = (b.static(torques=[(0.5 * L, T)]) if load == "point"
+                          else b.static(distributed_torque=T / L))
+                    th = float(st.twist(0.5 * L))
+                    errs[n] = abs(th / ref - 1.0)
+                    if n == 60:
+                        out.append(Check(
+                            "torsion", f"{c}, 60 elements, conforming", "twist at midspan [rad]",
+                            th, ref, 1e-4,
+                            note="1e-4 at 60 elements (spec of the conforming element); "
+                                 "measured ~4e-8 (point), < 1e-10 (uniform)"))
+                if load == "point" and not quick:
+                    h = [L / n for n in ns]
+                    out.append(Convergence(
+                        "torsion", f"torsion_{sname.replace(' ', '_')}_lines{lines}",
+                        f"twist under a midspan torque: {sname}, {lines} line"
+                        f"{'s' if lines > 1 else ''}, conforming", h,
+                        [errs[n] for n in ns], "element length h [m]", 6.0))
+                    out.append(Check(
+                        "torsion", f"{c}, 30 -> 60 elements, conforming", "observed order [-]",
+                        observed_order([L / 30, L / 60], [errs[30], errs[60]]), 6.0, 2.5,
+                        mode="abs",
+                        note="theoretical 6 (cubic u, beta: O(h^3) energy norm, the compliance "
+                             "at its square), approached from below while the layer "
+                             "sqrt(EI_e / GJ) ~ 0.4 m at the torque is resolved; measured "
+                             "4.2-4.9; tol 2.5 abs"))
+                paper = _beam(K_REF, lines=lines, n=60, section=sec, element="paper")
+                st = (paper.static(torques=[(0.5 * L, T)]) if load == "point"
+                      else paper.static(distributed_torque=T / L))
+                out.append(Check(
+                    "torsion", f"{c}, 60 elements, paper (documented limit)",
+                    "twist at midspan [rad]", float(st.twist(0.5 * L)), ref, 3e-2,
+                    note="the paper layout's C0 twist drops sum EI_y e_r^2 theta''^2 and "
+                         "converges to a limit off the oracle (theory.md §2.8): measured "
+                         "+2.5..2.8 % (point), +0.15..0.22 % (uniform); bounded by 3 %"))
+    return out
 
 
 @case("torsion", "lateral point load and eccentric vertical load")
 def torsion_lateral(quick: bool) -> list:
     """A lateral load at the reference height bends the summed layers, w_mid = P L^3 / (48 sum
     E I_y), without twist; a vertical load off the shear centre twists the beam by
-    T = P (x_c - x_s), theta_mid = T L / (4 G J)."""
+    T = P (x_c - x_s), theta_mid = T L / (4 G J); both elements."""
     out = []
     eiy = sum(l.material.E * l.Iy for l in (SEC.concrete, SEC.steel))
-    gj = _gj(SEC)
-    for lines in (1, 2):
-        st = _beam(K_REF, lines=lines).static(lateral_loads=[(0.5 * L, P)])
-        c = f"lateral P at midspan, {lines} line{'s' if lines > 1 else ''}"
+    for el in ELEMENTS:
+        gj = _gj(SEC)
+        for lines in (1, 2):
+            st = _beam(K_REF, lines=lines, element=el).static(lateral_loads=[(0.5 * L, P)])
+            c = f"lateral P at midspan, {lines} line{'s' if lines > 1 else ''}, {el}"
+            out += [
+                Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L),
+                      P * L ** 3 / (48 * eiy), 1e-9,
+                      note="w is quintic Hermite and the exact w cubic: agreement to rounding"),
+                Check("torsion", c, "largest twist along the span [rad]",
+                      float(np.max(np.abs(st.twist(Z)))), 0.0, 1e-9 * P * 1.0 * L / (4 * gj),
+                      mode="abs", note="no twist: below 1e-9 of the twist of the same load at "
+                                       "a 1 m lever arm (measured ~4e-15 rad, rounding)"),
+            ]
+        xs = 0.1  # m, shear centres off the centroids
+        sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
+        gj = _gj(sec)
+        b = _beam(K_REF, section=sec, element=el)
+        at_sc = b.static(point_loads=[(0.5 * L, -P, xs)])
+        at_c = b.static(point_loads=[(0.5 * L, -P, 0.0)])
+        v_ref = newmark_point(sec, K_REF, L, P, 0.0)[0]
+        c_sc = f"P at the shear centre x = {xs} m, {el}"
+        c_c = f"P at the centroid x = 0 (sc x = {xs} m), {el}"
+        tol, note = (1e-9, EXACT) if el == "paper" else (5e-3, KINK)
         out += [
-            Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L),
-                  P * L ** 3 / (48 * eiy), 1e-9,
-                  note="w is quintic Hermite and the exact w cubic: agreement to rounding"),
-            Check("torsion", c, "largest twist along the span [rad]",
-                  float(np.max(np.abs(st.twist(Z)))), 0.0, 1e-9 * P * 1.0 * L / (4 * gj),
-                  mode="abs", note="no twist: below 1e-9 of the twist of the same load at a "
-                                   "1 m lever arm (measured ~4e-15 rad, rounding)"),
+            Check("torsion", c_sc, "twist at midspan [rad]", at_sc.twist(0.5 * L), 0.0,
+                  1e-9 * P * xs * L / (4 * gj), mode="abs",
+                  note="no twist through the shear centre: 1e-9 of the eccentric twist"),
+            Check("torsion", c_sc, "midspan deflection, downward [m]", -at_sc.deflection(0.5 * L),
+                  v_ref, 1e-6,
+                  note="Newmark's deflection; 1e-6 as the test (measured 1e-9)"),
+            Check("torsion", c_c, "twist at midspan [rad]", at_c.twist(0.5 * L),
+                  -P * (0.0 - xs) * L / (4 * gj), tol, note=note),
+            Check("torsion", c_c, "midspan deflection, downward [m]", -at_c.deflection(0.5 * L),
+                  v_ref, 1e-6,
+                  note="the shear centre deflects as under a centred load: Newmark's deflection, "
+                       "1e-6 as the test (measured 1e-9)"),
         ]
-    xs = 0.1  # m, shear centres off the centroids
-    sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
-    gj = _gj(sec)
-    b = _beam(K_REF, section=sec)
-    at_sc = b.static(point_loads=[(0.5 * L, -P, xs)])
-    at_c = b.static(point_loads=[(0.5 * L, -P, 0.0)])
-    v_ref = newmark_point(sec, K_REF, L, P, 0.0)[0]
-    c_sc = f"P at the shear centre x = {xs} m"
-    c_c = f"P at the centroid x = 0 (sc x = {xs} m)"
-    out += [
-        Check("torsion", c_sc, "twist at midspan [rad]", at_sc.twist(0.5 * L), 0.0,
-              1e-9 * P * xs * L / (4 * gj), mode="abs",
-              note="no twist through the shear centre: 1e-9 of the eccentric twist"),
-        Check("torsion", c_sc, "midspan deflection, downward [m]", -at_sc.deflection(0.5 * L),
-              v_ref, 1e-6,
-              note="Newmark's deflection; 1e-6 as the test (measured 1e-9)"),
-        Check("torsion", c_c, "twist at midspan [rad]", at_c.twist(0.5 * L),
-              -P * (0.0 - xs) * L / (4 * gj), 1e-9, note=EXACT),
-        Check("torsion", c_c, "midspan deflection, downward [m]", -at_c.deflection(0.5 * L),
-              v_ref, 1e-6,
-              note="the shear centre deflects as under a centred load: Newmark's deflection, "
-                   "1e-6 as the test (measured 1e-9)"),
-    ]
     return out
 
 

@@ -446,10 +446,12 @@ def genalpha_rho_one(quick: bool) -> list:
     nm = simulate(Scenario(beam, **kw))
     ga = simulate(Scenario(beam, integrator="generalized-alpha", rho_inf=1.0, **kw))
     return [Check("time_step", "Hitachi car, 20 m/s: generalised-alpha rho 1 vs Newmark",
-                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, 1e-7,
+                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, 1e-6,
                   mode="abs", note="the same recurrence up to floating-point order: measured "
-                                   "5e-13 (deflection, slip, forces), 4e-8 (floor "
-                                   "acceleration, a small difference of large terms)")
+                                   "5e-13 (deflection, slip, forces), 1.0e-7 (floor "
+                                   "acceleration, a small difference of large terms; 4e-8 "
+                                   "with the paper layout); 1e-6 leaves room for other BLAS "
+                                   "builds, a modelling difference would show at 1e-3")
             for c in ("beam.midspan.v", "beam.left_support.slip", "car0.floor.mid.ay",
                       "tyres.force")]
 
