@@ -159,3 +159,21 @@ def test_moving_torque_and_lateral_force_follow_the_static_solution():
         assert twist_q[i] == pytest.approx(float(st.twist(0.5 * L)), rel=1e-9, abs=1e-12 * scale_t)
         assert w_q[i] == pytest.approx(float(st.lateral(0.5 * L)), rel=1e-9)
         assert abs(twist_d[i] - twist_q[i]) < 1e-2 * scale_t
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_two_spans_under_antisymmetric_torques_are_two_fork_spans(continuous):
+    """Boundary conditions of the conforming element over several spans.  Two 30 m spans,
+    torques +T and -T at their midspans: the twist is antisymmetric about the middle
+    support, so theta'', the bimoment and the axial forces vanish there and each span is the
+    fork-supported span of the oracle, whether the spans are in series (each its own beam)
+    or one continuous beam (theta_z = 0 at the interior fork, theta_z' and warping free).
+    Measured 5e-8 at 60 elements per span; bound 1e-6."""
+    sec = SECTIONS["reference"]
+    ref = oracle(sec, 2, "point")
+    b = ms.TrackBeam([L, L], connection=ms.Connection(1.3e9, 2), elements_per_span=60,
+                     continuous=continuous)
+    st = b.static(torques=[(0.5 * L, T), (1.5 * L, -T)])
+    assert float(st.twist(0.5 * L)) == pytest.approx(ref, rel=1e-6)
+    assert float(st.twist(1.5 * L)) == pytest.approx(-ref, rel=1e-6)
+    assert abs(float(st.twist(L))) < 1e-12 * ref

@@ -62,7 +62,8 @@ def error_cases(name: str):
                 (ArithmeticError, RuntimeError))
         elif name == "Stepper.run":
             add("bad probe", lambda a, k: a[2].__setitem__(0, 99), ValueError)
-            add("wrong dtype", set_arg(3, np.zeros((3, _core.ELEM_NDOF), dtype=np.float32)), TypeError)
+            add("wrong dtype", set_arg(3, np.zeros((3, fc._core.ELEM_NDOF), dtype=np.float32)),
+                TypeError)
             add("too much output", set_arg(0, 2 ** 39), MemoryError)
         else:
             add("wrong shape", set_arg(0, np.zeros(3)), ValueError)

@@ -211,8 +211,9 @@ def test_genalpha_damps_a_stiff_mode_by_the_spectral_radius(rho):
     st, beam = sdof_stepper(k, m, dt, gamma=g, beta=b, alpha_m=am, alpha_f=af)
     st.set_velocity(np.zeros(beam.n_dof), np.array([1.0]))
     n = 400 if rho > 0 else 40  # rho 0: decays 1e-2 per step, keep clear of underflow
-    out = st.run(n, 1, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
-                 np.array([[1.0], [1.0], [1.0]]), np.array([0, 1, 2], np.int64), False)
+    out = st.run(n, 1, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
+                 np.zeros(0, np.int64), np.array([[1.0], [1.0], [1.0]]),
+                 np.array([0, 1, 2], np.int64), False)
     x = out["vehicle"] * np.array([1.0, dt, dt * dt])  # (q, dt v, dt^2 a)
     # the stepper's trajectory is the matrix recurrence x_{n+1} = A x_n (independent code)
     ref = [x[0]]
@@ -311,8 +312,8 @@ def test_parked_undamped_train_released_conserves_energy(method):
     e0 = energy()
     es = []
     for _ in range(8):
-        st.run(50, 50, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
-               np.zeros((0, train.n_dof)), np.zeros(0, np.int64), False)
+        st.run(50, 50, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
+               np.zeros(0, np.int64), np.zeros((0, train.n_dof)), np.zeros(0, np.int64), False)
         es.append(energy())
     drift = np.max(np.abs(np.array(es) - e0)) / e0
     print(f"\n  {method}: energy {e0:.6e} J, max relative drift over 400 steps {drift:.1e}")

@@ -115,7 +115,8 @@ def base_case(name: str, variant: int = 0):
     if name == "eig_dense":
         return _core.eig_dense, [np.ascontiguousarray(K), np.ascontiguousarray(M), 3], {}
     if name == "element_fields":
-        return _core.element_fields, [P, L, lens, rng.standard_normal((p, _core.ELEM_NDOF)) * 1e-3, xi], {}
+        qe = rng.standard_normal((p, _core.ELEM_NDOF)) * 1e-3
+        return _core.element_fields, [P, L, lens, qe, xi], {}
     if name == "field_rows":
         return _core.field_rows, [P, L, le, 0.25], {}
     if name == "shape_rows":
