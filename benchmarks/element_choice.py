@@ -6,9 +6,9 @@ Runs the embedded default scenario (reference section, 30 m span of 30 elements,
 lines, 4-car hitachi_large at AW2, 60 km/h, ISO 8608 roughness with seed 1, dt = 1 ms) with
 ``element="conforming"`` and ``element="paper"``, and the default slip study (61
 stiffnesses 1e5 ... 1e11 N/m^2) with both; and the torsion accuracy of both elements
-against the Fourier oracle.  Writes ``element_choice_table.md``,
-``element_choice_accuracy.md`` (the tables of docs/element_choice.md) and
-``element_choice.json`` to ``--out``.
+against the Fourier oracle.  Writes ``element_choice.md`` (docs/element_choice.md) and
+``element_choice.json`` to ``--out``; ``--from-json`` reuses the crossing and slip-study
+rows of an earlier JSON (they take ~11 min) and recomputes the accuracy table.
 
 The two layouts differ only in the twist field (docs/theory.md section 2): vertical bending
 and slip are unaffected by it; what moves is what the twist drives.
@@ -111,11 +111,12 @@ def accuracy_markdown(rows: list) -> str:
              "|---" * (5 + 2 * len(NS) - 1) + "|"]
     for r in rows:
         e = np.abs(r["errors"])
-        p = [np.log2(a / b) if b > 0 and a > 0 else float("nan") for a, b in zip(e, e[1:])]
+        p = [f"{np.log2(a / b):.1f}" if min(a, b) > 1e-9 else "rounding"
+             for a, b in zip(e, e[1:])]
         lines.append(f"| {r['section']} | {r['lines']} | {r['load']} | {r['element']} | "
                      f"{1e6 * r['oracle_rad']:.4f} | "
                      + " | ".join(f"{x:+.1e}" for x in r["errors"]) + " | "
-                     + " | ".join(f"{x:.1f}" for x in p) + " |")
+                     + " | ".join(p) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -192,14 +193,10 @@ def main() -> None:
     (out / "element_choice.json").write_text(json.dumps(
         {"rows": rows, "stiffness_count": args.stiffness_count, "seconds": seconds,
          "accuracy": acc, "monoslip": ms.__version__}, indent=1))
-    (out / "element_choice_table.md").write_text(
-        markdown(rows, machine, args.stiffness_count, seconds))
-    (out / "element_choice_accuracy.md").write_text(accuracy_markdown(acc))
     (out / "element_choice.md").write_text(PAGE.format(
         accuracy=accuracy_markdown(acc),
         effect=markdown(rows, machine, args.stiffness_count, seconds)))
-    print((out / "element_choice_table.md").read_text())
-    print((out / "element_choice_accuracy.md").read_text())
+    print((out / "element_choice.md").read_text())
 
 
 if __name__ == "__main__":
