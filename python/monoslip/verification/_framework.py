@@ -354,6 +354,8 @@ def _json_float(x: float):
 
 
 def _plot_convergence(v: Convergence):
+    import textwrap
+
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
@@ -368,7 +370,7 @@ def _plot_convergence(v: Convergence):
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(v.xlabel)
     ax.set_ylabel(v.ylabel)
-    ax.set_title(v.title, fontsize="medium")
+    ax.set_title("\n".join(textwrap.wrap(v.title, 64)), fontsize="medium")  # no overflow
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
