@@ -377,3 +377,21 @@ def test_recipe_defaults_equal_the_scenario_defaults():
     assert len(shared) >= 20
     for f in shared:
         assert spec[f.name] == f.default, f.name
+
+
+def test_element_choice_travels_through_recipe_file_and_result():
+    """TrackBeam(element=...) is carried by ScenarioSpec (build, from_scenario, the recipe
+    key), by scenario files ([beam] element) and into Result.meta."""
+    from monoslip import scenario_file
+
+    spec = ScenarioSpec(**{**TINY.__dict__, "element": "paper"})
+    sc = spec.build()
+    assert sc.beam.element == "paper"
+    assert ScenarioSpec.from_scenario(sc).element == "paper"
+    assert spec.key() != TINY.key()  # a different model is a different case
+    assert TINY.build().beam.element == "conforming"  # the default
+    f = scenario_file.parse({"beam": {"element": "paper"}})
+    assert f.spec.element == "paper"
+    with pytest.raises(ValueError, match="element"):
+        scenario_file.parse({"beam": {"element": "hermite"}})
+    assert ms.simulate(sc).meta["beam_element"] == "paper"
