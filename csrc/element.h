@@ -77,12 +77,11 @@ enum {
 int ms_section_unpack(ms_section *s, const double *props, const double *lines, int n_lines);
 
 /* Shape-function rows (length MS_ELEM_NDOF) at local coordinate xi in [-1, 1] of an element
- * of length l: value and z-derivatives of v, w, tz (of the element kind), and the slip at
- * every stud line.  Any output pointer may be NULL. */
+ * of length l: value and z-derivatives of v, w, tz (of the element kind; the slip rows come
+ * with ms_element_field_rows).  Any output pointer may be NULL. */
 void ms_shape_v(double xi, double l, double *n, double *dn, double *d2n);
 void ms_shape_w(double xi, double l, double *n, double *dn, double *d2n);
 void ms_shape_tz(int kind, double xi, double l, double *n, double *dn, double *d2n);
-void ms_shape_slip(const ms_section *s, int line, double xi, double l, double *row);
 
 /* Element stiffness and mass, MS_ELEM_NDOF x MS_ELEM_NDOF row-major. */
 void ms_element_matrices(const ms_section *s, double l, int inertia, double *K, double *M);

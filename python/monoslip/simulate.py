@@ -12,16 +12,16 @@ from __future__ import annotations
 import json
 import math
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
 from . import _stepper_args as sa
-from ._blas import one_thread
 from . import _validate as check
+from ._blas import one_thread
 from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
 from .irregularity import Irregularity
 from .vehicle import Train
@@ -41,7 +41,9 @@ class Scenario:
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
     speed : float
-        Train speed [m/s], > 0 (default 60 km/h).
+        Train speed [m/s], finite, > 0 (default 60 km/h); ``dt`` must resolve the passage: a
+        tyre crosses the shortest element in at least two steps (speed dt <= shortest
+        element length / 2, the Nyquist rule for the element-passing frequency).
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
     dt : float
@@ -173,10 +175,19 @@ class Scenario:
             raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
 
     def _check_resolution(self):
-        """dt must resolve what the run is asked to carry: the shortest irregularity
-        wavelength passes a tyre at speed / wavelength [Hz], and the modal cut-off is a
-        frequency [Hz]; both must lie below the Nyquist frequency 1 / (2 dt)."""
+        """dt must resolve what the run is asked to carry: a tyre passes elements at
+        speed / element length [Hz], the shortest irregularity wavelength at speed /
+        wavelength [Hz], and the modal cut-off is a frequency [Hz]; all must lie below the
+        Nyquist frequency 1 / (2 dt)."""
         nyquist = 0.5 / self.dt
+        element = float(np.min(self.beam.elem_length))
+        if self.speed / element > nyquist:
+            raise ValueError(
+                f"Scenario.speed [m/s] = {self.speed:g} is too fast for Scenario.dt = "
+                f"{self.dt:g} s: a tyre passes the shortest element ({element:g} m) at "
+                f"speed / length = {self.speed / element:g} Hz, above the Nyquist frequency "
+                f"1/(2 dt) = {nyquist:g} Hz; need speed <= {element / (2.0 * self.dt):g} m/s "
+                f"or dt <= {element / (2.0 * self.speed):g} s")
         if self.irregularity is not None and not self.irregularity.is_smooth:
             lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
             f = self.speed / lam
@@ -393,7 +404,7 @@ def beam_modes_for(beam: TrackBeam, n_modes: int | None = None,
     return cache[key]
 
 
-_MODE_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MODE_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _beam_modes_uncached(beam, n_modes, cutoff):
@@ -445,7 +456,7 @@ def _channel_kind(name: str) -> str | None:
     return None
 
 
-def error_vs_exact(res: "Result", exact: "Result") -> dict:
+def error_vs_exact(res: Result, exact: Result) -> dict:
     """Relative differences of the main channels of ``res`` against ``exact``:
     {channel: max|x - x_exact| / scale}.  Main channels: beam deflections v and w and slip at
     every station, mid-car floor accelerations (ay, ax) and tyre forces; the scale is the
@@ -466,8 +477,8 @@ def error_vs_exact(res: "Result", exact: "Result") -> dict:
     return out
 
 
-def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: bool,
-                    moving_forces) -> "Result":
+def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bool,
+                    moving_forces) -> Result:
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
@@ -494,7 +505,7 @@ def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: 
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
-             compare_exact: bool = False) -> "Result":
+             compare_exact: bool = False) -> Result:
     """Run a scenario.
 
     Parameters
@@ -568,7 +579,7 @@ def _moving_force_rows(moving_forces) -> np.ndarray:
     return out
 
 
-def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
+def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam = sc.beam
     beam_probes = _beam_probes(beam, sc.stations)
     s = beam.section
@@ -810,7 +821,7 @@ class Result:
         return npz
 
     @classmethod
-    def load(cls, path) -> "Result":
+    def load(cls, path) -> Result:
         """Read a result written by :meth:`save`.
 
         Parameters

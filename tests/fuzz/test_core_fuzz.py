@@ -1,4 +1,4 @@
-"""Short fuzz campaign over every ``monoslip._core`` entry point (hardening: the C core never crashes on bad arrays).
+"""Short fuzz campaign over every ``monoslip._core`` entry point (the C core's contract at its boundary).
 
 Oracle: the C core's contract, not its numbers.  Any call (valid, perturbed or absurd) must
 either return or raise one of TypeError / ValueError / ArithmeticError / RuntimeError /
@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import random
 
+import fuzz_cases as fc
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-import fuzz_cases as fc
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning",
                                         "ignore::numpy.exceptions.ComplexWarning")
@@ -58,6 +57,24 @@ def test_valid_calls_succeed(name):
 def test_random_mutations_raise_python_errors_only(name, r: random.Random):
     _, call, args, kwargs = fc.random_case(r, name)
     assert_contract(name, call, args, kwargs)
+
+
+@pytest.mark.parametrize("name,label", [(n, lab) for n, table in fc.CROSS.items()
+                                        for lab in table])
+def test_cross_array_inconsistency_is_refused(name, label):
+    """Tables each valid but inconsistent with one another describe no model: refused with a
+    ValueError (a shape that disagrees with another array's) for every stepper variant it
+    applies to, never handed to the kernels."""
+    applied = 0
+    for variant in range(4):
+        case = fc.cross_case(name, label, variant)
+        if case is None:
+            continue
+        applied += 1
+        call, args, kwargs = case
+        assert assert_contract(f"{name} {label}", call, args, kwargs) == "ValueError", \
+            f"{name} [{label}], variant {variant}: accepted"
+    assert applied, f"{label} applies to no variant"
 
 
 SYSTEMATIC = {
