@@ -177,3 +177,23 @@ def test_two_spans_under_antisymmetric_torques_are_two_fork_spans(continuous):
     assert float(st.twist(0.5 * L)) == pytest.approx(ref, rel=1e-6)
     assert float(st.twist(1.5 * L)) == pytest.approx(-ref, rel=1e-6)
     assert abs(float(st.twist(L))) < 1e-12 * ref
+
+
+def test_uniform_torque_converges_near_the_supports():
+    """Under a uniform torque the midspan twist is at rounding from 15 elements on (the
+    twist there is a polynomial of the elements' degree up to the support layers' tails);
+    the error lives near the supports.  At z = 0.1 L, reference section, two lines, the
+    conforming element: measured 1.5e-7 / 9.3e-10 / 6e-12 at 15 / 30 / 60 elements (order
+    7.3, above the theoretical 6 of the energy argument: a nodal value can superconverge),
+    then rounding.  Asserted: < 1e-6 at 15, order >= 5 from 15 to 30, < 1e-8 at 30."""
+    sec = SECTIONS["reference"]
+    zq = 0.1 * L
+    ref = fork_span_twist(sec, ms.Connection(1.3e9, 2).line_array(sec), L,
+                          distributed_torque=T / L, z=zq)
+    err = {}
+    for n in (15, 30):
+        b = ms.TrackBeam([L], section=sec, connection=ms.Connection(1.3e9, 2),
+                         elements_per_span=n)
+        err[n] = abs(float(b.static(distributed_torque=T / L).twist(zq)) / ref - 1.0)
+    assert err[15] < 1e-6 and err[30] < 1e-8
+    assert np.log2(err[15] / err[30]) >= 5.0

@@ -42,7 +42,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "fuzz"))
 import fuzz_cases as fc  # noqa: E402
 
 E = np.zeros(0, dtype=np.int64)
-NO_PROBES = (E, np.zeros((0, 32)), E, np.zeros((0, 0)), E, False)
+NO_PROBES = (E, np.zeros((0, _core.ELEM_NDOF)), E, np.zeros((0, 0)), E, False)
 
 
 def _padded_modal_kwargs(seg_end_offset: int) -> dict:

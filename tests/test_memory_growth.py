@@ -219,7 +219,7 @@ def test_memory_probe_detects_retained_arrays():
 
     def retain_output(*a, **k):
         out = call(*a, **k)
-        kept.append(out[0].copy())  # one 32-double row: a pymalloc header + 256 B of data
+        kept.append(out[0].copy())  # one 34-double row: a pymalloc header + 272 B of data
         return out
 
     def retain_input(*a, **k):

@@ -28,9 +28,10 @@ from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 from monoslip.verification.cases.dynamics import quarter_car
 
 
-def small_beam(elements=6, span=12.0, damping_ratio=0.02):
+def small_beam(elements=6, span=12.0, damping_ratio=0.02, element="conforming"):
     return ms.TrackBeam(spans=[span], connection=ms.Connection(1e9, lines=2),
-                        elements_per_span=elements, damping_ratio=damping_ratio)
+                        elements_per_span=elements, damping_ratio=damping_ratio,
+                        element=element)
 
 
 bounce_car = quarter_car  # body and bogie in bounce only, two axles of bilateral running tyres
@@ -43,8 +44,9 @@ def rel_err(x, ref):
 # -- modal reduction ---------------------------------------------------------------------------
 
 
-def test_modal_with_every_mode_equals_exact():
-    beam = small_beam(elements=4, span=10.0)  # 94 DOFs, M positive definite: 94 modes
+def test_modal_with_every_mode_equals_exact(element):
+    # 99 DOFs (94 with the paper's element), M positive definite: as many modes
+    beam = small_beam(elements=4, span=10.0, element=element)
     train = Train.hitachi_large(cars=1, load="AW2")
     kw = dict(train=train, speed=20.0, dt=2e-3, tail=0.3, reference=False)
     exact = simulate(Scenario(beam, **kw))
@@ -109,8 +111,8 @@ def test_modal_cutoff_and_compare_exact_report():
 # -- partitioned iteration ---------------------------------------------------------------------
 
 
-def test_partitioned_converges_to_exact_within_tolerance():
-    beam = small_beam(elements=8, span=16.0)
+def test_partitioned_converges_to_exact_within_tolerance(element):
+    beam = small_beam(elements=8, span=16.0, element=element)
     kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.2,
               reference=False)
     exact = simulate(Scenario(beam, **kw))
@@ -277,8 +279,8 @@ def test_parked_train_static_equilibrium_matches_beam_static():
 
 
 @pytest.mark.parametrize("method", ["exact", "modal", "partitioned"])
-def test_parked_undamped_train_released_conserves_energy(method):
-    beam = small_beam(elements=6, span=12.0, damping_ratio=0.0)
+def test_parked_undamped_train_released_conserves_energy(method, element):
+    beam = small_beam(elements=6, span=12.0, damping_ratio=0.0, element=element)
     train = Train([bounce_car(damped=False)])
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)

@@ -145,7 +145,10 @@ DECADE = 10.0
 #: Relative rounding floor of the error sequences of each convergence record (prefix of its
 #: name), measured spread across the kernels above x 3..10: static solve, eigen solve,
 #: a time integration, and the pure-NumPy profile interpolation.
-ROUNDOFF_FLOOR = {"beam_mesh_v": 1e-11, "beam_mesh_f": 1e-10, "dt_": 1e-8, "profile": 1e-12}
+# torsion_: the conforming element's twist, whose rounding grows with the mesh (measured as
+# the uniform-torque error: 1e-11 at 60, 7e-10 at 120 elements)
+ROUNDOFF_FLOOR = {"beam_mesh_v": 1e-11, "beam_mesh_f": 1e-10, "dt_": 1e-8, "profile": 1e-12,
+                  "torsion_": 1e-9}
 
 
 def _row_key(family, case, quantity):

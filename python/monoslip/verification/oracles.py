@@ -249,9 +249,10 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
 
 
 def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
-                    distributed_torque: float = 0.0, n_terms: int = 20001) -> float:
-    """Midspan twist [rad] of one span on fork supports under a midspan torque and a uniform
-    torque, from a Fourier (Ritz) series of the full energy functional of docs/theory.md
+                    distributed_torque: float = 0.0, n_terms: int = 20001,
+                    z: float | None = None) -> float:
+    """Twist [rad] at station ``z`` (default midspan) of one span on fork supports under a
+    midspan torque and a uniform torque, from a Fourier (Ritz) series of the full energy functional of docs/theory.md
     (sections 2.4 and 2.5): every layer's bending with its shear-centre offsets (the
     theta'' terms), St Venant and Benscoter warping torsion, and the connector energy of
     every stud line with its twist lever c_theta and warping ordinates (with two lines the
@@ -282,6 +283,14 @@ def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
         Uniform torque over the span [N m/m].
     n_terms : int
         Highest harmonic n summed (odd n only carry these symmetric loads).
+    z : float or None
+        Station [m] of the twist; None is midspan.  With a midspan torque only midspan is
+        accepted (its series is summed with the tail fit, which needs terms of one sign).
+
+    Raises
+    ------
+    ValueError
+        ``torque`` is not zero and ``z`` is not midspan.
     """
     from scipy.special import zeta
 
@@ -323,7 +332,10 @@ def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
     f = np.zeros((N, 7))
     f[:, TH] = torque * sign + distributed_torque * 2.0 / k
     coef = np.linalg.solve(0.5 * L * A, f[..., None])[..., 0]
-    terms = coef[:, TH] * sign
+    zs = 0.5 * L if z is None else float(z)
+    if torque != 0.0 and abs(zs - 0.5 * L) > 1e-12 * L:
+        raise ValueError("fork_span_twist: with a midspan torque only z = L/2 is summed")
+    terms = coef[:, TH] * (sign if z is None else np.sin(k * zs))
     total = float(np.sum(terms))
     if torque != 0.0 and N >= 2:
         # the point torque's terms are all of one sign; fit t = c2/n^2 + c4/n^4 to the last two

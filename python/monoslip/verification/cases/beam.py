@@ -327,20 +327,23 @@ def torsion_coupled(quick: bool) -> list:
                             note="1e-4 at 60 elements (spec of the conforming element); "
                                  "measured ~4e-8 (point), < 1e-10 (uniform)"))
                 if load == "point" and not quick:
-                    h = [L / n for n in ns]
+                    # the fit keeps to 30 and 60 elements: 15 is pre-asymptotic (the torque on a
+                    # middle node, the layer at it unresolved), 120 (2e-9) within a factor 3
+                    # of the rounding floor (the uniform-torque error there, 7e-10);
+                    # docs/element_choice.md tabulates all four meshes
+                    h, e = [L / 30, L / 60], [errs[30], errs[60]]
                     out.append(Convergence(
                         "torsion", f"torsion_{sname.replace(' ', '_')}_lines{lines}",
                         f"twist under a midspan torque: {sname}, {lines} line"
-                        f"{'s' if lines > 1 else ''}, conforming", h,
-                        [errs[n] for n in ns], "element length h [m]", 6.0))
+                        f"{'s' if lines > 1 else ''}, conforming", h, e,
+                        "element length h [m]", 6.0))
                     out.append(Check(
                         "torsion", f"{c}, 30 -> 60 elements, conforming", "observed order [-]",
-                        observed_order([L / 30, L / 60], [errs[30], errs[60]]), 6.0, 2.5,
-                        mode="abs",
+                        observed_order(h, e), 6.0, 2.5, mode="abs",
                         note="theoretical 6 (cubic u, beta: O(h^3) energy norm, the compliance "
                              "at its square), approached from below while the layer "
                              "sqrt(EI_e / GJ) ~ 0.4 m at the torque is resolved; measured "
-                             "4.2-4.9; tol 2.5 abs"))
+                             "4.4-4.8; tol 2.5 abs"))
                 paper = _beam(K_REF, lines=lines, n=60, section=sec, element="paper")
                 st = (paper.static(torques=[(0.5 * L, T)]) if load == "point"
                       else paper.static(distributed_torque=T / L))
