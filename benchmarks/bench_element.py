@@ -24,9 +24,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "python"))
 
+import bench_crossing as bc  # noqa: E402
 import monoslip as ms  # noqa: E402
 from monoslip import _blas  # noqa: E402
-import bench_crossing as bc  # noqa: E402
 
 ELEMENTS = ("conforming", "paper")
 

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import monoslip as ms
 import numpy as np
 import pytest
+
+import monoslip as ms
 from monoslip.verification.oracles import (
     benscoter_twist,
     fork_span_twist,
@@ -53,7 +54,7 @@ def test_fourier_oracle_matches_benscoter_ode(ys_equal):
         EIe = 0.0
     else:
         sec = SECTIONS["reference"]
-        EIe = sum(l.EI_y * (l.ys - sec.y_ref) ** 2 for l in (sec.concrete, sec.steel))
+        EIe = sum(lay.EI_y * (lay.ys - sec.y_ref) ** 2 for lay in (sec.concrete, sec.steel))
     ref = benscoter_twist((sec.concrete, sec.steel), T, L, EIe)
     assert oracle(sec, 1, "point") == pytest.approx(ref, rel=1e-9)
 
