@@ -340,6 +340,7 @@ def _rows() -> list[Rule]:
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", T, 4.0)
     add("TrackBeam", "damping_ratio", "-", "finite, in [0, 1)", V, 1.0, -0.01)
     add("TrackBeam", "damping_frequency", "Hz", POS, V, 0.0)
+    add("TrackBeam", "element", "-", "'conforming' or 'paper'", V, "hermite")
     add("TrackBeam", "continuous", "-", "a bool", T, "yes")
     add("TrackBeam", "nonstructural_mass", "kg/m", NONNEG, V, -1.0)
     add("TrackBeam", "axial_inertia", "-", "a bool", T, 1)
@@ -351,6 +352,8 @@ def _rows() -> list[Rule]:
     add("TrackBeam.static", "torques", "m", "(z [m] on the beam, T [N m])", V,
         [(5.0, 1e3, 0.0)], [(-1.0, 1e3)])
     add("TrackBeam.static", "distributed_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.static", "distributed_lateral_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.static", "distributed_torque", "N m/m", FIN, V, NAN)
     add("TrackBeam.modes", "n", "-", "integer in [1, n_dof]", V, 0, 10**6)
     add("TrackBeam.modes", "method", "-", "'banded', 'dense' or 'lanczos'", V, "arpack")
     add("TrackBeam.first_vertical_frequency", "method", "-", "'banded', 'dense' or 'lanczos'",
@@ -490,8 +493,9 @@ def _rows() -> list[Rule]:
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
-    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs",
-        V, [], [(0.0, NAN)])
+    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N][, Fx "
+        "[N][, T [N m]]]) rows", V, [], [(0.0, NAN)], [(0.0, 1.0, 2.0, 3.0, 4.0)],
+        [(0.0, 1.0, 0.0, np.inf)])
     add("simulate", "compare_exact", "-", "a bool", T, "yes")
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
@@ -540,6 +544,7 @@ def _rows() -> list[Rule]:
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
+        ("element", "-", "'conforming' or 'paper'", V, "hermite"),
         ("studs", "-", "None or a Studs", T, "22 mm"),
         ("fatigue", "-", "None or a FatigueCheck", T, {"years": 100}),
     ]
@@ -690,6 +695,17 @@ def markdown() -> str:
         "accepted and aliasing between arguments cannot corrupt a result; `tests/fuzz/` and",
         "`scripts/fuzz_campaign.py` check that inputs come back unchanged.  The GIL is released",
         "only around the pure C kernels, which make no Python API call.",
+        "",
+        "Checks that span several arrays are written once, as a few cross-array validators in",
+        "`csrc/module.c` (`check_beam_tables`, `check_segments`, `check_train_tables`,",
+        "`run_probes`; the Stepper's arrays and their shared sizes are one declarative table,",
+        "`stepper_arrays`): the band of `Kb`, `Mb` against `elem_dofs`, elements ordered without",
+        "overlap, `seg_range` tiling the free DOFs [0, n) in order with every element's DOFs in",
+        "its own range, tyre rows against the train's DOFs and the profile table, modes against",
+        "n, probes against the stepper (`ValueError`).  `tests/fuzz/` builds tables that are each",
+        "valid but inconsistent with one another (`CROSS` in `fuzz_cases.py`) and requires every",
+        "one refused.  A Stepper refuses every method while another thread runs it",
+        "(`RuntimeError`).",
         "",
         "## Public API",
         "",

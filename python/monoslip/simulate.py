@@ -23,7 +23,7 @@ from . import _core
 from . import _stepper_args as sa
 from . import _validate as check
 from ._blas import one_thread
-from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
 from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .vehicle import Train
@@ -361,7 +361,7 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
     out = stepper.run(
         n_steps, decimate,
         np.array([p[1] for p in beam_probes], dtype=np.int64),
-        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, 32)),
+        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
         np.array([p[3] for p in beam_probes], dtype=np.int64),
         np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
                                                                           nv_cols)),
@@ -661,10 +661,12 @@ def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
     Parameters
     ----------
     scenario : Scenario
-    moving_forces : sequence of (offset [m], Fy [N]) or None
-        If given, the train is replaced by constant vertical forces (positive up; a weight
-        is negative) at stations ``offset`` relative to the train reference point (negative
-        behind), applied on the beam axis; no vehicle dynamics.  The leading force starts
+    moving_forces : sequence of (offset [m], Fy [N][, Fx [N][, T [N m]]]) or None
+        If given, the train is replaced by constant moving loads at stations ``offset``
+        relative to the train reference point (negative behind): a vertical force Fy
+        (positive up; a weight is negative) on the reference axis, optionally a lateral
+        force Fx (positive left) at the reference height y_ref and a torque T about the
+        beam axis (positive x towards y); no vehicle dynamics.  The leading load starts
         ``approach`` metres before the beam.
     compare_exact : bool
         Also run the exact monolithic Newmark solution of the same scenario and report
@@ -710,17 +712,42 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
     return err
 
 
+def _moving_force_rows(moving_forces) -> np.ndarray:
+    """(n, 4) rows (offset [m], Fy [N], Fx [N], T [N m]) of ``moving_forces``, whose rows
+    are (offset, Fy), (offset, Fy, Fx) or (offset, Fy, Fx, T)."""
+    try:
+        rows = [np.asarray(r, dtype=np.float64).ravel() for r in moving_forces]
+    except (TypeError, ValueError) as exc:
+        raise ValueError("moving_forces must be a sequence of (offset [m], Fy [N][, Fx [N]"
+                         "[, T [N m]]]) rows of finite numbers") from exc
+    if not rows or any(r.size not in (2, 3, 4) or not np.all(np.isfinite(r)) for r in rows):
+        raise ValueError("moving_forces must be a non-empty sequence of (offset [m], Fy [N]"
+                         "[, Fx [N][, T [N m]]]) rows of finite numbers")
+    out = np.zeros((len(rows), 4))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam = sc.beam
     beam_probes = _beam_probes(beam, sc.stations) + _fatigue_probes(sc)[0]
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
-        mf = check.pairs("moving_forces", moving_forces, "offset [m], Fy [N]", "m")
+        mf = _moving_force_rows(moving_forces)
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
         table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
+        lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
+        if lat.size or tor.size:
+            # a lateral force along +x at y_ref; a torque T as the couple of two vertical
+            # forces +-T / (1 m) at x_ref +- 0.5 m, whose bending rows cancel exactly
+            table = np.concatenate([
+                table, sa.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
+                sa.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
+                sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0)])
         if sc.park:
             n_steps = sc.n_steps
         st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
@@ -804,7 +831,8 @@ class Result:
         meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
-                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate)}
+                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
+                "beam_element": sc.beam.element}
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
