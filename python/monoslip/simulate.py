@@ -22,7 +22,7 @@ from . import _core
 from . import _stepper_args as sa
 from ._blas import one_thread
 from . import _validate as check
-from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
 from .irregularity import Irregularity
 from .vehicle import Train
 
@@ -335,7 +335,7 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
     out = stepper.run(
         n_steps, decimate,
         np.array([p[1] for p in beam_probes], dtype=np.int64),
-        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, 32)),
+        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
         np.array([p[3] for p in beam_probes], dtype=np.int64),
         np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
                                                                           nv_cols)),
@@ -647,7 +647,8 @@ class Result:
         meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
-                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate)}
+                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
+                "beam_element": sc.beam.element}
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
