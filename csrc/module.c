@@ -16,6 +16,7 @@
 #include "element.h"
 #include "irregularity.h"
 #include "lapack.h"
+#include "pier.h"
 #include "stepper.h"
 #include "vehicle.h"
 
@@ -214,6 +215,39 @@ static PyObject *py_element_matrices(PyObject *Py_UNUSED(module), PyObject *args
                         PyArray_DATA((PyArrayObject *)M));
     if (check_result(K, "element_matrices") || check_result(M, "element_matrices"))
         goto fail;
+    result = PyTuple_Pack(2, K, M);
+fail:
+    Py_XDECREF(K);
+    Py_XDECREF(M);
+    return result;
+}
+
+PyDoc_STRVAR(pier_matrices_doc,
+             "pier_matrices(props, length) -> (K, M)\n\n"
+             "Stiffness and consistent mass (12 x 12) of one vertical pier element of the given\n"
+             "length [m]; props = (EA, EIz, EIx, GJ, rhoA, rhoIp) (csrc/pier.h).");
+
+static PyObject *py_pier_matrices(PyObject *Py_UNUSED(module), PyObject *args)
+{
+    PyObject *props_obj, *K = NULL, *M = NULL, *result = NULL;
+    double length;
+    if (!PyArg_ParseTuple(args, "Od:pier_matrices", &props_obj, &length))
+        goto fail;
+    const npy_intp pdims[1] = {MS_PIER_NPROP};
+    PyArrayObject *props = checked_array(props_obj, "props", NPY_FLOAT64, 1, pdims);
+    if (!props)
+        goto fail;
+    npy_intp dims[2] = {MS_PIER_NDOF, MS_PIER_NDOF};
+    K = new_array(2, dims);
+    M = new_array(2, dims);
+    if (!K || !M)
+        goto fail;
+    if (ms_pier_matrices(PyArray_DATA(props), length, PyArray_DATA((PyArrayObject *)K),
+                         PyArray_DATA((PyArrayObject *)M))) {
+        PyErr_SetString(PyExc_ValueError, "pier_matrices: length and EA, EIz, EIx, GJ, rhoA "
+                                          "must be finite and > 0, rhoIp finite and >= 0");
+        goto fail;
+    }
     result = PyTuple_Pack(2, K, M);
 fail:
     Py_XDECREF(K);
@@ -1491,6 +1525,7 @@ static PyMethodDef core_methods[] = {
     {"field_rows", py_field_rows, METH_VARARGS, field_rows_doc},
     {"shape_rows", py_shape_rows, METH_VARARGS, shape_rows_doc},
     {"element_matrices", py_element_matrices, METH_VARARGS, element_matrices_doc},
+    {"pier_matrices", py_pier_matrices, METH_VARARGS, pier_matrices_doc},
     {"assemble", py_assemble, METH_VARARGS, assemble_doc},
     {"band_solve", py_band_solve_entry, METH_VARARGS, band_solve_doc},
     {"eig_banded", py_eig_banded, METH_VARARGS, eig_banded_doc},

@@ -15,17 +15,8 @@ __all__ = ["beam_args", "vehicle_args", "empty_vehicle", "no_profiles", "moving_
 
 def beam_args(beam: TrackBeam) -> dict:
     """The beam's stepper arguments: band matrices, Rayleigh coefficients, element tables and
-    the DOF range of each beam segment (one segment when continuous, else one per span)."""
-    if beam.continuous:
-        seg_of_elem = np.zeros(beam.n_elements, dtype=np.int64)
-    else:
-        seg_of_elem = beam.elem_span.astype(np.int64)
-    n_seg = int(seg_of_elem.max()) + 1
-    seg_range = np.zeros((n_seg, 2), dtype=np.int64)
-    for s in range(n_seg):
-        d = beam.elem_free_dofs[seg_of_elem == s]
-        d = d[d >= 0]
-        seg_range[s] = (d.min(), d.max() + 1)
+    the DOF range of each beam segment (``TrackBeam.stepper_segments``)."""
+    seg_of_elem, seg_range = beam.stepper_segments()
     a0, a1 = beam.rayleigh_coefficients()
     return dict(Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
                 elem_start=np.ascontiguousarray(beam.elem_start),

@@ -337,8 +337,7 @@ class TrackBeam:
         self.props = self.section.flat(self.nonstructural_mass, self.element)
         self.lines = self.connection.line_array(self.section)
         self._build_mesh()
-        self.Kb, self.Mb = _core.assemble(self.props, self.lines, self.elem_length,
-                                          self.elem_free_dofs, self.n_dof, self.inertia)
+        self.Kb, self.Mb = self._assemble()
         self.kd = self.Kb.shape[1] - 1
         self._rayleigh = None
 
@@ -359,11 +358,13 @@ class TrackBeam:
                 return [-1, -1]
             return [left + DTZ, right + DTZ]
 
+        block_start = [next_dof]  # DOFs of the substructure under support line 0, first
+        next_dof += self._block_size(0)
         for s, L in enumerate(self.spans):
             if s == 0 or not self.continuous:
                 left = next_dof
                 next_dof += n_end
-                supports.append((left, True))
+                supports.append((left, True, s))
             le = L / n_e
             for e in range(n_e):
                 mid, right = next_dof, next_dof + MID_NODE_DOFS
@@ -376,15 +377,16 @@ class TrackBeam:
                 lengths.append(le)
                 span_of.append(s)
                 left = right
-            supports.append((left, False))
+            supports.append((left, False, s + 1))
+            block_start.append(next_dof)  # the substructure under line s + 1, beside it
+            next_dof += self._block_size(s + 1)
             z0 += L
-        # fork bearings: v = w = tz = 0, tz' and the warping free
+        self.support_nodes = supports  #: (full DOF base, first of its beam, support line)
+        self.block_start = block_start  #: first full DOF of each support line's substructure
         fixed = np.zeros(next_dof + 1, dtype=bool)  # the last entry: "no DOF" (index -1)
         fixed[-1] = True
-        for base, hold_axial in supports:
-            fixed[[base + V, base + W, base + TZ]] = True
-            if hold_axial:
-                fixed[base + U2] = True
+        for k, (base, hold_axial, _) in enumerate(supports):
+            fixed[self._support_held_dofs(k, base, hold_axial)] = True
         free_index = np.full(next_dof + 1, -1, dtype=np.int64)
         free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
         self.n_full = next_dof
@@ -403,7 +405,43 @@ class TrackBeam:
             kinds[dofs[ends]] = _END_KIND[:END_NODE_DOFS] * 2
             kinds[dofs[END_NODE_DOFS:END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
             kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND[DTZ]
+        self._block_kinds(kinds)
         self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
+
+    # hooks of the substructure (python/monoslip/substructure.py: Viaduct); a TrackBeam has
+    # fork bearings on rigid ground and no substructure DOFs
+    def _block_size(self, line: int) -> int:
+        """Number of substructure DOFs numbered beside support line ``line``."""
+        return 0
+
+    def _support_held_dofs(self, k: int, base: int, hold_axial: bool) -> list:
+        """Full DOFs held at support node ``k``: the fork bearing v = w = tz = 0 (tz' and
+        the warping free) and the steel's axial u2 at the first support of each beam."""
+        return [base + V, base + W, base + TZ] + ([base + U2] if hold_axial else [])
+
+    def _block_kinds(self, kinds: np.ndarray) -> None:
+        """Fill the DOF kinds (vertical, lateral, torsion, axial) of substructure DOFs."""
+
+    def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
+        """Band stiffness and mass (lower band storage) over the free DOFs."""
+        return _core.assemble(self.props, self.lines, self.elem_length, self.elem_free_dofs,
+                              self.n_dof, self.inertia)
+
+    def stepper_segments(self) -> tuple[np.ndarray, np.ndarray]:
+        """The independent beams the stepper solves apart: the segment of each element and
+        the free-DOF range [first, last + 1) of each segment (one segment when continuous,
+        else one per span)."""
+        if self.continuous:
+            seg_of_elem = np.zeros(self.n_elements, dtype=np.int64)
+        else:
+            seg_of_elem = self.elem_span.astype(np.int64)
+        n_seg = int(seg_of_elem.max()) + 1
+        seg_range = np.zeros((n_seg, 2), dtype=np.int64)
+        for s in range(n_seg):
+            d = self.elem_free_dofs[seg_of_elem == s]
+            d = d[d >= 0]
+            seg_range[s] = (d.min(), d.max() + 1)
+        return seg_of_elem, seg_range
 
     @property
     def n_elements(self) -> int:
