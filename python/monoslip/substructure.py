@@ -9,16 +9,16 @@ they take a TrackBeam.  docs/theory.md section 4a is the specification.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
 from . import _validate as check
-from .beam import TX, TY, TZ, U2, V, W, TrackBeam
+from .beam import TX, TY, TZ, U2, TrackBeam, V, W
 
-__all__ = ["Material", "PierSection", "Pier", "Bearing", "Viaduct"]
+__all__ = ["Bearing", "Material", "Pier", "PierSection", "Viaduct"]
 
 # pier node components (csrc/pier.h)
 UX, UY, UZ, RX, RY, RZ = range(6)
@@ -59,13 +59,13 @@ class Material:
         return self.E / (2.0 * (1.0 + self.poisson))
 
     @classmethod
-    def concrete(cls) -> "Material":
+    def concrete(cls) -> Material:
         """C40/50 reinforced concrete: E_cm = 35 GPa (EN 1992-1-1 Table 3.1), nu = 0.2
         (EN 1992-1-1 3.1.3(4)), 2500 kg/m^3 (EN 1991-1-1 Table A.1, 25 kN/m^3)."""
         return cls(35.0e9, 0.2, 2500.0)
 
     @classmethod
-    def steel(cls) -> "Material":
+    def steel(cls) -> Material:
         """Structural steel: E = 210 GPa, nu = 0.3 (EN 1993-1-1 3.2.6), 7850 kg/m^3
         (EN 1991-1-1 Table A.4, 77 kN/m^3)."""
         return cls(210.0e9, 0.3, 7850.0)
@@ -183,7 +183,7 @@ class Pier:
                                  "(kx, ky, kz [N/m], krx, kry, krz [N m/rad])")
 
     @classmethod
-    def reference(cls) -> "Pier":
+    def reference(cls) -> Pier:
         """The 12 m pier of the viaduct study: solid 2.0 m (across) x 2.5 m (along) C40/50
         column, fixed at the foundation, a 1.5 m thick 3.0 m x 3.0 m cap (33.75 t)."""
         m = 2500.0 * 3.0 * 3.0 * 1.5
@@ -272,14 +272,14 @@ class Bearing:
         return float(getattr(self, direction))
 
     @classmethod
-    def fork(cls, hold_longitudinal: bool = False) -> "Bearing":
+    def fork(cls, hold_longitudinal: bool = False) -> Bearing:
         """The rigid fork support of a TrackBeam: v, w, theta_z held, slopes and warping
         free, u2 held if ``hold_longitudinal``."""
         return cls(longitudinal=math.inf if hold_longitudinal else 0.0)
 
     @classmethod
     def pot(cls, guided: bool = False, free: bool = False, diameter: float = 0.6,
-            pad: float = 0.02, bulk_modulus: float = 2.0e9, spacing: float = 0.6) -> "Bearing":
+            pad: float = 0.02, bulk_modulus: float = 2.0e9, spacing: float = 0.6) -> Bearing:
         """A pair of pot bearings (EN 1337-5) side by side under the box.
 
         Parameters
@@ -315,7 +315,7 @@ class Bearing:
     @classmethod
     def elastomeric(cls, area: float = 0.4 * 0.5, thickness: float = 0.05,
                     shear_modulus: float = 0.9e6, shape_factor: float | None = None,
-                    spacing: float = 0.6) -> "Bearing":
+                    spacing: float = 0.6) -> Bearing:
         """A pair of laminated elastomeric bearings (EN 1337-3) side by side under the box.
 
         Parameters
