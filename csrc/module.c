@@ -1275,6 +1275,7 @@ PyDoc_STRVAR(stepper_run_doc,
              "run(n_steps, decimate, beam_elem, beam_row, beam_src, veh_row, veh_src,\n"
              "    tyre_forces) -> dict\n\n"
              "Advance n_steps time steps; outputs every `decimate` steps (the entry state\n"
+             "first; a beam probe with element -1 - d reads free DOF d times beam_row[0]):\n"
              "first): 'time' [s], 'beam' (n_out, n_beam), 'vehicle' (n_out, n_veh), 'forces'\n"
              "(n_out, n_tyre) [N], 'loss_count' and 'tension_count' (n_tyre,).");
 
@@ -1315,11 +1316,11 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
         return NULL;
     const int64_t *bel = PyArray_DATA(be), *bsrc = PyArray_DATA(bs), *vsrc = PyArray_DATA(vs);
     for (npy_intp p = 0; p < np_b; ++p) {
-        if (bel[p] < 0 || bel[p] >= self->n_elem || bsrc[p] < 0 || bsrc[p] > 2) {
+        if (bel[p] < -(int64_t)self->nb || bel[p] >= self->n_elem || bsrc[p] < 0 || bsrc[p] > 2) {
             PyErr_Format(PyExc_ValueError,
-                         "beam probe %zd: element must be in [0, %d) and "
-                         "source in {0, 1, 2}",
-                         (Py_ssize_t)p, self->n_elem);
+                         "beam probe %zd: element must be in [0, %d) (or -1 - dof for a free "
+                         "DOF, dof < %d) and source in {0, 1, 2}",
+                         (Py_ssize_t)p, self->n_elem, self->nb);
             return NULL;
         }
     }

@@ -12,8 +12,12 @@
 static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int64_t *k_outp,
                      int *detail);
 
+/* A beam probe: row . q over element e's DOFs, or row[0] q[d] for e = -1 - d (a DOF of the
+ * substructure, which no element holds). */
 static double probe_value(const ms_stepper *st, int64_t e, const double *row, const double *x)
 {
+    if (e < 0)
+        return row[0] * x[-1 - e];
     const int64_t *dofs = st->elem_dofs + e * MS_ELEM_NDOF;
     double s = 0.0;
     for (int a = 0; a < MS_ELEM_NDOF; ++a)
@@ -143,7 +147,11 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
             return MS_STEP_NOMEM;
         }
         for (int p = 0; p < o->n_beam; ++p) {
-            const int64_t *dofs = st->elem_dofs + o->beam_elem[p] * MS_ELEM_NDOF;
+            const int64_t e = o->beam_elem[p];
+            int64_t one_dof[MS_ELEM_NDOF];
+            for (int a = 0; a < MS_ELEM_NDOF; ++a)
+                one_dof[a] = a == 0 ? -1 - e : -1;
+            const int64_t *dofs = e < 0 ? one_dof : st->elem_dofs + e * MS_ELEM_NDOF;
             const double *row = o->beam_row + (size_t)p * MS_ELEM_NDOF;
             double *rp = st->probe_phi + (size_t)p * nm, *rr = st->probe_r + (size_t)p * nb;
             for (int a = 0; a < MS_ELEM_NDOF; ++a) {

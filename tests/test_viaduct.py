@@ -16,7 +16,7 @@ import monoslip as ms
 from monoslip import _core
 from monoslip import _stepper_args as sa
 from monoslip.simulate import Scenario, simulate
-from monoslip.substructure import Bearing, Material, Pier, PierSection, Viaduct
+from monoslip.substructure import Bearing, Pier, PierSection, Viaduct
 from monoslip.verification.oracles import newmark_point
 
 SEC = ms.CompositeSection.reference()
@@ -124,7 +124,7 @@ def test_pier_cantilever_frequencies_with_tip_mass_and_rotary_inertia():
              ("sway z", [UZ_, RX_], mat.E * p["Ix"], J_TIP[0])]
     worst = 0.0
     for name, comps, EI, j in cases:
-        ref = cantilever_tip_frequencies(EI, mat.density * p["A"], H, M_TIP, j, 3)
+        ref = cantilever_tip_frequencies(EI, mat.rho * p["A"], H, M_TIP, j, 3)
         got = w[_family(pier, X, comps)][:3]
         err = np.abs(got - ref) / ref
         worst = max(worst, err.max())
@@ -138,8 +138,8 @@ def test_pier_cantilever_frequencies_with_tip_mass_and_rotary_inertia():
     coarse = Pier(PIER_SECTION, H, elements=8, cap_mass=M_TIP, cap_inertia=J_TIP)
     wc, Xc = pier_modes(coarse)
     for name, comp, stiff, inertia, tip in (
-            ("axial", UY_, mat.E * p["A"], mat.density * p["A"], M_TIP),
-            ("torsion", RY_, mat.G * p["J"], mat.density * p["Ip"], J_TIP[1])):
+            ("axial", UY_, mat.E * p["A"], mat.rho * p["A"], M_TIP),
+            ("torsion", RY_, mat.G * p["J"], mat.rho * p["Ip"], J_TIP[1])):
         ref = shaft_tip_frequencies(stiff, inertia, H, tip, 2)
         got = w[_family(pier, X, [comp])][:2]
         err = np.abs(got - ref) / ref
@@ -354,7 +354,5 @@ def test_bad_input_names_the_parameter():
         Pier(height=0.0)
     with pytest.raises(ValueError, match="PierSection.wall"):
         PierSection(width=1.0, depth=1.0, wall=0.6)
-    with pytest.raises(ValueError, match="Material.poisson"):
-        Material(1e9, 0.5, 1000.0)
     with pytest.raises(ValueError, match="bearings must be"):
         Viaduct(spans=(30.0, 30.0), bearings=[Bearing()] * 3)

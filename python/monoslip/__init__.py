@@ -6,6 +6,7 @@ N/m^2.
 """
 from .section import CompositeSection, LayerProperties, Material, StudLine
 from .beam import BeamResponse, Connection, Modes, TrackBeam
+from .substructure import Bearing, Pier, PierSection, Viaduct
 from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
 from .irregularity import Irregularity, ProfileGrid
 from .simulate import Result, Scenario, simulate
@@ -18,7 +19,7 @@ from ._core import EigenproblemError, RunawayError, SingularMatrixError
 from ._version import __version__ as __version__
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection",
-           "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
+           "TrackBeam", "Viaduct", "Pier", "PierSection", "Bearing", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
            "slip_regions", "indices", "one_blas_thread", "verify",

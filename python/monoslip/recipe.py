@@ -13,6 +13,7 @@ from . import _core
 from . import _validate as check
 from ._identity import canonical, content_hash, plain
 from .beam import Connection, TrackBeam
+from .substructure import Viaduct
 from .irregularity import Irregularity
 from .simulate import Scenario, default_stations, simulate
 from .vehicle import Car, Train
@@ -54,6 +55,9 @@ class ScenarioSpec:
         Inertia terms of the beam (see ``TrackBeam``).
     element : {'conforming', 'paper'}
         Beam element layout (see ``TrackBeam``; default 'conforming').
+    substructure : dict or None
+        None: the spans on rigid fork supports (a ``TrackBeam``); else the keyword arguments
+        ``piers`` and ``bearings`` of a ``Viaduct`` (docs/viaduct.md).
     section : CompositeSection or None
         Cross-section; None is ``CompositeSection.reference()``.
     cars : int
@@ -101,6 +105,7 @@ class ScenarioSpec:
     axial_inertia: bool = True
     rotary_inertia: bool = False
     element: str = "conforming"
+    substructure: Any = None
     section: Any = None
     cars: int = 4
     load: str = "AW2"
@@ -154,6 +159,13 @@ class ScenarioSpec:
                     "floor_height", "gamma", "method", "integrator", "tol", "max_iter",
                     "rho_inf", "element"):
             check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
+        if self.substructure is not None:
+            check.instance("ScenarioSpec.substructure", self.substructure, Mapping,
+                           "None or a dict of Viaduct arguments (piers, bearings)")
+            bad = set(self.substructure) - {"piers", "bearings"}
+            if bad:
+                raise ValueError(f"ScenarioSpec.substructure: unknown keys {sorted(bad)} "
+                                 "(allowed: 'piers', 'bearings')")
         if self.train is None:
             check.choice("ScenarioSpec.load", self.load, _LOADS)
         if isinstance(self.irregularity, str):
@@ -174,7 +186,9 @@ class ScenarioSpec:
     # -- building --------------------------------------------------------------------------
     def build(self):
         """The :class:`~monoslip.simulate.Scenario` of this recipe."""
-        beam = TrackBeam(spans=list(self.spans), section=self.section,
+        sub = self.substructure
+        kind, extra = (TrackBeam, {}) if sub is None else (Viaduct, dict(sub))
+        beam = kind(spans=list(self.spans), section=self.section, **extra,
                          connection=Connection(float(self.connection_stiffness),
                                                int(self.connection_lines)),
                          elements_per_span=int(self.elements_per_span),
@@ -266,6 +280,8 @@ class ScenarioSpec:
                         axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
                         rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
                         element=b.element, section=b.section, speed=float(sc.speed),
+                        substructure=(dict(piers=tuple(b.piers), bearings=tuple(b.bearings))
+                                      if isinstance(b, Viaduct) else None),
                         dt=float(sc.dt),
                         approach=float(sc.approach), tail=float(sc.tail), gamma=sc.gamma,
                         beta=sc.beta, decimate=sc.decimate, g=sc.g,

@@ -24,6 +24,7 @@ from ._blas import one_thread
 from . import _validate as check
 from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
 from .irregularity import Irregularity
+from .substructure import channel_probes, stepper_probes
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
@@ -294,7 +295,7 @@ def _beam_probes(beam: TrackBeam, stations: dict):
         }
         for q, (row, src) in rows.items():
             probes.append((f"beam.{name}.{q}", e, row, src))
-    return probes
+    return probes + channel_probes(beam)  # pier tops and bearing forces of a Viaduct
 
 
 def _vehicle_probes(train: Train, floor_height: float):
@@ -332,15 +333,22 @@ def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0)
 
 
 def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols):
+    combined = any(p[1] is None for p in beam_probes)
+    if combined:  # substructure channels: sums of single-DOF probes
+        beam_arrays, fold = stepper_probes(beam_probes)
+    else:
+        beam_arrays = (
+            np.array([p[1] for p in beam_probes], dtype=np.int64),
+            np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
+            np.array([p[3] for p in beam_probes], dtype=np.int64))
     out = stepper.run(
-        n_steps, decimate,
-        np.array([p[1] for p in beam_probes], dtype=np.int64),
-        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
-        np.array([p[3] for p in beam_probes], dtype=np.int64),
+        n_steps, decimate, *beam_arrays,
         np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
                                                                           nv_cols)),
         np.array([p[2] for p in veh_probes], dtype=np.int64),
         tyre_forces)
+    if combined:
+        out["beam"] = fold(out["beam"])
     return out
 
 
@@ -648,7 +656,8 @@ class Result:
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
                 "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
-                "beam_element": sc.beam.element}
+                "beam_element": sc.beam.element,
+                "substructure": getattr(sc.beam, "describe", lambda: None)()}
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()

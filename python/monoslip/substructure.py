@@ -17,8 +17,9 @@ import numpy as np
 from . import _core
 from . import _validate as check
 from .beam import TX, TY, TZ, U2, TrackBeam, V, W
+from .section import Material
 
-__all__ = ["Bearing", "Material", "Pier", "PierSection", "Viaduct"]
+__all__ = ["PIER_CONCRETE", "PIER_STEEL", "Bearing", "Pier", "PierSection", "Viaduct"]
 
 # pier node components (csrc/pier.h)
 UX, UY, UZ, RX, RY, RZ = range(6)
@@ -30,45 +31,12 @@ _NODE_KIND = ("lateral", "vertical", "axial", "vertical", "torsion", "lateral")
 HELD_STIFFNESS = 1.0e10
 
 
-@dataclass(frozen=True)
-class Material:
-    """Isotropic elastic pier material.
-
-    Parameters
-    ----------
-    E : float
-        Young's modulus [Pa], > 0.
-    poisson : float
-        Poisson's ratio [-], in [0, 0.5).
-    density : float
-        Density [kg/m^3], > 0.
-    """
-
-    E: float
-    poisson: float
-    density: float
-
-    def __post_init__(self):
-        check.positive("Material.E", self.E, "Pa")
-        check.real("Material.poisson", self.poisson, "-", low=0.0, high=0.5, high_open=True)
-        check.positive("Material.density", self.density, "kg/m^3")
-
-    @property
-    def G(self) -> float:
-        """Shear modulus E / (2 (1 + nu)) [Pa]."""
-        return self.E / (2.0 * (1.0 + self.poisson))
-
-    @classmethod
-    def concrete(cls) -> Material:
-        """C40/50 reinforced concrete: E_cm = 35 GPa (EN 1992-1-1 Table 3.1), nu = 0.2
-        (EN 1992-1-1 3.1.3(4)), 2500 kg/m^3 (EN 1991-1-1 Table A.1, 25 kN/m^3)."""
-        return cls(35.0e9, 0.2, 2500.0)
-
-    @classmethod
-    def steel(cls) -> Material:
-        """Structural steel: E = 210 GPa, nu = 0.3 (EN 1993-1-1 3.2.6), 7850 kg/m^3
-        (EN 1991-1-1 Table A.4, 77 kN/m^3)."""
-        return cls(210.0e9, 0.3, 7850.0)
+#: C40/50 reinforced concrete: E_cm = 35 GPa (EN 1992-1-1 Table 3.1), nu = 0.2 (EN 1992-1-1
+#: 3.1.3(4)), 2500 kg/m^3 (EN 1991-1-1 Table A.1, 25 kN/m^3)
+PIER_CONCRETE = Material(E=35.0e9, nu=0.2, rho=2500.0)
+#: structural steel: E = 210 GPa, nu = 0.3 (EN 1993-1-1 3.2.6), 7850 kg/m^3 (EN 1991-1-1
+#: Table A.4, 77 kN/m^3)
+PIER_STEEL = Material(E=210.0e9, nu=0.3, rho=7850.0)
 
 
 @dataclass(frozen=True)
@@ -87,14 +55,14 @@ class PierSection:
         Wall thickness of a hollow section [m], 0 < wall < half the smaller side; None for
         a solid section.
     material : Material
-        Column material (default :meth:`Material.concrete`).
+        Column material (default :data:`PIER_CONCRETE`; :data:`PIER_STEEL` for steel).
     """
 
     shape: str = "rectangle"
     width: float = 2.0
     depth: float = 2.5
     wall: float | None = None
-    material: Material = field(default_factory=Material.concrete)
+    material: Material = PIER_CONCRETE
 
     def __post_init__(self):
         check.choice("PierSection.shape", self.shape, ("rectangle", "circle"))
@@ -134,7 +102,7 @@ class PierSection:
         """The C core's pier property vector (EA, EIz, EIx, GJ, rhoA, rhoIp), SI."""
         p, m = self.properties(), self.material
         return np.array([m.E * p["A"], m.E * p["Iz"], m.E * p["Ix"], m.G * p["J"],
-                         m.density * p["A"], m.density * p["Ip"]], dtype=np.float64)
+                         m.rho * p["A"], m.rho * p["Ip"]], dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -381,6 +349,18 @@ class Viaduct(TrackBeam):
         self._bearing_spec = bearings
         super().__init__(spans, **beam)
 
+    def describe(self) -> dict:
+        """The substructure as plain data (for ``Result.meta['substructure']``): per support
+        line the pier (or None) and per support node the bearing, SI values."""
+        from dataclasses import asdict
+
+        def plain(x):
+            return {k: (v if not isinstance(v, float) or math.isfinite(v) else "inf")
+                    for k, v in asdict(x).items()}
+
+        return {"piers": [None if p is None else plain(p) for p in self.piers],
+                "bearings": [plain(b) for b in self.bearings]}
+
     # -- the hooks of TrackBeam --------------------------------------------------------
     def _block_size(self, line: int) -> int:
         pier = self.piers[line]
@@ -602,3 +582,68 @@ def _bearing_list(spec, supports) -> list:
         raise ValueError(f"bearings must be one Bearing, a pair (fixed, free) or one per "
                          f"support node ({len(supports)}), got {len(spec)}")
     return spec
+
+
+def channel_probes(beam: TrackBeam) -> list:
+    """Output channels of the substructure, as probes (name, None, terms, source) whose
+    value is sum(coef * state[dof]) over terms [(free DOF, coef)]: for each pier cap
+    'beam.pier<j>.<ux|uy|uz|rz>' [m, rad] and 'beam.pier<j>.<ux|uy|uz>_acc' [m/s^2]; for
+    each bearing with springs 'beam.bearing<k>.<direction>' [N or N m], the force on the
+    beam (docs/theory.md section 11.1).  A TrackBeam has none."""
+    from .simulate import SRC_ACC, SRC_DISP
+
+    if not isinstance(beam, Viaduct):
+        return []
+    out = []
+    for line, pier in enumerate(beam.piers):
+        if pier is None:
+            continue
+        cap = beam.pier_top_dofs(line)
+        for name, comp in (("ux", UX), ("uy", UY), ("uz", UZ), ("rz", RZ)):
+            out.append((f"beam.pier{line}.{name}", None, [(int(cap[comp]), 1.0)], SRC_DISP))
+        for name, comp in (("ux", UX), ("uy", UY), ("uz", UZ)):
+            out.append((f"beam.pier{line}.{name}_acc", None, [(int(cap[comp]), 1.0)],
+                        SRC_ACC))
+    for k in range(len(beam.support_nodes)):
+        for d, (idx, coef, kval) in beam.bearing_rows(k).items():
+            terms = [(int(i), float(-kval * c)) for i, c in zip(idx, coef)]
+            out.append((f"beam.bearing{k}.{d}", None, terms, SRC_DISP))
+    return out
+
+
+def stepper_probes(probes: list):
+    """The stepper's probe arrays (element, row, source) for a probe list in which
+    combination probes (element None, terms) are expanded into single-DOF probes
+    (element -1 - dof, row[0] = coef), and the function folding the stepper's output
+    columns back into one column per probe."""
+    from .beam import ELEM_NDOF
+
+    elems, rows, srcs, groups = [], [], [], []
+    for p in probes:
+        if p[1] is not None:
+            groups.append([len(elems)])
+            elems.append(p[1])
+            rows.append(np.asarray(p[2], dtype=np.float64))
+            srcs.append(p[3])
+            continue
+        cols = []
+        for dof, coef in p[2]:
+            row = np.zeros(ELEM_NDOF)
+            row[0] = coef
+            cols.append(len(elems))
+            elems.append(-1 - dof)
+            rows.append(row)
+            srcs.append(p[3])
+        groups.append(cols)
+
+    def fold(columns: np.ndarray) -> np.ndarray:
+        out = np.zeros((columns.shape[0], len(groups)))
+        for j, cols in enumerate(groups):
+            for c in cols:
+                out[:, j] += columns[:, c]
+        return out
+
+    arrays = (np.array(elems, dtype=np.int64),
+              np.ascontiguousarray(np.array(rows).reshape(-1, ELEM_NDOF)),
+              np.array(srcs, dtype=np.int64))
+    return arrays, fold

@@ -1,0 +1,103 @@
+"""The default scenario on a 5-span viaduct, rigid supports against a flexible substructure:
+prints the Markdown table quoted in docs/viaduct.md (and writes it to docs/viaduct_table.md).
+
+Run from the repository root:  PYTHONPATH=python python3 docs/make_viaduct.py [--quick]
+
+Default scenario (ScenarioSpec defaults: 4-car hitachi_large AW2, 60 km/h, ISO 8608 roughness
+G0 = 16e-6 m^3 and side faces 4e-6 m^3, seed 1, dt = 1 ms, 2 % Rayleigh damping) on five
+simply supported 30 m spans in series, 30 elements each:
+
+* rigid: fork supports on rigid ground (the TrackBeam);
+* pot: every support line on the reference 12 m pier (``Pier.reference``), a fixed pot pair
+  at the first support of each span, a guided pot pair at the other;
+* elastomeric: the same piers, laminated elastomeric pairs (``Bearing.elastomeric``) at
+  every support node.
+
+``--quick`` runs one car at 10 elements per span (a smoke run, not the table).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+import monoslip as ms
+from monoslip.recipe import ScenarioSpec
+from monoslip.simulate import GUIDE, simulate
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SPANS = (30.0,) * 5
+
+
+def variants():
+    pier = ms.Pier.reference()
+    return {
+        "rigid": None,
+        "pot": dict(piers=[pier] * 6, bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True))),
+        "elastomeric": dict(piers=[pier] * 6, bearings=ms.Bearing.elastomeric()),
+    }
+
+
+def responses(res, beam) -> dict:
+    s = res.summary()
+    f = res.channels["tyres.force"]
+    guide = res.events["tyre_kind"] == GUIDE
+    mid = "span3_midspan"  # the middle span
+    out = {
+        "first lateral frequency [Hz]": first_of(beam, "lateral bending"),
+        "first vertical frequency [Hz]": first_of(beam, "vertical bending"),
+        "car0 floor lateral acc. peak [m/s^2]": s["car0.floor.mid.ax.peak"],
+        "car0 floor vertical acc. peak [m/s^2]": s["car0.floor.mid.ay.peak"],
+        "car0 Sperling lateral [-]": s.get("car0.sperling_l", float("nan")),
+        "car0 Sperling vertical [-]": s.get("car0.sperling_v", float("nan")),
+        "guide-tyre force range [kN]": float(np.ptp(f[:, guide])) / 1e3,
+        "span 3 midspan v peak [mm]": s[f"beam.{mid}.v.peak"] * 1e3,
+        "span 3 midspan w peak [mm]": s[f"beam.{mid}.w.peak"] * 1e3,
+        "span 3 midspan twist peak [mrad]": s[f"beam.{mid}.twist.peak"] * 1e3,
+        "span 3 midspan lateral acc. peak [m/s^2]": s[f"beam.{mid}.w_acc.peak"],
+        "span 3 left-support slip peak [mm]": s["beam.span3_left_support.slip.peak"] * 1e3,
+    }
+    for key, label, scale in (("beam.pier3.ux.peak", "pier 3 top lateral peak [mm]", 1e3),
+                              ("beam.pier3.uz.peak", "pier 3 top longitudinal peak [mm]", 1e3),
+                              ("beam.pier3.ux_acc.peak", "pier 3 top lateral acc. peak [m/s^2]",
+                               1.0),
+                              ("beam.bearing5.lateral.peak",
+                               "bearing 5 (span 3 right end, on pier 3) lateral force peak [kN]", 1e-3)):
+        out[label] = s[key] * scale if key in s else float("nan")
+    return out
+
+
+def first_of(beam, kind) -> float:
+    m = beam.modes(24)
+    return float(next(f for f, k in zip(m.frequencies, m.kind) if k == kind))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    spec = ScenarioSpec(spans=SPANS)
+    if args.quick:
+        spec = spec.with_values(cars=1, elements_per_span=10, tail=0.5)
+    table = {}
+    for name, sub in variants().items():
+        t0 = time.perf_counter()
+        sc = spec.with_values(substructure=sub).build()
+        res = simulate(sc)
+        table[name] = responses(res, sc.beam)
+        print(f"{name}: {time.perf_counter() - t0:.0f} s", flush=True)
+    names = list(table)
+    lines = ["| response | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for key in table[names[0]]:
+        lines.append(f"| {key} | " + " | ".join(f"{table[n][key]:.4g}" for n in names) + " |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if not args.quick:
+        with open(os.path.join(HERE, "viaduct_table.md"), "w") as fh:
+            fh.write(text)
+
+
+if __name__ == "__main__":
+    main()
