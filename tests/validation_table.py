@@ -111,6 +111,14 @@ TARGETS: dict[str, Callable] = {
     "TrackBeam": _call(ms.TrackBeam, lambda: dict(spans=(10.0,), elements_per_span=4)),
     "TrackBeam.static": _call(lambda **kw: small_beam().static(**kw)),
     "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
+    "Viaduct": _call(ms.Viaduct, lambda: dict(spans=(10.0, 10.0), elements_per_span=2,
+                                              piers=ms.Pier(elements=1))),
+    "Pier": _call(ms.Pier),
+    "PierSection": _call(ms.PierSection),
+    "Bearing": _call(ms.Bearing),
+    "Bearing.fork": _call(ms.Bearing.fork),
+    "Bearing.pot": _call(ms.Bearing.pot),
+    "Bearing.elastomeric": _call(ms.Bearing.elastomeric),
     "AirSpring": _call(ms.AirSpring, lambda: dict(lower=1, position=(0.0, 1.0, 0.0),
                                                   k_vertical=1e5, c_vertical=1e3,
                                                   k_lateral=1e5, c_lateral=1e3)),
@@ -180,6 +188,9 @@ SIGNATURES: dict[str, Callable] = {
     "CompositeSection": ms.CompositeSection, "CompositeSection.box": ms.CompositeSection.box,
     "Connection": ms.Connection, "TrackBeam": ms.TrackBeam,
     "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
+    "Viaduct": ms.Viaduct, "Pier": ms.Pier, "PierSection": ms.PierSection,
+    "Bearing": ms.Bearing, "Bearing.fork": ms.Bearing.fork, "Bearing.pot": ms.Bearing.pot,
+    "Bearing.elastomeric": ms.Bearing.elastomeric,
     "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
     "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
     "Train.hitachi_large": ms.Train.hitachi_large, "Train.tyres": ms.Train.tyres,
@@ -202,6 +213,7 @@ EXEMPT: dict[tuple[str, str], str] = {
     ("scenario_file.parse", "source"): "a label for messages: any str",
     ("slip_study", "kw"): "forwarded to sweep, whose rows check each keyword",
     ("Irregularity.none", "-"): "no parameters",
+    ("Viaduct", "beam"): "forwarded to TrackBeam, whose rows check each keyword",
 }
 
 V, T = ValueError, TypeError
@@ -460,6 +472,9 @@ def _rows() -> list[Rule]:
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
         ("element", "-", "'conforming' or 'paper'", V, "hermite"),
+        ("substructure", "-", "None or a dict of Viaduct arguments (piers, bearings)", T,
+         "piers"),
+        ("substructure", "-", "keys 'piers', 'bearings' only", V, {"pier": None}),
     ]
     for p, u, rule, exc, bad in spec_rows:
         add("ScenarioSpec", p, u, rule, exc, bad)
@@ -545,6 +560,39 @@ def _rows() -> list[Rule]:
         -5.0)
     add("indices.comfort_summary", "sperling_method", "-", "'fft' or 'filter'", V, "psd",
         match="method")
+    # -- substructure ----------------------------------------------------------------------
+    add("Viaduct", "spans", "m", "non-empty 1-D, finite, > 0", V, [], [10.0, -1.0])
+    add("Viaduct", "piers", "-", "a Pier, None, or one Pier or None per support line", V,
+        [None, None])
+    add("Viaduct", "piers", "-", "as above", T, [None, "pier", None])
+    add("Viaduct", "bearings", "-", "None, a Bearing, a pair (fixed, free) or one per "
+        "support node", V, [ms.Bearing()] * 3)
+    add("Viaduct", "bearings", "-", "as above", T, ["pot", "pot"])
+    add("Pier", "section", "-", "a PierSection", T, "square")
+    add("Pier", "height", "m", POS, V, 0.0, NAN)
+    add("Pier", "elements", "-", "integer in [1, 200]", V, 0)
+    add("Pier", "cap_mass", "kg", NONNEG, V, -1.0)
+    add("Pier", "cap_inertia", "kg m^2", "three finite values >= 0", V, (1.0, -1.0, 1.0),
+        (1.0, 1.0))
+    add("Pier", "foundation", "N/m", "None or six finite stiffnesses > 0", V,
+        (1e9,) * 5, (1e9, 1e9, 1e9, 1e9, 1e9, 0.0))
+    add("PierSection", "shape", "-", "'rectangle' or 'circle'", V, "oval")
+    add("PierSection", "width", "m", POS, V, 0.0)
+    add("PierSection", "depth", "m", POS, V, -1.0)
+    add("PierSection", "wall", "m", "None or in (0, half the smaller side)", V, 1.0, 0.0)
+    add("PierSection", "material", "-", "a Material", T, "C40")
+    for p, u in (("vertical", "N/m"), ("lateral", "N/m"), ("longitudinal", "N/m"),
+                 ("torsion", "N m/rad"), ("rotation_x", "N m/rad"), ("rotation_y", "N m/rad")):
+        add("Bearing", p, u, ">= 0 (math.inf: held)", V, -1.0, NAN)
+    add("Bearing", "height", "m", FIN, V, INF)
+    add("Bearing.fork", "hold_longitudinal", "-", "a bool", T, "yes")
+    add("Bearing.pot", "guided", "-", "a bool", T, 1)
+    add("Bearing.pot", "free", "-", "a bool", T, "no")
+    for p, u in (("diameter", "m"), ("pad", "m"), ("bulk_modulus", "Pa"), ("spacing", "m")):
+        add("Bearing.pot", p, u, POS, V, 0.0)
+    for p, u in (("area", "m^2"), ("thickness", "m"), ("shear_modulus", "Pa"),
+                 ("shape_factor", "-"), ("spacing", "m")):
+        add("Bearing.elastomeric", p, u, POS, V, -1.0)
     # -- scenario files --------------------------------------------------------------------
     add("scenario_file.parse", "data", "-", "known [sections] and keys of the right type, "
         "values valid for their ScenarioSpec field", V, {"bogus": {}}, {"beam": {"spam": 1}},

@@ -24,6 +24,7 @@ __all__ = ["PIER_CONCRETE", "PIER_STEEL", "Bearing", "Pier", "PierSection", "Via
 # pier node components (csrc/pier.h)
 UX, UY, UZ, RX, RY, RZ = range(6)
 NODE_DOFS = 6
+SRC_DISP, SRC_ACC = 0, 2  # the stepper's probe sources (simulate.SRC_DISP, SRC_ACC)
 _NODE_KIND = ("lateral", "vertical", "axial", "vertical", "torsion", "lateral")
 #: stiffness [N/m, N m/rad] standing for a direction a bearing holds, where a pier is
 #: flexible: 1e10 N/m is about 100 times the lateral tip stiffness 3 EI / H^3 of the
@@ -235,14 +236,35 @@ class Bearing:
         check.real("Bearing.height", self.height, "m")
 
     def stiffness(self, direction: str) -> float:
-        """Stiffness of one direction (one of vertical, lateral, longitudinal, torsion,
-        rotation_x, rotation_y) [N/m or N m/rad]."""
+        """Stiffness of one direction [N/m or N m/rad].
+
+        Parameters
+        ----------
+        direction : {'vertical', 'lateral', 'longitudinal', 'torsion', 'rotation_x', 'rotation_y'}
+            The direction.
+
+        Returns
+        -------
+        float
+            Its stiffness (``math.inf``: held).
+        """
         return float(getattr(self, direction))
 
     @classmethod
     def fork(cls, hold_longitudinal: bool = False) -> Bearing:
-        """The rigid fork support of a TrackBeam: v, w, theta_z held, slopes and warping
-        free, u2 held if ``hold_longitudinal``."""
+        """The rigid fork support of a TrackBeam.
+
+        Parameters
+        ----------
+        hold_longitudinal : bool
+            Hold the steel's axial displacement u2 too (the first support of a beam).
+
+        Returns
+        -------
+        Bearing
+            v, w, theta_z held, slopes and warping free.
+        """
+        check.boolean("hold_longitudinal", hold_longitudinal)
         return cls(longitudinal=math.inf if hold_longitudinal else 0.0)
 
     @classmethod
@@ -272,6 +294,8 @@ class Bearing:
             Vertical 2 K A / t of the pair (pot and piston rigid), torsion
             (K A / t) spacing^2 / 2, held horizontal directions and the rotations free.
         """
+        check.boolean("guided", guided)
+        check.boolean("free", free)
         for name, v in (("diameter", diameter), ("pad", pad), ("bulk_modulus", bulk_modulus),
                         ("spacing", spacing)):
             check.positive(name, v, "m" if name != "bulk_modulus" else "Pa")
@@ -419,7 +443,7 @@ class Viaduct(TrackBeam):
         Parameters
         ----------
         k : int
-            Support node index, 0 <= k < len(bearings).
+            Support node index [-], 0 <= k < len(bearings).
 
         Returns
         -------
@@ -489,7 +513,7 @@ class Viaduct(TrackBeam):
         Parameters
         ----------
         line : int
-            Support line, 0 <= line <= n_spans, with a pier.
+            Support line index [-], 0 <= line <= n_spans, with a pier.
 
         Returns
         -------
@@ -515,7 +539,7 @@ class Viaduct(TrackBeam):
         q : ndarray
             (n_dof,) displacements over the free DOFs [m, rad].
         k : int
-            Support node index.
+            Support node index [-], 0 <= k < len(bearings).
 
         Returns
         -------
@@ -590,8 +614,6 @@ def channel_probes(beam: TrackBeam) -> list:
     'beam.pier<j>.<ux|uy|uz|rz>' [m, rad] and 'beam.pier<j>.<ux|uy|uz>_acc' [m/s^2]; for
     each bearing with springs 'beam.bearing<k>.<direction>' [N or N m], the force on the
     beam (docs/theory.md section 11.1).  A TrackBeam has none."""
-    from .simulate import SRC_ACC, SRC_DISP
-
     if not isinstance(beam, Viaduct):
         return []
     out = []
