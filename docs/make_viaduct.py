@@ -21,9 +21,8 @@ import argparse
 import os
 import time
 
-import numpy as np
-
 import monoslip as ms
+import numpy as np
 from monoslip.recipe import ScenarioSpec
 from monoslip.simulate import GUIDE, simulate
 

@@ -8,16 +8,15 @@ from __future__ import annotations
 
 import math
 
+import monoslip as ms
 import numpy as np
 import pytest
-from scipy.optimize import brentq
-
-import monoslip as ms
 from monoslip import _core
 from monoslip import _stepper_args as sa
 from monoslip.simulate import Scenario, simulate
 from monoslip.substructure import Bearing, Pier, PierSection, Viaduct
 from monoslip.verification.oracles import newmark_point
+from scipy.optimize import brentq
 
 SEC = ms.CompositeSection.reference()
 
@@ -100,8 +99,7 @@ def pier_modes(pier):
 
 
 def _family(pier, X, comps):
-    """Modes whose cap motion lies in the given node components."""
-    Kp, Mp = pier.matrices()
+    """Modes whose motion lies in the given node components."""
     out = []
     for i in range(X.shape[1]):
         x = X[:, i].reshape(-1, 6)
