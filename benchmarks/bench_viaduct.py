@@ -1,0 +1,92 @@
+"""Per-step cost of a train crossing against the number of spans, rigid supports (TrackBeam)
+and a viaduct on piers (Viaduct), measured side by side in one run.
+
+    PYTHONPATH=python python3 benchmarks/bench_viaduct.py [--spans 1 3 5 10] [--steps 2500]
+                                                         [--repeat 3]
+
+Each case: 30 m spans of 30 elements, the default 4-car ``hitachi_large`` AW2 at 60 km/h on
+a smooth track, exact method, dt = 1 ms.  The stepper is built once per case (setup timed
+apart: the factorisation and the dense inverse of each independent segment), then
+``Stepper.run`` advances ``--steps`` steps with the train entering the first span (the same
+probes as simulate's: every default station).  Viaduct: the reference 12 m pier under every
+support line, pot bearings (fixed / guided).  Every span of a viaduct stands on the pier it
+shares with the next, so the whole viaduct is one segment: the per-step cost grows with its
+length; on rigid supports each span is its own segment.  Best of ``--repeat`` (process CPU
+time, BLAS on one thread).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+
+import monoslip as ms
+from monoslip import _core
+from monoslip import _stepper_args as sa
+from monoslip._blas import one_thread
+from monoslip.simulate import Scenario, _beam_probes, _option_args, _vehicle_probes
+from monoslip.substructure import stepper_probes
+
+
+def beams(n_spans: int) -> dict:
+    spans = (30.0,) * n_spans
+    return {"rigid": ms.TrackBeam(spans=spans),
+            "viaduct": ms.Viaduct(spans=spans, piers=[ms.Pier.reference()] * (n_spans + 1),
+                                  bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)))}
+
+
+def case(beam, train, steps: int, repeat: int) -> dict:
+    sc = Scenario(beam, train=train, reference=False)
+    tt = sc.tyre_table
+    probes = _beam_probes(beam, sc.stations)
+    (be, br, bs), _ = stepper_probes(probes)
+    veh = _vehicle_probes(train, sc.floor_height)
+    vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
+    vs = np.array([p[2] for p in veh], dtype=np.int64)
+    best_setup, best_run = np.inf, np.inf
+    for _ in range(repeat):
+        with one_thread():
+            t0 = time.process_time()
+            st = _core.Stepper(**sa.beam_args(beam), **sa.vehicle_args(train, tt, 9.81, False),
+                               load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt,
+                               z_ref0=sc.z_ref0, quasi_static=False, **_option_args(sc))
+            t1 = time.process_time()
+            st.run(steps, 10, be, br, bs, vr, vs, True)
+            t2 = time.process_time()
+        best_setup, best_run = min(best_setup, t1 - t0), min(best_run, t2 - t1)
+    seg = beam.stepper_segments()[1]
+    return {"n_dof": beam.n_dof, "kd": beam.kd, "segments": len(seg),
+            "largest_segment": int(np.max(seg[:, 1] - seg[:, 0])),
+            "setup_s": best_setup, "per_step_us": 1e6 * best_run / steps}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spans", type=int, nargs="+", default=[1, 3, 5, 10])
+    ap.add_argument("--steps", type=int, default=2500)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+          f"os.cpu_count() = {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
+    train = ms.Train.hitachi_large()
+    rows = []
+    for n in args.spans:
+        for name, beam in beams(n).items():
+            r = case(beam, train, args.steps, args.repeat)
+            rows.append((n, name, r))
+            print(f"  {n:2d} spans {name:8s} done", flush=True)
+    base = next(r["per_step_us"] for n, name, r in rows if name == "rigid" and n == args.spans[0])
+    print(f"\n| spans | supports | free DOFs | half-band | segments (largest) | setup [s] | "
+          f"per step [us] | / rigid {args.spans[0]} span |")
+    print("|---|---|---|---|---|---|---|---|")
+    for n, name, r in rows:
+        print(f"| {n} | {name} | {r['n_dof']} | {r['kd']} | {r['segments']} "
+              f"({r['largest_segment']}) | {r['setup_s']:.2f} | {r['per_step_us']:.0f} | "
+              f"{r['per_step_us'] / base:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
