@@ -341,6 +341,26 @@ def test_undamped_free_vibration_conserves_energy_over_10000_steps():
     assert drift < 1e-9
 
 
+# -- scenario files and recipes --------------------------------------------------------------
+
+def test_substructure_travels_from_file_to_viaduct_and_back():
+    """[substructure] builds a Viaduct with the file's piers and bearings; from_scenario
+    gives the recipe back; the default (no section) is the TrackBeam."""
+    from monoslip import scenario_file
+    from monoslip.recipe import ScenarioSpec
+
+    data = {"beam": {"spans": [20.0, 20.0], "elements_per_span": 4},
+            "substructure": {"piers": "interior", "pier_height": 9.0, "bearings": "pot"}}
+    spec = scenario_file.parse(data).spec
+    beam = spec.build().beam
+    assert isinstance(beam, Viaduct)
+    assert beam.piers[0] is None and beam.piers[2] is None and beam.piers[1].height == 9.0
+    assert beam.bearings[0] == Bearing.pot() and beam.bearings[1] == Bearing.pot(guided=True)
+    back = ScenarioSpec.from_scenario(spec.build())
+    assert back.substructure["piers"] == tuple(beam.piers)
+    assert type(scenario_file.parse({}).spec.build().beam) is ms.TrackBeam
+
+
 # -- bad input ------------------------------------------------------------------------------
 
 def test_bad_input_names_the_parameter():

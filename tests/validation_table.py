@@ -598,7 +598,9 @@ def _rows() -> list[Rule]:
         "values valid for their ScenarioSpec field", V, {"bogus": {}}, {"beam": {"spam": 1}},
         {"run": {"speed": "fast"}}, {"beam": {"damping_ratio": 2.0}},
         {"sweep": {"tol": 2.0}}, {"sweep": {"stiffness": [1.0]}},
-        {"sweep": {"stiffness_count": 1}}, match=r"\[|tol|stiffness|unknown")
+        {"sweep": {"stiffness_count": 1}}, {"substructure": {"piers": "some"}},
+        {"substructure": {"piers": "all", "pier_height": -1.0}},
+        {"substructure": {"bearings": "rollers"}}, match=r"\[|tol|stiffness|unknown")
     add("scenario_file.load", "path", "-", "None or an existing TOML file", V,
         "/nonexistent/scenario.toml")
     # -- verification ----------------------------------------------------------------------

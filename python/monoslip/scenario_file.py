@@ -1,5 +1,5 @@
-"""Scenario files (TOML): sections ``[beam]``, ``[train]``, ``[run]``, ``[irregularity]``,
-``[sweep]``.  Every key has a unit and a default (the embedded default scenario, docs/scenario_file.md);
+"""Scenario files (TOML): sections ``[beam]``, ``[substructure]``, ``[train]``, ``[run]``,
+``[irregularity]``, ``[sweep]``.  Every key has a unit and a default (the embedded default scenario, docs/scenario_file.md);
 an unknown section or key, or an out-of-range value, is an error that names the key.
 
 The table :data:`KEYS` is the reference (``docs/scenario_file.md`` is generated from it).
@@ -47,6 +47,22 @@ KEYS = {
         "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
         "element": Key("element", "-", "conforming",
                        "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)"),
+    },
+    "substructure": {
+        "piers": Key("", "-", "none", "support lines on piers: 'none' (rigid supports), "
+                     "'interior' (abutments rigid) or 'all'"),
+        "pier_height": Key("", "m", 12.0, "foundation to bearing plane, > 0"),
+        "pier_shape": Key("", "-", "rectangle", "'rectangle' or 'circle'"),
+        "pier_width": Key("", "m", 2.0, "side across the line (circle: diameter), > 0"),
+        "pier_depth": Key("", "m", 2.5, "side along the line (rectangle), > 0"),
+        "pier_wall": Key("", "m", 0.0, "wall of a hollow section, 0: solid"),
+        "pier_material": Key("", "-", "concrete", "'concrete' (C40/50) or 'steel'"),
+        "pier_elements": Key("", "-", 4, "beam-column elements per pier, 1..200"),
+        "cap_mass": Key("", "kg", 33750.0, "pier-cap mass, >= 0"),
+        "cap_inertia": Key("", "kg m^2", [31640.625, 50625.0, 31640.625],
+                           "cap rotary inertia about x, y, z, each >= 0"),
+        "bearings": Key("", "-", "fork", "'fork' (rigid; on a pier the held directions are "
+                        "1e10 N/m springs), 'pot' (fixed / guided pot pairs) or 'elastomeric'"),
     },
     "train": {
         "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large')"),
@@ -128,6 +144,7 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     """Scenario from the parsed TOML tables ``data``."""
     values: dict = {}
     sweep: dict = {}
+    sub: dict = {}
     for section, table in data.items():
         if section not in KEYS:
             raise ValueError(f"{source}: unknown section [{section}] (allowed: "
@@ -142,6 +159,8 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
             _type_check(section, key, value, k.default)
             if section == "sweep":
                 sweep[key] = value
+            elif section == "substructure":
+                sub[key] = value
             elif section == "train" and key == "preset":
                 if value != "hitachi_large":
                     raise ValueError(f"[train] preset = {value!r}: only 'hitachi_large'")
@@ -153,6 +172,8 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
                 values[k.field] = tuple(value)
             else:
                 values[k.field] = value
+    if sub:
+        values["substructure"] = _substructure(sub, len(values.get("spans", (30.0,))))
     try:
         spec = ScenarioSpec(**values)
     except (TypeError, ValueError) as exc:
@@ -183,6 +204,40 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     if not metrics or not all(isinstance(m, str) for m in metrics):
         raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
     return ScenarioFile(spec=spec, stiffness=stiff, metrics=metrics, tol=tol, source=source)
+
+
+def _substructure(sub: dict, n_spans: int) -> dict | None:
+    """ScenarioSpec.substructure from the [substructure] keys (docs/scenario_file.md)."""
+    from .substructure import PIER_CONCRETE, PIER_STEEL, Bearing, Pier, PierSection
+
+    k = {name: sub.get(name, key.default) for name, key in KEYS["substructure"].items()}
+    where = "[substructure]"
+    if k["piers"] not in ("none", "interior", "all"):
+        raise ValueError(f"{where} piers = {k['piers']!r} must be 'none', 'interior' or 'all'")
+    if k["pier_material"] not in ("concrete", "steel"):
+        raise ValueError(f"{where} pier_material = {k['pier_material']!r} must be 'concrete' "
+                         "or 'steel'")
+    bearings = {"fork": None, "pot": (Bearing.pot(), Bearing.pot(guided=True)),
+                "elastomeric": Bearing.elastomeric()}
+    if k["bearings"] not in bearings:
+        raise ValueError(f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or "
+                         "'elastomeric'")
+    if k["piers"] == "none":
+        return None if k["bearings"] == "fork" else {"bearings": bearings[k["bearings"]]}
+    try:
+        section = PierSection(k["pier_shape"], width=float(k["pier_width"]),
+                              depth=float(k["pier_depth"]),
+                              wall=float(k["pier_wall"]) if k["pier_wall"] else None,
+                              material=PIER_CONCRETE if k["pier_material"] == "concrete"
+                              else PIER_STEEL)
+        pier = Pier(section, height=float(k["pier_height"]), elements=k["pier_elements"],
+                    cap_mass=float(k["cap_mass"]), cap_inertia=tuple(k["cap_inertia"]))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    piers = [pier] * (n_spans + 1)
+    if k["piers"] == "interior":
+        piers[0] = piers[-1] = None
+    return {"piers": piers, "bearings": bearings[k["bearings"]]}
 
 
 def load(path) -> ScenarioFile:
