@@ -63,7 +63,8 @@ def responses(res, beam) -> dict:
                               ("beam.pier3.ux_acc.peak", "pier 3 top lateral acc. peak [m/s^2]",
                                1.0),
                               ("beam.bearing5.lateral.peak",
-                               "bearing 5 (span 3 right end, on pier 3) lateral force peak [kN]", 1e-3)):
+                               "bearing 5 (span 3 right end, on pier 3) lateral force peak "
+                               "[kN]", 1e-3)):
         out[label] = s[key] * scale if key in s else float("nan")
     return out
 

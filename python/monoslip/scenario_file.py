@@ -1,5 +1,6 @@
 """Scenario files (TOML): sections ``[beam]``, ``[substructure]``, ``[train]``, ``[run]``,
-``[irregularity]``, ``[sweep]``.  Every key has a unit and a default (the embedded default scenario, docs/scenario_file.md);
+``[irregularity]``, ``[sweep]``.  Every key has a unit and a default (the embedded default
+scenario, docs/scenario_file.md);
 an unknown section or key, or an out-of-range value, is an error that names the key.
 
 The table :data:`KEYS` is the reference (``docs/scenario_file.md`` is generated from it).
@@ -55,7 +56,8 @@ KEYS = {
         "pier_shape": Key("", "-", "rectangle", "'rectangle' or 'circle'"),
         "pier_width": Key("", "m", 2.0, "side across the line (circle: diameter), > 0"),
         "pier_depth": Key("", "m", 2.5, "side along the line (rectangle), > 0"),
-        "pier_wall": Key("", "m", 0.0, "wall of a hollow section, (0, half the smaller side); 0: solid"),
+        "pier_wall": Key("", "m", 0.0,
+                         "wall of a hollow section, (0, half the smaller side); 0: solid"),
         "pier_material": Key("", "-", "concrete", "'concrete' (C40/50) or 'steel'"),
         "pier_elements": Key("", "-", 4, "beam-column elements per pier, 1..200"),
         "cap_mass": Key("", "kg", 33750.0, "pier-cap mass, >= 0"),
