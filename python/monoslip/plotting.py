@@ -32,7 +32,17 @@ _UNITS = {"v": ("deflection", "m"), "w": ("lateral displacement", "m"), "twist":
           "v_acc": ("vertical acceleration", "m/s$^2$"), "w_acc": ("lateral acceleration", "m/s$^2$"),
           "slip": ("slip", "m"), "connector_force": ("connector force", "N/m"),
           "N_concrete": ("slab axial force", "N"), "N_steel": ("girder axial force", "N"),
-          "ay": ("vertical acceleration", "m/s$^2$"), "ax": ("lateral acceleration", "m/s$^2$")}
+          "ay": ("vertical acceleration", "m/s$^2$"), "ax": ("lateral acceleration", "m/s$^2$"),
+          # a Viaduct's pier caps and bearings (docs/theory.md section 11.1)
+          "ux": ("pier-top lateral displacement", "m"),
+          "uy": ("pier-top vertical displacement", "m"),
+          "uz": ("pier-top longitudinal displacement", "m"), "rz": ("pier-top rotation", "rad"),
+          "ux_acc": ("pier-top lateral acceleration", "m/s$^2$"),
+          "uy_acc": ("pier-top vertical acceleration", "m/s$^2$"),
+          "uz_acc": ("pier-top longitudinal acceleration", "m/s$^2$"),
+          "vertical": ("bearing force", "N"), "lateral": ("bearing force", "N"),
+          "longitudinal": ("bearing force", "N"), "torsion": ("bearing moment", "N m"),
+          "rotation_x": ("bearing moment", "N m"), "rotation_y": ("bearing moment", "N m")}
 
 
 def plot_time_histories(result, channels):
