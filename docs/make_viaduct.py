@@ -74,13 +74,44 @@ def first_of(beam, kind) -> float:
     return float(next(f for f, k in zip(m.frequencies, m.kind) if k == kind))
 
 
+SPEED_KEYS = ("car0 floor lateral acc. peak [m/s^2]", "car0 Sperling lateral [-]",
+              "guide-tyre force range [kN]", "span 3 midspan v peak [mm]",
+              "span 3 midspan twist peak [mrad]", "pier 3 top lateral peak [mm]")
+
+
+def speed_study(spec, speeds_kmh) -> str:
+    """Rigid against pot bearings on piers at several speeds: a Markdown table."""
+    subs = {k: v for k, v in variants().items() if k in ("rigid", "pot")}
+    lines = ["| speed [km/h] | response | rigid | pot |", "|---|---|---|---|"]
+    for kmh in speeds_kmh:
+        got = {}
+        for name, sub in subs.items():
+            sc = spec.with_values(substructure=sub, speed=kmh / 3.6).build()
+            got[name] = responses(simulate(sc), sc.beam)
+        for key in SPEED_KEYS:
+            lines.append(f"| {kmh:g} | {key} | {got['rigid'][key]:.4g} | {got['pot'][key]:.4g} |")
+        print(f"speed {kmh:g} km/h done", flush=True)
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--speeds", type=float, nargs="*", default=None,
+                    help="also (or only, with --no-table) the speed study at these km/h")
+    ap.add_argument("--no-table", action="store_true")
     args = ap.parse_args(argv)
     spec = ScenarioSpec(spans=SPANS)
     if args.quick:
         spec = spec.with_values(cars=1, elements_per_span=10, tail=0.5)
+    if args.speeds:
+        text = speed_study(spec, args.speeds)
+        print(text)
+        if not args.quick:
+            with open(os.path.join(HERE, "viaduct_speeds.md"), "w") as fh:
+                fh.write(text)
+    if args.no_table:
+        return
     table = {}
     for name, sub in variants().items():
         t0 = time.perf_counter()

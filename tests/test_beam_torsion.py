@@ -11,9 +11,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import monoslip as ms
 import numpy as np
 import pytest
+
+import monoslip as ms
 from monoslip.verification.oracles import (
     benscoter_twist,
     fork_span_twist,
@@ -53,7 +54,7 @@ def test_fourier_oracle_matches_benscoter_ode(ys_equal):
         EIe = 0.0
     else:
         sec = SECTIONS["reference"]
-        EIe = sum(l.EI_y * (l.ys - sec.y_ref) ** 2 for l in (sec.concrete, sec.steel))
+        EIe = sum(lay.EI_y * (lay.ys - sec.y_ref) ** 2 for lay in (sec.concrete, sec.steel))
     ref = benscoter_twist((sec.concrete, sec.steel), T, L, EIe)
     assert oracle(sec, 1, "point") == pytest.approx(ref, rel=1e-9)
 
@@ -134,3 +135,66 @@ def test_no_locking_in_the_limits(case):
         assert abs(twist(sec, 2, 120, "point", k=k) / ref - 1.0) < 3e-5
     else:
         assert err60 <= 1e-5
+
+
+def test_moving_torque_and_lateral_force_follow_the_static_solution():
+    """Moving loads beyond vertical forces: a torque and a lateral force travelling at
+    1 m/s over a damped 30 m span (conforming element).  The run's quasi-static reference
+    (the stepper's moving-load rows, solved statically each step) must equal the static
+    solution of TrackBeam.static (load vector and banded solve, an independent path) with
+    the loads at the same station, at several instants; and the dynamic run, 1 m/s being
+    far below any critical speed, stays within 1 % of it.  Measured: the quasi-static
+    reference agrees to 1e-12 relative, the dynamic run to 2e-3."""
+    beam = ms.TrackBeam([L], elements_per_span=30)
+    Fx = 2e4
+    sc = ms.Scenario(beam, speed=1.0, dt=0.02, approach=0.0, tail=0.0, reference=True)
+    res = ms.simulate(sc, moving_forces=[(0.0, 0.0, Fx, T)])
+    t = res.time
+    twist_q, w_q = res.reference["beam.midspan.twist"], res.reference["beam.midspan.w"]
+    twist_d = res.channel("beam.midspan.twist")
+    scale_t = np.max(np.abs(twist_q))
+    for z in (7.3, 15.0, 21.9):
+        i = int(np.argmin(np.abs(t * 1.0 - z)))
+        zi = float(t[i] * 1.0)
+        st = beam.static(torques=[(zi, T)], lateral_loads=[(zi, Fx)])
+        assert twist_q[i] == pytest.approx(float(st.twist(0.5 * L)), rel=1e-9, abs=1e-12 * scale_t)
+        assert w_q[i] == pytest.approx(float(st.lateral(0.5 * L)), rel=1e-9)
+        assert abs(twist_d[i] - twist_q[i]) < 1e-2 * scale_t
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_two_spans_under_antisymmetric_torques_are_two_fork_spans(continuous):
+    """Boundary conditions of the conforming element over several spans.  Two 30 m spans,
+    torques +T and -T at their midspans: the twist is antisymmetric about the middle
+    support, so theta'', the bimoment and the axial forces vanish there and each span is the
+    fork-supported span of the oracle, whether the spans are in series (each its own beam)
+    or one continuous beam (theta_z = 0 at the interior fork, theta_z' and warping free).
+    Measured 5e-8 at 60 elements per span; bound 1e-6."""
+    sec = SECTIONS["reference"]
+    ref = oracle(sec, 2, "point")
+    b = ms.TrackBeam([L, L], connection=ms.Connection(1.3e9, 2), elements_per_span=60,
+                     continuous=continuous)
+    st = b.static(torques=[(0.5 * L, T), (1.5 * L, -T)])
+    assert float(st.twist(0.5 * L)) == pytest.approx(ref, rel=1e-6)
+    assert float(st.twist(1.5 * L)) == pytest.approx(-ref, rel=1e-6)
+    assert abs(float(st.twist(L))) < 1e-12 * ref
+
+
+def test_uniform_torque_converges_near_the_supports():
+    """Under a uniform torque the midspan twist is at rounding from 15 elements on (the
+    twist there is a polynomial of the elements' degree up to the support layers' tails);
+    the error lives near the supports.  At z = 0.1 L, reference section, two lines, the
+    conforming element: measured 1.5e-7 / 9.3e-10 / 6e-12 at 15 / 30 / 60 elements (order
+    7.3, above the theoretical 6 of the energy argument: a nodal value can superconverge),
+    then rounding.  Asserted: < 1e-6 at 15, order >= 5 from 15 to 30, < 1e-8 at 30."""
+    sec = SECTIONS["reference"]
+    zq = 0.1 * L
+    ref = fork_span_twist(sec, ms.Connection(1.3e9, 2).line_array(sec), L,
+                          distributed_torque=T / L, z=zq)
+    err = {}
+    for n in (15, 30):
+        b = ms.TrackBeam([L], section=sec, connection=ms.Connection(1.3e9, 2),
+                         elements_per_span=n)
+        err[n] = abs(float(b.static(distributed_torque=T / L).twist(zq)) / ref - 1.0)
+    assert err[15] < 1e-6 and err[30] < 1e-8
+    assert np.log2(err[15] / err[30]) >= 5.0

@@ -91,7 +91,8 @@ def error_cases(name: str):
                 (ArithmeticError, RuntimeError))
         elif name == "Stepper.run":
             add("bad probe", lambda a, k: a[2].__setitem__(0, 99), ValueError)
-            add("wrong dtype", set_arg(3, np.zeros((3, _core.ELEM_NDOF), dtype=np.float32)), TypeError)
+            add("wrong dtype", set_arg(3, np.zeros((3, fc._core.ELEM_NDOF), dtype=np.float32)),
+                TypeError)
             add("too much output", set_arg(0, 2 ** 39), MemoryError)
         else:
             add("wrong shape", set_arg(0, np.zeros(3)), ValueError)
@@ -218,7 +219,7 @@ def test_memory_probe_detects_retained_arrays():
 
     def retain_output(*a, **k):
         out = call(*a, **k)
-        kept.append(out[0].copy())  # one 32-double row: a pymalloc header + 256 B of data
+        kept.append(out[0].copy())  # one 34-double row: a pymalloc header + 272 B of data
         return out
 
     def retain_input(*a, **k):

@@ -457,7 +457,8 @@ def genalpha_rho_one(quick: bool) -> list:
                   mode="abs", note="the same recurrence up to floating-point order: measured "
                                    "5e-13 (deflection, slip, forces), 5e-8 .. 1.1e-7 across "
                                    "BLAS kernels (floor acceleration, a small difference of "
-                                   "large terms); 10x margin over rounding")
+                                   "large terms; 1.0e-7 with the conforming element here); "
+                                   "10x margin over rounding")
             for c, tol in tols.items()]
 
 
