@@ -117,8 +117,8 @@ class Pier:
     height : float
         Height from the foundation to the bearing plane [m], > 0.
     elements : int
-        Beam-column elements over the height, >= 1 (the cubic elements converge the first
-        sway frequency to 1e-6 with 4).
+        Beam-column elements over the height, in [1, 200] (the first sway frequency converges
+        as h^4: 3e-8 with 16 elements, about 1e-5 with 4; axial and torsion as h^2).
     cap_mass : float
         Mass of the pier cap, lumped at the bearing plane [kg], >= 0.
     cap_inertia : (float, float, float)
