@@ -374,3 +374,33 @@ def test_bad_input_names_the_parameter():
         PierSection(width=1.0, depth=1.0, wall=0.6)
     with pytest.raises(ValueError, match="bearings must be"):
         Viaduct(spans=(30.0, 30.0), bearings=[Bearing()] * 3)
+
+
+def test_c_boundary_of_the_pier_and_the_dof_probes():
+    """_core.pier_matrices checks its array (dtype, shape) and values; a stepper probe of a
+    free DOF (element -1 - dof) outside the system is refused."""
+    good = PIER_SECTION.flat()
+    with pytest.raises(TypeError, match="props"):
+        _core.pier_matrices(good.astype(np.float32), 1.0)
+    with pytest.raises(ValueError, match="props"):
+        _core.pier_matrices(good[:5].copy(), 1.0)
+    with pytest.raises(ValueError, match="length"):
+        _core.pier_matrices(good, -1.0)
+    bad = good.copy()
+    bad[0] = np.nan
+    with pytest.raises(ValueError, match="EA"):
+        _core.pier_matrices(bad, 1.0)
+    v = small_viaduct()
+    st = _core.Stepper(**sa.beam_args(v), **sa.empty_vehicle(), load=np.zeros((0, 6)),
+                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
+                       z_ref0=0.0, quasi_static=False)
+    rows = np.zeros((1, _core.ELEM_NDOF))
+    rows[0, 0] = 1.0
+    for e in (-1 - v.n_dof, v.n_elements):
+        with pytest.raises(ValueError, match="beam probe 0"):
+            st.run(1, 1, np.array([e], np.int64), rows, np.zeros(1, np.int64),
+                   np.zeros((0, 0)), np.zeros(0, np.int64), False)
+    out = st.run(1, 1, np.array([-1 - (v.n_dof - 1)], np.int64), rows, np.zeros(1, np.int64),
+                 np.zeros((0, 0)), np.zeros(0, np.int64), False)
+    assert out["beam"].shape == (2, 1)
+
