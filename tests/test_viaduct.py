@@ -361,6 +361,20 @@ def test_substructure_travels_from_file_to_viaduct_and_back():
     assert type(scenario_file.parse({}).spec.build().beam) is ms.TrackBeam
 
 
+def test_slip_study_on_a_viaduct_reports_the_pier_tops():
+    """A recipe with a substructure sweeps like any other: each case's summary has the
+    pier-top and bearing metrics, and each case equals its own simulate run."""
+    spec = ms.ScenarioSpec(spans=(20.0, 20.0), elements_per_span=4, cars=1, tail=0.1,
+                           irregularity="none", dt=2e-3,
+                           substructure=dict(piers=[None, Pier(elements=2), None],
+                                             bearings=(Bearing.pot(), Bearing.pot(guided=True))))
+    r = ms.slip_study(spec, stiffness=[1e7, 1e10], executor="serial", progress=False)
+    uy = r["beam.pier1.uy.peak"]
+    assert np.all(np.isfinite(uy)) and np.all(uy > 0) and "beam.bearing2.vertical.peak" in r.metrics
+    one = spec.with_values(connection_stiffness=1e7).run()
+    assert one["beam.pier1.uy.peak"] == uy[0]
+
+
 # -- bad input ------------------------------------------------------------------------------
 
 def test_bad_input_names_the_parameter():
