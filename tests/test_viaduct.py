@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import math
 
-import monoslip as ms
 import numpy as np
 import pytest
+from scipy.optimize import brentq
+
+import monoslip as ms
 from monoslip import _core
 from monoslip import _stepper_args as sa
 from monoslip.simulate import Scenario, simulate
 from monoslip.substructure import Bearing, Pier, PierSection, Viaduct
 from monoslip.verification.oracles import newmark_point
-from scipy.optimize import brentq
 
 SEC = ms.CompositeSection.reference()
 

@@ -83,8 +83,8 @@ class PierSection:
         if self.shape == "circle":
             di = 0.0 if t is None else b - 2.0 * t
             A = math.pi * (b ** 2 - di ** 2) / 4.0
-            I = math.pi * (b ** 4 - di ** 4) / 64.0
-            return dict(A=A, Iz=I, Ix=I, J=2.0 * I, Ip=2.0 * I)
+            i2 = math.pi * (b ** 4 - di ** 4) / 64.0
+            return dict(A=A, Iz=i2, Ix=i2, J=2.0 * i2, Ip=2.0 * i2)
         if t is None:
             A, Iz, Ix = b * d, d * b ** 3 / 12.0, b * d ** 3 / 12.0
             lo, hi = min(b, d), max(b, d)
