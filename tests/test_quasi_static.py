@@ -79,3 +79,34 @@ def test_simulated_reference_is_the_influence_line_one():
     disp = [j for j, p in enumerate(probes) if p[3] == sim.SRC_DISP]
     a = np.column_stack([res.reference[probes[j][0]] for j in disp])
     assert _worst(a, b["beam"][:, disp], [probes[j] for j in disp]) < 1e-8
+
+
+def test_viaduct_probes_match_per_step_solve():
+    # a viaduct's pier-top and bearing-force probes are combinations of substructure DOFs
+    # (element None, terms); the influence lines must read them as the stepper does.  Same
+    # 1e-8 bound as above (either method's kappa * eps round-off).
+    sub = dict(piers=[None, ms.Pier(elements=2), None],
+               bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)))
+    sc = ScenarioSpec(spans=(20.0, 20.0), elements_per_span=4, cars=1, tail=0.2,
+                      irregularity="none", substructure=sub).build()
+    probes = sim._beam_probes(sc.beam, sc.stations)
+    assert any(p[1] is None for p in probes)
+    tt = sc.tyre_table
+    f0 = 4e4 + 1e3 * np.arange(len(tt))
+    table = _running_table(sc, f0)
+    a = sim._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
+    b = sim._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
+    # a vertical load leaves the lateral bearing forces and the pier's uz at round-off
+    # (~1e-12 N, ~1e-17 m), so the bearing forces and the pier-top displacements are each
+    # compared relative to their largest value over every direction; beam stations per
+    # quantity, as in _worst
+    def family(name):
+        part = name.split(".")[1].rstrip("0123456789")
+        return part if part in ("bearing", "pier") else name.rsplit(".", 1)[1]
+
+    family = np.array([family(p[0]) for p in probes])
+    disp = np.array([p[3] == sim.SRC_DISP for p in probes])
+    for f in np.unique(family[disp]):
+        cols = (family == f) & disp
+        scale = np.abs(b[:, cols]).max()
+        assert np.abs(a[:, cols] - b[:, cols]).max() <= 1e-8 * scale, f

@@ -442,11 +442,15 @@ _IL_FIT_TERMS = 8
 
 
 def _influence_on_elements(beam: TrackBeam, probes) -> np.ndarray:
-    """(n_elem, 32, n_probe) influence vectors g_p = K^-1 r_p gathered on each element's DOFs
+    """(n_elem, ELEM_NDOF, n_probe) influence vectors g_p = K^-1 r_p gathered on each element's DOFs
     (zero on held DOFs)."""
     rhs = np.zeros((len(probes), beam.n_dof + 1))  # the extra column collects held DOFs
     for j, p in enumerate(probes):
-        np.add.at(rhs[j], beam.elem_free_dofs[p[1]], p[2])
+        if p[1] is None:  # a combination of free DOFs (substructure): terms (dof, coef)
+            for dof, coef in p[2]:
+                rhs[j, dof] += coef
+        else:
+            np.add.at(rhs[j], beam.elem_free_dofs[p[1]], p[2])
     g = np.zeros((beam.n_dof + 1, len(probes)))
     g[:-1] = _core.band_solve(beam.Kb, np.ascontiguousarray(rhs[:, :-1])).T
     return g[beam.elem_free_dofs]
