@@ -110,7 +110,7 @@ def test_quarter_car_against_modal_ode():
     res = simulate(sc)
     t = res.time
     tt = sc.tyre_table
-    assert train.dof_names() == ["body.bounce", "bogie.bounce"]
+    assert train.dof_names() == ["car0.body.bounce", "car0.bogie.bounce"]
     # hand-written 2-DOF vehicle: body on two air springs over the bogie
     ks, cs = 2 * QC_KS, 2 * QC_CS
     Mv = np.diag([QC_BODY, QC_BOGIE])

@@ -296,16 +296,28 @@ def _beam_probes(beam: TrackBeam, stations: dict):
     return probes
 
 
+COUPLER_DELTA, COUPLER_RATE = ".elongation", ".elongation_rate"  # internal probe suffixes
+
+
 def _vehicle_probes(train: Train, floor_height: float):
-    """Floor-point accelerations of every car body above each bogie and at mid-car:
-    'car<i>.floor.<front|mid|rear>.<ay|ax>' (vertical, lateral) [m/s^2]."""
+    """Vehicle channels: every DOF's displacement, velocity and acceleration
+    '<dof name>.<q|v|a>' ([m, rad], [m/s, rad/s], [m/s^2, rad/s^2]; DOF names of
+    :meth:`Train.dof_names`), floor-point accelerations of every car body above each bogie
+    (the outermost bodies other than the car body) and at mid-car
+    'car<i>.floor.<front|mid|rear>.<ay|ax>' (vertical, lateral) [m/s^2], and each coupler's
+    longitudinal elongation and its rate (combined into 'coupler<i>.force' by the result)."""
     names = train.dof_names()
     index = {n: i for i, n in enumerate(names)}
     probes = []
+    for i, name in enumerate(names):
+        row = np.zeros(train.n_dof)
+        row[i] = 1.0
+        for suffix, src in ((".q", SRC_DISP), (".v", SRC_VEL), (".a", SRC_ACC)):
+            probes.append((name + suffix, row, src))
     for ci, car in enumerate(train.cars):
         body = car.bodies[0]
-        pre = f"car{ci}." if len(train.cars) > 1 else ""
-        bogie_z = [b.cg[2] for b in car.bodies[1:]]
+        pre = f"car{ci}."
+        bogie_z = [b.cg[2] for b in car.bodies[1:]] or [body.cg[2]]
         points = {"front": max(bogie_z) - body.cg[2], "mid": 0.0,
                   "rear": min(bogie_z) - body.cg[2]}
         dy = floor_height - body.cg[1]
@@ -320,6 +332,9 @@ def _vehicle_probes(train: Train, floor_height: float):
                     row[index[key]] += coef
             probes.append((f"car{ci}.floor.{where}.ay", vert, SRC_ACC))
             probes.append((f"car{ci}.floor.{where}.ax", lat, SRC_ACC))
+    for j, row in enumerate(train._coupler_rows()):
+        probes.append((f"coupler{j}{COUPLER_DELTA}", row, SRC_DISP))
+        probes.append((f"coupler{j}{COUPLER_RATE}", row, SRC_VEL))
     return probes
 
 
@@ -354,11 +369,47 @@ def _stepper_vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
     profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
     tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
                             tt.preload, tt.unilateral.astype(float), profile])
-    return dict(Mv=np.ascontiguousarray(train.mass_matrix()),
-                Kv=np.ascontiguousarray(train.stiffness_matrix()),
-                Cv=np.ascontiguousarray(train.damping_matrix()),
-                Fv=np.ascontiguousarray(train.gravity_force(g)),
-                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(tt.vehicle_row))
+    M, K, C = train.mass_matrix(), train.stiffness_matrix(), train.damping_matrix()
+    F, rows = train.gravity_force(g), tt.vehicle_row
+    T = train._rigid_surge_transform()
+    if T is not None:  # the stepper's DOFs are p, q = T p (see Train._rigid_surge_transform)
+        M, K, C, F, rows = T.T @ M @ T, T.T @ K @ T, T.T @ C @ T, T.T @ F, rows @ T
+        rigid = np.count_nonzero(T, axis=0) > 1
+        scale = max(float(np.abs(K).max()), 1.0)
+        if np.abs(K[:, rigid]).max() > 1e-9 * scale:  # a tie the grouping did not see
+            raise RuntimeError("rigid surge transform: the grouped surges are not free")
+        # zero in exact arithmetic (no spring is stretched); round-off must not make the
+        # static start see a tiny stiffness on a free motion
+        K[:, rigid] = K[rigid, :] = 0.0
+        F[rigid] = 0.0
+        rows[:, rigid] = 0.0
+    _check_static_stiffness(train, K, F, rows, tt.k, T)
+    return dict(Mv=np.ascontiguousarray(M), Kv=np.ascontiguousarray(K),
+                Cv=np.ascontiguousarray(C), Fv=np.ascontiguousarray(F),
+                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(rows))
+
+
+def _check_static_stiffness(train: Train, K, F, rows, k_tyre, T) -> None:
+    """Raise SingularMatrixError naming the vehicle's static stiffness on the rigid track
+    (suspension plus tyres, the matrix of the static start) and its unrestrained DOF when
+    a motion other than a free, unloaded one (held at rest by the stepper) has no stiffness."""
+    A = K + (rows.T * k_tyre) @ rows
+    held = np.all(A == 0.0, axis=0) & (F == 0.0)
+    sub = A[np.ix_(~held, ~held)]
+    if sub.size == 0:
+        return
+    lam, vec = np.linalg.eigh(sub)
+    if lam[0] > 1e-12 * max(float(np.abs(lam).max()), 1.0):
+        return
+    names = np.array(train.dof_names())[~held]
+    dof = names[int(np.argmax(np.abs(vec[:, 0])))]
+    err = _core.SingularMatrixError(
+        f"vehicle static stiffness (suspension + tyres on the rigid approach) matrix is "
+        f"singular: the train is a mechanism on a rigid track, {dof} has no stiffness "
+        f"against the load (give it a spring or tyre, or remove it with Car.without)")
+    err.matrix = "vehicle static stiffness"
+    err.pivot = int(np.flatnonzero(~held)[int(np.argmax(np.abs(vec[:, 0])))]) + 1
+    raise err
 
 
 def _no_profiles() -> dict:
@@ -636,6 +687,9 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
         prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
                     prof=np.ascontiguousarray(grid.samples))
     veh_probes = _vehicle_probes(train, sc.floor_height)
+    T = train._rigid_surge_transform()
+    if T is not None:  # the stepper's vehicle DOFs are p, q = T p
+        veh_probes = [(name, row @ T, src) for name, row, src in veh_probes]
     st = _core.Stepper(**_stepper_beam_args(beam),
                        **_stepper_vehicle_args(train, tt, sc.g, profiled=not smooth),
                        load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
@@ -686,6 +740,12 @@ class Result:
             ch[p[0]] = out["beam"][:, j].copy()
         for j, p in enumerate(veh_probes):
             ch[p[0]] = out["vehicle"][:, j].copy()
+        if mode == "train" and sc.train.couplers is not None:
+            cp = sc.train.couplers
+            for j in range(len(sc.train.cars) - 1):
+                pre = f"coupler{j}"
+                ch[f"{pre}.force"] = (cp.k_longitudinal * ch.pop(pre + COUPLER_DELTA)
+                                      + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE))
         events = {}
         meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],

@@ -390,7 +390,8 @@ class _Flat:
         return VehicleMatrices(*out)
 
 
-def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | None) -> _Flat:
+def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | None,
+             prefixed: bool = True) -> _Flat:
     bodies, springs, pairs, tyres, tyre_rows, tyre_body, keep = [], [], [], [], [], [], []
     tyre_car, tyre_z, names = [], [], []
     first_body = []
@@ -404,7 +405,7 @@ def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | 
                 [b.mass, x, y, z + z0]
                 + [b.pitch_inertia, b.yaw_inertia, b.roll_inertia, ixy, iyz, ixz]
             )
-            prefix = f"car{ci}." if len(cars) > 1 else ""
+            prefix = f"car{ci}." if prefixed else ""
             names.extend(f"{prefix}{b.name}.{d}" for d in DOF_NAMES)
         keep.extend(car.keep)
         for s in car.air_springs:
@@ -617,7 +618,7 @@ class Car:
         return replace(self, keep=tuple(keep))
 
     def _flat(self) -> _Flat:
-        return _flatten([self], [0.0], None)
+        return _flatten([self], [0.0], None, prefixed=False)
 
     def matrices(self) -> VehicleMatrices:
         """All matrices of the car alone (see :class:`VehicleMatrices`)."""
@@ -920,6 +921,50 @@ class Train:
         """Names of the kept DOFs, ``"car<i>.<body>.<dof>"``."""
         f = self._flat_cache
         return [n for n, k in zip(f.dof_names, f.keep) if k]
+
+    def _rigid_surge_transform(self) -> np.ndarray | None:
+        """Coordinates p with q = T p in which each rigid surge of bodies tied together by
+        longitudinal springs (couplers, longitudinal air springs) is one coordinate.
+
+        Such a translation stretches no spring and no tyre (tyre normals have no z part),
+        so it is a zero-stiffness, unloaded motion: a static start on q alone is singular.
+        In p the group's first surge is the common translation (a zero column of the
+        stiffness, held at rest by the static start like an unsprung surge) and the other
+        surges are measured relative to it.  None when no two surges are tied (T = I).
+        """
+        f = self._flat_cache
+        n_body = f.body.shape[0]
+        parent = list(range(n_body))
+
+        def root(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        tied = (f.spring[:, 5] != 0.0) & (f.spring[:, 6] != 0.0)
+        for a, b in f.spring_bodies[tied]:
+            parent[root(int(a))] = root(int(b))
+        kept = np.cumsum(f.keep) - 1  # kept index of each full DOF
+        groups: dict[int, list[int]] = {}
+        for b in range(n_body):
+            dof = 6 * b  # surge
+            if f.keep[dof]:
+                groups.setdefault(root(b), []).append(int(kept[dof]))
+        T = np.eye(self.n_dof)
+        for g in groups.values():
+            for j in g[1:]:
+                T[j, g[0]] = 1.0
+        return None if all(len(g) < 2 for g in groups.values()) else T
+
+    def _coupler_rows(self) -> np.ndarray:
+        """Elongation rows (n_gap, n_dof) of the couplers' longitudinal elements: the front
+        car's coupling point minus the rear car's along z [m] (tension positive)."""
+        if self.couplers is None:
+            return np.zeros((0, self.n_dof))
+        n_gap = len(self.cars) - 1
+        first = self._mat_cache.spring_rows.shape[0] - 3 * n_gap  # couplers come last
+        return self._mat_cache.spring_rows[first::3].copy()
 
     def matrices(self) -> VehicleMatrices:
         """All matrices (see :class:`VehicleMatrices`); copies."""
