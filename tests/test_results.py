@@ -28,7 +28,7 @@ def test_save_load_round_trip(small_run, tmp_path):
     for k, v in res.reference.items():
         np.testing.assert_array_equal(back.reference[k], v)
     assert back.meta == res.meta
-    assert back.summary() == res.summary()
+    np.testing.assert_equal(back.summary(), res.summary())  # NaN entries compare equal
 
 
 def test_summary_metrics_are_the_peaks_of_the_channels(small_run):

@@ -289,6 +289,12 @@ class Irregularity:
             if p is not None and not isinstance(p, Profile):
                 raise TypeError(f"{name} must be a Profile or None, not {type(p).__name__}")
         self.surfaces: tuple[Profile | None, ...] = (running, left, right)
+        #: how the profiles were made (kind and its parameters), for the result's meta data
+        self.recipe: dict = {"kind": "profiles" if any(self.surfaces) else "none"}
+
+    def _with_recipe(self, **recipe) -> Irregularity:
+        self.recipe = recipe
+        return self
 
     # -- constructors --
 
@@ -338,7 +344,9 @@ class Irregularity:
             alignment_psd=iso(ag) if ag > 0 else None,
             n_harmonics=n_harmonics,
             faces=faces,
-        )
+        )._with_recipe(kind="iso8608", g0_m3=float(g0), alignment_g0_m3=float(ag),
+                       seed=int(seed), wavelengths_m=[float(w) for w in wavelengths],
+                       n_harmonics=int(n_harmonics), faces=faces)
 
     @classmethod
     def from_psd(
@@ -383,7 +391,9 @@ class Irregularity:
                 right = _harmonic(f, band, int(n_harmonics), rng, "alignment_psd")
             else:
                 right = HarmonicProfile(left.n0, left.dn, -left.amplitude, left.phase)
-        return cls(run, left, right)
+        return cls(run, left, right)._with_recipe(
+            kind="psd", seed=int(seed), wavelengths_m=[float(lam_lo), float(lam_hi)],
+            n_harmonics=int(n_harmonics), faces=faces, alignment=alignment_psd is not None)
 
     @classmethod
     def sine(
@@ -510,13 +520,17 @@ class Irregularity:
         data = np.loadtxt(check.path("path", path, exists=True), ndmin=2)
         if data.shape[1] != 2:
             raise ValueError(f"path: {path} must hold two columns, z [m] and r [m]")
-        return cls.from_samples(data[:, 0], data[:, 1], surface)
+        out = cls.from_samples(data[:, 0], data[:, 1], surface)
+        return out._with_recipe(kind="file", path=str(path), surface=surface,
+                                z_range_m=[float(data[:, 0].min()), float(data[:, 0].max())])
 
     @classmethod
     def _on(cls, surface: str, p: Profile) -> Irregularity:
         s = [None, None, None]
         s[_surface(surface)] = p
-        return cls(*s)
+        recipe = {k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 3 else v)
+                  for k, v in vars(p).items() if not isinstance(v, np.ndarray) or v.size <= 3}
+        return cls(*s)._with_recipe(kind=type(p).__name__, surface=surface, **recipe)
 
     def __add__(self, other: Irregularity) -> Irregularity:
         if other is None:
@@ -527,7 +541,7 @@ class Irregularity:
         for a, b in zip(self.surfaces, other.surfaces):
             parts = tuple(p for p in (a, b) if p is not None)
             out.append(None if not parts else parts[0] if len(parts) == 1 else SumProfile(parts))
-        return Irregularity(*out)
+        return Irregularity(*out)._with_recipe(kind="sum", parts=[self.recipe, other.recipe])
 
     __radd__ = __add__
 

@@ -449,7 +449,7 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=load_table,
                        **_no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
                        speed=0.0 if sc.park else sc.speed, z_ref0=z_ref0, quasi_static=True)
-    return _run(st, n_steps, sc.decimate, probes, [], False)
+    return _run(st, n_steps, 1, probes, [], False)
 
 
 # -- stepper options: method, integrator, start on the beam, error against exact ----------
@@ -585,11 +585,11 @@ def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: 
         else:
             from dataclasses import replace
             ex = simulate(replace(sc, method="exact", integrator="newmark", reference=False,
-                                  n_modes=None, modal_cutoff=None), moving_forces)
+                                  n_modes=None, modal_cutoff=None, decimate=1), moving_forces)
             errs = error_vs_exact(res, ex)
             res.meta["error_vs_exact_channels"] = errs
             res.meta["error_vs_exact"] = max(errs.values()) if errs else 0.0
-    return res
+    return res._decimated(int(sc.decimate))
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
@@ -668,7 +668,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
         st = _core.Stepper(**_stepper_beam_args(beam), **_empty_vehicle(), load=table,
                            **_no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
                            **opts)
-        out = _run(st, n_steps, sc.decimate, beam_probes, [], False)
+        out = _run(st, n_steps, 1, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
         res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
         return _attach_options(res, sc, st, opts, compare_exact, moving_forces)
@@ -695,7 +695,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
                        load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
                        quasi_static=False, **opts)
     _, _, _, _, _, _, f0 = st.state()
-    out = _run(st, n_steps, sc.decimate, beam_probes, veh_probes, True)
+    out = _run(st, n_steps, 1, beam_probes, veh_probes, True)
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
@@ -704,6 +704,77 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
     return _attach_options(res, sc, st, opts, compare_exact, None)
+
+
+def _describe_run(sc: Scenario, mode: str) -> dict:
+    """The choices behind a run, for Result.meta: package version, load case, irregularity
+    recipe, section, damping, mesh, element and the whole scenario (rebuildable)."""
+    from . import __version__
+    from ._describe import to_data
+
+    beam, sec = sc.beam, sc.beam.section
+    a0, a1 = beam.rayleigh_coefficients()
+    irr = sc.irregularity
+    out = {
+        "monoslip_version": __version__,
+        "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe),
+        "section": {"name": getattr(sec, "name", type(sec).__name__), "h_m": float(sec.h),
+                    "mass_per_length_kg_per_m": float(sec.mass_per_length),
+                    "EA_concrete_N": float(sec.concrete.EA), "EA_steel_N": float(sec.steel.EA)},
+        "damping": {"ratio": float(beam.damping_ratio),
+                    "frequency_hz": float(beam.damping_frequency),
+                    "a0_per_s": float(a0), "a1_s": float(a1)},
+        "mesh": {"elements_per_span": int(beam.elements_per_span),
+                 "n_elements": int(beam.n_elements), "n_dof": int(beam.n_dof),
+                 "continuous": bool(beam.continuous)},
+        "element": str(getattr(beam, "element", "32-DOF composite")),
+        "stations": {k: list(v) if isinstance(v, tuple) else v
+                     for k, v in sc.stations.items()},
+        "scenario": to_data(sc),
+    }
+    if mode == "train":
+        out["load_case"] = [c.name for c in sc.train.cars]
+        out["couplers"] = None if sc.train.couplers is None else to_data(sc.train.couplers)
+    return out
+
+
+COMFORT_KEYS = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_l",
+                "mtvv_v", "mtvv_l")
+
+_CHANNEL_UNITS = {"v": "m", "w": "m", "twist": "rad", "v_acc": "m/s^2", "w_acc": "m/s^2",
+                  "slip": "m", "connector_force": "N/m", "N_concrete": "N", "N_steel": "N",
+                  "ay": "m/s^2", "ax": "m/s^2", "force": "N"}
+_DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad",
+              "yaw": "rad"}
+_SUMMARY_UNITS = {"alpha_L": "-", "error_vs_exact": "-", "impact_factor": "-",
+                  "sperling_v": "-", "sperling_l": "-", "aw_v": "m/s^2", "aw_l": "m/s^2",
+                  "av": "m/s^2", "mtvv_v": "m/s^2", "mtvv_l": "m/s^2", "vdv_v": "m/s^1.75",
+                  "vdv_l": "m/s^1.75", "unloading_margin": "-",
+                  "side_tyre_unloading_margin": "-", "min_force": "N", "max_force": "N",
+                  "contact_losses": "-", "running_liftoff_steps": "-"}
+
+
+def channel_unit(name: str) -> str:
+    """SI unit of a channel, e.g. 'm' for 'beam.midspan.v', 'rad/s^2' for
+    'car0.body.pitch.a'."""
+    parts = name.split(".")
+    if len(parts) >= 2 and parts[-2] in _DOF_UNITS and parts[-1] in ("q", "v", "a"):
+        base = _DOF_UNITS[parts[-2]]
+        return {"q": base, "v": f"{base}/s", "a": f"{base}/s^2"}[parts[-1]]
+    if parts[-1] in _CHANNEL_UNITS:
+        return _CHANNEL_UNITS[parts[-1]]
+    raise KeyError(f"no unit known for channel {name!r}")
+
+
+def summary_unit(key: str) -> str:
+    """SI unit of a summary entry ('-' for ratios and counts), e.g. 'm' for
+    'beam.midspan.v.peak'."""
+    last = key.rsplit(".", 1)[-1]
+    if last in _SUMMARY_UNITS:
+        return _SUMMARY_UNITS[last]
+    if last in ("peak", "dynamic"):
+        return channel_unit(key.rsplit(".", 1)[0])
+    raise KeyError(f"no unit known for summary key {key!r}")
 
 
 class Result:
@@ -732,6 +803,38 @@ class Result:
         self.reference = reference
         self.events = events
         self.meta = meta
+        self._summary = None  # computed once, from the full-rate histories
+        self._reasons: dict = {}
+
+    def _with_summary(self, summary, reasons) -> "Result":
+        self._summary, self._reasons = summary, dict(reasons or {})
+        return self
+
+    def _decimated(self, every: int) -> "Result":
+        """Keep every ``every``-th output sample (the run itself is at every step); the
+        summary is computed first, from the full-rate histories, and kept."""
+        if every == 1:
+            return self
+        full = self.summary()
+        ch = {k: v[::every].copy() for k, v in self.channels.items()}
+        ref = {k: v[::every].copy() for k, v in self.reference.items()}
+        return Result(self.time[::every].copy(), ch, ref, self.events,
+                      self.meta)._with_summary(full, self._reasons)
+
+    def scenario(self) -> Scenario:
+        """The scenario that produced this result, rebuilt from ``meta['scenario']`` (the
+        same objects and numbers: running it again gives this result bit for bit).
+
+        Raises
+        ------
+        ValueError
+            The result carries no scenario (a file written before scenarios were saved).
+        """
+        from ._describe import from_data
+
+        if "scenario" not in self.meta:
+            raise ValueError("this result carries no scenario (meta['scenario'] is missing)")
+        return from_data(self.meta["scenario"])
 
     @classmethod
     def _build(cls, sc, out, ref, beam_probes, veh_probes, tyres, mode):
@@ -751,6 +854,7 @@ class Result:
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
                 "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate)}
+        meta.update(_describe_run(sc, mode))
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
@@ -802,21 +906,70 @@ class Result:
         """Named scalar metrics (SI): peaks of every beam channel ('<channel>.peak', max
         |x|), dynamic amplitudes ('<channel>.dynamic', max |x - x_quasi-static|), impact
         factors ('<channel>.impact_factor'), vehicle peak accelerations and comfort indices
-        per car, tyre unloading margins and contact events, and alpha_L."""
+        per car, tyre unloading margins and contact events, and alpha_L.
+
+        Computed from the full-rate histories: with ``Scenario.decimate`` > 1 (and after
+        :meth:`load`) it is the summary of the run, not of the thinned output samples."""
+        if self._summary is None:
+            self._summary, self._reasons = self._summarize()
+        return dict(self._summary)
+
+    @property
+    def nan_reasons(self) -> dict:
+        """Why a summary entry is NaN: {summary key: reason} (an index without meaning here,
+        e.g. a peak of a channel a support holds at zero, or an impact factor over a
+        quasi-static reference that is ~0 at the station)."""
+        self.summary()
+        return dict(self._reasons)
+
+    @property
+    def units(self) -> dict:
+        """Unit of every summary entry and channel: {name: unit string} (SI; '-' for ratios
+        and counts)."""
+        out = {k: summary_unit(k) for k in self.summary()}
+        out.update({k: channel_unit(k) for k in self.channels})
+        return out
+
+    def _summarize(self) -> tuple[dict, dict]:
         from . import indices
 
+        why: dict = {}
+        nan = float("nan")
         s = {"alpha_L": self.meta["alpha_L"]}
         if "error_vs_exact" in self.meta:
             s["error_vs_exact"] = float(self.meta["error_vs_exact"])
+        # the largest quasi-static peak of each quantity over the stations: an impact factor
+        # over a reference below 1e-2 of it divides discretisation noise and is NaN
+        ref_scale: dict = {}
+        for name, r in self.reference.items():
+            q = name.rsplit(".", 1)[-1]
+            ref_scale[q] = max(ref_scale.get(q, 0.0), float(np.max(np.abs(r))))
         for name, x in self.channels.items():
-            if name.startswith("beam."):
-                s[f"{name}.peak"] = float(np.max(np.abs(x)))
-                if name in self.reference:
-                    r = self.reference[name]
-                    s[f"{name}.dynamic"] = float(np.max(np.abs(x - r)))
-                    if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")) and \
-                            np.max(np.abs(r)) > 0:
-                        s[f"{name}.impact_factor"] = float(indices.impact_factor(x, r))
+            if not name.startswith("beam."):
+                continue
+            peak = float(np.max(np.abs(x)))
+            keys = [f"{name}.peak"]
+            s[keys[0]] = peak
+            if name in self.reference:
+                r = self.reference[name]
+                keys.append(f"{name}.dynamic")
+                s[keys[1]] = float(np.max(np.abs(x - r)))
+                if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")):
+                    key = f"{name}.impact_factor"
+                    keys.append(key)
+                    r_peak = float(np.max(np.abs(r)))
+                    q = name.rsplit(".", 1)[-1]
+                    if r_peak > 1e-2 * ref_scale[q]:
+                        s[key] = float(indices.impact_factor(x, r))
+                    else:
+                        s[key] = nan
+                        why[key] = (f"quasi-static reference ~0 at this station (max |ref| = "
+                                    f"{r_peak:.3g} {channel_unit(name)}, below 1 % of the "
+                                    f"largest over the stations, {ref_scale[q]:.3g})")
+            if peak == 0.0:  # a support holds this quantity: nothing to report
+                for key in keys:
+                    s[key] = nan
+                    why[key] = "the channel is identically zero here (held by a support)"
         cars = {n.split(".")[0] for n in self.channels if n.startswith("car")}
         for car in sorted(cars):
             for where in ("front", "mid", "rear"):
@@ -826,13 +979,22 @@ class Result:
                         s[f"{key}.peak"] = float(np.max(np.abs(self.channels[key])))
             av = self.channels.get(f"{car}.floor.mid.ay")
             al = self.channels.get(f"{car}.floor.mid.ax")
-            if av is not None and self.dt > 0 and self.time[-1] >= 2.5:
+            if av is None:
+                continue
+            reason = None
+            if not (self.dt > 0 and self.time[-1] >= 2.5):
+                reason = (f"the run ({self.time[-1]:.3g} s) is shorter than the 2.5 s the "
+                          "comfort filters need")
+            else:
                 try:
                     comfort = indices.comfort_summary(av, al, self.dt)
-                except ValueError:
-                    comfort = {}
-                for k, v in comfort.items():
-                    s[f"{car}.{k}"] = float(v)
+                except ValueError as exc:
+                    reason = f"comfort indices not computable: {exc}"
+            if reason is not None:
+                comfort = dict.fromkeys(COMFORT_KEYS, nan)
+                why.update({f"{car}.{k}": reason for k in COMFORT_KEYS})
+            for k, v in comfort.items():
+                s[f"{car}.{k}"] = float(v)
         if "tyres.force" in self.channels:
             f = self.channels["tyres.force"]
             kind = self.events["tyre_kind"]
@@ -853,7 +1015,7 @@ class Result:
             s["tyres.running.max_force"] = float(f[:, run].max())
             s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
             s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
-        return s
+        return s, why
 
     # -- persistence -----------------------------------------------------------------------
     def save(self, path) -> Path:
@@ -884,8 +1046,10 @@ class Result:
         arrays.update({f"ev:{k}": v for k, v in self.events.items()})
         npz = path.with_suffix(".npz")
         np.savez_compressed(npz, **arrays)
+        summary = self.summary()
         path.with_suffix(".json").write_text(json.dumps(
-            {"meta": self.meta, "summary": self.summary()}, indent=2, sort_keys=True))
+            {"meta": self.meta, "summary": summary, "units": self.units,
+             "nan_reasons": self.nan_reasons}, indent=1, sort_keys=True))
         return npz
 
     @classmethod
@@ -918,8 +1082,9 @@ class Result:
             ch = {k[3:]: z[k] for k in z.files if k.startswith("ch:")}
             ref = {k[4:]: z[k] for k in z.files if k.startswith("ref:")}
             ev = {k[3:]: z[k] for k in z.files if k.startswith("ev:")}
-        meta = json.loads(path.with_suffix(".json").read_text())["meta"]
-        return cls(time, ch, ref, ev, meta)
+        saved = json.loads(path.with_suffix(".json").read_text())
+        return cls(time, ch, ref, ev, saved["meta"])._with_summary(
+            saved.get("summary"), saved.get("nan_reasons"))
 
     def plot(self, channels: Sequence[str] | None = None):
         """Figure of the chosen channels against time, one panel each, with the
