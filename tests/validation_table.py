@@ -286,10 +286,10 @@ def _rows() -> list[Rule]:
     add("Body", "cg", "m", "3 finite reals", V, (0.0, 1.0, INF))
     add("Body", "cg", "m", "3 finite reals", T, 1.0)
     for p in ("roll_inertia", "pitch_inertia", "yaw_inertia"):
-        add("Body", p, "kg m^2", POS, V, -1.0)
+        add("Body", p, "kg m^2", NONNEG + " (> 0 while the rotation is kept)", V, -1.0)
     add("Body", "products", "kg m^2", "3 finite reals; inertia tensor positive definite", V,
         (0.0, 0.0), (0.0, 5e3, 0.0), match="products")
-    add("Tyre", "body", "-", "integer >= 0; a bogie index in the car", V, -1)
+    add("Tyre", "body", "-", "integer >= 0; a body index in the car", V, -1)
     add("Tyre", "kind", "-", "'running', 'guide' or 'stabilizing'", V, "side")
     add("Tyre", "position", "m", "3 finite reals", V, (0.0, 0.0, NAN))
     add("Tyre", "k", "N/m", NONNEG, V, -1.0)
@@ -302,15 +302,15 @@ def _rows() -> list[Rule]:
         add("Coupler", p, "N s/m", NONNEG, V, -1.0)
     add("Coupler", "height", "m", FIN, V, NAN)
     car = ms.Car.hitachi_large()
-    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", V, car.bodies[:1])
-    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", T,
+    add("Car", "bodies", "-", "Body entries, at least the car body", V, ())
+    add("Car", "bodies", "-", "Body entries, at least the car body", T,
         car.bodies[:1] + ("bogie",))
     add("Car", "air_springs", "-", "AirSpring entries with distinct body indices in the car", V,
         (dataclasses.replace(car.air_springs[0], lower=7),))
     add("Car", "air_springs", "-", "AirSpring entries", T, ("spring",))
-    add("Car", "tyres", "-", "Tyre entries on a bogie, touching the beam envelope", V,
-        (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
-        (dataclasses.replace(car.tyres[0], body=0),))
+    add("Car", "tyres", "-", "Tyre entries on a body of the car, touching the beam envelope",
+        V, (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
+        (dataclasses.replace(car.tyres[0], body=3),))
     add("Car", "tyres", "-", "Tyre entries", T, (1.0,))
     add("Car", "length", "m", POS, V, 0.0)
     add("Car", "envelope_half_width", "m", POS, V, -0.4)

@@ -622,6 +622,21 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     return _attach_options(res, sc, st, opts, compare_exact, None)
 
 
+def unknown_name_message(what: str, name: str, known) -> str:
+    """'unknown <what> <name>' with the closest known names, or all of them when few."""
+    import difflib
+
+    known = sorted(known)
+    close = difflib.get_close_matches(name, known, n=8, cutoff=0.6)
+    if len(known) <= 40:
+        return f"unknown {what} {name!r}; the {len(known)} available: {', '.join(known)}"
+    hint = f"closest: {', '.join(close)}" if close else "no close match"
+    same_root = [k for k in known if k.split(".")[0] == name.split(".")[0]]
+    listed = f"; with the prefix {name.split('.')[0]!r}: {', '.join(same_root[:60])}" \
+        if same_root and len(same_root) <= 60 else ""
+    return f"unknown {what} {name!r} ({len(known)} available; {hint}{listed})"
+
+
 def _describe_run(sc: Scenario, mode: str) -> dict:
     """The choices behind a run, for Result.meta: package version, load case, irregularity
     recipe, section, damping, mesh, element and the whole scenario (rebuildable)."""
@@ -818,7 +833,7 @@ class Result:
             No channel of that name.
         """
         if name not in self.channels:
-            raise KeyError(f"unknown channel {name!r}; available: {sorted(self.channels)[:12]}...")
+            raise KeyError(unknown_name_message("channel", name, self.channels))
         return self.channels[name]
 
     @property

@@ -63,18 +63,21 @@ class Body:
     cg : tuple of 3 floats
         Centre of gravity (x, y, z) [m] in car coordinates (y above the running surface).
     roll_inertia, pitch_inertia, yaw_inertia : float
-        Moments of inertia about the centre of gravity [kg·m²] about z, x and y.
+        Moments of inertia about the centre of gravity [kg·m²] about z, x and y, >= 0
+        (default 0).  Only the rotations kept need one: a rotation with zero inertia is
+        left out of the car's DOFs by default (see :class:`Car` ``keep``).
     products : tuple of 3 floats
         Off-diagonal entries (xy, yz, xz) of the inertia tensor [kg·m²] (tensor entries, i.e.
-        minus the products of inertia); default 0.  The tensor must be positive definite.
+        minus the products of inertia); default 0.  The tensor on the axes with a positive
+        moment must be positive definite; an axis with zero moment has no products.
     """
 
     name: str
     mass: float
     cg: tuple[float, float, float]
-    roll_inertia: float
-    pitch_inertia: float
-    yaw_inertia: float
+    roll_inertia: float = 0.0
+    pitch_inertia: float = 0.0
+    yaw_inertia: float = 0.0
     products: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
@@ -83,13 +86,33 @@ class Body:
         object.__setattr__(self, "mass", check.positive(f"{p}.mass", self.mass, "kg"))
         object.__setattr__(self, "cg", check.vector(f"{p}.cg", self.cg, 3, "m"))
         check.fields(self, ("roll_inertia", "pitch_inertia", "yaw_inertia"), "kg m^2",
-                     check.positive, prefix=p)
+                     check.nonnegative, prefix=p)
         object.__setattr__(self, "products", check.vector(f"{p}.products", self.products, 3, "kg m^2"))
-        if np.linalg.eigvalsh(self.inertia_tensor()).min() <= 0.0:
+        J = self.inertia_tensor()
+        on = np.diag(J) > 0.0
+        if np.any(J[~on, :] != 0.0) or (np.any(on) and
+                                         np.linalg.eigvalsh(J[np.ix_(on, on)]).min() <= 0.0):
             raise ValueError(
                 f"{p}: inertia tensor (roll_inertia, pitch_inertia, yaw_inertia, products) "
-                "must be positive definite (kg m^2)"
+                "must be positive definite on the axes with a positive moment, with no "
+                "products on an axis of zero moment (kg m^2)"
             )
+
+    def rotation_inertia(self, dof: str) -> float:
+        """Inertia of one of the body's DOFs.
+
+        Parameters
+        ----------
+        dof : str
+            A DOF kind of ``DOF_NAMES`` ('surge' ... 'yaw').
+
+        Returns
+        -------
+        float
+            The moment of inertia [kg·m²] of a rotation; the mass [kg] of a translation.
+        """
+        return {"roll": self.roll_inertia, "pitch": self.pitch_inertia,
+                "yaw": self.yaw_inertia}.get(dof, self.mass)
 
     def inertia_tensor(self) -> np.ndarray:
         """Inertia tensor about the centre of gravity in (x, y, z) [kg·m²]."""
@@ -114,9 +137,9 @@ class AirSpring:
     position : tuple of 3 floats
         Point (x, y, z) [m] in car coordinates where both bodies' displacements are taken.
     k_vertical, k_lateral, k_longitudinal : float
-        Stiffness [N/m] along y, x and z, >= 0.
+        Stiffness [N/m] along y, x and z, >= 0 (lateral and longitudinal default 0).
     c_vertical, c_lateral, c_longitudinal : float
-        Damping [N·s/m] along y, x and z, >= 0.
+        Damping [N·s/m] along y, x and z, >= 0 (lateral and longitudinal default 0).
     upper : int
         Index of the body above (default 0, the car body).
     """
@@ -125,8 +148,8 @@ class AirSpring:
     position: tuple[float, float, float]
     k_vertical: float
     c_vertical: float
-    k_lateral: float
-    c_lateral: float
+    k_lateral: float = 0.0
+    c_lateral: float = 0.0
     k_longitudinal: float = 0.0
     c_longitudinal: float = 0.0
     upper: int = 0
@@ -401,9 +424,12 @@ def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | 
         for b in car.bodies:
             x, y, z = b.cg
             ixy, iyz, ixz = b.products
+            # a zero moment belongs to a rotation the car does not keep (Car checks it): the
+            # C core wants a positive definite tensor, and a placeholder 1 kg m^2 on that
+            # axis (no products there) reaches no kept DOF, since M is block-diagonal at G
+            inertia = [b.pitch_inertia, b.yaw_inertia, b.roll_inertia]
             bodies.append(
-                [b.mass, x, y, z + z0]
-                + [b.pitch_inertia, b.yaw_inertia, b.roll_inertia, ixy, iyz, ixz]
+                [b.mass, x, y, z + z0] + [j if j > 0.0 else 1.0 for j in inertia] + [ixy, iyz, ixz]
             )
             prefix = f"car{ci}." if prefixed else ""
             names.extend(f"{prefix}{b.name}.{d}" for d in DOF_NAMES)
@@ -484,19 +510,23 @@ class Car:
     Parameters
     ----------
     bodies : sequence of Body
-        Body 0 is the car body; the others are bogies (any number, >= 1).
+        Body 0 is the car body (couplers attach to it; floor points are on it); the others
+        are bogies (any number, >= 0: a single body may stand on its tyres).
     air_springs : sequence of AirSpring
         Suspension between the car body and the bogies.
     tyres : sequence of Tyre
-        Every tyre, attached to a bogie.
-    length : float
-        Length of the car over couplers [m] (the train pitch by default).
+        Every tyre, attached to any body (a bogie, or the car body itself).
+    length : float or None
+        Length of the car over couplers [m], > 0; None: twice the largest |z| of a body
+        centre, air spring or tyre, at least 1 m.
     envelope_half_width : float
         Half-width of the beam envelope the tyres run on [m].
     envelope_depth : float
         Depth of the beam's side faces below the running surface [m].
     keep : tuple of bool or None
-        DOFs kept (6 per body, in body order); None keeps all.  See :meth:`without`.
+        DOFs kept (6 per body, in body order); None keeps every translation and every
+        rotation with a positive moment of inertia.  A kept rotation needs one.  See
+        :meth:`without`.
     name : str
         Label.
     provenance : dict
@@ -506,7 +536,7 @@ class Car:
     bodies: tuple[Body, ...]
     air_springs: tuple[AirSpring, ...]
     tyres: tuple[Tyre, ...]
-    length: float
+    length: float | None = None
     envelope_half_width: float = 0.425
     envelope_depth: float = 1.6
     keep: tuple[bool, ...] | None = None
@@ -517,11 +547,16 @@ class Car:
         object.__setattr__(self, "bodies", tuple(self.bodies))
         object.__setattr__(self, "air_springs", tuple(self.air_springs))
         object.__setattr__(self, "tyres", tuple(self.tyres))
-        if len(self.bodies) < 2:
-            raise ValueError("Car.bodies must hold the car body and at least one bogie")
+        if len(self.bodies) < 1:
+            raise ValueError("Car.bodies must hold at least the car body")
         for i, b in enumerate(self.bodies):
             check.instance(f"Car.bodies[{i}]", b, Body, "a Body")
         check.instance("Car.name", self.name, str, "a str")
+        if self.length is None:
+            z = [b.cg[2] for b in self.bodies] + [t.position[2] for t in self.tyres
+                                                  if isinstance(t, Tyre)]
+            z += [s.position[2] for s in self.air_springs if isinstance(s, AirSpring)]
+            object.__setattr__(self, "length", max(2.0 * max(abs(v) for v in z), 1.0))
         object.__setattr__(self, "length", check.positive("Car.length", self.length, "m"))
         hw = check.positive("Car.envelope_half_width", self.envelope_half_width, "m")
         depth = check.positive("Car.envelope_depth", self.envelope_depth, "m")
@@ -536,11 +571,12 @@ class Car:
                 )
         for i, t in enumerate(self.tyres):
             check.instance(f"Car.tyres[{i}]", t, Tyre, "a Tyre")
-            if not 1 <= t.body < nb:
-                raise ValueError(f"Car.tyres[{i}].body must be a bogie index in [1, {nb})")
+            if not 0 <= t.body < nb:
+                raise ValueError(f"Car.tyres[{i}].body must be a body index in [0, {nb})")
             self._check_envelope(i, t)
         if self.keep is None:
-            object.__setattr__(self, "keep", (True,) * (6 * nb))
+            object.__setattr__(self, "keep", tuple(
+                b.rotation_inertia(d) > 0.0 for b in self.bodies for d in DOF_NAMES))
         else:
             keep = tuple(bool(k) for k in self.keep)
             if len(keep) != 6 * nb:
@@ -550,6 +586,13 @@ class Car:
             if not any(keep):
                 raise ValueError("Car.keep removes every DOF")
             object.__setattr__(self, "keep", keep)
+        for b, flags in zip(self.bodies, np.reshape(self.keep, (nb, 6))):
+            for d, kept in zip(DOF_NAMES, flags):
+                if kept and b.rotation_inertia(d) <= 0.0:
+                    raise ValueError(
+                        f"Body {b.name!r}: {d}_inertia [kg m^2] must be > 0 while its {d} is "
+                        f"kept (give it, or do not keep the DOF: keep=None keeps only the "
+                        f"rotations that have a moment of inertia)")
 
     def _check_envelope(self, i: int, t: Tyre) -> None:
         x, y, _ = t.position
@@ -835,8 +878,8 @@ class Train:
 
     Parameters
     ----------
-    cars : sequence of Car
-        Front to rear.
+    cars : Car or sequence of Car
+        Front to rear (one Car: a one-car train).
     pitch : float or sequence of float or None
         Distance between consecutive car centres [m]; a sequence gives one per gap; None uses
         the mean of the two cars' lengths.
@@ -850,6 +893,10 @@ class Train:
         pitch: float | Sequence[float] | None = None,
         couplers: Coupler | None = None,
     ) -> None:
+        if isinstance(cars, Car):  # one car: Train(car) is Train([car])
+            cars = [cars]
+        if not isinstance(cars, (list, tuple)):
+            raise TypeError(f"cars must be a Car or a sequence of Car, not {type(cars).__name__}")
         cars = tuple(cars)
         if not cars:
             raise ValueError("cars must hold at least one Car")
