@@ -87,9 +87,11 @@ def _run(args) -> int:
             "car0.floor.mid.ay.peak", "car0.floor.mid.ax.peak", "car0.sperling_v",
             "car0.sperling_l", "car0.aw_v", "car0.av", "tyres.side.min_force",
             "tyres.running.min_force", "tyres.contact_losses"]
+    units = res.units
     for k in keys:
         if k in summary:
-            print(f"  {k:34s} {summary[k]:12.5g}")
+            why = res.nan_reasons.get(k)
+            print(f"  {k:34s} {summary[k]:12.5g} {units[k]:8s}" + (f" ({why})" if why else ""))
     groups = [["beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc"],
               ["car0.floor.mid.ay", "car0.floor.mid.ax"]]
     for i, g in enumerate(groups):
@@ -98,6 +100,24 @@ def _run(args) -> int:
     print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
           f"{out / 'run_beam.png'}, {out / 'run_vehicle.png'}")
     return 0
+
+
+def _check_metrics(scenario, metrics, explicit: bool) -> None:
+    """Every chosen metric must be a summary key of the scenario's runs: checked before the
+    first case, naming the unknown ones with the closest keys."""
+    if not explicit:
+        return
+    from .recipe import ScenarioSpec
+    from .simulate import Scenario, summary_keys, unknown_name_message
+
+    spec = scenario if isinstance(scenario, ScenarioSpec) else ScenarioSpec() \
+        if scenario is None else None
+    sc = scenario if isinstance(scenario, Scenario) else spec.build()
+    known = summary_keys(sc, None if spec is None else spec.moving_forces)
+    bad = [m for m in metrics if m not in known]
+    if bad:
+        raise ValueError("[sweep] metrics: " + "; ".join(
+            unknown_name_message("summary key", m, known) for m in bad))
 
 
 def _sweep(args) -> int:
@@ -150,6 +170,7 @@ def sweep_main(args) -> int:
     progress = bool(getattr(args, "progress", True))
     workers = getattr(args, "workers", None)
     scheduler = getattr(args, "scheduler", None)
+    _check_metrics(getattr(args, "scenario", None), metrics, explicit=bool(chosen))
     client = None
     if scheduler:
         try:
@@ -179,8 +200,7 @@ def sweep_main(args) -> int:
         metrics = [m for m in metrics if computed(m)]
         missing = [] if metrics else missing
     if missing:
-        raise ValueError(f"metrics {missing} are not in the run summaries (available: "
-                         f"{sw.metrics[:8]}...)")
+        raise ValueError(f"metrics {missing} were not computed by the runs (NaN in every case)")
     reg = sw.slip_regions(metrics=metrics, tol=tol)
     sw.to_csv(out / "sweep.csv", metrics=["alpha_L"] + metrics)
     sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)

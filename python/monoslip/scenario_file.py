@@ -45,11 +45,36 @@ KEYS = {
         "nonstructural_mass": Key("nonstructural_mass", "kg/m", 0.0, "equipment mass, >= 0"),
         "axial_inertia": Key("axial_inertia", "-", True, "include the layers' axial inertia"),
         "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
+        # the beam element choice goes here as "element" (a ScenarioSpec / TrackBeam field)
+    },
+    "section": {
+        "preset": Key("", "-", "reference", "'reference' (the 0.85 x 0.30 m slab on a 1.30 m "
+                      "box) or 'box' (the dimensions below; any of them implies 'box')"),
+        "width": Key("width", "m", 0.85, "slab width = box width, > 0"),
+        "slab_thickness": Key("slab_thickness", "m", 0.30, "slab thickness, > 0"),
+        "box_depth": Key("box_depth", "m", 1.30, "steel box depth, > 0"),
+        "top_flange": Key("top_flange", "m", 0.020, "top flange thickness, > 0"),
+        "bottom_flange": Key("bottom_flange", "m", 0.025, "bottom flange thickness, > 0"),
+        "web": Key("web", "m", 0.016, "web thickness, > 0"),
+        "concrete": Key("concrete", "-", None, "slab material table {E = Pa, nu = -, rho = "
+                        "kg/m^3} (default C50: 3.45e10, 0.2, 2600)"),
+        "steel": Key("steel", "-", None, "steel material table {E = Pa, nu = -, rho = kg/m^3} "
+                     "(default Q345: 2.06e11, 0.3, 7850)"),
     },
     "train": {
-        "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large')"),
+        "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large'; see car)"),
         "cars": Key("cars", "-", 4, "number of cars, 1..100"),
         "load": Key("load", "-", "AW2", "load case: 'AW0', 'AW2' or 'AW3'"),
+        "pitch": Key("pitch", "m", None, "distance between car centres, > 0 (default: the "
+                     "car length)"),
+        "couplers": Key("couplers", "-", False, "true (Coupler defaults) or a table of Coupler "
+                        "fields (k_longitudinal = N/m, c_longitudinal = N s/m, ..., height = m)"),
+        "car": Key("car", "-", None, "your own car instead of the preset: a table {bodies = "
+                   "[{name, mass, cg, roll_inertia, ...}], air_springs = [{lower, position, "
+                   "k_vertical, c_vertical, ...}], tyres = [{body, kind, position, k, c, "
+                   "preload}], length = m, ...} with the fields of Body, AirSpring, Tyre, Car"),
+        "moving_forces": Key("moving_forces", "m, N", None, "[[offset behind the front [m], "
+                             "Fy [N]], ...]: constant moving forces instead of the train"),
     },
     "run": {
         "speed": Key("speed", "m/s", 60.0 / 3.6, "train speed, (0, 300]"),
@@ -75,9 +100,22 @@ KEYS = {
         "integrator": Key("integrator", "-", "newmark", "'newmark' or 'generalized-alpha'"),
         "rho_inf": Key("rho_inf", "-", 0.8, "generalised-alpha spectral radius, [0, 1]"),
         "park": Key("park", "-", False, "a train parked on the beam (no crossing)"),
+        "stations": Key("stations", "m", None, "table {name = z [m] or [z [m], span index]} "
+                        "of beam stations (default midspan and supports of every span)"),
     },
     "irregularity": {
-        "kind": Key("irregularity", "-", "iso8608", "'iso8608' or 'none'"),
+        "kind": Key("irregularity", "-", "iso8608", "'iso8608', 'none', 'file' (a measured "
+                    "profile: path), 'sine' (amplitude, wavelength, phase) or 'step' (height, "
+                    "z_joint, ramp)"),
+        "path": Key("", "-", "", "file: two columns z [m], r [m] (relative to this file)"),
+        "surface": Key("", "-", "running", "file, sine, step: 'running', 'left' or 'right'"),
+        "amplitude": Key("", "m", None, "sine: amplitude, finite, in (-inf, inf)"),
+        "wavelength": Key("", "m", None, "sine: wavelength, > 0"),
+        "phase": Key("", "rad", 0.0, "sine: phase, finite, in (-inf, inf)"),
+        "height": Key("", "m", None, "step: height, finite, in (-inf, inf) (r = 0 before the joint)"),
+        "z_joint": Key("", "m", None, "step: station of the joint, finite, in (-inf, inf)"),
+        "ramp": Key("", "m", 0.0, "step: ramp length, >= 0"),
+        "faces": Key("", "-", "independent", "iso8608: 'independent' or 'alignment' side faces"),
         "g0": Key("g0", "m^3", 16e-6, "ISO 8608 G0 of the running surface, >= 0"),
         "alignment_g0": Key("alignment_g0", "m^3", 4e-6, "ISO 8608 G0 of the side faces, >= 0"),
         "seed": Key("seed", "-", 1, "random seed, integer >= 0"),
@@ -106,8 +144,15 @@ class ScenarioFile:
     source: str = "<default>"
 
 
+#: keys whose value is a table or a list of tables (checked by the objects they build)
+_STRUCTURED = {("section", "concrete"), ("section", "steel"), ("train", "couplers"),
+               ("train", "car"), ("train", "moving_forces"), ("run", "stations")}
+
+
 def _type_check(section: str, key: str, value, default):
     where = f"[{section}] {key}"
+    if (section, key) in _STRUCTURED:
+        return
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise ValueError(f"{where} must be true or false, got {value!r}")
@@ -120,6 +165,87 @@ def _type_check(section: str, key: str, value, default):
         raise ValueError(f"{where} must be a string, got {value!r}")
     elif isinstance(default, list) and not isinstance(value, list):
         raise ValueError(f"{where} must be a list, got {value!r}")
+
+
+def _objects(tables: dict, values: dict, source: str) -> None:
+    """The model objects the [section], [train] and [irregularity] keys describe, into
+    ``values`` (ScenarioSpec fields)."""
+    from .irregularity import Irregularity
+    from .section import CompositeSection, Material
+    from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre
+
+    def build(where, cls, table):
+        if not isinstance(table, dict):
+            raise ValueError(f"{source}: {where} must be a table of {cls.__name__} fields")
+        try:
+            return cls(**table)
+        except TypeError as exc:
+            raise ValueError(f"{source}: {where}: {exc}") from None
+
+    sec = tables.get("section", {})
+    if sec:
+        dims = {k: v for k, v in sec.items() if k not in ("preset", "concrete", "steel")}
+        preset = sec.get("preset", "box" if len(sec) > ("preset" in sec) else "reference")
+        if preset not in ("reference", "box"):
+            raise ValueError(f"{source}: [section] preset = {preset!r}: 'reference' or 'box'")
+        if preset == "reference" and len(sec) > 1:
+            raise ValueError(f"{source}: [section] preset = 'reference' takes no dimensions "
+                             "or materials (use preset = 'box')")
+        for m in ("concrete", "steel"):
+            if m in sec:
+                dims[m] = build(f"[section] {m}", Material, sec[m])
+        values["section"] = CompositeSection.reference() if preset == "reference" else \
+            CompositeSection.box(**dims)
+    tr = tables.get("train", {})
+    if "moving_forces" in tr:
+        values["moving_forces"] = tuple(tuple(f) for f in tr["moving_forces"])
+    if any(k in tr for k in ("pitch", "couplers", "car")):
+        if "car" in tr:
+            c = dict(tr["car"]) if isinstance(tr["car"], dict) else tr["car"]
+            if not isinstance(c, dict):
+                raise ValueError(f"{source}: [train] car must be a table of Car fields")
+            for key, cls in (("bodies", Body), ("air_springs", AirSpring), ("tyres", Tyre)):
+                c[key] = [build(f"[train] car.{key}[{i}]", cls, t)
+                          for i, t in enumerate(c.get(key, []))]
+            car = build("[train] car", Car, c)
+        else:
+            car = Car.hitachi_large(tr.get("load", "AW2"))
+        cp = tr.get("couplers", False)
+        couplers = (Coupler() if cp else None) if isinstance(cp, bool) else \
+            build("[train] couplers", Coupler, cp)
+        values["train"] = Train([car] * int(tr.get("cars", 4)), pitch=tr.get("pitch"),
+                                couplers=couplers)
+    irr = tables.get("irregularity", {})
+    kind = irr.get("kind", "iso8608")
+    extra = {k: v for k, v in irr.items() if KEYS["irregularity"][k].field == ""}
+    surface = extra.pop("surface", "running")
+    if kind == "iso8608":
+        if set(extra) - {"faces"}:
+            raise ValueError(f"{source}: [irregularity] {sorted(set(extra) - {'faces'})} "
+                             "belong to another kind")
+        if "faces" in extra:
+            values["irregularity"] = Irregularity.iso8608(
+                g0=irr.get("g0", 16e-6), seed=irr.get("seed", 1),
+                wavelengths=tuple(irr.get("wavelengths", (0.5, 80.0))),
+                alignment_g0=irr.get("alignment_g0", 4e-6),
+                n_harmonics=irr.get("n_harmonics", 2048), faces=extra["faces"])
+    elif kind == "file":
+        if "path" not in extra:
+            raise ValueError(f"{source}: [irregularity] kind = 'file' needs path")
+        path = Path(extra["path"])
+        if not path.is_absolute() and source not in ("<dict>", "<default>"):
+            path = Path(source).parent / path
+        values["irregularity"] = Irregularity.from_file(path, surface=surface)
+    elif kind == "sine":
+        values["irregularity"] = Irregularity.sine(
+            extra.get("amplitude"), extra.get("wavelength"), extra.get("phase", 0.0),
+            surface=surface)
+    elif kind == "step":
+        values["irregularity"] = Irregularity.step(
+            extra.get("height"), extra.get("z_joint"), extra.get("ramp", 0.0), surface=surface)
+    elif kind != "none":
+        raise ValueError(f"{source}: [irregularity] kind = {kind!r}: 'iso8608', 'none', "
+                         "'file', 'sine' or 'step'")
 
 
 def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
@@ -140,6 +266,13 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
             _type_check(section, key, value, k.default)
             if section == "sweep":
                 sweep[key] = value
+            elif section == "section" or k.field == "" and section == "irregularity" or \
+                    (section == "train" and key in ("pitch", "couplers", "car",
+                                                    "moving_forces")):
+                pass  # model objects, built by _objects below
+            elif section == "irregularity" and key == "kind" and value not in ("iso8608",
+                                                                               "none"):
+                pass
             elif section == "train" and key == "preset":
                 if value != "hitachi_large":
                     raise ValueError(f"[train] preset = {value!r}: only 'hitachi_large'")
@@ -149,8 +282,16 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
                 values["speed"] = float(value) / 3.6
             elif key in ("spans", "wavelengths"):
                 values[k.field] = tuple(value)
+            elif key == "stations":
+                values[k.field] = {n: tuple(z) if isinstance(z, list) else z
+                                   for n, z in value.items()}
             else:
                 values[k.field] = value
+    try:
+        _objects(data, values, source)
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
     try:
         spec = ScenarioSpec(**values)
     except (TypeError, ValueError) as exc:
@@ -201,7 +342,22 @@ def reference_markdown() -> str:
     """Markdown table of every key (docs/scenario_file.md)."""
     lines = ["# Scenario file reference", "",
              "TOML; every key is optional, defaults give the embedded default scenario. "
-             "Units are SI.", ""]
+             "Units are SI. Tables build the model objects of the Python API: `[section]` a "
+             "`CompositeSection.box` (materials as inline tables), `[train] couplers` a "
+             "`Coupler`, `[train.car]` your own `Car` (lists of `Body`, `AirSpring`, `Tyre` "
+             "tables with the classes' field names), `[irregularity] kind = 'file' | 'sine' | "
+             "'step'` a measured or deterministic profile, `[run] stations` the beam stations. "
+             "Example:", "",
+             "```toml", "[section]", "box_depth = 1.5",
+             "concrete = {E = 3.45e10, nu = 0.2, rho = 2600.0}", "",
+             "[train]", "cars = 2", "load = \"AW3\"", "couplers = {k_longitudinal = 1e7}", "",
+             "[run]", "speed_kmh = 80.0", "stations = {quarter = 7.5, joint = [30.0, 0]}", "",
+             "[irregularity]", "kind = \"file\"", "path = \"profile.txt\"", "",
+             "[sweep]", "metrics = [\"beam.midspan.v.peak\", \"car0.aw_v\"]", "```", "",
+             "Every case of the guide is written both ways in `tests/test_scenario_file_guide.py`"
+             " and must build the same scenario. `[sweep] metrics` are checked against the "
+             "summary keys of the scenario before the first case runs (an unknown name is an "
+             "error listing the closest keys).", ""]
     for section, keys in KEYS.items():
         lines += [f"## [{section}]", "", "| key | unit | default | meaning |",
                   "| --- | --- | --- | --- |"]

@@ -622,6 +622,39 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
     return _attach_options(res, sc, st, opts, compare_exact, None)
 
 
+def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> list[str]:
+    """The summary keys a run of ``scenario`` gives (without running it), sorted.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    moving_forces : sequence of (offset [m], Fy [N]) or None
+        As in :func:`simulate`: moving forces instead of the train.
+
+    Returns
+    -------
+    list of str
+    """
+    check.instance("scenario", scenario, Scenario, "a Scenario")
+    sc = scenario
+    beam_probes = _beam_probes(sc.beam, sc.stations)
+    n = 3
+    time = sc.dt * np.arange(n)
+    out = {"time": time, "beam": np.zeros((n, len(beam_probes)))}
+    ref = {"beam": out["beam"]} if sc.reference else None
+    if moving_forces is not None:
+        res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
+    else:
+        veh_probes = _vehicle_probes(sc.train, sc.floor_height)
+        tt = sc.tyre_table
+        nt = len(tt)
+        out.update(vehicle=np.zeros((n, len(veh_probes))), forces=np.zeros((n, nt)),
+                   loss_count=np.zeros(nt, np.int64), tension_count=np.zeros(nt, np.int64))
+        res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, np.zeros(nt)), "train")
+    return sorted(res.summary())
+
+
 def unknown_name_message(what: str, name: str, known) -> str:
     """'unknown <what> <name>' with the closest known names, or all of them when few."""
     import difflib
