@@ -179,8 +179,9 @@ def test_slip_regions_figure_axes_and_alpha_L_axis():
     fig = plot_slip_regions(reg)
     axes = [a for a in fig.axes if a.get_xscale() == "log" and a.get_ylabel()]
     assert len(axes) == 2
-    assert axes[-1].get_xlabel() == "connection stiffness k [N/m$^2$]"
-    assert "[mm]" in axes[0].get_ylabel() and "[mm]" in axes[1].get_ylabel()
+    assert axes[-1].get_xlabel() == "connection stiffness $k$ [N/m$^2$]"
+    # SI prefixes from the data: 1-2 mm of deflection, 100 um of slip
+    assert "[mm]" in axes[0].get_ylabel() and "[µm]" in axes[1].get_ylabel()
     # the plotted curve is the metric in mm
     line = axes[0].get_lines()[0]
     assert np.allclose(line.get_ydata(), reg.curves["beam.midspan.v.peak"] * 1e3)

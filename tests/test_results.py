@@ -68,9 +68,9 @@ def test_run_and_mode_figures_have_labelled_axes(small_run):
     fig = small_run.plot()
     labels = [a.get_ylabel() for a in fig.axes]
     assert all("[" in lab and "]" in lab for lab in labels)  # every axis carries a unit
-    assert fig.axes[-1].get_xlabel() == "time t [s]"
+    assert fig.axes[-1].get_xlabel() == "time $t$ [s]"
     beam = ms.TrackBeam(spans=[20.0, 20.0], elements_per_span=10)
     fig = plot_mode_shapes(beam.modes(4))
     assert len(fig.axes) == 4
-    assert all("Hz" in a.get_title() for a in fig.axes)
-    assert fig.axes[-1].get_xlabel() == "z [m]"
+    assert all("Hz" in a.get_title(loc="left") for a in fig.axes)
+    assert fig.axes[-1].get_xlabel() == "$z$ [m]"

@@ -17,6 +17,7 @@ from .section import CompositeSection
 from .simulate import simulate
 from .sweep import slip_study
 from .verification import verify
+from ._figstyle import save, scenario_caption, sci
 
 
 def _beam_report(args) -> int:
@@ -63,9 +64,12 @@ def _beam_report(args) -> int:
 
     from .plotting import plot_beam_state  # matplotlib: after main() picks the backend
 
-    fig = plot_beam_state(beam, state, modes, z)
-    fig.savefig(out / "beam.png", dpi=150)
-    print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'}")
+    fig = plot_beam_state(beam, state, modes, z, title=(
+        f"{L:g} m simply supported span, reference section, k = {sci(beam.connection.stiffness)} "
+        f"N/m$^2$ ($\\alpha L$ = {beam.alpha_L:.1f}); self weight + {args.load / 1e3:g} kN "
+        "down at midspan"))
+    save(fig, out / "beam.png")
+    print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
 
 
@@ -93,13 +97,23 @@ def _run(args) -> int:
             why = res.nan_reasons.get(k)
             print(f"  {k:34s} {summary[k]:12.5g} {units[k]:8s}" + (f" ({why})" if why else ""))
     groups = [["beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc"],
-              ["car0.floor.mid.ay", "car0.floor.mid.ax"]]
+              ["car0.floor.mid.ay", "car0.floor.mid.ax", "tyres.force"]]
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
-        fig.savefig(out / f"run_{'beam' if i == 0 else 'vehicle'}.png", dpi=150)
+        save(fig, out / f"run_{'beam' if i == 0 else 'vehicle'}.png")
     print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
-          f"{out / 'run_beam.png'}, {out / 'run_vehicle.png'}")
+          f"{out / 'run_beam.png'}, {out / 'run_vehicle.png'} (with .pdf, .svg)")
     return 0
+
+
+def _scenario_of(scenario):
+    """(Scenario, moving forces or None) of a sweep's scenario argument."""
+    from .recipe import ScenarioSpec
+    from .simulate import Scenario
+
+    if isinstance(scenario, Scenario):
+        return scenario
+    return (scenario if isinstance(scenario, ScenarioSpec) else ScenarioSpec()).build()
 
 
 def _check_metrics(scenario, metrics, explicit: bool) -> None:
@@ -107,13 +121,9 @@ def _check_metrics(scenario, metrics, explicit: bool) -> None:
     first case, naming the unknown ones with the closest keys."""
     if not explicit:
         return
-    from .recipe import ScenarioSpec
-    from .simulate import Scenario, summary_keys, unknown_name_message
+    from .simulate import summary_keys, unknown_name_message
 
-    spec = scenario if isinstance(scenario, ScenarioSpec) else ScenarioSpec() \
-        if scenario is None else None
-    sc = scenario if isinstance(scenario, Scenario) else spec.build()
-    known = summary_keys(sc, None if spec is None else spec.moving_forces)
+    known = summary_keys(_scenario_of(scenario), getattr(scenario, "moving_forces", None))
     bad = [m for m in metrics if m not in known]
     if bad:
         raise ValueError("[sweep] metrics: " + "; ".join(
@@ -206,8 +216,9 @@ def sweep_main(args) -> int:
     sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
-    fig = plot_slip_regions(reg)
-    fig.savefig(out / "slip_regions.png", dpi=200)
+    sc0 = _scenario_of(getattr(args, "scenario", None))
+    fig = plot_slip_regions(reg, caption=scenario_caption(sc0, with_stiffness=False))
+    save(fig, out / "slip_regions.png")
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
     print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
     for m in metrics:

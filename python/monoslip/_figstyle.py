@@ -1,0 +1,162 @@
+"""One look for every figure: a colour-blind-safe cycle (Okabe & Ito), journal font sizes,
+mathtext labels, SI prefixes chosen from the data, a caption line naming the scenario, and
+vector copies (PDF, SVG) beside each PNG."""
+from __future__ import annotations
+
+import contextlib
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+
+#: Okabe & Ito (2008) colour-blind-safe palette (blue, vermillion, green, purple, orange,
+#: sky blue, yellow, black)
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
+           "#000000")
+
+#: base units that take an SI prefix, with the prefixes allowed
+_PREFIXES = {"m": ("", "m", "µ"), "N": ("M", "k", ""), "N/m": ("M", "k", ""),
+             "m/s^2": ("", "m"), "rad": ("", "m", "µ"), "rad/s^2": ("", "m"), "m/s": ("", "m"),
+             "rad/s": ("", "m")}
+_FACTOR = {"M": 1e-6, "k": 1e-3, "": 1.0, "m": 1e3, "µ": 1e6}
+
+
+@contextlib.contextmanager
+def style():
+    """rc settings of every monoslip figure (held while the figure is built)."""
+    import matplotlib.pyplot as plt
+    from cycler import cycler
+
+    with plt.rc_context({"axes.prop_cycle": cycler(color=PALETTE), "font.size": 8,
+                         "axes.titlesize": 8, "axes.labelsize": 8, "xtick.labelsize": 7,
+                         "ytick.labelsize": 7, "legend.fontsize": 7, "legend.frameon": False,
+                         "grid.alpha": 0.3, "grid.linewidth": 0.4, "lines.linewidth": 1.0,
+                         "mathtext.default": "regular", "figure.dpi": 100,
+                         "savefig.dpi": 200}):
+        yield
+
+
+def math_unit(unit: str) -> str:
+    """The unit in mathtext: powers raised (m/s^2 -> m/s$^{2}$)."""
+    return re.sub(r"\^(\d+(?:\.\d+)?)", r"$^{\1}$", unit)
+
+
+def si_scale(values, unit: str) -> tuple[float, str]:
+    """(factor, prefixed unit in mathtext) so that ``factor * values`` reads between 1 and
+    1000 in the prefixed unit (m -> mm or µm, N -> kN or MN, m/s^2 -> mm/s^2, rad -> mrad);
+    other units unchanged."""
+    if unit not in _PREFIXES:
+        return 1.0, math_unit(unit)
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    peak = float(np.max(np.abs(x))) if x.size else 0.0
+    choice = _PREFIXES[unit][-1] if peak == 0.0 else None
+    for p in _PREFIXES[unit]:  # largest unit first: the first in which the peak is >= 1
+        if choice is None and peak * _FACTOR[p] >= 1.0:
+            choice = p
+    if choice is None:
+        choice = _PREFIXES[unit][-1]
+    return _FACTOR[choice], math_unit(choice + unit)
+
+
+def sci(x: float, digits: int = 2) -> str:
+    """A number in mathtext scientific notation: 1.3e9 -> $1.3\\times10^{9}$."""
+    if not math.isfinite(x) or x == 0.0:
+        return f"{x:g}"
+    e = int(math.floor(math.log10(abs(x))))
+    m = round(x / 10.0 ** e, digits - 1)
+    if abs(m) >= 10.0:
+        m, e = m / 10.0, e + 1
+    if -2 <= e <= 3:
+        return f"{x:.{digits}g}"
+    return f"${m:g}\\times10^{{{e}}}$"
+
+
+def legend_above(ax, **kw) -> None:
+    """The axes' legend above its top right corner, clear of the data."""
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), borderaxespad=0.2,
+              ncol=kw.pop("ncol", 3), **kw)
+
+
+def caption(meta: dict) -> str:
+    """One line naming the scenario of a result's meta data."""
+    spans = meta.get("spans_m", [])
+    parts = [" + ".join(f"{s:g}" for s in spans) + " m span" + ("s" if len(spans) > 1 else "")]
+    k = meta.get("connection_stiffness_N_per_m2")
+    if k is not None:
+        parts.append(f"k = {sci(k)} N/m$^2$ ($\\alpha L$ = {meta.get('alpha_L', math.nan):.1f})")
+    cars = meta.get("load_case")
+    if cars:
+        names = sorted(set(cars))
+        parts.append(f"{len(cars)} car{'s' if len(cars) > 1 else ''} "
+                     f"{', '.join(n.replace('_', ' ') for n in names)}")
+    elif meta.get("mode") == "moving_forces":
+        parts.append("moving forces")
+    v = meta.get("speed_m_per_s")
+    if v is not None and not meta.get("park"):
+        parts.append(f"{v * 3.6:.0f} km/h")
+    irr = meta.get("irregularity", {})
+    kind = irr.get("kind")
+    if kind == "iso8608":
+        parts.append(f"ISO 8608 G$_0$ = {sci(irr['g0_m3'])} m$^3$, seed {irr['seed']}")
+    elif kind == "none":
+        parts.append("smooth track")
+    elif kind:
+        parts.append(f"irregularity: {kind}")
+    dt = meta.get("dt_s")
+    if dt is not None:
+        parts.append(f"$\\Delta t$ = {dt * 1e3:g} ms")
+    version = meta.get("monoslip_version")
+    if version:
+        parts.append(f"monoslip {version}")
+    return "; ".join(parts)
+
+
+def scenario_caption(sc, with_stiffness: bool = True) -> str:
+    """The caption line of a Scenario (``with_stiffness`` False for a stiffness sweep)."""
+    from . import __version__
+
+    irr = sc.irregularity
+    meta = {"spans_m": [float(x) for x in sc.beam.spans],
+            "load_case": [c.name for c in sc.train.cars], "speed_m_per_s": float(sc.speed),
+            "park": bool(sc.park), "dt_s": float(sc.dt), "monoslip_version": __version__,
+            "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe)}
+    if with_stiffness:
+        meta["connection_stiffness_N_per_m2"] = float(sc.beam.connection.stiffness)
+        meta["alpha_L"] = float(sc.beam.alpha_L)
+    return caption(meta)
+
+
+def _visible_length(text: str) -> int:
+    text = re.sub(r"\\[a-zA-Z]+", "x", text)
+    return len(re.sub(r"[${}^_]", "", text))
+
+
+def add_caption(fig, text: str) -> None:
+    """The caption under the panels (the layout engine keeps it clear of them), broken
+    between its '; '-separated parts to fit the figure's width."""
+    if not text:
+        return
+    width = int(22 * fig.get_figwidth())  # characters of 6 pt text per line
+    lines, line = [], ""
+    for part in text.split("; "):
+        joined = f"{line}; {part}" if line else part
+        if line and _visible_length(joined) > width:
+            lines.append(line + ";")
+            line = part
+        else:
+            line = joined
+    lines.append(line)
+    fig.supxlabel("\n".join(lines), fontsize=6, color="0.25")
+
+
+def save(fig, path, dpi: int = 200) -> list[Path]:
+    """Write ``path`` as PNG (``dpi``) and the same figure as PDF and SVG beside it;
+    returns the three paths."""
+    path = Path(path).with_suffix(".png")
+    out = [path, path.with_suffix(".pdf"), path.with_suffix(".svg")]
+    fig.savefig(out[0], dpi=dpi)
+    for p in out[1:]:
+        fig.savefig(p)
+    return out
