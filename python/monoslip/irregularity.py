@@ -1,4 +1,4 @@
-"""Surface irregularities of the running surface and of the two side faces (DESIGN §1.5).
+"""Surface irregularities of the running surface and of the two side faces (docs/theory.md §8).
 
 A profile ``r(z)`` [m] is a function of the beam station z [m]; positive ``r`` means the
 surface stands out along its outward normal (a bump on the running surface, a face moved
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence, Union
 
 import numpy as np
 import scipy.interpolate
@@ -30,7 +30,7 @@ from . import _core
 from . import _validate as check
 
 SURFACES = {"running": 0, "left": 1, "right": 2}
-PSD = Union[Callable[[np.ndarray], np.ndarray], tuple, np.ndarray]
+PSD = Callable[[np.ndarray], np.ndarray] | tuple | np.ndarray
 
 
 def _surface(surface: str) -> int:

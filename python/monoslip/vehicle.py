@@ -1,6 +1,6 @@
-"""Straddle monorail cars and trains as rigid multi-body systems (DESIGN §1.3, §1.4).
+"""Straddle monorail cars and trains as rigid multi-body systems (docs/theory.md §6, §7).
 
-Axes (DESIGN §1.1): ``z`` forward (direction of travel), ``y`` up, ``x`` lateral to the
+Axes (docs/theory.md §1): ``z`` forward (direction of travel), ``y`` up, ``x`` lateral to the
 left.  A car's own coordinates have their origin on the beam centreline, on the running
 surface, midway along the car; a train's ``z`` origin is the front of its first car.
 
@@ -20,8 +20,8 @@ couple the vehicle to the beam and are returned as a :class:`TyreTable` of conta
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Sequence
 
 import numpy as np
 import scipy.linalg
@@ -313,9 +313,7 @@ class VehicleModes:
     def find(self, dof: str) -> float:
         """Frequency [Hz] of the mode with the largest energy share in DOF ``dof`` (e.g.
         ``"body.bounce"``)."""
-        if dof not in self.dof_names:
-            raise ValueError(f"dof must be one of {self.dof_names}, got {dof!r}")
-        i = self.dof_names.index(dof)
+        i = self.dof_names.index(check.choice("dof", dof, self.dof_names))
         return float(self.frequencies[int(np.argmax(self.energy[:, i]))])
 
 
@@ -505,7 +503,7 @@ def _static(mat: VehicleMatrices, flat: _Flat, g: float) -> StaticState:
 
 @dataclass(frozen=True)
 class Car:
-    """A car: rigid bodies, air springs and tyres (DESIGN §1.3).
+    """A car: rigid bodies, air springs and tyres (docs/theory.md §6).
 
     Parameters
     ----------
@@ -571,8 +569,7 @@ class Car:
                 )
         for i, t in enumerate(self.tyres):
             check.instance(f"Car.tyres[{i}]", t, Tyre, "a Tyre")
-            if not 0 <= t.body < nb:
-                raise ValueError(f"Car.tyres[{i}].body must be a body index in [0, {nb})")
+            check.integer(f"Car.tyres[{i}].body (a body index)", t.body, low=0, high=nb - 1)
             self._check_envelope(i, t)
         if self.keep is None:
             object.__setattr__(self, "keep", tuple(
@@ -713,7 +710,7 @@ class Car:
 
     @classmethod
     def hitachi_large(cls, load: str = "AW2") -> Car:
-        """Hitachi large-type straddle monorail car (Chongqing lines 2 and 3), DESIGN §1.3.
+        """Hitachi large-type straddle monorail car (Chongqing lines 2 and 3), docs/theory.md §6.3.
 
         Parameters
         ----------
@@ -728,7 +725,9 @@ class Car:
 
 # ---- the Hitachi large-type preset ----------------------------------------------------------
 
-_A = "assumed (DESIGN §1.3)"
+# No complete published parameter set of this car is available: the values are assumed,
+# chosen to be representative of the type (docs/theory.md §6.3).
+_A = "assumed (representative of the Hitachi large type; no published parameter set)"
 _HITACHI = {
     "length": (15.0, "m", f"{_A}: car pitch 15.0 m"),
     "bogie_spacing": (9.6, "m", f"{_A}: bogie centres 9.6 m apart"),
@@ -740,8 +739,8 @@ _HITACHI = {
     "guide_tyre_y": (-0.35, "m", f"{_A}: guide tyres 0.35 m below the running surface"),
     "stabilizing_tyre_y": (-1.10, "m", f"{_A}: stabilizing tyres 1.10 m below it"),
     "stabilizing_tyre_z": (0.0, "m", "assumed: one per side at the bogie centre"),
-    "envelope_half_width": (0.425, "m", "DESIGN §1.2: Hitachi large-type envelope 0.85 m wide"),
-    "envelope_depth": (1.6, "m", "DESIGN §1.2: envelope 1.6 m total depth"),
+    "envelope_half_width": (0.425, "m", "assumed: Hitachi large-type beam envelope 0.85 m wide"),
+    "envelope_depth": (1.6, "m", "assumed: beam envelope 1.6 m total depth"),
     "body_mass_AW0": (18000.0, "kg", f"{_A}: car body tare"),
     "passengers_AW2": (13800.0, "kg", f"{_A}: 230 passengers x 60 kg"),
     "axle_load_cap": (11000.0, "kg", f"{_A}: AW3 capped by the 11 t axle load (4 axles)"),
@@ -762,8 +761,8 @@ _HITACHI = {
     "air_spring_k_longitudinal": (
         0.0,
         "N/m",
-        "assumed 0: DESIGN §1.3 gives no longitudinal suspension; surge couples only "
-        "through an optional longitudinal stiffness, so it is a free (zero-frequency) motion "
+        "assumed 0: no longitudinal suspension value is available; surge couples only "
+        "through this stiffness and couplers, so it is a free (zero-frequency) motion "
         "on a rigid track",
     ),
     "air_spring_c_longitudinal": (0.0, "N s/m", "assumed 0 (see air_spring_k_longitudinal)"),
@@ -776,8 +775,7 @@ _HITACHI = {
 
 
 def _hitachi_large(load: str) -> Car:
-    if load not in ("AW0", "AW2", "AW3"):
-        raise ValueError(f"load must be 'AW0', 'AW2' or 'AW3', got {load!r}")
+    check.choice("load", load, ("AW0", "AW2", "AW3"))
     P = {k: v[0] for k, v in _HITACHI.items()}
     prov = dict(_HITACHI)
     m_aw2 = P["body_mass_AW0"] + P["passengers_AW2"]
@@ -908,9 +906,8 @@ class Train:
         elif np.ndim(pitch) == 0:
             gaps = [check.positive("pitch", pitch, "m")] * n_gap
         else:
-            gaps = [check.positive(f"pitch[{i}]", p, "m") for i, p in enumerate(pitch)]
-            if len(gaps) != n_gap:
-                raise ValueError(f"pitch must have {n_gap} entries (m), got {len(gaps)}")
+            gaps = [check.positive(f"pitch[{i}]", p, "m")
+                    for i, p in enumerate(check.vector("pitch", pitch, n_gap, "m"))]
         check.instance("couplers", couplers, Coupler, "a Coupler", optional=True)
         origins = [-0.5 * cars[0].length]
         for gp in gaps:
@@ -926,7 +923,7 @@ class Train:
     def hitachi_large(
         cls, cars: int = 4, load: str = "AW2", couplers: Coupler | None = None
     ) -> Train:
-        """A train of identical Hitachi large-type cars at the 15.0 m pitch (DESIGN §1.3).
+        """A train of identical Hitachi large-type cars at the 15.0 m pitch (docs/theory.md §6.3).
 
         Parameters
         ----------
