@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from . import scenario_file
+from ._figstyle import save, scenario_caption, sci
 from .beam import Connection, TrackBeam
 from .regions import DEFAULT_SLIP_METRICS
 from .section import CompositeSection
 from .simulate import simulate
 from .sweep import slip_study
 from .verification import verify
-from ._figstyle import save, scenario_caption, sci
 
 
 def _beam_report(args) -> int:

@@ -179,7 +179,7 @@ def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",
     with style():
         fig, axes = plt.subplots(len(ms), 1, figsize=(width, 1.0 + 1.4 * len(ms)),
                                  sharex=True, squeeze=False, constrained_layout=True)
-        for i, (ax, m) in enumerate(zip(axes[:, 0], ms)):
+        for ax, m in zip(axes[:, 0], ms):
             label, unit, f = _panel_label(m, sweep.summary[m])
             y = sweep.summary[m] * f
             for gi, g in enumerate(groups):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -198,8 +199,8 @@ def _objects(tables: dict, values: dict, source: str) -> None:
         for m in ("concrete", "steel"):
             if m in sec:
                 dims[m] = build(f"[section] {m}", Material, sec[m])
-        values["section"] = CompositeSection.reference() if preset == "reference" else \
-            CompositeSection.box(**dims)
+        if preset == "box":  # 'reference' is the spec's default section (None)
+            values["section"] = CompositeSection.box(**dims)
     tr = tables.get("train", {})
     if "moving_forces" in tr:
         values["moving_forces"] = tuple(tuple(f) for f in tr["moving_forces"])
@@ -346,7 +347,10 @@ def _toml_value(value) -> str:
 
 
 #: Keys the default file leaves commented out: an alternative to another key.
-_ALTERNATIVES = {("run", "speed_kmh"), ("sweep", "stiffness")}
+_ALTERNATIVES = {("run", "speed_kmh"), ("sweep", "stiffness"), ("train", "couplers"),
+                 *(("section", k) for k in ("width", "slab_thickness", "box_depth",
+                                            "top_flange", "bottom_flange", "web")),
+                 *(("irregularity", k) for k in ("path", "surface", "phase", "ramp", "faces"))}
 
 
 def default_toml() -> str:

@@ -785,11 +785,11 @@ class Result:
         return (f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
                 f"mode={self.meta.get('mode')!r})")
 
-    def _with_summary(self, summary, reasons) -> "Result":
+    def _with_summary(self, summary, reasons) -> Result:
         self._summary, self._reasons = summary, dict(reasons or {})
         return self
 
-    def _decimated(self, every: int) -> "Result":
+    def _decimated(self, every: int) -> Result:
         """Keep every ``every``-th output sample (the run itself is at every step); the
         summary is computed first, from the full-rate histories, and kept."""
         if every == 1:
