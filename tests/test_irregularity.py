@@ -235,3 +235,52 @@ def test_bad_input_names_the_field():
     with pytest.raises(TypeError, match="psd"):
         ms.Irregularity.from_psd(3.0)
     assert isinstance(ms.Irregularity.iso8608().surfaces[0], HarmonicProfile)
+
+
+# -- measured profiles: file formats and coverage ------------------------------------------
+
+@pytest.mark.parametrize("fmt", ["csv_header", "csv", "semicolon", "whitespace_header", "tabs"])
+def test_measured_profile_files_in_common_formats(fmt, tmp_path):
+    """CSV, semicolon and whitespace files, with or without a header line, give the same
+    samples as from_samples on the numbers written (to the 17 digits written)."""
+    z = np.linspace(-5.0, 40.0, 46)
+    r = 1e-3 * np.sin(0.3 * z)
+    sep = {"csv_header": ",", "csv": ",", "semicolon": ";", "whitespace_header": "   ",
+           "tabs": "\t"}[fmt]
+    lines = [f"{float(a)!r}{sep}{float(b)!r}" for a, b in zip(z, r)]
+    if fmt.endswith("header"):
+        lines.insert(0, sep.join(["z_m", "r_m"]) if sep.strip() else "z [m]   r [m]")
+    path = tmp_path / "profile.txt"
+    path.write_text("# measured 2026\n" + "\n".join(lines) + "\n")
+    got = ms.Irregularity.from_file(path)
+    ref = ms.Irregularity.from_samples(z, r)
+    zq = np.linspace(0.0, 30.0, 61)
+    np.testing.assert_array_equal(got.profiles(zq), ref.profiles(zq))
+    assert got.recipe["kind"] == "file" and got.recipe["z_range_m"] == [-5.0, 40.0]
+
+
+def test_measured_profile_file_errors_name_the_line_and_columns(tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("z,r\n0,0\n1,0.001\n2\n3,0\n4,0\n")
+    with pytest.raises(ValueError, match=r"line 4: '2' is not two numbers.*station z \[m\]"):
+        ms.Irregularity.from_file(path)
+    path.write_text("z,r\n0,0\n1,0\n")
+    with pytest.raises(ValueError, match="at least 4 rows"):
+        ms.Irregularity.from_file(path)
+
+
+def test_profile_that_does_not_cover_the_beam_is_refused_or_held_loudly():
+    z = np.linspace(0.0, 20.0, 41)
+    r = 1e-3 * np.sin(z)
+    beam = ms.TrackBeam(spans=[30.0], elements_per_span=10)
+    short = ms.Irregularity.from_samples(z, r)
+    with pytest.raises(ValueError, match=r"covers z = \[0, 20\] m but the beam spans \[0, 30\]"):
+        ms.Scenario(beam=beam, irregularity=short)
+    held = ms.Irregularity.from_samples(z, r, outside="hold")
+    with pytest.warns(UserWarning, match="end values are held"):
+        ms.Scenario(beam=beam, irregularity=held)
+    # inside a sum, too
+    with pytest.raises(ValueError, match="covers z"):
+        ms.Scenario(beam=beam, irregularity=short + ms.Irregularity.sine(1e-3, 5.0))
+    covering = ms.Irregularity.from_samples(np.linspace(-1.0, 31.0, 65), np.zeros(65))
+    ms.Scenario(beam=beam, irregularity=covering)  # no error, no warning

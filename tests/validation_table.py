@@ -366,6 +366,8 @@ def _rows() -> list[Rule]:
     add("Irregularity.from_samples", "r", "m", "1-D, finite, as long as z", V,
         [0.0, 0.0, 0.0, INF], [0.0, 0.0, 0.0, 0.0, 0.0])
     add("Irregularity.from_samples", "surface", "-", "'running', 'left' or 'right'", V, "up")
+    add("Irregularity.from_samples", "outside", "-", "'error' or 'hold'", V, "clip")
+    add("Irregularity.from_file", "outside", "-", "'error' or 'hold'", V, "clip")
     add("Irregularity.from_file", "path", "-", "an existing two-column text file", V,
         "/nonexistent/profile.txt")
     add("Irregularity.from_file", "path", "-", "a path", T, 3)

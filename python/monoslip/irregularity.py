@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -147,12 +148,16 @@ class StepProfile(Profile):
 @dataclass(frozen=True)
 class SampledProfile(Profile):
     """Measured samples r(z_i) [m] at increasing stations z_i [m], interpolated by a cubic
-    spline (not-a-knot); outside the samples the end value is held."""
+    spline (not-a-knot); outside the samples the end value is held.  ``outside``: what a
+    scenario whose beam the samples do not cover does, 'error' (refuse) or 'hold' (hold the
+    end values, with a warning)."""
 
     z: np.ndarray
     r: np.ndarray
+    outside: str = "error"
 
     def __post_init__(self) -> None:
+        check.choice("outside", self.outside, ("error", "hold"))
         object.__setattr__(self, "_spline", scipy.interpolate.CubicSpline(self.z, self.r))
 
     @property
@@ -459,7 +464,8 @@ class Irregularity:
 
     @classmethod
     def from_samples(
-        cls, z: Sequence[float], r: Sequence[float], surface: str = "running"
+        cls, z: Sequence[float], r: Sequence[float], surface: str = "running",
+        outside: str = "error",
     ) -> Irregularity:
         """A measured profile, interpolated by a not-a-knot cubic spline; outside the
         samples the end value is held (slope 0).
@@ -473,6 +479,9 @@ class Irregularity:
         surface : {"running", "left", "right"}
             The surface the profile lies on (default the running surface); the others
             stay smooth.
+        outside : {"error", "hold"}
+            A scenario whose beam [0, L] the samples do not cover: "error" (default)
+            refuses it; "hold" holds the end values there and warns.
 
         Returns
         -------
@@ -482,26 +491,31 @@ class Irregularity:
         ------
         ValueError
             Shapes differ or are shorter than 4, a value is not finite, ``z`` is not
-            strictly increasing, or ``surface`` is unknown.
+            strictly increasing, or ``surface`` or ``outside`` is unknown.
         """
         z = check.real_array("z", z, "m", ndim=1, min_len=4, increasing=True)
         r = check.real_array("r", r, "m", ndim=1, min_len=4)
         if z.shape != r.shape:
             raise ValueError(f"z [m] and r [m] must have equal lengths, got {z.size}, {r.size}")
-        return cls._on(surface, SampledProfile(z, r))
+        return cls._on(surface, SampledProfile(z, r, outside))
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike, surface: str = "running") -> Irregularity:
+    def from_file(cls, path: str | os.PathLike, surface: str = "running",
+                  outside: str = "error") -> Irregularity:
         """A measured profile from a text file, see :meth:`from_samples`.
 
         Parameters
         ----------
         path : str or os.PathLike
-            Text file of two whitespace-separated columns, station z [m] and profile r [m]
-            (read by ``numpy.loadtxt``; ``#`` comments allowed).
+            Text file of two columns, station z [m] and profile r [m], separated by commas
+            (CSV), semicolons, tabs or spaces; an optional header line (any text that is
+            not two numbers, e.g. ``z_m,r_m``) and ``#`` comment lines are skipped.
         surface : {"running", "left", "right"}
             The surface the profile lies on (default the running surface); the others
             stay smooth.
+        outside : {"error", "hold"}
+            See :meth:`from_samples`: a beam the profile does not cover is refused
+            (default) or its end values are held with a warning.
 
         Returns
         -------
@@ -512,17 +526,39 @@ class Irregularity:
         TypeError
             ``path`` is not a str or os.PathLike.
         ValueError
-            The file does not exist or does not hold two columns, or the samples fail
-            :meth:`from_samples`' checks.
+            The file does not exist, a line does not hold two numbers (the message names
+            the line), or the samples fail :meth:`from_samples`' checks.
         OSError
             The file cannot be read.
         """
-        data = np.loadtxt(check.path("path", path, exists=True), ndmin=2)
-        if data.shape[1] != 2:
-            raise ValueError(f"path: {path} must hold two columns, z [m] and r [m]")
-        out = cls.from_samples(data[:, 0], data[:, 1], surface)
+        p = check.path("path", path, exists=True)
+        rows, header = [], None
+        for no, line in enumerate(p.read_text().splitlines(), 1):
+            text = line.split("#", 1)[0].strip()
+            if not text:
+                continue
+            fields = [f for f in re.split(r"[,;\s]+", text) if f]
+            try:
+                values = [float(f) for f in fields]
+            except ValueError:
+                values = None
+            if values is None or len(values) != 2:
+                if not rows and header is None and values is None:
+                    header = text  # a header line before the data
+                    continue
+                raise ValueError(
+                    f"path: {p}, line {no}: {text!r} is not two numbers; the file must hold "
+                    "two columns, station z [m] and profile r [m] (comma, semicolon or "
+                    "whitespace separated, one optional header line)")
+            rows.append(values)
+        if len(rows) < 4:
+            raise ValueError(f"path: {p} holds {len(rows)} data rows; need at least 4 rows "
+                             "of station z [m], profile r [m]")
+        data = np.array(rows)
+        out = cls.from_samples(data[:, 0], data[:, 1], surface, outside)
         return out._with_recipe(kind="file", path=str(path), surface=surface,
-                                z_range_m=[float(data[:, 0].min()), float(data[:, 0].max())])
+                                z_range_m=[float(data[0, 0]), float(data[-1, 0])],
+                                header=header, outside=outside)
 
     @classmethod
     def _on(cls, surface: str, p: Profile) -> Irregularity:
@@ -635,6 +671,31 @@ class Irregularity:
             if p is not None:
                 samples[i] = p.sample(z0, dz, n)
         return ProfileGrid(z0, dz, samples)
+
+    def _check_coverage(self, z0: float, z1: float) -> None:
+        """Every measured profile must cover the stations [z0, z1] [m] (the beam): one
+        made with ``outside="error"`` raises ValueError, one with ``outside="hold"`` warns
+        (its end values are held there)."""
+        import warnings
+
+        def sampled(p):
+            if isinstance(p, SumProfile):
+                for q in p.parts:
+                    yield from sampled(q)
+            elif isinstance(p, SampledProfile):
+                yield p
+
+        for name, surf in zip(SURFACES, self.surfaces):
+            for p in sampled(surf):
+                if p.z[0] <= z0 and p.z[-1] >= z1:
+                    continue
+                msg = (f"the measured profile on the {name} surface covers z = "
+                       f"[{p.z[0]:g}, {p.z[-1]:g}] m but the beam spans [{z0:g}, {z1:g}] m")
+                if p.outside == "error":
+                    raise ValueError(f"Scenario.irregularity: {msg}; give samples over the "
+                                     "whole beam, or outside='hold' to hold the end values")
+                warnings.warn(f"{msg}: its end values are held beyond the samples",
+                              UserWarning, stacklevel=3)
 
     def __repr__(self) -> str:
         names = [type(p).__name__ if p is not None else "smooth" for p in self.surfaces]

@@ -179,6 +179,8 @@ class Scenario:
         speed / element length [Hz], the shortest irregularity wavelength at speed /
         wavelength [Hz], and the modal cut-off is a frequency [Hz]; all must lie below the
         Nyquist frequency 1 / (2 dt)."""
+        if self.irregularity is not None:  # a measured profile must cover the beam
+            self.irregularity._check_coverage(0.0, float(self.beam.length))
         nyquist = 0.5 / self.dt
         element = float(np.min(self.beam.elem_length))
         if self.speed / element > nyquist:
