@@ -92,3 +92,13 @@ def test_short_run_comfort_indices_are_nan_with_the_reason():
     assert res.time[-1] < 2.5
     s, why = res.summary(), res.nan_reasons
     assert math.isnan(s["car0.sperling_v"]) and "2.5 s" in why["car0.sperling_v"]
+
+
+def test_train_position_channel(full):
+    """The front of the train moves at the speed from the start station z_ref0 (hand
+    calculation; 1e-9 m: round-off of z_ref0 + V t)."""
+    sc = scenario()
+    x = full.channel("train.position")
+    np.testing.assert_allclose(x, sc.z_ref0 + sc.speed * full.time, rtol=0, atol=1e-9)
+    assert x[0] < 0.0 < x[-1]  # from the approach to past the beam
+    assert full.units["train.position"] == "m"

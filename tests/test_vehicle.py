@@ -438,3 +438,11 @@ def test_user_car_single_axle_bogies():
     assert st.tyre_force[tt.kind == 0].sum() == pytest.approx(W, rel=1e-12)
     F, Mo = moment_residual(tr, st)
     assert np.abs(F).max() < 1e-9 * W and np.abs(Mo).max() < 1e-9 * W * 30
+
+
+def test_load_cases_are_ordered_by_mass():
+    """AW0 < AW2 < AW3, AW3 with 1.5 x the AW2 passengers (9 instead of 6 standing per m^2):
+    hand-worked car masses 29.0 t, 42.8 t, 49.7 t (body + two 5.5 t bogies)."""
+    m = {load: Car.hitachi_large(load).total_mass for load in ("AW0", "AW2", "AW3")}
+    assert m == {"AW0": 18000.0 + 11000.0, "AW2": 31800.0 + 11000.0,
+                 "AW3": 18000.0 + 1.5 * 13800.0 + 11000.0}

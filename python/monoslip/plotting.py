@@ -113,6 +113,8 @@ def channel_label(name: str) -> tuple[str, str, str]:
         return f"car {parts[0][3:]}, {parts[1].replace('_', ' ')}", q, unit
     if parts[0].startswith("coupler") and parts[-1] == "force":
         return f"coupler {parts[0][7:]}", "longitudinal force (tension +)", "N"
+    if name == "train.position":
+        return "train", "position of the front $z$", "m"
     if name == "tyres.force":
         return "tyres", "tyre force (compression +)", "N"
     return name, name, "-"

@@ -716,7 +716,7 @@ COMFORT_KEYS = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_
 
 _CHANNEL_UNITS = {"v": "m", "w": "m", "twist": "rad", "v_acc": "m/s^2", "w_acc": "m/s^2",
                   "slip": "m", "connector_force": "N/m", "N_concrete": "N", "N_steel": "N",
-                  "ay": "m/s^2", "ax": "m/s^2", "force": "N"}
+                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m"}
 _DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad",
               "yaw": "rad"}
 _SUMMARY_UNITS = {"alpha_L": "-", "error_vs_exact": "-", "impact_factor": "-",
@@ -839,6 +839,9 @@ class Result:
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
+            # station of the train's front (its reference point) along the beam axis
+            v = 0.0 if sc.park else float(sc.speed)
+            ch["train.position"] = float(sc.z_ref0) + v * out["time"]
             events["loss_count"] = out["loss_count"].copy()
             events["tension_count"] = out["tension_count"].copy()
             events["tyre_kind"] = tt.kind.copy()

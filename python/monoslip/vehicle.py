@@ -715,8 +715,8 @@ class Car:
         Parameters
         ----------
         load : {"AW0", "AW2", "AW3"}
-            Tare, seated plus 230 standing passengers of 60 kg, or crush load capped by the
-            11 t axle load.
+            Tare (18.0 t body), 230 passengers of 60 kg (31.8 t body), or crush load with
+            1.5 times the AW2 passengers (9 instead of 6 standing per m²; 38.7 t body).
 
         Every value and its provenance is in the returned car's ``provenance``.
         """
@@ -743,7 +743,10 @@ _HITACHI = {
     "envelope_depth": (1.6, "m", "assumed: beam envelope 1.6 m total depth"),
     "body_mass_AW0": (18000.0, "kg", f"{_A}: car body tare"),
     "passengers_AW2": (13800.0, "kg", f"{_A}: 230 passengers x 60 kg"),
-    "axle_load_cap": (11000.0, "kg", f"{_A}: AW3 capped by the 11 t axle load (4 axles)"),
+    "standing_density_ratio_AW3": (
+        1.5, "-", "assumed: crush load AW3 at 9 standing passengers/m^2 against 6/m^2 at AW2 "
+        "(the usual AW2/AW3 densities of metro design loads), i.e. 1.5 x the AW2 passengers; "
+        "no axle-load cap applied (AW3 is an overload check: 12.4 t per axle)"),
     "body_roll_inertia_AW2": (4.5e4, "kg m^2", f"{_A}: at AW2"),
     "body_pitch_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
     "body_yaw_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
@@ -784,14 +787,14 @@ def _hitachi_large(load: str) -> Car:
     elif load == "AW2":
         m_body = m_aw2
     else:
-        m_body = 4 * P["axle_load_cap"] - 2 * P["bogie_mass"]
+        m_body = P["body_mass_AW0"] + P["standing_density_ratio_AW3"] * P["passengers_AW2"]
     prov["body_mass"] = (
         m_body,
         "kg",
         {
             "AW0": "tare",
             "AW2": "tare + 230 x 60 kg",
-            "AW3": "4 axles x 11 t - 2 bogies (axle-load cap)",
+            "AW3": "tare + 1.5 x 230 x 60 kg (9 instead of 6 standing passengers/m^2)",
         }[load],
     )
     scale = m_body / m_aw2
