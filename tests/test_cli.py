@@ -67,6 +67,11 @@ def test_sweep_command_on_a_scenario_file(tmp_path):
     assert (out / "slip_regions.png").stat().st_size > 10_000
     assert (out / "sweep.csv").read_text().count("\n") == 5  # header + 4 cases
     assert "beam.midspan.v.peak" in json.dumps(reg)
+    # the sweep table carries every summary key of the runs, not only the chosen metrics
+    header = (out / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert {"tyres.contact_losses", "beam.midspan.N_steel.peak", "car0.aw_v"} <= set(header)
+    for name in ("slip_regions.pdf", "slip_regions.svg"):
+        assert (out / name).stat().st_size > 1_000
 
 
 @pytest.mark.parametrize("text,words", [

@@ -176,7 +176,8 @@ def sweep_main(args) -> int:
     (directory), ``.scheduler`` (Dask scheduler address or None), ``.workers`` (int or
     None); optional ``.stiffness`` (sequence [N/m^2]), ``.metrics``, ``.tol``,
     ``.progress``.  Runs the slip study, prints the critical stiffness per metric with
-    alpha L, writes ``sweep.csv``/``sweep.json`` (every case), ``slip_regions.csv``/
+    alpha L, writes ``sweep.csv``/``sweep.json`` (every case, every summary key),
+    ``slip_regions.csv``/
     ``slip_regions.json``, the store ``store/`` and ``slip_regions.png`` under ``out``.
     """
     from .plotting_sweep import plot_slip_regions  # matplotlib: after main() picks the backend
@@ -222,8 +223,8 @@ def sweep_main(args) -> int:
     if missing:
         raise ValueError(f"metrics {missing} were not computed by the runs (NaN in every case)")
     reg = sw.slip_regions(metrics=metrics, tol=tol)
-    sw.to_csv(out / "sweep.csv", metrics=["alpha_L"] + metrics)
-    sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
+    sw.to_csv(out / "sweep.csv")  # every summary key of every case, not only the metrics
+    sw.to_json(out / "sweep.json")
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
     sc0 = _scenario_of(getattr(args, "scenario", None))
