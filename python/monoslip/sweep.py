@@ -197,7 +197,11 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
 
 
 def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progress, n_total):
-    from tqdm.auto import tqdm
+    try:  # the notebook widget bar needs ipywidgets; without it tqdm.auto warns
+        import ipywidgets  # noqa: F401
+        from tqdm.auto import tqdm
+    except ImportError:
+        from tqdm import tqdm  # the text bar, quietly
 
     bar = tqdm(total=n_total, initial=n_total - len(todo), disable=not progress or not todo,
                desc="sweep", unit="case", smoothing=0.1)
