@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+import monoslip as ms
 from monoslip import cli, scenario_file
 
 SMALL = """
@@ -139,3 +140,17 @@ def test_solution_options_travel_from_file_to_scenario_and_back():
     assert (back.method, back.tol, back.integrator, back.rho_inf) == (
         "partitioned", 1e-7, "generalized-alpha", 0.6)
     assert back.key() != scenario_file.ScenarioSpec().key()
+
+
+def test_beam_load_is_up_positive_like_the_api(tmp_path):
+    """--load -100e3 (with a space: a negative value, not an option) is 100 kN down, the
+    same deflection as the API's beam.static(point_loads=[(15, -100e3)]) plus self weight."""
+    assert cli.main(["beam", "--out", str(tmp_path), "--modes", "2", "--load", "-100e3"]) == 0
+    down = json.loads((tmp_path / "beam_summary.json").read_text())
+    beam = ms.TrackBeam(spans=[30.0])
+    g = 9.81 * beam.section.mass_per_length
+    st = beam.static(point_loads=[(15.0, -100e3)], distributed_load=-g)
+    assert down["midspan_deflection_m"] == pytest.approx(float(st.deflection(15.0)), rel=1e-12)
+    assert cli.main(["beam", "--out", str(tmp_path), "--modes", "2", "--load=100e3"]) == 0
+    up = json.loads((tmp_path / "beam_summary.json").read_text())
+    assert up["midspan_deflection_m"] > down["midspan_deflection_m"]

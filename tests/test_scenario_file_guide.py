@@ -182,3 +182,28 @@ def test_sweep_metric_typo_is_refused_before_the_first_case(tmp_path):
         sweep_main(args)
     assert "peek" in str(info.value)
     assert not (tmp_path / "store").exists()  # no case ran
+
+
+@pytest.mark.parametrize("text,words", [
+    ("[run]\nspeed_kmh = -60.0", ["[run] speed_kmh = -60 km/h", "(0, 1080] km/h"]),
+    ("[beam]\nstud_lines = 3", ["[beam] stud_lines = 3"]),
+    ("[run]\napproach = -100.0", ["[run] approach [m] = -100", "-30 m"]),
+    ("[beam]\nspans = [30.0, 0.0]", ["[beam] spans[1] [m] must be > 0, got 0"]),
+    ("[section]\nwidth = 850.0", ["width = 850 m", "millimetres", "0.85 m"]),
+])
+def test_file_errors_in_the_files_words_and_units(text, words, tmp_path):
+    with pytest.raises(ValueError) as info:
+        from_toml(text, tmp_path)
+    msg = str(info.value)
+    assert msg.startswith(str(tmp_path / "s.toml"))
+    for w in words:
+        assert w in msg, (w, msg)
+    assert "Scenario." not in msg.split(":")[1] and "connection_lines" not in msg
+
+
+def test_api_messages_name_what_is_allowed():
+    beam = ms.TrackBeam(spans=[20.0], elements_per_span=4)
+    with pytest.raises(ValueError, match="one of 'v', 'w', 'twist', 'slip', 'connector'"):
+        beam.modes(2).field(0, [1.0], "u")
+    with pytest.raises(ValueError, match=r"web = 16 m .*millimetres that is 0.016 m"):
+        ms.CompositeSection.box(web=16.0)

@@ -244,8 +244,11 @@ def _rows() -> list[Rule]:
     add("CompositeSection", "y_top", "m", FIN, V, NAN)
     add("CompositeSection", "x_ref", "m", "None or finite", V, INF)
     add("CompositeSection", "y_ref", "m", "None or finite", T, "1")
-    for p in ("width", "slab_thickness", "box_depth", "top_flange", "bottom_flange", "web"):
-        add("CompositeSection.box", p, "m", POS, V, 0.0)
+    for p, lo, hi in (("width", 0.1, 10.0), ("slab_thickness", 0.01, 2.0),
+                      ("box_depth", 0.1, 10.0), ("top_flange", 1e-3, 1.0),
+                      ("bottom_flange", 1e-3, 1.0), ("web", 1e-3, 1.0)):
+        # the plausible range of a track beam; 850 (mm given for m) is caught
+        add("CompositeSection.box", p, "m", f"> 0, in [{lo:g}, {hi:g}] m", V, 0.0, 850.0)
     add("CompositeSection.box", "top_flange", "m", "top_flange + bottom_flange < box_depth",
         V, 1.29)
     add("CompositeSection.box", "web", "m", "2 web < width", V, 0.5)

@@ -161,7 +161,10 @@ def real_array(name: str, value, unit: str, *, ndim: int | None = None,
     bad = (a <= low) if low_open else (a < low)
     if np.any(bad):
         op = ">" if low_open else ">="
-        raise ValueError(f"{name} [{unit}] must be {op} {low:g}, got {a[bad].ravel()[0]!r}")
+        where = np.argwhere(bad)[0]
+        at = f"[{', '.join(str(int(i)) for i in where)}]" if a.ndim else ""
+        raise ValueError(f"{name}{at} [{unit}] must be {op} {low:g}, got "
+                         f"{float(a[tuple(where)]):g}")
     if increasing and np.any(np.diff(a) <= 0):
         raise ValueError(f"{name} [{unit}] must be strictly increasing")
     return a

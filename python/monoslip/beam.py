@@ -677,7 +677,8 @@ class TrackBeam:
             EA = self.section.concrete.EA if layer_index == 0 else self.section.steel.EA
             out = EA * F[:, F_DU1 + layer_index]
         else:
-            raise ValueError(f"unknown field {name!r}")
+            raise ValueError(f"unknown field {name!r}: one of 'v', 'w', 'twist', 'slip', "
+                             "'connector', 'axial'")
         return out.reshape(z_arr.shape)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -26,7 +27,7 @@ def _beam_report(args) -> int:
                      elements_per_span=args.elements)
     L = args.span
     g = 9.81
-    state = beam.static(point_loads=[(0.5 * L, -args.load)],
+    state = beam.static(point_loads=[(0.5 * L, args.load)],
                         distributed_load=-sec.mass_per_length * g)
     z = np.linspace(0.0, L, 301)
     modes = beam.modes(args.modes)
@@ -40,7 +41,7 @@ def _beam_report(args) -> int:
         "mass_per_length_kg_per_m": sec.mass_per_length,
         "EI0_N_m2": sec.EI0,
         "EI_inf_N_m2": sec.EI_inf,
-        "load_case": f"self weight + {args.load:g} N at midspan",
+        "load_case": f"self weight + Fy = {args.load:g} N (up positive) at midspan",
         "midspan_deflection_m": float(state.deflection(0.5 * L)),
         "slip_left_support_m": float(state.slip(0.0)),
         "slip_right_support_m": float(state.slip(L)),
@@ -66,8 +67,8 @@ def _beam_report(args) -> int:
 
     fig = plot_beam_state(beam, state, modes, z, title=(
         f"{L:g} m simply supported span, reference section, k = {sci(beam.connection.stiffness)} "
-        f"N/m$^2$ ($\\alpha L$ = {beam.alpha_L:.1f}); self weight + {args.load / 1e3:g} kN "
-        "down at midspan"))
+        f"N/m$^2$ ($\\alpha L$ = {beam.alpha_L:.1f}); self weight + {abs(args.load) / 1e3:g} kN "
+        f"{'down' if args.load < 0 else 'up'} at midspan"))
     save(fig, out / "beam.png")
     print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
@@ -259,8 +260,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--elements", type=int, default=30, help="elements per span (default 30)")
     b.add_argument("--stiffness", type=float, default=1.3e9,
                    help="connection stiffness [N/m^2] (default 1.3e9)")
-    b.add_argument("--load", type=float, default=100e3,
-                   help="downward midspan point load [N] (default 100e3)")
+    b.add_argument("--load", type=float, default=-100e3,
+                   help="midspan point load Fy [N], up positive like the Python API "
+                        "(default -100e3: 100 kN down)")
     b.add_argument("--modes", type=int, default=8, help="number of modes (default 8)")
     b.add_argument("--out", default="out", help="output directory (default ./out)")
     b.set_defaults(func=_beam_report)
@@ -298,6 +300,12 @@ def main(argv=None) -> int:
 
     matplotlib.use("Agg")  # the command line only writes files
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # a negative number after an option is its value (argparse takes "-100e3" for an option)
+    for i in range(len(argv) - 1, 0, -1):
+        if argv[i - 1].startswith("--") and "=" not in argv[i - 1] and \
+                re.fullmatch(r"-\d*\.?\d+(e[+-]?\d+)?", argv[i], re.I):
+            argv[i - 1:i + 1] = [f"{argv[i - 1]}={argv[i]}"]
     args = parser.parse_args(argv)
     try:
         return args.func(args)

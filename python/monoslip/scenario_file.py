@@ -9,6 +9,7 @@ from it.
 """
 from __future__ import annotations
 
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -253,6 +254,19 @@ def _objects(tables: dict, values: dict, source: str) -> None:
                          "'file', 'sine' or 'step'")
 
 
+def _in_file_words(msg: str, source: str) -> str:
+    """An error of ScenarioSpec or Scenario named by the file's section and key: 'Scenario.
+    approach [m] = ...' -> '[run] approach [m] = ...', 'connection_lines = 3' -> '[beam]
+    stud_lines = 3'."""
+    msg = msg.removeprefix("ScenarioSpec.").removeprefix("Scenario.")
+    for sec, keys in KEYS.items():
+        for name, k in keys.items():
+            if k.field and re.match(rf"{re.escape(k.field)}\b", msg) and \
+                    not (name == "speed_kmh"):
+                return f"{source}: [{sec}] {name}{msg[len(k.field):]}"
+    return f"{source}: {msg}"
+
+
 def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     """Scenario from the parsed TOML tables ``data``."""
     values: dict = {}
@@ -284,6 +298,9 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
             elif section == "run" and key == "speed_kmh":
                 if "speed" in table:
                     raise ValueError("[run]: give speed (m/s) or speed_kmh (km/h), not both")
+                if not 0.0 < float(value) <= 1080.0:
+                    raise ValueError(f"{source}: [run] speed_kmh = {value:g} km/h is outside "
+                                     "the allowed range (0, 1080] km/h")
                 values["speed"] = float(value) / 3.6
             elif key in ("spans", "wavelengths"):
                 values[k.field] = tuple(value)
@@ -299,11 +316,11 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
         raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
     try:
         spec = ScenarioSpec(**values)
+        # the scenario's own checks (approach against the beam length, dt against the
+        # speed, stations on the beam) in the file's words too
+        spec.build()
     except (TypeError, ValueError) as exc:
-        msg = str(exc).removeprefix("ScenarioSpec.")
-        where = next((f"[{sec}] {name}" for sec, keys in KEYS.items()
-                      for name, k in keys.items() if k.field and msg.startswith(k.field)), None)
-        raise ValueError(f"{source}: {where + ': ' if where else ''}{msg}") from None
+        raise ValueError(_in_file_words(str(exc), source)) from None
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")

@@ -13,6 +13,17 @@ import numpy as np
 from . import _validate as check
 
 
+def _plausible(name: str, value, low: float, high: float) -> float:
+    """A box dimension [m] > 0 and inside [low, high] m, the range of track beams; outside
+    it the message suggests the unit slip (millimetres for metres)."""
+    v = check.positive(name, value, "m")
+    if not low <= v <= high:
+        hint = f"; in millimetres that is {v / 1e3:g} m" if v > high else ""
+        raise ValueError(f"{name} = {v:g} m is outside the plausible range [{low:g}, {high:g}] "
+                         f"m of a track beam (the unit is metres{hint})")
+    return v
+
+
 @dataclass(frozen=True)
 class Material:
     """Linear elastic isotropic material.
@@ -311,8 +322,10 @@ class CompositeSection:
         Raises
         ------
         ValueError
-            A dimension is not positive, the flanges fill the box depth, or the webs fill
-            the width.
+            A dimension is not positive or outside its plausible range (width and
+            box_depth 0.1-10 m, slab_thickness 0.01-2 m, plates 1 mm-1 m; the message
+            suggests millimetres given for metres), the flanges fill the box depth, or the
+            webs fill the width.
 
         Notes
         -----
@@ -330,12 +343,12 @@ class CompositeSection:
         """
         for name, mat in (("concrete", concrete), ("steel", steel)):
             check.instance(name, mat, Material, "a Material")
-        b = check.positive("width", width, "m")
-        ts = check.positive("slab_thickness", slab_thickness, "m")
-        D = check.positive("box_depth", box_depth, "m")
-        tf = check.positive("top_flange", top_flange, "m")
-        tb = check.positive("bottom_flange", bottom_flange, "m")
-        tw = check.positive("web", web, "m")
+        b = _plausible("width", width, 0.1, 10.0)
+        ts = _plausible("slab_thickness", slab_thickness, 0.01, 2.0)
+        D = _plausible("box_depth", box_depth, 0.1, 10.0)
+        tf = _plausible("top_flange", top_flange, 1e-3, 1.0)
+        tb = _plausible("bottom_flange", bottom_flange, 1e-3, 1.0)
+        tw = _plausible("web", web, 1e-3, 1.0)
         if tf + tb >= D:
             raise ValueError(f"top_flange + bottom_flange ({tf + tb} m) must be < box_depth ({D} m)")
         if 2 * tw >= b:
