@@ -326,3 +326,22 @@ def test_load_bad_input():
         b.modes(0)
     with pytest.raises(ValueError, match="method"):
         b.modes(3, method="lanczos")
+
+
+def test_slip_at_a_joint_reads_the_span_asked_for():
+    """Two simply supported spans in series, each loaded at its own midspan: by symmetry of
+    each span the slip at its right end is minus that at its left end (1e-12: round-off),
+    so at the joint z = 30 m span 0 and span 1 differ; without span= the span starting at
+    the joint is read."""
+    import monoslip as ms
+
+    b = ms.TrackBeam(spans=[30.0, 30.0], elements_per_span=10)
+    st = b.static(point_loads=[(15.0, -100e3), (45.0, -50e3)])
+    s0 = float(st.slip(30.0, span=0))
+    s1 = float(st.slip(30.0, span=1))
+    assert s0 == pytest.approx(-float(st.slip(0.0)), rel=1e-12)
+    assert s1 == pytest.approx(-float(st.slip(60.0)), rel=1e-12)
+    assert s0 == pytest.approx(-2.0 * s1, rel=1e-9)  # the loads are 100 kN and 50 kN
+    assert float(st.slip(30.0)) == s1
+    with pytest.raises(ValueError, match=r"span = 0: a station z lies outside"):
+        st.slip(40.0, span=0)

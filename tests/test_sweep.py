@@ -377,3 +377,21 @@ def test_recipe_defaults_equal_the_scenario_defaults():
     assert len(shared) >= 20
     for f in shared:
         assert spec[f.name] == f.default, f.name
+
+
+def test_store_takes_new_values_on_its_axes_and_refuses_other_axes(tmp_path):
+    """As the guide says: a store extends along its own axes (finished cases are read back,
+    bit for bit) and refuses another axis or another base scenario."""
+    store = tmp_path / "store"
+    a = sweep(TINY, connection_stiffness=[1e8, 1e9], executor="serial", progress=False,
+              store=store)
+    b = sweep(TINY, connection_stiffness=[1e8, 1e9, 1e10], executor="serial", progress=False,
+              store=store)
+    assert len(list((store / "cases").glob("*.json"))) == 3
+    for m in a.summary:
+        np.testing.assert_array_equal(b.summary[m][:2], a.summary[m])
+    with pytest.raises(ValueError):
+        sweep(TINY, speed=[10.0, 20.0], executor="serial", progress=False, store=store)
+    with pytest.raises(ValueError):
+        sweep(TINY.with_values(tail=0.4), connection_stiffness=[1e8], executor="serial",
+              progress=False, store=store)

@@ -210,7 +210,7 @@ class BeamResponse:
         """
         return self.beam._field(self.q, z, "twist")
 
-    def slip(self, z, line: int | None = None) -> np.ndarray:
+    def slip(self, z, line: int | None = None, span: int | None = None) -> np.ndarray:
         """Interface slip s = (steel - concrete) longitudinal displacement at a stud line [m].
 
         Parameters
@@ -220,6 +220,10 @@ class BeamResponse:
         line : int, optional
             Stud line index, 0 <= line < number of lines; None (default) gives the mean
             over the lines.
+        span : int, optional
+            Read the stations inside this span (index, 0-based).  At a joint between
+            simply supported spans in series the two spans' slips differ; without ``span``
+            a station on the joint reads the span that starts there (``locate``).
 
         Returns
         -------
@@ -229,9 +233,10 @@ class BeamResponse:
         Raises
         ------
         ValueError
-            ``line`` is out of range or a station lies off the beam.
+            ``line`` or ``span`` is out of range, or a station lies off the beam (or off
+            ``span``).
         """
-        return self.beam._field(self.q, z, "slip", line=line)
+        return self.beam._field(self.q, z, "slip", line=line, span=span)
 
     def axial_force(self, z, layer) -> np.ndarray:
         """Axial force N = EA du/dz in one layer, tension positive [N].
@@ -650,9 +655,32 @@ class TrackBeam:
         q_full[self.free_index >= 0] = q
         return np.ascontiguousarray(q_full[self.elem_full_dofs[elems]])
 
-    def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None):
+    def _locate_in_span(self, z, span: int | None):
+        """``locate``, with the stations read inside span ``span`` (index) where one lies on
+        that span's end: a joint between spans belongs to both, and there the two spans'
+        slips and axial forces differ (spans in series)."""
+        e, xi = self.locate(z)
+        if span is None:
+            return e, xi
+        span = check.integer("span", span, low=0, high=len(self.spans) - 1)
+        cand = np.nonzero(self.elem_span == span)[0]
+        z0 = float(self.span_starts[span])
+        z1 = z0 + float(self.spans[span])
+        zf = np.asarray(z, dtype=np.float64).ravel()
+        if np.any((zf < z0 - 1e-12 * self.length) | (zf > z1 + 1e-12 * self.length)):
+            raise ValueError(f"span = {span}: a station z lies outside that span "
+                             f"[{z0:g}, {z1:g}] m")
+        other = self.elem_span[e] != span
+        last = zf >= self.elem_start[cand[-1]]
+        e = np.where(other, np.where(last, cand[-1], cand[0]), e)
+        xi = np.where(other, np.clip(2 * (zf - self.elem_start[e]) / self.elem_length[e] - 1,
+                                     -1, 1), xi)
+        return e, xi
+
+    def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None,
+               span: int | None = None):
         z_arr = np.asarray(z, dtype=np.float64)
-        e, xi = self.locate(z_arr)
+        e, xi = self._locate_in_span(z_arr, span)
         F = _core.element_fields(self.props, self.lines, np.ascontiguousarray(self.elem_length[e]),
                                  self.element_vectors(q, e), np.ascontiguousarray(xi))
         n_lines = self.lines.shape[0]

@@ -279,12 +279,8 @@ def _station(where):
 def _station_rows(beam: TrackBeam, z: float, prefer_span: int | None = None):
     """Element index and field rows at station z, inside span ``prefer_span`` when z is a
     support shared by two spans."""
-    e, xi = beam.locate([z])
+    e, xi = beam._locate_in_span([z], prefer_span)
     e, xi = int(e[0]), float(xi[0])
-    if prefer_span is not None and beam.elem_span[e] != prefer_span:
-        cand = np.nonzero(beam.elem_span == prefer_span)[0]
-        e = int(cand[-1] if z >= beam.elem_start[cand[-1]] else cand[0])
-        xi = float(np.clip(2 * (z - beam.elem_start[e]) / beam.elem_length[e] - 1, -1, 1))
     return e, _core.field_rows(beam.props, beam.lines, float(beam.elem_length[e]), xi)
 
 
