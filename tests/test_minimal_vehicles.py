@@ -103,3 +103,16 @@ def test_unknown_channel_lists_the_closest_names():
     with pytest.raises(KeyError) as info:
         res.channel("beam.midspan.vv")
     assert "beam.midspan.v" in str(info.value)
+
+
+def test_car_file_round_trip(tmp_path):
+    """Car.save / Car.load give the same car (every field, the provenance too), so a run
+    with it is the same run."""
+    car = ms.Car.hitachi_large("AW3")
+    back = ms.Car.load(car.save(tmp_path / "car.json"))
+    assert back == car and back.provenance == car.provenance
+    np.testing.assert_array_equal(back.mass_matrix(), car.mass_matrix())
+    (tmp_path / "beam.json").write_text('{"type": "Body", "name": "b", "mass": 1.0, '
+                                        '"cg": [0.0, 0.0, 0.0]}')
+    with pytest.raises(ValueError, match="not a Car"):
+        ms.Car.load(tmp_path / "beam.json")

@@ -23,6 +23,7 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import indices as ix
+from monoslip.beam import BeamResponse
 from monoslip import scenario_file
 from monoslip.simulate import Result
 from monoslip.sweep import ScenarioSpec
@@ -144,6 +145,11 @@ TARGETS: dict[str, Callable] = {
     "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
     "Result.save": _call(lambda **kw: _result().save(**kw)),
     "Result.load": _call(Result.load),
+    "Car.save": _call(lambda **kw: ms.Car.hitachi_large().save(**kw)),
+    "Car.load": _call(ms.Car.load),
+    "BeamResponse.slip": _call(lambda **kw: ms.TrackBeam(spans=[10.0, 10.0],
+                                                         elements_per_span=2).static(
+        point_loads=[(5.0, -1e3)]).slip(**kw), lambda: dict(z=10.0)),
     "Result.plot": _call(lambda **kw: _result().plot(**kw)),
     "ScenarioSpec": _call(lambda **kw: ScenarioSpec(**kw).build(), _spec_base),
     "sweep": _call(_sweep, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
@@ -191,6 +197,7 @@ SIGNATURES: dict[str, Callable] = {
     "Irregularity.from_file": ms.Irregularity.from_file,
     "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
     "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
+    "Car.save": ms.Car.save, "Car.load": ms.Car.load, "BeamResponse.slip": BeamResponse.slip,
     "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
     "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
     **{f"indices.{n}": getattr(ix, n) for n in ix.__all__ if callable(getattr(ix, n))},
@@ -420,6 +427,13 @@ def _rows() -> list[Rule]:
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
     add("Result.load", "path", "-", "a path", T, None)
+    add("Car.save", "path", "-", "a path (str or os.PathLike)", T, 3)
+    add("Car.load", "path", "-", "a path to an existing car file", V, "/nonexistent/car.json")
+    add("BeamResponse.slip", "span", "-", "None or a span index in [0, number of spans); "
+        "the stations inside it", V, 2, -1)
+    add("BeamResponse.slip", "line", "-", "None or a stud-line index", V, 5)
+    add("BeamResponse.slip", "z", "m", "stations on the beam (inside span when given)", V,
+        -1.0, 25.0)
     add("Result.plot", "channels", "-", "None or names of channels of the result", V, ["nope"])
     # -- sweeps ----------------------------------------------------------------------------
     spec_rows = [

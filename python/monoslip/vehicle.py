@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 import scipy.linalg
@@ -705,6 +706,58 @@ class Car:
         """
         flat = self._flat()
         return _static(flat.matrices(), flat, g)
+
+    # -- files --
+
+    def save(self, path) -> Path:
+        """Write the car (bodies, air springs, tyres, every field) as JSON, read back by
+        :meth:`load` to the same car.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            File to write (suffix kept as given, e.g. ``car.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        import json
+
+        from ._describe import to_data
+
+        path = check.path("path", path)
+        path.write_text(json.dumps(to_data(self), indent=1))
+        return path
+
+    @classmethod
+    def load(cls, path) -> Car:
+        """A car written by :meth:`save` (or written by hand in the same form: ``{"type":
+        "Car", "bodies": [{"type": "Body", "name": ..., "mass": ..., ...}], ...}``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file.
+
+        Returns
+        -------
+        Car
+
+        Raises
+        ------
+        ValueError
+            The file does not exist or does not describe a Car.
+        """
+        import json
+
+        from ._describe import from_data
+
+        path = check.path("path", path, exists=True)
+        car = from_data(json.loads(path.read_text()))
+        if not isinstance(car, Car):
+            raise ValueError(f"path: {path} describes a {type(car).__name__}, not a Car")
+        return car
 
     # -- presets --
 
