@@ -23,8 +23,8 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import indices as ix
-from monoslip.beam import BeamResponse
 from monoslip import scenario_file
+from monoslip.beam import BeamResponse
 from monoslip.simulate import Result
 from monoslip.sweep import ScenarioSpec
 
