@@ -43,18 +43,25 @@ def _beam_args(b) -> dict:
     return args
 
 
-def _constructor_args(obj) -> dict:
-    from .beam import TrackBeam
-    from .irregularity import Irregularity
-    from .vehicle import Train
+def _train_args(t) -> dict:
+    return dict(cars=list(t.cars), pitch=list(t.pitch), couplers=t.couplers)
 
-    if isinstance(obj, TrackBeam):
-        return _beam_args(obj)
-    if isinstance(obj, Train):
-        return dict(cars=list(obj.cars), pitch=list(obj.pitch), couplers=obj.couplers)
-    if isinstance(obj, Irregularity):
-        run, left, right = obj.surfaces
-        return dict(running=run, left=left, right=right)
+
+def _irregularity_args(irr) -> dict:
+    run, left, right = irr.surfaces
+    return dict(running=run, left=left, right=right)
+
+
+#: the classes that are not dataclasses, by name: their constructor arguments.  By name, so
+#: that this module imports no model module (they import it: Car.save, Result meta)
+_NOT_DATACLASSES = {"TrackBeam": _beam_args, "Train": _train_args,
+                    "Irregularity": _irregularity_args}
+
+
+def _constructor_args(obj) -> dict:
+    make = _NOT_DATACLASSES.get(type(obj).__name__)
+    if make is not None and type(obj).__module__.startswith("monoslip."):
+        return make(obj)
     if dataclasses.is_dataclass(obj):
         return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj) if f.init}
     raise TypeError(f"cannot describe a {type(obj).__name__}")
