@@ -113,7 +113,8 @@ def test_absurd_irregularity_through_simulate_names_the_vehicle_dof(setup):
     beam, train, _ = setup
     sc = ms.Scenario(beam=beam, train=train, speed=SPEED, dt=DT, reference=False,
                      irregularity=ms.Irregularity.sine(1e7, 5.0))  # a 10 000 km bump
-    with pytest.raises(ms.RunawayError, match=r"vehicle displacement of body\.bounce") as info:
+    with pytest.raises(ms.RunawayError,
+                       match=r"vehicle displacement of car0\.body\.bounce") as info:
         ms.simulate(sc)
     _check_named(info.value, "vehicle displacement")
     assert "method='exact'" in str(info.value)
