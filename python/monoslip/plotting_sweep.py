@@ -151,8 +151,8 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
 def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
     """Design-life damage of the studs and of the bottom flange over the stiffness."""
     k = fat["k"]
-    ax.loglog(k, fat["studs"], "o-", color="C2", ms=2.2, lw=0.9, label="studs")
-    ax.loglog(k, fat["bottom_flange"], "s-", color="C1", ms=2.0, lw=0.9,
+    ax.loglog(k, fat["studs"], "o-", color=PALETTE[2], ms=2.2, lw=0.9, label="studs")
+    ax.loglog(k, fat["bottom_flange"], "s-", color=PALETTE[4], ms=2.0, lw=0.9,
               label="bottom flange")
     ax.axhline(1.0, color="k", lw=0.7, ls=":")
     if math.isfinite(kc_all):
@@ -166,10 +166,10 @@ def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
             label = None
     notes = []
     if math.isfinite(fat["k_governs"]):
-        ax.axvline(fat["k_governs"], color="C2", lw=1.0)
-        notes.append(f"studs govern below {fat['k_governs']:.2g} N/m$^2$")
+        ax.axvline(fat["k_governs"], color=PALETTE[2], lw=1.0)
+        notes.append(f"studs govern below {sci(fat['k_governs'])} N/m$^2$")
     if math.isfinite(fat["k_damage_1"]):
-        notes.append(f"stud D = 1 at {fat['k_damage_1']:.2g} N/m$^2$")
+        notes.append(f"stud $D$ = 1 at {sci(fat['k_damage_1'])} N/m$^2$")
     ax.set_title("; ".join(notes) or "studs never govern in the sweep", fontsize=6, pad=2)
     top = max(np.nanmax(fat["studs"]), np.nanmax(fat["bottom_flange"]), 1.0)
     ax.set_ylim(1e-6, top * 30.0)
