@@ -381,7 +381,7 @@ def test_stud_fatigue_crossing_and_panel():
         },
         1e9,
     )
-    assert "studs govern below 1e+07" in ax.get_title()
+    assert r"studs govern below $1\times10^{7}$ N/m$^2$" in ax.get_title()
     plt.close(fig)
 
 

@@ -23,6 +23,8 @@ from . import _stepper_args as sa
 from . import _validate as check
 from ._blas import one_thread
 from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .fatigue import CHANNEL_UNITS as FATIGUE_CHANNEL_UNITS
+from .fatigue import SUMMARY_UNITS as FATIGUE_SUMMARY_UNITS
 from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .vehicle import Train
@@ -753,8 +755,7 @@ COMFORT_KEYS = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_
 
 _CHANNEL_UNITS = {"v": "m", "w": "m", "twist": "rad", "v_acc": "m/s^2", "w_acc": "m/s^2",
                   "slip": "m", "connector_force": "N/m", "N_concrete": "N", "N_steel": "N",
-                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m",
-                  "M_steel": "N m"}
+                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m"}
 _DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad",
               "yaw": "rad"}
 _SUMMARY_UNITS = {"alpha_L": "-", "error_vs_exact": "-", "impact_factor": "-",
@@ -772,22 +773,19 @@ def channel_unit(name: str) -> str:
     if len(parts) >= 2 and parts[-2] in _DOF_UNITS and parts[-1] in ("q", "v", "a"):
         base = _DOF_UNITS[parts[-2]]
         return {"q": base, "v": f"{base}/s", "a": f"{base}/s^2"}[parts[-1]]
+    if parts[0] == "along":  # the fatigue channels along the beam
+        return FATIGUE_CHANNEL_UNITS[parts[-1]]
     if parts[-1] in _CHANNEL_UNITS:
         return _CHANNEL_UNITS[parts[-1]]
     raise KeyError(f"no unit known for channel {name!r}")
-
-
-_FATIGUE_UNITS = {"passages": "-", "spacing": "m", "diameter": "m", "peak_force_ratio": "-",
-                  "damage": "-", "damage_per_passage": "-", "life_years": "year",
-                  "equivalent_range": "Pa", "max_range": "Pa", "station": "m"}
 
 
 def summary_unit(key: str) -> str:
     """SI unit of a summary entry ('-' for ratios and counts), e.g. 'm' for
     'beam.midspan.v.peak'."""
     last = key.rsplit(".", 1)[-1]
-    if key.startswith("fatigue.") and last in _FATIGUE_UNITS:
-        return _FATIGUE_UNITS[last]
+    if key.startswith("fatigue.") and last in FATIGUE_SUMMARY_UNITS:
+        return FATIGUE_SUMMARY_UNITS[last]
     if last in _SUMMARY_UNITS:
         return _SUMMARY_UNITS[last]
     if last in ("peak", "dynamic"):
