@@ -102,3 +102,13 @@ def test_train_position_channel(full):
     np.testing.assert_allclose(x, sc.z_ref0 + sc.speed * full.time, rtol=0, atol=1e-9)
     assert x[0] < 0.0 < x[-1]  # from the approach to past the beam
     assert full.units["train.position"] == "m"
+
+
+def test_without_vehicle_dof_channels_the_summary_is_the_same(full):
+    """vehicle_dofs=False (what sweeps run) leaves out the DOF channels only: every summary
+    entry equals the full run's bit for bit."""
+    lean = ms.simulate(scenario(vehicle_dofs=False))
+    assert "car0.body.bounce.q" in full.channels and "car0.body.bounce.q" not in lean.channels
+    assert "car0.floor.mid.ay" in lean.channels and "coupler0.force" in lean.channels
+    s, s0 = full.summary(), lean.summary()
+    assert s.keys() == s0.keys() and all(same(s[k], s0[k]) for k in s)

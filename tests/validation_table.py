@@ -488,6 +488,7 @@ def _rows() -> list[Rule]:
     add("Scenario", "integrator", "-", "'newmark' or 'generalized-alpha'", V, "explicit")
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
+    add("Scenario", "vehicle_dofs", "-", "a bool", T, "all")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
     add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs",
         V, [], [(0.0, NAN)])

@@ -222,8 +222,11 @@ class ScenarioSpec:
         return Connection(k, lines, studs=st)
 
     def run(self) -> dict:
-        """Build, simulate and return ``Result.summary()``."""
-        res = simulate(self.build(), moving_forces=self.moving_forces)
+        """Build, simulate and return ``Result.summary()`` (the run records no vehicle DOF
+        channels: the summary does not use them)."""
+        sc = self.build()
+        sc.vehicle_dofs = False
+        res = simulate(sc, moving_forces=self.moving_forces)
         return res.summary()
 
     def with_values(self, **values) -> ScenarioSpec:

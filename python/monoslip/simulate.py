@@ -105,6 +105,10 @@ class Scenario:
         (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
         The run records the fatigue channels (connector force, steel N and M at every
         element end) when this is given or the connection has a stud layout.
+    vehicle_dofs : bool
+        Record every vehicle DOF's displacement, velocity and acceleration channels
+        (default True).  False leaves them out (the summary is the same, bit for bit): a
+        4-car run is then about 20 % faster, as in sweeps, which keep only summaries.
 
     Notes
     -----
@@ -138,6 +142,7 @@ class Scenario:
     rho_inf: float = 0.8
     park: bool = False
     fatigue: FatigueCheck | None = None
+    vehicle_dofs: bool = True
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
@@ -239,7 +244,7 @@ class Scenario:
     def _check_options(self):
         check.param("method", self.method, "Scenario.method")
         check.param("integrator", self.integrator, "Scenario.integrator")
-        for name in ("static_correction", "park", "reference"):
+        for name in ("static_correction", "park", "reference", "vehicle_dofs"):
             check.boolean(f"Scenario.{name}", getattr(self, name))
         if self.n_modes is not None:
             check.integer("Scenario.n_modes", self.n_modes, low=1, high=self.beam.n_dof)
@@ -325,7 +330,7 @@ def _beam_probes(beam: TrackBeam, stations: dict):
 COUPLER_DELTA, COUPLER_RATE = ".elongation", ".elongation_rate"  # internal probe suffixes
 
 
-def _vehicle_probes(train: Train, floor_height: float):
+def _vehicle_probes(train: Train, floor_height: float, dofs: bool = True):
     """Vehicle channels: every DOF's displacement, velocity and acceleration
     '<dof name>.<q|v|a>' ([m, rad], [m/s, rad/s], [m/s^2, rad/s^2]; DOF names of
     :meth:`Train.dof_names`), floor-point accelerations of every car body above each bogie
@@ -335,7 +340,7 @@ def _vehicle_probes(train: Train, floor_height: float):
     names = train.dof_names()
     index = {n: i for i, n in enumerate(names)}
     probes = []
-    for i, name in enumerate(names):
+    for i, name in enumerate(names if dofs else ()):
         row = np.zeros(train.n_dof)
         row[i] = 1.0
         for suffix, src in ((".q", SRC_DISP), (".v", SRC_VEL), (".a", SRC_ACC)):
@@ -650,7 +655,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         grid = sc.irregularity.grid(z_lo, z_hi)
         prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
                     prof=np.ascontiguousarray(grid.samples))
-    veh_probes = _vehicle_probes(train, sc.floor_height)
+    veh_probes = _vehicle_probes(train, sc.floor_height, sc.vehicle_dofs)
     T = train._rigid_surge_transform()
     if T is not None:  # the stepper's vehicle DOFs are p, q = T p
         veh_probes = [(name, row @ T, src) for name, row, src in veh_probes]
@@ -694,7 +699,7 @@ def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> l
     if moving_forces is not None:
         res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
     else:
-        veh_probes = _vehicle_probes(sc.train, sc.floor_height)
+        veh_probes = _vehicle_probes(sc.train, sc.floor_height, sc.vehicle_dofs)
         tt = sc.tyre_table
         nt = len(tt)
         out.update(vehicle=np.zeros((n, len(veh_probes))), forces=np.zeros((n, nt)),
