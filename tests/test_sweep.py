@@ -395,3 +395,21 @@ def test_store_takes_new_values_on_its_axes_and_refuses_other_axes(tmp_path):
     with pytest.raises(ValueError):
         sweep(TINY.with_values(tail=0.4), connection_stiffness=[1e8], executor="serial",
               progress=False, store=store)
+
+
+def test_element_choice_travels_through_recipe_file_and_result():
+    """TrackBeam(element=...) is carried by ScenarioSpec (build, from_scenario, the recipe
+    key), by scenario files ([beam] element) and into Result.meta."""
+    from monoslip import scenario_file
+
+    spec = ScenarioSpec(**{**TINY.__dict__, "element": "paper"})
+    sc = spec.build()
+    assert sc.beam.element == "paper"
+    assert ScenarioSpec.from_scenario(sc).element == "paper"
+    assert spec.key() != TINY.key()  # a different model is a different case
+    assert TINY.build().beam.element == "conforming"  # the default
+    f = scenario_file.parse({"beam": {"element": "paper"}})
+    assert f.spec.element == "paper"
+    with pytest.raises(ValueError, match="element"):
+        scenario_file.parse({"beam": {"element": "hermite"}})
+    assert ms.simulate(sc).meta["beam_element"] == "paper"

@@ -50,7 +50,8 @@ KEYS = {
         "nonstructural_mass": Key("nonstructural_mass", "kg/m", 0.0, "equipment mass, >= 0"),
         "axial_inertia": Key("axial_inertia", "-", True, "include the layers' axial inertia"),
         "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
-        # the beam element choice goes here as "element" (a ScenarioSpec / TrackBeam field)
+        "element": Key("element", "-", "conforming",
+                       "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)"),
     },
     "section": {
         "preset": Key("", "-", "reference", "'reference' (the 0.85 x 0.30 m slab on a 1.30 m "
