@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+import monoslip as ms
 from monoslip import cli, scenario_file
 
 SMALL = """
@@ -67,6 +68,11 @@ def test_sweep_command_on_a_scenario_file(tmp_path):
     assert (out / "slip_regions.png").stat().st_size > 10_000
     assert (out / "sweep.csv").read_text().count("\n") == 5  # header + 4 cases
     assert "beam.midspan.v.peak" in json.dumps(reg)
+    # the sweep table carries every summary key of the runs, not only the chosen metrics
+    header = (out / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert {"tyres.contact_losses", "beam.midspan.N_steel.peak", "car0.aw_v"} <= set(header)
+    for name in ("slip_regions.pdf", "slip_regions.svg"):
+        assert (out / name).stat().st_size > 1_000
 
 
 def test_sweep_searches_by_default_and_full_grid_runs_every_point(tmp_path, capsys):
@@ -155,3 +161,17 @@ def test_solution_options_travel_from_file_to_scenario_and_back():
     assert (back.method, back.tol, back.integrator, back.rho_inf) == (
         "partitioned", 1e-7, "generalized-alpha", 0.6)
     assert back.key() != scenario_file.ScenarioSpec().key()
+
+
+def test_beam_load_is_up_positive_like_the_api(tmp_path):
+    """--load -100e3 (with a space: a negative value, not an option) is 100 kN down, the
+    same deflection as the API's beam.static(point_loads=[(15, -100e3)]) plus self weight."""
+    assert cli.main(["beam", "--out", str(tmp_path), "--modes", "2", "--load", "-100e3"]) == 0
+    down = json.loads((tmp_path / "beam_summary.json").read_text())
+    beam = ms.TrackBeam(spans=[30.0])
+    g = 9.81 * beam.section.mass_per_length
+    st = beam.static(point_loads=[(15.0, -100e3)], distributed_load=-g)
+    assert down["midspan_deflection_m"] == pytest.approx(float(st.deflection(15.0)), rel=1e-12)
+    assert cli.main(["beam", "--out", str(tmp_path), "--modes", "2", "--load=100e3"]) == 0
+    up = json.loads((tmp_path / "beam_summary.json").read_text())
+    assert up["midspan_deflection_m"] > down["midspan_deflection_m"]

@@ -24,6 +24,7 @@ import numpy as np
 import monoslip as ms
 from monoslip import indices as ix
 from monoslip import scenario_file
+from monoslip.beam import BeamResponse
 from monoslip.simulate import Result
 from monoslip.sweep import ScenarioSpec
 
@@ -171,6 +172,11 @@ TARGETS: dict[str, Callable] = {
     "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
     "Result.save": _call(lambda **kw: _result().save(**kw)),
     "Result.load": _call(Result.load),
+    "Car.save": _call(lambda **kw: ms.Car.hitachi_large().save(**kw)),
+    "Car.load": _call(ms.Car.load),
+    "BeamResponse.slip": _call(lambda **kw: ms.TrackBeam(spans=[10.0, 10.0],
+                                                         elements_per_span=2).static(
+        point_loads=[(5.0, -1e3)]).slip(**kw), lambda: dict(z=10.0)),
     "Result.plot": _call(lambda **kw: _result().plot(**kw)),
     "ScenarioSpec": _call(lambda **kw: ScenarioSpec(**kw).build(), _spec_base),
     "sweep": _call(_sweep, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
@@ -229,6 +235,7 @@ SIGNATURES: dict[str, Callable] = {
     "Irregularity.from_file": ms.Irregularity.from_file,
     "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
     "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
+    "Car.save": ms.Car.save, "Car.load": ms.Car.load, "BeamResponse.slip": BeamResponse.slip,
     "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
     "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
     "slip_search": ms.slip_search,
@@ -288,8 +295,11 @@ def _rows() -> list[Rule]:
     add("CompositeSection", "y_top", "m", FIN, V, NAN)
     add("CompositeSection", "x_ref", "m", "None or finite", V, INF)
     add("CompositeSection", "y_ref", "m", "None or finite", T, "1")
-    for p in ("width", "slab_thickness", "box_depth", "top_flange", "bottom_flange", "web"):
-        add("CompositeSection.box", p, "m", POS, V, 0.0)
+    for p, lo, hi in (("width", 0.1, 10.0), ("slab_thickness", 0.01, 2.0),
+                      ("box_depth", 0.1, 10.0), ("top_flange", 1e-3, 1.0),
+                      ("bottom_flange", 1e-3, 1.0), ("web", 1e-3, 1.0)):
+        # the plausible range of a track beam; 850 (mm given for m) is caught
+        add("CompositeSection.box", p, "m", f"> 0, in [{lo:g}, {hi:g}] m", V, 0.0, 850.0)
     add("CompositeSection.box", "top_flange", "m", "top_flange + bottom_flange < box_depth",
         V, 1.29)
     add("CompositeSection.box", "web", "m", "2 web < width", V, 0.5)
@@ -383,10 +393,10 @@ def _rows() -> list[Rule]:
     add("Body", "cg", "m", "3 finite reals", V, (0.0, 1.0, INF))
     add("Body", "cg", "m", "3 finite reals", T, 1.0)
     for p in ("roll_inertia", "pitch_inertia", "yaw_inertia"):
-        add("Body", p, "kg m^2", POS, V, -1.0)
+        add("Body", p, "kg m^2", NONNEG + " (> 0 while the rotation is kept)", V, -1.0)
     add("Body", "products", "kg m^2", "3 finite reals; inertia tensor positive definite", V,
         (0.0, 0.0), (0.0, 5e3, 0.0), match="products")
-    add("Tyre", "body", "-", "integer >= 0; a bogie index in the car", V, -1)
+    add("Tyre", "body", "-", "integer >= 0; a body index in the car", V, -1)
     add("Tyre", "kind", "-", "'running', 'guide' or 'stabilizing'", V, "side")
     add("Tyre", "position", "m", "3 finite reals", V, (0.0, 0.0, NAN))
     add("Tyre", "k", "N/m", NONNEG, V, -1.0)
@@ -399,15 +409,15 @@ def _rows() -> list[Rule]:
         add("Coupler", p, "N s/m", NONNEG, V, -1.0)
     add("Coupler", "height", "m", FIN, V, NAN)
     car = ms.Car.hitachi_large()
-    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", V, car.bodies[:1])
-    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", T,
+    add("Car", "bodies", "-", "Body entries, at least the car body", V, ())
+    add("Car", "bodies", "-", "Body entries, at least the car body", T,
         car.bodies[:1] + ("bogie",))
     add("Car", "air_springs", "-", "AirSpring entries with distinct body indices in the car", V,
         (dataclasses.replace(car.air_springs[0], lower=7),))
     add("Car", "air_springs", "-", "AirSpring entries", T, ("spring",))
-    add("Car", "tyres", "-", "Tyre entries on a bogie, touching the beam envelope", V,
-        (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
-        (dataclasses.replace(car.tyres[0], body=0),))
+    add("Car", "tyres", "-", "Tyre entries on a body of the car, touching the beam envelope",
+        V, (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
+        (dataclasses.replace(car.tyres[0], body=3),))
     add("Car", "tyres", "-", "Tyre entries", T, (1.0,))
     add("Car", "length", "m", POS, V, 0.0)
     add("Car", "envelope_half_width", "m", POS, V, -0.4)
@@ -462,6 +472,8 @@ def _rows() -> list[Rule]:
     add("Irregularity.from_samples", "r", "m", "1-D, finite, as long as z", V,
         [0.0, 0.0, 0.0, INF], [0.0, 0.0, 0.0, 0.0, 0.0])
     add("Irregularity.from_samples", "surface", "-", "'running', 'left' or 'right'", V, "up")
+    add("Irregularity.from_samples", "outside", "-", "'error' or 'hold'", V, "clip")
+    add("Irregularity.from_file", "outside", "-", "'error' or 'hold'", V, "clip")
     add("Irregularity.from_file", "path", "-", "an existing two-column text file", V,
         "/nonexistent/profile.txt")
     add("Irregularity.from_file", "path", "-", "a path", T, 3)
@@ -504,6 +516,7 @@ def _rows() -> list[Rule]:
     add("Scenario", "integrator", "-", "'newmark' or 'generalized-alpha'", V, "explicit")
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
+    add("Scenario", "vehicle_dofs", "-", "a bool", T, "all")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
     add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N][, Fx "
         "[N][, T [N m]]]) rows", V, [], [(0.0, NAN)], [(0.0, 1.0, 2.0, 3.0, 4.0)],
@@ -512,6 +525,13 @@ def _rows() -> list[Rule]:
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
     add("Result.load", "path", "-", "a path", T, None)
+    add("Car.save", "path", "-", "a path (str or os.PathLike)", T, 3)
+    add("Car.load", "path", "-", "a path to an existing car file", V, "/nonexistent/car.json")
+    add("BeamResponse.slip", "span", "-", "None or a span index in [0, number of spans); "
+        "the stations inside it", V, 2, -1)
+    add("BeamResponse.slip", "line", "-", "None or a stud-line index", V, 5)
+    add("BeamResponse.slip", "z", "m", "stations on the beam (inside span when given)", V,
+        -1.0, 25.0)
     add("Result.plot", "channels", "-", "None or names of channels of the result", V, ["nope"])
     # -- sweeps ----------------------------------------------------------------------------
     spec_rows = [

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _core
 from .beam import TrackBeam
 from .vehicle import Train
 
@@ -38,11 +39,47 @@ def vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
     profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
     tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
                             tt.preload, tt.unilateral.astype(float), profile])
-    return dict(Mv=np.ascontiguousarray(train.mass_matrix()),
-                Kv=np.ascontiguousarray(train.stiffness_matrix()),
-                Cv=np.ascontiguousarray(train.damping_matrix()),
-                Fv=np.ascontiguousarray(train.gravity_force(g)),
-                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(tt.vehicle_row))
+    M, K, C = train.mass_matrix(), train.stiffness_matrix(), train.damping_matrix()
+    F, rows = train.gravity_force(g), tt.vehicle_row
+    T = train._rigid_surge_transform()
+    if T is not None:  # the stepper's DOFs are p, q = T p (see Train._rigid_surge_transform)
+        M, K, C, F, rows = T.T @ M @ T, T.T @ K @ T, T.T @ C @ T, T.T @ F, rows @ T
+        rigid = np.count_nonzero(T, axis=0) > 1
+        scale = max(float(np.abs(K).max()), 1.0)
+        if np.abs(K[:, rigid]).max() > 1e-9 * scale:  # a tie the grouping did not see
+            raise RuntimeError("rigid surge transform: the grouped surges are not free")
+        # zero in exact arithmetic (no spring is stretched); round-off must not make the
+        # static start see a tiny stiffness on a free motion
+        K[:, rigid] = K[rigid, :] = 0.0
+        F[rigid] = 0.0
+        rows[:, rigid] = 0.0
+    _check_static_stiffness(train, K, F, rows, tt.k)
+    return dict(Mv=np.ascontiguousarray(M), Kv=np.ascontiguousarray(K),
+                Cv=np.ascontiguousarray(C), Fv=np.ascontiguousarray(F),
+                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(rows))
+
+
+def _check_static_stiffness(train: Train, K, F, rows, k_tyre) -> None:
+    """Raise SingularMatrixError naming the vehicle's static stiffness on the rigid track
+    (suspension plus tyres, the matrix of the static start) and its unrestrained DOF when
+    a motion other than a free, unloaded one (held at rest by the stepper) has no stiffness."""
+    A = K + (rows.T * k_tyre) @ rows
+    held = np.all(A == 0.0, axis=0) & (F == 0.0)
+    sub = A[np.ix_(~held, ~held)]
+    if sub.size == 0:
+        return
+    lam, vec = np.linalg.eigh(sub)
+    if lam[0] > 1e-12 * max(float(np.abs(lam).max()), 1.0):
+        return
+    worst = int(np.argmax(np.abs(vec[:, 0])))
+    dof = np.array(train.dof_names())[~held][worst]
+    err = _core.SingularMatrixError(
+        f"vehicle static stiffness (suspension + tyres on the rigid approach) matrix is "
+        f"singular: the train is a mechanism on a rigid track, {dof} has no stiffness "
+        f"against the load (give it a spring or tyre, or remove it with Car.without)")
+    err.matrix = "vehicle static stiffness"
+    err.pivot = int(np.flatnonzero(~held)[worst]) + 1
+    raise err
 
 
 def no_profiles() -> dict:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -11,8 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from . import scenario_file
+from ._figstyle import save, scenario_caption, sci
 from .beam import Connection, TrackBeam
-from .fatigue import FATIGUE_METRICS, stiffness_trade_off
+from .fatigue import stiffness_trade_off
 from .regions import DEFAULT_SLIP_METRICS
 from .search import slip_search
 from .section import CompositeSection
@@ -27,7 +29,7 @@ def _beam_report(args) -> int:
                      elements_per_span=args.elements)
     L = args.span
     g = 9.81
-    state = beam.static(point_loads=[(0.5 * L, -args.load)],
+    state = beam.static(point_loads=[(0.5 * L, args.load)],
                         distributed_load=-sec.mass_per_length * g)
     z = np.linspace(0.0, L, 301)
     modes = beam.modes(args.modes)
@@ -41,7 +43,7 @@ def _beam_report(args) -> int:
         "mass_per_length_kg_per_m": sec.mass_per_length,
         "EI0_N_m2": sec.EI0,
         "EI_inf_N_m2": sec.EI_inf,
-        "load_case": f"self weight + {args.load:g} N at midspan",
+        "load_case": f"self weight + Fy = {args.load:g} N (up positive) at midspan",
         "midspan_deflection_m": float(state.deflection(0.5 * L)),
         "slip_left_support_m": float(state.slip(0.0)),
         "slip_right_support_m": float(state.slip(L)),
@@ -65,9 +67,12 @@ def _beam_report(args) -> int:
 
     from .plotting import plot_beam_state  # matplotlib: after main() picks the backend
 
-    fig = plot_beam_state(beam, state, modes, z)
-    fig.savefig(out / "beam.png", dpi=150)
-    print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'}")
+    fig = plot_beam_state(beam, state, modes, z, title=(
+        f"{L:g} m simply supported span, reference section, k = {sci(beam.connection.stiffness)} "
+        f"N/m$^2$ ($\\alpha L$ = {beam.alpha_L:.1f}); self weight + {abs(args.load) / 1e3:g} kN "
+        f"{'down' if args.load < 0 else 'up'} at midspan"))
+    save(fig, out / "beam.png")
+    print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
 
 
@@ -96,21 +101,23 @@ def _run(args) -> int:
             "car0.floor.mid.ay.peak", "car0.floor.mid.ax.peak", "car0.sperling_v",
             "car0.sperling_l", "car0.aw_v", "car0.av", "tyres.side.min_force",
             "tyres.running.min_force", "tyres.contact_losses"]
+    units = res.units
     for k in keys:
         if k in summary:
-            print(f"  {k:34s} {summary[k]:12.5g}")
+            why = res.nan_reasons.get(k)
+            print(f"  {k:34s} {summary[k]:12.5g} {units[k]:8s}" + (f" ({why})" if why else ""))
     groups = [["beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc"],
-              ["car0.floor.mid.ay", "car0.floor.mid.ax"]]
+              ["car0.floor.mid.ay", "car0.floor.mid.ax", "tyres.force"]]
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
-        fig.savefig(out / f"run_{'beam' if i == 0 else 'vehicle'}.png", dpi=150)
+        save(fig, out / f"run_{'beam' if i == 0 else 'vehicle'}.png")
     written = [out / "run_beam.png", out / "run_vehicle.png"]
     if "fatigue.studs.damage" in summary:
         _print_fatigue(res, summary)
-        res.fatigue().plot().savefig(out / "run_fatigue.png", dpi=150)
+        save(res.fatigue().plot(), out / "run_fatigue.png")
         written.append(out / "run_fatigue.png")
     print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
-          f"{', '.join(str(w) for w in written)}")
+          f"{', '.join(str(w) for w in written)} (with .pdf, .svg)")
     return 0
 
 
@@ -130,6 +137,30 @@ def _print_fatigue(res, summary: dict) -> None:
               f"{summary[g + '.damage_per_passage']:11.4g} {summary[g + '.damage']:10.4g} "
               f"{summary[g + '.life_years']:10.4g} {summary[g + '.equivalent_range'] / 1e6:13.4g}"
               f" {lim:12.4g}")
+
+
+def _scenario_of(scenario):
+    """(Scenario, moving forces or None) of a sweep's scenario argument."""
+    from .recipe import ScenarioSpec
+    from .simulate import Scenario
+
+    if isinstance(scenario, Scenario):
+        return scenario
+    return (scenario if isinstance(scenario, ScenarioSpec) else ScenarioSpec()).build()
+
+
+def _check_metrics(scenario, metrics, explicit: bool) -> None:
+    """Every chosen metric must be a summary key of the scenario's runs: checked before the
+    first case, naming the unknown ones with the closest keys."""
+    if not explicit:
+        return
+    from .simulate import summary_keys, unknown_name_message
+
+    known = summary_keys(_scenario_of(scenario), getattr(scenario, "moving_forces", None))
+    bad = [m for m in metrics if m not in known]
+    if bad:
+        raise ValueError("[sweep] metrics: " + "; ".join(
+            unknown_name_message("summary key", m, known) for m in bad))
 
 
 def _sweep(args) -> int:
@@ -174,8 +205,8 @@ def sweep_main(args) -> int:
     ``.progress``, ``.full_grid``.  Runs the slip study (by default the adaptive search of
     :func:`~monoslip.search.slip_search`, which runs only the grid points that locate each
     metric's critical stiffness; ``.full_grid`` runs every point), prints the critical
-    stiffness per metric with alpha L, writes ``sweep.csv``/``sweep.json`` (every case run),
-    ``slip_regions.csv``/``slip_regions.json``, the store ``store/`` and
+    stiffness per metric with alpha L, writes ``sweep.csv``/``sweep.json`` (every case run,
+    every summary key), ``slip_regions.csv``/``slip_regions.json``, the store ``store/`` and
     ``slip_regions.png`` under ``out``.
     """
     from .plotting_sweep import plot_slip_regions  # matplotlib: after main() picks the backend
@@ -189,6 +220,7 @@ def sweep_main(args) -> int:
     progress = bool(getattr(args, "progress", True))
     workers = getattr(args, "workers", None)
     scheduler = getattr(args, "scheduler", None)
+    _check_metrics(getattr(args, "scenario", None), metrics, explicit=bool(chosen))
     client = None
     if scheduler:
         try:
@@ -216,28 +248,29 @@ def sweep_main(args) -> int:
     finally:
         if client is not None:
             client.close()
-    missing = [m for m in metrics if m not in sw.summary]
+    def computed(m):
+        return m in sw.summary and np.isfinite(np.asarray(sw.summary[m], dtype=float)).any()
+
+    missing = [m for m in metrics if not computed(m)]
     if missing and not chosen:  # e.g. Sperling needs runs of 2.5 s or longer
         print(f"monoslip sweep: the runs give no {', '.join(missing)}; left out")
-        metrics = [m for m in metrics if m in sw.summary]
+        metrics = [m for m in metrics if computed(m)]
         missing = [] if metrics else missing
     if missing:
-        raise ValueError(f"metrics {missing} are not in the run summaries (available: "
-                         f"{sw.metrics[:8]}...)")
+        raise ValueError(f"metrics {missing} were not computed by the runs (NaN in every case)")
     reg = sw.slip_regions(metrics=metrics, tol=tol)
-    sw.to_csv(out / "sweep.csv", metrics=["alpha_L"] + metrics)
-    sw.to_json(out / "sweep.json", metrics=["alpha_L"] + metrics)
+    sw.to_csv(out / "sweep.csv")  # every summary key of every case, not only the metrics
+    sw.to_json(out / "sweep.json")
     reg.to_csv(out / "slip_regions.csv")
     reg.to_json(out / "slip_regions.json")
     fat = stiffness_trade_off(sw)
-    if fat is not None:
-        cols = ["alpha_L"] + metrics + [m for m in FATIGUE_METRICS if m in sw.summary]
-        sw.to_csv(out / "sweep.csv", metrics=cols)
-        sw.to_json(out / "sweep.json", metrics=cols)
-    fig = plot_slip_regions(reg, fatigue=fat, caption=None if sw.search is None else
-                            f"{sw.search['cases_run']} of {sw.search['grid_points']} grid "
-                            "points run (adaptive search)")
-    fig.savefig(out / "slip_regions.png", dpi=200)
+    sc0 = _scenario_of(getattr(args, "scenario", None))
+    caption = scenario_caption(sc0, with_stiffness=False)
+    if sw.search is not None:
+        caption += (f"; {sw.search['cases_run']} of {sw.search['grid_points']} grid points "
+                    "run (adaptive search)")
+    fig = plot_slip_regions(reg, caption=caption, fatigue=fat)
+    save(fig, out / "slip_regions.png")
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
     if sw.search is not None:
         s = sw.search
@@ -281,8 +314,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--elements", type=int, default=30, help="elements per span (default 30)")
     b.add_argument("--stiffness", type=float, default=1.3e9,
                    help="connection stiffness [N/m^2] (default 1.3e9)")
-    b.add_argument("--load", type=float, default=100e3,
-                   help="downward midspan point load [N] (default 100e3)")
+    b.add_argument("--load", type=float, default=-100e3,
+                   help="midspan point load Fy [N], up positive like the Python API "
+                        "(default -100e3: 100 kN down)")
     b.add_argument("--modes", type=int, default=8, help="number of modes (default 8)")
     b.add_argument("--out", default="out", help="output directory (default ./out)")
     b.set_defaults(func=_beam_report)
@@ -323,6 +357,12 @@ def main(argv=None) -> int:
 
     matplotlib.use("Agg")  # the command line only writes files
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # a negative number after an option is its value (argparse takes "-100e3" for an option)
+    for i in range(len(argv) - 1, 0, -1):
+        if argv[i - 1].startswith("--") and "=" not in argv[i - 1] and \
+                re.fullmatch(r"-\d*\.?\d+(e[+-]?\d+)?", argv[i], re.I):
+            argv[i - 1:i + 1] = [f"{argv[i - 1]}={argv[i]}"]
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -15,9 +15,9 @@ from . import _core
 from . import _validate as check
 from ._identity import canonical, content_hash, plain
 from .beam import Connection, Studs, TrackBeam
-from .substructure import Viaduct
 from .irregularity import Irregularity
 from .simulate import Scenario, default_stations, simulate
+from .substructure import Viaduct
 from .vehicle import Car, Train
 
 __all__ = ["ScenarioSpec", "derive_seeds"]
@@ -240,8 +240,11 @@ class ScenarioSpec:
         return Connection(k, lines, studs=st)
 
     def run(self) -> dict:
-        """Build, simulate and return ``Result.summary()``."""
-        res = simulate(self.build(), moving_forces=self.moving_forces)
+        """Build, simulate and return ``Result.summary()`` (the run records no vehicle DOF
+        channels: the summary does not use them)."""
+        sc = self.build()
+        sc.vehicle_dofs = False
+        res = simulate(sc, moving_forces=self.moving_forces)
         return res.summary()
 
     def with_values(self, **values) -> ScenarioSpec:

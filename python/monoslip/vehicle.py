@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 import scipy.linalg
@@ -63,18 +64,21 @@ class Body:
     cg : tuple of 3 floats
         Centre of gravity (x, y, z) [m] in car coordinates (y above the running surface).
     roll_inertia, pitch_inertia, yaw_inertia : float
-        Moments of inertia about the centre of gravity [kg·m²] about z, x and y.
+        Moments of inertia about the centre of gravity [kg·m²] about z, x and y, >= 0
+        (default 0).  Only the rotations kept need one: a rotation with zero inertia is
+        left out of the car's DOFs by default (see :class:`Car` ``keep``).
     products : tuple of 3 floats
         Off-diagonal entries (xy, yz, xz) of the inertia tensor [kg·m²] (tensor entries, i.e.
-        minus the products of inertia); default 0.  The tensor must be positive definite.
+        minus the products of inertia); default 0.  The tensor on the axes with a positive
+        moment must be positive definite; an axis with zero moment has no products.
     """
 
     name: str
     mass: float
     cg: tuple[float, float, float]
-    roll_inertia: float
-    pitch_inertia: float
-    yaw_inertia: float
+    roll_inertia: float = 0.0
+    pitch_inertia: float = 0.0
+    yaw_inertia: float = 0.0
     products: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
@@ -83,13 +87,33 @@ class Body:
         object.__setattr__(self, "mass", check.positive(f"{p}.mass", self.mass, "kg"))
         object.__setattr__(self, "cg", check.vector(f"{p}.cg", self.cg, 3, "m"))
         check.fields(self, ("roll_inertia", "pitch_inertia", "yaw_inertia"), "kg m^2",
-                     check.positive, prefix=p)
+                     check.nonnegative, prefix=p)
         object.__setattr__(self, "products", check.vector(f"{p}.products", self.products, 3, "kg m^2"))
-        if np.linalg.eigvalsh(self.inertia_tensor()).min() <= 0.0:
+        J = self.inertia_tensor()
+        on = np.diag(J) > 0.0
+        if np.any(J[~on, :] != 0.0) or (np.any(on) and
+                                         np.linalg.eigvalsh(J[np.ix_(on, on)]).min() <= 0.0):
             raise ValueError(
                 f"{p}: inertia tensor (roll_inertia, pitch_inertia, yaw_inertia, products) "
-                "must be positive definite (kg m^2)"
+                "must be positive definite on the axes with a positive moment, with no "
+                "products on an axis of zero moment (kg m^2)"
             )
+
+    def rotation_inertia(self, dof: str) -> float:
+        """Inertia of one of the body's DOFs.
+
+        Parameters
+        ----------
+        dof : str
+            A DOF kind of ``DOF_NAMES`` ('surge' ... 'yaw').
+
+        Returns
+        -------
+        float
+            The moment of inertia [kg·m²] of a rotation; the mass [kg] of a translation.
+        """
+        return {"roll": self.roll_inertia, "pitch": self.pitch_inertia,
+                "yaw": self.yaw_inertia}.get(dof, self.mass)
 
     def inertia_tensor(self) -> np.ndarray:
         """Inertia tensor about the centre of gravity in (x, y, z) [kg·m²]."""
@@ -114,9 +138,9 @@ class AirSpring:
     position : tuple of 3 floats
         Point (x, y, z) [m] in car coordinates where both bodies' displacements are taken.
     k_vertical, k_lateral, k_longitudinal : float
-        Stiffness [N/m] along y, x and z, >= 0.
+        Stiffness [N/m] along y, x and z, >= 0 (lateral and longitudinal default 0).
     c_vertical, c_lateral, c_longitudinal : float
-        Damping [N·s/m] along y, x and z, >= 0.
+        Damping [N·s/m] along y, x and z, >= 0 (lateral and longitudinal default 0).
     upper : int
         Index of the body above (default 0, the car body).
     """
@@ -125,8 +149,8 @@ class AirSpring:
     position: tuple[float, float, float]
     k_vertical: float
     c_vertical: float
-    k_lateral: float
-    c_lateral: float
+    k_lateral: float = 0.0
+    c_lateral: float = 0.0
     k_longitudinal: float = 0.0
     c_longitudinal: float = 0.0
     upper: int = 0
@@ -388,7 +412,8 @@ class _Flat:
         return VehicleMatrices(*out)
 
 
-def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | None) -> _Flat:
+def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | None,
+             prefixed: bool = True) -> _Flat:
     bodies, springs, pairs, tyres, tyre_rows, tyre_body, keep = [], [], [], [], [], [], []
     tyre_car, tyre_z, names = [], [], []
     first_body = []
@@ -398,11 +423,14 @@ def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | 
         for b in car.bodies:
             x, y, z = b.cg
             ixy, iyz, ixz = b.products
+            # a zero moment belongs to a rotation the car does not keep (Car checks it): the
+            # C core wants a positive definite tensor, and a placeholder 1 kg m^2 on that
+            # axis (no products there) reaches no kept DOF, since M is block-diagonal at G
+            inertia = [b.pitch_inertia, b.yaw_inertia, b.roll_inertia]
             bodies.append(
-                [b.mass, x, y, z + z0]
-                + [b.pitch_inertia, b.yaw_inertia, b.roll_inertia, ixy, iyz, ixz]
+                [b.mass, x, y, z + z0] + [j if j > 0.0 else 1.0 for j in inertia] + [ixy, iyz, ixz]
             )
-            prefix = f"car{ci}." if len(cars) > 1 else ""
+            prefix = f"car{ci}." if prefixed else ""
             names.extend(f"{prefix}{b.name}.{d}" for d in DOF_NAMES)
         keep.extend(car.keep)
         for s in car.air_springs:
@@ -481,19 +509,23 @@ class Car:
     Parameters
     ----------
     bodies : sequence of Body
-        Body 0 is the car body; the others are bogies (any number, >= 1).
+        Body 0 is the car body (couplers attach to it; floor points are on it); the others
+        are bogies (any number, >= 0: a single body may stand on its tyres).
     air_springs : sequence of AirSpring
         Suspension between the car body and the bogies.
     tyres : sequence of Tyre
-        Every tyre, attached to a bogie.
-    length : float
-        Length of the car over couplers [m] (the train pitch by default).
+        Every tyre, attached to any body (a bogie, or the car body itself).
+    length : float or None
+        Length of the car over couplers [m], > 0; None: twice the largest |z| of a body
+        centre, air spring or tyre, at least 1 m.
     envelope_half_width : float
         Half-width of the beam envelope the tyres run on [m].
     envelope_depth : float
         Depth of the beam's side faces below the running surface [m].
     keep : tuple of bool or None
-        DOFs kept (6 per body, in body order); None keeps all.  See :meth:`without`.
+        DOFs kept (6 per body, in body order); None keeps every translation and every
+        rotation with a positive moment of inertia.  A kept rotation needs one.  See
+        :meth:`without`.
     name : str
         Label.
     provenance : dict
@@ -503,7 +535,7 @@ class Car:
     bodies: tuple[Body, ...]
     air_springs: tuple[AirSpring, ...]
     tyres: tuple[Tyre, ...]
-    length: float
+    length: float | None = None
     envelope_half_width: float = 0.425
     envelope_depth: float = 1.6
     keep: tuple[bool, ...] | None = None
@@ -514,11 +546,16 @@ class Car:
         object.__setattr__(self, "bodies", tuple(self.bodies))
         object.__setattr__(self, "air_springs", tuple(self.air_springs))
         object.__setattr__(self, "tyres", tuple(self.tyres))
-        if len(self.bodies) < 2:
-            raise ValueError("Car.bodies must hold the car body and at least one bogie")
+        if len(self.bodies) < 1:
+            raise ValueError("Car.bodies must hold at least the car body")
         for i, b in enumerate(self.bodies):
             check.instance(f"Car.bodies[{i}]", b, Body, "a Body")
         check.instance("Car.name", self.name, str, "a str")
+        if self.length is None:
+            z = [b.cg[2] for b in self.bodies] + [t.position[2] for t in self.tyres
+                                                  if isinstance(t, Tyre)]
+            z += [s.position[2] for s in self.air_springs if isinstance(s, AirSpring)]
+            object.__setattr__(self, "length", max(2.0 * max(abs(v) for v in z), 1.0))
         object.__setattr__(self, "length", check.positive("Car.length", self.length, "m"))
         hw = check.positive("Car.envelope_half_width", self.envelope_half_width, "m")
         depth = check.positive("Car.envelope_depth", self.envelope_depth, "m")
@@ -533,10 +570,11 @@ class Car:
                 )
         for i, t in enumerate(self.tyres):
             check.instance(f"Car.tyres[{i}]", t, Tyre, "a Tyre")
-            check.integer(f"Car.tyres[{i}].body (a bogie index)", t.body, low=1, high=nb - 1)
+            check.integer(f"Car.tyres[{i}].body (a body index)", t.body, low=0, high=nb - 1)
             self._check_envelope(i, t)
         if self.keep is None:
-            object.__setattr__(self, "keep", (True,) * (6 * nb))
+            object.__setattr__(self, "keep", tuple(
+                b.rotation_inertia(d) > 0.0 for b in self.bodies for d in DOF_NAMES))
         else:
             keep = tuple(bool(k) for k in self.keep)
             if len(keep) != 6 * nb:
@@ -546,6 +584,13 @@ class Car:
             if not any(keep):
                 raise ValueError("Car.keep removes every DOF")
             object.__setattr__(self, "keep", keep)
+        for b, flags in zip(self.bodies, np.reshape(self.keep, (nb, 6))):
+            for d, kept in zip(DOF_NAMES, flags):
+                if kept and b.rotation_inertia(d) <= 0.0:
+                    raise ValueError(
+                        f"Body {b.name!r}: {d}_inertia [kg m^2] must be > 0 while its {d} is "
+                        f"kept (give it, or do not keep the DOF: keep=None keeps only the "
+                        f"rotations that have a moment of inertia)")
 
     def _check_envelope(self, i: int, t: Tyre) -> None:
         x, y, _ = t.position
@@ -614,7 +659,7 @@ class Car:
         return replace(self, keep=tuple(keep))
 
     def _flat(self) -> _Flat:
-        return _flatten([self], [0.0], None)
+        return _flatten([self], [0.0], None, prefixed=False)
 
     def matrices(self) -> VehicleMatrices:
         """All matrices of the car alone (see :class:`VehicleMatrices`)."""
@@ -662,6 +707,58 @@ class Car:
         flat = self._flat()
         return _static(flat.matrices(), flat, g)
 
+    # -- files --
+
+    def save(self, path) -> Path:
+        """Write the car (bodies, air springs, tyres, every field) as JSON, read back by
+        :meth:`load` to the same car.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            File to write (suffix kept as given, e.g. ``car.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        import json
+
+        from ._describe import to_data
+
+        path = check.path("path", path)
+        path.write_text(json.dumps(to_data(self), indent=1))
+        return path
+
+    @classmethod
+    def load(cls, path) -> Car:
+        """A car written by :meth:`save` (or written by hand in the same form: ``{"type":
+        "Car", "bodies": [{"type": "Body", "name": ..., "mass": ..., ...}], ...}``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file.
+
+        Returns
+        -------
+        Car
+
+        Raises
+        ------
+        ValueError
+            The file does not exist or does not describe a Car.
+        """
+        import json
+
+        from ._describe import from_data
+
+        path = check.path("path", path, exists=True)
+        car = from_data(json.loads(path.read_text()))
+        if not isinstance(car, Car):
+            raise ValueError(f"path: {path} describes a {type(car).__name__}, not a Car")
+        return car
+
     # -- presets --
 
     @classmethod
@@ -671,8 +768,8 @@ class Car:
         Parameters
         ----------
         load : {"AW0", "AW2", "AW3"}
-            Tare, seated plus 230 standing passengers of 60 kg, or crush load capped by the
-            11 t axle load.
+            Tare (18.0 t body), 230 passengers of 60 kg (31.8 t body), or crush load with
+            1.5 times the AW2 passengers (9 instead of 6 standing per m²; 38.7 t body).
 
         Every value and its provenance is in the returned car's ``provenance``.
         """
@@ -699,7 +796,10 @@ _HITACHI = {
     "envelope_depth": (1.6, "m", "assumed: beam envelope 1.6 m total depth"),
     "body_mass_AW0": (18000.0, "kg", f"{_A}: car body tare"),
     "passengers_AW2": (13800.0, "kg", f"{_A}: 230 passengers x 60 kg"),
-    "axle_load_cap": (11000.0, "kg", f"{_A}: AW3 capped by the 11 t axle load (4 axles)"),
+    "standing_density_ratio_AW3": (
+        1.5, "-", "assumed: crush load AW3 at 9 standing passengers/m^2 against 6/m^2 at AW2 "
+        "(the usual AW2/AW3 densities of metro design loads), i.e. 1.5 x the AW2 passengers; "
+        "no axle-load cap applied (AW3 is an overload check: 12.4 t per axle)"),
     "body_roll_inertia_AW2": (4.5e4, "kg m^2", f"{_A}: at AW2"),
     "body_pitch_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
     "body_yaw_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
@@ -740,14 +840,14 @@ def _hitachi_large(load: str) -> Car:
     elif load == "AW2":
         m_body = m_aw2
     else:
-        m_body = 4 * P["axle_load_cap"] - 2 * P["bogie_mass"]
+        m_body = P["body_mass_AW0"] + P["standing_density_ratio_AW3"] * P["passengers_AW2"]
     prov["body_mass"] = (
         m_body,
         "kg",
         {
             "AW0": "tare",
             "AW2": "tare + 230 x 60 kg",
-            "AW3": "4 axles x 11 t - 2 bogies (axle-load cap)",
+            "AW3": "tare + 1.5 x 230 x 60 kg (9 instead of 6 standing passengers/m^2)",
         }[load],
     )
     scale = m_body / m_aw2
@@ -832,8 +932,8 @@ class Train:
 
     Parameters
     ----------
-    cars : sequence of Car
-        Front to rear.
+    cars : Car or sequence of Car
+        Front to rear (one Car: a one-car train).
     pitch : float or sequence of float or None
         Distance between consecutive car centres [m]; a sequence gives one per gap; None uses
         the mean of the two cars' lengths.
@@ -847,6 +947,10 @@ class Train:
         pitch: float | Sequence[float] | None = None,
         couplers: Coupler | None = None,
     ) -> None:
+        if isinstance(cars, Car):  # one car: Train(car) is Train([car])
+            cars = [cars]
+        if not isinstance(cars, (list, tuple)):
+            raise TypeError(f"cars must be a Car or a sequence of Car, not {type(cars).__name__}")
         cars = tuple(cars)
         if not cars:
             raise ValueError("cars must hold at least one Car")
@@ -917,6 +1021,50 @@ class Train:
         """Names of the kept DOFs, ``"car<i>.<body>.<dof>"``."""
         f = self._flat_cache
         return [n for n, k in zip(f.dof_names, f.keep) if k]
+
+    def _rigid_surge_transform(self) -> np.ndarray | None:
+        """Coordinates p with q = T p in which each rigid surge of bodies tied together by
+        longitudinal springs (couplers, longitudinal air springs) is one coordinate.
+
+        Such a translation stretches no spring and no tyre (tyre normals have no z part),
+        so it is a zero-stiffness, unloaded motion: a static start on q alone is singular.
+        In p the group's first surge is the common translation (a zero column of the
+        stiffness, held at rest by the static start like an unsprung surge) and the other
+        surges are measured relative to it.  None when no two surges are tied (T = I).
+        """
+        f = self._flat_cache
+        n_body = f.body.shape[0]
+        parent = list(range(n_body))
+
+        def root(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        tied = (f.spring[:, 5] != 0.0) & (f.spring[:, 6] != 0.0)
+        for a, b in f.spring_bodies[tied]:
+            parent[root(int(a))] = root(int(b))
+        kept = np.cumsum(f.keep) - 1  # kept index of each full DOF
+        groups: dict[int, list[int]] = {}
+        for b in range(n_body):
+            dof = 6 * b  # surge
+            if f.keep[dof]:
+                groups.setdefault(root(b), []).append(int(kept[dof]))
+        T = np.eye(self.n_dof)
+        for g in groups.values():
+            for j in g[1:]:
+                T[j, g[0]] = 1.0
+        return None if all(len(g) < 2 for g in groups.values()) else T
+
+    def _coupler_rows(self) -> np.ndarray:
+        """Elongation rows (n_gap, n_dof) of the couplers' longitudinal elements: the front
+        car's coupling point minus the rear car's along z [m] (tension positive)."""
+        if self.couplers is None:
+            return np.zeros((0, self.n_dof))
+        n_gap = len(self.cars) - 1
+        first = self._mat_cache.spring_rows.shape[0] - 3 * n_gap  # couplers come last
+        return self._mat_cache.spring_rows[first::3].copy()
 
     def matrices(self) -> VehicleMatrices:
         """All matrices (see :class:`VehicleMatrices`); copies."""
