@@ -249,9 +249,11 @@ def test_tables(serial, tmp_path):
     assert ds["beam.midspan.v.peak"].sel(connection_stiffness=K6[2], seed=2).item() == \
         serial["beam.midspan.v.peak"][5]
     p = serial.to_csv(tmp_path / "t.csv", metrics=["beam.midspan.v.peak"])
-    back = pd.read_csv(p)
+    # the file holds repr floats, which round-trip exactly when parsed as such: pandas < 3's
+    # default C parser ("high" precision) may be 1 ulp off, so ask for round_trip
+    back = pd.read_csv(p, float_precision="round_trip")
     assert np.array_equal(back["beam.midspan.v.peak"].to_numpy(),
-                          serial["beam.midspan.v.peak"])  # repr floats round-trip
+                          serial["beam.midspan.v.peak"])
     doc = json.loads(serial.to_json(tmp_path / "t.json", metrics=["alpha_L"]).read_text())
     assert len(doc["cases"]) == 12 and doc["axes"] == ["connection_stiffness", "seed"]
 
