@@ -16,7 +16,8 @@ import functools
 import math
 import os
 import tempfile
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -41,12 +42,12 @@ class Rule(NamedTuple):
 
 # ---- small valid objects the calls start from -----------------------------------------------
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def small_beam() -> ms.TrackBeam:
     return ms.TrackBeam(spans=[10.0], elements_per_span=4)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def small_train() -> ms.Train:
     return ms.Train.hitachi_large(cars=1)
 
@@ -55,7 +56,7 @@ def _fields(obj) -> dict:
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _profile_file() -> str:
     fd, path = tempfile.mkstemp(suffix=".txt", prefix="monoslip-profile-")
     os.close(fd)
@@ -70,6 +71,14 @@ def _psd(n):
 def _result() -> Result:
     t = np.arange(5) * 1e-3
     return Result(t, {"beam.midspan.v": np.zeros(5)}, {}, {}, {"dt": 1e-3})
+
+
+@functools.cache
+def _studs_result() -> Result:
+    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4,
+                        connection=ms.Connection.reference_studs())
+    return ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
+                       moving_forces=[(0.0, -1e5)])
 
 
 def _columns() -> dict:
@@ -108,6 +117,15 @@ TARGETS: dict[str, Callable] = {
                               lambda: _fields(ms.CompositeSection.reference())),
     "CompositeSection.box": _call(ms.CompositeSection.box),
     "Connection": _call(ms.Connection),
+    "Connection.from_studs": _call(ms.Connection.from_studs,
+                                   lambda: dict(diameter=0.022, spacing=0.3)),
+    "Studs": _call(ms.Studs, lambda: dict(diameter=0.022, spacing=0.3)),
+    "FatigueCheck": _call(ms.FatigueCheck),
+    "SNCurve": _call(ms.SNCurve, lambda: dict(delta_c=80e6)),
+    "SNCurve.studs": _call(ms.SNCurve.studs),
+    "SNCurve.steel": _call(ms.SNCurve.steel, lambda: dict(detail_category=80e6)),
+    "fatigue.traffic": _call(ms.fatigue.traffic, lambda: dict(mix=[(_studs_result(), 10.0)])),
+    "Result.fatigue": _call(lambda **kw: _studs_result().fatigue(**kw)),
     "TrackBeam": _call(ms.TrackBeam, lambda: dict(spans=(10.0,), elements_per_span=4)),
     "TrackBeam.static": _call(lambda **kw: small_beam().static(**kw)),
     "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
@@ -179,6 +197,10 @@ SIGNATURES: dict[str, Callable] = {
     "Material": ms.Material, "LayerProperties": ms.LayerProperties, "StudLine": ms.StudLine,
     "CompositeSection": ms.CompositeSection, "CompositeSection.box": ms.CompositeSection.box,
     "Connection": ms.Connection, "TrackBeam": ms.TrackBeam,
+    "Connection.from_studs": ms.Connection.from_studs, "Studs": ms.Studs,
+    "FatigueCheck": ms.FatigueCheck, "SNCurve": ms.SNCurve, "SNCurve.studs": ms.SNCurve.studs,
+    "SNCurve.steel": ms.SNCurve.steel, "fatigue.traffic": ms.fatigue.traffic,
+    "Result.fatigue": Result.fatigue,
     "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
     "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
     "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
@@ -253,13 +275,61 @@ def _rows() -> list[Rule]:
     # -- beam ------------------------------------------------------------------------------
     add("Connection", "stiffness", "N/m^2", NONNEG, V, -1.0, NAN)
     add("Connection", "lines", "-", "1 or 2", V, 3)
+    add("Connection", "studs", "-", "None or a Studs", T, 0.022)
+    add("Connection", "studs", "-", "a Studs giving this stiffness and lines", V,
+        ms.Studs(diameter=0.022, spacing=0.2), match="from_studs")
+    studs_rules = (("diameter", "m", "finite, in [0.010, 0.030]", V, 0.05, 0.0),
+                   ("spacing", "m", POS, V, 0.0, -0.2),
+                   ("per_row", "-", "integer in [1, 10]", V, 0, 11),
+                   ("lines", "-", "1 or 2", V, 3),
+                   ("stud_stiffness", "N/m", POS, V, 0.0),
+                   ("fu", "Pa", "finite, in [3e8, 6e8]", V, 450.0, 1e9))
+    for target in ("Studs", "Connection.from_studs"):
+        for p, u, rule, exc, *bads in studs_rules:
+            add(target, p, u, rule, exc, *bads)
+    add("Studs", "per_row", "-", "integer in [1, 10]", T, 2.0)
+    add("Connection.from_studs", "stud_stiffness", "N/m", "None or finite > 0", T, "1e8")
+    # -- fatigue ---------------------------------------------------------------------------
+    add("FatigueCheck", "trains_per_day", "1/day", POS, V, 0.0)
+    add("FatigueCheck", "years", "years", POS, V, -1.0)
+    for p in ("bottom_flange_category", "top_flange_category"):
+        add("FatigueCheck", p, "Pa", "finite, in [3.6e7, 1.6e8]", V, 80.0, 200e6)
+    add("FatigueCheck", "stud_category", "Pa", POS, V, 0.0)
+    for p in ("gamma_Ff", "gamma_Mf", "gamma_Mf_s"):
+        add("FatigueCheck", p, "-", "finite, in [1, 2]", V, 0.9, 2.5)
+    add("FatigueCheck", "response", "-", "'dynamic' or 'quasi-static'", V, "static")
+    add("FatigueCheck", "y_bottom", "m", FIN, V, NAN)
+    add("FatigueCheck", "y_top", "m", "None or finite", V, INF)
+    add("SNCurve", "delta_c", "Pa", POS, V, 0.0)
+    add("SNCurve", "m1", "-", POS, V, -3.0)
+    add("SNCurve", "m2", "-", POS, V, 0.0)
+    add("SNCurve", "knee", "-", "a bool", T, "yes")
+    add("SNCurve", "gamma_Ff", "-", "finite, in [1, 2]", V, 0.5)
+    add("SNCurve", "gamma_Mf", "-", "finite, in [1, 2]", V, NAN)
+    add("SNCurve.studs", "delta_c", "Pa", POS, V, -90e6)
+    add("SNCurve.studs", "gamma_Ff", "-", "finite, in [1, 2]", V, 3.0)
+    add("SNCurve.studs", "gamma_Mf_s", "-", "finite, in [1, 2]", V, 0.0)
+    add("SNCurve.steel", "detail_category", "Pa", "finite, in [3.6e7, 1.6e8]", V, 80.0)
+    add("SNCurve.steel", "gamma_Ff", "-", "finite, in [1, 2]", V, 0.99)
+    add("SNCurve.steel", "gamma_Mf", "-", "finite, in [1, 2]", V, INF)
+    add("fatigue.traffic", "mix", "-", "non-empty sequence of (Result, trains/day > 0)", V,
+        [], [(None,)])
+    add("fatigue.traffic", "mix", "1/day", "trains per day > 0", V,
+        [(_studs_result(), 0.0)], match="trains per day")
+    add("fatigue.traffic", "years", "years", POS, V, 0.0)
+    add("fatigue.traffic", "check_", "-", "None or a FatigueCheck", T, "x")
+    add("fatigue.traffic", "studs", "-", "None or a Studs", T, 0.3)
+    add("Result.fatigue", "check", "-", "None or a FatigueCheck", T, {"years": 50})
+    add("Result.fatigue", "studs", "-", "None or a Studs", T, "22 mm")
     add("TrackBeam", "spans", "m", "non-empty 1-D, finite, > 0", V, [], [10.0, -1.0], [[10.0]])
     add("TrackBeam", "section", "-", "a CompositeSection", T, "box")
     add("TrackBeam", "connection", "-", "a Connection", T, 1e9)
+    add("Scenario", "fatigue", "-", "None or a FatigueCheck", T, "EN 1993-1-9")
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", V, 0, 2001)
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", T, 4.0)
     add("TrackBeam", "damping_ratio", "-", "finite, in [0, 1)", V, 1.0, -0.01)
     add("TrackBeam", "damping_frequency", "Hz", POS, V, 0.0)
+    add("TrackBeam", "element", "-", "'conforming' or 'paper'", V, "hermite")
     add("TrackBeam", "continuous", "-", "a bool", T, "yes")
     add("TrackBeam", "nonstructural_mass", "kg/m", NONNEG, V, -1.0)
     add("TrackBeam", "axial_inertia", "-", "a bool", T, 1)
@@ -271,6 +341,8 @@ def _rows() -> list[Rule]:
     add("TrackBeam.static", "torques", "m", "(z [m] on the beam, T [N m])", V,
         [(5.0, 1e3, 0.0)], [(-1.0, 1e3)])
     add("TrackBeam.static", "distributed_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.static", "distributed_lateral_load", "N/m", FIN, V, NAN)
+    add("TrackBeam.static", "distributed_torque", "N m/m", FIN, V, NAN)
     add("TrackBeam.modes", "n", "-", "integer in [1, n_dof]", V, 0, 10**6)
     add("TrackBeam.modes", "method", "-", "'banded' or 'dense'", V, "lanczos")
     # -- vehicle ---------------------------------------------------------------------------
@@ -408,8 +480,9 @@ def _rows() -> list[Rule]:
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
-    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs",
-        V, [], [(0.0, NAN)])
+    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N][, Fx "
+        "[N][, T [N m]]]) rows", V, [], [(0.0, NAN)], [(0.0, 1.0, 2.0, 3.0, 4.0)],
+        [(0.0, 1.0, 0.0, np.inf)])
     add("simulate", "compare_exact", "-", "a bool", T, "yes")
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
@@ -458,6 +531,9 @@ def _rows() -> list[Rule]:
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
+        ("element", "-", "'conforming' or 'paper'", V, "hermite"),
+        ("studs", "-", "None or a Studs", T, "22 mm"),
+        ("fatigue", "-", "None or a FatigueCheck", T, {"years": 100}),
     ]
     for p, u, rule, exc, bad in spec_rows:
         add("ScenarioSpec", p, u, rule, exc, bad)
@@ -597,6 +673,17 @@ def markdown() -> str:
         "accepted and aliasing between arguments cannot corrupt a result; `tests/fuzz/` and",
         "`scripts/fuzz_campaign.py` check that inputs come back unchanged.  The GIL is released",
         "only around the pure C kernels, which make no Python API call.",
+        "",
+        "Checks that span several arrays are written once, as a few cross-array validators in",
+        "`csrc/module.c` (`check_beam_tables`, `check_segments`, `check_train_tables`,",
+        "`run_probes`; the Stepper's arrays and their shared sizes are one declarative table,",
+        "`stepper_arrays`): the band of `Kb`, `Mb` against `elem_dofs`, elements ordered without",
+        "overlap, `seg_range` tiling the free DOFs [0, n) in order with every element's DOFs in",
+        "its own range, tyre rows against the train's DOFs and the profile table, modes against",
+        "n, probes against the stepper (`ValueError`).  `tests/fuzz/` builds tables that are each",
+        "valid but inconsistent with one another (`CROSS` in `fuzz_cases.py`) and requires every",
+        "one refused.  A Stepper refuses every method while another thread runs it",
+        "(`RuntimeError`).",
         "",
         "## Public API",
         "",

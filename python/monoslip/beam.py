@@ -8,23 +8,25 @@ held only by the connectors.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
-from ._blas import one_thread
 from . import _validate as check
+from ._blas import one_thread
 from .section import CompositeSection
 
-END_NODE_DOFS = 9
+END_NODE_DOFS = 9  # the paper's end node; the conforming element adds tz' (offset DTZ)
 MID_NODE_DOFS = 14
 ELEM_NDOF = _core.ELEM_NDOF
 # local DOF offsets at an end node
-U1, U2, V, W, TX, TY, TZ, B1, B2 = range(END_NODE_DOFS)
+U1, U2, V, W, TX, TY, TZ, B1, B2, DTZ = range(END_NODE_DOFS + 1)
 _END_KIND = ("axial", "axial", "vertical", "lateral", "vertical", "lateral",
-             "torsion", "torsion", "torsion")
+             "torsion", "torsion", "torsion", "torsion")
+ELEMENTS = ("conforming", "paper")
+_ELEMENT_KIND = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 _MID_KIND = ("axial",) * 4 + ("vertical", "lateral", "vertical", "lateral") + ("torsion",) * 6
 MODE_KINDS = ("vertical bending", "lateral bending", "torsion", "axial")
 _GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
@@ -32,6 +34,91 @@ _GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
 # element_fields column indices (csrc/element.h)
 F_V, F_DV, F_D2V, F_W, F_DW, F_D2W, F_TZ, F_DTZ, F_B1, F_B2, F_U1, F_U2, F_DU1, F_DU2 = range(14)
 F_SLIP0 = _core.NFIELD_BASE
+
+
+#: slip modulus of one headed stud when none is given [N/m]: EN 1994-1-1 Annex A.3(4),
+#: k_sc = 100 kN/mm "in the absence of tests" (stated for a 19 mm stud in a solid slab)
+DEFAULT_STUD_STIFFNESS = 1.0e8
+
+
+@dataclass(frozen=True)
+class Studs:
+    """A layout of headed shear studs: rows at a constant spacing along the beam, ``per_row``
+    studs in each row of each stud line.
+
+    Parameters
+    ----------
+    diameter : float
+        Shank diameter d [m], in [0.010, 0.030] (EN 1994-2 covers 16-25 mm studs).
+    spacing : float
+        Distance between rows along the beam [m], > 0.
+    per_row : int
+        Studs per row in each stud line [-], 1..10.
+    lines : int
+        Stud lines [-]: 1 (one line, the smeared model) or 2 (one over each web).
+    stud_stiffness : float
+        Slip modulus of one stud k_sc [N/m], > 0 (default ``DEFAULT_STUD_STIFFNESS``,
+        100 kN/mm of EN 1994-1-1 Annex A.3(4)).
+    fu : float
+        Ultimate tensile strength of the stud steel [Pa], in [300e6, 600e6] (EN 1994-1-1
+        6.6.3.1 takes fu <= 500 N/mm^2 in the resistance).
+    """
+
+    diameter: float
+    spacing: float
+    per_row: int = 2
+    lines: int = 2
+    stud_stiffness: float = DEFAULT_STUD_STIFFNESS
+    fu: float = 450e6
+
+    def __post_init__(self):
+        check.fields(self, ("diameter",), "m",
+                     lambda n, v, u: check.real(n, v, u, low=0.010, high=0.030))
+        check.fields(self, ("spacing",), "m", check.positive)
+        object.__setattr__(self, "per_row",
+                           check.integer("Studs.per_row", self.per_row, low=1, high=10))
+        check.param("connection_lines", self.lines, "Studs.lines")
+        check.fields(self, ("stud_stiffness",), "N/m", check.positive)
+        check.fields(self, ("fu",), "Pa",
+                     lambda n, v, u: check.real(n, v, u, low=300e6, high=600e6))
+
+    @property
+    def area(self) -> float:
+        """Shank area pi d^2 / 4 [m^2]."""
+        return float(np.pi * self.diameter ** 2 / 4.0)
+
+    @property
+    def per_metre(self) -> float:
+        """Studs per metre of beam in one stud line [1/m]: per_row / spacing."""
+        return self.per_row / self.spacing
+
+    @property
+    def stiffness(self) -> float:
+        """Connection stiffness per unit length, all lines [N/m^2]:
+        lines * per_row * k_sc / spacing."""
+        return self.lines * self.per_row * self.stud_stiffness / self.spacing
+
+    @property
+    def resistance(self) -> float:
+        """Characteristic shear resistance of one stud by its shank [N]:
+        0.8 fu pi d^2 / 4 (EN 1994-1-1 Eq. 6.18 without gamma_V)."""
+        return 0.8 * min(self.fu, 500e6) * self.area
+
+    def spacing_for(self, stiffness: float) -> float:
+        """Row spacing that gives a connection stiffness with this stud, per_row and lines.
+
+        Parameters
+        ----------
+        stiffness : float
+            Connection stiffness per unit length, all lines [N/m^2], > 0.
+
+        Returns
+        -------
+        float
+            lines * per_row * k_sc / stiffness [m].
+        """
+        k = check.positive("stiffness", stiffness, "N/m^2")
+        return self.lines * self.per_row * self.stud_stiffness / k
 
 
 @dataclass(frozen=True)
@@ -46,14 +133,69 @@ class Connection:
     lines : int
         1: one smeared line on the reference axis (Newmark's classic model); 2: the section's
         stud lines (one over each web), stiffness split by their shares.
+    studs : Studs or None
+        The stud layout behind ``stiffness`` (see :meth:`from_studs`); needed by the fatigue
+        check (force per stud).  None: a smeared connection of unknown studs.
     """
 
     stiffness: float = 1.3e9
     lines: int = 2
+    studs: Studs | None = None
 
     def __post_init__(self):
         check.param("connection_stiffness", self.stiffness, "Connection.stiffness")
         check.param("connection_lines", self.lines, "Connection.lines")
+        check.instance("Connection.studs", self.studs, Studs, "a Studs", optional=True)
+        if self.studs is not None:
+            k = self.studs.stiffness
+            if abs(self.stiffness - k) > 1e-12 * k or self.lines != self.studs.lines:
+                raise ValueError(
+                    f"Connection.studs: the layout gives stiffness {k:.6g} N/m^2 on "
+                    f"{self.studs.lines} line(s), not {self.stiffness:.6g} N/m^2 on "
+                    f"{self.lines}; build it with Connection.from_studs")
+
+    @classmethod
+    def from_studs(cls, diameter: float, spacing: float, per_row: int = 2, lines: int = 2,
+                   stud_stiffness: float | None = None, fu: float = 450e6) -> Connection:
+        """The connection of a stud layout: stiffness lines * per_row * k_sc / spacing.
+
+        Parameters
+        ----------
+        diameter : float
+            Stud shank diameter [m], in [0.010, 0.030].
+        spacing : float
+            Row spacing along the beam [m], > 0.
+        per_row : int
+            Studs per row in each line [-], 1..10.
+        lines : int
+            Stud lines [-], 1 or 2 (the model's lines, see ``lines`` above).
+        stud_stiffness : float or None
+            Slip modulus of one stud k_sc [N/m], > 0; None: ``DEFAULT_STUD_STIFFNESS``
+            (100 kN/mm, EN 1994-1-1 Annex A.3(4)).
+        fu : float
+            Stud steel ultimate strength [Pa], in [300e6, 600e6].
+
+        Returns
+        -------
+        Connection
+            With ``studs`` set; e.g. 22 mm studs, 2 per row at 0.30 m on 2 lines give
+            4 x 1e8 / 0.3 = 1.333e9 N/m^2 (the reference layout).
+
+        Raises
+        ------
+        ValueError
+            A parameter is outside its range.
+        """
+        studs = Studs(diameter=diameter, spacing=spacing, per_row=per_row, lines=lines,
+                      stud_stiffness=DEFAULT_STUD_STIFFNESS if stud_stiffness is None
+                      else stud_stiffness, fu=fu)
+        return cls(stiffness=studs.stiffness, lines=studs.lines, studs=studs)
+
+    @classmethod
+    def reference_studs(cls) -> Connection:
+        """The reference stud layout: 22 mm studs, 2 per row on each of the 2 web lines,
+        rows every 0.30 m, k_sc = 100 kN/mm: 1.333e9 N/m^2 (the default 1.3e9 within 3 %)."""
+        return cls.from_studs(diameter=0.022, spacing=0.30, per_row=2, lines=2)
 
     def line_array(self, section: CompositeSection) -> np.ndarray:
         """Stud-line table passed to the C core, one row per line.
@@ -111,7 +253,7 @@ class Modes:
     shapes: np.ndarray
     kind: list
     energy_fractions: np.ndarray
-    beam: "TrackBeam" = field(repr=False)
+    beam: TrackBeam = field(repr=False)
 
     @property
     def omega(self) -> np.ndarray:
@@ -161,7 +303,7 @@ class BeamResponse:
         (beam.n_dof,) displacement vector over the free DOFs, SI units (m, rad).
     """
 
-    def __init__(self, beam: "TrackBeam", q: np.ndarray):
+    def __init__(self, beam: TrackBeam, q: np.ndarray):
         self.beam = beam
         self.q = q  #: free-DOF displacement vector
 
@@ -297,16 +439,22 @@ class TrackBeam:
         Include the layers' axial inertia (default True).
     rotary_inertia : bool
         Include the rotary inertia of bending (default False).
+    element : {'conforming', 'paper'}
+        Element layout (docs/theory.md section 2).  'conforming' (default): 34 DOFs, the
+        twist theta_z quintic Hermite with theta_z' at every node, so every term of the
+        energy is conforming and refinement converges to the continuum solution.  'paper':
+        the seed paper's 32-DOF element (theta_z cubic, C0), kept to reproduce the paper; its
+        torsion converges to a limit a few per cent off when the layers' shear centres lie
+        off the reference axis (section 2.8).
     """
 
     def __init__(self, spans: Sequence[float] = (30.0,), section: CompositeSection | None = None,
                  connection: Connection | None = None, elements_per_span: int = 30,
                  damping_ratio: float = 0.02, damping_frequency: float = 20.0,
                  continuous: bool = False, nonstructural_mass: float = 0.0,
-                 axial_inertia: bool = True, rotary_inertia: bool = False):
-        spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True)
-        if spans.size == 0:
-            raise ValueError("spans must hold at least one span length [m]")
+                 axial_inertia: bool = True, rotary_inertia: bool = False,
+                 element: str = "conforming"):
+        spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True, min_len=1)
         self.spans = spans
         self.section = section if section is not None else CompositeSection.reference()
         check.instance("section", self.section, CompositeSection, "a CompositeSection")
@@ -322,7 +470,9 @@ class TrackBeam:
         self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
         self.inertia = ((_core.INERTIA_AXIAL if axial_inertia else 0)
                         | (_core.INERTIA_ROTARY if rotary_inertia else 0))
-        self.props = self.section.flat(self.nonstructural_mass)
+        self.element = check.param("element", element)
+        self.element_kind = _ELEMENT_KIND[self.element]
+        self.props = self.section.flat(self.nonstructural_mass, self.element)
         self.lines = self.connection.line_array(self.section)
         self._build_mesh()
         self.Kb, self.Mb = _core.assemble(self.props, self.lines, self.elem_length,
@@ -332,34 +482,48 @@ class TrackBeam:
 
     # -- mesh and DOFs ---------------------------------------------------------------------
     def _build_mesh(self):
+        """Global numbering node by node (end node, middle node, end node, ...), so the band
+        stays narrow.  The conforming element's end node carries tz' as its 10th DOF, numbered
+        with the node; the paper element has no tz' at the end nodes, and its local DOFs 32
+        and 33 (whose rows are zero) get no global DOF (index -1)."""
         n_e = self.elements_per_span
+        n_end = END_NODE_DOFS + (self.element == "conforming")
         starts, lengths, elem_dofs, span_of = [], [], [], []
         supports = []  # (full DOF base of the node, hold steel axial)
         next_dof, z0 = 0, 0.0
+
+        def end_slopes(left, right):
+            if n_end == END_NODE_DOFS:
+                return [-1, -1]
+            return [left + DTZ, right + DTZ]
+
         for s, L in enumerate(self.spans):
             if s == 0 or not self.continuous:
                 left = next_dof
-                next_dof += END_NODE_DOFS
+                next_dof += n_end
                 supports.append((left, True))
             le = L / n_e
             for e in range(n_e):
                 mid, right = next_dof, next_dof + MID_NODE_DOFS
-                next_dof = right + END_NODE_DOFS
+                next_dof = right + n_end
                 elem_dofs.append(np.concatenate([np.arange(left, left + END_NODE_DOFS),
                                                  np.arange(mid, mid + MID_NODE_DOFS),
-                                                 np.arange(right, right + END_NODE_DOFS)]))
+                                                 np.arange(right, right + END_NODE_DOFS),
+                                                 end_slopes(left, right)]))
                 starts.append(z0 + e * le)
                 lengths.append(le)
                 span_of.append(s)
                 left = right
             supports.append((left, False))
             z0 += L
-        fixed = np.zeros(next_dof, dtype=bool)
+        # fork bearings: v = w = tz = 0, tz' and the warping free
+        fixed = np.zeros(next_dof + 1, dtype=bool)  # the last entry: "no DOF" (index -1)
+        fixed[-1] = True
         for base, hold_axial in supports:
             fixed[[base + V, base + W, base + TZ]] = True
             if hold_axial:
                 fixed[base + U2] = True
-        free_index = np.full(next_dof, -1, dtype=np.int64)
+        free_index = np.full(next_dof + 1, -1, dtype=np.int64)
         free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
         self.n_full = next_dof
         self.n_dof = int(np.count_nonzero(~fixed))
@@ -368,14 +532,16 @@ class TrackBeam:
         self.elem_span = np.array(span_of)
         self.elem_full_dofs = np.array(elem_dofs, dtype=np.int64)
         self.elem_free_dofs = np.ascontiguousarray(free_index[self.elem_full_dofs])
-        self.free_index = free_index
+        self.free_index = free_index[:-1]
         self.length = float(np.sum(self.spans))
-        kinds = np.empty(next_dof, dtype=object)
+        kinds = np.empty(next_dof + 1, dtype=object)
+        ends = (list(range(END_NODE_DOFS)) + list(range(END_NODE_DOFS + MID_NODE_DOFS,
+                                                         2 * END_NODE_DOFS + MID_NODE_DOFS)))
         for dofs in self.elem_full_dofs:
-            kinds[dofs[:END_NODE_DOFS]] = _END_KIND
+            kinds[dofs[ends]] = _END_KIND[:END_NODE_DOFS] * 2
             kinds[dofs[END_NODE_DOFS:END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
-            kinds[dofs[END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND
-        self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[~fixed]])
+            kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND[DTZ]
+        self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
 
     @property
     def n_elements(self) -> int:
@@ -462,16 +628,18 @@ class TrackBeam:
 
     # -- loads and static analysis ---------------------------------------------------------
     def _rows(self, z: float, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
-        """Free-DOF indices and (6, 32) shape rows (v, v', w, w', tz, tz') at station z."""
+        """Free-DOF indices and (6, 34) shape rows (v, v', w, w', tz, tz') at station z."""
         e, xi = self.locate([z], name)
-        return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0])
+        return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0],
+                                                           self.element_kind)
 
     def _scatter(self, F: np.ndarray, dofs: np.ndarray, row: np.ndarray, value: float):
         keep = dofs >= 0
         np.add.at(F, dofs[keep], value * row[keep])
 
     def load_vector(self, point_loads=(), lateral_loads=(), torques=(),
-                    distributed_load: float = 0.0) -> np.ndarray:
+                    distributed_load: float = 0.0, distributed_lateral_load: float = 0.0,
+                    distributed_torque: float = 0.0) -> np.ndarray:
         """Consistent load vector over the free DOFs [N, N m].
 
         Parameters
@@ -484,7 +652,13 @@ class TrackBeam:
         torques : sequence of (z, T)
             Torques about the beam axis T [N m] (positive x towards y).
         distributed_load : float
-            Uniform vertical load over the whole beam [N/m] (positive up).
+            Uniform vertical load over the whole beam [N/m] (positive up), on the reference
+            axis.
+        distributed_lateral_load : float
+            Uniform lateral load over the whole beam [N/m] (positive left), at y_ref.
+        distributed_torque : float
+            Uniform torque about the beam axis over the whole beam [N m/m] (positive x
+            towards y).
         """
         s = self.section
         F = np.zeros(self.n_dof)
@@ -500,14 +674,18 @@ class TrackBeam:
             z, t, _ = _unpack_load(f"torques[{i}]", load, 0.0, "T [N m]", None)
             dofs, R = self._rows(z, f"torques[{i}]")
             self._scatter(F, dofs, R[4], t)
-        q = check.real("distributed_load", distributed_load, "N/m")
-        if q != 0.0:
-            gx, gw = np.polynomial.legendre.leggauss(6)  # exact for the quintic v shapes
+        q = np.array([check.real("distributed_load", distributed_load, "N/m"),
+                      check.real("distributed_lateral_load", distributed_lateral_load, "N/m"),
+                      check.real("distributed_torque", distributed_torque, "N m/m")])
+        if np.any(q != 0.0):
+            gx, gw = np.polynomial.legendre.leggauss(6)  # exact for the quintic shapes
             for e in range(self.n_elements):
                 le = self.elem_length[e]
                 for x, w in zip(gx, gw):
-                    R = _core.shape_rows(le, float(x))
-                    self._scatter(F, self.elem_free_dofs[e], R[0], q * w * 0.5 * le)
+                    R = _core.shape_rows(le, float(x), self.element_kind)
+                    for qi, row in zip(q, R[[0, 2, 4]]):  # v, w, tz rows
+                        if qi != 0.0:
+                            self._scatter(F, self.elem_free_dofs[e], row, qi * w * 0.5 * le)
         return F
 
     def solve(self, F: np.ndarray) -> np.ndarray:
@@ -528,7 +706,8 @@ class TrackBeam:
         return _core.band_solve(self.Kb, F)
 
     def static(self, point_loads=(), lateral_loads=(), torques=(),
-               distributed_load: float = 0.0) -> BeamResponse:
+               distributed_load: float = 0.0, distributed_lateral_load: float = 0.0,
+               distributed_torque: float = 0.0) -> BeamResponse:
         """Static response to point, lateral, torque and distributed loads.
 
         Parameters
@@ -542,6 +721,10 @@ class TrackBeam:
             Torques about the beam axis T [N m] (positive x towards y).
         distributed_load : float
             Uniform vertical load over the whole beam [N/m] (positive up).
+        distributed_lateral_load : float
+            Uniform lateral load over the whole beam [N/m] (positive left), at y_ref.
+        distributed_torque : float
+            Uniform torque about the beam axis over the whole beam [N m/m].
 
         Returns
         -------
@@ -554,7 +737,8 @@ class TrackBeam:
             A load is not a tuple of the stated length of finite reals, or a station lies
             off the beam (see :meth:`load_vector`).
         """
-        F = self.load_vector(point_loads, lateral_loads, torques, distributed_load)
+        F = self.load_vector(point_loads, lateral_loads, torques, distributed_load,
+                             distributed_lateral_load, distributed_torque)
         return BeamResponse(self, self.solve(F))
 
     def self_weight_load(self, g: float = 9.81) -> np.ndarray:
@@ -646,10 +830,11 @@ class TrackBeam:
         Returns
         -------
         ndarray
-            (len(elems), 32) element vectors in the C core's local DOF order.
+            (len(elems), 34) element vectors in the C core's local DOF order (the paper
+            element's local DOFs 32 and 33 are zero).
         """
-        q_full = np.zeros(self.n_full)
-        q_full[self.free_index >= 0] = q
+        q_full = np.zeros(self.n_full + 1)  # index -1: a local DOF with no global DOF, 0
+        q_full[:-1][self.free_index >= 0] = q
         return np.ascontiguousarray(q_full[self.elem_full_dofs[elems]])
 
     def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None):

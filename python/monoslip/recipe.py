@@ -4,15 +4,17 @@ seeds of replicate runs (see :mod:`monoslip.sweep`)."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from numbers import Real
+from typing import Any
 
 import numpy as np
 
 from . import _core
 from . import _validate as check
 from ._identity import canonical, content_hash, plain
-from .beam import Connection, TrackBeam
+from .beam import Connection, Studs, TrackBeam
 from .irregularity import Irregularity
 from .simulate import Scenario, default_stations, simulate
 from .vehicle import Car, Train
@@ -52,6 +54,8 @@ class ScenarioSpec:
         Equipment mass on the beam axis [kg/m], >= 0.
     axial_inertia, rotary_inertia : bool
         Inertia terms of the beam (see ``TrackBeam``).
+    element : {'conforming', 'paper'}
+        Beam element layout (see ``TrackBeam``; default 'conforming').
     section : CompositeSection or None
         Cross-section; None is ``CompositeSection.reference()``.
     cars : int
@@ -87,6 +91,13 @@ class ScenarioSpec:
         Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned', modes kept
         [-] or cut-off [Hz], static correction, partitioned tolerance [-] and iterations,
         'newmark' | 'generalized-alpha', spectral radius [-], parked train.
+    studs : Studs or None
+        The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
+        its row spacing is the one that gives ``connection_stiffness``
+        (``Studs.spacing_for``), so a stiffness sweep varies the studs per metre of a fixed
+        stud.  None: a plain connection (no fatigue of the studs).
+    fatigue : FatigueCheck or None
+        Settings of the fatigue check (``Scenario.fatigue``).
     """
 
     spans: tuple = (30.0,)
@@ -99,6 +110,7 @@ class ScenarioSpec:
     nonstructural_mass: float = 0.0
     axial_inertia: bool = True
     rotary_inertia: bool = False
+    element: str = "conforming"
     section: Any = None
     cars: int = 4
     load: str = "AW2"
@@ -130,6 +142,8 @@ class ScenarioSpec:
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
+    studs: Any = None
+    fatigue: Any = None
 
     def __post_init__(self):
         # numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key
@@ -141,26 +155,22 @@ class ScenarioSpec:
             elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
                 object.__setattr__(self, f.name, int(v))
         # cheap checks of the plain parameters; the model objects check the rest in build()
-        spans = np.atleast_1d(check.real_array("spans", self.spans, "m", low=0.0,
-                                               low_open=True))
-        if spans.ndim != 1 or spans.size == 0:
-            raise ValueError("spans must be a non-empty sequence of span lengths [m]")
+        one = isinstance(self.spans, (Real, np.number))  # a single span length
+        spans = check.real_array("spans", (self.spans,) if one else self.spans, "m", ndim=1,
+                                 low=0.0, low_open=True, min_len=1)
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
         for key in ("elements_per_span", "connection_stiffness", "connection_lines",
                     "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
                     "g0", "alignment_g0", "seed", "n_harmonics", "dt", "tail", "decimate", "g",
                     "floor_height", "gamma", "method", "integrator", "tol", "max_iter",
-                    "rho_inf"):
+                    "rho_inf", "element"):
             check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
         if self.train is None:
             check.choice("ScenarioSpec.load", self.load, _LOADS)
         if isinstance(self.irregularity, str):
             check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
-            mf = np.asarray(self.moving_forces, dtype=np.float64)
-            if mf.ndim != 2 or mf.shape[1] != 2 or mf.shape[0] == 0 or not np.isfinite(mf).all():
-                raise ValueError("moving_forces must be a non-empty sequence of finite "
-                                 "(offset [m], Fy [N]) pairs")
+            mf = check.pairs("moving_forces", self.moving_forces, "offset [m], Fy [N]", "m")
             object.__setattr__(self, "moving_forces",
                                tuple((float(a), float(b)) for a, b in mf))
         object.__setattr__(self, "wavelengths", check.band("ScenarioSpec.wavelengths",
@@ -173,15 +183,15 @@ class ScenarioSpec:
     def build(self):
         """The :class:`~monoslip.simulate.Scenario` of this recipe."""
         beam = TrackBeam(spans=list(self.spans), section=self.section,
-                         connection=Connection(float(self.connection_stiffness),
-                                               int(self.connection_lines)),
+                         connection=self._connection(),
                          elements_per_span=int(self.elements_per_span),
                          damping_ratio=float(self.damping_ratio),
                          damping_frequency=float(self.damping_frequency),
                          continuous=bool(self.continuous),
                          nonstructural_mass=float(self.nonstructural_mass),
                          axial_inertia=bool(self.axial_inertia),
-                         rotary_inertia=bool(self.rotary_inertia))
+                         rotary_inertia=bool(self.rotary_inertia),
+                         element=self.element)
         train = self.train if self.train is not None else \
             Train.hitachi_large(cars=int(self.cars), load=self.load)
         if isinstance(self.irregularity, str):
@@ -200,14 +210,27 @@ class ScenarioSpec:
                         modal_cutoff=self.modal_cutoff,
                         static_correction=bool(self.static_correction), tol=float(self.tol),
                         max_iter=int(self.max_iter), integrator=self.integrator,
-                        rho_inf=float(self.rho_inf), park=bool(self.park))
+                        rho_inf=float(self.rho_inf), park=bool(self.park),
+                        fatigue=self.fatigue)
+
+    def _connection(self) -> Connection:
+        """The connection: from the stud type at the spacing that gives the stiffness."""
+        k, lines = float(self.connection_stiffness), int(self.connection_lines)
+        if self.studs is None or k == 0.0:
+            return Connection(k, lines)
+        check.instance("ScenarioSpec.studs", self.studs, Studs, "a Studs")
+        if self.studs.lines != lines:
+            raise ValueError(f"ScenarioSpec.studs: {self.studs.lines} stud line(s) but "
+                             f"connection_lines = {lines}")
+        st = dataclasses.replace(self.studs, spacing=self.studs.spacing_for(k))
+        return Connection(k, lines, studs=st)
 
     def run(self) -> dict:
         """Build, simulate and return ``Result.summary()``."""
         res = simulate(self.build(), moving_forces=self.moving_forces)
         return res.summary()
 
-    def with_values(self, **values) -> "ScenarioSpec":
+    def with_values(self, **values) -> ScenarioSpec:
         """A copy with some fields replaced.
 
         Parameters
@@ -229,7 +252,7 @@ class ScenarioSpec:
         return dataclasses.replace(self, **_field_values(values, len(self.spans)))
 
     @classmethod
-    def from_scenario(cls, sc, moving_forces=None) -> "ScenarioSpec":
+    def from_scenario(cls, sc, moving_forces=None) -> ScenarioSpec:
         """The recipe of an existing Scenario: its beam parameters, its train (as the
         ``hitachi_large`` preset when it is one, so ``load`` and ``cars`` stay sweepable),
         its irregularity object (so ``seed`` is not sweepable) and its run parameters.
@@ -251,8 +274,7 @@ class ScenarioSpec:
         TypeError
             ``sc`` is not a Scenario.
         """
-        if not isinstance(sc, Scenario):
-            raise TypeError("from_scenario needs a Scenario")
+        check.instance("sc", sc, Scenario, "a Scenario")
         b = sc.beam
         kw: dict = dict(spans=tuple(float(s) for s in b.spans),
                         elements_per_span=b.elements_per_span,
@@ -262,14 +284,16 @@ class ScenarioSpec:
                         nonstructural_mass=b.nonstructural_mass,
                         axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
                         rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
-                        section=b.section, speed=float(sc.speed), dt=float(sc.dt),
+                        element=b.element, section=b.section, speed=float(sc.speed),
+                        dt=float(sc.dt),
                         approach=float(sc.approach), tail=float(sc.tail), gamma=sc.gamma,
                         beta=sc.beta, decimate=sc.decimate, g=sc.g,
                         floor_height=sc.floor_height, reference=sc.reference,
                         moving_forces=moving_forces, method=sc.method, n_modes=sc.n_modes,
                         modal_cutoff=sc.modal_cutoff, static_correction=sc.static_correction,
                         tol=sc.tol, max_iter=sc.max_iter, integrator=sc.integrator,
-                        rho_inf=sc.rho_inf, park=sc.park)
+                        rho_inf=sc.rho_inf, park=sc.park, studs=b.connection.studs,
+                        fatigue=sc.fatigue)
         if sc.stations != default_stations(b):
             kw["stations"] = tuple(sorted(sc.stations.items()))
         tr = sc.train

@@ -265,29 +265,32 @@ class CompositeSection:
         k = check.nonnegative("stiffness", stiffness, "N/m^2")
         return float(np.sqrt(k * (1.0 / self.EA_star + self.h ** 2 / self.EI0)))
 
-    def flat(self, nonstructural_mass: float = 0.0) -> np.ndarray:
+    def flat(self, nonstructural_mass: float = 0.0, element: str = "conforming") -> np.ndarray:
         """Property vector of the C section layout (csrc/element.h, ``ms_section``).
 
         Parameters
         ----------
         nonstructural_mass : float
-            Extra mass on the reference axis [kg/m] (guideway equipment), appended last.
+            Extra mass on the reference axis [kg/m] (guideway equipment).
+        element : {'conforming', 'paper'}
+            Element layout (see :class:`TrackBeam`), appended last as its kind code.
 
         Returns
         -------
         ndarray
             The 15 concrete-layer numbers, the 15 steel-layer numbers (see
-            :meth:`LayerProperties.flat`), then x_ref [m], y_ref [m] and
-            ``nonstructural_mass`` [kg/m].
+            :meth:`LayerProperties.flat`), then x_ref [m], y_ref [m],
+            ``nonstructural_mass`` [kg/m] and the element kind (1.0 conforming, 0.0 paper).
         """
+        kind = {"conforming": 1.0, "paper": 0.0}[check.param("element", element)]
         return np.array(self.concrete.flat() + self.steel.flat()
-                        + [self.x_ref, self.y_ref, nonstructural_mass], dtype=np.float64)
+                        + [self.x_ref, self.y_ref, nonstructural_mass, kind], dtype=np.float64)
 
     # -- constructors -----------------------------------------------------------------------
     @classmethod
     def box(cls, width: float = 0.85, slab_thickness: float = 0.30, box_depth: float = 1.30,
             top_flange: float = 0.020, bottom_flange: float = 0.025, web: float = 0.016,
-            concrete: Material = C50, steel: Material = Q345) -> "CompositeSection":
+            concrete: Material = C50, steel: Material = Q345) -> CompositeSection:
         """A rectangular slab on a single-cell steel box whose webs are flush with its sides.
 
         Parameters
@@ -352,12 +355,12 @@ class CompositeSection:
         return cls(concrete=slab, steel=girder, stud_lines=lines, width=b, y_top=D + ts)
 
     @classmethod
-    def reference(cls) -> "CompositeSection":
+    def reference(cls) -> CompositeSection:
         """Reference section (assumed, docs/theory.md §3): 0.85 x 0.30 m C50 slab on a 1.30 m Q345 box
         (flanges 20 / 25 mm, webs 16 mm flush with the sides), one stud line per web."""
         return cls.box()
 
-    def with_reference_axis(self, x_ref: float, y_ref: float) -> "CompositeSection":
+    def with_reference_axis(self, x_ref: float, y_ref: float) -> CompositeSection:
         """The same section with another reference (twist) axis.
 
         Parameters

@@ -12,21 +12,23 @@ from __future__ import annotations
 import json
 import math
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from . import _core
 from . import _stepper_args as sa
-from ._blas import one_thread
 from . import _validate as check
-from .beam import F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from ._blas import one_thread
+from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
+_validate_instance = check.instance
 RUNNING, GUIDE, STABILIZING = 0, 1, 2
 
 
@@ -96,6 +98,11 @@ class Scenario:
     park : bool
         The train stands still (speed 0) for ``tail`` seconds.  ``speed`` is ignored.  By
         default (``approach`` None) the first car stands centred on the first span.
+    fatigue : FatigueCheck or None
+        Settings of the fatigue check in ``Result.summary()`` and ``Result.fatigue()``
+        (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
+        The run records the fatigue channels (connector force, steel N and M at every
+        element end) when this is given or the connection has a stud layout.
 
     Notes
     -----
@@ -128,9 +135,16 @@ class Scenario:
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
+    fatigue: FatigueCheck | None = None
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
+        check.instance("Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck",
+                       optional=True)
+        if self.fatigue is not None and self.fatigue.response == "quasi-static" \
+                and not self.reference:
+            raise ValueError("Scenario.fatigue: response='quasi-static' needs "
+                             "Scenario.reference = True")
         if self.train is None:
             self.train = Train.hitachi_large(cars=4, load="AW2")
         check.instance("Scenario.train", self.train, Train, "a Train")
@@ -346,7 +360,7 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
     out = stepper.run(
         n_steps, decimate,
         np.array([p[1] for p in beam_probes], dtype=np.int64),
-        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, 32)),
+        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
         np.array([p[3] for p in beam_probes], dtype=np.int64),
         np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
                                                                           nv_cols)),
@@ -404,7 +418,7 @@ def beam_modes_for(beam: TrackBeam, n_modes: int | None = None,
     return cache[key]
 
 
-_MODE_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MODE_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _beam_modes_uncached(beam, n_modes, cutoff):
@@ -456,7 +470,7 @@ def _channel_kind(name: str) -> str | None:
     return None
 
 
-def error_vs_exact(res: "Result", exact: "Result") -> dict:
+def error_vs_exact(res: Result, exact: Result) -> dict:
     """Relative differences of the main channels of ``res`` against ``exact``:
     {channel: max|x - x_exact| / scale}.  Main channels: beam deflections v and w and slip at
     every station, mid-car floor accelerations (ay, ax) and tyre forces; the scale is the
@@ -477,8 +491,35 @@ def error_vs_exact(res: "Result", exact: "Result") -> dict:
     return out
 
 
-def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: bool,
-                    moving_forces) -> "Result":
+def _fatigue_probes(sc: Scenario) -> tuple[list, dict | None]:
+    """The fatigue channels' probes and inputs (none unless the connection has a stud
+    layout or the scenario a FatigueCheck)."""
+    if sc.beam.connection.studs is None and sc.fatigue is None:
+        return [], None
+    from .fatigue import along_probes
+
+    return along_probes(sc.beam, lambda b, z, sp: _station_rows(b, z, sp), SRC_DISP)
+
+
+def _attach_fatigue(res: Result, sc: Scenario) -> None:
+    """Stack the fatigue channels and keep what Result.fatigue needs in the meta data."""
+    _, inputs = _fatigue_probes(sc)
+    if inputs is None:
+        return
+    from dataclasses import asdict
+
+    from .fatigue import collect_along
+
+    n = len(inputs["stations_m"])
+    collect_along(res.channels, n, inputs["lines"])
+    collect_along(res.reference, n, inputs["lines"])
+    res.meta["fatigue_inputs"] = inputs
+    res.meta["fatigue"] = asdict(sc.fatigue if sc.fatigue is not None else FatigueCheck())
+
+
+def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bool,
+                    moving_forces) -> Result:
+    _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
@@ -505,16 +546,18 @@ def _attach_options(res: "Result", sc: Scenario, st, opts: dict, compare_exact: 
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
-             compare_exact: bool = False) -> "Result":
+             compare_exact: bool = False) -> Result:
     """Run a scenario.
 
     Parameters
     ----------
     scenario : Scenario
-    moving_forces : sequence of (offset [m], Fy [N]) or None
-        If given, the train is replaced by constant vertical forces (positive up; a weight
-        is negative) at stations ``offset`` relative to the train reference point (negative
-        behind), applied on the beam axis; no vehicle dynamics.  The leading force starts
+    moving_forces : sequence of (offset [m], Fy [N][, Fx [N][, T [N m]]]) or None
+        If given, the train is replaced by constant moving loads at stations ``offset``
+        relative to the train reference point (negative behind): a vertical force Fy
+        (positive up; a weight is negative) on the reference axis, optionally a lateral
+        force Fx (positive left) at the reference height y_ref and a torque T about the
+        beam axis (positive x towards y); no vehicle dynamics.  The leading load starts
         ``approach`` metres before the beam.
     compare_exact : bool
         Also run the exact monolithic Newmark solution of the same scenario and report
@@ -560,21 +603,42 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
     return err
 
 
-def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> "Result":
+def _moving_force_rows(moving_forces) -> np.ndarray:
+    """(n, 4) rows (offset [m], Fy [N], Fx [N], T [N m]) of ``moving_forces``, whose rows
+    are (offset, Fy), (offset, Fy, Fx) or (offset, Fy, Fx, T)."""
+    try:
+        rows = [np.asarray(r, dtype=np.float64).ravel() for r in moving_forces]
+    except (TypeError, ValueError) as exc:
+        raise ValueError("moving_forces must be a sequence of (offset [m], Fy [N][, Fx [N]"
+                         "[, T [N m]]]) rows of finite numbers") from exc
+    if not rows or any(r.size not in (2, 3, 4) or not np.all(np.isfinite(r)) for r in rows):
+        raise ValueError("moving_forces must be a non-empty sequence of (offset [m], Fy [N]"
+                         "[, Fx [N][, T [N m]]]) rows of finite numbers")
+    out = np.zeros((len(rows), 4))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
+def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam = sc.beam
-    beam_probes = _beam_probes(beam, sc.stations)
+    beam_probes = _beam_probes(beam, sc.stations) + _fatigue_probes(sc)[0]
     s = beam.section
     opts = _option_args(sc)
     if moving_forces is not None:
-        mf = np.array(moving_forces, dtype=np.float64).reshape(-1, 2) if len(moving_forces) else \
-            np.zeros((0, 2))
-        if mf.shape[0] == 0 or not np.all(np.isfinite(mf)):
-            raise ValueError("moving_forces must be a non-empty sequence of finite "
-                             "(offset [m], Fy [N]) pairs")
+        mf = _moving_force_rows(moving_forces)
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
         duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
         table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
+        lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
+        if lat.size or tor.size:
+            # a lateral force along +x at y_ref; a torque T as the couple of two vertical
+            # forces +-T / (1 m) at x_ref +- 0.5 m, whose bending rows cancel exactly
+            table = np.concatenate([
+                table, sa.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
+                sa.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
+                sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0)])
         if sc.park:
             n_steps = sc.n_steps
         st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
@@ -658,7 +722,8 @@ class Result:
         meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
-                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate)}
+                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
+                "beam_element": sc.beam.element}
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
@@ -741,6 +806,8 @@ class Result:
                     comfort = {}
                 for k, v in comfort.items():
                     s[f"{car}.{k}"] = float(v)
+        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
+            s.update(self.fatigue().summary())
         if "tyres.force" in self.channels:
             f = self.channels["tyres.force"]
             kind = self.events["tyre_kind"]
@@ -762,6 +829,43 @@ class Result:
             s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
             s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
         return s
+
+    def fatigue(self, check: FatigueCheck | None = None, studs=None):
+        """Fatigue of the studs and of the steel flanges at every element end of the beam,
+        for this train at the check's traffic (EN 1994-2 6.8, EN 1993-1-9).
+
+        Parameters
+        ----------
+        check : FatigueCheck or None
+            Traffic (trains per day, years), detail categories, partial factors and the
+            response counted; None: the scenario's ``fatigue`` (or the defaults).
+        studs : Studs or None
+            Stud layout when the run's connection has none (a plain
+            ``Connection(stiffness)``).
+
+        Returns
+        -------
+        FatigueResult
+            Per-station damage, life [years], damage-equivalent ranges at 2e6 cycles [Pa]
+            and the governing station of each detail (``.summary()`` for the scalars,
+            ``.plot()`` for the damage along the beam).
+
+        Raises
+        ------
+        ValueError
+            The run has no fatigue channels, or the stud geometry is unknown.
+        """
+        from . import fatigue as fat
+
+        if check is None:
+            saved = self.meta.get("fatigue")
+            check = fat.FatigueCheck(**saved) if saved else fat.FatigueCheck()
+        _validate_instance("check", check, fat.FatigueCheck, "a FatigueCheck")
+        key = (repr(check), repr(studs))
+        cache = self.__dict__.setdefault("_fatigue_cache", {})
+        if key not in cache:
+            cache[key] = fat.traffic([(self, check.trains_per_day)], check.years, check, studs)
+        return cache[key]
 
     # -- persistence -----------------------------------------------------------------------
     def save(self, path) -> Path:
@@ -797,7 +901,7 @@ class Result:
         return npz
 
     @classmethod
-    def load(cls, path) -> "Result":
+    def load(cls, path) -> Result:
         """Read a result written by :meth:`save`.
 
         Parameters

@@ -14,9 +14,9 @@ import math
 import platform
 import time
 import traceback
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -33,6 +33,8 @@ FAMILIES: dict[str, str] = {
     "modal_vs_exact": "modal superposition against the exact (full) solution",
     "comfort": "ISO 2631-1 frequency weightings and Sperling's index",
     "irregularity": "irregularity statistics against the ISO 8608 PSD",
+    "fatigue": "rainflow (ASTM E1049-85), Eurocode S-N damage by hand, stud force from "
+               "Newmark's influence line",
 }
 
 
@@ -354,6 +356,8 @@ def _json_float(x: float):
 
 
 def _plot_convergence(v: Convergence):
+    import textwrap
+
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
@@ -362,9 +366,13 @@ def _plot_convergence(v: Convergence):
     i = int(np.argmax(h))
     ax.loglog(h, e[i] * (h / h[i]) ** v.expected_order, "k--",
               label=f"slope {v.expected_order:g}")
+    from matplotlib.ticker import NullFormatter
+
+    ax.set_xticks(h, [f"{x:.3g}" for x in h])  # the computed points, never overlapping
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(v.xlabel)
     ax.set_ylabel(v.ylabel)
-    ax.set_title(v.title)
+    ax.set_title("\n".join(textwrap.wrap(v.title, 64)), fontsize="medium")  # no overflow
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -414,9 +422,8 @@ def verify(quick: bool = False, out: str | Path | None = None,
         that raises is recorded as a failed check naming the exception, so the report always
         completes.
     """
-    from .._blas import one_thread
-
     from .. import _validate as check
+    from .._blas import one_thread
 
     check.boolean("quick", quick)
     check.boolean("progress", progress)

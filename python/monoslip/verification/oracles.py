@@ -7,7 +7,7 @@ and computes the answer by other means. Each area has its own headed section.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.integrate import solve_bvp
@@ -218,9 +218,9 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
     RuntimeError
         If ``solve_bvp`` does not converge.
     """
-    GJ = sum(l.material.G * l.J for l in layers)
-    GIs = [l.material.G * l.Is for l in layers]
-    EIw = [l.material.E * l.Iw for l in layers]
+    GJ = sum(layer.material.G * layer.J for layer in layers)
+    GIs = [layer.material.G * layer.Is for layer in layers]
+    EIw = [layer.material.E * layer.Iw for layer in layers]
     zz = np.linspace(0.0, 0.5 * L, 3001)
     if EIe == 0.0:
         def f(z, y):
@@ -246,6 +246,105 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
     if not sol.success:
         raise RuntimeError(f"benscoter_twist: solve_bvp did not converge: {sol.message}")
     return float(sol.sol(0.5 * L)[0])
+
+
+def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
+                    distributed_torque: float = 0.0, n_terms: int = 20001,
+                    z: float | None = None) -> float:
+    """Twist [rad] at station ``z`` (default midspan) of one span on fork supports under a
+    midspan torque and a uniform torque, from a Fourier (Ritz) series of the full energy functional of docs/theory.md
+    (sections 2.4 and 2.5): every layer's bending with its shear-centre offsets (the
+    theta'' terms), St Venant and Benscoter warping torsion, and the connector energy of
+    every stud line with its twist lever c_theta and warping ordinates (with two lines the
+    slips at the two webs take opposite signs under twist and the connectors stiffen it).
+
+    Fork supports (v = w = theta = 0, moments, bimoments and axial forces free) make the
+    series exact: v, w, theta ~ sin(k z), u_r, beta_r ~ cos(k z), k = n pi / L, satisfy every
+    essential and natural end condition, and each n decouples (constant coefficients, the
+    slip is a sum of cos terms), so term n is the exact solution of a 7 x 7 system.  Only
+    the truncation of the sum remains: the terms fall as n^-4 when the section has a theta''
+    stiffness, as n^-2 otherwise (the twist has a kink at the torque); the tail beyond
+    ``n_terms`` is added from a fit c2 n^-2 + c4 n^-4 to the last two terms, summed with the
+    Hurwitz zeta function.
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Read for its two layers (material, A, Ix, Iy, J, Iw, Is, centroid, shear centre) and
+        its reference axis x_ref, y_ref [m] only.
+    lines : ndarray
+        (n_lines, 5) stud lines: k [N/m^2], x [m], y [m], omega_concrete [m^2],
+        omega_steel [m^2].
+    L : float
+        Span [m].
+    torque : float
+        Torque at midspan [N m].
+    distributed_torque : float
+        Uniform torque over the span [N m/m].
+    n_terms : int
+        Highest harmonic n summed (odd n only carry these symmetric loads).
+    z : float or None
+        Station [m] of the twist; None is midspan.  With a midspan torque only midspan is
+        accepted (its series is summed with the tail fit, which needs terms of one sign).
+
+    Raises
+    ------
+    ValueError
+        ``torque`` is not zero and ``z`` is not midspan.
+    """
+    from scipy.special import zeta
+
+    n = np.arange(1, n_terms + 1, 2, dtype=np.float64)
+    k = n * np.pi / L
+    N = n.size
+    A = np.zeros((N, 7, 7))
+    V, W, TH, U1, U2, B1, B2 = range(7)
+
+    def add(c, row):  # A += c row row^T, row (N, 7), c (N,) or scalar
+        A[:] += np.asarray(c)[..., None, None] * row[:, :, None] * row[:, None, :]
+
+    def e(i, scale=1.0):
+        r = np.zeros((N, 7))
+        r[:, i] = scale
+        return r
+
+    layers = (sec.concrete, sec.steel)
+    for r, lay in enumerate(layers):
+        E, G = lay.material.E, lay.material.G
+        a, ec = lay.xs - sec.x_ref, lay.ys - sec.y_ref
+        add(E * lay.A * k ** 2, e((U1, U2)[r]))
+        add(E * lay.Ix * k ** 4, e(V) + a * e(TH))
+        add(E * lay.Iy * k ** 4, e(W) - ec * e(TH))
+        add(E * lay.Iw * k ** 2, e((B1, B2)[r]))
+        add(G * lay.J * k ** 2, e(TH))
+        add(G * lay.Is, e(TH, 1.0) * k[:, None] - e((B1, B2)[r]))
+    c, st = layers
+    a1, a2 = c.xs - sec.x_ref, st.xs - sec.x_ref
+    e1, e2 = c.ys - sec.y_ref, st.ys - sec.y_ref
+    for kI, x, y, w1, w2 in np.asarray(lines, dtype=np.float64):
+        cv = (y - c.yc) - (y - st.yc)
+        cw = (x - c.xc) - (x - st.xc)
+        ct = (y - c.yc) * a1 - (y - st.yc) * a2 - (x - c.xc) * e1 + (x - st.xc) * e2
+        row = (e(U2) - e(U1) + k[:, None] * (cv * e(V) + cw * e(W) + ct * e(TH))
+               - w2 * e(B2) + w1 * e(B1))
+        add(kI, row)
+    sign = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi / 2)
+    f = np.zeros((N, 7))
+    f[:, TH] = torque * sign + distributed_torque * 2.0 / k
+    coef = np.linalg.solve(0.5 * L * A, f[..., None])[..., 0]
+    zs = 0.5 * L if z is None else float(z)
+    if torque != 0.0 and abs(zs - 0.5 * L) > 1e-12 * L:
+        raise ValueError("fork_span_twist: with a midspan torque only z = L/2 is summed")
+    terms = coef[:, TH] * (sign if z is None else np.sin(k * zs))
+    total = float(np.sum(terms))
+    if torque != 0.0 and N >= 2:
+        # the point torque's terms are all of one sign; fit t = c2/n^2 + c4/n^4 to the last two
+        (na, nb), (ta, tb) = n[-2:], terms[-2:]
+        M = np.array([[na ** -2, na ** -4], [nb ** -2, nb ** -4]])
+        c2, c4 = np.linalg.solve(M, [ta, tb])
+        m0 = n_terms // 2 + 1  # next odd n = 2 m0 + 1
+        total += float(c2 * 2.0 ** -2 * zeta(2, m0 + 0.5) + c4 * 2.0 ** -4 * zeta(4, m0 + 0.5))
+    return total
 
 
 def general_section(Iw: float = 0.0, xs: float = 0.0, ys_equal: bool = False,
@@ -588,3 +687,90 @@ def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A,
     acc = (MFv[:, None] - MCv @ du - MKv @ u + MA @ f.T).T
     v_mid = (s * np.sin(kn * L / 2)) @ q
     return v_mid, acc, f
+
+
+# =============================================================================================
+# fatigue oracles
+#
+# The connector force of Newmark's partial interaction under a point load anywhere on a simply
+# supported span (its influence line), and the fatigue numbers worked by hand from a list of
+# ranges: the Eurocode curves written out (no monoslip.fatigue code), the ASTM E1049-85
+# worked example.
+# =============================================================================================
+
+#: ASTM E1049-85 (2011) Fig. 6 / section 5.4.4 worked example: the history and its rainflow
+#: count {range: cycles} (half cycles included)
+ASTM_E1049_HISTORY = (-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0)
+ASTM_E1049_COUNTS = {3.0: 0.5, 4.0: 1.5, 6.0: 0.5, 8.0: 1.0, 9.0: 0.5}
+
+
+def newmark_point_load(sec, k: float, L: float, a: float, P: float, z):
+    """Simply supported span under a downward point load P at z = a (Newmark, derivation in
+    :func:`newmark_constants`): N'' - alpha^2 N = -c M with N(0) = N(L) = 0 gives
+    N = (c / alpha^2) [M - P g], g the Green's function of d^2/dz^2 - alpha^2,
+    g(z) = sinh(alpha z<) sinh(alpha (L - z>)) / (alpha sinh(alpha L)); the connector force
+    per length is q = k s = N'.
+
+    Parameters
+    ----------
+    sec : CompositeSection
+        Layer data (see :func:`newmark_constants`).
+    k : float
+        Connection stiffness [N/m^2], > 0.
+    L : float
+        Span [m].
+    a : float
+        Load position [m], 0 <= a <= L.
+    P : float
+        Downward magnitude of the load [N].
+    z : array_like
+        Stations [m], 0 <= z <= L.
+
+    Returns
+    -------
+    q : ndarray
+        Connector force per length, all lines [N/m] (positive where the slip is, at the
+        left support).
+    N : ndarray
+        Tension in the steel [N].
+    curvature : ndarray
+        v'' = (M - h N) / EI0 [1/m] (sagging positive).
+    """
+    _, ei0, _, h, al, c = newmark_constants(sec, k)
+    z = np.asarray(z, dtype=float)
+    left = z <= a
+    M = np.where(left, P * (L - a) * z / L, P * a * (L - z) / L)
+    dM = np.where(left, P * (L - a) / L, -P * a / L)
+
+    def ratio(x, y, plus):  # {sinh|cosh}(al x) sinh(al y) / sinh(al L), x + y <= L
+        ex = 1 + np.exp(-2 * al * x) if plus else 1 - np.exp(-2 * al * x)
+        return (np.exp(al * (x + y - L)) * ex * (1 - np.exp(-2 * al * y))
+                / (2 * (1 - np.exp(-2 * al * L))))
+
+    zl, zr = np.minimum(z, a), np.maximum(z, a)  # z< and z> of the Green's function
+    g = ratio(zl, L - zr, False) / al
+    dg = np.where(left, ratio(z, L - a, True), -ratio(L - z, a, True))
+    N = c / al ** 2 * (M - P * g)
+    q = c / al ** 2 * (dM - P * dg)
+    return q, N, (M - h * N) / ei0
+
+
+def miner_by_hand(ranges, counts, delta_c: float, m1: float, knee: bool, m2: float = 5.0,
+                  gamma_Ff: float = 1.0, gamma_Mf: float = 1.0) -> float:
+    """Miner's sum of EN 1993-1-9 7.1 (knee) or EN 1994-2 6.8.3 (no knee), written out:
+    N = 2e6 (dc/r)^m1 above dD = (2/5)^(1/3) dc, N = 5e6 (dD/r)^5 down to
+    dL = (5/100)^(1/5) dD, no damage below; r = gamma_Ff * range, the curve over gamma_Mf.
+    Ranges and delta_c in one unit (e.g. Pa)."""
+    dc = delta_c / gamma_Mf
+    dD = dc * 0.4 ** (1.0 / 3.0)
+    dL = dD * 0.05 ** 0.2
+    total = 0.0
+    for r, n in zip(ranges, counts):
+        r = gamma_Ff * abs(r)
+        if r == 0.0:
+            continue
+        if not knee or r >= dD:
+            total += n / (2e6 * (dc / r) ** m1)
+        elif r >= dL:
+            total += n / (5e6 * (dD / r) ** m2)
+    return total

@@ -92,8 +92,8 @@ def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **overri
 
 def run_quiet(st, n, nv):
     """Advance ``st`` by ``n`` steps recording nothing (``nv`` vehicle DOFs)."""
-    return st.run(n, n, np.zeros(0, np.int64), np.zeros((0, 32)), np.zeros(0, np.int64),
-                  np.zeros((0, nv)), np.zeros(0, np.int64), False)
+    return st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
+                  np.zeros(0, np.int64), np.zeros((0, nv)), np.zeros(0, np.int64), False)
 
 
 def midspan_probe(beam, z=None):
@@ -457,7 +457,8 @@ def genalpha_rho_one(quick: bool) -> list:
                   mode="abs", note="the same recurrence up to floating-point order: measured "
                                    "5e-13 (deflection, slip, forces), 5e-8 .. 1.1e-7 across "
                                    "BLAS kernels (floor acceleration, a small difference of "
-                                   "large terms); 10x margin over rounding")
+                                   "large terms; 1.0e-7 with the conforming element here); "
+                                   "10x margin over rounding")
             for c, tol in tols.items()]
 
 
