@@ -91,7 +91,12 @@ struct ms_stepper {
     double *rkhat;               /* 1 / khat */
     double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
     double bound_q;              /* run guard: largest |displacement| [m or rad] */
-    ms_blowup blowup;            /* what stopped the last run with MS_STEP_BLOWUP */
+    /* exact Newmark: the beam DOFs [0, n_act) are stepped; the spans beyond (in series) have
+     * not been reached by a tyre or load and are exactly at rest, so their update would give
+     * exactly zero (n_act = 0: the whole beam is idle) */
+    int n_act;
+    double reach_lo, reach_hi; /* smallest and largest z offset of the tyres and loads */
+    ms_blowup blowup;          /* what stopped the last run with MS_STEP_BLOWUP */
 };
 
 /* Dense LU of an n x n matrix (column-major or symmetric) via the table. */

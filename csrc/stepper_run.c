@@ -126,6 +126,59 @@ static void genalpha_terms(ms_stepper *st, double rf, double ra, double rm1)
     }
 }
 
+/* The exact Newmark beam DOFs to step from the start of this run: up to the end of the last
+ * independent beam whose state (q, v, a and the carried M and K products) is not exactly
+ * zero (0: the whole beam at rest).  Also the reach of the tyres and loads along z. */
+static void beam_idle_setup(ms_stepper *st)
+{
+    st->n_act = st->nb;
+    if (st->method == MS_METHOD_EXACT && !st->genalpha && !st->quasi_static) {
+        const double *state[] = {st->qb, st->vb, st->ab, st->mq, st->mv,
+                                 st->ma, st->kq, st->kv, st->ka};
+        int last = -1; /* the last DOF with a nonzero state */
+        for (size_t s = 0; s < sizeof state / sizeof *state; ++s)
+            for (int i = st->nb - 1; i > last; --i)
+                if (state[s][i] != 0.0) {
+                    last = i;
+                    break;
+                }
+        st->n_act = 0;
+        for (int s = 0; s < st->n_seg && last >= 0; ++s)
+            if (st->seg_range[2 * s] <= last && last < st->seg_range[2 * s + 1])
+                st->n_act = (int)st->seg_range[2 * s + 1];
+    }
+    st->reach_lo = INFINITY;
+    st->reach_hi = -INFINITY;
+    for (int i = 0; i < st->nt; ++i) {
+        const double z = st->tyre[(size_t)i * MS_STEP_TYRE_NPROP + MS_T_Z];
+        st->reach_lo = fmin(st->reach_lo, z);
+        st->reach_hi = fmax(st->reach_hi, z);
+    }
+    for (int l = 0; l < st->nl; ++l) {
+        const double z = st->load[(size_t)l * MS_STEP_LOAD_NPROP + MS_L_Z];
+        st->reach_lo = fmin(st->reach_lo, z);
+        st->reach_hi = fmax(st->reach_hi, z);
+    }
+}
+
+/* Extend the stepped DOFs [0, n_act) over every independent beam (span in series) that a
+ * tyre or moving load may touch at t1 (conservative: the range of their stations overlaps
+ * an element of it).  Beams are numbered along z, and once stepped a beam stays stepped. */
+static void reach_beams(ms_stepper *st, double t1)
+{
+    if (st->n_act >= st->nb)
+        return;
+    const double shift = st->z_ref0 + st->speed * t1;
+    const double lo = st->reach_lo + shift, hi = st->reach_hi + shift;
+    int seg = -1;
+    for (int e = 0; e < st->n_elem; ++e)
+        if (!(hi < st->elem_start[e] || lo > st->elem_start[e] + st->elem_length[e]) &&
+            st->elem_seg[e] > seg)
+            seg = (int)st->elem_seg[e];
+    if (seg >= 0 && st->seg_range[2 * seg + 1] > st->n_act)
+        st->n_act = (int)st->seg_range[2 * seg + 1];
+}
+
 int64_t ms_stepper_output_rows(int64_t n_steps, int64_t decimate)
 {
     return n_steps / (decimate < 1 ? 1 : decimate) + 1;
@@ -165,6 +218,7 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
             }
         }
     }
+    beam_idle_setup(st);
     const int status = run_steps(st, n_steps, o, &k_out, detail);
     free(st->probe_phi);
     free(st->probe_r);
@@ -271,7 +325,7 @@ static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
 {
     double *F = st->genalpha ? st->Fcur : st->Rb;
     moving_loads(st, t1, F);
-    for (int i = 0; i < st->nb; ++i) {
+    for (int i = 0; i < st->n_act; ++i) { /* beyond n_act R_b = F = 0: a beam at rest */
         st->hvb[i] = k->h1 * st->qb[i] + k->h2 * st->vb[i] + k->h3 * st->ab[i];
         st->hab[i] = k->g1 * st->qb[i] + k->g2 * st->vb[i] + k->g3 * st->ab[i];
         const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
@@ -291,11 +345,11 @@ static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
  * linearly: every RESYNC_STEPS steps they are recomputed from v and a. */
 static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
 {
-    const int nb = st->nb;
+    const int nb = st->nb, na = st->n_act; /* beyond na the state stays exactly zero */
     memset(st->tmpb, 0, (size_t)nb * sizeof(double));
-    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb);
+    ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb, na);
     const double alpha_k = 1.0 + st->c1 * st->a1, alpha_m = st->c2e + st->c1 * st->a0;
-    for (int i = 0; i < nb; ++i) {
+    for (int i = 0; i < na; ++i) {
         const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
         const double mha = k->g1 * st->mq[i] + k->g2 * st->mv[i] + k->g3 * st->ma[i];
         const double khv = k->h1 * st->kq[i] + k->h2 * st->kv[i] + k->h3 * st->ka[i];
@@ -314,10 +368,10 @@ static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
         memset(st->ma, 0, (size_t)nb * sizeof(double));
         memset(st->kv, 0, (size_t)nb * sizeof(double));
         memset(st->ka, 0, (size_t)nb * sizeof(double));
-        ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->vb, st->mv);
-        ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->ab, st->ma);
-        ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->vb, st->kv);
-        ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->ab, st->ka);
+        ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->vb, st->mv, na);
+        ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->ab, st->ma, na);
+        ms_block_band_symv_part(&st->la, &st->Kblk, 1.0, st->vb, st->kv, na);
+        ms_block_band_symv_part(&st->la, &st->Kblk, 1.0, st->ab, st->ka, na);
     }
     if (st->genalpha)
         memcpy(st->Fprev, st->Fcur, (size_t)nb * sizeof(double));
@@ -329,8 +383,11 @@ static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k
                         ms_stepper_output *o, int *detail)
 {
     const int nv = st->nv, nm = st->nm, modal = st->method == MS_METHOD_MODAL;
+    reach_beams(st, t1);
     if (modal)
         modal_predictor(st, t1, k);
+    else if (st->n_act == 0)
+        memset(st->Rb, 0, (size_t)st->nb * sizeof(double)); /* F = 0 on a beam at rest */
     else
         beam_predictor(st, t1, k);
     for (int i = 0; i < nv; ++i) {
@@ -354,7 +411,7 @@ static int dynamic_step(ms_stepper *st, double t1, int64_t n, const step_coef *k
         }
         if (st->genalpha)
             memcpy(st->fm_prev, st->fm, (size_t)nm * sizeof(double));
-    } else {
+    } else if (st->n_act > 0) {
         beam_corrector(st, n, k);
     }
     for (int i = 0; i < nv; ++i) {

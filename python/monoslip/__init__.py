@@ -12,6 +12,7 @@ from .beam import BeamResponse, Connection, Modes, Studs, TrackBeam
 from .fatigue import FatigueCheck, SNCurve
 from .irregularity import Irregularity, ProfileGrid
 from .regions import SlipRegions, slip_regions
+from .search import slip_search
 from .section import CompositeSection, LayerProperties, Material, StudLine
 from .simulate import Result, Scenario, simulate
 from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
@@ -22,6 +23,6 @@ __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Conne
            "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
-           "slip_regions", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread",
+           "slip_regions", "slip_search", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread",
            "verify",
            "SingularMatrixError", "EigenproblemError", "RunawayError"]

@@ -51,7 +51,7 @@ def _where(name: str) -> str:
 
 
 def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: float = COLUMN_WIDTH,
-                      fatigue: dict | None = None):
+                      fatigue: dict | None = None, caption: str | None = None):
     """Responses against connection stiffness (log axis), one panel per metric, and, with
     ``fatigue`` ({'k', 'studs', 'bottom_flange', 'k_damage_1', 'k_governs'}: stiffnesses
     [N/m^2], design-life damages [-] and the stiffnesses where the stud damage reaches 1
@@ -61,7 +61,8 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
     region left clear; each metric's own critical value is a solid vertical line, the
     overall one dashed; the tolerance band about the limit is the grey strip; where several
     cases share a stiffness (seeds) their range is drawn around the median.  The top axis
-    shows alpha L = alpha(k) L.
+    shows alpha L = alpha(k) L.  The markers are the stiffnesses run (an adaptive search
+    runs only some grid points; ``caption`` can say so under the title).
     """
     ms = list(regions.metrics if metrics is None else metrics)
     n = len(ms) + (fatigue is not None)
@@ -118,6 +119,8 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
     if math.isfinite(kc_all):
         title += (f": critical k = {kc_all:.2g} N/m$^2$, "
                   f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}")
+    if caption:
+        title += f"\n{caption}"
     fig.suptitle(title, fontsize=8)
     return fig
 
