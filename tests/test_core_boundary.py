@@ -125,7 +125,8 @@ def test_every_method_is_refused_while_another_thread_runs():
     outcome = {}
     for _ in range(5):  # a loaded machine may finish a run before the other thread looks
         started = threading.Event()
-        t = threading.Thread(target=lambda: (started.set(), st.run(300_000, 100_000, *NO_PROBES)))
+        t = threading.Thread(
+            target=lambda ev=started: (ev.set(), st.run(300_000, 100_000, *NO_PROBES)))
         t.start()
         started.wait()
         while t.is_alive() and len(outcome) < len(attempts):

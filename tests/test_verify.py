@@ -6,7 +6,6 @@ import math
 import re
 
 import numpy as np
-
 import pytest
 
 import monoslip as ms
