@@ -894,7 +894,8 @@ fail:
 typedef struct {
     PyObject_HEAD ms_stepper *st;
     int nb, nv, nt, n_elem;
-    int busy; /* set under the GIL while a run holds the stepper */
+    int64_t n_front; /* entries of the speed profile, 0: constant speed */
+    int busy;        /* set under the GIL while a run holds the stepper */
 } StepperObject;
 
 /* Every method and getter that touches the stepper's state refuses while a run holds it (the
@@ -1281,6 +1282,41 @@ static ms_stepper_desc stepper_desc(PyArrayObject *const arr[], const npy_intp s
     };
 }
 
+/* The optional speed profile (front travel [m] from 0, front speed [m/s] >= 0 at every
+ * step, both float64 of one length >= 1, or both None) into *d (borrowed: args holds them). */
+static int speed_profile(PyObject *o_front, PyObject *o_speed, ms_stepper_desc *d)
+{
+    if (o_front == Py_None && o_speed == Py_None)
+        return 0;
+    if (o_front == Py_None || o_speed == Py_None) {
+        PyErr_SetString(PyExc_ValueError, "front and front_speed must be given together");
+        return -1;
+    }
+    npy_intp any1[1] = {-1};
+    PyArrayObject *fr = finite_array(o_front, "front", 1, any1);
+    if (!fr)
+        return -1;
+    npy_intp n[1] = {PyArray_DIM(fr, 0)};
+    PyArrayObject *fs = finite_array(o_speed, "front_speed", 1, n);
+    if (!fs)
+        return -1;
+    const double *x = PyArray_DATA(fr), *v = PyArray_DATA(fs);
+    if (n[0] < 1 || x[0] != 0.0) {
+        PyErr_SetString(PyExc_ValueError, "front must have length >= 1 and start at 0 m");
+        return -1;
+    }
+    for (npy_intp k = 0; k < n[0]; ++k)
+        if (v[k] < 0.0) {
+            PyErr_Format(PyExc_ValueError, "front_speed[%zd] = %g m/s must be >= 0", (Py_ssize_t)k,
+                         v[k]);
+            return -1;
+        }
+    d->n_front = (int64_t)n[0];
+    d->front = x;
+    d->front_speed = v;
+    return 0;
+}
+
 static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
 {
     static char *kwlist[] = {"Kb",
@@ -1319,8 +1355,11 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "alpha_m",
                              "alpha_f",
                              "allow_on_beam",
+                             "front",
+                             "front_speed",
                              NULL};
     PyObject *o[A_COUNT] = {[A_MODES] = Py_None, [A_OMEGA2] = Py_None}, *o_props, *o_lines;
+    PyObject *o_front = Py_None, *o_front_speed = Py_None;
     /* options (csrc/stepper.h): keyword-only, defaults give the exact Newmark stepper */
     stepper_scalars a = {
         .method = MS_METHOD_EXACT, .static_correction = 1, .max_iter = 50, .tol = 1e-10};
@@ -1328,12 +1367,12 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     npy_intp size[SZ_COUNT];
     ms_section sec;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddp:Stepper", kwlist, &o[A_KB],
+            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddpOO:Stepper", kwlist, &o[A_KB],
             &o[A_MB], &a.a0, &a.a1, &o[A_ES], &o[A_EL], &o[A_ED], &o[A_ESEG], &o[A_SEG], &o_props,
             &o_lines, &o[A_MV], &o[A_KV], &o[A_CV], &o[A_FV], &o[A_TYRE], &o[A_TROW], &o[A_LOAD],
             &a.prof_z0, &a.prof_dz, &o[A_PROF], &a.dt, &a.gamma, &a.beta, &a.speed, &a.z_ref0,
             &a.quasi_static, &a.method, &o[A_MODES], &o[A_OMEGA2], &a.static_correction, &a.tol,
-            &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam))
+            &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam, &o_front, &o_front_speed))
         return NULL;
     for (int k = 0; k < SZ_COUNT; ++k)
         size[k] = -1;
@@ -1343,7 +1382,9 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
         check_segments(arr, size) || check_train_tables(arr, size, modal) ||
         check_scalars(&a, size[SZ_NPROF], size[SZ_NSAMP], size[SZ_NT]))
         return NULL;
-    const ms_stepper_desc d = stepper_desc(arr, size, &a, &sec);
+    ms_stepper_desc d = stepper_desc(arr, size, &a, &sec);
+    if (speed_profile(o_front, o_front_speed, &d))
+        return NULL;
     module_state *mst = (module_state *)PyType_GetModuleState(type);
     if (!mst)
         return NULL;
@@ -1354,6 +1395,7 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->nv = d.nv;
     self->nt = d.nt;
     self->n_elem = d.n_elem;
+    self->n_front = d.front ? d.n_front : 0;
     int status, detail = 0;
     Py_BEGIN_ALLOW_THREADS;
     status = ms_stepper_create(&d, &mst->lapack, &self->st, &detail);
@@ -1442,8 +1484,17 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "n_steps must be >= 0 and decimate >= 1");
         return NULL;
     }
+    if (stepper_in_use(self))
+        return NULL;
+    if (self->n_front > 0 && ms_stepper_steps(self->st) + n_steps > self->n_front - 1) {
+        PyErr_Format(PyExc_ValueError,
+                     "n_steps = %zd runs past the speed profile: front has %lld entries and "
+                     "%lld steps are taken",
+                     n_steps, (long long)self->n_front, (long long)ms_stepper_steps(self->st));
+        return NULL;
+    }
     ms_stepper_output out = {.decimate = decimate, .tyre_forces = tyre_forces};
-    if (stepper_in_use(self) || run_probes(self, o, &out))
+    if (run_probes(self, o, &out))
         return NULL;
     /* one size for the arrays and the kernel: rows = n_steps / decimate + 1 */
     const npy_intp n_out = (npy_intp)ms_stepper_output_rows(n_steps, decimate);

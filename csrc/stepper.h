@@ -84,6 +84,10 @@ typedef struct {
     int max_iter; /* partitioned: iterations per step */
     double alpha_m, alpha_f;
     int allow_on_beam;
+    /* speed profile (front NULL: constant speed, front at speed t): the front's travel
+     * [m] and speed [m/s] at every step t_k = k dt, k = 0 .. n_front - 1 */
+    int64_t n_front;
+    const double *front, *front_speed;
 } ms_stepper_desc;
 
 /* Iteration statistics of the partitioned method (zero for the others). */
@@ -130,6 +134,8 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *out, int 
 
 /* Current state access (for tests and energy checks). */
 double ms_stepper_time(const ms_stepper *st);
+/* Steps taken since the static start. */
+int64_t ms_stepper_steps(const ms_stepper *st);
 void ms_stepper_state(const ms_stepper *st, double *qb, double *vb, double *ab, double *qv,
                       double *vv, double *av, double *f);
 void ms_stepper_get_stats(const ms_stepper *st, ms_stepper_stats *s);

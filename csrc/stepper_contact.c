@@ -102,7 +102,7 @@ static int step_prologue(ms_stepper *st, double t1, int *detail)
     int nJ = 0;
     for (int i = 0; i < nt; ++i) {
         const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
-        const double z = st->z_ref0 + t[MS_T_Z] + st->speed * t1;
+        const double z = st->z_ref0 + t[MS_T_Z] + front_travel(st, t1);
         double r, dr;
         tyre_rows(st, i, z);
         profile_at(st, i, z, &r, &dr);
@@ -463,7 +463,7 @@ static double trial_force(ms_stepper *st, int i, double t1)
 {
     const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
     const int nv = st->nv;
-    const double z = st->z_ref0 + t[MS_T_Z] + st->speed * t1;
+    const double z = st->z_ref0 + t[MS_T_Z] + front_travel(st, t1);
     double r, dr;
     profile_at(st, i, z, &r, &dr);
     const contact_rows *cr = &st->rows[i];

@@ -44,6 +44,10 @@ struct ms_stepper {
     double *prof_samples;
     ms_profile_grid grid;
     double dt, gamma, beta, speed, z_ref0, c1, c2, t;
+    /* speed profile (NULL: constant speed): travel and speed of the front at step k; k_eval
+     * is the step being solved (its speed is then in speed), k_done the steps taken */
+    double *front, *front_speed;
+    int64_t n_front, k_eval, k_done;
     /* state */
     double *qb, *vb, *ab, *qv, *vv, *av, *f;
     /* workspace */
@@ -121,6 +125,13 @@ static inline int lu_solve(const ms_lapack *la, int n, const double *a, const in
 }
 
 /* Residual flexibility R(i, j) of two free DOFs (0 across independent beams). */
+/* Travel of the train's front from its start station at time t (the step being solved):
+ * speed t at constant speed, the profile's exact integral otherwise. */
+static inline double front_travel(const ms_stepper *st, double t)
+{
+    return st->front ? st->front[st->k_eval] : st->speed * t;
+}
+
 static inline double rflex(const ms_stepper *st, int i, int j)
 {
     const int s = st->dof_seg[i];

@@ -135,7 +135,7 @@ static int load_row(const ms_stepper *st, int l, double t, double *row)
 {
     const double *p = st->load + (size_t)l * MS_STEP_LOAD_NPROP;
     double xi = 0.0;
-    const double z = st->z_ref0 + p[MS_L_Z] + st->speed * t;
+    const double z = st->z_ref0 + p[MS_L_Z] + front_travel(st, t);
     int e = locate(st, z, &xi);
     if (e < 0)
         return -1;

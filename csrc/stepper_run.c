@@ -31,6 +31,11 @@ double ms_stepper_time(const ms_stepper *st)
     return st->t;
 }
 
+int64_t ms_stepper_steps(const ms_stepper *st)
+{
+    return st->k_done;
+}
+
 void ms_stepper_state(const ms_stepper *st, double *qb, double *vb, double *ab, double *qv,
                       double *vv, double *av, double *f)
 {
@@ -172,7 +177,7 @@ static void reach_beams(ms_stepper *st, double t1)
 {
     if (st->n_act >= st->nb)
         return;
-    const double shift = st->z_ref0 + st->speed * t1;
+    const double shift = st->z_ref0 + front_travel(st, t1);
     const double lo = st->reach_lo + shift, hi = st->reach_hi + shift;
     int seg = -1;
     for (int e = 0; e < st->n_elem; ++e)
@@ -451,6 +456,9 @@ static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int6
     write_output(st, o, k_out++);
     for (int64_t n = 1; n <= n_steps; ++n) {
         const double t1 = st->t + st->dt;
+        st->k_eval = st->k_done + 1;
+        if (st->front)
+            st->speed = st->front_speed[st->k_eval];
         if (st->quasi_static) {
             moving_loads(st, t1, st->qb);
             ms_block_band_cholsolve(&st->la, &st->Lblk, st->qb);
@@ -460,6 +468,7 @@ static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int6
                 return status;
         }
         st->t = t1;
+        st->k_done = st->k_eval;
         if (guard_tripped(st, n)) {
             *detail = (int)(n > INT_MAX ? INT_MAX : n);
             return MS_STEP_BLOWUP;

@@ -56,7 +56,7 @@ void ms_stepper_free(ms_stepper *st)
         st->cmod,  st->eta,    st->deta,     st->ddeta,      st->heta_v,       st->heta_a,
         st->eta0,  st->fm,     st->fm_prev,  st->bPhi,       st->gPhi,         st->HR,
         st->gcRF,  st->sl_val, st->fk,       st->fr,         st->fr_prev,      st->T,
-        st->rkhat, st->phimax};
+        st->rkhat, st->phimax, st->front,    st->front_speed};
     for (size_t i = 0; i < sizeof(arrays) / sizeof(arrays[0]); ++i)
         free(arrays[i]);
     free(st->Z);
@@ -296,7 +296,8 @@ static void copy_scalars(ms_stepper *st, const ms_stepper_desc *d, const ms_lapa
     st->dt = d->dt;
     st->gamma = d->gamma;
     st->beta = d->beta;
-    st->speed = d->speed;
+    st->speed = d->front ? d->front_speed[0] : d->speed;
+    st->n_front = d->front ? d->n_front : 0;
     st->z_ref0 = d->z_ref0;
     st->method = d->quasi_static ? MS_METHOD_EXACT : d->method;
     st->nm = d->method == MS_METHOD_MODAL ? d->n_modes : 0;
@@ -342,6 +343,10 @@ static int copy_tables(ms_stepper *st, const ms_stepper_desc *d)
     st->grid = d->profiles;
     st->prof_samples = dup(d->profiles.samples, (size_t)d->profiles.n * d->profiles.n_prof, &ok);
     st->grid.samples = st->prof_samples;
+    if (d->front) {
+        st->front = dup(d->front, (size_t)d->n_front, &ok);
+        st->front_speed = dup(d->front_speed, (size_t)d->n_front, &ok);
+    }
     st->prof_r = dup(NULL, (size_t)d->profiles.n_prof, &ok);
     st->prof_dr = dup(NULL, (size_t)d->profiles.n_prof, &ok);
     if (ok) {

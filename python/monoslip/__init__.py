@@ -15,6 +15,7 @@ from .regions import SlipRegions, slip_regions
 from .search import slip_search
 from .section import CompositeSection, LayerProperties, Material, StudLine
 from .simulate import Result, Scenario, simulate
+from .speed_profile import SpeedProfile
 from .substructure import Bearing, Pier, PierSection, Viaduct
 from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
 from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
@@ -23,7 +24,7 @@ from .verification import verify
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection", "Studs",
            "TrackBeam", "Viaduct", "Pier", "PierSection", "Bearing", "BeamResponse", "Modes",
            "AirSpring", "Body", "Car", "Coupler",
-           "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
+           "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario", "SpeedProfile",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
            "slip_regions", "slip_search", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread",
            "verify",

@@ -129,6 +129,8 @@ def channel_label(name: str) -> tuple[str, str, str]:
         return f"coupler {parts[0][7:]}", "longitudinal force (tension +)", "N"
     if name == "train.position":
         return "train", "position of the front $z$", "m"
+    if name == "train.speed":
+        return "train", "speed of the train $V$", "m/s"
     if name == "tyres.force":
         return "tyres", "tyre force (compression +)", "N"
     return name, name, "-"

@@ -29,6 +29,7 @@ from .fatigue import SUMMARY_UNITS as FATIGUE_SUMMARY_UNITS
 from .fatigue import FatigueCheck
 from .irregularity import Irregularity
 from .substructure import channel_probes, stepper_probes
+from .speed_profile import SpeedProfile
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
@@ -46,10 +47,12 @@ class Scenario:
         The composite track beam the train crosses.
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
-    speed : float
-        Train speed [m/s], finite, > 0 (default 60 km/h); ``dt`` must resolve the passage: a
-        tyre crosses the shortest element in at least two steps (speed dt <= shortest
-        element length / 2, the Nyquist rule for the element-passing frequency).
+    speed : float or SpeedProfile
+        Train speed [m/s], finite, > 0 (default 60 km/h), or a :class:`SpeedProfile` v(t)
+        [m/s] (accelerating or braking; kinematics only, see docs/theory.md); ``dt`` must
+        resolve the passage at the highest speed: a tyre crosses the shortest element in at
+        least two steps (speed dt <= shortest element length / 2, the Nyquist rule for the
+        element-passing frequency).
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
     dt : float
@@ -122,7 +125,7 @@ class Scenario:
 
     beam: TrackBeam
     train: Train | None = None
-    speed: float = 60.0 / 3.6
+    speed: float | SpeedProfile = 60.0 / 3.6
     irregularity: Irregularity | None = None
     dt: float = 1e-3
     approach: float | None = None
@@ -159,7 +162,11 @@ class Scenario:
         check.instance("Scenario.train", self.train, Train, "a Train")
         check.instance("Scenario.irregularity", self.irregularity, Irregularity,
                        "an Irregularity", optional=True)
-        check.param("speed", self.speed, "Scenario.speed")
+        if not isinstance(self.speed, SpeedProfile):
+            check.param("speed", self.speed, "Scenario.speed")
+        elif self.speed.max_speed <= 0.0:
+            raise ValueError("Scenario.speed: the SpeedProfile never moves (all v = 0 m/s); "
+                             "a standing train is park=True")
         check.param("dt", self.dt, "Scenario.dt")
         self._check_options()
         if self.approach is None and self.park:
@@ -206,22 +213,23 @@ class Scenario:
             self.irregularity._check_coverage(0.0, float(self.beam.length))
         nyquist = 0.5 / self.dt
         element = float(np.min(self.beam.elem_length))
-        if self.speed / element > nyquist:
+        speed = self.top_speed
+        if speed / element > nyquist:
             raise ValueError(
-                f"Scenario.speed [m/s] = {self.speed:g} is too fast for Scenario.dt = "
+                f"Scenario.speed [m/s] = {speed:g} is too fast for Scenario.dt = "
                 f"{self.dt:g} s: a tyre passes the shortest element ({element:g} m) at "
-                f"speed / length = {self.speed / element:g} Hz, above the Nyquist frequency "
+                f"speed / length = {speed / element:g} Hz, above the Nyquist frequency "
                 f"1/(2 dt) = {nyquist:g} Hz; need speed <= {element / (2.0 * self.dt):g} m/s "
-                f"or dt <= {element / (2.0 * self.speed):g} s")
+                f"or dt <= {element / (2.0 * speed):g} s")
         if self.irregularity is not None and not self.irregularity.is_smooth:
             lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
-            f = self.speed / lam
+            f = speed / lam
             if f > nyquist:
                 raise ValueError(
                     f"Scenario.dt [s] = {self.dt:g} does not resolve the irregularity: its "
                     f"shortest wavelength {lam:g} m passes at speed / wavelength = {f:g} Hz, "
                     f"above the Nyquist frequency 1/(2 dt) = {nyquist:g} Hz; need dt <= "
-                    f"{lam / (2.0 * self.speed):g} s")
+                    f"{lam / (2.0 * speed):g} s")
         if self.method == "modal" and self.modal_cutoff is not None \
                 and self.modal_cutoff > nyquist:
             raise ValueError(
@@ -267,7 +275,41 @@ class Scenario:
         if self.park:
             return float(self.tail)
         last = float(np.min(self.tyre_table.z_offset))
-        return (self.beam.length - self.z_ref0 - last) / self.speed + self.tail
+        return self._run_time(self.beam.length - self.z_ref0 - last)
+
+    @property
+    def top_speed(self) -> float:
+        """Highest speed of the run [m/s]: ``speed``, or the profile's maximum."""
+        if isinstance(self.speed, SpeedProfile):
+            return self.speed.max_speed
+        return float(self.speed)
+
+    def _run_time(self, distance: float) -> float:
+        """Run length [s]: the time to travel ``distance`` [m] (the last tyre clears the
+        beam) plus the tail, or a profile's own ``duration``."""
+        prof = self.speed
+        if not isinstance(prof, SpeedProfile):
+            return distance / self.speed + self.tail
+        if prof.duration is not None:
+            return float(prof.duration)
+        t_clear = prof.time_to_travel(distance)
+        if not math.isfinite(t_clear):
+            raise ValueError(
+                f"Scenario.speed: the SpeedProfile stops the train after "
+                f"{float(prof.position(prof.t[-1])):g} m, before its last tyre clears the beam "
+                f"({distance:g} m from the start); give SpeedProfile duration [s] (> 0) for a "
+                "run that ends with the train standing on the beam")
+        return t_clear + self.tail
+
+    def front_travel(self, n_steps: int) -> tuple[np.ndarray, np.ndarray]:
+        """(travel [m], speed [m/s]) of the train's front at t_k = k dt, k = 0 .. n_steps:
+        speed t_k at constant speed (zero when parked), the profile's exact integral
+        otherwise."""
+        t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(self.dt)))])
+        if isinstance(self.speed, SpeedProfile):
+            return self.speed.sampled(t)
+        v = 0.0 if self.park else float(self.speed)
+        return v * t, np.full(n_steps + 1, v)
 
     @property
     def n_steps(self) -> int:
@@ -413,7 +455,6 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     :func:`_quasi_static_stepped` is the per-step solve this replaces.
     """
     beam = sc.beam
-    speed = 0.0 if sc.park else float(sc.speed)
     n_out = n_steps // sc.decimate + 1
     t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])[::sc.decimate]
     disp = np.array([p[3] == SRC_DISP for p in probes], dtype=bool)
@@ -424,7 +465,8 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     coef = _influence_series(beam, kinds, _influence_on_elements(
         beam, [p for p, d in zip(probes, disp) if d]))  # (n_elem, n_kind, terms, n_probe)
     n_terms = coef.shape[2]
-    z = z_ref0 + load_table[None, :, 0] + speed * t[:, None]  # (n_out, n_load)
+    travel = sc.front_travel(n_steps)[0][::sc.decimate]  # the stepper's own stations
+    z = z_ref0 + load_table[None, :, 0] + travel[:, None]  # (n_out, n_load)
     on = (z >= beam.elem_start[0]) & (z <= beam.elem_start[-1] + beam.elem_length[-1])
     z = z[on]
     if z.size == 0:
@@ -515,8 +557,17 @@ def _quasi_static_stepped(sc: Scenario, load_table: np.ndarray, z_ref0: float, n
     beam = sc.beam
     st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=load_table,
                        **sa.no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
-                       speed=0.0 if sc.park else sc.speed, z_ref0=z_ref0, quasi_static=True)
+                       z_ref0=z_ref0, quasi_static=True, **_speed_args(sc, n_steps))
     return _run(st, n_steps, 1, probes, [], False)
+
+
+def _speed_args(sc: Scenario, n_steps: int) -> dict:
+    """Stepper keywords of the train's motion: a constant ``speed`` [m/s] (the old path, bit
+    for bit), or the profile's front travel and speed at every step."""
+    if sc.park or not isinstance(sc.speed, SpeedProfile):
+        return dict(speed=0.0 if sc.park else float(sc.speed))
+    front, front_speed = sc.front_travel(n_steps)
+    return dict(speed=float(front_speed[0]), front=front, front_speed=front_speed)
 
 
 # -- stepper options: method, integrator, start on the beam, error against exact ----------
@@ -584,7 +635,7 @@ def _beam_modes_uncached(beam, n_modes, cutoff):
 
 def _option_args(sc: Scenario, with_method: bool = True) -> dict:
     """Stepper keywords of the integrator and the solution method."""
-    kw = dict(gamma=float(sc.gamma), beta=float(sc.beta), speed=0.0 if sc.park else sc.speed)
+    kw = dict(gamma=float(sc.gamma), beta=float(sc.beta))
     if sc.integrator == "generalized-alpha":
         am, af, g, b = genalpha_parameters(sc.rho_inf)
         kw.update(gamma=g, beta=b, alpha_m=am, alpha_f=af)
@@ -735,7 +786,7 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
         if 0 <= exc.index < len(names):
             what = f"{what} of {names[exc.index]}"
     context = (f"method={sc.method!r}, integrator={sc.integrator!r}, dt={sc.dt:g} s, "
-               f"speed={sc.speed:g} m/s, gamma={sc.gamma:g}, beta={sc.beta:g}"
+               f"speed={sc.top_speed:g} m/s (highest), gamma={sc.gamma:g}, beta={sc.beta:g}"
                + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
                + (", moving forces" if moving_forces is not None else ""))
     err = _core.RunawayError(f"simulate: {exc} [{what}; scenario: {context}]")
@@ -769,7 +820,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     if moving_forces is not None:
         mf = _moving_force_rows(moving_forces)
         z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
-        duration = (beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
+        duration = sc._run_time(beam.length - z_ref0 - float(mf[:, 0].min()))
         n_steps = int(math.ceil(duration / sc.dt - 1e-9))
         table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
         lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
@@ -782,24 +833,27 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
                 sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0)])
         if sc.park:
             n_steps = sc.n_steps
+        opts.update(_speed_args(sc, n_steps))
         st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
                            **sa.no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
                            **opts)
         out = _run(st, n_steps, 1, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
         res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
+        _add_train_motion(res, sc, z_ref0, n_steps)
         return _attach_options(res, sc, st, opts, compare_exact, moving_forces)
 
     train = sc.train
     tt = sc.tyre_table
     z_ref0 = sc.z_ref0
     n_steps = sc.n_steps
+    opts.update(_speed_args(sc, n_steps))
     smooth = sc.irregularity is None or sc.irregularity.is_smooth
     if smooth:
         prof = sa.no_profiles()
     else:
         z_lo = z_ref0 + float(tt.z_offset.min()) - 1.0
-        z_hi = z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1.0
+        z_hi = z_ref0 + float(tt.z_offset.max()) + float(sc.front_travel(n_steps)[0][-1]) + 1.0
         grid = sc.irregularity.grid(z_lo, z_hi)
         prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
                     prof=np.ascontiguousarray(grid.samples))
@@ -820,7 +874,24 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
                                    tt.y_beam[run_sel], tt.nx[run_sel], tt.ny[run_sel])
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
+    _add_train_motion(res, sc, z_ref0, n_steps)
     return _attach_options(res, sc, st, opts, compare_exact, None)
+
+
+def _add_train_motion(res: Result, sc: Scenario, z_ref0: float, n_steps: int) -> None:
+    """Channels ``train.position`` (station of the front, the train's reference point [m])
+    and ``train.speed`` [m/s] at every step, as the stepper placed the train; the profile in
+    meta."""
+    travel, speed = sc.front_travel(n_steps)
+    if isinstance(sc.speed, SpeedProfile) and not sc.park:
+        res.channels["train.position"] = float(z_ref0) + travel
+        res.meta["speed_profile"] = {"t_s": [float(x) for x in sc.speed.t],
+                                     "v_m_per_s": [float(x) for x in sc.speed.v],
+                                     "duration_s": sc.speed.duration}
+    else:  # constant speed: as before, speed x the run's own times
+        v = 0.0 if sc.park else float(sc.speed)
+        res.channels["train.position"] = float(z_ref0) + v * res.time
+    res.channels["train.speed"] = speed
 
 
 def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> list[str]:
@@ -1037,7 +1108,7 @@ class Result:
                 ch[f"{pre}.force"] = (cp.k_longitudinal * ch.pop(pre + COUPLER_DELTA)
                                       + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE))
         events = {}
-        meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
+        meta = {"mode": mode, "speed_m_per_s": sc.top_speed, "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
                 "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
@@ -1047,9 +1118,6 @@ class Result:
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
-            # station of the train's front (its reference point) along the beam axis
-            v = 0.0 if sc.park else float(sc.speed)
-            ch["train.position"] = float(sc.z_ref0) + v * out["time"]
             events["loss_count"] = out["loss_count"].copy()
             events["tension_count"] = out["tension_count"].copy()
             events["tyre_kind"] = tt.kind.copy()

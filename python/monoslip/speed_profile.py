@@ -1,0 +1,115 @@
+"""Speed profiles v(t) of a train crossing: piecewise linear in time, integrated exactly.
+
+``Scenario(speed=...)`` takes a constant speed [m/s] or a :class:`SpeedProfile`.  The run
+gives the C stepper the front's travel s(t_k) and speed v(t_k) at every step t_k = k dt;
+s is the exact integral of the piecewise-linear v (a sum of trapezoids), so a table's
+positions carry no time-stepping error.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _validate as check
+
+__all__ = ["SpeedProfile"]
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedProfile:
+    """Speed of the train's front against time: piecewise linear through the points (t, v),
+    constant at v[-1] after t[-1].  Build it with :meth:`table` or :meth:`braking`.
+
+    Parameters
+    ----------
+    t : array_like
+        Times of the points [s], t[0] = 0, strictly increasing.
+    v : array_like
+        Speeds at those times [m/s], finite, >= 0, same length as ``t``.
+    duration : float or None
+        Run length [s] (tail included), > 0, for a profile that stops the train before its
+        last tyre clears the beam; None: the run protocol's clearing time plus tail.
+    """
+
+    t: np.ndarray
+    v: np.ndarray
+    duration: float | None = None
+
+    def __post_init__(self):
+        t = check.real_array("SpeedProfile.t", self.t, "s", ndim=1, low=0.0, min_len=1,
+                             increasing=True)
+        v = check.real_array("SpeedProfile.v", self.v, "m/s", ndim=1, low=0.0, min_len=1)
+        if t[0] != 0.0 or t.size != v.size:
+            raise ValueError(f"SpeedProfile: t [s] must start at 0 and v [m/s] have its length "
+                             f"({t.size}), got t[0] = {t[0]!r} and {v.size} speeds")
+        if self.duration is not None:
+            check.real("SpeedProfile.duration", self.duration, "s", low=0.0, low_open=True)
+        t.flags.writeable = v.flags.writeable = False
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "v", v)
+
+    @classmethod
+    def table(cls, t, v, duration: float | None = None) -> "SpeedProfile":
+        """Piecewise-linear v(t) through the points (t [s], v [m/s]); see the class."""
+        return cls(t, v, duration)
+
+    @classmethod
+    def braking(cls, v0: float, decel: float, t_start: float = 0.0, v_end: float = 0.0,
+                duration: float | None = None) -> "SpeedProfile":
+        """Constant speed ``v0`` [m/s] (> 0) until ``t_start`` [s] (>= 0), then a constant
+        deceleration ``decel`` [m/s^2] (> 0) down to ``v_end`` [m/s] (in [0, v0)), kept
+        after; ``duration`` [s] as in the class (needed when v_end = 0 stops the train on
+        the beam).  An acceleration is a :meth:`table` ramp."""
+        v0 = check.real("SpeedProfile.braking v0", v0, "m/s", low=0.0, low_open=True)
+        a = check.real("SpeedProfile.braking decel", decel, "m/s^2", low=0.0, low_open=True)
+        t0 = check.real("SpeedProfile.braking t_start", t_start, "s", low=0.0)
+        v1 = check.real("SpeedProfile.braking v_end", v_end, "m/s", low=0.0, high=v0,
+                        high_open=True)
+        ts, vs = ([0.0, t0], [v0, v0]) if t0 > 0.0 else ([0.0], [v0])
+        return cls(ts + [t0 + (v0 - v1) / a], vs + [v1], duration)
+
+    def speed(self, t) -> np.ndarray:
+        """v(t) [m/s] at times ``t`` [s] >= 0."""
+        return np.interp(np.asarray(t, dtype=float), self.t, self.v)
+
+    def position(self, t) -> np.ndarray:
+        """Distance run since t = 0, the exact integral of v [m], at times ``t`` [s] >= 0."""
+        t = np.asarray(t, dtype=float)
+        knots = np.concatenate([[0.0], np.cumsum(0.5 * (self.v[1:] + self.v[:-1])
+                                                 * np.diff(self.t))])
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.t.size - 1)
+        dt = t - self.t[i]
+        slope = np.zeros_like(self.v)
+        slope[:-1] = np.diff(self.v) / np.diff(self.t)
+        return knots[i] + self.v[i] * dt + 0.5 * slope[i] * dt * dt
+
+    @property
+    def max_speed(self) -> float:
+        """Highest speed of the profile [m/s]."""
+        return float(self.v.max())
+
+    def time_to_travel(self, distance: float) -> float:
+        """First time [s] at which the train has run ``distance`` [m]; inf if it stops
+        short (the speed after the last point is zero)."""
+        knots = self.position(self.t)
+        if distance <= 0.0:
+            return 0.0
+        if distance > knots[-1]:
+            if self.v[-1] <= 0.0:
+                return float("inf")
+            return float(self.t[-1] + (distance - knots[-1]) / self.v[-1])
+        i = int(np.searchsorted(knots, distance, side="left")) - 1
+        i = max(i, 0)
+        v0, a = self.v[i], (self.v[i + 1] - self.v[i]) / (self.t[i + 1] - self.t[i])
+        d = distance - knots[i]
+        if a == 0.0:
+            return float(self.t[i] + d / v0)
+        # v0 tau + a tau^2 / 2 = d, the root that is reached first (stable form)
+        return float(self.t[i] + 2.0 * d / (v0 + np.sqrt(max(v0 * v0 + 2.0 * a * d, 0.0))))
+
+    def sampled(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(travel [m], speed [m/s]) at the step times ``t`` [s] (the stepper's t_k, dt
+        accumulated), float64 and contiguous as the stepper takes them."""
+        t = np.asarray(t, dtype=float)
+        return (np.ascontiguousarray(self.position(t)), np.ascontiguousarray(self.speed(t)))
