@@ -28,8 +28,8 @@ from .fatigue import CHANNEL_UNITS as FATIGUE_CHANNEL_UNITS
 from .fatigue import SUMMARY_UNITS as FATIGUE_SUMMARY_UNITS
 from .fatigue import FatigueCheck
 from .irregularity import Irregularity
-from .substructure import channel_probes, stepper_probes
 from .speed_profile import SpeedProfile
+from .substructure import channel_probes, stepper_probes
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2

@@ -19,12 +19,13 @@ __all__ = ["SpeedProfile"]
 @dataclass(frozen=True, eq=False)
 class SpeedProfile:
     """Speed of the train's front against time: piecewise linear through the points (t, v),
-    constant at v[-1] after t[-1].  Build it with :meth:`table` or :meth:`braking`.
+    constant at v[-1] after t[-1]; a time given twice is a jump (the later speed holds from
+    it on).  Build it with :meth:`table` or :meth:`braking`.
 
     Parameters
     ----------
     t : array_like
-        Times of the points [s], t[0] = 0, strictly increasing.
+        Times of the points [s], t[0] = 0, non-decreasing (a time at most twice: a jump).
     v : array_like
         Speeds at those times [m/s], finite, >= 0, same length as ``t``.
     duration : float or None
@@ -37,12 +38,15 @@ class SpeedProfile:
     duration: float | None = None
 
     def __post_init__(self):
-        t = check.real_array("SpeedProfile.t", self.t, "s", ndim=1, low=0.0, min_len=1,
-                             increasing=True)
+        t = check.real_array("SpeedProfile.t", self.t, "s", ndim=1, low=0.0, min_len=1)
         v = check.real_array("SpeedProfile.v", self.v, "m/s", ndim=1, low=0.0, min_len=1)
         if t[0] != 0.0 or t.size != v.size:
             raise ValueError(f"SpeedProfile: t [s] must start at 0 and v [m/s] have its length "
                              f"({t.size}), got t[0] = {t[0]!r} and {v.size} speeds")
+        gaps = np.diff(t)
+        if np.any(gaps < 0.0) or np.any((gaps[1:] == 0.0) & (gaps[:-1] == 0.0)):
+            raise ValueError("SpeedProfile.t [s] must be non-decreasing, a time given at most "
+                             "twice (a speed jump)")
         if self.duration is not None:
             check.real("SpeedProfile.duration", self.duration, "s", low=0.0, low_open=True)
         t.flags.writeable = v.flags.writeable = False
@@ -50,13 +54,13 @@ class SpeedProfile:
         object.__setattr__(self, "v", v)
 
     @classmethod
-    def table(cls, t, v, duration: float | None = None) -> "SpeedProfile":
+    def table(cls, t, v, duration: float | None = None) -> SpeedProfile:
         """Piecewise-linear v(t) through the points (t [s], v [m/s]); see the class."""
         return cls(t, v, duration)
 
     @classmethod
     def braking(cls, v0: float, decel: float, t_start: float = 0.0, v_end: float = 0.0,
-                duration: float | None = None) -> "SpeedProfile":
+                duration: float | None = None) -> SpeedProfile:
         """Constant speed ``v0`` [m/s] (> 0) until ``t_start`` [s] (>= 0), then a constant
         deceleration ``decel`` [m/s^2] (> 0) down to ``v_end`` [m/s] (in [0, v0)), kept
         after; ``duration`` [s] as in the class (needed when v_end = 0 stops the train on
@@ -69,20 +73,37 @@ class SpeedProfile:
         ts, vs = ([0.0, t0], [v0, v0]) if t0 > 0.0 else ([0.0], [v0])
         return cls(ts + [t0 + (v0 - v1) / a], vs + [v1], duration)
 
+    def _segment(self, t):
+        """Index of the segment holding each time (after a jump: the later point) and the
+        time into it [s]."""
+        t = np.asarray(t, dtype=float)
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.t.size - 1)
+        return i, t - self.t[i]
+
+    @property
+    def _slopes(self) -> np.ndarray:
+        """Acceleration of each segment [m/s^2] (zero on a jump and after the last point)."""
+        out = np.zeros_like(self.v)
+        gaps = np.diff(self.t)
+        out[:-1] = np.divide(np.diff(self.v), gaps, out=np.zeros_like(gaps), where=gaps > 0.0)
+        return out
+
+    @property
+    def _knots(self) -> np.ndarray:
+        """Distance run at each point [m] (trapezoids)."""
+        return np.concatenate([[0.0], np.cumsum(0.5 * (self.v[1:] + self.v[:-1])
+                                                 * np.diff(self.t))])
+
     def speed(self, t) -> np.ndarray:
         """v(t) [m/s] at times ``t`` [s] >= 0."""
-        return np.interp(np.asarray(t, dtype=float), self.t, self.v)
+        i, tau = self._segment(t)
+        return self.v[i] + self._slopes[i] * tau
 
     def position(self, t) -> np.ndarray:
-        """Distance run since t = 0, the exact integral of v [m], at times ``t`` [s] >= 0."""
-        t = np.asarray(t, dtype=float)
-        knots = np.concatenate([[0.0], np.cumsum(0.5 * (self.v[1:] + self.v[:-1])
-                                                 * np.diff(self.t))])
-        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.t.size - 1)
-        dt = t - self.t[i]
-        slope = np.zeros_like(self.v)
-        slope[:-1] = np.diff(self.v) / np.diff(self.t)
-        return knots[i] + self.v[i] * dt + 0.5 * slope[i] * dt * dt
+        """Distance run since t = 0, the exact integral of v [m], at times ``t`` [s] >= 0
+        (a constant profile gives v t exactly, as the constant-speed run)."""
+        i, tau = self._segment(t)
+        return self._knots[i] + self.v[i] * tau + 0.5 * self._slopes[i] * tau * tau
 
     @property
     def max_speed(self) -> float:
@@ -92,20 +113,16 @@ class SpeedProfile:
     def time_to_travel(self, distance: float) -> float:
         """First time [s] at which the train has run ``distance`` [m]; inf if it stops
         short (the speed after the last point is zero)."""
-        knots = self.position(self.t)
+        knots = self._knots
         if distance <= 0.0:
             return 0.0
         if distance > knots[-1]:
             if self.v[-1] <= 0.0:
                 return float("inf")
             return float(self.t[-1] + (distance - knots[-1]) / self.v[-1])
-        i = int(np.searchsorted(knots, distance, side="left")) - 1
-        i = max(i, 0)
-        v0, a = self.v[i], (self.v[i + 1] - self.v[i]) / (self.t[i + 1] - self.t[i])
-        d = distance - knots[i]
-        if a == 0.0:
-            return float(self.t[i] + d / v0)
-        # v0 tau + a tau^2 / 2 = d, the root that is reached first (stable form)
+        i = max(int(np.searchsorted(knots, distance, side="left")) - 1, 0)
+        v0, a, d = self.v[i], self._slopes[i], distance - knots[i]
+        # v0 tau + a tau^2 / 2 = d, the root reached first (no cancellation)
         return float(self.t[i] + 2.0 * d / (v0 + np.sqrt(max(v0 * v0 + 2.0 * a * d, 0.0))))
 
     def sampled(self, t) -> tuple[np.ndarray, np.ndarray]:
