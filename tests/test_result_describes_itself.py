@@ -112,3 +112,22 @@ def test_without_vehicle_dof_channels_the_summary_is_the_same(full):
     assert "car0.floor.mid.ay" in lean.channels and "coupler0.force" in lean.channels
     s, s0 = full.summary(), lean.summary()
     assert s.keys() == s0.keys() and all(same(s[k], s0[k]) for k in s)
+
+
+def test_saved_viaduct_run_reruns_bit_for_bit(tmp_path):
+    """A run on a Viaduct (piers, pot bearings) saves its substructure in the scenario: the
+    loaded scenario rebuilds the same viaduct and reruns bit for bit; its pier-top and
+    bearing channels have units."""
+    beam = ms.Viaduct(spans=[20.0, 20.0], elements_per_span=4, piers=ms.Pier(elements=2),
+                      bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)))
+    sc = ms.Scenario(beam=beam, train=ms.Train.hitachi_large(1), speed=20.0, tail=0.2,
+                     dt=2e-3, irregularity=None)
+    res = ms.simulate(sc)
+    res.save(tmp_path / "run")
+    back = ms.Result.load(tmp_path / "run").scenario()
+    assert type(back.beam) is ms.Viaduct and back.beam.piers == beam.piers
+    assert back.beam.bearings == beam.bearings
+    again = ms.simulate(back)
+    for k in res.channels:
+        np.testing.assert_array_equal(again.channels[k], res.channels[k])
+    assert res.units["beam.pier1.ux"] == "m" and res.units["beam.bearing0.vertical"] == "N"

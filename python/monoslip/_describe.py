@@ -19,7 +19,7 @@ _ARRAY, _TUPLE = "ndarray", "tuple"
 
 def _classes() -> dict:
     out = {}
-    for name in ("beam", "irregularity", "section", "simulate", "vehicle"):
+    for name in ("beam", "irregularity", "section", "simulate", "substructure", "vehicle"):
         # the package's ``simulate`` attribute is the function: import the module by name
         mod = importlib.import_module(f"monoslip.{name}")
         for name in dir(mod):
@@ -54,8 +54,14 @@ def _irregularity_args(irr) -> dict:
 
 #: the classes that are not dataclasses, by name: their constructor arguments.  By name, so
 #: that this module imports no model module (they import it: Car.save, Result meta)
+def _viaduct_args(b) -> dict:
+    # the normalised lists (a pier or None per support line, a bearing per support node),
+    # whatever shorthand built the viaduct
+    return dict(_beam_args(b), piers=list(b.piers), bearings=list(b.bearings))
+
+
 _NOT_DATACLASSES = {"TrackBeam": _beam_args, "Train": _train_args,
-                    "Irregularity": _irregularity_args}
+                    "Irregularity": _irregularity_args, "Viaduct": _viaduct_args}
 
 
 def _constructor_args(obj) -> dict:

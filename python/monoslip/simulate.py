@@ -414,8 +414,8 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     """
     beam = sc.beam
     speed = 0.0 if sc.park else float(sc.speed)
-    n_out = n_steps // sc.decimate + 1
-    t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])[::sc.decimate]
+    n_out = n_steps + 1  # full rate: simulate thins every history after the summary
+    t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])
     disp = np.array([p[3] == SRC_DISP for p in probes], dtype=bool)
     out = np.zeros((n_out, len(probes)))
     if load_table.shape[0] == 0 or not disp.any():
