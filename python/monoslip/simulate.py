@@ -455,8 +455,8 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     :func:`_quasi_static_stepped` is the per-step solve this replaces.
     """
     beam = sc.beam
-    n_out = n_steps // sc.decimate + 1
-    t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])[::sc.decimate]
+    n_out = n_steps + 1  # full rate: simulate thins every history after the summary
+    t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])
     disp = np.array([p[3] == SRC_DISP for p in probes], dtype=bool)
     out = np.zeros((n_out, len(probes)))
     if load_table.shape[0] == 0 or not disp.any():
@@ -465,7 +465,7 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     coef = _influence_series(beam, kinds, _influence_on_elements(
         beam, [p for p, d in zip(probes, disp) if d]))  # (n_elem, n_kind, terms, n_probe)
     n_terms = coef.shape[2]
-    travel = sc.front_travel(n_steps)[0][::sc.decimate]  # the stepper's own stations
+    travel = sc.front_travel(n_steps)[0]  # the stepper's own stations
     z = z_ref0 + load_table[None, :, 0] + travel[:, None]  # (n_out, n_load)
     on = (z >= beam.elem_start[0]) & (z <= beam.elem_start[-1] + beam.elem_length[-1])
     z = z[on]
