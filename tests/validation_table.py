@@ -169,6 +169,10 @@ TARGETS: dict[str, Callable] = {
     "Irregularity.grid": _call(lambda **kw: ms.Irregularity.sine(1e-3, 5.0).grid(**kw),
                                lambda: dict(z0=0.0, z1=10.0)),
     "Scenario": _call(ms.Scenario, _scenario_base),
+    "SpeedProfile": _call(ms.SpeedProfile, lambda: dict(t=[0.0, 1.0], v=[10.0, 5.0])),
+    "SpeedProfile.table": _call(ms.SpeedProfile.table,
+                                lambda: dict(t=[0.0, 1.0], v=[10.0, 5.0])),
+    "SpeedProfile.braking": _call(ms.SpeedProfile.braking, lambda: dict(v0=10.0, decel=1.0)),
     "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
     "Result.save": _call(lambda **kw: _result().save(**kw)),
     "Result.load": _call(Result.load),
@@ -234,6 +238,8 @@ SIGNATURES: dict[str, Callable] = {
     "Irregularity.from_samples": ms.Irregularity.from_samples,
     "Irregularity.from_file": ms.Irregularity.from_file,
     "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
+    "SpeedProfile": ms.SpeedProfile, "SpeedProfile.table": ms.SpeedProfile.table,
+    "SpeedProfile.braking": ms.SpeedProfile.braking,
     "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
     "Car.save": ms.Car.save, "Car.load": ms.Car.load, "BeamResponse.slip": BeamResponse.slip,
     "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
@@ -487,7 +493,22 @@ def _rows() -> list[Rule]:
     add("Scenario", "speed", "m/s", "finite, > 0", V, 0.0, -1.0, INF, NAN)
     add("Scenario", "speed", "m/s", "speed / shortest element length <= 1/(2 dt) (Nyquist: a "
         "tyre crosses an element in >= 2 steps)", V, 2000.0, match="dt")
+    add("Scenario", "speed", "m/s", "a SpeedProfile that moves (some v > 0)", V,
+        ms.SpeedProfile.table([0.0], [0.0]), match="never moves")
+    add("Scenario", "speed", "m/s", "a SpeedProfile that clears the beam, or one with a "
+        "duration [s]", V, ms.SpeedProfile.braking(1.0, 1.0), match="SpeedProfile duration")
     add("Scenario", "irregularity", "-", "None or an Irregularity", T, "iso8608")
+    for target in ("SpeedProfile", "SpeedProfile.table"):
+        add(target, "t", "s", "1-D, finite, t[0] = 0, non-decreasing, a time at most twice",
+            V, [1.0, 2.0], [0.0, -1.0], [0.0, NAN], [0.0, 1.0, 1.0, 1.0])
+        add(target, "v", "m/s", "1-D, finite, >= 0, as long as t", V, [10.0, -1.0],
+            [10.0, INF], [10.0])
+        add(target, "duration", "s", "None or finite > 0", V, 0.0, NAN)
+    add("SpeedProfile.braking", "v0", "m/s", POS, V, 0.0, INF)
+    add("SpeedProfile.braking", "decel", "m/s^2", POS, V, 0.0, -1.0)
+    add("SpeedProfile.braking", "t_start", "s", NONNEG, V, -1.0)
+    add("SpeedProfile.braking", "v_end", "m/s", "finite, in [0, v0)", V, -1.0, 10.0)
+    add("SpeedProfile.braking", "duration", "s", "None or finite > 0", V, 0.0)
     add("Scenario", "irregularity", "-", "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
         V, ms.Irregularity.sine(1e-3, 0.02), match="dt")
     add("Scenario", "dt", "s", "finite, in (0, 0.05]", V, 0.0, 0.1, NAN)

@@ -19,7 +19,8 @@ _ARRAY, _TUPLE = "ndarray", "tuple"
 
 def _classes() -> dict:
     out = {}
-    for name in ("beam", "irregularity", "section", "simulate", "substructure", "vehicle"):
+    for name in ("beam", "irregularity", "section", "simulate", "speed_profile",
+                 "substructure", "vehicle"):
         # the package's ``simulate`` attribute is the function: import the module by name
         mod = importlib.import_module(f"monoslip.{name}")
         for name in dir(mod):

@@ -119,7 +119,7 @@ def scenario_caption(sc, with_stiffness: bool = True) -> str:
 
     irr = sc.irregularity
     meta = {"spans_m": [float(x) for x in sc.beam.spans],
-            "load_case": [c.name for c in sc.train.cars], "speed_m_per_s": float(sc.speed),
+            "load_case": [c.name for c in sc.train.cars], "speed_m_per_s": sc.top_speed,
             "park": bool(sc.park), "dt_s": float(sc.dt), "monoslip_version": __version__,
             "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe)}
     if with_stiffness:

@@ -292,6 +292,9 @@ class ScenarioSpec:
             ``sc`` is not a Scenario.
         """
         check.instance("sc", sc, Scenario, "a Scenario")
+        if not isinstance(sc.speed, (int, float)):
+            raise ValueError("ScenarioSpec.from_scenario: Scenario.speed is a SpeedProfile; a "
+                             "recipe (and a sweep) takes a constant speed [m/s] only")
         b = sc.beam
         kw: dict = dict(spans=tuple(float(s) for s in b.spans),
                         elements_per_span=b.elements_per_span,

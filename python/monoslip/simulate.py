@@ -165,7 +165,7 @@ class Scenario:
         if not isinstance(self.speed, SpeedProfile):
             check.param("speed", self.speed, "Scenario.speed")
         elif self.speed.max_speed <= 0.0:
-            raise ValueError("Scenario.speed: the SpeedProfile never moves (all v = 0 m/s); "
+            raise ValueError("Scenario.speed [m/s]: the SpeedProfile never moves (all v = 0); "
                              "a standing train is park=True")
         check.param("dt", self.dt, "Scenario.dt")
         self._check_options()
@@ -295,16 +295,26 @@ class Scenario:
         t_clear = prof.time_to_travel(distance)
         if not math.isfinite(t_clear):
             raise ValueError(
-                f"Scenario.speed: the SpeedProfile stops the train after "
+                f"Scenario.speed [m/s]: the SpeedProfile stops the train after "
                 f"{float(prof.position(prof.t[-1])):g} m, before its last tyre clears the beam "
                 f"({distance:g} m from the start); give SpeedProfile duration [s] (> 0) for a "
                 "run that ends with the train standing on the beam")
         return t_clear + self.tail
 
     def front_travel(self, n_steps: int) -> tuple[np.ndarray, np.ndarray]:
-        """(travel [m], speed [m/s]) of the train's front at t_k = k dt, k = 0 .. n_steps:
-        speed t_k at constant speed (zero when parked), the profile's exact integral
-        otherwise."""
+        """Travel and speed of the train's front at the stepper's times t_k (dt accumulated).
+
+        Parameters
+        ----------
+        n_steps : int
+            Number of steps [-]; the times are t_0 = 0 .. t_n_steps.
+
+        Returns
+        -------
+        travel, speed : ndarray
+            Distance run since t = 0 [m] (speed t_k at constant speed, zero when parked;
+            the profile's exact integral otherwise) and the speed [m/s], n_steps + 1 each.
+        """
         t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(self.dt)))])
         if isinstance(self.speed, SpeedProfile):
             return self.speed.sampled(t)

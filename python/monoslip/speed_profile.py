@@ -55,16 +55,39 @@ class SpeedProfile:
 
     @classmethod
     def table(cls, t, v, duration: float | None = None) -> SpeedProfile:
-        """Piecewise-linear v(t) through the points (t [s], v [m/s]); see the class."""
+        """Piecewise-linear v(t) through the points (t, v).
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], t[0] = 0, non-decreasing (a time at most twice: a jump).
+        v : array_like
+            Speeds [m/s], finite, >= 0, as long as ``t``.
+        duration : float or None
+            Run length [s], > 0 (see the class); None: clearing time plus tail.
+        """
         return cls(t, v, duration)
 
     @classmethod
     def braking(cls, v0: float, decel: float, t_start: float = 0.0, v_end: float = 0.0,
                 duration: float | None = None) -> SpeedProfile:
-        """Constant speed ``v0`` [m/s] (> 0) until ``t_start`` [s] (>= 0), then a constant
-        deceleration ``decel`` [m/s^2] (> 0) down to ``v_end`` [m/s] (in [0, v0)), kept
-        after; ``duration`` [s] as in the class (needed when v_end = 0 stops the train on
-        the beam).  An acceleration is a :meth:`table` ramp."""
+        """Constant speed, then a constant deceleration to a lower speed, kept after.  An
+        acceleration is a :meth:`table` ramp.
+
+        Parameters
+        ----------
+        v0 : float
+            Initial speed [m/s], > 0.
+        decel : float
+            Deceleration [m/s^2], > 0.
+        t_start : float
+            Time the braking starts [s], >= 0.
+        v_end : float
+            Final speed [m/s], in [0, v0).
+        duration : float or None
+            Run length [s], > 0, as in the class (needed when v_end = 0 stops the train on
+            the beam).
+        """
         v0 = check.real("SpeedProfile.braking v0", v0, "m/s", low=0.0, low_open=True)
         a = check.real("SpeedProfile.braking decel", decel, "m/s^2", low=0.0, low_open=True)
         t0 = check.real("SpeedProfile.braking t_start", t_start, "s", low=0.0)
@@ -95,13 +118,35 @@ class SpeedProfile:
                                                  * np.diff(self.t))])
 
     def speed(self, t) -> np.ndarray:
-        """v(t) [m/s] at times ``t`` [s] >= 0."""
+        """Speed v(t).
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], >= 0.
+
+        Returns
+        -------
+        ndarray
+            v(t) [m/s].
+        """
         i, tau = self._segment(t)
         return self.v[i] + self._slopes[i] * tau
 
     def position(self, t) -> np.ndarray:
-        """Distance run since t = 0, the exact integral of v [m], at times ``t`` [s] >= 0
-        (a constant profile gives v t exactly, as the constant-speed run)."""
+        """Distance run since t = 0, the exact integral of v (a constant profile gives v t
+        exactly, as the constant-speed run).
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s], >= 0.
+
+        Returns
+        -------
+        ndarray
+            Distance [m].
+        """
         i, tau = self._segment(t)
         return self._knots[i] + self.v[i] * tau + 0.5 * self._slopes[i] * tau * tau
 
@@ -111,8 +156,18 @@ class SpeedProfile:
         return float(self.v.max())
 
     def time_to_travel(self, distance: float) -> float:
-        """First time [s] at which the train has run ``distance`` [m]; inf if it stops
-        short (the speed after the last point is zero)."""
+        """First time at which the train has run a distance.
+
+        Parameters
+        ----------
+        distance : float
+            Distance from the start [m].
+
+        Returns
+        -------
+        float
+            Time [s]; inf if the train stops short (the speed after the last point is 0).
+        """
         knots = self._knots
         if distance <= 0.0:
             return 0.0
@@ -126,7 +181,18 @@ class SpeedProfile:
         return float(self.t[i] + 2.0 * d / (v0 + np.sqrt(max(v0 * v0 + 2.0 * a * d, 0.0))))
 
     def sampled(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """(travel [m], speed [m/s]) at the step times ``t`` [s] (the stepper's t_k, dt
-        accumulated), float64 and contiguous as the stepper takes them."""
+        """Travel and speed at the step times, float64 and contiguous as the stepper takes
+        them.
+
+        Parameters
+        ----------
+        t : array_like
+            The stepper's times t_k [s] (dt accumulated).
+
+        Returns
+        -------
+        travel, speed : ndarray
+            Distance run [m] and speed [m/s] at ``t``.
+        """
         t = np.asarray(t, dtype=float)
         return (np.ascontiguousarray(self.position(t)), np.ascontiguousarray(self.speed(t)))
