@@ -158,3 +158,17 @@ def test_core_refuses_to_run_past_the_profile():
     with pytest.raises(ValueError, match="runs past the speed profile"):
         st.run(2, 1, *args)
     st.run(1, 1, *args)
+
+
+def test_a_profile_run_saves_and_reruns_bit_for_bit(tmp_path):
+    beam = make_beam(elements=4)
+    prof = ms.SpeedProfile.table(t=[0.0, 1.0], v=[5.0, 15.0])
+    res = ms.simulate(ms.Scenario(beam=beam, train=ms.Train.hitachi_large(cars=1),
+                                  speed=prof, tail=0.1))
+    assert res.units()["train.speed"] == "m/s"
+    res.save(tmp_path / "r")
+    back = ms.Result.load(tmp_path / "r")
+    assert back.meta["speed_profile"]["v_m_per_s"] == [5.0, 15.0]
+    again = ms.simulate(back.scenario())
+    for name in res.channels:
+        assert np.array_equal(again.channels[name], res.channels[name]), name

@@ -989,7 +989,7 @@ COMFORT_KEYS = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_
 
 _CHANNEL_UNITS = {"v": "m", "w": "m", "twist": "rad", "v_acc": "m/s^2", "w_acc": "m/s^2",
                   "slip": "m", "connector_force": "N/m", "N_concrete": "N", "N_steel": "N",
-                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m",
+                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m", "speed": "m/s",
                   # a Viaduct's pier caps and bearings (docs/theory.md section 11.1)
                   "ux": "m", "uy": "m", "uz": "m", "rz": "rad", "ux_acc": "m/s^2",
                   "uy_acc": "m/s^2", "uz_acc": "m/s^2", "vertical": "N", "lateral": "N",
