@@ -165,10 +165,22 @@ def test_a_profile_run_saves_and_reruns_bit_for_bit(tmp_path):
     prof = ms.SpeedProfile.table(t=[0.0, 1.0], v=[5.0, 15.0])
     res = ms.simulate(ms.Scenario(beam=beam, train=ms.Train.hitachi_large(cars=1),
                                   speed=prof, tail=0.1))
-    assert res.units()["train.speed"] == "m/s"
+    assert res.units["train.speed"] == "m/s"
     res.save(tmp_path / "r")
     back = ms.Result.load(tmp_path / "r")
     assert back.meta["speed_profile"]["v_m_per_s"] == [5.0, 15.0]
     again = ms.simulate(back.scenario())
     for name in res.channels:
         assert np.array_equal(again.channels[name], res.channels[name]), name
+
+
+def test_park_ignores_the_profile():
+    beam = make_beam(elements=4)
+    stop = ms.SpeedProfile.braking(10.0, 5.0)  # would need a duration if it were run
+    a = ms.simulate(ms.Scenario(beam=beam, speed=stop, park=True, tail=0.2, reference=True),
+                    moving_forces=MF)
+    b = ms.simulate(ms.Scenario(beam=beam, speed=10.0, park=True, tail=0.2, reference=True),
+                    moving_forces=MF)
+    assert np.all(a.channels["train.speed"] == 0.0)
+    for name in b.channels:
+        assert np.array_equal(a.channels[name], b.channels[name]), name

@@ -288,6 +288,8 @@ class Scenario:
         """Run length [s]: the time to travel ``distance`` [m] (the last tyre clears the
         beam) plus the tail, or a profile's own ``duration``."""
         prof = self.speed
+        if self.park:
+            return float(self.tail)
         if not isinstance(prof, SpeedProfile):
             return distance / self.speed + self.tail
         if prof.duration is not None:
@@ -316,7 +318,7 @@ class Scenario:
             the profile's exact integral otherwise) and the speed [m/s], n_steps + 1 each.
         """
         t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(self.dt)))])
-        if isinstance(self.speed, SpeedProfile):
+        if isinstance(self.speed, SpeedProfile) and not self.park:
             return self.speed.sampled(t)
         v = 0.0 if self.park else float(self.speed)
         return v * t, np.full(n_steps + 1, v)
