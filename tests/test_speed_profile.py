@@ -184,3 +184,17 @@ def test_park_ignores_the_profile():
     assert np.all(a.channels["train.speed"] == 0.0)
     for name in b.channels:
         assert np.array_equal(a.channels[name], b.channels[name]), name
+
+
+def test_a_callable_is_sampled_into_the_polyline_through_it():
+    """v(t) = 20 - t^2 (m/s, t in s) sampled every 0.05 s: the table is v at the samples; the
+    distance is the trapezoid rule's, within its error bound h^2 T max|v''| / 12 of the exact
+    integral 20 T - T^3 / 3 (v'' constant: the error is exactly the bound)."""
+    prof = ms.SpeedProfile.from_function(lambda t: 20.0 - t * t, t_end=2.0, dt=0.05)
+    assert prof.t.size == 41 and prof.t[-1] == 2.0
+    np.testing.assert_allclose(prof.v, 20.0 - prof.t ** 2, rtol=0, atol=1e-14)
+    exact = 20.0 * 2.0 - 2.0 ** 3 / 3.0
+    bound = 0.05 ** 2 * 2.0 * 2.0 / 12.0
+    err = float(prof.position(2.0)) - exact
+    # v'' = -2 constant: the trapezoids underestimate by exactly the bound (round-off only)
+    assert err == pytest.approx(-bound, rel=1e-9)

@@ -173,6 +173,9 @@ TARGETS: dict[str, Callable] = {
     "SpeedProfile.table": _call(ms.SpeedProfile.table,
                                 lambda: dict(t=[0.0, 1.0], v=[10.0, 5.0])),
     "SpeedProfile.braking": _call(ms.SpeedProfile.braking, lambda: dict(v0=10.0, decel=1.0)),
+    "SpeedProfile.from_function": _call(ms.SpeedProfile.from_function,
+                                        lambda: dict(func=lambda t: 10.0 - t, t_end=2.0,
+                                                     dt=0.5)),
     "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
     "Result.save": _call(lambda **kw: _result().save(**kw)),
     "Result.load": _call(Result.load),
@@ -240,6 +243,7 @@ SIGNATURES: dict[str, Callable] = {
     "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
     "SpeedProfile": ms.SpeedProfile, "SpeedProfile.table": ms.SpeedProfile.table,
     "SpeedProfile.braking": ms.SpeedProfile.braking,
+    "SpeedProfile.from_function": ms.SpeedProfile.from_function,
     "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
     "Car.save": ms.Car.save, "Car.load": ms.Car.load, "BeamResponse.slip": BeamResponse.slip,
     "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
@@ -509,6 +513,12 @@ def _rows() -> list[Rule]:
     add("SpeedProfile.braking", "t_start", "s", NONNEG, V, -1.0)
     add("SpeedProfile.braking", "v_end", "m/s", "finite, in [0, v0)", V, -1.0, 10.0)
     add("SpeedProfile.braking", "duration", "s", "None or finite > 0", V, 0.0)
+    add("SpeedProfile.from_function", "func", "m/s", "a callable v(t)", T, 10.0)
+    add("SpeedProfile.from_function", "func", "m/s", "v(t) finite, >= 0 at every sample", V,
+        lambda t: -1.0, lambda t: float("nan"), match="SpeedProfile.v")
+    add("SpeedProfile.from_function", "t_end", "s", POS, V, 0.0, INF)
+    add("SpeedProfile.from_function", "dt", "s", "finite, in (0, t_end]", V, 0.0, 5.0)
+    add("SpeedProfile.from_function", "duration", "s", "None or finite > 0", V, -1.0)
     add("Scenario", "irregularity", "-", "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
         V, ms.Irregularity.sine(1e-3, 0.02), match="dt")
     add("Scenario", "dt", "s", "finite, in (0, 0.05]", V, 0.0, 0.1, NAN)

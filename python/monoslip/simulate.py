@@ -573,11 +573,14 @@ def _quasi_static_stepped(sc: Scenario, load_table: np.ndarray, z_ref0: float, n
     return _run(st, n_steps, 1, probes, [], False)
 
 
-def _speed_args(sc: Scenario, n_steps: int) -> dict:
+def _speed_args(sc: Scenario, n_steps: int | None) -> dict:
     """Stepper keywords of the train's motion: a constant ``speed`` [m/s] (the old path, bit
-    for bit), or the profile's front travel and speed at every step."""
+    for bit), or the profile's front travel and speed at every step (none while the run's
+    ``n_steps`` is not known)."""
     if sc.park or not isinstance(sc.speed, SpeedProfile):
         return dict(speed=0.0 if sc.park else float(sc.speed))
+    if n_steps is None:
+        return {}
     front, front_speed = sc.front_travel(n_steps)
     return dict(speed=float(front_speed[0]), front=front, front_speed=front_speed)
 
@@ -647,7 +650,7 @@ def _beam_modes_uncached(beam, n_modes, cutoff):
 
 def _option_args(sc: Scenario, with_method: bool = True) -> dict:
     """Stepper keywords of the integrator and the solution method."""
-    kw = dict(gamma=float(sc.gamma), beta=float(sc.beta))
+    kw = dict(gamma=float(sc.gamma), beta=float(sc.beta), **_speed_args(sc, None))
     if sc.integrator == "generalized-alpha":
         am, af, g, b = genalpha_parameters(sc.rho_inf)
         kw.update(gamma=g, beta=b, alpha_m=am, alpha_f=af)

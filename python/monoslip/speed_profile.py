@@ -96,6 +96,35 @@ class SpeedProfile:
         ts, vs = ([0.0, t0], [v0, v0]) if t0 > 0.0 else ([0.0], [v0])
         return cls(ts + [t0 + (v0 - v1) / a], vs + [v1], duration)
 
+    @classmethod
+    def from_function(cls, func, t_end: float, dt: float,
+                      duration: float | None = None) -> SpeedProfile:
+        """A callable v(t) sampled every ``dt`` up to ``t_end`` and joined by straight lines
+        (the run then follows that polyline exactly; its distance differs from the integral
+        of ``func`` by the trapezoid rule's error, O(dt^2) times the curvature of v).
+
+        Parameters
+        ----------
+        func : callable
+            v(t) [m/s] of a time [s]; finite, >= 0 at every sample.
+        t_end : float
+            Last sample time [s], > 0; v stays at func(t_end) after it.
+        dt : float
+            Sampling interval [s], in (0, t_end].
+        duration : float or None
+            Run length [s], > 0, as in the class.
+        """
+        if not callable(func):
+            raise TypeError(f"SpeedProfile.from_function func [m/s] must be callable, got "
+                            f"{type(func).__name__}")
+        t1 = check.real("SpeedProfile.from_function t_end", t_end, "s", low=0.0,
+                        low_open=True)
+        h = check.real("SpeedProfile.from_function dt", dt, "s", low=0.0, low_open=True,
+                       high=t1)
+        n = int(np.ceil(t1 / h - 1e-9))
+        t = np.linspace(0.0, t1, n + 1)
+        return cls(t, [float(func(x)) for x in t], duration)
+
     def _segment(self, t):
         """Index of the segment holding each time (after a jump: the later point) and the
         time into it [s]."""
