@@ -102,19 +102,25 @@ def test_frequency_convergence_order():
 
 
 def test_dense_and_banded_agree_and_shapes_are_mass_normalised(element):
-    # Oracle: scipy.linalg.eigh on the dense pencil.  dense (dsygvx) matches it to 1e-8: the
-    # package runs LAPACK on one BLAS thread, scipy here on the default count, and the
-    # blocked reductions round differently by up to eps * lambda_max / lambda_1 (~1e-8 for
-    # this pencil; measured 2.4e-9 on mode 1, 0 with equal thread counts); banded (dsbgvx:
-    # split-Cholesky band reduction, abstol = 0) to 1e-7 (measured 9e-9 on mode 2).
+    # Oracle: scipy.linalg.eigh on the dense pencil.  The package runs LAPACK on one BLAS
+    # thread, scipy here on the default count (and the kernel differs by CPU), so the blocked
+    # reductions round differently by up to eps * lambda_max / lambda_k on mode k: the bound
+    # ROUNDOFF below, computed from the pencil (2.5e-7 on mode 1 of the conforming element,
+    # lambda_max / lambda_1 = 1.1e9; measured 2.5e-8 with 2 threads against 1).  dense
+    # (dsygvx) is held to max(1e-8, ROUNDOFF) relative, banded (dsbgvx: split-Cholesky band
+    # reduction, abstol = 0) to max(1e-7, ROUNDOFF) (measured 9e-9 on mode 2).
     import scipy.linalg as sla
 
     b = beam(1.3e9, axial_inertia=True, element=element)
     md, mb = b.modes(10, method="dense"), b.modes(10, method="banded")
     M, K, _ = b.matrices()
-    f_ref = np.sqrt(sla.eigh(K, M, eigvals_only=True, subset_by_index=[0, 9])) / (2 * np.pi)
-    assert np.allclose(md.frequencies, f_ref, rtol=1e-8, atol=0.0)
-    assert np.allclose(mb.frequencies, f_ref, rtol=1e-7, atol=0.0)
+    lam = sla.eigh(K, M, eigvals_only=True, subset_by_index=[0, 9])
+    n = K.shape[0]
+    lam_max = sla.eigh(K, M, eigvals_only=True, subset_by_index=[n - 1, n - 1])[0]
+    roundoff = np.finfo(float).eps * lam_max / lam  # relative, of lambda_k (2x that of f_k)
+    f_ref = np.sqrt(lam) / (2 * np.pi)
+    assert np.all(np.abs(md.frequencies - f_ref) <= np.maximum(1e-8, roundoff) * f_ref)
+    assert np.all(np.abs(mb.frequencies - f_ref) <= np.maximum(1e-7, roundoff) * f_ref)
     Zs = md.shapes
     assert np.allclose(Zs @ M @ Zs.T, np.eye(10), atol=1e-8)
     assert np.allclose(Zs @ K @ Zs.T, np.diag(md.omega ** 2), rtol=1e-8, atol=1e-6 * md.omega[-1] ** 2)

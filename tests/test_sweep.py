@@ -250,8 +250,10 @@ def test_tables(serial, tmp_path):
         serial["beam.midspan.v.peak"][5]
     p = serial.to_csv(tmp_path / "t.csv", metrics=["beam.midspan.v.peak"])
     # the file holds repr floats, which round-trip exactly when parsed as such: pandas < 3's
-    # default C parser ("high" precision) may be 1 ulp off, so ask for round_trip
-    back = pd.read_csv(p, float_precision="round_trip")
+    # default C parser ("high" precision) may be 1 ulp off, so ask it for round_trip (pandas 3
+    # parses round-trip by default and deprecates the option)
+    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
+    back = pd.read_csv(p, **exact)
     assert np.array_equal(back["beam.midspan.v.peak"].to_numpy(),
                           serial["beam.midspan.v.peak"])
     doc = json.loads(serial.to_json(tmp_path / "t.json", metrics=["alpha_L"]).read_text())
