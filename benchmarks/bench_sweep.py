@@ -202,31 +202,42 @@ def spans_scaling(repeat: int) -> dict:
                     continue
                 spec = ScenarioSpec(spans=(30.0,) * n, continuous=continuous,
                                     irregularity="none", approach=-25.0, reference=False)
-                best, setup = math.inf, (math.inf, math.inf)
+                best, setup, eager_s = math.inf, (math.inf, math.inf), math.inf
                 for _ in range(repeat):
                     t0 = time.process_time()
                     sc = spec.build()
                     beam = sc.beam
                     beam.rayleigh_coefficients()
+                    t1b = time.process_time()
+
+                    def stepper(eager, beam=beam, sc=sc):
+                        return _core.Stepper(**sa.beam_args(beam),
+                                             **sa.vehicle_args(sc.train, sc.tyre_table, sc.g,
+                                                               profiled=False),
+                                             load=np.zeros((0, 6)), **sa.no_profiles(),
+                                             dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
+                                             speed=sc.speed, z_ref0=sc.z_ref0,
+                                             quasi_static=False, allow_on_beam=True,
+                                             eager_inverse=eager)
+                    # before: every column of the inverse of Kb^ at set-up
+                    t1e = time.process_time()
+                    stepper(True)
+                    eager_s = min(eager_s, time.process_time() - t1e)
                     t1 = time.process_time()
-                    st = _core.Stepper(**sa.beam_args(beam),
-                                       **sa.vehicle_args(sc.train, sc.tyre_table, sc.g,
-                                                         profiled=False),
-                                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt,
-                                       gamma=sc.gamma, beta=sc.beta, speed=sc.speed,
-                                       z_ref0=sc.z_ref0, quasi_static=False,
-                                       allow_on_beam=True)
+                    st = stepper(False)
                     t2 = time.process_time()
                     steps = 1500
                     S._run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
                     t3 = time.process_time()
                     best = min(best, (t3 - t2) / steps)
-                    setup = min(setup, (t1 - t0, t2 - t1))
+                    setup = min(setup, (t1b - t0, t2 - t1))
                 key = f"{n} span{'s' if n > 1 else ''} {'continuous' if continuous else 'series'}"
                 out[key] = {"n_dof": beam.n_dof, "setup_beam_rayleigh_s": setup[0],
-                            "setup_stepper_s": setup[1], "per_step_us": 1e6 * best}
+                            "setup_stepper_s": setup[1], "setup_stepper_eager_s": eager_s,
+                            "per_step_us": 1e6 * best}
                 print(f"  {key:22s} n_dof {beam.n_dof:5d}  set-up: beam + Rayleigh "
-                      f"{setup[0]:6.3f} s, stepper {setup[1]:6.3f} s;  per step "
+                      f"{setup[0]:6.3f} s, stepper {setup[1]:6.3f} s (all columns at set-up "
+                      f"{eager_s:6.3f} s);  per step "
                       f"{1e6 * best:7.1f} us", flush=True)
     return out
 

@@ -1146,7 +1146,7 @@ static int check_train_tables(PyArrayObject *const arr[], const npy_intp size[],
 typedef struct {
     double a0, a1, prof_z0, prof_dz, dt, gamma, beta, speed, z_ref0;
     int quasi_static;
-    int method, static_correction, max_iter, allow_on_beam;
+    int method, static_correction, max_iter, allow_on_beam, eager_inverse;
     double tol, alpha_m, alpha_f;
 } stepper_scalars;
 
@@ -1244,6 +1244,7 @@ static ms_stepper_desc stepper_desc(PyArrayObject *const arr[], const npy_intp s
         .alpha_m = a->alpha_m,
         .alpha_f = a->alpha_f,
         .allow_on_beam = a->allow_on_beam,
+        .eager_inverse = a->eager_inverse,
     };
 }
 
@@ -1285,6 +1286,7 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "alpha_m",
                              "alpha_f",
                              "allow_on_beam",
+                             "eager_inverse",
                              NULL};
     PyObject *o[A_COUNT] = {[A_MODES] = Py_None, [A_OMEGA2] = Py_None}, *o_props, *o_lines;
     /* options (csrc/stepper.h): keyword-only, defaults give the exact Newmark stepper */
@@ -1294,12 +1296,12 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     npy_intp size[SZ_COUNT];
     ms_section sec;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddp:Stepper", kwlist, &o[A_KB],
+            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddpp:Stepper", kwlist, &o[A_KB],
             &o[A_MB], &a.a0, &a.a1, &o[A_ES], &o[A_EL], &o[A_ED], &o[A_ESEG], &o[A_SEG], &o_props,
             &o_lines, &o[A_MV], &o[A_KV], &o[A_CV], &o[A_FV], &o[A_TYRE], &o[A_TROW], &o[A_LOAD],
             &a.prof_z0, &a.prof_dz, &o[A_PROF], &a.dt, &a.gamma, &a.beta, &a.speed, &a.z_ref0,
             &a.quasi_static, &a.method, &o[A_MODES], &o[A_OMEGA2], &a.static_correction, &a.tol,
-            &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam))
+            &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam, &a.eager_inverse))
         return NULL;
     for (int k = 0; k < SZ_COUNT; ++k)
         size[k] = -1;

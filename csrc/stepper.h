@@ -84,6 +84,9 @@ typedef struct {
     int max_iter; /* partitioned: iterations per step */
     double alpha_m, alpha_f;
     int allow_on_beam;
+    /* exact: solve every column of the inverse per beam at set-up (the old path, kept as the
+     * second method of the tests) instead of each column when a channel first touches it */
+    int eager_inverse;
 } ms_stepper_desc;
 
 /* Iteration statistics of the partitioned method (zero for the others). */

@@ -87,6 +87,32 @@ static void channel_compliance(ms_stepper *st, double *const *blocks, int use_gc
     }
 }
 
+/* The columns of Kb^-1 (the current band factor in Kfac) at the DOFs of the nC channels,
+ * each solved once, when a channel first touches its DOF: one band solve of the beam's block
+ * per column, the very arithmetic of the all-columns solve (dpbtrs solves column by column),
+ * so the entries are bit-identical to it.  Returns the LAPACK info. */
+static int inverse_columns(ms_stepper *st, int nC)
+{
+    const int kd = st->kd;
+    for (int c = 0; c < nC; ++c) {
+        const contact_rows *cr = st->chan_rows[c];
+        for (int a = 0; a < cr->nnz; ++a) {
+            const int j = cr->idx[a];
+            if (st->z_done[j])
+                continue;
+            const int64_t b0 = st->seg_range[2 * cr->seg], n = st->seg_range[2 * cr->seg + 1] - b0;
+            double *col = st->Z[cr->seg] + (j - b0) * n;
+            col[j - b0] = 1.0;
+            const int info = ms_band_factored_solve(
+                &st->la, (int)n, kd, st->Kfac + (size_t)b0 * (size_t)(kd + 1), 1, col);
+            if (info)
+                return info;
+            st->z_done[j] = 1;
+        }
+    }
+    return 0;
+}
+
 /* Shared start of a step at t1: tyre rows, kappa (the known part of each active tyre's
  * force), the list J of active tyres on the beam, the vehicle right side and
  * q_v0 = Kv'^-1 (R_v + A^T kappa).  Returns nJ, or -1 with the LAPACK info in *detail. */
@@ -374,6 +400,11 @@ static int coupled_solve(ms_stepper *st, double t1, int *detail)
         for (int c = 0; c < nC; ++c) {
             const contact_rows *ci = st->chan_rows[c];
             st->psi[c] = sparse_dot(ci->idx, ci->g, ci->nnz, st->Rb2);
+        }
+        const int info = inverse_columns(st, nC);
+        if (info) {
+            *detail = info;
+            return MS_STEP_LAPACK;
         }
         channel_compliance(st, st->Z, 0, nC, H);
     } else {

@@ -36,7 +36,8 @@ struct ms_stepper {
     ms_block_band Lblk, Mblk, Kblk; /* factor of Kb^, M and K in dense blocks */
     double *elem_start, *elem_length;
     int64_t *elem_dofs, *elem_seg, *seg_range;
-    double **Z; /* dense inverse of Kb^ per independent beam */
+    double **Z;            /* inverse of Kb^ per independent beam, n x n row-major */
+    unsigned char *z_done; /* per beam DOF: its column (= row) of Z is solved */
     double *Mv, *Kv, *Cv, *Fv, *Kv_eff, *Kv_lu, *X, *W;
     int *ipiv_v;
     double *tyre, *A, *load;
@@ -63,7 +64,7 @@ struct ms_stepper {
     contact_rows *rows;
     int nC, static_solve;
     /* options */
-    int method, allow_on_beam, genalpha;
+    int method, allow_on_beam, genalpha, eager_inverse;
     double alpha_m, alpha_f, c2e; /* c2e = c2 (1 - am) / (1 - af): mass coefficient of Kb^ */
     double *Fcur, *Fprev, *Rv_extra;
     /* modal */

@@ -68,6 +68,7 @@ void ms_stepper_free(ms_stepper *st)
     free(st->J);
     free(st->ipiv_s);
     free(st->mirror);
+    free(st->z_done);
     free(st->chan_base);
     free(st->split);
     free(st->chan_m1);
@@ -165,9 +166,13 @@ static void find_mirrors(ms_stepper *st)
     }
 }
 
-/* Kfac = ck K + cm M, its band Cholesky factor in Lblk, and (want_inverse) the dense inverse
- * per independent beam into blocks[s] (n x n row-major).  Returns MS_STEP_*. */
-static int beam_solver(ms_stepper *st, double ck, double cm, double **blocks, int *detail)
+/* Kfac = ck K + cm M, its band Cholesky factor in Lblk, and (blocks) room for the inverse
+ * per independent beam in blocks[s] (n x n row-major, symmetric).  eager: every column now
+ * (the modal residual flexibility needs them all); else each column is solved when a contact
+ * channel first touches its DOF (inverse_column), so the set-up does not grow with n^2.
+ * Returns MS_STEP_*. */
+static int beam_solver(ms_stepper *st, double ck, double cm, double **blocks, int eager,
+                       int *detail)
 {
     const int nb = st->nb, kd = st->kd;
     const size_t band = (size_t)nb * (size_t)(kd + 1);
@@ -188,14 +193,20 @@ static int beam_solver(ms_stepper *st, double ck, double cm, double **blocks, in
     }
     if (!blocks)
         return MS_STEP_OK;
-    /* Each independent beam is a diagonal block of Kb^ (and of its factor): its inverse comes
-     * from its own columns of the band factor, n x n work per beam instead of n x nb. */
+    memset(st->z_done, 0, (size_t)(nb ? nb : 1));
     for (int s = 0; s < st->n_seg; ++s) {
-        const int64_t b0 = st->seg_range[2 * s], n = st->seg_range[2 * s + 1] - b0;
+        const int64_t n = st->seg_range[2 * s + 1] - st->seg_range[2 * s];
         free(blocks[s]);
         blocks[s] = calloc((size_t)(n ? n * n : 1), sizeof(double));
         if (!blocks[s])
             return MS_STEP_NOMEM;
+    }
+    if (!eager)
+        return MS_STEP_OK;
+    /* Each independent beam is a diagonal block of Kb^ (and of its factor): its inverse comes
+     * from its own columns of the band factor, n x n work per beam instead of n x nb. */
+    for (int s = 0; s < st->n_seg; ++s) {
+        const int64_t b0 = st->seg_range[2 * s], n = st->seg_range[2 * s + 1] - b0;
         double *cols = blocks[s];
         for (int64_t j = 0; j < n; ++j)
             cols[j * n + j] = 1.0;
@@ -206,6 +217,7 @@ static int beam_solver(ms_stepper *st, double ck, double cm, double **blocks, in
             return MS_STEP_LAPACK;
         }
     }
+    memset(st->z_done, 1, (size_t)(nb ? nb : 1));
     return MS_STEP_OK;
 }
 
@@ -307,6 +319,7 @@ static void copy_scalars(ms_stepper *st, const ms_stepper_desc *d, const ms_lapa
     st->alpha_f = d->quasi_static ? 0.0 : d->alpha_f;
     st->genalpha = st->alpha_m != 0.0 || st->alpha_f != 0.0;
     st->allow_on_beam = d->allow_on_beam;
+    st->eager_inverse = d->eager_inverse;
     st->c1 = d->quasi_static ? 0.0 : d->gamma / (d->beta * d->dt);
     st->c2 = d->quasi_static ? 0.0 : 1.0 / (d->beta * d->dt * d->dt);
     st->c2e = st->c2 * (1.0 - st->alpha_m) / (1.0 - st->alpha_f);
@@ -331,6 +344,7 @@ static int copy_tables(ms_stepper *st, const ms_stepper_desc *d)
     st->elem_seg = xcalloc((size_t)d->n_elem, sizeof(int64_t), &ok);
     st->seg_range = xcalloc((size_t)d->n_seg * 2, sizeof(int64_t), &ok);
     st->Z = xcalloc((size_t)d->n_seg, sizeof(double *), &ok);
+    st->z_done = xcalloc((size_t)st->nb, 1, &ok);
     st->R = xcalloc((size_t)d->n_seg, sizeof(double *), &ok);
     st->Mv = dup(d->Mv, (size_t)nv * nv, &ok);
     st->Kv = dup(d->Kv, (size_t)nv * nv, &ok);
@@ -479,7 +493,9 @@ static int static_start(ms_stepper *st, int on_beam, int *detail)
     if (on_beam && !st->allow_on_beam)
         return initial_state(st, detail); /* reports the tyre */
     if (need_static_inverse) {
-        const int status = beam_solver(st, 1.0, 0.0, st->Z, detail);
+        /* the modal residual flexibility R = K^-1 - ... needs every column */
+        const int status =
+            beam_solver(st, 1.0, 0.0, st->Z, st->nm > 0 || st->eager_inverse, detail);
         if (status != MS_STEP_OK)
             return status;
     }
@@ -547,7 +563,7 @@ static int dynamic_solvers(ms_stepper *st, int on_beam, int *detail)
     const int nv = st->nv, nt = st->nt;
     const double ck = 1.0 + st->c1 * st->a1, cm = st->c2e + st->c1 * st->a0;
     const int want_inverse = st->method == MS_METHOD_EXACT && nt > 0;
-    int status = beam_solver(st, ck, cm, want_inverse ? st->Z : NULL, detail);
+    int status = beam_solver(st, ck, cm, want_inverse ? st->Z : NULL, st->eager_inverse, detail);
     if (status != MS_STEP_OK)
         return status;
     if (st->quasi_static && st->nl > 0) { /* loads already on the beam at entry */

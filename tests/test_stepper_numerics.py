@@ -174,3 +174,36 @@ def test_refuses_bad_arrays():
     assert st.time == 0.0  # nothing ran
     with pytest.raises(ValueError, match="moving_forces"):
         simulate(Scenario(beam, train=train), moving_forces=[(0.0, float("nan"))])
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continuous):
+    """Second method: the exact step's inverse of Kb^ solved column by column when a channel
+    first reaches a DOF (the default) against every column solved at set-up (eager_inverse,
+    the former path).  Both are the same band solves per column (LAPACK dpbtrs loops over the
+    right-hand sides), so they agree bit for bit with reference LAPACK and OpenBLAS; the bound
+    1e-13 of each history's peak allows a LAPACK that blocks the right-hand sides."""
+    import importlib
+
+    from monoslip.sweep import ScenarioSpec
+
+    # a start on the beam (static equilibrium through the lazy static inverse too)
+    sc = ScenarioSpec(spans=(30.0,) * 3, continuous=continuous, irregularity="none",
+                      approach=-25.0, reference=False).build()
+    lazy = simulate(sc)
+    sim = importlib.import_module("monoslip.simulate")
+    option_args = sim._option_args
+
+    def eager(*args, **kwargs):
+        kw = option_args(*args, **kwargs)
+        if "method" in kw:
+            kw["eager_inverse"] = True
+        return kw
+
+    monkeypatch.setattr(sim, "_option_args", eager)
+    ref = simulate(sc)
+    assert set(ref.channels) == set(lazy.channels) and len(ref.channels) > 10
+    for name, y in ref.channels.items():
+        y, x = np.asarray(y), np.asarray(lazy.channels[name])
+        peak = np.max(np.abs(y)) if y.size else 0.0
+        np.testing.assert_allclose(x, y, rtol=0, atol=1e-13 * peak, err_msg=name)
