@@ -318,18 +318,18 @@ static int schur_solve(ms_stepper *st, int nC, const double *H)
  * beam that is q_b0), and psi_p = g_p . q_b over J. */
 static void exact_beam_update(ms_stepper *st, int nJ, int nC)
 {
-    const int nb = st->nb;
+    const int na = st->n_act; /* beyond n_act R_b = R_tot = q_b = 0 (beam_idle_setup) */
     if (nC == 0) {
-        memcpy(st->qb, st->Rb2, (size_t)nb * sizeof(double));
-        memcpy(st->Rtot, st->Rb, (size_t)nb * sizeof(double));
+        memcpy(st->qb, st->Rb2, (size_t)na * sizeof(double));
+        memcpy(st->Rtot, st->Rb, (size_t)na * sizeof(double));
     } else {
-        memcpy(st->Rtot, st->Rb, (size_t)nb * sizeof(double));
+        memcpy(st->Rtot, st->Rb, (size_t)na * sizeof(double));
         for (int c = 0; c < nC; ++c) {
             const contact_rows *cj = st->chan_rows[c];
             for (int a = 0; a < cj->nnz; ++a)
                 st->Rtot[cj->idx[a]] -= cj->b[a] * st->kappa_c[c];
         }
-        memcpy(st->qb, st->Rtot, (size_t)nb * sizeof(double));
+        memcpy(st->qb, st->Rtot, (size_t)na * sizeof(double));
         ms_block_band_cholsolve_part(&st->la, &st->Lblk, st->qb, st->n_act);
     }
     for (int p = 0; p < nJ; ++p) {
@@ -378,15 +378,15 @@ static void modal_beam_update(ms_stepper *st, int nJ, int nC)
  * qb (or eta and the sparse beam load), qv, f. */
 static int coupled_solve(ms_stepper *st, double t1, int *detail)
 {
-    const int nb = st->nb, nt = st->nt;
+    const int nt = st->nt;
     const int modal = st->method == MS_METHOD_MODAL && !st->static_solve;
     const int nJ = step_prologue(st, t1, detail);
     if (nJ < 0)
         return MS_STEP_LAPACK;
     /* q_b0 = Kb^-1 R_b (exact); modal: eta0 was formed by the caller */
     if (!modal) {
-        memcpy(st->Rb2, st->Rb, (size_t)nb * sizeof(double));
-        /* beyond n_act R_b = 0 and q_b0 = 0 exactly */
+        /* beyond n_act R_b = 0 and q_b0 = 0 exactly (zeroed there by beam_idle_setup) */
+        memcpy(st->Rb2, st->Rb, (size_t)st->n_act * sizeof(double));
         ms_block_band_cholsolve_part(&st->la, &st->Lblk, st->Rb2, st->n_act);
     }
     for (int i = 0; i < nt; ++i) {

@@ -170,6 +170,7 @@ MS_INTERNAL void split_channel_rows(ms_stepper *st, int i, int which, contact_ro
 MS_INTERNAL double rflex_load(const ms_stepper *st, int i, int from, int to);
 MS_INTERNAL double modal_value(const ms_stepper *st, int i, int src);
 MS_INTERNAL void moving_loads(const ms_stepper *st, double t, double *F);
+MS_INTERNAL void moving_loads_part(const ms_stepper *st, double t, double *F, int n);
 MS_INTERNAL void moving_loads_sparse(ms_stepper *st, double t);
 MS_INTERNAL void profile_at(ms_stepper *st, int i, double z, double *r, double *dr);
 

@@ -148,7 +148,13 @@ static int load_row(const ms_stepper *st, int l, double t, double *row)
 
 void moving_loads(const ms_stepper *st, double t, double *F)
 {
-    memset(F, 0, (size_t)st->nb * sizeof(double));
+    moving_loads_part(st, t, F, st->nb);
+}
+
+/* moving_loads zeroing only F[0, n): the loads at t lie there and F beyond is already 0. */
+void moving_loads_part(const ms_stepper *st, double t, double *F, int n)
+{
+    memset(F, 0, (size_t)n * sizeof(double));
     for (int l = 0; l < st->nl; ++l) {
         double row[MS_ELEM_NDOF];
         const int e = load_row(st, l, t, row);

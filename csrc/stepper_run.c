@@ -146,6 +146,11 @@ static void beam_idle_setup(ms_stepper *st)
         for (int s = 0; s < st->n_seg && last >= 0; ++s)
             if (st->seg_range[2 * s] <= last && last < st->seg_range[2 * s + 1])
                 st->n_act = (int)st->seg_range[2 * s + 1];
+        /* the step's work vectors are only written over [0, n_act): zero beyond, once per
+         * run (the set-up may have used them over the whole beam) */
+        double *work[] = {st->Rb, st->Rb2, st->Rtot, st->tmpb};
+        for (size_t w = 0; w < sizeof work / sizeof *work; ++w)
+            memset(work[w] + st->n_act, 0, (size_t)(st->nb - st->n_act) * sizeof(double));
     }
     st->reach_lo = INFINITY;
     st->reach_hi = -INFINITY;
@@ -170,11 +175,20 @@ static void reach_beams(ms_stepper *st, double t1)
         return;
     const double shift = st->z_ref0 + st->speed * t1;
     const double lo = st->reach_lo + shift, hi = st->reach_hi + shift;
-    int seg = -1;
-    for (int e = 0; e < st->n_elem; ++e)
-        if (!(hi < st->elem_start[e] || lo > st->elem_start[e] + st->elem_length[e]) &&
-            st->elem_seg[e] > seg)
-            seg = (int)st->elem_seg[e];
+    /* elements and beams run along z: the last beam reached is that of the last element
+     * starting at or before hi, if that element reaches lo (a search, not a scan) */
+    int seg = -1, a = 0, b = st->n_elem - 1;
+    if (st->n_elem > 0 && st->elem_start[0] <= hi) {
+        while (a < b) {
+            const int mid = (a + b + 1) / 2;
+            if (st->elem_start[mid] <= hi)
+                a = mid;
+            else
+                b = mid - 1;
+        }
+        if (!(lo > st->elem_start[a] + st->elem_length[a]))
+            seg = (int)st->elem_seg[a];
+    }
     if (seg >= 0 && st->seg_range[2 * seg + 1] > st->n_act)
         st->n_act = (int)st->seg_range[2 * seg + 1];
 }
@@ -324,7 +338,7 @@ static void modal_predictor(ms_stepper *st, double t1, const step_coef *k)
 static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
 {
     double *F = st->genalpha ? st->Fcur : st->Rb;
-    moving_loads(st, t1, F);
+    moving_loads_part(st, t1, F, st->n_act);
     for (int i = 0; i < st->n_act; ++i) { /* beyond n_act R_b = F = 0: a beam at rest */
         st->hvb[i] = k->h1 * st->qb[i] + k->h2 * st->vb[i] + k->h3 * st->ab[i];
         st->hab[i] = k->g1 * st->qb[i] + k->g2 * st->vb[i] + k->g3 * st->ab[i];
@@ -346,7 +360,7 @@ static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
 static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
 {
     const int nb = st->nb, na = st->n_act; /* beyond na the state stays exactly zero */
-    memset(st->tmpb, 0, (size_t)nb * sizeof(double));
+    memset(st->tmpb, 0, (size_t)na * sizeof(double));
     ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb, na);
     const double alpha_k = 1.0 + st->c1 * st->a1, alpha_m = st->c2e + st->c1 * st->a0;
     for (int i = 0; i < na; ++i) {
@@ -364,10 +378,10 @@ static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
         st->ab[i] = st->c2 * st->qb[i] + st->hab[i];
     }
     if (n % RESYNC_STEPS == 0) {
-        memset(st->mv, 0, (size_t)nb * sizeof(double));
-        memset(st->ma, 0, (size_t)nb * sizeof(double));
-        memset(st->kv, 0, (size_t)nb * sizeof(double));
-        memset(st->ka, 0, (size_t)nb * sizeof(double));
+        memset(st->mv, 0, (size_t)na * sizeof(double));
+        memset(st->ma, 0, (size_t)na * sizeof(double));
+        memset(st->kv, 0, (size_t)na * sizeof(double));
+        memset(st->ka, 0, (size_t)na * sizeof(double));
         ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->vb, st->mv, na);
         ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->ab, st->ma, na);
         ms_block_band_symv_part(&st->la, &st->Kblk, 1.0, st->vb, st->kv, na);
