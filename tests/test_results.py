@@ -31,7 +31,7 @@ def test_save_load_round_trip(small_run, tmp_path):
     for k, v in res.reference.items():
         np.testing.assert_array_equal(back.reference[k], v)
     assert back.meta == res.meta
-    assert back.summary() == res.summary()
+    np.testing.assert_equal(back.summary(), res.summary())  # NaN entries compare equal
 
 
 def test_result_is_a_dataclass_that_pickles_whole(small_run):
@@ -44,7 +44,7 @@ def test_result_is_a_dataclass_that_pickles_whole(small_run):
         np.testing.assert_array_equal(back.channels[k], v)
     for k, v in res.events.items():
         np.testing.assert_array_equal(back.events[k], v)
-    assert back.summary() == res.summary()
+    np.testing.assert_equal(back.summary(), res.summary())  # NaN entries compare equal
     # the repr names the run, not every sample; equality is identity (arrays)
     assert repr(res).startswith(f"Result({res.time.size} times") and len(repr(res)) < 120
     assert res == res and back != res
@@ -68,9 +68,9 @@ def test_run_and_mode_figures_have_labelled_axes(small_run):
     fig = small_run.plot()
     labels = [a.get_ylabel() for a in fig.axes]
     assert all("[" in lab and "]" in lab for lab in labels)  # every axis carries a unit
-    assert fig.axes[-1].get_xlabel() == "time t [s]"
+    assert fig.axes[-1].get_xlabel() == "time $t$ [s]"
     beam = ms.TrackBeam(spans=[20.0, 20.0], elements_per_span=10)
     fig = plot_mode_shapes(beam.modes(4))
     assert len(fig.axes) == 4
-    assert all("Hz" in a.get_title() for a in fig.axes)
-    assert fig.axes[-1].get_xlabel() == "z [m]"
+    assert all("Hz" in a.get_title(loc="left") for a in fig.axes)
+    assert fig.axes[-1].get_xlabel() == "$z$ [m]"

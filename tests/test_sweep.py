@@ -249,9 +249,11 @@ def test_tables(serial, tmp_path):
     assert ds["beam.midspan.v.peak"].sel(connection_stiffness=K6[2], seed=2).item() == \
         serial["beam.midspan.v.peak"][5]
     p = serial.to_csv(tmp_path / "t.csv", metrics=["beam.midspan.v.peak"])
-    back = pd.read_csv(p)
+    # the file holds repr floats, which round-trip exactly when parsed as such: pandas < 3's
+    # default C parser ("high" precision) may be 1 ulp off, so ask for round_trip
+    back = pd.read_csv(p, float_precision="round_trip")
     assert np.array_equal(back["beam.midspan.v.peak"].to_numpy(),
-                          serial["beam.midspan.v.peak"])  # repr floats round-trip
+                          serial["beam.midspan.v.peak"])
     doc = json.loads(serial.to_json(tmp_path / "t.json", metrics=["alpha_L"]).read_text())
     assert len(doc["cases"]) == 12 and doc["axes"] == ["connection_stiffness", "seed"]
 
@@ -377,6 +379,24 @@ def test_recipe_defaults_equal_the_scenario_defaults():
     assert len(shared) >= 20
     for f in shared:
         assert spec[f.name] == f.default, f.name
+
+
+def test_store_takes_new_values_on_its_axes_and_refuses_other_axes(tmp_path):
+    """As the guide says: a store extends along its own axes (finished cases are read back,
+    bit for bit) and refuses another axis or another base scenario."""
+    store = tmp_path / "store"
+    a = sweep(TINY, connection_stiffness=[1e8, 1e9], executor="serial", progress=False,
+              store=store)
+    b = sweep(TINY, connection_stiffness=[1e8, 1e9, 1e10], executor="serial", progress=False,
+              store=store)
+    assert len(list((store / "cases").glob("*.json"))) == 3
+    for m in a.summary:
+        np.testing.assert_array_equal(b.summary[m][:2], a.summary[m])
+    with pytest.raises(ValueError):
+        sweep(TINY, speed=[10.0, 20.0], executor="serial", progress=False, store=store)
+    with pytest.raises(ValueError):
+        sweep(TINY.with_values(tail=0.4), connection_stiffness=[1e8], executor="serial",
+              progress=False, store=store)
 
 
 def test_element_choice_travels_through_recipe_file_and_result():

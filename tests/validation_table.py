@@ -24,6 +24,7 @@ import numpy as np
 import monoslip as ms
 from monoslip import indices as ix
 from monoslip import scenario_file
+from monoslip.beam import BeamResponse
 from monoslip.simulate import Result
 from monoslip.sweep import ScenarioSpec
 
@@ -131,6 +132,14 @@ TARGETS: dict[str, Callable] = {
     "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
     "TrackBeam.first_vertical_frequency":
         _call(lambda **kw: small_beam().first_vertical_frequency(**kw)),
+    "Viaduct": _call(ms.Viaduct, lambda: dict(spans=(10.0, 10.0), elements_per_span=2,
+                                              piers=ms.Pier(elements=1))),
+    "Pier": _call(ms.Pier),
+    "PierSection": _call(ms.PierSection),
+    "Bearing": _call(ms.Bearing),
+    "Bearing.fork": _call(ms.Bearing.fork),
+    "Bearing.pot": _call(ms.Bearing.pot),
+    "Bearing.elastomeric": _call(ms.Bearing.elastomeric),
     "AirSpring": _call(ms.AirSpring, lambda: dict(lower=1, position=(0.0, 1.0, 0.0),
                                                   k_vertical=1e5, c_vertical=1e3,
                                                   k_lateral=1e5, c_lateral=1e3)),
@@ -163,6 +172,11 @@ TARGETS: dict[str, Callable] = {
     "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
     "Result.save": _call(lambda **kw: _result().save(**kw)),
     "Result.load": _call(Result.load),
+    "Car.save": _call(lambda **kw: ms.Car.hitachi_large().save(**kw)),
+    "Car.load": _call(ms.Car.load),
+    "BeamResponse.slip": _call(lambda **kw: ms.TrackBeam(spans=[10.0, 10.0],
+                                                         elements_per_span=2).static(
+        point_loads=[(5.0, -1e3)]).slip(**kw), lambda: dict(z=10.0)),
     "Result.plot": _call(lambda **kw: _result().plot(**kw)),
     "ScenarioSpec": _call(lambda **kw: ScenarioSpec(**kw).build(), _spec_base),
     "sweep": _call(_sweep, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
@@ -208,6 +222,9 @@ SIGNATURES: dict[str, Callable] = {
     "Result.fatigue": Result.fatigue,
     "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
     "TrackBeam.first_vertical_frequency": ms.TrackBeam.first_vertical_frequency,
+    "Viaduct": ms.Viaduct, "Pier": ms.Pier, "PierSection": ms.PierSection,
+    "Bearing": ms.Bearing, "Bearing.fork": ms.Bearing.fork, "Bearing.pot": ms.Bearing.pot,
+    "Bearing.elastomeric": ms.Bearing.elastomeric,
     "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
     "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
     "Train.hitachi_large": ms.Train.hitachi_large, "Train.tyres": ms.Train.tyres,
@@ -218,6 +235,7 @@ SIGNATURES: dict[str, Callable] = {
     "Irregularity.from_file": ms.Irregularity.from_file,
     "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
     "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
+    "Car.save": ms.Car.save, "Car.load": ms.Car.load, "BeamResponse.slip": BeamResponse.slip,
     "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
     "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
     "slip_search": ms.slip_search,
@@ -235,6 +253,7 @@ EXEMPT: dict[tuple[str, str], str] = {
                                 "summary keys are known only then)",
     ("slip_search", "absolute"): "checked by slip_regions after the first round",
     ("Irregularity.none", "-"): "no parameters",
+    ("Viaduct", "beam"): "forwarded to TrackBeam, whose rows check each keyword",
 }
 
 V, T = ValueError, TypeError
@@ -276,8 +295,11 @@ def _rows() -> list[Rule]:
     add("CompositeSection", "y_top", "m", FIN, V, NAN)
     add("CompositeSection", "x_ref", "m", "None or finite", V, INF)
     add("CompositeSection", "y_ref", "m", "None or finite", T, "1")
-    for p in ("width", "slab_thickness", "box_depth", "top_flange", "bottom_flange", "web"):
-        add("CompositeSection.box", p, "m", POS, V, 0.0)
+    for p, lo, hi in (("width", 0.1, 10.0), ("slab_thickness", 0.01, 2.0),
+                      ("box_depth", 0.1, 10.0), ("top_flange", 1e-3, 1.0),
+                      ("bottom_flange", 1e-3, 1.0), ("web", 1e-3, 1.0)):
+        # the plausible range of a track beam; 850 (mm given for m) is caught
+        add("CompositeSection.box", p, "m", f"> 0, in [{lo:g}, {hi:g}] m", V, 0.0, 850.0)
     add("CompositeSection.box", "top_flange", "m", "top_flange + bottom_flange < box_depth",
         V, 1.29)
     add("CompositeSection.box", "web", "m", "2 web < width", V, 0.5)
@@ -371,10 +393,10 @@ def _rows() -> list[Rule]:
     add("Body", "cg", "m", "3 finite reals", V, (0.0, 1.0, INF))
     add("Body", "cg", "m", "3 finite reals", T, 1.0)
     for p in ("roll_inertia", "pitch_inertia", "yaw_inertia"):
-        add("Body", p, "kg m^2", POS, V, -1.0)
+        add("Body", p, "kg m^2", NONNEG + " (> 0 while the rotation is kept)", V, -1.0)
     add("Body", "products", "kg m^2", "3 finite reals; inertia tensor positive definite", V,
         (0.0, 0.0), (0.0, 5e3, 0.0), match="products")
-    add("Tyre", "body", "-", "integer >= 0; a bogie index in the car", V, -1)
+    add("Tyre", "body", "-", "integer >= 0; a body index in the car", V, -1)
     add("Tyre", "kind", "-", "'running', 'guide' or 'stabilizing'", V, "side")
     add("Tyre", "position", "m", "3 finite reals", V, (0.0, 0.0, NAN))
     add("Tyre", "k", "N/m", NONNEG, V, -1.0)
@@ -387,15 +409,15 @@ def _rows() -> list[Rule]:
         add("Coupler", p, "N s/m", NONNEG, V, -1.0)
     add("Coupler", "height", "m", FIN, V, NAN)
     car = ms.Car.hitachi_large()
-    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", V, car.bodies[:1])
-    add("Car", "bodies", "-", "Body entries, the car body and >= 1 bogie", T,
+    add("Car", "bodies", "-", "Body entries, at least the car body", V, ())
+    add("Car", "bodies", "-", "Body entries, at least the car body", T,
         car.bodies[:1] + ("bogie",))
     add("Car", "air_springs", "-", "AirSpring entries with distinct body indices in the car", V,
         (dataclasses.replace(car.air_springs[0], lower=7),))
     add("Car", "air_springs", "-", "AirSpring entries", T, ("spring",))
-    add("Car", "tyres", "-", "Tyre entries on a bogie, touching the beam envelope", V,
-        (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
-        (dataclasses.replace(car.tyres[0], body=0),))
+    add("Car", "tyres", "-", "Tyre entries on a body of the car, touching the beam envelope",
+        V, (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
+        (dataclasses.replace(car.tyres[0], body=3),))
     add("Car", "tyres", "-", "Tyre entries", T, (1.0,))
     add("Car", "length", "m", POS, V, 0.0)
     add("Car", "envelope_half_width", "m", POS, V, -0.4)
@@ -450,6 +472,8 @@ def _rows() -> list[Rule]:
     add("Irregularity.from_samples", "r", "m", "1-D, finite, as long as z", V,
         [0.0, 0.0, 0.0, INF], [0.0, 0.0, 0.0, 0.0, 0.0])
     add("Irregularity.from_samples", "surface", "-", "'running', 'left' or 'right'", V, "up")
+    add("Irregularity.from_samples", "outside", "-", "'error' or 'hold'", V, "clip")
+    add("Irregularity.from_file", "outside", "-", "'error' or 'hold'", V, "clip")
     add("Irregularity.from_file", "path", "-", "an existing two-column text file", V,
         "/nonexistent/profile.txt")
     add("Irregularity.from_file", "path", "-", "a path", T, 3)
@@ -492,6 +516,7 @@ def _rows() -> list[Rule]:
     add("Scenario", "integrator", "-", "'newmark' or 'generalized-alpha'", V, "explicit")
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
+    add("Scenario", "vehicle_dofs", "-", "a bool", T, "all")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
     add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N][, Fx "
         "[N][, T [N m]]]) rows", V, [], [(0.0, NAN)], [(0.0, 1.0, 2.0, 3.0, 4.0)],
@@ -500,6 +525,13 @@ def _rows() -> list[Rule]:
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
     add("Result.load", "path", "-", "a path", T, None)
+    add("Car.save", "path", "-", "a path (str or os.PathLike)", T, 3)
+    add("Car.load", "path", "-", "a path to an existing car file", V, "/nonexistent/car.json")
+    add("BeamResponse.slip", "span", "-", "None or a span index in [0, number of spans); "
+        "the stations inside it", V, 2, -1)
+    add("BeamResponse.slip", "line", "-", "None or a stud-line index", V, 5)
+    add("BeamResponse.slip", "z", "m", "stations on the beam (inside span when given)", V,
+        -1.0, 25.0)
     add("Result.plot", "channels", "-", "None or names of channels of the result", V, ["nope"])
     # -- sweeps ----------------------------------------------------------------------------
     spec_rows = [
@@ -545,6 +577,9 @@ def _rows() -> list[Rule]:
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
         ("element", "-", "'conforming' or 'paper'", V, "hermite"),
+        ("substructure", "-", "None or a dict of Viaduct arguments (piers, bearings)", T,
+         "piers"),
+        ("substructure", "-", "keys 'piers', 'bearings' only", V, {"pier": None}),
         ("studs", "-", "None or a Studs", T, "22 mm"),
         ("fatigue", "-", "None or a FatigueCheck", T, {"years": 100}),
     ]
@@ -641,12 +676,47 @@ def _rows() -> list[Rule]:
         -5.0)
     add("indices.comfort_summary", "sperling_method", "-", "'fft' or 'filter'", V, "psd",
         match="method")
+    # -- substructure ----------------------------------------------------------------------
+    add("Viaduct", "spans", "m", "non-empty 1-D, finite, > 0", V, [], [10.0, -1.0])
+    add("Viaduct", "piers", "-", "a Pier, None, or one Pier or None per support line", V,
+        [None, None])
+    add("Viaduct", "piers", "-", "as above", T, [None, "pier", None])
+    add("Viaduct", "bearings", "-", "None, a Bearing, a pair (fixed, free) or one per "
+        "support node", V, [ms.Bearing()] * 3)
+    add("Viaduct", "bearings", "-", "as above", T, ["pot", "pot"])
+    add("Pier", "section", "-", "a PierSection", T, "square")
+    add("Pier", "height", "m", POS, V, 0.0, NAN)
+    add("Pier", "elements", "-", "integer in [1, 200]", V, 0)
+    add("Pier", "cap_mass", "kg", NONNEG, V, -1.0)
+    add("Pier", "cap_inertia", "kg m^2", "three finite values >= 0", V, (1.0, -1.0, 1.0),
+        (1.0, 1.0))
+    add("Pier", "foundation", "N/m", "None or six finite stiffnesses > 0", V,
+        (1e9,) * 5, (1e9, 1e9, 1e9, 1e9, 1e9, 0.0))
+    add("PierSection", "shape", "-", "'rectangle' or 'circle'", V, "oval")
+    add("PierSection", "width", "m", POS, V, 0.0)
+    add("PierSection", "depth", "m", POS, V, -1.0)
+    add("PierSection", "wall", "m", "None or in (0, half the smaller side)", V, 1.0, 0.0)
+    add("PierSection", "material", "-", "a Material", T, "C40")
+    for p, u in (("vertical", "N/m"), ("lateral", "N/m"), ("longitudinal", "N/m"),
+                 ("torsion", "N m/rad"), ("rotation_x", "N m/rad"), ("rotation_y", "N m/rad")):
+        add("Bearing", p, u, ">= 0 (math.inf: held)", V, -1.0, NAN)
+    add("Bearing", "height", "m", FIN, V, INF)
+    add("Bearing.fork", "hold_longitudinal", "-", "a bool", T, "yes")
+    add("Bearing.pot", "guided", "-", "a bool", T, 1)
+    add("Bearing.pot", "free", "-", "a bool", T, "no")
+    for p, u in (("diameter", "m"), ("pad", "m"), ("bulk_modulus", "Pa"), ("spacing", "m")):
+        add("Bearing.pot", p, u, POS, V, 0.0)
+    for p, u in (("area", "m^2"), ("thickness", "m"), ("shear_modulus", "Pa"),
+                 ("shape_factor", "-"), ("spacing", "m")):
+        add("Bearing.elastomeric", p, u, POS, V, -1.0)
     # -- scenario files --------------------------------------------------------------------
     add("scenario_file.parse", "data", "-", "known [sections] and keys of the right type, "
         "values valid for their ScenarioSpec field", V, {"bogus": {}}, {"beam": {"spam": 1}},
         {"run": {"speed": "fast"}}, {"beam": {"damping_ratio": 2.0}},
         {"sweep": {"tol": 2.0}}, {"sweep": {"stiffness": [1.0]}},
-        {"sweep": {"stiffness_count": 1}}, match=r"\[|tol|stiffness|unknown")
+        {"sweep": {"stiffness_count": 1}}, {"substructure": {"piers": "some"}},
+        {"substructure": {"piers": "all", "pier_height": -1.0}},
+        {"substructure": {"bearings": "rollers"}}, match=r"\[|tol|stiffness|unknown")
     add("scenario_file.load", "path", "-", "None or an existing TOML file", V,
         "/nonexistent/scenario.toml")
     # -- verification ----------------------------------------------------------------------

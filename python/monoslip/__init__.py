@@ -15,12 +15,14 @@ from .regions import SlipRegions, slip_regions
 from .search import slip_search
 from .section import CompositeSection, LayerProperties, Material, StudLine
 from .simulate import Result, Scenario, simulate
+from .substructure import Bearing, Pier, PierSection, Viaduct
 from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
 from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
 from .verification import verify
 
 __all__ = ["CompositeSection", "LayerProperties", "Material", "StudLine", "Connection", "Studs",
-           "TrackBeam", "BeamResponse", "Modes", "AirSpring", "Body", "Car", "Coupler",
+           "TrackBeam", "Viaduct", "Pier", "PierSection", "Bearing", "BeamResponse", "Modes",
+           "AirSpring", "Body", "Car", "Coupler",
            "Train", "Tyre", "TyreTable", "Irregularity", "ProfileGrid", "Result", "Scenario",
            "simulate", "ScenarioSpec", "SweepResult", "slip_study", "sweep", "SlipRegions",
            "slip_regions", "slip_search", "indices", "fatigue", "FatigueCheck", "SNCurve", "one_blas_thread",

@@ -352,7 +352,7 @@ class BeamResponse:
         """
         return self.beam._field(self.q, z, "twist")
 
-    def slip(self, z, line: int | None = None) -> np.ndarray:
+    def slip(self, z, line: int | None = None, span: int | None = None) -> np.ndarray:
         """Interface slip s = (steel - concrete) longitudinal displacement at a stud line [m].
 
         Parameters
@@ -362,6 +362,10 @@ class BeamResponse:
         line : int, optional
             Stud line index, 0 <= line < number of lines; None (default) gives the mean
             over the lines.
+        span : int, optional
+            Read the stations inside this span (index, 0-based).  At a joint between
+            simply supported spans in series the two spans' slips differ; without ``span``
+            a station on the joint reads the span that starts there (``locate``).
 
         Returns
         -------
@@ -371,9 +375,10 @@ class BeamResponse:
         Raises
         ------
         ValueError
-            ``line`` is out of range or a station lies off the beam.
+            ``line`` or ``span`` is out of range, or a station lies off the beam (or off
+            ``span``).
         """
-        return self.beam._field(self.q, z, "slip", line=line)
+        return self.beam._field(self.q, z, "slip", line=line, span=span)
 
     def axial_force(self, z, layer) -> np.ndarray:
         """Axial force N = EA du/dz in one layer, tension positive [N].
@@ -475,8 +480,7 @@ class TrackBeam:
         self.props = self.section.flat(self.nonstructural_mass, self.element)
         self.lines = self.connection.line_array(self.section)
         self._build_mesh()
-        self.Kb, self.Mb = _core.assemble(self.props, self.lines, self.elem_length,
-                                          self.elem_free_dofs, self.n_dof, self.inertia)
+        self.Kb, self.Mb = self._assemble()
         self.kd = self.Kb.shape[1] - 1
         self._rayleigh = None
 
@@ -497,11 +501,13 @@ class TrackBeam:
                 return [-1, -1]
             return [left + DTZ, right + DTZ]
 
+        block_start = [next_dof]  # DOFs of the substructure under support line 0, first
+        next_dof += self._block_size(0)
         for s, L in enumerate(self.spans):
             if s == 0 or not self.continuous:
                 left = next_dof
                 next_dof += n_end
-                supports.append((left, True))
+                supports.append((left, True, s))
             le = L / n_e
             for e in range(n_e):
                 mid, right = next_dof, next_dof + MID_NODE_DOFS
@@ -514,15 +520,16 @@ class TrackBeam:
                 lengths.append(le)
                 span_of.append(s)
                 left = right
-            supports.append((left, False))
+            supports.append((left, False, s + 1))
+            block_start.append(next_dof)  # the substructure under line s + 1, beside it
+            next_dof += self._block_size(s + 1)
             z0 += L
-        # fork bearings: v = w = tz = 0, tz' and the warping free
+        self.support_nodes = supports  #: (full DOF base, first of its beam, support line)
+        self.block_start = block_start  #: first full DOF of each support line's substructure
         fixed = np.zeros(next_dof + 1, dtype=bool)  # the last entry: "no DOF" (index -1)
         fixed[-1] = True
-        for base, hold_axial in supports:
-            fixed[[base + V, base + W, base + TZ]] = True
-            if hold_axial:
-                fixed[base + U2] = True
+        for k, (base, hold_axial, _) in enumerate(supports):
+            fixed[self._support_held_dofs(k, base, hold_axial)] = True
         free_index = np.full(next_dof + 1, -1, dtype=np.int64)
         free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
         self.n_full = next_dof
@@ -541,7 +548,43 @@ class TrackBeam:
             kinds[dofs[ends]] = _END_KIND[:END_NODE_DOFS] * 2
             kinds[dofs[END_NODE_DOFS:END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
             kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND[DTZ]
+        self._block_kinds(kinds)
         self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
+
+    # hooks of the substructure (python/monoslip/substructure.py: Viaduct); a TrackBeam has
+    # fork bearings on rigid ground and no substructure DOFs
+    def _block_size(self, line: int) -> int:
+        """Number of substructure DOFs numbered beside support line ``line``."""
+        return 0
+
+    def _support_held_dofs(self, k: int, base: int, hold_axial: bool) -> list:
+        """Full DOFs held at support node ``k``: the fork bearing v = w = tz = 0 (tz' and
+        the warping free) and the steel's axial u2 at the first support of each beam."""
+        return [base + V, base + W, base + TZ] + ([base + U2] if hold_axial else [])
+
+    def _block_kinds(self, kinds: np.ndarray) -> None:
+        """Fill the DOF kinds (vertical, lateral, torsion, axial) of substructure DOFs."""
+
+    def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
+        """Band stiffness and mass (lower band storage) over the free DOFs."""
+        return _core.assemble(self.props, self.lines, self.elem_length, self.elem_free_dofs,
+                              self.n_dof, self.inertia)
+
+    def stepper_segments(self) -> tuple[np.ndarray, np.ndarray]:
+        """The independent beams the stepper solves apart: the segment of each element and
+        the free-DOF range [first, last + 1) of each segment (one segment when continuous,
+        else one per span)."""
+        if self.continuous:
+            seg_of_elem = np.zeros(self.n_elements, dtype=np.int64)
+        else:
+            seg_of_elem = self.elem_span.astype(np.int64)
+        n_seg = int(seg_of_elem.max()) + 1
+        seg_range = np.zeros((n_seg, 2), dtype=np.int64)
+        for s in range(n_seg):
+            d = self.elem_free_dofs[seg_of_elem == s]
+            d = d[d >= 0]
+            seg_range[s] = (d.min(), d.max() + 1)
+        return seg_of_elem, seg_range
 
     @property
     def n_elements(self) -> int:
@@ -860,9 +903,32 @@ class TrackBeam:
         q_full[:-1][self.free_index >= 0] = q
         return np.ascontiguousarray(q_full[self.elem_full_dofs[elems]])
 
-    def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None):
+    def _locate_in_span(self, z, span: int | None):
+        """``locate``, with the stations read inside span ``span`` (index) where one lies on
+        that span's end: a joint between spans belongs to both, and there the two spans'
+        slips and axial forces differ (spans in series)."""
+        e, xi = self.locate(z)
+        if span is None:
+            return e, xi
+        span = check.integer("span", span, low=0, high=len(self.spans) - 1)
+        cand = np.nonzero(self.elem_span == span)[0]
+        z0 = float(self.span_starts[span])
+        z1 = z0 + float(self.spans[span])
+        zf = np.asarray(z, dtype=np.float64).ravel()
+        if np.any((zf < z0 - 1e-12 * self.length) | (zf > z1 + 1e-12 * self.length)):
+            raise ValueError(f"span = {span}: a station z lies outside that span "
+                             f"[{z0:g}, {z1:g}] m")
+        other = self.elem_span[e] != span
+        last = zf >= self.elem_start[cand[-1]]
+        e = np.where(other, np.where(last, cand[-1], cand[0]), e)
+        xi = np.where(other, np.clip(2 * (zf - self.elem_start[e]) / self.elem_length[e] - 1,
+                                     -1, 1), xi)
+        return e, xi
+
+    def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None,
+               span: int | None = None):
         z_arr = np.asarray(z, dtype=np.float64)
-        e, xi = self.locate(z_arr)
+        e, xi = self._locate_in_span(z_arr, span)
         F = _core.element_fields(self.props, self.lines, np.ascontiguousarray(self.elem_length[e]),
                                  self.element_vectors(q, e), np.ascontiguousarray(xi))
         n_lines = self.lines.shape[0]
@@ -887,7 +953,8 @@ class TrackBeam:
             EA = self.section.concrete.EA if layer_index == 0 else self.section.steel.EA
             out = EA * F[:, F_DU1 + layer_index]
         else:
-            raise ValueError(f"unknown field {name!r}")
+            raise ValueError(f"unknown field {name!r}: one of 'v', 'w', 'twist', 'slip', "
+                             "'connector', 'axial'")
         return out.reshape(z_arr.shape)
 
 

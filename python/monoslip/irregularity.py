@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -147,12 +148,16 @@ class StepProfile(Profile):
 @dataclass(frozen=True)
 class SampledProfile(Profile):
     """Measured samples r(z_i) [m] at increasing stations z_i [m], interpolated by a cubic
-    spline (not-a-knot); outside the samples the end value is held."""
+    spline (not-a-knot); outside the samples the end value is held.  ``outside``: what a
+    scenario whose beam the samples do not cover does, 'error' (refuse) or 'hold' (hold the
+    end values, with a warning)."""
 
     z: np.ndarray
     r: np.ndarray
+    outside: str = "error"
 
     def __post_init__(self) -> None:
+        check.choice("outside", self.outside, ("error", "hold"))
         object.__setattr__(self, "_spline", scipy.interpolate.CubicSpline(self.z, self.r))
 
     @property
@@ -289,6 +294,12 @@ class Irregularity:
             if p is not None and not isinstance(p, Profile):
                 raise TypeError(f"{name} must be a Profile or None, not {type(p).__name__}")
         self.surfaces: tuple[Profile | None, ...] = (running, left, right)
+        #: how the profiles were made (kind and its parameters), for the result's meta data
+        self.recipe: dict = {"kind": "profiles" if any(self.surfaces) else "none"}
+
+    def _with_recipe(self, **recipe) -> Irregularity:
+        self.recipe = recipe
+        return self
 
     # -- constructors --
 
@@ -338,7 +349,9 @@ class Irregularity:
             alignment_psd=iso(ag) if ag > 0 else None,
             n_harmonics=n_harmonics,
             faces=faces,
-        )
+        )._with_recipe(kind="iso8608", g0_m3=float(g0), alignment_g0_m3=float(ag),
+                       seed=int(seed), wavelengths_m=[float(w) for w in wavelengths],
+                       n_harmonics=int(n_harmonics), faces=faces)
 
     @classmethod
     def from_psd(
@@ -383,7 +396,9 @@ class Irregularity:
                 right = _harmonic(f, band, int(n_harmonics), rng, "alignment_psd")
             else:
                 right = HarmonicProfile(left.n0, left.dn, -left.amplitude, left.phase)
-        return cls(run, left, right)
+        return cls(run, left, right)._with_recipe(
+            kind="psd", seed=int(seed), wavelengths_m=[float(lam_lo), float(lam_hi)],
+            n_harmonics=int(n_harmonics), faces=faces, alignment=alignment_psd is not None)
 
     @classmethod
     def sine(
@@ -449,7 +464,8 @@ class Irregularity:
 
     @classmethod
     def from_samples(
-        cls, z: Sequence[float], r: Sequence[float], surface: str = "running"
+        cls, z: Sequence[float], r: Sequence[float], surface: str = "running",
+        outside: str = "error",
     ) -> Irregularity:
         """A measured profile, interpolated by a not-a-knot cubic spline; outside the
         samples the end value is held (slope 0).
@@ -463,6 +479,9 @@ class Irregularity:
         surface : {"running", "left", "right"}
             The surface the profile lies on (default the running surface); the others
             stay smooth.
+        outside : {"error", "hold"}
+            A scenario whose beam [0, L] the samples do not cover: "error" (default)
+            refuses it; "hold" holds the end values there and warns.
 
         Returns
         -------
@@ -472,26 +491,31 @@ class Irregularity:
         ------
         ValueError
             Shapes differ or are shorter than 4, a value is not finite, ``z`` is not
-            strictly increasing, or ``surface`` is unknown.
+            strictly increasing, or ``surface`` or ``outside`` is unknown.
         """
         z = check.real_array("z", z, "m", ndim=1, min_len=4, increasing=True)
         r = check.real_array("r", r, "m", ndim=1, min_len=4)
         if z.shape != r.shape:
             raise ValueError(f"z [m] and r [m] must have equal lengths, got {z.size}, {r.size}")
-        return cls._on(surface, SampledProfile(z, r))
+        return cls._on(surface, SampledProfile(z, r, outside))
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike, surface: str = "running") -> Irregularity:
+    def from_file(cls, path: str | os.PathLike, surface: str = "running",
+                  outside: str = "error") -> Irregularity:
         """A measured profile from a text file, see :meth:`from_samples`.
 
         Parameters
         ----------
         path : str or os.PathLike
-            Text file of two whitespace-separated columns, station z [m] and profile r [m]
-            (read by ``numpy.loadtxt``; ``#`` comments allowed).
+            Text file of two columns, station z [m] and profile r [m], separated by commas
+            (CSV), semicolons, tabs or spaces; an optional header line (any text that is
+            not two numbers, e.g. ``z_m,r_m``) and ``#`` comment lines are skipped.
         surface : {"running", "left", "right"}
             The surface the profile lies on (default the running surface); the others
             stay smooth.
+        outside : {"error", "hold"}
+            See :meth:`from_samples`: a beam the profile does not cover is refused
+            (default) or its end values are held with a warning.
 
         Returns
         -------
@@ -502,21 +526,47 @@ class Irregularity:
         TypeError
             ``path`` is not a str or os.PathLike.
         ValueError
-            The file does not exist or does not hold two columns, or the samples fail
-            :meth:`from_samples`' checks.
+            The file does not exist, a line does not hold two numbers (the message names
+            the line), or the samples fail :meth:`from_samples`' checks.
         OSError
             The file cannot be read.
         """
-        data = np.loadtxt(check.path("path", path, exists=True), ndmin=2)
-        if data.shape[1] != 2:
-            raise ValueError(f"path: {path} must hold two columns, z [m] and r [m]")
-        return cls.from_samples(data[:, 0], data[:, 1], surface)
+        p = check.path("path", path, exists=True)
+        rows, header = [], None
+        for no, line in enumerate(p.read_text().splitlines(), 1):
+            text = line.split("#", 1)[0].strip()
+            if not text:
+                continue
+            fields = [f for f in re.split(r"[,;\s]+", text) if f]
+            try:
+                values = [float(f) for f in fields]
+            except ValueError:
+                values = None
+            if values is None or len(values) != 2:
+                if not rows and header is None and values is None:
+                    header = text  # a header line before the data
+                    continue
+                raise ValueError(
+                    f"path: {p}, line {no}: {text!r} is not two numbers; the file must hold "
+                    "two columns, station z [m] and profile r [m] (comma, semicolon or "
+                    "whitespace separated, one optional header line)")
+            rows.append(values)
+        if len(rows) < 4:
+            raise ValueError(f"path: {p} holds {len(rows)} data rows; need at least 4 rows "
+                             "of station z [m], profile r [m]")
+        data = np.array(rows)
+        out = cls.from_samples(data[:, 0], data[:, 1], surface, outside)
+        return out._with_recipe(kind="file", path=str(path), surface=surface,
+                                z_range_m=[float(data[0, 0]), float(data[-1, 0])],
+                                header=header, outside=outside)
 
     @classmethod
     def _on(cls, surface: str, p: Profile) -> Irregularity:
         s = [None, None, None]
         s[_surface(surface)] = p
-        return cls(*s)
+        recipe = {k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 3 else v)
+                  for k, v in vars(p).items() if not isinstance(v, np.ndarray) or v.size <= 3}
+        return cls(*s)._with_recipe(kind=type(p).__name__, surface=surface, **recipe)
 
     def __add__(self, other: Irregularity) -> Irregularity:
         if other is None:
@@ -527,7 +577,7 @@ class Irregularity:
         for a, b in zip(self.surfaces, other.surfaces):
             parts = tuple(p for p in (a, b) if p is not None)
             out.append(None if not parts else parts[0] if len(parts) == 1 else SumProfile(parts))
-        return Irregularity(*out)
+        return Irregularity(*out)._with_recipe(kind="sum", parts=[self.recipe, other.recipe])
 
     __radd__ = __add__
 
@@ -621,6 +671,31 @@ class Irregularity:
             if p is not None:
                 samples[i] = p.sample(z0, dz, n)
         return ProfileGrid(z0, dz, samples)
+
+    def _check_coverage(self, z0: float, z1: float) -> None:
+        """Every measured profile must cover the stations [z0, z1] [m] (the beam): one
+        made with ``outside="error"`` raises ValueError, one with ``outside="hold"`` warns
+        (its end values are held there)."""
+        import warnings
+
+        def sampled(p):
+            if isinstance(p, SumProfile):
+                for q in p.parts:
+                    yield from sampled(q)
+            elif isinstance(p, SampledProfile):
+                yield p
+
+        for name, surf in zip(SURFACES, self.surfaces):
+            for p in sampled(surf):
+                if p.z[0] <= z0 and p.z[-1] >= z1:
+                    continue
+                msg = (f"the measured profile on the {name} surface covers z = "
+                       f"[{p.z[0]:g}, {p.z[-1]:g}] m but the beam spans [{z0:g}, {z1:g}] m")
+                if p.outside == "error":
+                    raise ValueError(f"Scenario.irregularity: {msg}; give samples over the "
+                                     "whole beam, or outside='hold' to hold the end values")
+                warnings.warn(f"{msg}: its end values are held beyond the samples",
+                              UserWarning, stacklevel=3)
 
     def __repr__(self) -> str:
         names = [type(p).__name__ if p is not None else "smooth" for p in self.surfaces]

@@ -343,7 +343,10 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
     min_plateau = check.integer("min_plateau", min_plateau, low=1)
     cols, c = _columns(sweep)
     if metrics is None:
-        metrics = [m for m in DEFAULT_SLIP_METRICS if m in cols]
+        # a default metric the runs could not compute (NaN everywhere, e.g. comfort
+        # indices of runs shorter than their filters) is left out, not an error
+        metrics = [m for m in DEFAULT_SLIP_METRICS
+                   if m in cols and np.isfinite(np.asarray(cols[m], dtype=float)).any()]
         if not metrics:
             raise ValueError("slip_regions: none of the default metrics "
                              f"{list(DEFAULT_SLIP_METRICS)} is in the sweep; name metrics=")

@@ -24,8 +24,11 @@ from . import _stepper_args as sa
 from . import _validate as check
 from ._blas import one_thread
 from .beam import ELEM_NDOF, F_DU1, F_DU2, F_SLIP0, F_TZ, F_V, F_W, TrackBeam
+from .fatigue import CHANNEL_UNITS as FATIGUE_CHANNEL_UNITS
+from .fatigue import SUMMARY_UNITS as FATIGUE_SUMMARY_UNITS
 from .fatigue import FatigueCheck
 from .irregularity import Irregularity
+from .substructure import channel_probes, stepper_probes
 from .vehicle import Train
 
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
@@ -104,6 +107,10 @@ class Scenario:
         (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
         The run records the fatigue channels (connector force, steel N and M at every
         element end) when this is given or the connection has a stud layout.
+    vehicle_dofs : bool
+        Record every vehicle DOF's displacement, velocity and acceleration channels
+        (default True).  False leaves them out (the summary is the same, bit for bit): a
+        4-car run is then about 20 % faster, as in sweeps, which keep only summaries.
 
     Notes
     -----
@@ -137,6 +144,7 @@ class Scenario:
     rho_inf: float = 0.8
     park: bool = False
     fatigue: FatigueCheck | None = None
+    vehicle_dofs: bool = True
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
@@ -194,6 +202,8 @@ class Scenario:
         speed / element length [Hz], the shortest irregularity wavelength at speed /
         wavelength [Hz], and the modal cut-off is a frequency [Hz]; all must lie below the
         Nyquist frequency 1 / (2 dt)."""
+        if self.irregularity is not None:  # a measured profile must cover the beam
+            self.irregularity._check_coverage(0.0, float(self.beam.length))
         nyquist = 0.5 / self.dt
         element = float(np.min(self.beam.elem_length))
         if self.speed / element > nyquist:
@@ -236,7 +246,7 @@ class Scenario:
     def _check_options(self):
         check.param("method", self.method, "Scenario.method")
         check.param("integrator", self.integrator, "Scenario.integrator")
-        for name in ("static_correction", "park", "reference"):
+        for name in ("static_correction", "park", "reference", "vehicle_dofs"):
             check.boolean(f"Scenario.{name}", getattr(self, name))
         if self.n_modes is not None:
             check.integer("Scenario.n_modes", self.n_modes, low=1, high=self.beam.n_dof)
@@ -292,12 +302,8 @@ def _station(where):
 def _station_rows(beam: TrackBeam, z: float, prefer_span: int | None = None):
     """Element index and field rows at station z, inside span ``prefer_span`` when z is a
     support shared by two spans."""
-    e, xi = beam.locate([z])
+    e, xi = beam._locate_in_span([z], prefer_span)
     e, xi = int(e[0]), float(xi[0])
-    if prefer_span is not None and beam.elem_span[e] != prefer_span:
-        cand = np.nonzero(beam.elem_span == prefer_span)[0]
-        e = int(cand[-1] if z >= beam.elem_start[cand[-1]] else cand[0])
-        xi = float(np.clip(2 * (z - beam.elem_start[e]) / beam.elem_length[e] - 1, -1, 1))
     return e, _core.field_rows(beam.props, beam.lines, float(beam.elem_length[e]), xi)
 
 
@@ -320,19 +326,31 @@ def _beam_probes(beam: TrackBeam, stations: dict):
         }
         for q, (row, src) in rows.items():
             probes.append((f"beam.{name}.{q}", e, row, src))
-    return probes
+    return probes + channel_probes(beam)  # pier tops and bearing forces of a Viaduct
 
 
-def _vehicle_probes(train: Train, floor_height: float):
-    """Floor-point accelerations of every car body above each bogie and at mid-car:
-    'car<i>.floor.<front|mid|rear>.<ay|ax>' (vertical, lateral) [m/s^2]."""
+COUPLER_DELTA, COUPLER_RATE = ".elongation", ".elongation_rate"  # internal probe suffixes
+
+
+def _vehicle_probes(train: Train, floor_height: float, dofs: bool = True):
+    """Vehicle channels: every DOF's displacement, velocity and acceleration
+    '<dof name>.<q|v|a>' ([m, rad], [m/s, rad/s], [m/s^2, rad/s^2]; DOF names of
+    :meth:`Train.dof_names`), floor-point accelerations of every car body above each bogie
+    (the outermost bodies other than the car body) and at mid-car
+    'car<i>.floor.<front|mid|rear>.<ay|ax>' (vertical, lateral) [m/s^2], and each coupler's
+    longitudinal elongation and its rate (combined into 'coupler<i>.force' by the result)."""
     names = train.dof_names()
     index = {n: i for i, n in enumerate(names)}
     probes = []
+    for i, name in enumerate(names if dofs else ()):
+        row = np.zeros(train.n_dof)
+        row[i] = 1.0
+        for suffix, src in ((".q", SRC_DISP), (".v", SRC_VEL), (".a", SRC_ACC)):
+            probes.append((name + suffix, row, src))
     for ci, car in enumerate(train.cars):
         body = car.bodies[0]
-        pre = f"car{ci}." if len(train.cars) > 1 else ""
-        bogie_z = [b.cg[2] for b in car.bodies[1:]]
+        pre = f"car{ci}."
+        bogie_z = [b.cg[2] for b in car.bodies[1:]] or [body.cg[2]]
         points = {"front": max(bogie_z) - body.cg[2], "mid": 0.0,
                   "rear": min(bogie_z) - body.cg[2]}
         dy = floor_height - body.cg[1]
@@ -347,6 +365,9 @@ def _vehicle_probes(train: Train, floor_height: float):
                     row[index[key]] += coef
             probes.append((f"car{ci}.floor.{where}.ay", vert, SRC_ACC))
             probes.append((f"car{ci}.floor.{where}.ax", lat, SRC_ACC))
+    for j, row in enumerate(train._coupler_rows()):
+        probes.append((f"coupler{j}{COUPLER_DELTA}", row, SRC_DISP))
+        probes.append((f"coupler{j}{COUPLER_RATE}", row, SRC_VEL))
     return probes
 
 
@@ -358,15 +379,22 @@ def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0)
 
 
 def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols):
+    combined = any(p[1] is None for p in beam_probes)
+    if combined:  # substructure channels: sums of single-DOF probes
+        beam_arrays, fold = stepper_probes(beam_probes)
+    else:
+        beam_arrays = (
+            np.array([p[1] for p in beam_probes], dtype=np.int64),
+            np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
+            np.array([p[3] for p in beam_probes], dtype=np.int64))
     out = stepper.run(
-        n_steps, decimate,
-        np.array([p[1] for p in beam_probes], dtype=np.int64),
-        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
-        np.array([p[3] for p in beam_probes], dtype=np.int64),
+        n_steps, decimate, *beam_arrays,
         np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
                                                                           nv_cols)),
         np.array([p[2] for p in veh_probes], dtype=np.int64),
         tyre_forces)
+    if combined:
+        out["beam"] = fold(out["beam"])
     return out
 
 
@@ -386,8 +414,8 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     """
     beam = sc.beam
     speed = 0.0 if sc.park else float(sc.speed)
-    n_out = n_steps // sc.decimate + 1
-    t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])[::sc.decimate]
+    n_out = n_steps + 1  # full rate: simulate thins every history after the summary
+    t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])
     disp = np.array([p[3] == SRC_DISP for p in probes], dtype=bool)
     out = np.zeros((n_out, len(probes)))
     if load_table.shape[0] == 0 or not disp.any():
@@ -434,11 +462,15 @@ _IL_FIT_TERMS = 8
 
 
 def _influence_on_elements(beam: TrackBeam, probes) -> np.ndarray:
-    """(n_elem, 32, n_probe) influence vectors g_p = K^-1 r_p gathered on each element's DOFs
+    """(n_elem, ELEM_NDOF, n_probe) influence vectors g_p = K^-1 r_p gathered on each element's DOFs
     (zero on held DOFs)."""
     rhs = np.zeros((len(probes), beam.n_dof + 1))  # the extra column collects held DOFs
     for j, p in enumerate(probes):
-        np.add.at(rhs[j], beam.elem_free_dofs[p[1]], p[2])
+        if p[1] is None:  # a combination of free DOFs (substructure): terms (dof, coef)
+            for dof, coef in p[2]:
+                rhs[j, dof] += coef
+        else:
+            np.add.at(rhs[j], beam.elem_free_dofs[p[1]], p[2])
     g = np.zeros((beam.n_dof + 1, len(probes)))
     g[:-1] = _core.band_solve(beam.Kb, np.ascontiguousarray(rhs[:, :-1])).T
     return g[beam.elem_free_dofs]
@@ -484,7 +516,7 @@ def _quasi_static_stepped(sc: Scenario, load_table: np.ndarray, z_ref0: float, n
     st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=load_table,
                        **sa.no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
                        speed=0.0 if sc.park else sc.speed, z_ref0=z_ref0, quasi_static=True)
-    return _run(st, n_steps, sc.decimate, probes, [], False)
+    return _run(st, n_steps, 1, probes, [], False)
 
 
 # -- stepper options: method, integrator, start on the beam, error against exact ----------
@@ -647,11 +679,11 @@ def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bo
         else:
             from dataclasses import replace
             ex = simulate(replace(sc, method="exact", integrator="newmark", reference=False,
-                                  n_modes=None, modal_cutoff=None), moving_forces)
+                                  n_modes=None, modal_cutoff=None, decimate=1), moving_forces)
             errs = error_vs_exact(res, ex)
             res.meta["error_vs_exact_channels"] = errs
             res.meta["error_vs_exact"] = max(errs.values()) if errs else 0.0
-    return res
+    return res._decimated(int(sc.decimate))
 
 
 def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
@@ -753,7 +785,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
                            **sa.no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
                            **opts)
-        out = _run(st, n_steps, sc.decimate, beam_probes, [], False)
+        out = _run(st, n_steps, 1, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
         res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
         return _attach_options(res, sc, st, opts, compare_exact, moving_forces)
@@ -771,13 +803,16 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         grid = sc.irregularity.grid(z_lo, z_hi)
         prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
                     prof=np.ascontiguousarray(grid.samples))
-    veh_probes = _vehicle_probes(train, sc.floor_height)
+    veh_probes = _vehicle_probes(train, sc.floor_height, sc.vehicle_dofs)
+    T = train._rigid_surge_transform()
+    if T is not None:  # the stepper's vehicle DOFs are p, q = T p
+        veh_probes = [(name, row @ T, src) for name, row, src in veh_probes]
     st = _core.Stepper(**sa.beam_args(beam),
                        **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
                        load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
                        quasi_static=False, **opts)
     _, _, _, _, _, _, f0 = st.state()
-    out = _run(st, n_steps, sc.decimate, beam_probes, veh_probes, True)
+    out = _run(st, n_steps, 1, beam_probes, veh_probes, True)
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
@@ -786,6 +821,134 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
     return _attach_options(res, sc, st, opts, compare_exact, None)
+
+
+def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> list[str]:
+    """The summary keys a run of ``scenario`` gives (without running it), sorted.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    moving_forces : sequence of (offset [m], Fy [N]) or None
+        As in :func:`simulate`: moving forces instead of the train.
+
+    Returns
+    -------
+    list of str
+    """
+    check.instance("scenario", scenario, Scenario, "a Scenario")
+    sc = scenario
+    beam_probes = _beam_probes(sc.beam, sc.stations)
+    n = 3
+    time = sc.dt * np.arange(n)
+    out = {"time": time, "beam": np.zeros((n, len(beam_probes)))}
+    ref = {"beam": out["beam"]} if sc.reference else None
+    if moving_forces is not None:
+        res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
+    else:
+        veh_probes = _vehicle_probes(sc.train, sc.floor_height, sc.vehicle_dofs)
+        tt = sc.tyre_table
+        nt = len(tt)
+        out.update(vehicle=np.zeros((n, len(veh_probes))), forces=np.zeros((n, nt)),
+                   loss_count=np.zeros(nt, np.int64), tension_count=np.zeros(nt, np.int64))
+        res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, np.zeros(nt)), "train")
+    return sorted(res.summary())
+
+
+def unknown_name_message(what: str, name: str, known) -> str:
+    """'unknown <what> <name>' with the closest known names, or all of them when few."""
+    import difflib
+
+    known = sorted(known)
+    close = difflib.get_close_matches(name, known, n=8, cutoff=0.6)
+    if len(known) <= 40:
+        return f"unknown {what} {name!r}; the {len(known)} available: {', '.join(known)}"
+    hint = f"closest: {', '.join(close)}" if close else "no close match"
+    same_root = [k for k in known if k.split(".")[0] == name.split(".")[0]]
+    listed = f"; with the prefix {name.split('.')[0]!r}: {', '.join(same_root[:60])}" \
+        if same_root and len(same_root) <= 60 else ""
+    return f"unknown {what} {name!r} ({len(known)} available; {hint}{listed})"
+
+
+def _describe_run(sc: Scenario, mode: str) -> dict:
+    """The choices behind a run, for Result.meta: package version, load case, irregularity
+    recipe, section, damping, mesh, element and the whole scenario (rebuildable)."""
+    from . import __version__
+    from ._describe import to_data
+
+    beam, sec = sc.beam, sc.beam.section
+    a0, a1 = beam.rayleigh_coefficients()
+    irr = sc.irregularity
+    out = {
+        "monoslip_version": __version__,
+        "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe),
+        "section": {"name": getattr(sec, "name", type(sec).__name__), "h_m": float(sec.h),
+                    "mass_per_length_kg_per_m": float(sec.mass_per_length),
+                    "EA_concrete_N": float(sec.concrete.EA), "EA_steel_N": float(sec.steel.EA)},
+        "damping": {"ratio": float(beam.damping_ratio),
+                    "frequency_hz": float(beam.damping_frequency),
+                    "a0_per_s": float(a0), "a1_s": float(a1)},
+        "mesh": {"elements_per_span": int(beam.elements_per_span),
+                 "n_elements": int(beam.n_elements), "n_dof": int(beam.n_dof),
+                 "continuous": bool(beam.continuous)},
+        "element": str(getattr(beam, "element", "32-DOF composite")),
+        "stations": {k: list(v) if isinstance(v, tuple) else v
+                     for k, v in sc.stations.items()},
+        "scenario": to_data(sc),
+    }
+    if mode == "train":
+        out["load_case"] = [c.name for c in sc.train.cars]
+        out["couplers"] = None if sc.train.couplers is None else to_data(sc.train.couplers)
+    return out
+
+
+COMFORT_KEYS = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_l",
+                "mtvv_v", "mtvv_l")
+
+_CHANNEL_UNITS = {"v": "m", "w": "m", "twist": "rad", "v_acc": "m/s^2", "w_acc": "m/s^2",
+                  "slip": "m", "connector_force": "N/m", "N_concrete": "N", "N_steel": "N",
+                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m",
+                  # a Viaduct's pier caps and bearings (docs/theory.md section 11.1)
+                  "ux": "m", "uy": "m", "uz": "m", "rz": "rad", "ux_acc": "m/s^2",
+                  "uy_acc": "m/s^2", "uz_acc": "m/s^2", "vertical": "N", "lateral": "N",
+                  "longitudinal": "N", "torsion": "N m", "rotation_x": "N m",
+                  "rotation_y": "N m"}
+_DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad",
+              "yaw": "rad"}
+_SUMMARY_UNITS = {"alpha_L": "-", "error_vs_exact": "-", "impact_factor": "-",
+                  "sperling_v": "-", "sperling_l": "-", "aw_v": "m/s^2", "aw_l": "m/s^2",
+                  "av": "m/s^2", "mtvv_v": "m/s^2", "mtvv_l": "m/s^2", "vdv_v": "m/s^1.75",
+                  "vdv_l": "m/s^1.75", "unloading_margin": "-",
+                  "side_tyre_unloading_margin": "-", "min_force": "N", "max_force": "N",
+                  "contact_losses": "-", "running_liftoff_steps": "-"}
+
+
+def channel_unit(name: str) -> str:
+    """SI unit of a channel, e.g. 'm' for 'beam.midspan.v', 'rad/s^2' for
+    'car0.body.pitch.a'."""
+    parts = name.split(".")
+    if len(parts) >= 2 and parts[-2] in _DOF_UNITS and parts[-1] in ("q", "v", "a"):
+        base = _DOF_UNITS[parts[-2]]
+        return {"q": base, "v": f"{base}/s", "a": f"{base}/s^2"}[parts[-1]]
+    if parts[0] == "along":  # the fatigue channels along the beam
+        return FATIGUE_CHANNEL_UNITS[parts[-1]]
+    if parts[-1] in _CHANNEL_UNITS:
+        return _CHANNEL_UNITS[parts[-1]]
+    raise KeyError(f"no unit known for channel {name!r}")
+
+
+def summary_unit(key: str) -> str:
+    """SI unit of a summary entry ('-' for ratios and counts), e.g. 'm' for
+    'beam.midspan.v.peak'."""
+    last = key.rsplit(".", 1)[-1]
+    if key.startswith("fatigue.") and last in FATIGUE_SUMMARY_UNITS:
+        return FATIGUE_SUMMARY_UNITS[last]
+    if last in _SUMMARY_UNITS:
+        return _SUMMARY_UNITS[last]
+    if last in ("peak", "dynamic"):
+        return channel_unit(key.rsplit(".", 1)[0])
+    raise KeyError(f"no unit known for summary key {key!r}")
 
 
 @dataclass(eq=False)  # histories are arrays: equality is identity
@@ -815,10 +978,50 @@ class Result:
     events: dict
     meta: dict
 
+    def __post_init__(self):
+        # the summary, computed once from the full-rate histories, and why entries are NaN
+        self._summary: dict | None = None
+        self._reasons: dict = {}
+
     def __repr__(self) -> str:
         t_end = float(self.time[-1]) if self.time.size else 0.0
         return (f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
                 f"mode={self.meta.get('mode')!r})")
+
+    def _with_summary(self, summary, reasons) -> Result:
+        self._summary, self._reasons = summary, dict(reasons or {})
+        return self
+
+    def _decimated(self, every: int) -> Result:
+        """Keep every ``every``-th output sample (the run itself is at every step); the
+        summary is computed first, from the full-rate histories, and kept."""
+        if every == 1:
+            return self
+        full = self.summary()
+        ch = {k: v[::every].copy() for k, v in self.channels.items()}
+        ref = {k: v[::every].copy() for k, v in self.reference.items()}
+        out = Result(self.time[::every].copy(), ch, ref, self.events,
+                     self.meta)._with_summary(full, self._reasons)
+        # the fatigue check of the summary counted every step's cycles: keep it, not one
+        # recounted from the thinned samples
+        if "_fatigue_cache" in self.__dict__:
+            out.__dict__["_fatigue_cache"] = self.__dict__["_fatigue_cache"]
+        return out
+
+    def scenario(self) -> Scenario:
+        """The scenario that produced this result, rebuilt from ``meta['scenario']`` (the
+        same objects and numbers: running it again gives this result bit for bit).
+
+        Raises
+        ------
+        ValueError
+            The result carries no scenario (a file written before scenarios were saved).
+        """
+        from ._describe import from_data
+
+        if "scenario" not in self.meta:
+            raise ValueError("this result carries no scenario (meta['scenario'] is missing)")
+        return from_data(self.meta["scenario"])
 
     @classmethod
     def _build(cls, sc, out, ref, beam_probes, veh_probes, tyres, mode):
@@ -827,15 +1030,26 @@ class Result:
             ch[p[0]] = out["beam"][:, j].copy()
         for j, p in enumerate(veh_probes):
             ch[p[0]] = out["vehicle"][:, j].copy()
+        if mode == "train" and sc.train.couplers is not None:
+            cp = sc.train.couplers
+            for j in range(len(sc.train.cars) - 1):
+                pre = f"coupler{j}"
+                ch[f"{pre}.force"] = (cp.k_longitudinal * ch.pop(pre + COUPLER_DELTA)
+                                      + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE))
         events = {}
         meta = {"mode": mode, "speed_m_per_s": float(sc.speed), "dt_s": float(sc.dt),
                 "spans_m": [float(x) for x in sc.beam.spans],
                 "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
                 "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
-                "beam_element": sc.beam.element}
+                "beam_element": sc.beam.element,
+                "substructure": getattr(sc.beam, "describe", lambda: None)()}
+        meta.update(_describe_run(sc, mode))
         if tyres is not None:
             tt, f0 = tyres
             ch["tyres.force"] = out["forces"].copy()
+            # station of the train's front (its reference point) along the beam axis
+            v = 0.0 if sc.park else float(sc.speed)
+            ch["train.position"] = float(sc.z_ref0) + v * out["time"]
             events["loss_count"] = out["loss_count"].copy()
             events["tension_count"] = out["tension_count"].copy()
             events["tyre_kind"] = tt.kind.copy()
@@ -872,7 +1086,7 @@ class Result:
             No channel of that name.
         """
         if name not in self.channels:
-            raise KeyError(f"unknown channel {name!r}; available: {sorted(self.channels)[:12]}...")
+            raise KeyError(unknown_name_message("channel", name, self.channels))
         return self.channels[name]
 
     @property
@@ -884,39 +1098,95 @@ class Result:
         """Named scalar metrics (SI): peaks of every beam channel ('<channel>.peak', max
         |x|), dynamic amplitudes ('<channel>.dynamic', max |x - x_quasi-static|), impact
         factors ('<channel>.impact_factor'), vehicle peak accelerations and comfort indices
-        per car, tyre unloading margins and contact events, and alpha_L."""
+        per car, tyre unloading margins and contact events, and alpha_L.
+
+        Computed from the full-rate histories: with ``Scenario.decimate`` > 1 (and after
+        :meth:`load`) it is the summary of the run, not of the thinned output samples."""
+        if self._summary is None:
+            self._summary, self._reasons = self._summarize()
+        return dict(self._summary)
+
+    @property
+    def nan_reasons(self) -> dict:
+        """Why a summary entry is NaN: {summary key: reason} (an index without meaning here,
+        e.g. a peak of a channel a support holds at zero, or an impact factor over a
+        quasi-static reference that is ~0 at the station)."""
+        self.summary()
+        return dict(self._reasons)
+
+    @property
+    def units(self) -> dict:
+        """Unit of every summary entry and channel: {name: unit string} (SI; '-' for ratios
+        and counts)."""
+        out = {k: summary_unit(k) for k in self.summary()}
+        out.update({k: channel_unit(k) for k in self.channels})
+        return out
+
+    def _summarize(self) -> tuple[dict, dict]:
         from . import indices
 
+        why: dict = {}
+        nan = float("nan")
         s = {"alpha_L": self.meta["alpha_L"]}
         if "error_vs_exact" in self.meta:
             s["error_vs_exact"] = float(self.meta["error_vs_exact"])
+        # the largest quasi-static peak of each quantity over the stations: an impact factor
+        # over a reference below 1e-2 of it divides discretisation noise and is NaN
+        ref_scale: dict = {}
+        for name, r in self.reference.items():
+            q = name.rsplit(".", 1)[-1]
+            ref_scale[q] = max(ref_scale.get(q, 0.0), float(np.max(np.abs(r))))
         for name, x in self.channels.items():
-            if name.startswith("beam."):
-                s[f"{name}.peak"] = float(np.max(np.abs(x)))
-                if name in self.reference:
-                    r = self.reference[name]
-                    s[f"{name}.dynamic"] = float(np.max(np.abs(x - r)))
-                    if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")) and \
-                            np.max(np.abs(r)) > 0:
-                        s[f"{name}.impact_factor"] = float(indices.impact_factor(x, r))
+            if not name.startswith("beam."):
+                continue
+            peak = float(np.max(np.abs(x)))
+            keys = [f"{name}.peak"]
+            s[keys[0]] = peak
+            if name in self.reference:
+                r = self.reference[name]
+                keys.append(f"{name}.dynamic")
+                s[keys[1]] = float(np.max(np.abs(x - r)))
+                if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")):
+                    key = f"{name}.impact_factor"
+                    keys.append(key)
+                    r_peak = float(np.max(np.abs(r)))
+                    q = name.rsplit(".", 1)[-1]
+                    if r_peak > 1e-2 * ref_scale[q]:
+                        s[key] = float(indices.impact_factor(x, r))
+                    else:
+                        s[key] = nan
+                        why[key] = (f"quasi-static reference ~0 at this station (max |ref| = "
+                                    f"{r_peak:.3g} {channel_unit(name)}, below 1 % of the "
+                                    f"largest over the stations, {ref_scale[q]:.3g})")
+            if peak == 0.0:  # a support holds this quantity: nothing to report
+                for key in keys:
+                    s[key] = nan
+                    why[key] = "the channel is identically zero here (held by a support)"
         cars = sorted({n.split(".")[0] for n in self.channels if n.startswith("car")})
         rated = [c for c in cars if f"{c}.floor.mid.ay" in self.channels
                  and f"{c}.floor.mid.ax" in self.channels]
-        comfort = {}
-        if rated and self.dt > 0 and self.time[-1] >= 2.5:
+        comfort, reason = {}, None
+        if rated and not (self.dt > 0 and self.time[-1] >= 2.5):
+            reason = (f"the run ({self.time[-1]:.3g} s) is shorter than the 2.5 s the "
+                      "comfort filters need")
+        elif rated:
             try:  # every car's mid-floor point at once: one filter pass per direction
                 comfort = indices._comfort_rows(
                     [self.channels[f"{c}.floor.mid.ay"] for c in rated],
                     [self.channels[f"{c}.floor.mid.ax"] for c in rated], self.dt)
-            except ValueError:
-                comfort = {}
+            except ValueError as exc:
+                reason = f"comfort indices not computable: {exc}"
         for car in cars:
             for where in ("front", "mid", "rear"):
                 for axis in ("ay", "ax"):
                     key = f"{car}.floor.{where}.{axis}"
                     if key in self.channels:
                         s[f"{key}.peak"] = float(np.max(np.abs(self.channels[key])))
-            if car in rated:
+            if car in rated and reason is not None:
+                for k in COMFORT_KEYS:
+                    s[f"{car}.{k}"] = nan
+                    why[f"{car}.{k}"] = reason
+            elif car in rated:
                 for k, v in comfort.items():
                     s[f"{car}.{k}"] = float(v[rated.index(car)])
         if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
@@ -941,7 +1211,7 @@ class Result:
             s["tyres.running.max_force"] = float(f[:, run].max())
             s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
             s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
-        return s
+        return s, why
 
     def fatigue(self, check: FatigueCheck | None = None, studs=None):
         """Fatigue of the studs and of the steel flanges at every element end of the beam,
@@ -1009,8 +1279,10 @@ class Result:
         arrays.update({f"ev:{k}": v for k, v in self.events.items()})
         npz = path.with_suffix(".npz")
         np.savez_compressed(npz, **arrays)
+        summary = self.summary()
         path.with_suffix(".json").write_text(json.dumps(
-            {"meta": self.meta, "summary": self.summary()}, indent=2, sort_keys=True))
+            {"meta": self.meta, "summary": summary, "units": self.units,
+             "nan_reasons": self.nan_reasons}, indent=1, sort_keys=True))
         return npz
 
     @classmethod
@@ -1043,8 +1315,9 @@ class Result:
             ch = {k[3:]: z[k] for k in z.files if k.startswith("ch:")}
             ref = {k[4:]: z[k] for k in z.files if k.startswith("ref:")}
             ev = {k[3:]: z[k] for k in z.files if k.startswith("ev:")}
-        meta = json.loads(path.with_suffix(".json").read_text())["meta"]
-        return cls(time, ch, ref, ev, meta)
+        saved = json.loads(path.with_suffix(".json").read_text())
+        return cls(time, ch, ref, ev, saved["meta"])._with_summary(
+            saved.get("summary"), saved.get("nan_reasons"))
 
     def plot(self, channels: Sequence[str] | None = None):
         """Figure of the chosen channels against time, one panel each, with the
