@@ -88,6 +88,9 @@ typedef struct {
      * [m] and speed [m/s] at every step t_k = k dt, k = 0 .. n_front - 1 */
     int64_t n_front;
     const double *front, *front_speed;
+    /* exact: solve every column of the inverse per beam at set-up (the old path, kept as the
+     * second method of the tests) instead of each column when a channel first touches it */
+    int eager_inverse;
 } ms_stepper_desc;
 
 /* Iteration statistics of the partitioned method (zero for the others). */
