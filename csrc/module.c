@@ -125,10 +125,13 @@ static int section_from_args(PyObject *props_obj, PyObject *lines_obj, ms_sectio
         return -1;
     }
     if (status == -2) {
+        /* PyErr_Format has no %g: the value is formatted here */
+        char got[32];
+        PyOS_snprintf(got, sizeof got, "%g",
+                      ((const double *)PyArray_DATA(props))[MS_SECTION_NPROP - 1]);
         PyErr_Format(PyExc_ValueError,
-                     "props[%d] (element kind) must be %d (paper) or %d (conforming), got %g",
-                     MS_SECTION_NPROP - 1, MS_ELEM_PAPER, MS_ELEM_CONFORMING,
-                     ((const double *)PyArray_DATA(props))[MS_SECTION_NPROP - 1]);
+                     "props[%d] (element kind) must be %d (paper) or %d (conforming), got %s",
+                     MS_SECTION_NPROP - 1, MS_ELEM_PAPER, MS_ELEM_CONFORMING, got);
         return -1;
     }
     return 0;
@@ -1308,8 +1311,10 @@ static int speed_profile(PyObject *o_front, PyObject *o_speed, ms_stepper_desc *
     }
     for (npy_intp k = 0; k < n[0]; ++k)
         if (v[k] < 0.0) {
-            PyErr_Format(PyExc_ValueError, "front_speed[%zd] = %g m/s must be >= 0", (Py_ssize_t)k,
-                         v[k]);
+            char got[32];
+            PyOS_snprintf(got, sizeof got, "%g", v[k]);
+            PyErr_Format(PyExc_ValueError, "front_speed[%zd] = %s m/s must be >= 0", (Py_ssize_t)k,
+                         got);
             return -1;
         }
     d->n_front = (int64_t)n[0];
