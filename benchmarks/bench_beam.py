@@ -4,6 +4,7 @@ eigen-solution, measured side by side in one run.
 
 Run (after pip install .):  python3 benchmarks/bench_beam.py [--repeat N]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,12 +31,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15, help="repetitions per case (median reported)")
     args = ap.parse_args()
-    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, "
-          f"NumPy {np.__version__}")
+    print(
+        f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+        f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, "
+        f"NumPy {np.__version__}"
+    )
     beam, t_asm, t_asm_min = timed(lambda: ms.TrackBeam(), args.repeat)
-    print(f"default beam: {beam.n_elements} elements, {beam.n_dof} free DOFs, "
-          f"half-bandwidth {beam.kd}")
+    print(
+        f"default beam: {beam.n_elements} elements, {beam.n_dof} free DOFs, "
+        f"half-bandwidth {beam.kd}"
+    )
     print(f"{'case':34s} {'median [ms]':>12s} {'min [ms]':>10s}")
     print(f"{'assembly (TrackBeam(...))':34s} {1e3 * t_asm:12.2f} {1e3 * t_asm_min:10.2f}")
     res = {}

@@ -21,6 +21,7 @@ Measures, on the default crossing (30 m span, 30 elements, 4-car hitachi_large A
 Every timing is repeated ``--repeat`` times in interleaved rounds and the best is kept (the
 machine is shared and noisy); ratios are what to read.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -56,6 +57,7 @@ except ImportError:  # optional
 
 # -- machine ---------------------------------------------------------------------------------
 
+
 def machine_info() -> dict:
     info = {
         "processor": platform.processor() or platform.machine(),
@@ -79,10 +81,20 @@ def machine_info() -> dict:
     except importlib.metadata.PackageNotFoundError:
         info["openseespy"] = None
     if threadpoolctl is not None:
-        info["blas"] = [{k: d.get(k) for k in ("internal_api", "version", "architecture",
-                                                 "threading_layer", "num_threads")}
-                        | {"lib": Path(d["filepath"]).name}
-                        for d in threadpoolctl.threadpool_info()]
+        info["blas"] = [
+            {
+                k: d.get(k)
+                for k in (
+                    "internal_api",
+                    "version",
+                    "architecture",
+                    "threading_layer",
+                    "num_threads",
+                )
+            }
+            | {"lib": Path(d["filepath"]).name}
+            for d in threadpoolctl.threadpool_info()
+        ]
     else:
         info["blas"] = "threadpoolctl not installed"
     info["OPENBLAS_CORETYPE"] = os.environ.get("OPENBLAS_CORETYPE")
@@ -97,20 +109,29 @@ def now() -> np.ndarray:
 
 # -- the pieces being timed ------------------------------------------------------------------
 
+
 def crossing_stepper(sc: S.Scenario):
     """The C stepper of ``simulate(sc)`` (train mode, smooth track) and its probes."""
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
-    st = _core.Stepper(**sa.beam_args(beam),
-                       **sa.vehicle_args(train, tt, sc.g, profiled=False),
-                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
-                       beta=sc.beta, speed=sc.speed, z_ref0=sc.z_ref0, quasi_static=False)
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        **sa.vehicle_args(train, tt, sc.g, profiled=False),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=sc.dt,
+        gamma=sc.gamma,
+        beta=sc.beta,
+        speed=sc.speed,
+        z_ref0=sc.z_ref0,
+        quasi_static=False,
+    )
     return st, S._beam_probes(beam, sc.stations), S._vehicle_probes(train, sc.floor_height)
 
 
 def effective_band(beam: ms.TrackBeam, sc: S.Scenario) -> np.ndarray:
     """Kb^ = (1 + c1 a1) K + (c2 + c1 a0) M in LAPACK lower band layout (kd + 1, n)."""
     a0, a1 = beam.rayleigh_coefficients()
-    c1, c2 = sc.gamma / (sc.beta * sc.dt), 1.0 / (sc.beta * sc.dt ** 2)
+    c1, c2 = sc.gamma / (sc.beta * sc.dt), 1.0 / (sc.beta * sc.dt**2)
     ab = (1.0 + c1 * a1) * beam.Kb + (c2 + c1 * a0) * beam.Mb  # (n, kd + 1)
     return np.asfortranarray(ab.T)
 
@@ -136,9 +157,18 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The stepper's own solve pair, one per step inside C: a quasi-static stepper with no
     load (its matrix is K, of the same size and band as Kb^; its solve is whatever the
     stepper uses: LAPACK dpbtrs, or since 53c33a0 blocked level-2 BLAS)."""
-    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
-                       load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt, gamma=0.5,
-                       beta=0.25, speed=sc.speed, z_ref0=-1.0, quasi_static=True)
+    st = _core.Stepper(
+        **sa.beam_args(sc.beam),
+        **sa.empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=sc.dt,
+        gamma=0.5,
+        beta=0.25,
+        speed=sc.speed,
+        z_ref0=-1.0,
+        quasi_static=True,
+    )
     t = now()
     S._run(st, n_steps, 1, [], [], False)
     return now() - t
@@ -150,9 +180,18 @@ def beam_newmark_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     starts on the beam, so the stepper never takes the beam for idle (it skips the update
     of a beam at rest that nothing has reached)."""
     zero_force = sa.moving_load_table([1.0], [0.0], 0.0, sc.beam.section.y_ref, 0.0, 1.0)
-    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(),
-                       load=zero_force, **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma,
-                       beta=sc.beta, speed=sc.speed, z_ref0=-1.0, quasi_static=False)
+    st = _core.Stepper(
+        **sa.beam_args(sc.beam),
+        **sa.empty_vehicle(),
+        load=zero_force,
+        **sa.no_profiles(),
+        dt=sc.dt,
+        gamma=sc.gamma,
+        beta=sc.beta,
+        speed=sc.speed,
+        z_ref0=-1.0,
+        quasi_static=False,
+    )
     t = now()
     S._run(st, n_steps, 1, [], [], False)
     return now() - t
@@ -173,8 +212,7 @@ def moving_force_setup(sc: S.Scenario, forces: list):
     duration = (sc.beam.length - z_ref0 - float(mf[:, 0].min())) / sc.speed + sc.tail
     n_steps = int(math.ceil(duration / sc.dt - 1e-9))
     s, one = sc.beam.section, np.ones(mf.shape[0])
-    table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref * one, s.y_ref * one, 0.0 * one,
-                                 one)
+    table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref * one, s.y_ref * one, 0.0 * one, one)
     return z_ref0, n_steps, table
 
 
@@ -192,26 +230,47 @@ def moving_force_run(sc: S.Scenario, forces: list) -> tuple[np.ndarray, np.ndarr
     t = now()
     z_ref0, n_steps, table = moving_force_setup(sc, forces)
     probes = S._beam_probes(sc.beam, sc.stations)
-    st = _core.Stepper(**sa.beam_args(sc.beam), **sa.empty_vehicle(), load=table,
-                       **sa.no_profiles(), dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
-                       speed=sc.speed, z_ref0=z_ref0, quasi_static=False)
+    st = _core.Stepper(
+        **sa.beam_args(sc.beam),
+        **sa.empty_vehicle(),
+        load=table,
+        **sa.no_profiles(),
+        dt=sc.dt,
+        gamma=sc.gamma,
+        beta=sc.beta,
+        speed=sc.speed,
+        z_ref0=z_ref0,
+        quasi_static=False,
+    )
     out = S._run(st, n_steps, sc.decimate, probes, [], False)
     names = [p[0] for p in probes]
-    return (now() - t, out["beam"][:, names.index("beam.midspan.v")],
-            "Stepper (simulate raised)")
+    return (now() - t, out["beam"][:, names.index("beam.midspan.v")], "Stepper (simulate raised)")
 
 
 # -- main ------------------------------------------------------------------------------------
 
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="rounds; the best is kept")
-    ap.add_argument("--blas-threads", type=int, default=1,
-                    help="BLAS threads (threadpoolctl); 0 keeps the library default")
-    ap.add_argument("--numpy-steps", type=int, default=0,
-                    help="steps of the NumPy reference (0: the whole crossing)")
-    ap.add_argument("--dense-steps", type=int, default=40,
-                    help="steps of the dense-solve variant of the NumPy reference (0: skip)")
+    ap.add_argument(
+        "--blas-threads",
+        type=int,
+        default=1,
+        help="BLAS threads (threadpoolctl); 0 keeps the library default",
+    )
+    ap.add_argument(
+        "--numpy-steps",
+        type=int,
+        default=0,
+        help="steps of the NumPy reference (0: the whole crossing)",
+    )
+    ap.add_argument(
+        "--dense-steps",
+        type=int,
+        default=40,
+        help="steps of the dense-solve variant of the NumPy reference (0: skip)",
+    )
     ap.add_argument("--no-opensees", action="store_true")
     ap.add_argument("--json", type=str, default=None, help="write the numbers here")
     args = ap.parse_args(argv)
@@ -232,10 +291,14 @@ def main(argv=None) -> dict:
     sc_noref = S.Scenario(beam, reference=False)
     n = sc.n_steps
     n_np = n if args.numpy_steps <= 0 else min(n, args.numpy_steps)
-    print(f"== default crossing: {beam.n_dof} beam DOFs (half-band {beam.kd}), "
-          f"{sc.train.n_dof} train DOFs, {len(sc.tyre_table)} tyres, {n} steps")
-    print(f"  first rayleigh_coefficients() on a new beam (dense eigenproblem): "
-          f"{setup_rayleigh:.3f} s (not in the times below)")
+    print(
+        f"== default crossing: {beam.n_dof} beam DOFs (half-band {beam.kd}), "
+        f"{sc.train.n_dof} train DOFs, {len(sc.tyre_table)} tyres, {n} steps"
+    )
+    print(
+        f"  first rayleigh_coefficients() on a new beam (dense eigenproblem): "
+        f"{setup_rayleigh:.3f} s (not in the times below)"
+    )
 
     n_app = int(sc.approach / sc.speed / sc.dt)
     n_tail = int(sc.tail / sc.dt)
@@ -246,8 +309,7 @@ def main(argv=None) -> dict:
 
     # the moving-force problem: stiff connection (full interaction) and no axial inertia of
     # the layers, as the Euler-Bernoulli OpenSees model has it
-    beam_fi = ms.TrackBeam(connection=ms.Connection(stiffness=1e12, lines=2),
-                           axial_inertia=False)
+    beam_fi = ms.TrackBeam(connection=ms.Connection(stiffness=1e12, lines=2), axial_inertia=False)
     beam_fi.rayleigh_coefficients()
     sc_fi = S.Scenario(beam_fi, reference=False)
     forces = train_loads(sc_fi)
@@ -264,19 +326,32 @@ def main(argv=None) -> dict:
             while (root.__cause__ or root.__context__) is not None:
                 root = root.__cause__ or root.__context__
             why = f"{type(exc).__name__}: {exc}" + (
-                f"; first error {type(root).__name__}: {root}" if root is not exc else "")
+                f"; first error {type(root).__name__}: {root}" if root is not exc else ""
+            )
             opensees_skipped = f"skipped: OpenSeesPy cannot be loaded ({why})"
             print(f"  OpenSeesPy item {opensees_skipped}")
         else:
             import opensees_moving_force as osmf
+
             z_ref0, n_mf, _ = moving_force_setup(sc_fi, forces)
             a0, a1 = beam_fi.rayleigh_coefficients()
             mf = np.asarray(forces)
             os_prob = osmf.MovingForceProblem(
-                length=beam_fi.length, n_elements=beam_fi.elements_per_span,
-                EI=beam_fi.section.EI_inf, mass_per_length=beam_fi.section.mass_per_length,
-                a0=a0, a1=a1, offsets=mf[:, 0], forces=mf[:, 1], speed=sc_fi.speed,
-                z_ref0=z_ref0, dt=sc_fi.dt, n_steps=n_mf, gamma=sc_fi.gamma, beta=sc_fi.beta)
+                length=beam_fi.length,
+                n_elements=beam_fi.elements_per_span,
+                EI=beam_fi.section.EI_inf,
+                mass_per_length=beam_fi.section.mass_per_length,
+                a0=a0,
+                a1=a1,
+                offsets=mf[:, 0],
+                forces=mf[:, 1],
+                speed=sc_fi.speed,
+                z_ref0=z_ref0,
+                dt=sc_fi.dt,
+                n_steps=n_mf,
+                gamma=sc_fi.gamma,
+                beta=sc_fi.beta,
+            )
 
     best: dict[str, np.ndarray] = {}
 
@@ -326,11 +401,14 @@ def main(argv=None) -> dict:
         print(f"  round {rnd + 1}/{args.repeat} done")
 
     steps_of = {f"Stepper.run, {k}": v for k, v in phases.items()}
-    steps_of |= {"NumPy/SciPy reference": n_np,
-                 "NumPy/SciPy reference, dense solve": min(n, args.dense_steps)}
+    steps_of |= {
+        "NumPy/SciPy reference": n_np,
+        "NumPy/SciPy reference, dense solve": min(n, args.dense_steps),
+    }
     if os_prob is not None:
-        steps_of |= {k: os_prob.n_steps for k in best
-                     if k.startswith(("OpenSees", "monoslip moving"))}
+        steps_of |= {
+            k: os_prob.n_steps for k in best if k.startswith(("OpenSees", "monoslip moving"))
+        }
     us = {k: v[1] / steps_of.get(k, n) * 1e6 for k, v in best.items()}  # CPU us per step
     print(f"== best of {args.repeat}: wall s, CPU s, CPU us per step")
     for k, v in best.items():
@@ -343,34 +421,38 @@ def main(argv=None) -> dict:
     step = us["Stepper.run"]
     ratios = {
         "Stepper.run / floor (goal <= 2)": step / floor,
-        "Stepper.run with tyres on the beam / floor":
-            us["Stepper.run, tyres on the beam"] / floor,
-        "Stepper.run, approach (no tyre on the beam) / floor":
-            us["Stepper.run, approach"] / floor,
+        "Stepper.run with tyres on the beam / floor": us["Stepper.run, tyres on the beam"] / floor,
+        "Stepper.run, approach (no tyre on the beam) / floor": us["Stepper.run, approach"] / floor,
         "simulate (no reference) / floor": us["simulate (no reference)"] / floor,
         "stepper's own solve pair in C / floor": solve_cc / floor,
-        "beam-only Newmark step / floor":
-            us["variant: beam-only Newmark step in C, no load"] / floor,
+        "beam-only Newmark step / floor": us["variant: beam-only Newmark step in C, no load"]
+        / floor,
         "NumPy reference / Stepper.run (goal >= 30)": us["NumPy/SciPy reference"] / step,
-        "NumPy reference / simulate (no reference)":
-            us["NumPy/SciPy reference"] / us["simulate (no reference)"],
+        "NumPy reference / simulate (no reference)": us["NumPy/SciPy reference"]
+        / us["simulate (no reference)"],
     }
     if "NumPy/SciPy reference, dense solve" in us:
         ratios["NumPy reference (dense solve) / Stepper.run"] = (
-            us["NumPy/SciPy reference, dense solve"] / step)
+            us["NumPy/SciPy reference, dense solve"] / step
+        )
     if os_prob is None:
         ratios["OpenSeesPy / monoslip moving forces"] = opensees_skipped
     else:
         mono = us["monoslip moving forces"]
         ratios["OpenSeesPy -factorOnce analysis / monoslip moving forces (goal > 1)"] = (
-            us["OpenSeesPy (Linear -factorOnce) analysis"] / mono)
+            us["OpenSeesPy (Linear -factorOnce) analysis"] / mono
+        )
         ratios["OpenSeesPy -factorOnce build + analysis / monoslip moving forces"] = (
-            us["OpenSeesPy (Linear -factorOnce) total"] / mono)
+            us["OpenSeesPy (Linear -factorOnce) total"] / mono
+        )
         ratios["OpenSeesPy Linear analysis / monoslip moving forces"] = (
-            us["OpenSeesPy (Linear) analysis"] / mono)
-    print(f"== floor (CPU): Python dpbtrs {us['floor: dpbtrs loop from Python']:.2f} us - call "
-          f"overhead {overhead:.2f} us = {floor_py:.2f} us/step; the stepper's own solve "
-          f"pair in C {solve_cc:.2f} us/step")
+            us["OpenSeesPy (Linear) analysis"] / mono
+        )
+    print(
+        f"== floor (CPU): Python dpbtrs {us['floor: dpbtrs loop from Python']:.2f} us - call "
+        f"overhead {overhead:.2f} us = {floor_py:.2f} us/step; the stepper's own solve "
+        f"pair in C {solve_cc:.2f} us/step"
+    )
     print("== ratios (CPU time)")
     for k, v in ratios.items():
         print(f"  {k:70s} {v if isinstance(v, str) else f'{v:8.2f}'}")
@@ -398,23 +480,31 @@ def main(argv=None) -> dict:
         agree["OpenSees vs monoslip moving-force midspan v"] = opensees_skipped
     else:
         agree["OpenSees vs monoslip moving-force midspan v (max |diff| / peak)"] = rel(
-            v_ms, o1["v_mid"])
+            v_ms, o1["v_mid"]
+        )
         agree["monoslip moving-force peak midspan v [m]"] = float(np.max(np.abs(v_ms)))
         sec = beam_fi.section
-        bc, aL = sec.EA_star * sec.h ** 2 / sec.EI0, beam_fi.alpha_L
-        key = ("expected: partial-interaction excess over EI_inf, "
-               "12 bc/(aL)^2 (1 - 2 tanh(aL/2)/aL)")
-        agree[key] = float(12 * bc / aL ** 2 * (1 - 2 * np.tanh(aL / 2) / aL))
+        bc, aL = sec.EA_star * sec.h**2 / sec.EI0, beam_fi.alpha_L
+        key = "expected: partial-interaction excess over EI_inf, 12 bc/(aL)^2 (1 - 2 tanh(aL/2)/aL)"
+        agree[key] = float(12 * bc / aL**2 * (1 - 2 * np.tanh(aL / 2) / aL))
         agree["monoslip moving-force run via"] = mf_how
     print("== agreement")
     for k, v in agree.items():
         print(f"  {k:82s} {v if isinstance(v, str) else f'{v:.3e}'}")
     if limiter is not None:
         limiter.restore_original_limits()
-    out = dict(machine=info, n_steps=n, numpy_steps=n_np,
-               best_wall_cpu_s={k: v.tolist() for k, v in best.items()}, us_per_step=us,
-               floor_us=floor, ratios=ratios, agreement=agree,
-               blas_threads=args.blas_threads, setup_rayleigh_s=setup_rayleigh)
+    out = dict(
+        machine=info,
+        n_steps=n,
+        numpy_steps=n_np,
+        best_wall_cpu_s={k: v.tolist() for k, v in best.items()},
+        us_per_step=us,
+        floor_us=floor,
+        ratios=ratios,
+        agreement=agree,
+        blas_threads=args.blas_threads,
+        setup_rayleigh_s=setup_rayleigh,
+    )
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2, default=str))
     return out

@@ -11,6 +11,7 @@ beforehand, probes recorded as in ``simulate``), in interleaved rounds, best of
 single-threaded process is the steadier measure).  Target (issue 13): conforming within
 10 % of the paper layout.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -60,12 +61,15 @@ def main(argv=None) -> dict:
     for el in ELEMENTS:
         b = scen[el].beam
         out[el] = {"beam_dofs": b.n_dof, "half_band": b.kd, "us_per_step": 1e6 * best[el] / n}
-        print(f"{el:10s}: {b.n_dof} beam DOFs, half-band {b.kd}: "
-              f"{out[el]['us_per_step']:.1f} us/step")
+        print(
+            f"{el:10s}: {b.n_dof} beam DOFs, half-band {b.kd}: {out[el]['us_per_step']:.1f} us/step"
+        )
     ratio = out["conforming"]["us_per_step"] / out["paper"]["us_per_step"]
     out["ratio_conforming_over_paper"] = ratio
-    print(f"conforming / paper: {ratio:.3f} (target <= 1.10); {n} steps, best of "
-          f"{args.repeat}, {info.get('cpu_model', '')}")
+    print(
+        f"conforming / paper: {ratio:.3f} (target <= 1.10); {n} steps, best of "
+        f"{args.repeat}, {info.get('cpu_model', '')}"
+    )
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
     return out

@@ -9,6 +9,7 @@ monoslip.simulate.error_vs_exact; for generalised-alpha that is its numerical da
 
     python3 benchmarks/bench_options.py [--repeat 3]    (after pip install .)
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,8 +35,9 @@ def machine() -> str:
                     break
     except OSError:
         pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, " \
-           f"NumPy {np.__version__}"
+    return (
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, NumPy {np.__version__}"
+    )
 
 
 def timed_run(sc: sim.Scenario, repeat: int):
@@ -59,16 +61,18 @@ def main(argv=None):
     cases = [("exact (monolithic Newmark)", {})]
     for n in (10, 20, 40):
         cases.append((f"modal {n} modes + static corr.", dict(method="modal", n_modes=n)))
-    cases.append(("modal 10 modes, no correction", dict(method="modal", n_modes=10,
-                                                        static_correction=False)))
+    cases.append(
+        ("modal 10 modes, no correction", dict(method="modal", n_modes=10, static_correction=False))
+    )
     cases.append(("modal cutoff 100 Hz", dict(method="modal", modal_cutoff=100.0)))
     cases.append(("partitioned tol 1e-6", dict(method="partitioned", tol=1e-6)))
     cases.append(("partitioned tol 1e-9", dict(method="partitioned", tol=1e-9)))
-    cases.append(("generalised-alpha rho 0.8", dict(integrator="generalized-alpha",
-                                                    rho_inf=0.8)))
+    cases.append(("generalised-alpha rho 0.8", dict(integrator="generalized-alpha", rho_inf=0.8)))
     print(f"machine: {machine()}")
-    print(f"default crossing: 30 m, 30 elements ({beam.n_dof} DOFs), 4 cars, 60 km/h, "
-          f"dt 1 ms; best of {args.repeat}")
+    print(
+        f"default crossing: 30 m, 30 elements ({beam.n_dof} DOFs), 4 cars, 60 km/h, "
+        f"dt 1 ms; best of {args.repeat}"
+    )
     exact = None
     rows = []
     for label, kw in cases:
@@ -87,8 +91,10 @@ def main(argv=None):
             it = res.meta["partitioned"]
             extra = f"iter mean {it['mean_iterations']:.2f} max {it['max_iterations']}"
         if kw.get("method") == "modal":
-            extra = f"{res.meta['n_modes_used']} modes to {res.meta['highest_mode_hz']:.0f} Hz," \
-                    f" modes {t_modes:.2f} s once"
+            extra = (
+                f"{res.meta['n_modes_used']} modes to {res.meta['highest_mode_hz']:.0f} Hz,"
+                f" modes {t_modes:.2f} s once"
+            )
         rows.append((label, 1e6 * t / sc.n_steps, t_exact / t, err, extra))
     print(f"{'option':34s} {'us/step':>8s} {'speed-up':>8s} {'err vs exact':>12s}")
     for label, us, sp, err, extra in rows:

@@ -22,6 +22,7 @@
 The machine is shared: the load average is printed before and after, CPU times are the
 steadier figures, ratios are what to read.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -65,10 +66,16 @@ def per_car_comfort(res) -> dict:
     out = {}
     for car in sorted({n.split(".")[0] for n in res.channels if n.startswith("car")}):
         av, al = res.channels[f"{car}.floor.mid.ay"], res.channels[f"{car}.floor.mid.ax"]
-        out[car] = (ix.sperling(av, res.dt, "vertical"), ix.sperling(al, res.dt, "lateral"),
-                    ix.weighted_rms(av, res.dt, "Wk"), ix.weighted_rms(al, res.dt, "Wd"),
-                    ix.vdv(av, res.dt, "Wk"), ix.vdv(al, res.dt, "Wd"),
-                    ix.mtvv(av, res.dt, "Wk"), ix.mtvv(al, res.dt, "Wd"))
+        out[car] = (
+            ix.sperling(av, res.dt, "vertical"),
+            ix.sperling(al, res.dt, "lateral"),
+            ix.weighted_rms(av, res.dt, "Wk"),
+            ix.weighted_rms(al, res.dt, "Wd"),
+            ix.vdv(av, res.dt, "Wk"),
+            ix.vdv(al, res.dt, "Wd"),
+            ix.mtvv(av, res.dt, "Wk"),
+            ix.mtvv(al, res.dt, "Wd"),
+        )
     return out
 
 
@@ -78,66 +85,91 @@ def phases(repeat: int) -> dict:
     beam = sc.beam
     out = {}
     with one_thread():
-        out["build scenario + assemble beam [s]"], _ = cpu_best(lambda: spec.build().beam,
-                                                                 repeat)
+        out["build scenario + assemble beam [s]"], _ = cpu_best(lambda: spec.build().beam, repeat)
         t_dense, f_dense = cpu_best(lambda: beam.first_vertical_frequency("dense"), repeat)
-        t_lanczos, f_lanczos = cpu_best(lambda: beam.first_vertical_frequency("lanczos"),
-                                        repeat)
+        t_lanczos, f_lanczos = cpu_best(lambda: beam.first_vertical_frequency("lanczos"), repeat)
         out["Rayleigh f1: dense dsygvx [s]"] = t_dense
         out["Rayleigh f1: Lanczos [s]"] = t_lanczos
         out["Rayleigh f1: ratio dense / Lanczos"] = t_dense / t_lanczos
         a_d = rayleigh_pair(beam.damping_ratio, 2 * np.pi * f_dense, 40 * np.pi)
         a_l = rayleigh_pair(beam.damping_ratio, 2 * np.pi * f_lanczos, 40 * np.pi)
-        out["Rayleigh a0, a1: max relative difference Lanczos vs dense"] = float(max(
-            abs(x - y) / abs(x) for x, y in zip(a_d, a_l)))
+        out["Rayleigh a0, a1: max relative difference Lanczos vs dense"] = float(
+            max(abs(x - y) / abs(x) for x, y in zip(a_d, a_l))
+        )
         res = ms.simulate(sc)
         tt = sc.tyre_table
         run = tt.kind == S.RUNNING
         f0 = res.events["static_tyre_force"]
-        table = sa.moving_load_table(tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run],
-                                     tt.nx[run], tt.ny[run])
+        table = sa.moving_load_table(
+            tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run], tt.nx[run], tt.ny[run]
+        )
         probes = S._beam_probes(beam, sc.stations)
-        t_step, ref_a = cpu_best(lambda: S._quasi_static_stepped(sc, table, sc.z_ref0,
-                                                                 sc.n_steps, probes), repeat)
-        t_il, ref_b = cpu_best(lambda: S._quasi_static(sc, table, sc.z_ref0, sc.n_steps,
-                                                       probes), repeat)
+        t_step, ref_a = cpu_best(
+            lambda: S._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes), repeat
+        )
+        t_il, ref_b = cpu_best(
+            lambda: S._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes), repeat
+        )
         disp = [j for j, p in enumerate(probes) if p[3] == S.SRC_DISP]
         scale = np.abs(ref_a["beam"][:, disp]).max(axis=0)
         diff = np.abs(ref_a["beam"][:, disp] - ref_b["beam"][:, disp]).max(axis=0)
         out["quasi-static: band solve per step [s]"] = t_step
         out["quasi-static: influence lines [s]"] = t_il
         out["quasi-static: ratio"] = t_step / t_il
-        out["quasi-static: max |difference| / channel peak (midspan v)"] = float(
-            diff[0] / scale[0])
+        out["quasi-static: max |difference| / channel peak (midspan v)"] = float(diff[0] / scale[0])
         t_old, _ = cpu_best(lambda: per_car_comfort(res), repeat)
-        t_rows, _ = cpu_best(lambda: ix._comfort_rows(
-            [res.channels[f"car{c}.floor.mid.ay"] for c in range(4)],
-            [res.channels[f"car{c}.floor.mid.ax"] for c in range(4)], res.dt), repeat)
+        t_rows, _ = cpu_best(
+            lambda: ix._comfort_rows(
+                [res.channels[f"car{c}.floor.mid.ay"] for c in range(4)],
+                [res.channels[f"car{c}.floor.mid.ax"] for c in range(4)],
+                res.dt,
+            ),
+            repeat,
+        )
         out["comfort indices: per car, one-record functions [s]"] = t_old
         out["comfort indices: all cars at once [s]"] = t_rows
         out["comfort indices: ratio"] = t_old / t_rows
         out["summary() [s]"], _ = cpu_best(res.summary, repeat)
 
         def bare(approach_only=False):
-            st = _core.Stepper(**sa.beam_args(beam),
-                               **sa.vehicle_args(sc.train, tt, sc.g, profiled=False),
-                               load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt,
-                               gamma=sc.gamma, beta=sc.beta, speed=sc.speed,
-                               z_ref0=sc.z_ref0, quasi_static=False)
-            n = int((-sc.z_ref0 - tt.z_offset.max()) / sc.speed / sc.dt) if approach_only \
+            st = _core.Stepper(
+                **sa.beam_args(beam),
+                **sa.vehicle_args(sc.train, tt, sc.g, profiled=False),
+                load=np.zeros((0, 6)),
+                **sa.no_profiles(),
+                dt=sc.dt,
+                gamma=sc.gamma,
+                beta=sc.beta,
+                speed=sc.speed,
+                z_ref0=sc.z_ref0,
+                quasi_static=False,
+            )
+            n = (
+                int((-sc.z_ref0 - tt.z_offset.max()) / sc.speed / sc.dt)
+                if approach_only
                 else sc.n_steps
+            )
             t = time.process_time()
             S._run(st, n, 1, probes, S._vehicle_probes(sc.train, sc.floor_height), True)
             return (time.process_time() - t) / n
 
         out["stepper per step, whole crossing [us]"] = 1e6 * min(bare() for _ in range(repeat))
         out["stepper per step, approach (beam untouched) [us]"] = 1e6 * min(
-            bare(True) for _ in range(repeat))
-        out["simulate() default case [s]"], _ = cpu_best(lambda: ms.simulate(spec.build()),
-                                                         repeat)
-        floor_st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(),
-                                 load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt,
-                                 gamma=0.5, beta=0.25, speed=sc.speed, z_ref0=-1.0, quasi_static=True)
+            bare(True) for _ in range(repeat)
+        )
+        out["simulate() default case [s]"], _ = cpu_best(lambda: ms.simulate(spec.build()), repeat)
+        floor_st = _core.Stepper(
+            **sa.beam_args(beam),
+            **sa.empty_vehicle(),
+            load=np.zeros((0, 6)),
+            **sa.no_profiles(),
+            dt=sc.dt,
+            gamma=0.5,
+            beta=0.25,
+            speed=sc.speed,
+            z_ref0=-1.0,
+            quasi_static=True,
+        )
         n = 4000
         t = time.process_time()
         S._run(floor_st, n, 1, [], [], False)
@@ -151,14 +183,15 @@ def compare(spec: ScenarioSpec, workers, label: str, do_full: bool) -> dict:
     metrics = list(DEFAULT_SLIP_METRICS)
     rows = {}
     results = {}
-    for mode in (["full grid", "adaptive search"] if do_full else ["adaptive search"]):
+    for mode in ["full grid", "adaptive search"] if do_full else ["adaptive search"]:
         with tempfile.TemporaryDirectory() as store:
             t0, c0 = time.perf_counter(), time.process_time()
             if mode == "full grid":
                 sw = ms.slip_study(spec, workers=workers, store=store, progress=False)
             else:
-                sw = ms.slip_search(spec, metrics=metrics, workers=workers, store=store,
-                                    progress=False)
+                sw = ms.slip_search(
+                    spec, metrics=metrics, workers=workers, store=store, progress=False
+                )
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         reg = sw.slip_regions(metrics=metrics)
         results[mode] = reg
@@ -167,27 +200,37 @@ def compare(spec: ScenarioSpec, workers, label: str, do_full: bool) -> dict:
         per_case = cpu / max(len(sw), 1)
         # wall on an idle machine: each round's batch in ceil(n / workers) waves of cases
         idle = per_case * sum(math.ceil(r / n_workers) for r in rounds)
-        rows[mode] = {"cases": len(sw), "rounds": rounds, "wall_s": wall, "cpu_s": cpu,
-                      "idle_wall_estimate_s": idle,
-                      "critical_stiffness": dict(reg.critical_stiffness),
-                      "alpha_L": dict(reg.alpha_L)}
-        print(f"  {label} {mode:16s} {len(sw):3d} cases  rounds {rounds}  wall {wall:6.2f} s  "
-              f"CPU {cpu:6.2f} s  (idle-machine wall from CPU per case and the rounds: "
-              f"{idle:5.1f} s)")
+        rows[mode] = {
+            "cases": len(sw),
+            "rounds": rounds,
+            "wall_s": wall,
+            "cpu_s": cpu,
+            "idle_wall_estimate_s": idle,
+            "critical_stiffness": dict(reg.critical_stiffness),
+            "alpha_L": dict(reg.alpha_L),
+        }
+        print(
+            f"  {label} {mode:16s} {len(sw):3d} cases  rounds {rounds}  wall {wall:6.2f} s  "
+            f"CPU {cpu:6.2f} s  (idle-machine wall from CPU per case and the rounds: "
+            f"{idle:5.1f} s)"
+        )
     if do_full:
         full, found = results["full grid"], results["adaptive search"]
-        same = all(full.critical_stiffness[m] == found.critical_stiffness[m]
-                   or (math.isnan(full.critical_stiffness[m])
-                       and math.isnan(found.critical_stiffness[m]))
-                   for m in metrics + ["overall"])
+        same = all(
+            full.critical_stiffness[m] == found.critical_stiffness[m]
+            or (math.isnan(full.critical_stiffness[m]) and math.isnan(found.critical_stiffness[m]))
+            for m in metrics + ["overall"]
+        )
         margin = excursion_margin(full, found)
         rows["identical"] = same
         rows["excursion_margin"] = margin
         print(f"  {label} critical stiffness identical per metric and overall: {same}")
         for m in metrics + ["overall"]:
-            print(f"    {m:34s} full {full.critical_stiffness[m]:10.3g}  search "
-                  f"{found.critical_stiffness[m]:10.3g} N/m^2  alpha L {found.alpha_L[m]:6.2f}"
-                  + (f"  margin {margin[m]:.2f}" if m in margin else ""))
+            print(
+                f"    {m:34s} full {full.critical_stiffness[m]:10.3g}  search "
+                f"{found.critical_stiffness[m]:10.3g} N/m^2  alpha L {found.alpha_L[m]:6.2f}"
+                + (f"  margin {margin[m]:.2f}" if m in margin else "")
+            )
     return rows
 
 
@@ -200,8 +243,13 @@ def spans_scaling(repeat: int) -> dict:
             for n in (1, 3, 5, 10):
                 if continuous and n == 1:
                     continue
-                spec = ScenarioSpec(spans=(30.0,) * n, continuous=continuous,
-                                    irregularity="none", approach=-25.0, reference=False)
+                spec = ScenarioSpec(
+                    spans=(30.0,) * n,
+                    continuous=continuous,
+                    irregularity="none",
+                    approach=-25.0,
+                    reference=False,
+                )
                 best, setup, eager_s = math.inf, (math.inf, math.inf), math.inf
                 for _ in range(repeat):
                     t0 = time.process_time()
@@ -211,14 +259,21 @@ def spans_scaling(repeat: int) -> dict:
                     t1b = time.process_time()
 
                     def stepper(eager, beam=beam, sc=sc):
-                        return _core.Stepper(**sa.beam_args(beam),
-                                             **sa.vehicle_args(sc.train, sc.tyre_table, sc.g,
-                                                               profiled=False),
-                                             load=np.zeros((0, 6)), **sa.no_profiles(),
-                                             dt=sc.dt, gamma=sc.gamma, beta=sc.beta,
-                                             speed=sc.speed, z_ref0=sc.z_ref0,
-                                             quasi_static=False, allow_on_beam=True,
-                                             eager_inverse=eager)
+                        return _core.Stepper(
+                            **sa.beam_args(beam),
+                            **sa.vehicle_args(sc.train, sc.tyre_table, sc.g, profiled=False),
+                            load=np.zeros((0, 6)),
+                            **sa.no_profiles(),
+                            dt=sc.dt,
+                            gamma=sc.gamma,
+                            beta=sc.beta,
+                            speed=sc.speed,
+                            z_ref0=sc.z_ref0,
+                            quasi_static=False,
+                            allow_on_beam=True,
+                            eager_inverse=eager,
+                        )
+
                     # before: every column of the inverse of Kb^ at set-up
                     t1e = time.process_time()
                     stepper(True)
@@ -232,19 +287,27 @@ def spans_scaling(repeat: int) -> dict:
                     best = min(best, (t3 - t2) / steps)
                     setup = min(setup, (t1b - t0, t2 - t1))
                 key = f"{n} span{'s' if n > 1 else ''} {'continuous' if continuous else 'series'}"
-                out[key] = {"n_dof": beam.n_dof, "setup_beam_rayleigh_s": setup[0],
-                            "setup_stepper_s": setup[1], "setup_stepper_eager_s": eager_s,
-                            "per_step_us": 1e6 * best}
-                print(f"  {key:22s} n_dof {beam.n_dof:5d}  set-up: beam + Rayleigh "
-                      f"{setup[0]:6.3f} s, stepper {setup[1]:6.3f} s (all columns at set-up "
-                      f"{eager_s:6.3f} s);  per step "
-                      f"{1e6 * best:7.1f} us", flush=True)
+                out[key] = {
+                    "n_dof": beam.n_dof,
+                    "setup_beam_rayleigh_s": setup[0],
+                    "setup_stepper_s": setup[1],
+                    "setup_stepper_eager_s": eager_s,
+                    "per_step_us": 1e6 * best,
+                }
+                print(
+                    f"  {key:22s} n_dof {beam.n_dof:5d}  set-up: beam + Rayleigh "
+                    f"{setup[0]:6.3f} s, stepper {setup[1]:6.3f} s (all columns at set-up "
+                    f"{eager_s:6.3f} s);  per step "
+                    f"{1e6 * best:7.1f} us",
+                    flush=True,
+                )
     return out
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--workers", type=int, default=None, help="pool size (default: all cores)")
     p.add_argument("--no-full", action="store_true", help="skip the 61-case full grid")
     p.add_argument("--speeds", default="", help="also compare at these speeds [km/h]")
@@ -255,24 +318,30 @@ def main(argv=None) -> int:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     report = {"cpu_count": os.cpu_count(), "load_average_start": os.getloadavg()}
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()}")
-    print("1. per-case phases (default case, CPU time, best of "
-          f"{args.repeat})")
+    print(f"1. per-case phases (default case, CPU time, best of {args.repeat})")
     report["phases"] = phases(args.repeat)
     for k, v in report["phases"].items():
         print(f"  {k:62s} {v:10.4g}")
-    print(f"2. the default slip study ({DEFAULT_STIFFNESSES.size}-point grid, default "
-          f"executor, {args.workers or os.cpu_count()} workers)")
+    print(
+        f"2. the default slip study ({DEFAULT_STIFFNESSES.size}-point grid, default "
+        f"executor, {args.workers or os.cpu_count()} workers)"
+    )
     report["default"] = compare(ScenarioSpec(), args.workers, "60 km/h", not args.no_full)
     wall = report["default"]["adaptive search"]["wall_s"]
-    print(f"  adaptive search wall {wall:.1f} s against the {TARGET_WALL_S:.0f} s target: "
-          f"{'met' if wall <= TARGET_WALL_S else 'NOT met'} (load average now "
-          f"{os.getloadavg()[0]:.2f})")
+    print(
+        f"  adaptive search wall {wall:.1f} s against the {TARGET_WALL_S:.0f} s target: "
+        f"{'met' if wall <= TARGET_WALL_S else 'NOT met'} (load average now "
+        f"{os.getloadavg()[0]:.2f})"
+    )
     for v in filter(None, args.speeds.split(",")):
-        report[f"{v} km/h"] = compare(ScenarioSpec(speed=float(v) / 3.6), args.workers,
-                                      f"{v} km/h", True)
+        report[f"{v} km/h"] = compare(
+            ScenarioSpec(speed=float(v) / 3.6), args.workers, f"{v} km/h", True
+        )
     if args.spans:
-        print("4. per-step cost and set-up against the number of spans (smooth track, no "
-              "reference; steps from the train's approach, outputs decimated)")
+        print(
+            "4. per-step cost and set-up against the number of spans (smooth track, no "
+            "reference; steps from the train's approach, outputs decimated)"
+        )
         report["spans"] = spans_scaling(args.repeat)
     report["load_average_end"] = os.getloadavg()
     print(f"load average at the end {os.getloadavg()}")

@@ -14,6 +14,7 @@ shares with the next, so the whole viaduct is one segment: the per-step cost gro
 length; on rigid supports each span is its own segment.  Best of ``--repeat`` (process CPU
 time, BLAS on one thread).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,9 +34,14 @@ from monoslip.substructure import stepper_probes
 
 def beams(n_spans: int) -> dict:
     spans = (30.0,) * n_spans
-    return {"rigid": ms.TrackBeam(spans=spans),
-            "viaduct": ms.Viaduct(spans=spans, piers=[ms.Pier.reference()] * (n_spans + 1),
-                                  bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)))}
+    return {
+        "rigid": ms.TrackBeam(spans=spans),
+        "viaduct": ms.Viaduct(
+            spans=spans,
+            piers=[ms.Pier.reference()] * (n_spans + 1),
+            bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)),
+        ),
+    }
 
 
 def case(beam, train, steps: int, repeat: int) -> dict:
@@ -50,17 +56,29 @@ def case(beam, train, steps: int, repeat: int) -> dict:
     for _ in range(repeat):
         with one_thread():
             t0 = time.process_time()
-            st = _core.Stepper(**sa.beam_args(beam), **sa.vehicle_args(train, tt, 9.81, False),
-                               load=np.zeros((0, 6)), **sa.no_profiles(), dt=sc.dt,
-                               z_ref0=sc.z_ref0, quasi_static=False, **_option_args(sc))
+            st = _core.Stepper(
+                **sa.beam_args(beam),
+                **sa.vehicle_args(train, tt, 9.81, False),
+                load=np.zeros((0, 6)),
+                **sa.no_profiles(),
+                dt=sc.dt,
+                z_ref0=sc.z_ref0,
+                quasi_static=False,
+                **_option_args(sc),
+            )
             t1 = time.process_time()
             st.run(steps, 10, be, br, bs, vr, vs, True)
             t2 = time.process_time()
         best_setup, best_run = min(best_setup, t1 - t0), min(best_run, t2 - t1)
     seg = beam.stepper_segments()[1]
-    return {"n_dof": beam.n_dof, "kd": beam.kd, "segments": len(seg),
-            "largest_segment": int(np.max(seg[:, 1] - seg[:, 0])),
-            "setup_s": best_setup, "per_step_us": 1e6 * best_run / steps}
+    return {
+        "n_dof": beam.n_dof,
+        "kd": beam.kd,
+        "segments": len(seg),
+        "largest_segment": int(np.max(seg[:, 1] - seg[:, 0])),
+        "setup_s": best_setup,
+        "per_step_us": 1e6 * best_run / steps,
+    }
 
 
 def main(argv=None):
@@ -69,8 +87,10 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=2500)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
-    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"os.cpu_count() = {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+        f"os.cpu_count() = {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}"
+    )
     train = ms.Train.hitachi_large()
     rows = []
     for n in args.spans:
@@ -79,13 +99,17 @@ def main(argv=None):
             rows.append((n, name, r))
             print(f"  {n:2d} spans {name:8s} done", flush=True)
     base = next(r["per_step_us"] for n, name, r in rows if name == "rigid" and n == args.spans[0])
-    print(f"\n| spans | supports | free DOFs | half-band | segments (largest) | setup [s] | "
-          f"per step [us] | / rigid {args.spans[0]} span |")
+    print(
+        f"\n| spans | supports | free DOFs | half-band | segments (largest) | setup [s] | "
+        f"per step [us] | / rigid {args.spans[0]} span |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for n, name, r in rows:
-        print(f"| {n} | {name} | {r['n_dof']} | {r['kd']} | {r['segments']} "
-              f"({r['largest_segment']}) | {r['setup_s']:.2f} | {r['per_step_us']:.0f} | "
-              f"{r['per_step_us'] / base:.2f} |")
+        print(
+            f"| {n} | {name} | {r['n_dof']} | {r['kd']} | {r['segments']} "
+            f"({r['largest_segment']}) | {r['setup_s']:.2f} | {r['per_step_us']:.0f} | "
+            f"{r['per_step_us'] / base:.2f} |"
+        )
 
 
 if __name__ == "__main__":

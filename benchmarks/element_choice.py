@@ -13,6 +13,7 @@ rows of an earlier JSON (they take ~11 min) and recomputes the accuracy table.
 The two layouts differ only in the twist field (docs/theory.md section 2): vertical bending
 and slip are unaffected by it; what moves is what the twist drives.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,8 +32,9 @@ from monoslip.sweep import DEFAULT_SLIP_METRICS, slip_study
 
 ELEMENTS = ("conforming", "paper")
 NS = (15, 30, 60, 120)
-SECOND_BOX = dict(width=1.1, slab_thickness=0.25, box_depth=1.8, top_flange=0.024,
-                  bottom_flange=0.030, web=0.014)
+SECOND_BOX = dict(
+    width=1.1, slab_thickness=0.25, box_depth=1.8, top_flange=0.024, bottom_flange=0.030, web=0.014
+)
 
 
 def crossing_metrics(element: str) -> dict:
@@ -46,10 +48,12 @@ def crossing_metrics(element: str) -> dict:
         "midspan lateral w peak [mm]": 1e3 * s["beam.midspan.w.peak"],
         "car0 floor lateral acc. peak [m/s^2]": s["car0.floor.mid.ax.peak"],
         "max floor lateral acc. peak, all cars [m/s^2]": max(
-            v for k, v in s.items() if k.endswith("floor.mid.ax.peak")),
+            v for k, v in s.items() if k.endswith("floor.mid.ax.peak")
+        ),
         "Sperling lateral car0 [-]": s["car0.sperling_l"],
         "Sperling lateral, worst car [-]": max(
-            v for k, v in s.items() if k.endswith(".sperling_l")),
+            v for k, v in s.items() if k.endswith(".sperling_l")
+        ),
         "midspan deflection peak [mm]": 1e3 * s["beam.midspan.v.peak"],
         "support slip peak [mm]": 1e3 * s["beam.left_support.slip.peak"],
     }
@@ -58,19 +62,27 @@ def crossing_metrics(element: str) -> dict:
         out[f"{name} tyre force min [kN]"] = 1e-3 * float(fk.min())
         out[f"{name} tyre force max [kN]"] = 1e-3 * float(fk.max())
         out[f"{name} tyre force range, widest tyre [kN]"] = 1e-3 * float(
-            np.max(fk.max(axis=0) - fk.min(axis=0)))
+            np.max(fk.max(axis=0) - fk.min(axis=0))
+        )
     return out
 
 
 def study_metrics(element: str, n_k: int) -> dict:
     k = np.logspace(5.0, 11.0, n_k)
     with tempfile.TemporaryDirectory() as tmp:
-        sw = slip_study(ScenarioSpec(element=element), stiffness=k, store=Path(tmp) / "s",
-                        progress=False, executor="serial")
+        sw = slip_study(
+            ScenarioSpec(element=element),
+            stiffness=k,
+            store=Path(tmp) / "s",
+            progress=False,
+            executor="serial",
+        )
         metrics = [m for m in DEFAULT_SLIP_METRICS if m in sw.summary]
         reg = sw.slip_regions(metrics=metrics, tol=0.01)
-    out = {"critical stiffness, overall [N/m^2]": reg.critical_stiffness["overall"],
-           "alpha L at the overall critical stiffness [-]": reg.alpha_L["overall"]}
+    out = {
+        "critical stiffness, overall [N/m^2]": reg.critical_stiffness["overall"],
+        "alpha L at the overall critical stiffness [-]": reg.alpha_L["overall"],
+    }
     for m in metrics:
         out[f"critical stiffness, {m} [N/m^2]"] = reg.critical_stiffness[m]
     return out
@@ -82,8 +94,10 @@ def accuracy() -> list:
     from monoslip.verification.oracles import fork_span_twist
 
     L, T = 30.0, 1e5
-    sections = {"reference": ms.CompositeSection.reference(),
-                "second box": ms.CompositeSection.box(**SECOND_BOX)}
+    sections = {
+        "reference": ms.CompositeSection.reference(),
+        "second box": ms.CompositeSection.box(**SECOND_BOX),
+    }
     rows = []
     for sname, sec in sections.items():
         for lines in (1, 2):
@@ -94,29 +108,50 @@ def accuracy() -> list:
                 for el in ELEMENTS:
                     errs = []
                     for n in NS:
-                        b = ms.TrackBeam([L], section=sec, connection=ms.Connection(1.3e9, lines),
-                                         elements_per_span=n, element=el)
-                        st = (b.static(torques=[(0.5 * L, T)]) if load == "point"
-                              else b.static(distributed_torque=T / L))
+                        b = ms.TrackBeam(
+                            [L],
+                            section=sec,
+                            connection=ms.Connection(1.3e9, lines),
+                            elements_per_span=n,
+                            element=el,
+                        )
+                        st = (
+                            b.static(torques=[(0.5 * L, T)])
+                            if load == "point"
+                            else b.static(distributed_torque=T / L)
+                        )
                         errs.append(float(st.twist(0.5 * L)) / ref - 1.0)
-                    rows.append({"section": sname, "lines": lines, "load": load, "element": el,
-                                 "oracle_rad": ref, "errors": errs})
+                    rows.append(
+                        {
+                            "section": sname,
+                            "lines": lines,
+                            "load": load,
+                            "element": el,
+                            "oracle_rad": ref,
+                            "errors": errs,
+                        }
+                    )
     return rows
 
 
 def accuracy_markdown(rows: list) -> str:
     head = " | ".join(f"{n} el." for n in NS)
     orders = " | ".join(f"p {a}->{b}" for a, b in zip(NS, NS[1:]))
-    lines = [f"| section | lines | torque | element | oracle [urad] | {head} | {orders} |",
-             "|---" * (5 + 2 * len(NS) - 1) + "|"]
+    lines = [
+        f"| section | lines | torque | element | oracle [urad] | {head} | {orders} |",
+        "|---" * (5 + 2 * len(NS) - 1) + "|",
+    ]
     for r in rows:
         e = np.abs(r["errors"])
-        p = [f"{np.log2(a / b):.1f}" if min(a, b) > 1e-9 else "rounding"
-             for a, b in zip(e, e[1:])]
-        lines.append(f"| {r['section']} | {r['lines']} | {r['load']} | {r['element']} | "
-                     f"{1e6 * r['oracle_rad']:.4f} | "
-                     + " | ".join(f"{x:+.1e}" for x in r["errors"]) + " | "
-                     + " | ".join(p) + " |")
+        p = [f"{np.log2(a / b):.1f}" if min(a, b) > 1e-9 else "rounding" for a, b in zip(e, e[1:])]
+        lines.append(
+            f"| {r['section']} | {r['lines']} | {r['load']} | {r['element']} | "
+            f"{1e6 * r['oracle_rad']:.4f} | "
+            + " | ".join(f"{x:+.1e}" for x in r["errors"])
+            + " | "
+            + " | ".join(p)
+            + " |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -127,9 +162,11 @@ def markdown(rows: dict, machine: str, n_k: int, seconds: float) -> str:
         rel = (p / c - 1.0) if np.isfinite(c) and c != 0.0 else float("nan")
         lines.append(f"| {name} | {c:.6g} | {p:.6g} | {rel:+.1e} |")
     lines.append("")
-    lines.append(f"Default scenario; slip study over {n_k} log-spaced stiffnesses 1e5 ... 1e11 "
-                 f"N/m^2 (tolerance 1 %). Measured by `benchmarks/element_choice.py` in "
-                 f"{seconds:.0f} s on {machine}.")
+    lines.append(
+        f"Default scenario; slip study over {n_k} log-spaced stiffnesses 1e5 ... 1e11 "
+        f"N/m^2 (tolerance 1 %). Measured by `benchmarks/element_choice.py` in "
+        f"{seconds:.0f} s on {machine}."
+    )
     return "\n".join(lines) + "\n"
 
 
@@ -171,8 +208,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="docs")
     ap.add_argument("--stiffness-count", type=int, default=61)
-    ap.add_argument("--from-json", default=None,
-                    help="reuse the crossing and slip-study rows of an earlier run's JSON")
+    ap.add_argument(
+        "--from-json",
+        default=None,
+        help="reuse the crossing and slip-study rows of an earlier run's JSON",
+    )
     args = ap.parse_args()
     t0 = time.perf_counter()
     if args.from_json:
@@ -190,12 +230,24 @@ def main() -> None:
     machine = f"{platform.processor() or platform.machine()}, Python {platform.python_version()}"
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "element_choice.json").write_text(json.dumps(
-        {"rows": rows, "stiffness_count": args.stiffness_count, "seconds": seconds,
-         "accuracy": acc, "monoslip": ms.__version__}, indent=1))
-    (out / "element_choice.md").write_text(PAGE.format(
-        accuracy=accuracy_markdown(acc),
-        effect=markdown(rows, machine, args.stiffness_count, seconds)))
+    (out / "element_choice.json").write_text(
+        json.dumps(
+            {
+                "rows": rows,
+                "stiffness_count": args.stiffness_count,
+                "seconds": seconds,
+                "accuracy": acc,
+                "monoslip": ms.__version__,
+            },
+            indent=1,
+        )
+    )
+    (out / "element_choice.md").write_text(
+        PAGE.format(
+            accuracy=accuracy_markdown(acc),
+            effect=markdown(rows, machine, args.stiffness_count, seconds),
+        )
+    )
     print((out / "element_choice.md").read_text())
 
 

@@ -28,6 +28,7 @@ and f = kappa + (D G + C_t V B') q; unilateral tyres leave / rejoin the active s
 is consistent (the rule of the C stepper).  The train starts in static equilibrium on the
 rigid approach with the beam at rest.  Smooth track or any ``Irregularity``.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -119,8 +120,12 @@ def run(sc: S.Scenario, n_steps: int | None = None, dense: bool = False) -> dict
     def profile(z):
         if smooth:
             return np.zeros(nt), np.zeros(nt)
-        r, dr = _core.profile_eval(float(grid.z0), float(grid.dz),
-                                   np.ascontiguousarray(grid.samples), np.ascontiguousarray(z))
+        r, dr = _core.profile_eval(
+            float(grid.z0),
+            float(grid.dz),
+            np.ascontiguousarray(grid.samples),
+            np.ascontiguousarray(z),
+        )
         idx = tt.profile.astype(int)
         return r[idx, np.arange(nt)], dr[idx, np.arange(nt)]
 
@@ -132,10 +137,15 @@ def run(sc: S.Scenario, n_steps: int | None = None, dense: bool = False) -> dict
         if np.any(on):
             e, xi = beam.locate(z[on])
             row, drow = _core.contact_beam_rows_batch(
-                beam.props, beam.lines, np.ascontiguousarray(beam.elem_length[e]),
-                np.ascontiguousarray(xi), np.ascontiguousarray(tt.x_beam[on]),
-                np.ascontiguousarray(tt.y_beam[on]), np.ascontiguousarray(tt.nx[on]),
-                np.ascontiguousarray(tt.ny[on]))
+                beam.props,
+                beam.lines,
+                np.ascontiguousarray(beam.elem_length[e]),
+                np.ascontiguousarray(xi),
+                np.ascontiguousarray(tt.x_beam[on]),
+                np.ascontiguousarray(tt.y_beam[on]),
+                np.ascontiguousarray(tt.nx[on]),
+                np.ascontiguousarray(tt.ny[on]),
+            )
             dofs = beam.elem_free_dofs[e]  # (m, ELEM_NDOF); -1: no free DOF
             keep = dofs >= 0
             ii = np.broadcast_to(np.nonzero(on)[0][:, None], dofs.shape)
@@ -218,8 +228,13 @@ def run(sc: S.Scenario, n_steps: int | None = None, dense: bool = False) -> dict
         if step % sc.decimate == 0:
             write(j, t)
             j += 1
-    return dict(time=time, beam=out_b, vehicle=out_v, forces=out_f,
-                beam_names=[p[0] for p in beam_probes],
-                vehicle_names=[p[0] for p in veh_probes],
-                loss_count=loss, tension_count=tension)
-
+    return dict(
+        time=time,
+        beam=out_b,
+        vehicle=out_v,
+        forces=out_f,
+        beam_names=[p[0] for p in beam_probes],
+        vehicle_names=[p[0] for p in veh_probes],
+        loss_count=loss,
+        tension_count=tension,
+    )

@@ -11,6 +11,7 @@ Plain`` with a unit load.  The midspan deflection history is read back every ste
 
 ``run`` returns the history and the wall times of model building and of the analysis.
 """
+
 from __future__ import annotations
 
 import os
@@ -72,8 +73,13 @@ class MovingForceProblem:
     beta: float = 0.25
 
     def __post_init__(self):
-        for name, unit in (("length", "m"), ("EI", "N m^2"), ("mass_per_length", "kg/m"),
-                           ("speed", "m/s"), ("dt", "s")):
+        for name, unit in (
+            ("length", "m"),
+            ("EI", "N m^2"),
+            ("mass_per_length", "kg/m"),
+            ("speed", "m/s"),
+            ("dt", "s"),
+        ):
             v = float(getattr(self, name))
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f"MovingForceProblem.{name} must be > 0 {unit}, got {v}")
@@ -82,15 +88,18 @@ class MovingForceProblem:
             if not (np.isfinite(v) and v >= 0):
                 raise ValueError(f"MovingForceProblem.{name} must be >= 0 {unit}, got {v}")
         if int(self.n_elements) < 2 or int(self.n_elements) % 2:
-            raise ValueError("MovingForceProblem.n_elements must be an even integer >= 2, "
-                             f"got {self.n_elements}")
+            raise ValueError(
+                f"MovingForceProblem.n_elements must be an even integer >= 2, got {self.n_elements}"
+            )
         if int(self.n_steps) < 1:
             raise ValueError(f"MovingForceProblem.n_steps must be >= 1, got {self.n_steps}")
         self.offsets = np.asarray(self.offsets, dtype=float).ravel()
         self.forces = np.asarray(self.forces, dtype=float).ravel()
         if self.offsets.shape != self.forces.shape or self.offsets.size == 0:
-            raise ValueError("MovingForceProblem.offsets (m) and forces (N) must be non-empty "
-                             "and of equal length")
+            raise ValueError(
+                "MovingForceProblem.offsets (m) and forces (N) must be non-empty "
+                "and of equal length"
+            )
 
     def nodal_loads(self) -> np.ndarray:
         """Consistent nodal loads (n_steps + 1, n_nodes, 2): (Fy [N], Mz [N m]) per node at
@@ -156,8 +165,19 @@ def run(prob: MovingForceProblem, factor_once: bool = True, loop: bool = False) 
     # a large EA: axial motion is decoupled from bending in this linear 2-D model
     EA = 1e3 * prob.EI
     for e in range(ne):
-        ops.element("elasticBeamColumn", e + 1, e + 1, e + 2, EA, 1.0, prob.EI, 1,
-                    "-mass", prob.mass_per_length, "-cMass")
+        ops.element(
+            "elasticBeamColumn",
+            e + 1,
+            e + 1,
+            e + 2,
+            EA,
+            1.0,
+            prob.EI,
+            1,
+            "-mass",
+            prob.mass_per_length,
+            "-cMass",
+        )
     tag = 0
     for i in range(ne + 1):
         for dof in range(2):
@@ -190,8 +210,7 @@ def run(prob: MovingForceProblem, factor_once: bool = True, loop: bool = False) 
     else:
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "mid.out")
-            ops.recorder("Node", "-file", path, "-precision", 17, "-node", mid, "-dof", 2,
-                         "disp")
+            ops.recorder("Node", "-file", path, "-precision", 17, "-node", mid, "-dof", 2, "disp")
             if ops.analyze(n, prob.dt) != 0:
                 raise RuntimeError("OpenSees analysis failed")
             t2 = _clock()

@@ -8,6 +8,7 @@ Errors are measured against Newmark's closed forms (monoslip.verification.oracle
 deflection under a uniform load and the first vertical bending frequency (no axial or rotary
 inertia), for three connection stiffnesses, on 1..16 elements over a 30 m span.
 """
+
 from __future__ import annotations
 
 import os
@@ -37,8 +38,13 @@ def errors(k):
     f_ref = newmark_frequencies(SEC, k, L, 1, SEC.mass_per_length)[0]
     ev, ef = [], []
     for n in NS:
-        b = ms.TrackBeam(spans=[L], section=SEC, connection=ms.Connection(stiffness=k, lines=1),
-                         elements_per_span=int(n), axial_inertia=False)
+        b = ms.TrackBeam(
+            spans=[L],
+            section=SEC,
+            connection=ms.Connection(stiffness=k, lines=1),
+            elements_per_span=int(n),
+            axial_inertia=False,
+        )
         ev.append(abs(-b.static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref)
         m = b.modes(6)
         ef.append(abs(m.frequencies[vertical_mode_indices(m, L, 1)[0]] - f_ref) / f_ref)
@@ -57,9 +63,14 @@ def main():
         ev, ef = errors(k)
         aL = SEC.alpha(k) * L
         for ax, e, what in ((axes[0], ev, "v_mid"), (axes[1], ef, "f1")):
-            ax.loglog(NS, e, "o-", label=f"k = {k:.0e} N/m², αL = {aL:.1f} (p = {order(NS, e):.2f})")
-            print(f"{k:9.0e}  {aL:7.2f}  {what:5s}" + " ".join(f"{x:8.1e}" for x in e)
-                  + f"   {order(NS, e):.2f}")
+            ax.loglog(
+                NS, e, "o-", label=f"k = {k:.0e} N/m², αL = {aL:.1f} (p = {order(NS, e):.2f})"
+            )
+            print(
+                f"{k:9.0e}  {aL:7.2f}  {what:5s}"
+                + " ".join(f"{x:8.1e}" for x in e)
+                + f"   {order(NS, e):.2f}"
+            )
     for ax, title in zip(axes, ("midspan deflection, uniform load", "first vertical frequency")):
         ref = 3e-4 * (NS / NS[0]) ** -6.0
         ax.loglog(NS, ref, "k--", lw=1, label="slope −6")
@@ -70,8 +81,10 @@ def main():
         ax.legend(fontsize=7)
     axes[0].set_ylabel("relative error vs Newmark closed form")
     axes[0].set_ylim(1e-12, 1e-2)
-    fig.suptitle("monoslip composite element: O(h⁶) convergence (grey: rounding / eigen-solver floor)",
-                 fontsize=10)
+    fig.suptitle(
+        "monoslip composite element: O(h⁶) convergence (grey: rounding / eigen-solver floor)",
+        fontsize=10,
+    )
     fig.tight_layout()
     out = os.path.join(HERE, "figures", "beam_convergence.png")
     os.makedirs(os.path.dirname(out), exist_ok=True)

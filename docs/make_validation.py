@@ -1,7 +1,8 @@
 """Write docs/validation.md from the table of checks in tests/validation_table.py.
 
-    python3 docs/make_validation.py    (with the package installed: pip install .)
+python3 docs/make_validation.py    (with the package installed: pip install .)
 """
+
 from __future__ import annotations
 
 import sys

@@ -15,14 +15,16 @@ simply supported 30 m spans in series, 30 elements each:
 
 ``--quick`` runs one car at 10 elements per span (a smoke run, not the table).
 """
+
 from __future__ import annotations
 
 import argparse
 import os
 import time
 
-import monoslip as ms
 import numpy as np
+
+import monoslip as ms
 from monoslip.recipe import ScenarioSpec
 from monoslip.simulate import GUIDE, simulate
 
@@ -58,13 +60,16 @@ def responses(res, beam) -> dict:
         "span 3 midspan lateral acc. peak [m/s^2]": s[f"beam.{mid}.w_acc.peak"],
         "span 3 left-support slip peak [mm]": s["beam.span3_left_support.slip.peak"] * 1e3,
     }
-    for key, label, scale in (("beam.pier3.ux.peak", "pier 3 top lateral peak [mm]", 1e3),
-                              ("beam.pier3.uz.peak", "pier 3 top longitudinal peak [mm]", 1e3),
-                              ("beam.pier3.ux_acc.peak", "pier 3 top lateral acc. peak [m/s^2]",
-                               1.0),
-                              ("beam.bearing5.lateral.peak",
-                               "bearing 5 (span 3 right end, on pier 3) lateral force peak "
-                               "[kN]", 1e-3)):
+    for key, label, scale in (
+        ("beam.pier3.ux.peak", "pier 3 top lateral peak [mm]", 1e3),
+        ("beam.pier3.uz.peak", "pier 3 top longitudinal peak [mm]", 1e3),
+        ("beam.pier3.ux_acc.peak", "pier 3 top lateral acc. peak [m/s^2]", 1.0),
+        (
+            "beam.bearing5.lateral.peak",
+            "bearing 5 (span 3 right end, on pier 3) lateral force peak [kN]",
+            1e-3,
+        ),
+    ):
         out[label] = s[key] * scale if key in s else float("nan")
     return out
 
@@ -74,9 +79,14 @@ def first_of(beam, kind) -> float:
     return float(next(f for f, k in zip(m.frequencies, m.kind) if k == kind))
 
 
-SPEED_KEYS = ("car0 floor lateral acc. peak [m/s^2]", "car0 Sperling lateral [-]",
-              "guide-tyre force range [kN]", "span 3 midspan v peak [mm]",
-              "span 3 midspan twist peak [mrad]", "pier 3 top lateral peak [mm]")
+SPEED_KEYS = (
+    "car0 floor lateral acc. peak [m/s^2]",
+    "car0 Sperling lateral [-]",
+    "guide-tyre force range [kN]",
+    "span 3 midspan v peak [mm]",
+    "span 3 midspan twist peak [mrad]",
+    "pier 3 top lateral peak [mm]",
+)
 
 
 def speed_study(spec, speeds_kmh) -> str:
@@ -97,8 +107,13 @@ def speed_study(spec, speeds_kmh) -> str:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--speeds", type=float, nargs="*", default=None,
-                    help="also (or only, with --no-table) the speed study at these km/h")
+    ap.add_argument(
+        "--speeds",
+        type=float,
+        nargs="*",
+        default=None,
+        help="also (or only, with --no-table) the speed study at these km/h",
+    )
     ap.add_argument("--no-table", action="store_true")
     args = ap.parse_args(argv)
     spec = ScenarioSpec(spans=SPANS)

@@ -14,6 +14,7 @@ ArithmeticError / RuntimeError / MemoryError, a modified input, a silent inf/NaN
 outcome counts per entry point; exits 1 if anything was found.  Reproduce input i with
 ``--worker i i+1``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,13 +39,17 @@ def worker(first: int, end: int, seed: int) -> None:
 
     for i in range(first, end):
         print(json.dumps({"start": i}), flush=True)
-        r = random.Random(seed * 10 ** 9 + i)
+        r = random.Random(seed * 10**9 + i)
         name, cross, call, args, kwargs = fc.labelled_random_case(r)
         outcome, error, res = fc.check_call(call, args, kwargs)
         if error is None and nonfinite(res):
             error = "returned a non-finite value"
-        print(json.dumps({"done": i, "name": name, "cross": cross, "outcome": outcome,
-                          "error": error}), flush=True)
+        print(
+            json.dumps(
+                {"done": i, "name": name, "cross": cross, "outcome": outcome, "error": error}
+            ),
+            flush=True,
+        )
 
 
 def main() -> int:
@@ -52,8 +57,7 @@ def main() -> int:
     ap.add_argument("--inputs", type=int, default=10_000, help="number of inputs (>= 1)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--chunk", type=int, default=2000, help="inputs per worker process")
-    ap.add_argument("--worker", type=int, nargs=2, metavar=("FIRST", "END"),
-                    help=argparse.SUPPRESS)
+    ap.add_argument("--worker", type=int, nargs=2, metavar=("FIRST", "END"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.worker:
         worker(a.worker[0], a.worker[1], a.seed)
@@ -64,8 +68,19 @@ def main() -> int:
     i = 0
     while i < a.inputs:
         end = min(i + a.chunk, a.inputs)
-        p = subprocess.run([sys.executable, os.path.abspath(__file__), "--seed", str(a.seed),
-                            "--worker", str(i), str(end)], capture_output=True, text=True)
+        p = subprocess.run(
+            [
+                sys.executable,
+                os.path.abspath(__file__),
+                "--seed",
+                str(a.seed),
+                "--worker",
+                str(i),
+                str(end),
+            ],
+            capture_output=True,
+            text=True,
+        )
         last_start, last_done = None, i - 1
         for line in p.stdout.splitlines():
             rec = json.loads(line)
@@ -91,8 +106,10 @@ def main() -> int:
         per[name][outcome] = n
     for name, d in per.items():
         print(f"{name:26s} " + ", ".join(f"{k} {v}" for k, v in d.items()))
-    print("cross-array inputs (tables valid alone, inconsistent together): "
-          + (", ".join(f"{k} {v}" for k, v in sorted(cross.items())) or "none"))
+    print(
+        "cross-array inputs (tables valid alone, inconsistent together): "
+        + (", ".join(f"{k} {v}" for k, v in sorted(cross.items())) or "none")
+    )
     print(f"inputs: {done}  crashes: {len(crashes)}  contract violations: {len(violations)}")
     for c in crashes:
         print("crash at input", c[0], "exit status", c[1], *c[2])

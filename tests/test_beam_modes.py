@@ -1,4 +1,5 @@
 """Natural frequencies of the composite beam against closed forms (Newmark partial interaction, docs/theory.md §3.3)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,13 @@ ZS = np.linspace(0.0, L, 121)
 
 
 def beam(k, n=30, **kw):
-    return ms.TrackBeam(spans=[L], section=SEC, connection=ms.Connection(stiffness=k, lines=1),
-                        elements_per_span=n, **kw)
+    return ms.TrackBeam(
+        spans=[L],
+        section=SEC,
+        connection=ms.Connection(stiffness=k, lines=1),
+        elements_per_span=n,
+        **kw,
+    )
 
 
 def vertical_modes(modes, count=3, min_mac=0.99):
@@ -60,10 +66,15 @@ def test_axial_inertia_lowers_vertical_frequencies():
         diff = (m.frequencies[idx] - f_ref[:2]) / f_ref[:2]
         # the shift is physical, not noise: it is at least 1e-9 below and grows with k
         assert np.all(diff < 1e-9), (k, diff)
-        third = [f for i, f in enumerate(m.frequencies)
-                 if abs(m.field(i, ZS, "v") @ np.sin(3 * np.pi * ZS / L))
-                 > 0.5 * np.linalg.norm(m.field(i, ZS, "v")) * np.linalg.norm(np.sin(3 * np.pi * ZS / L))]
-        print(f"  {k:.1e}  {diff[0]:+.2e}  {diff[1]:+.2e}   mode-3 family {np.round(third, 3)} Hz vs closed form {f_ref[2]:.3f} Hz")
+        third = [
+            f
+            for i, f in enumerate(m.frequencies)
+            if abs(m.field(i, ZS, "v") @ np.sin(3 * np.pi * ZS / L))
+            > 0.5 * np.linalg.norm(m.field(i, ZS, "v")) * np.linalg.norm(np.sin(3 * np.pi * ZS / L))
+        ]
+        print(
+            f"  {k:.1e}  {diff[0]:+.2e}  {diff[1]:+.2e}   mode-3 family {np.round(third, 3)} Hz vs closed form {f_ref[2]:.3f} Hz"
+        )
     # at full interaction the drop of mode 1 is 0.2 %, of mode 2 0.9 % (measured); the
     # drop must be real and bounded by the axial-to-bending mass ratio effect
     m = beam(1e12, axial_inertia=True).modes(6)
@@ -123,9 +134,11 @@ def test_dense_and_banded_agree_and_shapes_are_mass_normalised(element):
     assert np.all(np.abs(mb.frequencies - f_ref) <= np.maximum(1e-7, roundoff) * f_ref)
     Zs = md.shapes
     assert np.allclose(Zs @ M @ Zs.T, np.eye(10), atol=1e-8)
-    assert np.allclose(Zs @ K @ Zs.T, np.diag(md.omega ** 2), rtol=1e-8, atol=1e-6 * md.omega[-1] ** 2)
+    assert np.allclose(
+        Zs @ K @ Zs.T, np.diag(md.omega**2), rtol=1e-8, atol=1e-6 * md.omega[-1] ** 2
+    )
     # and they solve the generalised problem K z = omega^2 M z
-    res = K @ Zs.T - M @ Zs.T * md.omega ** 2
+    res = K @ Zs.T - M @ Zs.T * md.omega**2
     assert np.linalg.norm(res) < 1e-8 * np.linalg.norm(K @ Zs.T)
 
 

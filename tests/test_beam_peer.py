@@ -19,6 +19,7 @@ elements (test_beam_static.py).  So the peer must approach our answer as dz^2: t
 measures the order on 30/60/120 elements and checks the Richardson extrapolation of the peer
 against ours.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -56,14 +57,35 @@ def opensees_beam(n, k=K, n_modes=4):
     ops.geomTransf("Linear", 1)
     for i in range(n):
         for tag, node, lay in ((10 * i + 1, S, s), (10 * i + 2, C, c)):
-            ops.element("elasticBeamColumn", tag, node(i), node(i + 1), lay.A, lay.material.E,
-                        lay.Ix, 1, "-mass", lay.material.rho * lay.A, "-cMass")
+            ops.element(
+                "elasticBeamColumn",
+                tag,
+                node(i),
+                node(i + 1),
+                lay.A,
+                lay.material.E,
+                lay.Ix,
+                1,
+                "-mass",
+                lay.material.rho * lay.A,
+                "-cMass",
+            )
     shear_dist = (SEC.stud_lines[0].y - s.yc) / h  # spring at the interface height
     for i in range(n + 1):
         trib = dz * (0.5 if i in (0, n) else 1.0)
         ops.uniaxialMaterial("Elastic", 100 + i, k * trib)
-        ops.element("twoNodeLink", 100000 + i, S(i), C(i), "-mat", 100 + i, "-dir", 2,
-                    "-shearDist", shear_dist)
+        ops.element(
+            "twoNodeLink",
+            100000 + i,
+            S(i),
+            C(i),
+            "-mat",
+            100 + i,
+            "-dir",
+            2,
+            "-shearDist",
+            shear_dist,
+        )
     ops.timeSeries("Linear", 1)
     ops.pattern("Plain", 1, 1)
     ops.load(S(n // 2), 0.0, -P, 0.0)
@@ -88,8 +110,14 @@ def opensees_beam(n, k=K, n_modes=4):
 
 @pytest.fixture(scope="module")
 def ours():
-    b = ms.TrackBeam(spans=[L], section=SEC, connection=ms.Connection(stiffness=K, lines=1),
-                     elements_per_span=30, axial_inertia=True, rotary_inertia=False)
+    b = ms.TrackBeam(
+        spans=[L],
+        section=SEC,
+        connection=ms.Connection(stiffness=K, lines=1),
+        elements_per_span=30,
+        axial_inertia=True,
+        rotary_inertia=False,
+    )
     st = b.static(point_loads=[(0.5 * L, -P)])
     m = b.modes(14)
     # in-plane modes (vertical bending and axial) -- the peer is 2D
@@ -130,7 +158,9 @@ def test_richardson_extrapolated_peer_matches_ours(ours, peers):
     vr = v2 + (v2 - v1) / 3
     fr = f2 + (f2 - f1) / 3
     sr = s2 + (s2 - s1) / 3
-    print(f"\nRichardson(60, 120) - ours: v {(vr - v0) / v0:.1e}, slip {(sr - s0) / s0:.1e}, f {np.array2string((fr - f0) / f0, precision=1)}")
+    print(
+        f"\nRichardson(60, 120) - ours: v {(vr - v0) / v0:.1e}, slip {(sr - s0) / s0:.1e}, f {np.array2string((fr - f0) / f0, precision=1)}"
+    )
     assert vr == pytest.approx(v0, rel=1e-5)
     assert sr == pytest.approx(s0, rel=1e-5)
     assert np.allclose(fr, f0, rtol=1e-5, atol=0.0)

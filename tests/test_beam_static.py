@@ -5,6 +5,7 @@ limits of no interaction and full interaction, St Venant torsion, Benscoter's wa
 (ODE solved with scipy's solve_bvp), lateral bending of the summed layers and the torque of an
 eccentric load about the shear centre.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -29,8 +30,13 @@ Z = np.linspace(0.0, L, 301)
 
 
 def beam(k, lines=1, n=30, section=SEC, **kw):
-    return ms.TrackBeam(spans=[L], section=section, connection=ms.Connection(stiffness=k, lines=lines),
-                        elements_per_span=n, **kw)
+    return ms.TrackBeam(
+        spans=[L],
+        section=section,
+        connection=ms.Connection(stiffness=k, lines=lines),
+        elements_per_span=n,
+        **kw,
+    )
 
 
 # -- Newmark partial interaction --------------------------------------------------------------
@@ -128,7 +134,7 @@ def test_limit_no_interaction(element):
     # N/m^2 the interaction term is O((alpha L)^2) ~ 1e-11; tolerance 1e-6 covers rounding.
     _, ei0, _, _, _, _ = newmark_constants(SEC, 1.0)
     st = beam(1e-2, element=element).static(point_loads=[(0.5 * L, -P)])
-    assert -st.deflection(0.5 * L) == pytest.approx(P * L ** 3 / (48 * ei0), rel=1e-6)
+    assert -st.deflection(0.5 * L) == pytest.approx(P * L**3 / (48 * ei0), rel=1e-6)
 
 
 def test_limit_full_interaction(element):
@@ -136,7 +142,7 @@ def test_limit_full_interaction(element):
     # closed form is 12 beta/(aL)^2 ~ 1e-6 above the limit; tolerance 1e-5.
     _, _, ei_inf, _, _, _ = newmark_constants(SEC, 1.0)
     st = beam(1e14, element=element).static(point_loads=[(0.5 * L, -P)])
-    assert -st.deflection(0.5 * L) == pytest.approx(P * L ** 3 / (48 * ei_inf), rel=1e-5)
+    assert -st.deflection(0.5 * L) == pytest.approx(P * L**3 / (48 * ei_inf), rel=1e-5)
     assert abs(st.slip(0.0)) < 1e-9  # m; the slip vanishes
 
 
@@ -163,8 +169,14 @@ def test_st_venant_torsion(element):
         assert st.twist(0.5 * L) == pytest.approx(T * L / (4 * gj), rel=1e-9)
         assert st.twist(0.25 * L) == pytest.approx(T * L / (8 * gj), rel=1e-9)
     else:
-        errs = [abs(beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
-                    / (T * L / (4 * gj)) - 1.0) for n in (30, 60, 120)]
+        errs = [
+            abs(
+                beam(1.3e9, section=sec, n=n).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
+                / (T * L / (4 * gj))
+                - 1.0
+            )
+            for n in (30, 60, 120)
+        ]
         assert errs[0] < 5e-3
         assert 1.8 < errs[0] / errs[1] < 2.2 and 1.8 < errs[1] / errs[2] < 2.2
     assert abs(st.deflection(0.5 * L)) < 1e-15 and abs(st.lateral(0.5 * L)) < 1e-15
@@ -184,21 +196,36 @@ def test_benscoter_warping_torsion(element):
     sec = general_section(Iw=2.4e-4, ys_equal=True)
     T = 1e5
     ref = benscoter_twist((sec.concrete, sec.steel), T, L)
-    errs = [abs(beam(1.3e9, section=sec, n=n, element=element).static(
-        torques=[(0.5 * L, T)]).twist(0.5 * L) - ref) / ref for n in (30, 60, 120)]
+    errs = [
+        abs(
+            beam(1.3e9, section=sec, n=n, element=element)
+            .static(torques=[(0.5 * L, T)])
+            .twist(0.5 * L)
+            - ref
+        )
+        / ref
+        for n in (30, 60, 120)
+    ]
     gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
-    print("\nBenscoter: theta_mid / St Venant = %.4f; FE rel err n=30/60/120:" % (ref * 4 * gj / (T * L)),
-          errs)
+    print(
+        "\nBenscoter: theta_mid / St Venant = %.4f; FE rel err n=30/60/120:"
+        % (ref * 4 * gj / (T * L)),
+        errs,
+    )
     assert errs[0] < (1e-3 if element == "paper" else 3e-3)
     assert errs[0] > errs[1] > errs[2]
 
 
-PAPER_C0_TWIST = pytest.mark.xfail(strict=True, reason=(
-    "element.c interpolates theta_z with C0 cubics, but the energy holds theta_z'' through the "
-    "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, theory §2.4).  Kinks at "
-    "the nodes cost nothing, so the FE drops the sum E I_y e_r^2 theta''^2 (3.0e8 N m^4 for "
-    "the reference section, 6x the steel's E I_w) and converges to the twist without it: "
-    "+2.65% at midspan under a midspan torque, not falling with refinement."))
+PAPER_C0_TWIST = pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "element.c interpolates theta_z with C0 cubics, but the energy holds theta_z'' through the "
+        "layers' lateral curvature w'' - e_r theta_z'' (e_r = ys_r - y_ref, theory §2.4).  Kinks at "
+        "the nodes cost nothing, so the FE drops the sum E I_y e_r^2 theta''^2 (3.0e8 N m^4 for "
+        "the reference section, 6x the steel's E I_w) and converges to the twist without it: "
+        "+2.65% at midspan under a midspan torque, not falling with refinement."
+    ),
+)
 
 
 @pytest.mark.parametrize("element", [pytest.param("paper", marks=PAPER_C0_TWIST), "conforming"])
@@ -212,8 +239,7 @@ def test_twist_with_layer_shear_centre_offsets(element):
     lay = (sec.concrete, sec.steel)
     EIe = sum(layer.EI_y * (layer.ys - sec.y_ref) ** 2 for layer in lay)
     ref = benscoter_twist(lay, T, L, EIe)
-    th = beam(1.3e9, lines=1, n=60, element=element).static(
-        torques=[(0.5 * L, T)]).twist(0.5 * L)
+    th = beam(1.3e9, lines=1, n=60, element=element).static(torques=[(0.5 * L, T)]).twist(0.5 * L)
     assert th == pytest.approx(ref, rel=1e-6 if element == "conforming" else 1e-3)
 
 
@@ -224,13 +250,13 @@ def test_lateral_point_load(element):
     for lines in (1, 2):
         st = beam(1.3e9, lines=lines, element=element).static(lateral_loads=[(0.5 * L, P)])
         eiy = SEC.concrete.material.E * SEC.concrete.Iy + SEC.steel.material.E * SEC.steel.Iy
-        assert st.lateral(0.5 * L) == pytest.approx(P * L ** 3 / (48 * eiy), rel=1e-9)
+        assert st.lateral(0.5 * L) == pytest.approx(P * L**3 / (48 * eiy), rel=1e-9)
         gj = sum(layer.material.G * layer.J for layer in (SEC.concrete, SEC.steel))
         # "no twist": below 1e-9 of what the same load with a 1 m lever arm would give
         # (measured 4e-15 rad, rounding)
         assert np.max(np.abs(st.twist(Z))) < 1e-9 * P * 1.0 * L / (4 * gj)
         uni = beam(1.3e9, lines=lines, element=element).static(distributed_lateral_load=Q)
-        assert uni.lateral(0.5 * L) == pytest.approx(5 * Q * L ** 4 / (384 * eiy), rel=1e-9)
+        assert uni.lateral(0.5 * L) == pytest.approx(5 * Q * L**4 / (384 * eiy), rel=1e-9)
 
 
 @pytest.mark.parametrize("element", ["paper", "conforming"])
@@ -253,21 +279,27 @@ def test_eccentric_vertical_load_twists_about_shear_centre(element):
     v_ref = newmark_point(sec, 1.3e9, L, P, 0.0)[0]
     assert -at_sc.deflection(0.5 * L) == pytest.approx(v_ref, rel=1e-6)  # measured 1e-9
     at_c = b.static(point_loads=[(0.5 * L, -P, 0.0)])
-    assert at_c.twist(0.5 * L) == pytest.approx(-P * (0.0 - xs) * L / (4 * gj),
-                                                rel=1e-9 if element == "paper" else 5e-3)
+    assert at_c.twist(0.5 * L) == pytest.approx(
+        -P * (0.0 - xs) * L / (4 * gj), rel=1e-9 if element == "paper" else 5e-3
+    )
     assert at_c.deflection(0.5 * L) == pytest.approx(at_sc.deflection(0.5 * L), rel=1e-9)
 
 
-PAPER_REFERENCE_AXIS = pytest.mark.xfail(strict=True, reason=(
-    "same cause as test_twist_with_layer_shear_centre_offsets: with the reference axis off "
-    "the shear centre (a_r = xs_r - x_ref != 0) the layer curvature v'' + a_r theta_z'' holds "
-    "theta_z'' of the C0 twist; kinks of theta_z at nodes soften the bending for free and a "
-    "load through the shear centre twists the beam (-2.4e-5 rad, half the twist of a 0.1 m "
-    "eccentricity)."))
+PAPER_REFERENCE_AXIS = pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "same cause as test_twist_with_layer_shear_centre_offsets: with the reference axis off "
+        "the shear centre (a_r = xs_r - x_ref != 0) the layer curvature v'' + a_r theta_z'' holds "
+        "theta_z'' of the C0 twist; kinks of theta_z at nodes soften the bending for free and a "
+        "load through the shear centre twists the beam (-2.4e-5 rad, half the twist of a 0.1 m "
+        "eccentricity)."
+    ),
+)
 
 
-@pytest.mark.parametrize("element", [pytest.param("paper", marks=PAPER_REFERENCE_AXIS),
-                                     "conforming"])
+@pytest.mark.parametrize(
+    "element", [pytest.param("paper", marks=PAPER_REFERENCE_AXIS), "conforming"]
+)
 def test_reference_axis_choice_does_not_change_the_physics(element):
     """The same section with the reference axis moved to the centroids (x_ref = 0) is only a
     change of variables v = v_s - x_s theta: a load through the shear centre still must not
@@ -276,7 +308,8 @@ def test_reference_axis_choice_does_not_change_the_physics(element):
     sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
     gj = sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
     st = beam(1.3e9, section=sec.with_reference_axis(0.0, sec.y_ref), element=element).static(
-        point_loads=[(0.5 * L, -P, xs)])
+        point_loads=[(0.5 * L, -P, xs)]
+    )
     assert abs(st.twist(0.5 * L)) < 1e-3 * P * xs * L / (4 * gj)
     at_sc = beam(1.3e9, section=sec, element=element).static(point_loads=[(0.5 * L, -P, xs)])
     v_sc = st.deflection(0.5 * L) + xs * st.twist(0.5 * L)
@@ -293,41 +326,49 @@ def test_deflection_convergence_order():
     k = 1e8
     ns = np.array([4, 6, 8, 12])
     v_ref = newmark_uniform(SEC, k, L, Q, 0.0)[0]
-    err = [abs(-beam(k, n=int(n)).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
-           for n in ns]
+    err = [
+        abs(-beam(k, n=int(n)).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
+        for n in ns
+    ]
     p = -np.polyfit(np.log(ns), np.log(err), 1)[0]
     print("\ndeflection error", err, f"observed order {p:.2f}")
     assert 5.5 <= p <= 6.8
 
 
 # -- bad input ------------------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs,exc,name", [
-    (dict(spans=[0.0]), ValueError, "spans"),
-    (dict(spans=[-30.0]), ValueError, "spans"),
-    (dict(spans=[]), ValueError, "spans"),
-    (dict(spans=[np.nan]), ValueError, "spans"),
-    (dict(spans=[np.inf]), ValueError, "spans"),
-    (dict(elements_per_span=0), ValueError, "elements_per_span"),
-    (dict(elements_per_span=-3), ValueError, "elements_per_span"),
-    (dict(elements_per_span=2.5), TypeError, "elements_per_span"),
-    (dict(damping_ratio=-0.1), ValueError, "damping_ratio"),
-    (dict(damping_ratio=np.nan), ValueError, "damping_ratio"),
-    (dict(nonstructural_mass=-1.0), ValueError, "nonstructural_mass"),
-    (dict(section="reference"), TypeError, "section"),
-    (dict(connection=1.3e9), TypeError, "connection"),
-])
+@pytest.mark.parametrize(
+    "kwargs,exc,name",
+    [
+        (dict(spans=[0.0]), ValueError, "spans"),
+        (dict(spans=[-30.0]), ValueError, "spans"),
+        (dict(spans=[]), ValueError, "spans"),
+        (dict(spans=[np.nan]), ValueError, "spans"),
+        (dict(spans=[np.inf]), ValueError, "spans"),
+        (dict(elements_per_span=0), ValueError, "elements_per_span"),
+        (dict(elements_per_span=-3), ValueError, "elements_per_span"),
+        (dict(elements_per_span=2.5), TypeError, "elements_per_span"),
+        (dict(damping_ratio=-0.1), ValueError, "damping_ratio"),
+        (dict(damping_ratio=np.nan), ValueError, "damping_ratio"),
+        (dict(nonstructural_mass=-1.0), ValueError, "nonstructural_mass"),
+        (dict(section="reference"), TypeError, "section"),
+        (dict(connection=1.3e9), TypeError, "connection"),
+    ],
+)
 def test_beam_bad_input(kwargs, exc, name):
     with pytest.raises(exc, match=name):
         ms.TrackBeam(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs,exc,name", [
-    (dict(stiffness=-1.0), ValueError, "stiffness"),
-    (dict(stiffness=np.nan), ValueError, "stiffness"),
-    (dict(stiffness=np.inf), ValueError, "stiffness"),
-    (dict(stiffness="stiff"), TypeError, "stiffness"),
-    (dict(lines=3), ValueError, "lines"),
-])
+@pytest.mark.parametrize(
+    "kwargs,exc,name",
+    [
+        (dict(stiffness=-1.0), ValueError, "stiffness"),
+        (dict(stiffness=np.nan), ValueError, "stiffness"),
+        (dict(stiffness=np.inf), ValueError, "stiffness"),
+        (dict(stiffness="stiff"), TypeError, "stiffness"),
+        (dict(lines=3), ValueError, "lines"),
+    ],
+)
 def test_connection_bad_input(kwargs, exc, name):
     with pytest.raises(exc, match=name):
         ms.Connection(**kwargs)

@@ -7,6 +7,7 @@ two lines the slips at the two webs take opposite signs).  It is checked here ag
 second method: Benscoter's ODE (``benscoter_twist``, scipy's solve_bvp) for one stud line on
 the reference axis, where the connectors carry no torque.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -26,16 +27,22 @@ T = 1e5  # N m
 SECTIONS = {
     "reference": ms.CompositeSection.reference(),
     # a second box: wider, deeper, thinner slab and webs
-    "box2": ms.CompositeSection.box(width=1.1, slab_thickness=0.25, box_depth=1.8,
-                                    top_flange=0.024, bottom_flange=0.030, web=0.014),
+    "box2": ms.CompositeSection.box(
+        width=1.1,
+        slab_thickness=0.25,
+        box_depth=1.8,
+        top_flange=0.024,
+        bottom_flange=0.030,
+        web=0.014,
+    ),
 }
 
 
 def twist(sec, lines, n, load, element="conforming", k=1.3e9):
-    b = ms.TrackBeam([L], section=sec, connection=ms.Connection(k, lines), elements_per_span=n,
-                     element=element)
-    st = (b.static(torques=[(0.5 * L, T)]) if load == "point"
-          else b.static(distributed_torque=T / L))
+    b = ms.TrackBeam(
+        [L], section=sec, connection=ms.Connection(k, lines), elements_per_span=n, element=element
+    )
+    st = b.static(torques=[(0.5 * L, T)]) if load == "point" else b.static(distributed_torque=T / L)
     return float(st.twist(0.5 * L))
 
 
@@ -66,8 +73,9 @@ def test_two_stud_lines_stiffen_the_twist():
     sec = SECTIONS["reference"]
     ratio = oracle(sec, 2, "point") / oracle(sec, 1, "point")
     assert 0.92 < ratio < 0.95
-    assert oracle(sec, 2, "point", k=0.0) == pytest.approx(oracle(sec, 1, "point", k=0.0),
-                                                           rel=1e-12)
+    assert oracle(sec, 2, "point", k=0.0) == pytest.approx(
+        oracle(sec, 1, "point", k=0.0), rel=1e-12
+    )
 
 
 @pytest.mark.parametrize("section", list(SECTIONS))
@@ -124,10 +132,14 @@ def test_no_locking_in_the_limits(case):
     sqrt(sum E I_y e^2 / GJ) around the torque to 4 cm, which 0.5 m elements do not resolve:
     8.6e-4 / 1.3e-4, still falling (order 2.7), checked at 120 elements (< 3e-5)."""
     base = SECTIONS["reference"]
-    sec, k = {"k=1e3": (base, 1e3), "k=1e12": (base, 1e12),
-              "GJ/100": (_scaled(base, J=0.01), 1.3e9), "GJ*100": (_scaled(base, J=100.0), 1.3e9),
-              "Iw*100": (_scaled(base, Iw=100.0), 1.3e9),
-              "Iw/100": (_scaled(base, Iw=0.01), 1.3e9)}[case]
+    sec, k = {
+        "k=1e3": (base, 1e3),
+        "k=1e12": (base, 1e12),
+        "GJ/100": (_scaled(base, J=0.01), 1.3e9),
+        "GJ*100": (_scaled(base, J=100.0), 1.3e9),
+        "Iw*100": (_scaled(base, Iw=100.0), 1.3e9),
+        "Iw/100": (_scaled(base, Iw=0.01), 1.3e9),
+    }[case]
     ref = oracle(sec, 2, "point", k=k)
     err30, err60 = (abs(twist(sec, 2, n, "point", k=k) / ref - 1.0) for n in (30, 60))
     assert err60 < err30
@@ -172,8 +184,9 @@ def test_two_spans_under_antisymmetric_torques_are_two_fork_spans(continuous):
     Measured 5e-8 at 60 elements per span; bound 1e-6."""
     sec = SECTIONS["reference"]
     ref = oracle(sec, 2, "point")
-    b = ms.TrackBeam([L, L], connection=ms.Connection(1.3e9, 2), elements_per_span=60,
-                     continuous=continuous)
+    b = ms.TrackBeam(
+        [L, L], connection=ms.Connection(1.3e9, 2), elements_per_span=60, continuous=continuous
+    )
     st = b.static(torques=[(0.5 * L, T), (1.5 * L, -T)])
     assert float(st.twist(0.5 * L)) == pytest.approx(ref, rel=1e-6)
     assert float(st.twist(1.5 * L)) == pytest.approx(-ref, rel=1e-6)
@@ -189,12 +202,12 @@ def test_uniform_torque_converges_near_the_supports():
     then rounding.  Asserted: < 1e-6 at 15, order >= 5 from 15 to 30, < 1e-8 at 30."""
     sec = SECTIONS["reference"]
     zq = 0.1 * L
-    ref = fork_span_twist(sec, ms.Connection(1.3e9, 2).line_array(sec), L,
-                          distributed_torque=T / L, z=zq)
+    ref = fork_span_twist(
+        sec, ms.Connection(1.3e9, 2).line_array(sec), L, distributed_torque=T / L, z=zq
+    )
     err = {}
     for n in (15, 30):
-        b = ms.TrackBeam([L], section=sec, connection=ms.Connection(1.3e9, 2),
-                         elements_per_span=n)
+        b = ms.TrackBeam([L], section=sec, connection=ms.Connection(1.3e9, 2), elements_per_span=n)
         err[n] = abs(float(b.static(distributed_torque=T / L).twist(zq)) / ref - 1.0)
     assert err[15] < 1e-6 and err[30] < 1e-8
     assert np.log2(err[15] / err[30]) >= 5.0

@@ -1,5 +1,6 @@
 """The command line: `monoslip beam`, `monoslip run`, `monoslip sweep` on small scenario files,
 their outputs, and the errors for bad scenario files."""
+
 from __future__ import annotations
 
 import json
@@ -83,30 +84,36 @@ def test_sweep_searches_by_default_and_full_grid_runs_every_point(tmp_path, caps
     results = {}
     for name, extra in (("search", []), ("full", ["--full-grid"])):
         out = tmp_path / name
-        assert cli.main(["sweep", str(f), "--out", str(out), "--quiet", "--workers", "2",
-                         *extra]) == 0
+        assert (
+            cli.main(["sweep", str(f), "--out", str(out), "--quiet", "--workers", "2", *extra]) == 0
+        )
         results[name] = json.loads((out / "slip_regions.json").read_text())
         rows = (out / "sweep.csv").read_text().count("\n") - 1
         assert (rows < 13) if name == "search" else (rows == 13)
     assert "adaptive search" in capsys.readouterr().out
-    crit = {n: {r["metric"]: r["critical_stiffness"] for r in res["regions"]}
-            for n, res in results.items()}
+    crit = {
+        n: {r["metric"]: r["critical_stiffness"] for r in res["regions"]}
+        for n, res in results.items()
+    }
     assert crit["search"] == crit["full"]
     f.write_text(SMALL.replace("stiffness_count = 4", "stiffness_count = 13\nfull_grid = true"))
     assert scenario_file.load(f).full_grid is True
 
 
-@pytest.mark.parametrize("text,words", [
-    ("[beam]\nspanz = [3.0]\n", ["spanz", "[beam]"]),
-    ("[bridge]\nx = 1\n", ["[bridge]"]),
-    ("[run]\ndt = -1.0\n", ["[run] dt", "s"]),
-    ("[run]\nspeed = 10.0\nspeed_kmh = 36.0\n", ["speed", "speed_kmh"]),
-    ("[beam]\nconnection_stiffness = \"stiff\"\n", ["connection_stiffness", "number"]),
-    ("[train]\nload = \"AW9\"\n", ["load"]),
-    ("[sweep]\nstiffness_count = 1\n", ["stiffness_count"]),
-    ("[sweep]\ntol = 2.0\n", ["tol"]),
-    ("[run\n", ["TOML"]),
-])
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        ("[beam]\nspanz = [3.0]\n", ["spanz", "[beam]"]),
+        ("[bridge]\nx = 1\n", ["[bridge]"]),
+        ("[run]\ndt = -1.0\n", ["[run] dt", "s"]),
+        ("[run]\nspeed = 10.0\nspeed_kmh = 36.0\n", ["speed", "speed_kmh"]),
+        ('[beam]\nconnection_stiffness = "stiff"\n', ["connection_stiffness", "number"]),
+        ('[train]\nload = "AW9"\n', ["load"]),
+        ("[sweep]\nstiffness_count = 1\n", ["stiffness_count"]),
+        ("[sweep]\ntol = 2.0\n", ["tol"]),
+        ("[run\n", ["TOML"]),
+    ],
+)
 def test_bad_scenario_files_name_the_key(tmp_path, capsys, text, words):
     f = tmp_path / "bad.toml"
     f.write_text(text)
@@ -134,8 +141,9 @@ def test_shipped_default_scenario_file_is_the_embedded_default(tmp_path, capsys)
     to the same ScenarioSpec and sweep settings as no file, and --print-scenario prints it
     as a file that runs back in."""
     text = scenario_file.default_file_text()
-    assert text == scenario_file.default_toml(), \
+    assert text == scenario_file.default_toml(), (
         "regenerate python/monoslip/data/default_scenario.toml from default_toml()"
+    )
     path = tmp_path / "default.toml"
     for command in ("run", "sweep"):
         assert cli.main([command, "--print-scenario"]) == 0
@@ -151,15 +159,29 @@ def test_shipped_default_scenario_file_is_the_embedded_default(tmp_path, capsys)
 
 
 def test_solution_options_travel_from_file_to_scenario_and_back():
-    data = {"run": {"method": "partitioned", "tol": 1e-7, "integrator": "generalized-alpha",
-                    "rho_inf": 0.6}}
+    data = {
+        "run": {
+            "method": "partitioned",
+            "tol": 1e-7,
+            "integrator": "generalized-alpha",
+            "rho_inf": 0.6,
+        }
+    }
     spec = scenario_file.parse(data).spec
     sc = spec.build()
     assert (sc.method, sc.tol, sc.integrator, sc.rho_inf) == (
-        "partitioned", 1e-7, "generalized-alpha", 0.6)
+        "partitioned",
+        1e-7,
+        "generalized-alpha",
+        0.6,
+    )
     back = scenario_file.ScenarioSpec.from_scenario(sc)
     assert (back.method, back.tol, back.integrator, back.rho_inf) == (
-        "partitioned", 1e-7, "generalized-alpha", 0.6)
+        "partitioned",
+        1e-7,
+        "generalized-alpha",
+        0.6,
+    )
     assert back.key() != scenario_file.ScenarioSpec().key()
 
 

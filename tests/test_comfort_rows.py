@@ -1,5 +1,6 @@
 """Comfort indices of several floor points at once against the one-record public functions
 (sperling, weighted_rms, vdv, mtvv, point_vibration_total: each filters its record itself)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,8 +14,12 @@ DT = 1e-3
 def test_rows_equal_the_single_record_functions():
     rng = np.random.default_rng(7)
     t = np.arange(0, 6.0, DT)
-    av = np.array([0.3 * np.sin(2 * np.pi * f * t) + 0.05 * rng.standard_normal(t.size)
-                   for f in (1.1, 4.0, 9.5)])
+    av = np.array(
+        [
+            0.3 * np.sin(2 * np.pi * f * t) + 0.05 * rng.standard_normal(t.size)
+            for f in (1.1, 4.0, 9.5)
+        ]
+    )
     al = 0.5 * av[::-1] + 0.02 * rng.standard_normal(av.shape)
     rows = ix._comfort_rows(av, al, DT, skip=0.5)
     assert list(rows) == list(ix.comfort_summary(av[0], al[0], DT))

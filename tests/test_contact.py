@@ -15,8 +15,12 @@ from monoslip import _core
 # DOF layout of element.h
 NODE_I = ["u1", "u2", "v", "w", "tx", "ty", "tz", "b1", "b2"]
 NODE_K = ["u1", "u1'", "u2", "u2'", "v", "w", "tx", "ty", "tz", "tz'", "b1", "b1'", "b2", "b2'"]
-LAYOUT = ([f"{n}_i" for n in NODE_I] + [f"{n}_k" for n in NODE_K] + [f"{n}_j" for n in NODE_I]
-          + ["tz'_i", "tz'_j"])
+LAYOUT = (
+    [f"{n}_i" for n in NODE_I]
+    + [f"{n}_k" for n in NODE_K]
+    + [f"{n}_j" for n in NODE_I]
+    + ["tz'_i", "tz'_j"]
+)
 KINDS = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 IDX = {n: i for i, n in enumerate(LAYOUT)}
 
@@ -55,8 +59,9 @@ def surface_disp(qe, xi, le, xp, yp, nx, ny, x_ref, y_ref, deriv=0, element="con
     v = field(qe, ["v_i", "tx_i", "v_k", "tx_k", "v_j", "tx_j"], [0, 1] * 3, Q5, xi, le, deriv)
     w = field(qe, ["w_i", "ty_i", "w_k", "ty_k", "w_j", "ty_j"], [0, 1] * 3, Q5, xi, le, deriv)
     if element == "conforming":
-        tz = field(qe, ["tz_i", "tz'_i", "tz_k", "tz'_k", "tz_j", "tz'_j"], [0, 1] * 3, Q5, xi,
-                   le, deriv)
+        tz = field(
+            qe, ["tz_i", "tz'_i", "tz_k", "tz'_k", "tz_j", "tz'_j"], [0, 1] * 3, Q5, xi, le, deriv
+        )
     else:
         tz = field(qe, ["tz_i", "tz_k", "tz'_k", "tz_j"], [0, 0, 1, 0], C3, xi, le, deriv)
     ux = w - (yp - y_ref) * tz  # lateral at the point (rotation tz takes x to y)
@@ -131,8 +136,12 @@ def test_pure_twist_loads_pairs_in_opposite_senses(element):
     np.testing.assert_allclose(disp, [-0.5e-3, 0.5e-3, 0.25e-3, -0.25e-3], rtol=1e-12)
     n = len(disp)
     f, lost = _core.tyre_forces(
-        np.full(n, 1e6), np.full(n, 2e3), np.full(n, 1e4), np.ones(n, dtype=np.int64),
-        np.array(disp), np.zeros(n),
+        np.full(n, 1e6),
+        np.full(n, 2e3),
+        np.full(n, 1e4),
+        np.ones(n, dtype=np.int64),
+        np.array(disp),
+        np.zeros(n),
     )
     np.testing.assert_allclose(f, [9500.0, 10500.0, 10250.0, 9750.0], rtol=1e-12)
     assert not lost.any()

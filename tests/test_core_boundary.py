@@ -20,6 +20,7 @@ UndefinedBehaviorSanitizer, where the old code's invalid read aborted the proces
   effect on this compiler, so the test is an oracle, not a crash): the exact method must agree
   with the partitioned one (its fixed point is the same step, solved without the dense blocks).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -75,8 +76,16 @@ def test_seg_range_must_cover_every_free_dof():
     assert np.all(np.isfinite(qb)) and qb[-1] == 0.0
 
 
-@pytest.mark.parametrize("rows", [[[0, 30], [31, None]], [[0, 40], [30, None]], [[10, None]],
-                                  [[0, 30], [30, -1]], [[30, None], [0, 30]]])
+@pytest.mark.parametrize(
+    "rows",
+    [
+        [[0, 30], [31, None]],
+        [[0, 40], [30, None]],
+        [[10, None]],
+        [[0, 30], [30, -1]],
+        [[30, None], [0, 30]],
+    ],
+)
 def test_seg_range_gaps_overlaps_and_disorder_are_refused(rows):
     kw = {k: fc._copy(v) for k, v in fc.model()["stepper"].items()}
     n = kw["Kb"].shape[0]
@@ -87,7 +96,7 @@ def test_seg_range_gaps_overlaps_and_disorder_are_refused(rows):
         _core.Stepper(**kw)
 
 
-@pytest.mark.parametrize("decimate", [1, 3, 2 ** 31 - 1, 2 ** 31, 2 ** 32 + 1, 2 ** 62])
+@pytest.mark.parametrize("decimate", [1, 3, 2**31 - 1, 2**31, 2**32 + 1, 2**62])
 def test_output_rows_follow_the_requested_decimate(decimate):
     kw = {k: fc._copy(v) for k, v in fc.model()["stepper"].items()}
     st = _core.Stepper(**kw)
@@ -99,34 +108,51 @@ def test_output_rows_follow_the_requested_decimate(decimate):
     np.testing.assert_allclose(out["time"], kw["dt"] * decimate * np.arange(n_out), rtol=1e-12)
 
 
-@pytest.mark.skipif(not os.environ.get("MONOSLIP_LONG_REPROS"),
-                    reason="2^31 - 1 steps (about an hour): set MONOSLIP_LONG_REPROS=1")
+@pytest.mark.skipif(
+    not os.environ.get("MONOSLIP_LONG_REPROS"),
+    reason="2^31 - 1 steps (about an hour): set MONOSLIP_LONG_REPROS=1",
+)
 def test_decimate_two_to_the_31_over_int_max_steps():
     st, _ = _tiny_quasi_static_stepper()
-    out = st.run(2 ** 31 - 1, 2 ** 31, *NO_PROBES)
+    out = st.run(2**31 - 1, 2**31, *NO_PROBES)
     assert out["time"].shape == (1,)
 
 
 def _tiny_quasi_static_stepper():
     """One-element beam, moving loads only: ~2 us a step, so 300 000 steps last ~0.5 s."""
-    beam = ms.TrackBeam(spans=[3.0], connection=ms.Connection(1e9, lines=2),
-                        elements_per_span=1, damping_ratio=0.02)
-    st = _core.Stepper(**beam_args(beam), **empty_vehicle(), load=np.zeros((0, 6)),
-                       **no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=10.0,
-                       z_ref0=-1.0, quasi_static=True)
+    beam = ms.TrackBeam(
+        spans=[3.0], connection=ms.Connection(1e9, lines=2), elements_per_span=1, damping_ratio=0.02
+    )
+    st = _core.Stepper(
+        **beam_args(beam),
+        **empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=10.0,
+        z_ref0=-1.0,
+        quasi_static=True,
+    )
     return st, beam.n_dof
 
 
 def test_every_method_is_refused_while_another_thread_runs():
     st, nb = _tiny_quasi_static_stepper()
-    attempts = {"time": lambda: st.time, "state": st.state, "stats": st.stats,
-                "set_velocity": lambda: st.set_velocity(np.zeros(nb), np.zeros(0)),
-                "run": lambda: st.run(1, 1, *NO_PROBES)}
+    attempts = {
+        "time": lambda: st.time,
+        "state": st.state,
+        "stats": st.stats,
+        "set_velocity": lambda: st.set_velocity(np.zeros(nb), np.zeros(0)),
+        "run": lambda: st.run(1, 1, *NO_PROBES),
+    }
     outcome = {}
     for _ in range(5):  # a loaded machine may finish a run before the other thread looks
         started = threading.Event()
         t = threading.Thread(
-            target=lambda ev=started: (ev.set(), st.run(300_000, 100_000, *NO_PROBES)))
+            target=lambda ev=started: (ev.set(), st.run(300_000, 100_000, *NO_PROBES))
+        )
         t.start()
         started.wait()
         while t.is_alive() and len(outcome) < len(attempts):
@@ -183,8 +209,13 @@ def test_three_threads_racing_modal_runs_on_one_stepper():
 def test_exact_agrees_with_partitioned_on_the_second_independent_span():
     # two simply supported spans = two independent beams; the train crosses both, so the
     # channel compliance reads the second beam's block from its first DOF (i = b0 > 0)
-    beam = ms.TrackBeam(spans=[10.0, 10.0], continuous=False, elements_per_span=4,
-                        connection=ms.Connection(1e9, lines=2), damping_ratio=0.02)
+    beam = ms.TrackBeam(
+        spans=[10.0, 10.0],
+        continuous=False,
+        elements_per_span=4,
+        connection=ms.Connection(1e9, lines=2),
+        damping_ratio=0.02,
+    )
     train = ms.Train.hitachi_large(cars=1, load="AW2")
     kw = dict(train=train, speed=20.0, dt=2e-3, tail=0.1, reference=False)
     exact = simulate(Scenario(beam, **kw))

@@ -1,6 +1,7 @@
 """Coupled trains: the rigid surge of cars tied by couplers is free and unloaded, the static
 start holds it at rest, the coupler force follows the cars' motion, and a truly singular
 vehicle names the vehicle's static stiffness."""
+
 import numpy as np
 import pytest
 
@@ -25,8 +26,11 @@ def coupler_elongation_by_hand(train, res, j):
         body = train.cars[ci].bodies[0]
         x, y, _ = body.cg
         pre = f"car{ci}.{body.name}"
-        out = out + sign * (res.channel(f"{pre}.surge.q") + (h - y) * res.channel(f"{pre}.pitch.q")
-                            + x * res.channel(f"{pre}.yaw.q"))
+        out = out + sign * (
+            res.channel(f"{pre}.surge.q")
+            + (h - y) * res.channel(f"{pre}.pitch.q")
+            + x * res.channel(f"{pre}.yaw.q")
+        )
     return out
 
 
@@ -43,8 +47,7 @@ def test_coupled_train_runs_and_conserves_longitudinal_momentum(cars, k):
     # its start value 0; bound 1e-9 of sum m_i |surge_i| is round-off
     names = train.dof_names()
     M = train.mass_matrix()
-    surge = [(M[i, i], res.channel(n + ".q")) for i, n in enumerate(names)
-             if n.endswith(".surge")]
+    surge = [(M[i, i], res.channel(n + ".q")) for i, n in enumerate(names) if n.endswith(".surge")]
     total = sum(m * q for m, q in surge)
     scale = sum(m * np.abs(q).max() for m, q in surge)
     assert scale > 0.0
@@ -81,14 +84,27 @@ def test_coupled_train_matches_uncoupled_with_a_soft_coupler():
     """A coupler of 1e3 N/m longitudinally only, undamped, is nothing against the
     suspension: the beam response equals the uncoupled train's to 1e-4 (measured 2.9e-6)."""
     car = ms.Car.hitachi_large("AW2")
-    soft = ms.Coupler(k_longitudinal=1e3, c_longitudinal=0.0, k_lateral=0.0, c_lateral=0.0,
-                      k_vertical=0.0, c_vertical=0.0)
+    soft = ms.Coupler(
+        k_longitudinal=1e3,
+        c_longitudinal=0.0,
+        k_lateral=0.0,
+        c_lateral=0.0,
+        k_vertical=0.0,
+        c_vertical=0.0,
+    )
     beam = ms.TrackBeam(spans=[30.0], elements_per_span=10)
-    coupled = ms.simulate(ms.Scenario(beam=beam, train=ms.Train([car] * 2, pitch=15.0,
-                                                                couplers=soft),
-                                      speed=20.0, tail=0.3, dt=2e-3))
-    free = ms.simulate(ms.Scenario(beam=beam, train=ms.Train([car] * 2, pitch=15.0),
-                                   speed=20.0, tail=0.3, dt=2e-3))
+    coupled = ms.simulate(
+        ms.Scenario(
+            beam=beam,
+            train=ms.Train([car] * 2, pitch=15.0, couplers=soft),
+            speed=20.0,
+            tail=0.3,
+            dt=2e-3,
+        )
+    )
+    free = ms.simulate(
+        ms.Scenario(beam=beam, train=ms.Train([car] * 2, pitch=15.0), speed=20.0, tail=0.3, dt=2e-3)
+    )
     v1, v0 = coupled.channel("beam.midspan.v"), free.channel("beam.midspan.v")
     assert np.abs(v1 - v0).max() <= 1e-4 * np.abs(v0).max()
 
@@ -99,8 +115,13 @@ def test_vehicle_mechanism_names_the_vehicle_static_stiffness():
     base = ms.Car.hitachi_large("AW2")
     floating = ms.Car(base.bodies, (), base.tyres, length=base.length)
     train = ms.Train([floating, floating], pitch=15.0, couplers=ms.Coupler())
-    sc = ms.Scenario(beam=ms.TrackBeam(spans=[30.0], elements_per_span=10), train=train,
-                     speed=20.0, tail=0.1, dt=2e-3)
+    sc = ms.Scenario(
+        beam=ms.TrackBeam(spans=[30.0], elements_per_span=10),
+        train=train,
+        speed=20.0,
+        tail=0.1,
+        dt=2e-3,
+    )
     with pytest.raises(ms.SingularMatrixError, match="vehicle static stiffness") as info:
         ms.simulate(sc)
     assert info.value.matrix == "vehicle static stiffness"

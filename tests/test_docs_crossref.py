@@ -9,6 +9,7 @@
   checks the committed file against the table.)
 * ``docs/guide.md``: covers the Python API by task and the verification command.
 """
+
 from __future__ import annotations
 
 import inspect
@@ -24,8 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 C_SOURCES = {p.name: p.read_text() for p in (ROOT / "csrc").glob("*.[ch]")}
 PY_SOURCES = {p.name: p.read_text() for p in (ROOT / "python" / "monoslip").rglob("*.py")}
-TEST_SOURCES = {p.name: p.read_text() for p in (ROOT / "tests").glob("*.py")
-                if p.name != Path(__file__).name}  # this file names stale examples
+TEST_SOURCES = {
+    p.name: p.read_text() for p in (ROOT / "tests").glob("*.py") if p.name != Path(__file__).name
+}  # this file names stale examples
 _IDENT = r"[A-Za-z_]\w*"
 
 
@@ -107,8 +109,9 @@ def _check_citation(cite: str) -> list[str]:
                 return [f"{cite!r}: {owner.__name__} has no {attr}"]
             owner = getattr(owner, attr, None)
         return []
-    if len(parts) == 1 and ("_" in name.strip("_") or name.startswith("_")
-                            or re.fullmatch(r"[A-Z][A-Z0-9_]+", name)):
+    if len(parts) == 1 and (
+        "_" in name.strip("_") or name.startswith("_") or re.fullmatch(r"[A-Z][A-Z0-9_]+", name)
+    ):
         # an identifier (snake_case, _private, UPPER): a C, Python or test name somewhere;
         # plain lower-case words (``tail``, ``v``) are parameters or symbols, not checked
         sources = (*C_SOURCES.values(), *PY_SOURCES.values(), *TEST_SOURCES.values())
@@ -133,14 +136,30 @@ THEORY = DOCS / "theory.md"
 
 def test_citation_checker_tells_stale_names():
     """The checker resolves good names and reports stale ones of each kind."""
-    good = ["ms_element_matrices", "csrc/element.c: slip_row_from", "TrackBeam.modes",
-            "sweep.DEFAULT_SLIP_METRICS", "_single_cell_box", "Result.channels",
-            "beam.py: Connection.line_array", "Result.channel(name)", "MS_INERTIA_AXIAL"]
+    good = [
+        "ms_element_matrices",
+        "csrc/element.c: slip_row_from",
+        "TrackBeam.modes",
+        "sweep.DEFAULT_SLIP_METRICS",
+        "_single_cell_box",
+        "Result.channels",
+        "beam.py: Connection.line_array",
+        "Result.channel(name)",
+        "MS_INERTIA_AXIAL",
+    ]
     for cite in good:
         assert _check_citation(cite) == [], cite
-    bad = ["ms_no_such_kernel", "csrc/nothing.c", "csrc/element.c: no_such_helper",
-           "TrackBeam.no_such_method", "sweep.NO_SUCH_CONSTANT", "_no_such_helper",
-           "no_such_function", "NO_SUCH_FLAG", "beam.py: TrackBeam._no_such"]
+    bad = [
+        "ms_no_such_kernel",
+        "csrc/nothing.c",
+        "csrc/element.c: no_such_helper",
+        "TrackBeam.no_such_method",
+        "sweep.NO_SUCH_CONSTANT",
+        "_no_such_helper",
+        "no_such_function",
+        "NO_SUCH_FLAG",
+        "beam.py: TrackBeam._no_such",
+    ]
     for cite in bad:
         assert _check_citation(cite), cite
     # formulas, channel templates and keyword examples are not names
@@ -155,8 +174,14 @@ def test_theory_citation_resolves(cite):
 
 
 # Sections of the theory manual that define an energy (or dissipation / contact) term.
-ENERGY_TERMS = ("Strain energy", "Connector and slip", "Kinetic energy", "Damping",
-                "DOFs and energies", "Force law")
+ENERGY_TERMS = (
+    "Strain energy",
+    "Connector and slip",
+    "Kinetic energy",
+    "Damping",
+    "DOFs and energies",
+    "Force law",
+)
 
 
 @pytest.mark.parametrize("term", ENERGY_TERMS)
@@ -176,6 +201,7 @@ def test_each_energy_term_names_its_implementation(term):
 
 # -- docs/scenario_file.md ----------------------------------------------------------------
 
+
 def _doc_rows() -> dict:
     """{(section, key): (unit, default, meaning)} of the committed scenario-file reference."""
     rows, section = {}, None
@@ -193,6 +219,8 @@ def _doc_rows() -> dict:
 # A stated range: a bound (>, >=, <, <=), an interval [a, b) / (a, b], a count a..b, or a
 # set of choices ('a' or 'b').
 _RANGE = re.compile(r"[<>]=?|[\[(].*,.*[\])]|\d\.\.\d|\bor\b")
+
+
 def test_scenario_file_doc_lists_every_key_with_unit_and_default():
     rows = _doc_rows()
     for section, keys in scenario_file.KEYS.items():
@@ -210,8 +238,9 @@ def test_scenario_file_doc_states_the_range_of_numeric_keys():
     missing = set()
     for (section, name), (_unit, _default, meaning) in rows.items():
         key = scenario_file.KEYS[section][name]
-        numeric = key.unit != "-" or (isinstance(key.default, (int, float))
-                                      and not isinstance(key.default, bool))
+        numeric = key.unit != "-" or (
+            isinstance(key.default, (int, float)) and not isinstance(key.default, bool)
+        )
         if numeric and not _RANGE.search(meaning):
             missing.add((section, name))
     assert not missing, f"numeric keys without a range in their help: {sorted(missing)}"
@@ -225,10 +254,21 @@ GUIDE_TASKS = {
     "sweep": ("sweep(", "slip_study("),
     "plot": (".plot(", "plotting"),
     "use a Dask cluster": ("dask", "Client"),
-    "interpret the slip-region plot": ("slip_regions(", "critical stiffness", "smooth",
-                                       "fluctuating"),
-    "verify the installation": ("monoslip verify", "--quick", "--out", "ms.verify(",
-                                "verification.md", "verification.json", "docs/verification.md"),
+    "interpret the slip-region plot": (
+        "slip_regions(",
+        "critical stiffness",
+        "smooth",
+        "fluctuating",
+    ),
+    "verify the installation": (
+        "monoslip verify",
+        "--quick",
+        "--out",
+        "ms.verify(",
+        "verification.md",
+        "verification.json",
+        "docs/verification.md",
+    ),
 }
 
 
@@ -241,12 +281,23 @@ def test_guide_covers_task(task):
 
 def test_guide_has_a_verifying_section():
     guide = (DOCS / "guide.md").read_text()
-    m = re.search(r"^## [^\n]*Verifying the installation\n(.*?)(?=^## |\Z)", guide,
-                  flags=re.S | re.M)
+    m = re.search(
+        r"^## [^\n]*Verifying the installation\n(.*?)(?=^## |\Z)", guide, flags=re.S | re.M
+    )
     assert m, "guide.md has no 'Verifying the installation' section"
     body = m.group(1)
-    for word in ("case", "quantity", "computed", "reference", "error", "tol", "pass",
-                 "exit", "1", "convergence"):
+    for word in (
+        "case",
+        "quantity",
+        "computed",
+        "reference",
+        "error",
+        "tol",
+        "pass",
+        "exit",
+        "1",
+        "convergence",
+    ):
         assert word in body, word
 
 
@@ -256,8 +307,11 @@ def _resolve_api(name: str):
 
     head, *rest = name.split(".")
     try:
-        obj = importlib.import_module(f"monoslip.{head}") if head in _SUBMODULES or \
-            not hasattr(monoslip, head) else getattr(monoslip, head)
+        obj = (
+            importlib.import_module(f"monoslip.{head}")
+            if head in _SUBMODULES or not hasattr(monoslip, head)
+            else getattr(monoslip, head)
+        )
     except ImportError:
         return None
     for attr in rest:

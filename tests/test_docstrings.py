@@ -6,6 +6,7 @@ property that the public classes define themselves. A callable that takes parame
 needs a ``Parameters`` section naming each one (a dataclass may use ``Attributes`` for
 its fields, a class its class docstring for the constructor's parameters).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -24,9 +25,10 @@ def _sections(doc: str) -> dict[str, str]:
     """Split a numpy-style docstring into ``{section title: body}``."""
     doc = inspect.cleandoc(doc)
     heads = list(_SECTION.finditer(doc))
-    return {m.group(1).strip(): doc[m.end():heads[i + 1].start() if i + 1 < len(heads)
-                                     else len(doc)]
-            for i, m in enumerate(heads)}
+    return {
+        m.group(1).strip(): doc[m.end() : heads[i + 1].start() if i + 1 < len(heads) else len(doc)]
+        for i, m in enumerate(heads)
+    }
 
 
 def _entries(doc: str | None, titles: tuple[str, ...]) -> dict[str, str]:
@@ -116,12 +118,51 @@ def _gaps(qual: str, obj, kind: str) -> list[str]:
 
 # Parameter names that always denote a physical quantity: their description must state a
 # unit in brackets, e.g. ``[m]``, ``[N/m^2]`` or ``[-]`` (dimensionless).
-PHYSICAL = {"z", "dt", "speed", "g", "height", "ramp", "z_joint", "x_ref", "y_ref",
-            "amplitude", "wavelength", "phase", "z0", "z1", "dz", "stiffness", "k", "F", "aL",
-            "fs", "f", "skip", "tail", "approach", "distributed_load", "nonstructural_mass",
-            "spans", "damping_ratio", "damping_frequency", "g0", "tol", "acc", "mass",
-            "preload", "y_top", "half_width", "x_centre", "width", "slab_thickness",
-            "box_depth", "top_flange", "bottom_flange", "web"}
+PHYSICAL = {
+    "z",
+    "dt",
+    "speed",
+    "g",
+    "height",
+    "ramp",
+    "z_joint",
+    "x_ref",
+    "y_ref",
+    "amplitude",
+    "wavelength",
+    "phase",
+    "z0",
+    "z1",
+    "dz",
+    "stiffness",
+    "k",
+    "F",
+    "aL",
+    "fs",
+    "f",
+    "skip",
+    "tail",
+    "approach",
+    "distributed_load",
+    "nonstructural_mass",
+    "spans",
+    "damping_ratio",
+    "damping_frequency",
+    "g0",
+    "tol",
+    "acc",
+    "mass",
+    "preload",
+    "y_top",
+    "half_width",
+    "x_centre",
+    "width",
+    "slab_thickness",
+    "box_depth",
+    "top_flange",
+    "bottom_flange",
+    "web",
+}
 _UNIT = re.compile(r"\[[^\]]+\]")
 
 
@@ -130,17 +171,30 @@ def _unit_gaps(qual: str, obj, kind: str) -> list[str]:
         return []
     doc = obj.__doc__ if kind == "class" else inspect.getdoc(obj)
     entries = _entries(doc, ("Parameters", "Attributes", "Other Parameters"))
-    return [f"{qual}: parameter {p!r} states no unit in brackets"
-            for p, text in entries.items() if p in PHYSICAL and not _UNIT.search(text)]
+    return [
+        f"{qual}: parameter {p!r} states no unit in brackets"
+        for p, text in entries.items()
+        if p in PHYSICAL and not _UNIT.search(text)
+    ]
 
 
 def test_targets_cover_the_public_api():
     """The collection itself finds the names the issue lists (guards the walker)."""
     names = {q for q, _, _ in TARGETS}
-    for expected in ("TrackBeam.static", "BeamResponse.deflection", "Irregularity.step",
-                     "Result.save", "SweepResult.to_pandas", "slip_study",
-                     "SlipRegions.alpha_L_of", "Scenario.n_steps", "Irregularity.is_smooth",
-                     "indices.sperling", "simulate", "verify"):
+    for expected in (
+        "TrackBeam.static",
+        "BeamResponse.deflection",
+        "Irregularity.step",
+        "Result.save",
+        "SweepResult.to_pandas",
+        "slip_study",
+        "SlipRegions.alpha_L_of",
+        "Scenario.n_steps",
+        "Irregularity.is_smooth",
+        "indices.sperling",
+        "simulate",
+        "verify",
+    ):
         assert expected in names, expected
 
 
@@ -164,6 +218,7 @@ def test_parser_reads_numpy_sections():
         x : float
             Not a parameter.
         """
+
     assert _documented(f.__doc__, ("Parameters",)) == {"a", "b", "args", "c", "kw"}
     assert _gaps("f", f, "function") == []
 
@@ -175,6 +230,7 @@ def test_parser_reads_numpy_sections():
         z : float
             A station, no unit.
         """
+
     assert _gaps("g", g, "function") == ["g: parameter 'dt' not in its Parameters section"]
     assert _unit_gaps("g", g, "function") == ["g: parameter 'z' states no unit in brackets"]
 

@@ -4,6 +4,7 @@ rigid-body modes, patch tests, interpolation and energies against hand-computed 
 The conforming element has 34 DOFs (the paper's 32, then theta_z' at nodes i and j); the
 paper element's rows and columns 32 and 33 are zero (checked), and its tests run on the
 32 x 32 block."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,8 +17,22 @@ SEC = ms.CompositeSection.reference()
 LE = 1.3  # m, element length (not 1, so that missing Jacobians would show)
 # local DOF layout (csrc/element.h)
 I_NODE = dict(u1=0, u2=1, v=2, w=3, tx=4, ty=5, tz=6, b1=7, b2=8)
-K_NODE = dict(u1=9, du1=10, u2=11, du2=12, v=13, w=14, tx=15, ty=16, tz=17, dtz=18, b1=19, db1=20,
-              b2=21, db2=22)
+K_NODE = dict(
+    u1=9,
+    du1=10,
+    u2=11,
+    du2=12,
+    v=13,
+    w=14,
+    tx=15,
+    ty=16,
+    tz=17,
+    dtz=18,
+    b1=19,
+    db1=20,
+    b2=21,
+    db2=22,
+)
 J_NODE = {k: v + 23 for k, v in I_NODE.items()}
 I_NODE["dtz"], J_NODE["dtz"] = 32, 33
 F_V, F_DV, F_D2V, F_W, F_DW, F_D2W, F_TZ, F_DTZ, F_B1, F_B2, F_U1, F_U2, F_DU1, F_DU2 = range(14)
@@ -25,8 +40,9 @@ ELEMENTS = ("conforming", "paper")
 N_LIVE = {"conforming": 34, "paper": 32}  # DOFs that carry energy
 
 
-def matrices(k=1.3e9, lines=2, inertia=_core.INERTIA_AXIAL, length=LE, sec=SEC,
-             element="conforming"):
+def matrices(
+    k=1.3e9, lines=2, inertia=_core.INERTIA_AXIAL, length=LE, sec=SEC, element="conforming"
+):
     """K, M over the element's live DOFs (the paper element's columns 32, 33 must be 0)."""
     conn = ms.Connection(stiffness=k, lines=lines)
     K, M = _core.element_matrices(sec.flat(0.0, element), conn.line_array(sec), length, inertia)
@@ -53,13 +69,13 @@ def dofs(f, length=LE, element="conforming"):
         q[K_NODE[name]] = g(name, zm)
     q[K_NODE["tx"]] = g("dv", zm)
     q[K_NODE["ty"]] = g("dw", zm)
-    return q[:N_LIVE[element]]
+    return q[: N_LIVE[element]]
 
 
 def full(q):
     """A live-DOF vector padded to the C core's MS_ELEM_NDOF with zeros."""
     out = np.zeros(_core.ELEM_NDOF)
-    out[:q.size] = q
+    out[: q.size] = q
     return out
 
 
@@ -72,10 +88,18 @@ def rigid_modes(sec=SEC, element="conforming"):
         {"u1": one, "u2": one},  # translation along z
         {"v": one},  # along y
         {"w": one},  # along x
-        {"v": lambda z: z, "dv": one,  # rotation in the y-z plane
-         "u1": lambda z: -(c.yc - sec.y_ref), "u2": lambda z: -(s.yc - sec.y_ref)},
-        {"w": lambda z: z, "dw": one,  # rotation in the x-z plane
-         "u1": lambda z: -(c.xc - sec.x_ref), "u2": lambda z: -(s.xc - sec.x_ref)},
+        {
+            "v": lambda z: z,
+            "dv": one,  # rotation in the y-z plane
+            "u1": lambda z: -(c.yc - sec.y_ref),
+            "u2": lambda z: -(s.yc - sec.y_ref),
+        },
+        {
+            "w": lambda z: z,
+            "dw": one,  # rotation in the x-z plane
+            "u1": lambda z: -(c.xc - sec.x_ref),
+            "u2": lambda z: -(s.xc - sec.x_ref),
+        },
         {"tz": one},  # twist about z
     ]
     modes = [dofs(m, element=element) for m in modes]
@@ -109,8 +133,7 @@ def test_rigid_rotation_has_zero_slip(element):
     lines = ms.Connection(1.3e9, 2).line_array(SEC)
     q = full(rigid_modes(element=element)[3])  # rotation in the vertical plane
     xi = np.linspace(-1, 1, 7)
-    F = _core.element_fields(SEC.flat(0.0, element), lines, np.full(7, LE), np.tile(q, (7, 1)),
-                             xi)
+    F = _core.element_fields(SEC.flat(0.0, element), lines, np.full(7, LE), np.tile(q, (7, 1)), xi)
     assert np.max(np.abs(F[:, 14:])) < 1e-15  # m, slip on both stud lines
 
 
@@ -126,11 +149,18 @@ def test_patch_uniform_axial_strain(element):
     # equilibrium (zero internal force) and the end forces are -N, +N per layer.
     eps = 1e-4
     K, _ = matrices(element=element)
-    q = dofs({"u1": lambda z: eps * z, "u2": lambda z: eps * z, "du1": lambda z: eps,
-              "du2": lambda z: eps}, element=element)
+    q = dofs(
+        {
+            "u1": lambda z: eps * z,
+            "u2": lambda z: eps * z,
+            "du1": lambda z: eps,
+            "du2": lambda z: eps,
+        },
+        element=element,
+    )
     f = K @ q
     ea1, ea2 = SEC.concrete.EA, SEC.steel.EA
-    assert 0.5 * q @ f == pytest.approx(0.5 * (ea1 + ea2) * eps ** 2 * LE, rel=1e-12)
+    assert 0.5 * q @ f == pytest.approx(0.5 * (ea1 + ea2) * eps**2 * LE, rel=1e-12)
     internal = list(K_NODE.values())
     assert np.max(np.abs(f[internal])) < 1e-9 * ea2 * eps
     assert f[J_NODE["u1"]] == pytest.approx(ea1 * eps, rel=1e-12)
@@ -147,13 +177,21 @@ def test_patch_constant_curvature_zero_slip(y0, element):
     kap = 1e-4
     c, s = SEC.concrete, SEC.steel
     K, _ = matrices(1e12, element=element)  # stiff connection: any slip would show loudly
-    q = dofs({"v": lambda z: 0.5 * kap * z * z, "dv": lambda z: kap * z,
-              "u1": lambda z: -(c.yc - y0) * kap * z, "du1": lambda z: -(c.yc - y0) * kap,
-              "u2": lambda z: -(s.yc - y0) * kap * z, "du2": lambda z: -(s.yc - y0) * kap},
-             element=element)
+    q = dofs(
+        {
+            "v": lambda z: 0.5 * kap * z * z,
+            "dv": lambda z: kap * z,
+            "u1": lambda z: -(c.yc - y0) * kap * z,
+            "du1": lambda z: -(c.yc - y0) * kap,
+            "u2": lambda z: -(s.yc - y0) * kap * z,
+            "du2": lambda z: -(s.yc - y0) * kap,
+        },
+        element=element,
+    )
     f = K @ q
-    energy = 0.5 * LE * kap ** 2 * (c.EI_x + s.EI_x + c.EA * (c.yc - y0) ** 2
-                                    + s.EA * (s.yc - y0) ** 2)
+    energy = (
+        0.5 * LE * kap**2 * (c.EI_x + s.EI_x + c.EA * (c.yc - y0) ** 2 + s.EA * (s.yc - y0) ** 2)
+    )
     assert 0.5 * q @ f == pytest.approx(energy, rel=1e-10)
     scale = SEC.EI_inf * kap
     internal = list(K_NODE.values())
@@ -170,19 +208,27 @@ def test_patch_lateral_curvature_and_uniform_twist(element):
     c, s = SEC.concrete, SEC.steel
     kap, g = 1e-4, 1e-4
     qw = dofs({"w": lambda z: 0.5 * kap * z * z, "dw": lambda z: kap * z}, element=element)
-    assert 0.5 * qw @ K @ qw == pytest.approx(0.5 * LE * kap ** 2 * (c.EI_y + s.EI_y), rel=1e-10)
-    qt = dofs({"tz": lambda z: g * z, "dtz": lambda z: g, "b1": lambda z: g, "b2": lambda z: g},
-              element=element)
+    assert 0.5 * qw @ K @ qw == pytest.approx(0.5 * LE * kap**2 * (c.EI_y + s.EI_y), rel=1e-10)
+    qt = dofs(
+        {"tz": lambda z: g * z, "dtz": lambda z: g, "b1": lambda z: g, "b2": lambda z: g},
+        element=element,
+    )
     # Uniform twist slips each stud line by a constant: the rotation about the reference
     # axis moves the two layers' shear centres (heights ys_r) laterally by -e_r theta, which
     # with the lateral slope term gives x_I (e_2 - e_1) g, and the warping -omega_r beta_r
     # adds (omega_1 - omega_2) g.  Energy = St Venant + 1/2 l sum k_I s_I^2.
     e1, e2 = c.ys - SEC.y_ref, s.ys - SEC.y_ref
-    slip_energy = 0.5 * LE * sum(
-        (1.3e9 * ln.share * (g * (ln.x * (e2 - e1) + ln.omega_concrete - ln.omega_steel)) ** 2)
-        for ln in SEC.stud_lines)
-    assert 0.5 * qt @ K @ qt == pytest.approx(0.5 * LE * (c.GJ + s.GJ) * g * g + slip_energy,
-                                              rel=1e-10)
+    slip_energy = (
+        0.5
+        * LE
+        * sum(
+            (1.3e9 * ln.share * (g * (ln.x * (e2 - e1) + ln.omega_concrete - ln.omega_steel)) ** 2)
+            for ln in SEC.stud_lines
+        )
+    )
+    assert 0.5 * qt @ K @ qt == pytest.approx(
+        0.5 * LE * (c.GJ + s.GJ) * g * g + slip_energy, rel=1e-10
+    )
 
 
 def test_interpolation_reproduces_polynomials(element):
@@ -193,17 +239,38 @@ def test_interpolation_reproduces_polynomials(element):
     pv = np.polynomial.Polynomial(rng.normal(size=6))
     pu = np.polynomial.Polynomial(rng.normal(size=4))
     pt = pv if element == "conforming" else pu
-    f = {"v": pv, "dv": pv.deriv(), "w": pv, "dw": pv.deriv(), "u1": pu, "du1": pu.deriv(),
-         "u2": pu, "du2": pu.deriv(), "tz": pt, "dtz": pt.deriv(), "b1": pu, "b2": pu,
-         "db1": pu.deriv(), "db2": pu.deriv()}
+    f = {
+        "v": pv,
+        "dv": pv.deriv(),
+        "w": pv,
+        "dw": pv.deriv(),
+        "u1": pu,
+        "du1": pu.deriv(),
+        "u2": pu,
+        "du2": pu.deriv(),
+        "tz": pt,
+        "dtz": pt.deriv(),
+        "b1": pu,
+        "b2": pu,
+        "db1": pu.deriv(),
+        "db2": pu.deriv(),
+    }
     q = full(dofs(f, element=element))
     xi = np.linspace(-1, 1, 9)
     z = 0.5 * LE * (xi + 1)
     lines = ms.Connection(1.3e9, 2).line_array(SEC)
-    F = _core.element_fields(SEC.flat(0.0, element), lines, np.full(9, LE), np.tile(q, (9, 1)),
-                             xi)
-    checks = [(F_V, pv), (F_DV, pv.deriv()), (F_D2V, pv.deriv(2)), (F_W, pv), (F_U1, pu),
-              (F_DU2, pu.deriv()), (F_TZ, pt), (F_DTZ, pt.deriv()), (F_B1, pu)]
+    F = _core.element_fields(SEC.flat(0.0, element), lines, np.full(9, LE), np.tile(q, (9, 1)), xi)
+    checks = [
+        (F_V, pv),
+        (F_DV, pv.deriv()),
+        (F_D2V, pv.deriv(2)),
+        (F_W, pv),
+        (F_U1, pu),
+        (F_DU2, pu.deriv()),
+        (F_TZ, pt),
+        (F_DTZ, pt.deriv()),
+        (F_B1, pu),
+    ]
     for col, p in checks:
         assert np.allclose(F[:, col], p(z), rtol=1e-12, atol=1e-12 * np.max(np.abs(p(z)))), col
     kind = _core.ELEM_CONFORMING if element == "conforming" else _core.ELEM_PAPER
@@ -226,8 +293,9 @@ def test_conforming_twist_is_c1_across_elements():
         qa[[6, 17, 18, 29, 32, 33]] = rng.normal(size=6)
         qb[[6, 32]] = qa[[29, 33]]  # shared node: value and (conforming) slope
         qb[[17, 18, 29, 33]] = rng.normal(size=4)
-        F = _core.element_fields(SEC.flat(0.0, element), lines, np.full(2, LE),
-                                 np.array([qa, qb]), np.array([1.0, -1.0]))
+        F = _core.element_fields(
+            SEC.flat(0.0, element), lines, np.full(2, LE), np.array([qa, qb]), np.array([1.0, -1.0])
+        )
         assert F[0, F_TZ] == pytest.approx(F[1, F_TZ], rel=1e-14)
         slopes[element] = (F[0, F_DTZ], F[1, F_DTZ])
     assert slopes["conforming"][0] == pytest.approx(slopes["conforming"][1], rel=1e-12)
@@ -244,8 +312,10 @@ def test_mass_of_rigid_motions(element):
     assert R[0] @ M @ R[0] == pytest.approx(m * LE, rel=1e-12)  # axial inertia on
     assert R[1] @ M @ R[1] == pytest.approx(m * LE, rel=1e-12)
     assert R[2] @ M @ R[2] == pytest.approx(m * LE, rel=1e-12)
-    polar = sum(L.material.rho * (L.Ip + L.A * ((L.xc - SEC.x_ref) ** 2 + (L.yc - SEC.y_ref) ** 2))
-                for L in layers)
+    polar = sum(
+        L.material.rho * (L.Ip + L.A * ((L.xc - SEC.x_ref) ** 2 + (L.yc - SEC.y_ref) ** 2))
+        for L in layers
+    )
     assert R[5] @ M @ R[5] == pytest.approx(polar * LE, rel=1e-12)
     # without axial inertia the 8 axial DOFs (u1, u2 at i, k, j and u' at k) carry no mass
     _, M0 = matrices(inertia=0, element=element)

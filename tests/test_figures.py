@@ -2,6 +2,7 @@
 warning, each axis label saying what it shows with a unit in brackets, the package's words
 (slab, steel), the colour-blind-safe cycle, legends clear of the data, and PDF and SVG
 copies beside each PNG."""
+
 import re
 import warnings
 
@@ -23,17 +24,30 @@ UNIT = re.compile(r"\[[^\]]+\]")
 @pytest.fixture(scope="module")
 def run():
     beam = ms.TrackBeam(spans=[20.0], elements_per_span=8)
-    sc = ms.Scenario(beam=beam, train=ms.Train.hitachi_large(2, couplers=ms.Coupler()),
-                     speed=20.0, tail=0.3, dt=2e-3, irregularity=ms.Irregularity.iso8608(seed=1))
+    sc = ms.Scenario(
+        beam=beam,
+        train=ms.Train.hitachi_large(2, couplers=ms.Coupler()),
+        speed=20.0,
+        tail=0.3,
+        dt=2e-3,
+        irregularity=ms.Irregularity.iso8608(seed=1),
+    )
     return ms.simulate(sc)
 
 
 @pytest.fixture(scope="module")
 def sweep():
-    spec = ms.ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=2.0,
-                           n_harmonics=64)
-    return ms.sweep(spec, speed=[10.0, 20.0], load=["AW0", "AW3"], seed=[1, 2],
-                    executor="serial", progress=False)
+    spec = ms.ScenarioSpec(
+        spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=2.0, n_harmonics=64
+    )
+    return ms.sweep(
+        spec,
+        speed=[10.0, 20.0],
+        load=["AW0", "AW3"],
+        seed=[1, 2],
+        executor="serial",
+        progress=False,
+    )
 
 
 def figures(run, sweep):
@@ -42,20 +56,35 @@ def figures(run, sweep):
     st = beam.static(point_loads=[(10.0, -100e3)])
     z = np.linspace(0.0, 20.0, 101)
     k = np.logspace(6, 11, 6)
-    stiff = ms.sweep(ms.ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3,
-                                     tail=0.3, n_harmonics=64), connection_stiffness=k,
-                     executor="serial", progress=False)
+    stiff = ms.sweep(
+        ms.ScenarioSpec(
+            spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3, n_harmonics=64
+        ),
+        connection_stiffness=k,
+        executor="serial",
+        progress=False,
+    )
     return {
         "beam_state": lambda: plotting.plot_beam_state(beam, st, modes, z),
         "mode_shapes": lambda: plotting.plot_mode_shapes(modes, 3),
         "result_plot": lambda: run.plot(),
         "time_histories": lambda: plotting.plot_time_histories(
-            run, ["beam.midspan.v", "beam.left_support.slip", "tyres.force", "coupler0.force",
-                  "car0.body.pitch.a", "beam.midspan.N_steel"]),
+            run,
+            [
+                "beam.midspan.v",
+                "beam.left_support.slip",
+                "tyres.force",
+                "coupler0.force",
+                "car0.body.pitch.a",
+                "beam.midspan.N_steel",
+            ],
+        ),
         "slip_regions": lambda: plotting_sweep.plot_slip_regions(
-            stiff.slip_regions(metrics=["beam.midspan.v.peak", "beam.left_support.slip.peak"])),
+            stiff.slip_regions(metrics=["beam.midspan.v.peak", "beam.left_support.slip.peak"])
+        ),
         "speed_envelopes": lambda: plotting_sweep.plot_speed_envelopes(
-            sweep, metrics=["beam.midspan.v.peak", "car0.floor.mid.ay.peak"]),
+            sweep, metrics=["beam.midspan.v.peak", "car0.floor.mid.ay.peak"]
+        ),
     }
 
 
@@ -67,8 +96,17 @@ def texts(fig):
     return out
 
 
-@pytest.mark.parametrize("name", ["beam_state", "mode_shapes", "result_plot", "time_histories",
-                                  "slip_regions", "speed_envelopes"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "beam_state",
+        "mode_shapes",
+        "result_plot",
+        "time_histories",
+        "slip_regions",
+        "speed_envelopes",
+    ],
+)
 def test_figure_draws_cleanly_with_units_and_legends_clear(name, run, sweep, tmp_path):
     make = figures(run, sweep)[name]
     with warnings.catch_warnings():

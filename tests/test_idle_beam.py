@@ -3,6 +3,7 @@ has reached it and it is exactly at rest; the results are bit for bit those of a
 updates every span at every step (second method: the same run with a zero-force moving load
 on the last span from the first step, which marks the whole beam as reached and adds exactly
 nothing to the load vector)."""
+
 from __future__ import annotations
 
 import importlib
@@ -20,22 +21,43 @@ sa = importlib.import_module("monoslip._stepper_args")
 def _run(sc, extra_load: bool):
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
     # a zero force on the last span at t = 0 (it moves with the train)
-    load = sa.moving_load_table([beam.length - 0.5 - sc.z_ref0], [0.0], 0.0, beam.section.y_ref,
-                                0.0, 1.0) if extra_load else np.zeros((0, 6))
-    grid = sc.irregularity.grid(sc.z_ref0 + float(tt.z_offset.min()) - 1.0,
-                                sc.z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1)
-    st = _core.Stepper(**sa.beam_args(beam), **sa.vehicle_args(train, tt, sc.g, profiled=True),
-                       load=load, prof_z0=float(grid.z0), prof_dz=float(grid.dz),
-                       prof=np.ascontiguousarray(grid.samples), dt=sc.dt, z_ref0=sc.z_ref0,
-                       quasi_static=False, **sim._option_args(sc))
+    load = (
+        sa.moving_load_table(
+            [beam.length - 0.5 - sc.z_ref0], [0.0], 0.0, beam.section.y_ref, 0.0, 1.0
+        )
+        if extra_load
+        else np.zeros((0, 6))
+    )
+    grid = sc.irregularity.grid(
+        sc.z_ref0 + float(tt.z_offset.min()) - 1.0,
+        sc.z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1,
+    )
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        **sa.vehicle_args(train, tt, sc.g, profiled=True),
+        load=load,
+        prof_z0=float(grid.z0),
+        prof_dz=float(grid.dz),
+        prof=np.ascontiguousarray(grid.samples),
+        dt=sc.dt,
+        z_ref0=sc.z_ref0,
+        quasi_static=False,
+        **sim._option_args(sc),
+    )
     probes = sim._beam_probes(beam, sc.stations)
-    return sim._run(st, sc.n_steps, 1, probes, sim._vehicle_probes(train, sc.floor_height),
-                    True)
+    return sim._run(st, sc.n_steps, 1, probes, sim._vehicle_probes(train, sc.floor_height), True)
 
 
-@pytest.mark.parametrize("kw", [{}, {"spans": (20.0, 20.0)}, {"spans": (15.0, 20.0, 15.0)},
-                                {"spans": (20.0, 20.0), "continuous": True},
-                                {"spans": (20.0, 20.0, 20.0), "approach": -8.0}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"spans": (20.0, 20.0)},
+        {"spans": (15.0, 20.0, 15.0)},
+        {"spans": (20.0, 20.0), "continuous": True},
+        {"spans": (20.0, 20.0, 20.0), "approach": -8.0},
+    ],
+)
 def test_skipping_the_idle_beam_is_bit_identical(kw):
     sc = ScenarioSpec(**{"cars": 1, "tail": 0.2, "elements_per_span": 10, **kw}).build()
     a, b = _run(sc, False), _run(sc, True)

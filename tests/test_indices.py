@@ -109,7 +109,12 @@ def test_sperling_single_sinusoid(direction, f, corr, method):
 
 def test_sperling_sum_of_sinusoids():
     t = np.arange(int(10 * FS)) * DT
-    comps = [(0.5, 1.0, 0.325 * 1.0), (0.3, 4.0, 0.325 * 16.0), (0.2, 12.0, 400.0 / 144.0), (0.1, 25.0, 1.0)]
+    comps = [
+        (0.5, 1.0, 0.325 * 1.0),
+        (0.3, 4.0, 0.325 * 16.0),
+        (0.2, 12.0, 400.0 / 144.0),
+        (0.1, 25.0, 1.0),
+    ]
     acc = sum(a * np.cos(2 * np.pi * f * t + k) for k, (a, f, _) in enumerate(comps))
     # out-of-band content is ignored: 0.3 Hz (< 0.5 Hz) and 45 Hz (> 40 Hz);
     # 0.3 Hz makes 3 whole cycles in 10 s so it stays in its own bin
@@ -132,7 +137,9 @@ def test_sperling_band_and_zero():
     # out of band: only FFT round-off (~1e-13 of the amplitude per bin) is left,
     # which the power 0.1 lifts to ~1e-4; the in-band value is 2.54
     assert ix.sperling(acc, DT, "vertical", band=(0.5, 25.0)) < 1e-3
-    assert ix.sperling(acc, DT, "vertical") == pytest.approx(_w_by_hand(100.0, 30.0, 1.0), rel=1e-10)
+    assert ix.sperling(acc, DT, "vertical") == pytest.approx(
+        _w_by_hand(100.0, 30.0, 1.0), rel=1e-10
+    )
     assert ix.sperling_correction([0.2, 0.5], "vertical").tolist() == [0.0, 0.325 * 0.25]
 
 
@@ -171,7 +178,11 @@ def test_running_rms_exponential_closed_form():
     big_w, wt = 4 * np.pi * f, 4 * np.pi * f * tau
     # (1/τ)∫_0^t A² sin²(ωs) e^{(s−t)/τ} ds, evaluated by hand
     decay = np.exp(-t / tau)
-    ms = amp**2 / 2 * (1 - decay - (np.cos(big_w * t) + wt * np.sin(big_w * t) - decay) / (1 + wt**2))
+    ms = (
+        amp**2
+        / 2
+        * (1 - decay - (np.cos(big_w * t) + wt * np.sin(big_w * t) - decay) / (1 + wt**2))
+    )
     got = ix.running_rms(acc, DT, tau, mode="exponential")
     # trapezoid discretisation of τy' + y = x: error O(dt²/τ²) ≈ 1e-6 of A²
     assert np.max(np.abs(got**2 - ms)) < 1e-6
@@ -199,12 +210,18 @@ def test_vdv_of_sinusoid():
     acc = amp * np.sin(2 * np.pi * f * long_t)
     expected = ix.iso2631_weight_magnitude("Wk", f) * amp * (3 * 20.0 / 8) ** 0.25
     # bilinear warping (πf/fs)²/3 + 1e-4 as in test_weighted_rms_of_sinusoid
-    assert ix.vdv(acc, DT, "Wk", skip=10.0) == pytest.approx(expected, rel=1e-4 + (math.pi * f / FS) ** 2 / 3)
+    assert ix.vdv(acc, DT, "Wk", skip=10.0) == pytest.approx(
+        expected, rel=1e-4 + (math.pi * f / FS) ** 2 / 3
+    )
 
 
 def test_point_total_impact_unloading():
-    assert ix.point_vibration_total(0.1, 0.2, 0.3) == pytest.approx(math.sqrt(0.14**2 + 0.28**2 + 0.3**2), rel=1e-15)
-    assert ix.point_vibration_total(0.1, 0.2, 0.3, k=(1, 1, 1)) == pytest.approx(math.sqrt(0.14), rel=1e-15)
+    assert ix.point_vibration_total(0.1, 0.2, 0.3) == pytest.approx(
+        math.sqrt(0.14**2 + 0.28**2 + 0.3**2), rel=1e-15
+    )
+    assert ix.point_vibration_total(0.1, 0.2, 0.3, k=(1, 1, 1)) == pytest.approx(
+        math.sqrt(0.14), rel=1e-15
+    )
     static = -np.sin(np.linspace(0, np.pi, 101)) * 0.01  # m
     dynamic = 1.25 * static  # peak 1.25× the quasi-static one
     assert ix.impact_factor(dynamic, static) == pytest.approx(0.25, rel=1e-12)
@@ -218,7 +235,17 @@ def test_comfort_summary_keys_and_values():
     av = 0.3 * np.sin(2 * np.pi * 2.0 * t)
     al = 0.2 * np.sin(2 * np.pi * 1.0 * t)
     s = ix.comfort_summary(av, al, DT, skip=4.0)
-    assert set(s) == {"sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_l", "mtvv_v", "mtvv_l"}
+    assert set(s) == {
+        "sperling_v",
+        "sperling_l",
+        "aw_v",
+        "aw_l",
+        "av",
+        "vdv_v",
+        "vdv_l",
+        "mtvv_v",
+        "mtvv_l",
+    }
     assert all(isinstance(v, float) for v in s.values())
     # every entry against its oracle: Sperling by hand (on-bin tones, exact),
     # a_w = |W|A/√2 (tolerance as in test_weighted_rms_of_sinusoid)
@@ -298,7 +325,9 @@ def test_peer_phonometry_weighting_magnitude(name):
     hv = _peer()
     f = np.logspace(-2, math.log10(400.0), 300)
     # both evaluate the same closed-form analog cascade: round-off only
-    np.testing.assert_allclose(ix.iso2631_weight_magnitude(name, f), hv.weighting_factors(name, f), rtol=1e-12)
+    np.testing.assert_allclose(
+        ix.iso2631_weight_magnitude(name, f), hv.weighting_factors(name, f), rtol=1e-12
+    )
 
 
 def test_peer_phonometry_time_domain_metrics():
@@ -317,7 +346,9 @@ def test_peer_phonometry_time_domain_metrics():
     for name in ("Wk", "Wd"):
         peer_w = hv.apply_weighting(raw, FS, name)
         ours_w = signal.sosfilt(ix.iso2631_weighting(name, FS), raw)
-        assert math.sqrt(np.mean(ours_w[sl] ** 2)) == pytest.approx(math.sqrt(np.mean(peer_w[sl] ** 2)), rel=1e-3)
+        assert math.sqrt(np.mean(ours_w[sl] ** 2)) == pytest.approx(
+            math.sqrt(np.mean(peer_w[sl] ** 2)), rel=1e-3
+        )
     # running r.m.s. / MTVV / VDV on the same weighted signal. The peer sums
     # rectangles over the window, we use the trapezoid rule; for t ≥ τ the two
     # mean squares differ by exactly dt/(2τ)·(a²(t−τ) − a²(t)), so the bound

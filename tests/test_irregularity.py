@@ -52,8 +52,10 @@ def test_sample_variance_over_seeds():
     var = band_integral()
     sd_one = np.sqrt(scipy.integrate.quad(lambda n: iso(n) ** 2, N_LO, N_HI, limit=200)[0] / L)
     tol = 4 * sd_one / np.sqrt(n_seeds)
-    print(f"\n  sample variance over {n_seeds} seeds: {np.mean(est):.4e} m^2, target {var:.4e} "
-          f"m^2, tolerance {tol:.1e} m^2; spread per seed {np.std(est):.2e} (theory {sd_one:.2e})")
+    print(
+        f"\n  sample variance over {n_seeds} seeds: {np.mean(est):.4e} m^2, target {var:.4e} "
+        f"m^2, tolerance {tol:.1e} m^2; spread per seed {np.std(est):.2e} (theory {sd_one:.2e})"
+    )
     assert abs(np.mean(est) - var) < tol
     # Fixed amplitudes with random phases fluctuate less than a Gaussian process (no
     # amplitude scatter), so the Gaussian spread is an upper bound (1.3: sampling error of a
@@ -74,8 +76,10 @@ def test_welch_psd_lies_on_the_target():
     k_seg = 2 * len(x) // nper - 1
     # each Welch bin is ~ chi^2 with 2 K dof (K ~ 31 Hann segments, 50 % overlap): relative
     # standard deviation ~ 1/sqrt(K); the mean over ~90 bins has ~1/sqrt(90 K) ~ 2 %.
-    print(f"\n  Welch/target over {sel.sum()} bins: mean {ratio.mean():.3f}, "
-          f"5-95 % [{np.percentile(ratio, 5):.2f}, {np.percentile(ratio, 95):.2f}], K = {k_seg}")
+    print(
+        f"\n  Welch/target over {sel.sum()} bins: mean {ratio.mean():.3f}, "
+        f"5-95 % [{np.percentile(ratio, 5):.2f}, {np.percentile(ratio, 95):.2f}], K = {k_seg}"
+    )
     assert abs(ratio.mean() - 1.0) < 4 / np.sqrt(sel.sum() * k_seg) * 1.5  # 1.5: bin overlap
     assert np.mean(np.abs(ratio - 1.0) > 4 / np.sqrt(k_seg)) < 0.02
     slope = np.polyfit(np.log(n[sel]), np.log(P[sel]), 1)[0]
@@ -102,9 +106,14 @@ def test_grid_interpolation_error_against_exact_sum():
     # |e| <= (9/16)/4! dz^4 max|r''''| <= (9/16)/24 dz^4 sum A_k (2 pi n_k)^4
     bound = 0.0
     for p in irr.surfaces:
-        bound = max(bound, 9 / 16 / 24 * g.dz**4 * np.sum(np.abs(p.amplitude) * (2 * np.pi * p.frequencies) ** 4))
-    print(f"\n  grid dz = {g.dz:.5f} m: max value error {err:.2e} m (bound {bound:.2e}, profile rms "
-          f"{r_ex.std():.2e}), max slope error {derr:.2e} (slope rms {dr_ex.std():.2e})")
+        bound = max(
+            bound,
+            9 / 16 / 24 * g.dz**4 * np.sum(np.abs(p.amplitude) * (2 * np.pi * p.frequencies) ** 4),
+        )
+    print(
+        f"\n  grid dz = {g.dz:.5f} m: max value error {err:.2e} m (bound {bound:.2e}, profile rms "
+        f"{r_ex.std():.2e}), max slope error {derr:.2e} (slope rms {dr_ex.std():.2e})"
+    )
     assert err <= bound
     assert derr < 1e-3 * dr_ex.std()  # O(dz^3): see the convergence test below
 
@@ -169,7 +178,9 @@ def test_reproducible_from_seed_and_contract_shapes():
 
 def test_user_psd_table_and_alignment_mode():
     n_tab = np.geomspace(0.01, 3.0, 40)
-    t = ms.Irregularity.from_psd((n_tab, iso(n_tab)), seed=2, alignment_psd=(n_tab, iso(n_tab, 4e-6)))
+    t = ms.Irregularity.from_psd(
+        (n_tab, iso(n_tab)), seed=2, alignment_psd=(n_tab, iso(n_tab, 4e-6))
+    )
     f = ms.Irregularity.iso8608(seed=2)
     # log-log linear interpolation is exact for a power law
     for pt, pf in zip(t.surfaces, f.surfaces):
@@ -186,8 +197,12 @@ def test_user_psd_table_and_alignment_mode():
 def test_deterministic_profiles(tmp_path):
     z = np.linspace(-2, 12, 200)
     s = ms.Irregularity.sine(3e-3, 4.0, phase=0.5, surface="left")
-    np.testing.assert_allclose(s.profiles(z)[1], 3e-3 * np.cos(2 * np.pi * z / 4.0 + 0.5), atol=1e-17)
-    np.testing.assert_allclose(s.slopes(z)[1], -3e-3 * 2 * np.pi / 4 * np.sin(2 * np.pi * z / 4 + 0.5), atol=1e-16)
+    np.testing.assert_allclose(
+        s.profiles(z)[1], 3e-3 * np.cos(2 * np.pi * z / 4.0 + 0.5), atol=1e-17
+    )
+    np.testing.assert_allclose(
+        s.slopes(z)[1], -3e-3 * 2 * np.pi / 4 * np.sin(2 * np.pi * z / 4 + 0.5), atol=1e-16
+    )
     assert np.all(s.profiles(z)[[0, 2]] == 0.0)
     st = ms.Irregularity.step(2e-3, 5.0)
     np.testing.assert_array_equal(st.profiles(z)[0], np.where(z >= 5.0, 2e-3, 0.0))
@@ -207,7 +222,9 @@ def test_deterministic_profiles(tmp_path):
     )
     combo = ms.Irregularity.iso8608(seed=1) + st
     np.testing.assert_allclose(
-        combo.profiles(z)[0], ms.Irregularity.iso8608(seed=1).profiles(z)[0] + st.profiles(z)[0], atol=1e-18
+        combo.profiles(z)[0],
+        ms.Irregularity.iso8608(seed=1).profiles(z)[0] + st.profiles(z)[0],
+        atol=1e-18,
     )
 
 
@@ -239,14 +256,20 @@ def test_bad_input_names_the_field():
 
 # -- measured profiles: file formats and coverage ------------------------------------------
 
+
 @pytest.mark.parametrize("fmt", ["csv_header", "csv", "semicolon", "whitespace_header", "tabs"])
 def test_measured_profile_files_in_common_formats(fmt, tmp_path):
     """CSV, semicolon and whitespace files, with or without a header line, give the same
     samples as from_samples on the numbers written (to the 17 digits written)."""
     z = np.linspace(-5.0, 40.0, 46)
     r = 1e-3 * np.sin(0.3 * z)
-    sep = {"csv_header": ",", "csv": ",", "semicolon": ";", "whitespace_header": "   ",
-           "tabs": "\t"}[fmt]
+    sep = {
+        "csv_header": ",",
+        "csv": ",",
+        "semicolon": ";",
+        "whitespace_header": "   ",
+        "tabs": "\t",
+    }[fmt]
     lines = [f"{float(a)!r}{sep}{float(b)!r}" for a, b in zip(z, r)]
     if fmt.endswith("header"):
         lines.insert(0, sep.join(["z_m", "r_m"]) if sep.strip() else "z [m]   r [m]")

@@ -1,6 +1,7 @@
 """The package's modules import one way: no import cycle among them, counting the imports
 inside functions too (a function-level import must not hide a cycle), and the sweep stack
 runs ``_validate -> regions -> sweep -> cli``."""
+
 from __future__ import annotations
 
 import ast
@@ -20,8 +21,7 @@ def _imports() -> dict[str, set[str]]:
         deps = set()
         for node in ast.walk(ast.parse(p.read_text())):
             if isinstance(node, ast.ImportFrom) and node.level == 1:
-                mods = [node.module.split(".")[0]] if node.module else \
-                    [a.name for a in node.names]
+                mods = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
                 deps.update(m for m in mods if m in names and m != "__init__")
         graph[p.stem] = deps
     return graph

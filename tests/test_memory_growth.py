@@ -20,6 +20,7 @@ output, input reference and malloc'd buffer must each be reported.
 Valid calls and error paths (rejected before any allocation, and failing after the outputs or
 the stepper's C arrays were allocated) are both exercised.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -37,9 +38,21 @@ PAGE = os.sysconf("SC_PAGE_SIZE")
 
 
 class _MallInfo2(ctypes.Structure):
-    _fields_ = [(f, ctypes.c_size_t) for f in ("arena", "ordblks", "smblks", "hblks", "hblkhd",
-                                               "usmblks", "fsmblks", "uordblks", "fordblks",
-                                               "keepcost")]
+    _fields_ = [
+        (f, ctypes.c_size_t)
+        for f in (
+            "arena",
+            "ordblks",
+            "smblks",
+            "hblks",
+            "hblkhd",
+            "usmblks",
+            "fsmblks",
+            "uordblks",
+            "fordblks",
+            "keepcost",
+        )
+    ]
 
 
 LIBC = ctypes.CDLL(None)
@@ -81,6 +94,7 @@ def error_cases(name: str):
         def f(a, k):
             a[i] = a[i].copy()
             a[i].reshape(-1)[0] = np.nan
+
         return f
 
     if name.startswith("Stepper"):
@@ -88,26 +102,35 @@ def error_cases(name: str):
             add("wrong dtype", set_kw("Kb", np.zeros((3, 2), dtype=np.float32)), TypeError)
             add("nan", lambda a, k: k["Mv"].__setitem__((0, 0), np.nan), ValueError)
             # fails inside ms_stepper_create after its C arrays are allocated
-            add("singular", lambda a, k: k.update(Kb=np.zeros_like(k["Kb"]),
-                                                   Mb=np.zeros_like(k["Mb"])),
-                (ArithmeticError, RuntimeError))
+            add(
+                "singular",
+                lambda a, k: k.update(Kb=np.zeros_like(k["Kb"]), Mb=np.zeros_like(k["Mb"])),
+                (ArithmeticError, RuntimeError),
+            )
         elif name == "Stepper.run":
             add("bad probe", lambda a, k: a[2].__setitem__(0, 99), ValueError)
-            add("wrong dtype", set_arg(3, np.zeros((3, fc._core.ELEM_NDOF), dtype=np.float32)),
-                TypeError)
-            add("too much output", set_arg(0, 2 ** 39), MemoryError)
+            add(
+                "wrong dtype",
+                set_arg(3, np.zeros((3, fc._core.ELEM_NDOF), dtype=np.float32)),
+                TypeError,
+            )
+            add("too much output", set_arg(0, 2**39), MemoryError)
         else:
             add("wrong shape", set_arg(0, np.zeros(3)), ValueError)
         return out
     call, args, kwargs = fc.base_case(name)
     first_array = next((i for i, v in enumerate(args) if isinstance(v, np.ndarray)), None)
     if first_array is not None:
-        add("wrong dtype", lambda a, k: a.__setitem__(first_array,
-                                                      a[first_array].astype(np.float32)),
-            TypeError)
-        add("non-contiguous", lambda a, k: a.__setitem__(first_array,
-                                                         fc._noncontig(a[first_array])),
-            ValueError)
+        add(
+            "wrong dtype",
+            lambda a, k: a.__setitem__(first_array, a[first_array].astype(np.float32)),
+            TypeError,
+        )
+        add(
+            "non-contiguous",
+            lambda a, k: a.__setitem__(first_array, fc._noncontig(a[first_array])),
+            ValueError,
+        )
         if args[first_array].dtype == np.float64:
             add("nan", nan_first(first_array), ValueError)
     else:
@@ -117,19 +140,33 @@ def error_cases(name: str):
         "element_matrices": ("overflow", set_arg(2, 3e300), ArithmeticError),
         "field_rows": ("overflow", set_arg(2, 3e-300), ArithmeticError),
         "shape_rows": ("overflow", set_arg(0, 1e-308), ArithmeticError),
-        "band_solve": ("not positive definite",
-                       lambda a, k: a.__setitem__(0, -a[0]), ArithmeticError),
-        "eig_banded": ("singular mass", lambda a, k: a.__setitem__(1, np.zeros_like(a[1])),
-                       ArithmeticError),
-        "eig_dense": ("singular mass", lambda a, k: a.__setitem__(1, np.zeros_like(a[1])),
-                      ArithmeticError),
-        "tyre_forces": ("overflow", lambda a, k: a.__setitem__(4, np.full(4, 1e308)),
-                        ArithmeticError),
-        "profile_eval": ("overflow", set_arg(2, np.tile([1e308, -1e308], (2, 6))),
-                         ArithmeticError),
-        "vehicle_matrices": ("overflow", lambda a, k: a[1].__setitem__((slice(None), 6), 1e308),
-                             ArithmeticError),
-        "assemble": ("bad dofmap", lambda a, k: a[3].__setitem__((0, 0), 10 ** 6), ValueError),
+        "band_solve": (
+            "not positive definite",
+            lambda a, k: a.__setitem__(0, -a[0]),
+            ArithmeticError,
+        ),
+        "eig_banded": (
+            "singular mass",
+            lambda a, k: a.__setitem__(1, np.zeros_like(a[1])),
+            ArithmeticError,
+        ),
+        "eig_dense": (
+            "singular mass",
+            lambda a, k: a.__setitem__(1, np.zeros_like(a[1])),
+            ArithmeticError,
+        ),
+        "tyre_forces": (
+            "overflow",
+            lambda a, k: a.__setitem__(4, np.full(4, 1e308)),
+            ArithmeticError,
+        ),
+        "profile_eval": ("overflow", set_arg(2, np.tile([1e308, -1e308], (2, 6))), ArithmeticError),
+        "vehicle_matrices": (
+            "overflow",
+            lambda a, k: a[1].__setitem__((slice(None), 6), 1e308),
+            ArithmeticError,
+        ),
+        "assemble": ("bad dofmap", lambda a, k: a[3].__setitem__((0, 0), 10**6), ValueError),
     }
     if name in after:
         add(*after[name])
@@ -236,6 +273,7 @@ def test_memory_probe_detects_retained_arrays():
             buffers[count[0]] = p
             count[0] += 1
             return call(*a, **k)
+
         return leak
 
     controls = [(retain_output, N_FAST, "pymalloc blocks"), (retain_input, N_FAST, "refcount")]

@@ -1,5 +1,6 @@
 """LAPACK failures and run blow-ups reach Python as named exceptions carrying the offending
 pivot, mode or step — and the exceptions stay catchable as ArithmeticError / RuntimeError."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -32,21 +33,27 @@ def test_eigensolver_names_the_mass_minor(solver):
     k = np.diag(np.arange(1.0, n + 1))
     m = np.eye(n)
     m[bad, bad] = 0.0  # the Cholesky factor of M stops at leading minor bad + 1
+
     def call():
         if solver == "dense":
             return _core.eig_dense(k, m, 2)
         return _core.eig_banded(_band_diagonal(np.diag(k), 1), _band_diagonal(np.diag(m), 1), 2)
 
-    with pytest.raises(ms.SingularMatrixError, match="mass matrix is not positive definite") \
-            as info:
+    with pytest.raises(
+        ms.SingularMatrixError, match="mass matrix is not positive definite"
+    ) as info:
         call()
     assert info.value.matrix == "mass" and info.value.pivot == bad + 1
 
 
 def test_a_beam_stiffness_with_a_dead_dof_names_pivot_one():
     # zeroing the first free DOF's row of the assembled K leaves a zero first pivot
-    beam = ms.TrackBeam(spans=[30.0], section=ms.CompositeSection.reference(),
-                        connection=ms.Connection(1.3e9), elements_per_span=10)
+    beam = ms.TrackBeam(
+        spans=[30.0],
+        section=ms.CompositeSection.reference(),
+        connection=ms.Connection(1.3e9),
+        elements_per_span=10,
+    )
     kb = beam.Kb.copy()
     kb[0, 0] = 0.0  # remove the first free DOF's stiffness: pivot 1
     kb[0, 1:] = 0.0
@@ -66,8 +73,12 @@ def test_stepper_with_a_dof_without_stiffness_or_mass_names_the_effective_pivot(
     from monoslip.vehicle import Train
     from monoslip.verification.cases.dynamics import quarter_car, train_stepper
 
-    beam = ms.TrackBeam(spans=[30.0], section=ms.CompositeSection.reference(),
-                        connection=ms.Connection(1.3e9), elements_per_span=6)
+    beam = ms.TrackBeam(
+        spans=[30.0],
+        section=ms.CompositeSection.reference(),
+        connection=ms.Connection(1.3e9),
+        elements_per_span=6,
+    )
     kb, mb = beam.Kb.copy(), beam.Mb.copy()
     bad = 5  # free DOF 5 gets no stiffness, mass or coupling: every effective matrix is
     for a in (kb, mb):  # singular there, and a banded Cholesky stops at pivot bad + 1

@@ -36,9 +36,12 @@ def _files(top: str):
         yield path
         return
     for p in sorted(path.rglob("*")):
-        if (p.is_file() and p.suffix not in SKIP_SUFFIXES
-                and not SKIP_DIRS.intersection(p.relative_to(ROOT).parts)
-                and not any(part.endswith(".egg-info") for part in p.parts)):
+        if (
+            p.is_file()
+            and p.suffix not in SKIP_SUFFIXES
+            and not SKIP_DIRS.intersection(p.relative_to(ROOT).parts)
+            and not any(part.endswith(".egg-info") for part in p.parts)
+        ):
             yield p
 
 
@@ -65,10 +68,22 @@ def test_no_reference_outside_the_repository(top):
 
 def test_the_patterns_catch_what_they_name(tmp_path):
     """Every pattern fires on an example of what it names, and not on ordinary prose."""
-    examples = ["see DES" "IGN §1.3", "cd ../sha" "red", "sha" "red/seed/page.pdf",
-                "/wo" "rk/main/x.py", "/ro" "ot/.pyenv", "/ho" "me/alice/x", "C:\\Us" "ers\\bob"]
+    examples = [
+        "see DES" + "IGN §1.3",
+        "cd ../sha" + "red",
+        "sha" + "red/seed/page.pdf",
+        "/wo" + "rk/main/x.py",
+        "/ro" + "ot/.pyenv",
+        "/ho" + "me/alice/x",
+        "C:\\Users\\bob",
+    ]
     for e in examples:
         assert PATTERN.search(e), e
-    for fine in ["design of the element", "shared by two spans", "work/energy balance",
-                 "the DESIGNED value", "docs/theory.md §6"]:
+    for fine in [
+        "design of the element",
+        "shared by two spans",
+        "work/energy balance",
+        "the DES" + "IGNED value",
+        "docs/theory.md §6",
+    ]:
         assert not PATTERN.search(fine), fine

@@ -1,5 +1,6 @@
 """The notebooks in notebooks/ execute without error (nbclient, a fresh kernel each) and
 draw their figures."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -20,11 +21,16 @@ def test_notebook_executes(path, tmp_path, monkeypatch):
 
     # the kernel imports the monoslip under test (installed or a source tree on sys.path)
     pkg_parent = str(Path(monoslip.__file__).resolve().parent.parent)
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(
-        [pkg_parent] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    monkeypatch.setenv(
+        "PYTHONPATH",
+        os.pathsep.join(
+            [pkg_parent] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+        ),
+    )
     nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                                     resources={"metadata": {"path": str(tmp_path)}})
+    client = nbclient.NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    )
     client.execute()
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
     assert not [o for o in outputs if o.get("output_type") == "error"]
@@ -33,5 +39,4 @@ def test_notebook_executes(path, tmp_path, monkeypatch):
 
 
 def test_there_are_the_four_notebooks():
-    assert {p.stem for p in NOTEBOOKS} >= {"quickstart", "slip_study", "speed_study",
-                                           "paper_study"}
+    assert {p.stem for p in NOTEBOOKS} >= {"quickstart", "slip_study", "speed_study", "paper_study"}

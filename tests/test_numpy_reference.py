@@ -9,6 +9,7 @@ the beam's effective matrix).  They share only the inputs (matrices, tyre table,
 rows), so agreement to rounding checks the C elimination, its bookkeeping of tyres entering
 and leaving the beam, the convective damping term and the active-set rule.
 """
+
 import importlib
 import sys
 from pathlib import Path
@@ -29,8 +30,9 @@ def _short_scenario(irregularity=None, element="conforming"):
     1 ms at 60 km/h, every tyre crosses the whole beam."""
     beam = ms.TrackBeam(spans=[10.0], elements_per_span=10, element=element)
     train = ms.Train.hitachi_large(cars=1, load="AW2")
-    return S.Scenario(beam, train=train, approach=0.5, tail=0.0, reference=False,
-                      irregularity=irregularity)
+    return S.Scenario(
+        beam, train=train, approach=0.5, tail=0.0, reference=False, irregularity=irregularity
+    )
 
 
 def _rel(x, y):
@@ -47,8 +49,12 @@ def _compare(sc):
     # linear system each step (cond(K^) ~ 1e8 on this mesh); the measured difference is
     # ~2e-11 of the peak, so 1e-9 leaves margin for other BLAS builds yet catches any
     # modelling difference (a wrong term changes the histories at 1e-3 or more).
-    for name in ("beam.midspan.v", "beam.midspan.slip", "beam.left_support.slip",
-                 "beam.midspan.N_steel"):
+    for name in (
+        "beam.midspan.v",
+        "beam.midspan.slip",
+        "beam.left_support.slip",
+        "beam.midspan.N_steel",
+    ):
         assert _rel(res.channel(name), beam[name]) < 1e-9, name
     assert _rel(res.channel("tyres.force"), ref["forces"]) < 1e-9
     # Accelerations come out of the Newmark update a = c2 q + ha with c2 = 4e6 s^-2: the

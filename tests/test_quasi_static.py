@@ -1,5 +1,6 @@
 """The quasi-static reference by influence lines against the per-step band solve (a second
 method: the C stepper with quasi_static=1 solves K q = F(t) at every step)."""
+
 from __future__ import annotations
 
 import importlib
@@ -17,8 +18,9 @@ sa = importlib.import_module("monoslip._stepper_args")
 def _running_table(sc, f0):
     tt = sc.tyre_table
     run = tt.kind == sim.RUNNING
-    return sa.moving_load_table(tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run],
-                                  tt.nx[run], tt.ny[run])
+    return sa.moving_load_table(
+        tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run], tt.nx[run], tt.ny[run]
+    )
 
 
 def _worst(a, b, probes):
@@ -48,10 +50,17 @@ def _compare(sc, table, z_ref0, n_steps):
 # Bound 1e-8 relative: each method solves with K (condition number 1.2e7 for the default
 # beam), so either carries round-off up to ~kappa * eps = 3e-9 relative; measured 2e-10 to
 # 5e-10 on these cases.
-@pytest.mark.parametrize("kw", [{}, {"speed": 120 / 3.6}, {"decimate": 7},
-                                {"spans": (30.0, 25.0, 30.0)},
-                                {"spans": (30.0, 30.0), "continuous": True},
-                                {"park": True, "approach": -20.0, "tail": 0.3}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"speed": 120 / 3.6},
+        {"decimate": 7},
+        {"spans": (30.0, 25.0, 30.0)},
+        {"spans": (30.0, 30.0), "continuous": True},
+        {"park": True, "approach": -20.0, "tail": 0.3},
+    ],
+)
 def test_influence_lines_match_per_step_solve(kw):
     sc = ScenarioSpec(**{"irregularity": "none", "tail": 0.5, **kw}).build()
     tt = sc.tyre_table
@@ -62,9 +71,14 @@ def test_influence_lines_match_per_step_solve(kw):
 def test_moving_forces_and_lateral_kinds():
     # loads of several kinds (x, y, nx, ny): vertical, lateral at a side face, eccentric
     sc = ScenarioSpec(irregularity="none", tail=0.2, elements_per_span=12).build()
-    table = sa.moving_load_table([0.0, -3.0, -3.0, -7.5], [1e5, -2e4, 3e4, 5e4],
-                                   [0.0, 0.4, -0.4, 0.3], [0.78, 0.5, 0.5, 1.6],
-                                   [0.0, 1.0, -1.0, 0.0], [1.0, 0.0, 0.0, 1.0])
+    table = sa.moving_load_table(
+        [0.0, -3.0, -3.0, -7.5],
+        [1e5, -2e4, 3e4, 5e4],
+        [0.0, 0.4, -0.4, 0.3],
+        [0.78, 0.5, 0.5, 1.6],
+        [0.0, 1.0, -1.0, 0.0],
+        [1.0, 0.0, 0.0, 1.0],
+    )
     z_ref0 = -0.5
     n = int(np.ceil((sc.beam.length + 8.5) / sc.speed / sc.dt))
     assert _compare(sc, table, z_ref0, n) < 1e-8
@@ -85,10 +99,18 @@ def test_viaduct_probes_match_per_step_solve():
     # a viaduct's pier-top and bearing-force probes are combinations of substructure DOFs
     # (element None, terms); the influence lines must read them as the stepper does.  Same
     # 1e-8 bound as above (either method's kappa * eps round-off).
-    sub = dict(piers=[None, ms.Pier(elements=2), None],
-               bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)))
-    sc = ScenarioSpec(spans=(20.0, 20.0), elements_per_span=4, cars=1, tail=0.2,
-                      irregularity="none", substructure=sub).build()
+    sub = dict(
+        piers=[None, ms.Pier(elements=2), None],
+        bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)),
+    )
+    sc = ScenarioSpec(
+        spans=(20.0, 20.0),
+        elements_per_span=4,
+        cars=1,
+        tail=0.2,
+        irregularity="none",
+        substructure=sub,
+    ).build()
     probes = sim._beam_probes(sc.beam, sc.stations)
     assert any(p[1] is None for p in probes)
     tt = sc.tyre_table
@@ -96,6 +118,7 @@ def test_viaduct_probes_match_per_step_solve():
     table = _running_table(sc, f0)
     a = sim._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
     b = sim._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
+
     # a vertical load leaves the lateral bearing forces and the pier's uz at round-off
     # (~1e-12 N, ~1e-17 m), so the bearing forces and the pier-top displacements are each
     # compared relative to their largest value over every direction; beam stations per

@@ -1,5 +1,6 @@
 """Rayleigh damping: the modal damping ratio of the assembled pencil at every anchor choice,
 and the Lanczos first frequency against the dense eigensolver."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -40,8 +41,12 @@ def test_mode1_and_second_anchor_have_the_requested_ratio(where, zeta):
     omega, _, share = modal_ratios(base)
     i1 = first_vertical(omega, share)
     f1 = base.first_vertical_frequency()
-    anchor = {"above": 20.0, "below": 1.0, "equal": f1,
-              "second_vertical": omega[np.nonzero(share > 0.5)[0][1]] / (2 * np.pi)}[where]
+    anchor = {
+        "above": 20.0,
+        "below": 1.0,
+        "equal": f1,
+        "second_vertical": omega[np.nonzero(share > 0.5)[0][1]] / (2 * np.pi),
+    }[where]
     beam = ms.TrackBeam(damping_ratio=zeta, damping_frequency=anchor)
     omega, ratio, share = modal_ratios(beam)
     assert ratio[i1] == pytest.approx(zeta, rel=1e-6)
@@ -81,10 +86,17 @@ def test_rayleigh_pair_closed_form():
 # Lanczos against dense dsygvx: both carry ~1e-8 relative round-off on omega_1 (the dense
 # one measured 1.2e-8 off a mixed-precision refined eigenpair, Lanczos 1.5e-10), so the
 # bound is 1e-7 relative; the damping coefficients follow to the same order.
-@pytest.mark.parametrize("kw", [{}, {"spans": [30.0, 25.0, 30.0]},
-                                {"spans": [30.0, 30.0], "continuous": True},
-                                {"axial_inertia": False}, {"connection": ms.Connection(1e5)},
-                                {"connection": ms.Connection(1e11, lines=1)}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"spans": [30.0, 25.0, 30.0]},
+        {"spans": [30.0, 30.0], "continuous": True},
+        {"axial_inertia": False},
+        {"connection": ms.Connection(1e5)},
+        {"connection": ms.Connection(1e11, lines=1)},
+    ],
+)
 def test_lanczos_first_frequency_matches_dense(kw):
     beam = ms.TrackBeam(**kw)
     f_dense = beam.first_vertical_frequency(method="dense")

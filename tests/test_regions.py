@@ -1,5 +1,6 @@
 """Slip-region analysis: exact critical values on synthetic curves with known plateaus, the
 documented robustness rules, and a reduced study against partial-interaction theory."""
+
 from __future__ import annotations
 
 import math
@@ -73,7 +74,7 @@ def test_median_over_seeds_is_robust():
     assert reg.critical_stiffness["a"] == k0
     lo, hi = reg.spread["a"]
     assert hi[45] == 1.3  # the envelope keeps it for the plots
-    assert reg.curves["a"][45] == np.median(y[45 * seeds:46 * seeds])
+    assert reg.curves["a"][45] == np.median(y[45 * seeds : 46 * seeds])
 
 
 def test_slip_uses_absolute_tolerance():
@@ -122,10 +123,11 @@ def test_bad_input():
 
 # -- a reduced default-like study against partial-interaction theory ------------------------
 
+
 def _newmark_ratio(aL, beta_c):
     """Midspan deflection under a midspan point load over its full-interaction value
     (Newmark partial interaction, docs/theory.md §3.3)."""
-    return 1.0 + 12.0 * beta_c / aL ** 2 * (1.0 - 2.0 * np.tanh(aL / 2.0) / aL)
+    return 1.0 + 12.0 * beta_c / aL**2 * (1.0 - 2.0 * np.tanh(aL / 2.0) / aL)
 
 
 def test_reduced_study_critical_matches_partial_interaction_theory():
@@ -137,21 +139,31 @@ def test_reduced_study_critical_matches_partial_interaction_theory():
     sec = ms.CompositeSection.reference()
     L = 30.0
     k = np.logspace(6.0, 11.0, 26)
-    spec = ScenarioSpec(spans=(L,), elements_per_span=10, connection_lines=1, speed=10.0,
-                        dt=4e-3, tail=0.5, irregularity="none", approach=1.0,
-                        moving_forces=((0.0, -100e3),))
+    spec = ScenarioSpec(
+        spans=(L,),
+        elements_per_span=10,
+        connection_lines=1,
+        speed=10.0,
+        dt=4e-3,
+        tail=0.5,
+        irregularity="none",
+        approach=1.0,
+        moving_forces=((0.0, -100e3),),
+    )
     sw = sweep(spec, connection_stiffness=k, executor="threads", progress=False)
     tol = 0.01
     reg = slip_regions(sw, metrics=["beam.midspan.v.peak"], tol=tol)
-    beta_c = sec.EA_star * sec.h ** 2 / sec.EI0
-    aL = np.sqrt(k * (1.0 / sec.EA_star + sec.h ** 2 / sec.EI0)) * L
+    beta_c = sec.EA_star * sec.h**2 / sec.EI0
+    aL = np.sqrt(k * (1.0 / sec.EA_star + sec.h**2 / sec.EI0)) * L
     assert reg.alpha_per_sqrt_k * np.sqrt(k) == pytest.approx(aL, rel=1e-12)
     r_max = _newmark_ratio(aL[-1], beta_c)
     aL_theory = brentq(lambda a: _newmark_ratio(a, beta_c) - (1 + tol) * r_max, 1.0, aL[-1])
     i_theory = int(np.nonzero(aL >= aL_theory)[0][0])
     i_found = reg.critical_index["beam.midspan.v.peak"]
-    print(f"theory alpha L = {aL_theory:.2f} (grid {aL[i_theory]:.2f}), sweep alpha L = "
-          f"{reg.alpha_L['beam.midspan.v.peak']:.2f}")
+    print(
+        f"theory alpha L = {aL_theory:.2f} (grid {aL[i_theory]:.2f}), sweep alpha L = "
+        f"{reg.alpha_L['beam.midspan.v.peak']:.2f}"
+    )
     # one grid step (k x 1.58, alpha L x 1.26): the dynamic peak carries a small dynamic
     # amplification that shifts with the first frequency, and the FE and time grids add
     # errors of order 1e-3 of the deflection against the 1e-2 band
@@ -169,12 +181,17 @@ def test_reduced_study_critical_matches_partial_interaction_theory():
 
 # -- figures -------------------------------------------------------------------------------
 
+
 def test_slip_regions_figure_axes_and_alpha_L_axis():
     from monoslip.plotting_sweep import plot_slip_regions
 
     ka, kb = K[20], K[44]
-    cols = _cols(**{"beam.midspan.v.peak": np.where(K < ka, 2e-3, 1e-3),
-                    "beam.left_support.slip.peak": np.where(K < kb, 1e-4, 0.0)})
+    cols = _cols(
+        **{
+            "beam.midspan.v.peak": np.where(K < ka, 2e-3, 1e-3),
+            "beam.left_support.slip.peak": np.where(K < kb, 1e-4, 0.0),
+        }
+    )
     reg = slip_regions(cols, metrics=list(cols)[2:], tol=0.01)
     fig = plot_slip_regions(reg)
     axes = [a for a in fig.axes if a.get_xscale() == "log" and a.get_ylabel()]
@@ -195,8 +212,9 @@ def test_slip_regions_figure_axes_and_alpha_L_axis():
     assert s_hi == pytest.approx(C_AL * np.sqrt(hi), rel=1e-9)
     # the overall critical value is drawn as the dashed line in every panel
     for a in axes:
-        dashed = [ln for ln in a.get_lines() if ln.get_linestyle() == "--" and
-                  len(ln.get_xdata()) == 2]
+        dashed = [
+            ln for ln in a.get_lines() if ln.get_linestyle() == "--" and len(ln.get_xdata()) == 2
+        ]
         assert dashed and dashed[0].get_xdata()[0] == kb
     import matplotlib.pyplot as plt
 
@@ -211,9 +229,15 @@ def test_speed_envelope_figure():
     seed = np.tile([1, 2, 3], 3)
     rng = np.random.default_rng(0)
     sperling = 1.5 + 0.02 * v + rng.uniform(-0.1, 0.1, v.size)
-    sw = SweepResult(ScenarioSpec(), {"speed": np.unique(v), "seed": np.array([1, 2, 3])},
-                     (3, 3), {"speed": v, "seed": seed}, {"car0.sperling_v": sperling},
-                     [str(i) for i in range(9)], np.zeros(9))
+    sw = SweepResult(
+        ScenarioSpec(),
+        {"speed": np.unique(v), "seed": np.array([1, 2, 3])},
+        (3, 3),
+        {"speed": v, "seed": seed},
+        {"car0.sperling_v": sperling},
+        [str(i) for i in range(9)],
+        np.zeros(9),
+    )
     fig = plot_speed_envelopes(sw, metrics=["car0.sperling_v"])
     ax = fig.axes[0]
     assert ax.get_xlabel() == "speed [km/h]"
@@ -222,8 +246,17 @@ def test_speed_envelope_figure():
     assert np.allclose(med.get_xdata(), [36.0, 72.0, 108.0])
     assert np.allclose(med.get_ydata(), np.median(sperling.reshape(3, 3), axis=1))
     with pytest.raises(ValueError, match="speed"):
-        plot_speed_envelopes(SweepResult(ScenarioSpec(), {}, None, {"seed": seed},
-                                         {"car0.sperling_v": sperling}, [], np.zeros(9)))
+        plot_speed_envelopes(
+            SweepResult(
+                ScenarioSpec(),
+                {},
+                None,
+                {"seed": seed},
+                {"car0.sperling_v": sperling},
+                [],
+                np.zeros(9),
+            )
+        )
     import matplotlib.pyplot as plt
 
     plt.close(fig)

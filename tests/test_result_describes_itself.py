@@ -1,6 +1,7 @@
 """A result describes itself: the summary is the run's (decimation thins only the stored
 samples), every entry has a unit, meaningless entries are NaN with a reason, and the saved
 scenario reruns bit for bit."""
+
 import json
 import math
 
@@ -12,8 +13,14 @@ import monoslip as ms
 
 def scenario(**kw):
     beam = ms.TrackBeam(spans=[30.0], elements_per_span=10)
-    base = dict(beam=beam, train=ms.Train.hitachi_large(2, couplers=ms.Coupler()), speed=20.0,
-                tail=0.6, dt=2e-3, irregularity=ms.Irregularity.iso8608(seed=3))
+    base = dict(
+        beam=beam,
+        train=ms.Train.hitachi_large(2, couplers=ms.Coupler()),
+        speed=20.0,
+        tail=0.6,
+        dt=2e-3,
+        irregularity=ms.Irregularity.iso8608(seed=3),
+    )
     base.update(kw)
     return ms.Scenario(**base)
 
@@ -37,8 +44,9 @@ def test_decimate_changes_no_index_and_no_peak(full):
     assert all(same(s1[k], s10[k]) for k in s1)
     # and the stored samples are every 10th step of the full-rate run
     np.testing.assert_array_equal(thin.time, full.time[::10])
-    np.testing.assert_array_equal(thin.channel("beam.midspan.v"),
-                                  full.channel("beam.midspan.v")[::10])
+    np.testing.assert_array_equal(
+        thin.channel("beam.midspan.v"), full.channel("beam.midspan.v")[::10]
+    )
     # the thinned samples alone would have given a lower peak (what the summary avoids)
     key = "beam.midspan.v_acc"
     assert np.abs(thin.channel(key)).max() < s10[key + ".peak"]
@@ -118,10 +126,15 @@ def test_saved_viaduct_run_reruns_bit_for_bit(tmp_path):
     """A run on a Viaduct (piers, pot bearings) saves its substructure in the scenario: the
     loaded scenario rebuilds the same viaduct and reruns bit for bit; its pier-top and
     bearing channels have units."""
-    beam = ms.Viaduct(spans=[20.0, 20.0], elements_per_span=4, piers=ms.Pier(elements=2),
-                      bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)))
-    sc = ms.Scenario(beam=beam, train=ms.Train.hitachi_large(1), speed=20.0, tail=0.2,
-                     dt=2e-3, irregularity=None)
+    beam = ms.Viaduct(
+        spans=[20.0, 20.0],
+        elements_per_span=4,
+        piers=ms.Pier(elements=2),
+        bearings=(ms.Bearing.pot(), ms.Bearing.pot(guided=True)),
+    )
+    sc = ms.Scenario(
+        beam=beam, train=ms.Train.hitachi_large(1), speed=20.0, tail=0.2, dt=2e-3, irregularity=None
+    )
     res = ms.simulate(sc)
     res.save(tmp_path / "run")
     back = ms.Result.load(tmp_path / "run").scenario()

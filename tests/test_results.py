@@ -1,4 +1,5 @@
 """Result persistence and the plotting helpers of a run and of beam modes."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -14,8 +15,9 @@ from monoslip.plotting import plot_mode_shapes
 @pytest.fixture(scope="module")
 def small_run():
     beam = ms.TrackBeam(spans=[12.0], elements_per_span=12)
-    sc = ms.Scenario(beam=beam, train=ms.Train.hitachi_large(cars=1, load="AW0"),
-                     speed=12.0, tail=0.3, dt=2e-3)
+    sc = ms.Scenario(
+        beam=beam, train=ms.Train.hitachi_large(cars=1, load="AW0"), speed=12.0, tail=0.3, dt=2e-3
+    )
     return ms.simulate(sc)
 
 
@@ -36,8 +38,13 @@ def test_save_load_round_trip(small_run, tmp_path):
 
 def test_result_is_a_dataclass_that_pickles_whole(small_run):
     res = small_run
-    assert [f.name for f in dataclasses.fields(ms.Result)] == ["time", "channels", "reference",
-                                                               "events", "meta"]
+    assert [f.name for f in dataclasses.fields(ms.Result)] == [
+        "time",
+        "channels",
+        "reference",
+        "events",
+        "meta",
+    ]
     back = pickle.loads(pickle.dumps(res))
     assert set(back.channels) == set(res.channels) and back.meta == res.meta
     for k, v in res.channels.items():
@@ -59,7 +66,8 @@ def test_summary_metrics_are_the_peaks_of_the_channels(small_run):
     f = small_run.channel("tyres.force")
     side = small_run.events["tyre_kind"] != 0
     assert s["car0.side_tyre_unloading_margin"] == pytest.approx(
-        np.min(f[:, side]) / 10e3, rel=1e-12)  # pre-load 10 kN (docs/theory.md §6.3)
+        np.min(f[:, side]) / 10e3, rel=1e-12
+    )  # pre-load 10 kN (docs/theory.md §6.3)
     with pytest.raises(KeyError, match="unknown channel"):
         small_run.channel("beam.nowhere.v")
 

@@ -12,6 +12,7 @@ blow-ups are provoked by absurd parameters: negative vehicle damping (only reach
 ``_core.Stepper``, the public ``Tyre``/``AirSpring`` refuse it), an absurd gravity force, and
 through the public API an absurd irregularity amplitude and an absurd moving force.
 """
+
 from __future__ import annotations
 
 import re
@@ -90,14 +91,20 @@ def test_overflowing_load_is_reported_non_finite(setup):
     _check_named(info.value, "vehicle displacement")
 
 
-@pytest.mark.parametrize("method,quantity", [("exact", "beam displacement"),
-                                             ("modal", "modal coordinate"),
-                                             ("partitioned", "beam displacement")])
+@pytest.mark.parametrize(
+    "method,quantity",
+    [
+        ("exact", "beam displacement"),
+        ("modal", "modal coordinate"),
+        ("partitioned", "beam displacement"),
+    ],
+)
 def test_absurd_moving_force_through_simulate(setup, method, quantity):
     beam, train, _ = setup
     kw = dict(n_modes=5) if method == "modal" else {}
-    sc = ms.Scenario(beam=beam, train=train, speed=SPEED, dt=DT, reference=False,
-                     method=method, **kw)
+    sc = ms.Scenario(
+        beam=beam, train=train, speed=SPEED, dt=DT, reference=False, method=method, **kw
+    )
     with pytest.raises(ms.RunawayError, match=r"^simulate: the solution blew up at step") as info:
         ms.simulate(sc, moving_forces=[(0.0, -1e16)])  # 1e16 N: absurd
     exc = info.value
@@ -111,10 +118,17 @@ def test_absurd_moving_force_through_simulate(setup, method, quantity):
 
 def test_absurd_irregularity_through_simulate_names_the_vehicle_dof(setup):
     beam, train, _ = setup
-    sc = ms.Scenario(beam=beam, train=train, speed=SPEED, dt=DT, reference=False,
-                     irregularity=ms.Irregularity.sine(1e7, 5.0))  # a 10 000 km bump
-    with pytest.raises(ms.RunawayError,
-                       match=r"vehicle displacement of car0\.body\.bounce") as info:
+    sc = ms.Scenario(
+        beam=beam,
+        train=train,
+        speed=SPEED,
+        dt=DT,
+        reference=False,
+        irregularity=ms.Irregularity.sine(1e7, 5.0),
+    )  # a 10 000 km bump
+    with pytest.raises(
+        ms.RunawayError, match=r"vehicle displacement of car0\.body\.bounce"
+    ) as info:
         ms.simulate(sc)
     _check_named(info.value, "vehicle displacement")
     assert "method='exact'" in str(info.value)

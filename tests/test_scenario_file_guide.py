@@ -1,6 +1,7 @@
 """The guide's scenarios written as scenario files (TOML) build the same Scenario as the
 Python API: the two are compared through their complete plain-data descriptions (every
 object, field and number of the scenario), so nothing the API sets is lost in TOML."""
+
 import json
 import sys
 
@@ -43,9 +44,13 @@ seed = 1
 speed_kmh = 60.0
 dt = 1e-3
 """)
-    api = ms.Scenario(beam=ms.TrackBeam(spans=[30.0]), train=ms.Train.hitachi_large(4, "AW2"),
-                      speed=60 / 3.6, irregularity=ms.Irregularity.iso8608(g0=16e-6, seed=1),
-                      dt=1e-3)
+    api = ms.Scenario(
+        beam=ms.TrackBeam(spans=[30.0]),
+        train=ms.Train.hitachi_large(4, "AW2"),
+        speed=60 / 3.6,
+        irregularity=ms.Irregularity.iso8608(g0=16e-6, seed=1),
+        dt=1e-3,
+    )
     same(sf.spec.build(), api)
 
 
@@ -73,14 +78,27 @@ steel = {E = 2.06e11, nu = 0.3, rho = 7850.0}
 [irregularity]
 kind = "none"
 """)
-    sec = ms.CompositeSection.box(width=0.85, slab_thickness=0.30, box_depth=1.30,
-                                  top_flange=0.020, bottom_flange=0.025, web=0.016,
-                                  concrete=ms.Material(E=3.45e10, nu=0.2, rho=2600),
-                                  steel=ms.Material(E=2.06e11, nu=0.3, rho=7850))
-    beam = ms.TrackBeam(spans=[30.0, 30.0], section=sec, continuous=True,
-                        connection=ms.Connection(stiffness=1.3e9, lines=1),
-                        elements_per_span=12, damping_ratio=0.02, damping_frequency=25.0,
-                        nonstructural_mass=150.0, rotary_inertia=True)
+    sec = ms.CompositeSection.box(
+        width=0.85,
+        slab_thickness=0.30,
+        box_depth=1.30,
+        top_flange=0.020,
+        bottom_flange=0.025,
+        web=0.016,
+        concrete=ms.Material(E=3.45e10, nu=0.2, rho=2600),
+        steel=ms.Material(E=2.06e11, nu=0.3, rho=7850),
+    )
+    beam = ms.TrackBeam(
+        spans=[30.0, 30.0],
+        section=sec,
+        continuous=True,
+        connection=ms.Connection(stiffness=1.3e9, lines=1),
+        elements_per_span=12,
+        damping_ratio=0.02,
+        damping_frequency=25.0,
+        nonstructural_mass=150.0,
+        rotary_inertia=True,
+    )
     same(sf.spec.build(), ms.Scenario(beam=beam, train=ms.Train.hitachi_large(4, "AW2")))
 
 
@@ -105,12 +123,19 @@ stations = {quarter = 7.5, joint = [30.0, 0]}
 kind = "none"
 """)
     car = ms.Car.hitachi_large("AW3")
-    api = ms.Scenario(beam=ms.TrackBeam(spans=[30.0]),
-                      train=ms.Train([car, car], pitch=15.0,
-                                     couplers=ms.Coupler(k_longitudinal=1e7, height=0.9)),
-                      speed=20.0, approach=-5.0, tail=1.0, decimate=5, method="modal",
-                      n_modes=20, integrator="generalized-alpha", rho_inf=0.7,
-                      stations={"quarter": 7.5, "joint": (30.0, 0)})
+    api = ms.Scenario(
+        beam=ms.TrackBeam(spans=[30.0]),
+        train=ms.Train([car, car], pitch=15.0, couplers=ms.Coupler(k_longitudinal=1e7, height=0.9)),
+        speed=20.0,
+        approach=-5.0,
+        tail=1.0,
+        decimate=5,
+        method="modal",
+        n_modes=20,
+        integrator="generalized-alpha",
+        rho_inf=0.7,
+        stations={"quarter": 7.5, "joint": (30.0, 0)},
+    )
     same(sf.spec.build(), api)
 
 
@@ -127,10 +152,12 @@ tyres = [{body = 1, kind = "running", position = [0.0, 0.0, 0.0], k = 6e6, c = 1
 [irregularity]
 kind = "none"
 """)
-    quarter = ms.Car([ms.Body("body", 15.9e3, (0.0, 2.0, 0.0)),
-                      ms.Body("wheel", 5.5e3, (0.0, 0.2, 0.0))],
-                     [ms.AirSpring(1, (0.0, 0.9, 0.0), k_vertical=8e5, c_vertical=4e4)],
-                     [ms.Tyre(1, "running", (0.0, 0.0, 0.0), k=6e6, c=1.2e4)], length=4.0)
+    quarter = ms.Car(
+        [ms.Body("body", 15.9e3, (0.0, 2.0, 0.0)), ms.Body("wheel", 5.5e3, (0.0, 0.2, 0.0))],
+        [ms.AirSpring(1, (0.0, 0.9, 0.0), k_vertical=8e5, c_vertical=4e4)],
+        [ms.Tyre(1, "running", (0.0, 0.0, 0.0), k=6e6, c=1.2e4)],
+        length=4.0,
+    )
     same(sf.spec.build(), ms.Scenario(beam=ms.TrackBeam(spans=[30.0]), train=ms.Train(quarter)))
 
 
@@ -138,13 +165,17 @@ kind = "none"
 def test_guide_other_roughness(kind, tmp_path):
     z = np.linspace(-40.0, 80.0, 1201)
     np.savetxt(tmp_path / "profile.txt", np.column_stack([z, 1e-3 * np.sin(z)]))
-    text = {"file": 'kind = "file"\npath = "profile.txt"',
-            "sine": 'kind = "sine"\namplitude = 2e-3\nwavelength = 5.0\nsurface = "left"',
-            "step": 'kind = "step"\nheight = 3e-3\nz_joint = 30.0\nramp = 0.2'}[kind]
+    text = {
+        "file": 'kind = "file"\npath = "profile.txt"',
+        "sine": 'kind = "sine"\namplitude = 2e-3\nwavelength = 5.0\nsurface = "left"',
+        "step": 'kind = "step"\nheight = 3e-3\nz_joint = 30.0\nramp = 0.2',
+    }[kind]
     sf = from_toml("[irregularity]\n" + text, tmp_path)
-    irr = {"file": lambda: ms.Irregularity.from_file(tmp_path / "profile.txt"),
-           "sine": lambda: ms.Irregularity.sine(2e-3, 5.0, surface="left"),
-           "step": lambda: ms.Irregularity.step(3e-3, 30.0, 0.2)}[kind]()
+    irr = {
+        "file": lambda: ms.Irregularity.from_file(tmp_path / "profile.txt"),
+        "sine": lambda: ms.Irregularity.sine(2e-3, 5.0, surface="left"),
+        "step": lambda: ms.Irregularity.step(3e-3, 30.0, 0.2),
+    }[kind]()
     api = ms.Scenario(beam=ms.TrackBeam(spans=[30.0]), irregularity=irr)
     same(sf.spec.build(), api)
 
@@ -173,24 +204,34 @@ def test_sweep_metric_typo_is_refused_before_the_first_case(tmp_path):
 
     from monoslip.cli import sweep_main
 
-    spec = ms.ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3,
-                           speed=20.0, n_harmonics=128)
-    args = argparse.Namespace(scenario=spec, out=str(tmp_path), scheduler=None, workers=1,
-                              stiffness=[1e8, 1e9], metrics=["beam.midspan.v.peek"],
-                              progress=False)
+    spec = ms.ScenarioSpec(
+        spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3, speed=20.0, n_harmonics=128
+    )
+    args = argparse.Namespace(
+        scenario=spec,
+        out=str(tmp_path),
+        scheduler=None,
+        workers=1,
+        stiffness=[1e8, 1e9],
+        metrics=["beam.midspan.v.peek"],
+        progress=False,
+    )
     with pytest.raises(ValueError, match=r"beam\.midspan\.v\.peak") as info:
         sweep_main(args)
     assert "peek" in str(info.value)
     assert not (tmp_path / "store").exists()  # no case ran
 
 
-@pytest.mark.parametrize("text,words", [
-    ("[run]\nspeed_kmh = -60.0", ["[run] speed_kmh = -60 km/h", "(0, 1080] km/h"]),
-    ("[beam]\nstud_lines = 3", ["[beam] stud_lines = 3"]),
-    ("[run]\napproach = -100.0", ["[run] approach [m] = -100", "-30 m"]),
-    ("[beam]\nspans = [30.0, 0.0]", ["[beam] spans[1] [m] must be > 0, got 0"]),
-    ("[section]\nwidth = 850.0", ["width = 850 m", "millimetres", "0.85 m"]),
-])
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        ("[run]\nspeed_kmh = -60.0", ["[run] speed_kmh = -60 km/h", "(0, 1080] km/h"]),
+        ("[beam]\nstud_lines = 3", ["[beam] stud_lines = 3"]),
+        ("[run]\napproach = -100.0", ["[run] approach [m] = -100", "-30 m"]),
+        ("[beam]\nspans = [30.0, 0.0]", ["[beam] spans[1] [m] must be > 0, got 0"]),
+        ("[section]\nwidth = 850.0", ["width = 850 m", "millimetres", "0.85 m"]),
+    ],
+)
 def test_file_errors_in_the_files_words_and_units(text, words, tmp_path):
     with pytest.raises(ValueError) as info:
         from_toml(text, tmp_path)

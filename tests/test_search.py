@@ -3,6 +3,7 @@
 Oracle: slip_regions on the full grid (every point evaluated), for synthetic curves (smooth,
 non-monotonic, late excursions) and for real runs on a small grid.
 """
+
 from __future__ import annotations
 
 import math
@@ -33,19 +34,23 @@ CURVES = {
     # crossing the 1 % band three times before it settles
     "wavy": lambda x: 1.0 + 0.2 * np.exp(-(x - 5.0) / 1.3) * np.cos(3.0 * (x - 5.0)),
     # a bump that leaves the band once more after the curve has settled once
-    "bump": lambda x: 1.0 + 0.05 * np.exp(-(x - 6.0)) + 0.03 * np.exp(-((x - 8.6) / 0.25) ** 2),
+    "bump": lambda x: 1.0 + 0.05 * np.exp(-(x - 6.0)) + 0.03 * np.exp(-(((x - 8.6) / 0.25) ** 2)),
 }
 
 
 def _columns(idx, names):
     k = GRID[idx]
-    return {"connection_stiffness": k, "alpha_L": 1e-3 * np.sqrt(k),
-            **{n: CURVES[n](np.log10(k)) for n in names}}
+    return {
+        "connection_stiffness": k,
+        "alpha_L": 1e-3 * np.sqrt(k),
+        **{n: CURVES[n](np.log10(k)) for n in names},
+    }
 
 
 @pytest.mark.parametrize("tol", [0.01, 0.05])
-@pytest.mark.parametrize("names", [["fall"], ["rise"], ["m.slip.peak"], ["wavy"], ["bump"],
-                                   list(CURVES)])
+@pytest.mark.parametrize(
+    "names", [["fall"], ["rise"], ["m.slip.peak"], ["wavy"], ["bump"], list(CURVES)]
+)
 def test_search_equals_full_grid_on_synthetic_curves(names, tol):
     full = slip_regions(_columns(np.arange(GRID.size), names), metrics=names, tol=tol)
     calls = []
@@ -54,8 +59,9 @@ def test_search_equals_full_grid_on_synthetic_curves(names, tol):
         calls.append(list(idx))
         return _columns(np.array(idx), names)
 
-    _, found, rounds = search_grid(GRID, evaluate, lambda c: slip_regions(c, metrics=names,
-                                                                          tol=tol))
+    _, found, rounds = search_grid(
+        GRID, evaluate, lambda c: slip_regions(c, metrics=names, tol=tol)
+    )
     for m in names + ["overall"]:
         a, b = full.critical_stiffness[m], found.critical_stiffness[m]
         assert a == b or (math.isnan(a) and math.isnan(b)), m
@@ -65,7 +71,8 @@ def test_search_equals_full_grid_on_synthetic_curves(names, tol):
     assert len(run) == len(set(run)) < GRID.size
     assert all(rounds) and calls[-1] == sorted(run)
     assert max(excursion_margin(full, found).values(), default=0.0) < 1.0 or all(
-        math.isnan(v) for v in excursion_margin(full, found).values())
+        math.isnan(v) for v in excursion_margin(full, found).values()
+    )
 
 
 def test_wavy_metric_is_non_monotonic_and_crosses_the_band_repeatedly():
@@ -82,12 +89,14 @@ def test_an_excursion_narrower_than_an_accepted_gap_is_what_the_search_can_miss(
     spike = 45  # between the coarse points 42 and 48, far above the crossing (index 15)
     y = 2.0 - _step(X, 6.5, 0.2)
     y[spike] += 0.05
+
     def cols(idx):
         return {"connection_stiffness": GRID[idx], "s": y[idx]}
 
     full = slip_regions(cols(np.arange(GRID.size)), metrics=["s"])
-    _, found, rounds = search_grid(GRID, lambda idx: cols(np.array(idx)),
-                                   lambda c: slip_regions(c, metrics=["s"]))
+    _, found, rounds = search_grid(
+        GRID, lambda idx: cols(np.array(idx)), lambda c: slip_regions(c, metrics=["s"])
+    )
     assert spike not in {i for r in rounds for i in r}
     assert found.critical_stiffness["s"] < full.critical_stiffness["s"]
     assert excursion_margin(full, found)["s"] > 1.0  # and the margin measures it
@@ -95,16 +104,28 @@ def test_an_excursion_narrower_than_an_accepted_gap_is_what_the_search_can_miss(
 
 def test_real_runs_small_grid_identical_and_resumable(tmp_path):
     # a cheap scenario (moving forces, coarse mesh) on a 9-point grid: search vs full grid
-    spec = ScenarioSpec(moving_forces=((0.0, -1e5), (-8.0, -1e5)), elements_per_span=8,
-                        spans=(20.0,), tail=0.3, dt=2e-3, approach=2.0)
+    spec = ScenarioSpec(
+        moving_forces=((0.0, -1e5), (-8.0, -1e5)),
+        elements_per_span=8,
+        spans=(20.0,),
+        tail=0.3,
+        dt=2e-3,
+        approach=2.0,
+    )
     grid = np.logspace(6.0, 10.0, 9)
-    metrics = ["beam.midspan.v.peak", "beam.left_support.slip.peak",
-               "beam.midspan.v_acc.peak"]
+    metrics = ["beam.midspan.v.peak", "beam.left_support.slip.peak", "beam.midspan.v_acc.peak"]
     full = sweep(spec, connection_stiffness=grid, executor="serial", progress=False)
     reg_full = full.slip_regions(metrics=metrics)
     store = tmp_path / "store"
-    sw = ms.slip_search(spec, stiffness=grid, metrics=metrics, coarse=3, store=store,
-                        executor="serial", progress=False)
+    sw = ms.slip_search(
+        spec,
+        stiffness=grid,
+        metrics=metrics,
+        coarse=3,
+        store=store,
+        executor="serial",
+        progress=False,
+    )
     reg = sw.slip_regions(metrics=metrics)
     for m in metrics + ["overall"]:
         a, b = reg_full.critical_stiffness[m], reg.critical_stiffness[m]
@@ -116,8 +137,15 @@ def test_real_runs_small_grid_identical_and_resumable(tmp_path):
             assert sw.summary[m][i] == full.summary[m][j]
     assert sw.search["cases_run"] == len(sw) <= grid.size
     # a second search on the same store runs nothing and gives the same result
-    again = ms.slip_search(spec, stiffness=grid, metrics=metrics, coarse=3, store=store,
-                           executor="serial", progress=False)
+    again = ms.slip_search(
+        spec,
+        stiffness=grid,
+        metrics=metrics,
+        coarse=3,
+        store=store,
+        executor="serial",
+        progress=False,
+    )
     assert again.keys == sw.keys
     assert np.array_equal(again.seconds, sw.seconds)  # read from the store, not rerun
 

@@ -16,6 +16,7 @@ The classic series has transverse inertia only, hence ``axial_inertia=False``.
 Also here: a force parked on the beam (speed 0, applied at t = 0 from rest), undamped
 (total energy conserved to round-off) and damped (settles to ``beam.static``).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,11 +34,20 @@ K_CONN = 1e12  # N/m^2: full interaction to 1e-4 in EI_eff (alpha L ~ 550)
 N_MODES = 199  # odd terms up to n = 199: series tail ~ 1/(6 n^3) ~ 2e-8 of the static value
 
 
-def make_beam(damping_ratio: float, axial_inertia: bool = False,
-              elements: int = 10, element: str = "conforming") -> ms.TrackBeam:
-    return ms.TrackBeam(spans=[L], connection=ms.Connection(K_CONN, lines=1),
-                        elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=axial_inertia, element=element)
+def make_beam(
+    damping_ratio: float,
+    axial_inertia: bool = False,
+    elements: int = 10,
+    element: str = "conforming",
+) -> ms.TrackBeam:
+    return ms.TrackBeam(
+        spans=[L],
+        connection=ms.Connection(K_CONN, lines=1),
+        elements_per_span=elements,
+        damping_ratio=damping_ratio,
+        axial_inertia=axial_inertia,
+        element=element,
+    )
 
 
 def closed_form_omega(sec, n: np.ndarray) -> np.ndarray:
@@ -46,9 +56,17 @@ def closed_form_omega(sec, n: np.ndarray) -> np.ndarray:
 
 
 def fryba_midspan(beam, speed, t, t_enter, damped):
-    return fryba_series(beam.section, K_CONN, L, P, speed, t, t_enter,
-                        rayleigh=beam.rayleigh_coefficients() if damped else None,
-                        n_max=N_MODES)
+    return fryba_series(
+        beam.section,
+        K_CONN,
+        L,
+        P,
+        speed,
+        t,
+        t_enter,
+        rayleigh=beam.rayleigh_coefficients() if damped else None,
+        n_max=N_MODES,
+    )
 
 
 @pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])
@@ -61,8 +79,15 @@ def test_moving_force_midspan_history_matches_fryba_series(alpha, damped, elemen
     speed = alpha * 2 * f1 * L
     T1 = 1.0 / f1
     dt = T1 / 400
-    sc = Scenario(beam, speed=speed, approach=0.0, tail=1.5 * T1, dt=dt,
-                  stations={"mid": L / 2}, reference=False)
+    sc = Scenario(
+        beam,
+        speed=speed,
+        approach=0.0,
+        tail=1.5 * T1,
+        dt=dt,
+        stations={"mid": L / 2},
+        reference=False,
+    )
     res = simulate(sc, moving_forces=[(0.0, P)])
     v = res.channel("beam.mid.v")
     t_enter = 1e-9 / speed  # simulate() starts the leading force 1e-9 m before the support
@@ -71,8 +96,10 @@ def test_moving_force_midspan_history_matches_fryba_series(alpha, damped, elemen
     err = np.max(np.abs(v - v_ref)) / v_static
     daf_sim = np.max(np.abs(v)) / v_static
     daf_ref = np.max(np.abs(v_ref)) / v_static
-    print(f"\n  alpha {alpha}, {'damped' if damped else 'undamped'}: DAF {daf_sim:.5f} "
-          f"(series {daf_ref:.5f}), max history error {err:.2e} of the static deflection")
+    print(
+        f"\n  alpha {alpha}, {'damped' if damped else 'undamped'}: DAF {daf_sim:.5f} "
+        f"(series {daf_ref:.5f}), max history error {err:.2e} of the static deflection"
+    )
     # Error budget (all measured against v_static):
     #  - Newmark period elongation of mode 1, (w1 dt)^2 / 12 = 2.1e-5 per radian, times w1 t
     #    up to ~ 45 rad for alpha = 0.1 (crossing + tail): ~1e-3 of a unit-amplitude phase;
@@ -111,27 +138,47 @@ def test_resonant_speed_above_300_m_s_is_accepted_and_matches_fryba():
     ten quintic elements is within 1e-6 of the closed form; the series tail is ~2e-8.
     Measured: 8.1e-4 (DAF 1.5486 against the series' 1.5482)."""
     span = 22.0
-    beam = ms.TrackBeam(spans=[span], connection=ms.Connection(K_CONN, lines=1),
-                        elements_per_span=10, damping_ratio=0.0, axial_inertia=False)
+    beam = ms.TrackBeam(
+        spans=[span],
+        connection=ms.Connection(K_CONN, lines=1),
+        elements_per_span=10,
+        damping_ratio=0.0,
+        axial_inertia=False,
+    )
     sec = beam.section
     f1 = float(ss_bending_omega(sec, K_CONN, span, [1.0])[0]) / (2 * np.pi)
     speed = 2 * f1 * span  # alpha = 1
     assert speed > 300.0
     T1 = 1.0 / f1
-    sc = Scenario(beam, speed=speed, approach=0.0, tail=1.5 * T1, dt=T1 / 400,
-                  stations={"mid": span / 2}, reference=False)
+    sc = Scenario(
+        beam,
+        speed=speed,
+        approach=0.0,
+        tail=1.5 * T1,
+        dt=T1 / 400,
+        stations={"mid": span / 2},
+        reference=False,
+    )
     res = simulate(sc, moving_forces=[(0.0, P)])
     v = res.channel("beam.mid.v")
     v_ref = fryba_series(sec, K_CONN, span, P, speed, res.time, 1e-9 / speed, n_max=N_MODES)
     v_static = abs(P) * span**3 / (48 * sec.EI_inf)
     err = np.max(np.abs(v - v_ref)) / v_static
-    print(f"\n  alpha 1 at {speed:.1f} m/s: DAF {np.max(np.abs(v)) / v_static:.5f} (series "
-          f"{np.max(np.abs(v_ref)) / v_static:.5f}), history error {err:.2e} of v_static")
+    print(
+        f"\n  alpha 1 at {speed:.1f} m/s: DAF {np.max(np.abs(v)) / v_static:.5f} (series "
+        f"{np.max(np.abs(v_ref)) / v_static:.5f}), history error {err:.2e} of v_static"
+    )
     assert err < 2e-3
     # the bound is the time step's: the same run with dt 10x too coarse for the passage
     with pytest.raises(ValueError, match=r"Scenario.speed \[m/s\].*dt"):
-        Scenario(beam, speed=speed, approach=0.0, dt=10 * 2.2 / (2 * speed),
-                 stations={"mid": span / 2}, reference=False)
+        Scenario(
+            beam,
+            speed=speed,
+            approach=0.0,
+            dt=10 * 2.2 / (2 * speed),
+            stations={"mid": span / 2},
+            reference=False,
+        )
 
 
 # -- force parked on the beam (speed 0) --------------------------------------------------------
@@ -145,19 +192,47 @@ def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
     a0, a1 = beam.rayleigh_coefficients()
     load = np.array([[0.0, x, s.y_ref, 0.0, 1.0, P]])
     return _core.Stepper(
-        Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
+        Kb=beam.Kb,
+        Mb=beam.Mb,
+        a0=float(a0),
+        a1=float(a1),
         elem_start=np.ascontiguousarray(beam.elem_start),
-        elem_length=np.ascontiguousarray(beam.elem_length), elem_dofs=beam.elem_free_dofs,
-        elem_seg=seg, seg_range=np.array([[0, beam.n_dof]], dtype=np.int64),
-        props=beam.props, lines=beam.lines, Mv=np.zeros((0, 0)), Kv=np.zeros((0, 0)),
-        Cv=np.zeros((0, 0)), Fv=np.zeros(0), tyre=np.zeros((0, 10)), tyre_row=np.zeros((0, 0)),
-        load=load, prof_z0=0.0, prof_dz=1.0, prof=np.zeros((0, 4)), dt=dt, gamma=gamma,
-        beta=beta, speed=0.0, z_ref0=z, quasi_static=False)
+        elem_length=np.ascontiguousarray(beam.elem_length),
+        elem_dofs=beam.elem_free_dofs,
+        elem_seg=seg,
+        seg_range=np.array([[0, beam.n_dof]], dtype=np.int64),
+        props=beam.props,
+        lines=beam.lines,
+        Mv=np.zeros((0, 0)),
+        Kv=np.zeros((0, 0)),
+        Cv=np.zeros((0, 0)),
+        Fv=np.zeros(0),
+        tyre=np.zeros((0, 10)),
+        tyre_row=np.zeros((0, 0)),
+        load=load,
+        prof_z0=0.0,
+        prof_dz=1.0,
+        prof=np.zeros((0, 4)),
+        dt=dt,
+        gamma=gamma,
+        beta=beta,
+        speed=0.0,
+        z_ref0=z,
+        quasi_static=False,
+    )
 
 
 def advance(st, n):
-    st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)), np.zeros(0, np.int64),
-           np.zeros((0, 0)), np.zeros(0, np.int64), False)
+    st.run(
+        n,
+        n,
+        np.zeros(0, np.int64),
+        np.zeros((0, _core.ELEM_NDOF)),
+        np.zeros(0, np.int64),
+        np.zeros((0, 0)),
+        np.zeros(0, np.int64),
+        False,
+    )
     return st.state()
 
 

@@ -11,6 +11,7 @@ contacts; with the train off the beam the right side is zero and E is conserved)
 Everything on both sides is evaluated here from ``.state()``, ``beam.matrices()``, the
 train's matrices and contact rows, independently of the stepper's Schur-complement solve.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,9 +29,14 @@ P = -100e3
 
 
 def make_beam(damping_ratio, elements=10, axial_inertia=False, element="conforming"):
-    return ms.TrackBeam(spans=[L], connection=ms.Connection(1e12, lines=1),
-                        elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=axial_inertia, element=element)
+    return ms.TrackBeam(
+        spans=[L],
+        connection=ms.Connection(1e12, lines=1),
+        elements_per_span=elements,
+        damping_ratio=damping_ratio,
+        axial_inertia=axial_inertia,
+        element=element,
+    )
 
 
 def observed_orders(errors):
@@ -47,8 +53,16 @@ def test_moving_force_converges_at_order_two():
     T1, speed = 1.0 / f1, 0.5 * 2 * f1 * L  # alpha = 0.5
     hist = {}
     for div in (50, 100, 200, 400, 3200):  # dt = T1 / div; outputs at the common T1/50 grid
-        sc = Scenario(beam, speed=speed, approach=0.0, tail=T1, dt=T1 / div,
-                      stations={"mid": L / 2}, decimate=div // 50, reference=False)
+        sc = Scenario(
+            beam,
+            speed=speed,
+            approach=0.0,
+            tail=T1,
+            dt=T1 / div,
+            stations={"mid": L / 2},
+            decimate=div // 50,
+            reference=False,
+        )
         hist[div] = simulate(sc, moving_forces=[(0.0, P)]).channel("beam.mid.v")
     n = min(h.size for h in hist.values())
     ref = hist[3200][:n]  # its own error is (400/3200)^2 = 1/64 of the finest below
@@ -70,19 +84,29 @@ def test_quarter_car_crossing_converges_at_order_two(element):
         st, _ = stepper_for(beam, train, speed, dt, z_ref0)
         n = int(round(T / dt))
         e, xi = beam.locate([L / 2])
-        row = _core.field_rows(beam.props, beam.lines, float(beam.elem_length[e[0]]),
-                               float(xi[0]))[0]
+        row = _core.field_rows(beam.props, beam.lines, float(beam.elem_length[e[0]]), float(xi[0]))[
+            0
+        ]
         dec = int(round(4e-3 / dt))
-        r = st.run(n, dec, np.array([e[0]], np.int64), np.ascontiguousarray(row[None, :]),
-                   np.array([0], np.int64), np.array([[1.0, 0.0]]), np.array([2], np.int64),
-                   False)
+        r = st.run(
+            n,
+            dec,
+            np.array([e[0]], np.int64),
+            np.ascontiguousarray(row[None, :]),
+            np.array([0], np.int64),
+            np.array([[1.0, 0.0]]),
+            np.array([2], np.int64),
+            False,
+        )
         out[dt] = (r["beam"][:, 0], r["vehicle"][:, 0])
     ref_v, ref_a = out[6.25e-5]
     ev = [np.sqrt(np.mean((out[d][0] - ref_v) ** 2)) for d in (4e-3, 2e-3, 1e-3, 5e-4)]
     ea = [np.sqrt(np.mean((out[d][1] - ref_a) ** 2)) for d in (4e-3, 2e-3, 1e-3, 5e-4)]
     pv, pa = observed_orders(ev), observed_orders(ea)
-    print(f"\n  quarter car: midspan rms errors {np.array(ev)} (orders {pv}); body "
-          f"acceleration {np.array(ea)} (orders {pa})")
+    print(
+        f"\n  quarter car: midspan rms errors {np.array(ev)} (orders {pv}); body "
+        f"acceleration {np.array(ea)} (orders {pa})"
+    )
     # second order for the coupled solve as well; the tyres' entry and exit (kinks in the
     # contact law, off the time grid) and the reference's own error (1/64 of the finest)
     # allow +-0.25
@@ -96,15 +120,18 @@ def test_quarter_car_crossing_converges_at_order_two(element):
 def test_undamped_crossing_energy_balance_to_round_off(element):
     train = Train([quarter_car(damped=False)])
     # 1.7 s: entry at 0.05 s, exit by 1.37 s, then free vibration
-    r = crossing_energy_balance(make_beam(0.0, elements=10, element=element), train, 25.0, 1e-3,
-                                -2.0, 1700)
+    r = crossing_energy_balance(
+        make_beam(0.0, elements=10, element=element), train, 25.0, 1e-3, -2.0, 1700
+    )
     residual, E, moving_work = r["residual"], r["E"], r["work"]
     scale = 0.5 * (15_900.0 + 5_500.0) * 9.81 * 1e-2  # weight x ~1 cm: the energies in play [J]
     drift = np.abs(np.cumsum(residual)).max() / scale
     tail = np.ptp(E[-300:]) / scale  # last 0.3 s: every tyre on rigid ground, beam free
-    print(f"\n  undamped crossing: moving-contact work {moving_work:.4e} J; energy balance "
-          f"residual per step max {np.abs(residual).max() / scale:.1e}, accumulated "
-          f"{drift:.1e}, tail energy variation {tail:.1e} (of {scale:.0f} J)")
+    print(
+        f"\n  undamped crossing: moving-contact work {moving_work:.4e} J; energy balance "
+        f"residual per step max {np.abs(residual).max() / scale:.1e}, accumulated "
+        f"{drift:.1e}, tail energy variation {tail:.1e} (of {scale:.0f} J)"
+    )
     # the stepper's tyre forces are the spring law at the solved state
     assert r["force_err"] < 1e-9 * 2e5
     # round-off: E is a sum of terms up to |Fv q_v| ~ 1e4 J computed from states whose
@@ -152,8 +179,11 @@ def test_refuses_bad_arrays():
         "tyre": (np.zeros((4, 9)), ValueError, "tyre"),
         "tyre_row": (np.zeros((4, 3)), ValueError, "tyre_row"),
         "load": ([[0.0] * 6], TypeError, "load"),
-        "elem_length": (np.asfortranarray(np.ones((beam.n_elements, 1)))[:, 0][::-1],
-                        ValueError, "elem_length"),
+        "elem_length": (
+            np.asfortranarray(np.ones((beam.n_elements, 1)))[:, 0][::-1],
+            ValueError,
+            "elem_length",
+        ),
     }
     for key, (value, exc, name) in bad.items():
         with pytest.raises(exc, match=name):
@@ -163,14 +193,38 @@ def test_refuses_bad_arrays():
     # run(): probe arrays are checked too
     st, _ = stepper_for(beam, train, 10.0, 1e-3, -2.0)
     with pytest.raises(ValueError, match="beam_row"):
-        st.run(2, 1, np.array([0], np.int64), np.zeros((1, 31)), np.array([0], np.int64),
-               np.zeros((0, 2)), np.zeros(0, np.int64), False)
+        st.run(
+            2,
+            1,
+            np.array([0], np.int64),
+            np.zeros((1, 31)),
+            np.array([0], np.int64),
+            np.zeros((0, 2)),
+            np.zeros(0, np.int64),
+            False,
+        )
     with pytest.raises(ValueError, match="beam probe"):
-        st.run(2, 1, np.array([0], np.int64), np.zeros((1, _core.ELEM_NDOF)), np.array([7], np.int64),
-               np.zeros((0, 2)), np.zeros(0, np.int64), False)
+        st.run(
+            2,
+            1,
+            np.array([0], np.int64),
+            np.zeros((1, _core.ELEM_NDOF)),
+            np.array([7], np.int64),
+            np.zeros((0, 2)),
+            np.zeros(0, np.int64),
+            False,
+        )
     with pytest.raises(ValueError, match="veh_row"):
-        st.run(2, 1, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)), np.zeros(0, np.int64),
-               np.zeros((1, 3)), np.array([0], np.int64), False)
+        st.run(
+            2,
+            1,
+            np.zeros(0, np.int64),
+            np.zeros((0, _core.ELEM_NDOF)),
+            np.zeros(0, np.int64),
+            np.zeros((1, 3)),
+            np.array([0], np.int64),
+            False,
+        )
     assert st.time == 0.0  # nothing ran
     with pytest.raises(ValueError, match="moving_forces"):
         simulate(Scenario(beam, train=train), moving_forces=[(0.0, float("nan"))])
@@ -188,8 +242,13 @@ def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continu
     from monoslip.sweep import ScenarioSpec
 
     # a start on the beam (static equilibrium through the lazy static inverse too)
-    sc = ScenarioSpec(spans=(30.0,) * 3, continuous=continuous, irregularity="none",
-                      approach=-25.0, reference=False).build()
+    sc = ScenarioSpec(
+        spans=(30.0,) * 3,
+        continuous=continuous,
+        irregularity="none",
+        approach=-25.0,
+        reference=False,
+    ).build()
     lazy = simulate(sc)
     sim = importlib.import_module("monoslip.simulate")
     option_args = sim._option_args

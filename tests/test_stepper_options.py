@@ -15,6 +15,7 @@
   released with a velocity perturbation must keep its energy (Newmark average acceleration
   conserves the quadratic energy of a linear time-invariant system exactly).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -29,9 +30,13 @@ from monoslip.verification.cases.dynamics import quarter_car
 
 
 def small_beam(elements=6, span=12.0, damping_ratio=0.02, element="conforming"):
-    return ms.TrackBeam(spans=[span], connection=ms.Connection(1e9, lines=2),
-                        elements_per_span=elements, damping_ratio=damping_ratio,
-                        element=element)
+    return ms.TrackBeam(
+        spans=[span],
+        connection=ms.Connection(1e9, lines=2),
+        elements_per_span=elements,
+        damping_ratio=damping_ratio,
+        element=element,
+    )
 
 
 bounce_car = quarter_car  # body and bogie in bounce only, two axles of bilateral running tyres
@@ -51,8 +56,13 @@ def test_modal_with_every_mode_equals_exact(element):
     kw = dict(train=train, speed=20.0, dt=2e-3, tail=0.3, reference=False)
     exact = simulate(Scenario(beam, **kw))
     modal = simulate(Scenario(beam, method="modal", n_modes=beam.n_dof, **kw))
-    for name in ("beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc",
-                 "car0.floor.mid.ay", "tyres.force"):
+    for name in (
+        "beam.midspan.v",
+        "beam.left_support.slip",
+        "beam.midspan.v_acc",
+        "car0.floor.mid.ay",
+        "tyres.force",
+    ):
         e = rel_err(modal.channel(name), exact.channel(name))
         print(f"\n  all {beam.n_dof} modes, {name}: {e:.2e}")
         # same equations in another basis: measured 1e-12 for displacements, slip and
@@ -70,12 +80,15 @@ def test_modal_error_falls_with_modes_and_static_correction_helps():
     errs = {}
     for corr in (True, False):
         for n in (4, 8, 16, 32):
-            res = simulate(Scenario(beam, method="modal", n_modes=n, static_correction=corr,
-                                    **kw))
-            errs[corr, n] = max(rel_err(res.channel(c), exact.channel(c))
-                                for c in ("beam.midspan.v", "beam.left_support.slip"))
-    print("\n  modal error (with, without static correction):",
-          {n: (f"{errs[True, n]:.2e}", f"{errs[False, n]:.2e}") for n in (4, 8, 16, 32)})
+            res = simulate(Scenario(beam, method="modal", n_modes=n, static_correction=corr, **kw))
+            errs[corr, n] = max(
+                rel_err(res.channel(c), exact.channel(c))
+                for c in ("beam.midspan.v", "beam.left_support.slip")
+            )
+    print(
+        "\n  modal error (with, without static correction):",
+        {n: (f"{errs[True, n]:.2e}", f"{errs[False, n]:.2e}") for n in (4, 8, 16, 32)},
+    )
     for n0, n1 in ((4, 8), (8, 16), (16, 32)):
         assert errs[True, n1] < errs[True, n0]  # more modes, smaller error
     for n in (4, 8, 16, 32):
@@ -88,8 +101,16 @@ def test_modal_error_falls_with_modes_and_static_correction_helps():
 
 def test_modal_cutoff_and_compare_exact_report():
     beam = small_beam()
-    sc = Scenario(beam, method="modal", modal_cutoff=80.0, train=Train([bounce_car()]),
-                  speed=15.0, dt=2e-3, tail=0.2, reference=False)
+    sc = Scenario(
+        beam,
+        method="modal",
+        modal_cutoff=80.0,
+        train=Train([bounce_car()]),
+        speed=15.0,
+        dt=2e-3,
+        tail=0.2,
+        reference=False,
+    )
     res = simulate(sc, compare_exact=True)
     freqs = beam.modes(beam.n_dof).frequencies
     assert res.meta["n_modes_used"] == int(np.sum(freqs <= 80.0))  # every mode up to 80 Hz
@@ -98,13 +119,16 @@ def test_modal_cutoff_and_compare_exact_report():
     assert res.summary()["error_vs_exact"] == err
     assert err == max(res.meta["error_vs_exact_channels"].values())
     # recompute the reported number from an exact run made here
-    ex = simulate(Scenario(beam, train=Train([bounce_car()]), speed=15.0, dt=2e-3, tail=0.2,
-                           reference=False))
-    scale = max(np.max(np.abs(ex.channel(c))) for c in ex.channels
-                if c.startswith("beam.") and c.endswith((".v", ".w")))
+    ex = simulate(
+        Scenario(beam, train=Train([bounce_car()]), speed=15.0, dt=2e-3, tail=0.2, reference=False)
+    )
+    scale = max(
+        np.max(np.abs(ex.channel(c)))
+        for c in ex.channels
+        if c.startswith("beam.") and c.endswith((".v", ".w"))
+    )
     mine = np.max(np.abs(res.channel("beam.midspan.v") - ex.channel("beam.midspan.v"))) / scale
-    assert res.meta["error_vs_exact_channels"]["beam.midspan.v"] == pytest.approx(mine,
-                                                                                  rel=1e-12)
+    assert res.meta["error_vs_exact_channels"]["beam.midspan.v"] == pytest.approx(mine, rel=1e-12)
     assert 0.0 < err < 0.05  # 4 modes up to 80 Hz, corrected: measured 2.2e-3
 
 
@@ -113,18 +137,27 @@ def test_modal_cutoff_and_compare_exact_report():
 
 def test_partitioned_converges_to_exact_within_tolerance(element):
     beam = small_beam(elements=8, span=16.0, element=element)
-    kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.2,
-              reference=False)
+    kw = dict(
+        train=Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        dt=2e-3,
+        tail=0.2,
+        reference=False,
+    )
     exact = simulate(Scenario(beam, **kw))
     out = {}
     for tol in (1e-4, 1e-7, 1e-10):
         res = simulate(Scenario(beam, method="partitioned", tol=tol, **kw))
         st = res.meta["partitioned"]
-        out[tol] = max(rel_err(res.channel(c), exact.channel(c))
-                       for c in ("beam.midspan.v", "car0.floor.mid.ay", "tyres.force"))
-        print(f"\n  tol {tol:.0e}: error {out[tol]:.2e}, iterations mean "
-              f"{st['mean_iterations']:.2f} max {st['max_iterations']}, "
-              f"residual {st['max_residual']:.1e}")
+        out[tol] = max(
+            rel_err(res.channel(c), exact.channel(c))
+            for c in ("beam.midspan.v", "car0.floor.mid.ay", "tyres.force")
+        )
+        print(
+            f"\n  tol {tol:.0e}: error {out[tol]:.2e}, iterations mean "
+            f"{st['mean_iterations']:.2f} max {st['max_iterations']}, "
+            f"residual {st['max_residual']:.1e}"
+        )
         assert st["unconverged"] == 0 and st["max_residual"] <= tol
         assert st["steps"] > 0 and st["max_iterations"] >= 2
         # the step's residual is a force change relative to the largest tyre force; it maps
@@ -139,12 +172,16 @@ def test_partitioned_converges_to_exact_within_tolerance(element):
 
 def test_genalpha_rho_one_is_newmark():
     beam = small_beam()
-    kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.3,
-              reference=False)
+    kw = dict(
+        train=Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        dt=2e-3,
+        tail=0.3,
+        reference=False,
+    )
     nm = simulate(Scenario(beam, **kw))
     ga = simulate(Scenario(beam, integrator="generalized-alpha", rho_inf=1.0, **kw))
-    for name in ("beam.midspan.v", "beam.left_support.slip", "car0.floor.mid.ay",
-                 "tyres.force"):
+    for name in ("beam.midspan.v", "beam.left_support.slip", "car0.floor.mid.ay", "tyres.force"):
         e = rel_err(ga.channel(name), nm.channel(name))
         print(f"\n  rho_inf = 1 vs Newmark, {name}: {e:.1e}")
         # identical recurrence up to the order of the floating-point operations: measured
@@ -161,9 +198,18 @@ def test_genalpha_converges_at_order_two():
     speed = 0.3 * 2 * f1 * beam.length
     hist = {}
     for div in (25, 50, 100, 200, 1600):
-        sc = Scenario(beam, speed=speed, approach=0.0, tail=T1, dt=T1 / div,
-                      stations={"mid": beam.length / 2}, decimate=div // 25, reference=False,
-                      integrator="generalized-alpha", rho_inf=0.7)
+        sc = Scenario(
+            beam,
+            speed=speed,
+            approach=0.0,
+            tail=T1,
+            dt=T1 / div,
+            stations={"mid": beam.length / 2},
+            decimate=div // 25,
+            reference=False,
+            integrator="generalized-alpha",
+            rho_inf=0.7,
+        )
         hist[div] = simulate(sc, moving_forces=[(0.0, -1e5)]).channel("beam.mid.v")
     n = min(h.size for h in hist.values())
     ref = hist[1600][:n]  # its own error is 1/64 of the finest one compared
@@ -178,25 +224,32 @@ def sdof_stepper(k, m, dt, **opts):
     """A beam at rest and a one-DOF oscillator (no tyres): free vibration of k, m."""
     beam = small_beam(elements=2, span=6.0, damping_ratio=0.0)
     z = np.zeros((0, 10))
-    st = _core.Stepper(**sa.beam_args(beam),
-                       Mv=np.array([[m]]), Kv=np.array([[k]]), Cv=np.zeros((1, 1)),
-                       Fv=np.zeros(1), tyre=z, tyre_row=np.zeros((0, 1)), load=np.zeros((0, 6)),
-                       **sa.no_profiles(), dt=dt, z_ref0=-100.0, speed=1.0, quasi_static=False,
-                       **opts)
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        Mv=np.array([[m]]),
+        Kv=np.array([[k]]),
+        Cv=np.zeros((1, 1)),
+        Fv=np.zeros(1),
+        tyre=z,
+        tyre_row=np.zeros((0, 1)),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=dt,
+        z_ref0=-100.0,
+        speed=1.0,
+        quasi_static=False,
+        **opts,
+    )
     return st, beam
 
 
 def amplification(omega_dt, am, af, gamma, beta):
     """Chung-Hulbert amplification matrix of (q, dt v, dt^2 a) for q'' + w^2 q = 0:
     (1 - am) a1 + am a0 + w^2 ((1 - af) q1 + af q0) = 0 with Newmark's q1, v1."""
-    w2 = omega_dt ** 2
+    w2 = omega_dt**2
     # unknowns x1 = (q1, v1, a1) scaled; rows: equilibrium, displacement, velocity update
-    L = np.array([[(1 - af) * w2, 0.0, 1 - am],
-                  [1.0, 0.0, -beta],
-                  [0.0, 1.0, -gamma]])
-    R = np.array([[-af * w2, 0.0, -am],
-                  [1.0, 1.0, 0.5 - beta],
-                  [0.0, 1.0, 1 - gamma]])
+    L = np.array([[(1 - af) * w2, 0.0, 1 - am], [1.0, 0.0, -beta], [0.0, 1.0, -gamma]])
+    R = np.array([[-af * w2, 0.0, -am], [1.0, 1.0, 0.5 - beta], [0.0, 1.0, 1 - gamma]])
     return np.linalg.solve(L, R)
 
 
@@ -213,9 +266,16 @@ def test_genalpha_damps_a_stiff_mode_by_the_spectral_radius(rho):
     st, beam = sdof_stepper(k, m, dt, gamma=g, beta=b, alpha_m=am, alpha_f=af)
     st.set_velocity(np.zeros(beam.n_dof), np.array([1.0]))
     n = 400 if rho > 0 else 40  # rho 0: decays 1e-2 per step, keep clear of underflow
-    out = st.run(n, 1, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
-                 np.zeros(0, np.int64), np.array([[1.0], [1.0], [1.0]]),
-                 np.array([0, 1, 2], np.int64), False)
+    out = st.run(
+        n,
+        1,
+        np.zeros(0, np.int64),
+        np.zeros((0, _core.ELEM_NDOF)),
+        np.zeros(0, np.int64),
+        np.array([[1.0], [1.0], [1.0]]),
+        np.array([0, 1, 2], np.int64),
+        False,
+    )
     x = out["vehicle"] * np.array([1.0, dt, dt * dt])  # (q, dt v, dt^2 a)
     # the stepper's trajectory is the matrix recurrence x_{n+1} = A x_n (independent code)
     ref = [x[0]]
@@ -229,22 +289,34 @@ def test_genalpha_damps_a_stiff_mode_by_the_spectral_radius(rho):
     # 6 % (n = 40)
     w = n // 4
     decay = (np.linalg.norm(x[-1]) / np.linalg.norm(x[-1 - w])) ** (1 / w)
-    print(f"\n  rho_inf {rho}: spectral radius {rad:.4f} (omega dt 1e3), {rad_inf:.5f} (1e6); "
-          f"measured decay per step {decay:.4f}")
+    print(
+        f"\n  rho_inf {rho}: spectral radius {rad:.4f} (omega dt 1e3), {rad_inf:.5f} (1e6); "
+        f"measured decay per step {decay:.4f}"
+    )
     assert abs(decay - rad) < (0.01 if rho > 0 else 0.1) * max(rad, 0.01)
 
 
-@pytest.mark.parametrize("kw", [dict(method="modal", n_modes=99),
-                                dict(method="partitioned", tol=1e-11)])
+@pytest.mark.parametrize(
+    "kw", [dict(method="modal", n_modes=99), dict(method="partitioned", tol=1e-11)]
+)
 def test_options_combine_with_generalised_alpha(kw):
     beam = small_beam(elements=4, span=10.0)
     assert beam.n_dof == 99  # every mode (94 with the paper's 32-DOF element)
-    base = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.3,
-                reference=False, integrator="generalized-alpha", rho_inf=0.6)
+    base = dict(
+        train=Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        dt=2e-3,
+        tail=0.3,
+        reference=False,
+        integrator="generalized-alpha",
+        rho_inf=0.6,
+    )
     ex = simulate(Scenario(beam, **base))
     res = simulate(Scenario(beam, **kw, **base))
-    e = max(rel_err(res.channel(c), ex.channel(c))
-            for c in ("beam.midspan.v", "tyres.force", "car0.floor.mid.ay"))
+    e = max(
+        rel_err(res.channel(c), ex.channel(c))
+        for c in ("beam.midspan.v", "tyres.force", "car0.floor.mid.ay")
+    )
     # the exact generalised-alpha step in another basis / converged iteration: measured
     # 4.5e-9 (floor acceleration, the round-off-sensitive channel of the first test)
     assert e < 1e-7
@@ -274,8 +346,7 @@ def test_parked_train_static_equilibrium_matches_beam_static():
     # same static problem solved two ways (Schur complement with the train, plain banded
     # solve under the reported loads): round-off only
     assert v == pytest.approx(float(mid), rel=1e-8)
-    assert res.channel("beam.left_support.slip")[0] == pytest.approx(
-        float(st.slip(0.0)), rel=1e-7)
+    assert res.channel("beam.left_support.slip")[0] == pytest.approx(float(st.slip(0.0)), rel=1e-7)
 
 
 @pytest.mark.parametrize("method", ["exact", "modal", "partitioned"])
@@ -286,16 +357,28 @@ def test_parked_undamped_train_released_conserves_energy(method, element):
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
     veh = sa.vehicle_args(train, tt, 9.81, profiled=False)
     veh["Cv"] = np.zeros_like(veh["Mv"])  # undamped: the energy is conserved
-    opts = dict(method={"exact": 0, "modal": 1, "partitioned": 2}[method], allow_on_beam=True,
-                tol=1e-12)
+    opts = dict(
+        method={"exact": 0, "modal": 1, "partitioned": 2}[method], allow_on_beam=True, tol=1e-12
+    )
     if method == "modal":
         modes = beam.modes(beam.n_dof)
-        opts.update(modes=np.ascontiguousarray(modes.shapes),
-                    omega2=np.ascontiguousarray(modes.omega ** 2))
+        opts.update(
+            modes=np.ascontiguousarray(modes.shapes), omega2=np.ascontiguousarray(modes.omega**2)
+        )
     Mv, Kv = veh["Mv"], veh["Kv"]
-    st = _core.Stepper(**sa.beam_args(beam), **veh, load=np.zeros((0, 6)),
-                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
-                       z_ref0=beam.length / 2, quasi_static=False, **opts)
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        **veh,
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=0.0,
+        z_ref0=beam.length / 2,
+        quasi_static=False,
+        **opts,
+    )
     qb0, _, _, qv0, _, _, f0 = st.state()
     assert np.sum(f0) == pytest.approx(train.total_mass * 9.81, rel=1e-10)
     M, K, _ = beam.matrices()
@@ -308,14 +391,27 @@ def test_parked_undamped_train_released_conserves_energy(method, element):
     def energy():
         qb, vb, _, qv, vv, _, f = st.state()
         dqb, dqv, df = qb - qb0, qv - qv0, f - f0
-        return (0.5 * vb @ M @ vb + 0.5 * vv @ Mv @ vv + 0.5 * dqb @ K @ dqb
-                + 0.5 * dqv @ Kv @ dqv + 0.5 * np.sum(df ** 2 / tt.k))
+        return (
+            0.5 * vb @ M @ vb
+            + 0.5 * vv @ Mv @ vv
+            + 0.5 * dqb @ K @ dqb
+            + 0.5 * dqv @ Kv @ dqv
+            + 0.5 * np.sum(df**2 / tt.k)
+        )
 
     e0 = energy()
     es = []
     for _ in range(8):
-        st.run(50, 50, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
-               np.zeros(0, np.int64), np.zeros((0, train.n_dof)), np.zeros(0, np.int64), False)
+        st.run(
+            50,
+            50,
+            np.zeros(0, np.int64),
+            np.zeros((0, _core.ELEM_NDOF)),
+            np.zeros(0, np.int64),
+            np.zeros((0, train.n_dof)),
+            np.zeros(0, np.int64),
+            False,
+        )
         es.append(energy())
     drift = np.max(np.abs(np.array(es) - e0)) / e0
     print(f"\n  {method}: energy {e0:.6e} J, max relative drift over 400 steps {drift:.1e}")
@@ -345,8 +441,9 @@ def test_train_starting_on_the_beam_crosses_it():
     assert on.summary()["tyres.running_liftoff_steps"] == 0
 
 
-@pytest.mark.parametrize("kw", [{}, dict(method="modal", n_modes=10),
-                                dict(integrator="generalized-alpha", rho_inf=0.8)])
+@pytest.mark.parametrize(
+    "kw", [{}, dict(method="modal", n_modes=10), dict(integrator="generalized-alpha", rho_inf=0.8)]
+)
 def test_parked_moving_force_starts_and_stays_in_static_equilibrium(kw):
     beam = small_beam()
     sc = Scenario(beam, park=True, approach=-6.0, tail=0.05, **kw)  # the force at z = 6 m
@@ -368,25 +465,39 @@ def hopping_car() -> Car:
     body = Body("body", 15_900.0, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
     bogie = Body("bogie", 5_500.0, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
     springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), 4e5, 2e4, 1.5e5, 0.0) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, 3e3, unilateral=True)
-             for s in (1, -1) for dz in (0.75, -0.75)]
+    tyres = [
+        Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, 3e3, unilateral=True)
+        for s in (1, -1)
+        for dz in (0.75, -0.75)
+    ]
     car = Car((body, bogie), springs, tyres, length=4.0)
     return car.without(*[n for n in car.dof_names() if not n.endswith(".bounce")])
 
 
-@pytest.mark.parametrize("kw, bound", [
-    # every mode: the exact model (measured 1.3e-10)
-    (dict(method="modal", n_modes=195), 1e-7),
-    # converged to 1e-10 (measured 1.3e-10)
-    (dict(method="partitioned", tol=1e-10), 1e-7),
-    # rho = 1: Newmark (measured 4e-9: the lift-off instants are round-off sensitive)
-    (dict(integrator="generalized-alpha", rho_inf=1.0), 1e-7),
-])
+@pytest.mark.parametrize(
+    "kw, bound",
+    [
+        # every mode: the exact model (measured 1.3e-10)
+        (dict(method="modal", n_modes=195), 1e-7),
+        # converged to 1e-10 (measured 1.3e-10)
+        (dict(method="partitioned", tol=1e-10), 1e-7),
+        # rho = 1: Newmark (measured 4e-9: the lift-off instants are round-off sensitive)
+        (dict(integrator="generalized-alpha", rho_inf=1.0), 1e-7),
+    ],
+)
 def test_options_follow_exact_through_contact_loss(kw, bound):
     beam = small_beam(elements=8, span=16.0)
     assert beam.n_dof == 195  # every mode (186 with the paper's 32-DOF element)
-    sc = Scenario(beam, train=Train([hopping_car()]), irregularity=ms.Irregularity.sine(0.06, 1.3),
-                  speed=20.0, dt=1e-3, tail=0.2, reference=False, **kw)
+    sc = Scenario(
+        beam,
+        train=Train([hopping_car()]),
+        irregularity=ms.Irregularity.sine(0.06, 1.3),
+        speed=20.0,
+        dt=1e-3,
+        tail=0.2,
+        reference=False,
+        **kw,
+    )
     res = simulate(sc, compare_exact=True)
     assert res.summary()["tyres.contact_losses"] > 20  # 80 lift-offs: the active set changes
     assert res.meta["error_vs_exact"] < bound
@@ -395,18 +506,21 @@ def test_options_follow_exact_through_contact_loss(kw, bound):
 # -- bad input ---------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kw, match", [
-    (dict(method="fem"), "Scenario.method"),
-    (dict(method="modal"), "n_modes"),
-    (dict(method="modal", n_modes=3, modal_cutoff=50.0), "n_modes"),
-    (dict(method="modal", n_modes=0), "Scenario.n_modes"),
-    (dict(method="modal", modal_cutoff=-1.0), "Scenario.modal_cutoff"),
-    (dict(method="partitioned", tol=0.0), "Scenario.tol"),
-    (dict(method="partitioned", max_iter=0), "Scenario.max_iter"),
-    (dict(integrator="rk4"), "Scenario.integrator"),
-    (dict(integrator="generalized-alpha", rho_inf=1.5), "Scenario.rho_inf"),
-    (dict(approach=-1e3), "Scenario.approach"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(method="fem"), "Scenario.method"),
+        (dict(method="modal"), "n_modes"),
+        (dict(method="modal", n_modes=3, modal_cutoff=50.0), "n_modes"),
+        (dict(method="modal", n_modes=0), "Scenario.n_modes"),
+        (dict(method="modal", modal_cutoff=-1.0), "Scenario.modal_cutoff"),
+        (dict(method="partitioned", tol=0.0), "Scenario.tol"),
+        (dict(method="partitioned", max_iter=0), "Scenario.max_iter"),
+        (dict(integrator="rk4"), "Scenario.integrator"),
+        (dict(integrator="generalized-alpha", rho_inf=1.5), "Scenario.rho_inf"),
+        (dict(approach=-1e3), "Scenario.approach"),
+    ],
+)
 def test_bad_options_are_refused(kw, match):
     with pytest.raises(ValueError, match=match):
         Scenario(small_beam(), **kw)
@@ -420,15 +534,24 @@ def test_modal_cutoff_below_first_mode_is_refused():
 
 def test_core_refuses_bad_option_arrays():
     beam = small_beam(elements=2, span=6.0)
-    base = dict(**sa.beam_args(beam), **sa.empty_vehicle(), load=np.zeros((0, 6)),
-                **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0, z_ref0=-1.0,
-                quasi_static=False)
+    base = dict(
+        **sa.beam_args(beam),
+        **sa.empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=1.0,
+        z_ref0=-1.0,
+        quasi_static=False,
+    )
     with pytest.raises(ValueError, match="modes"):
-        _core.Stepper(**base, method=1, modes=np.zeros((2, beam.n_dof + 1)),
-                      omega2=np.ones(2))
+        _core.Stepper(**base, method=1, modes=np.zeros((2, beam.n_dof + 1)), omega2=np.ones(2))
     with pytest.raises(ValueError, match="omega2"):
-        _core.Stepper(**base, method=1, modes=np.zeros((2, beam.n_dof)),
-                      omega2=np.array([1.0, -1.0]))
+        _core.Stepper(
+            **base, method=1, modes=np.zeros((2, beam.n_dof)), omega2=np.array([1.0, -1.0])
+        )
     with pytest.raises(ValueError, match="method"):
         _core.Stepper(**base, method=7)
     with pytest.raises(ValueError, match="generalised alpha"):

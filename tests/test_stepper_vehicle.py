@@ -13,6 +13,7 @@
 * a symmetric train on a symmetric beam over a vertical-only irregularity: no lateral,
   twist or lateral-acceleration response beyond round-off.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -32,15 +33,23 @@ N_MODES = 12  # oracle truncation: 12 -> 16 modes moves the peak deflection by 4
 
 
 def make_beam(damping_ratio=0.02, elements=20, element="conforming"):
-    return ms.TrackBeam(spans=[L], connection=ms.Connection(K_CONN, lines=1),
-                        elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=False, element=element)
+    return ms.TrackBeam(
+        spans=[L],
+        connection=ms.Connection(K_CONN, lines=1),
+        elements_per_span=elements,
+        damping_ratio=damping_ratio,
+        axial_inertia=False,
+        element=element,
+    )
 
 
 # -- vehicles, built with the package's data structures -----------------------------------------
 
 SM_MASS, SM_K, SM_C = 10_000.0, 3.55e6, 1.2e4  # 3.0 Hz, 10 % damping on a rigid track
-QC_BODY, QC_BOGIE = 31_800.0 / 2, 5_500.0  # AW2 car body share per bogie, bogie (docs/theory.md §6.3)
+QC_BODY, QC_BOGIE = (
+    31_800.0 / 2,
+    5_500.0,
+)  # AW2 car body share per bogie, bogie (docs/theory.md §6.3)
 QC_KS, QC_CS = 4.0e5, 2.0e4  # per air spring, two springs
 QC_KT, QC_CT = 1.5e6, 3.0e3  # per running tyre, four tyres (two axles at +-0.75 m)
 
@@ -61,8 +70,23 @@ def quarter_car():
 
 def modal_reference(beam, Mv, Kv, Cv, Fv, A, z_start, k, c, speed, t_out, n_modes=N_MODES):
     """The modal ODE oracle on this file's span and connection, the beam's Rayleigh damping."""
-    return modal_vehicle_ode(beam.section, K_CONN, L, beam.rayleigh_coefficients(), Mv, Kv,
-                             Cv, Fv, A, z_start, k, c, speed, t_out, n_modes=n_modes)
+    return modal_vehicle_ode(
+        beam.section,
+        K_CONN,
+        L,
+        beam.rayleigh_coefficients(),
+        Mv,
+        Kv,
+        Cv,
+        Fv,
+        A,
+        z_start,
+        k,
+        c,
+        speed,
+        t_out,
+        n_modes=n_modes,
+    )
 
 
 def test_moving_sprung_mass_against_modal_ode(element):
@@ -74,23 +98,42 @@ def test_moving_sprung_mass_against_modal_ode(element):
     T = (L - z_ref0 - tt.z_offset.min()) / speed + 0.5
     n = int(round(T / dt))
     e, row = midspan_probe(beam)
-    out = st.run(n, 1, np.array([e], np.int64), row[None, :], np.array([0], np.int64),
-                 np.ones((1, 1)), np.array([2], np.int64), True)
+    out = st.run(
+        n,
+        1,
+        np.array([e], np.int64),
+        row[None, :],
+        np.array([0], np.int64),
+        np.ones((1, 1)),
+        np.array([2], np.int64),
+        True,
+    )
     t = out["time"]
     v_ref, a_ref, f_ref = modal_reference(
-        beam, np.array([[SM_MASS]]), np.zeros((1, 1)), np.zeros((1, 1)),
-        np.array([-SM_MASS * G]), np.ones((1, 1)), z_ref0 + tt.z_offset, np.array([SM_K]),
-        np.array([SM_C]), speed, t)
+        beam,
+        np.array([[SM_MASS]]),
+        np.zeros((1, 1)),
+        np.zeros((1, 1)),
+        np.array([-SM_MASS * G]),
+        np.ones((1, 1)),
+        z_ref0 + tt.z_offset,
+        np.array([SM_K]),
+        np.array([SM_C]),
+        speed,
+        t,
+    )
     v, a, f = out["beam"][:, 0], out["vehicle"][:, 0], out["forces"][:, 0]
     peak_v = np.max(np.abs(v)) / np.max(np.abs(v_ref)) - 1
     peak_a = np.max(np.abs(a)) / np.max(np.abs(a_ref)) - 1
     hist_v = np.max(np.abs(v - v_ref)) / np.max(np.abs(v_ref))
     hist_a = np.max(np.abs(a - a_ref[:, 0])) / np.max(np.abs(a_ref))
     hist_f = np.max(np.abs(f - f_ref[:, 0])) / (SM_MASS * G)
-    print(f"\n  sprung mass: peak midspan {np.max(np.abs(v)):.6e} m (ref "
-          f"{np.max(np.abs(v_ref)):.6e}, {peak_v:+.1e}), peak acceleration "
-          f"{np.max(np.abs(a)):.5e} m/s^2 (ref {np.max(np.abs(a_ref)):.5e}, {peak_a:+.1e}); "
-          f"history errors v {hist_v:.1e}, a {hist_a:.1e}, tyre force {hist_f:.1e} of mg")
+    print(
+        f"\n  sprung mass: peak midspan {np.max(np.abs(v)):.6e} m (ref "
+        f"{np.max(np.abs(v_ref)):.6e}, {peak_v:+.1e}), peak acceleration "
+        f"{np.max(np.abs(a)):.5e} m/s^2 (ref {np.max(np.abs(a_ref)):.5e}, {peak_a:+.1e}); "
+        f"history errors v {hist_v:.1e}, a {hist_a:.1e}, tyre force {hist_f:.1e} of mg"
+    )
     # Budget: Newmark at dt = 0.5 ms, (w dt)^2/12 = 7e-6 per radian for the 4.4 Hz beam mode
     # and 3 Hz vehicle mode over ~ 40 rad -> ~3e-4 of the vibrating part; the oracle's
     # truncation at 12 modes ~ 5e-5; FE modes 1-5 within 1e-6 of the closed form.  The
@@ -105,8 +148,9 @@ def test_quarter_car_against_modal_ode(element):
     beam = make_beam(element=element)
     train = Train([quarter_car()])
     speed, dt = 25.0, 5e-4
-    sc = Scenario(beam, train=train, speed=speed, dt=dt, tail=0.5, stations={"mid": L / 2},
-                  reference=False)
+    sc = Scenario(
+        beam, train=train, speed=speed, dt=dt, tail=0.5, stations={"mid": L / 2}, reference=False
+    )
     res = simulate(sc)
     t = res.time
     tt = sc.tyre_table
@@ -118,8 +162,19 @@ def test_quarter_car_against_modal_ode(element):
     Cv = np.array([[cs, -cs], [-cs, cs]])
     Fv = -G * np.array([QC_BODY, QC_BOGIE])
     A = np.array([[0.0, 1.0]] * 4)  # every tyre moves with the bogie bounce
-    v_ref, a_ref, f_ref = modal_reference(beam, Mv, Kv, Cv, Fv, A, sc.z_ref0 + tt.z_offset,
-                                          np.full(4, QC_KT), np.full(4, QC_CT), speed, t)
+    v_ref, a_ref, f_ref = modal_reference(
+        beam,
+        Mv,
+        Kv,
+        Cv,
+        Fv,
+        A,
+        sc.z_ref0 + tt.z_offset,
+        np.full(4, QC_KT),
+        np.full(4, QC_CT),
+        speed,
+        t,
+    )
     v = res.channel("beam.mid.v")
     a = res.channel("car0.floor.mid.ay")  # = body bounce acceleration (pitch masked)
     peak_v = np.max(np.abs(v)) / np.max(np.abs(v_ref)) - 1
@@ -128,11 +183,13 @@ def test_quarter_car_against_modal_ode(element):
     hist_a = np.max(np.abs(a - a_ref[:, 0])) / np.max(np.abs(a_ref[:, 0]))
     f = res.channel("tyres.force")
     hist_f = np.max(np.abs(f - f_ref)) / ((QC_BODY + QC_BOGIE) * G / 4)
-    print(f"\n  quarter car: peak midspan {np.max(np.abs(v)):.6e} m (ref "
-          f"{np.max(np.abs(v_ref)):.6e}, {peak_v:+.1e}), peak body acceleration "
-          f"{np.max(np.abs(a)):.5e} m/s^2 (ref {np.max(np.abs(a_ref[:, 0])):.5e}, "
-          f"{peak_a:+.1e}); history errors v {hist_v:.1e}, a {hist_a:.1e}, tyre forces "
-          f"{hist_f:.1e} of the static tyre load")
+    print(
+        f"\n  quarter car: peak midspan {np.max(np.abs(v)):.6e} m (ref "
+        f"{np.max(np.abs(v_ref)):.6e}, {peak_v:+.1e}), peak body acceleration "
+        f"{np.max(np.abs(a)):.5e} m/s^2 (ref {np.max(np.abs(a_ref[:, 0])):.5e}, "
+        f"{peak_a:+.1e}); history errors v {hist_v:.1e}, a {hist_a:.1e}, tyre forces "
+        f"{hist_f:.1e} of the static tyre load"
+    )
     # same budget as the sprung mass (bogie bounce ~ 9 Hz: (w dt)^2/12 = 7e-5 per radian,
     # but it is heavily damped by the air springs' share and hardly excited)
     assert abs(peak_v) < 1e-3 and hist_v < 1e-3
@@ -155,16 +212,26 @@ def test_slow_crossing_is_static_at_every_instant():
     for z_front in (9.0, 15.0, 22.4):  # front tyres at these stations
         t_target = (z_front - z_ref0 - tt.z_offset.max()) / speed
         n = int(round((t_target - st.time) / dt))
-        st.run(n, n, np.zeros(0, np.int64), np.zeros((0, ms.beam.ELEM_NDOF)),
-               np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0, np.int64), False)
+        st.run(
+            n,
+            n,
+            np.zeros(0, np.int64),
+            np.zeros((0, ms.beam.ELEM_NDOF)),
+            np.zeros(0, np.int64),
+            np.zeros((0, 2)),
+            np.zeros(0, np.int64),
+            False,
+        )
         qb, vb, ab, qv, vv, av, f = st.state()
         z = z_ref0 + tt.z_offset + speed * st.time
         assert np.all((z > 0) & (z < L))
         stat = beam.static(point_loads=[(zi, -fi, xi) for zi, fi, xi in zip(z, f, tt.x_beam)])
         err = np.max(np.abs(qb - stat.q)) / np.max(np.abs(stat.q))
         wsum = f.sum() / W - 1
-        print(f"\n  front tyres at {z_front} m: beam state vs static {err:.1e}, "
-              f"tyre forces / weight - 1 = {wsum:.1e}")
+        print(
+            f"\n  front tyres at {z_front} m: beam state vs static {err:.1e}, "
+            f"tyre forces / weight - 1 = {wsum:.1e}"
+        )
         # dynamic residue at V = 0.1 m/s: beam damping force a1 K q' ~ a1 V / 10 m ~ 3e-6 of
         # K q, inertia ~ (V / (w1 10 m))^2 ~ 1e-7, entry transient decayed (t > 80 s,
         # body bounce damped ~20 %): 3e-5 and 1e-5 bound them
@@ -179,19 +246,28 @@ def test_symmetric_train_vertical_irregularity_has_no_lateral_response(element):
     beam = ms.TrackBeam(spans=[20.0], elements_per_span=10, element=element)
     train = Train.hitachi_large(cars=1, load="AW2")
     irr = ms.Irregularity.sine(3e-3, 5.0, surface="running")
-    sc = Scenario(beam, train=train, speed=15.0, irregularity=irr, dt=2e-3, tail=0.5,
-                  reference=False)
+    sc = Scenario(
+        beam, train=train, speed=15.0, irregularity=irr, dt=2e-3, tail=0.5, reference=False
+    )
     res = simulate(sc)
     v_scale = max(np.max(np.abs(res.channel(f"beam.{s}.v"))) for s in ("midspan",))
     ay_scale = max(np.max(np.abs(x)) for n, x in res.channels.items() if n.endswith(".ay"))
     assert v_scale > 1e-4 and ay_scale > 0.1  # the vertical response is real
-    lat = max(np.max(np.abs(x)) for n, x in res.channels.items()
-              if n.startswith("beam.") and n.endswith((".w", ".w_acc")))
-    twist = max(np.max(np.abs(x)) for n, x in res.channels.items()
-                if n.startswith("beam.") and n.endswith(".twist"))
+    lat = max(
+        np.max(np.abs(x))
+        for n, x in res.channels.items()
+        if n.startswith("beam.") and n.endswith((".w", ".w_acc"))
+    )
+    twist = max(
+        np.max(np.abs(x))
+        for n, x in res.channels.items()
+        if n.startswith("beam.") and n.endswith(".twist")
+    )
     ax = max(np.max(np.abs(x)) for n, x in res.channels.items() if n.endswith(".ax"))
-    print(f"\n  symmetric train: |w| {lat:.1e} (|v| {v_scale:.1e}), |twist| {twist:.1e} rad, "
-          f"|ax| {ax:.1e} (|ay| {ay_scale:.1e}) m/s^2")
+    print(
+        f"\n  symmetric train: |w| {lat:.1e} (|v| {v_scale:.1e}), |twist| {twist:.1e} rad, "
+        f"|ax| {ax:.1e} (|ay| {ay_scale:.1e}) m/s^2"
+    )
     # mirror symmetry is exact in exact arithmetic; in floating point the left and right
     # contributions are summed in different orders: round-off of ~1e-16 times the condition
     # of the coupled solve (~1e6) relative to the vertical response

@@ -1,6 +1,7 @@
 """Sweeps: the recipe, executors giving bit-identical results (serial, threads, processes,
 a Dask LocalCluster), the atomic resumable store (SIGKILL midway, then resume), the
 different-scenario guard, tables and bad input."""
+
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -23,8 +24,9 @@ from monoslip.sweep import ScenarioSpec, derive_seeds, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 # a tiny crossing: 10 m span of 4 elements, one car, coarse dt (a few tens of ms per run)
-TINY = ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3,
-                    speed=20.0, n_harmonics=128)
+TINY = ScenarioSpec(
+    spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3, speed=20.0, n_harmonics=128
+)
 K6 = np.logspace(6.0, 11.0, 6)
 
 
@@ -38,8 +40,7 @@ def _same(a, b):
 
 @pytest.fixture(scope="module")
 def serial():
-    return sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor="serial",
-                 progress=False)
+    return sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor="serial", progress=False)
 
 
 def test_cartesian_order_matches_single_runs(serial):
@@ -50,18 +51,26 @@ def test_cartesian_order_matches_single_runs(serial):
     assert np.array_equal(serial.params["seed"], np.tile([1, 2], 6))
     # the oracle: the same case built by hand, without the recipe
     i, j = 3, 1
-    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4,
-                        connection=ms.Connection(float(K6[i]), 2))
-    sc = Scenario(beam, train=ms.Train.hitachi_large(cars=1, load="AW2"), speed=20.0,
-                  irregularity=ms.Irregularity.iso8608(seed=2, n_harmonics=128), dt=4e-3,
-                  tail=0.3)
+    beam = ms.TrackBeam(
+        spans=[10.0], elements_per_span=4, connection=ms.Connection(float(K6[i]), 2)
+    )
+    sc = Scenario(
+        beam,
+        train=ms.Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        irregularity=ms.Irregularity.iso8608(seed=2, n_harmonics=128),
+        dt=4e-3,
+        tail=0.3,
+    )
     direct = simulate(sc).summary()
     for m, v in direct.items():
         assert serial.grid(m)[i, j] == v or (np.isnan(v) and np.isnan(serial.grid(m)[i, j]))
     # alpha L of every case is sec.alpha(k) L with alpha^2 = k (1/EA* + h^2/EI0) (docs/theory.md §3.3)
     sec = ms.CompositeSection.reference()
-    aL = np.sqrt(serial.params["connection_stiffness"] * (1 / sec.EA_star
-                                                          + sec.h ** 2 / sec.EI0)) * 10.0
+    aL = (
+        np.sqrt(serial.params["connection_stiffness"] * (1 / sec.EA_star + sec.h**2 / sec.EI0))
+        * 10.0
+    )
     np.testing.assert_allclose(serial["alpha_L"], aL, rtol=1e-13)  # rounding only
     # the two seeds give two different roughnesses, so different floor accelerations
     acc = serial.grid("car0.floor.mid.ay.peak")
@@ -72,29 +81,48 @@ def test_cartesian_order_matches_single_runs(serial):
 def test_executors_bit_identical(serial, executor):
     if executor == "pool":
         with cf.ThreadPoolExecutor(2) as pool:
-            res = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor=pool,
-                        batch_size=5, progress=False)
+            res = sweep(
+                TINY,
+                connection_stiffness=K6,
+                seed=[1, 2],
+                executor=pool,
+                batch_size=5,
+                progress=False,
+            )
     else:
-        res = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor=executor,
-                    workers=2, progress=False)
+        res = sweep(
+            TINY, connection_stiffness=K6, seed=[1, 2], executor=executor, workers=2, progress=False
+        )
     _same(serial, res)
 
 
 def test_dask_local_cluster_bit_identical(serial):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  silence_logs=40) as cluster, \
-            distributed.Client(cluster) as client:
-        res = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor=client,
-                    progress=False)
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=40,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        res = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor=client, progress=False)
     _same(serial, res)
 
 
 def test_store_roundtrip_and_resume_reuses_cases(tmp_path, monkeypatch, serial):
     store = tmp_path / "runs"
-    first = sweep(TINY, connection_stiffness=K6[:3], seed=[1, 2], executor="serial",
-                  store=store, progress=False)
+    first = sweep(
+        TINY,
+        connection_stiffness=K6[:3],
+        seed=[1, 2],
+        executor="serial",
+        store=store,
+        progress=False,
+    )
     files = sorted((store / "cases").glob("*.json"))
     assert len(files) == 6
     stamp = {p.name: p.stat().st_mtime_ns for p in files}
@@ -109,16 +137,18 @@ def test_store_roundtrip_and_resume_reuses_cases(tmp_path, monkeypatch, serial):
         return real(batch)
 
     monkeypatch.setattr(_executors, "run_batch", counting)
-    full = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor="serial", store=store,
-                 progress=False)
+    full = sweep(
+        TINY, connection_stiffness=K6, seed=[1, 2], executor="serial", store=store, progress=False
+    )
     assert len(calls) == 6  # only the 6 new cases ran
     assert set(calls).isdisjoint({p.stem for p in files})
     for p in files:  # the finished cases were not rewritten
         assert p.stat().st_mtime_ns == stamp[p.name]
     _same(serial, full)
     calls.clear()
-    again = sweep(TINY, connection_stiffness=K6, seed=[1, 2], executor="serial", store=store,
-                  progress=False)
+    again = sweep(
+        TINY, connection_stiffness=K6, seed=[1, 2], executor="serial", store=store, progress=False
+    )
     assert calls == []
     _same(serial, again)
 
@@ -128,11 +158,16 @@ def test_store_refuses_a_different_scenario(tmp_path):
     sweep(TINY, connection_stiffness=K6[:2], executor="serial", store=store, progress=False)
     other = ScenarioSpec(**{**TINY.__dict__, "speed": 25.0})
     with pytest.raises(ValueError, match=r"different sweep.*speed"):
-        sweep(other, connection_stiffness=K6[:2], executor="serial", store=store,
-              progress=False)
+        sweep(other, connection_stiffness=K6[:2], executor="serial", store=store, progress=False)
     with pytest.raises(ValueError, match=r"different sweep.*axes"):
-        sweep(TINY, connection_stiffness=K6[:2], speed=[20.0], executor="serial",
-              store=store, progress=False)
+        sweep(
+            TINY,
+            connection_stiffness=K6[:2],
+            speed=[20.0],
+            executor="serial",
+            store=store,
+            progress=False,
+        )
     # the store is unchanged and still usable by its own sweep
     assert len(list((store / "cases").glob("*.json"))) == 2
     sweep(TINY, connection_stiffness=K6[:2], executor="serial", store=store, progress=False)
@@ -179,8 +214,9 @@ def test_sigkill_midway_then_resume(tmp_path):
         assert rec["key"] == p.stem
         assert "beam.midspan.v.peak" in rec["summary"]
         before[p.name] = p.read_bytes()
-    spec = ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=2e-3, tail=0.3,
-                        speed=20.0, n_harmonics=128)
+    spec = ScenarioSpec(
+        spans=(10.0,), elements_per_span=4, cars=1, dt=2e-3, tail=0.3, speed=20.0, n_harmonics=128
+    )
     k = np.logspace(6, 11, 24)
     res = sweep(spec, connection_stiffness=k, executor="serial", store=store, progress=False)
     after = sorted(cases.glob("*.json"))
@@ -213,19 +249,26 @@ def test_explicit_cases_and_axes_that_rebuild_the_model():
 def test_replicates_give_deterministic_seeds():
     seeds = derive_seeds(1, 3)
     # the documented rule, written out with NumPy
-    expect = [int(s.generate_state(1, dtype=np.uint32)[0])
-              for s in np.random.SeedSequence(1).spawn(3)]
+    expect = [
+        int(s.generate_state(1, dtype=np.uint32)[0]) for s in np.random.SeedSequence(1).spawn(3)
+    ]
     assert list(seeds) == expect and len(set(expect)) == 3
-    a = sweep(TINY, connection_stiffness=K6[:1], replicates=3, executor="serial",
-              progress=False)
+    a = sweep(TINY, connection_stiffness=K6[:1], replicates=3, executor="serial", progress=False)
     assert list(a.params["seed"]) == expect
 
 
 def test_from_scenario_recipe_reproduces_the_scenario():
-    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4, damping_ratio=0.03,
-                        connection=ms.Connection(2e9, 1))
-    sc = Scenario(beam, train=ms.Train.hitachi_large(1, "AW3"), speed=18.0, dt=4e-3,
-                  tail=0.3, irregularity=ms.Irregularity.iso8608(seed=4, n_harmonics=64))
+    beam = ms.TrackBeam(
+        spans=[10.0], elements_per_span=4, damping_ratio=0.03, connection=ms.Connection(2e9, 1)
+    )
+    sc = Scenario(
+        beam,
+        train=ms.Train.hitachi_large(1, "AW3"),
+        speed=18.0,
+        dt=4e-3,
+        tail=0.3,
+        irregularity=ms.Irregularity.iso8608(seed=4, n_harmonics=64),
+    )
     spec = ScenarioSpec.from_scenario(sc)
     assert (spec.cars, spec.load, spec.connection_lines) == (1, "AW3", 1)
     res = sweep(sc, connection_stiffness=[2e9], executor="serial", progress=False)
@@ -240,22 +283,22 @@ def test_tables(serial, tmp_path):
     pd = pytest.importorskip("pandas")
     df = serial.to_pandas(metrics=["beam.midspan.v.peak"])
     assert list(df.columns) == ["connection_stiffness", "seed", "beam.midspan.v.peak"]
-    assert np.array_equal(df["beam.midspan.v.peak"].to_numpy(),
-                          serial["beam.midspan.v.peak"])
+    assert np.array_equal(df["beam.midspan.v.peak"].to_numpy(), serial["beam.midspan.v.peak"])
     xr = pytest.importorskip("xarray")
     ds = serial.to_xarray(metrics=["beam.midspan.v.peak"])
     assert isinstance(ds, xr.Dataset)
     assert ds["beam.midspan.v.peak"].dims == ("connection_stiffness", "seed")
-    assert ds["beam.midspan.v.peak"].sel(connection_stiffness=K6[2], seed=2).item() == \
-        serial["beam.midspan.v.peak"][5]
+    assert (
+        ds["beam.midspan.v.peak"].sel(connection_stiffness=K6[2], seed=2).item()
+        == serial["beam.midspan.v.peak"][5]
+    )
     p = serial.to_csv(tmp_path / "t.csv", metrics=["beam.midspan.v.peak"])
     # the file holds repr floats, which round-trip exactly when parsed as such: pandas < 3's
     # default C parser ("high" precision) may be 1 ulp off, so ask it for round_trip (pandas 3
     # parses round-trip by default and deprecates the option)
     exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
     back = pd.read_csv(p, **exact)
-    assert np.array_equal(back["beam.midspan.v.peak"].to_numpy(),
-                          serial["beam.midspan.v.peak"])
+    assert np.array_equal(back["beam.midspan.v.peak"].to_numpy(), serial["beam.midspan.v.peak"])
     doc = json.loads(serial.to_json(tmp_path / "t.json", metrics=["alpha_L"]).read_text())
     assert len(doc["cases"]) == 12 and doc["axes"] == ["connection_stiffness", "seed"]
 
@@ -265,12 +308,23 @@ def test_sweep_result_is_a_dataclass_that_pickles_whole(serial):
     import pickle
 
     assert [f.name for f in dataclasses.fields(ms.SweepResult)] == [
-        "spec", "axes", "shape", "params", "summary", "keys", "seconds", "store", "search"]
+        "spec",
+        "axes",
+        "shape",
+        "params",
+        "summary",
+        "keys",
+        "seconds",
+        "store",
+        "search",
+    ]
     back = pickle.loads(pickle.dumps(serial))
     _same(serial, back)
     assert back.spec == serial.spec and back.keys == serial.keys and back.shape == serial.shape
-    assert repr(back) == repr(serial) == "SweepResult(12 cases, axes=['connection_stiffness', " \
+    assert (
+        repr(back) == repr(serial) == "SweepResult(12 cases, axes=['connection_stiffness', "
         f"'seed'], {len(serial.summary)} metrics)"
+    )
 
 
 def test_bad_input(tmp_path):
@@ -289,15 +343,13 @@ def test_bad_input(tmp_path):
     with pytest.raises(TypeError, match="executor"):
         sweep(TINY, connection_stiffness=[1e9], executor=3.0, progress=False)
     with pytest.raises(ValueError, match="workers"):
-        sweep(TINY, connection_stiffness=[1e9], executor="threads", workers=0,
-              progress=False)
+        sweep(TINY, connection_stiffness=[1e9], executor="threads", workers=0, progress=False)
     with pytest.raises(ValueError, match="same axes"):
-        sweep(TINY, cases=[{"speed": 10.0}, {"load": "AW0"}], executor="serial",
-              progress=False)
+        sweep(TINY, cases=[{"speed": 10.0}, {"load": "AW0"}], executor="serial", progress=False)
 
 
 def test_numbers_are_normalised_in_the_recipe():
-    a = ScenarioSpec(connection_stiffness=10 ** 9, speed=20)
+    a = ScenarioSpec(connection_stiffness=10**9, speed=20)
     b = ScenarioSpec(connection_stiffness=1e9, speed=20.0)
     assert a.key() == b.key()
     assert a.with_values(seed=np.int64(3)).key() == b.with_values(seed=3).key()
@@ -311,16 +363,28 @@ def test_sweep_main_with_a_scheduler(tmp_path, capsys):
     from monoslip.cli import sweep_main
 
     k = np.logspace(6.0, 11.0, 8)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None, silence_logs=40) as cluster:
-        args = argparse.Namespace(scenario=TINY.build(), out=str(tmp_path / "out"),
-                                  scheduler=cluster.scheduler_address, workers=None,
-                                  stiffness=k, progress=False)
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None, silence_logs=40
+    ) as cluster:
+        args = argparse.Namespace(
+            scenario=TINY.build(),
+            out=str(tmp_path / "out"),
+            scheduler=cluster.scheduler_address,
+            workers=None,
+            stiffness=k,
+            progress=False,
+        )
         assert sweep_main(args) == 0
     text = capsys.readouterr().out
     out = tmp_path / "out"
-    for name in ("sweep.csv", "sweep.json", "slip_regions.csv", "slip_regions.json",
-                 "slip_regions.png", "store/sweep.json"):
+    for name in (
+        "sweep.csv",
+        "sweep.json",
+        "slip_regions.csv",
+        "slip_regions.json",
+        "slip_regions.png",
+        "store/sweep.json",
+    ):
         assert (out / name).is_file(), name
     assert len(list((out / "store" / "cases").glob("*.json"))) == 8
     doc = json.loads((out / "slip_regions.json").read_text())
@@ -376,8 +440,9 @@ def test_recipe_defaults_equal_the_scenario_defaults():
     from monoslip.simulate import Scenario
 
     spec = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
-    shared = [f for f in dataclasses.fields(Scenario)
-              if f.name in spec and f.name != "irregularity"]
+    shared = [
+        f for f in dataclasses.fields(Scenario) if f.name in spec and f.name != "irregularity"
+    ]
     assert len(shared) >= 20
     for f in shared:
         assert spec[f.name] == f.default, f.name
@@ -387,18 +452,23 @@ def test_store_takes_new_values_on_its_axes_and_refuses_other_axes(tmp_path):
     """As the guide says: a store extends along its own axes (finished cases are read back,
     bit for bit) and refuses another axis or another base scenario."""
     store = tmp_path / "store"
-    a = sweep(TINY, connection_stiffness=[1e8, 1e9], executor="serial", progress=False,
-              store=store)
-    b = sweep(TINY, connection_stiffness=[1e8, 1e9, 1e10], executor="serial", progress=False,
-              store=store)
+    a = sweep(TINY, connection_stiffness=[1e8, 1e9], executor="serial", progress=False, store=store)
+    b = sweep(
+        TINY, connection_stiffness=[1e8, 1e9, 1e10], executor="serial", progress=False, store=store
+    )
     assert len(list((store / "cases").glob("*.json"))) == 3
     for m in a.summary:
         np.testing.assert_array_equal(b.summary[m][:2], a.summary[m])
     with pytest.raises(ValueError):
         sweep(TINY, speed=[10.0, 20.0], executor="serial", progress=False, store=store)
     with pytest.raises(ValueError):
-        sweep(TINY.with_values(tail=0.4), connection_stiffness=[1e8], executor="serial",
-              progress=False, store=store)
+        sweep(
+            TINY.with_values(tail=0.4),
+            connection_stiffness=[1e8],
+            executor="serial",
+            progress=False,
+            store=store,
+        )
 
 
 def test_element_choice_travels_through_recipe_file_and_result():

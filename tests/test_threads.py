@@ -1,5 +1,6 @@
 """Concurrency: the C stepper releases the GIL, runs in parallel threads with results equal
 to serial runs, and one Stepper used from two threads at once is refused."""
+
 from __future__ import annotations
 
 import threading
@@ -16,12 +17,22 @@ from monoslip._blas import one_thread
 
 def _case(k):
     beam = ms.TrackBeam(spans=[12.0], elements_per_span=12, connection=ms.Connection(k))
-    sc = ms.Scenario(beam=beam, train=ms.Train.hitachi_large(cars=1, load="AW2"),
-                     speed=15.0, tail=0.3, dt=2e-3,
-                     irregularity=ms.Irregularity.iso8608(g0=16e-6, seed=3))
+    sc = ms.Scenario(
+        beam=beam,
+        train=ms.Train.hitachi_large(cars=1, load="AW2"),
+        speed=15.0,
+        tail=0.3,
+        dt=2e-3,
+        irregularity=ms.Irregularity.iso8608(g0=16e-6, seed=3),
+    )
     res = ms.simulate(sc)
-    return np.concatenate([res.channel("beam.midspan.v"), res.channel("car0.floor.mid.ay"),
-                           res.channel("tyres.force").ravel()])
+    return np.concatenate(
+        [
+            res.channel("beam.midspan.v"),
+            res.channel("car0.floor.mid.ay"),
+            res.channel("tyres.force").ravel(),
+        ]
+    )
 
 
 def test_threads_give_the_serial_results_bit_for_bit():
@@ -37,9 +48,18 @@ def test_threads_give_the_serial_results_bit_for_bit():
 
 def test_one_stepper_from_two_threads_is_refused():
     beam = ms.TrackBeam(spans=[30.0], elements_per_span=30)
-    st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=np.zeros((0, 6)),
-                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=1.0,
-                       z_ref0=-10.0, quasi_static=False)
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        **sa.empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=1.0,
+        z_ref0=-10.0,
+        quasi_static=False,
+    )
     e = np.zeros(0, dtype=np.int64)
     args = (e, np.zeros((0, _core.ELEM_NDOF)), e, np.zeros((0, 0)), e, False)
     started = threading.Event()

@@ -1,5 +1,6 @@
 """One test case per validation rule of the public API (the rows of validation_table.RULES),
 and the checks that keep the table complete and docs/validation.md in step with it."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -17,9 +18,21 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # public names that are results, not inputs: built by the package, not by a user's values
 # (the exception classes are raised by the package, never called with a user's values)
-OUTPUTS = {"BeamResponse", "Modes", "TyreTable", "ProfileGrid", "SweepResult", "SlipRegions",
-           "Result", "one_blas_thread", "indices", "fatigue", "SingularMatrixError",
-           "EigenproblemError", "RunawayError"}
+OUTPUTS = {
+    "BeamResponse",
+    "Modes",
+    "TyreTable",
+    "ProfileGrid",
+    "SweepResult",
+    "SlipRegions",
+    "Result",
+    "one_blas_thread",
+    "indices",
+    "fatigue",
+    "SingularMatrixError",
+    "EigenproblemError",
+    "RunawayError",
+}
 
 
 def _case_id(rule) -> str:
@@ -45,8 +58,12 @@ def _parameters(fn) -> list[str]:
 
 def test_every_public_parameter_has_a_bad_value_case():
     covered = {(r.target, r.param) for r in RULES}
-    missing = [(t, p) for t, fn in SIGNATURES.items() for p in _parameters(fn)
-               if (t, p) not in covered and (t, p) not in EXEMPT]
+    missing = [
+        (t, p)
+        for t, fn in SIGNATURES.items()
+        for p in _parameters(fn)
+        if (t, p) not in covered and (t, p) not in EXEMPT
+    ]
     assert not missing, f"parameters with no bad-value case and no exemption: {missing}"
     assert set(TARGETS) == set(SIGNATURES)
 
@@ -58,9 +75,11 @@ def test_every_public_entry_point_is_in_the_table():
     for n in ix.__all__:
         if callable(getattr(ix, n)):
             assert f"indices.{n}" in names
-    for cls, methods in ((ms.Irregularity, ("iso8608", "from_psd", "sine", "step",
-                                            "from_samples", "from_file")),
-                         (ms.Car, ("hitachi_large",)), (ms.Train, ("hitachi_large",))):
+    for cls, methods in (
+        (ms.Irregularity, ("iso8608", "from_psd", "sine", "step", "from_samples", "from_file")),
+        (ms.Car, ("hitachi_large",)),
+        (ms.Train, ("hitachi_large",)),
+    ):
         for m in methods:
             assert f"{cls.__name__}.{m}" in names
 

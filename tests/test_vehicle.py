@@ -41,11 +41,17 @@ def potential(car, q, tyres=True):
         d = point_disp(q, s.upper, cg[s.upper], s.position) - point_disp(
             q, s.lower, cg[s.lower], s.position
         )
-        u += 0.5 * (s.k_lateral * d[0] ** 2 + s.k_vertical * d[1] ** 2 + s.k_longitudinal * d[2] ** 2)
+        u += 0.5 * (
+            s.k_lateral * d[0] ** 2 + s.k_vertical * d[1] ** 2 + s.k_longitudinal * d[2] ** 2
+        )
     if tyres:
         for t in car.tyres:
             d = point_disp(q, t.body, cg[t.body], t.position)
-            n = np.array([0.0, 1.0, 0.0]) if t.kind == "running" else np.array([np.sign(t.position[0]), 0, 0])
+            n = (
+                np.array([0.0, 1.0, 0.0])
+                if t.kind == "running"
+                else np.array([np.sign(t.position[0]), 0, 0])
+            )
             u += 0.5 * t.k * (n @ d) ** 2
     return u
 
@@ -115,8 +121,10 @@ def test_preset_frequencies_near_design_estimates(capsys):
     m = car.modes()
     fb, fp, fw = m.find("body.bounce"), m.find("body.pitch"), m.find("bogie_front.bounce")
     with capsys.disabled():
-        print(f"\n  hitachi_large AW2 on a rigid track: body bounce {fb:.3f} Hz, "
-              f"body pitch {fp:.3f} Hz, bogie bounce {fw:.3f} Hz")
+        print(
+            f"\n  hitachi_large AW2 on a rigid track: body bounce {fb:.3f} Hz, "
+            f"body pitch {fp:.3f} Hz, bogie bounce {fw:.3f} Hz"
+        )
     # The preset's single-DOF estimates are 1.1, 1.25 and 5.5 Hz (rounded); the coupled model
     # has the tyres in series with the air springs, which lowers body modes by a few percent.
     assert abs(fb - 1.1) / 1.1 < 0.10
@@ -158,7 +166,9 @@ def test_damping_matrix_from_dissipation():
     swapped = replace(
         car,
         air_springs=tuple(
-            replace(s, k_vertical=s.c_vertical, k_lateral=s.c_lateral, k_longitudinal=s.c_longitudinal)
+            replace(
+                s, k_vertical=s.c_vertical, k_lateral=s.c_lateral, k_longitudinal=s.c_longitudinal
+            )
             for s in car.air_springs
         ),
         tyres=tuple(replace(t, k=t.c) for t in car.tyres),
@@ -192,9 +202,13 @@ def test_train_contract_and_couplers():
         sl = slice(i * n_per_car, (i + 1) * n_per_car)
         np.testing.assert_allclose(tt.z_offset[sl], tt.z_offset[:n_per_car] - 15.0 * i, atol=1e-12)
         # same rows up to the rounding of the shifted stations (1e-12 m)
-        np.testing.assert_allclose(tt.vehicle_row[sl, 18 * i : 18 * i + 18], car.matrices().rows, atol=1e-12)
+        np.testing.assert_allclose(
+            tt.vehicle_row[sl, 18 * i : 18 * i + 18], car.matrices().rows, atol=1e-12
+        )
         assert np.all(tt.car[sl] == i)
-    assert tt.z_offset.max() < 0.0 and tt.z_offset[:n_per_car].max() == pytest.approx(-7.5 + 4.8 + 1.25)
+    assert tt.z_offset.max() < 0.0 and tt.z_offset[:n_per_car].max() == pytest.approx(
+        -7.5 + 4.8 + 1.25
+    )
     run = tt.kind == 0
     np.testing.assert_allclose(tt.y_beam[run], 0.8)
     np.testing.assert_allclose(np.abs(tt.x_beam[~run]), 0.425)
@@ -292,7 +306,9 @@ def quarter_car():
     body = Body("body", mb, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
     bogie = Body("bogie", mw, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
     springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), 4e5, 2e4, 1.5e5, 1.5e4) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, 3e3) for s in (1, -1) for dz in (0.75, -0.75)]
+    tyres = [
+        Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, 3e3) for s in (1, -1) for dz in (0.75, -0.75)
+    ]
     car = Car((body, bogie), springs, tyres, length=4.0)
     drop = [n for n in car.dof_names() if not n.endswith(".bounce")]
     return car.without(*drop)
@@ -325,8 +341,9 @@ def test_quarter_car_frequency_response():
     w = 2 * np.pi * V / lam
     T_end = 24.0
     t_eval = np.linspace(T_end - 4 * 2 * np.pi / w, T_end, 400)
-    sol = scipy.integrate.solve_ivp(rhs, (0, T_end), np.zeros(4), method="DOP853", rtol=1e-10,
-                                    atol=1e-13, t_eval=t_eval)
+    sol = scipy.integrate.solve_ivp(
+        rhs, (0, T_end), np.zeros(4), method="DOP853", rtol=1e-10, atol=1e-13, t_eval=t_eval
+    )
     assert sol.success
     acc = np.array([rhs(t, y)[2] for t, y in zip(sol.t, sol.y.T)])
     A = np.column_stack([np.cos(w * sol.t), np.sin(w * sol.t)])
@@ -341,8 +358,10 @@ def test_quarter_car_frequency_response():
     D = np.array([[s - w**2 * mb, -s], [-s, s + 4 * kt + 4j * w * ct - w**2 * mw]])
     X = np.linalg.solve(D, np.array([0.0, F]))
     amp_exact = w**2 * abs(X[0])
-    print(f"\n  quarter car: body acceleration {amp_sim:.6e} m/s^2 (time integration), "
-          f"{amp_exact:.6e} m/s^2 (closed form)")
+    print(
+        f"\n  quarter car: body acceleration {amp_sim:.6e} m/s^2 (time integration), "
+        f"{amp_exact:.6e} m/s^2 (closed form)"
+    )
     # Error budget: transient decays as exp(-zeta w t) ~ e^-20 by the window; grid
     # interpolation of a 8 m wave at dz = 0.01 m ~ 1e-8; DOP853 at rtol 1e-10.
     assert amp_sim == pytest.approx(amp_exact, rel=1e-6)
@@ -415,13 +434,20 @@ def single_axle_car():
     """A user car: lighter body, single-axle bogies 8 m apart with 2 running, 2 guide and no
     stabilizing tyres each, a body CG off the centreline and a product of inertia."""
     body = Body("body", 12000.0, (0.05, 1.8, 0.3), 3e4, 2.5e5, 2.6e5, products=(0.0, 0.0, 2e3))
-    bogies = [Body(f"axle{i}", 2500.0, (0.0, 0.25, zc), 1e3, 1.5e3, 2e3) for i, zc in ((1, 4.0), (2, -4.0))]
+    bogies = [
+        Body(f"axle{i}", 2500.0, (0.0, 0.25, zc), 1e3, 1.5e3, 2e3)
+        for i, zc in ((1, 4.0), (2, -4.0))
+    ]
     springs, tyres = [], []
     for bi, zc in ((1, 4.0), (2, -4.0)):
-        springs += [AirSpring(bi, (s * 0.8, 0.85, zc), 3e5, 1.5e4, 1e5, 1e4, 5e4, 5e3) for s in (1, -1)]
+        springs += [
+            AirSpring(bi, (s * 0.8, 0.85, zc), 3e5, 1.5e4, 1e5, 1e4, 5e4, 5e3) for s in (1, -1)
+        ]
         tyres += [Tyre(bi, "running", (s * 0.22, 0.0, zc), 1.2e6, 2e3) for s in (1, -1)]
         tyres += [Tyre(bi, "guide", (s * 0.35, -0.3, zc), 8e5, 1e3, preload=5e3) for s in (1, -1)]
-    return Car((body, *bogies), springs, tyres, length=11.0, envelope_half_width=0.35, envelope_depth=1.2)
+    return Car(
+        (body, *bogies), springs, tyres, length=11.0, envelope_half_width=0.35, envelope_depth=1.2
+    )
 
 
 def test_user_car_single_axle_bogies():
@@ -444,5 +470,8 @@ def test_load_cases_are_ordered_by_mass():
     """AW0 < AW2 < AW3, AW3 with 1.5 x the AW2 passengers (9 instead of 6 standing per m^2):
     hand-worked car masses 29.0 t, 42.8 t, 49.7 t (body + two 5.5 t bogies)."""
     m = {load: Car.hitachi_large(load).total_mass for load in ("AW0", "AW2", "AW3")}
-    assert m == {"AW0": 18000.0 + 11000.0, "AW2": 31800.0 + 11000.0,
-                 "AW3": 18000.0 + 1.5 * 13800.0 + 11000.0}
+    assert m == {
+        "AW0": 18000.0 + 11000.0,
+        "AW2": 31800.0 + 11000.0,
+        "AW3": 18000.0 + 1.5 * 13800.0 + 11000.0,
+    }

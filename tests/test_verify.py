@@ -1,4 +1,5 @@
 """monoslip verify: the quick run passes and covers every oracle family; the report can fail."""
+
 from __future__ import annotations
 
 import json
@@ -23,8 +24,10 @@ def quick_report(tmp_path_factory):
 
 def test_quick_run_passes_and_covers_every_family(quick_report):
     report, out = quick_report
-    failed = "\n".join(f"{c.family} | {c.case} | {c.quantity}: {c.computed} vs {c.reference}"
-                       for c in report.failures)
+    failed = "\n".join(
+        f"{c.family} | {c.case} | {c.quantity}: {c.computed} vs {c.reference}"
+        for c in report.failures
+    )
     assert report.passed, failed
     assert report.families() == list(FAMILIES)
     # every family that measures a rate records it as a figure and checks the order
@@ -61,12 +64,12 @@ def test_check_verdicts():
         Check("static", "c", "q", 1.0, 1.0, 1.0, mode="ratio")
     with pytest.raises(ValueError, match="length"):
         Convergence("mesh", "x", "t", [1.0], [1.0], "h [m]", 2.0)
-    assert _framework.observed_order([1.0, 0.5, 0.25], [1.0, 0.25, 0.0625]) == \
-        pytest.approx(2.0, rel=1e-12)
+    assert _framework.observed_order([1.0, 0.5, 0.25], [1.0, 0.25, 0.0625]) == pytest.approx(
+        2.0, rel=1e-12
+    )
 
 
-def test_perturbed_comfort_result_fails_the_report_and_the_command(monkeypatch, tmp_path,
-                                                                   capsys):
+def test_perturbed_comfort_result_fails_the_report_and_the_command(monkeypatch, tmp_path, capsys):
     true_sperling = ix.sperling
     # 1e-6 relative: far below anything a user would notice, far above the 1e-10 tolerance
     monkeypatch.setattr(ix, "sperling", lambda *a, **k: true_sperling(*a, **k) * (1 + 1e-6))
@@ -85,8 +88,9 @@ def test_perturbed_comfort_result_fails_the_report_and_the_command(monkeypatch, 
 def test_perturbed_beam_deflection_fails_the_static_family(monkeypatch):
     true_deflection = BeamResponse.deflection
     # 0.1 %: the size of a real modelling slip (e.g. a lost connector term), 100x the tolerance
-    monkeypatch.setattr(BeamResponse, "deflection",
-                        lambda self, z: true_deflection(self, z) * 1.001)
+    monkeypatch.setattr(
+        BeamResponse, "deflection", lambda self, z: true_deflection(self, z) * 1.001
+    )
     report = verify(quick=True, families=["static"])
     assert not report.passed
     assert any("deflection" in c.quantity for c in report.failures)
@@ -146,8 +150,13 @@ DECADE = 10.0
 #: a time integration, and the pure-NumPy profile interpolation.
 # torsion_: the conforming element's twist, whose rounding grows with the mesh (measured as
 # the uniform-torque error: 1e-11 at 60, 7e-10 at 120 elements)
-ROUNDOFF_FLOOR = {"beam_mesh_v": 1e-11, "beam_mesh_f": 1e-10, "dt_": 1e-8, "profile": 1e-12,
-                  "torsion_": 1e-9}
+ROUNDOFF_FLOOR = {
+    "beam_mesh_v": 1e-11,
+    "beam_mesh_f": 1e-10,
+    "dt_": 1e-8,
+    "profile": 1e-12,
+    "torsion_": 1e-9,
+}
 
 
 def _row_key(family, case, quantity):
@@ -183,8 +192,10 @@ def _stale(c, old: dict) -> str | None:
         how = f"value moved by more than {bound:.3g}"
     if ok:
         return None
-    return (f"{c.family} | {c.case} | {c.quantity}: now {c.computed!r}, committed "
-            f"{old['computed']!r} ({how})")
+    return (
+        f"{c.family} | {c.case} | {c.quantity}: now {c.computed!r}, committed "
+        f"{old['computed']!r} ({how})"
+    )
 
 
 def _committed():
@@ -197,8 +208,9 @@ def _committed():
 def _stale_rows(checks, committed) -> tuple[list[str], int]:
     rows = {_row_key(c["family"], c["case"], c["quantity"]): c for c in committed["checks"]}
     shared = [c for c in checks if _row_key(c.family, c.case, c.quantity) in rows]
-    return [s for c in shared
-            if (s := _stale(c, rows[_row_key(c.family, c.case, c.quantity)]))], len(shared)
+    return [
+        s for c in shared if (s := _stale(c, rows[_row_key(c.family, c.case, c.quantity)]))
+    ], len(shared)
 
 
 def test_committed_report_is_current(quick_report):
@@ -212,8 +224,9 @@ def test_committed_report_is_current(quick_report):
     # the quick cases are subsets of the full sweeps; a few rows (seed counts, run lengths)
     # are quick-only by construction
     assert n_shared >= 0.85 * len(report.checks)
-    assert not stale, "docs/verification.md is stale (monoslip verify --out docs):\n" + \
-        "\n".join(stale)
+    assert not stale, "docs/verification.md is stale (monoslip verify --out docs):\n" + "\n".join(
+        stale
+    )
     md = committed_path.with_suffix(".md").read_text()
     assert f"{len(committed['checks'])} checks" in md and "**PASS**" in md
 
@@ -249,19 +262,41 @@ def test_convergence_fits_sit_above_the_rounding_floor(quick_report):
     report, _ = quick_report
     committed = _committed()[1]
     records = [(v.family, v.name, v.h, v.error, report.checks) for v in report.convergences]
-    rows = [Check(**{k: c[k] for k in ("family", "case", "quantity", "computed", "reference",
-                                        "tol", "mode", "scale")}) for c in committed["checks"]]
-    records += [(v["family"], v["name"], v["h"], v["error"], rows)
-                for v in committed["convergences"]]
+    rows = [
+        Check(
+            **{
+                k: c[k]
+                for k in (
+                    "family",
+                    "case",
+                    "quantity",
+                    "computed",
+                    "reference",
+                    "tol",
+                    "mode",
+                    "scale",
+                )
+            }
+        )
+        for c in committed["checks"]
+    ]
+    records += [
+        (v["family"], v["name"], v["h"], v["error"], rows) for v in committed["convergences"]
+    ]
     too_close = []
     for family, name, h, error, checks in records:
         # the order row of this record: its least-squares order is the row's value
         order = _framework.observed_order(h, error)
-        tol = min(c.tol for c in checks if c.family == family and _is_order(c)
-                  and abs(c.computed - order) <= 1e-9)
+        tol = min(
+            c.tol
+            for c in checks
+            if c.family == family and _is_order(c) and abs(c.computed - order) <= 1e-9
+        )
         floor = next(f for prefix, f in ROUNDOFF_FLOOR.items() if name.startswith(prefix))
         shift = _order_shift_bound(h, error, floor)
         if not shift <= ORDER_FRACTION * tol:
-            too_close.append(f"{name}: rounding may move its order by {shift:.3g}, "
-                             f"> {ORDER_FRACTION} x its tolerance {tol}")
+            too_close.append(
+                f"{name}: rounding may move its order by {shift:.3g}, "
+                f"> {ORDER_FRACTION} x its tolerance {tol}"
+            )
     assert not too_close, "\n".join(too_close)

@@ -4,6 +4,7 @@ ground, the cantilever pier with a tip mass and rotary inertia (transcendental f
 equations, static tip flexibility), a simply supported span on two vertical springs
 (transcendental frequency equation, static deflection by superposition) across the spring
 stiffness, and energy conservation of an undamped free vibration over 10 000 steps."""
+
 from __future__ import annotations
 
 import math
@@ -24,9 +25,16 @@ SEC = ms.CompositeSection.reference()
 
 # -- rigid bearings on rigid ground are the TrackBeam ----------------------------------------
 
-@pytest.mark.parametrize("kw", [dict(spans=(30.0,)), dict(spans=(30.0, 25.0)),
-                                dict(spans=(30.0, 25.0), continuous=True),
-                                dict(spans=(20.0,), element="paper")])
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(spans=(30.0,)),
+        dict(spans=(30.0, 25.0)),
+        dict(spans=(30.0, 25.0), continuous=True),
+        dict(spans=(20.0,), element="paper"),
+    ],
+)
 def test_rigid_substructure_is_the_track_beam(kw):
     """Same free DOFs, band matrices and Rayleigh coefficients, bit for bit (the same sums
     in the same order: the substructure adds nothing)."""
@@ -44,8 +52,10 @@ def test_rigid_substructure_reproduces_a_train_crossing():
     (the issue's bound; the runs are the same arithmetic, so the difference is 0)."""
     kw = dict(spans=(20.0, 20.0), elements_per_span=6)
     train = ms.Train.hitachi_large(cars=1)
-    runs = [simulate(Scenario(beam, train=train, speed=20.0, dt=2e-3, tail=0.2))
-            for beam in (ms.TrackBeam(**kw), Viaduct(**kw))]
+    runs = [
+        simulate(Scenario(beam, train=train, speed=20.0, dt=2e-3, tail=0.2))
+        for beam in (ms.TrackBeam(**kw), Viaduct(**kw))
+    ]
     worst = 0.0
     for name, x in runs[0].channels.items():
         y = runs[1].channels[name]
@@ -69,31 +79,47 @@ def cantilever_tip_frequencies(EI, rhoA, L, m_tip, j_tip, n):
     Frequency and Mode Shape, Table 8-2 / Laura et al. 1974):
     1 + c ch + lambda mu (c sh - s ch) - lambda^3 j (ch s + sh c)
       + lambda^4 mu j (1 - c ch) = 0, omega = lambda^2 sqrt(EI / (rho A L^4))."""
-    mu, j = m_tip / (rhoA * L), j_tip / (rhoA * L ** 3)
+    mu, j = m_tip / (rhoA * L), j_tip / (rhoA * L**3)
 
     def f(lam):
         c, s, ch, sh = math.cos(lam), math.sin(lam), math.cosh(lam), math.sinh(lam)
-        return ((1 + c * ch + lam * mu * (c * sh - s * ch) - lam ** 3 * j * (ch * s + sh * c)
-                 + lam ** 4 * mu * j * (1 - c * ch)) / ch)
+        return (
+            1
+            + c * ch
+            + lam * mu * (c * sh - s * ch)
+            - lam**3 * j * (ch * s + sh * c)
+            + lam**4 * mu * j * (1 - c * ch)
+        ) / ch
 
     grid = np.linspace(0.05, 4 * math.pi + 3, 4000)
     vals = [f(x) for x in grid]
-    roots = [brentq(f, a, b, xtol=1e-14) for a, b, fa, fb in
-             zip(grid[:-1], grid[1:], vals[:-1], vals[1:]) if fa * fb < 0]
-    return np.array([r ** 2 * math.sqrt(EI / (rhoA * L ** 4)) for r in roots[:n]])
+    roots = [
+        brentq(f, a, b, xtol=1e-14)
+        for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:])
+        if fa * fb < 0
+    ]
+    return np.array([r**2 * math.sqrt(EI / (rhoA * L**4)) for r in roots[:n]])
 
 
 def shaft_tip_frequencies(stiff, inertia_per_length, L, tip, n):
     """Fixed-free rod (axial or torsion) with a tip mass (or inertia): gamma L tan(gamma L)
     = (inertia per length) L / tip, omega = gamma sqrt(stiff / inertia per length)."""
     r = inertia_per_length * L / tip
-    roots = [brentq(lambda x: x * math.tan(x) - r, k * math.pi + 1e-12,
-                    k * math.pi + math.pi / 2 - 1e-12, xtol=1e-14) for k in range(n)]
+    roots = [
+        brentq(
+            lambda x: x * math.tan(x) - r,
+            k * math.pi + 1e-12,
+            k * math.pi + math.pi / 2 - 1e-12,
+            xtol=1e-14,
+        )
+        for k in range(n)
+    ]
     return np.array(roots) / L * math.sqrt(stiff / inertia_per_length)
 
 
 def pier_modes(pier):
     import scipy.linalg as sla
+
     K, M = pier.matrices()
     w2, X = sla.eigh(K, M)
     return np.sqrt(w2), X
@@ -119,8 +145,10 @@ def test_pier_cantilever_frequencies_with_tip_mass_and_rotary_inertia():
     p = PIER_SECTION.properties()
     mat = PIER_SECTION.material
     w, X = pier_modes(pier)
-    cases = [("sway x", [UX_, RZ_], mat.E * p["Iz"], J_TIP[2]),
-             ("sway z", [UZ_, RX_], mat.E * p["Ix"], J_TIP[0])]
+    cases = [
+        ("sway x", [UX_, RZ_], mat.E * p["Iz"], J_TIP[2]),
+        ("sway z", [UZ_, RX_], mat.E * p["Ix"], J_TIP[0]),
+    ]
     worst = 0.0
     for name, comps, EI, j in cases:
         ref = cantilever_tip_frequencies(EI, mat.rho * p["A"], H, M_TIP, j, 3)
@@ -137,8 +165,9 @@ def test_pier_cantilever_frequencies_with_tip_mass_and_rotary_inertia():
     coarse = Pier(PIER_SECTION, H, elements=8, cap_mass=M_TIP, cap_inertia=J_TIP)
     wc, Xc = pier_modes(coarse)
     for name, comp, stiff, inertia, tip in (
-            ("axial", UY_, mat.E * p["A"], mat.rho * p["A"], M_TIP),
-            ("torsion", RY_, mat.G * p["J"], mat.rho * p["Ip"], J_TIP[1])):
+        ("axial", UY_, mat.E * p["A"], mat.rho * p["A"], M_TIP),
+        ("torsion", RY_, mat.G * p["J"], mat.rho * p["Ip"], J_TIP[1]),
+    ):
         ref = shaft_tip_frequencies(stiff, inertia, H, tip, 2)
         got = w[_family(pier, X, [comp])][:2]
         err = np.abs(got - ref) / ref
@@ -160,11 +189,11 @@ def test_pier_cantilever_static_tip_flexibility():
     p, mat = PIER_SECTION.properties(), PIER_SECTION.material
     EIz, EIx = mat.E * p["Iz"], mat.E * p["Ix"]
     ref = np.zeros((6, 6))
-    ref[UX_, UX_] = H ** 3 / (3 * EIz)
-    ref[UX_, RZ_] = ref[RZ_, UX_] = -H ** 2 / (2 * EIz)
+    ref[UX_, UX_] = H**3 / (3 * EIz)
+    ref[UX_, RZ_] = ref[RZ_, UX_] = -(H**2) / (2 * EIz)
     ref[RZ_, RZ_] = H / EIz
-    ref[UZ_, UZ_] = H ** 3 / (3 * EIx)
-    ref[UZ_, RX_] = ref[RX_, UZ_] = H ** 2 / (2 * EIx)
+    ref[UZ_, UZ_] = H**3 / (3 * EIx)
+    ref[UZ_, RX_] = ref[RX_, UZ_] = H**2 / (2 * EIx)
     ref[RX_, RX_] = H / EIx
     ref[UY_, UY_] = H / (mat.E * p["A"])
     ref[RY_, RY_] = H / (mat.G * p["J"])
@@ -181,7 +210,7 @@ def test_pier_on_foundation_springs_adds_their_flexibility():
     K, _ = Pier(PIER_SECTION, H, elements=4, foundation=k).matrices()
     p, mat = PIER_SECTION.properties(), PIER_SECTION.material
     flex = np.linalg.inv(K)[:6, :6]
-    ref = H ** 3 / (3 * mat.E * p["Iz"]) + 1 / k[0] + H ** 2 / k[5]
+    ref = H**3 / (3 * mat.E * p["Iz"]) + 1 / k[0] + H**2 / k[5]
     assert flex[UX_, UX_] == pytest.approx(ref, rel=1e-12)
     assert flex[UY_, UY_] == pytest.approx(H / (mat.E * p["A"]) + 1 / k[1], rel=1e-12)
 
@@ -206,10 +235,14 @@ K_CONN = 1e14  # N/m^2: full interaction, EI_eff within 3e-7 of EI_inf (alpha L 
 
 
 def spring_span(k_spring, elements=16):
-    return Viaduct(spans=(L,), section=SEC, connection=ms.Connection(K_CONN, lines=1),
-                   elements_per_span=elements, axial_inertia=False,
-                   bearings=(Bearing(vertical=k_spring, longitudinal=math.inf),
-                             Bearing(vertical=k_spring)))
+    return Viaduct(
+        spans=(L,),
+        section=SEC,
+        connection=ms.Connection(K_CONN, lines=1),
+        elements_per_span=elements,
+        axial_inertia=False,
+        bearings=(Bearing(vertical=k_spring, longitudinal=math.inf), Bearing(vertical=k_spring)),
+    )
 
 
 def spring_span_frequencies(EI, m, k, n):
@@ -219,19 +252,24 @@ def spring_span_frequencies(EI, m, k, n):
     a = L / 2
 
     def sym(b):
-        return EI * b ** 3 * (math.sin(b * a) + math.cos(b * a) * math.tanh(b * a)) \
-            - 2 * k * math.cos(b * a)
+        return EI * b**3 * (
+            math.sin(b * a) + math.cos(b * a) * math.tanh(b * a)
+        ) - 2 * k * math.cos(b * a)
 
     def anti(b):
-        return EI * b ** 3 * (math.sin(b * a) / math.tanh(b * a) - math.cos(b * a)) \
-            - 2 * k * math.sin(b * a)
+        return EI * b**3 * (
+            math.sin(b * a) / math.tanh(b * a) - math.cos(b * a)
+        ) - 2 * k * math.sin(b * a)
 
     roots = []
     grid = np.linspace(1e-4, 3.2 * math.pi / L * n, 20000)
     for f in (sym, anti):
         vals = np.array([f(b) for b in grid])
-        roots += [brentq(f, x0, x1, xtol=1e-15) for x0, x1, f0, f1 in
-                  zip(grid[:-1], grid[1:], vals[:-1], vals[1:]) if f0 * f1 < 0]
+        roots += [
+            brentq(f, x0, x1, xtol=1e-15)
+            for x0, x1, f0, f1 in zip(grid[:-1], grid[1:], vals[:-1], vals[1:])
+            if f0 * f1 < 0
+        ]
     return np.sort(np.array(roots) ** 2 * math.sqrt(EI / m))[:n] / (2 * math.pi)
 
 
@@ -245,8 +283,9 @@ def test_span_on_springs_vertical_frequencies(k_spring):
     m = SEC.mass_per_length
     ref = spring_span_frequencies(SEC.EI_inf, m, k_spring, 3)
     modes = beam.modes(10)
-    got = np.array([f for f, kind in zip(modes.frequencies, modes.kind)
-                    if kind == "vertical bending"][:3])
+    got = np.array(
+        [f for f, kind in zip(modes.frequencies, modes.kind) if kind == "vertical bending"][:3]
+    )
     err = np.abs(got - ref) / ref
     print(f"\n  k = {k_spring:.0e} N/m: f = {np.round(got, 4)} Hz, rel err {err.max():.1e}")
     assert np.all(err < 1e-5), (got, ref)
@@ -255,8 +294,13 @@ def test_span_on_springs_vertical_frequencies(k_spring):
 def test_span_on_springs_limits():
     """k -> inf: the TrackBeam's fork frequency (1e-6); k -> 0: the bounce mode
     sqrt(2 k / m L), approached at first order in k (measured 2.7e-3 at 1e5 N/m)."""
-    rigid = ms.TrackBeam(spans=(L,), section=SEC, connection=ms.Connection(K_CONN, lines=1),
-                         elements_per_span=16, axial_inertia=False).first_vertical_frequency()
+    rigid = ms.TrackBeam(
+        spans=(L,),
+        section=SEC,
+        connection=ms.Connection(K_CONN, lines=1),
+        elements_per_span=16,
+        axial_inertia=False,
+    ).first_vertical_frequency()
     stiff = spring_span(1e15).first_vertical_frequency()
     assert stiff == pytest.approx(rigid, rel=1e-6)
     # soft: the bounce mode sqrt(2 k / m L), approached as k L^3 / EI -> 0 (the bending
@@ -276,16 +320,20 @@ def test_span_on_springs_static_midspan_deflection(k_spring):
     (superposition).  Tolerance 1e-6 of the deflection (30 elements: < 1e-8 on the pinned
     span, tests/test_beam_static.py)."""
     P = -100e3
-    beam = Viaduct(spans=(L,), section=SEC, elements_per_span=30,
-                   connection=ms.Connection(1.3e9, lines=1),
-                   bearings=(Bearing(vertical=k_spring, longitudinal=math.inf),
-                             Bearing(vertical=k_spring)))
+    beam = Viaduct(
+        spans=(L,),
+        section=SEC,
+        elements_per_span=30,
+        connection=ms.Connection(1.3e9, lines=1),
+        bearings=(Bearing(vertical=k_spring, longitudinal=math.inf), Bearing(vertical=k_spring)),
+    )
     v = float(beam.static(point_loads=[(L / 2, P)]).deflection(L / 2))
     v_pin = float(newmark_point(SEC, 1.3e9, L, P, L / 2)[0])
     ref = v_pin + P / (2 * k_spring)
     assert v == pytest.approx(ref, rel=1e-6)
-    forces = [beam.bearing_forces(beam.static(point_loads=[(L / 2, P)]).q, k)["vertical"]
-              for k in (0, 1)]
+    forces = [
+        beam.bearing_forces(beam.static(point_loads=[(L / 2, P)]).q, k)["vertical"] for k in (0, 1)
+    ]
     # the springs carry the load; to round-off of a solve whose condition is about the
     # beam's stiffest entry over the spring (1e15 / 1e6: measured 3e-9 at k = 1e6)
     assert sum(forces) == pytest.approx(-P, rel=1e-7)
@@ -293,11 +341,15 @@ def test_span_on_springs_static_midspan_deflection(k_spring):
 
 # -- a viaduct: coupling and energy ---------------------------------------------------------
 
+
 def small_viaduct(damping_ratio=0.0):
-    return Viaduct(spans=(20.0, 20.0), elements_per_span=6, damping_ratio=damping_ratio,
-                   piers=[None, Pier(elements=3, cap_mass=2e4, cap_inertia=(1e5, 1e5, 1e5)),
-                          None],
-                   bearings=(Bearing.pot(), Bearing.pot(guided=True)))
+    return Viaduct(
+        spans=(20.0, 20.0),
+        elements_per_span=6,
+        damping_ratio=damping_ratio,
+        piers=[None, Pier(elements=3, cap_mass=2e4, cap_inertia=(1e5, 1e5, 1e5)), None],
+        bearings=(Bearing.pot(), Bearing.pot(guided=True)),
+    )
 
 
 def test_spans_on_one_pier_are_one_segment_and_the_pier_sways():
@@ -317,9 +369,18 @@ def test_undamped_free_vibration_conserves_energy_over_10000_steps():
     system exactly; over 10 000 steps of a 2-span viaduct on a pier, released from a random
     velocity, the relative drift stays at round-off (bound 1e-9; measured below)."""
     v = small_viaduct()
-    st = _core.Stepper(**sa.beam_args(v), **sa.empty_vehicle(), load=np.zeros((0, 6)),
-                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
-                       z_ref0=0.0, quasi_static=False)
+    st = _core.Stepper(
+        **sa.beam_args(v),
+        **sa.empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=0.0,
+        z_ref0=0.0,
+        quasi_static=False,
+    )
     M, K, _ = v.matrices()
     rng = np.random.default_rng(7)
     st.set_velocity(1e-3 * rng.standard_normal(v.n_dof), np.zeros(0))
@@ -331,8 +392,16 @@ def test_undamped_free_vibration_conserves_energy_over_10000_steps():
     e0 = energy()
     es = []
     for _ in range(100):
-        st.run(100, 100, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
-               np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros(0, np.int64), False)
+        st.run(
+            100,
+            100,
+            np.zeros(0, np.int64),
+            np.zeros((0, _core.ELEM_NDOF)),
+            np.zeros(0, np.int64),
+            np.zeros((0, 0)),
+            np.zeros(0, np.int64),
+            False,
+        )
         es.append(energy())
     q, *_ = st.state()
     strain = 0.5 * q @ K @ q
@@ -344,14 +413,17 @@ def test_undamped_free_vibration_conserves_energy_over_10000_steps():
 
 # -- scenario files and recipes --------------------------------------------------------------
 
+
 def test_substructure_travels_from_file_to_viaduct_and_back():
     """[substructure] builds a Viaduct with the file's piers and bearings; from_scenario
     gives the recipe back; the default (no section) is the TrackBeam."""
     from monoslip import scenario_file
     from monoslip.recipe import ScenarioSpec
 
-    data = {"beam": {"spans": [20.0, 20.0], "elements_per_span": 4},
-            "substructure": {"piers": "interior", "pier_height": 9.0, "bearings": "pot"}}
+    data = {
+        "beam": {"spans": [20.0, 20.0], "elements_per_span": 4},
+        "substructure": {"piers": "interior", "pier_height": 9.0, "bearings": "pot"},
+    }
     spec = scenario_file.parse(data).spec
     beam = spec.build().beam
     assert isinstance(beam, Viaduct)
@@ -365,10 +437,17 @@ def test_substructure_travels_from_file_to_viaduct_and_back():
 def test_slip_study_on_a_viaduct_reports_the_pier_tops():
     """A recipe with a substructure sweeps like any other: each case's summary has the
     pier-top and bearing metrics, and each case equals its own simulate run."""
-    spec = ms.ScenarioSpec(spans=(20.0, 20.0), elements_per_span=4, cars=1, tail=0.1,
-                           irregularity="none", dt=2e-3,
-                           substructure=dict(piers=[None, Pier(elements=2), None],
-                                             bearings=(Bearing.pot(), Bearing.pot(guided=True))))
+    spec = ms.ScenarioSpec(
+        spans=(20.0, 20.0),
+        elements_per_span=4,
+        cars=1,
+        tail=0.1,
+        irregularity="none",
+        dt=2e-3,
+        substructure=dict(
+            piers=[None, Pier(elements=2), None], bearings=(Bearing.pot(), Bearing.pot(guided=True))
+        ),
+    )
     r = ms.slip_study(spec, stiffness=[1e7, 1e10], executor="serial", progress=False)
     uy = r["beam.pier1.uy.peak"]
     assert np.all(np.isfinite(uy)) and np.all(uy > 0) and "beam.bearing2.vertical.peak" in r.metrics
@@ -377,6 +456,7 @@ def test_slip_study_on_a_viaduct_reports_the_pier_tops():
 
 
 # -- bad input ------------------------------------------------------------------------------
+
 
 def test_bad_input_names_the_parameter():
     with pytest.raises(ValueError, match="piers must hold one Pier or None"):
@@ -406,16 +486,40 @@ def test_c_boundary_of_the_pier_and_the_dof_probes():
     with pytest.raises(ValueError, match="EA"):
         _core.pier_matrices(bad, 1.0)
     v = small_viaduct()
-    st = _core.Stepper(**sa.beam_args(v), **sa.empty_vehicle(), load=np.zeros((0, 6)),
-                       **sa.no_profiles(), dt=1e-3, gamma=0.5, beta=0.25, speed=0.0,
-                       z_ref0=0.0, quasi_static=False)
+    st = _core.Stepper(
+        **sa.beam_args(v),
+        **sa.empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=0.0,
+        z_ref0=0.0,
+        quasi_static=False,
+    )
     rows = np.zeros((1, _core.ELEM_NDOF))
     rows[0, 0] = 1.0
     for e in (-1 - v.n_dof, v.n_elements):
         with pytest.raises(ValueError, match="beam probe 0"):
-            st.run(1, 1, np.array([e], np.int64), rows, np.zeros(1, np.int64),
-                   np.zeros((0, 0)), np.zeros(0, np.int64), False)
-    out = st.run(1, 1, np.array([-1 - (v.n_dof - 1)], np.int64), rows, np.zeros(1, np.int64),
-                 np.zeros((0, 0)), np.zeros(0, np.int64), False)
+            st.run(
+                1,
+                1,
+                np.array([e], np.int64),
+                rows,
+                np.zeros(1, np.int64),
+                np.zeros((0, 0)),
+                np.zeros(0, np.int64),
+                False,
+            )
+    out = st.run(
+        1,
+        1,
+        np.array([-1 - (v.n_dof - 1)], np.int64),
+        rows,
+        np.zeros(1, np.int64),
+        np.zeros((0, 0)),
+        np.zeros(0, np.int64),
+        False,
+    )
     assert out["beam"].shape == (2, 1)
-

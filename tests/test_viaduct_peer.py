@@ -18,6 +18,7 @@ elements per span, converged to < 1e-7 in frequency, tests/test_beam_modes.py). 
 vertical plane is decoupled from the lateral and torsional motion in ours (a symmetric
 section, bearings on the axis), so the 2-D peer holds the whole in-plane problem.
 """
+
 from __future__ import annotations
 
 import math
@@ -37,8 +38,13 @@ L = 20.0  # m, each span
 H = 10.0  # m, each pier
 K_CONN = 1.3e9  # N/m^2
 SEC = ms.CompositeSection.reference()
-PIER = ms.Pier(ms.PierSection("rectangle", width=2.0, depth=2.5), height=H, elements=4,
-               cap_mass=2.0e4, cap_inertia=(1.0e5, 1.0e5, 1.0e5))
+PIER = ms.Pier(
+    ms.PierSection("rectangle", width=2.0, depth=2.5),
+    height=H,
+    elements=4,
+    cap_mass=2.0e4,
+    cap_inertia=(1.0e5, 1.0e5, 1.0e5),
+)
 K_V, K_H = 2.0e9, 5.0e7  # N/m: bearing vertical, longitudinal (fixed end of each span)
 FIXED = ms.Bearing(vertical=K_V, longitudinal=K_H, lateral=1e9, torsion=1e9)
 GUIDED = ms.Bearing(vertical=K_V, longitudinal=0.0, lateral=1e9, torsion=1e9)
@@ -47,14 +53,21 @@ N_FREQ = 5
 
 
 def scenario():
-    return Scenario(our_viaduct(), speed=SPEED, approach=APPROACH, tail=TAIL, dt=DT,
-                    reference=False)
+    return Scenario(
+        our_viaduct(), speed=SPEED, approach=APPROACH, tail=TAIL, dt=DT, reference=False
+    )
 
 
 def our_viaduct(n=30):
-    return ms.Viaduct(spans=(L, L), section=SEC, connection=ms.Connection(K_CONN, lines=1),
-                      elements_per_span=n, damping_ratio=0.0, piers=[PIER] * 3,
-                      bearings=(FIXED, GUIDED))
+    return ms.Viaduct(
+        spans=(L, L),
+        section=SEC,
+        connection=ms.Connection(K_CONN, lines=1),
+        elements_per_span=n,
+        damping_ratio=0.0,
+        piers=[PIER] * 3,
+        bearings=(FIXED, GUIDED),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +76,12 @@ def ours():
     m = v.modes(30)
     inplane = [f for f, e in zip(m.frequencies, m.energy_fractions) if e[0] + e[3] > 0.99]
     r = simulate(scenario(), moving_forces=[(0.0, P)])
-    return np.array(inplane[:N_FREQ]), r.channels["beam.midspan.v"], r.channels[
-        "beam.pier1.uz"], r.time
+    return (
+        np.array(inplane[:N_FREQ]),
+        r.channels["beam.midspan.v"],
+        r.channels["beam.pier1.uz"],
+        r.time,
+    )
 
 
 def opensees_viaduct(n):
@@ -77,7 +94,7 @@ def opensees_viaduct(n):
     ops.model("basic", "-ndm", 2, "-ndf", 3)
     ops.geomTransf("Linear", 1)
     dz = L / n
-    tag = iter(range(1, 10 ** 7))
+    tag = iter(range(1, 10**7))
     steel = {}  # (span, i) -> steel node
     for sp in range(2):
         prev = (0, 0)  # the previous station's (steel, slab) nodes
@@ -91,12 +108,33 @@ def opensees_viaduct(n):
             trib = dz * (0.5 if i in (0, n) else 1.0)
             m = next(tag)
             ops.uniaxialMaterial("Elastic", m, K_CONN * trib)
-            ops.element("twoNodeLink", next(tag), S, C, "-mat", m, "-dir", 2, "-shearDist",
-                        (SEC.stud_lines[0].y - s.yc) / h)
+            ops.element(
+                "twoNodeLink",
+                next(tag),
+                S,
+                C,
+                "-mat",
+                m,
+                "-dir",
+                2,
+                "-shearDist",
+                (SEC.stud_lines[0].y - s.yc) / h,
+            )
             if i:
                 for a, b, lay in ((prev[0], S, s), (prev[1], C, c)):
-                    ops.element("elasticBeamColumn", next(tag), a, b, lay.A, lay.material.E,
-                                lay.Ix, 1, "-mass", lay.material.rho * lay.A, "-cMass")
+                    ops.element(
+                        "elasticBeamColumn",
+                        next(tag),
+                        a,
+                        b,
+                        lay.A,
+                        lay.material.E,
+                        lay.Ix,
+                        1,
+                        "-mass",
+                        lay.material.rho * lay.A,
+                        "-cMass",
+                    )
             prev = (S, C)
     caps = []
     for line in range(3):
@@ -108,18 +146,27 @@ def opensees_viaduct(n):
             nodes.append(nd)
         ops.fix(nodes[0], 1, 1, 1)
         for a, b in zip(nodes[:-1], nodes[1:]):
-            ops.element("elasticBeamColumn", next(tag), a, b, ps["A"], mat.E, ps["Ix"], 1,
-                        "-mass", mat.rho * ps["A"], "-cMass")
+            ops.element(
+                "elasticBeamColumn",
+                next(tag),
+                a,
+                b,
+                ps["A"],
+                mat.E,
+                ps["Ix"],
+                1,
+                "-mass",
+                mat.rho * ps["A"],
+                "-cMass",
+            )
         ops.mass(nodes[-1], PIER.cap_mass, PIER.cap_mass, PIER.cap_inertia[0])
         caps.append(nodes[-1])
     mv, mh = next(tag), next(tag)
     ops.uniaxialMaterial("Elastic", mv, K_V)
     ops.uniaxialMaterial("Elastic", mh, K_H)
     for sp in range(2):
-        ops.element("zeroLength", next(tag), steel[sp, 0], caps[sp], "-mat", mv, mh,
-                    "-dir", 2, 1)
-        ops.element("zeroLength", next(tag), steel[sp, n], caps[sp + 1], "-mat", mv,
-                    "-dir", 2)
+        ops.element("zeroLength", next(tag), steel[sp, 0], caps[sp], "-mat", mv, mh, "-dir", 2, 1)
+        ops.element("zeroLength", next(tag), steel[sp, n], caps[sp + 1], "-mat", mv, "-dir", 2)
     ops.constraints("Transformation")
     ops.numberer("RCM")
     ops.system("BandGeneral")
@@ -171,15 +218,23 @@ def _errors(ours, peer):
     f0, v0, u0, _ = ours
     f, v, u = peer
     k = min(len(v), len(v0))
-    return np.concatenate([np.abs(f - f0) / f0,
-                           [np.max(np.abs(v[:k] - v0[:k])) / np.max(np.abs(v0)),
-                            np.max(np.abs(u[:k] - u0[:k])) / np.max(np.abs(u0))]])
+    return np.concatenate(
+        [
+            np.abs(f - f0) / f0,
+            [
+                np.max(np.abs(v[:k] - v0[:k])) / np.max(np.abs(v0)),
+                np.max(np.abs(u[:k] - u0[:k])) / np.max(np.abs(u0)),
+            ],
+        ]
+    )
 
 
 def test_peer_converges_to_ours_at_second_order(ours, peers):
     rows = {n: _errors(ours, p) for n, p in peers.items()}
-    print(f"\n  ours: in-plane f = {np.round(ours[0], 4)} Hz; peer - ours (f1..f{N_FREQ}, "
-          "midspan v history, pier-1 cap uz history), relative:")
+    print(
+        f"\n  ours: in-plane f = {np.round(ours[0], 4)} Hz; peer - ours (f1..f{N_FREQ}, "
+        "midspan v history, pier-1 cap uz history), relative:"
+    )
     for n, e in rows.items():
         print(f"  {n:4d} " + " ".join(f"{x:.2e}" for x in e))
     e = np.array(list(rows.values()))

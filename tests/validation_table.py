@@ -9,6 +9,7 @@ A row is ``Rule(target, param, unit, rule, exc, bad)``: calling ``TARGETS[target
 and, for a physical unit, the unit.  ``EXEMPT`` lists the parameters that accept every value
 of their type, with the reason.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -43,6 +44,7 @@ class Rule(NamedTuple):
 
 # ---- small valid objects the calls start from -----------------------------------------------
 
+
 @functools.cache
 def small_beam() -> ms.TrackBeam:
     return ms.TrackBeam(spans=[10.0], elements_per_span=4)
@@ -76,10 +78,10 @@ def _result() -> Result:
 
 @functools.cache
 def _studs_result() -> Result:
-    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4,
-                        connection=ms.Connection.reference_studs())
-    return ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0),
-                       moving_forces=[(0.0, -1e5)])
+    beam = ms.TrackBeam(
+        spans=[10.0], elements_per_span=4, connection=ms.Connection.reference_studs()
+    )
+    return ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0), moving_forces=[(0.0, -1e5)])
 
 
 def _columns() -> dict:
@@ -89,10 +91,12 @@ def _columns() -> dict:
 
 def _call(fn: Callable, base: Callable[[], dict] = dict) -> Callable:
     """``fn`` called with ``base()`` and one parameter replaced."""
+
     def call(param, value):
         kw = base()
         kw[param] = value
         return fn(**kw)
+
     return call
 
 
@@ -111,15 +115,18 @@ def _scenario_base() -> dict:
 
 TARGETS: dict[str, Callable] = {
     "Material": _call(ms.Material, lambda: dict(E=30e9, nu=0.2, rho=2500.0)),
-    "LayerProperties": _call(ms.LayerProperties,
-                             lambda: _fields(ms.CompositeSection.reference().concrete)),
+    "LayerProperties": _call(
+        ms.LayerProperties, lambda: _fields(ms.CompositeSection.reference().concrete)
+    ),
     "StudLine": _call(ms.StudLine, lambda: dict(x=0.3, y=1.3, share=0.5)),
-    "CompositeSection": _call(ms.CompositeSection,
-                              lambda: _fields(ms.CompositeSection.reference())),
+    "CompositeSection": _call(
+        ms.CompositeSection, lambda: _fields(ms.CompositeSection.reference())
+    ),
     "CompositeSection.box": _call(ms.CompositeSection.box),
     "Connection": _call(ms.Connection),
-    "Connection.from_studs": _call(ms.Connection.from_studs,
-                                   lambda: dict(diameter=0.022, spacing=0.3)),
+    "Connection.from_studs": _call(
+        ms.Connection.from_studs, lambda: dict(diameter=0.022, spacing=0.3)
+    ),
     "Studs": _call(ms.Studs, lambda: dict(diameter=0.022, spacing=0.3)),
     "FatigueCheck": _call(ms.FatigueCheck),
     "SNCurve": _call(ms.SNCurve, lambda: dict(delta_c=80e6)),
@@ -130,89 +137,132 @@ TARGETS: dict[str, Callable] = {
     "TrackBeam": _call(ms.TrackBeam, lambda: dict(spans=(10.0,), elements_per_span=4)),
     "TrackBeam.static": _call(lambda **kw: small_beam().static(**kw)),
     "TrackBeam.modes": _call(lambda **kw: small_beam().modes(**kw)),
-    "TrackBeam.first_vertical_frequency":
-        _call(lambda **kw: small_beam().first_vertical_frequency(**kw)),
-    "Viaduct": _call(ms.Viaduct, lambda: dict(spans=(10.0, 10.0), elements_per_span=2,
-                                              piers=ms.Pier(elements=1))),
+    "TrackBeam.first_vertical_frequency": _call(
+        lambda **kw: small_beam().first_vertical_frequency(**kw)
+    ),
+    "Viaduct": _call(
+        ms.Viaduct, lambda: dict(spans=(10.0, 10.0), elements_per_span=2, piers=ms.Pier(elements=1))
+    ),
     "Pier": _call(ms.Pier),
     "PierSection": _call(ms.PierSection),
     "Bearing": _call(ms.Bearing),
     "Bearing.fork": _call(ms.Bearing.fork),
     "Bearing.pot": _call(ms.Bearing.pot),
     "Bearing.elastomeric": _call(ms.Bearing.elastomeric),
-    "AirSpring": _call(ms.AirSpring, lambda: dict(lower=1, position=(0.0, 1.0, 0.0),
-                                                  k_vertical=1e5, c_vertical=1e3,
-                                                  k_lateral=1e5, c_lateral=1e3)),
-    "Body": _call(ms.Body, lambda: dict(name="b", mass=1e3, cg=(0.0, 1.0, 0.0),
-                                        roll_inertia=1e3, pitch_inertia=1e3, yaw_inertia=1e3)),
-    "Tyre": _call(ms.Tyre, lambda: dict(body=1, kind="running", position=(0.0, 0.0, 1.0),
-                                        k=1e6, c=1e3)),
+    "AirSpring": _call(
+        ms.AirSpring,
+        lambda: dict(
+            lower=1,
+            position=(0.0, 1.0, 0.0),
+            k_vertical=1e5,
+            c_vertical=1e3,
+            k_lateral=1e5,
+            c_lateral=1e3,
+        ),
+    ),
+    "Body": _call(
+        ms.Body,
+        lambda: dict(
+            name="b",
+            mass=1e3,
+            cg=(0.0, 1.0, 0.0),
+            roll_inertia=1e3,
+            pitch_inertia=1e3,
+            yaw_inertia=1e3,
+        ),
+    ),
+    "Tyre": _call(
+        ms.Tyre, lambda: dict(body=1, kind="running", position=(0.0, 0.0, 1.0), k=1e6, c=1e3)
+    ),
     "Coupler": _call(ms.Coupler),
     "Car": _call(ms.Car, lambda: _fields(ms.Car.hitachi_large())),
     "Car.hitachi_large": _call(ms.Car.hitachi_large),
     "Train": _call(ms.Train, lambda: dict(cars=[ms.Car.hitachi_large()] * 2)),
     "Train.hitachi_large": _call(ms.Train.hitachi_large, lambda: dict(cars=1)),
-    "Train.tyres": _call(lambda **kw: small_train().tyres(**kw),
-                         lambda: dict(y_top=1.6, x_ref=0.0, y_ref=1.0)),
+    "Train.tyres": _call(
+        lambda **kw: small_train().tyres(**kw), lambda: dict(y_top=1.6, x_ref=0.0, y_ref=1.0)
+    ),
     "Irregularity": _call(ms.Irregularity),
     "Irregularity.iso8608": _call(ms.Irregularity.iso8608, lambda: dict(n_harmonics=16)),
-    "Irregularity.from_psd": _call(ms.Irregularity.from_psd,
-                                   lambda: dict(psd=_psd, n_harmonics=16)),
-    "Irregularity.sine": _call(ms.Irregularity.sine, lambda: dict(amplitude=1e-3,
-                                                                  wavelength=5.0)),
+    "Irregularity.from_psd": _call(
+        ms.Irregularity.from_psd, lambda: dict(psd=_psd, n_harmonics=16)
+    ),
+    "Irregularity.sine": _call(ms.Irregularity.sine, lambda: dict(amplitude=1e-3, wavelength=5.0)),
     "Irregularity.step": _call(ms.Irregularity.step, lambda: dict(height=1e-3, z_joint=5.0)),
-    "Irregularity.from_samples": _call(ms.Irregularity.from_samples,
-                                       lambda: dict(z=[0.0, 1.0, 2.0, 3.0],
-                                                    r=[0.0, 1e-3, 0.0, -1e-3])),
-    "Irregularity.from_file": _call(ms.Irregularity.from_file,
-                                    lambda: dict(path=_profile_file())),
-    "Irregularity.grid": _call(lambda **kw: ms.Irregularity.sine(1e-3, 5.0).grid(**kw),
-                               lambda: dict(z0=0.0, z1=10.0)),
+    "Irregularity.from_samples": _call(
+        ms.Irregularity.from_samples,
+        lambda: dict(z=[0.0, 1.0, 2.0, 3.0], r=[0.0, 1e-3, 0.0, -1e-3]),
+    ),
+    "Irregularity.from_file": _call(ms.Irregularity.from_file, lambda: dict(path=_profile_file())),
+    "Irregularity.grid": _call(
+        lambda **kw: ms.Irregularity.sine(1e-3, 5.0).grid(**kw), lambda: dict(z0=0.0, z1=10.0)
+    ),
     "Scenario": _call(ms.Scenario, _scenario_base),
     "SpeedProfile": _call(ms.SpeedProfile, lambda: dict(t=[0.0, 1.0], v=[10.0, 5.0])),
-    "SpeedProfile.table": _call(ms.SpeedProfile.table,
-                                lambda: dict(t=[0.0, 1.0], v=[10.0, 5.0])),
+    "SpeedProfile.table": _call(ms.SpeedProfile.table, lambda: dict(t=[0.0, 1.0], v=[10.0, 5.0])),
     "SpeedProfile.braking": _call(ms.SpeedProfile.braking, lambda: dict(v0=10.0, decel=1.0)),
-    "SpeedProfile.from_function": _call(ms.SpeedProfile.from_function,
-                                        lambda: dict(func=lambda t: 10.0 - t, t_end=2.0,
-                                                     dt=0.5)),
+    "SpeedProfile.from_function": _call(
+        ms.SpeedProfile.from_function, lambda: dict(func=lambda t: 10.0 - t, t_end=2.0, dt=0.5)
+    ),
     "simulate": _call(ms.simulate, lambda: dict(scenario=ms.Scenario(**_scenario_base()))),
     "Result.save": _call(lambda **kw: _result().save(**kw)),
     "Result.load": _call(Result.load),
     "Car.save": _call(lambda **kw: ms.Car.hitachi_large().save(**kw)),
     "Car.load": _call(ms.Car.load),
-    "BeamResponse.slip": _call(lambda **kw: ms.TrackBeam(spans=[10.0, 10.0],
-                                                         elements_per_span=2).static(
-        point_loads=[(5.0, -1e3)]).slip(**kw), lambda: dict(z=10.0)),
+    "BeamResponse.slip": _call(
+        lambda **kw: (
+            ms.TrackBeam(spans=[10.0, 10.0], elements_per_span=2)
+            .static(point_loads=[(5.0, -1e3)])
+            .slip(**kw)
+        ),
+        lambda: dict(z=10.0),
+    ),
     "Result.plot": _call(lambda **kw: _result().plot(**kw)),
     "ScenarioSpec": _call(lambda **kw: ScenarioSpec(**kw).build(), _spec_base),
-    "sweep": _call(_sweep, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
-                                        executor="serial", progress=False)),
-    "slip_study": _call(ms.slip_study, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
-                                                    stiffness=[1e9], executor="serial",
-                                                    progress=False)),
+    "sweep": _call(
+        _sweep,
+        lambda: dict(scenario=ScenarioSpec(**_spec_base()), executor="serial", progress=False),
+    ),
+    "slip_study": _call(
+        ms.slip_study,
+        lambda: dict(
+            scenario=ScenarioSpec(**_spec_base()),
+            stiffness=[1e9],
+            executor="serial",
+            progress=False,
+        ),
+    ),
     "slip_regions": _call(ms.slip_regions, lambda: dict(sweep=_columns(), metrics=["m"])),
-    "slip_search": _call(ms.slip_search, lambda: dict(scenario=ScenarioSpec(**_spec_base()),
-                                                      stiffness=[1e8, 1e9, 1e10],
-                                                      executor="serial", progress=False)),
+    "slip_search": _call(
+        ms.slip_search,
+        lambda: dict(
+            scenario=ScenarioSpec(**_spec_base()),
+            stiffness=[1e8, 1e9, 1e10],
+            executor="serial",
+            progress=False,
+        ),
+    ),
     "indices.sperling": _call(ix.sperling, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
     "indices.sperling_correction": _call(ix.sperling_correction, lambda: dict(f=[1.0])),
-    "indices.iso2631_weight_magnitude": _call(ix.iso2631_weight_magnitude,
-                                              lambda: dict(name="Wk", f=[1.0])),
+    "indices.iso2631_weight_magnitude": _call(
+        ix.iso2631_weight_magnitude, lambda: dict(name="Wk", f=[1.0])
+    ),
     "indices.iso2631_weighting": _call(ix.iso2631_weighting, lambda: dict(name="Wk", fs=1e3)),
     "indices.weighted_rms": _call(ix.weighted_rms, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
     "indices.running_rms": _call(ix.running_rms, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
     "indices.mtvv": _call(ix.mtvv, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
     "indices.vdv": _call(ix.vdv, lambda: dict(acc=np.zeros(3000), dt=1e-3)),
-    "indices.point_vibration_total": _call(ix.point_vibration_total,
-                                           lambda: dict(awx=0.1, awy=0.1, awz=0.1)),
-    "indices.impact_factor": _call(ix.impact_factor, lambda: dict(dynamic=[2.0],
-                                                                  static=[1.0])),
-    "indices.unloading_margin": _call(ix.unloading_margin, lambda: dict(forces=[1.0, 2.0],
-                                                                        preload=1.0)),
-    "indices.comfort_summary": _call(ix.comfort_summary,
-                                     lambda: dict(acc_vertical=np.zeros(3000),
-                                                  acc_lateral=np.zeros(3000), dt=1e-3)),
+    "indices.point_vibration_total": _call(
+        ix.point_vibration_total, lambda: dict(awx=0.1, awy=0.1, awz=0.1)
+    ),
+    "indices.impact_factor": _call(ix.impact_factor, lambda: dict(dynamic=[2.0], static=[1.0])),
+    "indices.unloading_margin": _call(
+        ix.unloading_margin, lambda: dict(forces=[1.0, 2.0], preload=1.0)
+    ),
+    "indices.comfort_summary": _call(
+        ix.comfort_summary,
+        lambda: dict(acc_vertical=np.zeros(3000), acc_lateral=np.zeros(3000), dt=1e-3),
+    ),
     "verify": _call(ms.verify, lambda: dict(families=[])),
     "scenario_file.parse": _call(scenario_file.parse, lambda: dict(data={})),
     "scenario_file.load": _call(scenario_file.load),
@@ -220,37 +270,68 @@ TARGETS: dict[str, Callable] = {
 
 # The callables whose parameters the coverage test enumerates (signature or dataclass fields).
 SIGNATURES: dict[str, Callable] = {
-    "Material": ms.Material, "LayerProperties": ms.LayerProperties, "StudLine": ms.StudLine,
-    "CompositeSection": ms.CompositeSection, "CompositeSection.box": ms.CompositeSection.box,
-    "Connection": ms.Connection, "TrackBeam": ms.TrackBeam,
-    "Connection.from_studs": ms.Connection.from_studs, "Studs": ms.Studs,
-    "FatigueCheck": ms.FatigueCheck, "SNCurve": ms.SNCurve, "SNCurve.studs": ms.SNCurve.studs,
-    "SNCurve.steel": ms.SNCurve.steel, "fatigue.traffic": ms.fatigue.traffic,
+    "Material": ms.Material,
+    "LayerProperties": ms.LayerProperties,
+    "StudLine": ms.StudLine,
+    "CompositeSection": ms.CompositeSection,
+    "CompositeSection.box": ms.CompositeSection.box,
+    "Connection": ms.Connection,
+    "TrackBeam": ms.TrackBeam,
+    "Connection.from_studs": ms.Connection.from_studs,
+    "Studs": ms.Studs,
+    "FatigueCheck": ms.FatigueCheck,
+    "SNCurve": ms.SNCurve,
+    "SNCurve.studs": ms.SNCurve.studs,
+    "SNCurve.steel": ms.SNCurve.steel,
+    "fatigue.traffic": ms.fatigue.traffic,
     "Result.fatigue": Result.fatigue,
-    "TrackBeam.static": ms.TrackBeam.static, "TrackBeam.modes": ms.TrackBeam.modes,
+    "TrackBeam.static": ms.TrackBeam.static,
+    "TrackBeam.modes": ms.TrackBeam.modes,
     "TrackBeam.first_vertical_frequency": ms.TrackBeam.first_vertical_frequency,
-    "Viaduct": ms.Viaduct, "Pier": ms.Pier, "PierSection": ms.PierSection,
-    "Bearing": ms.Bearing, "Bearing.fork": ms.Bearing.fork, "Bearing.pot": ms.Bearing.pot,
+    "Viaduct": ms.Viaduct,
+    "Pier": ms.Pier,
+    "PierSection": ms.PierSection,
+    "Bearing": ms.Bearing,
+    "Bearing.fork": ms.Bearing.fork,
+    "Bearing.pot": ms.Bearing.pot,
     "Bearing.elastomeric": ms.Bearing.elastomeric,
-    "AirSpring": ms.AirSpring, "Body": ms.Body, "Tyre": ms.Tyre, "Coupler": ms.Coupler,
-    "Car": ms.Car, "Car.hitachi_large": ms.Car.hitachi_large, "Train": ms.Train,
-    "Train.hitachi_large": ms.Train.hitachi_large, "Train.tyres": ms.Train.tyres,
-    "Irregularity": ms.Irregularity, "Irregularity.iso8608": ms.Irregularity.iso8608,
+    "AirSpring": ms.AirSpring,
+    "Body": ms.Body,
+    "Tyre": ms.Tyre,
+    "Coupler": ms.Coupler,
+    "Car": ms.Car,
+    "Car.hitachi_large": ms.Car.hitachi_large,
+    "Train": ms.Train,
+    "Train.hitachi_large": ms.Train.hitachi_large,
+    "Train.tyres": ms.Train.tyres,
+    "Irregularity": ms.Irregularity,
+    "Irregularity.iso8608": ms.Irregularity.iso8608,
     "Irregularity.from_psd": ms.Irregularity.from_psd,
-    "Irregularity.sine": ms.Irregularity.sine, "Irregularity.step": ms.Irregularity.step,
+    "Irregularity.sine": ms.Irregularity.sine,
+    "Irregularity.step": ms.Irregularity.step,
     "Irregularity.from_samples": ms.Irregularity.from_samples,
     "Irregularity.from_file": ms.Irregularity.from_file,
-    "Irregularity.grid": ms.Irregularity.grid, "Scenario": ms.Scenario,
-    "SpeedProfile": ms.SpeedProfile, "SpeedProfile.table": ms.SpeedProfile.table,
+    "Irregularity.grid": ms.Irregularity.grid,
+    "Scenario": ms.Scenario,
+    "SpeedProfile": ms.SpeedProfile,
+    "SpeedProfile.table": ms.SpeedProfile.table,
     "SpeedProfile.braking": ms.SpeedProfile.braking,
     "SpeedProfile.from_function": ms.SpeedProfile.from_function,
-    "simulate": ms.simulate, "Result.save": Result.save, "Result.load": Result.load,
-    "Car.save": ms.Car.save, "Car.load": ms.Car.load, "BeamResponse.slip": BeamResponse.slip,
-    "Result.plot": Result.plot, "ScenarioSpec": ScenarioSpec, "sweep": ms.sweep,
-    "slip_study": ms.slip_study, "slip_regions": ms.slip_regions,
+    "simulate": ms.simulate,
+    "Result.save": Result.save,
+    "Result.load": Result.load,
+    "Car.save": ms.Car.save,
+    "Car.load": ms.Car.load,
+    "BeamResponse.slip": BeamResponse.slip,
+    "Result.plot": Result.plot,
+    "ScenarioSpec": ScenarioSpec,
+    "sweep": ms.sweep,
+    "slip_study": ms.slip_study,
+    "slip_regions": ms.slip_regions,
     "slip_search": ms.slip_search,
     **{f"indices.{n}": getattr(ix, n) for n in ix.__all__ if callable(getattr(ix, n))},
-    "scenario_file.parse": scenario_file.parse, "scenario_file.load": scenario_file.load,
+    "scenario_file.parse": scenario_file.parse,
+    "scenario_file.load": scenario_file.load,
     "verify": ms.verify,
 }
 
@@ -260,7 +341,7 @@ EXEMPT: dict[tuple[str, str], str] = {
     ("slip_study", "kw"): "forwarded to sweep, whose rows check each keyword",
     ("slip_search", "sweep_kw"): "forwarded to sweep, whose rows check each keyword",
     ("slip_search", "metrics"): "checked by slip_regions after the first round (the runs' "
-                                "summary keys are known only then)",
+    "summary keys are known only then)",
     ("slip_search", "absolute"): "checked by slip_regions after the first round",
     ("Irregularity.none", "-"): "no parameters",
     ("Viaduct", "beam"): "forwarded to TrackBeam, whose rows check each keyword",
@@ -294,24 +375,49 @@ def _rows() -> list[Rule]:
     add("StudLine", "share", "-", "finite, in [0, 1]", V, 1.5, -0.1)
     add("StudLine", "omega_concrete", "m^2", FIN, V, NAN)
     add("StudLine", "omega_steel", "m^2", FIN, T, "0")
-    add("CompositeSection", "concrete", "-", "a LayerProperties; centroid above the steel's",
-        T, "slab")
+    add(
+        "CompositeSection",
+        "concrete",
+        "-",
+        "a LayerProperties; centroid above the steel's",
+        T,
+        "slab",
+    )
     add("CompositeSection", "steel", "-", "a LayerProperties", T, None)
-    add("CompositeSection", "stud_lines", "-", "StudLine entries whose shares sum to 1", T,
-        ("line",))
-    add("CompositeSection", "stud_lines", "-", "StudLine entries whose shares sum to 1", V,
-        (ms.StudLine(0.3, 1.3, 0.3),), match="shares")
+    add(
+        "CompositeSection",
+        "stud_lines",
+        "-",
+        "StudLine entries whose shares sum to 1",
+        T,
+        ("line",),
+    )
+    add(
+        "CompositeSection",
+        "stud_lines",
+        "-",
+        "StudLine entries whose shares sum to 1",
+        V,
+        (ms.StudLine(0.3, 1.3, 0.3),),
+        match="shares",
+    )
     add("CompositeSection", "width", "m", POS, V, 0.0)
     add("CompositeSection", "y_top", "m", FIN, V, NAN)
     add("CompositeSection", "x_ref", "m", "None or finite", V, INF)
     add("CompositeSection", "y_ref", "m", "None or finite", T, "1")
-    for p, lo, hi in (("width", 0.1, 10.0), ("slab_thickness", 0.01, 2.0),
-                      ("box_depth", 0.1, 10.0), ("top_flange", 1e-3, 1.0),
-                      ("bottom_flange", 1e-3, 1.0), ("web", 1e-3, 1.0)):
+    for p, lo, hi in (
+        ("width", 0.1, 10.0),
+        ("slab_thickness", 0.01, 2.0),
+        ("box_depth", 0.1, 10.0),
+        ("top_flange", 1e-3, 1.0),
+        ("bottom_flange", 1e-3, 1.0),
+        ("web", 1e-3, 1.0),
+    ):
         # the plausible range of a track beam; 850 (mm given for m) is caught
         add("CompositeSection.box", p, "m", f"> 0, in [{lo:g}, {hi:g}] m", V, 0.0, 850.0)
-    add("CompositeSection.box", "top_flange", "m", "top_flange + bottom_flange < box_depth",
-        V, 1.29)
+    add(
+        "CompositeSection.box", "top_flange", "m", "top_flange + bottom_flange < box_depth", V, 1.29
+    )
     add("CompositeSection.box", "web", "m", "2 web < width", V, 0.5)
     add("CompositeSection.box", "concrete", "-", "a Material", T, "C50")
     add("CompositeSection.box", "steel", "-", "a Material", T, 345.0)
@@ -319,14 +425,23 @@ def _rows() -> list[Rule]:
     add("Connection", "stiffness", "N/m^2", NONNEG, V, -1.0, NAN)
     add("Connection", "lines", "-", "1 or 2", V, 3)
     add("Connection", "studs", "-", "None or a Studs", T, 0.022)
-    add("Connection", "studs", "-", "a Studs giving this stiffness and lines", V,
-        ms.Studs(diameter=0.022, spacing=0.2), match="from_studs")
-    studs_rules = (("diameter", "m", "finite, in [0.010, 0.030]", V, 0.05, 0.0),
-                   ("spacing", "m", POS, V, 0.0, -0.2),
-                   ("per_row", "-", "integer in [1, 10]", V, 0, 11),
-                   ("lines", "-", "1 or 2", V, 3),
-                   ("stud_stiffness", "N/m", POS, V, 0.0),
-                   ("fu", "Pa", "finite, in [3e8, 6e8]", V, 450.0, 1e9))
+    add(
+        "Connection",
+        "studs",
+        "-",
+        "a Studs giving this stiffness and lines",
+        V,
+        ms.Studs(diameter=0.022, spacing=0.2),
+        match="from_studs",
+    )
+    studs_rules = (
+        ("diameter", "m", "finite, in [0.010, 0.030]", V, 0.05, 0.0),
+        ("spacing", "m", POS, V, 0.0, -0.2),
+        ("per_row", "-", "integer in [1, 10]", V, 0, 11),
+        ("lines", "-", "1 or 2", V, 3),
+        ("stud_stiffness", "N/m", POS, V, 0.0),
+        ("fu", "Pa", "finite, in [3e8, 6e8]", V, 450.0, 1e9),
+    )
     for target in ("Studs", "Connection.from_studs"):
         for p, u, rule, exc, *bads in studs_rules:
             add(target, p, u, rule, exc, *bads)
@@ -355,10 +470,24 @@ def _rows() -> list[Rule]:
     add("SNCurve.steel", "detail_category", "Pa", "finite, in [3.6e7, 1.6e8]", V, 80.0)
     add("SNCurve.steel", "gamma_Ff", "-", "finite, in [1, 2]", V, 0.99)
     add("SNCurve.steel", "gamma_Mf", "-", "finite, in [1, 2]", V, INF)
-    add("fatigue.traffic", "mix", "-", "non-empty sequence of (Result, trains/day > 0)", V,
-        [], [(None,)])
-    add("fatigue.traffic", "mix", "1/day", "trains per day > 0", V,
-        [(_studs_result(), 0.0)], match="trains per day")
+    add(
+        "fatigue.traffic",
+        "mix",
+        "-",
+        "non-empty sequence of (Result, trains/day > 0)",
+        V,
+        [],
+        [(None,)],
+    )
+    add(
+        "fatigue.traffic",
+        "mix",
+        "1/day",
+        "trains per day > 0",
+        V,
+        [(_studs_result(), 0.0)],
+        match="trains per day",
+    )
     add("fatigue.traffic", "years", "years", POS, V, 0.0)
     add("fatigue.traffic", "check_", "-", "None or a FatigueCheck", T, "x")
     add("fatigue.traffic", "studs", "-", "None or a Studs", T, 0.3)
@@ -377,19 +506,46 @@ def _rows() -> list[Rule]:
     add("TrackBeam", "nonstructural_mass", "kg/m", NONNEG, V, -1.0)
     add("TrackBeam", "axial_inertia", "-", "a bool", T, 1)
     add("TrackBeam", "rotary_inertia", "-", "a bool", T, None)
-    add("TrackBeam.static", "point_loads", "m", "(z [m] on the beam, Fy [N][, x [m]]), finite",
-        V, [(5.0, NAN)], [(50.0, -1e3)], [(1.0,)])
-    add("TrackBeam.static", "lateral_loads", "m", "(z [m] on the beam, Fx [N][, y [m]])", V,
-        [(5.0, 1e3, INF)])
-    add("TrackBeam.static", "torques", "m", "(z [m] on the beam, T [N m])", V,
-        [(5.0, 1e3, 0.0)], [(-1.0, 1e3)])
+    add(
+        "TrackBeam.static",
+        "point_loads",
+        "m",
+        "(z [m] on the beam, Fy [N][, x [m]]), finite",
+        V,
+        [(5.0, NAN)],
+        [(50.0, -1e3)],
+        [(1.0,)],
+    )
+    add(
+        "TrackBeam.static",
+        "lateral_loads",
+        "m",
+        "(z [m] on the beam, Fx [N][, y [m]])",
+        V,
+        [(5.0, 1e3, INF)],
+    )
+    add(
+        "TrackBeam.static",
+        "torques",
+        "m",
+        "(z [m] on the beam, T [N m])",
+        V,
+        [(5.0, 1e3, 0.0)],
+        [(-1.0, 1e3)],
+    )
     add("TrackBeam.static", "distributed_load", "N/m", FIN, V, NAN)
     add("TrackBeam.static", "distributed_lateral_load", "N/m", FIN, V, NAN)
     add("TrackBeam.static", "distributed_torque", "N m/m", FIN, V, NAN)
     add("TrackBeam.modes", "n", "-", "integer in [1, n_dof]", V, 0, 10**6)
     add("TrackBeam.modes", "method", "-", "'banded', 'dense' or 'lanczos'", V, "arpack")
-    add("TrackBeam.first_vertical_frequency", "method", "-", "'banded', 'dense' or 'lanczos'",
-        V, "arpack")
+    add(
+        "TrackBeam.first_vertical_frequency",
+        "method",
+        "-",
+        "'banded', 'dense' or 'lanczos'",
+        V,
+        "arpack",
+    )
     # -- vehicle ---------------------------------------------------------------------------
     add("AirSpring", "lower", "-", "integer >= 0 (a body index of the car)", T, 1.5)
     add("AirSpring", "upper", "-", "integer >= 0 (a body index of the car)", V, -1)
@@ -404,8 +560,16 @@ def _rows() -> list[Rule]:
     add("Body", "cg", "m", "3 finite reals", T, 1.0)
     for p in ("roll_inertia", "pitch_inertia", "yaw_inertia"):
         add("Body", p, "kg m^2", NONNEG + " (> 0 while the rotation is kept)", V, -1.0)
-    add("Body", "products", "kg m^2", "3 finite reals; inertia tensor positive definite", V,
-        (0.0, 0.0), (0.0, 5e3, 0.0), match="products")
+    add(
+        "Body",
+        "products",
+        "kg m^2",
+        "3 finite reals; inertia tensor positive definite",
+        V,
+        (0.0, 0.0),
+        (0.0, 5e3, 0.0),
+        match="products",
+    )
     add("Tyre", "body", "-", "integer >= 0; a body index in the car", V, -1)
     add("Tyre", "kind", "-", "'running', 'guide' or 'stabilizing'", V, "side")
     add("Tyre", "position", "m", "3 finite reals", V, (0.0, 0.0, NAN))
@@ -420,14 +584,25 @@ def _rows() -> list[Rule]:
     add("Coupler", "height", "m", FIN, V, NAN)
     car = ms.Car.hitachi_large()
     add("Car", "bodies", "-", "Body entries, at least the car body", V, ())
-    add("Car", "bodies", "-", "Body entries, at least the car body", T,
-        car.bodies[:1] + ("bogie",))
-    add("Car", "air_springs", "-", "AirSpring entries with distinct body indices in the car", V,
-        (dataclasses.replace(car.air_springs[0], lower=7),))
+    add("Car", "bodies", "-", "Body entries, at least the car body", T, car.bodies[:1] + ("bogie",))
+    add(
+        "Car",
+        "air_springs",
+        "-",
+        "AirSpring entries with distinct body indices in the car",
+        V,
+        (dataclasses.replace(car.air_springs[0], lower=7),),
+    )
     add("Car", "air_springs", "-", "AirSpring entries", T, ("spring",))
-    add("Car", "tyres", "-", "Tyre entries on a body of the car, touching the beam envelope",
-        V, (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
-        (dataclasses.replace(car.tyres[0], body=3),))
+    add(
+        "Car",
+        "tyres",
+        "-",
+        "Tyre entries on a body of the car, touching the beam envelope",
+        V,
+        (dataclasses.replace(car.tyres[0], position=(0.0, 0.3, 1.0)),),
+        (dataclasses.replace(car.tyres[0], body=3),),
+    )
     add("Car", "tyres", "-", "Tyre entries", T, (1.0,))
     add("Car", "length", "m", POS, V, 0.0)
     add("Car", "envelope_half_width", "m", POS, V, -0.4)
@@ -444,8 +619,15 @@ def _rows() -> list[Rule]:
     add("Train.hitachi_large", "load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW1")
     add("Train.hitachi_large", "couplers", "-", "None or a Coupler", T, 5e6)
     add("Train.tyres", "y_top", "m", FIN, V, NAN)
-    add("Train.tyres", "half_width", "m", "None, or > 0 and equal to the car envelope", V, 0.40,
-        -1.0)
+    add(
+        "Train.tyres",
+        "half_width",
+        "m",
+        "None, or > 0 and equal to the car envelope",
+        V,
+        0.40,
+        -1.0,
+    )
     add("Train.tyres", "x_ref", "m", FIN, V, INF)
     add("Train.tyres", "y_ref", "m", FIN, T, "1")
     add("Train.tyres", "x_centre", "m", "None or finite", V, NAN)
@@ -454,18 +636,38 @@ def _rows() -> list[Rule]:
         add("Irregularity", p, "-", "None or a Profile", T, "rough")
     add("Irregularity.iso8608", "g0", "m^3", NONNEG, V, -1e-6)
     add("Irregularity.iso8608", "seed", "-", "integer >= 0", V, -1, 1.5)
-    add("Irregularity.iso8608", "wavelengths", "m", "(shortest, longest), 0 < shortest < "
-        "longest", V, (80.0, 0.5), (0.0, 1.0), 5.0)
+    add(
+        "Irregularity.iso8608",
+        "wavelengths",
+        "m",
+        "(shortest, longest), 0 < shortest < longest",
+        V,
+        (80.0, 0.5),
+        (0.0, 1.0),
+        5.0,
+    )
     add("Irregularity.iso8608", "alignment_g0", "m^3", "None or finite >= 0", V, -1.0)
     add("Irregularity.iso8608", "n_harmonics", "-", "integer in [1, 1e6]", V, 0)
     add("Irregularity.iso8608", "faces", "-", "'independent' or 'alignment'", V, "mirror")
-    add("Irregularity.from_psd", "psd", "m^3", "callable G(n) >= 0, or table (n > 0 "
-        "increasing [cycles/m], G > 0 [m^3]) covering the band", V,
-        ([1.0, 0.5], [1e-6, 1e-6]), (lambda n: -np.ones_like(n)))
+    add(
+        "Irregularity.from_psd",
+        "psd",
+        "m^3",
+        "callable G(n) >= 0, or table (n > 0 increasing [cycles/m], G > 0 [m^3]) covering the band",
+        V,
+        ([1.0, 0.5], [1e-6, 1e-6]),
+        (lambda n: -np.ones_like(n)),
+    )
     add("Irregularity.from_psd", "psd", "m^3", "a callable or a table", T, 3.0)
     add("Irregularity.from_psd", "seed", "-", "integer >= 0", V, "1")
-    add("Irregularity.from_psd", "wavelengths", "m", "(shortest, longest), 0 < shortest < "
-        "longest", V, (2.0, 2.0))
+    add(
+        "Irregularity.from_psd",
+        "wavelengths",
+        "m",
+        "(shortest, longest), 0 < shortest < longest",
+        V,
+        (2.0, 2.0),
+    )
     add("Irregularity.from_psd", "alignment_psd", "-", "None, a callable or a table", T, 3.0)
     add("Irregularity.from_psd", "n_harmonics", "-", "integer in [1, 1e6]", T, 16.0)
     add("Irregularity.from_psd", "faces", "-", "'independent' or 'alignment'", V, "left")
@@ -477,15 +679,36 @@ def _rows() -> list[Rule]:
     add("Irregularity.step", "z_joint", "m", FIN, T, None)
     add("Irregularity.step", "ramp", "m", NONNEG, V, -0.1)
     add("Irregularity.step", "surface", "-", "'running', 'left' or 'right'", V, "bottom")
-    add("Irregularity.from_samples", "z", "m", "1-D, >= 4 samples, finite, strictly "
-        "increasing", V, [0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 2.0], [0.0, 1.0, NAN, 3.0])
-    add("Irregularity.from_samples", "r", "m", "1-D, finite, as long as z", V,
-        [0.0, 0.0, 0.0, INF], [0.0, 0.0, 0.0, 0.0, 0.0])
+    add(
+        "Irregularity.from_samples",
+        "z",
+        "m",
+        "1-D, >= 4 samples, finite, strictly increasing",
+        V,
+        [0.0, 1.0, 1.0, 2.0],
+        [0.0, 1.0, 2.0],
+        [0.0, 1.0, NAN, 3.0],
+    )
+    add(
+        "Irregularity.from_samples",
+        "r",
+        "m",
+        "1-D, finite, as long as z",
+        V,
+        [0.0, 0.0, 0.0, INF],
+        [0.0, 0.0, 0.0, 0.0, 0.0],
+    )
     add("Irregularity.from_samples", "surface", "-", "'running', 'left' or 'right'", V, "up")
     add("Irregularity.from_samples", "outside", "-", "'error' or 'hold'", V, "clip")
     add("Irregularity.from_file", "outside", "-", "'error' or 'hold'", V, "clip")
-    add("Irregularity.from_file", "path", "-", "an existing two-column text file", V,
-        "/nonexistent/profile.txt")
+    add(
+        "Irregularity.from_file",
+        "path",
+        "-",
+        "an existing two-column text file",
+        V,
+        "/nonexistent/profile.txt",
+    )
     add("Irregularity.from_file", "path", "-", "a path", T, 3)
     add("Irregularity.from_file", "surface", "-", "'running', 'left' or 'right'", V, "x")
     add("Irregularity.grid", "z0", "m", FIN, V, NAN)
@@ -495,18 +718,57 @@ def _rows() -> list[Rule]:
     add("Scenario", "beam", "-", "a TrackBeam", T, "beam")
     add("Scenario", "train", "-", "None (hitachi_large x 4, AW2) or a Train", T, "train")
     add("Scenario", "speed", "m/s", "finite, > 0", V, 0.0, -1.0, INF, NAN)
-    add("Scenario", "speed", "m/s", "speed / shortest element length <= 1/(2 dt) (Nyquist: a "
-        "tyre crosses an element in >= 2 steps)", V, 2000.0, match="dt")
-    add("Scenario", "speed", "m/s", "a SpeedProfile that moves (some v > 0)", V,
-        ms.SpeedProfile.table([0.0], [0.0]), match="never moves")
-    add("Scenario", "speed", "m/s", "a SpeedProfile that clears the beam, or one with a "
-        "duration [s]", V, ms.SpeedProfile.braking(1.0, 1.0), match="SpeedProfile duration")
+    add(
+        "Scenario",
+        "speed",
+        "m/s",
+        "speed / shortest element length <= 1/(2 dt) (Nyquist: a "
+        "tyre crosses an element in >= 2 steps)",
+        V,
+        2000.0,
+        match="dt",
+    )
+    add(
+        "Scenario",
+        "speed",
+        "m/s",
+        "a SpeedProfile that moves (some v > 0)",
+        V,
+        ms.SpeedProfile.table([0.0], [0.0]),
+        match="never moves",
+    )
+    add(
+        "Scenario",
+        "speed",
+        "m/s",
+        "a SpeedProfile that clears the beam, or one with a duration [s]",
+        V,
+        ms.SpeedProfile.braking(1.0, 1.0),
+        match="SpeedProfile duration",
+    )
     add("Scenario", "irregularity", "-", "None or an Irregularity", T, "iso8608")
     for target in ("SpeedProfile", "SpeedProfile.table"):
-        add(target, "t", "s", "1-D, finite, t[0] = 0, non-decreasing, a time at most twice",
-            V, [1.0, 2.0], [0.0, -1.0], [0.0, NAN], [0.0, 1.0, 1.0, 1.0])
-        add(target, "v", "m/s", "1-D, finite, >= 0, as long as t", V, [10.0, -1.0],
-            [10.0, INF], [10.0])
+        add(
+            target,
+            "t",
+            "s",
+            "1-D, finite, t[0] = 0, non-decreasing, a time at most twice",
+            V,
+            [1.0, 2.0],
+            [0.0, -1.0],
+            [0.0, NAN],
+            [0.0, 1.0, 1.0, 1.0],
+        )
+        add(
+            target,
+            "v",
+            "m/s",
+            "1-D, finite, >= 0, as long as t",
+            V,
+            [10.0, -1.0],
+            [10.0, INF],
+            [10.0],
+        )
         add(target, "duration", "s", "None or finite > 0", V, 0.0, NAN)
     add("SpeedProfile.braking", "v0", "m/s", POS, V, 0.0, INF)
     add("SpeedProfile.braking", "decel", "m/s^2", POS, V, 0.0, -1.0)
@@ -514,31 +776,74 @@ def _rows() -> list[Rule]:
     add("SpeedProfile.braking", "v_end", "m/s", "finite, in [0, v0)", V, -1.0, 10.0)
     add("SpeedProfile.braking", "duration", "s", "None or finite > 0", V, 0.0)
     add("SpeedProfile.from_function", "func", "m/s", "a callable v(t)", T, 10.0)
-    add("SpeedProfile.from_function", "func", "m/s", "v(t) finite, >= 0 at every sample", V,
-        lambda t: -1.0, lambda t: float("nan"), match="SpeedProfile.v")
+    add(
+        "SpeedProfile.from_function",
+        "func",
+        "m/s",
+        "v(t) finite, >= 0 at every sample",
+        V,
+        lambda t: -1.0,
+        lambda t: float("nan"),
+        match="SpeedProfile.v",
+    )
     add("SpeedProfile.from_function", "t_end", "s", POS, V, 0.0, INF)
     add("SpeedProfile.from_function", "dt", "s", "finite, in (0, t_end]", V, 0.0, 5.0)
     add("SpeedProfile.from_function", "duration", "s", "None or finite > 0", V, -1.0)
-    add("Scenario", "irregularity", "-", "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
-        V, ms.Irregularity.sine(1e-3, 0.02), match="dt")
+    add(
+        "Scenario",
+        "irregularity",
+        "-",
+        "speed / shortest wavelength <= 1/(2 dt) (Nyquist)",
+        V,
+        ms.Irregularity.sine(1e-3, 0.02),
+        match="dt",
+    )
     add("Scenario", "dt", "s", "finite, in (0, 0.05]", V, 0.0, 0.1, NAN)
     add("Scenario", "approach", "m", "None or finite >= -beam length", V, -100.0)
     add("Scenario", "tail", "s", NONNEG, V, -1.0)
-    add("Scenario", "stations", "m", "dict {name without '.': z in [0, beam length] [m] or "
-        "(z, span index)}", V, {"a": 11.0}, {"a.b": 5.0})
-    add("Scenario", "stations", "-", "span index of a (z, span) station in [0, n_spans)", V,
-        {"a": (5.0, 3)})
+    add(
+        "Scenario",
+        "stations",
+        "m",
+        "dict {name without '.': z in [0, beam length] [m] or (z, span index)}",
+        V,
+        {"a": 11.0},
+        {"a.b": 5.0},
+    )
+    add(
+        "Scenario",
+        "stations",
+        "-",
+        "span index of a (z, span) station in [0, n_spans)",
+        V,
+        {"a": (5.0, 3)},
+    )
     add("Scenario", "stations", "-", "a dict", T, [5.0])
     add("Scenario", "gamma", "-", "finite, in [0.5, 1]", V, 0.4)
-    add("Scenario", "beta", "-", "finite, in [(gamma + 1/2)^2 / 4, 1/2] (unconditionally "
-        "stable Newmark)", V, 0.2, 0.6)
+    add(
+        "Scenario",
+        "beta",
+        "-",
+        "finite, in [(gamma + 1/2)^2 / 4, 1/2] (unconditionally stable Newmark)",
+        V,
+        0.2,
+        0.6,
+    )
     add("Scenario", "decimate", "-", "integer >= 1", V, 0)
     add("Scenario", "g", "m/s^2", NONNEG, V, -9.81)
     add("Scenario", "floor_height", "m", "finite, in [0, 5]", V, 6.0)
     add("Scenario", "reference", "-", "a bool", T, "yes")
     add("Scenario", "method", "-", "'exact', 'modal' or 'partitioned'", V, "implicit")
-    add("Scenario", "n_modes", "-", "None or integer in [1, beam n_dof]; method 'modal' "
-        "needs exactly one of n_modes, modal_cutoff", V, 0, 10**6)
+    add(
+        "Scenario",
+        "n_modes",
+        "-",
+        "None or integer in [1, beam n_dof]; method 'modal' "
+        "needs exactly one of n_modes, modal_cutoff",
+        V,
+        0,
+        10**6,
+    )
     add("Scenario", "n_modes", "-", "None or integer", T, 5.5)
     add("Scenario", "modal_cutoff", "Hz", "None or finite > 0, at most 1/(2 dt)", V, -5.0)
     add("Scenario", "static_correction", "-", "a bool", T, 0)
@@ -549,20 +854,42 @@ def _rows() -> list[Rule]:
     add("Scenario", "park", "-", "a bool", T, "no")
     add("Scenario", "vehicle_dofs", "-", "a bool", T, "all")
     add("simulate", "scenario", "-", "a Scenario", T, "scenario")
-    add("simulate", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N][, Fx "
-        "[N][, T [N m]]]) rows", V, [], [(0.0, NAN)], [(0.0, 1.0, 2.0, 3.0, 4.0)],
-        [(0.0, 1.0, 0.0, np.inf)])
+    add(
+        "simulate",
+        "moving_forces",
+        "m",
+        "None or non-empty finite (offset [m], Fy [N][, Fx [N][, T [N m]]]) rows",
+        V,
+        [],
+        [(0.0, NAN)],
+        [(0.0, 1.0, 2.0, 3.0, 4.0)],
+        [(0.0, 1.0, 0.0, np.inf)],
+    )
     add("simulate", "compare_exact", "-", "a bool", T, "yes")
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
     add("Result.load", "path", "-", "a path", T, None)
     add("Car.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Car.load", "path", "-", "a path to an existing car file", V, "/nonexistent/car.json")
-    add("BeamResponse.slip", "span", "-", "None or a span index in [0, number of spans); "
-        "the stations inside it", V, 2, -1)
+    add(
+        "BeamResponse.slip",
+        "span",
+        "-",
+        "None or a span index in [0, number of spans); the stations inside it",
+        V,
+        2,
+        -1,
+    )
     add("BeamResponse.slip", "line", "-", "None or a stud-line index", V, 5)
-    add("BeamResponse.slip", "z", "m", "stations on the beam (inside span when given)", V,
-        -1.0, 25.0)
+    add(
+        "BeamResponse.slip",
+        "z",
+        "m",
+        "stations on the beam (inside span when given)",
+        V,
+        -1.0,
+        25.0,
+    )
     add("Result.plot", "channels", "-", "None or names of channels of the result", V, ["nope"])
     # -- sweeps ----------------------------------------------------------------------------
     spec_rows = [
@@ -608,8 +935,7 @@ def _rows() -> list[Rule]:
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
         ("element", "-", "'conforming' or 'paper'", V, "hermite"),
-        ("substructure", "-", "None or a dict of Viaduct arguments (piers, bearings)", T,
-         "piers"),
+        ("substructure", "-", "None or a dict of Viaduct arguments (piers, bearings)", T, "piers"),
         ("substructure", "-", "keys 'piers', 'bearings' only", V, {"pier": None}),
         ("studs", "-", "None or a Studs", T, "22 mm"),
         ("fatigue", "-", "None or a FatigueCheck", T, {"years": 100}),
@@ -618,41 +944,87 @@ def _rows() -> list[Rule]:
         add("ScenarioSpec", p, u, rule, exc, bad)
     add("sweep", "scenario", "-", "None, a ScenarioSpec or a Scenario", T, "base")
     add("sweep", "cases", "-", "non-empty list of dicts naming the same axes", V, [])
-    add("sweep", "executor", "-", "None, 'serial', 'threads', 'processes', an Executor or a "
-        "dask Client", V, "gpu")
+    add(
+        "sweep",
+        "executor",
+        "-",
+        "None, 'serial', 'threads', 'processes', an Executor or a dask Client",
+        V,
+        "gpu",
+    )
     add("sweep", "executor", "-", "as above", T, 3)
     add("sweep", "workers", "-", "None or integer in [1, 1024]", V, 0)
     add("sweep", "store", "-", "None or a path", T, 3.0)
     add("sweep", "progress", "-", "a bool", T, "yes")
     add("sweep", "batch_size", "-", "None or integer >= 1", V, 0)
     add("sweep", "replicates", "-", "None or integer >= 1", V, 0)
-    add("sweep", "moving_forces", "m", "None or non-empty finite (offset [m], Fy [N]) pairs", V,
-        [(0.0, INF)])
-    add("sweep", "axes", "-", "at least one axis; names of ScenarioSpec fields (or aliases); "
-        "values valid for that field", V, {"stifness": [1e9]}, {},
-        {"connection_stiffness": [-1.0]}, match="stifness|axis|connection_stiffness")
+    add(
+        "sweep",
+        "moving_forces",
+        "m",
+        "None or non-empty finite (offset [m], Fy [N]) pairs",
+        V,
+        [(0.0, INF)],
+    )
+    add(
+        "sweep",
+        "axes",
+        "-",
+        "at least one axis; names of ScenarioSpec fields (or aliases); values valid for that field",
+        V,
+        {"stifness": [1e9]},
+        {},
+        {"connection_stiffness": [-1.0]},
+        match="stifness|axis|connection_stiffness",
+    )
     add("slip_study", "scenario", "-", "as sweep", T, 42)
     add("slip_study", "stiffness", "N/m^2", "finite, >= 0", V, [-1.0])
     add("slip_search", "scenario", "-", "as sweep", T, 42)
-    add("slip_search", "stiffness", "N/m^2", "finite, >= 0, >= 3 distinct values", V, [-1.0],
-        [1e9, 1e9, 2e9])
+    add(
+        "slip_search",
+        "stiffness",
+        "N/m^2",
+        "finite, >= 0, >= 3 distinct values",
+        V,
+        [-1.0],
+        [1e9, 1e9, 2e9],
+    )
     add("slip_search", "tol", "-", "finite, in (0, 1)", V, 0.0, 1.0)
     add("slip_search", "min_plateau", "-", "integer >= 1", V, 0)
     add("slip_search", "coarse", "-", "integer >= 3", V, 2)
     add("slip_search", "quiet", "-", "finite, in (0, 1]", V, 0.0, 1.5)
     add("slip_search", "spread", "-", "finite, > 0", V, 0.0)
     add("slip_search", "store", "-", "None or a directory path", T, 3.5)
-    add("slip_regions", "sweep", "N/m^2", "a SweepResult over connection_stiffness or a mapping "
-        "of equal-length columns with 'connection_stiffness' >= 0", V,
+    add(
+        "slip_regions",
+        "sweep",
+        "N/m^2",
+        "a SweepResult over connection_stiffness or a mapping "
+        "of equal-length columns with 'connection_stiffness' >= 0",
+        V,
         {"connection_stiffness": [1.0, -1.0, 2.0], "m": [1.0, 1.0, 1.0]},
-        match="connection_stiffness")
+        match="connection_stiffness",
+    )
     add("slip_regions", "sweep", "-", "as above", T, 3.0)
-    add("slip_regions", "metrics", "-", "None or summary keys that are columns of the sweep",
-        V, ["nope"])
+    add(
+        "slip_regions",
+        "metrics",
+        "-",
+        "None or summary keys that are columns of the sweep",
+        V,
+        ["nope"],
+    )
     add("slip_regions", "tol", "-", "finite, in (0, 1)", V, 0.0, 1.0)
     add("slip_regions", "absolute", "-", "None or metric names", V, ["nope"])
-    add("slip_regions", "min_plateau", "-", "integer >= 1 (and fewer than the stiffness "
-        "values)", V, 0, 100)
+    add(
+        "slip_regions",
+        "min_plateau",
+        "-",
+        "integer >= 1 (and fewer than the stiffness values)",
+        V,
+        0,
+        100,
+    )
     # -- comfort indices -------------------------------------------------------------------
     acc_1d = "1-D, >= 2 samples, finite; long enough for the band"
     for fn in ("sperling", "weighted_rms", "running_rms", "mtvv", "vdv"):
@@ -662,74 +1034,172 @@ def _rows() -> list[Rule]:
         add(t, "dt", "s", POS, V, 0.0, -1e-3)
         add(t, "dt", "s", POS, T, "fast")
     add("indices.sperling", "dt", "s", "<= 1/(2 band[1])", V, 0.02)
-    add("indices.sperling", "acc", "m/s²", "at least one period of band[0] long", V,
-        np.zeros(100), match="acc")
+    add(
+        "indices.sperling",
+        "acc",
+        "m/s²",
+        "at least one period of band[0] long",
+        V,
+        np.zeros(100),
+        match="acc",
+    )
     add("indices.sperling", "direction", "-", "'vertical' or 'lateral'", V, "sideways")
     add("indices.sperling", "method", "-", "'fft' or 'filter'", V, "welch")
-    add("indices.sperling", "band", "Hz", "(f_low, f_high), 0.5 <= f_low < f_high", V,
-        (0.1, 40.0), (40.0, 20.0))
+    add(
+        "indices.sperling",
+        "band",
+        "Hz",
+        "(f_low, f_high), 0.5 <= f_low < f_high",
+        V,
+        (0.1, 40.0),
+        (40.0, 20.0),
+    )
     add("indices.sperling", "band", "Hz", "a pair", T, 5.0)
     add("indices.sperling_correction", "f", "Hz", NONNEG, V, [-1.0], [NAN])
     add("indices.sperling_correction", "direction", "-", "'vertical' or 'lateral'", V, "up")
     add("indices.iso2631_weight_magnitude", "name", "-", "'Wk' or 'Wd'", V, "Wz")
     add("indices.iso2631_weight_magnitude", "f", "Hz", NONNEG, V, [-1.0])
     add("indices.iso2631_weighting", "name", "-", "'Wk' or 'Wd'", V, "Wb")
-    add("indices.iso2631_weighting", "fs", "Hz", "finite, > 2 f2 of the weighting", V, 150.0,
-        -1.0)
+    add("indices.iso2631_weighting", "fs", "Hz", "finite, > 2 f2 of the weighting", V, 150.0, -1.0)
     for fn in ("weighted_rms", "running_rms", "mtvv", "vdv"):
-        add(f"indices.{fn}", "weighting", "-", "'Wk', 'Wd', None or a finite sos array "
-            "(n_sections, 6)", V, np.ones((2, 5)), "Wx")
+        add(
+            f"indices.{fn}",
+            "weighting",
+            "-",
+            "'Wk', 'Wd', None or a finite sos array (n_sections, 6)",
+            V,
+            np.ones((2, 5)),
+            "Wx",
+        )
     for fn in ("weighted_rms", "vdv"):
-        add(f"indices.{fn}", "skip", "s", "finite, >= 0, shorter than the record", V, -1.0,
-            10.0)
+        add(f"indices.{fn}", "skip", "s", "finite, >= 0, shorter than the record", V, -1.0, 10.0)
     for fn in ("running_rms", "mtvv"):
         add(f"indices.{fn}", "tau", "s", "finite, >= dt", V, 0.0, 1e-4)
         add(f"indices.{fn}", "mode", "-", "'linear' or 'exponential'", V, "peak")
     for p in ("awx", "awy", "awz"):
         add("indices.point_vibration_total", p, "m/s²", NONNEG, V, -0.1, NAN)
-    add("indices.point_vibration_total", "k", "dimensionless", "three finite factors >= 0", V,
-        (1.0, 1.0), (1.0, -1.0, 1.0))
-    add("indices.impact_factor", "dynamic", "unit of the response", "non-empty, finite", V,
-        [], [NAN])
-    add("indices.impact_factor", "static", "unit of the response", "non-empty, finite, peak "
-        "!= 0", V, [0.0], [INF])
-    add("indices.unloading_margin", "forces", "N", "non-empty finite array (n,) or (n, "
-        "n_tyres)", V, [], [NAN])
-    add("indices.unloading_margin", "preload", "N", "finite, > 0; scalar or (n_tyres,)", V,
-        0.0, [1.0, 1.0])
+    add(
+        "indices.point_vibration_total",
+        "k",
+        "dimensionless",
+        "three finite factors >= 0",
+        V,
+        (1.0, 1.0),
+        (1.0, -1.0, 1.0),
+    )
+    add(
+        "indices.impact_factor",
+        "dynamic",
+        "unit of the response",
+        "non-empty, finite",
+        V,
+        [],
+        [NAN],
+    )
+    add(
+        "indices.impact_factor",
+        "static",
+        "unit of the response",
+        "non-empty, finite, peak != 0",
+        V,
+        [0.0],
+        [INF],
+    )
+    add(
+        "indices.unloading_margin",
+        "forces",
+        "N",
+        "non-empty finite array (n,) or (n, n_tyres)",
+        V,
+        [],
+        [NAN],
+    )
+    add(
+        "indices.unloading_margin",
+        "preload",
+        "N",
+        "finite, > 0; scalar or (n_tyres,)",
+        V,
+        0.0,
+        [1.0, 1.0],
+    )
     add("indices.comfort_summary", "acc_vertical", "m/s²", acc_1d, V, [0.0, NAN])
-    add("indices.comfort_summary", "acc_lateral", "m/s²", acc_1d + "; as long as "
-        "acc_vertical", V, np.zeros(2999))
+    add(
+        "indices.comfort_summary",
+        "acc_lateral",
+        "m/s²",
+        acc_1d + "; as long as acc_vertical",
+        V,
+        np.zeros(2999),
+    )
     add("indices.comfort_summary", "dt", "s", POS, V, 0.0)
-    add("indices.comfort_summary", "k", "dimensionless", "three finite factors >= 0", V,
-        (1.0, 1.0, -1.0))
-    add("indices.comfort_summary", "skip", "s", "finite, >= 0, shorter than the record", V,
-        -5.0)
-    add("indices.comfort_summary", "sperling_method", "-", "'fft' or 'filter'", V, "psd",
-        match="method")
+    add(
+        "indices.comfort_summary",
+        "k",
+        "dimensionless",
+        "three finite factors >= 0",
+        V,
+        (1.0, 1.0, -1.0),
+    )
+    add("indices.comfort_summary", "skip", "s", "finite, >= 0, shorter than the record", V, -5.0)
+    add(
+        "indices.comfort_summary",
+        "sperling_method",
+        "-",
+        "'fft' or 'filter'",
+        V,
+        "psd",
+        match="method",
+    )
     # -- substructure ----------------------------------------------------------------------
     add("Viaduct", "spans", "m", "non-empty 1-D, finite, > 0", V, [], [10.0, -1.0])
-    add("Viaduct", "piers", "-", "a Pier, None, or one Pier or None per support line", V,
-        [None, None])
+    add(
+        "Viaduct",
+        "piers",
+        "-",
+        "a Pier, None, or one Pier or None per support line",
+        V,
+        [None, None],
+    )
     add("Viaduct", "piers", "-", "as above", T, [None, "pier", None])
-    add("Viaduct", "bearings", "-", "None, a Bearing, a pair (fixed, free) or one per "
-        "support node", V, [ms.Bearing()] * 3)
+    add(
+        "Viaduct",
+        "bearings",
+        "-",
+        "None, a Bearing, a pair (fixed, free) or one per support node",
+        V,
+        [ms.Bearing()] * 3,
+    )
     add("Viaduct", "bearings", "-", "as above", T, ["pot", "pot"])
     add("Pier", "section", "-", "a PierSection", T, "square")
     add("Pier", "height", "m", POS, V, 0.0, NAN)
     add("Pier", "elements", "-", "integer in [1, 200]", V, 0)
     add("Pier", "cap_mass", "kg", NONNEG, V, -1.0)
-    add("Pier", "cap_inertia", "kg m^2", "three finite values >= 0", V, (1.0, -1.0, 1.0),
-        (1.0, 1.0))
-    add("Pier", "foundation", "N/m", "None or six finite stiffnesses > 0", V,
-        (1e9,) * 5, (1e9, 1e9, 1e9, 1e9, 1e9, 0.0))
+    add(
+        "Pier", "cap_inertia", "kg m^2", "three finite values >= 0", V, (1.0, -1.0, 1.0), (1.0, 1.0)
+    )
+    add(
+        "Pier",
+        "foundation",
+        "N/m",
+        "None or six finite stiffnesses > 0",
+        V,
+        (1e9,) * 5,
+        (1e9, 1e9, 1e9, 1e9, 1e9, 0.0),
+    )
     add("PierSection", "shape", "-", "'rectangle' or 'circle'", V, "oval")
     add("PierSection", "width", "m", POS, V, 0.0)
     add("PierSection", "depth", "m", POS, V, -1.0)
     add("PierSection", "wall", "m", "None or in (0, half the smaller side)", V, 1.0, 0.0)
     add("PierSection", "material", "-", "a Material", T, "C40")
-    for p, u in (("vertical", "N/m"), ("lateral", "N/m"), ("longitudinal", "N/m"),
-                 ("torsion", "N m/rad"), ("rotation_x", "N m/rad"), ("rotation_y", "N m/rad")):
+    for p, u in (
+        ("vertical", "N/m"),
+        ("lateral", "N/m"),
+        ("longitudinal", "N/m"),
+        ("torsion", "N m/rad"),
+        ("rotation_x", "N m/rad"),
+        ("rotation_y", "N m/rad"),
+    ):
         add("Bearing", p, u, ">= 0 (math.inf: held)", V, -1.0, NAN)
     add("Bearing", "height", "m", FIN, V, INF)
     add("Bearing.fork", "hold_longitudinal", "-", "a bool", T, "yes")
@@ -737,19 +1207,41 @@ def _rows() -> list[Rule]:
     add("Bearing.pot", "free", "-", "a bool", T, "no")
     for p, u in (("diameter", "m"), ("pad", "m"), ("bulk_modulus", "Pa"), ("spacing", "m")):
         add("Bearing.pot", p, u, POS, V, 0.0)
-    for p, u in (("area", "m^2"), ("thickness", "m"), ("shear_modulus", "Pa"),
-                 ("shape_factor", "-"), ("spacing", "m")):
+    for p, u in (
+        ("area", "m^2"),
+        ("thickness", "m"),
+        ("shear_modulus", "Pa"),
+        ("shape_factor", "-"),
+        ("spacing", "m"),
+    ):
         add("Bearing.elastomeric", p, u, POS, V, -1.0)
     # -- scenario files --------------------------------------------------------------------
-    add("scenario_file.parse", "data", "-", "known [sections] and keys of the right type, "
-        "values valid for their ScenarioSpec field", V, {"bogus": {}}, {"beam": {"spam": 1}},
-        {"run": {"speed": "fast"}}, {"beam": {"damping_ratio": 2.0}},
-        {"sweep": {"tol": 2.0}}, {"sweep": {"stiffness": [1.0]}},
-        {"sweep": {"stiffness_count": 1}}, {"substructure": {"piers": "some"}},
+    add(
+        "scenario_file.parse",
+        "data",
+        "-",
+        "known [sections] and keys of the right type, values valid for their ScenarioSpec field",
+        V,
+        {"bogus": {}},
+        {"beam": {"spam": 1}},
+        {"run": {"speed": "fast"}},
+        {"beam": {"damping_ratio": 2.0}},
+        {"sweep": {"tol": 2.0}},
+        {"sweep": {"stiffness": [1.0]}},
+        {"sweep": {"stiffness_count": 1}},
+        {"substructure": {"piers": "some"}},
         {"substructure": {"piers": "all", "pier_height": -1.0}},
-        {"substructure": {"bearings": "rollers"}}, match=r"\[|tol|stiffness|unknown")
-    add("scenario_file.load", "path", "-", "None or an existing TOML file", V,
-        "/nonexistent/scenario.toml")
+        {"substructure": {"bearings": "rollers"}},
+        match=r"\[|tol|stiffness|unknown",
+    )
+    add(
+        "scenario_file.load",
+        "path",
+        "-",
+        "None or an existing TOML file",
+        V,
+        "/nonexistent/scenario.toml",
+    )
     # -- verification ----------------------------------------------------------------------
     add("verify", "quick", "-", "a bool", T, "yes")
     add("verify", "out", "-", "None or a path", T, 3)

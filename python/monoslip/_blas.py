@@ -13,6 +13,7 @@ Take the hold in the thread that starts worker threads (``ms.sweep`` does): a li
 taken inside a worker thread did not always reach OpenBLAS here (the worker then ran on
 two BLAS threads, and its eigenvalues differed from the main thread's in the last bits).
 """
+
 from __future__ import annotations
 
 import contextlib

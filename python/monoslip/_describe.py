@@ -7,6 +7,7 @@ Floats are written by ``json`` with ``repr`` (shortest round-trip form), so a sc
 back from a result's ``.json`` file runs bit for bit like the original.  Each object is a
 dict with its class under ``"type"`` and its constructor arguments.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -19,8 +20,15 @@ _ARRAY, _TUPLE = "ndarray", "tuple"
 
 def _classes() -> dict:
     out = {}
-    for name in ("beam", "irregularity", "section", "simulate", "speed_profile",
-                 "substructure", "vehicle"):
+    for name in (
+        "beam",
+        "irregularity",
+        "section",
+        "simulate",
+        "speed_profile",
+        "substructure",
+        "vehicle",
+    ):
         # the package's ``simulate`` attribute is the function: import the module by name
         mod = importlib.import_module(f"monoslip.{name}")
         for name in dir(mod):
@@ -33,12 +41,18 @@ def _classes() -> dict:
 def _beam_args(b) -> dict:
     from . import _core
 
-    args = dict(spans=b.spans, section=b.section, connection=b.connection,
-                elements_per_span=b.elements_per_span, damping_ratio=b.damping_ratio,
-                damping_frequency=b.damping_frequency, continuous=b.continuous,
-                nonstructural_mass=b.nonstructural_mass,
-                axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
-                rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY))
+    args = dict(
+        spans=b.spans,
+        section=b.section,
+        connection=b.connection,
+        elements_per_span=b.elements_per_span,
+        damping_ratio=b.damping_ratio,
+        damping_frequency=b.damping_frequency,
+        continuous=b.continuous,
+        nonstructural_mass=b.nonstructural_mass,
+        axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
+        rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
+    )
     if hasattr(b, "element"):  # the element choice, where the beam has one
         args["element"] = b.element
     return args
@@ -61,8 +75,12 @@ def _viaduct_args(b) -> dict:
     return dict(_beam_args(b), piers=list(b.piers), bearings=list(b.bearings))
 
 
-_NOT_DATACLASSES = {"TrackBeam": _beam_args, "Train": _train_args,
-                    "Irregularity": _irregularity_args, "Viaduct": _viaduct_args}
+_NOT_DATACLASSES = {
+    "TrackBeam": _beam_args,
+    "Train": _train_args,
+    "Irregularity": _irregularity_args,
+    "Viaduct": _viaduct_args,
+}
 
 
 def _constructor_args(obj) -> dict:
@@ -81,8 +99,12 @@ def to_data(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, np.ndarray):
-        return {"type": _ARRAY, "dtype": obj.dtype.str, "shape": list(obj.shape),
-                "data": obj.ravel().tolist()}
+        return {
+            "type": _ARRAY,
+            "dtype": obj.dtype.str,
+            "shape": list(obj.shape),
+            "data": obj.ravel().tolist(),
+        }
     if isinstance(obj, tuple):
         return {"type": _TUPLE, "items": [to_data(x) for x in obj]}
     if isinstance(obj, list):

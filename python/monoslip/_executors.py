@@ -4,6 +4,7 @@
 Results do not depend on the executor: every case is computed by the same deterministic
 code from the same recipe, with BLAS limited to one thread wherever it runs.
 """
+
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -76,10 +77,11 @@ def resolve_executor(executor, workers):
         return executor, False, kind
     if hasattr(executor, "get_executor"):  # a dask.distributed Client
         return executor.get_executor(), False, "executor"
-    raise TypeError("executor must be None, 'serial', 'threads', 'processes', a "
-                    "concurrent.futures.Executor or a dask.distributed Client, not "
-                    f"{type(executor).__name__}")
-
+    raise TypeError(
+        "executor must be None, 'serial', 'threads', 'processes', a "
+        "concurrent.futures.Executor or a dask.distributed Client, not "
+        f"{type(executor).__name__}"
+    )
 
 
 def dispatch(todo, finish, executor, workers, batch_size):
@@ -93,9 +95,12 @@ def dispatch(todo, finish, executor, workers, batch_size):
         return
     try:
         if batch_size is None:
-            batch_size = 1 if kind == "threads" else max(
-                1, min(256, math.ceil(len(items) / (4 * worker_count(ex)))))
-        batches = [items[i:i + batch_size] for i in range(0, len(items), batch_size)]
+            batch_size = (
+                1
+                if kind == "threads"
+                else max(1, min(256, math.ceil(len(items) / (4 * worker_count(ex)))))
+            )
+        batches = [items[i : i + batch_size] for i in range(0, len(items), batch_size)]
         pid = os.getpid()
         futures = [ex.submit(run_batch, b, pid) for b in batches]
         try:
@@ -109,4 +114,3 @@ def dispatch(todo, finish, executor, workers, batch_size):
     finally:
         if owned:
             ex.shutdown(wait=True, cancel_futures=True)
-

@@ -1,6 +1,7 @@
 """One look for every figure: a colour-blind-safe cycle (Okabe & Ito), journal font sizes,
 mathtext labels, SI prefixes chosen from the data, a caption line naming the scenario, and
 vector copies (PDF, SVG) beside each PNG."""
+
 from __future__ import annotations
 
 import contextlib
@@ -12,13 +13,19 @@ import numpy as np
 
 #: Okabe & Ito (2008) colour-blind-safe palette (blue, vermillion, green, purple, orange,
 #: sky blue, yellow, black)
-PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
-           "#000000")
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
 
 #: base units that take an SI prefix, with the prefixes allowed
-_PREFIXES = {"m": ("", "m", "µ"), "N": ("M", "k", ""), "N/m": ("M", "k", ""),
-             "m/s^2": ("", "m"), "rad": ("", "m", "µ"), "rad/s^2": ("", "m"), "m/s": ("", "m"),
-             "rad/s": ("", "m")}
+_PREFIXES = {
+    "m": ("", "m", "µ"),
+    "N": ("M", "k", ""),
+    "N/m": ("M", "k", ""),
+    "m/s^2": ("", "m"),
+    "rad": ("", "m", "µ"),
+    "rad/s^2": ("", "m"),
+    "m/s": ("", "m"),
+    "rad/s": ("", "m"),
+}
 _FACTOR = {"M": 1e-6, "k": 1e-3, "": 1.0, "m": 1e3, "µ": 1e6}
 
 
@@ -28,12 +35,24 @@ def style():
     import matplotlib.pyplot as plt
     from cycler import cycler
 
-    with plt.rc_context({"axes.prop_cycle": cycler(color=PALETTE), "font.size": 8,
-                         "axes.titlesize": 8, "axes.labelsize": 8, "xtick.labelsize": 7,
-                         "ytick.labelsize": 7, "legend.fontsize": 7, "legend.frameon": False,
-                         "grid.alpha": 0.3, "grid.linewidth": 0.4, "lines.linewidth": 1.0,
-                         "mathtext.default": "regular", "figure.dpi": 100,
-                         "savefig.dpi": 200}):
+    with plt.rc_context(
+        {
+            "axes.prop_cycle": cycler(color=PALETTE),
+            "font.size": 8,
+            "axes.titlesize": 8,
+            "axes.labelsize": 8,
+            "xtick.labelsize": 7,
+            "ytick.labelsize": 7,
+            "legend.fontsize": 7,
+            "legend.frameon": False,
+            "grid.alpha": 0.3,
+            "grid.linewidth": 0.4,
+            "lines.linewidth": 1.0,
+            "mathtext.default": "regular",
+            "figure.dpi": 100,
+            "savefig.dpi": 200,
+        }
+    ):
         yield
 
 
@@ -65,7 +84,7 @@ def sci(x: float, digits: int = 2) -> str:
     if not math.isfinite(x) or x == 0.0:
         return f"{x:g}"
     e = int(math.floor(math.log10(abs(x))))
-    m = round(x / 10.0 ** e, digits - 1)
+    m = round(x / 10.0**e, digits - 1)
     if abs(m) >= 10.0:
         m, e = m / 10.0, e + 1
     if -2 <= e <= 3:
@@ -75,8 +94,13 @@ def sci(x: float, digits: int = 2) -> str:
 
 def legend_above(ax, **kw) -> None:
     """The axes' legend above its top right corner, clear of the data."""
-    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), borderaxespad=0.2,
-              ncol=kw.pop("ncol", 3), **kw)
+    ax.legend(
+        loc="lower right",
+        bbox_to_anchor=(1.0, 1.0),
+        borderaxespad=0.2,
+        ncol=kw.pop("ncol", 3),
+        **kw,
+    )
 
 
 def caption(meta: dict) -> str:
@@ -89,8 +113,10 @@ def caption(meta: dict) -> str:
     cars = meta.get("load_case")
     if cars:
         names = sorted(set(cars))
-        parts.append(f"{len(cars)} car{'s' if len(cars) > 1 else ''} "
-                     f"{', '.join(n.replace('_', ' ') for n in names)}")
+        parts.append(
+            f"{len(cars)} car{'s' if len(cars) > 1 else ''} "
+            f"{', '.join(n.replace('_', ' ') for n in names)}"
+        )
     elif meta.get("mode") == "moving_forces":
         parts.append("moving forces")
     v = meta.get("speed_m_per_s")
@@ -118,10 +144,15 @@ def scenario_caption(sc, with_stiffness: bool = True) -> str:
     from . import __version__
 
     irr = sc.irregularity
-    meta = {"spans_m": [float(x) for x in sc.beam.spans],
-            "load_case": [c.name for c in sc.train.cars], "speed_m_per_s": sc.top_speed,
-            "park": bool(sc.park), "dt_s": float(sc.dt), "monoslip_version": __version__,
-            "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe)}
+    meta = {
+        "spans_m": [float(x) for x in sc.beam.spans],
+        "load_case": [c.name for c in sc.train.cars],
+        "speed_m_per_s": sc.top_speed,
+        "park": bool(sc.park),
+        "dt_s": float(sc.dt),
+        "monoslip_version": __version__,
+        "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe),
+    }
     if with_stiffness:
         meta["connection_stiffness_N_per_m2"] = float(sc.beam.connection.stiffness)
         meta["alpha_L"] = float(sc.beam.alpha_L)

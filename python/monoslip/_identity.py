@@ -3,6 +3,7 @@
 Two recipes that describe the same computation (``1e9`` and ``10**9``, a NumPy scalar and a
 Python one) have the same description, so a store finds a finished case by its key.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -31,8 +32,11 @@ def canonical(obj):
         return float(obj)
     if isinstance(obj, np.ndarray):
         a = np.ascontiguousarray(obj)
-        return {"__array__": str(a.dtype), "shape": list(a.shape),
-                "sha256": hashlib.sha256(a.tobytes()).hexdigest()}
+        return {
+            "__array__": str(a.dtype),
+            "shape": list(a.shape),
+            "sha256": hashlib.sha256(a.tobytes()).hexdigest(),
+        }
     if isinstance(obj, Mapping):
         return {str(k): canonical(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
     if isinstance(obj, (list, tuple)):

@@ -3,6 +3,7 @@ place that turns a TrackBeam, a Train and its tyre table, a smooth track or a li
 loads into the arrays the C core takes.  Used by ``simulate``, the verification cases, the
 benchmarks and the tests that drive the stepper directly.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,26 +20,45 @@ def beam_args(beam: TrackBeam) -> dict:
     the DOF range of each beam segment (``TrackBeam.stepper_segments``)."""
     seg_of_elem, seg_range = beam.stepper_segments()
     a0, a1 = beam.rayleigh_coefficients()
-    return dict(Kb=beam.Kb, Mb=beam.Mb, a0=float(a0), a1=float(a1),
-                elem_start=np.ascontiguousarray(beam.elem_start),
-                elem_length=np.ascontiguousarray(beam.elem_length),
-                elem_dofs=beam.elem_free_dofs, elem_seg=seg_of_elem,
-                seg_range=seg_range, props=beam.props, lines=beam.lines)
+    return dict(
+        Kb=beam.Kb,
+        Mb=beam.Mb,
+        a0=float(a0),
+        a1=float(a1),
+        elem_start=np.ascontiguousarray(beam.elem_start),
+        elem_length=np.ascontiguousarray(beam.elem_length),
+        elem_dofs=beam.elem_free_dofs,
+        elem_seg=seg_of_elem,
+        seg_range=seg_range,
+        props=beam.props,
+        lines=beam.lines,
+    )
 
 
 def empty_vehicle() -> dict:
     """Vehicle arguments of a run without a train (moving forces, quasi-static reference)."""
     z = np.zeros((0, 0))
-    return dict(Mv=z, Kv=z, Cv=z, Fv=np.zeros(0), tyre=np.zeros((0, 10)),
-                tyre_row=np.zeros((0, 0)))
+    return dict(Mv=z, Kv=z, Cv=z, Fv=np.zeros(0), tyre=np.zeros((0, 10)), tyre_row=np.zeros((0, 0)))
 
 
 def vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
     """The train's stepper arguments: M, K, C, the gravity load for ``g`` [m/s^2] and the tyre
     table ``tt`` with each tyre's profile index (-1, no profile, unless ``profiled``)."""
     profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), profile])
+    tyre = np.column_stack(
+        [
+            tt.z_offset,
+            tt.x_beam,
+            tt.y_beam,
+            tt.nx,
+            tt.ny,
+            tt.k,
+            tt.c,
+            tt.preload,
+            tt.unilateral.astype(float),
+            profile,
+        ]
+    )
     M, K, C = train.mass_matrix(), train.stiffness_matrix(), train.damping_matrix()
     F, rows = train.gravity_force(g), tt.vehicle_row
     T = train._rigid_surge_transform()
@@ -54,9 +74,14 @@ def vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
         F[rigid] = 0.0
         rows[:, rigid] = 0.0
     _check_static_stiffness(train, K, F, rows, tt.k)
-    return dict(Mv=np.ascontiguousarray(M), Kv=np.ascontiguousarray(K),
-                Cv=np.ascontiguousarray(C), Fv=np.ascontiguousarray(F),
-                tyre=np.ascontiguousarray(tyre), tyre_row=np.ascontiguousarray(rows))
+    return dict(
+        Mv=np.ascontiguousarray(M),
+        Kv=np.ascontiguousarray(K),
+        Cv=np.ascontiguousarray(C),
+        Fv=np.ascontiguousarray(F),
+        tyre=np.ascontiguousarray(tyre),
+        tyre_row=np.ascontiguousarray(rows),
+    )
 
 
 def _check_static_stiffness(train: Train, K, F, rows, k_tyre) -> None:
@@ -76,7 +101,8 @@ def _check_static_stiffness(train: Train, K, F, rows, k_tyre) -> None:
     err = _core.SingularMatrixError(
         f"vehicle static stiffness (suspension + tyres on the rigid approach) matrix is "
         f"singular: the train is a mechanism on a rigid track, {dof} has no stiffness "
-        f"against the load (give it a spring or tyre, or remove it with Car.without)")
+        f"against the load (give it a spring or tyre, or remove it with Car.without)"
+    )
     err.matrix = "vehicle static stiffness"
     err.pivot = int(np.flatnonzero(~held)[worst]) + 1
     raise err
@@ -89,6 +115,7 @@ def no_profiles() -> dict:
 
 def moving_load_table(offsets, forces, x, y, nx, ny) -> np.ndarray:
     """Rows (offset, x, y, nx, ny, force) of the stepper's moving loads; scalars broadcast."""
-    cols = np.broadcast_arrays(*(np.asarray(c, dtype=np.float64)
-                                 for c in (offsets, x, y, nx, ny, forces)))
+    cols = np.broadcast_arrays(
+        *(np.asarray(c, dtype=np.float64) for c in (offsets, x, y, nx, ny, forces))
+    )
     return np.ascontiguousarray(np.column_stack(cols)).reshape(-1, 6)

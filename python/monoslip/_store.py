@@ -1,6 +1,7 @@
 """The resumable store of a sweep: one JSON file per finished case, written atomically,
 under a manifest that names the sweep, and an exclusive lock (see :mod:`monoslip.sweep`).
 """
+
 from __future__ import annotations
 
 import json
@@ -66,18 +67,21 @@ class Store:
         try:
             rec = json.loads(p.read_text())
         except (OSError, ValueError):
-            warnings.warn(f"unreadable case file {p} is recomputed", RuntimeWarning,
-                          stacklevel=3)  # the caller of sweep()
+            warnings.warn(
+                f"unreadable case file {p} is recomputed", RuntimeWarning, stacklevel=3
+            )  # the caller of sweep()
             return None
         if rec.get("key") != key or rec.get("sweep_key") != sweep_key:
-            warnings.warn(f"case file {p} does not belong to this sweep; recomputed",
-                          RuntimeWarning, stacklevel=3)
+            warnings.warn(
+                f"case file {p} does not belong to this sweep; recomputed",
+                RuntimeWarning,
+                stacklevel=3,
+            )
             return None
         return rec
 
     def write(self, rec: dict) -> None:
-        atomic_write(self.cases / f"{rec['key']}.json",
-                      json.dumps(rec, allow_nan=True))
+        atomic_write(self.cases / f"{rec['key']}.json", json.dumps(rec, allow_nan=True))
 
     def close(self):
         if not self._lock.closed:
@@ -94,6 +98,8 @@ def _mismatch_message(root, old: dict, new: dict) -> str:
         diffs.append(f"axes {old.get('axes')} -> {new.get('axes')}")
     if old.get("version") != new.get("version"):
         diffs.append(f"version {old.get('version')} -> {new.get('version')}")
-    return (f"store {str(root)!r} holds a different sweep (key {old.get('sweep_key', '?')[:12]}, "
-            f"this one {new['sweep_key'][:12]}; differing: {', '.join(diffs) or 'unknown'}); "
-            "use another store directory or delete it")
+    return (
+        f"store {str(root)!r} holds a different sweep (key {old.get('sweep_key', '?')[:12]}, "
+        f"this one {new['sweep_key'][:12]}; differing: {', '.join(diffs) or 'unknown'}); "
+        "use another store directory or delete it"
+    )

@@ -13,6 +13,7 @@ a body index beyond the car's bodies, sweep axes given together with ``cases=``,
 another sweep, a TOML key in the wrong section) is raised where that relation is known,
 with a message that names the parameters involved and what is allowed.
 """
+
 from __future__ import annotations
 
 import math
@@ -33,8 +34,16 @@ def _rule(low: float, high: float, low_open: bool, high_open: bool) -> str:
     return "finite" + "".join(f" and {p}" for p in parts)
 
 
-def real(name: str, value, unit: str, *, low: float = -math.inf, high: float = math.inf,
-         low_open: bool = False, high_open: bool = False) -> float:
+def real(
+    name: str,
+    value,
+    unit: str,
+    *,
+    low: float = -math.inf,
+    high: float = math.inf,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
     """Return ``value`` as a float after checking it is a finite real in the given range."""
     if isinstance(value, bool) or not isinstance(value, _REAL_TYPES):
         raise TypeError(f"{name} [{unit}] must be a real number, got {type(value).__name__}")
@@ -42,8 +51,10 @@ def real(name: str, value, unit: str, *, low: float = -math.inf, high: float = m
     lo_ok = v > low if low_open else v >= low
     hi_ok = v < high if high_open else v <= high
     if not math.isfinite(v) or not (lo_ok and hi_ok):
-        raise ValueError(f"{name} [{unit}] = {value!r} is outside the allowed range: must be "
-                         f"{_rule(low, high, low_open, high_open)} {unit}")
+        raise ValueError(
+            f"{name} [{unit}] = {value!r} is outside the allowed range: must be "
+            f"{_rule(low, high, low_open, high_open)} {unit}"
+        )
     return v
 
 
@@ -77,8 +88,9 @@ def seed(name: str, value) -> int:
     """A seed of ``numpy.random.default_rng``: a non-negative integer (ValueError otherwise,
     whatever the type, since a seed is a value rather than a quantity)."""
     if isinstance(value, bool) or not isinstance(value, (Integral, np.integer)) or value < 0:
-        raise ValueError(f"{name} [-] must be a non-negative integer, got "
-                         f"{type(value).__name__} {value!r}")
+        raise ValueError(
+            f"{name} [-] must be a non-negative integer, got {type(value).__name__} {value!r}"
+        )
     return int(value)
 
 
@@ -94,8 +106,9 @@ def instance(name: str, value, types, what: str, *, optional: bool = False):
     if optional and value is None:
         return None
     if not isinstance(value, types):
-        raise TypeError(f"{name} must be {what}{' or None' if optional else ''}, got "
-                        f"{type(value).__name__}")
+        raise TypeError(
+            f"{name} must be {what}{' or None' if optional else ''}, got {type(value).__name__}"
+        )
     return value
 
 
@@ -120,8 +133,9 @@ def vector(name: str, value: Sequence[float], n: int, unit: str) -> tuple[float,
     try:
         items = tuple(value)
     except TypeError:
-        raise TypeError(f"{name} [{unit}] must be a sequence of {n} numbers, got "
-                        f"{type(value).__name__}") from None
+        raise TypeError(
+            f"{name} [{unit}] must be a sequence of {n} numbers, got {type(value).__name__}"
+        ) from None
     if len(items) != n:
         raise ValueError(f"{name} [{unit}] must have {n} components, got {len(items)}")
     return tuple(real(f"{name}[{i}]", x, unit) for i, x in enumerate(items))
@@ -136,14 +150,23 @@ def band(name: str, value, unit: str) -> tuple[float, float]:
     lo = real(f"{name}[0]", lo, unit)
     hi = real(f"{name}[1]", hi, unit)
     if not 0.0 < lo < hi:
-        raise ValueError(f"{name} [{unit}] = ({lo:g}, {hi:g}) is an empty band: need "
-                         f"0 < low < high")
+        raise ValueError(
+            f"{name} [{unit}] = ({lo:g}, {hi:g}) is an empty band: need 0 < low < high"
+        )
     return lo, hi
 
 
-def real_array(name: str, value, unit: str, *, ndim: int | None = None,
-               low: float = -math.inf, low_open: bool = False, min_len: int = 0,
-               increasing: bool = False) -> np.ndarray:
+def real_array(
+    name: str,
+    value,
+    unit: str,
+    *,
+    ndim: int | None = None,
+    low: float = -math.inf,
+    low_open: bool = False,
+    min_len: int = 0,
+    increasing: bool = False,
+) -> np.ndarray:
     """A finite float64 array (copy), optionally of fixed dimension, at least ``min_len``
     long along its first axis, bounded below and (1-D) strictly increasing."""
     try:
@@ -154,8 +177,9 @@ def real_array(name: str, value, unit: str, *, ndim: int | None = None,
         raise ValueError(f"{name} [{unit}] must be a {ndim}-D array, got shape {a.shape}")
     if min_len and (a.ndim == 0 or a.shape[0] < min_len):
         noun = "samples" if min_len > 1 else "value"
-        raise ValueError(f"{name} [{unit}] must have at least {min_len} {noun}, got "
-                         f"{a.size if a.ndim else 0}")
+        raise ValueError(
+            f"{name} [{unit}] must have at least {min_len} {noun}, got {a.size if a.ndim else 0}"
+        )
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} [{unit}] must be finite (no NaN or inf)")
     bad = (a <= low) if low_open else (a < low)
@@ -163,8 +187,9 @@ def real_array(name: str, value, unit: str, *, ndim: int | None = None,
         op = ">" if low_open else ">="
         where = np.argwhere(bad)[0]
         at = f"[{', '.join(str(int(i)) for i in where)}]" if a.ndim else ""
-        raise ValueError(f"{name}{at} [{unit}] must be {op} {low:g}, got "
-                         f"{float(a[tuple(where)]):g}")
+        raise ValueError(
+            f"{name}{at} [{unit}] must be {op} {low:g}, got {float(a[tuple(where)]):g}"
+        )
     if increasing and np.any(np.diff(a) <= 0):
         raise ValueError(f"{name} [{unit}] must be strictly increasing")
     return a

@@ -6,6 +6,7 @@ Fork bearings: v = w = theta_z = 0 at every support, warping free; the steel's a
 displacement is held at the first support of each beam (free elsewhere); the concrete is
 held only by the connectors.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -23,8 +24,18 @@ MID_NODE_DOFS = 14
 ELEM_NDOF = _core.ELEM_NDOF
 # local DOF offsets at an end node
 U1, U2, V, W, TX, TY, TZ, B1, B2, DTZ = range(END_NODE_DOFS + 1)
-_END_KIND = ("axial", "axial", "vertical", "lateral", "vertical", "lateral",
-             "torsion", "torsion", "torsion", "torsion")
+_END_KIND = (
+    "axial",
+    "axial",
+    "vertical",
+    "lateral",
+    "vertical",
+    "lateral",
+    "torsion",
+    "torsion",
+    "torsion",
+    "torsion",
+)
 ELEMENTS = ("conforming", "paper")
 _ELEMENT_KIND = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 _MID_KIND = ("axial",) * 4 + ("vertical", "lateral", "vertical", "lateral") + ("torsion",) * 6
@@ -72,20 +83,23 @@ class Studs:
     fu: float = 450e6
 
     def __post_init__(self):
-        check.fields(self, ("diameter",), "m",
-                     lambda n, v, u: check.real(n, v, u, low=0.010, high=0.030))
+        check.fields(
+            self, ("diameter",), "m", lambda n, v, u: check.real(n, v, u, low=0.010, high=0.030)
+        )
         check.fields(self, ("spacing",), "m", check.positive)
-        object.__setattr__(self, "per_row",
-                           check.integer("Studs.per_row", self.per_row, low=1, high=10))
+        object.__setattr__(
+            self, "per_row", check.integer("Studs.per_row", self.per_row, low=1, high=10)
+        )
         check.param("connection_lines", self.lines, "Studs.lines")
         check.fields(self, ("stud_stiffness",), "N/m", check.positive)
-        check.fields(self, ("fu",), "Pa",
-                     lambda n, v, u: check.real(n, v, u, low=300e6, high=600e6))
+        check.fields(
+            self, ("fu",), "Pa", lambda n, v, u: check.real(n, v, u, low=300e6, high=600e6)
+        )
 
     @property
     def area(self) -> float:
         """Shank area pi d^2 / 4 [m^2]."""
-        return float(np.pi * self.diameter ** 2 / 4.0)
+        return float(np.pi * self.diameter**2 / 4.0)
 
     @property
     def per_metre(self) -> float:
@@ -152,11 +166,19 @@ class Connection:
                 raise ValueError(
                     f"Connection.studs: the layout gives stiffness {k:.6g} N/m^2 on "
                     f"{self.studs.lines} line(s), not {self.stiffness:.6g} N/m^2 on "
-                    f"{self.lines}; build it with Connection.from_studs")
+                    f"{self.lines}; build it with Connection.from_studs"
+                )
 
     @classmethod
-    def from_studs(cls, diameter: float, spacing: float, per_row: int = 2, lines: int = 2,
-                   stud_stiffness: float | None = None, fu: float = 450e6) -> Connection:
+    def from_studs(
+        cls,
+        diameter: float,
+        spacing: float,
+        per_row: int = 2,
+        lines: int = 2,
+        stud_stiffness: float | None = None,
+        fu: float = 450e6,
+    ) -> Connection:
         """The connection of a stud layout: stiffness lines * per_row * k_sc / spacing.
 
         Parameters
@@ -186,9 +208,14 @@ class Connection:
         ValueError
             A parameter is outside its range.
         """
-        studs = Studs(diameter=diameter, spacing=spacing, per_row=per_row, lines=lines,
-                      stud_stiffness=DEFAULT_STUD_STIFFNESS if stud_stiffness is None
-                      else stud_stiffness, fu=fu)
+        studs = Studs(
+            diameter=diameter,
+            spacing=spacing,
+            per_row=per_row,
+            lines=lines,
+            stud_stiffness=DEFAULT_STUD_STIFFNESS if stud_stiffness is None else stud_stiffness,
+            fu=fu,
+        )
         return cls(stiffness=studs.stiffness, lines=studs.lines, studs=studs)
 
     @classmethod
@@ -221,12 +248,22 @@ class Connection:
         """
         if self.lines == 2:
             if len(section.stud_lines) < 2:
-                raise ValueError("Connection.lines = 2 needs a section with stud lines "
-                                 "(CompositeSection.stud_lines); use lines = 1")
-            return np.array([[self.stiffness * s.share, s.x, s.y, s.omega_concrete, s.omega_steel]
-                             for s in section.stud_lines], dtype=np.float64)
-        y = (section.stud_lines[0].y if section.stud_lines
-             else 0.5 * (section.concrete.yc + section.steel.yc))
+                raise ValueError(
+                    "Connection.lines = 2 needs a section with stud lines "
+                    "(CompositeSection.stud_lines); use lines = 1"
+                )
+            return np.array(
+                [
+                    [self.stiffness * s.share, s.x, s.y, s.omega_concrete, s.omega_steel]
+                    for s in section.stud_lines
+                ],
+                dtype=np.float64,
+            )
+        y = (
+            section.stud_lines[0].y
+            if section.stud_lines
+            else 0.5 * (section.concrete.yc + section.steel.yc)
+        )
         return np.array([[self.stiffness, section.x_ref, y, 0.0, 0.0]], dtype=np.float64)
 
 
@@ -453,28 +490,40 @@ class TrackBeam:
         off the reference axis (section 2.8).
     """
 
-    def __init__(self, spans: Sequence[float] = (30.0,), section: CompositeSection | None = None,
-                 connection: Connection | None = None, elements_per_span: int = 30,
-                 damping_ratio: float = 0.02, damping_frequency: float = 20.0,
-                 continuous: bool = False, nonstructural_mass: float = 0.0,
-                 axial_inertia: bool = True, rotary_inertia: bool = False,
-                 element: str = "conforming"):
+    def __init__(
+        self,
+        spans: Sequence[float] = (30.0,),
+        section: CompositeSection | None = None,
+        connection: Connection | None = None,
+        elements_per_span: int = 30,
+        damping_ratio: float = 0.02,
+        damping_frequency: float = 20.0,
+        continuous: bool = False,
+        nonstructural_mass: float = 0.0,
+        axial_inertia: bool = True,
+        rotary_inertia: bool = False,
+        element: str = "conforming",
+    ):
         spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True, min_len=1)
         self.spans = spans
         self.section = section if section is not None else CompositeSection.reference()
         check.instance("section", self.section, CompositeSection, "a CompositeSection")
         self.connection = connection if connection is not None else Connection()
         check.instance("connection", self.connection, Connection, "a Connection")
-        for name, flag in (("continuous", continuous), ("axial_inertia", axial_inertia),
-                           ("rotary_inertia", rotary_inertia)):
+        for name, flag in (
+            ("continuous", continuous),
+            ("axial_inertia", axial_inertia),
+            ("rotary_inertia", rotary_inertia),
+        ):
             check.boolean(name, flag)
         self.elements_per_span = check.param("elements_per_span", elements_per_span)
         self.damping_ratio = check.param("damping_ratio", damping_ratio)
         self.damping_frequency = check.param("damping_frequency", damping_frequency)
         self.continuous = bool(continuous)
         self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
-        self.inertia = ((_core.INERTIA_AXIAL if axial_inertia else 0)
-                        | (_core.INERTIA_ROTARY if rotary_inertia else 0))
+        self.inertia = (_core.INERTIA_AXIAL if axial_inertia else 0) | (
+            _core.INERTIA_ROTARY if rotary_inertia else 0
+        )
         self.element = check.param("element", element)
         self.element_kind = _ELEMENT_KIND[self.element]
         self.props = self.section.flat(self.nonstructural_mass, self.element)
@@ -512,10 +561,16 @@ class TrackBeam:
             for e in range(n_e):
                 mid, right = next_dof, next_dof + MID_NODE_DOFS
                 next_dof = right + n_end
-                elem_dofs.append(np.concatenate([np.arange(left, left + END_NODE_DOFS),
-                                                 np.arange(mid, mid + MID_NODE_DOFS),
-                                                 np.arange(right, right + END_NODE_DOFS),
-                                                 end_slopes(left, right)]))
+                elem_dofs.append(
+                    np.concatenate(
+                        [
+                            np.arange(left, left + END_NODE_DOFS),
+                            np.arange(mid, mid + MID_NODE_DOFS),
+                            np.arange(right, right + END_NODE_DOFS),
+                            end_slopes(left, right),
+                        ]
+                    )
+                )
                 starts.append(z0 + e * le)
                 lengths.append(le)
                 span_of.append(s)
@@ -542,12 +597,13 @@ class TrackBeam:
         self.free_index = free_index[:-1]
         self.length = float(np.sum(self.spans))
         kinds = np.empty(next_dof + 1, dtype=object)
-        ends = (list(range(END_NODE_DOFS)) + list(range(END_NODE_DOFS + MID_NODE_DOFS,
-                                                         2 * END_NODE_DOFS + MID_NODE_DOFS)))
+        ends = list(range(END_NODE_DOFS)) + list(
+            range(END_NODE_DOFS + MID_NODE_DOFS, 2 * END_NODE_DOFS + MID_NODE_DOFS)
+        )
         for dofs in self.elem_full_dofs:
             kinds[dofs[ends]] = _END_KIND[:END_NODE_DOFS] * 2
-            kinds[dofs[END_NODE_DOFS:END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
-            kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS:]] = _END_KIND[DTZ]
+            kinds[dofs[END_NODE_DOFS : END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
+            kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS :]] = _END_KIND[DTZ]
         self._block_kinds(kinds)
         self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
 
@@ -567,8 +623,9 @@ class TrackBeam:
 
     def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
         """Band stiffness and mass (lower band storage) over the free DOFs."""
-        return _core.assemble(self.props, self.lines, self.elem_length, self.elem_free_dofs,
-                              self.n_dof, self.inertia)
+        return _core.assemble(
+            self.props, self.lines, self.elem_length, self.elem_free_dofs, self.n_dof, self.inertia
+        )
 
     def stepper_segments(self) -> tuple[np.ndarray, np.ndarray]:
         """The independent beams the stepper solves apart: the segment of each element and
@@ -623,11 +680,11 @@ class TrackBeam:
         z = check.real_array(name, z, "m")
         if np.any(z < 0.0) or np.any(z > self.length * (1 + 1e-12)):
             bad = z[(z < 0.0) | (z > self.length * (1 + 1e-12))].ravel()[0]
-            raise ValueError(f"{name}: station z = {bad} m is off the beam "
-                             f"[0, {self.length}] m")
+            raise ValueError(f"{name}: station z = {bad} m is off the beam [0, {self.length}] m")
         flat = z.ravel()
-        e = np.clip(np.searchsorted(self.elem_start, flat, side="right") - 1, 0,
-                    self.n_elements - 1)
+        e = np.clip(
+            np.searchsorted(self.elem_start, flat, side="right") - 1, 0, self.n_elements - 1
+        )
         xi = np.clip(2.0 * (flat - self.elem_start[e]) / self.elem_length[e] - 1.0, -1.0, 1.0)
         return e, xi
 
@@ -651,9 +708,11 @@ class TrackBeam:
             if self.damping_ratio == 0.0:
                 self._rayleigh = (0.0, 0.0)
             else:
-                self._rayleigh = rayleigh_pair(self.damping_ratio,
-                                               2 * np.pi * self.first_vertical_frequency(),
-                                               2 * np.pi * self.damping_frequency)
+                self._rayleigh = rayleigh_pair(
+                    self.damping_ratio,
+                    2 * np.pi * self.first_vertical_frequency(),
+                    2 * np.pi * self.damping_frequency,
+                )
         return self._rayleigh
 
     @property
@@ -670,16 +729,23 @@ class TrackBeam:
     def _rows(self, z: float, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
         """Free-DOF indices and (6, 34) shape rows (v, v', w, w', tz, tz') at station z."""
         e, xi = self.locate([z], name)
-        return self.elem_free_dofs[e[0]], _core.shape_rows(self.elem_length[e[0]], xi[0],
-                                                           self.element_kind)
+        return self.elem_free_dofs[e[0]], _core.shape_rows(
+            self.elem_length[e[0]], xi[0], self.element_kind
+        )
 
     def _scatter(self, F: np.ndarray, dofs: np.ndarray, row: np.ndarray, value: float):
         keep = dofs >= 0
         np.add.at(F, dofs[keep], value * row[keep])
 
-    def load_vector(self, point_loads=(), lateral_loads=(), torques=(),
-                    distributed_load: float = 0.0, distributed_lateral_load: float = 0.0,
-                    distributed_torque: float = 0.0) -> np.ndarray:
+    def load_vector(
+        self,
+        point_loads=(),
+        lateral_loads=(),
+        torques=(),
+        distributed_load: float = 0.0,
+        distributed_lateral_load: float = 0.0,
+        distributed_torque: float = 0.0,
+    ) -> np.ndarray:
         """Consistent load vector over the free DOFs [N, N m].
 
         Parameters
@@ -714,9 +780,13 @@ class TrackBeam:
             z, t, _ = _unpack_load(f"torques[{i}]", load, 0.0, "T [N m]", None)
             dofs, R = self._rows(z, f"torques[{i}]")
             self._scatter(F, dofs, R[4], t)
-        q = np.array([check.real("distributed_load", distributed_load, "N/m"),
-                      check.real("distributed_lateral_load", distributed_lateral_load, "N/m"),
-                      check.real("distributed_torque", distributed_torque, "N m/m")])
+        q = np.array(
+            [
+                check.real("distributed_load", distributed_load, "N/m"),
+                check.real("distributed_lateral_load", distributed_lateral_load, "N/m"),
+                check.real("distributed_torque", distributed_torque, "N m/m"),
+            ]
+        )
         if np.any(q != 0.0):
             gx, gw = np.polynomial.legendre.leggauss(6)  # exact for the quintic shapes
             for e in range(self.n_elements):
@@ -745,9 +815,15 @@ class TrackBeam:
         F = np.ascontiguousarray(F, dtype=np.float64)
         return _core.band_solve(self.Kb, F)
 
-    def static(self, point_loads=(), lateral_loads=(), torques=(),
-               distributed_load: float = 0.0, distributed_lateral_load: float = 0.0,
-               distributed_torque: float = 0.0) -> BeamResponse:
+    def static(
+        self,
+        point_loads=(),
+        lateral_loads=(),
+        torques=(),
+        distributed_load: float = 0.0,
+        distributed_lateral_load: float = 0.0,
+        distributed_torque: float = 0.0,
+    ) -> BeamResponse:
         """Static response to point, lateral, torque and distributed loads.
 
         Parameters
@@ -777,8 +853,14 @@ class TrackBeam:
             A load is not a tuple of the stated length of finite reals, or a station lies
             off the beam (see :meth:`load_vector`).
         """
-        F = self.load_vector(point_loads, lateral_loads, torques, distributed_load,
-                             distributed_lateral_load, distributed_torque)
+        F = self.load_vector(
+            point_loads,
+            lateral_loads,
+            torques,
+            distributed_load,
+            distributed_lateral_load,
+            distributed_torque,
+        )
         return BeamResponse(self, self.solve(F))
 
     def self_weight_load(self, g: float = 9.81) -> np.ndarray:
@@ -842,8 +924,9 @@ class TrackBeam:
         freqs = np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi)
         fractions = self._energy_fractions(M, shapes)
         kinds = [MODE_KINDS[int(np.argmax(f))] for f in fractions]
-        return Modes(frequencies=freqs, shapes=shapes, kind=kinds, energy_fractions=fractions,
-                     beam=self)
+        return Modes(
+            frequencies=freqs, shapes=shapes, kind=kinds, energy_fractions=fractions, beam=self
+        )
 
     def _energy_fractions(self, M, shapes: np.ndarray) -> np.ndarray:
         return _kinetic_fractions(M, shapes, self._dof_group)
@@ -871,15 +954,17 @@ class TrackBeam:
         if self.continuous or len(self.spans) == 1:
             blocks = [(0, self.n_dof)]
         else:
-            blocks = [(int(d[d >= 0].min()), int(d[d >= 0].max()) + 1)
-                      for d in (self.elem_free_dofs[self.elem_span == s]
-                                for s in range(len(self.spans)))]
+            blocks = [
+                (int(d[d >= 0].min()), int(d[d >= 0].max()) + 1)
+                for d in (self.elem_free_dofs[self.elem_span == s] for s in range(len(self.spans)))
+            ]
         found = {}
         for lo, hi in blocks:
             key = (self.Kb[lo:hi].tobytes(), self.Mb[lo:hi].tobytes())
             if key not in found:
-                found[key] = _first_vertical_lanczos(self.Kb[lo:hi], self.Mb[lo:hi],
-                                                     self._dof_group[lo:hi])
+                found[key] = _first_vertical_lanczos(
+                    self.Kb[lo:hi], self.Mb[lo:hi], self._dof_group[lo:hi]
+                )
         return min(found.values())
 
     # -- field evaluation ------------------------------------------------------------------
@@ -916,21 +1001,35 @@ class TrackBeam:
         z1 = z0 + float(self.spans[span])
         zf = np.asarray(z, dtype=np.float64).ravel()
         if np.any((zf < z0 - 1e-12 * self.length) | (zf > z1 + 1e-12 * self.length)):
-            raise ValueError(f"span = {span}: a station z lies outside that span "
-                             f"[{z0:g}, {z1:g}] m")
+            raise ValueError(
+                f"span = {span}: a station z lies outside that span [{z0:g}, {z1:g}] m"
+            )
         other = self.elem_span[e] != span
         last = zf >= self.elem_start[cand[-1]]
         e = np.where(other, np.where(last, cand[-1], cand[0]), e)
-        xi = np.where(other, np.clip(2 * (zf - self.elem_start[e]) / self.elem_length[e] - 1,
-                                     -1, 1), xi)
+        xi = np.where(
+            other, np.clip(2 * (zf - self.elem_start[e]) / self.elem_length[e] - 1, -1, 1), xi
+        )
         return e, xi
 
-    def _field(self, q: np.ndarray, z, name: str, line: int | None = None, layer=None,
-               span: int | None = None):
+    def _field(
+        self,
+        q: np.ndarray,
+        z,
+        name: str,
+        line: int | None = None,
+        layer=None,
+        span: int | None = None,
+    ):
         z_arr = np.asarray(z, dtype=np.float64)
         e, xi = self._locate_in_span(z_arr, span)
-        F = _core.element_fields(self.props, self.lines, np.ascontiguousarray(self.elem_length[e]),
-                                 self.element_vectors(q, e), np.ascontiguousarray(xi))
+        F = _core.element_fields(
+            self.props,
+            self.lines,
+            np.ascontiguousarray(self.elem_length[e]),
+            self.element_vectors(q, e),
+            np.ascontiguousarray(xi),
+        )
         n_lines = self.lines.shape[0]
         if name == "v":
             out = F[:, F_V]
@@ -940,12 +1039,12 @@ class TrackBeam:
             out = F[:, F_TZ]
         elif name == "slip":
             if line is None:
-                out = F[:, F_SLIP0:F_SLIP0 + n_lines].mean(axis=1)
+                out = F[:, F_SLIP0 : F_SLIP0 + n_lines].mean(axis=1)
             else:
                 line = check.integer("line", line, low=0, high=n_lines - 1)
                 out = F[:, F_SLIP0 + line]
         elif name == "connector":
-            out = F[:, F_SLIP0:F_SLIP0 + n_lines] @ self.lines[:, 0]
+            out = F[:, F_SLIP0 : F_SLIP0 + n_lines] @ self.lines[:, 0]
         elif name == "axial":
             layer_index = {"concrete": 0, 1: 0, "steel": 1, 2: 1}.get(layer)
             if layer_index is None:
@@ -953,8 +1052,9 @@ class TrackBeam:
             EA = self.section.concrete.EA if layer_index == 0 else self.section.steel.EA
             out = EA * F[:, F_DU1 + layer_index]
         else:
-            raise ValueError(f"unknown field {name!r}: one of 'v', 'w', 'twist', 'slip', "
-                             "'connector', 'axial'")
+            raise ValueError(
+                f"unknown field {name!r}: one of 'v', 'w', 'twist', 'slip', 'connector', 'axial'"
+            )
         return out.reshape(z_arr.shape)
 
 
@@ -992,8 +1092,10 @@ def _stiffness_inverse(Kb: np.ndarray):
 
     factor, info = lapack.dpbtrf(np.asfortranarray(Kb.T), lower=1)
     if info != 0:
-        raise np.linalg.LinAlgError(f"stiffness matrix not positive definite (dpbtrf info "
-                                    f"{info}): a rigid-body motion is not held")
+        raise np.linalg.LinAlgError(
+            f"stiffness matrix not positive definite (dpbtrf info "
+            f"{info}): a rigid-body motion is not held"
+        )
 
     def solve(x):
         return lapack.dpbtrs(factor, x, lower=1)[0]
@@ -1076,11 +1178,16 @@ def _unpack_load(name, load, default_pos, value_desc, pos_desc):
     try:
         items = [float(v) for v in load]
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a tuple (z [m], {value_desc}"
-                        + (f"[, {pos_desc}])" if pos_desc else ")")) from exc
+        raise TypeError(
+            f"{name} must be a tuple (z [m], {value_desc}"
+            + (f"[, {pos_desc}])" if pos_desc else ")")
+        ) from exc
     if len(items) not in ((2, 3) if pos_desc else (2,)):
-        raise ValueError(f"{name} must be (z [m], {value_desc}"
-                         + (f"[, {pos_desc}])" if pos_desc else ")") + f", got {len(items)} items")
+        raise ValueError(
+            f"{name} must be (z [m], {value_desc}"
+            + (f"[, {pos_desc}])" if pos_desc else ")")
+            + f", got {len(items)} items"
+        )
     z = check.real(f"{name} station z", items[0], "m")
     value = check.real(f"{name} {value_desc.split()[0]}", items[1], value_desc.split()[1][1:-1])
     pos = check.real(f"{name} position", items[2], "m") if len(items) == 3 else default_pos

@@ -1,4 +1,5 @@
 """Command line: ``monoslip beam``, ``monoslip run``, ``monoslip sweep``, ``monoslip verify``."""
+
 from __future__ import annotations
 
 import argparse
@@ -25,12 +26,17 @@ from .verification import verify
 
 def _beam_report(args) -> int:
     sec = CompositeSection.reference()
-    beam = TrackBeam(spans=[args.span], section=sec, connection=Connection(args.stiffness),
-                     elements_per_span=args.elements)
+    beam = TrackBeam(
+        spans=[args.span],
+        section=sec,
+        connection=Connection(args.stiffness),
+        elements_per_span=args.elements,
+    )
     L = args.span
     g = 9.81
-    state = beam.static(point_loads=[(0.5 * L, args.load)],
-                        distributed_load=-sec.mass_per_length * g)
+    state = beam.static(
+        point_loads=[(0.5 * L, args.load)], distributed_load=-sec.mass_per_length * g
+    )
     z = np.linspace(0.0, L, 301)
     modes = beam.modes(args.modes)
     out = Path(args.out)
@@ -49,17 +55,22 @@ def _beam_report(args) -> int:
         "slip_right_support_m": float(state.slip(L)),
         "slab_axial_force_midspan_N": float(state.axial_force(0.5 * L, "concrete")),
         "steel_axial_force_midspan_N": float(state.axial_force(0.5 * L, "steel")),
-        "modes": [{"frequency_Hz": float(f), "kind": k}
-                  for f, k in zip(modes.frequencies, modes.kind)],
+        "modes": [
+            {"frequency_Hz": float(f), "kind": k} for f, k in zip(modes.frequencies, modes.kind)
+        ],
     }
-    print(f"monoslip beam: {L:g} m simply supported span, reference section, "
-          f"k = {beam.connection.stiffness:.3g} N/m^2, alpha L = {beam.alpha_L:.2f}")
+    print(
+        f"monoslip beam: {L:g} m simply supported span, reference section, "
+        f"k = {beam.connection.stiffness:.3g} N/m^2, alpha L = {beam.alpha_L:.2f}"
+    )
     print(f"  load: {summary['load_case']}")
     print(f"  midspan deflection      {summary['midspan_deflection_m'] * 1e3:10.3f} mm")
     print(f"  slip at left support    {summary['slip_left_support_m'] * 1e3:10.4f} mm")
-    print(f"  slab / steel axial force at midspan "
-          f"{summary['slab_axial_force_midspan_N'] / 1e3:.1f} / "
-          f"{summary['steel_axial_force_midspan_N'] / 1e3:.1f} kN")
+    print(
+        f"  slab / steel axial force at midspan "
+        f"{summary['slab_axial_force_midspan_N'] / 1e3:.1f} / "
+        f"{summary['steel_axial_force_midspan_N'] / 1e3:.1f} kN"
+    )
     print("  modes:")
     for i, m in enumerate(summary["modes"], 1):
         print(f"    {i:2d}  {m['frequency_Hz']:8.3f} Hz  {m['kind']}")
@@ -67,17 +78,26 @@ def _beam_report(args) -> int:
 
     from .plotting import plot_beam_state  # matplotlib: after main() picks the backend
 
-    fig = plot_beam_state(beam, state, modes, z, title=(
-        f"{L:g} m simply supported span, reference section, k = {sci(beam.connection.stiffness)} "
-        f"N/m$^2$ ($\\alpha L$ = {beam.alpha_L:.1f}); self weight + {abs(args.load) / 1e3:g} kN "
-        f"{'down' if args.load < 0 else 'up'} at midspan"))
+    fig = plot_beam_state(
+        beam,
+        state,
+        modes,
+        z,
+        title=(
+            f"{L:g} m simply supported span, reference section, k = {sci(beam.connection.stiffness)} "
+            f"N/m$^2$ ($\\alpha L$ = {beam.alpha_L:.1f}); self weight + {abs(args.load) / 1e3:g} kN "
+            f"{'down' if args.load < 0 else 'up'} at midspan"
+        ),
+    )
     save(fig, out / "beam.png")
     print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
 
 
-PRINT_SCENARIO_HELP = ("print the default scenario file (TOML, every key at its default) and "
-                       "exit; save it, edit it and pass it back")
+PRINT_SCENARIO_HELP = (
+    "print the default scenario file (TOML, every key at its default) and "
+    "exit; save it, edit it and pass it back"
+)
 
 
 def _run(args) -> int:
@@ -93,21 +113,36 @@ def _run(args) -> int:
     res = simulate(sc)
     summary = res.summary()
     res.save(out / "run")
-    print(f"monoslip run: {sf.source}: {len(sc.train.cars)} cars at {sc.speed * 3.6:.1f} km/h "
-          f"over {', '.join(f'{x:g}' for x in sc.beam.spans)} m, "
-          f"k = {sc.beam.connection.stiffness:.3g} N/m^2, alpha L = {sc.beam.alpha_L:.2f}")
-    keys = ["beam.midspan.v.peak", "beam.midspan.v.dynamic", "beam.midspan.v.impact_factor",
-            "beam.left_support.slip.peak", "beam.midspan.v_acc.peak",
-            "car0.floor.mid.ay.peak", "car0.floor.mid.ax.peak", "car0.sperling_v",
-            "car0.sperling_l", "car0.aw_v", "car0.av", "tyres.side.min_force",
-            "tyres.running.min_force", "tyres.contact_losses"]
+    print(
+        f"monoslip run: {sf.source}: {len(sc.train.cars)} cars at {sc.speed * 3.6:.1f} km/h "
+        f"over {', '.join(f'{x:g}' for x in sc.beam.spans)} m, "
+        f"k = {sc.beam.connection.stiffness:.3g} N/m^2, alpha L = {sc.beam.alpha_L:.2f}"
+    )
+    keys = [
+        "beam.midspan.v.peak",
+        "beam.midspan.v.dynamic",
+        "beam.midspan.v.impact_factor",
+        "beam.left_support.slip.peak",
+        "beam.midspan.v_acc.peak",
+        "car0.floor.mid.ay.peak",
+        "car0.floor.mid.ax.peak",
+        "car0.sperling_v",
+        "car0.sperling_l",
+        "car0.aw_v",
+        "car0.av",
+        "tyres.side.min_force",
+        "tyres.running.min_force",
+        "tyres.contact_losses",
+    ]
     units = res.units
     for k in keys:
         if k in summary:
             why = res.nan_reasons.get(k)
             print(f"  {k:34s} {summary[k]:12.5g} {units[k]:8s}" + (f" ({why})" if why else ""))
-    groups = [["beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc"],
-              ["car0.floor.mid.ay", "car0.floor.mid.ax", "tyres.force"]]
+    groups = [
+        ["beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc"],
+        ["car0.floor.mid.ay", "car0.floor.mid.ax", "tyres.force"],
+    ]
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
         save(fig, out / f"run_{'beam' if i == 0 else 'vehicle'}.png")
@@ -116,8 +151,10 @@ def _run(args) -> int:
         _print_fatigue(res, summary)
         save(res.fatigue().plot(), out / "run_fatigue.png")
         written.append(out / "run_fatigue.png")
-    print(f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
-          f"{', '.join(str(w) for w in written)} (with .pdf, .svg)")
+    print(
+        f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
+        f"{', '.join(str(w) for w in written)} (with .pdf, .svg)"
+    )
     return 0
 
 
@@ -125,18 +162,24 @@ def _print_fatigue(res, summary: dict) -> None:
     """The fatigue block of ``monoslip run``: each detail at its governing station."""
     fc = res.fatigue().check
     st = res.fatigue().studs
-    print(f"  fatigue: {st.diameter * 1e3:g} mm studs, {st.per_row} per row x {st.lines} "
-          f"line(s) every {st.spacing:.3g} m; {fc.trains_per_day:g} trains/day for "
-          f"{fc.years:g} years = {summary['fatigue.passages']:.4g} passages ({fc.response})")
-    print(f"  {'detail':14s} {'station [m]':>11s} {'D/passage':>11s} {'D design':>10s} "
-          f"{'life [y]':>10s} {'dS_E,2 [MPa]':>13s} {'limit [MPa]':>12s}")
+    print(
+        f"  fatigue: {st.diameter * 1e3:g} mm studs, {st.per_row} per row x {st.lines} "
+        f"line(s) every {st.spacing:.3g} m; {fc.trains_per_day:g} trains/day for "
+        f"{fc.years:g} years = {summary['fatigue.passages']:.4g} passages ({fc.response})"
+    )
+    print(
+        f"  {'detail':14s} {'station [m]':>11s} {'D/passage':>11s} {'D design':>10s} "
+        f"{'life [y]':>10s} {'dS_E,2 [MPa]':>13s} {'limit [MPa]':>12s}"
+    )
     for name, d in res.fatigue().details.items():
         g = f"fatigue.{name}"
         lim = d.curve.delta_c / (d.curve.gamma_Ff * d.curve.gamma_Mf) / 1e6
-        print(f"  {name:14s} {summary[g + '.station']:11.3g} "
-              f"{summary[g + '.damage_per_passage']:11.4g} {summary[g + '.damage']:10.4g} "
-              f"{summary[g + '.life_years']:10.4g} {summary[g + '.equivalent_range'] / 1e6:13.4g}"
-              f" {lim:12.4g}")
+        print(
+            f"  {name:14s} {summary[g + '.station']:11.3g} "
+            f"{summary[g + '.damage_per_passage']:11.4g} {summary[g + '.damage']:10.4g} "
+            f"{summary[g + '.life_years']:10.4g} {summary[g + '.equivalent_range'] / 1e6:13.4g}"
+            f" {lim:12.4g}"
+        )
 
 
 def _scenario_of(scenario):
@@ -159,8 +202,10 @@ def _check_metrics(scenario, metrics, explicit: bool) -> None:
     known = summary_keys(_scenario_of(scenario), getattr(scenario, "moving_forces", None))
     bad = [m for m in metrics if m not in known]
     if bad:
-        raise ValueError("[sweep] metrics: " + "; ".join(
-            unknown_name_message("summary key", m, known) for m in bad))
+        raise ValueError(
+            "[sweep] metrics: "
+            + "; ".join(unknown_name_message("summary key", m, known) for m in bad)
+        )
 
 
 def _sweep(args) -> int:
@@ -168,25 +213,32 @@ def _sweep(args) -> int:
         print(scenario_file.default_file_text(), end="")
         return 0
     sf = scenario_file.load(args.scenario)
-    ns = argparse.Namespace(scenario=sf.spec, out=args.out, scheduler=args.scheduler,
-                            workers=args.workers, stiffness=sf.stiffness,
-                            metrics=sf.metrics if args.scenario else None, tol=sf.tol,
-                            progress=not args.quiet,
-                            full_grid=bool(args.full_grid or sf.full_grid))
+    ns = argparse.Namespace(
+        scenario=sf.spec,
+        out=args.out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        stiffness=sf.stiffness,
+        metrics=sf.metrics if args.scenario else None,
+        tol=sf.tol,
+        progress=not args.quiet,
+        full_grid=bool(args.full_grid or sf.full_grid),
+    )
     return sweep_main(ns)
 
 
 def _verify(args) -> int:
     mode = "quick" if args.quick else "full"
     print(f"monoslip verify ({mode}): every oracle family against the package", flush=True)
-    report = verify(quick=args.quick, out=args.out, families=args.family,
-                    progress=not args.quiet)
+    report = verify(quick=args.quick, out=args.out, families=args.family, progress=not args.quiet)
     print()
     print(report.table())
     if args.out is not None:
-        print(f"wrote {Path(args.out) / 'verification.md'}, "
-              f"{Path(args.out) / 'verification.json'} and {len(report.convergences)} "
-              f"figures in {Path(args.out) / 'figures'}")
+        print(
+            f"wrote {Path(args.out) / 'verification.md'}, "
+            f"{Path(args.out) / 'verification.json'} and {len(report.convergences)} "
+            f"figures in {Path(args.out) / 'figures'}"
+        )
     if not report.checks:
         print("monoslip verify: no check ran", file=sys.stderr)
         return 1
@@ -226,8 +278,9 @@ def sweep_main(args) -> int:
         try:
             from distributed import Client
         except ImportError as exc:
-            raise ValueError("--scheduler needs dask.distributed "
-                             "(pip install 'dask[distributed]')") from exc
+            raise ValueError(
+                "--scheduler needs dask.distributed (pip install 'dask[distributed]')"
+            ) from exc
         client = Client(scheduler)
         executor = client
     else:
@@ -236,18 +289,31 @@ def sweep_main(args) -> int:
     try:
         t0 = time.perf_counter()
         if full_grid:
-            sw = slip_study(getattr(args, "scenario", None), stiffness=stiffness,
-                            executor=executor, workers=workers, store=out / "store",
-                            progress=progress)
+            sw = slip_study(
+                getattr(args, "scenario", None),
+                stiffness=stiffness,
+                executor=executor,
+                workers=workers,
+                store=out / "store",
+                progress=progress,
+            )
         else:
-            sw = slip_search(getattr(args, "scenario", None), stiffness=stiffness,
-                             metrics=chosen, tol=tol, executor=executor, workers=workers,
-                             store=out / "store", progress=progress)
+            sw = slip_search(
+                getattr(args, "scenario", None),
+                stiffness=stiffness,
+                metrics=chosen,
+                tol=tol,
+                executor=executor,
+                workers=workers,
+                store=out / "store",
+                progress=progress,
+            )
             metrics = list(sw.search["metrics"])
         wall = time.perf_counter() - t0
     finally:
         if client is not None:
             client.close()
+
     def computed(m):
         return m in sw.summary and np.isfinite(np.asarray(sw.summary[m], dtype=float)).any()
 
@@ -267,16 +333,20 @@ def sweep_main(args) -> int:
     sc0 = _scenario_of(getattr(args, "scenario", None))
     caption = scenario_caption(sc0, with_stiffness=False)
     if sw.search is not None:
-        caption += (f"; {sw.search['cases_run']} of {sw.search['grid_points']} grid points "
-                    "run (adaptive search)")
+        caption += (
+            f"; {sw.search['cases_run']} of {sw.search['grid_points']} grid points "
+            "run (adaptive search)"
+        )
     fig = plot_slip_regions(reg, caption=caption, fatigue=fat)
     save(fig, out / "slip_regions.png")
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
     if sw.search is not None:
         s = sw.search
         n = len(s["rounds"])
-        print(f"  adaptive search: {s['cases_run']} of the {s['grid_points']} grid points run "
-              f"in {n} round{'s' if n != 1 else ''} (--full-grid runs all)")
+        print(
+            f"  adaptive search: {s['cases_run']} of the {s['grid_points']} grid points run "
+            f"in {n} round{'s' if n != 1 else ''} (--full-grid runs all)"
+        )
     print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
     for m in metrics:
         kc = reg.critical_stiffness[m]
@@ -286,23 +356,33 @@ def sweep_main(args) -> int:
             print(f"  {m:34s} {reg.limit[m]:12.4g} {'not settled':>19s} {'-':>8s}")
     kc = reg.critical_stiffness["overall"]
     if math.isfinite(kc):
-        print(f"  {'overall (max over metrics)':34s} {'':12s} {kc:19.3g} "
-              f"{reg.alpha_L['overall']:8.2f}")
+        print(
+            f"  {'overall (max over metrics)':34s} {'':12s} {kc:19.3g} "
+            f"{reg.alpha_L['overall']:8.2f}"
+        )
     else:
         print(f"  {'overall (max over metrics)':34s} {'':12s} {'not settled':>19s} {'-':>8s}")
-        print("  (a response has not settled inside the sweep: extend the stiffness range "
-              "or refine it)")
+        print(
+            "  (a response has not settled inside the sweep: extend the stiffness range "
+            "or refine it)"
+        )
     if fat is not None:
         k1, kx = fat["k_damage_1"], fat["k_governs"]
         b = fat["buildable"]
-        print(f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
-              f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
-              f" N/m^2; damage 1 at k = " + (f"{k1:.3g}" if math.isfinite(k1) else "-")
-              + " N/m^2; studs govern over the bottom flange below k = "
-              + (f"{kx:.3g}" if math.isfinite(kx) else "-") + " N/m^2; rows 5d..0.8 m apart: "
-              + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep"))
-    print(f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
-          f"{out / 'slip_regions.png'} and the store {out / 'store'}")
+        print(
+            f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
+            f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
+            f" N/m^2; damage 1 at k = "
+            + (f"{k1:.3g}" if math.isfinite(k1) else "-")
+            + " N/m^2; studs govern over the bottom flange below k = "
+            + (f"{kx:.3g}" if math.isfinite(kx) else "-")
+            + " N/m^2; rows 5d..0.8 m apart: "
+            + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep")
+        )
+    print(
+        f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
+        f"{out / 'slip_regions.png'} and the store {out / 'store'}"
+    )
     return 0
 
 
@@ -312,41 +392,72 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("beam", help="static deflection, slip, alpha L and modes of a beam")
     b.add_argument("--span", type=float, default=30.0, help="span [m] (default 30)")
     b.add_argument("--elements", type=int, default=30, help="elements per span (default 30)")
-    b.add_argument("--stiffness", type=float, default=1.3e9,
-                   help="connection stiffness [N/m^2] (default 1.3e9)")
-    b.add_argument("--load", type=float, default=-100e3,
-                   help="midspan point load Fy [N], up positive like the Python API "
-                        "(default -100e3: 100 kN down)")
+    b.add_argument(
+        "--stiffness",
+        type=float,
+        default=1.3e9,
+        help="connection stiffness [N/m^2] (default 1.3e9)",
+    )
+    b.add_argument(
+        "--load",
+        type=float,
+        default=-100e3,
+        help="midspan point load Fy [N], up positive like the Python API "
+        "(default -100e3: 100 kN down)",
+    )
     b.add_argument("--modes", type=int, default=8, help="number of modes (default 8)")
     b.add_argument("--out", default="out", help="output directory (default ./out)")
     b.set_defaults(func=_beam_report)
     r = sub.add_parser("run", help="one scenario: summary (JSON), channels (.npz), plots")
-    r.add_argument("scenario", nargs="?", default=None,
-                   help="scenario file (TOML); default: the embedded default scenario")
+    r.add_argument(
+        "scenario",
+        nargs="?",
+        default=None,
+        help="scenario file (TOML); default: the embedded default scenario",
+    )
     r.add_argument("--out", default="out", help="output directory (default ./out)")
     r.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     r.set_defaults(func=_run)
     w = sub.add_parser("sweep", help="the slip study over connection stiffness")
-    w.add_argument("scenario", nargs="?", default=None,
-                   help="scenario file (TOML) with an optional [sweep] table")
+    w.add_argument(
+        "scenario",
+        nargs="?",
+        default=None,
+        help="scenario file (TOML) with an optional [sweep] table",
+    )
     w.add_argument("--out", default="out", help="output directory (default ./out)")
-    w.add_argument("--scheduler", default=None,
-                   help="Dask scheduler address (tcp://host:port) to run the cases on")
-    w.add_argument("--workers", type=int, default=None,
-                   help="local worker count (default: all cores)")
+    w.add_argument(
+        "--scheduler",
+        default=None,
+        help="Dask scheduler address (tcp://host:port) to run the cases on",
+    )
+    w.add_argument(
+        "--workers", type=int, default=None, help="local worker count (default: all cores)"
+    )
     w.add_argument("--quiet", action="store_true", help="no progress bar")
-    w.add_argument("--full-grid", action="store_true",
-                   help="run every grid point (default: adaptive search for the critical "
-                        "stiffness, same answer in fewer runs)")
+    w.add_argument(
+        "--full-grid",
+        action="store_true",
+        help="run every grid point (default: adaptive search for the critical "
+        "stiffness, same answer in fewer runs)",
+    )
     w.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
     w.set_defaults(func=_sweep)
     v = sub.add_parser("verify", help="run the verification cases against their oracles")
-    v.add_argument("--quick", action="store_true",
-                   help="reduced cases, under a minute (the test suite runs this)")
-    v.add_argument("--out", default=None,
-                   help="directory for verification.md, verification.json and figures/")
-    v.add_argument("--family", action="append", default=None,
-                   help="only this oracle family (repeatable; default all)")
+    v.add_argument(
+        "--quick",
+        action="store_true",
+        help="reduced cases, under a minute (the test suite runs this)",
+    )
+    v.add_argument(
+        "--out", default=None, help="directory for verification.md, verification.json and figures/"
+    )
+    v.add_argument(
+        "--family",
+        action="append",
+        default=None,
+        help="only this oracle family (repeatable; default all)",
+    )
     v.add_argument("--quiet", action="store_true", help="no per-case progress lines")
     v.set_defaults(func=_verify)
     return p
@@ -360,9 +471,12 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     # a negative number after an option is its value (argparse takes "-100e3" for an option)
     for i in range(len(argv) - 1, 0, -1):
-        if argv[i - 1].startswith("--") and "=" not in argv[i - 1] and \
-                re.fullmatch(r"-\d*\.?\d+(e[+-]?\d+)?", argv[i], re.I):
-            argv[i - 1:i + 1] = [f"{argv[i - 1]}={argv[i]}"]
+        if (
+            argv[i - 1].startswith("--")
+            and "=" not in argv[i - 1]
+            and re.fullmatch(r"-\d*\.?\d+(e[+-]?\d+)?", argv[i], re.I)
+        ):
+            argv[i - 1 : i + 1] = [f"{argv[i - 1]}={argv[i]}"]
     args = parser.parse_args(argv)
     try:
         return args.func(args)

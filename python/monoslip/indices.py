@@ -106,11 +106,15 @@ def sperling_correction(f: ArrayLike, direction: str = "vertical") -> NDArray[np
     else:
         c, f_a, k_b, f_b = 0.8, 5.4, 650.0, 26.0
     with np.errstate(divide="ignore"):
-        out = np.where(f < f_a, c * f**2, np.where(f <= f_b, k_b / np.where(f > 0, f, 1.0) ** 2, 1.0))
+        out = np.where(
+            f < f_a, c * f**2, np.where(f <= f_b, k_b / np.where(f > 0, f, 1.0) ** 2, 1.0)
+        )
     return np.where(f < 0.5, 0.0, out)
 
 
-def _sperling_gain(f: NDArray[np.float64], direction: str, band: tuple[float, float]) -> NDArray[np.float64]:
+def _sperling_gain(
+    f: NDArray[np.float64], direction: str, band: tuple[float, float]
+) -> NDArray[np.float64]:
     """B(f) = 0.896^(10/3) (F(f)/f)^(1/3) [(cm/s²)^-1 scaling], zero outside ``band``."""
     ff = np.where(f > 0, f, 1.0)
     b = 0.896 ** (10.0 / 3.0) * (sperling_correction(f, direction) / ff) ** (1.0 / 3.0)
@@ -347,7 +351,9 @@ def iso2631_weighting(name: str = "Wk", fs: float = 1000.0) -> NDArray[np.float6
     p = _params(name)
     fs = check.positive("fs", fs, "Hz")
     if fs <= 2.0 * p.f2:
-        raise ValueError(f"fs [Hz] must be > {2 * p.f2:g} (twice the band-limiting corner f2), got {fs:g}")
+        raise ValueError(
+            f"fs [Hz] must be > {2 * p.f2:g} (twice the band-limiting corner f2), got {fs:g}"
+        )
 
     return _weighting_sos(name, float(fs)).copy()
 
@@ -367,19 +373,29 @@ def _weighting_sos(name: str, fs: float) -> NDArray[np.float64]:
     return sos
 
 
-def _apply_weighting(a: NDArray[np.float64], dt: float, weighting: Weighting, name: str = "acc") -> NDArray[np.float64]:
+def _apply_weighting(
+    a: NDArray[np.float64], dt: float, weighting: Weighting, name: str = "acc"
+) -> NDArray[np.float64]:
     if weighting is None:
         return a
     if isinstance(weighting, str):
         p = _params(weighting)
-        _check_duration(a.shape[-1], dt, 1.0 / p.f1, name, f"one period of the band-limiting corner f1 = {p.f1:g} Hz")
+        _check_duration(
+            a.shape[-1],
+            dt,
+            1.0 / p.f1,
+            name,
+            f"one period of the band-limiting corner f1 = {p.f1:g} Hz",
+        )
         if 1.0 / dt <= 2.0 * p.f2:
             iso2631_weighting(weighting, 1.0 / dt)  # raises, naming fs
         sos = _weighting_sos(weighting, 1.0 / dt).copy()  # sosfilt needs a writable array
     else:
         sos = np.asarray(weighting, dtype=np.float64)
         if sos.ndim != 2 or sos.shape[1] != 6 or not np.all(np.isfinite(sos)):
-            raise ValueError("weighting must be 'Wk', 'Wd', None or a finite sos array of shape (n_sections, 6)")
+            raise ValueError(
+                "weighting must be 'Wk', 'Wd', None or a finite sos array of shape (n_sections, 6)"
+            )
     return signal.sosfilt(sos, a)
 
 
@@ -387,11 +403,15 @@ def _skip_samples(n: int, dt: float, skip: float, name: str = "acc") -> int:
     skip = check.nonnegative("skip", skip, "s")
     i0 = int(round(skip / dt))
     if i0 >= n:
-        raise ValueError(f"skip [s] = {skip:g} must be shorter than the {name} record ({n * dt:g} s)")
+        raise ValueError(
+            f"skip [s] = {skip:g} must be shorter than the {name} record ({n * dt:g} s)"
+        )
     return i0
 
 
-def weighted_rms(acc: ArrayLike, dt: float, weighting: Weighting = "Wk", *, skip: float = 0.0) -> float:
+def weighted_rms(
+    acc: ArrayLike, dt: float, weighting: Weighting = "Wk", *, skip: float = 0.0
+) -> float:
     """Frequency-weighted r.m.s. acceleration a_w (ISO 2631-1 Eq. 1).
 
     ``a_w = [ (1/T) ∫ a_w(t)² dt ]^½`` [m/s²], where a_w(t) is ``acc`` passed
@@ -469,14 +489,18 @@ def running_rms(
     return _running_rms_rows(_apply_weighting(a, dt, weighting), dt, tau, mode)
 
 
-def _running_rms_rows(aw: NDArray[np.float64], dt: float, tau: float, mode: str) -> NDArray[np.float64]:
+def _running_rms_rows(
+    aw: NDArray[np.float64], dt: float, tau: float, mode: str
+) -> NDArray[np.float64]:
     """:func:`running_rms` of already weighted records along the last axis (checked input)."""
     x2 = aw**2
     if mode == "linear":
         m = int(round(tau / dt))
         # cumulative trapezoid integral I[i] = ∫_0^{t_i} a² dt
         zero = np.zeros(x2.shape[:-1] + (1,))
-        cum = np.concatenate((zero, np.cumsum(0.5 * dt * (x2[..., 1:] + x2[..., :-1]), axis=-1)), axis=-1)
+        cum = np.concatenate(
+            (zero, np.cumsum(0.5 * dt * (x2[..., 1:] + x2[..., :-1]), axis=-1)), axis=-1
+        )
         n = cum.shape[-1]
         lagged = np.zeros_like(cum)
         if m < n:
@@ -486,7 +510,9 @@ def _running_rms_rows(aw: NDArray[np.float64], dt: float, tau: float, mode: str)
         r = dt / (2.0 * tau)
         c = (1.0 - r) / (1.0 + r)
         b = r / (1.0 + r)
-        ms = signal.lfilter([b, b], [1.0, -c], x2, axis=-1)  # y(0) = b·x0: trapezoid from x(-dt) = 0
+        ms = signal.lfilter(
+            [b, b], [1.0, -c], x2, axis=-1
+        )  # y(0) = b·x0: trapezoid from x(-dt) = 0
     return np.sqrt(np.maximum(ms, 0.0))
 
 
@@ -615,7 +641,9 @@ def impact_factor(dynamic: ArrayLike, static: ArrayLike) -> float:
             raise ValueError(f"{nm} [unit of the response] must be a non-empty finite array")
         peaks.append(float(np.max(np.abs(v))))
     if peaks[1] == 0.0:
-        raise ValueError("static [unit of the response] must have a non-zero peak (quasi-static reference)")
+        raise ValueError(
+            "static [unit of the response] must have a non-zero peak (quasi-static reference)"
+        )
     return peaks[0] / peaks[1] - 1.0
 
 
@@ -642,7 +670,9 @@ def unloading_margin(forces: ArrayLike, preload: ArrayLike) -> float:
     f = np.asarray(forces, dtype=np.float64)
     p = np.asarray(preload, dtype=np.float64)
     if f.ndim not in (1, 2) or f.size == 0 or not np.all(np.isfinite(f)):
-        raise ValueError("forces [N] must be a non-empty finite array of shape (n,) or (n, n_tyres)")
+        raise ValueError(
+            "forces [N] must be a non-empty finite array of shape (n,) or (n, n_tyres)"
+        )
     if not np.all(np.isfinite(p)) or np.any(p <= 0):
         raise ValueError("preload [N] must be finite and > 0")
     if p.ndim > 1 or (p.ndim == 1 and (f.ndim != 2 or p.shape[0] != f.shape[1])):
@@ -735,8 +765,10 @@ def _comfort_rows(
     av_ = check.real_array("acc_vertical", acc_vertical, "m/s²", ndim=2)
     al_ = check.real_array("acc_lateral", acc_lateral, "m/s²", ndim=2)
     if av_.shape != al_.shape or av_.shape[1] < 2:
-        raise ValueError(f"acc_vertical and acc_lateral [m/s²] must have the same shape (m, n >= 2), "
-                         f"got {av_.shape} and {al_.shape}")
+        raise ValueError(
+            f"acc_vertical and acc_lateral [m/s²] must have the same shape (m, n >= 2), "
+            f"got {av_.shape} and {al_.shape}"
+        )
     i0 = _skip_samples(av_.shape[1], dt, skip)
     out = {
         "sperling_v": np.array([sperling(a, dt, "vertical", sperling_method) for a in av_]),

@@ -349,9 +349,15 @@ class Irregularity:
             alignment_psd=iso(ag) if ag > 0 else None,
             n_harmonics=n_harmonics,
             faces=faces,
-        )._with_recipe(kind="iso8608", g0_m3=float(g0), alignment_g0_m3=float(ag),
-                       seed=int(seed), wavelengths_m=[float(w) for w in wavelengths],
-                       n_harmonics=int(n_harmonics), faces=faces)
+        )._with_recipe(
+            kind="iso8608",
+            g0_m3=float(g0),
+            alignment_g0_m3=float(ag),
+            seed=int(seed),
+            wavelengths_m=[float(w) for w in wavelengths],
+            n_harmonics=int(n_harmonics),
+            faces=faces,
+        )
 
     @classmethod
     def from_psd(
@@ -397,8 +403,13 @@ class Irregularity:
             else:
                 right = HarmonicProfile(left.n0, left.dn, -left.amplitude, left.phase)
         return cls(run, left, right)._with_recipe(
-            kind="psd", seed=int(seed), wavelengths_m=[float(lam_lo), float(lam_hi)],
-            n_harmonics=int(n_harmonics), faces=faces, alignment=alignment_psd is not None)
+            kind="psd",
+            seed=int(seed),
+            wavelengths_m=[float(lam_lo), float(lam_hi)],
+            n_harmonics=int(n_harmonics),
+            faces=faces,
+            alignment=alignment_psd is not None,
+        )
 
     @classmethod
     def sine(
@@ -464,7 +475,10 @@ class Irregularity:
 
     @classmethod
     def from_samples(
-        cls, z: Sequence[float], r: Sequence[float], surface: str = "running",
+        cls,
+        z: Sequence[float],
+        r: Sequence[float],
+        surface: str = "running",
         outside: str = "error",
     ) -> Irregularity:
         """A measured profile, interpolated by a not-a-knot cubic spline; outside the
@@ -500,8 +514,9 @@ class Irregularity:
         return cls._on(surface, SampledProfile(z, r, outside))
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike, surface: str = "running",
-                  outside: str = "error") -> Irregularity:
+    def from_file(
+        cls, path: str | os.PathLike, surface: str = "running", outside: str = "error"
+    ) -> Irregularity:
         """A measured profile from a text file, see :meth:`from_samples`.
 
         Parameters
@@ -549,23 +564,34 @@ class Irregularity:
                 raise ValueError(
                     f"path: {p}, line {no}: {text!r} is not two numbers; the file must hold "
                     "two columns, station z [m] and profile r [m] (comma, semicolon or "
-                    "whitespace separated, one optional header line)")
+                    "whitespace separated, one optional header line)"
+                )
             rows.append(values)
         if len(rows) < 4:
-            raise ValueError(f"path: {p} holds {len(rows)} data rows; need at least 4 rows "
-                             "of station z [m], profile r [m]")
+            raise ValueError(
+                f"path: {p} holds {len(rows)} data rows; need at least 4 rows "
+                "of station z [m], profile r [m]"
+            )
         data = np.array(rows)
         out = cls.from_samples(data[:, 0], data[:, 1], surface, outside)
-        return out._with_recipe(kind="file", path=str(path), surface=surface,
-                                z_range_m=[float(data[0, 0]), float(data[-1, 0])],
-                                header=header, outside=outside)
+        return out._with_recipe(
+            kind="file",
+            path=str(path),
+            surface=surface,
+            z_range_m=[float(data[0, 0]), float(data[-1, 0])],
+            header=header,
+            outside=outside,
+        )
 
     @classmethod
     def _on(cls, surface: str, p: Profile) -> Irregularity:
         s = [None, None, None]
         s[_surface(surface)] = p
-        recipe = {k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 3 else v)
-                  for k, v in vars(p).items() if not isinstance(v, np.ndarray) or v.size <= 3}
+        recipe = {
+            k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 3 else v)
+            for k, v in vars(p).items()
+            if not isinstance(v, np.ndarray) or v.size <= 3
+        }
         return cls(*s)._with_recipe(kind=type(p).__name__, surface=surface, **recipe)
 
     def __add__(self, other: Irregularity) -> Irregularity:
@@ -689,13 +715,18 @@ class Irregularity:
             for p in sampled(surf):
                 if p.z[0] <= z0 and p.z[-1] >= z1:
                     continue
-                msg = (f"the measured profile on the {name} surface covers z = "
-                       f"[{p.z[0]:g}, {p.z[-1]:g}] m but the beam spans [{z0:g}, {z1:g}] m")
+                msg = (
+                    f"the measured profile on the {name} surface covers z = "
+                    f"[{p.z[0]:g}, {p.z[-1]:g}] m but the beam spans [{z0:g}, {z1:g}] m"
+                )
                 if p.outside == "error":
-                    raise ValueError(f"Scenario.irregularity: {msg}; give samples over the "
-                                     "whole beam, or outside='hold' to hold the end values")
-                warnings.warn(f"{msg}: its end values are held beyond the samples",
-                              UserWarning, stacklevel=3)
+                    raise ValueError(
+                        f"Scenario.irregularity: {msg}; give samples over the "
+                        "whole beam, or outside='hold' to hold the end values"
+                    )
+                warnings.warn(
+                    f"{msg}: its end values are held beyond the samples", UserWarning, stacklevel=3
+                )
 
     def __repr__(self) -> str:
         names = [type(p).__name__ if p is not None else "smooth" for p in self.surfaces]

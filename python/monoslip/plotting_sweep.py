@@ -1,5 +1,6 @@
 """Figures of sweeps (matplotlib), sized for a journal column
 (3.5 in wide): the slip-regions figure and envelopes / comfort against speed."""
+
 from __future__ import annotations
 
 import math
@@ -74,8 +75,13 @@ def _where(name: str) -> str:
     return ""
 
 
-def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: float = COLUMN_WIDTH,
-                      caption: str | None = None, fatigue: dict | None = None):
+def plot_slip_regions(
+    regions,
+    metrics: Sequence[str] | None = None,
+    width: float = COLUMN_WIDTH,
+    caption: str | None = None,
+    fatigue: dict | None = None,
+):
     """Responses against connection stiffness (log axis), one panel per metric, and, with
     ``fatigue`` ({'k', 'studs', 'bottom_flange', 'k_damage_1', 'k_governs'}: stiffnesses
     [N/m^2], design-life damages [-] and the stiffnesses where the stud damage reaches 1
@@ -98,24 +104,56 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
     c = regions.alpha_per_sqrt_k
     several = any(np.any(regions.spread[m][1] > regions.spread[m][0]) for m in ms)
     with style():
-        fig, axes = plt.subplots(n, 1, figsize=(width, 1.3 + 1.45 * n), sharex=True,
-                                 squeeze=False, constrained_layout=True)
+        fig, axes = plt.subplots(
+            n,
+            1,
+            figsize=(width, 1.3 + 1.45 * n),
+            sharex=True,
+            squeeze=False,
+            constrained_layout=True,
+        )
         for i, (ax, m) in enumerate(zip(axes[:, 0], ms)):
             label, unit, f = _panel_label(m, regions.curves[m])
             y = regions.curves[m] * f
             lo, hi = (s * f for s in regions.spread[m])
             if np.any(hi > lo):
-                ax.fill_between(k[kpos], lo[kpos], hi[kpos], color=PALETTE[0], alpha=0.25,
-                                lw=0, label="range over the cases (seeds)")
-            ax.plot(k[kpos], y[kpos], "o-", color=PALETTE[0], ms=2.2, lw=0.9,
-                    label="median over the cases" if several else "response")
+                ax.fill_between(
+                    k[kpos],
+                    lo[kpos],
+                    hi[kpos],
+                    color=PALETTE[0],
+                    alpha=0.25,
+                    lw=0,
+                    label="range over the cases (seeds)",
+                )
+            ax.plot(
+                k[kpos],
+                y[kpos],
+                "o-",
+                color=PALETTE[0],
+                ms=2.2,
+                lw=0.9,
+                label="median over the cases" if several else "response",
+            )
             lim, band = regions.limit[m] * f, regions.band[m] * f
-            ax.axhspan(lim - band, lim + band, color="0.6", alpha=0.35, lw=0,
-                       label=f"limit $\\pm$ {regions.tol:g}" + (" of the max"
-                                                               if regions.absolute[m] else ""))
+            ax.axhspan(
+                lim - band,
+                lim + band,
+                color="0.6",
+                alpha=0.35,
+                lw=0,
+                label=f"limit $\\pm$ {regions.tol:g}"
+                + (" of the max" if regions.absolute[m] else ""),
+            )
             if math.isfinite(kc_all):
-                ax.axvspan(k[kpos].min(), kc_all, color=PALETTE[1], alpha=0.08, lw=0,
-                           label="fluctuating region")
+                ax.axvspan(
+                    k[kpos].min(),
+                    kc_all,
+                    color=PALETTE[1],
+                    alpha=0.08,
+                    lw=0,
+                    label="fluctuating region",
+                )
                 ax.axvline(kc_all, color="k", ls="--", lw=0.8, label="critical k (overall)")
             kc = regions.critical_stiffness[m]
             where = _where(m)
@@ -130,8 +168,13 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
             ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
             ax.grid(True)
             if i == 0 and math.isfinite(c) and c > 0:
-                sec = ax.secondary_xaxis("top", functions=(
-                    lambda x: np.sqrt(np.maximum(x, 0)) * c, lambda a: (np.asarray(a) / c) ** 2))
+                sec = ax.secondary_xaxis(
+                    "top",
+                    functions=(
+                        lambda x: np.sqrt(np.maximum(x, 0)) * c,
+                        lambda a: (np.asarray(a) / c) ** 2,
+                    ),
+                )
                 sec.set_xscale("log")
                 sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
         if fatigue is not None:
@@ -139,12 +182,21 @@ def plot_slip_regions(regions, metrics: Sequence[str] | None = None, width: floa
         axes[-1, 0].set_xlabel("connection stiffness $k$ [N/m$^2$]", fontsize=7)
         title = "Slip regions"
         if math.isfinite(kc_all):
-            title += (f": critical $k$ = {sci(kc_all)} N/m$^2$, "
-                      f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}")
+            title += (
+                f": critical $k$ = {sci(kc_all)} N/m$^2$, "
+                f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
+            )
         # the headline heads the legend: the layout keeps both clear of the panels
         handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside upper center", ncol=2, fontsize=6,
-                   title=title, title_fontsize=8)
+        fig.legend(
+            handles,
+            labels,
+            loc="outside upper center",
+            ncol=2,
+            fontsize=6,
+            title=title,
+            title_fontsize=8,
+        )
         add_caption(fig, caption or "")
     return fig
 
@@ -153,8 +205,9 @@ def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
     """Design-life damage of the studs and of the bottom flange over the stiffness."""
     k = fat["k"]
     ax.loglog(k, fat["studs"], "o-", color=PALETTE[2], ms=2.2, lw=0.9, label="studs")
-    ax.loglog(k, fat["bottom_flange"], "s-", color=PALETTE[4], ms=2.0, lw=0.9,
-              label="bottom flange")
+    ax.loglog(
+        k, fat["bottom_flange"], "s-", color=PALETTE[4], ms=2.0, lw=0.9, label="bottom flange"
+    )
     ax.axhline(1.0, color="k", lw=0.7, ls=":")
     if math.isfinite(kc_all):
         ax.axvline(kc_all, color="k", ls="--", lw=0.8)
@@ -162,8 +215,9 @@ def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
     label = "rows not 5d-0.8 m apart"
     for lo, hi in ((k.min(), b[0]), (b[1], k.max())) if b else ((k.min(), k.max()),):
         if hi > lo:
-            ax.axvspan(lo, hi, facecolor="0.85", edgecolor="0.6", hatch="///", lw=0,
-                       alpha=0.5, label=label)
+            ax.axvspan(
+                lo, hi, facecolor="0.85", edgecolor="0.6", hatch="///", lw=0, alpha=0.5, label=label
+            )
             label = None
     notes = []
     if math.isfinite(fat["k_governs"]):
@@ -180,12 +234,18 @@ def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
     ax.legend(fontsize=5.5, loc="upper right", framealpha=0.9, edgecolor="none")
 
 
-def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",
-                                                        "beam.midspan.v.impact_factor",
-                                                        "car0.floor.mid.ay.peak",
-                                                        "car0.sperling_v"),
-                         group: str | None = "auto", width: float = COLUMN_WIDTH,
-                         sperling_limits: bool = True):
+def plot_speed_envelopes(
+    sweep,
+    metrics: Sequence[str] = (
+        "beam.midspan.v.peak",
+        "beam.midspan.v.impact_factor",
+        "car0.floor.mid.ay.peak",
+        "car0.sperling_v",
+    ),
+    group: str | None = "auto",
+    width: float = COLUMN_WIDTH,
+    sperling_limits: bool = True,
+):
     """Envelopes and comfort against speed.
 
     One panel per metric over the sweep's ``speed`` axis (plotted in km/h): the median over
@@ -197,25 +257,38 @@ def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",
     acceptable).
     """
     if "speed" not in sweep.params:
-        raise ValueError(f"plot_speed_envelopes needs a 'speed' axis [m/s]; this sweep has "
-                         f"{list(sweep.params)}")
-    varying = [a for a in sweep.params if a not in ("speed", "seed")
-               and len(set(np.asarray(sweep.params[a]).tolist())) > 1]
+        raise ValueError(
+            f"plot_speed_envelopes needs a 'speed' axis [m/s]; this sweep has {list(sweep.params)}"
+        )
+    varying = [
+        a
+        for a in sweep.params
+        if a not in ("speed", "seed") and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
     if group == "auto":
         group = "load" if "load" in varying else (varying[0] if varying else None)
     if group is not None and group not in sweep.params:
         raise ValueError(f"group {group!r} is not an axis of the sweep ({list(sweep.params)})")
     v = np.asarray(sweep.params["speed"], dtype=float)
     groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
-    over = [a for a in sweep.params if a not in ("speed", group)
-            and len(set(np.asarray(sweep.params[a]).tolist())) > 1]
+    over = [
+        a
+        for a in sweep.params
+        if a not in ("speed", group) and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
     ms = [m for m in metrics if m in sweep.summary]
     if not ms:
         raise ValueError(f"none of {list(metrics)} is in the sweep summaries")
     speeds = np.unique(v)
     with style():
-        fig, axes = plt.subplots(len(ms), 1, figsize=(width, 1.0 + 1.4 * len(ms)),
-                                 sharex=True, squeeze=False, constrained_layout=True)
+        fig, axes = plt.subplots(
+            len(ms),
+            1,
+            figsize=(width, 1.0 + 1.4 * len(ms)),
+            sharex=True,
+            squeeze=False,
+            constrained_layout=True,
+        )
         for ax, m in zip(axes[:, 0], ms):
             label, unit, f = _panel_label(m, sweep.summary[m])
             y = sweep.summary[m] * f
@@ -230,19 +303,35 @@ def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",
                     hi.append(yy.max() if yy.size else np.nan)
                 med, lo, hi = map(np.asarray, (med, lo, hi))
                 col = PALETTE[gi % len(PALETTE)]
-                what = ("median" if np.any(hi > lo) else "response") if g is None \
-                    else f"{group} {g}"
+                what = (
+                    ("median" if np.any(hi > lo) else "response") if g is None else f"{group} {g}"
+                )
                 ax.plot(speeds * 3.6, med, "o-", ms=2.5, lw=0.9, color=col, label=what)
                 if np.any(hi > lo):
-                    ax.fill_between(speeds * 3.6, lo, hi, color=col, alpha=0.2, lw=0,
-                                    label=f"min-max over {', '.join(over) or 'the cases'}"
-                                    if gi == 0 else None)
+                    ax.fill_between(
+                        speeds * 3.6,
+                        lo,
+                        hi,
+                        color=col,
+                        alpha=0.2,
+                        lw=0,
+                        label=f"min-max over {', '.join(over) or 'the cases'}" if gi == 0 else None,
+                    )
             if sperling_limits and ".sperling" in m:
                 for val, txt in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
                     ax.axhline(val, color="0.4", ls=":", lw=0.7)
-                    ax.annotate(f"{txt} < {val}", (1.0, val), xycoords=("axes fraction", "data"),
-                                xytext=(2, 0), textcoords="offset points", fontsize=5.5,
-                                va="center", ha="left", color="0.3", annotation_clip=False)
+                    ax.annotate(
+                        f"{txt} < {val}",
+                        (1.0, val),
+                        xycoords=("axes fraction", "data"),
+                        xytext=(2, 0),
+                        textcoords="offset points",
+                        fontsize=5.5,
+                        va="center",
+                        ha="left",
+                        color="0.3",
+                        annotation_clip=False,
+                    )
             where = _where(m)
             ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
             if where:
@@ -250,6 +339,13 @@ def plot_speed_envelopes(sweep, metrics: Sequence[str] = ("beam.midspan.v.peak",
             ax.grid(True)
         axes[-1, 0].set_xlabel("speed [km/h]", fontsize=7)
         handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside upper center", ncol=2, fontsize=6,
-                   title="Envelopes and comfort against speed", title_fontsize=8)
+        fig.legend(
+            handles,
+            labels,
+            loc="outside upper center",
+            ncol=2,
+            fontsize=6,
+            title="Envelopes and comfort against speed",
+            title_fontsize=8,
+        )
     return fig

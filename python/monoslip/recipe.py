@@ -1,6 +1,7 @@
 """The recipe of a scenario (:class:`ScenarioSpec`): plain, picklable parameters that
 build a :class:`~monoslip.simulate.Scenario`, with a canonical description and key, and the
 seeds of replicate runs (see :mod:`monoslip.sweep`)."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -154,41 +155,84 @@ class ScenarioSpec:
         # numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if f.type in ("float", "float | None") and isinstance(v, (int, float, np.number)) \
-                    and not isinstance(v, bool):
+            if (
+                f.type in ("float", "float | None")
+                and isinstance(v, (int, float, np.number))
+                and not isinstance(v, bool)
+            ):
                 object.__setattr__(self, f.name, float(v))
             elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
                 object.__setattr__(self, f.name, int(v))
         # cheap checks of the plain parameters; the model objects check the rest in build()
         one = isinstance(self.spans, (Real, np.number))  # a single span length
-        spans = check.real_array("spans", (self.spans,) if one else self.spans, "m", ndim=1,
-                                 low=0.0, low_open=True, min_len=1)
+        spans = check.real_array(
+            "spans",
+            (self.spans,) if one else self.spans,
+            "m",
+            ndim=1,
+            low=0.0,
+            low_open=True,
+            min_len=1,
+        )
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
-        for key in ("elements_per_span", "connection_stiffness", "connection_lines",
-                    "damping_ratio", "damping_frequency", "nonstructural_mass", "cars", "speed",
-                    "g0", "alignment_g0", "seed", "n_harmonics", "dt", "tail", "decimate", "g",
-                    "floor_height", "gamma", "method", "integrator", "tol", "max_iter",
-                    "rho_inf", "element"):
+        for key in (
+            "elements_per_span",
+            "connection_stiffness",
+            "connection_lines",
+            "damping_ratio",
+            "damping_frequency",
+            "nonstructural_mass",
+            "cars",
+            "speed",
+            "g0",
+            "alignment_g0",
+            "seed",
+            "n_harmonics",
+            "dt",
+            "tail",
+            "decimate",
+            "g",
+            "floor_height",
+            "gamma",
+            "method",
+            "integrator",
+            "tol",
+            "max_iter",
+            "rho_inf",
+            "element",
+        ):
             check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
         if self.substructure is not None:
-            check.instance("ScenarioSpec.substructure", self.substructure, Mapping,
-                           "None or a dict of Viaduct arguments (piers, bearings)")
+            check.instance(
+                "ScenarioSpec.substructure",
+                self.substructure,
+                Mapping,
+                "None or a dict of Viaduct arguments (piers, bearings)",
+            )
             bad = set(self.substructure) - {"piers", "bearings"}
             if bad:
-                raise ValueError(f"ScenarioSpec.substructure: unknown keys {sorted(bad)} "
-                                 "(allowed: 'piers', 'bearings')")
+                raise ValueError(
+                    f"ScenarioSpec.substructure: unknown keys {sorted(bad)} "
+                    "(allowed: 'piers', 'bearings')"
+                )
         if self.train is None:
             check.choice("ScenarioSpec.load", self.load, _LOADS)
         if isinstance(self.irregularity, str):
             check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
             mf = check.pairs("moving_forces", self.moving_forces, "offset [m], Fy [N]", "m")
-            object.__setattr__(self, "moving_forces",
-                               tuple((float(a), float(b)) for a, b in mf))
-        object.__setattr__(self, "wavelengths", check.band("ScenarioSpec.wavelengths",
-                                                           self.wavelengths, "m"))
-        for key in ("continuous", "axial_inertia", "rotary_inertia", "reference",
-                    "static_correction", "park"):
+            object.__setattr__(self, "moving_forces", tuple((float(a), float(b)) for a, b in mf))
+        object.__setattr__(
+            self, "wavelengths", check.band("ScenarioSpec.wavelengths", self.wavelengths, "m")
+        )
+        for key in (
+            "continuous",
+            "axial_inertia",
+            "rotary_inertia",
+            "reference",
+            "static_correction",
+            "park",
+        ):
             check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
 
     # -- building --------------------------------------------------------------------------
@@ -196,36 +240,65 @@ class ScenarioSpec:
         """The :class:`~monoslip.simulate.Scenario` of this recipe."""
         sub = self.substructure
         kind, extra = (TrackBeam, {}) if sub is None else (Viaduct, dict(sub))
-        beam = kind(spans=list(self.spans), section=self.section, **extra,
-                         connection=self._connection(),
-                         elements_per_span=int(self.elements_per_span),
-                         damping_ratio=float(self.damping_ratio),
-                         damping_frequency=float(self.damping_frequency),
-                         continuous=bool(self.continuous),
-                         nonstructural_mass=float(self.nonstructural_mass),
-                         axial_inertia=bool(self.axial_inertia),
-                         rotary_inertia=bool(self.rotary_inertia),
-                         element=self.element)
-        train = self.train if self.train is not None else \
-            Train.hitachi_large(cars=int(self.cars), load=self.load)
+        beam = kind(
+            spans=list(self.spans),
+            section=self.section,
+            **extra,
+            connection=self._connection(),
+            elements_per_span=int(self.elements_per_span),
+            damping_ratio=float(self.damping_ratio),
+            damping_frequency=float(self.damping_frequency),
+            continuous=bool(self.continuous),
+            nonstructural_mass=float(self.nonstructural_mass),
+            axial_inertia=bool(self.axial_inertia),
+            rotary_inertia=bool(self.rotary_inertia),
+            element=self.element,
+        )
+        train = (
+            self.train
+            if self.train is not None
+            else Train.hitachi_large(cars=int(self.cars), load=self.load)
+        )
         if isinstance(self.irregularity, str):
-            irr = None if self.irregularity == "none" else Irregularity.iso8608(
-                g0=float(self.g0), seed=int(self.seed), wavelengths=self.wavelengths,
-                alignment_g0=float(self.alignment_g0), n_harmonics=int(self.n_harmonics))
+            irr = (
+                None
+                if self.irregularity == "none"
+                else Irregularity.iso8608(
+                    g0=float(self.g0),
+                    seed=int(self.seed),
+                    wavelengths=self.wavelengths,
+                    alignment_g0=float(self.alignment_g0),
+                    n_harmonics=int(self.n_harmonics),
+                )
+            )
         else:
             irr = self.irregularity
-        return Scenario(beam=beam, train=train, speed=float(self.speed), irregularity=irr,
-                        dt=float(self.dt), approach=self.approach, tail=float(self.tail),
-                        stations=None if self.stations is None else dict(self.stations),
-                        gamma=float(self.gamma), beta=float(self.beta),
-                        decimate=int(self.decimate), g=float(self.g),
-                        floor_height=float(self.floor_height), reference=bool(self.reference),
-                        method=self.method, n_modes=self.n_modes,
-                        modal_cutoff=self.modal_cutoff,
-                        static_correction=bool(self.static_correction), tol=float(self.tol),
-                        max_iter=int(self.max_iter), integrator=self.integrator,
-                        rho_inf=float(self.rho_inf), park=bool(self.park),
-                        fatigue=self.fatigue)
+        return Scenario(
+            beam=beam,
+            train=train,
+            speed=float(self.speed),
+            irregularity=irr,
+            dt=float(self.dt),
+            approach=self.approach,
+            tail=float(self.tail),
+            stations=None if self.stations is None else dict(self.stations),
+            gamma=float(self.gamma),
+            beta=float(self.beta),
+            decimate=int(self.decimate),
+            g=float(self.g),
+            floor_height=float(self.floor_height),
+            reference=bool(self.reference),
+            method=self.method,
+            n_modes=self.n_modes,
+            modal_cutoff=self.modal_cutoff,
+            static_correction=bool(self.static_correction),
+            tol=float(self.tol),
+            max_iter=int(self.max_iter),
+            integrator=self.integrator,
+            rho_inf=float(self.rho_inf),
+            park=bool(self.park),
+            fatigue=self.fatigue,
+        )
 
     def _connection(self) -> Connection:
         """The connection: from the stud type at the spacing that gives the stiffness."""
@@ -234,8 +307,10 @@ class ScenarioSpec:
             return Connection(k, lines)
         check.instance("ScenarioSpec.studs", self.studs, Studs, "a Studs")
         if self.studs.lines != lines:
-            raise ValueError(f"ScenarioSpec.studs: {self.studs.lines} stud line(s) but "
-                             f"connection_lines = {lines}")
+            raise ValueError(
+                f"ScenarioSpec.studs: {self.studs.lines} stud line(s) but "
+                f"connection_lines = {lines}"
+            )
         st = dataclasses.replace(self.studs, spacing=self.studs.spacing_for(k))
         return Connection(k, lines, studs=st)
 
@@ -293,37 +368,63 @@ class ScenarioSpec:
         """
         check.instance("sc", sc, Scenario, "a Scenario")
         if not isinstance(sc.speed, (int, float)):
-            raise ValueError("ScenarioSpec.from_scenario: Scenario.speed is a SpeedProfile; a "
-                             "recipe (and a sweep) takes a constant speed [m/s] only")
+            raise ValueError(
+                "ScenarioSpec.from_scenario: Scenario.speed is a SpeedProfile; a "
+                "recipe (and a sweep) takes a constant speed [m/s] only"
+            )
         b = sc.beam
-        kw: dict = dict(spans=tuple(float(s) for s in b.spans),
-                        elements_per_span=b.elements_per_span,
-                        connection_stiffness=float(b.connection.stiffness),
-                        connection_lines=b.connection.lines, damping_ratio=b.damping_ratio,
-                        damping_frequency=b.damping_frequency, continuous=b.continuous,
-                        nonstructural_mass=b.nonstructural_mass,
-                        axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
-                        rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
-                        element=b.element, section=b.section, speed=float(sc.speed),
-                        substructure=(dict(piers=tuple(b.piers), bearings=tuple(b.bearings))
-                                      if isinstance(b, Viaduct) else None),
-                        dt=float(sc.dt),
-                        approach=float(sc.approach), tail=float(sc.tail), gamma=sc.gamma,
-                        beta=sc.beta, decimate=sc.decimate, g=sc.g,
-                        floor_height=sc.floor_height, reference=sc.reference,
-                        moving_forces=moving_forces, method=sc.method, n_modes=sc.n_modes,
-                        modal_cutoff=sc.modal_cutoff, static_correction=sc.static_correction,
-                        tol=sc.tol, max_iter=sc.max_iter, integrator=sc.integrator,
-                        rho_inf=sc.rho_inf, park=sc.park, studs=b.connection.studs,
-                        fatigue=sc.fatigue)
+        kw: dict = dict(
+            spans=tuple(float(s) for s in b.spans),
+            elements_per_span=b.elements_per_span,
+            connection_stiffness=float(b.connection.stiffness),
+            connection_lines=b.connection.lines,
+            damping_ratio=b.damping_ratio,
+            damping_frequency=b.damping_frequency,
+            continuous=b.continuous,
+            nonstructural_mass=b.nonstructural_mass,
+            axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
+            rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
+            element=b.element,
+            section=b.section,
+            speed=float(sc.speed),
+            substructure=(
+                dict(piers=tuple(b.piers), bearings=tuple(b.bearings))
+                if isinstance(b, Viaduct)
+                else None
+            ),
+            dt=float(sc.dt),
+            approach=float(sc.approach),
+            tail=float(sc.tail),
+            gamma=sc.gamma,
+            beta=sc.beta,
+            decimate=sc.decimate,
+            g=sc.g,
+            floor_height=sc.floor_height,
+            reference=sc.reference,
+            moving_forces=moving_forces,
+            method=sc.method,
+            n_modes=sc.n_modes,
+            modal_cutoff=sc.modal_cutoff,
+            static_correction=sc.static_correction,
+            tol=sc.tol,
+            max_iter=sc.max_iter,
+            integrator=sc.integrator,
+            rho_inf=sc.rho_inf,
+            park=sc.park,
+            studs=b.connection.studs,
+            fatigue=sc.fatigue,
+        )
         if sc.stations != default_stations(b):
             kw["stations"] = tuple(sorted(sc.stations.items()))
         tr = sc.train
         preset = None
         for load in _LOADS:
             car = Car.hitachi_large(load)
-            if tr.couplers is None and all(c == car for c in tr.cars) and \
-                    all(abs(p - car.length) < 1e-12 for p in tr.pitch):
+            if (
+                tr.couplers is None
+                and all(c == car for c in tr.cars)
+                and all(abs(p - car.length) < 1e-12 for p in tr.pitch)
+            ):
                 preset = load
                 break
         if preset is not None:
@@ -349,8 +450,10 @@ def _field_values(values: Mapping, n_spans: int) -> dict:
     for k, v in values.items():
         name = AXIS_ALIASES.get(k, k)
         if name not in names:
-            raise ValueError(f"unknown sweep axis {k!r}; an axis is a ScenarioSpec field "
-                             f"({', '.join(sorted(names))}) or 'span'")
+            raise ValueError(
+                f"unknown sweep axis {k!r}; an axis is a ScenarioSpec field "
+                f"({', '.join(sorted(names))}) or 'span'"
+            )
         if k == "span":
             v = (check.positive("span", v, "m"),) * n_spans
         out[name] = plain(v)
@@ -363,6 +466,4 @@ def derive_seeds(seed: int, n: int) -> np.ndarray:
     seed = check.param("seed", seed)
     n = check.integer("replicates", n, low=1)
     kids = np.random.SeedSequence(seed).spawn(n)
-    return np.array([int(k.generate_state(1, dtype=np.uint32)[0]) for k in kids],
-                    dtype=np.int64)
-
+    return np.array([int(k.generate_state(1, dtype=np.uint32)[0]) for k in kids], dtype=np.int64)

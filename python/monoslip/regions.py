@@ -26,6 +26,7 @@ the connection stiffness k [N/m^2].  The rule, applied to each curve:
 alpha L is ``section.alpha(k) * L`` = ``sqrt(k) * alpha(1 N/m^2) * L`` (alpha grows with the
 square root of k), L the longest span.
 """
+
 from __future__ import annotations
 
 import json
@@ -43,9 +44,14 @@ from .section import CompositeSection
 __all__ = ["SlipRegions", "slip_regions", "DEFAULT_SLIP_METRICS"]
 
 #: the responses of the default slip study (keys of ``Result.summary()``)
-DEFAULT_SLIP_METRICS = ("beam.midspan.v.peak", "beam.left_support.slip.peak",
-                        "car0.floor.mid.ay.peak", "car0.sperling_v",
-                        "beam.midspan.v.impact_factor", "beam.midspan.v_acc.peak")
+DEFAULT_SLIP_METRICS = (
+    "beam.midspan.v.peak",
+    "beam.left_support.slip.peak",
+    "car0.floor.mid.ay.peak",
+    "car0.sperling_v",
+    "beam.midspan.v.impact_factor",
+    "beam.midspan.v_acc.peak",
+)
 
 _ABSOLUTE = re.compile(r"\.slip\.(peak|dynamic)$")
 STIFFNESS = "connection_stiffness"
@@ -195,15 +201,19 @@ class SlipRegions:
             "metric": np.array(ms + ["overall"], dtype=object),
             "limit": np.array([self.limit[m] for m in ms] + [np.nan]),
             "band": np.array([self.band[m] for m in ms] + [np.nan]),
-            "mode": np.array(["absolute" if self.absolute[m] else "relative" for m in ms]
-                             + ["max"], dtype=object),
+            "mode": np.array(
+                ["absolute" if self.absolute[m] else "relative" for m in ms] + ["max"], dtype=object
+            ),
             "critical_stiffness": np.array([self.critical_stiffness[m] for m in ms + ["overall"]]),
             "alpha_L": np.array([self.alpha_L[m] for m in ms + ["overall"]]),
-            "n_smooth": np.array([n - self.critical_index[m] if self.critical_index[m] >= 0
-                                  else 0 for m in ms]
-                                 + [int(self.smooth().sum())]),
-            "converged": np.array([self.critical_index[m] >= 0 for m in ms]
-                                  + [all(self.critical_index[m] >= 0 for m in ms)]),
+            "n_smooth": np.array(
+                [n - self.critical_index[m] if self.critical_index[m] >= 0 else 0 for m in ms]
+                + [int(self.smooth().sum())]
+            ),
+            "converged": np.array(
+                [self.critical_index[m] >= 0 for m in ms]
+                + [all(self.critical_index[m] >= 0 for m in ms)]
+            ),
         }
 
     def rows(self) -> list:
@@ -240,8 +250,14 @@ class SlipRegions:
             w = csv.writer(f)
             w.writerow(list(t))
             for i in range(len(t["metric"])):
-                w.writerow([repr(float(col[i])) if isinstance(col[i], (float, np.floating))
-                            else str(col[i]) for col in t.values()])
+                w.writerow(
+                    [
+                        repr(float(col[i]))
+                        if isinstance(col[i], (float, np.floating))
+                        else str(col[i])
+                        for col in t.values()
+                    ]
+                )
         return path
 
     def to_json(self, path) -> Path:
@@ -259,11 +275,16 @@ class SlipRegions:
             ``path``.
         """
         path = Path(path)
-        doc = {"tol": self.tol, "alpha_per_sqrt_k": self.alpha_per_sqrt_k,
-               "regions": self.rows(),
-               "stiffness": self.stiffness.tolist(),
-               "curves": {m: [None if not math.isfinite(v) else v for v in self.curves[m]]
-                          for m in self.metrics}}
+        doc = {
+            "tol": self.tol,
+            "alpha_per_sqrt_k": self.alpha_per_sqrt_k,
+            "regions": self.rows(),
+            "stiffness": self.stiffness.tolist(),
+            "curves": {
+                m: [None if not math.isfinite(v) else v for v in self.curves[m]]
+                for m in self.metrics
+            },
+        }
         path.write_text(json.dumps(doc, indent=1))
         return path
 
@@ -283,19 +304,22 @@ def _columns(sweep) -> tuple[dict, float]:
     if isinstance(sweep, Mapping):
         return _mapping_columns(sweep)
     if not all(hasattr(sweep, a) for a in ("spec", "params", "summary")):
-        raise TypeError(f"sweep must be a SweepResult or a mapping of columns, got "
-                        f"{type(sweep).__name__}")
+        raise TypeError(
+            f"sweep must be a SweepResult or a mapping of columns, got {type(sweep).__name__}"
+        )
     if STIFFNESS not in sweep.params:
-        raise ValueError("slip_regions needs a sweep over 'connection_stiffness' (N/m^2); "
-                         f"this one sweeps {list(sweep.params)}")
+        raise ValueError(
+            "slip_regions needs a sweep over 'connection_stiffness' (N/m^2); "
+            f"this one sweeps {list(sweep.params)}"
+        )
     cols = dict(sweep.summary)
     cols[STIFFNESS] = np.asarray(sweep.params[STIFFNESS], dtype=float)
-    sec = sweep.spec.section if sweep.spec.section is not None else \
-        CompositeSection.reference()
+    sec = sweep.spec.section if sweep.spec.section is not None else CompositeSection.reference()
     spans = sweep.params.get("span", None)
     if spans is not None and np.unique(spans).size > 1:
-        raise ValueError("slip_regions: the sweep has several spans; select one span "
-                         "(alpha L depends on it)")
+        raise ValueError(
+            "slip_regions: the sweep has several spans; select one span (alpha L depends on it)"
+        )
     L = float(np.max(spans)) if spans is not None else float(max(sweep.spec.spans))
     return cols, sec.alpha(1.0) * L
 
@@ -303,8 +327,7 @@ def _columns(sweep) -> tuple[dict, float]:
 def _mapping_columns(sweep: Mapping) -> tuple[dict, float]:
     c = math.nan
     if STIFFNESS not in sweep:
-        raise ValueError("slip_regions: the columns must include 'connection_stiffness' "
-                         "(N/m^2)")
+        raise ValueError("slip_regions: the columns must include 'connection_stiffness' (N/m^2)")
     cols = {k: np.asarray(v) for k, v in sweep.items()}
     if "alpha_L" in cols:
         k = np.asarray(cols[STIFFNESS], dtype=float)
@@ -315,8 +338,13 @@ def _mapping_columns(sweep: Mapping) -> tuple[dict, float]:
     return cols, c
 
 
-def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
-                 absolute: Iterable[str] | None = None, min_plateau: int = 2) -> SlipRegions:
+def slip_regions(
+    sweep,
+    metrics: Sequence[str] | None = None,
+    tol: float = 0.01,
+    absolute: Iterable[str] | None = None,
+    min_plateau: int = 2,
+) -> SlipRegions:
     """Split a connection-stiffness sweep into fluctuating and smooth regions.
 
     Parameters
@@ -345,11 +373,16 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
     if metrics is None:
         # a default metric the runs could not compute (NaN everywhere, e.g. comfort
         # indices of runs shorter than their filters) is left out, not an error
-        metrics = [m for m in DEFAULT_SLIP_METRICS
-                   if m in cols and np.isfinite(np.asarray(cols[m], dtype=float)).any()]
+        metrics = [
+            m
+            for m in DEFAULT_SLIP_METRICS
+            if m in cols and np.isfinite(np.asarray(cols[m], dtype=float)).any()
+        ]
         if not metrics:
-            raise ValueError("slip_regions: none of the default metrics "
-                             f"{list(DEFAULT_SLIP_METRICS)} is in the sweep; name metrics=")
+            raise ValueError(
+                "slip_regions: none of the default metrics "
+                f"{list(DEFAULT_SLIP_METRICS)} is in the sweep; name metrics="
+            )
     metrics = list(metrics)
     for m in metrics:
         if m not in cols or m == STIFFNESS:
@@ -357,21 +390,22 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
     k_all = check.real_array(STIFFNESS, cols[STIFFNESS], "N/m^2", ndim=1, low=0.0)
     ks, inverse = np.unique(k_all, return_inverse=True)
     if ks.size < min_plateau + 1:
-        raise ValueError(f"slip_regions: min_plateau = {min_plateau} needs at least "
-                         f"{min_plateau + 1} distinct connection stiffnesses (N/m^2), got "
-                         f"{ks.size}")
-    absolute = {m for m in metrics if _ABSOLUTE.search(m)} if absolute is None \
-        else set(absolute)
+        raise ValueError(
+            f"slip_regions: min_plateau = {min_plateau} needs at least "
+            f"{min_plateau + 1} distinct connection stiffnesses (N/m^2), got "
+            f"{ks.size}"
+        )
+    absolute = {m for m in metrics if _ABSOLUTE.search(m)} if absolute is None else set(absolute)
     for m in absolute:
         if m not in metrics:
-            raise ValueError(f"slip_regions: absolute: {m!r} is not one of the metrics "
-                             f"{metrics}")
+            raise ValueError(f"slip_regions: absolute: {m!r} is not one of the metrics {metrics}")
     curves, spread, limit, band, absd, kc, aL, idx = {}, {}, {}, {}, {}, {}, {}, {}
     for m in metrics:
         y_all = np.asarray(cols[m], dtype=float)
         if y_all.shape != k_all.shape:
-            raise ValueError(f"slip_regions: metric {m!r} has {y_all.size} values for "
-                             f"{k_all.size} stiffnesses")
+            raise ValueError(
+                f"slip_regions: metric {m!r} has {y_all.size} values for {k_all.size} stiffnesses"
+            )
         y = np.empty(ks.size)
         lo = np.empty(ks.size)
         hi = np.empty(ks.size)
@@ -379,8 +413,10 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
             v = y_all[inverse == j]
             v = v[np.isfinite(v)]
             if v.size == 0:
-                raise ValueError(f"slip_regions: metric {m!r} has no finite value at "
-                                 f"connection_stiffness = {ks[j]:g} N/m^2")
+                raise ValueError(
+                    f"slip_regions: metric {m!r} has no finite value at "
+                    f"connection_stiffness = {ks[j]:g} N/m^2"
+                )
             y[j], lo[j], hi[j] = np.median(v), v.min(), v.max()
         lim = float(y[-1])
         is_abs = m in absolute
@@ -395,9 +431,21 @@ def slip_regions(sweep, metrics: Sequence[str] | None = None, tol: float = 0.01,
         idx[m] = first if settled else -1
         kc[m] = float(ks[first]) if settled else math.nan
         aL[m] = kc[m] ** 0.5 * c if settled else math.nan
-    kc["overall"] = float(max(kc[m] for m in metrics)) if all(
-        idx[m] >= 0 for m in metrics) else math.nan
+    kc["overall"] = (
+        float(max(kc[m] for m in metrics)) if all(idx[m] >= 0 for m in metrics) else math.nan
+    )
     aL["overall"] = kc["overall"] ** 0.5 * c if math.isfinite(kc["overall"]) else math.nan
-    return SlipRegions(metrics=metrics, tol=tol, stiffness=ks, curves=curves, spread=spread,
-                       limit=limit, band=band, absolute=absd, critical_stiffness=kc,
-                       alpha_L=aL, critical_index=idx, alpha_per_sqrt_k=float(c))
+    return SlipRegions(
+        metrics=metrics,
+        tol=tol,
+        stiffness=ks,
+        curves=curves,
+        spread=spread,
+        limit=limit,
+        band=band,
+        absolute=absd,
+        critical_stiffness=kc,
+        alpha_L=aL,
+        critical_index=idx,
+        alpha_per_sqrt_k=float(c),
+    )

@@ -7,6 +7,7 @@ The table :data:`KEYS` is the reference: ``docs/scenario_file.md`` and the shipp
 ``monoslip/data/default_scenario.toml`` (``monoslip run --print-scenario``) are generated
 from it.
 """
+
 from __future__ import annotations
 
 import re
@@ -40,103 +41,177 @@ KEYS = {
     "beam": {
         "spans": Key("spans", "m", [30.0], "span lengths, each > 0"),
         "elements_per_span": Key("elements_per_span", "-", 30, "elements per span, 1..2000"),
-        "connection_stiffness": Key("connection_stiffness", "N/m^2", 1.3e9,
-                                    "connection stiffness per unit length (all stud lines), >= 0"),
+        "connection_stiffness": Key(
+            "connection_stiffness",
+            "N/m^2",
+            1.3e9,
+            "connection stiffness per unit length (all stud lines), >= 0",
+        ),
         "stud_lines": Key("connection_lines", "-", 2, "1 (smeared line) or 2 (over the webs)"),
         "damping_ratio": Key("damping_ratio", "-", 0.02, "Rayleigh damping ratio, [0, 1)"),
-        "damping_frequency": Key("damping_frequency", "Hz", 20.0,
-                                 "second Rayleigh anchor frequency, > 0"),
+        "damping_frequency": Key(
+            "damping_frequency", "Hz", 20.0, "second Rayleigh anchor frequency, > 0"
+        ),
         "continuous": Key("continuous", "-", False, "one beam continuous over the spans"),
         "nonstructural_mass": Key("nonstructural_mass", "kg/m", 0.0, "equipment mass, >= 0"),
         "axial_inertia": Key("axial_inertia", "-", True, "include the layers' axial inertia"),
         "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
-        "element": Key("element", "-", "conforming",
-                       "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)"),
+        "element": Key(
+            "element",
+            "-",
+            "conforming",
+            "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)",
+        ),
     },
     "substructure": {
-        "piers": Key("", "-", "none", "support lines on piers: 'none' (rigid supports), "
-                     "'interior' (abutments rigid) or 'all'"),
+        "piers": Key(
+            "",
+            "-",
+            "none",
+            "support lines on piers: 'none' (rigid supports), "
+            "'interior' (abutments rigid) or 'all'",
+        ),
         "pier_height": Key("", "m", 12.0, "foundation to bearing plane, > 0"),
         "pier_shape": Key("", "-", "rectangle", "'rectangle' or 'circle'"),
         "pier_width": Key("", "m", 2.0, "side across the line (circle: diameter), > 0"),
         "pier_depth": Key("", "m", 2.5, "side along the line (rectangle), > 0"),
-        "pier_wall": Key("", "m", 0.0,
-                         "wall of a hollow section, (0, half the smaller side); 0: solid"),
+        "pier_wall": Key(
+            "", "m", 0.0, "wall of a hollow section, (0, half the smaller side); 0: solid"
+        ),
         "pier_material": Key("", "-", "concrete", "'concrete' (C40/50) or 'steel'"),
         "pier_elements": Key("", "-", 4, "beam-column elements per pier, 1..200"),
         "cap_mass": Key("", "kg", 33750.0, "pier-cap mass, >= 0"),
-        "cap_inertia": Key("", "kg m^2", [31640.625, 50625.0, 31640.625],
-                           "cap rotary inertia about x, y, z, each >= 0"),
-        "bearings": Key("", "-", "fork", "'fork' (rigid; on a pier the held directions are "
-                        "1e10 N/m springs), 'pot' (fixed / guided pot pairs) or 'elastomeric'"),
+        "cap_inertia": Key(
+            "",
+            "kg m^2",
+            [31640.625, 50625.0, 31640.625],
+            "cap rotary inertia about x, y, z, each >= 0",
+        ),
+        "bearings": Key(
+            "",
+            "-",
+            "fork",
+            "'fork' (rigid; on a pier the held directions are "
+            "1e10 N/m springs), 'pot' (fixed / guided pot pairs) or 'elastomeric'",
+        ),
     },
     "section": {
-        "preset": Key("", "-", "reference", "'reference' (the 0.85 x 0.30 m slab on a 1.30 m "
-                      "box) or 'box' (the dimensions below; any of them implies 'box')"),
+        "preset": Key(
+            "",
+            "-",
+            "reference",
+            "'reference' (the 0.85 x 0.30 m slab on a 1.30 m "
+            "box) or 'box' (the dimensions below; any of them implies 'box')",
+        ),
         "width": Key("width", "m", 0.85, "slab width = box width, > 0"),
         "slab_thickness": Key("slab_thickness", "m", 0.30, "slab thickness, > 0"),
         "box_depth": Key("box_depth", "m", 1.30, "steel box depth, > 0"),
         "top_flange": Key("top_flange", "m", 0.020, "top flange thickness, > 0"),
         "bottom_flange": Key("bottom_flange", "m", 0.025, "bottom flange thickness, > 0"),
         "web": Key("web", "m", 0.016, "web thickness, > 0"),
-        "concrete": Key("concrete", "-", None, "slab material table {E = Pa, nu = -, rho = "
-                        "kg/m^3} (default C50: 3.45e10, 0.2, 2600)"),
-        "steel": Key("steel", "-", None, "steel material table {E = Pa, nu = -, rho = kg/m^3} "
-                     "(default Q345: 2.06e11, 0.3, 7850)"),
+        "concrete": Key(
+            "concrete",
+            "-",
+            None,
+            "slab material table {E = Pa, nu = -, rho = kg/m^3} (default C50: 3.45e10, 0.2, 2600)",
+        ),
+        "steel": Key(
+            "steel",
+            "-",
+            None,
+            "steel material table {E = Pa, nu = -, rho = kg/m^3} "
+            "(default Q345: 2.06e11, 0.3, 7850)",
+        ),
     },
     "train": {
         "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large'; see car)"),
         "cars": Key("cars", "-", 4, "number of cars, 1..100"),
         "load": Key("load", "-", "AW2", "load case: 'AW0', 'AW2' or 'AW3'"),
-        "pitch": Key("pitch", "m", None, "distance between car centres, > 0 (default: the "
-                     "car length)"),
-        "couplers": Key("couplers", "-", False, "true (Coupler defaults) or a table of Coupler "
-                        "fields (k_longitudinal = N/m, c_longitudinal = N s/m, ..., height = m)"),
-        "car": Key("car", "-", None, "your own car instead of the preset: a table {bodies = "
-                   "[{name, mass, cg, roll_inertia, ...}], air_springs = [{lower, position, "
-                   "k_vertical, c_vertical, ...}], tyres = [{body, kind, position, k, c, "
-                   "preload}], length = m, ...} with the fields of Body, AirSpring, Tyre, Car"),
-        "moving_forces": Key("moving_forces", "m, N", None, "[[offset behind the front [m], "
-                             "Fy [N]], ...]: constant moving forces instead of the train"),
+        "pitch": Key(
+            "pitch", "m", None, "distance between car centres, > 0 (default: the car length)"
+        ),
+        "couplers": Key(
+            "couplers",
+            "-",
+            False,
+            "true (Coupler defaults) or a table of Coupler "
+            "fields (k_longitudinal = N/m, c_longitudinal = N s/m, ..., height = m)",
+        ),
+        "car": Key(
+            "car",
+            "-",
+            None,
+            "your own car instead of the preset: a table {bodies = "
+            "[{name, mass, cg, roll_inertia, ...}], air_springs = [{lower, position, "
+            "k_vertical, c_vertical, ...}], tyres = [{body, kind, position, k, c, "
+            "preload}], length = m, ...} with the fields of Body, AirSpring, Tyre, Car",
+        ),
+        "moving_forces": Key(
+            "moving_forces",
+            "m, N",
+            None,
+            "[[offset behind the front [m], "
+            "Fy [N]], ...]: constant moving forces instead of the train",
+        ),
     },
     "run": {
-        "speed": Key("speed", "m/s", 60.0 / 3.6,
-                     "train speed, > 0; speed dt <= shortest element / 2"),
-        "speed_kmh": Key("speed", "km/h", 60.0,
-                         "train speed in km/h (instead of speed), > 0"),
+        "speed": Key(
+            "speed", "m/s", 60.0 / 3.6, "train speed, > 0; speed dt <= shortest element / 2"
+        ),
+        "speed_kmh": Key("speed", "km/h", 60.0, "train speed in km/h (instead of speed), > 0"),
         "dt": Key("dt", "s", 1e-3, "time step, (0, 0.05]"),
-        "approach": Key("approach", "m", None, "rigid approach run (default: one car length); "
-                        "negative: the train starts that far onto the beam; >= -beam length"),
+        "approach": Key(
+            "approach",
+            "m",
+            None,
+            "rigid approach run (default: one car length); "
+            "negative: the train starts that far onto the beam; >= -beam length",
+        ),
         "tail": Key("tail", "s", 2.0, "free-vibration time after the train has left, >= 0"),
         "gamma": Key("gamma", "-", 0.5, "Newmark gamma, [0.5, 1]"),
         "beta": Key("beta", "-", 0.25, "Newmark beta, [(gamma + 1/2)^2 / 4, 1/2]"),
         "decimate": Key("decimate", "-", 1, "keep every n-th step in the outputs, >= 1"),
         "g": Key("g", "m/s^2", 9.81, "gravity, >= 0"),
-        "floor_height": Key("floor_height", "m", 1.1, "floor points above the running surface, [0, 5]"),
+        "floor_height": Key(
+            "floor_height", "m", 1.1, "floor points above the running surface, [0, 5]"
+        ),
         "reference": Key("reference", "-", True, "also run the quasi-static reference"),
         "method": Key("method", "-", "exact", "'exact', 'modal' or 'partitioned'"),
         "n_modes": Key("n_modes", "-", None, "modal: beam modes kept, >= 1"),
         "modal_cutoff": Key("modal_cutoff", "Hz", None, "modal: keep modes up to this, > 0"),
-        "static_correction": Key("static_correction", "-", True,
-                                 "modal: static correction of the truncated modes"),
+        "static_correction": Key(
+            "static_correction", "-", True, "modal: static correction of the truncated modes"
+        ),
         "tol": Key("tol", "-", 1e-9, "partitioned: tyre-force tolerance, > 0"),
         "max_iter": Key("max_iter", "-", 50, "partitioned: iterations per step, >= 1"),
         "integrator": Key("integrator", "-", "newmark", "'newmark' or 'generalized-alpha'"),
         "rho_inf": Key("rho_inf", "-", 0.8, "generalised-alpha spectral radius, [0, 1]"),
         "park": Key("park", "-", False, "a train parked on the beam (no crossing)"),
-        "stations": Key("stations", "m", None, "table {name = z [m] or [z [m], span index]} "
-                        "of beam stations (default midspan and supports of every span)"),
+        "stations": Key(
+            "stations",
+            "m",
+            None,
+            "table {name = z [m] or [z [m], span index]} "
+            "of beam stations (default midspan and supports of every span)",
+        ),
     },
     "irregularity": {
-        "kind": Key("irregularity", "-", "iso8608", "'iso8608', 'none', 'file' (a measured "
-                    "profile: path), 'sine' (amplitude, wavelength, phase) or 'step' (height, "
-                    "z_joint, ramp)"),
+        "kind": Key(
+            "irregularity",
+            "-",
+            "iso8608",
+            "'iso8608', 'none', 'file' (a measured "
+            "profile: path), 'sine' (amplitude, wavelength, phase) or 'step' (height, "
+            "z_joint, ramp)",
+        ),
         "path": Key("", "-", "", "file: two columns z [m], r [m] (relative to this file)"),
         "surface": Key("", "-", "running", "file, sine, step: 'running', 'left' or 'right'"),
         "amplitude": Key("", "m", None, "sine: amplitude, finite, in (-inf, inf)"),
         "wavelength": Key("", "m", None, "sine: wavelength, > 0"),
         "phase": Key("", "rad", 0.0, "sine: phase, finite, in (-inf, inf)"),
-        "height": Key("", "m", None, "step: height, finite, in (-inf, inf) (r = 0 before the joint)"),
+        "height": Key(
+            "", "m", None, "step: height, finite, in (-inf, inf) (r = 0 before the joint)"
+        ),
         "z_joint": Key("", "m", None, "step: station of the joint, finite, in (-inf, inf)"),
         "ramp": Key("", "m", 0.0, "step: ramp length, >= 0"),
         "faces": Key("", "-", "independent", "iso8608: 'independent' or 'alignment' side faces"),
@@ -147,20 +222,31 @@ KEYS = {
         "n_harmonics": Key("n_harmonics", "-", 2048, "harmonics per profile, >= 1"),
     },
     "fatigue": {
-        "stud_diameter": Key("", "m", None, "stud shank diameter, [0.010, 0.030]; gives the "
-                             "connection a stud layout (fatigue is then checked)"),
-        "stud_spacing": Key("", "m", None, "row spacing, > 0; sets the connection stiffness "
-                            "(instead of [beam] connection_stiffness)"),
+        "stud_diameter": Key(
+            "",
+            "m",
+            None,
+            "stud shank diameter, [0.010, 0.030]; gives the "
+            "connection a stud layout (fatigue is then checked)",
+        ),
+        "stud_spacing": Key(
+            "",
+            "m",
+            None,
+            "row spacing, > 0; sets the connection stiffness "
+            "(instead of [beam] connection_stiffness)",
+        ),
         "studs_per_row": Key("", "-", 2, "studs per row in each line, 1..10"),
-        "stud_stiffness": Key("", "N/m", 1e8, "slip modulus of one stud, > 0 (EN 1994-1-1 "
-                              "A.3(4))"),
+        "stud_stiffness": Key("", "N/m", 1e8, "slip modulus of one stud, > 0 (EN 1994-1-1 A.3(4))"),
         "stud_fu": Key("", "Pa", 450e6, "stud steel ultimate strength, [300e6, 600e6]"),
         "trains_per_day": Key("", "1/day", 360.0, "passages per day, > 0"),
         "years": Key("", "years", 100.0, "design life, > 0"),
-        "bottom_flange_category": Key("", "Pa", 80e6, "EN 1993-1-9 detail category of the "
-                                      "bottom flange, [36e6, 160e6]"),
-        "top_flange_category": Key("", "Pa", 80e6, "detail category of the top flange (stud "
-                                   "welds), [36e6, 160e6]"),
+        "bottom_flange_category": Key(
+            "", "Pa", 80e6, "EN 1993-1-9 detail category of the bottom flange, [36e6, 160e6]"
+        ),
+        "top_flange_category": Key(
+            "", "Pa", 80e6, "detail category of the top flange (stud welds), [36e6, 160e6]"
+        ),
         "stud_category": Key("", "Pa", 90e6, "stud reference strength dtau_c, > 0"),
         "gamma_Ff": Key("", "-", 1.0, "partial factor on fatigue loads, [1, 2]"),
         "gamma_Mf": Key("", "-", 1.35, "partial factor on steel details, [1, 2]"),
@@ -171,11 +257,21 @@ KEYS = {
         "stiffness_min": Key("", "N/m^2", 1e5, "smallest connection stiffness, > 0"),
         "stiffness_max": Key("", "N/m^2", 1e11, "largest connection stiffness, > min"),
         "stiffness_count": Key("", "-", 61, "log-spaced stiffnesses, 2..10000"),
-        "stiffness": Key("", "N/m^2", None, "explicit stiffness list (instead of min/max/count), >= 2 values >= 0"),
+        "stiffness": Key(
+            "",
+            "N/m^2",
+            None,
+            "explicit stiffness list (instead of min/max/count), >= 2 values >= 0",
+        ),
         "metrics": Key("", "-", list(DEFAULT_SLIP_METRICS), "summary keys of the slip study"),
         "tol": Key("", "-", 0.01, "relative tolerance of the smooth region, (0, 1)"),
-        "full_grid": Key("", "-", False, "run every grid point (true) instead of the adaptive "
-                         "search for the critical stiffness (false)"),
+        "full_grid": Key(
+            "",
+            "-",
+            False,
+            "run every grid point (true) instead of the adaptive "
+            "search for the critical stiffness (false)",
+        ),
     },
 }
 
@@ -193,8 +289,14 @@ class ScenarioFile:
 
 
 #: keys whose value is a table or a list of tables (checked by the objects they build)
-_STRUCTURED = {("section", "concrete"), ("section", "steel"), ("train", "couplers"),
-               ("train", "car"), ("train", "moving_forces"), ("run", "stations")}
+_STRUCTURED = {
+    ("section", "concrete"),
+    ("section", "steel"),
+    ("train", "couplers"),
+    ("train", "car"),
+    ("train", "moving_forces"),
+    ("run", "stations"),
+}
 
 
 def _type_check(section: str, key: str, value, default):
@@ -237,8 +339,10 @@ def _objects(tables: dict, values: dict, source: str) -> None:
         if preset not in ("reference", "box"):
             raise ValueError(f"{source}: [section] preset = {preset!r}: 'reference' or 'box'")
         if preset == "reference" and len(sec) > 1:
-            raise ValueError(f"{source}: [section] preset = 'reference' takes no dimensions "
-                             "or materials (use preset = 'box')")
+            raise ValueError(
+                f"{source}: [section] preset = 'reference' takes no dimensions "
+                "or materials (use preset = 'box')"
+            )
         for m in ("concrete", "steel"):
             if m in sec:
                 dims[m] = build(f"[section] {m}", Material, sec[m])
@@ -253,30 +357,39 @@ def _objects(tables: dict, values: dict, source: str) -> None:
             if not isinstance(c, dict):
                 raise ValueError(f"{source}: [train] car must be a table of Car fields")
             for key, cls in (("bodies", Body), ("air_springs", AirSpring), ("tyres", Tyre)):
-                c[key] = [build(f"[train] car.{key}[{i}]", cls, t)
-                          for i, t in enumerate(c.get(key, []))]
+                c[key] = [
+                    build(f"[train] car.{key}[{i}]", cls, t) for i, t in enumerate(c.get(key, []))
+                ]
             car = build("[train] car", Car, c)
         else:
             car = Car.hitachi_large(tr.get("load", "AW2"))
         cp = tr.get("couplers", False)
-        couplers = (Coupler() if cp else None) if isinstance(cp, bool) else \
-            build("[train] couplers", Coupler, cp)
-        values["train"] = Train([car] * int(tr.get("cars", 4)), pitch=tr.get("pitch"),
-                                couplers=couplers)
+        couplers = (
+            (Coupler() if cp else None)
+            if isinstance(cp, bool)
+            else build("[train] couplers", Coupler, cp)
+        )
+        values["train"] = Train(
+            [car] * int(tr.get("cars", 4)), pitch=tr.get("pitch"), couplers=couplers
+        )
     irr = tables.get("irregularity", {})
     kind = irr.get("kind", "iso8608")
     extra = {k: v for k, v in irr.items() if KEYS["irregularity"][k].field == ""}
     surface = extra.pop("surface", "running")
     if kind == "iso8608":
         if set(extra) - {"faces"}:
-            raise ValueError(f"{source}: [irregularity] {sorted(set(extra) - {'faces'})} "
-                             "belong to another kind")
+            raise ValueError(
+                f"{source}: [irregularity] {sorted(set(extra) - {'faces'})} belong to another kind"
+            )
         if "faces" in extra:
             values["irregularity"] = Irregularity.iso8608(
-                g0=irr.get("g0", 16e-6), seed=irr.get("seed", 1),
+                g0=irr.get("g0", 16e-6),
+                seed=irr.get("seed", 1),
                 wavelengths=tuple(irr.get("wavelengths", (0.5, 80.0))),
                 alignment_g0=irr.get("alignment_g0", 4e-6),
-                n_harmonics=irr.get("n_harmonics", 2048), faces=extra["faces"])
+                n_harmonics=irr.get("n_harmonics", 2048),
+                faces=extra["faces"],
+            )
     elif kind == "file":
         if "path" not in extra:
             raise ValueError(f"{source}: [irregularity] kind = 'file' needs path")
@@ -286,14 +399,19 @@ def _objects(tables: dict, values: dict, source: str) -> None:
         values["irregularity"] = Irregularity.from_file(path, surface=surface)
     elif kind == "sine":
         values["irregularity"] = Irregularity.sine(
-            extra.get("amplitude"), extra.get("wavelength"), extra.get("phase", 0.0),
-            surface=surface)
+            extra.get("amplitude"),
+            extra.get("wavelength"),
+            extra.get("phase", 0.0),
+            surface=surface,
+        )
     elif kind == "step":
         values["irregularity"] = Irregularity.step(
-            extra.get("height"), extra.get("z_joint"), extra.get("ramp", 0.0), surface=surface)
+            extra.get("height"), extra.get("z_joint"), extra.get("ramp", 0.0), surface=surface
+        )
     elif kind != "none":
-        raise ValueError(f"{source}: [irregularity] kind = {kind!r}: 'iso8608', 'none', "
-                         "'file', 'sine' or 'step'")
+        raise ValueError(
+            f"{source}: [irregularity] kind = {kind!r}: 'iso8608', 'none', 'file', 'sine' or 'step'"
+        )
 
 
 def _in_file_words(msg: str, source: str) -> str:
@@ -303,9 +421,8 @@ def _in_file_words(msg: str, source: str) -> str:
     msg = msg.removeprefix("ScenarioSpec.").removeprefix("Scenario.")
     for sec, keys in KEYS.items():
         for name, k in keys.items():
-            if k.field and re.match(rf"{re.escape(k.field)}\b", msg) and \
-                    not (name == "speed_kmh"):
-                return f"{source}: [{sec}] {name}{msg[len(k.field):]}"
+            if k.field and re.match(rf"{re.escape(k.field)}\b", msg) and not (name == "speed_kmh"):
+                return f"{source}: [{sec}] {name}{msg[len(k.field) :]}"
     return f"{source}: {msg}"
 
 
@@ -317,14 +434,18 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     fat: dict = {}
     for section, table in data.items():
         if section not in KEYS:
-            raise ValueError(f"{source}: unknown section [{section}] (allowed: "
-                             f"{', '.join('[' + s + ']' for s in KEYS)})")
+            raise ValueError(
+                f"{source}: unknown section [{section}] (allowed: "
+                f"{', '.join('[' + s + ']' for s in KEYS)})"
+            )
         if not isinstance(table, dict):
             raise ValueError(f"{source}: [{section}] must be a table")
         for key, value in table.items():
             if key not in KEYS[section]:
-                raise ValueError(f"{source}: unknown key {key!r} in [{section}] (allowed: "
-                                 f"{', '.join(KEYS[section])})")
+                raise ValueError(
+                    f"{source}: unknown key {key!r} in [{section}] (allowed: "
+                    f"{', '.join(KEYS[section])})"
+                )
             k = KEYS[section][key]
             _type_check(section, key, value, k.default)
             if section == "sweep":
@@ -333,12 +454,14 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
                 sub[key] = value
             elif section == "fatigue":
                 fat[key] = value
-            elif section == "section" or k.field == "" and section == "irregularity" or \
-                    (section == "train" and key in ("pitch", "couplers", "car",
-                                                    "moving_forces")):
+            elif (
+                section == "section"
+                or k.field == ""
+                and section == "irregularity"
+                or (section == "train" and key in ("pitch", "couplers", "car", "moving_forces"))
+            ):
                 pass  # model objects, built by _objects below
-            elif section == "irregularity" and key == "kind" and value not in ("iso8608",
-                                                                               "none"):
+            elif section == "irregularity" and key == "kind" and value not in ("iso8608", "none"):
                 pass
             elif section == "train" and key == "preset":
                 if value != "hitachi_large":
@@ -347,14 +470,17 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
                 if "speed" in table:
                     raise ValueError("[run]: give speed (m/s) or speed_kmh (km/h), not both")
                 if not 0.0 < float(value) <= 1080.0:
-                    raise ValueError(f"{source}: [run] speed_kmh = {value:g} km/h is outside "
-                                     "the allowed range (0, 1080] km/h")
+                    raise ValueError(
+                        f"{source}: [run] speed_kmh = {value:g} km/h is outside "
+                        "the allowed range (0, 1080] km/h"
+                    )
                 values["speed"] = float(value) / 3.6
             elif key in ("spans", "wavelengths"):
                 values[k.field] = tuple(value)
             elif key == "stations":
-                values[k.field] = {n: tuple(z) if isinstance(z, list) else z
-                                   for n, z in value.items()}
+                values[k.field] = {
+                    n: tuple(z) if isinstance(z, list) else z for n, z in value.items()
+                }
             else:
                 values[k.field] = value
     if sub:
@@ -375,22 +501,33 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
-        stiff = check.real_array("[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1,
-                                 low=0.0, min_len=2)
+        stiff = check.real_array(
+            "[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1, low=0.0, min_len=2
+        )
     else:
-        lo, hi = check.band("[sweep] (stiffness_min, stiffness_max)",
-                            (sweep.get("stiffness_min", 1e5), sweep.get("stiffness_max", 1e11)),
-                            "N/m^2")
-        n = check.integer("[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2,
-                          high=10000)
+        lo, hi = check.band(
+            "[sweep] (stiffness_min, stiffness_max)",
+            (sweep.get("stiffness_min", 1e5), sweep.get("stiffness_max", 1e11)),
+            "N/m^2",
+        )
+        n = check.integer(
+            "[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2, high=10000
+        )
         stiff = np.logspace(np.log10(lo), np.log10(hi), n)
-    tol = check.real("[sweep] tol", sweep.get("tol", 0.01), "-", low=0.0, high=1.0,
-                     low_open=True, high_open=True)
+    tol = check.real(
+        "[sweep] tol", sweep.get("tol", 0.01), "-", low=0.0, high=1.0, low_open=True, high_open=True
+    )
     metrics = list(sweep.get("metrics", DEFAULT_SLIP_METRICS))
     if not metrics or not all(isinstance(m, str) for m in metrics):
         raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
-    return ScenarioFile(spec=spec, stiffness=stiff, metrics=metrics, tol=tol, source=source,
-                        full_grid=bool(sweep.get("full_grid", False)))
+    return ScenarioFile(
+        spec=spec,
+        stiffness=stiff,
+        metrics=metrics,
+        tol=tol,
+        source=source,
+        full_grid=bool(sweep.get("full_grid", False)),
+    )
 
 
 def _substructure(sub: dict, n_spans: int) -> dict | None:
@@ -402,23 +539,35 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
     if k["piers"] not in ("none", "interior", "all"):
         raise ValueError(f"{where} piers = {k['piers']!r} must be 'none', 'interior' or 'all'")
     if k["pier_material"] not in ("concrete", "steel"):
-        raise ValueError(f"{where} pier_material = {k['pier_material']!r} must be 'concrete' "
-                         "or 'steel'")
-    bearings = {"fork": None, "pot": (Bearing.pot(), Bearing.pot(guided=True)),
-                "elastomeric": Bearing.elastomeric()}
+        raise ValueError(
+            f"{where} pier_material = {k['pier_material']!r} must be 'concrete' or 'steel'"
+        )
+    bearings = {
+        "fork": None,
+        "pot": (Bearing.pot(), Bearing.pot(guided=True)),
+        "elastomeric": Bearing.elastomeric(),
+    }
     if k["bearings"] not in bearings:
-        raise ValueError(f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or "
-                         "'elastomeric'")
+        raise ValueError(
+            f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or 'elastomeric'"
+        )
     if k["piers"] == "none":
         return None if k["bearings"] == "fork" else {"bearings": bearings[k["bearings"]]}
     try:
-        section = PierSection(k["pier_shape"], width=float(k["pier_width"]),
-                              depth=float(k["pier_depth"]),
-                              wall=float(k["pier_wall"]) if k["pier_wall"] else None,
-                              material=PIER_CONCRETE if k["pier_material"] == "concrete"
-                              else PIER_STEEL)
-        pier = Pier(section, height=float(k["pier_height"]), elements=k["pier_elements"],
-                    cap_mass=float(k["cap_mass"]), cap_inertia=tuple(k["cap_inertia"]))
+        section = PierSection(
+            k["pier_shape"],
+            width=float(k["pier_width"]),
+            depth=float(k["pier_depth"]),
+            wall=float(k["pier_wall"]) if k["pier_wall"] else None,
+            material=PIER_CONCRETE if k["pier_material"] == "concrete" else PIER_STEEL,
+        )
+        pier = Pier(
+            section,
+            height=float(k["pier_height"]),
+            elements=k["pier_elements"],
+            cap_mass=float(k["cap_mass"]),
+            cap_inertia=tuple(k["cap_inertia"]),
+        )
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
     piers = [pier] * (n_spans + 1)
@@ -427,8 +576,13 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
     return {"piers": piers, "bearings": bearings[k["bearings"]]}
 
 
-_STUD_KEYS = {"stud_diameter": "diameter", "stud_spacing": "spacing",
-              "studs_per_row": "per_row", "stud_stiffness": "stud_stiffness", "stud_fu": "fu"}
+_STUD_KEYS = {
+    "stud_diameter": "diameter",
+    "stud_spacing": "spacing",
+    "studs_per_row": "per_row",
+    "stud_stiffness": "stud_stiffness",
+    "stud_fu": "fu",
+}
 
 
 def _fatigue_values(fat: dict, values: dict) -> dict:
@@ -442,13 +596,16 @@ def _fatigue_values(fat: dict, values: dict) -> dict:
     if studs and "diameter" not in studs:
         changed = [k for k in fat if k in _STUD_KEYS and fat[k] != KEYS["fatigue"][k].default]
         if changed:
-            raise ValueError(f"[fatigue] {', '.join(changed)}: the stud keys need "
-                             "stud_diameter [m]")
+            raise ValueError(
+                f"[fatigue] {', '.join(changed)}: the stud keys need stud_diameter [m]"
+            )
         studs = {}  # the defaults of the shipped file: no stud layout
     if studs:
         if "spacing" in studs and "connection_stiffness" in values:
-            raise ValueError("[fatigue] stud_spacing and [beam] connection_stiffness both set "
-                             "the connection stiffness: give one")
+            raise ValueError(
+                "[fatigue] stud_spacing and [beam] connection_stiffness both set "
+                "the connection stiffness: give one"
+            )
         lines = int(values.get("connection_lines", 2))
         try:
             st = Studs(**{"spacing": 1.0, **studs}, lines=lines)
@@ -493,19 +650,27 @@ def _toml_value(value) -> str:
 
 
 #: Keys the default file leaves commented out: an alternative to another key.
-_ALTERNATIVES = {("run", "speed_kmh"), ("sweep", "stiffness"), ("train", "couplers"),
-                 *(("section", k) for k in ("width", "slab_thickness", "box_depth",
-                                            "top_flange", "bottom_flange", "web")),
-                 *(("irregularity", k) for k in ("path", "surface", "phase", "ramp", "faces"))}
+_ALTERNATIVES = {
+    ("run", "speed_kmh"),
+    ("sweep", "stiffness"),
+    ("train", "couplers"),
+    *(
+        ("section", k)
+        for k in ("width", "slab_thickness", "box_depth", "top_flange", "bottom_flange", "web")
+    ),
+    *(("irregularity", k) for k in ("path", "surface", "phase", "ramp", "faces")),
+}
 
 
 def default_toml() -> str:
     """The embedded default scenario as a TOML scenario file: every key at its default with
     its unit and meaning as a comment; keys without a default (None) and alternatives to
     another key are commented out. ``monoslip/data/default_scenario.toml`` holds this text."""
-    lines = ["# monoslip default scenario: every key at its default (units SI; see",
-             "# docs/scenario_file.md). Copy, edit, and pass the file to `monoslip run` or",
-             "# `monoslip sweep`. Generated by monoslip.scenario_file.default_toml()."]
+    lines = [
+        "# monoslip default scenario: every key at its default (units SI; see",
+        "# docs/scenario_file.md). Copy, edit, and pass the file to `monoslip run` or",
+        "# `monoslip sweep`. Generated by monoslip.scenario_file.default_toml().",
+    ]
     for section, keys in KEYS.items():
         lines += ["", f"[{section}]"]
         for name, k in keys.items():
@@ -528,27 +693,52 @@ def default_file_text() -> str:
 
 def reference_markdown() -> str:
     """Markdown table of every key (docs/scenario_file.md)."""
-    lines = ["# Scenario file reference", "",
-             "TOML; every key is optional, defaults give the embedded default scenario. "
-             "Units are SI. Tables build the model objects of the Python API: `[section]` a "
-             "`CompositeSection.box` (materials as inline tables), `[train] couplers` a "
-             "`Coupler`, `[train.car]` your own `Car` (lists of `Body`, `AirSpring`, `Tyre` "
-             "tables with the classes' field names), `[irregularity] kind = 'file' | 'sine' | "
-             "'step'` a measured or deterministic profile, `[run] stations` the beam stations. "
-             "Example:", "",
-             "```toml", "[section]", "box_depth = 1.5",
-             "concrete = {E = 3.45e10, nu = 0.2, rho = 2600.0}", "",
-             "[train]", "cars = 2", "load = \"AW3\"", "couplers = {k_longitudinal = 1e7}", "",
-             "[run]", "speed_kmh = 80.0", "stations = {quarter = 7.5, joint = [30.0, 0]}", "",
-             "[irregularity]", "kind = \"file\"", "path = \"profile.txt\"", "",
-             "[sweep]", "metrics = [\"beam.midspan.v.peak\", \"car0.aw_v\"]", "```", "",
-             "Every case of the guide is written both ways in `tests/test_scenario_file_guide.py`"
-             " and must build the same scenario. `[sweep] metrics` are checked against the "
-             "summary keys of the scenario before the first case runs (an unknown name is an "
-             "error listing the closest keys).", ""]
+    lines = [
+        "# Scenario file reference",
+        "",
+        "TOML; every key is optional, defaults give the embedded default scenario. "
+        "Units are SI. Tables build the model objects of the Python API: `[section]` a "
+        "`CompositeSection.box` (materials as inline tables), `[train] couplers` a "
+        "`Coupler`, `[train.car]` your own `Car` (lists of `Body`, `AirSpring`, `Tyre` "
+        "tables with the classes' field names), `[irregularity] kind = 'file' | 'sine' | "
+        "'step'` a measured or deterministic profile, `[run] stations` the beam stations. "
+        "Example:",
+        "",
+        "```toml",
+        "[section]",
+        "box_depth = 1.5",
+        "concrete = {E = 3.45e10, nu = 0.2, rho = 2600.0}",
+        "",
+        "[train]",
+        "cars = 2",
+        'load = "AW3"',
+        "couplers = {k_longitudinal = 1e7}",
+        "",
+        "[run]",
+        "speed_kmh = 80.0",
+        "stations = {quarter = 7.5, joint = [30.0, 0]}",
+        "",
+        "[irregularity]",
+        'kind = "file"',
+        'path = "profile.txt"',
+        "",
+        "[sweep]",
+        'metrics = ["beam.midspan.v.peak", "car0.aw_v"]',
+        "```",
+        "",
+        "Every case of the guide is written both ways in `tests/test_scenario_file_guide.py`"
+        " and must build the same scenario. `[sweep] metrics` are checked against the "
+        "summary keys of the scenario before the first case runs (an unknown name is an "
+        "error listing the closest keys).",
+        "",
+    ]
     for section, keys in KEYS.items():
-        lines += [f"## [{section}]", "", "| key | unit | default | meaning |",
-                  "| --- | --- | --- | --- |"]
+        lines += [
+            f"## [{section}]",
+            "",
+            "| key | unit | default | meaning |",
+            "| --- | --- | --- | --- |",
+        ]
         for name, k in keys.items():
             lines.append(f"| `{name}` | {k.unit} | `{k.default!r}` | {k.help} |")
         lines.append("")

@@ -33,6 +33,7 @@ the points run; it is the full grid's when the peak lies on a run point (the sof
 for a curve that falls with k).  ``benchmarks/bench_sweep.py`` runs both on the default
 scenario and reports, for every accepted gap, how close the skipped points came to the band.
 """
+
 from __future__ import annotations
 
 import math
@@ -58,8 +59,13 @@ def coarse_indices(n: int, coarse: int) -> list:
     return sorted({round(float(x)) for x in np.linspace(0, n - 1, min(coarse, n))})
 
 
-def refinement(grid: np.ndarray, reg, min_plateau: int = 2, quiet: float = DEFAULT_QUIET,
-               spread: float = DEFAULT_SPREAD) -> list:
+def refinement(
+    grid: np.ndarray,
+    reg,
+    min_plateau: int = 2,
+    quiet: float = DEFAULT_QUIET,
+    spread: float = DEFAULT_SPREAD,
+) -> list:
     """Grid indices to run next, from the regions of the points run so far.
 
     Parameters
@@ -104,9 +110,16 @@ def refinement(grid: np.ndarray, reg, min_plateau: int = 2, quiet: float = DEFAU
     return sorted(want - done)
 
 
-def search_grid(grid: np.ndarray, evaluate, regions_of, *, min_plateau: int = 2,
-                coarse: int = DEFAULT_COARSE, quiet: float = DEFAULT_QUIET,
-                spread: float = DEFAULT_SPREAD):
+def search_grid(
+    grid: np.ndarray,
+    evaluate,
+    regions_of,
+    *,
+    min_plateau: int = 2,
+    coarse: int = DEFAULT_COARSE,
+    quiet: float = DEFAULT_QUIET,
+    spread: float = DEFAULT_SPREAD,
+):
     """The search loop: ``evaluate(indices)`` runs (or looks up) the grid points at the sorted
     ``indices`` and returns what ``regions_of`` turns into a SlipRegions; rounds go on until
     :func:`refinement` asks for nothing.  Returns (last evaluation, its regions, the grid
@@ -125,10 +138,20 @@ def search_grid(grid: np.ndarray, evaluate, regions_of, *, min_plateau: int = 2,
         run = sorted(done | set(more))
 
 
-def slip_search(scenario=None, stiffness=None, *, metrics: Sequence[str] | None = None,
-                tol: float = 0.01, absolute=None, min_plateau: int = 2,
-                coarse: int = DEFAULT_COARSE, quiet: float = DEFAULT_QUIET,
-                spread: float = DEFAULT_SPREAD, store=None, **sweep_kw):
+def slip_search(
+    scenario=None,
+    stiffness=None,
+    *,
+    metrics: Sequence[str] | None = None,
+    tol: float = 0.01,
+    absolute=None,
+    min_plateau: int = 2,
+    coarse: int = DEFAULT_COARSE,
+    quiet: float = DEFAULT_QUIET,
+    spread: float = DEFAULT_SPREAD,
+    store=None,
+    **sweep_kw,
+):
     """The slip study by adaptive search on a stiffness grid (module docstring).
 
     Parameters
@@ -170,12 +193,16 @@ def slip_search(scenario=None, stiffness=None, *, metrics: Sequence[str] | None 
     from .regions import DEFAULT_SLIP_METRICS, slip_regions
     from .sweep import DEFAULT_STIFFNESSES, sweep
 
-    grid = DEFAULT_STIFFNESSES if stiffness is None else check.real_array(
-        "stiffness", stiffness, "N/m^2", ndim=1, low=0.0)
+    grid = (
+        DEFAULT_STIFFNESSES
+        if stiffness is None
+        else check.real_array("stiffness", stiffness, "N/m^2", ndim=1, low=0.0)
+    )
     grid = np.unique(grid)
     if grid.size < 3:
-        raise ValueError(f"stiffness: the search needs a grid of >= 3 distinct values [N/m^2], "
-                         f"got {grid.size}")
+        raise ValueError(
+            f"stiffness: the search needs a grid of >= 3 distinct values [N/m^2], got {grid.size}"
+        )
     tol = check.real("tol", tol, "-", low=0.0, high=1.0, low_open=True, high_open=True)
     coarse = check.integer("coarse", coarse, low=3)
     quiet = check.real("quiet", quiet, "-", low=0.0, high=1.0, low_open=True)
@@ -189,25 +216,40 @@ def slip_search(scenario=None, stiffness=None, *, metrics: Sequence[str] | None 
     def regions_of(sw):
         chosen = metrics
         if chosen is None:  # e.g. Sperling needs runs of 2.5 s or longer
-            chosen = [m for m in DEFAULT_SLIP_METRICS if m in sw.summary
-                      and np.isfinite(sw.summary[m]).any()]
-        return slip_regions(sw, metrics=chosen, tol=tol, absolute=absolute,
-                            min_plateau=min_plateau)
+            chosen = [
+                m
+                for m in DEFAULT_SLIP_METRICS
+                if m in sw.summary and np.isfinite(sw.summary[m]).any()
+            ]
+        return slip_regions(sw, metrics=chosen, tol=tol, absolute=absolute, min_plateau=min_plateau)
 
     try:
         sw, reg, rounds = search_grid(
-            grid, lambda idx: sweep(scenario, connection_stiffness=grid[idx], store=root,
-                                    **sweep_kw),
-            regions_of, min_plateau=min_plateau, coarse=coarse, quiet=quiet, spread=spread)
+            grid,
+            lambda idx: sweep(scenario, connection_stiffness=grid[idx], store=root, **sweep_kw),
+            regions_of,
+            min_plateau=min_plateau,
+            coarse=coarse,
+            quiet=quiet,
+            spread=spread,
+        )
     finally:
         if tmp is not None:
             tmp.cleanup()
     if tmp is not None:
         sw.store = None
-    sw.search = {"grid": grid.tolist(), "rounds": [grid[r].tolist() for r in rounds],
-                 "metrics": list(reg.metrics),
-                 "tol": tol, "coarse": coarse, "quiet": quiet, "spread": spread, "min_plateau": min_plateau,
-                 "cases_run": int(sum(len(r) for r in rounds)), "grid_points": int(grid.size)}
+    sw.search = {
+        "grid": grid.tolist(),
+        "rounds": [grid[r].tolist() for r in rounds],
+        "metrics": list(reg.metrics),
+        "tol": tol,
+        "coarse": coarse,
+        "quiet": quiet,
+        "spread": spread,
+        "min_plateau": min_plateau,
+        "cases_run": int(sum(len(r) for r in rounds)),
+        "grid_points": int(grid.size),
+    }
     return sw
 
 

@@ -4,6 +4,7 @@
 Coordinates: x lateral (to the left), y vertical (up), origin at the bottom face of the steel
 box on its axis of symmetry.  All quantities SI: m, m^2, m^4, m^6, Pa, kg/m^3.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -19,8 +20,10 @@ def _plausible(name: str, value, low: float, high: float) -> float:
     v = check.positive(name, value, "m")
     if not low <= v <= high:
         hint = f"; in millimetres that is {v / 1e3:g} m" if v > high else ""
-        raise ValueError(f"{name} = {v:g} m is outside the plausible range [{low:g}, {high:g}] "
-                         f"m of a track beam (the unit is metres{hint})")
+        raise ValueError(
+            f"{name} = {v:g} m is outside the plausible range [{low:g}, {high:g}] "
+            f"m of a track beam (the unit is metres{hint})"
+        )
     return v
 
 
@@ -44,8 +47,12 @@ class Material:
 
     def __post_init__(self):
         check.fields(self, ("E",), "Pa", check.positive)
-        check.fields(self, ("nu",), "-",
-                     lambda n, v, u: check.real(n, v, u, low=0.0, high=0.5, high_open=True))
+        check.fields(
+            self,
+            ("nu",),
+            "-",
+            lambda n, v, u: check.real(n, v, u, low=0.0, high=0.5, high_open=True),
+        )
         check.fields(self, ("rho",), "kg/m^3", check.positive)
 
     @property
@@ -140,9 +147,23 @@ class LayerProperties:
     def flat(self) -> list[float]:
         """The 15 numbers of the C layer layout (csrc/element.h, ms_layer)."""
         E, G, rho = self.material.E, self.material.G, self.material.rho
-        return [E * self.A, E * self.Ix, E * self.Iy, E * self.Iw, G * self.J, G * self.Is,
-                rho * self.A, rho * self.Ix, rho * self.Iy, rho * self.Ip, rho * self.Iw,
-                self.xc, self.yc, self.xs, self.ys]
+        return [
+            E * self.A,
+            E * self.Ix,
+            E * self.Iy,
+            E * self.Iw,
+            G * self.J,
+            G * self.Is,
+            rho * self.A,
+            rho * self.Ix,
+            rho * self.Iy,
+            rho * self.Ip,
+            rho * self.Iw,
+            self.xc,
+            self.yc,
+            self.xs,
+            self.ys,
+        ]
 
 
 @dataclass(frozen=True)
@@ -205,8 +226,9 @@ class CompositeSection:
     y_ref: float | None = None
 
     def __post_init__(self):
-        check.instance("CompositeSection.concrete", self.concrete, LayerProperties,
-                       "a LayerProperties")
+        check.instance(
+            "CompositeSection.concrete", self.concrete, LayerProperties, "a LayerProperties"
+        )
         check.instance("CompositeSection.steel", self.steel, LayerProperties, "a LayerProperties")
         object.__setattr__(self, "stud_lines", tuple(self.stud_lines))
         for i, line in enumerate(self.stud_lines):
@@ -216,8 +238,10 @@ class CompositeSection:
         check.optional_real("CompositeSection.x_ref", self.x_ref, "m")
         check.optional_real("CompositeSection.y_ref", self.y_ref, "m")
         if self.concrete.yc <= self.steel.yc:
-            raise ValueError("CompositeSection: the concrete centroid must lie above the steel "
-                             f"centroid (yc {self.concrete.yc} m <= {self.steel.yc} m)")
+            raise ValueError(
+                "CompositeSection: the concrete centroid must lie above the steel "
+                f"centroid (yc {self.concrete.yc} m <= {self.steel.yc} m)"
+            )
         layers = (self.concrete, self.steel)
         if self.y_ref is None:
             eiy = [L.EI_y for L in layers]
@@ -248,7 +272,7 @@ class CompositeSection:
     @property
     def EI_inf(self) -> float:
         """Full-interaction bending stiffness EI0 + EA* h^2 [N m^2]."""
-        return self.EI0 + self.EA_star * self.h ** 2
+        return self.EI0 + self.EA_star * self.h**2
 
     @property
     def mass_per_length(self) -> float:
@@ -274,7 +298,7 @@ class CompositeSection:
             ``stiffness`` is negative or not finite.
         """
         k = check.nonnegative("stiffness", stiffness, "N/m^2")
-        return float(np.sqrt(k * (1.0 / self.EA_star + self.h ** 2 / self.EI0)))
+        return float(np.sqrt(k * (1.0 / self.EA_star + self.h**2 / self.EI0)))
 
     def flat(self, nonstructural_mass: float = 0.0, element: str = "conforming") -> np.ndarray:
         """Property vector of the C section layout (csrc/element.h, ``ms_section``).
@@ -294,14 +318,26 @@ class CompositeSection:
             ``nonstructural_mass`` [kg/m] and the element kind (1.0 conforming, 0.0 paper).
         """
         kind = {"conforming": 1.0, "paper": 0.0}[check.param("element", element)]
-        return np.array(self.concrete.flat() + self.steel.flat()
-                        + [self.x_ref, self.y_ref, nonstructural_mass, kind], dtype=np.float64)
+        return np.array(
+            self.concrete.flat()
+            + self.steel.flat()
+            + [self.x_ref, self.y_ref, nonstructural_mass, kind],
+            dtype=np.float64,
+        )
 
     # -- constructors -----------------------------------------------------------------------
     @classmethod
-    def box(cls, width: float = 0.85, slab_thickness: float = 0.30, box_depth: float = 1.30,
-            top_flange: float = 0.020, bottom_flange: float = 0.025, web: float = 0.016,
-            concrete: Material = C50, steel: Material = Q345) -> CompositeSection:
+    def box(
+        cls,
+        width: float = 0.85,
+        slab_thickness: float = 0.30,
+        box_depth: float = 1.30,
+        top_flange: float = 0.020,
+        bottom_flange: float = 0.025,
+        web: float = 0.016,
+        concrete: Material = C50,
+        steel: Material = Q345,
+    ) -> CompositeSection:
         """A rectangular slab on a single-cell steel box whose webs are flush with its sides.
 
         Parameters
@@ -353,18 +389,25 @@ class CompositeSection:
         tb = _plausible("bottom_flange", bottom_flange, 1e-3, 1.0)
         tw = _plausible("web", web, 1e-3, 1.0)
         if tf + tb >= D:
-            raise ValueError(f"top_flange + bottom_flange ({tf + tb} m) must be < box_depth ({D} m)")
+            raise ValueError(
+                f"top_flange + bottom_flange ({tf + tb} m) must be < box_depth ({D} m)"
+            )
         if 2 * tw >= b:
             raise ValueError(f"2 * web ({2 * tw} m) must be < width ({b} m)")
         slab = _rectangle_slab(concrete, b, ts, y0=D)
         girder, omega_at = _single_cell_box(steel, b, D, tf, tb, tw)
         x_line = 0.5 * b - 0.5 * tw
-        c = (b ** 2 - ts ** 2) / (b ** 2 + ts ** 2)
+        c = (b**2 - ts**2) / (b**2 + ts**2)
         lines = tuple(
-            StudLine(x=sx * x_line, y=D, share=0.5,
-                     omega_concrete=c * (sx * x_line - slab.xc) * (D - slab.yc),
-                     omega_steel=omega_at(sx * x_line))
-            for sx in (1.0, -1.0))
+            StudLine(
+                x=sx * x_line,
+                y=D,
+                share=0.5,
+                omega_concrete=c * (sx * x_line - slab.xc) * (D - slab.yc),
+                omega_steel=omega_at(sx * x_line),
+            )
+            for sx in (1.0, -1.0)
+        )
         return cls(concrete=slab, steel=girder, stud_lines=lines, width=b, y_top=D + ts)
 
     @classmethod
@@ -393,16 +436,17 @@ class CompositeSection:
 
 def _rectangle_slab(mat: Material, b: float, t: float, y0: float) -> LayerProperties:
     A = b * t
-    Ix, Iy = b * t ** 3 / 12.0, t * b ** 3 / 12.0
+    Ix, Iy = b * t**3 / 12.0, t * b**3 / 12.0
     r = t / b if t <= b else b / t
     long, short = max(b, t), min(b, t)
-    J = long * short ** 3 * (1.0 / 3.0 - 0.21 * r * (1.0 - r ** 4 / 12.0))
-    c = (b ** 2 - t ** 2) / (b ** 2 + t ** 2)
-    Iw = c ** 2 * b ** 3 * t ** 3 / 144.0
+    J = long * short**3 * (1.0 / 3.0 - 0.21 * r * (1.0 - r**4 / 12.0))
+    c = (b**2 - t**2) / (b**2 + t**2)
+    Iw = c**2 * b**3 * t**3 / 144.0
     Ip = Ix + Iy
     yc = y0 + 0.5 * t
-    return LayerProperties(material=mat, A=A, Ix=Ix, Iy=Iy, J=J, Iw=Iw, Is=Ip - J, Ip=Ip,
-                           xc=0.0, yc=yc, xs=0.0, ys=yc)
+    return LayerProperties(
+        material=mat, A=A, Ix=Ix, Iy=Iy, J=J, Iw=Iw, Is=Ip - J, Ip=Ip, xc=0.0, yc=yc, xs=0.0, ys=yc
+    )
 
 
 def _single_cell_box(mat, b, D, tf, tb, tw, n_per_wall=400):
@@ -416,8 +460,8 @@ def _single_cell_box(mat, b, D, tf, tb, tw, n_per_wall=400):
     A = sum(w * h for w, h, _, _ in plates)
     xc = sum(w * h * x for w, h, x, _ in plates) / A
     yc = sum(w * h * y for w, h, _, y in plates) / A
-    Ix = sum(w * h ** 3 / 12.0 + w * h * (y - yc) ** 2 for w, h, _, y in plates)
-    Iy = sum(h * w ** 3 / 12.0 + w * h * (x - xc) ** 2 for w, h, x, _ in plates)
+    Ix = sum(w * h**3 / 12.0 + w * h * (y - yc) ** 2 for w, h, _, y in plates)
+    Iy = sum(h * w**3 / 12.0 + w * h * (x - xc) ** 2 for w, h, x, _ in plates)
 
     # Mid-line cell, counter-clockwise in the (x, y) plane (the sense of positive theta_z):
     # along the top flange from x > 0 to x < 0, down the web at x < 0, along the bottom
@@ -432,12 +476,15 @@ def _single_cell_box(mat, b, D, tf, tb, tw, n_per_wall=400):
         ts.append(np.full(n_per_wall, t))
         dss.append(np.full(n_per_wall, np.hypot(x1 - x0, y1 - y0) / n_per_wall))
     P, t, ds = np.vstack(pts), np.concatenate(ts), np.concatenate(dss)
-    tang = np.vstack([np.tile([(x1 - x0), (y1 - y0)], (n_per_wall, 1))
-                      / np.hypot(x1 - x0, y1 - y0)
-                      for (x0, y0), (x1, y1) in zip(corners[:-1], corners[1:])])
+    tang = np.vstack(
+        [
+            np.tile([(x1 - x0), (y1 - y0)], (n_per_wall, 1)) / np.hypot(x1 - x0, y1 - y0)
+            for (x0, y0), (x1, y1) in zip(corners[:-1], corners[1:])
+        ]
+    )
     area_m = 2.0 * xm * (yt - yb)
     oint_ds_t = np.sum(ds / t)
-    J = 4.0 * area_m ** 2 / oint_ds_t
+    J = 4.0 * area_m**2 / oint_ds_t
     psi = 2.0 * area_m / oint_ds_t
 
     def arm(px, py):  # rho = ((r - pole) x tangent)_z
@@ -445,7 +492,7 @@ def _single_cell_box(mat, b, D, tf, tb, tw, n_per_wall=400):
 
     def lateral_shear_flow():  # closed-cell flow of a lateral (x) shear force
         coord = P[:, 0] - xc
-        inertia = np.sum(t * coord ** 2 * ds)
+        inertia = np.sum(t * coord**2 * ds)
         q0 = -np.cumsum(t * coord * ds) / inertia
         q0 += 0.5 * t * coord * ds / inertia  # value at the segment midpoint
         q = q0 - np.sum(q0 * ds / t) / oint_ds_t
@@ -461,20 +508,34 @@ def _single_cell_box(mat, b, D, tf, tb, tw, n_per_wall=400):
     integrand = (rho_s - psi / t) * ds
     omega = np.cumsum(integrand) - 0.5 * integrand
     omega -= np.sum(omega * t * ds) / np.sum(t * ds)
-    Iw = float(np.sum(omega ** 2 * t * ds))
-    Ip_s = float(np.sum(rho_s ** 2 * t * ds))
+    Iw = float(np.sum(omega**2 * t * ds))
+    Ip_s = float(np.sum(rho_s**2 * t * ds))
 
     def omega_at(x):
         """Warping function at the top flange-web junction on side x [m^2]."""
         top = slice(n_per_wall - 1, None, -1)  # the top flange, x increasing
         # the samples sit at segment midpoints; add the corner values (x = -xm and x = xm,
         # where the stud lines are) so that interp does not clamp half a segment short
-        ends = (omega[n_per_wall - 1] + 0.5 * integrand[n_per_wall - 1],
-                omega[0] - 0.5 * integrand[0])
+        ends = (
+            omega[n_per_wall - 1] + 0.5 * integrand[n_per_wall - 1],
+            omega[0] - 0.5 * integrand[0],
+        )
         xt = np.concatenate([[-xm], P[top, 0], [xm]])
         wt = np.concatenate([[ends[0]], omega[top], [ends[1]]])
         return 0.5 * float(np.interp(x, xt, wt) - np.interp(-x, xt, wt))  # antisymmetric
 
-    layer = LayerProperties(material=mat, A=A, Ix=Ix, Iy=Iy, J=float(J), Iw=Iw, Is=float(Ip_s - J),
-                            Ip=Ix + Iy, xc=xc, yc=yc, xs=float(xs), ys=float(ys))
+    layer = LayerProperties(
+        material=mat,
+        A=A,
+        Ix=Ix,
+        Iy=Iy,
+        J=float(J),
+        Iw=Iw,
+        Is=float(Ip_s - J),
+        Ip=Ix + Iy,
+        xc=xc,
+        yc=yc,
+        xs=float(xs),
+        ys=float(ys),
+    )
     return layer, omega_at

@@ -7,6 +7,7 @@ the last tyre has left.  Beam responses are measured from the beam's equilibrium
 own weight (the train-induced response).  A quasi-static reference (the train's static tyre
 loads moved over the beam with no inertia) gives the dynamic amplitudes and impact factors.
 """
+
 from __future__ import annotations
 
 import json
@@ -151,22 +152,34 @@ class Scenario:
 
     def __post_init__(self):
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
-        check.instance("Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck",
-                       optional=True)
-        if self.fatigue is not None and self.fatigue.response == "quasi-static" \
-                and not self.reference:
-            raise ValueError("Scenario.fatigue: response='quasi-static' needs "
-                             "Scenario.reference = True")
+        check.instance(
+            "Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck", optional=True
+        )
+        if (
+            self.fatigue is not None
+            and self.fatigue.response == "quasi-static"
+            and not self.reference
+        ):
+            raise ValueError(
+                "Scenario.fatigue: response='quasi-static' needs Scenario.reference = True"
+            )
         if self.train is None:
             self.train = Train.hitachi_large(cars=4, load="AW2")
         check.instance("Scenario.train", self.train, Train, "a Train")
-        check.instance("Scenario.irregularity", self.irregularity, Irregularity,
-                       "an Irregularity", optional=True)
+        check.instance(
+            "Scenario.irregularity",
+            self.irregularity,
+            Irregularity,
+            "an Irregularity",
+            optional=True,
+        )
         if not isinstance(self.speed, SpeedProfile):
             check.param("speed", self.speed, "Scenario.speed")
         elif self.speed.max_speed <= 0.0:
-            raise ValueError("Scenario.speed [m/s]: the SpeedProfile never moves (all v = 0); "
-                             "a standing train is park=True")
+            raise ValueError(
+                "Scenario.speed [m/s]: the SpeedProfile never moves (all v = 0); "
+                "a standing train is park=True"
+            )
         check.param("dt", self.dt, "Scenario.dt")
         self._check_options()
         if self.approach is None and self.park:
@@ -179,8 +192,9 @@ class Scenario:
         check.real("Scenario.approach", self.approach, "m", low=-float(self.beam.length))
         check.param("tail", self.tail, "Scenario.tail")
         check.param("gamma", self.gamma, "Scenario.gamma")
-        check.real("Scenario.beta", self.beta, "-", low=0.25 * (self.gamma + 0.5) ** 2 - 1e-12,
-                   high=0.5)
+        check.real(
+            "Scenario.beta", self.beta, "-", low=0.25 * (self.gamma + 0.5) ** 2 - 1e-12, high=0.5
+        )
         check.param("decimate", self.decimate, "Scenario.decimate")
         check.param("g", self.g, "Scenario.g")
         check.param("floor_height", self.floor_height, "Scenario.floor_height")
@@ -189,16 +203,20 @@ class Scenario:
         check.instance("Scenario.stations", self.stations, dict, "a dict {name: z [m]}")
         for name, where in self.stations.items():
             if not isinstance(name, str) or not name or "." in name:
-                raise ValueError(f"Scenario.stations: name {name!r} must be a non-empty str "
-                                 "without '.'")
+                raise ValueError(
+                    f"Scenario.stations: name {name!r} must be a non-empty str without '.'"
+                )
             z, span = _station(where)
             zz = check.real(f"Scenario.stations[{name!r}]", z, "m")
             if zz < 0.0 or zz > self.beam.length:
-                raise ValueError(f"Scenario.stations[{name!r}] = {zz} m is off the beam "
-                                 f"[0, {self.beam.length}] m")
+                raise ValueError(
+                    f"Scenario.stations[{name!r}] = {zz} m is off the beam "
+                    f"[0, {self.beam.length}] m"
+                )
             if span is not None:
-                check.integer(f"Scenario.stations[{name!r}] span", span, low=0,
-                              high=len(self.beam.spans) - 1)
+                check.integer(
+                    f"Scenario.stations[{name!r}] span", span, low=0, high=len(self.beam.spans) - 1
+                )
         self._check_resolution()
         n = self.n_steps
         if n > 50_000_000:
@@ -220,7 +238,8 @@ class Scenario:
                 f"{self.dt:g} s: a tyre passes the shortest element ({element:g} m) at "
                 f"speed / length = {speed / element:g} Hz, above the Nyquist frequency "
                 f"1/(2 dt) = {nyquist:g} Hz; need speed <= {element / (2.0 * self.dt):g} m/s "
-                f"or dt <= {element / (2.0 * speed):g} s")
+                f"or dt <= {element / (2.0 * speed):g} s"
+            )
         if self.irregularity is not None and not self.irregularity.is_smooth:
             lam = min(p.shortest_wavelength for p in self.irregularity.surfaces if p is not None)
             f = speed / lam
@@ -229,13 +248,14 @@ class Scenario:
                     f"Scenario.dt [s] = {self.dt:g} does not resolve the irregularity: its "
                     f"shortest wavelength {lam:g} m passes at speed / wavelength = {f:g} Hz, "
                     f"above the Nyquist frequency 1/(2 dt) = {nyquist:g} Hz; need dt <= "
-                    f"{lam / (2.0 * speed):g} s")
-        if self.method == "modal" and self.modal_cutoff is not None \
-                and self.modal_cutoff > nyquist:
+                    f"{lam / (2.0 * speed):g} s"
+                )
+        if self.method == "modal" and self.modal_cutoff is not None and self.modal_cutoff > nyquist:
             raise ValueError(
                 f"Scenario.modal_cutoff [Hz] = {self.modal_cutoff:g} is above the Nyquist "
                 f"frequency 1/(2 dt) = {nyquist:g} Hz of Scenario.dt = {self.dt:g} s; need "
-                f"dt <= {0.5 / self.modal_cutoff:g} s or a lower cut-off")
+                f"dt <= {0.5 / self.modal_cutoff:g} s or a lower cut-off"
+            )
 
     # -- the run protocol -------------------------------------------------------------------
     @property
@@ -262,8 +282,10 @@ class Scenario:
             check.param("modal_cutoff", self.modal_cutoff, "Scenario.modal_cutoff")
         if self.method == "modal":
             if (self.n_modes is None) == (self.modal_cutoff is None):
-                raise ValueError("Scenario: method='modal' needs exactly one of n_modes (count, "
-                                 ">= 1) and modal_cutoff (frequency [Hz], > 0)")
+                raise ValueError(
+                    "Scenario: method='modal' needs exactly one of n_modes (count, "
+                    ">= 1) and modal_cutoff (frequency [Hz], > 0)"
+                )
         check.param("tol", self.tol, "Scenario.tol")
         check.param("max_iter", self.max_iter, "Scenario.max_iter")
         check.param("rho_inf", self.rho_inf, "Scenario.rho_inf")
@@ -300,7 +322,8 @@ class Scenario:
                 f"Scenario.speed [m/s]: the SpeedProfile stops the train after "
                 f"{float(prof.position(prof.t[-1])):g} m, before its last tyre clears the beam "
                 f"({distance:g} m from the start); give SpeedProfile duration [s] (> 0) for a "
-                "run that ends with the train standing on the beam")
+                "run that ends with the train standing on the beam"
+            )
         return t_clear + self.tail
 
     def front_travel(self, n_steps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -353,6 +376,7 @@ def _station(where):
 
 # -- channels ------------------------------------------------------------------------------
 
+
 def _station_rows(beam: TrackBeam, z: float, prefer_span: int | None = None):
     """Element index and field rows at station z, inside span ``prefer_span`` when z is a
     support shared by two spans."""
@@ -370,13 +394,17 @@ def _beam_probes(beam: TrackBeam, stations: dict):
     for name, where in stations.items():
         z, span = _station(where)
         e, R = _station_rows(beam, float(z), None if span is None else int(span))
-        slip = R[F_SLIP0:F_SLIP0 + n_lines]
+        slip = R[F_SLIP0 : F_SLIP0 + n_lines]
         rows = {
-            "v": (R[F_V], SRC_DISP), "w": (R[F_W], SRC_DISP), "twist": (R[F_TZ], SRC_DISP),
-            "v_acc": (R[F_V], SRC_ACC), "w_acc": (R[F_W], SRC_ACC),
+            "v": (R[F_V], SRC_DISP),
+            "w": (R[F_W], SRC_DISP),
+            "twist": (R[F_TZ], SRC_DISP),
+            "v_acc": (R[F_V], SRC_ACC),
+            "w_acc": (R[F_W], SRC_ACC),
             "slip": (slip.mean(axis=0), SRC_DISP),
             "connector_force": (k_lines @ slip, SRC_DISP),
-            "N_concrete": (EA[0] * R[F_DU1], SRC_DISP), "N_steel": (EA[1] * R[F_DU2], SRC_DISP),
+            "N_concrete": (EA[0] * R[F_DU1], SRC_DISP),
+            "N_steel": (EA[1] * R[F_DU2], SRC_DISP),
         }
         for q, (row, src) in rows.items():
             probes.append((f"beam.{name}.{q}", e, row, src))
@@ -405,15 +433,19 @@ def _vehicle_probes(train: Train, floor_height: float, dofs: bool = True):
         body = car.bodies[0]
         pre = f"car{ci}."
         bogie_z = [b.cg[2] for b in car.bodies[1:]] or [body.cg[2]]
-        points = {"front": max(bogie_z) - body.cg[2], "mid": 0.0,
-                  "rear": min(bogie_z) - body.cg[2]}
+        points = {"front": max(bogie_z) - body.cg[2], "mid": 0.0, "rear": min(bogie_z) - body.cg[2]}
         dy = floor_height - body.cg[1]
         for where, dz in points.items():
             vert = np.zeros(train.n_dof)
             lat = np.zeros(train.n_dof)
             # displacement of a body point: t + w x d, w = (pitch, yaw, roll), d = (0, dy, dz)
-            for dof, coef, row in (("bounce", 1.0, vert), ("pitch", -dz, vert),
-                                   ("sway", 1.0, lat), ("yaw", dz, lat), ("roll", -dy, lat)):
+            for dof, coef, row in (
+                ("bounce", 1.0, vert),
+                ("pitch", -dz, vert),
+                ("sway", 1.0, lat),
+                ("yaw", dz, lat),
+                ("roll", -dy, lat),
+            ):
                 key = f"{pre}{body.name}.{dof}"
                 if key in index:
                     row[index[key]] += coef
@@ -428,8 +460,9 @@ def _vehicle_probes(train: Train, floor_height: float, dofs: bool = True):
 def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0):
     nv_cols = veh_probes[0][1].size if veh_probes else nv
     with one_thread():
-        return _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces,
-                           nv_cols)
+        return _run_probes(
+            stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols
+        )
 
 
 def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols):
@@ -440,20 +473,26 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
         beam_arrays = (
             np.array([p[1] for p in beam_probes], dtype=np.int64),
             np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
-            np.array([p[3] for p in beam_probes], dtype=np.int64))
+            np.array([p[3] for p in beam_probes], dtype=np.int64),
+        )
     out = stepper.run(
-        n_steps, decimate, *beam_arrays,
-        np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes),
-                                                                          nv_cols)),
+        n_steps,
+        decimate,
+        *beam_arrays,
+        np.ascontiguousarray(
+            np.array([p[1] for p in veh_probes]).reshape(len(veh_probes), nv_cols)
+        ),
         np.array([p[2] for p in veh_probes], dtype=np.int64),
-        tyre_forces)
+        tyre_forces,
+    )
     if combined:
         out["beam"] = fold(out["beam"])
     return out
 
 
-def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int,
-                  probes) -> dict:
+def _quasi_static(
+    sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int, probes
+) -> dict:
     """Quasi-static reference histories of the probes by influence lines (Maxwell-Betti).
 
     A displacement-type probe reads r_p . q = r_p . K^-1 F(t) = g_p . F(t) with the influence
@@ -474,8 +513,9 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     if load_table.shape[0] == 0 or not disp.any():
         return {"time": t, "beam": out}
     kinds, kind_of = np.unique(load_table[:, 1:5], axis=0, return_inverse=True)
-    coef = _influence_series(beam, kinds, _influence_on_elements(
-        beam, [p for p, d in zip(probes, disp) if d]))  # (n_elem, n_kind, terms, n_probe)
+    coef = _influence_series(
+        beam, kinds, _influence_on_elements(beam, [p for p, d in zip(probes, disp) if d])
+    )  # (n_elem, n_kind, terms, n_probe)
     n_terms = coef.shape[2]
     travel = sc.front_travel(n_steps)[0]  # the stepper's own stations
     z = z_ref0 + load_table[None, :, 0] + travel[:, None]  # (n_out, n_load)
@@ -484,8 +524,9 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     if z.size == 0:
         return {"time": t, "beam": out}
     l_idx = np.broadcast_to(np.arange(load_table.shape[0], dtype=np.int32), on.shape)[on]
-    e = np.clip(np.searchsorted(beam.elem_start, z, side="right") - 1, 0,
-                beam.n_elements - 1).astype(np.int32)  # as TrackBeam.locate
+    e = np.clip(
+        np.searchsorted(beam.elem_start, z, side="right") - 1, 0, beam.n_elements - 1
+    ).astype(np.int32)  # as TrackBeam.locate
     xi = np.clip(2.0 * (z - beam.elem_start[e]) / beam.elem_length[e] - 1.0, -1.0, 1.0)
     # out = W @ C, W[k, (element, kind, term)] = force x T_term(xi) of each load on the beam at
     # sample k, row by row in sample order (np.nonzero order); repeated columns add up
@@ -494,8 +535,10 @@ def _quasi_static(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: 
     cols = base[:, None] + np.arange(n_terms, dtype=np.int32)
     indptr = np.zeros(n_out + 1, dtype=np.int32)
     np.cumsum(np.count_nonzero(on, axis=1) * n_terms, out=indptr[1:])
-    w = sparse.csr_matrix((weights.ravel(), cols.ravel(), indptr),
-                          shape=(n_out, coef.shape[0] * coef.shape[1] * n_terms))
+    w = sparse.csr_matrix(
+        (weights.ravel(), cols.ravel(), indptr),
+        shape=(n_out, coef.shape[0] * coef.shape[1] * n_terms),
+    )
     out[:, disp] = w @ coef.reshape(-1, coef.shape[-1])
     return {"time": t, "beam": out}
 
@@ -547,14 +590,15 @@ def _influence_series(beam: TrackBeam, kinds: np.ndarray, ge: np.ndarray) -> np.
     one = np.ones(xi.size)
     for a, length in enumerate(lengths):
         for b, (x, y, nx, ny) in enumerate(kinds):
-            rows = _core.contact_beam_rows_batch(beam.props, beam.lines, length * one, xi,
-                                                 x * one, y * one, nx * one, ny * one)[0]
+            rows = _core.contact_beam_rows_batch(
+                beam.props, beam.lines, length * one, xi, x * one, y * one, nx * one, ny * one
+            )[0]
             c = inv @ rows[:m]
             tol = 1e-12 * np.abs(rows).max()
-            if not np.allclose(_chebyshev_terms(check_xi, m).T @ c, rows[m:], rtol=0.0,
-                               atol=tol):
-                raise ArithmeticError(f"contact rows are not polynomials of degree < {m} in "
-                                      "xi: raise _IL_FIT_TERMS")
+            if not np.allclose(_chebyshev_terms(check_xi, m).T @ c, rows[m:], rtol=0.0, atol=tol):
+                raise ArithmeticError(
+                    f"contact rows are not polynomials of degree < {m} in xi: raise _IL_FIT_TERMS"
+                )
             used |= np.abs(c).max(axis=1) > tol
             row_series[a, b] = c
     n_terms = max(2, int(np.flatnonzero(used)[-1]) + 1)
@@ -562,14 +606,24 @@ def _influence_series(beam: TrackBeam, kinds: np.ndarray, ge: np.ndarray) -> np.
     return np.matmul(row_series[length_of][:, :, :n_terms], ge[:, None])
 
 
-def _quasi_static_stepped(sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int,
-                          probes) -> dict:
+def _quasi_static_stepped(
+    sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int, probes
+) -> dict:
     """The quasi-static reference by a band solve K q = F(t) at every step (C stepper,
     ``quasi_static=1``): the second method against which :func:`_quasi_static` is tested."""
     beam = sc.beam
-    st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=load_table,
-                       **sa.no_profiles(), dt=sc.dt, gamma=0.5, beta=0.25,
-                       z_ref0=z_ref0, quasi_static=True, **_speed_args(sc, n_steps))
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        **sa.empty_vehicle(),
+        load=load_table,
+        **sa.no_profiles(),
+        dt=sc.dt,
+        gamma=0.5,
+        beta=0.25,
+        z_ref0=z_ref0,
+        quasi_static=True,
+        **_speed_args(sc, n_steps),
+    )
     return _run(st, n_steps, 1, probes, [], False)
 
 
@@ -614,8 +668,9 @@ def genalpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
     return am, af, 0.5 - am + af, 0.25 * (1.0 - am + af) ** 2
 
 
-def beam_modes_for(beam: TrackBeam, n_modes: int | None = None,
-                   cutoff: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def beam_modes_for(
+    beam: TrackBeam, n_modes: int | None = None, cutoff: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Mass-normalised shapes (n, n_dof) and squared circular frequencies [rad^2/s^2] of the
     lowest ``n_modes`` modes, or of every mode up to ``cutoff`` [Hz].  Cached per beam."""
     cache = _MODE_CACHE.setdefault(beam, {})
@@ -640,12 +695,18 @@ def _beam_modes_uncached(beam, n_modes, cutoff):
             n = min(2 * n, beam.n_dof)
         keep = m.frequencies <= cutoff
         if not np.any(keep):
-            raise ValueError(f"Scenario.modal_cutoff = {cutoff} Hz is below the first beam mode "
-                             f"({m.frequencies[0]:.4g} Hz)")
-        m = type(m)(frequencies=m.frequencies[keep], shapes=m.shapes[keep],
-                    kind=[k for k, s in zip(m.kind, keep) if s],
-                    energy_fractions=m.energy_fractions[keep], beam=beam)
-    return np.ascontiguousarray(m.shapes), np.ascontiguousarray(m.omega ** 2)
+            raise ValueError(
+                f"Scenario.modal_cutoff = {cutoff} Hz is below the first beam mode "
+                f"({m.frequencies[0]:.4g} Hz)"
+            )
+        m = type(m)(
+            frequencies=m.frequencies[keep],
+            shapes=m.shapes[keep],
+            kind=[k for k, s in zip(m.kind, keep) if s],
+            energy_fractions=m.energy_fractions[keep],
+            beam=beam,
+        )
+    return np.ascontiguousarray(m.shapes), np.ascontiguousarray(m.omega**2)
 
 
 def _option_args(sc: Scenario, with_method: bool = True) -> dict:
@@ -656,8 +717,13 @@ def _option_args(sc: Scenario, with_method: bool = True) -> dict:
         kw.update(gamma=g, beta=b, alpha_m=am, alpha_f=af)
     if not with_method:
         return kw
-    kw.update(method=METHOD_CODES[sc.method], allow_on_beam=True, tol=float(sc.tol),
-              max_iter=int(sc.max_iter), static_correction=bool(sc.static_correction))
+    kw.update(
+        method=METHOD_CODES[sc.method],
+        allow_on_beam=True,
+        tol=float(sc.tol),
+        max_iter=int(sc.max_iter),
+        static_correction=bool(sc.static_correction),
+    )
     if sc.method == "modal":
         shapes, w2 = beam_modes_for(sc.beam, sc.n_modes, sc.modal_cutoff)
         kw.update(modes=shapes, omega2=w2)
@@ -724,8 +790,9 @@ def _attach_fatigue(res: Result, sc: Scenario) -> None:
     res.meta["fatigue"] = asdict(sc.fatigue if sc.fatigue is not None else FatigueCheck())
 
 
-def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bool,
-                    moving_forces) -> Result:
+def _attach_options(
+    res: Result, sc: Scenario, st, opts: dict, compare_exact: bool, moving_forces
+) -> Result:
     _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
@@ -744,16 +811,28 @@ def _attach_options(res: Result, sc: Scenario, st, opts: dict, compare_exact: bo
             res.meta["error_vs_exact_channels"] = {}
         else:
             from dataclasses import replace
-            ex = simulate(replace(sc, method="exact", integrator="newmark", reference=False,
-                                  n_modes=None, modal_cutoff=None, decimate=1), moving_forces)
+
+            ex = simulate(
+                replace(
+                    sc,
+                    method="exact",
+                    integrator="newmark",
+                    reference=False,
+                    n_modes=None,
+                    modal_cutoff=None,
+                    decimate=1,
+                ),
+                moving_forces,
+            )
             errs = error_vs_exact(res, ex)
             res.meta["error_vs_exact_channels"] = errs
             res.meta["error_vs_exact"] = max(errs.values()) if errs else 0.0
     return res._decimated(int(sc.decimate))
 
 
-def simulate(scenario: Scenario, moving_forces: Sequence | None = None,
-             compare_exact: bool = False) -> Result:
+def simulate(
+    scenario: Scenario, moving_forces: Sequence | None = None, compare_exact: bool = False
+) -> Result:
     """Run a scenario.
 
     Parameters
@@ -800,10 +879,12 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
         names = sc.train.dof_names()
         if 0 <= exc.index < len(names):
             what = f"{what} of {names[exc.index]}"
-    context = (f"method={sc.method!r}, integrator={sc.integrator!r}, dt={sc.dt:g} s, "
-               f"speed={sc.top_speed:g} m/s (highest), gamma={sc.gamma:g}, beta={sc.beta:g}"
-               + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
-               + (", moving forces" if moving_forces is not None else ""))
+    context = (
+        f"method={sc.method!r}, integrator={sc.integrator!r}, dt={sc.dt:g} s, "
+        f"speed={sc.top_speed:g} m/s (highest), gamma={sc.gamma:g}, beta={sc.beta:g}"
+        + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
+        + (", moving forces" if moving_forces is not None else "")
+    )
     err = _core.RunawayError(f"simulate: {exc} [{what}; scenario: {context}]")
     for a in ("step", "time", "quantity", "index", "value", "bound"):
         setattr(err, a, getattr(exc, a))
@@ -816,14 +897,18 @@ def _moving_force_rows(moving_forces) -> np.ndarray:
     try:
         rows = [np.asarray(r, dtype=np.float64).ravel() for r in moving_forces]
     except (TypeError, ValueError) as exc:
-        raise ValueError("moving_forces must be a sequence of (offset [m], Fy [N][, Fx [N]"
-                         "[, T [N m]]]) rows of finite numbers") from exc
+        raise ValueError(
+            "moving_forces must be a sequence of (offset [m], Fy [N][, Fx [N]"
+            "[, T [N m]]]) rows of finite numbers"
+        ) from exc
     if not rows or any(r.size not in (2, 3, 4) or not np.all(np.isfinite(r)) for r in rows):
-        raise ValueError("moving_forces must be a non-empty sequence of (offset [m], Fy [N]"
-                         "[, Fx [N][, T [N m]]]) rows of finite numbers")
+        raise ValueError(
+            "moving_forces must be a non-empty sequence of (offset [m], Fy [N]"
+            "[, Fx [N][, T [N m]]]) rows of finite numbers"
+        )
     out = np.zeros((len(rows), 4))
     for i, r in enumerate(rows):
-        out[i, :r.size] = r
+        out[i, : r.size] = r
     return out
 
 
@@ -842,16 +927,27 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         if lat.size or tor.size:
             # a lateral force along +x at y_ref; a torque T as the couple of two vertical
             # forces +-T / (1 m) at x_ref +- 0.5 m, whose bending rows cancel exactly
-            table = np.concatenate([
-                table, sa.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
-                sa.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
-                sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0)])
+            table = np.concatenate(
+                [
+                    table,
+                    sa.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
+                    sa.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
+                    sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0),
+                ]
+            )
         if sc.park:
             n_steps = sc.n_steps
         opts.update(_speed_args(sc, n_steps))
-        st = _core.Stepper(**sa.beam_args(beam), **sa.empty_vehicle(), load=table,
-                           **sa.no_profiles(), dt=sc.dt, z_ref0=z_ref0, quasi_static=False,
-                           **opts)
+        st = _core.Stepper(
+            **sa.beam_args(beam),
+            **sa.empty_vehicle(),
+            load=table,
+            **sa.no_profiles(),
+            dt=sc.dt,
+            z_ref0=z_ref0,
+            quasi_static=False,
+            **opts,
+        )
         out = _run(st, n_steps, 1, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
         res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
@@ -870,23 +966,36 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         z_lo = z_ref0 + float(tt.z_offset.min()) - 1.0
         z_hi = z_ref0 + float(tt.z_offset.max()) + float(sc.front_travel(n_steps)[0][-1]) + 1.0
         grid = sc.irregularity.grid(z_lo, z_hi)
-        prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz),
-                    prof=np.ascontiguousarray(grid.samples))
+        prof = dict(
+            prof_z0=float(grid.z0), prof_dz=float(grid.dz), prof=np.ascontiguousarray(grid.samples)
+        )
     veh_probes = _vehicle_probes(train, sc.floor_height, sc.vehicle_dofs)
     T = train._rigid_surge_transform()
     if T is not None:  # the stepper's vehicle DOFs are p, q = T p
         veh_probes = [(name, row @ T, src) for name, row, src in veh_probes]
-    st = _core.Stepper(**sa.beam_args(beam),
-                       **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
-                       load=np.zeros((0, 6)), **prof, dt=sc.dt, z_ref0=z_ref0,
-                       quasi_static=False, **opts)
+    st = _core.Stepper(
+        **sa.beam_args(beam),
+        **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
+        load=np.zeros((0, 6)),
+        **prof,
+        dt=sc.dt,
+        z_ref0=z_ref0,
+        quasi_static=False,
+        **opts,
+    )
     _, _, _, _, _, _, f0 = st.state()
     out = _run(st, n_steps, 1, beam_probes, veh_probes, True)
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
-        table = sa.moving_load_table(tt.z_offset[run_sel], -f0[run_sel], tt.x_beam[run_sel],
-                                   tt.y_beam[run_sel], tt.nx[run_sel], tt.ny[run_sel])
+        table = sa.moving_load_table(
+            tt.z_offset[run_sel],
+            -f0[run_sel],
+            tt.x_beam[run_sel],
+            tt.y_beam[run_sel],
+            tt.nx[run_sel],
+            tt.ny[run_sel],
+        )
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
     _add_train_motion(res, sc, z_ref0, n_steps)
@@ -900,9 +1009,11 @@ def _add_train_motion(res: Result, sc: Scenario, z_ref0: float, n_steps: int) ->
     travel, speed = sc.front_travel(n_steps)
     if isinstance(sc.speed, SpeedProfile) and not sc.park:
         res.channels["train.position"] = float(z_ref0) + travel
-        res.meta["speed_profile"] = {"t_s": [float(x) for x in sc.speed.t],
-                                     "v_m_per_s": [float(x) for x in sc.speed.v],
-                                     "duration_s": sc.speed.duration}
+        res.meta["speed_profile"] = {
+            "t_s": [float(x) for x in sc.speed.t],
+            "v_m_per_s": [float(x) for x in sc.speed.v],
+            "duration_s": sc.speed.duration,
+        }
     else:  # constant speed: as before, speed x the run's own times
         v = 0.0 if sc.park else float(sc.speed)
         res.channels["train.position"] = float(z_ref0) + v * res.time
@@ -936,8 +1047,12 @@ def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> l
         veh_probes = _vehicle_probes(sc.train, sc.floor_height, sc.vehicle_dofs)
         tt = sc.tyre_table
         nt = len(tt)
-        out.update(vehicle=np.zeros((n, len(veh_probes))), forces=np.zeros((n, nt)),
-                   loss_count=np.zeros(nt, np.int64), tension_count=np.zeros(nt, np.int64))
+        out.update(
+            vehicle=np.zeros((n, len(veh_probes))),
+            forces=np.zeros((n, nt)),
+            loss_count=np.zeros(nt, np.int64),
+            tension_count=np.zeros(nt, np.int64),
+        )
         res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, np.zeros(nt)), "train")
     return sorted(res.summary())
 
@@ -952,8 +1067,11 @@ def unknown_name_message(what: str, name: str, known) -> str:
         return f"unknown {what} {name!r}; the {len(known)} available: {', '.join(known)}"
     hint = f"closest: {', '.join(close)}" if close else "no close match"
     same_root = [k for k in known if k.split(".")[0] == name.split(".")[0]]
-    listed = f"; with the prefix {name.split('.')[0]!r}: {', '.join(same_root[:60])}" \
-        if same_root and len(same_root) <= 60 else ""
+    listed = (
+        f"; with the prefix {name.split('.')[0]!r}: {', '.join(same_root[:60])}"
+        if same_root and len(same_root) <= 60
+        else ""
+    )
     return f"unknown {what} {name!r} ({len(known)} available; {hint}{listed})"
 
 
@@ -969,18 +1087,27 @@ def _describe_run(sc: Scenario, mode: str) -> dict:
     out = {
         "monoslip_version": __version__,
         "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe),
-        "section": {"name": getattr(sec, "name", type(sec).__name__), "h_m": float(sec.h),
-                    "mass_per_length_kg_per_m": float(sec.mass_per_length),
-                    "EA_concrete_N": float(sec.concrete.EA), "EA_steel_N": float(sec.steel.EA)},
-        "damping": {"ratio": float(beam.damping_ratio),
-                    "frequency_hz": float(beam.damping_frequency),
-                    "a0_per_s": float(a0), "a1_s": float(a1)},
-        "mesh": {"elements_per_span": int(beam.elements_per_span),
-                 "n_elements": int(beam.n_elements), "n_dof": int(beam.n_dof),
-                 "continuous": bool(beam.continuous)},
+        "section": {
+            "name": getattr(sec, "name", type(sec).__name__),
+            "h_m": float(sec.h),
+            "mass_per_length_kg_per_m": float(sec.mass_per_length),
+            "EA_concrete_N": float(sec.concrete.EA),
+            "EA_steel_N": float(sec.steel.EA),
+        },
+        "damping": {
+            "ratio": float(beam.damping_ratio),
+            "frequency_hz": float(beam.damping_frequency),
+            "a0_per_s": float(a0),
+            "a1_s": float(a1),
+        },
+        "mesh": {
+            "elements_per_span": int(beam.elements_per_span),
+            "n_elements": int(beam.n_elements),
+            "n_dof": int(beam.n_dof),
+            "continuous": bool(beam.continuous),
+        },
         "element": str(getattr(beam, "element", "32-DOF composite")),
-        "stations": {k: list(v) if isinstance(v, tuple) else v
-                     for k, v in sc.stations.items()},
+        "stations": {k: list(v) if isinstance(v, tuple) else v for k, v in sc.stations.items()},
         "scenario": to_data(sc),
     }
     if mode == "train":
@@ -989,25 +1116,69 @@ def _describe_run(sc: Scenario, mode: str) -> dict:
     return out
 
 
-COMFORT_KEYS = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_l",
-                "mtvv_v", "mtvv_l")
+COMFORT_KEYS = (
+    "sperling_v",
+    "sperling_l",
+    "aw_v",
+    "aw_l",
+    "av",
+    "vdv_v",
+    "vdv_l",
+    "mtvv_v",
+    "mtvv_l",
+)
 
-_CHANNEL_UNITS = {"v": "m", "w": "m", "twist": "rad", "v_acc": "m/s^2", "w_acc": "m/s^2",
-                  "slip": "m", "connector_force": "N/m", "N_concrete": "N", "N_steel": "N",
-                  "ay": "m/s^2", "ax": "m/s^2", "force": "N", "position": "m", "speed": "m/s",
-                  # a Viaduct's pier caps and bearings (docs/theory.md section 11.1)
-                  "ux": "m", "uy": "m", "uz": "m", "rz": "rad", "ux_acc": "m/s^2",
-                  "uy_acc": "m/s^2", "uz_acc": "m/s^2", "vertical": "N", "lateral": "N",
-                  "longitudinal": "N", "torsion": "N m", "rotation_x": "N m",
-                  "rotation_y": "N m"}
-_DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad",
-              "yaw": "rad"}
-_SUMMARY_UNITS = {"alpha_L": "-", "error_vs_exact": "-", "impact_factor": "-",
-                  "sperling_v": "-", "sperling_l": "-", "aw_v": "m/s^2", "aw_l": "m/s^2",
-                  "av": "m/s^2", "mtvv_v": "m/s^2", "mtvv_l": "m/s^2", "vdv_v": "m/s^1.75",
-                  "vdv_l": "m/s^1.75", "unloading_margin": "-",
-                  "side_tyre_unloading_margin": "-", "min_force": "N", "max_force": "N",
-                  "contact_losses": "-", "running_liftoff_steps": "-"}
+_CHANNEL_UNITS = {
+    "v": "m",
+    "w": "m",
+    "twist": "rad",
+    "v_acc": "m/s^2",
+    "w_acc": "m/s^2",
+    "slip": "m",
+    "connector_force": "N/m",
+    "N_concrete": "N",
+    "N_steel": "N",
+    "ay": "m/s^2",
+    "ax": "m/s^2",
+    "force": "N",
+    "position": "m",
+    "speed": "m/s",
+    # a Viaduct's pier caps and bearings (docs/theory.md section 11.1)
+    "ux": "m",
+    "uy": "m",
+    "uz": "m",
+    "rz": "rad",
+    "ux_acc": "m/s^2",
+    "uy_acc": "m/s^2",
+    "uz_acc": "m/s^2",
+    "vertical": "N",
+    "lateral": "N",
+    "longitudinal": "N",
+    "torsion": "N m",
+    "rotation_x": "N m",
+    "rotation_y": "N m",
+}
+_DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
+_SUMMARY_UNITS = {
+    "alpha_L": "-",
+    "error_vs_exact": "-",
+    "impact_factor": "-",
+    "sperling_v": "-",
+    "sperling_l": "-",
+    "aw_v": "m/s^2",
+    "aw_l": "m/s^2",
+    "av": "m/s^2",
+    "mtvv_v": "m/s^2",
+    "mtvv_l": "m/s^2",
+    "vdv_v": "m/s^1.75",
+    "vdv_l": "m/s^1.75",
+    "unloading_margin": "-",
+    "side_tyre_unloading_margin": "-",
+    "min_force": "N",
+    "max_force": "N",
+    "contact_losses": "-",
+    "running_liftoff_steps": "-",
+}
 
 
 def channel_unit(name: str) -> str:
@@ -1071,8 +1242,10 @@ class Result:
 
     def __repr__(self) -> str:
         t_end = float(self.time[-1]) if self.time.size else 0.0
-        return (f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
-                f"mode={self.meta.get('mode')!r})")
+        return (
+            f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
+            f"mode={self.meta.get('mode')!r})"
+        )
 
     def _with_summary(self, summary, reasons) -> Result:
         self._summary, self._reasons = summary, dict(reasons or {})
@@ -1086,8 +1259,9 @@ class Result:
         full = self.summary()
         ch = {k: v[::every].copy() for k, v in self.channels.items()}
         ref = {k: v[::every].copy() for k, v in self.reference.items()}
-        out = Result(self.time[::every].copy(), ch, ref, self.events,
-                     self.meta)._with_summary(full, self._reasons)
+        out = Result(self.time[::every].copy(), ch, ref, self.events, self.meta)._with_summary(
+            full, self._reasons
+        )
         # the fatigue check of the summary counted every step's cycles: keep it, not one
         # recounted from the thinned samples
         if "_fatigue_cache" in self.__dict__:
@@ -1120,15 +1294,21 @@ class Result:
             cp = sc.train.couplers
             for j in range(len(sc.train.cars) - 1):
                 pre = f"coupler{j}"
-                ch[f"{pre}.force"] = (cp.k_longitudinal * ch.pop(pre + COUPLER_DELTA)
-                                      + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE))
+                ch[f"{pre}.force"] = cp.k_longitudinal * ch.pop(
+                    pre + COUPLER_DELTA
+                ) + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE)
         events = {}
-        meta = {"mode": mode, "speed_m_per_s": sc.top_speed, "dt_s": float(sc.dt),
-                "spans_m": [float(x) for x in sc.beam.spans],
-                "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
-                "alpha_L": float(sc.beam.alpha_L), "decimate": int(sc.decimate),
-                "beam_element": sc.beam.element,
-                "substructure": getattr(sc.beam, "describe", lambda: None)()}
+        meta = {
+            "mode": mode,
+            "speed_m_per_s": sc.top_speed,
+            "dt_s": float(sc.dt),
+            "spans_m": [float(x) for x in sc.beam.spans],
+            "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
+            "alpha_L": float(sc.beam.alpha_L),
+            "decimate": int(sc.decimate),
+            "beam_element": sc.beam.element,
+            "substructure": getattr(sc.beam, "describe", lambda: None)(),
+        }
         meta.update(_describe_run(sc, mode))
         if tyres is not None:
             tt, f0 = tyres
@@ -1238,25 +1418,34 @@ class Result:
                         s[key] = float(indices.impact_factor(x, r))
                     else:
                         s[key] = nan
-                        why[key] = (f"quasi-static reference ~0 at this station (max |ref| = "
-                                    f"{r_peak:.3g} {channel_unit(name)}, below 1 % of the "
-                                    f"largest over the stations, {ref_scale[q]:.3g})")
+                        why[key] = (
+                            f"quasi-static reference ~0 at this station (max |ref| = "
+                            f"{r_peak:.3g} {channel_unit(name)}, below 1 % of the "
+                            f"largest over the stations, {ref_scale[q]:.3g})"
+                        )
             if peak == 0.0:  # a support holds this quantity: nothing to report
                 for key in keys:
                     s[key] = nan
                     why[key] = "the channel is identically zero here (held by a support)"
         cars = sorted({n.split(".")[0] for n in self.channels if n.startswith("car")})
-        rated = [c for c in cars if f"{c}.floor.mid.ay" in self.channels
-                 and f"{c}.floor.mid.ax" in self.channels]
+        rated = [
+            c
+            for c in cars
+            if f"{c}.floor.mid.ay" in self.channels and f"{c}.floor.mid.ax" in self.channels
+        ]
         comfort, reason = {}, None
         if rated and not (self.dt > 0 and self.time[-1] >= 2.5):
-            reason = (f"the run ({self.time[-1]:.3g} s) is shorter than the 2.5 s the "
-                      "comfort filters need")
+            reason = (
+                f"the run ({self.time[-1]:.3g} s) is shorter than the 2.5 s the "
+                "comfort filters need"
+            )
         elif rated:
             try:  # every car's mid-floor point at once: one filter pass per direction
                 comfort = indices._comfort_rows(
                     [self.channels[f"{c}.floor.mid.ay"] for c in rated],
-                    [self.channels[f"{c}.floor.mid.ax"] for c in rated], self.dt)
+                    [self.channels[f"{c}.floor.mid.ax"] for c in rated],
+                    self.dt,
+                )
             except ValueError as exc:
                 reason = f"comfort indices not computable: {exc}"
         for car in cars:
@@ -1282,13 +1471,15 @@ class Result:
             if np.any(side):
                 s["tyres.side.min_force"] = float(f[:, side].min())
                 s["tyres.side.unloading_margin"] = float(
-                    indices.unloading_margin(f[:, side], pre[side]))
+                    indices.unloading_margin(f[:, side], pre[side])
+                )
                 car_of = self.events["tyre_car"]
                 for ci in np.unique(car_of):
                     sel = side & (car_of == ci)
                     if np.any(sel):
                         s[f"car{ci}.side_tyre_unloading_margin"] = float(
-                            indices.unloading_margin(f[:, sel], pre[sel]))
+                            indices.unloading_margin(f[:, sel], pre[sel])
+                        )
             run = kind == RUNNING
             s["tyres.running.min_force"] = float(f[:, run].min())
             s["tyres.running.max_force"] = float(f[:, run].max())
@@ -1363,9 +1554,18 @@ class Result:
         npz = path.with_suffix(".npz")
         np.savez_compressed(npz, **arrays)
         summary = self.summary()
-        path.with_suffix(".json").write_text(json.dumps(
-            {"meta": self.meta, "summary": summary, "units": self.units,
-             "nan_reasons": self.nan_reasons}, indent=1, sort_keys=True))
+        path.with_suffix(".json").write_text(
+            json.dumps(
+                {
+                    "meta": self.meta,
+                    "summary": summary,
+                    "units": self.units,
+                    "nan_reasons": self.nan_reasons,
+                },
+                indent=1,
+                sort_keys=True,
+            )
+        )
         return npz
 
     @classmethod
@@ -1400,7 +1600,8 @@ class Result:
             ev = {k[3:]: z[k] for k in z.files if k.startswith("ev:")}
         saved = json.loads(path.with_suffix(".json").read_text())
         return cls(time, ch, ref, ev, saved["meta"])._with_summary(
-            saved.get("summary"), saved.get("nan_reasons"))
+            saved.get("summary"), saved.get("nan_reasons")
+        )
 
     def plot(self, channels: Sequence[str] | None = None):
         """Figure of the chosen channels against time, one panel each, with the
@@ -1420,13 +1621,21 @@ class Result:
         from .plotting import plot_time_histories
 
         if channels is None:
-            channels = [c for c in ("beam.midspan.v", "beam.left_support.slip",
-                                    "car0.floor.mid.ay", "car0.floor.mid.ax")
-                        if c in self.channels]
+            channels = [
+                c
+                for c in (
+                    "beam.midspan.v",
+                    "beam.left_support.slip",
+                    "car0.floor.mid.ay",
+                    "car0.floor.mid.ax",
+                )
+                if c in self.channels
+            ]
         if isinstance(channels, str):
             channels = [channels]
         for c in channels:
             if c not in self.channels:
-                raise ValueError(f"channels: {c!r} is not a channel of this result (see "
-                                 f"Result.channels)")
+                raise ValueError(
+                    f"channels: {c!r} is not a channel of this result (see Result.channels)"
+                )
         return plot_time_histories(self, list(channels))

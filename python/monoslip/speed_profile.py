@@ -5,6 +5,7 @@ gives the C stepper the front's travel s(t_k) and speed v(t_k) at every step t_k
 s is the exact integral of the piecewise-linear v (a sum of trapezoids), so a table's
 positions carry no time-stepping error.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -41,12 +42,16 @@ class SpeedProfile:
         t = check.real_array("SpeedProfile.t", self.t, "s", ndim=1, low=0.0, min_len=1)
         v = check.real_array("SpeedProfile.v", self.v, "m/s", ndim=1, low=0.0, min_len=1)
         if t[0] != 0.0 or t.size != v.size:
-            raise ValueError(f"SpeedProfile: t [s] must start at 0 and v [m/s] have its length "
-                             f"({t.size}), got t[0] = {t[0]!r} and {v.size} speeds")
+            raise ValueError(
+                f"SpeedProfile: t [s] must start at 0 and v [m/s] have its length "
+                f"({t.size}), got t[0] = {t[0]!r} and {v.size} speeds"
+            )
         gaps = np.diff(t)
         if np.any(gaps < 0.0) or np.any((gaps[1:] == 0.0) & (gaps[:-1] == 0.0)):
-            raise ValueError("SpeedProfile.t [s] must be non-decreasing, a time given at most "
-                             "twice (a speed jump)")
+            raise ValueError(
+                "SpeedProfile.t [s] must be non-decreasing, a time given at most "
+                "twice (a speed jump)"
+            )
         if self.duration is not None:
             check.real("SpeedProfile.duration", self.duration, "s", low=0.0, low_open=True)
         t.flags.writeable = v.flags.writeable = False
@@ -69,8 +74,14 @@ class SpeedProfile:
         return cls(t, v, duration)
 
     @classmethod
-    def braking(cls, v0: float, decel: float, t_start: float = 0.0, v_end: float = 0.0,
-                duration: float | None = None) -> SpeedProfile:
+    def braking(
+        cls,
+        v0: float,
+        decel: float,
+        t_start: float = 0.0,
+        v_end: float = 0.0,
+        duration: float | None = None,
+    ) -> SpeedProfile:
         """Constant speed, then a constant deceleration to a lower speed, kept after.  An
         acceleration is a :meth:`table` ramp.
 
@@ -91,14 +102,16 @@ class SpeedProfile:
         v0 = check.real("SpeedProfile.braking v0", v0, "m/s", low=0.0, low_open=True)
         a = check.real("SpeedProfile.braking decel", decel, "m/s^2", low=0.0, low_open=True)
         t0 = check.real("SpeedProfile.braking t_start", t_start, "s", low=0.0)
-        v1 = check.real("SpeedProfile.braking v_end", v_end, "m/s", low=0.0, high=v0,
-                        high_open=True)
+        v1 = check.real(
+            "SpeedProfile.braking v_end", v_end, "m/s", low=0.0, high=v0, high_open=True
+        )
         ts, vs = ([0.0, t0], [v0, v0]) if t0 > 0.0 else ([0.0], [v0])
         return cls(ts + [t0 + (v0 - v1) / a], vs + [v1], duration)
 
     @classmethod
-    def from_function(cls, func, t_end: float, dt: float,
-                      duration: float | None = None) -> SpeedProfile:
+    def from_function(
+        cls, func, t_end: float, dt: float, duration: float | None = None
+    ) -> SpeedProfile:
         """A callable v(t) sampled every ``dt`` up to ``t_end`` and joined by straight lines
         (the run then follows that polyline exactly; its distance differs from the integral
         of ``func`` by the trapezoid rule's error, O(dt^2) times the curvature of v).
@@ -115,12 +128,11 @@ class SpeedProfile:
             Run length [s], > 0, as in the class.
         """
         if not callable(func):
-            raise TypeError(f"SpeedProfile.from_function func [m/s] must be callable, got "
-                            f"{type(func).__name__}")
-        t1 = check.real("SpeedProfile.from_function t_end", t_end, "s", low=0.0,
-                        low_open=True)
-        h = check.real("SpeedProfile.from_function dt", dt, "s", low=0.0, low_open=True,
-                       high=t1)
+            raise TypeError(
+                f"SpeedProfile.from_function func [m/s] must be callable, got {type(func).__name__}"
+            )
+        t1 = check.real("SpeedProfile.from_function t_end", t_end, "s", low=0.0, low_open=True)
+        h = check.real("SpeedProfile.from_function dt", dt, "s", low=0.0, low_open=True, high=t1)
         n = int(np.ceil(t1 / h - 1e-9))
         t = np.linspace(0.0, t1, n + 1)
         return cls(t, [float(func(x)) for x in t], duration)
@@ -143,8 +155,9 @@ class SpeedProfile:
     @property
     def _knots(self) -> np.ndarray:
         """Distance run at each point [m] (trapezoids)."""
-        return np.concatenate([[0.0], np.cumsum(0.5 * (self.v[1:] + self.v[:-1])
-                                                 * np.diff(self.t))])
+        return np.concatenate(
+            [[0.0], np.cumsum(0.5 * (self.v[1:] + self.v[:-1]) * np.diff(self.t))]
+        )
 
     def speed(self, t) -> np.ndarray:
         """Speed v(t).

@@ -6,6 +6,7 @@ rigid ground.  The pier DOFs are numbered beside the support they carry and sit 
 band system as the beam, so the stepper, ``simulate`` and the sweeps take a Viaduct wherever
 they take a TrackBeam.  docs/theory.md section 4a is the specification.
 """
+
 from __future__ import annotations
 
 import math
@@ -72,8 +73,15 @@ class PierSection:
             check.positive("PierSection.depth", self.depth, "m")
         if self.wall is not None:
             half = 0.5 * (min(self.width, self.depth) if self.shape == "rectangle" else self.width)
-            check.real("PierSection.wall", self.wall, "m", low=0.0, low_open=True, high=half,
-                       high_open=True)
+            check.real(
+                "PierSection.wall",
+                self.wall,
+                "m",
+                low=0.0,
+                low_open=True,
+                high=half,
+                high_open=True,
+            )
         check.instance("PierSection.material", self.material, Material, "a Material")
 
     def properties(self) -> dict:
@@ -82,19 +90,19 @@ class PierSection:
         b, d, t = self.width, self.depth, self.wall
         if self.shape == "circle":
             di = 0.0 if t is None else b - 2.0 * t
-            A = math.pi * (b ** 2 - di ** 2) / 4.0
-            i2 = math.pi * (b ** 4 - di ** 4) / 64.0
+            A = math.pi * (b**2 - di**2) / 4.0
+            i2 = math.pi * (b**4 - di**4) / 64.0
             return dict(A=A, Iz=i2, Ix=i2, J=2.0 * i2, Ip=2.0 * i2)
         if t is None:
-            A, Iz, Ix = b * d, d * b ** 3 / 12.0, b * d ** 3 / 12.0
+            A, Iz, Ix = b * d, d * b**3 / 12.0, b * d**3 / 12.0
             lo, hi = min(b, d), max(b, d)
             r = lo / hi  # Saint-Venant, Roark Table 10.7 case 4 (error < 4 %)
-            J = hi * lo ** 3 * (1.0 / 3.0 - 0.21 * r * (1.0 - r ** 4 / 12.0))
+            J = hi * lo**3 * (1.0 / 3.0 - 0.21 * r * (1.0 - r**4 / 12.0))
         else:
             bi, di_ = b - 2.0 * t, d - 2.0 * t
             A = b * d - bi * di_
-            Iz = (d * b ** 3 - di_ * bi ** 3) / 12.0
-            Ix = (b * d ** 3 - bi * di_ ** 3) / 12.0
+            Iz = (d * b**3 - di_ * bi**3) / 12.0
+            Ix = (b * d**3 - bi * di_**3) / 12.0
             bm, dm = b - t, d - t  # Bredt, thin wall on the mid-line
             J = 4.0 * (bm * dm) ** 2 * t / (2.0 * (bm + dm))
         return dict(A=A, Iz=Iz, Ix=Ix, J=J, Ip=Ix + Iz)
@@ -102,8 +110,17 @@ class PierSection:
     def flat(self) -> np.ndarray:
         """The C core's pier property vector (EA, EIz, EIx, GJ, rhoA, rhoIp), SI."""
         p, m = self.properties(), self.material
-        return np.array([m.E * p["A"], m.E * p["Iz"], m.E * p["Ix"], m.G * p["J"],
-                         m.rho * p["A"], m.rho * p["Ip"]], dtype=np.float64)
+        return np.array(
+            [
+                m.E * p["A"],
+                m.E * p["Iz"],
+                m.E * p["Ix"],
+                m.G * p["J"],
+                m.rho * p["A"],
+                m.rho * p["Ip"],
+            ],
+            dtype=np.float64,
+        )
 
 
 @dataclass(frozen=True)
@@ -140,24 +157,26 @@ class Pier:
         check.positive("Pier.height", self.height, "m")
         check.integer("Pier.elements", self.elements, low=1, high=200)
         check.nonnegative("Pier.cap_mass", self.cap_mass, "kg")
-        inertia = check.real_array("Pier.cap_inertia", self.cap_inertia, "kg m^2", ndim=1,
-                                   low=0.0)
+        inertia = check.real_array("Pier.cap_inertia", self.cap_inertia, "kg m^2", ndim=1, low=0.0)
         if inertia.size != 3:
             raise ValueError("Pier.cap_inertia must be 3 values (about x, y, z) [kg m^2]")
         if self.foundation is not None:
-            k = check.real_array("Pier.foundation", self.foundation, "N/m or N m/rad", ndim=1,
-                                 low=0.0, low_open=True)
+            k = check.real_array(
+                "Pier.foundation", self.foundation, "N/m or N m/rad", ndim=1, low=0.0, low_open=True
+            )
             if k.size != 6:
-                raise ValueError("Pier.foundation must be None (fixed) or 6 stiffnesses "
-                                 "(kx, ky, kz [N/m], krx, kry, krz [N m/rad])")
+                raise ValueError(
+                    "Pier.foundation must be None (fixed) or 6 stiffnesses "
+                    "(kx, ky, kz [N/m], krx, kry, krz [N m/rad])"
+                )
 
     @classmethod
     def reference(cls) -> Pier:
         """The 12 m pier of the viaduct study: solid 2.0 m (across) x 2.5 m (along) C40/50
         column, fixed at the foundation, a 1.5 m thick 3.0 m x 3.0 m cap (33.75 t)."""
         m = 2500.0 * 3.0 * 3.0 * 1.5
-        j_xz = m * (3.0 ** 2 + 1.5 ** 2) / 12.0
-        return cls(cap_mass=m, cap_inertia=(j_xz, m * (3.0 ** 2 + 3.0 ** 2) / 12.0, j_xz))
+        j_xz = m * (3.0**2 + 1.5**2) / 12.0
+        return cls(cap_mass=m, cap_inertia=(j_xz, m * (3.0**2 + 3.0**2) / 12.0, j_xz))
 
     @property
     def n_nodes(self) -> int:
@@ -179,7 +198,7 @@ class Pier:
         ke, me = _core.pier_matrices(self.section.flat(), self.height / self.elements)
         for e in range(self.elements):
             top, bottom = 6 * e, 6 * (e + 1)
-            idx = np.r_[bottom:bottom + 6, top:top + 6]  # pier.c: node 0 bottom, 1 top
+            idx = np.r_[bottom : bottom + 6, top : top + 6]  # pier.c: node 0 bottom, 1 top
             K[np.ix_(idx, idx)] += ke
             M[np.ix_(idx, idx)] += me
         M[:6, :6] += np.diag([self.cap_mass] * 3 + [float(v) for v in self.cap_inertia])
@@ -231,8 +250,10 @@ class Bearing:
         for name in _DIRECTIONS:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value >= 0.0 and not math.isnan(value)):
-                raise ValueError(f"Bearing.{name} = {value!r} must be a stiffness >= 0 "
-                                 "[N/m or N m/rad] (math.inf holds the direction)")
+                raise ValueError(
+                    f"Bearing.{name} = {value!r} must be a stiffness >= 0 "
+                    "[N/m or N m/rad] (math.inf holds the direction)"
+                )
         check.real("Bearing.height", self.height, "m")
 
     def stiffness(self, direction: str) -> float:
@@ -268,8 +289,15 @@ class Bearing:
         return cls(longitudinal=math.inf if hold_longitudinal else 0.0)
 
     @classmethod
-    def pot(cls, guided: bool = False, free: bool = False, diameter: float = 0.6,
-            pad: float = 0.02, bulk_modulus: float = 2.0e9, spacing: float = 0.6) -> Bearing:
+    def pot(
+        cls,
+        guided: bool = False,
+        free: bool = False,
+        diameter: float = 0.6,
+        pad: float = 0.02,
+        bulk_modulus: float = 2.0e9,
+        spacing: float = 0.6,
+    ) -> Bearing:
         """A pair of pot bearings (EN 1337-5) side by side under the box.
 
         Parameters
@@ -296,18 +324,30 @@ class Bearing:
         """
         check.boolean("guided", guided)
         check.boolean("free", free)
-        for name, v in (("diameter", diameter), ("pad", pad), ("bulk_modulus", bulk_modulus),
-                        ("spacing", spacing)):
+        for name, v in (
+            ("diameter", diameter),
+            ("pad", pad),
+            ("bulk_modulus", bulk_modulus),
+            ("spacing", spacing),
+        ):
             check.positive(name, v, "m" if name != "bulk_modulus" else "Pa")
-        k1 = bulk_modulus * math.pi * diameter ** 2 / 4.0 / pad
-        return cls(vertical=2.0 * k1, lateral=0.0 if free else math.inf,
-                   longitudinal=0.0 if (free or guided) else math.inf,
-                   torsion=k1 * spacing ** 2 / 2.0)
+        k1 = bulk_modulus * math.pi * diameter**2 / 4.0 / pad
+        return cls(
+            vertical=2.0 * k1,
+            lateral=0.0 if free else math.inf,
+            longitudinal=0.0 if (free or guided) else math.inf,
+            torsion=k1 * spacing**2 / 2.0,
+        )
 
     @classmethod
-    def elastomeric(cls, area: float = 0.4 * 0.5, thickness: float = 0.05,
-                    shear_modulus: float = 0.9e6, shape_factor: float | None = None,
-                    spacing: float = 0.6) -> Bearing:
+    def elastomeric(
+        cls,
+        area: float = 0.4 * 0.5,
+        thickness: float = 0.05,
+        shear_modulus: float = 0.9e6,
+        shape_factor: float | None = None,
+        spacing: float = 0.6,
+    ) -> Bearing:
         """A pair of laminated elastomeric bearings (EN 1337-3) side by side under the box.
 
         Parameters
@@ -331,14 +371,22 @@ class Bearing:
             E_c = 3 G (1 + 2 S^2) (Gent), torsion (E_c A / t) spacing^2 / 2.
         """
         S = 10.0 if shape_factor is None else shape_factor
-        for name, v, unit in (("area", area, "m^2"), ("thickness", thickness, "m"),
-                              ("shear_modulus", shear_modulus, "Pa"), ("shape_factor", S, "-"),
-                              ("spacing", spacing, "m")):
+        for name, v, unit in (
+            ("area", area, "m^2"),
+            ("thickness", thickness, "m"),
+            ("shear_modulus", shear_modulus, "Pa"),
+            ("shape_factor", S, "-"),
+            ("spacing", spacing, "m"),
+        ):
             check.positive(name, v, unit)
         kh = shear_modulus * area / thickness
-        kv = 3.0 * shear_modulus * (1.0 + 2.0 * S ** 2) * area / thickness
-        return cls(vertical=2.0 * kv, lateral=2.0 * kh, longitudinal=2.0 * kh,
-                   torsion=kv * spacing ** 2 / 2.0)
+        kv = 3.0 * shear_modulus * (1.0 + 2.0 * S**2) * area / thickness
+        return cls(
+            vertical=2.0 * kv,
+            lateral=2.0 * kh,
+            longitudinal=2.0 * kh,
+            torsion=kv * spacing**2 / 2.0,
+        )
 
 
 class Viaduct(TrackBeam):
@@ -379,11 +427,15 @@ class Viaduct(TrackBeam):
         from dataclasses import asdict
 
         def plain(x):
-            return {k: (v if not isinstance(v, float) or math.isfinite(v) else "inf")
-                    for k, v in asdict(x).items()}
+            return {
+                k: (v if not isinstance(v, float) or math.isfinite(v) else "inf")
+                for k, v in asdict(x).items()
+            }
 
-        return {"piers": [None if p is None else plain(p) for p in self.piers],
-                "bearings": [plain(b) for b in self.bearings]}
+        return {
+            "piers": [None if p is None else plain(p) for p in self.piers],
+            "bearings": [plain(b) for b in self.bearings],
+        }
 
     # -- the hooks of TrackBeam --------------------------------------------------------
     def _block_size(self, line: int) -> int:
@@ -400,8 +452,14 @@ class Viaduct(TrackBeam):
     def _support_held_dofs(self, k: int, base: int, hold_axial: bool) -> list:
         if k == 0:
             self.bearings = _bearing_list(self._bearing_spec, self.support_nodes)
-        dofs = {"vertical": V, "lateral": W, "longitudinal": U2, "torsion": TZ,
-                "rotation_x": TX, "rotation_y": TY}
+        dofs = {
+            "vertical": V,
+            "lateral": W,
+            "longitudinal": U2,
+            "torsion": TZ,
+            "rotation_x": TX,
+            "rotation_y": TY,
+        }
         return [base + dofs[d] for d in _DIRECTIONS if self._constraint(k, d)]
 
     def _constraint(self, k: int, direction: str) -> bool:
@@ -428,8 +486,8 @@ class Viaduct(TrackBeam):
         kd = max(Kb.shape[1] - 1, int(np.max(np.abs(rows - cols), initial=0)))
         K = np.zeros((self.n_dof, kd + 1))
         M = np.zeros((self.n_dof, kd + 1))
-        K[:, :Kb.shape[1]] = Kb
-        M[:, :Mb.shape[1]] = Mb
+        K[:, : Kb.shape[1]] = Kb
+        M[:, : Mb.shape[1]] = Mb
         lower = rows >= cols
         np.add.at(K, (cols[lower], rows[lower] - cols[lower]), kv[lower])
         np.add.at(M, (cols[lower], rows[lower] - cols[lower]), mv[lower])
@@ -455,11 +513,22 @@ class Viaduct(TrackBeam):
         base, _, line = self.support_nodes[k]
         b = self.bearings[k]
         lever = b.height - self.section.y_ref
-        beam_terms = {"vertical": [(V, 1.0)], "lateral": [(W, 1.0), (TZ, -lever)],
-                      "longitudinal": [(U2, 1.0)], "torsion": [(TZ, 1.0)],
-                      "rotation_x": [(TX, -1.0)], "rotation_y": [(TY, 1.0)]}
-        cap_dof = {"vertical": UY, "lateral": UX, "longitudinal": UZ, "torsion": RZ,
-                   "rotation_x": RX, "rotation_y": RY}
+        beam_terms = {
+            "vertical": [(V, 1.0)],
+            "lateral": [(W, 1.0), (TZ, -lever)],
+            "longitudinal": [(U2, 1.0)],
+            "torsion": [(TZ, 1.0)],
+            "rotation_x": [(TX, -1.0)],
+            "rotation_y": [(TY, 1.0)],
+        }
+        cap_dof = {
+            "vertical": UY,
+            "lateral": UX,
+            "longitudinal": UZ,
+            "torsion": RZ,
+            "rotation_x": RX,
+            "rotation_y": RY,
+        }
         pier = self.piers[line]
         cap = self._node_dofs(line, 0) if pier is not None else None
         out = {}
@@ -504,8 +573,12 @@ class Viaduct(TrackBeam):
         if not rows:
             z = np.zeros(0, dtype=np.int64)
             return z, z, np.zeros(0), np.zeros(0)
-        return (np.concatenate(rows).astype(np.int64), np.concatenate(cols).astype(np.int64),
-                np.concatenate(kv), np.concatenate(mv))
+        return (
+            np.concatenate(rows).astype(np.int64),
+            np.concatenate(cols).astype(np.int64),
+            np.concatenate(kv),
+            np.concatenate(mv),
+        )
 
     def pier_top_dofs(self, line: int) -> np.ndarray:
         """Free DOFs (ux, uy, uz, rx, ry, rz) of the cap of the pier under ``line``.
@@ -547,8 +620,10 @@ class Viaduct(TrackBeam):
             {direction: force [N] or moment [N m]} of the spring directions.
         """
         q = np.asarray(q, dtype=np.float64)
-        return {d: float(-kval * (coef @ q[idx]))
-                for d, (idx, coef, kval) in self.bearing_rows(k).items()}
+        return {
+            d: float(-kval * (coef @ q[idx]))
+            for d, (idx, coef, kval) in self.bearing_rows(k).items()
+        }
 
     def stepper_segments(self) -> tuple[np.ndarray, np.ndarray]:
         """Spans in series standing on one pier are one segment (they couple through it);
@@ -567,8 +642,14 @@ class Viaduct(TrackBeam):
             for line in range(spans[0], spans[-1] + 2):
                 if self.piers[line] is not None:
                     d.append(self.pier_top_dofs(line))
-                    d.append(self.free_index[np.arange(self.block_start[line], self.block_start[
-                        line] + self._block_size(line))])
+                    d.append(
+                        self.free_index[
+                            np.arange(
+                                self.block_start[line],
+                                self.block_start[line] + self._block_size(line),
+                            )
+                        ]
+                    )
             d = np.concatenate(d)
             d = d[d >= 0]
             seg_range[g] = (d.min(), d.max() + 1)
@@ -583,8 +664,10 @@ def _pier_list(piers, n_spans: int) -> list:
         return [None] + [piers] * (n_lines - 2) + [None] if n_lines > 1 else [None]
     piers = list(piers)
     if len(piers) != n_lines:
-        raise ValueError(f"piers must hold one Pier or None per support line "
-                         f"(n_spans + 1 = {n_lines}), got {len(piers)}")
+        raise ValueError(
+            f"piers must hold one Pier or None per support line "
+            f"(n_spans + 1 = {n_lines}), got {len(piers)}"
+        )
     for i, p in enumerate(piers):
         if p is not None and not isinstance(p, Pier):
             raise TypeError(f"piers[{i}] must be a Pier or None, not {type(p).__name__}")
@@ -603,8 +686,10 @@ def _bearing_list(spec, supports) -> list:
     if len(spec) == 2:  # (fixed, free); for one span this is also the per-node list
         return [spec[0] if first else spec[1] for _, first, _ in supports]
     if len(spec) != len(supports):
-        raise ValueError(f"bearings must be one Bearing, a pair (fixed, free) or one per "
-                         f"support node ({len(supports)}), got {len(spec)}")
+        raise ValueError(
+            f"bearings must be one Bearing, a pair (fixed, free) or one per "
+            f"support node ({len(supports)}), got {len(spec)}"
+        )
     return spec
 
 
@@ -624,8 +709,7 @@ def channel_probes(beam: TrackBeam) -> list:
         for name, comp in (("ux", UX), ("uy", UY), ("uz", UZ), ("rz", RZ)):
             out.append((f"beam.pier{line}.{name}", None, [(int(cap[comp]), 1.0)], SRC_DISP))
         for name, comp in (("ux", UX), ("uy", UY), ("uz", UZ)):
-            out.append((f"beam.pier{line}.{name}_acc", None, [(int(cap[comp]), 1.0)],
-                        SRC_ACC))
+            out.append((f"beam.pier{line}.{name}_acc", None, [(int(cap[comp]), 1.0)], SRC_ACC))
     for k in range(len(beam.support_nodes)):
         for d, (idx, coef, kval) in beam.bearing_rows(k).items():
             terms = [(int(i), float(-kval * c)) for i, c in zip(idx, coef)]
@@ -665,7 +749,9 @@ def stepper_probes(probes: list):
                 out[:, j] += columns[:, c]
         return out
 
-    arrays = (np.array(elems, dtype=np.int64),
-              np.ascontiguousarray(np.array(rows).reshape(-1, ELEM_NDOF)),
-              np.array(srcs, dtype=np.int64))
+    arrays = (
+        np.array(elems, dtype=np.int64),
+        np.ascontiguousarray(np.array(rows).reshape(-1, ELEM_NDOF)),
+        np.array(srcs, dtype=np.int64),
+    )
     return arrays, fold

@@ -45,6 +45,7 @@ threads) so that thousands of short runs do not drown in task overhead.  Results
 depend on the executor: every case is computed by the same deterministic code from the
 same recipe.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -66,8 +67,16 @@ from .regions import DEFAULT_SLIP_METRICS
 from .simulate import Scenario
 from .sweep_result import SweepResult
 
-__all__ = ["ScenarioSpec", "SweepResult", "sweep", "load_sweep", "derive_seeds",
-           "slip_study", "DEFAULT_SLIP_METRICS", "DEFAULT_STIFFNESSES"]
+__all__ = [
+    "ScenarioSpec",
+    "SweepResult",
+    "sweep",
+    "load_sweep",
+    "derive_seeds",
+    "slip_study",
+    "DEFAULT_SLIP_METRICS",
+    "DEFAULT_STIFFNESSES",
+]
 
 #: the default slip study: 61 log-spaced connection stiffnesses [N/m^2]
 DEFAULT_STIFFNESSES = np.logspace(5.0, 11.0, 61)
@@ -83,13 +92,17 @@ def _cases_from(axes: dict, cases) -> tuple[dict, tuple | None, list]:
         names = list(cases[0])
         for i, c in enumerate(cases):
             if list(c) != names:
-                raise ValueError(f"cases[{i}] has axes {list(c)}; every case must name the "
-                                 f"same axes {names} in the same order")
+                raise ValueError(
+                    f"cases[{i}] has axes {list(c)}; every case must name the "
+                    f"same axes {names} in the same order"
+                )
         ax = {n: [c[n] for c in cases] for n in names}
         return ax, None, cases
     if not axes:
-        raise ValueError("a sweep needs at least one axis, e.g. connection_stiffness=[...] "
-                         "(N/m^2), or cases=[{...}, ...]")
+        raise ValueError(
+            "a sweep needs at least one axis, e.g. connection_stiffness=[...] "
+            "(N/m^2), or cases=[{...}, ...]"
+        )
     ax = {}
     for name, values in axes.items():
         if isinstance(values, np.ndarray):
@@ -106,10 +119,19 @@ def _cases_from(axes: dict, cases) -> tuple[dict, tuple | None, list]:
     return ax, shape, combos
 
 
-def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=None,
-          workers: int | None = None, store=None, progress: bool = True,
-          batch_size: int | None = None, replicates: int | None = None,
-          moving_forces=None, **axes) -> SweepResult:
+def sweep(
+    scenario=None,
+    *,
+    cases: Sequence[Mapping] | None = None,
+    executor=None,
+    workers: int | None = None,
+    store=None,
+    progress: bool = True,
+    batch_size: int | None = None,
+    replicates: int | None = None,
+    moving_forces=None,
+    **axes,
+) -> SweepResult:
     """Run a scenario over parameter axes.
 
     Parameters
@@ -143,11 +165,15 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
     SweepResult
     """
     if scenario is None:
-        spec = ScenarioSpec() if moving_forces is None else ScenarioSpec(
-            moving_forces=moving_forces)
+        spec = (
+            ScenarioSpec() if moving_forces is None else ScenarioSpec(moving_forces=moving_forces)
+        )
     elif isinstance(scenario, ScenarioSpec):
-        spec = scenario if moving_forces is None else dataclasses.replace(
-            scenario, moving_forces=moving_forces)
+        spec = (
+            scenario
+            if moving_forces is None
+            else dataclasses.replace(scenario, moving_forces=moving_forces)
+        )
     else:
         check.instance("scenario", scenario, Scenario, "None, a ScenarioSpec or a Scenario")
         spec = ScenarioSpec.from_scenario(scenario, moving_forces=moving_forces)
@@ -158,9 +184,11 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
     ax, shape, combos = _cases_from(axes, cases)
     swept = {AXIS_ALIASES.get(n, n) for n in ax}
     if "seed" in swept and not isinstance(spec.irregularity, str):
-        raise ValueError("the 'seed' axis rebuilds an ISO 8608 roughness; this scenario has "
-                         "its own Irregularity object (use ScenarioSpec(irregularity="
-                         "'iso8608', g0=..., seed=...))")
+        raise ValueError(
+            "the 'seed' axis rebuilds an ISO 8608 roughness; this scenario has "
+            "its own Irregularity object (use ScenarioSpec(irregularity="
+            "'iso8608', g0=..., seed=...))"
+        )
     if batch_size is not None:
         batch_size = check.integer("batch_size", batch_size, low=1)
     check.boolean("progress", progress)
@@ -170,8 +198,7 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
     specs = [spec.with_values(**c) for c in combos]
     keys = [s.key() for s in specs]
     base_desc = {k: v for k, v in spec.describe().items() if k not in swept}
-    manifest = {"format": STORE_FORMAT, "version": __version__, "axes": list(ax),
-                "base": base_desc}
+    manifest = {"format": STORE_FORMAT, "version": __version__, "axes": list(ax), "base": base_desc}
     sweep_key = content_hash(manifest)
     manifest["sweep_key"] = sweep_key
 
@@ -187,13 +214,23 @@ def sweep(scenario=None, *, cases: Sequence[Mapping] | None = None, executor=Non
         for k, s, c in zip(keys, specs, combos):
             if k not in records and k not in todo:
                 todo[k] = (s, c)
-        _compute(todo, records, st, sweep_key, executor, workers, batch_size, progress,
-                 n_total=len(dict.fromkeys(keys)))
+        _compute(
+            todo,
+            records,
+            st,
+            sweep_key,
+            executor,
+            workers,
+            batch_size,
+            progress,
+            n_total=len(dict.fromkeys(keys)),
+        )
     finally:
         if st is not None:
             st.close()
-    return _assemble(spec, ax, shape, combos, keys, records,
-                     Path(store) if store is not None else None)
+    return _assemble(
+        spec, ax, shape, combos, keys, records, Path(store) if store is not None else None
+    )
 
 
 def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progress, n_total):
@@ -203,14 +240,24 @@ def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progre
     except ImportError:
         from tqdm import tqdm  # the text bar, quietly
 
-    bar = tqdm(total=n_total, initial=n_total - len(todo), disable=not progress or not todo,
-               desc="sweep", unit="case", smoothing=0.1)
+    bar = tqdm(
+        total=n_total,
+        initial=n_total - len(todo),
+        disable=not progress or not todo,
+        desc="sweep",
+        unit="case",
+        smoothing=0.1,
+    )
 
     def finish(key, summary, seconds):
         spec, combo = todo[key]
-        rec = {"key": key, "sweep_key": sweep_key, "params": {k: plain(v) for k, v in
-                                                              combo.items()},
-               "summary": summary, "seconds": seconds}
+        rec = {
+            "key": key,
+            "sweep_key": sweep_key,
+            "params": {k: plain(v) for k, v in combo.items()},
+            "summary": summary,
+            "seconds": seconds,
+        }
         if st is not None:
             st.write(rec)
         records[key] = rec
@@ -225,13 +272,11 @@ def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progre
         bar.close()
 
 
-
 def _assemble(spec, ax, shape, combos, keys, records, store) -> SweepResult:
     params = {}
     for n in ax:
         vals = [c[n] for c in combos]
-        if all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
-               for v in vals):
+        if all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in vals):
             params[n] = np.array(vals)
         else:
             params[n] = np.array(vals, dtype=object)
@@ -248,8 +293,10 @@ def _assemble(spec, ax, shape, combos, keys, records, store) -> SweepResult:
                 col[i] = v
         summary[m] = col
     seconds = np.array([records[k].get("seconds", np.nan) for k in keys], dtype=float)
-    axes = {n: (np.array(v) if params[n].dtype != object else np.array(v, dtype=object))
-            for n, v in ax.items()}
+    axes = {
+        n: (np.array(v) if params[n].dtype != object else np.array(v, dtype=object))
+        for n, v in ax.items()
+    }
     return SweepResult(spec, axes, shape, params, summary, list(keys), seconds, store)
 
 
@@ -263,6 +310,7 @@ def load_sweep(store) -> list:
 
 
 # -- the slip study ---------------------------------------------------------------------------
+
 
 def slip_study(scenario=None, stiffness=None, **kw) -> SweepResult:
     """The slip study: a scenario swept over the connection stiffness.
@@ -288,7 +336,9 @@ def slip_study(scenario=None, stiffness=None, **kw) -> SweepResult:
     ValueError
         ``stiffness`` is not a 1-D array of finite values >= 0.
     """
-    k = DEFAULT_STIFFNESSES if stiffness is None else check.real_array(
-        "stiffness", stiffness, "N/m^2", ndim=1, low=0.0)
+    k = (
+        DEFAULT_STIFFNESSES
+        if stiffness is None
+        else check.real_array("stiffness", stiffness, "N/m^2", ndim=1, low=0.0)
+    )
     return sweep(scenario, connection_stiffness=k, **kw)
-

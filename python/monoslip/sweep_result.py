@@ -1,4 +1,5 @@
 """The summary table of a sweep (:class:`SweepResult`) and its exports."""
+
 from __future__ import annotations
 
 import csv
@@ -57,8 +58,9 @@ class SweepResult:
         return len(self.keys)
 
     def __repr__(self) -> str:
-        return (f"SweepResult({len(self)} cases, axes={list(self.axes)}, "
-                f"{len(self.summary)} metrics)")
+        return (
+            f"SweepResult({len(self)} cases, axes={list(self.axes)}, {len(self.summary)} metrics)"
+        )
 
     @property
     def metrics(self) -> list:
@@ -116,12 +118,17 @@ class SweepResult:
             A metric is not a summary key.
         """
         out = dict(self.params)
-        for m in (self.metrics if metrics is None else metrics):
+        for m in self.metrics if metrics is None else metrics:
             out[m] = self[m]
         return out
 
-    def slip_regions(self, metrics: Sequence[str] | None = None, tol: float = 0.01,
-                     absolute: Iterable[str] | None = None, min_plateau: int = 2) -> SlipRegions:
+    def slip_regions(
+        self,
+        metrics: Sequence[str] | None = None,
+        tol: float = 0.01,
+        absolute: Iterable[str] | None = None,
+        min_plateau: int = 2,
+    ) -> SlipRegions:
         """Split this connection-stiffness sweep into fluctuating and smooth regions
         (:func:`~monoslip.regions.slip_regions` of this table).
 
@@ -148,8 +155,9 @@ class SweepResult:
         ValueError
             The sweep has no ``connection_stiffness`` axis, or an argument is out of range.
         """
-        return slip_regions(self, metrics=metrics, tol=tol, absolute=absolute,
-                            min_plateau=min_plateau)
+        return slip_regions(
+            self, metrics=metrics, tol=tol, absolute=absolute, min_plateau=min_plateau
+        )
 
     def to_pandas(self, metrics: Iterable[str] | None = None):
         """The table as a ``pandas.DataFrame``.

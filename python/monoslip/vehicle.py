@@ -86,13 +86,21 @@ class Body:
         p = f"Body {self.name!r}"
         object.__setattr__(self, "mass", check.positive(f"{p}.mass", self.mass, "kg"))
         object.__setattr__(self, "cg", check.vector(f"{p}.cg", self.cg, 3, "m"))
-        check.fields(self, ("roll_inertia", "pitch_inertia", "yaw_inertia"), "kg m^2",
-                     check.nonnegative, prefix=p)
-        object.__setattr__(self, "products", check.vector(f"{p}.products", self.products, 3, "kg m^2"))
+        check.fields(
+            self,
+            ("roll_inertia", "pitch_inertia", "yaw_inertia"),
+            "kg m^2",
+            check.nonnegative,
+            prefix=p,
+        )
+        object.__setattr__(
+            self, "products", check.vector(f"{p}.products", self.products, 3, "kg m^2")
+        )
         J = self.inertia_tensor()
         on = np.diag(J) > 0.0
-        if np.any(J[~on, :] != 0.0) or (np.any(on) and
-                                         np.linalg.eigvalsh(J[np.ix_(on, on)]).min() <= 0.0):
+        if np.any(J[~on, :] != 0.0) or (
+            np.any(on) and np.linalg.eigvalsh(J[np.ix_(on, on)]).min() <= 0.0
+        ):
             raise ValueError(
                 f"{p}: inertia tensor (roll_inertia, pitch_inertia, yaw_inertia, products) "
                 "must be positive definite on the axes with a positive moment, with no "
@@ -112,8 +120,11 @@ class Body:
         float
             The moment of inertia [kg·m²] of a rotation; the mass [kg] of a translation.
         """
-        return {"roll": self.roll_inertia, "pitch": self.pitch_inertia,
-                "yaw": self.yaw_inertia}.get(dof, self.mass)
+        return {
+            "roll": self.roll_inertia,
+            "pitch": self.pitch_inertia,
+            "yaw": self.yaw_inertia,
+        }.get(dof, self.mass)
 
     def inertia_tensor(self) -> np.ndarray:
         """Inertia tensor about the centre of gravity in (x, y, z) [kg·m²]."""
@@ -157,7 +168,9 @@ class AirSpring:
 
     def __post_init__(self) -> None:
         check.fields(self, ("lower", "upper"), "-", _body_index)
-        object.__setattr__(self, "position", check.vector("AirSpring.position", self.position, 3, "m"))
+        object.__setattr__(
+            self, "position", check.vector("AirSpring.position", self.position, 3, "m")
+        )
         _spring_dashpots(self)
 
     def elements(self) -> list[tuple[tuple[float, ...], float, float]]:
@@ -412,8 +425,9 @@ class _Flat:
         return VehicleMatrices(*out)
 
 
-def _flatten(cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | None,
-             prefixed: bool = True) -> _Flat:
+def _flatten(
+    cars: Sequence[Car], origins: Sequence[float], couplers: Coupler | None, prefixed: bool = True
+) -> _Flat:
     bodies, springs, pairs, tyres, tyre_rows, tyre_body, keep = [], [], [], [], [], [], []
     tyre_car, tyre_z, names = [], [], []
     first_body = []
@@ -552,8 +566,9 @@ class Car:
             check.instance(f"Car.bodies[{i}]", b, Body, "a Body")
         check.instance("Car.name", self.name, str, "a str")
         if self.length is None:
-            z = [b.cg[2] for b in self.bodies] + [t.position[2] for t in self.tyres
-                                                  if isinstance(t, Tyre)]
+            z = [b.cg[2] for b in self.bodies] + [
+                t.position[2] for t in self.tyres if isinstance(t, Tyre)
+            ]
             z += [s.position[2] for s in self.air_springs if isinstance(s, AirSpring)]
             object.__setattr__(self, "length", max(2.0 * max(abs(v) for v in z), 1.0))
         object.__setattr__(self, "length", check.positive("Car.length", self.length, "m"))
@@ -573,8 +588,11 @@ class Car:
             check.integer(f"Car.tyres[{i}].body (a body index)", t.body, low=0, high=nb - 1)
             self._check_envelope(i, t)
         if self.keep is None:
-            object.__setattr__(self, "keep", tuple(
-                b.rotation_inertia(d) > 0.0 for b in self.bodies for d in DOF_NAMES))
+            object.__setattr__(
+                self,
+                "keep",
+                tuple(b.rotation_inertia(d) > 0.0 for b in self.bodies for d in DOF_NAMES),
+            )
         else:
             keep = tuple(bool(k) for k in self.keep)
             if len(keep) != 6 * nb:
@@ -590,7 +608,8 @@ class Car:
                     raise ValueError(
                         f"Body {b.name!r}: {d}_inertia [kg m^2] must be > 0 while its {d} is "
                         f"kept (give it, or do not keep the DOF: keep=None keeps only the "
-                        f"rotations that have a moment of inertia)")
+                        f"rotations that have a moment of inertia)"
+                    )
 
     def _check_envelope(self, i: int, t: Tyre) -> None:
         x, y, _ = t.position
@@ -797,9 +816,12 @@ _HITACHI = {
     "body_mass_AW0": (18000.0, "kg", f"{_A}: car body tare"),
     "passengers_AW2": (13800.0, "kg", f"{_A}: 230 passengers x 60 kg"),
     "standing_density_ratio_AW3": (
-        1.5, "-", "assumed: crush load AW3 at 9 standing passengers/m^2 against 6/m^2 at AW2 "
+        1.5,
+        "-",
+        "assumed: crush load AW3 at 9 standing passengers/m^2 against 6/m^2 at AW2 "
         "(the usual AW2/AW3 densities of metro design loads), i.e. 1.5 x the AW2 passengers; "
-        "no axle-load cap applied (AW3 is an overload check: 12.4 t per axle)"),
+        "no axle-load cap applied (AW3 is an overload check: 12.4 t per axle)",
+    ),
     "body_roll_inertia_AW2": (4.5e4, "kg m^2", f"{_A}: at AW2"),
     "body_pitch_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
     "body_yaw_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
@@ -962,8 +984,10 @@ class Train:
         elif np.ndim(pitch) == 0:
             gaps = [check.positive("pitch", pitch, "m")] * n_gap
         else:
-            gaps = [check.positive(f"pitch[{i}]", p, "m")
-                    for i, p in enumerate(check.vector("pitch", pitch, n_gap, "m"))]
+            gaps = [
+                check.positive(f"pitch[{i}]", p, "m")
+                for i, p in enumerate(check.vector("pitch", pitch, n_gap, "m"))
+            ]
         check.instance("couplers", couplers, Coupler, "a Coupler", optional=True)
         origins = [-0.5 * cars[0].length]
         for gp in gaps:

@@ -12,6 +12,7 @@ special values, wrong types, missing or extra arguments); ``cross_case`` builds 
 each valid but inconsistent with one another (``CROSS``); ``check_call`` runs it and reports
 anything that is not one of the allowed Python exceptions or that modified an input.
 """
+
 from __future__ import annotations
 
 import functools
@@ -27,18 +28,33 @@ from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
 
 ALLOWED = (TypeError, ValueError, ArithmeticError, RuntimeError, MemoryError)
 
-ENTRY_POINTS = ("element_matrices", "assemble", "band_solve", "eig_banded", "eig_dense",
-                "element_fields", "field_rows", "shape_rows", "vehicle_matrices",
-                "contact_beam_rows", "contact_beam_rows_batch", "tyre_forces", "profile_eval",
-                "Stepper", "Stepper.run", "Stepper.set_velocity")
+ENTRY_POINTS = (
+    "element_matrices",
+    "assemble",
+    "band_solve",
+    "eig_banded",
+    "eig_dense",
+    "element_fields",
+    "field_rows",
+    "shape_rows",
+    "vehicle_matrices",
+    "contact_beam_rows",
+    "contact_beam_rows_batch",
+    "tyre_forces",
+    "profile_eval",
+    "Stepper",
+    "Stepper.run",
+    "Stepper.set_velocity",
+)
 
 
 def _bounce_car() -> Car:
     body = Body("body", 15_900.0, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
     bogie = Body("bogie", 5_500.0, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
     springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), 4e5, 2e4, 1.5e5, 0.0) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, 3e3)
-             for s in (1, -1) for dz in (0.75, -0.75)]
+    tyres = [
+        Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, 3e3) for s in (1, -1) for dz in (0.75, -0.75)
+    ]
     car = Car((body, bogie), springs, tyres, length=4.0)
     return car.without(*[n for n in car.dof_names() if not n.endswith(".bounce")])
 
@@ -46,32 +62,77 @@ def _bounce_car() -> Car:
 @functools.lru_cache(maxsize=1)
 def model():
     """Small beam (3 elements, 70 DOFs), a two-body bounce car, stepper keyword arguments."""
-    beam = ms.TrackBeam(spans=[9.0], connection=ms.Connection(1e9, lines=2),
-                        elements_per_span=3, damping_ratio=0.02)
+    beam = ms.TrackBeam(
+        spans=[9.0], connection=ms.Connection(1e9, lines=2), elements_per_span=3, damping_ratio=0.02
+    )
     train = Train([_bounce_car()])
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
     prof = np.ascontiguousarray(1e-3 * np.sin(np.linspace(0.0, 6.0, 40))[None, :])
-    tyre = np.column_stack([tt.z_offset, tt.x_beam, tt.y_beam, tt.nx, tt.ny, tt.k, tt.c,
-                            tt.preload, tt.unilateral.astype(float), np.zeros(len(tt))])
+    tyre = np.column_stack(
+        [
+            tt.z_offset,
+            tt.x_beam,
+            tt.y_beam,
+            tt.nx,
+            tt.ny,
+            tt.k,
+            tt.c,
+            tt.preload,
+            tt.unilateral.astype(float),
+            np.zeros(len(tt)),
+        ]
+    )
     Mv, Kv = train.mass_matrix(), train.stiffness_matrix()
-    stepper = dict(**sa.beam_args(beam), Mv=np.ascontiguousarray(Mv),
-                   Kv=np.ascontiguousarray(Kv), Cv=np.ascontiguousarray(0.01 * Kv),
-                   Fv=np.ascontiguousarray(train.gravity_force(9.81)),
-                   tyre=np.ascontiguousarray(tyre),
-                   tyre_row=np.ascontiguousarray(tt.vehicle_row),
-                   load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]),
-                   prof_z0=-2.0, prof_dz=0.5, prof=prof, dt=2e-3, gamma=0.5, beta=0.25,
-                   speed=10.0, z_ref0=beam.length / 2, quasi_static=False, allow_on_beam=True)
-    quasi = dict(**sa.beam_args(beam), **sa.empty_vehicle(),
-                 load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]), **sa.no_profiles(),
-                 dt=2e-3, gamma=0.5, beta=0.25, speed=10.0, z_ref0=-1.0, quasi_static=True)
+    stepper = dict(
+        **sa.beam_args(beam),
+        Mv=np.ascontiguousarray(Mv),
+        Kv=np.ascontiguousarray(Kv),
+        Cv=np.ascontiguousarray(0.01 * Kv),
+        Fv=np.ascontiguousarray(train.gravity_force(9.81)),
+        tyre=np.ascontiguousarray(tyre),
+        tyre_row=np.ascontiguousarray(tt.vehicle_row),
+        load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]),
+        prof_z0=-2.0,
+        prof_dz=0.5,
+        prof=prof,
+        dt=2e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=10.0,
+        z_ref0=beam.length / 2,
+        quasi_static=False,
+        allow_on_beam=True,
+    )
+    quasi = dict(
+        **sa.beam_args(beam),
+        **sa.empty_vehicle(),
+        load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]),
+        **sa.no_profiles(),
+        dt=2e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=10.0,
+        z_ref0=-1.0,
+        quasi_static=True,
+    )
     modes = beam.modes(6)
-    modal = dict(stepper, method=1, modes=np.ascontiguousarray(modes.shapes),
-                 omega2=np.ascontiguousarray(modes.omega ** 2))
+    modal = dict(
+        stepper,
+        method=1,
+        modes=np.ascontiguousarray(modes.shapes),
+        omega2=np.ascontiguousarray(modes.omega**2),
+    )
     vm = train._flat_cache
-    return dict(beam=beam, train=train, stepper=stepper, quasi=quasi, modal=modal,
-                partitioned=dict(stepper, method=2, tol=1e-8), vm=vm)
+    return dict(
+        beam=beam,
+        train=train,
+        stepper=stepper,
+        quasi=quasi,
+        modal=modal,
+        partitioned=dict(stepper, method=2, tol=1e-8),
+        vm=vm,
+    )
 
 
 def _copy(x):
@@ -84,11 +145,16 @@ def _run_args(st_kw, n_steps=3):
     b = model()["beam"]
     nv = st_kw["Mv"].shape[0]
     row = _core.field_rows(b.props, b.lines, float(b.elem_length[1]), 0.3)[0]
-    return [n_steps, 1, np.array([1, 1, 2], dtype=np.int64), np.ascontiguousarray(
-        np.stack([row, row, row])), np.array([0, 1, 2], dtype=np.int64),
-        np.ones((1, nv)) if nv else np.zeros((0, 0)), np.array([2], dtype=np.int64)[:1 if nv
-                                                                                    else 0],
-        True]
+    return [
+        n_steps,
+        1,
+        np.array([1, 1, 2], dtype=np.int64),
+        np.ascontiguousarray(np.stack([row, row, row])),
+        np.array([0, 1, 2], dtype=np.int64),
+        np.ones((1, nv)) if nv else np.zeros((0, 0)),
+        np.array([2], dtype=np.int64)[: 1 if nv else 0],
+        True,
+    ]
 
 
 def base_case(name: str, variant: int = 0):
@@ -106,8 +172,11 @@ def base_case(name: str, variant: int = 0):
     if name == "element_matrices":
         return _core.element_matrices, [P, L, le, b.inertia], {}
     if name == "assemble":
-        return _core.assemble, [P, L, b.elem_length.copy(), b.elem_free_dofs.copy(), b.n_dof,
-                                b.inertia], {}
+        return (
+            _core.assemble,
+            [P, L, b.elem_length.copy(), b.elem_free_dofs.copy(), b.n_dof, b.inertia],
+            {},
+        )
     if name == "band_solve":
         B = rng.standard_normal((2, b.n_dof)) if variant % 2 else rng.standard_normal(b.n_dof)
         return _core.band_solve, [b.Kb.copy(), B], {}
@@ -124,25 +193,50 @@ def base_case(name: str, variant: int = 0):
         return _core.shape_rows, [le, -0.5, _core.ELEM_CONFORMING], {}
     if name == "vehicle_matrices":
         v = m["vm"]
-        return _core.vehicle_matrices, [v.body.copy(), v.spring.copy(), v.spring_bodies.copy(),
-                                        v.tyre.copy(), v.tyre_body.copy(), v.keep.copy()], {}
+        return (
+            _core.vehicle_matrices,
+            [
+                v.body.copy(),
+                v.spring.copy(),
+                v.spring_bodies.copy(),
+                v.tyre.copy(),
+                v.tyre_body.copy(),
+                v.keep.copy(),
+            ],
+            {},
+        )
     if name == "contact_beam_rows":
         s = b.section
         return _core.contact_beam_rows, [P, L, le, 0.1, 0.2, s.y_top, 0.0, 1.0], {}
     if name == "contact_beam_rows_batch":
         s = b.section
-        return _core.contact_beam_rows_batch, [P, L, lens, xi, np.full(p, 0.2),
-                                               np.full(p, s.y_top), np.zeros(p),
-                                               np.ones(p)], {}
+        return (
+            _core.contact_beam_rows_batch,
+            [P, L, lens, xi, np.full(p, 0.2), np.full(p, s.y_top), np.zeros(p), np.ones(p)],
+            {},
+        )
     if name == "tyre_forces":
-        return _core.tyre_forces, [np.full(p, 1e6), np.full(p, 1e3), np.full(p, 5e4),
-                                   np.array([1, 0, 1, 0], dtype=np.int64),
-                                   rng.standard_normal(p) * 0.1, rng.standard_normal(p)], {}
+        return (
+            _core.tyre_forces,
+            [
+                np.full(p, 1e6),
+                np.full(p, 1e3),
+                np.full(p, 5e4),
+                np.array([1, 0, 1, 0], dtype=np.int64),
+                rng.standard_normal(p) * 0.1,
+                rng.standard_normal(p),
+            ],
+            {},
+        )
     if name == "profile_eval":
-        return _core.profile_eval, [-1.0, 0.25, rng.standard_normal((2, 12)),
-                                    np.linspace(-2.0, 3.0, 7)], {}
-    kw = {k: _copy(v) for k, v in
-          m[("stepper", "modal", "partitioned", "quasi")[variant % 4]].items()}
+        return (
+            _core.profile_eval,
+            [-1.0, 0.25, rng.standard_normal((2, 12)), np.linspace(-2.0, 3.0, 7)],
+            {},
+        )
+    kw = {
+        k: _copy(v) for k, v in m[("stepper", "modal", "partitioned", "quasi")[variant % 4]].items()
+    }
     if name == "Stepper":
         return _core.Stepper, [], kw
     st = _core.Stepper(**kw)
@@ -155,12 +249,37 @@ def base_case(name: str, variant: int = 0):
 
 # -- mutations -----------------------------------------------------------------------------
 
-FLOAT_SPECIAL = [math.nan, math.inf, -math.inf, 1e308, -1e308, 1e-308, 5e-324, 0.0, -0.0,
-                 -1.0, 1e20, -1e20, 1e-20]
-INT_SPECIAL = [-1, 0, 1, 2, 7, 32, 69, 70, 71, 2 ** 31 - 1, 2 ** 31, -2 ** 31,
-               2 ** 63 - 1, -2 ** 63]
-SCALAR_SPECIAL = FLOAT_SPECIAL + [2 ** 31, 2 ** 40, 2 ** 63, -2 ** 63 - 1, 2 ** 70, True, None,
-                                  "1.0", 1j, np.float32(0.5), np.int64(3), b"x", [1.0]]
+FLOAT_SPECIAL = [
+    math.nan,
+    math.inf,
+    -math.inf,
+    1e308,
+    -1e308,
+    1e-308,
+    5e-324,
+    0.0,
+    -0.0,
+    -1.0,
+    1e20,
+    -1e20,
+    1e-20,
+]
+INT_SPECIAL = [-1, 0, 1, 2, 7, 32, 69, 70, 71, 2**31 - 1, 2**31, -(2**31), 2**63 - 1, -(2**63)]
+SCALAR_SPECIAL = FLOAT_SPECIAL + [
+    2**31,
+    2**40,
+    2**63,
+    -(2**63) - 1,
+    2**70,
+    True,
+    None,
+    "1.0",
+    1j,
+    np.float32(0.5),
+    np.int64(3),
+    b"x",
+    [1.0],
+]
 
 
 class Sub(np.ndarray):
@@ -224,12 +343,43 @@ def mutate_array(r: random.Random, a: np.ndarray):
 
 
 def _mutate_array(r: random.Random, a: np.ndarray):
-    kind = r.choice(["dtype", "dtype", "noncontig", "fortran", "readonly", "byteswap",
-                     "empty", "shape", "shape", "values", "values", "values", "scale",
-                     "misaligned", "subclass", "transpose", "replace", "permute"])
+    kind = r.choice(
+        [
+            "dtype",
+            "dtype",
+            "noncontig",
+            "fortran",
+            "readonly",
+            "byteswap",
+            "empty",
+            "shape",
+            "shape",
+            "values",
+            "values",
+            "values",
+            "scale",
+            "misaligned",
+            "subclass",
+            "transpose",
+            "replace",
+            "permute",
+        ]
+    )
     if kind == "dtype":
-        return a.astype(r.choice([np.float32, np.int64, object, np.complex128, np.int32,
-                                  np.float64, np.bool_, np.uint8]))
+        return a.astype(
+            r.choice(
+                [
+                    np.float32,
+                    np.int64,
+                    object,
+                    np.complex128,
+                    np.int32,
+                    np.float64,
+                    np.bool_,
+                    np.uint8,
+                ]
+            )
+        )
     if kind == "noncontig":
         return _noncontig(a)
     if kind == "fortran":
@@ -263,8 +413,9 @@ def _mutate_array(r: random.Random, a: np.ndarray):
     if kind == "permute":
         if a.ndim == 0 or a.size == 0:
             return a
-        return np.ascontiguousarray(np.random.default_rng(r.randrange(1 << 30))
-                                    .permutation(a.reshape(-1)).reshape(a.shape))
+        return np.ascontiguousarray(
+            np.random.default_rng(r.randrange(1 << 30)).permutation(a.reshape(-1)).reshape(a.shape)
+        )
     return r.choice([None, a.tolist(), 1.0, "array", np.float64(1.0), (a,)])
 
 
@@ -302,14 +453,17 @@ def mutate_case(r: random.Random, args: list, kwargs: dict, name: str):
             i = r.randrange(len(args))
             if name == "Stepper.run" and i == 0:
                 # bounded: a valid huge n_steps would run for hours, not crash
-                args[0] = r.choice([-1, 0, 1, 5, 2 ** 41, 2 ** 63 - 1, -2 ** 63, 2 ** 70,
-                                    None, 2.5])
+                args[0] = r.choice([-1, 0, 1, 5, 2**41, 2**63 - 1, -(2**63), 2**70, None, 2.5])
             elif name == "Stepper.run" and i == 1:
-                args[1] = r.choice([0, -1, 1, 2, 2 ** 31, 2 ** 62, 2 ** 63 - 1, None])
+                args[1] = r.choice([0, -1, 1, 2, 2**31, 2**62, 2**63 - 1, None])
             else:
                 args[i] = mutate_value(r, args[i])
-    if name == "assemble" and len(args) > 4 and isinstance(args[4], int) \
-            and 100_000 < args[4] < 2 ** 31:
+    if (
+        name == "assemble"
+        and len(args) > 4
+        and isinstance(args[4], int)
+        and 100_000 < args[4] < 2**31
+    ):
         args[4] = 100_000  # a valid huge n_free only allocates a huge (lazy) band
     return args, kwargs
 
@@ -326,8 +480,8 @@ def mutate_case(r: random.Random, args: list, kwargs: dict, name: str):
 
 def _pad_band(a, rows=1, cols=0):
     out = np.zeros((a.shape[0] + rows, a.shape[1] + cols))
-    out[:a.shape[0], :a.shape[1]] = a
-    out[a.shape[0]:, 0] = a[:, 0].max()
+    out[: a.shape[0], : a.shape[1]] = a
+    out[a.shape[0] :, 0] = a[:, 0].max()
     return out
 
 
@@ -371,53 +525,83 @@ STEPPER_CROSS = {
     "seg_range rows with a gap": lambda kw: _segments_split(kw, gap=1),
     "seg_range rows overlapping": lambda kw: _segments_split(kw, overlap=2),
     "seg_range rows out of order": lambda kw: _segments_split(kw, swap=True),
-    "seg_range extra row past n": lambda kw: _set(kw, seg_range=np.vstack(
-        [kw["seg_range"], [[kw["Kb"].shape[0], kw["Kb"].shape[0] + 1]]])),
+    "seg_range extra row past n": lambda kw: _set(
+        kw, seg_range=np.vstack([kw["seg_range"], [[kw["Kb"].shape[0], kw["Kb"].shape[0] + 1]]])
+    ),
     "elem_seg names no row": lambda kw: _set(kw, elem_seg=kw["elem_seg"] + 1),
     "band padded with a DOF no element or range covers": lambda kw: _set(
-        kw, Kb=_pad_band(kw["Kb"]), Mb=_pad_band(kw["Mb"]),
-        **({"modes": np.hstack([kw["modes"], np.zeros((len(kw["modes"]), 1))])}
-           if kw.get("method") == 1 else {})),
+        kw,
+        Kb=_pad_band(kw["Kb"]),
+        Mb=_pad_band(kw["Mb"]),
+        **(
+            {"modes": np.hstack([kw["modes"], np.zeros((len(kw["modes"]), 1))])}
+            if kw.get("method") == 1
+            else {}
+        ),
+    ),
     # the band against elem_dofs
-    "band wider than the elements span": lambda kw: _set(kw, Kb=_pad_band(kw["Kb"], 0, 1),
-                                                         Mb=_pad_band(kw["Mb"], 0, 1)),
+    "band wider than the elements span": lambda kw: _set(
+        kw, Kb=_pad_band(kw["Kb"], 0, 1), Mb=_pad_band(kw["Mb"], 0, 1)
+    ),
     "Mb one DOF shorter than Kb": lambda kw: _set(kw, Mb=np.ascontiguousarray(kw["Mb"][:-1])),
     "elem_dofs shifted past n": lambda kw: _set(
-        kw, elem_dofs=np.where(kw["elem_dofs"] >= 0, kw["elem_dofs"] + 1, -1)),
+        kw, elem_dofs=np.where(kw["elem_dofs"] >= 0, kw["elem_dofs"] + 1, -1)
+    ),
     "elem_dofs of one element reach across the band": lambda kw: _reach_across(kw),
     "elements overlapping along z": lambda kw: _set(kw, elem_length=kw["elem_length"] * 2.0),
     "elem_length one element short": lambda kw: _set(kw, elem_length=kw["elem_length"][:-1]),
     # tyres and the train against nv, the profiles, the method
-    "tyre_row one column past nv": _with_tyres(lambda kw: _set(
-        kw, tyre_row=np.hstack([kw["tyre_row"], np.zeros((len(kw["tyre_row"]), 1))]))),
-    "train matrices one DOF smaller than tyre_row": _with_tyres(lambda kw: _set(
-        kw, **{k: np.ascontiguousarray(kw[k][:-1, :-1]) for k in ("Mv", "Kv", "Cv")},
-        Fv=kw["Fv"][:-1])),
-    "tyre table one row short of tyre_row": _with_tyres(lambda kw: _set(
-        kw, tyre=np.ascontiguousarray(kw["tyre"][:-1]))),
-    "tyre profile index past the profile table": _with_tyres(lambda kw: _set(
-        kw, tyre=np.column_stack([kw["tyre"][:, :-1], np.full(len(kw["tyre"]),
-                                                              float(len(kw["prof"])))]))),
-    "profiles removed under tyres that use them": _with_tyres(lambda kw: _set(
-        kw, prof=np.zeros((0, kw["prof"].shape[1])))),
+    "tyre_row one column past nv": _with_tyres(
+        lambda kw: _set(
+            kw, tyre_row=np.hstack([kw["tyre_row"], np.zeros((len(kw["tyre_row"]), 1))])
+        )
+    ),
+    "train matrices one DOF smaller than tyre_row": _with_tyres(
+        lambda kw: _set(
+            kw,
+            **{k: np.ascontiguousarray(kw[k][:-1, :-1]) for k in ("Mv", "Kv", "Cv")},
+            Fv=kw["Fv"][:-1],
+        )
+    ),
+    "tyre table one row short of tyre_row": _with_tyres(
+        lambda kw: _set(kw, tyre=np.ascontiguousarray(kw["tyre"][:-1]))
+    ),
+    "tyre profile index past the profile table": _with_tyres(
+        lambda kw: _set(
+            kw,
+            tyre=np.column_stack(
+                [kw["tyre"][:, :-1], np.full(len(kw["tyre"]), float(len(kw["prof"])))]
+            ),
+        )
+    ),
+    "profiles removed under tyres that use them": _with_tyres(
+        lambda kw: _set(kw, prof=np.zeros((0, kw["prof"].shape[1])))
+    ),
     "quasi-static with tyres": _with_tyres(lambda kw: _set(kw, quasi_static=True)),
     # modes against n
     "omega2 one mode short": _modal_only(lambda kw: _set(kw, omega2=kw["omega2"][:-1])),
-    "modes one DOF short of n": _modal_only(lambda kw: _set(
-        kw, modes=np.ascontiguousarray(kw["modes"][:, :-1]))),
-    "more modes than DOFs": _modal_only(lambda kw: _set(
-        kw, modes=np.tile(kw["modes"], (kw["Kb"].shape[0] // len(kw["modes"]) + 1, 1)),
-        omega2=np.tile(kw["omega2"], kw["Kb"].shape[0] // len(kw["modes"]) + 1))),
+    "modes one DOF short of n": _modal_only(
+        lambda kw: _set(kw, modes=np.ascontiguousarray(kw["modes"][:, :-1]))
+    ),
+    "more modes than DOFs": _modal_only(
+        lambda kw: _set(
+            kw,
+            modes=np.tile(kw["modes"], (kw["Kb"].shape[0] // len(kw["modes"]) + 1, 1)),
+            omega2=np.tile(kw["omega2"], kw["Kb"].shape[0] // len(kw["modes"]) + 1),
+        )
+    ),
 }
 
 # Stepper.run(n_steps, decimate, beam_elem, beam_row, beam_src, veh_row, veh_src, tyre_forces)
 RUN_CROSS = {
-    "beam probe on element n_elem": lambda a, n_elem, nv: a[:2] + [
-        np.full_like(a[2], n_elem)] + a[3:],
+    "beam probe on element n_elem": lambda a, n_elem, nv: (
+        a[:2] + [np.full_like(a[2], n_elem)] + a[3:]
+    ),
     "beam_src one probe short": lambda a, n_elem, nv: a[:4] + [a[4][:-1]] + a[5:],
     "beam_row one probe more": lambda a, n_elem, nv: a[:3] + [np.vstack([a[3], a[3][:1]])] + a[4:],
-    "veh_row one column past nv": lambda a, n_elem, nv: a[:5] + [
-        np.zeros((a[5].shape[0], nv + 1))] + a[6:],
+    "veh_row one column past nv": lambda a, n_elem, nv: (
+        a[:5] + [np.zeros((a[5].shape[0], nv + 1))] + a[6:]
+    ),
     "veh_src one probe more": lambda a, n_elem, nv: a[:6] + [np.append(a[6], 0)] + a[7:],
 }
 
@@ -427,8 +611,11 @@ SET_VELOCITY_CROSS = {
     "vv one DOF past nv": lambda a, nb, nv: [a[0], np.zeros(nv + 1)],
 }
 
-CROSS = {"Stepper": STEPPER_CROSS, "Stepper.run": RUN_CROSS,
-         "Stepper.set_velocity": SET_VELOCITY_CROSS}
+CROSS = {
+    "Stepper": STEPPER_CROSS,
+    "Stepper.run": RUN_CROSS,
+    "Stepper.set_velocity": SET_VELOCITY_CROSS,
+}
 
 
 def cross_case(name: str, label: str, variant: int = 0):
@@ -467,9 +654,16 @@ def check_call(call, args, kwargs):
         if isinstance(res, _core.Stepper):
             # a constructed stepper (possibly from absurd inputs) must also run safely
             try:
-                res.run(2, 1, np.zeros(0, dtype=np.int64), np.zeros((0, _core.ELEM_NDOF)),
-                        np.zeros(0, dtype=np.int64), np.zeros((0, res.state()[3].size)),
-                        np.zeros(0, dtype=np.int64), True)
+                res.run(
+                    2,
+                    1,
+                    np.zeros(0, dtype=np.int64),
+                    np.zeros((0, _core.ELEM_NDOF)),
+                    np.zeros(0, dtype=np.int64),
+                    np.zeros((0, res.state()[3].size)),
+                    np.zeros(0, dtype=np.int64),
+                    True,
+                )
             except ALLOWED:
                 pass
     except ALLOWED as e:

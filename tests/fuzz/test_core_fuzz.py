@@ -8,6 +8,7 @@ taken before the call), or return a non-finite number silently.  The valid calls
 monoslip.simulate builds (tests/fuzz/fuzz_cases.py); hypothesis drives the random mutator.
 The long campaign is scripts/fuzz_campaign.py.
 """
+
 from __future__ import annotations
 
 import random
@@ -18,12 +19,18 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning",
-                                        "ignore::numpy.exceptions.ComplexWarning")
+pytestmark = pytest.mark.filterwarnings(
+    "ignore::RuntimeWarning", "ignore::numpy.exceptions.ComplexWarning"
+)
 
 # 100 examples per entry point: ~0.3 s each (eig_banded ~2 s: subnormal inputs slow LAPACK) on this machine; the long campaign is the script.
-SETTINGS = settings(max_examples=100, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=list(HealthCheck))
+SETTINGS = settings(
+    max_examples=100,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=list(HealthCheck),
+)
 
 
 def nonfinite(res) -> bool:
@@ -59,8 +66,7 @@ def test_random_mutations_raise_python_errors_only(name, r: random.Random):
     assert_contract(name, call, args, kwargs)
 
 
-@pytest.mark.parametrize("name,label", [(n, lab) for n, table in fc.CROSS.items()
-                                        for lab in table])
+@pytest.mark.parametrize("name,label", [(n, lab) for n, table in fc.CROSS.items() for lab in table])
 def test_cross_array_inconsistency_is_refused(name, label):
     """Tables each valid but inconsistent with one another describe no model: refused with a
     ValueError (a shape that disagrees with another array's) for every stepper variant it
@@ -72,8 +78,9 @@ def test_cross_array_inconsistency_is_refused(name, label):
             continue
         applied += 1
         call, args, kwargs = case
-        assert assert_contract(f"{name} {label}", call, args, kwargs) == "ValueError", \
+        assert assert_contract(f"{name} {label}", call, args, kwargs) == "ValueError", (
             f"{name} [{label}], variant {variant}: accepted"
+        )
     assert applied, f"{label} applies to no variant"
 
 
@@ -90,8 +97,8 @@ SYSTEMATIC = {
     "empty": lambda a: np.zeros((0,) + a.shape[1:], dtype=a.dtype),
     "nan": lambda a: np.full_like(a, np.nan) if a.dtype.kind == "f" else a,
     "inf": lambda a: np.full_like(a, -np.inf) if a.dtype.kind == "f" else a,
-    "huge": lambda a: np.full_like(a, 1e308 if a.dtype.kind == "f" else 2 ** 62),
-    "tiny": lambda a: np.full_like(a, 5e-324 if a.dtype.kind == "f" else -2 ** 62),
+    "huge": lambda a: np.full_like(a, 1e308 if a.dtype.kind == "f" else 2**62),
+    "tiny": lambda a: np.full_like(a, 5e-324 if a.dtype.kind == "f" else -(2**62)),
     "zeros": np.zeros_like,
 }
 

@@ -5,6 +5,7 @@ package with them and the tests import them from here. An oracle never calls the
 test (no finite element, no stepper); it takes its input data (layer properties, loads)
 and computes the answer by other means. Each area has its own headed section.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -120,8 +121,9 @@ def newmark_point(sec, k: float, L: float, P: float, z):
     sign = np.where(z <= 0.5 * L, 1.0, -1.0)
     N = c * P / (2 * a * a) * (zz - _sinh_ratio(a, zz, 0.5 * L) / a)
     s = sign * h * P / (2 * ei0 * a * a) * (1.0 - _cosh_ratio(a, zz, 0.5 * L))
-    v = P * L ** 3 / (48 * ei0) - h * c * P / (2 * ei0 * a * a) * (
-        L ** 3 / 24 - L / (2 * a * a) + np.tanh(0.5 * a * L) / a ** 3)
+    v = P * L**3 / (48 * ei0) - h * c * P / (2 * ei0 * a * a) * (
+        L**3 / 24 - L / (2 * a * a) + np.tanh(0.5 * a * L) / a**3
+    )
     return v, s, N
 
 
@@ -131,7 +133,7 @@ def newmark_point_design(sec, k: float, L: float, P: float) -> float:
     ea_star, ei0, ei_inf, h, a, _ = newmark_constants(sec, k)
     aL = a * L
     beta = ea_star * h * h / ei0
-    return P * L ** 3 / (48 * ei_inf) * (1 + 12 * beta / aL ** 2 * (1 - 2 * np.tanh(aL / 2) / aL))
+    return P * L**3 / (48 * ei_inf) * (1 + 12 * beta / aL**2 * (1 - 2 * np.tanh(aL / 2) / aL))
 
 
 def newmark_uniform(sec, k: float, L: float, q: float, z):
@@ -146,17 +148,19 @@ def newmark_uniform(sec, k: float, L: float, q: float, z):
     u = np.abs(z - 0.5 * L)  # distance from midspan
     sign = np.where(z <= 0.5 * L, 1.0, -1.0)
     M = 0.5 * q * z * (L - z)
-    N = c / a ** 2 * (M - q / a ** 2 * (1.0 - _cosh_ratio(a, u, 0.5 * L)))
+    N = c / a**2 * (M - q / a**2 * (1.0 - _cosh_ratio(a, u, 0.5 * L)))
     s = c / (k * a * a) * (q * (0.5 * L - z) - sign * q / a * _sinh_ratio(a, u, 0.5 * L))
     x = 0.5 * a * L
     one_minus_sech = 2.0 * np.sinh(0.5 * x) ** 2 / np.cosh(x) if x < 300 else 1.0
-    v = 5 * q * L ** 4 / (384 * ei0) - h * c / (ei0 * a * a) * (
-        5 * q * L ** 4 / 384 - q * L * L / (8 * a * a) + q / a ** 4 * one_minus_sech)
+    v = 5 * q * L**4 / (384 * ei0) - h * c / (ei0 * a * a) * (
+        5 * q * L**4 / 384 - q * L * L / (8 * a * a) + q / a**4 * one_minus_sech
+    )
     return v, s, N
 
 
-def newmark_frequencies(sec, k: float, L: float, n_modes: int,
-                        mass_per_length: float) -> np.ndarray:
+def newmark_frequencies(
+    sec, k: float, L: float, n_modes: int, mass_per_length: float
+) -> np.ndarray:
     """Vertical bending frequencies [Hz] of modes 1..n_modes of a simply supported span (no
     axial or rotary inertia):
     EI_eff,n = EI0 + (EI_inf - EI0) / (1 + (1 + beta)(n pi)^2 / (alpha L)^2) (Newmark partial interaction),
@@ -179,12 +183,13 @@ def newmark_frequencies(sec, k: float, L: float, n_modes: int,
     beta = ea_star * h * h / ei0
     n = np.arange(1, n_modes + 1)
     aL = a * L
-    ei_eff = ei0 + (ei_inf - ei0) / (1 + (1 + beta) * (n * np.pi) ** 2 / aL ** 2)
+    ei_eff = ei0 + (ei_inf - ei0) / (1 + (1 + beta) * (n * np.pi) ** 2 / aL**2)
     return (n * np.pi / L) ** 2 * np.sqrt(ei_eff / mass_per_length) / (2 * np.pi)
 
 
-def euler_bernoulli_frequencies(EI: float, L: float, n_modes: int,
-                                mass_per_length: float) -> np.ndarray:
+def euler_bernoulli_frequencies(
+    EI: float, L: float, n_modes: int, mass_per_length: float
+) -> np.ndarray:
     """Bending frequencies [Hz] of a simply supported Euler-Bernoulli span,
     f_n = (n pi / L)^2 sqrt(EI / m) / (2 pi): the k -> 0 (EI0) and k -> inf (EI_inf) limits
     of :func:`newmark_frequencies`. EI [N m^2], L [m], mass_per_length [kg/m]."""
@@ -223,24 +228,38 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
     EIw = [layer.material.E * layer.Iw for layer in layers]
     zz = np.linspace(0.0, 0.5 * L, 3001)
     if EIe == 0.0:
+
         def f(z, y):
             th, b1, db1, b2, db2 = y
             dth = (0.5 * T + GIs[0] * b1 + GIs[1] * b2) / (GJ + GIs[0] + GIs[1])
-            return np.vstack([dth, db1, -GIs[0] * (dth - b1) / EIw[0], db2,
-                              -GIs[1] * (dth - b2) / EIw[1]])
+            return np.vstack(
+                [dth, db1, -GIs[0] * (dth - b1) / EIw[0], db2, -GIs[1] * (dth - b2) / EIw[1]]
+            )
 
         def bc(a, b):
             return np.array([a[0], a[2], a[4], b[1], b[3]])
+
         y0 = np.zeros((5, zz.size))
     else:
+
         def f(z, y):
             th, dth, d2th, b1, db1, b2, db2 = y
             d3th = (GJ * dth + GIs[0] * (dth - b1) + GIs[1] * (dth - b2) - 0.5 * T) / EIe
-            return np.vstack([dth, d2th, d3th, db1, -GIs[0] * (dth - b1) / EIw[0], db2,
-                              -GIs[1] * (dth - b2) / EIw[1]])
+            return np.vstack(
+                [
+                    dth,
+                    d2th,
+                    d3th,
+                    db1,
+                    -GIs[0] * (dth - b1) / EIw[0],
+                    db2,
+                    -GIs[1] * (dth - b2) / EIw[1],
+                ]
+            )
 
         def bc(a, b):
             return np.array([a[0], a[2], a[4], a[6], b[1], b[3], b[5]])
+
         y0 = np.zeros((7, zz.size))
     sol = solve_bvp(f, bc, zz, y0, tol=1e-10, max_nodes=500000)
     if not sol.success:
@@ -248,9 +267,15 @@ def benscoter_twist(layers: Sequence, T: float, L: float, EIe: float = 0.0) -> f
     return float(sol.sol(0.5 * L)[0])
 
 
-def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
-                    distributed_torque: float = 0.0, n_terms: int = 20001,
-                    z: float | None = None) -> float:
+def fork_span_twist(
+    sec,
+    lines,
+    L: float,
+    torque: float = 0.0,
+    distributed_torque: float = 0.0,
+    n_terms: int = 20001,
+    z: float | None = None,
+) -> float:
     """Twist [rad] at station ``z`` (default midspan) of one span on fork supports under a
     midspan torque and a uniform torque, from a Fourier (Ritz) series of the full energy functional of docs/theory.md
     (sections 2.4 and 2.5): every layer's bending with its shear-centre offsets (the
@@ -312,11 +337,11 @@ def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
     for r, lay in enumerate(layers):
         E, G = lay.material.E, lay.material.G
         a, ec = lay.xs - sec.x_ref, lay.ys - sec.y_ref
-        add(E * lay.A * k ** 2, e((U1, U2)[r]))
-        add(E * lay.Ix * k ** 4, e(V) + a * e(TH))
-        add(E * lay.Iy * k ** 4, e(W) - ec * e(TH))
-        add(E * lay.Iw * k ** 2, e((B1, B2)[r]))
-        add(G * lay.J * k ** 2, e(TH))
+        add(E * lay.A * k**2, e((U1, U2)[r]))
+        add(E * lay.Ix * k**4, e(V) + a * e(TH))
+        add(E * lay.Iy * k**4, e(W) - ec * e(TH))
+        add(E * lay.Iw * k**2, e((B1, B2)[r]))
+        add(G * lay.J * k**2, e(TH))
         add(G * lay.Is, e(TH, 1.0) * k[:, None] - e((B1, B2)[r]))
     c, st = layers
     a1, a2 = c.xs - sec.x_ref, st.xs - sec.x_ref
@@ -325,8 +350,13 @@ def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
         cv = (y - c.yc) - (y - st.yc)
         cw = (x - c.xc) - (x - st.xc)
         ct = (y - c.yc) * a1 - (y - st.yc) * a2 - (x - c.xc) * e1 + (x - st.xc) * e2
-        row = (e(U2) - e(U1) + k[:, None] * (cv * e(V) + cw * e(W) + ct * e(TH))
-               - w2 * e(B2) + w1 * e(B1))
+        row = (
+            e(U2)
+            - e(U1)
+            + k[:, None] * (cv * e(V) + cw * e(W) + ct * e(TH))
+            - w2 * e(B2)
+            + w1 * e(B1)
+        )
         add(kI, row)
     sign = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi / 2)
     f = np.zeros((N, 7))
@@ -340,15 +370,16 @@ def fork_span_twist(sec, lines, L: float, torque: float = 0.0,
     if torque != 0.0 and N >= 2:
         # the point torque's terms are all of one sign; fit t = c2/n^2 + c4/n^4 to the last two
         (na, nb), (ta, tb) = n[-2:], terms[-2:]
-        M = np.array([[na ** -2, na ** -4], [nb ** -2, nb ** -4]])
+        M = np.array([[na**-2, na**-4], [nb**-2, nb**-4]])
         c2, c4 = np.linalg.solve(M, [ta, tb])
         m0 = n_terms // 2 + 1  # next odd n = 2 m0 + 1
-        total += float(c2 * 2.0 ** -2 * zeta(2, m0 + 0.5) + c4 * 2.0 ** -4 * zeta(4, m0 + 0.5))
+        total += float(c2 * 2.0**-2 * zeta(2, m0 + 0.5) + c4 * 2.0**-4 * zeta(4, m0 + 0.5))
     return total
 
 
-def general_section(Iw: float = 0.0, xs: float = 0.0, ys_equal: bool = False,
-                    Is: tuple = (1.1e-2, 2.9e-3)):
+def general_section(
+    Iw: float = 0.0, xs: float = 0.0, ys_equal: bool = False, Is: tuple = (1.1e-2, 2.9e-3)
+):
     """Two symmetric layers given directly (a general section), the input of the torsion
     oracles.  With ``ys_equal`` both shear centres sit at one height, so the twist does not
     bend the layers laterally.
@@ -367,10 +398,34 @@ def general_section(Iw: float = 0.0, xs: float = 0.0, ys_equal: bool = False,
     conc = Material(E=3.45e10, nu=0.2, rho=2600.0)
     steel = Material(E=2.06e11, nu=0.3, rho=7850.0)
     y_s1, y_s2 = (1.0, 1.0) if ys_equal else (1.45, 0.60)
-    c = LayerProperties(material=conc, A=0.255, Ix=1.9e-3, Iy=1.5e-2, J=6.0e-3, Iw=Iw * 0.3,
-                        Is=Is[0], Ip=1.7e-2, xc=0.0, yc=1.45, xs=xs, ys=y_s1)
-    s = LayerProperties(material=steel, A=0.078, Ix=2.1e-2, Iy=9.3e-3, J=1.9e-2, Iw=Iw,
-                        Is=Is[1], Ip=3.0e-2, xc=0.0, yc=0.62, xs=xs, ys=y_s2)
+    c = LayerProperties(
+        material=conc,
+        A=0.255,
+        Ix=1.9e-3,
+        Iy=1.5e-2,
+        J=6.0e-3,
+        Iw=Iw * 0.3,
+        Is=Is[0],
+        Ip=1.7e-2,
+        xc=0.0,
+        yc=1.45,
+        xs=xs,
+        ys=y_s1,
+    )
+    s = LayerProperties(
+        material=steel,
+        A=0.078,
+        Ix=2.1e-2,
+        Iy=9.3e-3,
+        J=1.9e-2,
+        Iw=Iw,
+        Is=Is[1],
+        Ip=3.0e-2,
+        xc=0.0,
+        yc=0.62,
+        xs=xs,
+        ys=y_s2,
+    )
     return CompositeSection(concrete=c, steel=s)
 
 
@@ -409,8 +464,10 @@ def vertical_mode_indices(modes, L: float, count: int = 3, min_mac: float = 0.99
             if mac > best_mac:
                 best, best_mac = i, mac
         if best_mac <= min_mac:
-            raise RuntimeError(f"vertical_mode_indices: no mode like sin({n} pi z/L): "
-                               f"best MAC {best_mac:.4f} <= min_mac {min_mac}")
+            raise RuntimeError(
+                f"vertical_mode_indices: no mode like sin({n} pi z/L): "
+                f"best MAC {best_mac:.4f} <= min_mac {min_mac}"
+            )
         out.append(best)
     return out
 
@@ -515,11 +572,20 @@ def sdof_harmonic(t, w, zeta, Om, F0, T) -> np.ndarray:
 
     def forced(tt):
         e = np.exp(-zeta * w * tt)
-        q = A * np.sin(Om * tt) + B * np.cos(Om * tt) + e * (
-            C1 * np.cos(wd * tt) + C2 * np.sin(wd * tt))
-        dq = A * Om * np.cos(Om * tt) - B * Om * np.sin(Om * tt) + e * (
-            (-zeta * w * C1 + wd * C2) * np.cos(wd * tt) + (-zeta * w * C2 - wd * C1)
-            * np.sin(wd * tt))
+        q = (
+            A * np.sin(Om * tt)
+            + B * np.cos(Om * tt)
+            + e * (C1 * np.cos(wd * tt) + C2 * np.sin(wd * tt))
+        )
+        dq = (
+            A * Om * np.cos(Om * tt)
+            - B * Om * np.sin(Om * tt)
+            + e
+            * (
+                (-zeta * w * C1 + wd * C2) * np.cos(wd * tt)
+                + (-zeta * w * C2 - wd * C1) * np.sin(wd * tt)
+            )
+        )
         qr = F0 / (2 * w**2) * (np.sin(w * tt) - w * tt * np.cos(w * tt))
         dqr = F0 / 2 * tt * np.sin(w * tt)
         return np.where(res, qr, q), np.where(res, dqr, dq)
@@ -527,13 +593,23 @@ def sdof_harmonic(t, w, zeta, Om, F0, T) -> np.ndarray:
     q_in, _ = forced(np.clip(t, 0.0, T))
     qT, vT = forced(np.full((1, 1), T))
     tau = np.clip(t - T, 0.0, None)
-    q_free = np.exp(-zeta * w * tau) * (qT * np.cos(wd * tau)
-                                        + (vT + zeta * w * qT) / wd * np.sin(wd * tau))
+    q_free = np.exp(-zeta * w * tau) * (
+        qT * np.cos(wd * tau) + (vT + zeta * w * qT) / wd * np.sin(wd * tau)
+    )
     return np.where(t <= T, np.where(t >= 0.0, q_in, 0.0), q_free)
 
 
-def fryba_midspan(sec, k: float, L: float, P: float, speed: float, t, t_enter: float = 0.0,
-                  rayleigh=None, n_max: int = 199) -> np.ndarray:
+def fryba_midspan(
+    sec,
+    k: float,
+    L: float,
+    P: float,
+    speed: float,
+    t,
+    t_enter: float = 0.0,
+    rayleigh=None,
+    n_max: int = 199,
+) -> np.ndarray:
     """Midspan deflection under a constant force crossing a simply supported span (Fryba).
 
     Parameters
@@ -571,8 +647,24 @@ def fryba_midspan(sec, k: float, L: float, P: float, speed: float, t, t_enter: f
     return (np.sin(n * np.pi / 2) * q).sum(axis=0)
 
 
-def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A, z_start,
-                      k, c, speed: float, t_out, n_modes: int = 12, method: str = "LSODA"):
+def modal_vehicle_ode(
+    sec,
+    k_conn: float,
+    L: float,
+    rayleigh,
+    Mv,
+    Kv,
+    Cv,
+    Fv,
+    A,
+    z_start,
+    k,
+    c,
+    speed: float,
+    t_out,
+    n_modes: int = 12,
+    method: str = "LSODA",
+):
     """A vehicle crossing a simply supported span: modal beam coupled to the vehicle ODE.
 
     Beam modes ``phi_n = sqrt(2 / (m L)) sin(n pi z / L)`` with the frequencies of
@@ -638,7 +730,7 @@ def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A,
     MCv, MKv, MFv = Minv @ Cv, Minv @ Kv, Minv @ Fv
 
     def split(y):
-        return y[:nm], y[nm:nm + nv], y[nm + nv:2 * nm + nv], y[2 * nm + nv:]
+        return y[:nm], y[nm : nm + nv], y[nm + nv : 2 * nm + nv], y[2 * nm + nv :]
 
     MA = Minv @ A.T
 
@@ -652,8 +744,14 @@ def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A,
             arg = np.multiply.outer(z_start + speed * t, kn)
             ph, dph = msk * s * np.sin(arg), msk * ((s * speed) * kn) * np.cos(arg)
             f = k * (ph @ q - A @ u) + c * (ph @ dq + dph @ q - A @ du)
-            return np.concatenate([dq, du, -2 * zeta * w * dq - w**2 * q - ph.T @ f,
-                                   MFv - MCv @ du - MKv @ u + MA @ f])
+            return np.concatenate(
+                [
+                    dq,
+                    du,
+                    -2 * zeta * w * dq - w**2 * q - ph.T @ f,
+                    MFv - MCv @ du - MKv @ u + MA @ f,
+                ]
+            )
 
         return rhs
 
@@ -668,8 +766,9 @@ def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A,
             continue
         zm = z_start + speed * 0.5 * (ta + tb)
         on = (zm >= 0.0) & (zm <= L)
-        sol = scipy.integrate.solve_ivp(make_rhs(on), (ta, tb), y, method=method,
-                                        rtol=1e-10, atol=1e-14, dense_output=True)
+        sol = scipy.integrate.solve_ivp(
+            make_rhs(on), (ta, tb), y, method=method, rtol=1e-10, atol=1e-14, dense_output=True
+        )
         if not sol.success:
             raise RuntimeError(f"modal_vehicle_ode: solve_ivp failed: {sol.message}")
         sel = (t_out >= ta) & (t_out <= tb)
@@ -682,8 +781,8 @@ def modal_vehicle_ode(sec, k_conn: float, L: float, rayleigh, Mv, Kv, Cv, Fv, A,
     arg = kn * z[..., None]  # (n_t, nt, nm)
     ph, dph = np.where(on, s * np.sin(arg), 0.0), np.where(on, s * kn * np.cos(arg), 0.0)
     f = k * (np.einsum("tim,mt->ti", ph, q) - u.T @ A.T) + c * (
-        np.einsum("tim,mt->ti", ph, dq) + speed * np.einsum("tim,mt->ti", dph, q)
-        - du.T @ A.T)
+        np.einsum("tim,mt->ti", ph, dq) + speed * np.einsum("tim,mt->ti", dph, q) - du.T @ A.T
+    )
     acc = (MFv[:, None] - MCv @ du - MKv @ u + MA @ f.T).T
     v_mid = (s * np.sin(kn * L / 2)) @ q
     return v_mid, acc, f
@@ -744,26 +843,38 @@ def newmark_point_load(sec, k: float, L: float, a: float, P: float, z):
 
     def ratio(x, y, plus):  # {sinh|cosh}(al x) sinh(al y) / sinh(al L), x + y <= L
         ex = 1 + np.exp(-2 * al * x) if plus else 1 - np.exp(-2 * al * x)
-        return (np.exp(al * (x + y - L)) * ex * (1 - np.exp(-2 * al * y))
-                / (2 * (1 - np.exp(-2 * al * L))))
+        return (
+            np.exp(al * (x + y - L))
+            * ex
+            * (1 - np.exp(-2 * al * y))
+            / (2 * (1 - np.exp(-2 * al * L)))
+        )
 
     zl, zr = np.minimum(z, a), np.maximum(z, a)  # z< and z> of the Green's function
     g = ratio(zl, L - zr, False) / al
     dg = np.where(left, ratio(z, L - a, True), -ratio(L - z, a, True))
-    N = c / al ** 2 * (M - P * g)
-    q = c / al ** 2 * (dM - P * dg)
+    N = c / al**2 * (M - P * g)
+    q = c / al**2 * (dM - P * dg)
     return q, N, (M - h * N) / ei0
 
 
-def miner_by_hand(ranges, counts, delta_c: float, m1: float, knee: bool, m2: float = 5.0,
-                  gamma_Ff: float = 1.0, gamma_Mf: float = 1.0) -> float:
+def miner_by_hand(
+    ranges,
+    counts,
+    delta_c: float,
+    m1: float,
+    knee: bool,
+    m2: float = 5.0,
+    gamma_Ff: float = 1.0,
+    gamma_Mf: float = 1.0,
+) -> float:
     """Miner's sum of EN 1993-1-9 7.1 (knee) or EN 1994-2 6.8.3 (no knee), written out:
     N = 2e6 (dc/r)^m1 above dD = (2/5)^(1/3) dc, N = 5e6 (dD/r)^5 down to
     dL = (5/100)^(1/5) dD, no damage below; r = gamma_Ff * range, the curve over gamma_Mf.
     Ranges and delta_c in one unit (e.g. Pa)."""
     dc = delta_c / gamma_Mf
     dD = dc * 0.4 ** (1.0 / 3.0)
-    dL = dD * 0.05 ** 0.2
+    dL = dD * 0.05**0.2
     total = 0.0
     for r, n in zip(ranges, counts):
         r = gamma_Ff * abs(r)

@@ -2,6 +2,7 @@
 
 Only data and the sources' own formulas live here — nothing computed by the package.
 """
+
 from __future__ import annotations
 
 # ISO 2631-1:1997 Table 3 (principal frequency weightings), factor × 1000,

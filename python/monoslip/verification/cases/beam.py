@@ -6,6 +6,7 @@ Oracles: :mod:`monoslip.verification.oracles`, section "beam oracles" (the same 
 tests' one: a simply supported 30 m span with the reference section, 30 elements of 1 m
 unless a case refines it, a 100 kN point load at midspan or a 50 kN/m uniform load.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,25 +34,35 @@ K_REF = 1.3e9  # N/m^2, the reference connection (docs/theory.md §3)
 Z = np.linspace(0.0, L, 301)  # m, stations of the profile comparisons
 SEC = CompositeSection.reference()
 
-SPEC = ("1e-3: the element's accuracy spec at 1 m elements (no slip locking), as the tests; "
-        "measured: deflections and frequencies < 1e-7, axial forces < 1e-4, slip up to 5e-4 "
-        "(at the supports under a uniform load at k = 1e12, where the boundary layer "
-        "1/alpha = 5 cm is finer than an element)")
-TIGHT = ("1e-6: deflections and frequencies converge at order 6 (mesh family) and measure "
-         "< 1e-7 at 1 m elements, so 1e-6 flags any change of the model long before the "
-         "1e-3 spec would")
+SPEC = (
+    "1e-3: the element's accuracy spec at 1 m elements (no slip locking), as the tests; "
+    "measured: deflections and frequencies < 1e-7, axial forces < 1e-4, slip up to 5e-4 "
+    "(at the supports under a uniform load at k = 1e12, where the boundary layer "
+    "1/alpha = 5 cm is finer than an element)"
+)
+TIGHT = (
+    "1e-6: deflections and frequencies converge at order 6 (mesh family) and measure "
+    "< 1e-7 at 1 m elements, so 1e-6 flags any change of the model long before the "
+    "1e-3 spec would"
+)
 
 
 def _stiffnesses(quick: bool) -> np.ndarray:
     """Connection stiffnesses [N/m^2]: 13 log-spaced over the slip-locking range 1e3..1e12 (theory §2.6), or
     its ends and the reference connection in quick mode (the full run includes them too)."""
-    return np.array([1e3, K_REF, 1e12]) if quick else np.sort(
-        np.append(np.logspace(3, 12, 13), K_REF))
+    return (
+        np.array([1e3, K_REF, 1e12]) if quick else np.sort(np.append(np.logspace(3, 12, 13), K_REF))
+    )
 
 
 def _beam(k: float, lines: int = 1, n: int = 30, section=SEC, **kw) -> TrackBeam:
-    return TrackBeam(spans=[L], section=section, connection=Connection(stiffness=k, lines=lines),
-                     elements_per_span=n, **kw)
+    return TrackBeam(
+        spans=[L],
+        section=section,
+        connection=Connection(stiffness=k, lines=lines),
+        elements_per_span=n,
+        **kw,
+    )
 
 
 def _worst(family, case_, quantity, computed, reference, tol, note, where=None) -> Check:
@@ -62,17 +73,33 @@ def _worst(family, case_, quantity, computed, reference, tol, note, where=None) 
         diff = np.where(where, diff, -1.0)
     i = int(np.argmax(diff))
     name, unit = quantity.rsplit(" [", 1)
-    return Check(family, case_, f"{name}, worst z = {Z[i]:.1f} m [{unit}", computed[i],
-                 reference[i], tol, scale=float(np.max(np.abs(reference))), note=note)
+    return Check(
+        family,
+        case_,
+        f"{name}, worst z = {Z[i]:.1f} m [{unit}",
+        computed[i],
+        reference[i],
+        tol,
+        scale=float(np.max(np.abs(reference))),
+        note=note,
+    )
 
 
 def _falling(family: str, label: str, ns, errs, why: str) -> list:
     """Checks that an error falls under each refinement ns[i] -> ns[i+1] (ratio < 1)."""
-    return [Check(family, f"{label}: {n1} -> {n2} elements", "error ratio e(fine) / e(coarse) [-]",
-                  e2 / e1, 0.0, 1.0, mode="abs",
-                  note=f"the error must fall under refinement (ratio < 1); no order is asserted "
-                       f"({why})")
-            for n1, n2, e1, e2 in zip(ns, ns[1:], errs, errs[1:])]
+    return [
+        Check(
+            family,
+            f"{label}: {n1} -> {n2} elements",
+            "error ratio e(fine) / e(coarse) [-]",
+            e2 / e1,
+            0.0,
+            1.0,
+            mode="abs",
+            note=f"the error must fall under refinement (ratio < 1); no order is asserted ({why})",
+        )
+        for n1, n2, e1, e2 in zip(ns, ns[1:], errs, errs[1:])
+    ]
 
 
 def _static_checks(load: str, k: float, lines: int) -> list:
@@ -83,38 +110,63 @@ def _static_checks(load: str, k: float, lines: int) -> list:
         st = _beam(k, lines).static(point_loads=[(0.5 * L, -P)])
         v, s, N = newmark_point(SEC, k, L, P, Z)  # Z[0] = 0: s[0] is the support slip
         far = np.abs(Z - 0.5 * L) >= 3.0
-        prof = ("1e-3 (spec) outside |z - L/2| < 3 m: under a point load the slip flips sign "
-                "over a layer of width 1/alpha (5 cm at k = 1e12) that no 1 m element resolves "
-                "(its convergence under refinement is the case 'point load: slip layer'); "
-                "error relative to the profile's peak")
+        prof = (
+            "1e-3 (spec) outside |z - L/2| < 3 m: under a point load the slip flips sign "
+            "over a layer of width 1/alpha (5 cm at k = 1e12) that no 1 m element resolves "
+            "(its convergence under refinement is the case 'point load: slip layer'); "
+            "error relative to the profile's peak"
+        )
     else:
         st = _beam(k, lines).static(distributed_load=-Q)
         v, s, N = newmark_uniform(SEC, k, L, Q, Z)
         far = None
         prof = "1e-3 (spec) over the whole span (no interior layer); error relative to the peak"
     return [
-        Check("static", c, "midspan deflection, downward [m]", -st.deflection(0.5 * L), v,
-              1e-6, note=TIGHT),
-        Check("static", c, "slip at the left support [m]", st.slip(0.0), s[0], 1e-3,
-              note=SPEC),
+        Check(
+            "static",
+            c,
+            "midspan deflection, downward [m]",
+            -st.deflection(0.5 * L),
+            v,
+            1e-6,
+            note=TIGHT,
+        ),
+        Check("static", c, "slip at the left support [m]", st.slip(0.0), s[0], 1e-3, note=SPEC),
         _worst("static", c, "slip [m]", st.slip(Z), s, 1e-3, prof, far),
-        _worst("static", c, "steel axial force [N]", st.axial_force(Z, "steel"), N, 1e-3,
-               prof, far),
-        _worst("static", c, "concrete axial force [N]", st.axial_force(Z, "concrete"), -N,
-               1e-3, prof, far),
+        _worst(
+            "static", c, "steel axial force [N]", st.axial_force(Z, "steel"), N, 1e-3, prof, far
+        ),
+        _worst(
+            "static",
+            c,
+            "concrete axial force [N]",
+            st.axial_force(Z, "concrete"),
+            -N,
+            1e-3,
+            prof,
+            far,
+        ),
     ]
 
 
 @case("static", "Newmark point load across connection stiffness")
 def static_point(quick: bool) -> list:
-    return [ch for k in _stiffnesses(quick) for lines in (1, 2)
-            for ch in _static_checks("point load", k, lines)]
+    return [
+        ch
+        for k in _stiffnesses(quick)
+        for lines in (1, 2)
+        for ch in _static_checks("point load", k, lines)
+    ]
 
 
 @case("static", "Newmark uniform load across connection stiffness")
 def static_uniform(quick: bool) -> list:
-    return [ch for k in _stiffnesses(quick) for lines in (1, 2)
-            for ch in _static_checks("uniform load", k, lines)]
+    return [
+        ch
+        for k in _stiffnesses(quick)
+        for lines in (1, 2)
+        for ch in _static_checks("uniform load", k, lines)
+    ]
 
 
 @case("static", "point load: slip layer under the load, refined")
@@ -128,13 +180,24 @@ def static_point_layer(quick: bool) -> list:
     errs, last = [], None
     for n in ns:
         st = _beam(k, n=n).static(point_loads=[(0.5 * L, -P)])
-        last = _worst("static", f"point load, k = {k:.0e} N/m^2, {n} elements", "slip [m]",
-                      st.slip(Z), s, 1e-3,
-                      "1e-3 (spec) over the whole span, the layer under the load included, "
-                      "once the mesh resolves it; error relative to the peak")
+        last = _worst(
+            "static",
+            f"point load, k = {k:.0e} N/m^2, {n} elements",
+            "slip [m]",
+            st.slip(Z),
+            s,
+            1e-3,
+            "1e-3 (spec) over the whole span, the layer under the load included, "
+            "once the mesh resolves it; error relative to the peak",
+        )
         errs.append(last.error)
-    return [last] + _falling("static", f"slip layer, k = {k:.0e}", ns, errs,
-                             "resolution of the sign-flip layer, not locking")
+    return [last] + _falling(
+        "static",
+        f"slip layer, k = {k:.0e}",
+        ns,
+        errs,
+        "resolution of the sign-flip layer, not locking",
+    )
 
 
 @case("static", "self weight: signs of slip and axial forces")
@@ -149,14 +212,35 @@ def static_self_weight(quick: bool) -> list:
     c = f"self weight {q:.4g} N/m, k = {K_REF:.1e}, 2 lines"
     note = SPEC + "; the reference carries the sign of theory §1"
     return [
-        Check("static", c, "midspan deflection (v, up positive) [m]", st.deflection(0.5 * L),
-              -v, 1e-6, note=TIGHT + "; the reference carries the sign of theory §1"),
+        Check(
+            "static",
+            c,
+            "midspan deflection (v, up positive) [m]",
+            st.deflection(0.5 * L),
+            -v,
+            1e-6,
+            note=TIGHT + "; the reference carries the sign of theory §1",
+        ),
         Check("static", c, "slip at the left support [m]", st.slip(0.0), s[0], 1e-3, note=note),
         Check("static", c, "slip at the right support [m]", st.slip(L), s[2], 1e-3, note=note),
-        Check("static", c, "steel axial force at midspan [N]", st.axial_force(0.5 * L, "steel"),
-              N[1], 1e-3, note=note),
-        Check("static", c, "concrete axial force at midspan [N]",
-              st.axial_force(0.5 * L, "concrete"), -N[1], 1e-3, note=note),
+        Check(
+            "static",
+            c,
+            "steel axial force at midspan [N]",
+            st.axial_force(0.5 * L, "steel"),
+            N[1],
+            1e-3,
+            note=note,
+        ),
+        Check(
+            "static",
+            c,
+            "concrete axial force at midspan [N]",
+            st.axial_force(0.5 * L, "concrete"),
+            -N[1],
+            1e-3,
+            note=note,
+        ),
     ]
 
 
@@ -175,23 +259,35 @@ def modal_frequencies(quick: bool) -> list:
     for k in _stiffnesses(quick):
         f_ref = newmark_frequencies(SEC, k, L, 3, SEC.mass_per_length)
         for lines in (1, 2):
-            f = _vertical_frequencies(_beam(k, lines, axial_inertia=False,
-                                            rotary_inertia=False), 3)
+            f = _vertical_frequencies(_beam(k, lines, axial_inertia=False, rotary_inertia=False), 3)
             c = f"k = {k:.1e} N/m^2, {lines} line{'s' if lines > 1 else ''}"
-            out += [Check("modal", c, f"vertical frequency {n} [Hz]", f[n - 1], f_ref[n - 1],
-                          1e-6, note=TIGHT + "; sin(n pi z/L) is the exact mode shape, and "
-                                             "two stud lines give the same vertical modes by "
-                                             "symmetry")
-                    for n in (1, 2, 3)]
+            out += [
+                Check(
+                    "modal",
+                    c,
+                    f"vertical frequency {n} [Hz]",
+                    f[n - 1],
+                    f_ref[n - 1],
+                    1e-6,
+                    note=TIGHT + "; sin(n pi z/L) is the exact mode shape, and "
+                    "two stud lines give the same vertical modes by "
+                    "symmetry",
+                )
+                for n in (1, 2, 3)
+            ]
     return out
 
 
 # k -> 0 and k -> inf: how far the stiffness is from the limit sets the tolerance
 K_ZERO, K_INF = 1e-2, 1e14  # N/m^2
-NOTE_ZERO = ("k = 1e-2 N/m^2: the interaction term is O((alpha L)^2) ~ 1e-11, so the FE must "
-             "sit on the EI0 limit; 1e-6 covers rounding of the stiff solve")
-NOTE_INF = ("k = 1e14 N/m^2: the closed form is 12 beta/(alpha L)^2 ~ 1e-6 above the EI_inf "
-            "limit; tolerance 1e-5")
+NOTE_ZERO = (
+    "k = 1e-2 N/m^2: the interaction term is O((alpha L)^2) ~ 1e-11, so the FE must "
+    "sit on the EI0 limit; 1e-6 covers rounding of the stiff solve"
+)
+NOTE_INF = (
+    "k = 1e14 N/m^2: the closed form is 12 beta/(alpha L)^2 ~ 1e-6 above the EI_inf "
+    "limit; tolerance 1e-5"
+)
 
 
 @case("limits", "no interaction (k -> 0) and full interaction (k -> inf)")
@@ -201,18 +297,45 @@ def limits(quick: bool) -> list:
     for k, ei, tol_v, note in ((K_ZERO, ei0, 1e-6, NOTE_ZERO), (K_INF, ei_inf, 1e-5, NOTE_INF)):
         c = f"k = {k:.0e} N/m^2 vs {'EI0' if k == K_ZERO else 'EI_inf'}"
         st = _beam(k).static(point_loads=[(0.5 * L, -P)])
-        out.append(Check("limits", c, "midspan deflection under P, downward [m]",
-                         -st.deflection(0.5 * L), P * L ** 3 / (48 * ei), tol_v, note=note))
+        out.append(
+            Check(
+                "limits",
+                c,
+                "midspan deflection under P, downward [m]",
+                -st.deflection(0.5 * L),
+                P * L**3 / (48 * ei),
+                tol_v,
+                note=note,
+            )
+        )
         f = _vertical_frequencies(_beam(k, axial_inertia=False), 3)
         f_ref = euler_bernoulli_frequencies(ei, L, 3, SEC.mass_per_length)
-        out += [Check("limits", c, f"vertical frequency {n} [Hz]", f[n - 1], f_ref[n - 1], 1e-5,
-                      note="the closed form is within 1e-5 of its limit at this k; tol 1e-5")
-                for n in (1, 2, 3)]
+        out += [
+            Check(
+                "limits",
+                c,
+                f"vertical frequency {n} [Hz]",
+                f[n - 1],
+                f_ref[n - 1],
+                1e-5,
+                note="the closed form is within 1e-5 of its limit at this k; tol 1e-5",
+            )
+            for n in (1, 2, 3)
+        ]
         if k == K_INF:
-            out.append(Check("limits", c, "slip at the left support [m]", st.slip(0.0), 0.0,
-                             1e-9, mode="abs",
-                             note="full interaction: the slip vanishes (the k = 1e9 value is "
-                                  "~1e-4 m); 1e-9 m abs, as the test"))
+            out.append(
+                Check(
+                    "limits",
+                    c,
+                    "slip at the left support [m]",
+                    st.slip(0.0),
+                    0.0,
+                    1e-9,
+                    mode="abs",
+                    note="full interaction: the slip vanishes (the k = 1e9 value is "
+                    "~1e-4 m); 1e-9 m abs, as the test",
+                )
+            )
     return out
 
 
@@ -221,11 +344,15 @@ def _gj(sec) -> float:
     return sum(layer.material.G * layer.J for layer in (sec.concrete, sec.steel))
 
 
-EXACT = ("the exact twist is linear, which the paper element's cubic twist represents exactly: "
-         "agreement to rounding (1e-9)")
-KINK = ("conforming element: this section has no theta'' stiffness, the exact twist has a kink "
-        "at the torque that its C1 twist cannot hold (theory.md §2.2a): O(h), measured 2.7e-3 "
-        "at 30 elements; tol 5e-3")
+EXACT = (
+    "the exact twist is linear, which the paper element's cubic twist represents exactly: "
+    "agreement to rounding (1e-9)"
+)
+KINK = (
+    "conforming element: this section has no theta'' stiffness, the exact twist has a kink "
+    "at the torque that its C1 twist cannot hold (theory.md §2.2a): O(h), measured 2.7e-3 "
+    "at 30 elements; tol 5e-3"
+)
 ELEMENTS = ("conforming", "paper")
 
 
@@ -245,18 +372,54 @@ def torsion_st_venant(quick: bool) -> list:
         zero = "no bending under a pure torque: rounding only (1e-15 m abs)"
         tol, note = (1e-9, EXACT) if el == "paper" else (5e-3, KINK)
         out += [
-            Check("torsion", c, "twist at midspan [rad]", st.twist(0.5 * L), T * L / (4 * gj),
-                  tol, note=note),
-            Check("torsion", c, "twist at quarter span [rad]", st.twist(0.25 * L),
-                  T * L / (8 * gj), tol, note=note),
-            Check("torsion", c, "vertical deflection at midspan [m]", st.deflection(0.5 * L),
-                  0.0, 1e-15, mode="abs", note=zero),
-            Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L), 0.0,
-                  1e-15, mode="abs", note=zero),
-            Check("torsion", f"St Venant: uniform torque, Iw = 0, {el}", "twist at midspan [rad]",
-                  uni.twist(0.5 * L), T * L / (8 * gj), 1e-9,
-                  note="the exact twist is a parabola, in both elements' twist spaces: "
-                       "rounding (1e-9)"),
+            Check(
+                "torsion",
+                c,
+                "twist at midspan [rad]",
+                st.twist(0.5 * L),
+                T * L / (4 * gj),
+                tol,
+                note=note,
+            ),
+            Check(
+                "torsion",
+                c,
+                "twist at quarter span [rad]",
+                st.twist(0.25 * L),
+                T * L / (8 * gj),
+                tol,
+                note=note,
+            ),
+            Check(
+                "torsion",
+                c,
+                "vertical deflection at midspan [m]",
+                st.deflection(0.5 * L),
+                0.0,
+                1e-15,
+                mode="abs",
+                note=zero,
+            ),
+            Check(
+                "torsion",
+                c,
+                "lateral deflection at midspan [m]",
+                st.lateral(0.5 * L),
+                0.0,
+                1e-15,
+                mode="abs",
+                note=zero,
+            ),
+            Check(
+                "torsion",
+                f"St Venant: uniform torque, Iw = 0, {el}",
+                "twist at midspan [rad]",
+                uni.twist(0.5 * L),
+                T * L / (8 * gj),
+                1e-9,
+                note="the exact twist is a parabola, in both elements' twist spaces: "
+                "rounding (1e-9)",
+            ),
         ]
     return out
 
@@ -274,25 +437,41 @@ def torsion_benscoter(quick: bool) -> list:
     for el in ELEMENTS:
         errs = []
         for n in ns:
-            th = _beam(K_REF, section=sec, n=n, element=el).static(
-                torques=[(0.5 * L, T)]).twist(0.5 * L)
+            th = (
+                _beam(K_REF, section=sec, n=n, element=el)
+                .static(torques=[(0.5 * L, T)])
+                .twist(0.5 * L)
+            )
             errs.append(abs(th - ref) / abs(ref))
-            note = ("1e-3 (spec): the warping layer of width sqrt(EIw/GIs) ~ 0.5 m at the "
-                    "torque is only partly resolved by 1 m elements; solve_bvp runs at tol "
-                    "1e-10" if el == "paper" else
-                    "3e-3: no theta'' stiffness (equal shear-centre heights), theta' jumps at "
-                    "the torque and the conforming C1 twist converges O(h) (theory.md §2.2a); "
-                    "measured 2.2e-3 / 1.1e-3 / 5.5e-4 at 30 / 60 / 120 elements")
-            out.append(Check("torsion", f"Benscoter: midspan torque, {n} elements, {el}",
-                             "twist at midspan [rad]", th, ref,
-                             1e-3 if el == "paper" else 3e-3, note=note))
-        out += _falling("torsion", f"Benscoter, {el}", ns, errs,
-                        "pre-asymptotic near the warping layer")
+            note = (
+                "1e-3 (spec): the warping layer of width sqrt(EIw/GIs) ~ 0.5 m at the "
+                "torque is only partly resolved by 1 m elements; solve_bvp runs at tol "
+                "1e-10"
+                if el == "paper"
+                else "3e-3: no theta'' stiffness (equal shear-centre heights), theta' jumps at "
+                "the torque and the conforming C1 twist converges O(h) (theory.md §2.2a); "
+                "measured 2.2e-3 / 1.1e-3 / 5.5e-4 at 30 / 60 / 120 elements"
+            )
+            out.append(
+                Check(
+                    "torsion",
+                    f"Benscoter: midspan torque, {n} elements, {el}",
+                    "twist at midspan [rad]",
+                    th,
+                    ref,
+                    1e-3 if el == "paper" else 3e-3,
+                    note=note,
+                )
+            )
+        out += _falling(
+            "torsion", f"Benscoter, {el}", ns, errs, "pre-asymptotic near the warping layer"
+        )
     return out
 
 
-SECOND_BOX = dict(width=1.1, slab_thickness=0.25, box_depth=1.8, top_flange=0.024,
-                  bottom_flange=0.030, web=0.014)
+SECOND_BOX = dict(
+    width=1.1, slab_thickness=0.25, box_depth=1.8, top_flange=0.024, bottom_flange=0.030, web=0.014
+)
 
 
 @case("torsion", "twist with the layers' shear-centre offsets and stud-line torsion")
@@ -316,43 +495,78 @@ def torsion_coupled(quick: bool) -> list:
                 errs = {}
                 for n in ns:
                     b = _beam(K_REF, lines=lines, n=n, section=sec)
-                    st = (b.static(torques=[(0.5 * L, T)]) if load == "point"
-                          else b.static(distributed_torque=T / L))
+                    st = (
+                        b.static(torques=[(0.5 * L, T)])
+                        if load == "point"
+                        else b.static(distributed_torque=T / L)
+                    )
                     th = float(st.twist(0.5 * L))
                     errs[n] = abs(th / ref - 1.0)
                     if n == 60:
-                        out.append(Check(
-                            "torsion", f"{c}, 60 elements, conforming", "twist at midspan [rad]",
-                            th, ref, 1e-4,
-                            note="1e-4 at 60 elements (spec of the conforming element); "
-                                 "measured ~4e-8 (point), < 1e-10 (uniform)"))
+                        out.append(
+                            Check(
+                                "torsion",
+                                f"{c}, 60 elements, conforming",
+                                "twist at midspan [rad]",
+                                th,
+                                ref,
+                                1e-4,
+                                note="1e-4 at 60 elements (spec of the conforming element); "
+                                "measured ~4e-8 (point), < 1e-10 (uniform)",
+                            )
+                        )
                 if load == "point" and not quick:
                     # the fit keeps to 30 and 60 elements: 15 is pre-asymptotic (the torque on a
                     # middle node, the layer at it unresolved), 120 (2e-9) within a factor 3
                     # of the rounding floor (the uniform-torque error there, 7e-10);
                     # docs/element_choice.md tabulates all four meshes
                     h, e = [L / 30, L / 60], [errs[30], errs[60]]
-                    out.append(Convergence(
-                        "torsion", f"torsion_{sname.replace(' ', '_')}_lines{lines}",
-                        f"twist under a midspan torque: {sname}, {lines} line"
-                        f"{'s' if lines > 1 else ''}, conforming", h, e,
-                        "element length h [m]", 6.0))
-                    out.append(Check(
-                        "torsion", f"{c}, 30 -> 60 elements, conforming", "observed order [-]",
-                        observed_order(h, e), 6.0, 2.5, mode="abs",
-                        note="theoretical 6 (cubic u, beta: O(h^3) energy norm, the compliance "
-                             "at its square), approached from below while the layer "
-                             "sqrt(EI_e / GJ) ~ 0.4 m at the torque is resolved; measured "
-                             "4.4-4.8; tol 2.5 abs"))
+                    out.append(
+                        Convergence(
+                            "torsion",
+                            f"torsion_{sname.replace(' ', '_')}_lines{lines}",
+                            f"twist under a midspan torque: {sname}, {lines} line"
+                            f"{'s' if lines > 1 else ''}, conforming",
+                            h,
+                            e,
+                            "element length h [m]",
+                            6.0,
+                        )
+                    )
+                    out.append(
+                        Check(
+                            "torsion",
+                            f"{c}, 30 -> 60 elements, conforming",
+                            "observed order [-]",
+                            observed_order(h, e),
+                            6.0,
+                            2.5,
+                            mode="abs",
+                            note="theoretical 6 (cubic u, beta: O(h^3) energy norm, the compliance "
+                            "at its square), approached from below while the layer "
+                            "sqrt(EI_e / GJ) ~ 0.4 m at the torque is resolved; measured "
+                            "4.4-4.8; tol 2.5 abs",
+                        )
+                    )
                 paper = _beam(K_REF, lines=lines, n=60, section=sec, element="paper")
-                st = (paper.static(torques=[(0.5 * L, T)]) if load == "point"
-                      else paper.static(distributed_torque=T / L))
-                out.append(Check(
-                    "torsion", f"{c}, 60 elements, paper (documented limit)",
-                    "twist at midspan [rad]", float(st.twist(0.5 * L)), ref, 3e-2,
-                    note="the paper layout's C0 twist drops sum EI_y e_r^2 theta''^2 and "
-                         "converges to a limit off the oracle (theory.md §2.8): measured "
-                         "+2.5..2.8 % (point), +0.15..0.22 % (uniform); bounded by 3 %"))
+                st = (
+                    paper.static(torques=[(0.5 * L, T)])
+                    if load == "point"
+                    else paper.static(distributed_torque=T / L)
+                )
+                out.append(
+                    Check(
+                        "torsion",
+                        f"{c}, 60 elements, paper (documented limit)",
+                        "twist at midspan [rad]",
+                        float(st.twist(0.5 * L)),
+                        ref,
+                        3e-2,
+                        note="the paper layout's C0 twist drops sum EI_y e_r^2 theta''^2 and "
+                        "converges to a limit off the oracle (theory.md §2.8): measured "
+                        "+2.5..2.8 % (point), +0.15..0.22 % (uniform); bounded by 3 %",
+                    )
+                )
     return out
 
 
@@ -369,15 +583,28 @@ def torsion_lateral(quick: bool) -> list:
             st = _beam(K_REF, lines=lines, element=el).static(lateral_loads=[(0.5 * L, P)])
             c = f"lateral P at midspan, {lines} line{'s' if lines > 1 else ''}, {el}"
             out += [
-                Check("torsion", c, "lateral deflection at midspan [m]", st.lateral(0.5 * L),
-                      P * L ** 3 / (48 * eiy), 1e-8,
-                      note="w is quintic Hermite and the exact w cubic: agreement to rounding, "
-                           "measured 2e-10 .. 5e-10 across BLAS kernels; 1e-8 keeps a 20x "
-                           "margin"),
-                Check("torsion", c, "largest twist along the span [rad]",
-                      float(np.max(np.abs(st.twist(Z)))), 0.0, 1e-9 * P * 1.0 * L / (4 * gj),
-                      mode="abs", note="no twist: below 1e-9 of the twist of the same load at "
-                                       "a 1 m lever arm (measured ~4e-15 rad, rounding)"),
+                Check(
+                    "torsion",
+                    c,
+                    "lateral deflection at midspan [m]",
+                    st.lateral(0.5 * L),
+                    P * L**3 / (48 * eiy),
+                    1e-8,
+                    note="w is quintic Hermite and the exact w cubic: agreement to rounding, "
+                    "measured 2e-10 .. 5e-10 across BLAS kernels; 1e-8 keeps a 20x "
+                    "margin",
+                ),
+                Check(
+                    "torsion",
+                    c,
+                    "largest twist along the span [rad]",
+                    float(np.max(np.abs(st.twist(Z)))),
+                    0.0,
+                    1e-9 * P * 1.0 * L / (4 * gj),
+                    mode="abs",
+                    note="no twist: below 1e-9 of the twist of the same load at "
+                    "a 1 m lever arm (measured ~4e-15 rad, rounding)",
+                ),
             ]
         xs = 0.1  # m, shear centres off the centroids
         sec = general_section(Iw=0.0, xs=xs, ys_equal=True, Is=(1e-12, 1e-12))
@@ -390,18 +617,44 @@ def torsion_lateral(quick: bool) -> list:
         c_c = f"P at the centroid x = 0 (sc x = {xs} m), {el}"
         tol, note = (1e-9, EXACT) if el == "paper" else (5e-3, KINK)
         out += [
-            Check("torsion", c_sc, "twist at midspan [rad]", at_sc.twist(0.5 * L), 0.0,
-                  1e-9 * P * xs * L / (4 * gj), mode="abs",
-                  note="no twist through the shear centre: 1e-9 of the eccentric twist"),
-            Check("torsion", c_sc, "midspan deflection, downward [m]", -at_sc.deflection(0.5 * L),
-                  v_ref, 1e-6,
-                  note="Newmark's deflection; 1e-6 as the test (measured 1e-9)"),
-            Check("torsion", c_c, "twist at midspan [rad]", at_c.twist(0.5 * L),
-                  -P * (0.0 - xs) * L / (4 * gj), tol, note=note),
-            Check("torsion", c_c, "midspan deflection, downward [m]", -at_c.deflection(0.5 * L),
-                  v_ref, 1e-6,
-                  note="the shear centre deflects as under a centred load: Newmark's deflection, "
-                       "1e-6 as the test (measured 1e-9)"),
+            Check(
+                "torsion",
+                c_sc,
+                "twist at midspan [rad]",
+                at_sc.twist(0.5 * L),
+                0.0,
+                1e-9 * P * xs * L / (4 * gj),
+                mode="abs",
+                note="no twist through the shear centre: 1e-9 of the eccentric twist",
+            ),
+            Check(
+                "torsion",
+                c_sc,
+                "midspan deflection, downward [m]",
+                -at_sc.deflection(0.5 * L),
+                v_ref,
+                1e-6,
+                note="Newmark's deflection; 1e-6 as the test (measured 1e-9)",
+            ),
+            Check(
+                "torsion",
+                c_c,
+                "twist at midspan [rad]",
+                at_c.twist(0.5 * L),
+                -P * (0.0 - xs) * L / (4 * gj),
+                tol,
+                note=note,
+            ),
+            Check(
+                "torsion",
+                c_c,
+                "midspan deflection, downward [m]",
+                -at_c.deflection(0.5 * L),
+                v_ref,
+                1e-6,
+                note="the shear centre deflects as under a centred load: Newmark's deflection, "
+                "1e-6 as the test (measured 1e-9)",
+            ),
         ]
     return out
 
@@ -415,9 +668,11 @@ def torsion_lateral(quick: bool) -> list:
 MESH_K = (1e7, 1e8, 1e9)
 MESH_NS_V = {1e7: (4, 6), 1e8: (4, 6, 8), 1e9: (4, 6)}
 MESH_NS_F = (2, 3, 4)
-ORDER_NOTE = ("expected 6: cubic axial fields give an O(h^3) energy-norm error and a linear "
-              "functional or an eigenvalue converges at its square; tol 0.5 abs (the test "
-              "accepts 5.5..6.8; measured 5.97..6.41)")
+ORDER_NOTE = (
+    "expected 6: cubic axial fields give an O(h^3) energy-norm error and a linear "
+    "functional or an eigenvalue converges at its square; tol 0.5 abs (the test "
+    "accepts 5.5..6.8; measured 5.97..6.41)"
+)
 
 
 @case("mesh", "mesh convergence of deflection and frequency")
@@ -426,21 +681,44 @@ def mesh_convergence(quick: bool) -> list:
     inertia) against Newmark's closed forms under refinement: one Convergence record each
     (h = L / n) and a Check of the observed order."""
     out = []
-    for k in ((1e8,) if quick else MESH_K):
+    for k in (1e8,) if quick else MESH_K:
         v_ref = newmark_uniform(SEC, k, L, Q, 0.0)[0]
         f_ref = newmark_frequencies(SEC, k, L, 1, SEC.mass_per_length)[0]
-        ev = [abs(-_beam(k, n=n).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
-              for n in MESH_NS_V[k]]
-        ef = [abs(_vertical_frequencies(_beam(k, n=n, axial_inertia=False), 1, 4)[0] - f_ref)
-              / f_ref for n in MESH_NS_F]
+        ev = [
+            abs(-_beam(k, n=n).static(distributed_load=-Q).deflection(0.5 * L) - v_ref) / v_ref
+            for n in MESH_NS_V[k]
+        ]
+        ef = [
+            abs(_vertical_frequencies(_beam(k, n=n, axial_inertia=False), 1, 4)[0] - f_ref) / f_ref
+            for n in MESH_NS_F
+        ]
         tag = f"{k:.0e}".replace("+", "")
-        for what, ns, e, name in (("midspan deflection, uniform load", MESH_NS_V[k], ev, "v_mid"),
-                                  ("first vertical frequency", MESH_NS_F, ef, "f1")):
+        for what, ns, e, name in (
+            ("midspan deflection, uniform load", MESH_NS_V[k], ev, "v_mid"),
+            ("first vertical frequency", MESH_NS_F, ef, "f1"),
+        ):
             h = [L / n for n in ns]
-            out.append(Convergence("mesh", f"beam_mesh_{name}_k{tag}",
-                                   f"{what}, k = {k:.0e} N/m^2", h, e,
-                                   "element length h [m]", 6.0))
-            out.append(Check("mesh", f"{name}: k = {k:.0e} N/m^2, n = {ns[0]}..{ns[-1]}",
-                             "observed order [-]", observed_order(h, e), 6.0, 0.5, mode="abs",
-                             note=ORDER_NOTE))
+            out.append(
+                Convergence(
+                    "mesh",
+                    f"beam_mesh_{name}_k{tag}",
+                    f"{what}, k = {k:.0e} N/m^2",
+                    h,
+                    e,
+                    "element length h [m]",
+                    6.0,
+                )
+            )
+            out.append(
+                Check(
+                    "mesh",
+                    f"{name}: k = {k:.0e} N/m^2, n = {ns[0]}..{ns[-1]}",
+                    "observed order [-]",
+                    observed_order(h, e),
+                    6.0,
+                    0.5,
+                    mode="abs",
+                    note=ORDER_NOTE,
+                )
+            )
     return out

@@ -6,6 +6,7 @@ simply supported span) are in :mod:`monoslip.verification.oracles`; the test sui
 harness pieces the tests share with these cases (a direct C stepper with a train, the tyres'
 contact rows, the bounce-only quarter car) are public here.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -25,8 +26,14 @@ K_FULL = 1e12  # connection stiffness [N/m^2] of the full-interaction beam
 G = 9.81  # [m/s^2]
 
 
-def ss_beam(damping_ratio: float, k: float = K_FULL, elements: int = 10,
-            axial_inertia: bool = False, span: float = L, lines: int = 1) -> ms.TrackBeam:
+def ss_beam(
+    damping_ratio: float,
+    k: float = K_FULL,
+    elements: int = 10,
+    axial_inertia: bool = False,
+    span: float = L,
+    lines: int = 1,
+) -> ms.TrackBeam:
     """A one-span simply supported reference-section beam.
 
     Parameters
@@ -44,9 +51,13 @@ def ss_beam(damping_ratio: float, k: float = K_FULL, elements: int = 10,
     lines : int
         Stud lines.
     """
-    return ms.TrackBeam(spans=[span], connection=ms.Connection(k, lines=lines),
-                        elements_per_span=elements, damping_ratio=damping_ratio,
-                        axial_inertia=axial_inertia)
+    return ms.TrackBeam(
+        spans=[span],
+        connection=ms.Connection(k, lines=lines),
+        elements_per_span=elements,
+        damping_ratio=damping_ratio,
+        axial_inertia=axial_inertia,
+    )
 
 
 def quarter_car(damped: bool = True) -> Car:
@@ -62,8 +73,9 @@ def quarter_car(damped: bool = True) -> Car:
     body = Body("body", 15_900.0, (0.0, 2.0, 0.0), 2e4, 3e5, 3e5)
     bogie = Body("bogie", 5_500.0, (0.0, 0.2, 0.0), 3e3, 5e3, 6e3)
     springs = [AirSpring(1, (s * 0.9, 0.9, 0.0), 4e5, cs, 1.5e5, 0.0) for s in (1, -1)]
-    tyres = [Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, ct)
-             for s in (1, -1) for dz in (0.75, -0.75)]
+    tyres = [
+        Tyre(1, "running", (s * 0.2, 0.0, dz), 1.5e6, ct) for s in (1, -1) for dz in (0.75, -0.75)
+    ]
     car = Car((body, bogie), springs, tyres, length=4.0)
     return car.without(*[n for n in car.dof_names() if not n.endswith(".bounce")])
 
@@ -83,17 +95,34 @@ def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **overri
     ``override`` replaces any keyword of ``_core.Stepper``.  Returns (stepper, tyre table)."""
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    kw = dict(**sa.beam_args(beam), **sa.vehicle_args(train, tt, G, profiled=False),
-              load=np.zeros((0, 6)), **sa.no_profiles(), dt=dt, gamma=gamma, beta=beta, speed=speed, z_ref0=z_ref0,
-              quasi_static=False)
+    kw = dict(
+        **sa.beam_args(beam),
+        **sa.vehicle_args(train, tt, G, profiled=False),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=dt,
+        gamma=gamma,
+        beta=beta,
+        speed=speed,
+        z_ref0=z_ref0,
+        quasi_static=False,
+    )
     kw.update(override)
     return _core.Stepper(**kw), tt
 
 
 def run_quiet(st, n, nv):
     """Advance ``st`` by ``n`` steps recording nothing (``nv`` vehicle DOFs)."""
-    return st.run(n, n, np.zeros(0, np.int64), np.zeros((0, _core.ELEM_NDOF)),
-                  np.zeros(0, np.int64), np.zeros((0, nv)), np.zeros(0, np.int64), False)
+    return st.run(
+        n,
+        n,
+        np.zeros(0, np.int64),
+        np.zeros((0, _core.ELEM_NDOF)),
+        np.zeros(0, np.int64),
+        np.zeros((0, nv)),
+        np.zeros(0, np.int64),
+        False,
+    )
 
 
 def midspan_probe(beam, z=None):
@@ -111,10 +140,16 @@ def contact_rows(beam, tt, z, nb):
     if np.any(on):
         e, xi = beam.locate(np.clip(z, 0.0, beam.length))
         for i in np.nonzero(on)[0]:
-            row, _ = _core.contact_beam_rows(beam.props, beam.lines,
-                                             float(beam.elem_length[e[i]]), float(xi[i]),
-                                             float(tt.x_beam[i]), float(tt.y_beam[i]),
-                                             float(tt.nx[i]), float(tt.ny[i]))
+            row, _ = _core.contact_beam_rows(
+                beam.props,
+                beam.lines,
+                float(beam.elem_length[e[i]]),
+                float(xi[i]),
+                float(tt.x_beam[i]),
+                float(tt.y_beam[i]),
+                float(tt.nx[i]),
+                float(tt.ny[i]),
+            )
             d = beam.elem_free_dofs[e[i]]
             np.add.at(B[i], d[d >= 0], row[d >= 0])
     return B
@@ -127,10 +162,12 @@ def _rel(x, ref) -> float:
 
 # -- moving_force ------------------------------------------------------------------------------
 
-_MF_NOTE = ("Newmark period error (w1 dt)^2/12 = 2e-5 per radian at dt = T1/400 over up to "
-            "45 rad, on a vibrating part up to 1.6 x static: ~1e-3 (measured <= 1.9e-3 "
-            "undamped, 3e-4 damped); series tail 2e-8; FE frequencies within 1e-8 (the "
-            "test's tolerance)")
+_MF_NOTE = (
+    "Newmark period error (w1 dt)^2/12 = 2e-5 per radian at dt = T1/400 over up to "
+    "45 rad, on a vibrating part up to 1.6 x static: ~1e-3 (measured <= 1.9e-3 "
+    "undamped, 3e-4 damped); series tail 2e-8; FE frequencies within 1e-8 (the "
+    "test's tolerance)"
+)
 
 
 def _fryba_runs(damped: bool, quick: bool) -> list:
@@ -143,19 +180,43 @@ def _fryba_runs(damped: bool, quick: bool) -> list:
         f1 = float(oracles.ss_bending_omega(beam.section, k, L, [1.0])[0]) / (2 * np.pi)
         for alpha in alphas:
             speed, T1 = alpha * 2 * f1 * L, 1.0 / f1
-            sc = Scenario(beam, speed=speed, approach=0.0, tail=1.5 * T1, dt=T1 / 400,
-                          stations={"mid": L / 2}, reference=False)
+            sc = Scenario(
+                beam,
+                speed=speed,
+                approach=0.0,
+                tail=1.5 * T1,
+                dt=T1 / 400,
+                stations={"mid": L / 2},
+                reference=False,
+            )
             res = simulate(sc, moving_forces=[(0.0, P)])
             v = res.channel("beam.mid.v")
             # simulate() starts the leading force 1e-9 m before the support
-            v_ref = oracles.fryba_midspan(beam.section, k, L, P, speed, res.time,
-                                          t_enter=1e-9 / speed, rayleigh=ray)
-            name = (f"{'damped 2 %' if damped else 'undamped'}, alpha {alpha:g}, "
-                    f"k {k:.0e} N/m^2")
-            out += [Check("moving_force", name, "peak midspan deflection [m]",
-                          np.max(np.abs(v)), np.max(np.abs(v_ref)), 2e-3, note=_MF_NOTE),
-                    Check("moving_force", name, "midspan history max|v - v_ref| / peak [-]",
-                          _rel(v, v_ref), 0.0, 2e-3, mode="abs", note=_MF_NOTE)]
+            v_ref = oracles.fryba_midspan(
+                beam.section, k, L, P, speed, res.time, t_enter=1e-9 / speed, rayleigh=ray
+            )
+            name = f"{'damped 2 %' if damped else 'undamped'}, alpha {alpha:g}, k {k:.0e} N/m^2"
+            out += [
+                Check(
+                    "moving_force",
+                    name,
+                    "peak midspan deflection [m]",
+                    np.max(np.abs(v)),
+                    np.max(np.abs(v_ref)),
+                    2e-3,
+                    note=_MF_NOTE,
+                ),
+                Check(
+                    "moving_force",
+                    name,
+                    "midspan history max|v - v_ref| / peak [-]",
+                    _rel(v, v_ref),
+                    0.0,
+                    2e-3,
+                    mode="abs",
+                    note=_MF_NOTE,
+                ),
+            ]
     return out
 
 
@@ -177,10 +238,23 @@ def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
     [m], speed 0, applied from rest at t = 0."""
     load = np.array([[0.0, x, beam.section.y_ref, 0.0, 1.0, P]])
     z0 = np.zeros((0, 0))
-    return _core.Stepper(**sa.beam_args(beam), Mv=z0, Kv=z0, Cv=z0, Fv=np.zeros(0),
-                         tyre=np.zeros((0, 10)), tyre_row=z0, load=load, **sa.no_profiles(),
-                         dt=dt, gamma=gamma, beta=beta, speed=0.0, z_ref0=z,
-                         quasi_static=False)
+    return _core.Stepper(
+        **sa.beam_args(beam),
+        Mv=z0,
+        Kv=z0,
+        Cv=z0,
+        Fv=np.zeros(0),
+        tyre=np.zeros((0, 10)),
+        tyre_row=z0,
+        load=load,
+        **sa.no_profiles(),
+        dt=dt,
+        gamma=gamma,
+        beta=beta,
+        speed=0.0,
+        z_ref0=z,
+        quasi_static=False,
+    )
 
 
 @case("moving_force", "parked force: energy conserved, damped settles to static")
@@ -199,43 +273,68 @@ def parked_force(quick: bool) -> list:
         q, v = st.state()[:2]
         drift = max(drift, abs(0.5 * v @ M @ v + 0.5 * q @ K @ q - F @ q) / scale)
         run_quiet(st, 250, 0)
-    out = [Check("moving_force", f"parked force, undamped, {st.time:.0f} s",
-                 "max |E(t) - E(0)| / |E_static| [-]", drift, 0.0, 1e-9, mode="abs",
-                 note="average acceleration conserves this quadratic energy exactly; "
-                      "round-off of v = c1 q + h leaves ~1e-10 (measured 3.6e-10 in 40 s)")]
+    out = [
+        Check(
+            "moving_force",
+            f"parked force, undamped, {st.time:.0f} s",
+            "max |E(t) - E(0)| / |E_static| [-]",
+            drift,
+            0.0,
+            1e-9,
+            mode="abs",
+            note="average acceleration conserves this quadratic energy exactly; "
+            "round-off of v = c1 q + h leaves ~1e-10 (measured 3.6e-10 in 40 s)",
+        )
+    ]
     beam = ss_beam(0.3, axial_inertia=True)
     st = parked_stepper(beam, z, x, dt=2e-3)
     run_quiet(st, 4000, 0)
     q = st.state()[0]
     stat = beam.static(point_loads=[(z, P, x)])
-    out.append(Check("moving_force", "parked force, damping 0.3, after 8 s",
-                     "max DOF |q - q_static| / max |q_static| [-]",
-                     np.max(np.abs(q - stat.q)) / np.max(np.abs(stat.q)), 0.0, 1e-8,
-                     mode="abs", note="slowest damped mode decayed to < 1e-12; 1e-8 leaves "
-                                      "room for the lateral mode's lower Rayleigh ratio"))
+    out.append(
+        Check(
+            "moving_force",
+            "parked force, damping 0.3, after 8 s",
+            "max DOF |q - q_static| / max |q_static| [-]",
+            np.max(np.abs(q - stat.q)) / np.max(np.abs(stat.q)),
+            0.0,
+            1e-8,
+            mode="abs",
+            note="slowest damped mode decayed to < 1e-12; 1e-8 leaves "
+            "room for the lateral mode's lower Rayleigh ratio",
+        )
+    )
     return out
 
 
 # -- sprung_mass -------------------------------------------------------------------------------
 
-_SM_NOTE = ("Newmark at dt = 0.5 ms: (w dt)^2/12 = 7e-6 per radian over ~40 rad -> ~3e-4 of "
-            "the vibrating part; oracle truncation at 12 modes ~5e-5 (test tolerances: 1e-3 "
-            "deflection, 2e-3 acceleration, a difference of large tyre terms, 2e-4 force)")
+_SM_NOTE = (
+    "Newmark at dt = 0.5 ms: (w dt)^2/12 = 7e-6 per radian over ~40 rad -> ~3e-4 of "
+    "the vibrating part; oracle truncation at 12 modes ~5e-5 (test tolerances: 1e-3 "
+    "deflection, 2e-3 acceleration, a difference of large tyre terms, 2e-4 force)"
+)
 
 
 def _vehicle_checks(name, v, v_ref, a, a_ref, f, f_ref, f_scale) -> list:
     def chk(q, c, r, tol, **kw):
         return Check("sprung_mass", name, q, c, r, tol, note=_SM_NOTE, **kw)
 
-    return [chk("peak midspan deflection [m]", np.max(np.abs(v)), np.max(np.abs(v_ref)), 1e-3),
-            chk("midspan history max|v - v_ref| / peak [-]", _rel(v, v_ref), 0.0, 1e-3,
-                mode="abs"),
-            chk("peak vehicle acceleration [m/s^2]", np.max(np.abs(a)),
-                np.max(np.abs(a_ref)), 2e-3),
-            chk("acceleration history max|a - a_ref| / peak [-]", _rel(a, a_ref), 0.0, 2e-3,
-                mode="abs"),
-            chk("tyre force history max|f - f_ref| / static load [-]",
-                np.max(np.abs(f - f_ref)) / f_scale, 0.0, 2e-4, mode="abs")]
+    return [
+        chk("peak midspan deflection [m]", np.max(np.abs(v)), np.max(np.abs(v_ref)), 1e-3),
+        chk("midspan history max|v - v_ref| / peak [-]", _rel(v, v_ref), 0.0, 1e-3, mode="abs"),
+        chk("peak vehicle acceleration [m/s^2]", np.max(np.abs(a)), np.max(np.abs(a_ref)), 2e-3),
+        chk(
+            "acceleration history max|a - a_ref| / peak [-]", _rel(a, a_ref), 0.0, 2e-3, mode="abs"
+        ),
+        chk(
+            "tyre force history max|f - f_ref| / static load [-]",
+            np.max(np.abs(f - f_ref)) / f_scale,
+            0.0,
+            2e-4,
+            mode="abs",
+        ),
+    ]
 
 
 @case("sprung_mass", "moving sprung mass against the modal ODE")
@@ -252,22 +351,54 @@ def sprung_mass(quick: bool) -> list:
         # (3e-5 mg, independent of dt and speed: mesh and truncation) stays; at 15 m/s the
         # history error is 2.5e-3 of the peak, beyond the test's 2e-3, so speeds stay at
         # 25-40 m/s; 5 t and 20 t at 3 Hz, and a stiff 10 t (5 Hz)
-        runs += [(base, 32.0), (base, 40.0), ((5_000.0, 1.8e6, 6e3), 25.0),
-                 ((20_000.0, 7.1e6, 2.4e4), 25.0), ((10_000.0, 1e7, 2e4), 25.0)]
+        runs += [
+            (base, 32.0),
+            (base, 40.0),
+            ((5_000.0, 1.8e6, 6e3), 25.0),
+            ((20_000.0, 7.1e6, 2.4e4), 25.0),
+            ((10_000.0, 1e7, 2e4), 25.0),
+        ]
     out = []
     for (m, k, c), speed in runs:
         train = Train([sprung_mass_car(m, k, c)])
         st, tt = train_stepper(beam, train, speed, dt, z_ref0)
         n = int(round(((L - z_ref0 - tt.z_offset.min()) / speed + 0.5) / dt))
-        r = st.run(n, 1, np.array([e], np.int64), row[None, :], np.array([0], np.int64),
-                   np.ones((1, 1)), np.array([2], np.int64), True)
+        r = st.run(
+            n,
+            1,
+            np.array([e], np.int64),
+            row[None, :],
+            np.array([0], np.int64),
+            np.ones((1, 1)),
+            np.array([2], np.int64),
+            True,
+        )
         v_ref, a_ref, f_ref = oracles.modal_vehicle_ode(
-            beam.section, K_FULL, L, beam.rayleigh_coefficients(), [[m]], [[0.0]], [[0.0]],
-            [-m * G], [[1.0]], z_ref0 + tt.z_offset, [k], [c], speed, r["time"])
-        out += _vehicle_checks(f"sprung mass {m / 1e3:g} t, {k:.3g} N/m at {speed:g} m/s",
-                               r["beam"][:, 0], v_ref,
-                               r["vehicle"][:, 0], a_ref[:, 0], r["forces"][:, 0],
-                               f_ref[:, 0], m * G)
+            beam.section,
+            K_FULL,
+            L,
+            beam.rayleigh_coefficients(),
+            [[m]],
+            [[0.0]],
+            [[0.0]],
+            [-m * G],
+            [[1.0]],
+            z_ref0 + tt.z_offset,
+            [k],
+            [c],
+            speed,
+            r["time"],
+        )
+        out += _vehicle_checks(
+            f"sprung mass {m / 1e3:g} t, {k:.3g} N/m at {speed:g} m/s",
+            r["beam"][:, 0],
+            v_ref,
+            r["vehicle"][:, 0],
+            a_ref[:, 0],
+            r["forces"][:, 0],
+            f_ref[:, 0],
+            m * G,
+        )
     return out
 
 
@@ -289,17 +420,42 @@ def quarter_car_ode(quick: bool) -> list:
         # partial interaction: the span's vertical modes are still sin(n pi z / L), with
         # EI_eff,n (no axial inertia), so the oracle holds for any connection stiffness
         beam = ss_beam(0.02, k=kc, elements=20)
-        sc = Scenario(beam, train=train, speed=speed, dt=5e-4, tail=0.5,
-                      stations={"mid": L / 2}, reference=False)
+        sc = Scenario(
+            beam,
+            train=train,
+            speed=speed,
+            dt=5e-4,
+            tail=0.5,
+            stations={"mid": L / 2},
+            reference=False,
+        )
         res = simulate(sc)
         v_ref, a_ref, f_ref = oracles.modal_vehicle_ode(
-            beam.section, kc, L, beam.rayleigh_coefficients(), Mv, Kv, Cv,
-            -G * np.array([mb, mg]), A, sc.z_ref0 + sc.tyre_table.z_offset, np.full(4, kt),
-            np.full(4, ct), speed, res.time)
-        out += _vehicle_checks(f"quarter car at {speed:g} m/s, k {kc:.0e} N/m^2",
-                               res.channel("beam.mid.v"),
-                               v_ref, res.channel("car0.floor.mid.ay"), a_ref[:, 0],
-                               res.channel("tyres.force"), f_ref, (mb + mg) * G / 4)
+            beam.section,
+            kc,
+            L,
+            beam.rayleigh_coefficients(),
+            Mv,
+            Kv,
+            Cv,
+            -G * np.array([mb, mg]),
+            A,
+            sc.z_ref0 + sc.tyre_table.z_offset,
+            np.full(4, kt),
+            np.full(4, ct),
+            speed,
+            res.time,
+        )
+        out += _vehicle_checks(
+            f"quarter car at {speed:g} m/s, k {kc:.0e} N/m^2",
+            res.channel("beam.mid.v"),
+            v_ref,
+            res.channel("car0.floor.mid.ay"),
+            a_ref[:, 0],
+            res.channel("tyres.force"),
+            f_ref,
+            (mb + mg) * G / 4,
+        )
     return out
 
 
@@ -312,21 +468,31 @@ def slow_crossing(quick: bool) -> list:
     speed, dt, z_ref0 = 0.1, 0.02, -1.0
     st, tt = train_stepper(beam, train, speed, dt, z_ref0)
     W = train.total_mass * G
-    note = ("dynamic residue at 0.1 m/s: damping force a1 K q' ~ 3e-6 of K q, inertia ~1e-7, "
-            "entry transient decayed (t > 80 s)")
+    note = (
+        "dynamic residue at 0.1 m/s: damping force a1 K q' ~ 3e-6 of K q, inertia ~1e-7, "
+        "entry transient decayed (t > 80 s)"
+    )
     out = []
-    for z_front in ((15.0,) if quick else (9.0, 15.0, 22.4)):
+    for z_front in (15.0,) if quick else (9.0, 15.0, 22.4):
         n = int(round(((z_front - z_ref0 - tt.z_offset.max()) / speed - st.time) / dt))
         run_quiet(st, n, train.n_dof)
         qb, f = st.state()[0], st.state()[6]
         z = z_ref0 + tt.z_offset + speed * st.time
         stat = beam.static(point_loads=[(zi, -fi, xi) for zi, fi, xi in zip(z, f, tt.x_beam)])
         name = f"quarter car at 0.1 m/s, front axle at {z_front:g} m"
-        out += [Check("sprung_mass", name, "max DOF |q - q_static| / max |q_static| [-]",
-                      np.max(np.abs(qb - stat.q)) / np.max(np.abs(stat.q)), 0.0, 3e-5,
-                      mode="abs", note=note),
-                Check("sprung_mass", name, "sum of tyre forces [N]", f.sum(), W, 1e-5,
-                      note=note)]
+        out += [
+            Check(
+                "sprung_mass",
+                name,
+                "max DOF |q - q_static| / max |q_static| [-]",
+                np.max(np.abs(qb - stat.q)) / np.max(np.abs(stat.q)),
+                0.0,
+                3e-5,
+                mode="abs",
+                note=note,
+            ),
+            Check("sprung_mass", name, "sum of tyre forces [N]", f.sum(), W, 1e-5, note=note),
+        ]
     return out
 
 
@@ -336,24 +502,52 @@ def slow_crossing(quick: bool) -> list:
 def _order_checks(family, name, title, dts, err, expected, tol, note) -> list:
     """A Convergence record, its least-squares order and the worst pairwise order."""
     pair = np.log(np.array(err[:-1]) / np.array(err[1:])) / np.log(
-        np.array(dts[:-1]) / np.array(dts[1:]))
+        np.array(dts[:-1]) / np.array(dts[1:])
+    )
     worst = float(pair[np.argmax(np.abs(pair - expected))])
     title = f"{title}, dt {dts[0]:.3g}..{dts[-1]:.3g} s ({len(dts)} steps)"
-    return [Convergence(family, name, title, dts, err, "time step dt [s]", expected,
-                        ylabel="rms error / peak"),
-            Check(family, title, "observed order (least squares) [-]", observed_order(dts, err),
-                  expected, tol, mode="abs", note=note),
-            Check(family, title, "observed order (worst halving) [-]", worst, expected, tol,
-                  mode="abs", note=note)]
+    return [
+        Convergence(
+            family, name, title, dts, err, "time step dt [s]", expected, ylabel="rms error / peak"
+        ),
+        Check(
+            family,
+            title,
+            "observed order (least squares) [-]",
+            observed_order(dts, err),
+            expected,
+            tol,
+            mode="abs",
+            note=note,
+        ),
+        Check(
+            family,
+            title,
+            "observed order (worst halving) [-]",
+            worst,
+            expected,
+            tol,
+            mode="abs",
+            note=note,
+        ),
+    ]
 
 
 def _moving_force_history(beam, alpha, div, base, **kw):
     """Midspan history under P crossing at alpha, dt = T1 / div, output every T1 / base."""
     f1 = beam.first_vertical_frequency()
     T1 = 1.0 / f1
-    sc = Scenario(beam, speed=alpha * 2 * f1 * beam.length, approach=0.0, tail=T1,
-                  dt=T1 / div, stations={"mid": beam.length / 2}, decimate=div // base,
-                  reference=False, **kw)
+    sc = Scenario(
+        beam,
+        speed=alpha * 2 * f1 * beam.length,
+        approach=0.0,
+        tail=T1,
+        dt=T1 / div,
+        stations={"mid": beam.length / 2},
+        decimate=div // base,
+        reference=False,
+        **kw,
+    )
     return T1 / div, simulate(sc, moving_forces=[(0.0, P)]).channel("beam.mid.v")
 
 
@@ -380,11 +574,16 @@ def newmark_order_moving_force(quick: bool) -> list:
     for alpha, k in runs:
         dts, err = _dt_study(ss_beam(0.02, k=k), alpha, (50, 100, 200, 400), 3200)
         out += _order_checks(
-            "time_step", f"dt_newmark_moving_force_a{int(round(100 * alpha)):03d}_k1e"
-            f"{int(round(np.log10(k)))}",
-            f"Newmark, moving force (alpha {alpha:g}, k {k:.0e} N/m^2, 2 % damping)", dts,
-            err, 2.0, 0.1, "second order; reference error 1/64 of the finest; measured "
-            "1.95-2.02 (the test's tolerance 0.1)")
+            "time_step",
+            f"dt_newmark_moving_force_a{int(round(100 * alpha)):03d}_k1e{int(round(np.log10(k)))}",
+            f"Newmark, moving force (alpha {alpha:g}, k {k:.0e} N/m^2, 2 % damping)",
+            dts,
+            err,
+            2.0,
+            0.1,
+            "second order; reference error 1/64 of the finest; measured "
+            "1.95-2.02 (the test's tolerance 0.1)",
+        )
     return out
 
 
@@ -399,20 +598,36 @@ def newmark_order_quarter_car(quick: bool) -> list:
     out = {}
     for dt in (4e-3, 2e-3, 1e-3, 5e-4, 6.25e-5):
         st, _ = train_stepper(beam, train, speed, dt, z_ref0)
-        r = st.run(int(round(T / dt)), int(round(4e-3 / dt)), np.array([e], np.int64),
-                   row[None, :], np.array([0], np.int64), np.array([[1.0, 0.0]]),
-                   np.array([2], np.int64), False)
+        r = st.run(
+            int(round(T / dt)),
+            int(round(4e-3 / dt)),
+            np.array([e], np.int64),
+            row[None, :],
+            np.array([0], np.int64),
+            np.array([[1.0, 0.0]]),
+            np.array([2], np.int64),
+            False,
+        )
         out[dt] = (r["beam"][:, 0], r["vehicle"][:, 0])
     dts = [4e-3, 2e-3, 1e-3, 5e-4]
-    note = ("second order; the tyres' entry and exit (kinks of the contact law off the time "
-            "grid) and the reference's own error allow +-0.25 (the test's tolerance)")
+    note = (
+        "second order; the tyres' entry and exit (kinks of the contact law off the time "
+        "grid) and the reference's own error allow +-0.25 (the test's tolerance)"
+    )
     res = []
     for i, (what, tag) in enumerate((("midspan deflection", "v"), ("body acceleration", "a"))):
         ref = out[6.25e-5][i]
         err = [np.sqrt(np.mean((out[d][i] - ref) ** 2)) / np.max(np.abs(ref)) for d in dts]
-        res += _order_checks("time_step", f"dt_newmark_quarter_car_{tag}",
-                             f"Newmark, quarter car at 25 m/s, {what}", dts, err, 2.0, 0.25,
-                             note)
+        res += _order_checks(
+            "time_step",
+            f"dt_newmark_quarter_car_{tag}",
+            f"Newmark, quarter car at 25 m/s, {what}",
+            dts,
+            err,
+            2.0,
+            0.25,
+            note,
+        )
     return res
 
 
@@ -426,13 +641,20 @@ def genalpha_order(quick: bool) -> list:
     beam = ss_beam(0.02, k=1e9, elements=6, span=12.0, lines=2)
     grid = ((25, 50, 100, 200), 1600) if quick else ((50, 100, 200, 400), 3200)
     out = []
-    for rho in ((0.7,) if quick else (0.0, 0.3, 0.5, 0.7, 0.9)):
+    for rho in (0.7,) if quick else (0.0, 0.3, 0.5, 0.7, 0.9):
         dts, err = _dt_study(beam, 0.3, *grid, integrator="generalized-alpha", rho_inf=rho)
-        out += _order_checks("time_step", f"dt_genalpha_rho{int(round(10 * rho)):02d}",
-                             f"generalised-alpha rho_inf {rho:g}, moving force", dts, err,
-                             2.0, 0.15, "second order for any rho_inf (Chung & Hulbert "
-                             "1993); reference error 1/64 of the finest; measured 1.95-2.02 "
-                             "(the test's tolerance 0.15)")
+        out += _order_checks(
+            "time_step",
+            f"dt_genalpha_rho{int(round(10 * rho)):02d}",
+            f"generalised-alpha rho_inf {rho:g}, moving force",
+            dts,
+            err,
+            2.0,
+            0.15,
+            "second order for any rho_inf (Chung & Hulbert "
+            "1993); reference error 1/64 of the finest; measured 1.95-2.02 "
+            "(the test's tolerance 0.15)",
+        )
     return out
 
 
@@ -441,8 +663,13 @@ def genalpha_rho_one(quick: bool) -> list:
     """rho_inf = 1 gives alpha_m = alpha_f = 1/2: each alpha-point equation is the mean of
     two consecutive Newmark equilibria, so the trajectories coincide."""
     beam = ss_beam(0.02, k=1e9, elements=6, span=12.0, lines=2)
-    kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.3,
-              reference=False)
+    kw = dict(
+        train=Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        dt=2e-3,
+        tail=0.3,
+        reference=False,
+    )
     nm = simulate(Scenario(beam, **kw))
     ga = simulate(Scenario(beam, integrator="generalized-alpha", rho_inf=1.0, **kw))
     # The same recurrence up to floating-point order, so the difference is rounding, and its
@@ -450,16 +677,29 @@ def genalpha_rho_one(quick: bool) -> list:
     # 4.8e-8 .. 1.1e-7 for the floor acceleration (a small difference of large terms) under
     # OpenBLAS SkylakeX, Haswell and Sandybridge kernels. The bounds keep a 10x margin over
     # that; a wrong coefficient of either integrator differs at O(dt^2), > 1e-4.
-    tols = {"beam.midspan.v": 1e-9, "beam.left_support.slip": 1e-9, "car0.floor.mid.ay": 1e-6,
-            "tyres.force": 1e-9}
-    return [Check("time_step", "Hitachi car, 20 m/s: generalised-alpha rho 1 vs Newmark",
-                  f"{c} max|diff| / peak [-]", _rel(ga.channel(c), nm.channel(c)), 0.0, tol,
-                  mode="abs", note="the same recurrence up to floating-point order: measured "
-                                   "5e-13 (deflection, slip, forces), 5e-8 .. 1.1e-7 across "
-                                   "BLAS kernels (floor acceleration, a small difference of "
-                                   "large terms; 1.0e-7 with the conforming element here); "
-                                   "10x margin over rounding")
-            for c, tol in tols.items()]
+    tols = {
+        "beam.midspan.v": 1e-9,
+        "beam.left_support.slip": 1e-9,
+        "car0.floor.mid.ay": 1e-6,
+        "tyres.force": 1e-9,
+    }
+    return [
+        Check(
+            "time_step",
+            "Hitachi car, 20 m/s: generalised-alpha rho 1 vs Newmark",
+            f"{c} max|diff| / peak [-]",
+            _rel(ga.channel(c), nm.channel(c)),
+            0.0,
+            tol,
+            mode="abs",
+            note="the same recurrence up to floating-point order: measured "
+            "5e-13 (deflection, slip, forces), 5e-8 .. 1.1e-7 across "
+            "BLAS kernels (floor acceleration, a small difference of "
+            "large terms; 1.0e-7 with the conforming element here); "
+            "10x margin over rounding",
+        )
+        for c, tol in tols.items()
+    ]
 
 
 def crossing_energy_balance(beam, train, speed, dt, z_ref0, n_steps) -> dict:
@@ -497,15 +737,22 @@ def crossing_energy_balance(beam, train, speed, dt, z_ref0, n_steps) -> dict:
     nb, nv = beam.n_dof, train.n_dof
 
     def tyre_bt(t):  # rows of the tyre deflections over (q_b, q_v)
-        return np.hstack([contact_rows(beam, tt, z_ref0 + tt.z_offset + speed * t, nb),
-                          -tt.vehicle_row])
+        return np.hstack(
+            [contact_rows(beam, tt, z_ref0 + tt.z_offset + speed * t, nb), -tt.vehicle_row]
+        )
 
     def energy(state, Bt):
         qb, vb, _, qv, vv, _, _ = state
         q = np.concatenate([qb, qv])
         d = Bt @ q
-        return (0.5 * vb @ Mb @ vb + 0.5 * qb @ Kb @ qb + 0.5 * vv @ Mv @ vv
-                + 0.5 * qv @ Kv @ qv + 0.5 * np.sum(tt.k * d**2) - Fv @ qv), q
+        return (
+            0.5 * vb @ Mb @ vb
+            + 0.5 * qb @ Kb @ qb
+            + 0.5 * vv @ Mv @ vv
+            + 0.5 * qv @ Kv @ qv
+            + 0.5 * np.sum(tt.k * d**2)
+            - Fv @ qv
+        ), q
 
     Bt = tyre_bt(st.time)
     E0, q = energy(st.state(), Bt)
@@ -522,8 +769,13 @@ def crossing_energy_balance(beam, train, speed, dt, z_ref0, n_steps) -> dict:
         beam_energy = max(beam_energy, 0.5 * state[0] @ Kb @ state[0])
         force_err = max(force_err, float(np.max(np.abs(state[6] - tt.k * (Bt1 @ q1)))))
         Bt, q = Bt1, q1
-    return dict(residual=np.array(residual), E=np.array(E), work=work,
-                beam_energy=beam_energy, force_err=force_err)
+    return dict(
+        residual=np.array(residual),
+        E=np.array(E),
+        work=work,
+        beam_energy=beam_energy,
+        force_err=force_err,
+    )
 
 
 @case("time_step", "undamped crossing: discrete energy balance")
@@ -533,18 +785,44 @@ def energy_balance(quick: bool) -> list:
     train = Train([quarter_car(damped=False)])
     r = crossing_energy_balance(ss_beam(0.0), train, 25.0, 1e-3, -2.0, 1700)
     scale = 0.5 * train.total_mass * G * 1e-2  # weight x ~1 cm: the energies in play [J]
-    note = ("round-off: E sums terms up to |Fv q_v| ~ 1e4 J from states whose velocities "
-            "come from c1 q + h cancellations (the test's 1e-8)")
+    note = (
+        "round-off: E sums terms up to |Fv q_v| ~ 1e4 J from states whose velocities "
+        "come from c1 q + h cancellations (the test's 1e-8)"
+    )
     name = "undamped quarter car at 25 m/s, 1.7 s"
-    return [Check("time_step", name, "max accumulated balance residual / scale [-]",
-                  np.abs(np.cumsum(r["residual"])).max() / scale, 0.0, 1e-8, mode="abs",
-                  note=note),
-            Check("time_step", name, "E_end - E_0 [J]", r["E"][-1] - r["E"][0], r["work"],
-                  1e-8, scale=scale, note=note + "; scale = weight x 1 cm; the reference is "
-                  "the moving-contact work, far above the residual"),
-            Check("time_step", name, "energy variation after exit / scale [-]",
-                  np.ptp(r["E"][-300:]) / scale, 0.0, 1e-8, mode="abs",
-                  note="every tyre on rigid ground, beam free: E conserved to round-off")]
+    return [
+        Check(
+            "time_step",
+            name,
+            "max accumulated balance residual / scale [-]",
+            np.abs(np.cumsum(r["residual"])).max() / scale,
+            0.0,
+            1e-8,
+            mode="abs",
+            note=note,
+        ),
+        Check(
+            "time_step",
+            name,
+            "E_end - E_0 [J]",
+            r["E"][-1] - r["E"][0],
+            r["work"],
+            1e-8,
+            scale=scale,
+            note=note + "; scale = weight x 1 cm; the reference is "
+            "the moving-contact work, far above the residual",
+        ),
+        Check(
+            "time_step",
+            name,
+            "energy variation after exit / scale [-]",
+            np.ptp(r["E"][-300:]) / scale,
+            0.0,
+            1e-8,
+            mode="abs",
+            note="every tyre on rigid ground, beam free: E conserved to round-off",
+        ),
+    ]
 
 
 # -- modal_vs_exact ----------------------------------------------------------------------------
@@ -559,20 +837,38 @@ def modal_all_modes(quick: bool) -> list:
     """With every mode, R = K^-1 - Phi W^-2 Phi' vanishes: the modal stepper is the exact
     model in another basis (Hitachi car at 20 m/s on a 10 m span, 4 elements)."""
     out = []
-    for k in ((1e9,) if quick else (1e8, 1e9, 1e11)):
+    for k in (1e9,) if quick else (1e8, 1e9, 1e11):
         beam = _small(k=k, elements=4, span=10.0)
-        kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3,
-                  tail=0.3, reference=False)
+        kw = dict(
+            train=Train.hitachi_large(cars=1, load="AW2"),
+            speed=20.0,
+            dt=2e-3,
+            tail=0.3,
+            reference=False,
+        )
         exact = simulate(Scenario(beam, **kw))
         modal = simulate(Scenario(beam, method="modal", n_modes=beam.n_dof, **kw))
-        for c in ("beam.midspan.v", "beam.left_support.slip", "beam.midspan.v_acc",
-                  "car0.floor.mid.ay", "tyres.force"):
-            out.append(Check("modal_vs_exact", f"all {beam.n_dof} modes, k {k:.0e} N/m^2",
-                             f"{c} max|diff| / peak [-]",
-                             _rel(modal.channel(c), exact.channel(c)), 0.0, 1e-7, mode="abs",
-                             note="same equations in another basis: measured 1e-12 "
-                                  "(displacements, forces) to 6e-9 (floor acceleration); "
-                                  "any truncation errs by 1e-4 and more"))
+        for c in (
+            "beam.midspan.v",
+            "beam.left_support.slip",
+            "beam.midspan.v_acc",
+            "car0.floor.mid.ay",
+            "tyres.force",
+        ):
+            out.append(
+                Check(
+                    "modal_vs_exact",
+                    f"all {beam.n_dof} modes, k {k:.0e} N/m^2",
+                    f"{c} max|diff| / peak [-]",
+                    _rel(modal.channel(c), exact.channel(c)),
+                    0.0,
+                    1e-7,
+                    mode="abs",
+                    note="same equations in another basis: measured 1e-12 "
+                    "(displacements, forces) to 6e-9 (floor acceleration); "
+                    "any truncation errs by 1e-4 and more",
+                )
+            )
     return out
 
 
@@ -581,37 +877,72 @@ def modal_truncation(quick: bool) -> list:
     """Modal error against exact (max over midspan deflection and support slip) for 4 ... 32
     modes, with and without the static correction of the truncated modes (quick: k = 1e9
     N/m^2, the test; full: also 1e8 and 1e10 N/m^2)."""
-    kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.2,
-              reference=False)
+    kw = dict(
+        train=Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        dt=2e-3,
+        tail=0.2,
+        reference=False,
+    )
     fam, ns = "modal_vs_exact", (4, 8, 16, 32)
     out = []
-    for k in ((1e9,) if quick else (1e8, 1e9, 1e10)):
+    for k in (1e9,) if quick else (1e8, 1e9, 1e10):
         beam = _small(k=k, elements=8, span=16.0)
         exact = simulate(Scenario(beam, **kw))
         errs = {}
         for corr in (True, False):
             for n in ns:
-                res = simulate(Scenario(beam, method="modal", n_modes=n,
-                                        static_correction=corr, **kw))
-                errs[corr, n] = max(_rel(res.channel(c), exact.channel(c))
-                                    for c in ("beam.midspan.v", "beam.left_support.slip"))
+                res = simulate(
+                    Scenario(beam, method="modal", n_modes=n, static_correction=corr, **kw)
+                )
+                errs[corr, n] = max(
+                    _rel(res.channel(c), exact.channel(c))
+                    for c in ("beam.midspan.v", "beam.left_support.slip")
+                )
         tag = f"k {k:.0e} N/m^2"
-        out += [Check(fam, f"{n1} vs {n0} modes, corrected, {tag}",
-                      "error ratio e(n1) / e(n0) [-]", errs[True, n1] / errs[True, n0], 0.0,
-                      1.0, mode="abs", note="more modes, smaller error (< 1: the error "
-                      "falls); a stiffer connection converges more slowly in the modes (the "
-                      "support slip's boundary layer): at 1e11 N/m^2 16 -> 32 modes stalls")
-                for n0, n1 in zip(ns[:-1], ns[1:])]
-        out += [Check(fam, f"{n} modes, {tag}", "error ratio corrected / plain [-]",
-                      errs[True, n] / errs[False, n], 0.0, 1 / 3, mode="abs",
-                      note="the truncated modes' static flexibility dominates plain "
-                           "truncation; measured factors 45-105, 3 required (the test's)")
-                for n in ns]
+        out += [
+            Check(
+                fam,
+                f"{n1} vs {n0} modes, corrected, {tag}",
+                "error ratio e(n1) / e(n0) [-]",
+                errs[True, n1] / errs[True, n0],
+                0.0,
+                1.0,
+                mode="abs",
+                note="more modes, smaller error (< 1: the error "
+                "falls); a stiffer connection converges more slowly in the modes (the "
+                "support slip's boundary layer): at 1e11 N/m^2 16 -> 32 modes stalls",
+            )
+            for n0, n1 in zip(ns[:-1], ns[1:])
+        ]
+        out += [
+            Check(
+                fam,
+                f"{n} modes, {tag}",
+                "error ratio corrected / plain [-]",
+                errs[True, n] / errs[False, n],
+                0.0,
+                1 / 3,
+                mode="abs",
+                note="the truncated modes' static flexibility dominates plain "
+                "truncation; measured factors 45-105, 3 required (the test's)",
+            )
+            for n in ns
+        ]
         if k == 1e9:
-            out.append(Check(fam, f"32 modes, corrected, {tag}", "max|diff| / peak [-]",
-                             errs[True, 32], 0.0, 1e-3, mode="abs",
-                             note="measured 4.3e-4 (the test's bound; at 1e10 N/m^2 it is "
-                                  "2.8e-3: slower modal convergence of the slip)"))
+            out.append(
+                Check(
+                    fam,
+                    f"32 modes, corrected, {tag}",
+                    "max|diff| / peak [-]",
+                    errs[True, 32],
+                    0.0,
+                    1e-3,
+                    mode="abs",
+                    note="measured 4.3e-4 (the test's bound; at 1e10 N/m^2 it is "
+                    "2.8e-3: slower modal convergence of the slip)",
+                )
+            )
     return out
 
 
@@ -620,14 +951,20 @@ def partitioned(quick: bool) -> list:
     """The partitioned iteration's fixed point is the monolithic step: error against the
     exact stepper within 30 x its tolerance, falling with it; and the modal (every mode) and
     partitioned options under generalised-alpha equal the exact generalised-alpha run."""
-    kw = dict(train=Train.hitachi_large(cars=1, load="AW2"), speed=20.0, dt=2e-3, tail=0.2,
-              reference=False)
+    kw = dict(
+        train=Train.hitachi_large(cars=1, load="AW2"),
+        speed=20.0,
+        dt=2e-3,
+        tail=0.2,
+        reference=False,
+    )
     chans = ("beam.midspan.v", "car0.floor.mid.ay", "tyres.force")
     out = []
     runs = [(1e9, 1e-4), (1e9, 1e-10)]
     if not quick:
-        runs += [(1e9, 1e-6), (1e9, 1e-7), (1e9, 1e-8)] + [(k, t) for k in (1e8, 1e10)
-                                                            for t in (1e-4, 1e-7, 1e-10)]
+        runs += [(1e9, 1e-6), (1e9, 1e-7), (1e9, 1e-8)] + [
+            (k, t) for k in (1e8, 1e10) for t in (1e-4, 1e-7, 1e-10)
+        ]
     exact = {}
     for k, tol in runs:
         beam = _small(k=k, elements=8, span=16.0)
@@ -638,25 +975,50 @@ def partitioned(quick: bool) -> list:
             # the floor acceleration (a small difference of large terms) has a round-off
             # floor of 3e-9 to 6e-9 (the every-mode modal run): 1e-8 is added for it
             floor = 1e-8 if c.endswith(".ay") else 0.0
-            out.append(Check("modal_vs_exact", f"partitioned, tol {tol:.0e}, k {k:.0e} N/m^2",
-                             f"{c} max|diff| / peak [-]",
-                             _rel(res.channel(c), exact[k].channel(c)), 0.0, 30 * tol + floor,
-                             mode="abs", note="the step residual maps onto the response "
-                             "with a gain of order one and does not accumulate: measured "
-                             "error/tol 0.01-8, 30 allowed (the test's), plus 1e-8 of "
-                             "round-off floor for the floor acceleration"))
+            out.append(
+                Check(
+                    "modal_vs_exact",
+                    f"partitioned, tol {tol:.0e}, k {k:.0e} N/m^2",
+                    f"{c} max|diff| / peak [-]",
+                    _rel(res.channel(c), exact[k].channel(c)),
+                    0.0,
+                    30 * tol + floor,
+                    mode="abs",
+                    note="the step residual maps onto the response "
+                    "with a gain of order one and does not accumulate: measured "
+                    "error/tol 0.01-8, 30 allowed (the test's), plus 1e-8 of "
+                    "round-off floor for the floor acceleration",
+                )
+            )
     beam = _small(elements=4, span=10.0)
     base = dict(kw, tail=0.3, integrator="generalized-alpha", rho_inf=0.6)
     ex = simulate(Scenario(beam, **base))
     for opt in (dict(method="modal", n_modes=beam.n_dof), dict(method="partitioned", tol=1e-11)):
         res = simulate(Scenario(beam, **opt, **base))
-        out.append(Check("modal_vs_exact", f"{opt['method']}, generalised-alpha rho 0.6",
-                         "max|diff| / peak (deflection, floor acc., forces) [-]",
-                         max(_rel(res.channel(c), ex.channel(c)) for c in chans), 0.0, 1e-7,
-                         mode="abs", note="the exact generalised-alpha step in another basis "
-                                          "/ converged iteration: measured 4.5e-9"))
+        out.append(
+            Check(
+                "modal_vs_exact",
+                f"{opt['method']}, generalised-alpha rho 0.6",
+                "max|diff| / peak (deflection, floor acc., forces) [-]",
+                max(_rel(res.channel(c), ex.channel(c)) for c in chans),
+                0.0,
+                1e-7,
+                mode="abs",
+                note="the exact generalised-alpha step in another basis "
+                "/ converged iteration: measured 4.5e-9",
+            )
+        )
     return out
 
 
-__all__ = ["ss_beam", "quarter_car", "sprung_mass_car", "train_stepper", "run_quiet",
-           "midspan_probe", "contact_rows", "parked_stepper", "crossing_energy_balance"]
+__all__ = [
+    "ss_beam",
+    "quarter_car",
+    "sprung_mass_car",
+    "train_stepper",
+    "run_quiet",
+    "midspan_probe",
+    "contact_rows",
+    "parked_stepper",
+    "crossing_energy_balance",
+]
