@@ -3,7 +3,9 @@ Python API: the two are compared through their complete plain-data descriptions 
 object, field and number of the scenario), so nothing the API sets is lost in TOML."""
 
 import json
+import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -248,3 +250,36 @@ def test_api_messages_name_what_is_allowed():
         beam.modes(2).field(0, [1.0], "u")
     with pytest.raises(ValueError, match=r"web = 16 m .*millimetres that is 0.016 m"):
         ms.CompositeSection.box(web=16.0)
+
+
+def test_guide_speed_profile():
+    """The guide's braking stop and traction ramp as [run] speed_profile tables: the same
+    Scenario as SpeedProfile.braking / .table (the braking profile is the table
+    (0, 60/3.6), (60/3.6/4, 0))."""
+    guide = (Path(__file__).parents[1] / "docs" / "guide.md").read_text()
+    block = re.search(r"```toml\n(\[train\]\ncars = 2\n\[irregularity\].*?)```", guide, re.S)
+    sf = from_toml(block.group(1))  # the TOML block of the guide's speed-profile task
+    v0 = 60 / 3.6
+    brake = ms.SpeedProfile.braking(v0=v0, decel=4.0, duration=12.0)
+    api = ms.Scenario(beam=ms.TrackBeam(spans=[30.0]), train=ms.Train.hitachi_large(2), speed=brake)
+    same(sf.spec.build(), api)
+    sf = from_toml(
+        '[train]\ncars = 2\n[irregularity]\nkind = "none"\n'
+        "[run]\nspeed_profile = [[0.0, 5.0], [10.0, 15.0]]"
+    )
+    ramp = ms.SpeedProfile.table(t=[0.0, 10.0], v=[5.0, 15.0])
+    api = ms.Scenario(beam=ms.TrackBeam(spans=[30.0]), train=ms.Train.hitachi_large(2), speed=ramp)
+    same(sf.spec.build(), api)
+
+
+@pytest.mark.parametrize("run", ["speed = 20.0", "speed_kmh = 72.0"])
+def test_speed_profile_and_a_constant_speed_are_refused(run):
+    with pytest.raises(ValueError, match=r"\[run\] give speed_profile .* or speed"):
+        from_toml(f"[run]\n{run}\nspeed_profile = [[0.0, 5.0], [10.0, 15.0]]")
+
+
+def test_speed_profile_errors_name_the_key():
+    with pytest.raises(ValueError, match=r"\[run\] speed_profile \[.*t \[s\] must start at 0"):
+        from_toml("[run]\nspeed_profile = [[1.0, 5.0]]")
+    with pytest.raises(ValueError, match=r"\[run\] speed_profile_duration \[s\] needs"):
+        from_toml("[run]\nspeed_profile_duration = 5.0")

@@ -279,6 +279,43 @@ def test_from_scenario_recipe_reproduces_the_scenario():
         sweep(sc, seed=[1, 2], executor="serial", progress=False)
 
 
+def test_from_scenario_keeps_a_speed_profile_bit_for_bit():
+    """A braking (or sampled) SpeedProfile is a table underneath: from_scenario records its
+    points and duration, build() gives the same profile, and the run is the same bit for
+    bit (every channel); a sweep over a profile recipe runs it too."""
+    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4)
+    for prof in (
+        ms.SpeedProfile.braking(12.0, 3.0, t_start=0.3, v_end=4.0, duration=3.5),
+        ms.SpeedProfile.from_function(lambda t: 8.0 + 2.0 * t, t_end=1.0, dt=0.25),
+    ):
+        sc = Scenario(beam, train=ms.Train.hitachi_large(1), speed=prof, dt=4e-3, tail=0.2)
+        spec = ScenarioSpec.from_scenario(sc)
+        assert spec.speed is None and len(spec.speed_profile) == prof.t.size
+        assert spec.speed_profile_duration == prof.duration
+        built = spec.build().speed
+        assert np.array_equal(built.t, prof.t) and np.array_equal(built.v, prof.v)
+        assert built.duration == prof.duration
+        a, b = simulate(sc), simulate(spec.build())
+        assert sorted(a.channels) == sorted(b.channels)
+        for name in a.channels:
+            assert np.array_equal(a.channel(name), b.channel(name), equal_nan=True), name
+    res = sweep(spec, connection_stiffness=[1e9], executor="serial", progress=False)
+    direct = spec.with_values(connection_stiffness=1e9).run()
+    assert res["beam.midspan.v.peak"][0] == direct["beam.midspan.v.peak"]
+
+
+def test_constant_speed_recipe_has_no_speed_profile_in_its_key():
+    """The speed-profile fields enter the description only when set, so recipes stored
+    before they existed keep their key; a profile changes the key."""
+    spec = ScenarioSpec(speed=20.0)
+    assert "speed_profile" not in spec.describe()
+    assert "speed_profile_duration" not in spec.describe()
+    prof = ScenarioSpec(speed=None, speed_profile=((0.0, 20.0),))
+    assert prof.describe()["speed_profile"] == [[0.0, 20.0]]
+    assert prof.key() != spec.key()
+    assert prof.key() != prof.with_values(speed_profile_duration=9.0).key()
+
+
 def test_tables(serial, tmp_path):
     pd = pytest.importorskip("pandas")
     df = serial.to_pandas(metrics=["beam.midspan.v.peak"])

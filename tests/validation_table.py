@@ -942,6 +942,38 @@ def _rows() -> list[Rule]:
     ]
     for p, u, rule, exc, bad in spec_rows:
         add("ScenarioSpec", p, u, rule, exc, bad)
+    prof = "None or (t [s], v [m/s]) pairs: t from 0, non-decreasing, v finite >= 0"
+    add("ScenarioSpec", "speed_profile", "s", prof, V, "fast", match="pairs")
+    add("ScenarioSpec", "speed_profile", "s", prof, V, [[1.0, 5.0]], match="start at 0")
+    add("ScenarioSpec", "speed_profile", "s", prof, V, [[0.0, -5.0]], match=">= 0")
+    add(
+        "ScenarioSpec",
+        "speed_profile",
+        "s",
+        prof,
+        V,
+        [[0.0, 5.0], [2.0, 6.0], [1.0, 7.0]],
+        match="non-decreasing",
+    )
+    add(
+        "ScenarioSpec",
+        "speed_profile",
+        "s",
+        "not with a constant speed (speed=None)",
+        V,
+        [[0.0, 5.0]],
+        match="not both",
+    )
+    add("ScenarioSpec", "speed_profile_duration", "s", "None or finite > 0", V, -1.0, NAN)
+    add(
+        "ScenarioSpec",
+        "speed_profile_duration",
+        "s",
+        "None without a speed_profile",
+        V,
+        5.0,
+        match="needs a speed_profile",
+    )
     add("sweep", "scenario", "-", "None, a ScenarioSpec or a Scenario", T, "base")
     add("sweep", "cases", "-", "non-empty list of dicts naming the same axes", V, [])
     add(
@@ -1232,6 +1264,9 @@ def _rows() -> list[Rule]:
         {"substructure": {"piers": "some"}},
         {"substructure": {"piers": "all", "pier_height": -1.0}},
         {"substructure": {"bearings": "rollers"}},
+        {"run": {"speed_kmh": 50.0, "speed_profile": [[0.0, 5.0]]}},
+        {"run": {"speed_profile": [[0.0, 5.0], [1.0, -1.0]]}},
+        {"run": {"speed_profile_duration": 5.0}},
         match=r"\[|tol|stiffness|unknown",
     )
     add(

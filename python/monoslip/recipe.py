@@ -18,6 +18,7 @@ from ._identity import canonical, content_hash, plain
 from .beam import Connection, Studs, TrackBeam
 from .irregularity import Irregularity
 from .simulate import Scenario, default_stations, simulate
+from .speed_profile import SpeedProfile
 from .substructure import Viaduct
 from .vehicle import Car, Train
 
@@ -71,9 +72,16 @@ class ScenarioSpec:
         A custom train; None builds ``Train.hitachi_large(cars, load)``.
     moving_forces : tuple of (offset [m], Fy [N]) or None
         Run constant moving forces (``simulate(..., moving_forces=...)``) instead of the train.
-    speed : float
+    speed : float or None
         Train speed [m/s], finite, > 0; a tyre may cross at most half the shortest element
-        per time step (speed dt <= shortest element length / 2).
+        per time step (speed dt <= shortest element length / 2).  None with a
+        ``speed_profile`` (the two are exclusive).
+    speed_profile : tuple of (t [s], v [m/s]) pairs or None
+        A piecewise-linear speed table (``SpeedProfile.table``) instead of ``speed``: t
+        from 0, non-decreasing, v finite, >= 0.  None (default): the constant ``speed``.
+    speed_profile_duration : float or None
+        Run length [s], > 0, of the ``speed_profile`` (``SpeedProfile.duration``); None:
+        clearing time plus tail.
     irregularity : {'iso8608', 'none'} or Irregularity
         'iso8608': ``Irregularity.iso8608(g0, seed, wavelengths, alignment_g0, n_harmonics)``;
         'none': smooth track; an Irregularity object is used as it is (then ``seed`` is not
@@ -122,7 +130,9 @@ class ScenarioSpec:
     load: str = "AW2"
     train: Any = None
     moving_forces: tuple | None = None
-    speed: float = 60.0 / 3.6
+    speed: float | None = 60.0 / 3.6
+    speed_profile: tuple | None = None
+    speed_profile_duration: float | None = None
     irregularity: Any = "iso8608"
     g0: float = 16e-6
     alignment_g0: float = 4e-6
@@ -183,7 +193,6 @@ class ScenarioSpec:
             "damping_frequency",
             "nonstructural_mass",
             "cars",
-            "speed",
             "g0",
             "alignment_g0",
             "seed",
@@ -215,6 +224,7 @@ class ScenarioSpec:
                     f"ScenarioSpec.substructure: unknown keys {sorted(bad)} "
                     "(allowed: 'piers', 'bearings')"
                 )
+        self._check_speed()
         if self.train is None:
             check.choice("ScenarioSpec.load", self.load, _LOADS)
         if isinstance(self.irregularity, str):
@@ -234,6 +244,37 @@ class ScenarioSpec:
             "park",
         ):
             check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
+
+    def _check_speed(self) -> None:
+        """One of a constant speed and a speed table, the table as plain float pairs."""
+        if self.speed_profile_duration is not None:
+            check.real(
+                "speed_profile_duration", self.speed_profile_duration, "s", low=0.0, low_open=True
+            )
+        if self.speed_profile is None:
+            if self.speed_profile_duration is not None:
+                raise ValueError(
+                    "ScenarioSpec.speed_profile_duration [s] needs a speed_profile "
+                    "(a constant speed runs for the clearing time plus tail)"
+                )
+            check.param("speed", self.speed, "ScenarioSpec.speed")
+            return
+        pts = check.pairs("speed_profile", self.speed_profile, "t [s], v [m/s]", "s")
+        table = tuple((float(t), float(v)) for t, v in pts)
+        object.__setattr__(self, "speed_profile", table)
+        try:  # the SpeedProfile checks (t from 0, non-decreasing, v >= 0)
+            self._profile()
+        except ValueError as exc:
+            raise ValueError(f"speed_profile [(t [s], v [m/s]) pairs]: {exc}") from None
+        if self.speed is not None:
+            raise ValueError(
+                "ScenarioSpec: give speed [m/s] or speed_profile [(t [s], v [m/s]) pairs], "
+                f"not both (speed = {self.speed!r}; set speed=None with a profile)"
+            )
+
+    def _profile(self) -> SpeedProfile:
+        t, v = zip(*self.speed_profile)
+        return SpeedProfile.table(t, v, duration=self.speed_profile_duration)
 
     # -- building --------------------------------------------------------------------------
     def build(self):
@@ -276,7 +317,7 @@ class ScenarioSpec:
         return Scenario(
             beam=beam,
             train=train,
-            speed=float(self.speed),
+            speed=float(self.speed) if self.speed_profile is None else self._profile(),
             irregularity=irr,
             dt=float(self.dt),
             approach=self.approach,
@@ -367,11 +408,14 @@ class ScenarioSpec:
             ``sc`` is not a Scenario.
         """
         check.instance("sc", sc, Scenario, "a Scenario")
-        if not isinstance(sc.speed, (int, float)):
-            raise ValueError(
-                "ScenarioSpec.from_scenario: Scenario.speed is a SpeedProfile; a "
-                "recipe (and a sweep) takes a constant speed [m/s] only"
+        if isinstance(sc.speed, SpeedProfile):  # braking/from_function ones are tables too
+            speed = dict(
+                speed=None,
+                speed_profile=tuple(zip(sc.speed.t.tolist(), sc.speed.v.tolist())),
+                speed_profile_duration=sc.speed.duration,
             )
+        else:
+            speed = dict(speed=float(sc.speed))
         b = sc.beam
         kw: dict = dict(
             spans=tuple(float(s) for s in b.spans),
@@ -386,7 +430,7 @@ class ScenarioSpec:
             rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
             element=b.element,
             section=b.section,
-            speed=float(sc.speed),
+            **speed,
             substructure=(
                 dict(piers=tuple(b.piers), bearings=tuple(b.bearings))
                 if isinstance(b, Viaduct)
@@ -436,12 +480,22 @@ class ScenarioSpec:
 
     # -- identity --------------------------------------------------------------------------
     def describe(self) -> dict:
-        """A canonical JSON-able description (arrays by shape, dtype and SHA-256)."""
-        return {f.name: canonical(getattr(self, f.name)) for f in dataclasses.fields(self)}
+        """A canonical JSON-able description (arrays by shape, dtype and SHA-256).  The
+        speed-profile fields appear only when set, so a constant-speed recipe keeps the key
+        it had before they existed."""
+        return {
+            f.name: canonical(getattr(self, f.name))
+            for f in dataclasses.fields(self)
+            if f.name not in _NEW_OPTIONAL or getattr(self, f.name) is not None
+        }
 
     def key(self) -> str:
         """SHA-256 of :meth:`describe` (hex)."""
         return content_hash(self.describe())
+
+
+#: fields added after recipes were first stored: left out of the description when None
+_NEW_OPTIONAL = ("speed_profile", "speed_profile_duration")
 
 
 def _field_values(values: Mapping, n_spans: int) -> dict:

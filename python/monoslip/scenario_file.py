@@ -159,6 +159,20 @@ KEYS = {
             "speed", "m/s", 60.0 / 3.6, "train speed, > 0; speed dt <= shortest element / 2"
         ),
         "speed_kmh": Key("speed", "km/h", 60.0, "train speed in km/h (instead of speed), > 0"),
+        "speed_profile": Key(
+            "speed_profile",
+            "s, m/s",
+            None,
+            "[[t [s], v [m/s]], ...]: piecewise-linear speed table instead of speed/speed_kmh; "
+            "t from 0, non-decreasing (a time twice: a jump), v >= 0",
+        ),
+        "speed_profile_duration": Key(
+            "speed_profile_duration",
+            "s",
+            None,
+            "run length with a speed_profile, > 0 (needed if the train stops on the beam); "
+            "default: clearing time plus tail",
+        ),
         "dt": Key("dt", "s", 1e-3, "time step, (0, 0.05]"),
         "approach": Key(
             "approach",
@@ -296,6 +310,7 @@ _STRUCTURED = {
     ("train", "car"),
     ("train", "moving_forces"),
     ("run", "stations"),
+    ("run", "speed_profile"),
 }
 
 
@@ -475,6 +490,15 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
                         "the allowed range (0, 1080] km/h"
                     )
                 values["speed"] = float(value) / 3.6
+            elif section == "run" and key == "speed_profile":
+                both = [c for c in ("speed", "speed_kmh") if c in table]
+                if both:
+                    raise ValueError(
+                        f"{source}: [run] give speed_profile [[t [s], v [m/s]], ...] or "
+                        f"{' / '.join(both)}, not both"
+                    )
+                values["speed"] = None
+                values["speed_profile"] = value
             elif key in ("spans", "wavelengths"):
                 values[k.field] = tuple(value)
             elif key == "stations":
