@@ -60,6 +60,20 @@ def test_run_command_on_a_scenario_file(tmp_path):
         assert (out / name).stat().st_size > 10_000
 
 
+def test_run_command_on_a_speed_profile_file(tmp_path, capsys):
+    """[run] speed_profile runs from the command line; the saved channel train.speed is the
+    table's line (the ramp 8 -> 12 m/s over 1 s: 10 m/s at t = 0.5 s, exact in binary)."""
+    f = tmp_path / "ramp.toml"
+    f.write_text(SMALL.replace("speed_kmh = 40", "speed_profile = [[0.0, 8.0], [1.0, 12.0]]"))
+    out = tmp_path / "out"
+    assert cli.main(["run", str(f), "--out", str(out)]) == 0
+    assert "a speed profile of 2 points (28.8 to 43.2 km/h)" in capsys.readouterr().out
+    with np.load(out / "run.npz") as z:
+        t, v = z["time"], z["ch:train.speed"]
+    k = int(np.argmin(np.abs(t - 0.5)))
+    assert v[k] == pytest.approx(8.0 + 4.0 * t[k], rel=1e-12)
+
+
 def test_sweep_command_on_a_scenario_file(tmp_path):
     f = tmp_path / "small.toml"
     f.write_text(SMALL)

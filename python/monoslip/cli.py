@@ -20,6 +20,7 @@ from .regions import DEFAULT_SLIP_METRICS
 from .search import slip_search
 from .section import CompositeSection
 from .simulate import simulate
+from .speed_profile import SpeedProfile
 from .sweep import slip_study
 from .verification import verify
 
@@ -114,7 +115,7 @@ def _run(args) -> int:
     summary = res.summary()
     res.save(out / "run")
     print(
-        f"monoslip run: {sf.source}: {len(sc.train.cars)} cars at {sc.speed * 3.6:.1f} km/h "
+        f"monoslip run: {sf.source}: {len(sc.train.cars)} cars at {_speed_words(sc.speed)} "
         f"over {', '.join(f'{x:g}' for x in sc.beam.spans)} m, "
         f"k = {sc.beam.connection.stiffness:.3g} N/m^2, alpha L = {sc.beam.alpha_L:.2f}"
     )
@@ -483,6 +484,14 @@ def main(argv=None) -> int:
     except (ValueError, TypeError) as exc:
         print(f"monoslip: error: {exc}", file=sys.stderr)
         return 2
+
+
+def _speed_words(speed) -> str:
+    """A constant speed in km/h, or a speed profile's range."""
+    if isinstance(speed, SpeedProfile):
+        v = 3.6 * speed.v
+        return f"a speed profile of {v.size} points ({v.min():.1f} to {v.max():.1f} km/h)"
+    return f"{speed * 3.6:.1f} km/h"
 
 
 if __name__ == "__main__":
