@@ -19,7 +19,7 @@ from .fatigue import stiffness_trade_off
 from .regions import DEFAULT_SLIP_METRICS
 from .search import slip_search
 from .section import CompositeSection
-from .simulate import simulate
+from .simulate import simulate, summary_unit
 from .sweep import slip_study
 from .verification import verify
 
@@ -347,21 +347,24 @@ def sweep_main(args) -> int:
             f"  adaptive search: {s['cases_run']} of the {s['grid_points']} grid points run "
             f"in {n} round{'s' if n != 1 else ''} (--full-grid runs all)"
         )
-    print(f"  {'metric':34s} {'limit':>12s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}")
+    print(
+        f"  {'metric':34s} {'limit':>12s} {'unit':9s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}"
+    )
     for m in metrics:
         kc = reg.critical_stiffness[m]
+        lim = f"{reg.limit[m]:12.4g} {summary_unit(m):9s}"
         if math.isfinite(kc):
-            print(f"  {m:34s} {reg.limit[m]:12.4g} {kc:19.3g} {reg.alpha_L[m]:8.2f}")
+            print(f"  {m:34s} {lim} {kc:19.3g} {reg.alpha_L[m]:8.2f}")
         else:
-            print(f"  {m:34s} {reg.limit[m]:12.4g} {'not settled':>19s} {'-':>8s}")
+            print(f"  {m:34s} {lim} {'not settled':>19s} {'-':>8s}")
     kc = reg.critical_stiffness["overall"]
     if math.isfinite(kc):
         print(
-            f"  {'overall (max over metrics)':34s} {'':12s} {kc:19.3g} "
+            f"  {'overall (max over metrics)':34s} {'':22s} {kc:19.3g} "
             f"{reg.alpha_L['overall']:8.2f}"
         )
     else:
-        print(f"  {'overall (max over metrics)':34s} {'':12s} {'not settled':>19s} {'-':>8s}")
+        print(f"  {'overall (max over metrics)':34s} {'':22s} {'not settled':>19s} {'-':>8s}")
         print(
             "  (a response has not settled inside the sweep: extend the stiffness range "
             "or refine it)"
