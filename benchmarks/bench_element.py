@@ -16,18 +16,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parent / "python"))
-
-import bench_crossing as bc  # noqa: E402
-import monoslip as ms  # noqa: E402
-from monoslip import _blas  # noqa: E402
+# The installed package (pip install .), never the source tree; the sibling bench_crossing
+# is found in this script's directory, which Python puts first on sys.path.
+import bench_crossing as bc
+import monoslip as ms
+from monoslip import _blas
 
 ELEMENTS = ("conforming", "paper")
 
