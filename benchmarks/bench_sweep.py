@@ -38,6 +38,7 @@ import numpy as np
 
 # The installed package (pip install .), never the source tree: python/ has no built _core.
 import monoslip as ms
+from bench_crossing import crossing_stepper  # a sibling script: this directory
 from monoslip import _core
 from monoslip import _stepper_args as sa
 from monoslip import indices as ix
@@ -132,18 +133,7 @@ def phases(repeat: int) -> dict:
         out["summary() [s]"], _ = cpu_best(res.summary, repeat)
 
         def bare(approach_only=False):
-            st = _core.Stepper(
-                **sa.beam_args(beam),
-                **sa.vehicle_args(sc.train, tt, sc.g, profiled=False),
-                load=np.zeros((0, 6)),
-                **sa.no_profiles(),
-                dt=sc.dt,
-                gamma=sc.gamma,
-                beta=sc.beta,
-                speed=sc.speed,
-                z_ref0=sc.z_ref0,
-                quasi_static=False,
-            )
+            st = crossing_stepper(sc)[0]  # the stepper bench_crossing times
             n = (
                 int((-sc.z_ref0 - tt.z_offset.max()) / sc.speed / sc.dt)
                 if approach_only
