@@ -47,11 +47,12 @@ def _columns(idx, names):
     }
 
 
+@pytest.mark.parametrize("slots", [1, 2, 3])
 @pytest.mark.parametrize("tol", [0.01, 0.05])
 @pytest.mark.parametrize(
     "names", [["fall"], ["rise"], ["m.slip.peak"], ["wavy"], ["bump"], list(CURVES)]
 )
-def test_search_equals_full_grid_on_synthetic_curves(names, tol):
+def test_search_equals_full_grid_on_synthetic_curves(names, tol, slots):
     full = slip_regions(_columns(np.arange(GRID.size), names), metrics=names, tol=tol)
     calls = []
 
@@ -60,8 +61,10 @@ def test_search_equals_full_grid_on_synthetic_curves(names, tol):
         return _columns(np.array(idx), names)
 
     _, found, rounds = search_grid(
-        GRID, evaluate, lambda c: slip_regions(c, metrics=names, tol=tol)
+        GRID, evaluate, lambda c: slip_regions(c, metrics=names, tol=tol), slots=slots
     )
+    # filled rounds: every round but the last a whole number of waves of `slots` cases
+    assert all(len(r) % slots == 0 for r in rounds[:-1]), [len(r) for r in rounds]
     for m in names + ["overall"]:
         a, b = full.critical_stiffness[m], found.critical_stiffness[m]
         assert a == b or (math.isnan(a) and math.isnan(b)), m
@@ -73,6 +76,27 @@ def test_search_equals_full_grid_on_synthetic_curves(names, tol):
     assert max(excursion_margin(full, found).values(), default=0.0) < 1.0 or all(
         math.isnan(v) for v in excursion_margin(full, found).values()
     )
+
+
+def _waves(rounds, slots):
+    return sum(-(-len(r) // slots) for r in rounds)
+
+
+def test_filling_rounds_never_costs_waves_on_the_synthetic_curves():
+    # Filling idle slots with speculative points may add cases but must not add waves (the
+    # wall time of a round is its number of waves); measured over every synthetic metric set.
+    total = {1: 0, 2: 0}
+    for names in [["fall"], ["rise"], ["m.slip.peak"], ["wavy"], ["bump"], list(CURVES)]:
+        for tol in (0.01, 0.05):
+            for slots in (1, 2):
+                _, _, rounds = search_grid(
+                    GRID,
+                    lambda idx, names=names: _columns(np.array(idx), names),
+                    lambda c, names=names, tol=tol: slip_regions(c, metrics=names, tol=tol),
+                    slots=slots,
+                )
+                total[slots] += _waves(rounds, 2)
+    assert total[2] <= total[1]
 
 
 def test_wavy_metric_is_non_monotonic_and_crosses_the_band_repeatedly():

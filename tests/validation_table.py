@@ -1026,6 +1026,7 @@ def _rows() -> list[Rule]:
     add("slip_search", "coarse", "-", "integer >= 3", V, 2)
     add("slip_search", "quiet", "-", "finite, in (0, 1]", V, 0.0, 1.5)
     add("slip_search", "spread", "-", "finite, > 0", V, 0.0)
+    add("slip_search", "slots", "-", "integer in [1, 1024]", V, 0, 2000)
     add("slip_search", "store", "-", "None or a directory path", T, 3.5)
     add(
         "slip_regions",

@@ -56,6 +56,22 @@ def worker_count(executor) -> int:
     return os.cpu_count() or 2
 
 
+def slots_of(executor, workers) -> int:
+    """How many cases ``executor`` (as :func:`~monoslip.sweep.sweep` takes it) runs at once."""
+    if workers is not None:
+        workers = check.integer("workers", workers, low=1, high=1024)
+    if executor is None or isinstance(executor, str):
+        if executor == "serial":
+            return 1
+        return workers or os.cpu_count() or 1
+    if hasattr(executor, "nthreads") and not isinstance(executor, cf.Executor):
+        try:  # a dask.distributed Client
+            return max(1, sum(executor.nthreads().values()))
+        except Exception:  # noqa: BLE001 - any failure: no filling
+            return 1
+    return worker_count(executor)
+
+
 def resolve_executor(executor, workers):
     """(executor or None for serial, owned, kind)."""
     if workers is not None:

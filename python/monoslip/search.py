@@ -20,7 +20,11 @@ That point is found without running the whole grid:
    new points, over all metrics, are one batch of :func:`~monoslip.sweep.sweep` into the
    store, so threads, processes and Dask serve as for any sweep, finished cases are never
    rerun, and a killed search resumes (it replays the same rounds from the store).
-3. **Stop** when no gap is split.  The points run are the result (a SweepResult with only
+3. **Filling.**  With ``slots`` workers every round is filled to a multiple of ``slots``
+   (the first round with more coarse points, later ones with :func:`speculative` points):
+   a filled slot costs no wall time, the worker would idle, and may save a later round.
+   The answer does not depend on ``slots``; the points run do.
+4. **Stop** when no gap is split.  The points run are the result (a SweepResult with only
    them); :func:`slip_regions` on it gives the same critical stiffness and alpha L per metric
    and overall as the full grid, under the condition below.
 
@@ -43,11 +47,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import _validate as check
+from ._executors import slots_of
 
 __all__ = ["slip_search"]
 
 #: coarse grid points of the first round (softest and stiffest included)
-DEFAULT_COARSE = 11
+DEFAULT_COARSE = 6
 #: a gap is quiet when both its ends are within this fraction of the band from the limit
 DEFAULT_QUIET = 0.5
 #: and it spans at most this fraction of its distance (in grid steps) from the critical point
@@ -110,6 +115,38 @@ def refinement(
     return sorted(want - done)
 
 
+def speculative(grid: np.ndarray, reg, wanted: Sequence[int]) -> list:
+    """Grid indices worth running beside ``wanted`` (the next round) to keep idle workers
+    busy, best first: for each gap the round splits (at its middle), the quarter point on the
+    side where the metric's deviation from its band is predicted (linear in grid index between
+    the gap's ends) to cross zero, then the other quarter point, then the grid neighbours of
+    the wanted points.  A guess: such a point is
+    never needed for the answer, it can only make a later round smaller or unnecessary."""
+    wanted = set(wanted)
+    idx = np.searchsorted(grid, reg.stiffness)
+    first, second = [], []
+    for m in reg.metrics:
+        dev = np.abs(reg.curves[m] - reg.limit[m]) - reg.band[m]
+        for p in range(idx.size - 1):
+            i, j = int(idx[p]), int(idx[p + 1])
+            mid = (i + j) // 2
+            if mid not in wanted or j - i < 4:
+                continue
+            lower, upper = (i + mid) // 2, (mid + j) // 2
+            near, far = lower, upper
+            if dev[p] > 0.0 >= dev[p + 1] and (i + (j - i) * dev[p] / (dev[p] - dev[p + 1])) >= mid:
+                near, far = upper, lower
+            first.append(near)
+            second.append(far)
+    # then the grid neighbours of the wanted points (the splits a narrow gap needs next)
+    third = [c for w in sorted(wanted) for c in (w - 1, w + 1) if 0 <= c < grid.size]
+    out: list = []
+    for c in first + second + third:
+        if c not in wanted and c not in out and c not in idx:
+            out.append(c)
+    return out
+
+
 def search_grid(
     grid: np.ndarray,
     evaluate,
@@ -119,12 +156,17 @@ def search_grid(
     coarse: int = DEFAULT_COARSE,
     quiet: float = DEFAULT_QUIET,
     spread: float = DEFAULT_SPREAD,
+    slots: int = 1,
 ):
     """The search loop: ``evaluate(indices)`` runs (or looks up) the grid points at the sorted
     ``indices`` and returns what ``regions_of`` turns into a SlipRegions; rounds go on until
-    :func:`refinement` asks for nothing.  Returns (last evaluation, its regions, the grid
-    indices of each round)."""
-    run = coarse_indices(grid.size, coarse)
+    :func:`refinement` asks for nothing.  With ``slots`` > 1 (the workers that run a round at
+    once) every round's new points are filled up to a multiple of ``slots``: the first round
+    with more coarse points, later ones with :func:`speculative` points, so that no worker
+    idles while a round finishes.  Returns (last evaluation, its regions, the grid indices of
+    each round)."""
+    n_first = coarse + (-coarse) % slots
+    run = coarse_indices(grid.size, n_first)
     rounds: list = []
     done: set = set()
     while True:
@@ -135,6 +177,10 @@ def search_grid(
         more = refinement(grid, reg, min_plateau, quiet, spread)
         if not more:
             return result, reg, rounds
+        idle = (-len(more)) % slots
+        if idle:
+            extra = [c for c in speculative(grid, reg, more) if c not in done]
+            more = sorted(set(more) | set(extra[:idle]))
         run = sorted(done | set(more))
 
 
@@ -149,6 +195,7 @@ def slip_search(
     coarse: int = DEFAULT_COARSE,
     quiet: float = DEFAULT_QUIET,
     spread: float = DEFAULT_SPREAD,
+    slots: int | None = None,
     store=None,
     **sweep_kw,
 ):
@@ -170,13 +217,19 @@ def slip_search(
     min_plateau : int
         As in :func:`slip_regions`, >= 1.
     coarse : int
-        Grid points of the first round, >= 3 (all of them when the grid is no larger).
+        Grid points of the first round, >= 3 (all of them when the grid is no larger),
+        rounded up to a multiple of ``slots``.
     quiet : float
         Fraction of the band [-] in (0, 1] within which both ends of a gap must lie to leave
         it unsplit (smaller: more runs, a wider margin against unseen excursions).
     spread : float
         A quiet gap may span at most this fraction [-] (> 0) of its distance in grid steps
         from the critical point found so far (smaller: denser near the answer).
+    slots : int, optional
+        Cases run at once (>= 1); every round is filled up to a multiple of it with the
+        points most likely needed next (:func:`speculative`), so no worker idles at the end
+        of a round.  Default: the workers of ``executor`` (1 for 'serial', which fills
+        nothing).  The answer does not depend on it; the points run do.
     store : path, optional
         Directory of finished cases (as in :func:`~monoslip.sweep.sweep`; default: a
         temporary one for the duration of the search).
@@ -208,6 +261,9 @@ def slip_search(
     quiet = check.real("quiet", quiet, "-", low=0.0, high=1.0, low_open=True)
     spread = check.real("spread", spread, "-", low=0.0, low_open=True)
     min_plateau = check.integer("min_plateau", min_plateau, low=1)
+    if slots is None:
+        slots = slots_of(sweep_kw.get("executor"), sweep_kw.get("workers"))
+    slots = check.integer("slots", slots, low=1, high=1024)
     if store is not None:
         store = check.path("store", store)
     tmp = tempfile.TemporaryDirectory(prefix="monoslip-search-") if store is None else None
@@ -232,6 +288,7 @@ def slip_search(
             coarse=coarse,
             quiet=quiet,
             spread=spread,
+            slots=slots,
         )
     finally:
         if tmp is not None:
@@ -247,6 +304,7 @@ def slip_search(
         "quiet": quiet,
         "spread": spread,
         "min_plateau": min_plateau,
+        "slots": slots,
         "cases_run": int(sum(len(r) for r in rounds)),
         "grid_points": int(grid.size),
     }
