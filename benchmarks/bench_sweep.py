@@ -224,73 +224,96 @@ def compare(spec: ScenarioSpec, workers, label: str, do_full: bool) -> dict:
     return rows
 
 
+def _per_step(spec: ScenarioSpec, steps: int, repeat: int) -> dict:
+    """Set-up and best per-step CPU time of the bare stepper built from ``spec``."""
+    best, setup, eager_s = math.inf, (math.inf, math.inf), math.inf
+    for _ in range(repeat):
+        t0 = time.process_time()
+        sc = spec.build()
+        beam = sc.beam
+        beam.rayleigh_coefficients()
+        t1b = time.process_time()
+
+        def stepper(eager, beam=beam, sc=sc):
+            return _core.Stepper(
+                **sa.beam_args(beam),
+                **sa.vehicle_args(sc.train, sc.tyre_table, sc.g, profiled=False),
+                load=np.zeros((0, 6)),
+                **sa.no_profiles(),
+                dt=sc.dt,
+                gamma=sc.gamma,
+                beta=sc.beta,
+                speed=sc.speed,
+                z_ref0=sc.z_ref0,
+                quasi_static=False,
+                allow_on_beam=True,
+                eager_inverse=eager,
+            )
+
+        # before: every column of the inverse of Kb^ at set-up
+        t1e = time.process_time()
+        stepper(True)
+        eager_s = min(eager_s, time.process_time() - t1e)
+        t1 = time.process_time()
+        st = stepper(False)
+        t2 = time.process_time()
+        S._run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
+        t3 = time.process_time()
+        best = min(best, (t3 - t2) / steps)
+        setup = min(setup, (t1b - t0, t2 - t1))
+    return {
+        "n_dof": beam.n_dof,
+        "setup_beam_rayleigh_s": setup[0],
+        "setup_stepper_s": setup[1],
+        "setup_stepper_eager_s": eager_s,
+        "per_step_us": 1e6 * best,
+    }
+
+
 def spans_scaling(repeat: int) -> dict:
-    """Per-step cost with the train on the first span (started 25 m onto the beam, smooth
-    track) and the set-up before the first step, against the number of 30 m spans."""
+    """Per-step cost and the set-up before the first step, against the number of 30 m spans
+    (smooth track, one BLAS thread).  Two loadings:
+
+    * the default 4-car train (60 m), started 25 m onto the first span, 1500 steps (25 m):
+      on a single span part of the train is off the beam, on several spans it spans two of
+      them — more tyres on the beam and a second span stepped, work the train does;
+    * the same work on every structure: one car inside the first span (front from 20 m to
+      28.3 m, 500 steps), so a difference is the cost of the idle spans alone.
+    """
     out = {}
+    loadings = (
+        ("4 cars", {"approach": -25.0}, 1500),
+        ("1 car in span 1", {"approach": -20.0, "cars": 1}, 500),
+    )
     with one_thread():
-        for continuous in (False, True):
-            for n in (1, 3, 5, 10):
-                if continuous and n == 1:
-                    continue
-                spec = ScenarioSpec(
-                    spans=(30.0,) * n,
-                    continuous=continuous,
-                    irregularity="none",
-                    approach=-25.0,
-                    reference=False,
-                )
-                best, setup, eager_s = math.inf, (math.inf, math.inf), math.inf
-                for _ in range(repeat):
-                    t0 = time.process_time()
-                    sc = spec.build()
-                    beam = sc.beam
-                    beam.rayleigh_coefficients()
-                    t1b = time.process_time()
-
-                    def stepper(eager, beam=beam, sc=sc):
-                        return _core.Stepper(
-                            **sa.beam_args(beam),
-                            **sa.vehicle_args(sc.train, sc.tyre_table, sc.g, profiled=False),
-                            load=np.zeros((0, 6)),
-                            **sa.no_profiles(),
-                            dt=sc.dt,
-                            gamma=sc.gamma,
-                            beta=sc.beta,
-                            speed=sc.speed,
-                            z_ref0=sc.z_ref0,
-                            quasi_static=False,
-                            allow_on_beam=True,
-                            eager_inverse=eager,
-                        )
-
-                    # before: every column of the inverse of Kb^ at set-up
-                    t1e = time.process_time()
-                    stepper(True)
-                    eager_s = min(eager_s, time.process_time() - t1e)
-                    t1 = time.process_time()
-                    st = stepper(False)
-                    t2 = time.process_time()
-                    steps = 1500
-                    S._run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
-                    t3 = time.process_time()
-                    best = min(best, (t3 - t2) / steps)
-                    setup = min(setup, (t1b - t0, t2 - t1))
-                key = f"{n} span{'s' if n > 1 else ''} {'continuous' if continuous else 'series'}"
-                out[key] = {
-                    "n_dof": beam.n_dof,
-                    "setup_beam_rayleigh_s": setup[0],
-                    "setup_stepper_s": setup[1],
-                    "setup_stepper_eager_s": eager_s,
-                    "per_step_us": 1e6 * best,
-                }
-                print(
-                    f"  {key:22s} n_dof {beam.n_dof:5d}  set-up: beam + Rayleigh "
-                    f"{setup[0]:6.3f} s, stepper {setup[1]:6.3f} s (all columns at set-up "
-                    f"{eager_s:6.3f} s);  per step "
-                    f"{1e6 * best:7.1f} us",
-                    flush=True,
-                )
+        for label, kw, steps in loadings:
+            for continuous in (False, True):
+                for n in (1, 3, 5, 10):
+                    if continuous and n == 1:
+                        continue
+                    spec = ScenarioSpec(
+                        spans=(30.0,) * n,
+                        continuous=continuous,
+                        irregularity="none",
+                        reference=False,
+                        **kw,
+                    )
+                    row = _per_step(spec, steps, repeat)
+                    key = (
+                        f"{label}: {n} span{'s' if n > 1 else ''} "
+                        f"{'continuous' if continuous else 'series'}"
+                    )
+                    out[key] = row
+                    single = out.get(f"{label}: 1 span series")
+                    ratio = row["per_step_us"] / single["per_step_us"] if single else math.nan
+                    print(
+                        f"  {key:40s} n_dof {row['n_dof']:5d}  set-up: beam + Rayleigh "
+                        f"{row['setup_beam_rayleigh_s']:6.3f} s, stepper "
+                        f"{row['setup_stepper_s']:6.3f} s (all columns at set-up "
+                        f"{row['setup_stepper_eager_s']:6.3f} s);  per step "
+                        f"{row['per_step_us']:7.1f} us ({ratio:4.2f}x the single span)",
+                        flush=True,
+                    )
     return out
 
 
