@@ -1,6 +1,6 @@
 """Stepper cost of the two element layouts, side by side in one run.
 
-    PYTHONPATH=python python3 benchmarks/bench_element.py [--repeat 5] [--json PATH]
+    python3 benchmarks/bench_element.py [--repeat 5] [--json PATH]   (after pip install .)
 
 The default crossing (30 m span, 30 elements, 4-car hitachi_large AW2, 60 km/h, dt 1 ms,
 smooth track) with ``TrackBeam(element="conforming")`` (34-DOF element, theta_z' at every

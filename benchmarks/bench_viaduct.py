@@ -1,8 +1,8 @@
 """Per-step cost of a train crossing against the number of spans, rigid supports (TrackBeam)
 and a viaduct on piers (Viaduct), measured side by side in one run.
 
-    PYTHONPATH=python python3 benchmarks/bench_viaduct.py [--spans 1 3 5 10] [--steps 2500]
-                                                         [--repeat 3]
+    python3 benchmarks/bench_viaduct.py [--spans 1 3 5 10] [--steps 2500] [--repeat 3]
+                                        (after pip install .)
 
 Each case: 30 m spans of 30 elements, the default 4-car ``hitachi_large`` AW2 at 60 km/h on
 a smooth track, exact method, dt = 1 ms.  The stepper is built once per case (setup timed

@@ -1,6 +1,6 @@
 """The effect of the element layout on the default crossing and on the slip study.
 
-    PYTHONPATH=python python3 benchmarks/element_choice.py [--out docs] [--stiffness-count 61]
+    python3 benchmarks/element_choice.py [--out docs] [--stiffness-count 61]   (after pip install .)
 
 Runs the embedded default scenario (reference section, 30 m span of 30 elements, two stud
 lines, 4-car hitachi_large at AW2, 60 km/h, ISO 8608 roughness with seed 1, dt = 1 ms) with

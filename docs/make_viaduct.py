@@ -1,7 +1,7 @@
 """The default scenario on a 5-span viaduct, rigid supports against a flexible substructure:
 prints the Markdown table quoted in docs/viaduct.md (and writes it to docs/viaduct_table.md).
 
-Run from the repository root:  PYTHONPATH=python python3 docs/make_viaduct.py [--quick]
+Run from the repository root, after pip install .:  python3 docs/make_viaduct.py [--quick]
 
 Default scenario (ScenarioSpec defaults: 4-car hitachi_large AW2, 60 km/h, ISO 8608 roughness
 G0 = 16e-6 m^3 and side faces 4e-6 m^3, seed 1, dt = 1 ms, 2 % Rayleigh damping) on five
