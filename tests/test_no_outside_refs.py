@@ -93,12 +93,14 @@ def test_scripts_import_the_installed_package():
     """Benchmarks, doc generators and scripts never put the source tree (python/) on
     sys.path: they must run against ``pip install .``, where python/ has no built _core."""
     source_tree = re.compile(r"sys\.path.*python\b|[\"']python[\"'].*sys\.path")
+    # nor tell the reader to (PYTHONPATH pointing at python/, in a docstring or a README)
+    told = re.compile(r"PYTHONPATH=\.?/?python\b")
     hits = []
     for top in ("benchmarks", "docs", "scripts"):
         for p in _files(top):
-            if p.suffix != ".py":
+            if p.suffix not in (".py", ".md"):
                 continue
             for n, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1):
-                if "sys.path" in line and source_tree.search(line):
+                if ("sys.path" in line and source_tree.search(line)) or told.search(line):
                     hits.append(f"{p.relative_to(ROOT)}:{n}: {line.strip()}")
     assert not hits, "scripts that import the source tree:\n" + "\n".join(hits)
