@@ -1323,6 +1323,65 @@ static int speed_profile(PyObject *o_front, PyObject *o_speed, ms_stepper_desc *
     return 0;
 }
 
+/* The optional bearing dashpots (cd_index int64 (n_cd, 2): row, col of the lower entries;
+ * cd_val float64 (n_cd,) finite, >= 0 on the diagonal; both given or both None) into *d
+ * (borrowed: args holds them).  Every entry must satisfy 0 <= col <= row < n, lie in the
+ * band (row - col <= kd) and in one independent beam (seg_range row); the modal method
+ * refuses a non-empty C_d (it is not diagonal in the modes). */
+static int bearing_dashpots(PyObject *o_idx, PyObject *o_val, PyArrayObject *const arr[],
+                            const npy_intp size[], int method, ms_stepper_desc *d)
+{
+    if (o_idx == Py_None && o_val == Py_None)
+        return 0;
+    if (o_idx == Py_None || o_val == Py_None) {
+        PyErr_SetString(PyExc_ValueError, "cd_index and cd_val must be given together");
+        return -1;
+    }
+    npy_intp any2[2] = {-1, 2};
+    PyArrayObject *ix = checked_array(o_idx, "cd_index", NPY_INT64, 2, any2);
+    if (!ix)
+        return -1;
+    npy_intp n[1] = {PyArray_DIM(ix, 0)};
+    PyArrayObject *va = finite_array(o_val, "cd_val", 1, n);
+    if (!va)
+        return -1;
+    const npy_intp nb = size[SZ_NB], kd = size[SZ_KD1] - 1, n_seg = size[SZ_NSEG];
+    if (n[0] > nb * (kd + 1)) {
+        PyErr_SetString(PyExc_ValueError, "cd_index has more rows than the band has entries");
+        return -1;
+    }
+    if (n[0] > 0 && method == MS_METHOD_MODAL) {
+        PyErr_SetString(PyExc_ValueError,
+                        "bearing dashpots (cd_index, cd_val) are not supported by method 1 "
+                        "(modal): they are not diagonal in the modes");
+        return -1;
+    }
+    const int64_t *ij = PyArray_DATA(ix), *sr = PyArray_DATA(arr[A_SEG]);
+    const double *v = PyArray_DATA(va);
+    for (npy_intp e = 0; e < n[0]; ++e) {
+        const int64_t r = ij[2 * e], c = ij[2 * e + 1];
+        int64_t sr_r = -1, sr_c = -1;
+        for (npy_intp s = 0; s < n_seg; ++s) {
+            if (sr[2 * s] <= r && r < sr[2 * s + 1])
+                sr_r = s;
+            if (sr[2 * s] <= c && c < sr[2 * s + 1])
+                sr_c = s;
+        }
+        if (c < 0 || r < c || r >= nb || r - c > kd || sr_r != sr_c || (r == c && v[e] < 0.0)) {
+            PyErr_Format(PyExc_ValueError,
+                         "cd_index[%zd] = (%lld, %lld) must satisfy 0 <= col <= row < %zd, "
+                         "row - col <= kd = %zd and lie in one seg_range row, with cd_val >= 0 "
+                         "on the diagonal",
+                         (Py_ssize_t)e, (long long)r, (long long)c, (Py_ssize_t)nb, (Py_ssize_t)kd);
+            return -1;
+        }
+    }
+    d->n_cd = (int)n[0];
+    d->cd_index = ij;
+    d->cd_val = v;
+    return 0;
+}
+
 static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
 {
     static char *kwlist[] = {"Kb",
@@ -1364,9 +1423,12 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "front",
                              "front_speed",
                              "eager_inverse",
+                             "cd_index",
+                             "cd_val",
                              NULL};
     PyObject *o[A_COUNT] = {[A_MODES] = Py_None, [A_OMEGA2] = Py_None}, *o_props, *o_lines;
-    PyObject *o_front = Py_None, *o_front_speed = Py_None;
+    PyObject *o_front = Py_None, *o_front_speed = Py_None, *o_cd_index = Py_None,
+             *o_cd_val = Py_None;
     /* options (csrc/stepper.h): keyword-only, defaults give the exact Newmark stepper */
     stepper_scalars a = {
         .method = MS_METHOD_EXACT, .static_correction = 1, .max_iter = 50, .tol = 1e-10};
@@ -1374,13 +1436,13 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     npy_intp size[SZ_COUNT];
     ms_section sec;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddpOOp:Stepper", kwlist, &o[A_KB],
+            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddpOOpOO:Stepper", kwlist, &o[A_KB],
             &o[A_MB], &a.a0, &a.a1, &o[A_ES], &o[A_EL], &o[A_ED], &o[A_ESEG], &o[A_SEG], &o_props,
             &o_lines, &o[A_MV], &o[A_KV], &o[A_CV], &o[A_FV], &o[A_TYRE], &o[A_TROW], &o[A_LOAD],
             &a.prof_z0, &a.prof_dz, &o[A_PROF], &a.dt, &a.gamma, &a.beta, &a.speed, &a.z_ref0,
             &a.quasi_static, &a.method, &o[A_MODES], &o[A_OMEGA2], &a.static_correction, &a.tol,
             &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam, &o_front, &o_front_speed,
-            &a.eager_inverse))
+            &a.eager_inverse, &o_cd_index, &o_cd_val))
         return NULL;
     for (int k = 0; k < SZ_COUNT; ++k)
         size[k] = -1;
@@ -1391,7 +1453,8 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
         check_scalars(&a, size[SZ_NPROF], size[SZ_NSAMP], size[SZ_NT]))
         return NULL;
     ms_stepper_desc d = stepper_desc(arr, size, &a, &sec);
-    if (speed_profile(o_front, o_front_speed, &d))
+    if (speed_profile(o_front, o_front_speed, &d) ||
+        bearing_dashpots(o_cd_index, o_cd_val, arr, size, a.method, &d))
         return NULL;
     module_state *mst = (module_state *)PyType_GetModuleState(type);
     if (!mst)

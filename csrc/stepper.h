@@ -60,6 +60,12 @@ typedef struct {
     int n_seg;
     const int64_t *seg_range; /* n_seg x 2: [first, end) free DOF of each independent beam */
     const ms_section *section;
+    /* bearing dashpots: C = a0 M + a1 K + C_d with C_d sparse and symmetric, given by its
+     * n_cd lower entries (row >= col, summed when repeated), each inside the band and inside
+     * one independent beam (n_cd = 0: none).  Not supported by MS_METHOD_MODAL. */
+    int n_cd;
+    const int64_t *cd_index; /* n_cd x 2: row, col (free DOFs) */
+    const double *cd_val;    /* n_cd, N s/m or N m s/rad */
     /* train */
     int nv;
     const double *Mv, *Kv, *Cv, *Fv; /* nv x nv dense, Fv constant forces (gravity) */

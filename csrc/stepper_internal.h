@@ -33,6 +33,10 @@ struct ms_stepper {
     int nb, kd, n_elem, nv, nt, nl, n_seg, quasi_static;
     ms_section sec;
     double *Kb, *Mb, *Kfac, a0, a1;
+    /* bearing dashpots C_d: n_cd lower entries (cd_i >= cd_j), cdq = c1 C_d q_b (workspace) */
+    int n_cd;
+    int *cd_i, *cd_j;
+    double *cd_v, *cdq;
     ms_block_band Lblk, Mblk, Kblk; /* factor of Kb^, M and K in dense blocks */
     double *elem_start, *elem_length;
     int64_t *elem_dofs, *elem_seg, *seg_range;
@@ -172,6 +176,21 @@ static inline void aaxpy(const ms_stepper *st, int i, double alpha, double *y)
 static inline double lever_arm(const ms_stepper *st, const double *t)
 {
     return -t[MS_T_NX] * (t[MS_T_Y] - st->sec.y_ref) + t[MS_T_NY] * (t[MS_T_X] - st->sec.x_ref);
+}
+
+/* y[0, n) += alpha C_d x over the bearing dashpots in [0, n) (an entry lies in one
+ * independent beam, so with n at the end of a beam both of its DOFs are below n or neither) */
+static inline void cd_symv(const ms_stepper *st, double alpha, const double *x, double *y, int n)
+{
+    for (int e = 0; e < st->n_cd; ++e) {
+        const int i = st->cd_i[e], j = st->cd_j[e];
+        if (i >= n)
+            continue;
+        const double v = alpha * st->cd_v[e];
+        y[i] += v * x[j];
+        if (i != j)
+            y[j] += v * x[i];
+    }
 }
 
 /* stepper_rows.c: where tyres and loads touch the beam */

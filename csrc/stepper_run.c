@@ -346,8 +346,9 @@ static void modal_predictor(ms_stepper *st, double t1, const step_coef *k)
     }
 }
 
-/* Beam predictor (exact, partitioned): R_b = F(t1) - M (ha + a0 hv) - a1 K hv, from the
- * carried products M q, K q (generalised-alpha: at the alpha point). */
+/* Beam predictor (exact, partitioned): R_b = F(t1) - M (ha + a0 hv) - a1 K hv - C_d hv, from
+ * the carried products M q, K q and a sparse product with the bearing dashpots C_d
+ * (generalised-alpha: at the alpha point, with - rf C_d v_n). */
 static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
 {
     double *F = st->genalpha ? st->Fcur : st->Rb;
@@ -365,9 +366,15 @@ static void beam_predictor(ms_stepper *st, double t1, const step_coef *k)
         else
             st->Rb[i] -= mha + st->a0 * mhv + st->a1 * khv;
     }
+    if (st->n_cd > 0) {
+        cd_symv(st, -1.0, st->hvb, st->Rb, st->n_act);
+        if (st->genalpha)
+            cd_symv(st, -k->rf, st->vb, st->Rb, st->n_act);
+    }
 }
 
-/* Beam corrector: M q' by one band product; K q' from Kb^ q' = R_tot.  The carried M v, M a,
+/* Beam corrector: M q' by one band product; K q' from Kb^ q' = R_tot (less c1 C_d q', a
+ * sparse product, with bearing dashpots).  The carried M v, M a,
  * K v, K a obey a recurrence with a double eigenvalue -1, so round-off in them grows
  * linearly: every RESYNC_STEPS steps they are recomputed from v and a. */
 static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
@@ -376,13 +383,18 @@ static void beam_corrector(ms_stepper *st, int64_t n, const step_coef *k)
     memset(st->tmpb, 0, (size_t)na * sizeof(double));
     ms_block_band_symv_part(&st->la, &st->Mblk, 1.0, st->qb, st->tmpb, na);
     const double alpha_k = 1.0 + st->c1 * st->a1, alpha_m = st->c2e + st->c1 * st->a0;
+    if (st->n_cd > 0) {
+        memset(st->cdq, 0, (size_t)na * sizeof(double));
+        cd_symv(st, st->c1, st->qb, st->cdq, na);
+    }
     for (int i = 0; i < na; ++i) {
         const double mhv = k->h1 * st->mq[i] + k->h2 * st->mv[i] + k->h3 * st->ma[i];
         const double mha = k->g1 * st->mq[i] + k->g2 * st->mv[i] + k->g3 * st->ma[i];
         const double khv = k->h1 * st->kq[i] + k->h2 * st->kv[i] + k->h3 * st->ka[i];
         const double kha = k->g1 * st->kq[i] + k->g2 * st->kv[i] + k->g3 * st->ka[i];
         st->mq[i] = st->tmpb[i];
-        st->kq[i] = (st->Rtot[i] - alpha_m * st->mq[i]) / alpha_k;
+        st->kq[i] = st->n_cd > 0 ? (st->Rtot[i] - alpha_m * st->mq[i] - st->cdq[i]) / alpha_k
+                                 : (st->Rtot[i] - alpha_m * st->mq[i]) / alpha_k;
         st->mv[i] = st->c1 * st->mq[i] + mhv;
         st->ma[i] = st->c2 * st->mq[i] + mha;
         st->kv[i] = st->c1 * st->kq[i] + khv;

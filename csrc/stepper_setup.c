@@ -43,6 +43,10 @@ void ms_stepper_free(ms_stepper *st)
     free(st->a_nnz);
     free(st->a_idx);
     free(st->a_val);
+    free(st->cd_i);
+    free(st->cd_j);
+    free(st->cd_v);
+    free(st->cdq);
     double *arrays[] = {
         st->Kb,    st->Mb,     st->Kfac,     st->elem_start, st->elem_length,  st->Mv,
         st->Kv,    st->Cv,     st->Fv,       st->Kv_eff,     st->Kv_lu,        st->X,
@@ -166,18 +170,21 @@ static void find_mirrors(ms_stepper *st)
     }
 }
 
-/* Kfac = ck K + cm M, its band Cholesky factor in Lblk, and (blocks) room for the inverse
+/* Kfac = ck K + cm M + cc C_d, its band Cholesky factor in Lblk, and (blocks) room for the inverse
  * per independent beam in blocks[s] (n x n row-major, symmetric).  eager: every column now
  * (the modal residual flexibility needs them all); else each column is solved when a contact
  * channel first touches its DOF (inverse_column), so the set-up does not grow with n^2.
  * Returns MS_STEP_*. */
-static int beam_solver(ms_stepper *st, double ck, double cm, double **blocks, int eager,
+static int beam_solver(ms_stepper *st, double ck, double cm, double cc, double **blocks, int eager,
                        int *detail)
 {
     const int nb = st->nb, kd = st->kd;
     const size_t band = (size_t)nb * (size_t)(kd + 1);
     for (size_t i = 0; i < band; ++i)
         st->Kfac[i] = ck * st->Kb[i] + cm * st->Mb[i];
+    for (int e = 0; e < st->n_cd && cc != 0.0; ++e) /* band storage: [col][row - col] */
+        st->Kfac[(size_t)st->cd_j[e] * (size_t)(kd + 1) + (size_t)(st->cd_i[e] - st->cd_j[e])] +=
+            cc * st->cd_v[e];
     int info = ms_band_factor(&st->la, nb, kd, st->Kfac);
     if (info) {
         *detail = info;
@@ -363,6 +370,15 @@ static int copy_tables(ms_stepper *st, const ms_stepper_desc *d)
     }
     st->prof_r = dup(NULL, (size_t)d->profiles.n_prof, &ok);
     st->prof_dr = dup(NULL, (size_t)d->profiles.n_prof, &ok);
+    st->n_cd = d->cd_index ? d->n_cd : 0;
+    st->cd_i = xcalloc((size_t)st->n_cd, sizeof(int), &ok);
+    st->cd_j = xcalloc((size_t)st->n_cd, sizeof(int), &ok);
+    st->cd_v = dup(d->cd_val, (size_t)st->n_cd, &ok);
+    st->cdq = dup(NULL, (size_t)st->nb, &ok);
+    for (int e = 0; ok && e < st->n_cd; ++e) {
+        st->cd_i[e] = (int)d->cd_index[2 * e];
+        st->cd_j[e] = (int)d->cd_index[2 * e + 1];
+    }
     if (ok) {
         memcpy(st->elem_dofs, d->elem_dofs, (size_t)d->n_elem * MS_ELEM_NDOF * sizeof(int64_t));
         memcpy(st->elem_seg, d->elem_seg, (size_t)d->n_elem * sizeof(int64_t));
@@ -500,7 +516,7 @@ static int static_start(ms_stepper *st, int on_beam, int *detail)
     if (need_static_inverse) {
         /* the modal residual flexibility R = K^-1 - ... needs every column */
         const int status =
-            beam_solver(st, 1.0, 0.0, st->Z, st->nm > 0 || st->eager_inverse, detail);
+            beam_solver(st, 1.0, 0.0, 0.0, st->Z, st->nm > 0 || st->eager_inverse, detail);
         if (status != MS_STEP_OK)
             return status;
     }
@@ -560,7 +576,8 @@ static void modal_start(ms_stepper *st)
     st->n_sl = n;
 }
 
-/* Phase 6: the dynamic effective matrix Kb^ = (1 + c1 a1) K + (c2e + c1 a0) M, factored once,
+/* Phase 6: the dynamic effective matrix Kb^ = (1 + c1 a1) K + (c2e + c1 a0) M + c1 C_d, factored
+ * once,
  * with its dense inverse per independent beam for the exact method; the quasi-static start
  * K q = F(0); the train's start and its Schur data.  Returns MS_STEP_*. */
 static int dynamic_solvers(ms_stepper *st, int on_beam, int *detail)
@@ -568,7 +585,8 @@ static int dynamic_solvers(ms_stepper *st, int on_beam, int *detail)
     const int nv = st->nv, nt = st->nt;
     const double ck = 1.0 + st->c1 * st->a1, cm = st->c2e + st->c1 * st->a0;
     const int want_inverse = st->method == MS_METHOD_EXACT && nt > 0;
-    int status = beam_solver(st, ck, cm, want_inverse ? st->Z : NULL, st->eager_inverse, detail);
+    int status =
+        beam_solver(st, ck, cm, st->c1, want_inverse ? st->Z : NULL, st->eager_inverse, detail);
     if (status != MS_STEP_OK)
         return status;
     if (st->quasi_static && st->nl > 0) { /* loads already on the beam at entry */

@@ -16,10 +16,12 @@ __all__ = ["beam_args", "vehicle_args", "empty_vehicle", "no_profiles", "moving_
 
 
 def beam_args(beam: TrackBeam) -> dict:
-    """The beam's stepper arguments: band matrices, Rayleigh coefficients, element tables and
-    the DOF range of each beam segment (``TrackBeam.stepper_segments``)."""
+    """The beam's stepper arguments: band matrices, Rayleigh coefficients, element tables,
+    the DOF range of each beam segment (``TrackBeam.stepper_segments``) and the bearing
+    dashpots (``TrackBeam.dashpot_entries``, none on a TrackBeam)."""
     seg_of_elem, seg_range = beam.stepper_segments()
     a0, a1 = beam.rayleigh_coefficients()
+    cd_index, cd_val = beam.dashpot_entries()
     return dict(
         Kb=beam.Kb,
         Mb=beam.Mb,
@@ -32,6 +34,8 @@ def beam_args(beam: TrackBeam) -> dict:
         seg_range=seg_range,
         props=beam.props,
         lines=beam.lines,
+        cd_index=cd_index,
+        cd_val=cd_val,
     )
 
 

@@ -717,9 +717,20 @@ class TrackBeam:
 
     @property
     def Cb(self) -> np.ndarray:
-        """Rayleigh damping in band storage (n_dof, kd + 1) [N s/m]."""
+        """Damping in band storage (n_dof, kd + 1) [N s/m]: Rayleigh a0 M + a1 K plus the
+        bearing dashpots C_d of a Viaduct (:meth:`dashpot_entries`)."""
         a0, a1 = self.rayleigh_coefficients()
-        return a0 * self.Mb + a1 * self.Kb
+        C = a0 * self.Mb + a1 * self.Kb
+        idx, val = self.dashpot_entries()
+        if val.size:
+            np.add.at(C, (idx[:, 1], idx[:, 0] - idx[:, 1]), val)
+        return C
+
+    def dashpot_entries(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bearing dashpots C_d of C = a0 M + a1 K + C_d as lower entries: (index
+        (n, 2) int64 of (row, col) free DOFs with row >= col, value (n,) [N s/m, N m s/rad]).
+        A TrackBeam has none (``Viaduct`` with ``Bearing.damping``)."""
+        return np.zeros((0, 2), dtype=np.int64), np.zeros(0)
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Dense (M, K, C) over the free DOFs, SI units, for outside checks."""

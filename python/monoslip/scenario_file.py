@@ -94,6 +94,14 @@ KEYS = {
             "'fork' (rigid; on a pier the held directions are "
             "1e10 N/m springs), 'pot' (fixed / guided pot pairs) or 'elastomeric'",
         ),
+        "bearing_loss_factor": Key(
+            "",
+            "-",
+            0.0,
+            "elastomeric bearings: loss factor in [0, 1] made equivalent viscous dashpots "
+            "c = eta k / (2 pi f) in each spring direction; 0: none (other bearings: 0 only)",
+        ),
+        "bearing_damping_frequency": Key("", "Hz", 2.0, "the frequency f of that equivalence, > 0"),
     },
     "section": {
         "preset": Key(
@@ -566,15 +574,27 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
         raise ValueError(
             f"{where} pier_material = {k['pier_material']!r} must be 'concrete' or 'steel'"
         )
-    bearings = {
-        "fork": None,
-        "pot": (Bearing.pot(), Bearing.pot(guided=True)),
-        "elastomeric": Bearing.elastomeric(),
-    }
-    if k["bearings"] not in bearings:
+    if k["bearings"] not in ("fork", "pot", "elastomeric"):
         raise ValueError(
             f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or 'elastomeric'"
         )
+    eta, f = float(k["bearing_loss_factor"]), float(k["bearing_damping_frequency"])
+    if eta != 0.0 and k["bearings"] != "elastomeric":
+        raise ValueError(
+            f"{where} bearing_loss_factor = {eta:g} needs bearings = 'elastomeric' "
+            f"(fork and pot bearings have no dashpots), got {k['bearings']!r}"
+        )
+    try:
+        elastomeric = Bearing.elastomeric(loss_factor=eta, frequency=f)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"{where} bearing_loss_factor / bearing_damping_frequency: {exc}"
+        ) from None
+    bearings = {
+        "fork": None,
+        "pot": (Bearing.pot(), Bearing.pot(guided=True)),
+        "elastomeric": elastomeric,
+    }
     if k["piers"] == "none":
         return None if k["bearings"] == "fork" else {"bearings": bearings[k["bearings"]]}
     try:

@@ -286,6 +286,12 @@ class Scenario:
                     "Scenario: method='modal' needs exactly one of n_modes (count, "
                     ">= 1) and modal_cutoff (frequency [Hz], > 0)"
                 )
+            if self.beam.dashpot_entries()[1].size:
+                raise ValueError(
+                    "Scenario: method='modal' does not support bearing dashpots "
+                    "(Bearing.damping [N s/m, N m s/rad] > 0: not diagonal in the modes); "
+                    "use method='exact' or 'partitioned', or Bearing.damping = 0"
+                )
         check.param("tol", self.tol, "Scenario.tol")
         check.param("max_iter", self.max_iter, "Scenario.max_iter")
         check.param("rho_inf", self.rho_inf, "Scenario.rho_inf")

@@ -236,6 +236,13 @@ class Bearing:
         the usual bearings.
     height : float
         Height of the bearing plane in section coordinates [m] (0: underside of the box).
+    damping : dict, sequence of 6 float, or None
+        Viscous dashpot coefficient per direction, in parallel with the spring on the same
+        relative motion: [N s/m] for vertical, lateral, longitudinal, [N m s/rad] for torsion,
+        rotation_x, rotation_y; each finite and >= 0.  A dict {direction: value} (others
+        0), six values in the order above, or None (no dashpots, the default).  Stored as
+        the six values.  A direction held by a constraint (``math.inf`` on rigid ground)
+        does not move, so its dashpot does nothing.
     """
 
     vertical: float = math.inf
@@ -245,6 +252,7 @@ class Bearing:
     rotation_x: float = 0.0
     rotation_y: float = 0.0
     height: float = 0.0
+    damping: tuple | dict | None = None
 
     def __post_init__(self):
         for name in _DIRECTIONS:
@@ -255,6 +263,23 @@ class Bearing:
                     "[N/m or N m/rad] (math.inf holds the direction)"
                 )
         check.real("Bearing.height", self.height, "m")
+        object.__setattr__(self, "damping", _dashpots(self.damping))
+
+    def dashpot(self, direction: str) -> float:
+        """Dashpot coefficient of one direction [N s/m or N m s/rad].
+
+        Parameters
+        ----------
+        direction : {'vertical', 'lateral', 'longitudinal', 'torsion', 'rotation_x', 'rotation_y'}
+            The direction.
+
+        Returns
+        -------
+        float
+            Its coefficient (0: no dashpot).
+        """
+        check.choice("direction", direction, _DIRECTIONS)
+        return float(self.damping[_DIRECTIONS.index(direction)])
 
     def stiffness(self, direction: str) -> float:
         """Stiffness of one direction [N/m or N m/rad].
@@ -320,7 +345,8 @@ class Bearing:
         -------
         Bearing
             Vertical 2 K A / t of the pair (pot and piston rigid), torsion
-            (K A / t) spacing^2 / 2, held horizontal directions and the rotations free.
+            (K A / t) spacing^2 / 2, held horizontal directions and the rotations free; no
+            dashpots (the confined pad's loss is not modelled; give ``damping`` to add one).
         """
         check.boolean("guided", guided)
         check.boolean("free", free)
@@ -347,6 +373,8 @@ class Bearing:
         shear_modulus: float = 0.9e6,
         shape_factor: float | None = None,
         spacing: float = 0.6,
+        loss_factor: float = 0.0,
+        frequency: float = 2.0,
     ) -> Bearing:
         """A pair of laminated elastomeric bearings (EN 1337-3) side by side under the box.
 
@@ -363,12 +391,24 @@ class Bearing:
             Shape factor S of one layer [-], > 0; None: 10 (a typical laminated pad).
         spacing : float
             Centre distance of the two bearings across the line [m], > 0.
+        loss_factor : float
+            Loss factor eta of the elastomer [-], in [0, 1]; 0 (the default): no dashpots.
+            Low-damping natural rubber dissipates about 2-3 % of critical, eta = 2 zeta of
+            about 0.05 (Naeim & Kelly, Design of Seismic Isolated Structures, 1999, ch. 4);
+            the value for a given bearing is an assumption unless measured.
+        frequency : float
+            Frequency at which the hysteretic loss is made an equivalent viscous dashpot
+            [Hz], > 0: the first frequency of the mode the bearings matter for (default
+            2.0 Hz, assumed: about the first lateral frequency of 30 m spans on these
+            bearings, docs/viaduct.md).
 
         Returns
         -------
         Bearing
             Horizontal 2 G A / t each way, vertical 2 E_c A / t with the compression modulus
-            E_c = 3 G (1 + 2 S^2) (Gent), torsion (E_c A / t) spacing^2 / 2.
+            E_c = 3 G (1 + 2 S^2) (Gent), torsion (E_c A / t) spacing^2 / 2; each of these
+            directions with the dashpot c = eta k / (2 pi frequency), which dissipates per
+            cycle at ``frequency`` what the loss factor does (pi eta k x^2).
         """
         S = 10.0 if shape_factor is None else shape_factor
         for name, v, unit in (
@@ -377,16 +417,22 @@ class Bearing:
             ("shear_modulus", shear_modulus, "Pa"),
             ("shape_factor", S, "-"),
             ("spacing", spacing, "m"),
+            ("frequency", frequency, "Hz"),
         ):
             check.positive(name, v, unit)
+        check.real("loss_factor", loss_factor, "-", low=0.0, high=1.0)
         kh = shear_modulus * area / thickness
         kv = 3.0 * shear_modulus * (1.0 + 2.0 * S**2) * area / thickness
-        return cls(
+        k = dict(
             vertical=2.0 * kv,
             lateral=2.0 * kh,
             longitudinal=2.0 * kh,
             torsion=kv * spacing**2 / 2.0,
         )
+        if loss_factor == 0.0:
+            return cls(**k)
+        w = 2.0 * math.pi * frequency
+        return cls(**k, damping={d: loss_factor * v / w for d, v in k.items()})
 
 
 class Viaduct(TrackBeam):
@@ -510,6 +556,68 @@ class Viaduct(TrackBeam):
             the directions with a spring (finite stiffness > 0 or held on a pier).
         """
         k = check.integer("k", k, low=0, high=len(self.support_nodes) - 1)
+        out = {}
+        for d in _DIRECTIONS:
+            kval = self.bearings[k].stiffness(d)
+            if self._constraint(k, d):
+                continue
+            if math.isinf(kval):
+                kval = HELD_STIFFNESS
+            if kval == 0.0:
+                continue
+            out[d] = (*self._relative_row(k, d), kval)
+        return out
+
+    def dashpot_rows(self, k: int) -> dict:
+        """The relative motion of each dashpot direction of bearing ``k`` as a row over the
+        free DOFs (as :meth:`bearing_rows`, with the dashpot coefficient).
+
+        Parameters
+        ----------
+        k : int
+            Support node index [-], 0 <= k < len(bearings).
+
+        Returns
+        -------
+        dict
+            {direction: (free DOF indices, coefficients, coefficient [N s/m or N m s/rad])}
+            for the directions with ``Bearing.damping`` > 0 that are not held by a
+            constraint.
+        """
+        k = check.integer("k", k, low=0, high=len(self.support_nodes) - 1)
+        b = self.bearings[k]
+        return {
+            d: (*self._relative_row(k, d), b.dashpot(d))
+            for d in _DIRECTIONS
+            if b.dashpot(d) > 0.0 and not self._constraint(k, d)
+        }
+
+    def dashpot_entries(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bearing dashpots C_d = sum c r r^T over the dashpot rows r of every bearing
+        (docs/theory.md section 4a), as lower entries summed per (row, col).
+
+        Returns
+        -------
+        index : ndarray of int64
+            (n, 2) free DOFs (row, col), row >= col, in lexicographic order.
+        value : ndarray
+            (n,) entries [N s/m, N m s/rad].
+        """
+        acc = {}
+        for k in range(len(self.support_nodes)):
+            for idx, coef, c in self.dashpot_rows(k).values():
+                for a in range(idx.size):
+                    for b in range(idx.size):
+                        if idx[a] >= idx[b]:
+                            key = (int(idx[a]), int(idx[b]))
+                            acc[key] = acc.get(key, 0.0) + c * coef[a] * coef[b]
+        keys = sorted(acc)
+        index = np.array(keys, dtype=np.int64).reshape(-1, 2)
+        return index, np.array([acc[key] for key in keys], dtype=np.float64)
+
+    def _relative_row(self, k: int, d: str) -> tuple[np.ndarray, np.ndarray]:
+        """(free DOF indices, coefficients) of the relative displacement (beam minus cap) of
+        direction ``d`` of bearing ``k``."""
         base, _, line = self.support_nodes[k]
         b = self.bearings[k]
         lever = b.height - self.section.y_ref
@@ -530,25 +638,14 @@ class Viaduct(TrackBeam):
             "rotation_y": RY,
         }
         pier = self.piers[line]
-        cap = self._node_dofs(line, 0) if pier is not None else None
-        out = {}
-        for d in _DIRECTIONS:
-            kval = b.stiffness(d)
-            if self._constraint(k, d):
-                continue
-            if math.isinf(kval):
-                kval = HELD_STIFFNESS
-            if kval == 0.0:
-                continue
-            full = [base + off for off, _ in beam_terms[d]]
-            coef = [c for _, c in beam_terms[d]]
-            if cap is not None:
-                full.append(int(cap[cap_dof[d]]))
-                coef.append(-1.0)
-            idx = self.free_index[np.array(full)]
-            keep = (idx >= 0) & (np.array(coef) != 0.0)
-            out[d] = (idx[keep], np.array(coef)[keep], kval)
-        return out
+        full = [base + off for off, _ in beam_terms[d]]
+        coef = [c for _, c in beam_terms[d]]
+        if pier is not None:
+            full.append(int(self._node_dofs(line, 0)[cap_dof[d]]))
+            coef.append(-1.0)
+        idx = self.free_index[np.array(full)]
+        keep = (idx >= 0) & (np.array(coef) != 0.0)
+        return idx[keep], np.array(coef)[keep]
 
     def _substructure_entries(self):
         """(row, col, K value, M value) of the bearings' springs and the piers."""
@@ -564,6 +661,8 @@ class Viaduct(TrackBeam):
         for k in range(len(self.support_nodes)):
             for idx, coef, kval in self.bearing_rows(k).values():
                 add(idx, kval * np.outer(coef, coef), np.zeros((idx.size, idx.size)))
+            for idx, _, _ in self.dashpot_rows(k).values():  # the band must hold C_d too
+                add(idx, np.zeros((idx.size, idx.size)), np.zeros((idx.size, idx.size)))
         for line, pier in enumerate(self.piers):
             if pier is None:
                 continue
@@ -654,6 +753,27 @@ class Viaduct(TrackBeam):
             d = d[d >= 0]
             seg_range[g] = (d.min(), d.max() + 1)
         return seg_of_elem, seg_range
+
+
+def _dashpots(spec) -> tuple:
+    """Bearing.damping as six floats in the order of the directions (validated)."""
+    if spec is None:
+        return (0.0,) * len(_DIRECTIONS)
+    if isinstance(spec, dict):
+        bad = set(spec) - set(_DIRECTIONS)
+        if bad:
+            raise ValueError(
+                f"Bearing.damping: unknown directions {sorted(bad)} (allowed: {list(_DIRECTIONS)})"
+            )
+        spec = [spec.get(d, 0.0) for d in _DIRECTIONS]
+    elif isinstance(spec, (str, bytes)) or not hasattr(spec, "__len__") or len(spec) != 6:
+        raise ValueError(
+            "Bearing.damping must be None, a dict {direction: coefficient} or six "
+            "coefficients (vertical, lateral, longitudinal [N s/m], torsion, rotation_x, "
+            "rotation_y [N m s/rad])"
+        )
+    c = check.real_array("Bearing.damping", spec, "N s/m or N m s/rad", ndim=1, low=0.0)
+    return tuple(float(v) for v in c)
 
 
 def _pier_list(piers, n_spans: int) -> list:
