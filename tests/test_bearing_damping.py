@@ -422,3 +422,38 @@ def test_dashpot_keys_travel_from_file_to_viaduct_and_back():
     data["substructure"]["bearings"] = "pot"
     with pytest.raises(ValueError, match="bearing_loss_factor"):
         scenario_file.parse(data)
+
+
+def test_c_core_refuses_a_dashpot_across_independent_beams():
+    """Spans in series are independent beams (stepper segments); a C_d entry coupling two of
+    them describes no bearing and would break the per-beam inverse: refused."""
+    beam = ms.TrackBeam(spans=(9.0, 9.0), elements_per_span=3)
+    kw = dict(sa.beam_args(beam))
+    m = int(kw["seg_range"][1, 0])
+    kw.update(cd_index=np.array([[m, m - 1]], dtype=np.int64), cd_val=np.array([1.0]))
+    with pytest.raises(ValueError, match="seg_range"):
+        _core.Stepper(
+            **kw,
+            **sa.empty_vehicle(),
+            load=np.zeros((0, 6)),
+            **sa.no_profiles(),
+            dt=1e-3,
+            gamma=0.5,
+            beta=0.25,
+            speed=0.0,
+            z_ref0=0.0,
+            quasi_static=False,
+        )
+    kw.update(cd_index=np.array([[m, m]], dtype=np.int64))  # inside one beam: accepted
+    _core.Stepper(
+        **kw,
+        **sa.empty_vehicle(),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=1e-3,
+        gamma=0.5,
+        beta=0.25,
+        speed=0.0,
+        z_ref0=0.0,
+        quasi_static=False,
+    )

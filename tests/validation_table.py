@@ -1234,6 +1234,18 @@ def _rows() -> list[Rule]:
     ):
         add("Bearing", p, u, ">= 0 (math.inf: held)", V, -1.0, NAN)
     add("Bearing", "height", "m", FIN, V, INF)
+    add(
+        "Bearing",
+        "damping",
+        "N s/m",
+        "None, {direction: coefficient} or six coefficients, each finite, >= 0",
+        V,
+        {"sideways": 1.0},
+        (1.0, 2.0),
+        (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        (INF, 0.0, 0.0, 0.0, 0.0, 0.0),
+        "1",
+    )
     add("Bearing.fork", "hold_longitudinal", "-", "a bool", T, "yes")
     add("Bearing.pot", "guided", "-", "a bool", T, 1)
     add("Bearing.pot", "free", "-", "a bool", T, "no")
@@ -1247,6 +1259,8 @@ def _rows() -> list[Rule]:
         ("spacing", "m"),
     ):
         add("Bearing.elastomeric", p, u, POS, V, -1.0)
+    add("Bearing.elastomeric", "loss_factor", "-", "finite, in [0, 1]", V, -0.1, 1.5, NAN)
+    add("Bearing.elastomeric", "frequency", "Hz", POS, V, 0.0, INF)
     # -- scenario files --------------------------------------------------------------------
     add(
         "scenario_file.parse",
@@ -1264,6 +1278,9 @@ def _rows() -> list[Rule]:
         {"substructure": {"piers": "some"}},
         {"substructure": {"piers": "all", "pier_height": -1.0}},
         {"substructure": {"bearings": "rollers"}},
+        {"substructure": {"bearings": "pot", "bearing_loss_factor": 0.05}},
+        {"substructure": {"bearings": "elastomeric", "bearing_loss_factor": 2.0}},
+        {"substructure": {"bearings": "elastomeric", "bearing_damping_frequency": 0.0}},
         {"run": {"speed_kmh": 50.0, "speed_profile": [[0.0, 5.0]]}},
         {"run": {"speed_profile": [[0.0, 5.0], [1.0, -1.0]]}},
         {"run": {"speed_profile_duration": 5.0}},

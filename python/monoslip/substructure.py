@@ -763,7 +763,8 @@ def _dashpots(spec) -> tuple:
         bad = set(spec) - set(_DIRECTIONS)
         if bad:
             raise ValueError(
-                f"Bearing.damping: unknown directions {sorted(bad)} (allowed: {list(_DIRECTIONS)})"
+                f"Bearing.damping [N s/m, N m s/rad]: unknown directions {sorted(bad)} "
+                f"(allowed: {list(_DIRECTIONS)})"
             )
         spec = [spec.get(d, 0.0) for d in _DIRECTIONS]
     elif isinstance(spec, (str, bytes)) or not hasattr(spec, "__len__") or len(spec) != 6:

@@ -84,8 +84,14 @@ def model():
         ]
     )
     Mv, Kv = train.mass_matrix(), train.stiffness_matrix()
+    # bearing dashpots C_d (a Viaduct's cd_index, cd_val): a few lower entries in the band,
+    # a diagonal one and a coupling (the TrackBeam itself has none)
+    dashpots = dict(
+        cd_index=np.array([[5, 5], [9, 5], [9, 9], [40, 20]], dtype=np.int64),
+        cd_val=np.array([2e4, -1e4, 2e4, 5e3]),
+    )
     stepper = dict(
-        **sa.beam_args(beam),
+        **dict(sa.beam_args(beam), **dashpots),
         Mv=np.ascontiguousarray(Mv),
         Kv=np.ascontiguousarray(Kv),
         Cv=np.ascontiguousarray(0.01 * Kv),
@@ -105,7 +111,7 @@ def model():
         allow_on_beam=True,
     )
     quasi = dict(
-        **sa.beam_args(beam),
+        **dict(sa.beam_args(beam), **dashpots),
         **sa.empty_vehicle(),
         load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]),
         **sa.no_profiles(),
@@ -119,6 +125,8 @@ def model():
     modes = beam.modes(6)
     modal = dict(
         stepper,
+        cd_index=np.zeros((0, 2), dtype=np.int64),  # the modal method takes no dashpots
+        cd_val=np.zeros(0),
         method=1,
         modes=np.ascontiguousarray(modes.shapes),
         omega2=np.ascontiguousarray(modes.omega**2),
@@ -578,6 +586,31 @@ STEPPER_CROSS = {
         lambda kw: _set(kw, prof=np.zeros((0, kw["prof"].shape[1])))
     ),
     "quasi-static with tyres": _with_tyres(lambda kw: _set(kw, quasi_static=True)),
+    # the bearing dashpots against n, the band, each other and the method
+    "cd_index row at n": lambda kw: _set(
+        kw,
+        cd_index=np.array([[kw["Kb"].shape[0], kw["Kb"].shape[0] - 1]], dtype=np.int64),
+        cd_val=np.array([1.0]),
+    ),
+    "cd_index above the diagonal": lambda kw: _set(
+        kw, cd_index=np.array([[5, 9]], dtype=np.int64), cd_val=np.array([1.0])
+    ),
+    "cd_index negative": lambda kw: _set(
+        kw, cd_index=np.array([[3, -1]], dtype=np.int64), cd_val=np.array([1.0])
+    ),
+    "cd_index outside the band": lambda kw: _set(
+        kw, cd_index=np.array([[kw["Kb"].shape[1], 0]], dtype=np.int64), cd_val=np.array([1.0])
+    ),
+    "cd_val one entry short of cd_index": lambda kw: _set(
+        kw, cd_index=np.array([[5, 5], [6, 6]], dtype=np.int64), cd_val=np.array([1.0])
+    ),
+    "cd_val negative on the diagonal": lambda kw: _set(
+        kw, cd_index=np.array([[5, 5]], dtype=np.int64), cd_val=np.array([-1.0])
+    ),
+    "cd_index without cd_val": lambda kw: _set(kw, cd_val=None),
+    "dashpots with the modal method": _modal_only(
+        lambda kw: _set(kw, cd_index=np.array([[5, 5]], dtype=np.int64), cd_val=np.array([1.0]))
+    ),
     # modes against n
     "omega2 one mode short": _modal_only(lambda kw: _set(kw, omega2=kw["omega2"][:-1])),
     "modes one DOF short of n": _modal_only(
