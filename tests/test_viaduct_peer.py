@@ -52,13 +52,33 @@ P, SPEED, APPROACH, DT, TAIL = -100e3, 20.0, 1.0, 2e-3, 0.5
 N_FREQ = 5
 
 
-def scenario():
+def scenario(damped=False):
     return Scenario(
-        our_viaduct(), speed=SPEED, approach=APPROACH, tail=TAIL, dt=DT, reference=False
+        our_viaduct(damped=damped),
+        speed=SPEED,
+        approach=APPROACH,
+        tail=TAIL,
+        dt=DT,
+        reference=False,
     )
 
 
-def our_viaduct(n=30):
+#: bearing dashpots of the damped variant [N s/m]: vertical at both ends of each span,
+#: longitudinal at the fixed end (ratios c / k of 2e-3 s and 4e-2 s)
+C_V, C_H = 4.0e6, 2.0e6
+FIXED_D = ms.Bearing(
+    vertical=K_V,
+    longitudinal=K_H,
+    lateral=1e9,
+    torsion=1e9,
+    damping={"vertical": C_V, "longitudinal": C_H},
+)
+GUIDED_D = ms.Bearing(
+    vertical=K_V, longitudinal=0.0, lateral=1e9, torsion=1e9, damping={"vertical": C_V}
+)
+
+
+def our_viaduct(n=30, damped=False):
     return ms.Viaduct(
         spans=(L, L),
         section=SEC,
@@ -66,7 +86,7 @@ def our_viaduct(n=30):
         elements_per_span=n,
         damping_ratio=0.0,
         piers=[PIER] * 3,
-        bearings=(FIXED, GUIDED),
+        bearings=(FIXED_D, GUIDED_D) if damped else (FIXED, GUIDED),
     )
 
 
@@ -84,9 +104,10 @@ def ours():
     )
 
 
-def opensees_viaduct(n):
+def opensees_viaduct(n, damped=False):
     """(lowest in-plane frequencies [Hz], midspan-1 deflection and pier-1 cap longitudinal
-    displacement histories [m]) of the peer with n elements per span and layer."""
+    displacement histories [m]) of the peer with n elements per span and layer; damped:
+    the bearings' springs each in parallel with a linear Viscous material (C_V, C_H)."""
     c, s = SEC.concrete, SEC.steel
     h = c.yc - s.yc
     ps, mat = PIER.section.properties(), PIER.section.material
@@ -164,6 +185,13 @@ def opensees_viaduct(n):
     mv, mh = next(tag), next(tag)
     ops.uniaxialMaterial("Elastic", mv, K_V)
     ops.uniaxialMaterial("Elastic", mh, K_H)
+    if damped:  # spring || dashpot (force C v^alpha, alpha = 1: linear)
+        dv, dh, pv, ph = next(tag), next(tag), next(tag), next(tag)
+        ops.uniaxialMaterial("Viscous", dv, C_V, 1.0)
+        ops.uniaxialMaterial("Viscous", dh, C_H, 1.0)
+        ops.uniaxialMaterial("Parallel", pv, mv, dv)
+        ops.uniaxialMaterial("Parallel", ph, mh, dh)
+        mv, mh = pv, ph
     for sp in range(2):
         ops.element("zeroLength", next(tag), steel[sp, 0], caps[sp], "-mat", mv, mh, "-dir", 2, 1)
         ops.element("zeroLength", next(tag), steel[sp, n], caps[sp + 1], "-mat", mv, "-dir", 2)
@@ -197,7 +225,11 @@ def opensees_viaduct(n):
     ops.numberer("RCM")
     ops.system("BandGeneral")
     ops.integrator("Newmark", 0.5, 0.25)
-    ops.algorithm("Linear")
+    if damped:  # iterate to the step's equilibrium whatever tangent the dashpots give
+        ops.test("NormDispIncr", 1e-14, 20)
+        ops.algorithm("Newton")
+    else:
+        ops.algorithm("Linear")
     ops.analysis("Transient")
     mid = steel[0, n // 2]
     v, u = np.zeros(n_steps + 1), np.zeros(n_steps + 1)
@@ -257,3 +289,35 @@ def test_richardson_extrapolated_peer_matches_ours(ours, peers):
     e = _errors(ours, rich)
     print(f"\n  Richardson(40, 80) - ours: {np.array2string(e, precision=1)}")
     assert np.all(e[:N_FREQ] < 1e-6) and np.all(e[N_FREQ:] < 5e-4), e
+
+
+@pytest.fixture(scope="module")
+def ours_damped():
+    r = simulate(scenario(damped=True), moving_forces=[(0.0, P)])
+    return None, r.channels["beam.midspan.v"], r.channels["beam.pier1.uz"], r.time
+
+
+def test_bearing_dashpots_match_the_peer_with_viscous_materials(ours, ours_damped):
+    """Bearing dashpots against the peer's zeroLength bearings with a linear Viscous
+    material in parallel with each spring (vertical C_V at every span end, longitudinal C_H
+    at the fixed ends): the Richardson-extrapolated 40/80-element peer matches our damped
+    histories to 5e-4 of their peak, as undamped; the dashpots change the pier-top history
+    by far more than that (not vacuous).  Measured: the damped peer converges at order 2
+    (pier-1 uz 4.2e-2, 1.1e-2, 2.7e-3, 6.7e-4 at 20/40/80/160 elements); Richardson 40/80
+    leaves 7.9e-5 (v) and 3.2e-4 (uz), 80/160 2.2e-5 and 5.5e-5: the residual is the peer's
+    higher-order error; the dashpots change our uz history by 1.5 of its peak."""
+    (_, v1, u1), (_, v2, u2) = (opensees_viaduct(n, damped=True) for n in (40, 80))
+    _, v0, u0, _ = ours_damped
+    k = min(len(v2), len(v0))
+    rich_v, rich_u = v2 + (v2 - v1) / 3, u2 + (u2 - u1) / 3
+    ev = np.max(np.abs(rich_v[:k] - v0[:k])) / np.max(np.abs(v0))
+    eu = np.max(np.abs(rich_u[:k] - u0[:k])) / np.max(np.abs(u0))
+    _, vu, uu, _ = ours
+    dv = np.max(np.abs(vu[:k] - v0[:k])) / np.max(np.abs(v0))
+    du = np.max(np.abs(uu[:k] - u0[:k])) / np.max(np.abs(u0))
+    print(
+        f"\n  damped: Richardson(40, 80) - ours: midspan v {ev:.1e}, pier-1 uz {eu:.1e}; "
+        f"dashpots' effect on ours: v {dv:.1e}, uz {du:.1e}"
+    )
+    assert ev < 5e-4 and eu < 5e-4
+    assert du > 20 * 5e-4
