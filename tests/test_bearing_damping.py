@@ -352,11 +352,34 @@ def test_zero_dashpots_are_bit_identical_to_no_dashpots():
         assert np.array_equal(ra.channel(name), rb.channel(name)), name
 
 
-def test_dashpots_sit_on_the_bearing_dofs_of_the_damping_matrix():
+def pure_dashpot_viaduct():
+    """Guided pot pairs whose free longitudinal direction has a dashpot and no spring (a
+    viscous damper along the line): C_d couples DOFs that K does not."""
+    pot = Bearing.pot(guided=True)
+    b = Bearing(
+        vertical=pot.vertical,
+        lateral=pot.lateral,
+        longitudinal=0.0,
+        torsion=pot.torsion,
+        damping={"longitudinal": 5e6},
+    )
+    return Viaduct(
+        spans=(20.0, 20.0),
+        elements_per_span=4,
+        piers=[None, Pier(elements=2, cap_mass=2e4, cap_inertia=(1e5, 1e5, 1e5)), None],
+        bearings=(Bearing.pot(), b),
+    )
+
+
+@pytest.mark.parametrize("build", [damped_viaduct, pure_dashpot_viaduct])
+def test_dashpots_sit_on_the_bearing_dofs_of_the_damping_matrix(build):
     """C_d is symmetric, positive semi-definite and only on bearing DOFs (beam support
-    nodes and pier caps); matrices() returns the total C = Rayleigh + C_d (to round-off of
-    the Rayleigh sum, 1e-12 of max |C|)."""
-    v = damped_viaduct()
+    nodes and pier caps), inside the band (also a dashpot without a spring); matrices()
+    returns the total C = Rayleigh + C_d (to round-off of the Rayleigh sum, 1e-12 of
+    max |C|)."""
+    v = build()
+    idx, _ = v.dashpot_entries()
+    assert np.all(idx[:, 0] - idx[:, 1] <= v.kd)
     M, K, C = v.matrices()
     a0, a1 = v.rayleigh_coefficients()
     Cd = _cd(v)
