@@ -480,3 +480,31 @@ def test_c_core_refuses_a_dashpot_across_independent_beams():
         z_ref0=0.0,
         quasi_static=False,
     )
+
+
+def test_dashpot_force_channels_are_minus_c_times_the_relative_velocity():
+    """'beam.bearing<k>.<direction>_dashpot' [N] is -c times the relative velocity of the
+    direction, the spring channel -k times its displacement; Newmark's gamma = 1/2 relation
+    q_{n+1} - q_n = dt (v_n + v_{n+1}) / 2 then ties the two histories exactly: bound 1e-9
+    of the dashpot channel's peak (round-off; measured below).  Channels are named only for
+    the directions with a dashpot, with their unit."""
+    from monoslip.simulate import channel_unit
+
+    v = damped_viaduct()
+    r = simulate(Scenario(v, train=ms.Train.hitachi_large(), speed=15.0))
+    names = [n for n in r.channels if n.endswith("_dashpot")]
+    assert {n.split(".")[-1] for n in names} == {
+        "vertical_dashpot",
+        "lateral_dashpot",
+        "longitudinal_dashpot",
+        "torsion_dashpot",
+    }
+    assert channel_unit("beam.bearing1.vertical_dashpot") == "N"
+    assert channel_unit("beam.bearing1.torsion_dashpot") == "N m"
+    k, c = v.bearings[1].stiffness("vertical"), v.bearings[1].dashpot("vertical")
+    x = r.channel("beam.bearing1.vertical") / -k  # relative displacement [m]
+    xd = r.channel("beam.bearing1.vertical_dashpot") / -c  # relative velocity [m/s]
+    dt = np.diff(r.time)
+    err = np.abs(np.diff(x) / dt - 0.5 * (xd[1:] + xd[:-1])).max() / np.abs(xd).max()
+    print(f"\n  dashpot channel vs spring channel (trapezoidal): {err:.1e} of the peak")
+    assert np.abs(xd).max() > 0 and err < 1e-9

@@ -121,6 +121,12 @@ _QUANTITY = {
     "torsion": ("bearing torsional moment", "M_z", "N m"),
     "rotation_x": ("bearing moment about x", "M_x", "N m"),
     "rotation_y": ("bearing moment about y", "M_y", "N m"),
+    "vertical_dashpot": ("vertical bearing dashpot force", "F_{d,y}", "N"),
+    "lateral_dashpot": ("lateral bearing dashpot force", "F_{d,x}", "N"),
+    "longitudinal_dashpot": ("longitudinal bearing dashpot force", "F_{d,z}", "N"),
+    "torsion_dashpot": ("bearing dashpot torsional moment", "M_{d,z}", "N m"),
+    "rotation_x_dashpot": ("bearing dashpot moment about x", "M_{d,x}", "N m"),
+    "rotation_y_dashpot": ("bearing dashpot moment about y", "M_{d,y}", "N m"),
 }
 _DOF_UNIT = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
 

@@ -1163,6 +1163,12 @@ _CHANNEL_UNITS = {
     "torsion": "N m",
     "rotation_x": "N m",
     "rotation_y": "N m",
+    "vertical_dashpot": "N",
+    "lateral_dashpot": "N",
+    "longitudinal_dashpot": "N",
+    "torsion_dashpot": "N m",
+    "rotation_x_dashpot": "N m",
+    "rotation_y_dashpot": "N m",
 }
 _DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
 _SUMMARY_UNITS = {

@@ -25,7 +25,7 @@ __all__ = ["PIER_CONCRETE", "PIER_STEEL", "Bearing", "Pier", "PierSection", "Via
 # pier node components (csrc/pier.h)
 UX, UY, UZ, RX, RY, RZ = range(6)
 NODE_DOFS = 6
-SRC_DISP, SRC_ACC = 0, 2  # the stepper's probe sources (simulate.SRC_DISP, SRC_ACC)
+SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2  # the stepper's probe sources (simulate.SRC_*)
 _NODE_KIND = ("lateral", "vertical", "axial", "vertical", "torsion", "lateral")
 #: stiffness [N/m, N m/rad] standing for a direction a bearing holds, where a pier is
 #: flexible: 1e10 N/m is about 100 times the lateral tip stiffness 3 EI / H^3 of the
@@ -818,8 +818,9 @@ def channel_probes(beam: TrackBeam) -> list:
     """Output channels of the substructure, as probes (name, None, terms, source) whose
     value is sum(coef * state[dof]) over terms [(free DOF, coef)]: for each pier cap
     'beam.pier<j>.<ux|uy|uz|rz>' [m, rad] and 'beam.pier<j>.<ux|uy|uz>_acc' [m/s^2]; for
-    each bearing with springs 'beam.bearing<k>.<direction>' [N or N m], the force on the
-    beam (docs/theory.md section 11.1).  A TrackBeam has none."""
+    each bearing with springs 'beam.bearing<k>.<direction>' [N or N m], the spring force on
+    the beam, and with dashpots 'beam.bearing<k>.<direction>_dashpot' [N or N m], the
+    dashpot force on the beam (docs/theory.md section 11.1).  A TrackBeam has none."""
     if not isinstance(beam, Viaduct):
         return []
     out = []
@@ -835,6 +836,9 @@ def channel_probes(beam: TrackBeam) -> list:
         for d, (idx, coef, kval) in beam.bearing_rows(k).items():
             terms = [(int(i), float(-kval * c)) for i, c in zip(idx, coef)]
             out.append((f"beam.bearing{k}.{d}", None, terms, SRC_DISP))
+        for d, (idx, coef, c) in beam.dashpot_rows(k).items():
+            terms = [(int(i), float(-c * a)) for i, a in zip(idx, coef)]
+            out.append((f"beam.bearing{k}.{d}_dashpot", None, terms, SRC_VEL))
     return out
 
 
