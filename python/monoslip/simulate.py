@@ -286,6 +286,12 @@ class Scenario:
                     "Scenario: method='modal' needs exactly one of n_modes (count, "
                     ">= 1) and modal_cutoff (frequency [Hz], > 0)"
                 )
+            if self.beam.dashpot_entries()[1].size:
+                raise ValueError(
+                    "Scenario: method='modal' does not support bearing dashpots "
+                    "(Bearing.damping [N s/m, N m s/rad] > 0: not diagonal in the modes); "
+                    "use method='exact' or 'partitioned', or Bearing.damping = 0"
+                )
         check.param("tol", self.tol, "Scenario.tol")
         check.param("max_iter", self.max_iter, "Scenario.max_iter")
         check.param("rho_inf", self.rho_inf, "Scenario.rho_inf")
@@ -1157,6 +1163,12 @@ _CHANNEL_UNITS = {
     "torsion": "N m",
     "rotation_x": "N m",
     "rotation_y": "N m",
+    "vertical_dashpot": "N",
+    "lateral_dashpot": "N",
+    "longitudinal_dashpot": "N",
+    "torsion_dashpot": "N m",
+    "rotation_x_dashpot": "N m",
+    "rotation_y_dashpot": "N m",
 }
 _DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
 _SUMMARY_UNITS = {
