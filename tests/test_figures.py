@@ -169,3 +169,25 @@ def test_si_prefixes_follow_the_data():
     assert si_scale([1.2e6], "N") == (1e-6, "MN")
     assert si_scale([0.45], "m/s^2") == (1e3, "mm/s$^{2}$")
     assert si_scale([1.3], "m/s^2") == (1.0, "m/s$^{2}$")
+
+
+def test_save_writes_the_png_savefig_writes_and_keeps_the_layout_engine(sweep, tmp_path):
+    """save() lays the figure out once and freezes that layout for the three files: the PNG
+    is still the one fig.savefig writes, pixel for pixel, and the figure keeps its layout
+    engine afterwards (a later savefig lays it out again)."""
+    from PIL import Image
+
+    fig = plotting_sweep.plot_speed_envelopes(
+        sweep, metrics=["beam.midspan.v.peak", "car0.floor.mid.ay.peak"]
+    )
+    engine = fig.get_layout_engine()
+    paths = save(fig, tmp_path / "saved")  # on a figure never drawn before
+    assert [p.suffix for p in paths] == [".png", ".pdf", ".svg"]
+    assert fig.get_layout_engine() is engine
+    fig.savefig(tmp_path / "plain.png", dpi=200)  # lays out and draws as savefig always did
+    a = np.asarray(Image.open(tmp_path / "plain.png"))
+    b = np.asarray(Image.open(paths[0]))
+    assert a.shape == b.shape and np.array_equal(a, b)
+    for p in paths[1:]:
+        assert p.stat().st_size > 1000
+    plt.close(fig)

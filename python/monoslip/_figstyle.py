@@ -5,6 +5,7 @@ vector copies (PDF, SVG) beside each PNG."""
 from __future__ import annotations
 
 import contextlib
+import io
 import math
 import re
 from pathlib import Path
@@ -184,10 +185,52 @@ def add_caption(fig, text: str) -> None:
 
 def save(fig, path, dpi: int = 200) -> list[Path]:
     """Write ``path`` as PNG (``dpi``) and the same figure as PDF and SVG beside it;
-    returns the three paths."""
+    returns the three paths.
+
+    The figure's layout engine (constrained layout) runs once, at the PNG's resolution;
+    the three files are then drawn once each with that layout frozen, so the PDF and SVG
+    carry the PNG's layout (``savefig`` alone would lay out and draw every file twice:
+    once to measure, once to write).  The PNG is the one ``fig.savefig(path, dpi=dpi)``
+    writes, pixel for pixel.  The layout engine is back in place when this returns.
+    """
+    import matplotlib
+
     path = Path(path).with_suffix(".png")
     out = [path, path.with_suffix(".pdf"), path.with_suffix(".svg")]
-    fig.savefig(out[0], dpi=dpi)
-    for p in out[1:]:
-        fig.savefig(p)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        _lay_out(fig, engine, dpi)
+        with matplotlib.rc_context(
+            {"figure.autolayout": False, "figure.constrained_layout.use": False}
+        ):
+            fig.set_layout_engine(None)  # frozen: savefig draws once, without a layout pass
+    try:
+        fig.savefig(out[0], dpi=dpi)
+        for p in out[1:]:
+            fig.savefig(p)
+    finally:
+        if engine is not None:
+            fig.set_layout_engine(engine)
     return out
+
+
+def _lay_out(fig, engine, dpi: float) -> None:
+    """Run the layout engine as ``savefig`` does before a PNG at ``dpi``: with the figure
+    at that resolution, so text is measured by the renderer the PNG is drawn with."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    if not isinstance(fig.canvas, FigureCanvasAgg):  # measure as savefig would: a pre-draw
+        with io.BytesIO() as sink:
+            fig.savefig(sink, format="png", dpi=dpi)
+        return
+    canvas, manager, old = fig.canvas, fig.canvas.manager, fig.dpi
+    canvas.manager = None  # as savefig: no window resizes while the resolution changes
+    try:
+        fig.dpi = dpi
+        try:
+            engine.execute(fig)
+        except ValueError:  # as Figure.draw: a layout that cannot be made is skipped
+            pass
+    finally:
+        fig.dpi = old
+        canvas.manager = manager
