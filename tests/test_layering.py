@@ -52,3 +52,16 @@ def test_the_sweep_stack_imports_one_way():
     # the checker sees a function-level import: the old regions -> sweep one is a cycle
     graph["regions"] = graph["regions"] | {"sweep"}
     assert "regions" in _reaches(graph, "regions")
+
+
+def test_importing_the_command_line_leaves_the_heavy_libraries_for_later():
+    """``import monoslip.cli`` (and so every ``monoslip`` command before it does its work)
+    does not import scipy.signal (which pulls in scipy.stats), scipy.interpolate or
+    matplotlib: the modules that need them import them where they use them."""
+    import subprocess
+    import sys
+
+    heavy = ("scipy.signal", "scipy.stats", "scipy.interpolate", "matplotlib")
+    code = f"import sys, monoslip.cli; print([m for m in {heavy!r} if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout

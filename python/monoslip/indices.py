@@ -28,9 +28,17 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from . import _validate as check
+
+
+def _signal():
+    """``scipy.signal``, imported where a filter is designed or applied: the import pulls
+    in scipy.stats (about 0.7 s), which commands that compute no index need not pay."""
+    from scipy import signal
+
+    return signal
+
 
 __all__ = [
     "ISO2631_WEIGHTINGS",
@@ -318,7 +326,7 @@ def iso2631_weight_magnitude(name: str, f: ArrayLike) -> NDArray[np.float64]:
     """
     z, p, k = _analog_zpk(name)
     f = check.real_array("f", f, "Hz", low=0.0)
-    _, h = signal.freqs_zpk(z, p, k, worN=2 * math.pi * f.ravel())
+    _, h = _signal().freqs_zpk(z, p, k, worN=2 * math.pi * f.ravel())
     return np.abs(h).reshape(f.shape)
 
 
@@ -367,8 +375,8 @@ def _weighting_sos(name: str, fs: float) -> NDArray[np.float64]:
         return 2.0 * fs * math.tan(w / (2.0 * fs))
 
     z, pp, k = _analog_zpk(name, warp)
-    zd, pd, kd = signal.bilinear_zpk(z, pp, k, fs)
-    sos = signal.zpk2sos(zd, pd, kd)
+    zd, pd, kd = _signal().bilinear_zpk(z, pp, k, fs)
+    sos = _signal().zpk2sos(zd, pd, kd)
     sos.setflags(write=False)
     return sos
 
@@ -396,7 +404,7 @@ def _apply_weighting(
             raise ValueError(
                 "weighting must be 'Wk', 'Wd', None or a finite sos array of shape (n_sections, 6)"
             )
-    return signal.sosfilt(sos, a)
+    return _signal().sosfilt(sos, a)
 
 
 def _skip_samples(n: int, dt: float, skip: float, name: str = "acc") -> int:
@@ -510,7 +518,7 @@ def _running_rms_rows(
         r = dt / (2.0 * tau)
         c = (1.0 - r) / (1.0 + r)
         b = r / (1.0 + r)
-        ms = signal.lfilter(
+        ms = _signal().lfilter(
             [b, b], [1.0, -c], x2, axis=-1
         )  # y(0) = b·x0: trapezoid from x(-dt) = 0
     return np.sqrt(np.maximum(ms, 0.0))
