@@ -307,3 +307,52 @@ def test_profile_that_does_not_cover_the_beam_is_refused_or_held_loudly():
         ms.Scenario(beam=beam, irregularity=short + ms.Irregularity.sine(1e-3, 5.0))
     covering = ms.Irregularity.from_samples(np.linspace(-1.0, 31.0, 65), np.zeros(65))
     ms.Scenario(beam=beam, irregularity=covering)  # no error, no warning
+
+
+def test_sample_cache_gives_the_fft_samples_bit_for_bit_and_stays_bounded(monkeypatch):
+    """HarmonicProfile.sample keeps FFT samples keyed on the profile's content and the grid:
+    a hit returns exactly the uncached FFT samples (bitwise equal, a fresh writable copy),
+    an equal profile built anew hits, a changed phase misses, and the cache holds at most
+    SAMPLE_CACHE_SIZE entries.  Bitwise: the hit is a copy of the same computation."""
+    from monoslip import irregularity as irm
+
+    irm._clear_sample_cache()
+    p = ms.Irregularity.iso8608(seed=5, n_harmonics=256).surfaces[0]
+    dz = ms.Irregularity.iso8608(seed=5, n_harmonics=256).default_dz()
+    M = int(round(1.0 / (p.dn * dz)))
+    exact = p._fft_sample(-3.0, dz, 5000, M)  # the FFT, no cache
+    calls = []
+    fft = HarmonicProfile._fft_sample
+    monkeypatch.setattr(
+        HarmonicProfile, "_fft_sample", lambda self, *a: calls.append(a) or fft(self, *a)
+    )
+    first = p.sample(-3.0, dz, 5000)
+    first[:] = 0.0  # the caller's copy: the cache is untouched
+    again = ms.Irregularity.iso8608(seed=5, n_harmonics=256).surfaces[0].sample(-3.0, dz, 5000)
+    assert len(calls) == 1 and np.array_equal(again, exact) and again.flags.writeable
+    q = HarmonicProfile(p.n0, p.dn, p.amplitude, p.phase + 1e-12)
+    assert not np.array_equal(q.sample(-3.0, dz, 5000), exact) and len(calls) == 2
+    for seed in range(irm.SAMPLE_CACHE_SIZE + 5):
+        ms.Irregularity.iso8608(seed=seed, n_harmonics=64).grid(0.0, 10.0)
+    assert len(irm._SAMPLE_CACHE) == irm.SAMPLE_CACHE_SIZE
+    irm._clear_sample_cache()
+    assert not irm._SAMPLE_CACHE
+
+
+def test_a_case_runs_the_same_with_a_cold_and_a_warm_sample_cache():
+    """The same case with the sample cache empty (every profile by FFT) and warm (every
+    profile from the cache): identical channels and summary, bit for bit."""
+    from monoslip import irregularity as irm
+
+    spec = ms.ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3)
+    irm._clear_sample_cache()
+    cold = ms.simulate(spec.build())
+    assert irm._SAMPLE_CACHE  # the run filled it
+    warm = ms.simulate(spec.build())
+    assert cold.channels.keys() == warm.channels.keys()
+    for name, v in cold.channels.items():
+        assert np.array_equal(v, warm.channels[name]), name
+    a, b = cold.summary(), warm.summary()
+    assert a.keys() == b.keys()
+    assert all(a[k] == b[k] or (a[k] != a[k] and b[k] != b[k]) for k in a)
+    irm._clear_sample_cache()

@@ -18,14 +18,16 @@ a uniform grid interpolated by the C kernel ``ms_profile_eval`` (4-point cubic L
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import re
+import threading
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.interpolate
 
 from . import _core
 from . import _validate as check
@@ -106,12 +108,28 @@ class HarmonicProfile(Profile):
     def sample(self, z0, dz, n):
         """Exact samples by FFT when 1/(Δn dz) is an integer M >= number of harmonics:
         ``r_j = Re[e^{2πi n0 z_j} Σ_k c_k e^{2πi k j/M}]``,
-        ``c_k = A_k e^{i(φ_k + 2π k Δn z0)}``."""
+        ``c_k = A_k e^{i(φ_k + 2π k Δn z0)}``.
+
+        The FFT samples are kept in a small cache keyed on the profile's content and the
+        grid (:data:`SAMPLE_CACHE_SIZE` entries): the cases of a sweep that share a recipe
+        (same seed, band and harmonics) build equal profiles over the same stations and get
+        the samples of the first one, bit for bit, without another FFT."""
         nh = len(self.amplitude)
         m = 1.0 / (self.dn * dz)
         M = int(round(m))
         if nh < 2 or abs(m - M) > 1e-9 * m or M < nh:
             return super().sample(z0, dz, n)
+        key = (self._content_key(), float(z0), float(dz), int(n))
+        hit = _sample_cache_get(key)
+        if hit is not None:
+            return hit
+        out = self._fft_sample(z0, dz, n, M)
+        _sample_cache_put(key, out)
+        return out
+
+    def _fft_sample(self, z0, dz, n, M):
+        """The FFT samples of :meth:`sample` (no cache)."""
+        nh = len(self.amplitude)
         c = np.zeros(M, dtype=np.complex128)
         k = np.arange(nh)
         c[:nh] = self.amplitude * np.exp(1j * (self.phase + 2.0 * np.pi * k * self.dn * z0))
@@ -119,6 +137,51 @@ class HarmonicProfile(Profile):
         j = np.arange(n)
         carrier = np.exp(2j * np.pi * self.n0 * (z0 + dz * j))
         return np.real(carrier * periodic[j % M])
+
+    def _content_key(self) -> tuple:
+        """What the samples depend on: n0, dn and a digest of the amplitudes and phases
+        (their dtype, shape and bytes)."""
+        h = hashlib.blake2b(digest_size=20)
+        for a in (self.amplitude, self.phase):
+            a = np.ascontiguousarray(a)
+            h.update(f"{a.dtype.str}{a.shape}".encode())
+            h.update(a.tobytes())
+        return (float(self.n0), float(self.dn), h.hexdigest())
+
+
+#: entries of the FFT-sample cache of :meth:`HarmonicProfile.sample` (one entry: the n
+#: samples of one profile, 8n bytes; the default scenario's are about 0.1 MB)
+SAMPLE_CACHE_SIZE = 12
+_SAMPLE_CACHE: OrderedDict = OrderedDict()
+_SAMPLE_CACHE_LOCK = threading.Lock()  # the cases of a sweep run in threads
+
+
+def _sample_cache_get(key):
+    """A copy of the cached samples of ``key`` (most recently used now), or None."""
+    with _SAMPLE_CACHE_LOCK:
+        hit = _SAMPLE_CACHE.get(key)
+        if hit is None:
+            return None
+        _SAMPLE_CACHE.move_to_end(key)
+    return hit.copy()
+
+
+def _sample_cache_put(key, samples) -> None:
+    """Keep a read-only copy of ``samples``, dropping the least recently used entries
+    beyond :data:`SAMPLE_CACHE_SIZE`."""
+    kept = np.array(samples, copy=True)
+    kept.setflags(write=False)
+    with _SAMPLE_CACHE_LOCK:
+        _SAMPLE_CACHE[key] = kept
+        _SAMPLE_CACHE.move_to_end(key)
+        while len(_SAMPLE_CACHE) > max(0, SAMPLE_CACHE_SIZE):
+            _SAMPLE_CACHE.popitem(last=False)
+
+
+def _clear_sample_cache() -> None:
+    """Empty the FFT-sample cache of :meth:`HarmonicProfile.sample`."""
+    with _SAMPLE_CACHE_LOCK:
+        _SAMPLE_CACHE.clear()
 
 
 @dataclass(frozen=True)
@@ -157,8 +220,10 @@ class SampledProfile(Profile):
     outside: str = "error"
 
     def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline  # here: the import costs about 0.4 s
+
         check.choice("outside", self.outside, ("error", "hold"))
-        object.__setattr__(self, "_spline", scipy.interpolate.CubicSpline(self.z, self.r))
+        object.__setattr__(self, "_spline", CubicSpline(self.z, self.r))
 
     @property
     def shortest_wavelength(self) -> float:  # type: ignore[override]
