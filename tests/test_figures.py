@@ -3,7 +3,9 @@ warning, each axis label saying what it shows with a unit in brackets, the packa
 (slab, steel), the colour-blind-safe cycle, legends clear of the data, and PDF and SVG
 copies beside each PNG."""
 
+import os
 import re
+import threading
 import warnings
 
 import matplotlib
@@ -191,3 +193,44 @@ def test_save_writes_the_png_savefig_writes_and_keeps_the_layout_engine(sweep, t
     for p in paths[1:]:
         assert p.stat().st_size > 1000
     plt.close(fig)
+
+
+def test_save_in_parallel_writes_the_same_files(sweep, tmp_path, monkeypatch):
+    """save(parallel=True) writes the PDF in a forked child: the three files are byte for
+    byte those of save(parallel=False) (dates pinned by SOURCE_DATE_EPOCH, SVG ids by
+    svg.hashsalt), and a child that cannot write leaves the PDF to the parent."""
+    from monoslip import _figstyle
+
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
+    fork, pids = _figstyle._fork_savefig, []
+    monkeypatch.setattr(
+        _figstyle, "_fork_savefig", lambda f, p: pids.append(fork(f, p)) or pids[-1]
+    )
+    out = {}
+    with matplotlib.rc_context({"svg.hashsalt": "monoslip"}):
+        for parallel in (False, True):
+            fig = plotting_sweep.plot_speed_envelopes(
+                sweep, metrics=["beam.midspan.v.peak", "car0.floor.mid.ay.peak"]
+            )
+            (tmp_path / f"p{parallel}").mkdir()
+            paths = save(fig, tmp_path / f"p{parallel}" / "fig", parallel=parallel)
+            out[parallel] = [p.read_bytes() for p in paths]
+            plt.close(fig)
+        assert out[True] == out[False]
+        threads = [t for t in threading.enumerate() if type(t).__name__ != "TMonitor"]
+        assert len(pids) == 1 and (pids[0] is not None or len(threads) > 1)  # it forked
+
+        def failing_child(fig, path):  # a child that exits at once, writing nothing
+            pid = os.fork()
+            if pid == 0:
+                os._exit(1)
+            return pid
+
+        monkeypatch.setattr(_figstyle, "_fork_savefig", failing_child)
+        fig = plotting_sweep.plot_speed_envelopes(
+            sweep, metrics=["beam.midspan.v.peak", "car0.floor.mid.ay.peak"]
+        )
+        (tmp_path / "fallback").mkdir()
+        paths = save(fig, tmp_path / "fallback" / "fig", parallel=True)
+        plt.close(fig)
+    assert [p.read_bytes() for p in paths] == out[False]

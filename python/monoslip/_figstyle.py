@@ -183,7 +183,7 @@ def add_caption(fig, text: str) -> None:
     fig.supxlabel("\n".join(lines), fontsize=6, color="0.25")
 
 
-def save(fig, path, dpi: int = 200) -> list[Path]:
+def save(fig, path, dpi: int = 200, *, parallel: bool = False) -> list[Path]:
     """Write ``path`` as PNG (``dpi``) and the same figure as PDF and SVG beside it;
     returns the three paths.
 
@@ -192,6 +192,21 @@ def save(fig, path, dpi: int = 200) -> list[Path]:
     carry the PNG's layout (``savefig`` alone would lay out and draw every file twice:
     once to measure, once to write).  The PNG is the one ``fig.savefig(path, dpi=dpi)``
     writes, pixel for pixel.  The layout engine is back in place when this returns.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : path
+        The PNG's path (its suffix is replaced by .png, .pdf and .svg).
+    dpi : int
+        Resolution of the PNG [dots per inch].
+    parallel : bool
+        Write the PDF in a forked child process while this one writes the PNG and the SVG
+        (the command line does: its figures are its last work).  Only on POSIX with no
+        other Python thread running (fork is unsafe beside threads); elsewhere, or if the
+        child fails, the PDF is written here.  The files are the same either way (bar the
+        creation date PDF and SVG carry).
     """
     import matplotlib
 
@@ -205,13 +220,53 @@ def save(fig, path, dpi: int = 200) -> list[Path]:
         ):
             fig.set_layout_engine(None)  # frozen: savefig draws once, without a layout pass
     try:
-        fig.savefig(out[0], dpi=dpi)
-        for p in out[1:]:
-            fig.savefig(p)
+        child = _fork_savefig(fig, out[1]) if parallel else None
+        try:
+            fig.savefig(out[0], dpi=dpi)
+            fig.savefig(out[2])
+        finally:
+            written = child is not None and _child_succeeded(child)
+        if not written:
+            fig.savefig(out[1])
     finally:
         if engine is not None:
             fig.set_layout_engine(engine)
     return out
+
+
+def _fork_savefig(fig, path) -> int | None:
+    """The pid of a forked child that writes ``fig`` to ``path`` and exits (status 0 when
+    written), or None where forking is not safe: not POSIX, or another Python thread
+    running (tqdm's monitor excepted: once the bars are closed it only sleeps and the child
+    never touches tqdm)."""
+    import os
+    import threading
+
+    others = [
+        t
+        for t in threading.enumerate()
+        if t is not threading.current_thread() and type(t).__name__ != "TMonitor"
+    ]
+    if not hasattr(os, "fork") or others:
+        return None
+    pid = os.fork()
+    if pid:
+        return pid
+    status = 1  # the child: never returns into the caller's code
+    try:
+        fig.savefig(path)
+        status = 0
+    except BaseException:  # noqa: BLE001 - the parent writes the file itself then
+        pass
+    finally:
+        os._exit(status)
+
+
+def _child_succeeded(pid: int) -> bool:
+    import os
+
+    _, status = os.waitpid(pid, 0)
+    return os.waitstatus_to_exitcode(status) == 0
 
 
 def _lay_out(fig, engine, dpi: float) -> None:

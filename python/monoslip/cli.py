@@ -90,7 +90,7 @@ def _beam_report(args) -> int:
             f"{'down' if args.load < 0 else 'up'} at midspan"
         ),
     )
-    save(fig, out / "beam.png")
+    save(fig, out / "beam.png", parallel=True)
     print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
 
@@ -146,11 +146,11 @@ def _run(args) -> int:
     ]
     for i, g in enumerate(groups):
         fig = plot_time_histories(res, [c for c in g if c in res.channels])
-        save(fig, out / f"run_{'beam' if i == 0 else 'vehicle'}.png")
+        save(fig, out / f"run_{'beam' if i == 0 else 'vehicle'}.png", parallel=True)
     written = [out / "run_beam.png", out / "run_vehicle.png"]
     if "fatigue.studs.damage" in summary:
         _print_fatigue(res, summary)
-        save(res.fatigue().plot(), out / "run_fatigue.png")
+        save(res.fatigue().plot(), out / "run_fatigue.png", parallel=True)
         written.append(out / "run_fatigue.png")
     print(
         f"  wrote {out / 'run.json'} (summary), {out / 'run.npz'} (channels), "
@@ -339,7 +339,7 @@ def sweep_main(args) -> int:
             "run (adaptive search)"
         )
     fig = plot_slip_regions(reg, caption=caption, fatigue=fat)
-    save(fig, out / "slip_regions.png")
+    save(fig, out / "slip_regions.png", parallel=True)
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
     if sw.search is not None:
         s = sw.search

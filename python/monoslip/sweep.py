@@ -233,21 +233,43 @@ def sweep(
     )
 
 
-def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progress, n_total):
+class _NoBar:
+    """The progress bar of a sweep that shows none (no tqdm instance: a disabled tqdm bar
+    still starts tqdm's monitor thread and leaves it running)."""
+
+    def update(self, n: int = 1) -> None:
+        """Nothing to show.
+
+        Parameters
+        ----------
+        n : int
+            Cases finished [-].
+        """
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+
+def _progress_bar(progress: bool, n_total: int, n_todo: int):
+    if not progress or not n_todo:
+        return _NoBar()
     try:  # the notebook widget bar needs ipywidgets; without it tqdm.auto warns
         import ipywidgets  # noqa: F401
         from tqdm.auto import tqdm
     except ImportError:
         from tqdm import tqdm  # the text bar, quietly
 
-    bar = tqdm(
+    return tqdm(
         total=n_total,
-        initial=n_total - len(todo),
-        disable=not progress or not todo,
+        initial=n_total - n_todo,
         desc="sweep",
         unit="case",
         smoothing=0.1,
     )
+
+
+def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progress, n_total):
+    bar = _progress_bar(progress, n_total, len(todo))
 
     def finish(key, summary, seconds):
         spec, combo = todo[key]
