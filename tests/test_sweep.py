@@ -423,7 +423,11 @@ def test_sweep_main_with_a_scheduler(tmp_path, capsys):
         "store/sweep.json",
     ):
         assert (out / name).is_file(), name
-    assert len(list((out / "store" / "cases").glob("*.json"))) == 8
+    # the adaptive search (2 slots: the cluster's threads) ran a subset of the 8 points, each
+    # stored once; the answer below is the full grid's all the same
+    stored = len(list((out / "store" / "cases").glob("*.json")))
+    assert 3 <= stored <= 8
+    assert f"{stored} of the 8 grid points run" in text
     doc = json.loads((out / "slip_regions.json").read_text())
     names = [r["metric"] for r in doc["regions"]]
     assert names[-1] == "overall" and "beam.midspan.v.peak" in names
