@@ -9,7 +9,7 @@ core = Extension(
     sources=sorted(glob.glob("csrc/*.c")),
     depends=sorted(glob.glob("csrc/*.h")),
     include_dirs=["csrc", numpy.get_include()],
-    extra_compile_args=["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror"],
+    extra_compile_args=["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off"],
 )
 
 setup(ext_modules=[core])

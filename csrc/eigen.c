@@ -70,3 +70,96 @@ fail:
     free(ifail);
     return status;
 }
+
+/* ---- compensated products for eigenpair refinement --------------------------------------- */
+
+/* Dekker's exact product p + e = a b (53-bit doubles, no FMA: the build compiles ISO C with
+ * floating-point contraction off) and Knuth's exact sum s + e = a + b. */
+static void two_prod(double a, double b, double *p, double *e)
+{
+    const double split = 134217729.0; /* 2^27 + 1 */
+    double x = a * b;
+    double ca = split * a, cb = split * b;
+    double ah = ca - (ca - a), bh = cb - (cb - b);
+    double al = a - ah, bl = b - bh;
+    *p = x;
+    *e = ((ah * bh - x) + ah * bl + al * bh) + al * bl;
+}
+
+static void two_sum(double a, double b, double *s, double *e)
+{
+    double x = a + b, z = x - a;
+    *s = x;
+    *e = (a - (x - z)) + (b - z);
+}
+
+/* y = A x as hi + lo, A symmetric in lower band storage: every product exact, the sums
+ * carried with their errors (Ogita, Rump and Oishi's Dot2, in column order). */
+static void band_symv_dd(int n, int kd, const double *ab, const double *x, double *hi, double *lo)
+{
+    int ldab = kd + 1;
+    for (int i = 0; i < n; ++i)
+        hi[i] = lo[i] = 0.0;
+    for (int j = 0; j < n; ++j) {
+        const double *col = ab + (size_t)j * (size_t)ldab;
+        int m = kd < n - 1 - j ? kd : n - 1 - j;
+        double p, e, s, t;
+        two_prod(col[0], x[j], &p, &e);
+        two_sum(hi[j], p, &s, &t);
+        hi[j] = s;
+        lo[j] += t + e;
+        for (int d = 1; d <= m; ++d) {
+            two_prod(col[d], x[j], &p, &e); /* A[j + d, j] x[j] into row j + d */
+            two_sum(hi[j + d], p, &s, &t);
+            hi[j + d] = s;
+            lo[j + d] += t + e;
+            two_prod(col[d], x[j + d], &p, &e); /* A[j, j + d] x[j + d] into row j */
+            two_sum(hi[j], p, &s, &t);
+            hi[j] = s;
+            lo[j] += t + e;
+        }
+    }
+}
+
+/* x^T (hi + lo) as a pair (*sh + *sl), compensated. */
+static void dot_dd(int n, const double *x, const double *hi, const double *lo, double *sh,
+                   double *sl)
+{
+    double s = 0.0, c = 0.0;
+    for (int i = 0; i < n; ++i) {
+        double p, e, t;
+        two_prod(x[i], hi[i], &p, &e);
+        two_sum(s, p, &s, &t);
+        c += t + e + x[i] * lo[i];
+    }
+    two_sum(s, c, sh, sl);
+}
+
+int ms_rayleigh_dd(int n, int kd, const double *kb, const double *mb, const double *x, double *lam,
+                   double *r)
+{
+    int status = MS_EIG_NOMEM;
+    double *w = malloc((size_t)4 * (size_t)n * sizeof(double));
+    if (!w)
+        goto fail;
+    double *kh = w, *kl = w + n, *mh = w + 2 * (size_t)n, *ml = w + 3 * (size_t)n;
+    band_symv_dd(n, kd, kb, x, kh, kl);
+    band_symv_dd(n, kd, mb, x, mh, ml);
+    double nh, nl, dh, dl;
+    dot_dd(n, x, kh, kl, &nh, &nl);
+    dot_dd(n, x, mh, ml, &dh, &dl);
+    /* (nh + nl) / (dh + dl) to first order in the low parts */
+    double q = nh / dh, p, e;
+    two_prod(q, dh, &p, &e);
+    *lam = q + ((nh - p) - e + nl - q * dl) / dh;
+    for (int i = 0; i < n; ++i) {
+        double s, t;
+        two_prod(*lam, mh[i], &p, &e);
+        two_sum(kh[i], -p, &s, &t);
+        r[i] = s + (t + kl[i] - e - *lam * ml[i]);
+    }
+    status = 0;
+fail:
+    free(w);
+    return status;
+}

@@ -18,4 +18,12 @@ int ms_eig_banded(const ms_lapack *la, int n, int kd, double *kb, double *mb, in
 int ms_eig_dense(const ms_lapack *la, int n, double *k, double *m, int n_modes, double *w,
                  double *z, int *bad_mode);
 
+/* Rayleigh quotient lam = x^T K x / x^T M x and residual r = K x - lam M x (n) of K, M
+ * symmetric in lower band storage (ldab = kd + 1), with compensated products: as accurate as
+ * twice the working precision (error ~ eps^2 |x|^T |K| |x|), where plain double loses
+ * eps |x|^T |K| |x| to the cancellation of large stiffness entries in a smooth mode.  lam is
+ * correctly rounded to within a few units; r is rounded once.  Returns 0 or MS_EIG_NOMEM. */
+int ms_rayleigh_dd(int n, int kd, const double *kb, const double *mb, const double *x, double *lam,
+                   double *r);
+
 #endif

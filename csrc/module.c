@@ -1685,6 +1685,56 @@ static PyObject *py_field_rows(PyObject *Py_UNUSED(module), PyObject *args)
     return out;
 }
 
+PyDoc_STRVAR(rayleigh_dd_doc,
+             "rayleigh_dd(Kb, Mb, x) -> (lam, r)\n\n"
+             "Rayleigh quotient x^T K x / x^T M x and residual K x - lam M x with compensated\n"
+             "(double-double) products; Kb, Mb lower band storage (n, kd + 1), x (n,).");
+
+static PyObject *py_rayleigh_dd(PyObject *Py_UNUSED(module), PyObject *args)
+{
+    PyObject *kb_obj, *mb_obj, *x_obj, *result = NULL;
+    PyArrayObject *r = NULL;
+    if (!PyArg_ParseTuple(args, "OOO:rayleigh_dd", &kb_obj, &mb_obj, &x_obj))
+        goto fail;
+    npy_intp kdims[2] = {-1, -1};
+    PyArrayObject *kb = finite_array(kb_obj, "Kb", 2, kdims);
+    if (!kb)
+        goto fail;
+    npy_intp n = PyArray_DIM(kb, 0), kd1 = PyArray_DIM(kb, 1);
+    if (n < 1 || kd1 < 1 || kd1 > n) {
+        PyErr_SetString(PyExc_ValueError, "Kb must have shape (n, kd + 1) with 1 <= kd + 1 <= n");
+        goto fail;
+    }
+    npy_intp mdims[2] = {n, kd1}, xdims[1] = {n};
+    PyArrayObject *mb = finite_array(mb_obj, "Mb", 2, mdims);
+    PyArrayObject *x = mb ? finite_array(x_obj, "x", 1, xdims) : NULL;
+    if (!x)
+        goto fail;
+    r = (PyArrayObject *)PyArray_SimpleNew(1, xdims, NPY_FLOAT64);
+    if (!r)
+        goto fail;
+    double lam = 0.0;
+    int status;
+    Py_BEGIN_ALLOW_THREADS;
+    status = ms_rayleigh_dd((int)n, (int)(kd1 - 1), PyArray_DATA(kb), PyArray_DATA(mb),
+                            PyArray_DATA(x), &lam, PyArray_DATA(r));
+    Py_END_ALLOW_THREADS;
+    if (status != 0) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    if (!isfinite(lam)) {
+        PyErr_SetString(PyExc_ArithmeticError, "rayleigh_dd: x^T M x is zero or not finite");
+        goto fail;
+    }
+    if (check_result((PyObject *)r, "rayleigh_dd"))
+        goto fail;
+    result = Py_BuildValue("(dO)", lam, (PyObject *)r);
+fail:
+    Py_XDECREF(r);
+    return result;
+}
+
 static PyMethodDef core_methods[] = {
     {"field_rows", py_field_rows, METH_VARARGS, field_rows_doc},
     {"shape_rows", py_shape_rows, METH_VARARGS, shape_rows_doc},
@@ -1694,6 +1744,7 @@ static PyMethodDef core_methods[] = {
     {"band_solve", py_band_solve_entry, METH_VARARGS, band_solve_doc},
     {"eig_banded", py_eig_banded, METH_VARARGS, eig_banded_doc},
     {"eig_dense", py_eig_dense, METH_VARARGS, eig_dense_doc},
+    {"rayleigh_dd", py_rayleigh_dd, METH_VARARGS, rayleigh_dd_doc},
     {"element_fields", py_element_fields, METH_VARARGS, element_fields_doc},
     /* vehicle, contact, irregularity */
     {"vehicle_matrices", py_vehicle_matrices, METH_VARARGS, vehicle_matrices_doc},

@@ -155,6 +155,11 @@ def error_cases(name: str):
             lambda a, k: a.__setitem__(1, np.zeros_like(a[1])),
             ArithmeticError,
         ),
+        "rayleigh_dd": (
+            "zero mass",
+            lambda a, k: a.__setitem__(1, np.zeros_like(a[1])),
+            ArithmeticError,
+        ),
         "tyre_forces": (
             "overflow",
             lambda a, k: a.__setitem__(4, np.full(4, 1e308)),

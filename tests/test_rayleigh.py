@@ -1,13 +1,17 @@
 """Rayleigh damping: the modal damping ratio of the assembled pencil at every anchor choice,
-and the Lanczos first frequency against the dense eigensolver."""
+and the refined first frequency against a 40-digit oracle and between eigensolvers."""
 
 from __future__ import annotations
 
+from fractions import Fraction
+
+import mpmath as mp
 import numpy as np
 import pytest
 import scipy.linalg as sla
 
 import monoslip as ms
+from monoslip import _core
 from monoslip.beam import rayleigh_pair
 
 ZETA = 0.02
@@ -31,9 +35,10 @@ def first_vertical(omega, share):
     return int(np.nonzero(share > 0.5)[0][0])
 
 
-# Bound 1e-6 relative: scipy's dense eigh and the package's Lanczos each place omega_1 to
-# ~1e-8 relative (eps * lambda_max / lambda_1 for this pencil, measured 1.2e-8 against a
-# mixed-precision refined eigenpair), and zeta(omega) moves by less than its slope times that.
+# Bound 1e-6 relative: the ratios here use scipy's dense eigh, unrefined, which places omega_1
+# to ~1e-9 relative (eps |x|^T |K| |x| / x^T K x and worse for this pencil: the large layer
+# and connection stiffness entries cancel in a smooth mode), and zeta(omega) moves by less
+# than its slope times that.  The package's f1 itself is refined to ~1e-16 (tests below).
 @pytest.mark.parametrize("where", ["above", "below", "equal", "second_vertical"])
 @pytest.mark.parametrize("zeta", [ZETA, 0.05])
 def test_mode1_and_second_anchor_have_the_requested_ratio(where, zeta):
@@ -83,9 +88,113 @@ def test_rayleigh_pair_closed_form():
     assert ms.TrackBeam(damping_ratio=0.0).rayleigh_coefficients() == (0.0, 0.0)
 
 
-# Lanczos against dense dsygvx: both carry ~1e-8 relative round-off on omega_1 (the dense
-# one measured 1.2e-8 off a mixed-precision refined eigenpair, Lanczos 1.5e-10), so the
-# bound is 1e-7 relative; the damping coefficients follow to the same order.
+def _inertia_det(Kb, Mb, sigma):
+    """(number of negative pivots, determinant) of K - sigma M by LDL^T in mp arithmetic on
+    the band storage (no pivoting; at 40 digits the growth of an indefinite factorisation
+    leaves 20+ digits to spare).  The count is the number of eigenvalues below sigma
+    (Sylvester's law of inertia)."""
+    n, kd1 = Kb.shape
+    A = [
+        [mp.mpf(float(Kb[i, d])) - sigma * mp.mpf(float(Mb[i, d])) for d in range(kd1)]
+        for i in range(n)
+    ]
+    neg, det = 0, mp.mpf(1)
+    for j in range(n):
+        col = A[j]
+        neg += col[0] < 0
+        det *= col[0]
+        m = min(kd1 - 1, n - 1 - j)
+        for b in range(1, m + 1):
+            if col[b]:
+                f = col[b] / col[0]
+                below = A[j + b]
+                for a in range(b, m + 1):
+                    below[a - b] -= f * col[a]
+    return neg, det
+
+
+def mp_eigenvalue(beam: ms.TrackBeam, estimate: float, rel: float = 1e-6, dps: int = 40):
+    """The eigenvalue of the stored pencil (K, M) [1/s^2] in [estimate (1 - rel),
+    estimate (1 + rel)], to ``dps - 8`` digits, and its index: the inertia counts at the two
+    ends certify that exactly one eigenvalue lies between them, then the Illinois variant of
+    regula falsi on det(K - sigma M) closes in on it (each step one mp LDL^T)."""
+    with mp.workdps(dps):
+        lo, hi = mp.mpf(estimate) * (1 - mp.mpf(rel)), mp.mpf(estimate) * (1 + mp.mpf(rel))
+        (n_lo, f_lo), (n_hi, f_hi) = (_inertia_det(beam.Kb, beam.Mb, s) for s in (lo, hi))
+        assert n_hi - n_lo == 1, (n_lo, n_hi)
+        side, tol = 0, mp.mpf(10) ** (8 - dps)
+        for _ in range(100):
+            if hi - lo <= tol * hi:
+                return (lo + hi) / 2, n_lo
+            c = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+            n_c, f_c = _inertia_det(beam.Kb, beam.Mb, c)
+            if n_c == n_lo:
+                lo, f_lo = c, f_c
+                f_hi = f_hi / 2 if side == -1 else f_hi
+                side = -1
+            else:
+                hi, f_hi = c, f_c
+                f_lo = f_lo / 2 if side == 1 else f_lo
+                side = 1
+        raise AssertionError("regula falsi did not converge")
+
+
+# Refined f1 against the 40-digit eigenvalue of the same stored (K, M), on beams small enough
+# for mp arithmetic (51-99 DOFs, ~1 s each): the default connection, a stiff one (1e11 N/m^2,
+# the worst cancellation), massless axial DOFs (M singular) and two continuous spans (the
+# vertical mode third).  Bound 1e-12 relative, the claim of issue 15 for the damping
+# coefficients; the refinement leaves ~eps^2 |x|^T |K| |x| / x^T K x (< 1e-20) plus the
+# final rounding of lam and of sqrt (a few 1e-16), measured <= 5e-17 here and 5e-17 on the
+# default 723-DOF beam; the unrefined Lanczos f1 is off by 1e-11..1e-10, dsygvx by ~1e-9.
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"elements_per_span": 4},
+        {"elements_per_span": 4, "connection": ms.Connection(1e11, lines=1)},
+        {"elements_per_span": 3, "axial_inertia": False},
+        {"elements_per_span": 2, "spans": [30.0, 30.0], "continuous": True},
+    ],
+)
+def test_refined_first_frequency_matches_mp_oracle(kw):
+    beam = ms.TrackBeam(**kw)
+    m = beam.modes(8, method="dense")
+    j = m.kind.index("vertical bending")
+    lam, index = mp_eigenvalue(beam, (2 * np.pi * m.frequencies[j]) ** 2)
+    assert index == j  # the same mode, counted from below by the oracle
+    with mp.workdps(40):
+        f_ref = mp.sqrt(lam) / (2 * mp.pi)
+        for method in ("lanczos", "dense"):
+            f = beam.first_vertical_frequency(method=method)
+            assert abs(float((mp.mpf(f) - f_ref) / f_ref)) < 1e-12, method
+
+
+def test_rayleigh_dd_keeps_what_float64_cancels():
+    # K = big [[1, -1], [-1, 1]] + I, x = (1, 1 + h): x^T K x = big h^2 + x1^2 + x2^2, where
+    # float64 loses the small terms to the cancellation of the big entries.  Oracle: the
+    # same quotient and residual in exact rationals (fractions.Fraction of the stored doubles).
+    big, h = 2.0**40, 2.0**-20
+    Kb = np.array([[big + 1.0, -big], [big + 1.0, 0.0]])
+    Mb = np.array([[1.0, 0.0], [1.0, 0.0]])
+    x = np.array([1.0, 1.0 + h])
+    K = [[Fraction(big + 1.0), Fraction(-big)], [Fraction(-big), Fraction(big + 1.0)]]
+    X = [Fraction(v) for v in x]
+    KX = [sum(K[i][j] * X[j] for j in range(2)) for i in range(2)]
+    lam_exact = sum(a * b for a, b in zip(X, KX)) / sum(v * v for v in X)
+    lam, r = _core.rayleigh_dd(Kb, Mb, x)
+    assert abs(Fraction(lam) / lam_exact - 1) < 4 * 2.0**-53
+    r_exact = [float(KX[i] - Fraction(lam) * X[i]) for i in range(2)]
+    assert np.allclose(r, r_exact, rtol=1e-15, atol=0.0)
+    Kd = np.array([[big + 1.0, -big], [-big, big + 1.0]])
+    plain = x @ (Kd @ x) / (x @ x)
+    assert abs(plain / float(lam_exact) - 1) > 1e-9  # what the compensated products replace
+
+
+# Refined Lanczos against refined dense dsygvx and dsbgvx on the default-size beams: the two
+# start from different vectors (the dense ones carry ~1e-9 error on lam) and end on the same
+# Rayleigh quotient, measured equal to the last bit on all six.  Bound 1e-12 (issue 15), with
+# margin for the final rounding on other machines and BLAS kernels (spread measured 0 across
+# OpenBLAS Haswell, SkylakeX, Sandybridge and Zen kernels).  modes() itself is not refined:
+# its frequencies keep the solvers' own ~1e-9, bound 1e-7.
 @pytest.mark.parametrize(
     "kw",
     [
@@ -99,14 +208,22 @@ def test_rayleigh_pair_closed_form():
 )
 def test_lanczos_first_frequency_matches_dense(kw):
     beam = ms.TrackBeam(**kw)
-    f_dense = beam.first_vertical_frequency(method="dense")
     f_lanczos = beam.first_vertical_frequency(method="lanczos")
-    assert f_lanczos == pytest.approx(f_dense, rel=1e-7)
+    f_dense = beam.first_vertical_frequency(method="dense")
+    assert f_lanczos == pytest.approx(f_dense, rel=1e-12)
+    if len(beam.spans) == 1:  # dsbgvx forms the full reduction matrix: 30 s on three spans
+        assert f_lanczos == pytest.approx(beam.first_vertical_frequency("banded"), rel=1e-12)
     md, ml = beam.modes(6, method="dense"), beam.modes(6, method="lanczos")
     assert np.allclose(ml.frequencies, md.frequencies, rtol=1e-7, atol=0.0)
     assert ml.kind == md.kind
     M = beam.matrices()[0]
     assert np.allclose(ml.shapes @ M @ ml.shapes.T, np.eye(6), atol=1e-8)
+    # the damping coefficients follow f1: the same bound
+    a0, a1 = beam.rayleigh_coefficients()
+    b0, b1 = rayleigh_pair(
+        beam.damping_ratio, 2 * np.pi * f_dense, 2 * np.pi * beam.damping_frequency
+    )
+    assert a0 == pytest.approx(b0, rel=1e-12) and a1 == pytest.approx(b1, rel=1e-12)
 
 
 def test_lanczos_is_deterministic():

@@ -947,9 +947,18 @@ class TrackBeam:
         if method != "lanczos":
             for n in (6, 12, 24):
                 m = self.modes(min(n, self.n_dof), method=method)
-                for f, k in zip(m.frequencies, m.kind):
-                    if k == "vertical bending":
-                        return float(f)
+                hit = [i for i, k in enumerate(m.kind) if k == "vertical bending"]
+                if hit:
+                    with one_thread():
+                        lam = _refined_eigenvalue(
+                            self.Kb,
+                            self.Mb,
+                            band_to_sparse(self.Mb),
+                            _stiffness_inverse(self.Kb),
+                            m.shapes[hit[0]],
+                            m.shapes[: hit[0]],
+                        )
+                    return float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
             raise ArithmeticError("no vertical bending mode among the lowest 24 modes")
         if self.continuous or len(self.spans) == 1:
             blocks = [(0, self.n_dof)]
@@ -1146,10 +1155,46 @@ def _first_vertical_lanczos(Kb: np.ndarray, Mb: np.ndarray, groups: np.ndarray) 
             kind = np.argmax(_kinetic_fractions(M, shapes, groups), axis=1)
             hit = np.nonzero(kind == MODE_KINDS.index("vertical bending"))[0]
             if hit.size:
-                return float(np.sqrt(max(lam[hit[0]], 0.0)) / (2 * np.pi))
+                j = int(hit[0])
+                lam = _refined_eigenvalue(Kb, Mb, M, K_inv, shapes[j], shapes[:j])
+                return float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
             if n == n_dof - 1:
                 raise ArithmeticError(f"no vertical bending mode among the lowest {n} modes")
             n *= 2
+
+
+def _refined_eigenvalue(Kb, Mb, M, K_inv, x: np.ndarray, lower: np.ndarray) -> float:
+    """Eigenvalue [1/s^2] of the pair (lam, x) of K x = lam M x, refined to ~1e-16 relative.
+
+    A float64 eigensolver places lam to eps |x|^T |K| |x| / x^T K x or worse (the large
+    stiffness entries of the layers and the connection cancel in a smooth mode: ~1e-10 for
+    Lanczos, ~1e-9 for dsygvx on the default beam).  Here the Rayleigh quotient and the
+    residual r = K x - lam M x are formed with compensated products (``_core.rayleigh_dd``,
+    error ~ eps^2 |x|^T |K| |x|), and one step of iterative refinement x <- x - K^-1 r (the
+    double Cholesky factor of K suffices: the correction is small, so its own relative
+    error does not matter) with ``lower`` projected out M-orthogonally (the modes below, whose
+    components K^-1 M would amplify) precedes the final Rayleigh quotient, whose error is
+    second order in the error of x.
+
+    Parameters
+    ----------
+    Kb, Mb : ndarray
+        Stiffness [N/m] and mass [kg] in lower band storage (n_dof, kd + 1).
+    M : sparse matrix
+        The mass, from :func:`band_to_sparse` [kg].
+    K_inv : LinearOperator
+        K^-1 from :func:`_stiffness_inverse` [m/N].
+    x : ndarray
+        Approximate eigenvector (n_dof,) [m or rad].
+    lower : ndarray
+        M-orthonormal approximate eigenvectors of the modes below, (j, n_dof) [m or rad].
+    """
+    _, r = _core.rayleigh_dd(Kb, Mb, x)
+    x = x - K_inv.matvec(r)
+    if len(lower):
+        x = x - lower.T @ (lower @ (M @ x))
+    lam, _ = _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
+    return lam
 
 
 def band_to_sparse(ab: np.ndarray):

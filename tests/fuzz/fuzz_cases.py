@@ -34,6 +34,7 @@ ENTRY_POINTS = (
     "band_solve",
     "eig_banded",
     "eig_dense",
+    "rayleigh_dd",
     "element_fields",
     "field_rows",
     "shape_rows",
@@ -184,6 +185,8 @@ def base_case(name: str, variant: int = 0):
         return _core.eig_banded, [b.Kb.copy(), b.Mb.copy(), 3], {}
     if name == "eig_dense":
         return _core.eig_dense, [np.ascontiguousarray(K), np.ascontiguousarray(M), 3], {}
+    if name == "rayleigh_dd":
+        return _core.rayleigh_dd, [b.Kb.copy(), b.Mb.copy(), rng.standard_normal(b.n_dof)], {}
     if name == "element_fields":
         qe = rng.standard_normal((p, _core.ELEM_NDOF)) * 1e-3
         return _core.element_fields, [P, L, lens, qe, xi], {}
