@@ -74,16 +74,29 @@ fail:
 /* ---- compensated products for eigenpair refinement --------------------------------------- */
 
 /* Dekker's exact product p + e = a b (53-bit doubles, no FMA: the build compiles ISO C with
- * floating-point contraction off) and Knuth's exact sum s + e = a + b. */
-static void two_prod(double a, double b, double *p, double *e)
+ * floating-point contraction off) from the halves of a and b (split), and Knuth's exact sum
+ * s + e = a + b. */
+static void split(double a, double *hi, double *lo)
 {
-    const double split = 134217729.0; /* 2^27 + 1 */
+    double c = 134217729.0 * a; /* 2^27 + 1 */
+    *hi = c - (c - a);
+    *lo = a - *hi;
+}
+
+static void two_prod_split(double a, double ah, double al, double b, double bh, double bl,
+                           double *p, double *e)
+{
     double x = a * b;
-    double ca = split * a, cb = split * b;
-    double ah = ca - (ca - a), bh = cb - (cb - b);
-    double al = a - ah, bl = b - bh;
     *p = x;
     *e = ((ah * bh - x) + ah * bl + al * bh) + al * bl;
+}
+
+static void two_prod(double a, double b, double *p, double *e)
+{
+    double ah, al, bh, bl;
+    split(a, &ah, &al);
+    split(b, &bh, &bl);
+    two_prod_split(a, ah, al, b, bh, bl, p, e);
 }
 
 static void two_sum(double a, double b, double *s, double *e)
@@ -93,30 +106,41 @@ static void two_sum(double a, double b, double *s, double *e)
     *e = (a - (x - z)) + (b - z);
 }
 
+/* hi[i] + lo[i] += p + e, carrying the rounding error of the sum in lo. */
+static void add_dd(double *hi, double *lo, double p, double e)
+{
+    double s, t;
+    two_sum(*hi, p, &s, &t);
+    *hi = s;
+    *lo += t + e;
+}
+
 /* y = A x as hi + lo, A symmetric in lower band storage: every product exact, the sums
- * carried with their errors (Ogita, Rump and Oishi's Dot2, in column order). */
-static void band_symv_dd(int n, int kd, const double *ab, const double *x, double *hi, double *lo)
+ * carried with their errors (Ogita, Rump and Oishi's Dot2, in column order).  xs: 2 n work
+ * (the halves of x). */
+static void band_symv_dd(int n, int kd, const double *ab, const double *x, double *xs, double *hi,
+                         double *lo)
 {
     int ldab = kd + 1;
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < n; ++i) {
         hi[i] = lo[i] = 0.0;
+        split(x[i], xs + i, xs + n + i);
+    }
+    const double *xh = xs, *xl = xs + n;
     for (int j = 0; j < n; ++j) {
         const double *col = ab + (size_t)j * (size_t)ldab;
         int m = kd < n - 1 - j ? kd : n - 1 - j;
-        double p, e, s, t;
-        two_prod(col[0], x[j], &p, &e);
-        two_sum(hi[j], p, &s, &t);
-        hi[j] = s;
-        lo[j] += t + e;
+        double p, e, ah, al;
+        split(col[0], &ah, &al);
+        two_prod_split(col[0], ah, al, x[j], xh[j], xl[j], &p, &e);
+        add_dd(hi + j, lo + j, p, e);
         for (int d = 1; d <= m; ++d) {
-            two_prod(col[d], x[j], &p, &e); /* A[j + d, j] x[j] into row j + d */
-            two_sum(hi[j + d], p, &s, &t);
-            hi[j + d] = s;
-            lo[j + d] += t + e;
-            two_prod(col[d], x[j + d], &p, &e); /* A[j, j + d] x[j + d] into row j */
-            two_sum(hi[j], p, &s, &t);
-            hi[j] = s;
-            lo[j] += t + e;
+            split(col[d], &ah, &al);
+            /* A[j + d, j] x[j] into row j + d, A[j, j + d] x[j + d] into row j */
+            two_prod_split(col[d], ah, al, x[j], xh[j], xl[j], &p, &e);
+            add_dd(hi + j + d, lo + j + d, p, e);
+            two_prod_split(col[d], ah, al, x[j + d], xh[j + d], xl[j + d], &p, &e);
+            add_dd(hi + j, lo + j, p, e);
         }
     }
 }
@@ -139,12 +163,12 @@ int ms_rayleigh_dd(int n, int kd, const double *kb, const double *mb, const doub
                    double *r)
 {
     int status = MS_EIG_NOMEM;
-    double *w = malloc((size_t)4 * (size_t)n * sizeof(double));
+    double *w = malloc((size_t)6 * (size_t)n * sizeof(double));
     if (!w)
         goto fail;
     double *kh = w, *kl = w + n, *mh = w + 2 * (size_t)n, *ml = w + 3 * (size_t)n;
-    band_symv_dd(n, kd, kb, x, kh, kl);
-    band_symv_dd(n, kd, mb, x, mh, ml);
+    band_symv_dd(n, kd, kb, x, w + 4 * (size_t)n, kh, kl);
+    band_symv_dd(n, kd, mb, x, w + 4 * (size_t)n, mh, ml);
     double nh, nl, dh, dl;
     dot_dd(n, x, kh, kl, &nh, &nl);
     dot_dd(n, x, mh, ml, &dh, &dl);
