@@ -4,7 +4,8 @@
                                       [--spans] [--repeat 3] [--json PATH]   (after pip install .)
 
 1. Per-case phases of the default case (CPU time, best of ``--repeat``), each beside the
-   method it replaced: the Rayleigh frequency (dense dsygvx vs shift-invert Lanczos), the
+   method it replaced: the Rayleigh frequency (dense dsygvx vs shift-invert Lanczos, both
+   refined, the refinement's own time, and how far each solver's f1 is off before it), the
    quasi-static reference (a band solve per step vs influence lines), the summary (the
    one-record comfort functions per car vs all cars at once), the bare stepper run (and its
    approach part, skipped while the beam is untouched), and the whole ``simulate``.
@@ -80,6 +81,22 @@ def per_car_comfort(res) -> dict:
     return out
 
 
+def refinement_time(beam, repeat: int) -> float:
+    """CPU time [s] of the eigenpair refinement alone (two compensated Rayleigh quotients and
+    one band solve, ``monoslip.beam._refined_eigenvalue``) on the Lanczos pair of ``beam``."""
+    from monoslip import beam as mb
+
+    M = mb.band_to_sparse(beam.Mb)
+    K_inv = mb._stiffness_inverse(beam.Kb)
+    m = beam.modes(6, method="lanczos")
+    j = m.kind.index("vertical bending")
+    t, _ = cpu_best(
+        lambda: mb._refined_eigenvalue(beam.Kb, beam.Mb, M, K_inv, m.shapes[j], m.shapes[:j]),
+        repeat,
+    )
+    return t
+
+
 def phases(repeat: int) -> dict:
     spec = ScenarioSpec()
     sc = spec.build()
@@ -92,9 +109,23 @@ def phases(repeat: int) -> dict:
         out["Rayleigh f1: dense dsygvx [s]"] = t_dense
         out["Rayleigh f1: Lanczos [s]"] = t_lanczos
         out["Rayleigh f1: ratio dense / Lanczos"] = t_dense / t_lanczos
+        t_refine = refinement_time(beam, repeat)
+        out["Rayleigh f1: of which the refinement [s]"] = t_refine
+        # accuracy against the refined f1 (the same from every method; tests/test_rayleigh.py
+        # holds it to a 40-digit oracle): what each solver gives before the refinement
+        for name in ("dense", "lanczos"):
+            m = beam.modes(6, method=name)
+            f_raw = float(m.frequencies[m.kind.index("vertical bending")])
+            label = "dsygvx" if name == "dense" else "Lanczos"
+            out[f"Rayleigh f1: unrefined {label} vs refined, relative"] = f_raw / f_dense - 1
+            a_raw = rayleigh_pair(beam.damping_ratio, 2 * np.pi * f_raw, 40 * np.pi)
+            a_ref = rayleigh_pair(beam.damping_ratio, 2 * np.pi * f_dense, 40 * np.pi)
+            out[f"Rayleigh a0, a1: max relative difference unrefined {label} vs refined"] = float(
+                max(abs(x - y) / abs(x) for x, y in zip(a_ref, a_raw))
+            )
         a_d = rayleigh_pair(beam.damping_ratio, 2 * np.pi * f_dense, 40 * np.pi)
         a_l = rayleigh_pair(beam.damping_ratio, 2 * np.pi * f_lanczos, 40 * np.pi)
-        out["Rayleigh a0, a1: max relative difference Lanczos vs dense"] = float(
+        out["Rayleigh a0, a1: max relative difference Lanczos vs dense (both refined)"] = float(
             max(abs(x - y) / abs(x) for x, y in zip(a_d, a_l))
         )
         res = ms.simulate(sc)

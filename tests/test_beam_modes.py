@@ -144,9 +144,10 @@ def test_dense_and_banded_agree_and_shapes_are_mass_normalised(element):
 
 def test_rayleigh_damping_ratio():
     # C = a0 M + a1 K gives zeta(w) = a0/(2w) + a1 w/2: equal to damping_ratio at the first
-    # vertical frequency and at 20 Hz (docs/theory.md §5).  f1 here is the dense solver's,
-    # the coefficients use the Lanczos f1: the two differ by ~1e-8 relative (round-off of
-    # this pencil, tests/test_rayleigh.py), which moves zeta(f1) by 6e-9 relative: bound 1e-6.
+    # vertical frequency and at 20 Hz (docs/theory.md §5).  f1 here is modes()' unrefined
+    # dense one, the coefficients use the refined f1: the two differ by up to ~2e-8 relative
+    # (dsygvx's round-off on this pencil, tests/test_rayleigh.py), which moves zeta(f1) by
+    # about as much: bound 1e-6.  The refined f1 itself: tests/test_rayleigh.py (1e-12).
     b = beam(1.3e9, damping_ratio=0.02)
     a0, a1 = b.rayleigh_coefficients()
     f1 = b.modes(6).frequencies[vertical_modes(b.modes(6), 1)[0]]

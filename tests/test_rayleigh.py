@@ -3,6 +3,7 @@ and the refined first frequency against a 40-digit oracle and between eigensolve
 
 from __future__ import annotations
 
+import os
 from fractions import Fraction
 
 import mpmath as mp
@@ -166,6 +167,26 @@ def test_refined_first_frequency_matches_mp_oracle(kw):
         for method in ("lanczos", "dense"):
             f = beam.first_vertical_frequency(method=method)
             assert abs(float((mp.mpf(f) - f_ref) / f_ref)) < 1e-12, method
+
+
+# The same on the full-size beams (723-1440 DOFs, 8-40 s each in mp): measured <= 1.4e-16
+# (the raw Lanczos f1 5.8e-11 .. 1.8e-10 off, dsygvx 6.6e-9 .. 2.3e-8).
+@pytest.mark.skipif(
+    not os.environ.get("MONOSLIP_LONG_REPROS"),
+    reason="full-size mp oracle (about 90 s): set MONOSLIP_LONG_REPROS=1",
+)
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"connection": ms.Connection(1e11, lines=1)},
+        {"connection": ms.Connection(1e5)},
+        {"axial_inertia": False},
+        {"spans": [30.0, 30.0], "continuous": True},
+    ],
+)
+def test_refined_first_frequency_matches_mp_oracle_full_size(kw):
+    test_refined_first_frequency_matches_mp_oracle(kw)
 
 
 def test_rayleigh_dd_keeps_what_float64_cancels():
