@@ -3,6 +3,7 @@ and the refined first frequency against a 40-digit oracle and between eigensolve
 
 from __future__ import annotations
 
+import math
 import os
 from fractions import Fraction
 
@@ -142,22 +143,38 @@ def mp_eigenvalue(beam: ms.TrackBeam, estimate: float, rel: float = 1e-6, dps: i
 
 # Refined f1 against the 40-digit eigenvalue of the same stored (K, M), on beams small enough
 # for mp arithmetic (51-99 DOFs, ~1 s each): the default connection, a stiff one (1e11 N/m^2,
-# the worst cancellation), massless axial DOFs (M singular) and two continuous spans (the
-# vertical mode third).  Bound 1e-12 relative, the claim of issue 15 for the damping
+# the worst cancellation), massless axial DOFs (M singular), two continuous spans (the
+# vertical mode third) and a span on soft bearings (a poor dense start vector).  Bound 1e-12 relative, the claim of issue 15 for the damping
 # coefficients; the refinement leaves ~eps^2 |x|^T |K| |x| / x^T K x (< 1e-20) plus the
 # final rounding of lam and of sqrt (a few 1e-16), measured <= 5e-17 here and 5e-17 on the
 # default 723-DOF beam; the unrefined Lanczos f1 is off by 1e-11..1e-10, dsygvx by ~1e-9.
+def soft_viaduct():
+    """A span on soft vertical bearings (1e5 N/m), the vertical mode a bounce at 0.36 Hz:
+    dsygvx's vector is poor there (its f1 2e-7 off), and the refinement takes two steps."""
+    from monoslip.substructure import Bearing, Viaduct
+
+    return Viaduct(
+        spans=(30.0,),
+        connection=ms.Connection(1e9, lines=1),
+        elements_per_span=4,
+        axial_inertia=False,
+        bearings=(Bearing(vertical=1e5, longitudinal=math.inf), Bearing(vertical=1e5)),
+    )
+
+
 @pytest.mark.parametrize(
-    "kw",
+    "make",
     [
-        {"elements_per_span": 4},
-        {"elements_per_span": 4, "connection": ms.Connection(1e11, lines=1)},
-        {"elements_per_span": 3, "axial_inertia": False},
-        {"elements_per_span": 2, "spans": [30.0, 30.0], "continuous": True},
+        lambda: ms.TrackBeam(elements_per_span=4),
+        lambda: ms.TrackBeam(elements_per_span=4, connection=ms.Connection(1e11, lines=1)),
+        lambda: ms.TrackBeam(elements_per_span=3, axial_inertia=False),
+        lambda: ms.TrackBeam(elements_per_span=2, spans=[30.0, 30.0], continuous=True),
+        soft_viaduct,
     ],
+    ids=["default", "stiff connection", "no axial inertia", "two continuous", "soft bearings"],
 )
-def test_refined_first_frequency_matches_mp_oracle(kw):
-    beam = ms.TrackBeam(**kw)
+def test_refined_first_frequency_matches_mp_oracle(make):
+    beam = make()
     m = beam.modes(8, method="dense")
     j = m.kind.index("vertical bending")
     lam, index = mp_eigenvalue(beam, (2 * np.pi * m.frequencies[j]) ** 2)
@@ -186,7 +203,7 @@ def test_refined_first_frequency_matches_mp_oracle(kw):
     ],
 )
 def test_refined_first_frequency_matches_mp_oracle_full_size(kw):
-    test_refined_first_frequency_matches_mp_oracle(kw)
+    test_refined_first_frequency_matches_mp_oracle(lambda: ms.TrackBeam(**kw))
 
 
 def test_rayleigh_dd_keeps_what_float64_cancels():

@@ -1167,6 +1167,9 @@ def _first_vertical_lanczos(Kb: np.ndarray, Mb: np.ndarray, groups: np.ndarray) 
             n *= 2
 
 
+_REFINE_STEPS = 4  # iterative-refinement steps of _refined_eigenvalue, at most
+
+
 def _refined_eigenvalue(Kb, Mb, M, K_inv, x: np.ndarray, lower: np.ndarray) -> float:
     """Eigenvalue [1/s^2] of the pair (lam, x) of K x = lam M x, refined to ~1e-16 relative.
 
@@ -1177,8 +1180,11 @@ def _refined_eigenvalue(Kb, Mb, M, K_inv, x: np.ndarray, lower: np.ndarray) -> f
     error ~ eps^2 |x|^T |K| |x|), and one step of iterative refinement x <- x - K^-1 r (the
     double Cholesky factor of K suffices: the correction is small, so its own relative
     error does not matter) with ``lower`` projected out M-orthogonally (the modes below, whose
-    components K^-1 M would amplify) precedes the final Rayleigh quotient, whose error is
-    second order in the error of x.
+    components K^-1 M would amplify) precedes the next Rayleigh quotient, whose error is
+    second order in the error of x; steps repeat (at most ``_REFINE_STEPS``) until the
+    quotient moves by <= 4 eps (one step on the beams measured: the solvers' vectors are
+    already good to second order; a poor start, such as dsygvx's on a viaduct on soft
+    bearings, 2e-7 off, takes two).
 
     Parameters
     ----------
@@ -1193,11 +1199,14 @@ def _refined_eigenvalue(Kb, Mb, M, K_inv, x: np.ndarray, lower: np.ndarray) -> f
     lower : ndarray
         M-orthonormal approximate eigenvectors of the modes below, (j, n_dof) [m or rad].
     """
-    _, r = _core.rayleigh_dd(Kb, Mb, x)
-    x = x - K_inv.matvec(r)
-    if len(lower):
-        x = x - lower.T @ (lower @ (M @ x))
-    lam, _ = _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
+    lam, r = _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
+    for _ in range(_REFINE_STEPS):
+        x = x - K_inv.matvec(r)
+        if len(lower):
+            x = x - lower.T @ (lower @ (M @ x))
+        prev, (lam, r) = lam, _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
+        if abs(lam - prev) <= 4 * np.finfo(float).eps * abs(lam):
+            break
     return lam
 
 
