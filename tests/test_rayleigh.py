@@ -146,8 +146,8 @@ def mp_eigenvalue(beam: ms.TrackBeam, estimate: float, rel: float = 1e-6, dps: i
 # the worst cancellation), massless axial DOFs (M singular), two continuous spans (the
 # vertical mode third) and a span on soft bearings (a poor dense start vector).  Bound 1e-12 relative, the claim of issue 15 for the damping
 # coefficients; the refinement leaves ~eps^2 |x|^T |K| |x| / x^T K x (< 1e-20) plus the
-# final rounding of lam and of sqrt (a few 1e-16), measured <= 5e-17 here and 5e-17 on the
-# default 723-DOF beam; the unrefined Lanczos f1 is off by 1e-11..1e-10, dsygvx by ~1e-9.
+# final rounding of lam and of sqrt (a few 1e-16), measured <= 6.7e-17 here; on these small
+# beams the unrefined Lanczos f1 is off by 5e-17 .. 9e-13 and dsygvx by 2e-11 .. 9e-9.
 def soft_viaduct():
     """A span on soft vertical bearings (1e5 N/m), the vertical mode a bounce at 0.36 Hz:
     dsygvx's vector is poor there (its f1 2e-7 off), and the refinement takes two steps."""
@@ -186,20 +186,26 @@ def test_refined_first_frequency_matches_mp_oracle(make):
             assert abs(float((mp.mpf(f) - f_ref) / f_ref)) < 1e-12, method
 
 
-# The same on the full-size beams (723-1440 DOFs, 8-40 s each in mp): measured <= 1.4e-16
-# (the raw Lanczos f1 5.8e-11 .. 1.8e-10 off, dsygvx 6.6e-9 .. 2.3e-8).
-@pytest.mark.skipif(
+# The same on the full-size beams (723-1440 DOFs, 8-40 s each in mp), where the solvers'
+# own error shows: measured <= 1.4e-16 refined, against 5.8e-11 .. 1.8e-10 for the unrefined
+# Lanczos f1 and 6.6e-9 .. 2.3e-8 for dsygvx.  Opt-in, MONOSLIP_LONG_REPROS=1 (about 90 s
+# idle, 35 s for the default beam alone on a loaded machine); what always runs on these
+# beams is the bit-for-bit agreement of refined Lanczos and refined dense below, which the
+# unrefined solvers miss by 1e-8.
+_LONG = pytest.mark.skipif(
     not os.environ.get("MONOSLIP_LONG_REPROS"),
     reason="full-size mp oracle (about 90 s): set MONOSLIP_LONG_REPROS=1",
 )
+
+
 @pytest.mark.parametrize(
     "kw",
     [
-        {},
-        {"connection": ms.Connection(1e11, lines=1)},
-        {"connection": ms.Connection(1e5)},
-        {"axial_inertia": False},
-        {"spans": [30.0, 30.0], "continuous": True},
+        pytest.param({}, marks=_LONG),
+        pytest.param({"connection": ms.Connection(1e11, lines=1)}, marks=_LONG),
+        pytest.param({"connection": ms.Connection(1e5)}, marks=_LONG),
+        pytest.param({"axial_inertia": False}, marks=_LONG),
+        pytest.param({"spans": [30.0, 30.0], "continuous": True}, marks=_LONG),
     ],
 )
 def test_refined_first_frequency_matches_mp_oracle_full_size(kw):
