@@ -116,8 +116,8 @@ static void add_dd(double *hi, double *lo, double p, double e)
 }
 
 /* y = A x as hi + lo, A symmetric in lower band storage: every product exact, the sums
- * carried with their errors (Ogita, Rump and Oishi's Dot2, in column order).  xs: 2 n work
- * (the halves of x). */
+ * carried with their errors (Ogita, Rump and Oishi's Dot2, in column order); zero entries
+ * are skipped (exact: x is finite).  xs: 2 n work (the halves of x). */
 static void band_symv_dd(int n, int kd, const double *ab, const double *x, double *xs, double *hi,
                          double *lo)
 {
@@ -135,6 +135,8 @@ static void band_symv_dd(int n, int kd, const double *ab, const double *x, doubl
         two_prod_split(col[0], ah, al, x[j], xh[j], xl[j], &p, &e);
         add_dd(hi + j, lo + j, p, e);
         for (int d = 1; d <= m; ++d) {
+            if (col[d] == 0.0)
+                continue; /* 70-85 % of the band is zero (the DOF groups do not couple) */
             split(col[d], &ah, &al);
             /* A[j + d, j] x[j] into row j + d, A[j, j + d] x[j + d] into row j */
             two_prod_split(col[d], ah, al, x[j], xh[j], xl[j], &p, &e);
