@@ -188,13 +188,13 @@ def test_refined_first_frequency_matches_mp_oracle(make):
 
 # The same on the full-size beams (723-1440 DOFs, 8-40 s each in mp), where the solvers'
 # own error shows: measured <= 1.4e-16 refined, against 5.8e-11 .. 1.8e-10 for the unrefined
-# Lanczos f1 and 6.6e-9 .. 2.3e-8 for dsygvx.  Opt-in, MONOSLIP_LONG_REPROS=1 (about 90 s
-# idle, 35 s for the default beam alone on a loaded machine); what always runs on these
+# Lanczos f1 and 6.6e-9 .. 2.3e-8 for dsygvx.  Opt-in, MONOSLIP_LONG_REPROS=1 (4.3 min on a
+# loaded machine, 35 s of it the default beam); what always runs on these
 # beams is the bit-for-bit agreement of refined Lanczos and refined dense below, which the
 # unrefined solvers miss by 1e-8.
 _LONG = pytest.mark.skipif(
     not os.environ.get("MONOSLIP_LONG_REPROS"),
-    reason="full-size mp oracle (about 90 s): set MONOSLIP_LONG_REPROS=1",
+    reason="full-size mp oracle (minutes): set MONOSLIP_LONG_REPROS=1",
 )
 
 
@@ -236,9 +236,11 @@ def test_rayleigh_dd_keeps_what_float64_cancels():
 # Refined Lanczos against refined dense dsygvx and dsbgvx on the default-size beams: the two
 # start from different vectors (the dense ones carry ~1e-9 error on lam) and end on the same
 # Rayleigh quotient, measured equal to the last bit on all six.  Bound 1e-12 (issue 15), with
-# margin for the final rounding on other machines and BLAS kernels (spread measured 0 across
-# OpenBLAS Haswell, SkylakeX, Sandybridge and Zen kernels).  modes() itself is not refined:
-# its frequencies keep the solvers' own ~1e-9, bound 1e-7.
+# margin for the final rounding on other machines and BLAS kernels: the refined f1 came out
+# bit for bit the same under OPENBLAS_CORETYPE Haswell (= Zen), Sandybridge, Nehalem and
+# Prescott (Katmai kernels), where the unrefined Lanczos f1 spreads by 2.5e-11 and dsygvx's by
+# 3.7e-8 (SkylakeX needs AVX-512, absent on the machine measured).  modes() itself is not
+# refined: its frequencies keep the solvers' own ~1e-9, bound 1e-7.
 @pytest.mark.parametrize(
     "kw",
     [
