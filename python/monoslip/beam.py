@@ -943,9 +943,9 @@ class TrackBeam:
             once, on its own DOFs, and the lowest of their frequencies returned.  Its cost
             grows with the DOFs of the distinct spans, not with the cube of the whole.
             Every method's eigenpair is then refined (compensated Rayleigh quotient and
-            residual, one iterative-refinement step, docs/theory.md §5), so all three give
-            the eigenvalue of the stored K, M to ~1e-16 relative, the same to the last bit
-            here, where the solvers alone carry 1e-11 (Lanczos) to 1e-8 (dense).
+            residual, iterative refinement on the factor of K, docs/theory.md §5), so all
+            three give the eigenvalue of the stored K, M to ~1e-16 relative, the same to the
+            last bit here, where the solvers alone carry 1e-11 (Lanczos) to 1e-8 (dense).
         """
         check.choice("method", method, ("banded", "dense", "lanczos"))
         if method != "lanczos":
