@@ -55,29 +55,67 @@ int refresh_vehicle(ms_stepper *st, double c1)
 static void channel_compliance(ms_stepper *st, double *const *blocks, int use_gc, int nC, double *H)
 {
     /* B is symmetric, so each entry B[i_a, j_c] read for H_pq = w_p . B b_q also gives
-     * H_qp = w_q . B b_p: one pass over the pairs p <= q, half the indexed reads. */
+     * H_qp = w_q . B b_p: one pass over the pairs p <= q, half the indexed reads.  The inner
+     * sums sb_a = sum_c B[i_a, j_c] b_q[c] (and sw_a with w_q) of four rows a are formed side
+     * by side (eight independent sums instead of two dependent chains: the loop was bound by
+     * the latency of the additions), each in the order of c as before, and added to h_pq,
+     * h_qp in the order of a: the same operations in the same order, so the same numbers. */
     for (int q = 0; q < nC; ++q) {
         const contact_rows *cj = st->chan_rows[q];
-        const double *wq = use_gc ? cj->gc : cj->g;
+        const double *wq = use_gc ? cj->gc : cj->g, *bq = cj->b;
+        const int nq = cj->nnz;
+        const int64_t b0q = st->seg_range[2 * cj->seg];
+        int jq[MS_ELEM_NDOF]; /* columns of channel q in the block of its beam */
+        for (int c = 0; c < nq; ++c)
+            jq[c] = (int)(cj->idx[c] - b0q);
         for (int p = 0; p <= q; ++p) {
             const contact_rows *ci = st->chan_rows[p];
-            const double *wp = use_gc ? ci->gc : ci->g;
+            const double *wp = use_gc ? ci->gc : ci->g, *bp = ci->b;
             double h_pq = 0.0, h_qp = 0.0;
             if (ci->seg == cj->seg) {
-                const int64_t b0 = st->seg_range[2 * ci->seg];
-                const int64_t n = st->seg_range[2 * ci->seg + 1] - b0;
+                const int64_t n = st->seg_range[2 * ci->seg + 1] - b0q;
                 const double *B = blocks[ci->seg];
-                for (int a = 0; a < ci->nnz; ++a) {
-                    /* row of DOF idx in the block of its beam (DOFs b0 .. b0 + n - 1) */
-                    const double *brow = B + (ci->idx[a] - b0) * n;
+                int a = 0;
+                for (; a + 4 <= ci->nnz; a += 4) {
+                    /* rows of the DOFs idx in the block of their beam (DOFs b0 .. b0 + n - 1) */
+                    const double *r0 = B + (ci->idx[a] - b0q) * n;
+                    const double *r1 = B + (ci->idx[a + 1] - b0q) * n;
+                    const double *r2 = B + (ci->idx[a + 2] - b0q) * n;
+                    const double *r3 = B + (ci->idx[a + 3] - b0q) * n;
+                    double sb0 = 0.0, sb1 = 0.0, sb2 = 0.0, sb3 = 0.0;
+                    double sw0 = 0.0, sw1 = 0.0, sw2 = 0.0, sw3 = 0.0;
+                    for (int c = 0; c < nq; ++c) {
+                        const int j = jq[c];
+                        const double bc = bq[c], wc = wq[c];
+                        const double z0 = r0[j], z1 = r1[j], z2 = r2[j], z3 = r3[j];
+                        sb0 += z0 * bc;
+                        sw0 += z0 * wc;
+                        sb1 += z1 * bc;
+                        sw1 += z1 * wc;
+                        sb2 += z2 * bc;
+                        sw2 += z2 * wc;
+                        sb3 += z3 * bc;
+                        sw3 += z3 * wc;
+                    }
+                    h_pq += wp[a] * sb0;
+                    h_qp += bp[a] * sw0;
+                    h_pq += wp[a + 1] * sb1;
+                    h_qp += bp[a + 1] * sw1;
+                    h_pq += wp[a + 2] * sb2;
+                    h_qp += bp[a + 2] * sw2;
+                    h_pq += wp[a + 3] * sb3;
+                    h_qp += bp[a + 3] * sw3;
+                }
+                for (; a < ci->nnz; ++a) {
+                    const double *brow = B + (ci->idx[a] - b0q) * n;
                     double sb = 0.0, sw = 0.0;
-                    for (int c = 0; c < cj->nnz; ++c) {
-                        const double z = brow[cj->idx[c] - b0];
-                        sb += z * cj->b[c];
+                    for (int c = 0; c < nq; ++c) {
+                        const double z = brow[jq[c]];
+                        sb += z * bq[c];
                         sw += z * wq[c];
                     }
                     h_pq += wp[a] * sb;
-                    h_qp += ci->b[a] * sw;
+                    h_qp += bp[a] * sw;
                 }
             }
             H[(size_t)q * nC + p] = h_pq;
