@@ -3,15 +3,20 @@
 
 #include <stddef.h>
 
-void ms_contact_beam_row(const ms_section *s, double l, double xi, double xp, double yp, double nx,
-                         double ny, double *row, double *drow)
+void ms_contact_beam_shapes(const ms_section *s, double l, double xi, double *shapes)
 {
-    double nv[MS_ELEM_NDOF], dnv[MS_ELEM_NDOF];
-    double nw[MS_ELEM_NDOF], dnw[MS_ELEM_NDOF];
-    double nt[MS_ELEM_NDOF], dnt[MS_ELEM_NDOF];
-    ms_shape_v(xi, l, nv, dnv, NULL);
-    ms_shape_w(xi, l, nw, dnw, NULL);
-    ms_shape_tz(s->kind, xi, l, nt, dnt, NULL);
+    double *n = shapes;
+    ms_shape_v(xi, l, n + MS_SH_V * MS_ELEM_NDOF, n + MS_SH_DV * MS_ELEM_NDOF, NULL);
+    ms_shape_w(xi, l, n + MS_SH_W * MS_ELEM_NDOF, n + MS_SH_DW * MS_ELEM_NDOF, NULL);
+    ms_shape_tz(s->kind, xi, l, n + MS_SH_TZ * MS_ELEM_NDOF, n + MS_SH_DTZ * MS_ELEM_NDOF, NULL);
+}
+
+void ms_contact_row_from_shapes(const ms_section *s, const double *shapes, double xp, double yp,
+                                double nx, double ny, double *row, double *drow)
+{
+    const double *nv = shapes + MS_SH_V * MS_ELEM_NDOF, *dnv = shapes + MS_SH_DV * MS_ELEM_NDOF;
+    const double *nw = shapes + MS_SH_W * MS_ELEM_NDOF, *dnw = shapes + MS_SH_DW * MS_ELEM_NDOF;
+    const double *nt = shapes + MS_SH_TZ * MS_ELEM_NDOF, *dnt = shapes + MS_SH_DTZ * MS_ELEM_NDOF;
     /* twist lever of n . u: nx * (-(yp - y_ref)) + ny * (xp - x_ref) */
     const double arm = -nx * (yp - s->y_ref) + ny * (xp - s->x_ref);
     for (int i = 0; i < MS_ELEM_NDOF; ++i) {
@@ -19,6 +24,14 @@ void ms_contact_beam_row(const ms_section *s, double l, double xi, double xp, do
         if (drow)
             drow[i] = nx * dnw[i] + ny * dnv[i] + arm * dnt[i];
     }
+}
+
+void ms_contact_beam_row(const ms_section *s, double l, double xi, double xp, double yp, double nx,
+                         double ny, double *row, double *drow)
+{
+    double shapes[MS_SH_N * MS_ELEM_NDOF];
+    ms_contact_beam_shapes(s, l, xi, shapes);
+    ms_contact_row_from_shapes(s, shapes, xp, yp, nx, ny, row, drow);
 }
 
 int ms_tyre_forces(int n, const double *k, const double *c, const double *preload,

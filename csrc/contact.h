@@ -27,6 +27,15 @@
 void ms_contact_beam_row(const ms_section *s, double l, double xi, double xp, double yp, double nx,
                          double ny, double *row, double *drow);
 
+/* The same in two parts: the shape rows of v, w, tz and their z-derivatives at xi of an element
+ * of length l (MS_SH_N rows of MS_ELEM_NDOF, in the order of the enum), which every contact
+ * point at that station shares, and the rows of one point from them (the arithmetic of
+ * ms_contact_beam_row, which calls these two). */
+enum { MS_SH_V, MS_SH_DV, MS_SH_W, MS_SH_DW, MS_SH_TZ, MS_SH_DTZ, MS_SH_N };
+void ms_contact_beam_shapes(const ms_section *s, double l, double xi, double *shapes);
+void ms_contact_row_from_shapes(const ms_section *s, const double *shapes, double xp, double yp,
+                                double nx, double ny, double *row, double *drow);
+
 /* Forces of n tyres: f[i] = preload + k delta + c ddelta, lost[i] = 1 where that is < 0 (then
  * f[i] = 0 if unilateral[i]).  Returns the number of tyres that lost contact. */
 int ms_tyre_forces(int n, const double *k, const double *c, const double *preload,

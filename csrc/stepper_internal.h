@@ -66,6 +66,11 @@ struct ms_stepper {
     contact_rows *split_rows;
     double *Xc, *kappa_c;
     contact_rows *rows;
+    /* shape rows of the stations of the tyres (ms_contact_beam_shapes): slot k holds those of
+     * element shp_e[k] at xi = shp_xi[k] (shp_e -1: none), tyre i's are in slot shp_of[i]
+     * (tyres at one station share them); sh_last: the slot filled last, or -1 */
+    double *shp, *shp_xi;
+    int *shp_e, *shp_of, sh_last;
     int nC, static_solve;
     /* options */
     int method, allow_on_beam, genalpha, eager_inverse;

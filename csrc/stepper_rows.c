@@ -64,8 +64,21 @@ void tyre_rows(ms_stepper *st, int i, double z)
     if (e < 0)
         return;
     double row[MS_ELEM_NDOF], drow[MS_ELEM_NDOF];
-    ms_contact_beam_row(&st->sec, st->elem_length[e], xi, t[MS_T_X], t[MS_T_Y], t[MS_T_NX],
-                        t[MS_T_NY], row, drow);
+    /* the shape rows at this station: those the last station evaluated if it is this one (the
+     * tyres of a mirrored or split pair come one after the other), else evaluated into the
+     * tyre's own slot; the same numbers either way */
+    int k = st->sh_last;
+    if (k < 0 || st->shp_e[k] != e || st->shp_xi[k] != xi) {
+        k = i;
+        ms_contact_beam_shapes(&st->sec, st->elem_length[e], xi,
+                               st->shp + (size_t)k * MS_SH_N * MS_ELEM_NDOF);
+        st->shp_e[k] = e;
+        st->shp_xi[k] = xi;
+        st->sh_last = k;
+    }
+    st->shp_of[i] = k;
+    ms_contact_row_from_shapes(&st->sec, st->shp + (size_t)k * MS_SH_N * MS_ELEM_NDOF, t[MS_T_X],
+                               t[MS_T_Y], t[MS_T_NX], t[MS_T_NY], row, drow);
     compress_rows(st, t, e, xi, row, drow, cr);
     if (st->method == MS_METHOD_MODAL && cr->on_beam && !st->static_solve) {
         const int nm = st->nm;
@@ -91,12 +104,24 @@ void split_channel_rows(ms_stepper *st, int i, int which, contact_rows *out)
     const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
     const int e = cr->elem;
     double row[MS_ELEM_NDOF], drow[MS_ELEM_NDOF];
+    /* the shape rows of tyre_rows at this station (re-evaluated if its slot was reused) */
+    const int k = st->shp_of[i];
+    const double *sh = st->shp + (size_t)k * MS_SH_N * MS_ELEM_NDOF;
+    const int cached = st->shp_e[k] == e && st->shp_xi[k] == cr->xi;
     if (which == 0) {
-        ms_shape_v(cr->xi, st->elem_length[e], row, drow, NULL);
+        if (cached) {
+            memcpy(row, sh + MS_SH_V * MS_ELEM_NDOF, sizeof row);
+            memcpy(drow, sh + MS_SH_DV * MS_ELEM_NDOF, sizeof drow);
+        } else {
+            ms_shape_v(cr->xi, st->elem_length[e], row, drow, NULL);
+        }
         for (int a = 0; a < MS_ELEM_NDOF; ++a) {
             row[a] *= t[MS_T_NY];
             drow[a] *= t[MS_T_NY];
         }
+    } else if (cached) {
+        memcpy(row, sh + MS_SH_TZ * MS_ELEM_NDOF, sizeof row);
+        memcpy(drow, sh + MS_SH_DTZ * MS_ELEM_NDOF, sizeof drow);
     } else {
         ms_shape_tz(st->sec.kind, cr->xi, st->elem_length[e], row, drow, NULL);
     }

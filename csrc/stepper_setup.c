@@ -81,6 +81,10 @@ void ms_stepper_free(ms_stepper *st)
     free(st->Xc);
     free(st->kappa_c);
     free(st->rows);
+    free(st->shp);
+    free(st->shp_e);
+    free(st->shp_xi);
+    free(st->shp_of);
     ms_block_band_free(&st->Lblk);
     ms_block_band_free(&st->Mblk);
     ms_block_band_free(&st->Kblk);
@@ -427,9 +431,16 @@ static int alloc_workspace(ms_stepper *st)
     st->J = xcalloc((size_t)nt, sizeof(int), &ok);
     st->ipiv_s = xcalloc((size_t)nt, sizeof(int), &ok);
     st->rows = xcalloc((size_t)nt, sizeof(contact_rows), &ok);
+    st->shp = dup(NULL, (size_t)nt * MS_SH_N * MS_ELEM_NDOF, &ok);
+    st->shp_e = xcalloc((size_t)nt, sizeof(int), &ok);
+    st->shp_xi = dup(NULL, (size_t)nt, &ok);
+    st->shp_of = xcalloc((size_t)nt, sizeof(int), &ok);
     st->a_nnz = xcalloc((size_t)nt, sizeof(int), &ok);
     st->a_idx = xcalloc((size_t)nt * nv, sizeof(int), &ok);
     st->a_val = dup(NULL, (size_t)nt * nv, &ok);
+    st->sh_last = -1;
+    for (int i = 0; ok && i < nt; ++i)
+        st->shp_e[i] = -1;
     return ok;
 }
 
