@@ -15,4 +15,7 @@ typedef struct {
  * [z0, z0 + (n - 1) dz] the end value is held (slope 0) and 1 is returned; otherwise 0. */
 int ms_profile_eval(const ms_profile_grid *g, double z, double *r, double *dr);
 
+/* The same for profile p alone (0 <= p < n_prof): *r, *dr (not NULL), the same numbers. */
+int ms_profile_eval_one(const ms_profile_grid *g, int p, double z, double *r, double *dr);
+
 #endif

@@ -218,7 +218,5 @@ void profile_at(ms_stepper *st, int i, double z, double *r, double *dr)
     *r = *dr = 0.0;
     if (p < 0 || p >= st->grid.n_prof || st->grid.n < 4)
         return;
-    ms_profile_eval(&st->grid, z, st->prof_r, st->prof_dr);
-    *r = st->prof_r[p];
-    *dr = st->prof_dr[p];
+    ms_profile_eval_one(&st->grid, p, z, r, dr); /* the tyre's profile alone */
 }
