@@ -6,9 +6,9 @@
 void ms_contact_beam_shapes(const ms_section *s, double l, double xi, double *shapes)
 {
     double *n = shapes;
-    ms_shape_v(xi, l, n + MS_SH_V * MS_ELEM_NDOF, n + MS_SH_DV * MS_ELEM_NDOF, NULL);
-    ms_shape_w(xi, l, n + MS_SH_W * MS_ELEM_NDOF, n + MS_SH_DW * MS_ELEM_NDOF, NULL);
-    ms_shape_tz(s->kind, xi, l, n + MS_SH_TZ * MS_ELEM_NDOF, n + MS_SH_DTZ * MS_ELEM_NDOF, NULL);
+    ms_shape_vwtz(s->kind, xi, l, n + MS_SH_V * MS_ELEM_NDOF, n + MS_SH_DV * MS_ELEM_NDOF,
+                  n + MS_SH_W * MS_ELEM_NDOF, n + MS_SH_DW * MS_ELEM_NDOF,
+                  n + MS_SH_TZ * MS_ELEM_NDOF, n + MS_SH_DTZ * MS_ELEM_NDOF);
 }
 
 void ms_contact_row_from_shapes(const ms_section *s, const double *shapes, double xp, double yp,

@@ -119,6 +119,39 @@ void ms_shape_tz(int kind, double xi, double l, double *n, double *dn, double *d
         cubic_rows(TZ_DOF, xi, l, n, dn, d2n);
 }
 
+void ms_shape_vwtz(int kind, double xi, double l, double *nv, double *dnv, double *nw, double *dnw,
+                   double *nt, double *dnt)
+{
+    /* v, w (and the conforming tz) share the quintic shapes: each polynomial evaluated once
+     * and written to the rows as field_rows writes it */
+    const int tz_quintic = kind == MS_ELEM_CONFORMING;
+    const double jac = 2.0 / l;
+    memset(nv, 0, MS_ELEM_NDOF * sizeof(double));
+    memset(dnv, 0, MS_ELEM_NDOF * sizeof(double));
+    memset(nw, 0, MS_ELEM_NDOF * sizeof(double));
+    memset(dnw, 0, MS_ELEM_NDOF * sizeof(double));
+    if (tz_quintic) {
+        memset(nt, 0, MS_ELEM_NDOF * sizeof(double));
+        memset(dnt, 0, MS_ELEM_NDOF * sizeof(double));
+    } else {
+        cubic_rows(TZ_DOF, xi, l, nt, dnt, NULL);
+    }
+    for (int a = 0; a < 6; ++a) {
+        double val[3];
+        poly_eval(QUINTIC[a], 6, xi, val);
+        const double scale = QUINTIC_IS_SLOPE[a] ? 0.5 * l : 1.0;
+        const double n = scale * val[0], dn = scale * val[1] * jac;
+        nv[V_DOF[a]] = n;
+        dnv[V_DOF[a]] = dn;
+        nw[W_DOF[a]] = n;
+        dnw[W_DOF[a]] = dn;
+        if (tz_quintic) {
+            nt[TZ_DOF_QUINTIC[a]] = n;
+            dnt[TZ_DOF_QUINTIC[a]] = dn;
+        }
+    }
+}
+
 int ms_section_unpack(ms_section *s, const double *props, const double *lines, int n_lines)
 {
     if (n_lines < 0 || n_lines > MS_MAX_LINES)

@@ -82,6 +82,10 @@ int ms_section_unpack(ms_section *s, const double *props, const double *lines, i
 void ms_shape_v(double xi, double l, double *n, double *dn, double *d2n);
 void ms_shape_w(double xi, double l, double *n, double *dn, double *d2n);
 void ms_shape_tz(int kind, double xi, double l, double *n, double *dn, double *d2n);
+/* ms_shape_v, ms_shape_w and ms_shape_tz (values and first derivatives) at once, the same
+ * numbers: the quintic polynomials they share are evaluated once.  No pointer may be NULL. */
+void ms_shape_vwtz(int kind, double xi, double l, double *nv, double *dnv, double *nw, double *dnw,
+                   double *nt, double *dnt);
 
 /* Element stiffness and mass, MS_ELEM_NDOF x MS_ELEM_NDOF row-major. */
 void ms_element_matrices(const ms_section *s, double l, int inertia, double *K, double *M);
