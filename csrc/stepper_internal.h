@@ -97,8 +97,6 @@ struct ms_stepper {
     double *a_val;
     ms_stepper_stats stats;
     double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
-    int *veh_nnz, *veh_idx;      /* vehicle probes during a run: nonzero entries of each row */
-    double *veh_val;             /* (their values) */
     double *T;                   /* nt x nb: compliance columns of the channels */
     double *rkhat;               /* 1 / khat */
     double *phimax;              /* largest |Phi_ik| of each mode (run guard) */

@@ -20,8 +20,8 @@ static double probe_value(const ms_stepper *st, int64_t e, const double *row, co
         return row[0] * x[-1 - e];
     const int64_t *dofs = st->elem_dofs + e * MS_ELEM_NDOF;
     double s = 0.0;
-    for (int a = 0; a < MS_ELEM_NDOF; ++a) /* a zero entry adds +-0 to s (never -0): skipped */
-        if (dofs[a] >= 0 && row[a] != 0.0)
+    for (int a = 0; a < MS_ELEM_NDOF; ++a)
+        if (dofs[a] >= 0)
             s += row[a] * x[dofs[a]];
     return s;
 }
@@ -91,13 +91,10 @@ static void write_output(const ms_stepper *st, ms_stepper_output *o, int64_t k)
         const double *src = o->veh_src[p] == MS_SRC_DISP  ? st->qv
                             : o->veh_src[p] == MS_SRC_VEL ? st->vv
                                                           : st->av;
-        /* the row's nonzero entries (compressed by ms_stepper_run), in the order of the row:
-         * the sum over the whole row adds only +-0 besides, so it is the same number */
-        const int *idx = st->veh_idx + (size_t)p * st->nv;
-        const double *val = st->veh_val + (size_t)p * st->nv;
+        const double *row = o->veh_row + (size_t)p * st->nv;
         double s = 0.0;
-        for (int c = 0; c < st->veh_nnz[p]; ++c)
-            s += val[c] * src[idx[c]];
+        for (int c = 0; c < st->nv; ++c)
+            s += row[c] * src[c];
         o->veh_out[k * o->n_veh + p] = s;
     }
     if (o->tyre_forces)
@@ -248,36 +245,11 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
             }
         }
     }
-    /* vehicle probe rows compressed to their nonzero entries */
-    const size_t nvp = (size_t)(o->n_veh ? o->n_veh : 1);
-    st->veh_nnz = malloc(nvp * sizeof(int));
-    st->veh_idx = malloc(nvp * (size_t)(st->nv ? st->nv : 1) * sizeof(int));
-    st->veh_val = malloc(nvp * (size_t)(st->nv ? st->nv : 1) * sizeof(double));
-    int status = MS_STEP_NOMEM;
-    if (!st->veh_nnz || !st->veh_idx || !st->veh_val)
-        goto done;
-    for (int p = 0; p < o->n_veh; ++p) {
-        const double *row = o->veh_row + (size_t)p * st->nv;
-        int *idx = st->veh_idx + (size_t)p * st->nv;
-        double *val = st->veh_val + (size_t)p * st->nv;
-        int nnz = 0;
-        for (int c = 0; c < st->nv; ++c)
-            if (row[c] != 0.0) {
-                idx[nnz] = c;
-                val[nnz++] = row[c];
-            }
-        st->veh_nnz[p] = nnz;
-    }
     beam_idle_setup(st);
-    status = run_steps(st, n_steps, o, &k_out, detail);
-done:
+    const int status = run_steps(st, n_steps, o, &k_out, detail);
     free(st->probe_phi);
     free(st->probe_r);
-    free(st->veh_nnz);
-    free(st->veh_idx);
-    free(st->veh_val);
-    st->probe_phi = st->probe_r = st->veh_val = NULL;
-    st->veh_nnz = st->veh_idx = NULL;
+    st->probe_phi = st->probe_r = NULL;
     return status;
 }
 
