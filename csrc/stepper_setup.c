@@ -438,9 +438,6 @@ static int alloc_workspace(ms_stepper *st)
     st->a_nnz = xcalloc((size_t)nt, sizeof(int), &ok);
     st->a_idx = xcalloc((size_t)nt * nv, sizeof(int), &ok);
     st->a_val = dup(NULL, (size_t)nt * nv, &ok);
-    st->sh_last = -1;
-    for (int i = 0; ok && i < nt; ++i)
-        st->shp_e[i] = -1;
     return ok;
 }
 
@@ -456,6 +453,9 @@ static int index_tables(ms_stepper *st, const ms_stepper_desc *d)
         st->active[i] = 1;
     find_mirrors(st);
     find_splits(st);
+    st->sh_last = -1; /* no station's shape rows evaluated yet */
+    for (int i = 0; i < nt; ++i)
+        st->shp_e[i] = -1;
     for (int i = 0; i < nt; ++i)
         for (int c = 0; c < nv; ++c) {
             const double a = st->A[(size_t)i * nv + c];
