@@ -85,6 +85,10 @@ void ms_stepper_free(ms_stepper *st)
     free(st->Xc);
     free(st->kappa_c);
     free(st->rows);
+    free(st->shp);
+    free(st->shp_e);
+    free(st->shp_xi);
+    free(st->shp_of);
     ms_block_band_free(&st->Lblk);
     ms_block_band_free(&st->Mblk);
     ms_block_band_free(&st->Kblk);
@@ -443,6 +447,10 @@ static int alloc_workspace(ms_stepper *st)
     st->J = xcalloc((size_t)nt, sizeof(int), &ok);
     st->ipiv_s = xcalloc((size_t)nt, sizeof(int), &ok);
     st->rows = xcalloc((size_t)nt, sizeof(contact_rows), &ok);
+    st->shp = dup(NULL, (size_t)nt * MS_SH_N * MS_ELEM_NDOF, &ok);
+    st->shp_e = xcalloc((size_t)nt, sizeof(int), &ok);
+    st->shp_xi = dup(NULL, (size_t)nt, &ok);
+    st->shp_of = xcalloc((size_t)nt, sizeof(int), &ok);
     st->a_nnz = xcalloc((size_t)nt, sizeof(int), &ok);
     st->a_idx = xcalloc((size_t)nt * nv, sizeof(int), &ok);
     st->a_val = dup(NULL, (size_t)nt * nv, &ok);
@@ -461,6 +469,9 @@ static int index_tables(ms_stepper *st, const ms_stepper_desc *d)
         st->active[i] = 1;
     find_mirrors(st);
     find_splits(st);
+    st->sh_last = -1; /* no station's shape rows evaluated yet */
+    for (int i = 0; i < nt; ++i)
+        st->shp_e[i] = -1;
     for (int i = 0; i < nt; ++i)
         for (int c = 0; c < nv; ++c) {
             const double a = st->A[(size_t)i * nv + c];
