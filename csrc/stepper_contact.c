@@ -19,10 +19,11 @@ int refresh_vehicle(ms_stepper *st, double c1)
             continue;
         const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
         const double d = t[MS_T_K] + c1 * t[MS_T_C];
-        const double *a = st->A + (size_t)i * nv;
-        for (int r = 0; r < nv; ++r)
-            for (int c = 0; c < nv; ++c)
-                st->Kv_lu[(size_t)c * nv + r] += d * a[r] * a[c];
+        const int *idx = st->a_idx + (size_t)i * nv;
+        const double *a = st->a_val + (size_t)i * nv;
+        for (int p = 0; p < st->a_nnz[i]; ++p)
+            for (int q = 0; q < st->a_nnz[i]; ++q)
+                st->Kv_lu[(size_t)idx[q] * nv + idx[p]] += d * a[p] * a[q];
     }
     int info = lu(&st->la, nv, st->Kv_lu, st->ipiv_v);
     if (info)
@@ -119,10 +120,12 @@ static int inverse_columns(ms_stepper *st, int nC)
 static int step_prologue(ms_stepper *st, double t1, int *detail)
 {
     const int nv = st->nv, nt = st->nt, modal = st->method == MS_METHOD_MODAL;
-    for (int r = 0; r < nv; ++r) {
+    for (int r = 0; r < nv; ++r) { /* Mv, Cv by rows over their nonzeros (v_ptr) */
         double s = st->Fv[r];
-        for (int c = 0; c < nv; ++c)
-            s -= st->Mv[(size_t)c * nv + r] * st->hav[c] + st->Cv[(size_t)c * nv + r] * st->hvv[c];
+        for (int e = st->v_ptr[r]; e < st->v_ptr[r + 1]; ++e) {
+            const int c = st->v_col[e];
+            s -= st->v_m[e] * st->hav[c] + st->v_c[e] * st->hvv[c];
+        }
         st->Rv[r] = st->genalpha ? s + st->Rv_extra[r] : s;
     }
     int nJ = 0;
@@ -498,11 +501,13 @@ static double trial_force(ms_stepper *st, int i, double t1)
     double r, dr;
     profile_at(st, i, z, &r, &dr);
     const contact_rows *cr = &st->rows[i];
-    const double *a = st->A + (size_t)i * nv;
+    const int *idx = st->a_idx + (size_t)i * nv;
+    const double *a = st->a_val + (size_t)i * nv;
     double aq = 0.0, ahv = 0.0;
-    for (int c = 0; c < nv; ++c) {
-        aq += a[c] * st->qv[c];
-        ahv += a[c] * (st->c1 * st->qv[c] + st->hvv[c]);
+    for (int k = 0; k < st->a_nnz[i]; ++k) {
+        const int c = idx[k];
+        aq += a[k] * st->qv[c];
+        ahv += a[k] * (st->c1 * st->qv[c] + st->hvv[c]);
     }
     double bq = 0.0, bv = 0.0, dbq = 0.0;
     if (cr->on_beam && st->method == MS_METHOD_MODAL && !st->static_solve) {

@@ -90,12 +90,19 @@ struct ms_stepper {
     int part_on_beam;   /* the last partitioned solve had tyres on the beam */
     int *a_nnz, *a_idx; /* the vehicle rows A compressed: nonzero DOFs of each tyre's row */
     double *a_val;
+    /* Mv, Cv, Kv by rows (CSR) over the union of their nonzero patterns, columns ascending:
+     * row r holds entries v_ptr[r] .. v_ptr[r + 1] - 1 at columns v_col, values v_m, v_c, v_k */
+    int *v_ptr, *v_col;
+    double *v_m, *v_c, *v_k;
     ms_stepper_stats stats;
     double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
-    double *T;                   /* nt x nb: compliance columns of the channels */
-    double *rkhat;               /* 1 / khat */
-    double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
-    double bound_q;              /* run guard: largest |displacement| [m or rad] */
+    /* vehicle probes during a run, compressed to their nonzero DOFs (like a_nnz) */
+    int *vp_nnz, *vp_idx;
+    double *vp_val;
+    double *T;      /* nt x nb: compliance columns of the channels */
+    double *rkhat;  /* 1 / khat */
+    double *phimax; /* largest |Phi_ik| of each mode (run guard) */
+    double bound_q; /* run guard: largest |displacement| [m or rad] */
     /* exact Newmark: the beam DOFs [0, n_act) are stepped; the spans beyond (in series) have
      * not been reached by a tyre or load and are exactly at rest, so their update would give
      * exactly zero (n_act = 0: the whole beam is idle) */

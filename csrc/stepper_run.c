@@ -91,11 +91,11 @@ static void write_output(const ms_stepper *st, ms_stepper_output *o, int64_t k)
         const double *src = o->veh_src[p] == MS_SRC_DISP  ? st->qv
                             : o->veh_src[p] == MS_SRC_VEL ? st->vv
                                                           : st->av;
-        const double *row = o->veh_row + (size_t)p * st->nv;
-        double s = 0.0;
-        for (int c = 0; c < st->nv; ++c)
-            s += row[c] * src[c];
-        o->veh_out[k * o->n_veh + p] = s;
+        /* the row's nonzero entries in DOF order: the sum of the dense row's terms less
+         * exact zeros, so the same value */
+        const size_t off = (size_t)p * st->nv;
+        o->veh_out[k * o->n_veh + p] =
+            sparse_dot(st->vp_idx + off, st->vp_val + off, st->vp_nnz[p], src);
     }
     if (o->tyre_forces)
         memcpy(o->force_out + k * st->nt, st->f, (size_t)st->nt * sizeof(double));
@@ -106,21 +106,22 @@ static void write_output(const ms_stepper *st, ms_stepper_output *o, int64_t k)
 static void genalpha_terms(ms_stepper *st, double rf, double ra, double rm1)
 {
     const int nv = st->nv, nt = st->nt;
-    for (int r = 0; r < nv; ++r) {
+    for (int r = 0; r < nv; ++r) { /* Mv, Cv, Kv by rows over their nonzeros (v_ptr) */
         double s = rf * st->Fv[r];
-        for (int c = 0; c < nv; ++c) {
-            const size_t k = (size_t)c * nv + r;
-            s -= rm1 * st->Mv[k] * st->hav[c] + ra * st->Mv[k] * st->av[c] +
-                 rf * (st->Cv[k] * st->vv[c] + st->Kv[k] * st->qv[c]);
+        for (int e = st->v_ptr[r]; e < st->v_ptr[r + 1]; ++e) {
+            const int c = st->v_col[e];
+            s -= rm1 * st->v_m[e] * st->hav[c] + ra * st->v_m[e] * st->av[c] +
+                 rf * (st->v_c[e] * st->vv[c] + st->v_k[e] * st->qv[c]);
         }
         st->Rv_extra[r] = s;
     }
     for (int i = 0; i < nt; ++i) {
         if (st->f[i] == 0.0)
             continue;
-        const double *a = st->A + (size_t)i * nv;
-        for (int c = 0; c < nv; ++c)
-            st->Rv_extra[c] += rf * a[c] * st->f[i];
+        const int *idx = st->a_idx + (size_t)i * nv;
+        const double *a = st->a_val + (size_t)i * nv;
+        for (int k = 0; k < st->a_nnz[i]; ++k)
+            st->Rv_extra[idx[k]] += rf * a[k] * st->f[i];
         const contact_rows *cr = &st->rows[i]; /* rows of t_n */
         if (!cr->on_beam)
             continue;
@@ -245,11 +246,33 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
             }
         }
     }
+    const size_t nvp = (size_t)(o->n_veh ? o->n_veh : 1);
+    st->vp_nnz = calloc(nvp, sizeof(int));
+    st->vp_idx = calloc(nvp * (size_t)(st->nv ? st->nv : 1), sizeof(int));
+    st->vp_val = calloc(nvp * (size_t)(st->nv ? st->nv : 1), sizeof(double));
+    int status = MS_STEP_NOMEM;
+    if (!st->vp_nnz || !st->vp_idx || !st->vp_val)
+        goto done;
+    for (int p = 0; p < o->n_veh; ++p) {
+        const size_t off = (size_t)p * st->nv;
+        for (int c = 0; c < st->nv; ++c)
+            if (o->veh_row[off + c] != 0.0) {
+                st->vp_idx[off + st->vp_nnz[p]] = c;
+                st->vp_val[off + st->vp_nnz[p]] = o->veh_row[off + c];
+                st->vp_nnz[p]++;
+            }
+    }
     beam_idle_setup(st);
-    const int status = run_steps(st, n_steps, o, &k_out, detail);
+    status = run_steps(st, n_steps, o, &k_out, detail);
+done:
     free(st->probe_phi);
     free(st->probe_r);
+    free(st->vp_nnz);
+    free(st->vp_idx);
+    free(st->vp_val);
     st->probe_phi = st->probe_r = NULL;
+    st->vp_nnz = st->vp_idx = NULL;
+    st->vp_val = NULL;
     return status;
 }
 

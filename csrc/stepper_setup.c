@@ -43,6 +43,11 @@ void ms_stepper_free(ms_stepper *st)
     free(st->a_nnz);
     free(st->a_idx);
     free(st->a_val);
+    free(st->v_ptr);
+    free(st->v_col);
+    free(st->v_m);
+    free(st->v_c);
+    free(st->v_k);
     double *arrays[] = {
         st->Kb,    st->Mb,     st->Kfac,     st->elem_start, st->elem_length,  st->Mv,
         st->Kv,    st->Cv,     st->Fv,       st->Kv_eff,     st->Kv_lu,        st->X,
@@ -430,6 +435,11 @@ static int alloc_workspace(ms_stepper *st)
     st->a_nnz = xcalloc((size_t)nt, sizeof(int), &ok);
     st->a_idx = xcalloc((size_t)nt * nv, sizeof(int), &ok);
     st->a_val = dup(NULL, (size_t)nt * nv, &ok);
+    st->v_ptr = xcalloc((size_t)nv + 1, sizeof(int), &ok);
+    st->v_col = xcalloc((size_t)nv * nv, sizeof(int), &ok);
+    st->v_m = dup(NULL, (size_t)nv * nv, &ok);
+    st->v_c = dup(NULL, (size_t)nv * nv, &ok);
+    st->v_k = dup(NULL, (size_t)nv * nv, &ok);
     return ok;
 }
 
@@ -454,6 +464,23 @@ static int index_tables(ms_stepper *st, const ms_stepper_desc *d)
                 st->a_nnz[i]++;
             }
         }
+    /* the train matrices by rows over their joint pattern (an entry zero in all three adds
+     * exact zeros to the dense products it replaces: the same sums) */
+    int nnz = 0;
+    for (int r = 0; r < nv; ++r) {
+        st->v_ptr[r] = nnz;
+        for (int c = 0; c < nv; ++c) {
+            const size_t k = (size_t)c * nv + r; /* (r, c), column-major */
+            if (st->Mv[k] == 0.0 && st->Cv[k] == 0.0 && st->Kv[k] == 0.0)
+                continue;
+            st->v_col[nnz] = c;
+            st->v_m[nnz] = st->Mv[k];
+            st->v_c[nnz] = st->Cv[k];
+            st->v_k[nnz] = st->Kv[k];
+            nnz++;
+        }
+    }
+    st->v_ptr[nv] = nnz;
     if (ms_block_band_init(&st->Mblk, nb, st->kd, st->Mb, 1) ||
         ms_block_band_init(&st->Kblk, nb, st->kd, st->Kb, 1))
         return 0;
