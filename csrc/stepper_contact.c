@@ -9,7 +9,43 @@
 
 #include "contact.h"
 
-/* Kv' = Kv^ + sum_active d_i a_i a_i^T, its LU, X = Kv'^-1 A^T, W = I - D A X. */
+/* x <- Kv'^-1 x over the diagonal blocks b0 .. b1 - 1 of Kv' (their LU in Kv_lu, pivots in
+ * ipiv_v, as dgetrf leaves them): row interchanges, the unit lower and the upper triangular
+ * solves, by columns.  Entries of x outside those blocks are left as they are. */
+void vehicle_solve(const ms_stepper *st, int b0, int b1, double *x)
+{
+    const int nv = st->nv;
+    for (int b = b0; b < b1; ++b) {
+        const int o = st->vblk[b], n = st->vblk[b + 1] - o;
+        const double *a = st->Kv_lu + (size_t)o * nv + o; /* block (o, o), leading dim nv */
+        double *y = x + o;
+        for (int j = 0; j < n; ++j) {
+            const int p = st->ipiv_v[o + j] - 1;
+            if (p != j) {
+                const double t = y[j];
+                y[j] = y[p];
+                y[p] = t;
+            }
+        }
+        for (int j = 0; j < n; ++j) {
+            const double yj = y[j];
+            const double *col = a + (size_t)j * nv;
+            if (yj != 0.0)
+                for (int i = j + 1; i < n; ++i)
+                    y[i] -= col[i] * yj;
+        }
+        for (int j = n - 1; j >= 0; --j) {
+            const double *col = a + (size_t)j * nv;
+            const double yj = y[j] /= col[j];
+            if (yj != 0.0)
+                for (int i = 0; i < j; ++i)
+                    y[i] -= col[i] * yj;
+        }
+    }
+}
+
+/* Kv' = Kv^ + sum_active d_i a_i a_i^T, the LU of each of its diagonal blocks,
+ * X = Kv'^-1 A^T (column i nonzero in tyre i's blocks only), W = I - D A X. */
 int refresh_vehicle(ms_stepper *st, double c1)
 {
     const int nv = st->nv, nt = st->nt;
@@ -25,26 +61,25 @@ int refresh_vehicle(ms_stepper *st, double c1)
             for (int q = 0; q < st->a_nnz[i]; ++q)
                 st->Kv_lu[(size_t)idx[q] * nv + idx[p]] += d * a[p] * a[q];
     }
-    int info = lu(&st->la, nv, st->Kv_lu, st->ipiv_v);
-    if (info)
-        return info;
+    for (int b = 0; b < st->n_vblk; ++b) {
+        const int o = st->vblk[b];
+        int n = st->vblk[b + 1] - o, lda = nv, info = 0;
+        st->la.dgetrf(&n, &n, st->Kv_lu + (size_t)o * nv + o, &lda, st->ipiv_v + o, &info);
+        if (info)
+            return info > 0 ? info + o : info; /* info > 0: the zero pivot's DOF, 1-based */
+    }
     /* X (nv x nt, column i = Kv'^-1 a_i) */
-    for (int i = 0; i < nt; ++i)
-        memcpy(st->X + (size_t)i * nv, st->A + (size_t)i * nv, (size_t)nv * sizeof(double));
-    info = lu_solve(&st->la, nv, st->Kv_lu, st->ipiv_v, nt, st->X);
-    if (info)
-        return info;
+    for (int i = 0; i < nt; ++i) {
+        double *x = st->X + (size_t)i * nv;
+        memcpy(x, st->A + (size_t)i * nv, (size_t)nv * sizeof(double));
+        vehicle_solve(st, st->a_blk[2 * i], st->a_blk[2 * i + 1], x);
+    }
     for (int i = 0; i < nt; ++i) {
         const double *t = st->tyre + (size_t)i * MS_STEP_TYRE_NPROP;
         const double d = st->active[i] ? t[MS_T_K] + c1 * t[MS_T_C] : 0.0;
-        const double *a = st->A + (size_t)i * nv;
-        for (int j = 0; j < nt; ++j) {
-            const double *x = st->X + (size_t)j * nv;
-            double s = 0.0;
-            for (int r = 0; r < nv; ++r)
-                s += a[r] * x[r];
-            st->W[(size_t)i * nt + j] = (i == j ? 1.0 : 0.0) - d * s;
-        }
+        for (int j = 0; j < nt; ++j)
+            st->W[(size_t)i * nt + j] =
+                (i == j ? 1.0 : 0.0) - d * adot(st, i, st->X + (size_t)j * nv);
     }
     return 0;
 }
@@ -116,7 +151,8 @@ static int inverse_columns(ms_stepper *st, int nC)
 
 /* Shared start of a step at t1: tyre rows, kappa (the known part of each active tyre's
  * force), the list J of active tyres on the beam, the vehicle right side and
- * q_v0 = Kv'^-1 (R_v + A^T kappa).  Returns nJ, or -1 with the LAPACK info in *detail. */
+ * q_v0 = Kv'^-1 (R_v + A^T kappa) by the block LU refresh_vehicle made.  Returns nJ (the
+ * solve cannot fail; *detail is for the callers' LAPACK errors). */
 static int step_prologue(ms_stepper *st, double t1, int *detail)
 {
     const int nv = st->nv, nt = st->nt, modal = st->method == MS_METHOD_MODAL;
@@ -157,11 +193,8 @@ static int step_prologue(ms_stepper *st, double t1, int *detail)
     for (int i = 0; i < nt; ++i)
         if (st->kappa[i] != 0.0)
             aaxpy(st, i, st->kappa[i], st->qv0);
-    int info = lu_solve(&st->la, nv, st->Kv_lu, st->ipiv_v, 1, st->qv0);
-    if (info) {
-        *detail = info;
-        return -1;
-    }
+    vehicle_solve(st, 0, st->n_vblk, st->qv0);
+    (void)detail;
     return nJ;
 }
 
@@ -171,9 +204,11 @@ static void step_epilogue(ms_stepper *st, int nJ)
 {
     const int nv = st->nv, nt = st->nt;
     memcpy(st->qv, st->qv0, (size_t)nv * sizeof(double));
-    for (int p = 0; p < nJ; ++p) {
-        const double *x = st->X + (size_t)st->J[p] * nv;
-        for (int c = 0; c < nv; ++c)
+    for (int p = 0; p < nJ; ++p) { /* X_i is zero outside tyre i's blocks */
+        const int i = st->J[p];
+        const double *x = st->X + (size_t)i * nv;
+        const int c1 = st->vblk[st->a_blk[2 * i]], c2 = st->vblk[st->a_blk[2 * i + 1]];
+        for (int c = c1; c < c2; ++c)
             st->qv[c] += x[c] * st->psi[p];
     }
     memset(st->f, 0, (size_t)nt * sizeof(double));

@@ -94,6 +94,12 @@ struct ms_stepper {
      * row r holds entries v_ptr[r] .. v_ptr[r + 1] - 1 at columns v_col, values v_m, v_c, v_k */
     int *v_ptr, *v_col;
     double *v_m, *v_c, *v_k;
+    /* Kv' = Kv^ + sum d a a^T is block diagonal in the train's DOF order (cars, and DOFs
+     * with no coupling, do not share an entry): blocks b = 0 .. n_vblk - 1 cover the DOFs
+     * vblk[b] .. vblk[b + 1] - 1, each factored on its own (ipiv_v relative to the block);
+     * a tyre's row and its column of X = Kv'^-1 A^T lie in the blocks a_blk[2i] ..
+     * a_blk[2i + 1] - 1 */
+    int n_vblk, *vblk, *a_blk;
     ms_stepper_stats stats;
     double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
     /* vehicle probes during a run, compressed to their nonzero DOFs (like a_nnz) */
@@ -194,6 +200,7 @@ MS_INTERNAL void profile_at(ms_stepper *st, int i, double z, double *r, double *
 
 /* stepper_contact.c: the vehicle Schur data and the coupled contact solve */
 MS_INTERNAL int refresh_vehicle(ms_stepper *st, double c1);
+MS_INTERNAL void vehicle_solve(const ms_stepper *st, int b0, int b1, double *x);
 MS_INTERNAL int solve_active_set(ms_stepper *st, double t1, ms_stepper_output *o, int64_t n,
                                  int *detail);
 

@@ -48,6 +48,8 @@ void ms_stepper_free(ms_stepper *st)
     free(st->v_m);
     free(st->v_c);
     free(st->v_k);
+    free(st->vblk);
+    free(st->a_blk);
     double *arrays[] = {
         st->Kb,    st->Mb,     st->Kfac,     st->elem_start, st->elem_length,  st->Mv,
         st->Kv,    st->Cv,     st->Fv,       st->Kv_eff,     st->Kv_lu,        st->X,
@@ -440,7 +442,56 @@ static int alloc_workspace(ms_stepper *st)
     st->v_m = dup(NULL, (size_t)nv * nv, &ok);
     st->v_c = dup(NULL, (size_t)nv * nv, &ok);
     st->v_k = dup(NULL, (size_t)nv * nv, &ok);
+    st->vblk = xcalloc((size_t)nv + 1, sizeof(int), &ok);
+    st->a_blk = xcalloc((size_t)nt * 2, sizeof(int), &ok);
     return ok;
+}
+
+/* The diagonal blocks of Kv' (see vehicle_blocks in stepper_internal.h): reach[r] is the
+ * largest DOF that shares an entry of Kv^ (the pattern of Mv, Cv, Kv) or of a tyre's a a^T
+ * with a DOF r' <= r; a block ends at the first r whose reach is r itself.  Needs v_ptr and
+ * the compressed rows a_idx. */
+static void vehicle_blocks(ms_stepper *st)
+{
+    const int nv = st->nv, nt = st->nt;
+    int *reach = st->vblk + 1; /* borrowed: reach[r] for r < nv, then overwritten below */
+    for (int r = 0; r < nv; ++r)
+        reach[r] = r;
+    for (int r = 0; r < nv; ++r)
+        for (int e = st->v_ptr[r]; e < st->v_ptr[r + 1]; ++e) {
+            const int c = st->v_col[e], lo = c < r ? c : r, hi = c < r ? r : c;
+            reach[lo] = reach[lo] > hi ? reach[lo] : hi;
+        }
+    for (int i = 0; i < nt; ++i) {
+        const int *idx = st->a_idx + (size_t)i * nv, n = st->a_nnz[i];
+        if (n > 0) /* idx ascending: the row's first and last DOF */
+            reach[idx[0]] = reach[idx[0]] > idx[n - 1] ? reach[idx[0]] : idx[n - 1];
+    }
+    /* running maximum, written in place: block b ends where the maximum so far is r */
+    int nb = 0, hi = -1, start = 0;
+    for (int r = 0; r < nv; ++r) {
+        hi = reach[r] > hi ? reach[r] : hi;
+        if (hi == r) { /* reach[r'] for r' <= r is no longer needed */
+            st->vblk[nb] = start;
+            nb++;
+            start = r + 1;
+        }
+    }
+    st->vblk[nb] = nv;
+    st->n_vblk = nb;
+    for (int i = 0; i < nt; ++i) {
+        const int *idx = st->a_idx + (size_t)i * nv, n = st->a_nnz[i];
+        int b0 = 0, b1 = 0;
+        if (n > 0) {
+            while (st->vblk[b0 + 1] <= idx[0])
+                b0++;
+            b1 = b0;
+            while (st->vblk[b1] <= idx[n - 1])
+                b1++;
+        }
+        st->a_blk[2 * i] = b0;
+        st->a_blk[2 * i + 1] = b1;
+    }
 }
 
 /* Phase 3: index tables (segment of each DOF, mirrored and split tyre pairs, the vehicle rows
@@ -481,6 +532,7 @@ static int index_tables(ms_stepper *st, const ms_stepper_desc *d)
         }
     }
     st->v_ptr[nv] = nnz;
+    vehicle_blocks(st);
     if (ms_block_band_init(&st->Mblk, nb, st->kd, st->Mb, 1) ||
         ms_block_band_init(&st->Kblk, nb, st->kd, st->Kb, 1))
         return 0;
