@@ -274,3 +274,65 @@ def test_symmetric_train_vertical_irregularity_has_no_lateral_response(element):
     assert lat < 1e-10 * v_scale
     assert twist < 1e-12
     assert ax < 1e-9 * ay_scale
+
+
+def test_vehicle_blocks_against_one_dense_block():
+    """The stepper factors the train's effective matrix Kv' by its diagonal blocks (one per
+    car for the default train: no stiffness or tyre row joins two cars).  Interleaving the
+    cars' DOFs (DOF order k = car + 4 j) joins every car into one block, so the permuted
+    train is solved by one dense 72 x 72 LU: the second method.  The default crossing over
+    an ISO 8608 track (unilateral tyres lose and regain contact, so Kv' is refactored many
+    times) must give the same vehicle state and tyre forces within round-off.  Measured (2500
+    steps): q 2.4e-12, v 2.3e-11, a 2.0e-11, tyre forces 7.9e-12 of each largest value.  Bound
+    1e-9: velocities and accelerations carry Newmark's undamped round-off (c2 = 4/dt^2 times
+    that of the displacements), and over a whole crossing the unchanged code's floor
+    accelerations move by ~2e-9 between two OpenBLAS kernels."""
+    import importlib
+
+    from monoslip import _core
+    from monoslip import _stepper_args as sa
+
+    simulate_module = importlib.import_module("monoslip.simulate")  # the module
+
+    beam = ms.TrackBeam()
+    irr = ms.Irregularity.iso8608(g0=16e-6, seed=3, alignment_g0=400e-6)
+    sc = Scenario(beam, irregularity=irr, reference=False)
+    tt, n_steps = sc.tyre_table, 2500  # the approach and the first 1600 steps on the beam
+    va = sa.vehicle_args(sc.train, tt, sc.g, profiled=True)
+    nv = va["Mv"].shape[0]
+    cars = len(sc.train.cars)
+    per = nv // cars
+    assert per * cars == nv
+    perm = np.array([c * per + j for j in range(per) for c in range(cars)])  # new k <- old
+    vp = dict(va)
+    for key in ("Mv", "Kv", "Cv"):
+        vp[key] = np.ascontiguousarray(va[key][np.ix_(perm, perm)])
+    vp["Fv"] = np.ascontiguousarray(va["Fv"][perm])
+    vp["tyre_row"] = np.ascontiguousarray(va["tyre_row"][:, perm])
+    z_lo = sc.z_ref0 + float(tt.z_offset.min()) - 1.0
+    z_hi = sc.z_ref0 + float(tt.z_offset.max()) + sc.speed * n_steps * sc.dt + 1.0
+    grid = irr.grid(z_lo, z_hi)
+    prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz), prof=grid.samples)
+    states, forces = [], []
+    for args in (va, vp):
+        st = _core.Stepper(
+            **sa.beam_args(beam),
+            **args,
+            load=np.zeros((0, 6)),
+            **prof,
+            dt=sc.dt,
+            gamma=sc.gamma,
+            beta=sc.beta,
+            speed=sc.speed,
+            z_ref0=sc.z_ref0,
+            quasi_static=False,
+        )
+        out = simulate_module._run(st, n_steps, 1, [], [], True, nv=nv)
+        states.append(st.state())
+        forces.append(out["forces"])
+        assert np.sum(out["loss_count"]) > 0  # the active set did change
+    for k in (3, 4, 5):  # vehicle q, v, a
+        a, b = states[0][k], states[1][k][np.argsort(perm)]
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(a))
+    f0, f1 = forces
+    assert np.max(np.abs(f0 - f1)) <= 1e-9 * np.max(np.abs(f0))
