@@ -102,9 +102,10 @@ struct ms_stepper {
     int n_vblk, *vblk, *a_blk;
     ms_stepper_stats stats;
     double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
-    /* vehicle probes during a run, compressed to their nonzero DOFs (like a_nnz) */
-    int *vp_nnz, *vp_idx;
-    double *vp_val;
+    /* vehicle and (exact, partitioned) beam probes during a run, compressed to the free DOFs
+     * of their nonzero entries (like a_nnz): row p at vp_idx + p nv, bp_idx + p MS_ELEM_NDOF */
+    int *vp_nnz, *vp_idx, *bp_nnz, *bp_idx;
+    double *vp_val, *bp_val;
     double *T;      /* nt x nb: compliance columns of the channels */
     double *rkhat;  /* 1 / khat */
     double *phimax; /* largest |Phi_ik| of each mode (run guard) */

@@ -12,18 +12,25 @@
 static int run_steps(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int64_t *k_outp,
                      int *detail);
 
-/* A beam probe: row . q over element e's DOFs, or row[0] q[d] for e = -1 - d (a DOF of the
- * substructure, which no element holds). */
-static double probe_value(const ms_stepper *st, int64_t e, const double *row, const double *x)
+/* A beam probe compressed: the entries of row . q over element e's free DOFs whose row entry
+ * is nonzero, in element order (the same sum as over every free DOF), or row[0] q[d] for
+ * e = -1 - d (a DOF of the substructure, which no element holds). */
+static int compress_probe(const ms_stepper *st, int64_t e, const double *row, int *idx, double *val)
 {
-    if (e < 0)
-        return row[0] * x[-1 - e];
+    if (e < 0) {
+        idx[0] = (int)(-1 - e);
+        val[0] = row[0];
+        return 1;
+    }
     const int64_t *dofs = st->elem_dofs + e * MS_ELEM_NDOF;
-    double s = 0.0;
+    int n = 0;
     for (int a = 0; a < MS_ELEM_NDOF; ++a)
-        if (dofs[a] >= 0)
-            s += row[a] * x[dofs[a]];
-    return s;
+        if (dofs[a] >= 0 && row[a] != 0.0) {
+            idx[n] = (int)dofs[a];
+            val[n] = row[a];
+            n++;
+        }
+    return n;
 }
 
 double ms_stepper_time(const ms_stepper *st)
@@ -84,8 +91,9 @@ static void write_output(const ms_stepper *st, ms_stepper_output *o, int64_t k)
         const double *src = o->beam_src[p] == MS_SRC_DISP  ? st->qb
                             : o->beam_src[p] == MS_SRC_VEL ? st->vb
                                                            : st->ab;
+        const size_t off = (size_t)p * MS_ELEM_NDOF;
         o->beam_out[k * o->n_beam + p] =
-            probe_value(st, o->beam_elem[p], o->beam_row + (size_t)p * MS_ELEM_NDOF, src);
+            sparse_dot(st->bp_idx + off, st->bp_val + off, st->bp_nnz[p], src);
     }
     for (int p = 0; p < o->n_veh; ++p) {
         const double *src = o->veh_src[p] == MS_SRC_DISP  ? st->qv
@@ -250,9 +258,18 @@ int ms_stepper_run(ms_stepper *st, int64_t n_steps, ms_stepper_output *o, int *d
     st->vp_nnz = calloc(nvp, sizeof(int));
     st->vp_idx = calloc(nvp * (size_t)(st->nv ? st->nv : 1), sizeof(int));
     st->vp_val = calloc(nvp * (size_t)(st->nv ? st->nv : 1), sizeof(double));
+    const size_t nbp = (size_t)(o->n_beam ? o->n_beam : 1);
+    st->bp_nnz = calloc(nbp, sizeof(int));
+    st->bp_idx = calloc(nbp * MS_ELEM_NDOF, sizeof(int));
+    st->bp_val = calloc(nbp * MS_ELEM_NDOF, sizeof(double));
     int status = MS_STEP_NOMEM;
-    if (!st->vp_nnz || !st->vp_idx || !st->vp_val)
+    if (!st->vp_nnz || !st->vp_idx || !st->vp_val || !st->bp_nnz || !st->bp_idx || !st->bp_val)
         goto done;
+    for (int p = 0; p < o->n_beam; ++p) {
+        const size_t off = (size_t)p * MS_ELEM_NDOF;
+        st->bp_nnz[p] = compress_probe(st, o->beam_elem[p], o->beam_row + off, st->bp_idx + off,
+                                       st->bp_val + off);
+    }
     for (int p = 0; p < o->n_veh; ++p) {
         const size_t off = (size_t)p * st->nv;
         for (int c = 0; c < st->nv; ++c)
@@ -270,9 +287,12 @@ done:
     free(st->vp_nnz);
     free(st->vp_idx);
     free(st->vp_val);
+    free(st->bp_nnz);
+    free(st->bp_idx);
+    free(st->bp_val);
     st->probe_phi = st->probe_r = NULL;
-    st->vp_nnz = st->vp_idx = NULL;
-    st->vp_val = NULL;
+    st->vp_nnz = st->vp_idx = st->bp_nnz = st->bp_idx = NULL;
+    st->vp_val = st->bp_val = NULL;
     return status;
 }
 
