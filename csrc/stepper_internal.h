@@ -99,12 +99,26 @@ struct ms_stepper {
     int part_on_beam;   /* the last partitioned solve had tyres on the beam */
     int *a_nnz, *a_idx; /* the vehicle rows A compressed: nonzero DOFs of each tyre's row */
     double *a_val;
+    /* Mv, Cv, Kv by rows (CSR) over the union of their nonzero patterns, columns ascending:
+     * row r holds entries v_ptr[r] .. v_ptr[r + 1] - 1 at columns v_col, values v_m, v_c, v_k */
+    int *v_ptr, *v_col;
+    double *v_m, *v_c, *v_k;
+    /* Kv' = Kv^ + sum d a a^T is block diagonal in the train's DOF order (cars, and DOFs
+     * with no coupling, do not share an entry): blocks b = 0 .. n_vblk - 1 cover the DOFs
+     * vblk[b] .. vblk[b + 1] - 1, each factored on its own (ipiv_v relative to the block);
+     * a tyre's row and its column of X = Kv'^-1 A^T lie in the blocks a_blk[2i] ..
+     * a_blk[2i + 1] - 1 */
+    int n_vblk, *vblk, *a_blk;
     ms_stepper_stats stats;
     double *probe_phi, *probe_r; /* modal outputs during a run: row Phi, row R per probe */
-    double *T;                   /* nt x nb: compliance columns of the channels */
-    double *rkhat;               /* 1 / khat */
-    double *phimax;              /* largest |Phi_ik| of each mode (run guard) */
-    double bound_q;              /* run guard: largest |displacement| [m or rad] */
+    /* vehicle and (exact, partitioned) beam probes during a run, compressed to the free DOFs
+     * of their nonzero entries (like a_nnz): row p at vp_idx + p nv, bp_idx + p MS_ELEM_NDOF */
+    int *vp_nnz, *vp_idx, *bp_nnz, *bp_idx;
+    double *vp_val, *bp_val;
+    double *T;      /* nt x nb: compliance columns of the channels */
+    double *rkhat;  /* 1 / khat */
+    double *phimax; /* largest |Phi_ik| of each mode (run guard) */
+    double bound_q; /* run guard: largest |displacement| [m or rad] */
     /* exact Newmark: the beam DOFs [0, n_act) are stepped; the spans beyond (in series) have
      * not been reached by a tyre or load and are exactly at rest, so their update would give
      * exactly zero (n_act = 0: the whole beam is idle) */
@@ -211,6 +225,7 @@ MS_INTERNAL void profile_at(ms_stepper *st, int i, double z, double *r, double *
 
 /* stepper_contact.c: the vehicle Schur data and the coupled contact solve */
 MS_INTERNAL int refresh_vehicle(ms_stepper *st, double c1);
+MS_INTERNAL void vehicle_solve(const ms_stepper *st, int b0, int b1, double *x);
 MS_INTERNAL int solve_active_set(ms_stepper *st, double t1, ms_stepper_output *o, int64_t n,
                                  int *detail);
 
