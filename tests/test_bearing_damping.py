@@ -31,8 +31,13 @@ NOPROBE = (
 
 def free_stepper(beam, dt=1e-3, **kw):
     """A stepper of the beam alone (no train, no loads) at rest."""
+    return bare_stepper(sa.beam_args(beam), dt, **kw)
+
+
+def bare_stepper(beam_kw, dt=1e-3, **kw):
+    """The same from the stepper's beam arrays ``beam_kw`` (as sa.beam_args gives them)."""
     return _core.Stepper(
-        **sa.beam_args(beam),
+        **beam_kw,
         **sa.empty_vehicle(),
         load=np.zeros((0, 6)),
         **sa.no_profiles(),
@@ -455,31 +460,9 @@ def test_c_core_refuses_a_dashpot_across_independent_beams():
     m = int(kw["seg_range"][1, 0])
     kw.update(cd_index=np.array([[m, m - 1]], dtype=np.int64), cd_val=np.array([1.0]))
     with pytest.raises(ValueError, match="seg_range"):
-        _core.Stepper(
-            **kw,
-            **sa.empty_vehicle(),
-            load=np.zeros((0, 6)),
-            **sa.no_profiles(),
-            dt=1e-3,
-            gamma=0.5,
-            beta=0.25,
-            speed=0.0,
-            z_ref0=0.0,
-            quasi_static=False,
-        )
+        bare_stepper(kw)
     kw.update(cd_index=np.array([[m, m]], dtype=np.int64))  # inside one beam: accepted
-    _core.Stepper(
-        **kw,
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=0.0,
-        z_ref0=0.0,
-        quasi_static=False,
-    )
+    bare_stepper(kw)
 
 
 def test_dashpot_force_channels_are_minus_c_times_the_relative_velocity():
