@@ -120,8 +120,8 @@ def speculative(grid: np.ndarray, reg, wanted: Sequence[int]) -> list:
     busy, best first: for each gap the round splits (at its middle), the quarter point on the
     side where the metric's deviation from its band is predicted (linear in grid index between
     the gap's ends) to cross zero, then the other quarter point, then the grid neighbours of
-    the wanted points.  A guess: such a point is
-    never needed for the answer, it can only make a later round smaller or unnecessary."""
+    the wanted points; none of them already run.  A guess: such a point is never needed for
+    the answer, it can only make a later round smaller or unnecessary."""
     wanted = set(wanted)
     idx = np.searchsorted(grid, reg.stiffness)
     first, second = [], []
@@ -140,9 +140,10 @@ def speculative(grid: np.ndarray, reg, wanted: Sequence[int]) -> list:
             second.append(far)
     # then the grid neighbours of the wanted points (the splits a narrow gap needs next)
     third = [c for w in sorted(wanted) for c in (w - 1, w + 1) if 0 <= c < grid.size]
+    ran = set(idx.tolist())
     out: list = []
     for c in first + second + third:
-        if c not in wanted and c not in out and c not in idx:
+        if c not in wanted and c not in out and c not in ran:
             out.append(c)
     return out
 
@@ -179,8 +180,7 @@ def search_grid(
             return result, reg, rounds
         idle = (-len(more)) % slots
         if idle:
-            extra = [c for c in speculative(grid, reg, more) if c not in done]
-            more = sorted(set(more) | set(extra[:idle]))
+            more = sorted(set(more) | set(speculative(grid, reg, more)[:idle]))
         run = sorted(done | set(more))
 
 
