@@ -1078,9 +1078,12 @@ static int check_beam_tables(PyArrayObject *const arr[], const npy_intp size[])
         PyErr_SetString(PyExc_ValueError, "Kb must have shape (n, kd + 1), 1 <= kd + 1 <= n");
         return -1;
     }
-    if (ne < 1 || ms_band_kd(ne, PyArray_DATA(arr[A_ED]), nb) != kd1 - 1) {
+    /* inside the band, not necessarily filling it: a reduced model (method window) couples
+     * modal coordinates wider than any element */
+    const int64_t elem_kd = ne < 1 ? -1 : ms_band_kd(ne, PyArray_DATA(arr[A_ED]), nb);
+    if (elem_kd < 0 || elem_kd > kd1 - 1) {
         PyErr_SetString(PyExc_ValueError,
-                        "elem_dofs must index [-1, n) and span exactly the band of Kb");
+                        "elem_dofs must index [-1, n) and lie inside the band of Kb");
         return -1;
     }
     const double *est = PyArray_DATA(arr[A_ES]), *elen = PyArray_DATA(arr[A_EL]);
@@ -1685,6 +1688,86 @@ static PyObject *Stepper_set_velocity(StepperObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(stepper_active_doc,
+             "active() -> int64 (nt,): 1 for a tyre in contact, 0 for one that lost it.");
+
+static PyObject *Stepper_active(StepperObject *self, PyObject *Py_UNUSED(ignored))
+{
+    npy_intp d[1] = {self->nt};
+    if (stepper_in_use(self))
+        return NULL;
+    PyObject *a = PyArray_ZEROS(1, d, NPY_INT64, 0);
+    if (!a)
+        return NULL;
+    if (stepper_in_use(self)) { /* the allocation may have run Python code */
+        Py_DECREF(a);
+        return NULL;
+    }
+    ms_stepper_active(self->st, PyArray_DATA((PyArrayObject *)a));
+    return a;
+}
+
+PyDoc_STRVAR(stepper_set_state_doc,
+             "set_state(t, k_done, qb, vb, ab, qv, vv, av, f, active): replace the whole state by\n"
+             "that of step k_done at time t [s] of another stepper of the same run (beam q, v, a\n"
+             "(n,) [m, rad, /s, /s^2], train q, v, a (nv,), tyre forces (nt,) [N], contact flags\n"
+             "(nt,) int64 0/1).  Exact Newmark steppers only.");
+
+static PyObject *Stepper_set_state(StepperObject *self, PyObject *args)
+{
+    double t;
+    long long k_done;
+    PyObject *o[8];
+    PyArrayObject *a[8] = {NULL};
+    static const char *names[8] = {"qb", "vb", "ab", "qv", "vv", "av", "f", "active"};
+    if (!PyArg_ParseTuple(args, "dLOOOOOOOO:set_state", &t, &k_done, &o[0], &o[1], &o[2], &o[3],
+                          &o[4], &o[5], &o[6], &o[7]))
+        return NULL;
+    if (stepper_in_use(self))
+        return NULL;
+    if (!ms_stepper_state_settable(self->st)) {
+        PyErr_SetString(PyExc_ValueError, "set_state: only an exact Newmark stepper (method "
+                                          "exact, no generalised-alpha, not quasi-static) "
+                                          "takes another stepper's state");
+        return NULL;
+    }
+    if (!isfinite(t) || t < 0.0) {
+        PyErr_SetString(PyExc_ValueError, "set_state: t must be finite and >= 0 [s]");
+        return NULL;
+    }
+    if (k_done < 0 || (self->n_front > 0 && k_done >= self->n_front)) {
+        PyErr_Format(PyExc_ValueError,
+                     "set_state: k_done must be >= 0 and, under a speed profile, below its %lld "
+                     "steps, got %lld",
+                     (long long)self->n_front, k_done);
+        return NULL;
+    }
+    npy_intp nb[1] = {self->nb}, nv[1] = {self->nv}, nt[1] = {self->nt};
+    const npy_intp *dims[8] = {nb, nb, nb, nv, nv, nv, nt, nt};
+    for (int i = 0; i < 7; ++i)
+        if (!(a[i] = finite_array(o[i], names[i], 1, dims[i])))
+            return NULL;
+    if (!(a[7] = checked_array(o[7], names[7], NPY_INT64, 1, dims[7])))
+        return NULL;
+    const int64_t *act = PyArray_DATA(a[7]);
+    for (npy_intp i = 0; i < self->nt; ++i)
+        if (act[i] != 0 && act[i] != 1) {
+            PyErr_Format(PyExc_ValueError, "set_state: active[%zd] must be 0 or 1, got %lld",
+                         (Py_ssize_t)i, (long long)act[i]);
+            return NULL;
+        }
+    int detail = 0;
+    const int status =
+        ms_stepper_set_state(self->st, t, (int64_t)k_done, PyArray_DATA(a[0]), PyArray_DATA(a[1]),
+                             PyArray_DATA(a[2]), PyArray_DATA(a[3]), PyArray_DATA(a[4]),
+                             PyArray_DATA(a[5]), PyArray_DATA(a[6]), act, &detail);
+    if (status != MS_STEP_OK) {
+        set_stepper_error(PyType_GetModuleState(Py_TYPE(self)), status, detail);
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 static PyObject *Stepper_get_time(StepperObject *self, void *Py_UNUSED(closure))
 {
     if (stepper_in_use(self))
@@ -1697,6 +1780,8 @@ static PyMethodDef Stepper_methods[] = {
     {"state", (PyCFunction)Stepper_state, METH_NOARGS, stepper_state_doc},
     {"stats", (PyCFunction)Stepper_stats, METH_NOARGS, stepper_stats_doc},
     {"set_velocity", (PyCFunction)Stepper_set_velocity, METH_VARARGS, stepper_set_velocity_doc},
+    {"active", (PyCFunction)Stepper_active, METH_NOARGS, stepper_active_doc},
+    {"set_state", (PyCFunction)Stepper_set_state, METH_VARARGS, stepper_set_state_doc},
     {NULL, NULL, 0, NULL},
 };
 

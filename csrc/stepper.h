@@ -178,4 +178,19 @@ void ms_stepper_get_blowup(const ms_stepper *st, ms_blowup *b);
  * a perturbed state.  Modal: the beam velocity is projected, eta' = Phi^T M v_b. */
 void ms_stepper_set_velocity(ms_stepper *st, const double *vb, const double *vv);
 
+/* Whether the exact Newmark state can be replaced (ms_stepper_set_state): 1 for the exact
+ * method with Newmark (not modal, partitioned, generalised-alpha or quasi-static). */
+int ms_stepper_state_settable(const ms_stepper *st);
+/* The contact flags of the tyres (1: in contact), nt entries. */
+void ms_stepper_active(const ms_stepper *st, int64_t *active);
+/* Replace the whole state by another stepper's at step k_done, time t [s] (a run carried on
+ * by a stepper of another model of the same beam, docs/stepper.md): beam q, v, a (nb), train
+ * q, v, a (nv), tyre forces (nt) and contact flags (nt, nonzero: in contact).  The carried
+ * M and K products follow from the new state.  Only for a settable stepper, with k_done <
+ * n_front under a speed profile (the caller checks both).  Returns MS_STEP_OK or
+ * MS_STEP_LAPACK (the train's Schur factor, *detail = info). */
+int ms_stepper_set_state(ms_stepper *st, double t, int64_t k_done, const double *qb,
+                         const double *vb, const double *ab, const double *qv, const double *vv,
+                         const double *av, const double *f, const int64_t *active, int *detail);
+
 #endif

@@ -571,3 +571,53 @@ void ms_stepper_set_velocity(ms_stepper *st, const double *vb, const double *vv)
             st->deta[k] = s;
         }
 }
+
+int ms_stepper_state_settable(const ms_stepper *st)
+{
+    return st->method == MS_METHOD_EXACT && !st->genalpha && !st->quasi_static;
+}
+
+void ms_stepper_active(const ms_stepper *st, int64_t *active)
+{
+    for (int i = 0; i < st->nt; ++i)
+        active[i] = st->active[i];
+}
+
+int ms_stepper_set_state(ms_stepper *st, double t, int64_t k_done, const double *qb,
+                         const double *vb, const double *ab, const double *qv, const double *vv,
+                         const double *av, const double *f, const int64_t *active, int *detail)
+{
+    const size_t nb = (size_t)st->nb, nv = (size_t)st->nv;
+    *detail = 0;
+    memcpy(st->qb, qb, nb * sizeof(double));
+    memcpy(st->vb, vb, nb * sizeof(double));
+    memcpy(st->ab, ab, nb * sizeof(double));
+    memcpy(st->qv, qv, nv * sizeof(double));
+    memcpy(st->vv, vv, nv * sizeof(double));
+    memcpy(st->av, av, nv * sizeof(double));
+    memcpy(st->f, f, (size_t)st->nt * sizeof(double));
+    for (int i = 0; i < st->nt; ++i)
+        st->active[i] = active[i] != 0;
+    /* the products Newmark carries, from the new state (as the periodic resync does) */
+    double *carried[] = {st->mq, st->mv, st->ma, st->kq, st->kv, st->ka};
+    for (size_t c = 0; c < sizeof carried / sizeof *carried; ++c)
+        memset(carried[c], 0, nb * sizeof(double));
+    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->qb, st->mq);
+    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->vb, st->mv);
+    ms_block_band_symv(&st->la, &st->Mblk, 1.0, st->ab, st->ma);
+    ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->qb, st->kq);
+    ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->vb, st->kv);
+    ms_block_band_symv(&st->la, &st->Kblk, 1.0, st->ab, st->ka);
+    st->t = t;
+    st->k_done = st->k_eval = k_done;
+    if (st->front)
+        st->speed = st->front_speed[k_done];
+    if (st->nv > 0 || st->nt > 0) {
+        const int info = refresh_vehicle(st, st->c1);
+        if (info) {
+            *detail = info;
+            return MS_STEP_LAPACK;
+        }
+    }
+    return MS_STEP_OK;
+}

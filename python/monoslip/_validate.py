@@ -257,7 +257,10 @@ PARAMS: dict = {
     "alignment_g0": (real, "m^3", dict(low=0.0)),
     "n_harmonics": (integer, None, dict(low=1, high=1_000_000)),
     "seed": (seed, None, {}),
-    "method": (choice, None, dict(allowed=("exact", "modal", "partitioned"))),
+    "method": (choice, None, dict(allowed=("exact", "modal", "partitioned", "window"))),
+    "window_span_modes": (integer, None, dict(low=0, high=1000)),
+    "window_pier_modes": (integer, None, dict(low=0, high=1000)),
+    "window_margin": (real, "m", dict(low=0.0)),
     "integrator": (choice, None, dict(allowed=("newmark", "generalized-alpha"))),
     "element": (choice, None, dict(allowed=("conforming", "paper"))),
 }

@@ -80,11 +80,15 @@ class Scenario:
         Height of the floor points above the running surface [m] (default 1.1).
     reference : bool
         Also run the quasi-static reference (impact factors, dynamic amplitudes).
-    method : {'exact', 'modal', 'partitioned'}
+    method : {'exact', 'modal', 'partitioned', 'window'}
         Beam-train solution (see the module section "Stepper options").  'exact' (default):
         monolithic, exact at every step.  'modal': beam in ``n_modes`` modes (or all modes up
         to ``modal_cutoff``) plus a static correction.  'partitioned': beam and train solved
         in turn within each step until the tyre forces change by less than ``tol``.
+        'window' (spans in series, Newmark): the exact step on the spans the train is on or
+        within ``window_margin`` of; every other span and every pier column in
+        fixed-interface modes plus static constraint modes (Craig-Bampton; docs/theory.md
+        section 9.6), so a long viaduct costs per step about what one span does.
     n_modes : int or None
         Modal: number of beam modes kept, 1 <= n_modes <= number of beam DOFs.
     modal_cutoff : float or None
@@ -96,6 +100,13 @@ class Scenario:
         (default 1e-9; the change is measured against max(max |f|, 1 N)).
     max_iter : int
         Partitioned: iterations per step, >= 1 (default 50).
+    window_span_modes : int
+        Window: fixed-interface modes kept per reduced span [-], >= 0 (default 12).
+    window_pier_modes : int
+        Window: fixed-interface modes kept per pier column [-], >= 0 (default 8).
+    window_margin : float
+        Window: a span is carried in full while a tyre is within this distance of it [m],
+        >= 0 (default 5 m).
     integrator : {'newmark', 'generalized-alpha'}
         Time integrator: Newmark (``gamma``, ``beta``; default) or Chung-Hulbert
         generalised-alpha with spectral radius ``rho_inf`` at infinite frequency (then
@@ -144,6 +155,9 @@ class Scenario:
     static_correction: bool = True
     tol: float = 1e-9
     max_iter: int = 50
+    window_span_modes: int = 12
+    window_pier_modes: int = 8
+    window_margin: float = 5.0
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
@@ -294,6 +308,19 @@ class Scenario:
                 )
         check.param("tol", self.tol, "Scenario.tol")
         check.param("max_iter", self.max_iter, "Scenario.max_iter")
+        for name in ("window_span_modes", "window_pier_modes", "window_margin"):
+            check.param(name, getattr(self, name), f"Scenario.{name}")
+        if self.method == "window":
+            if self.integrator != "newmark":
+                raise ValueError(
+                    "Scenario: method='window' steps with Newmark only "
+                    "(Scenario.integrator = 'newmark')"
+                )
+            if self.beam.continuous:
+                raise ValueError(
+                    "Scenario: method='window' needs spans in series (TrackBeam/Viaduct "
+                    "continuous = False): a continuous beam's spans share support nodes"
+                )
         check.param("rho_inf", self.rho_inf, "Scenario.rho_inf")
 
     @property
@@ -662,7 +689,7 @@ def _speed_args(sc: Scenario, n_steps: int | None) -> dict:
 # error_vs_exact (max over the main channels of max|x - x_exact| / max|x_exact|) into
 # Result.meta and the summary, per channel in meta['error_vs_exact_channels'].
 
-METHOD_CODES = {"exact": 0, "modal": 1, "partitioned": 2}
+METHOD_CODES = {"exact": 0, "modal": 1, "partitioned": 2, "window": 0}
 
 
 def genalpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
@@ -797,7 +824,7 @@ def _attach_fatigue(res: Result, sc: Scenario) -> None:
 
 
 def _attach_options(
-    res: Result, sc: Scenario, st, opts: dict, compare_exact: bool, moving_forces
+    res: Result, sc: Scenario, st, opts: dict, compare_exact: bool, moving_forces, window=None
 ) -> Result:
     _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
@@ -807,6 +834,8 @@ def _attach_options(
         res.meta["n_modes_used"] = int(opts["modes"].shape[0])
         res.meta["highest_mode_hz"] = float(np.sqrt(opts["omega2"][-1]) / (2 * np.pi))
         res.meta["static_correction"] = bool(sc.static_correction)
+    if window is not None:
+        res.meta["window"] = _window_meta(sc, window)
     if sc.method == "partitioned":
         stats = st.stats()
         stats["mean_iterations"] = stats["iterations"] / max(stats["steps"], 1)
@@ -944,8 +973,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         if sc.park:
             n_steps = sc.n_steps
         opts.update(_speed_args(sc, n_steps))
-        st = _core.Stepper(
-            **sa.beam_args(beam),
+        kw = dict(
             **sa.empty_vehicle(),
             load=table,
             **sa.no_profiles(),
@@ -954,11 +982,11 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
             quasi_static=False,
             **opts,
         )
-        out = _run(st, n_steps, 1, beam_probes, [], False)
+        st, out, _, win = _run_scenario(sc, kw, table[:, 0], n_steps, beam_probes, [], False)
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
         res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
         _add_train_motion(res, sc, z_ref0, n_steps)
-        return _attach_options(res, sc, st, opts, compare_exact, moving_forces)
+        return _attach_options(res, sc, st, opts, compare_exact, moving_forces, win)
 
     train = sc.train
     tt = sc.tyre_table
@@ -979,8 +1007,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     T = train._rigid_surge_transform()
     if T is not None:  # the stepper's vehicle DOFs are p, q = T p
         veh_probes = [(name, row @ T, src) for name, row, src in veh_probes]
-    st = _core.Stepper(
-        **sa.beam_args(beam),
+    kw = dict(
         **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
         load=np.zeros((0, 6)),
         **prof,
@@ -989,8 +1016,7 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         quasi_static=False,
         **opts,
     )
-    _, _, _, _, _, _, f0 = st.state()
-    out = _run(st, n_steps, 1, beam_probes, veh_probes, True)
+    st, out, f0, win = _run_scenario(sc, kw, tt.z_offset, n_steps, beam_probes, veh_probes, True)
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
@@ -1005,7 +1031,72 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
     _add_train_motion(res, sc, z_ref0, n_steps)
-    return _attach_options(res, sc, st, opts, compare_exact, None)
+    return _attach_options(res, sc, st, opts, compare_exact, None, win)
+
+
+def _window_meta(sc: Scenario, info: dict) -> dict:
+    """What a window run did: its options, each component's modes (count, highest kept
+    frequency [Hz]) and every window (steps, full spans, reduced DOFs, half-band)."""
+    comps = {}
+    for c in info["components"]:
+        top = float(np.sqrt(c.omega2[-1]) / (2 * np.pi)) if c.n_modes else None
+        comps[f"{c.kind}{c.index}"] = {
+            "modes": int(c.n_modes),
+            "highest_mode_hz": top,
+            "interior_dofs": int(c.interior.size),
+            "boundary_dofs": int(c.boundary.size),
+        }
+    return {
+        "span_modes": int(sc.window_span_modes),
+        "pier_modes": int(sc.window_pier_modes),
+        "margin_m": float(sc.window_margin),
+        "components": comps,
+        "windows": [
+            {
+                "first_step": int(a),
+                "last_step": int(b),
+                "full_spans": list(f),
+                "dofs": int(n),
+                "half_band": int(kd),
+            }
+            for a, b, f, n, kd in info["windows"]
+        ],
+    }
+
+
+def _run_scenario(sc: Scenario, kw: dict, offsets, n_steps: int, beam_probes, veh_probes, forces):
+    """Build the stepper(s) from ``kw`` (every keyword but the beam's) and run ``n_steps``:
+    one exact stepper on the whole beam, or (method 'window') the windows of
+    ``_window.run_windows``.  Returns (the last stepper, the run's outputs, the tyre forces at
+    t = 0 [N]) and the window run's description (None for one stepper)."""
+    if sc.method != "window":
+        st = _core.Stepper(**sa.beam_args(sc.beam), **kw)
+        f0 = st.state()[6]
+        return st, _run(st, n_steps, 1, beam_probes, veh_probes, forces), f0, None
+    from . import _window
+
+    nv = kw["Mv"].shape[0]
+    veh_rows = np.ascontiguousarray(
+        np.array([p[1] for p in veh_probes]).reshape(len(veh_probes), nv)
+    )
+    veh_src = np.array([p[2] for p in veh_probes], dtype=np.int64)
+    travel = sc.front_travel(n_steps)[0]
+    with one_thread():
+        structure = _window.Structure(sc.beam, int(sc.window_span_modes), int(sc.window_pier_modes))
+        out, info = _window.run_windows(
+            structure,
+            kw,
+            np.asarray(offsets, dtype=np.float64),
+            float(kw["z_ref0"]),
+            travel,
+            float(sc.window_margin),
+            beam_probes,
+            veh_rows,
+            veh_src,
+            forces,
+        )
+    info["components"] = structure.comps
+    return None, out, info["f0"], info
 
 
 def _add_train_motion(res: Result, sc: Scenario, z_ref0: float, n_steps: int) -> None:
