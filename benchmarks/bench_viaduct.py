@@ -1,8 +1,9 @@
 """Per-step cost of a train crossing against the number of spans, rigid supports (TrackBeam)
-and a viaduct on piers (Viaduct), measured side by side in one run.
+and a viaduct on piers (Viaduct, exact and method='window'), measured side by side in one
+run.
 
     python3 benchmarks/bench_viaduct.py [--spans 1 3 5 10] [--steps 2500] [--repeat 3]
-                                        (after pip install .)
+                                        [--crossing] [--cars 1 4]  (after pip install .)
 
 Each case: 30 m spans of 30 elements, the default 4-car ``hitachi_large`` AW2 at 60 km/h on
 a smooth track, exact method, dt = 1 ms.  The stepper is built once per case (setup timed
@@ -11,8 +12,13 @@ apart: the factorisation and the dense inverse of each independent segment), the
 probes as simulate's: every default station).  Viaduct: the reference 12 m pier under every
 support line, pot bearings (fixed / guided).  Every span of a viaduct stands on the pier it
 shares with the next, so the whole viaduct is one segment: the per-step cost grows with its
-length; on rigid supports each span is its own segment.  Best of ``--repeat`` (process CPU
-time, BLAS on one thread).
+length; on rigid supports each span is its own segment.  Window (``Scenario(method=
+'window')`` defaults): the same 2 500 steps run window after window (the spans within 5 m of
+a tyre in full, the others and every pier column in modes), timed whole (models, steppers,
+state transfers and runs) and as the steppers' runs alone.  ``--crossing``: whole crossings
+(approach, every span, 0.5 s tail) of ``--cars`` trains, per step over the run, exact and
+window, against the exact single span with the same train.  Best of ``--repeat`` (process
+CPU time, BLAS on one thread).
 """
 
 from __future__ import annotations
@@ -25,7 +31,7 @@ import time
 import numpy as np
 
 import monoslip as ms
-from monoslip import _core
+from monoslip import _core, _window
 from monoslip import _stepper_args as sa
 from monoslip._blas import one_thread
 from monoslip.simulate import Scenario, _beam_probes, _option_args, _vehicle_probes
@@ -44,8 +50,8 @@ def beams(n_spans: int) -> dict:
     }
 
 
-def case(beam, train, steps: int, repeat: int) -> dict:
-    sc = Scenario(beam, train=train, reference=False)
+def case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
+    sc = Scenario(beam, train=train, reference=False, **(sc_kw or {}))
     tt = sc.tyre_table
     probes = _beam_probes(beam, sc.stations)
     (be, br, bs), _ = stepper_probes(probes)
@@ -81,11 +87,103 @@ def case(beam, train, steps: int, repeat: int) -> dict:
     }
 
 
+def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
+    """The same run window after window (``Scenario(method='window')`` defaults): whole
+    per-step cost (models, steppers, transfers, runs; the components' modes apart) and the
+    steppers' runs alone."""
+    sc = Scenario(beam, train=train, reference=False, method="window", **(sc_kw or {}))
+    tt = sc.tyre_table
+    probes = _beam_probes(beam, sc.stations)
+    veh = _vehicle_probes(train, sc.floor_height)
+    vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
+    vs = np.array([p[2] for p in veh], dtype=np.int64)
+    kw = dict(
+        **sa.vehicle_args(train, tt, 9.81, False),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=sc.dt,
+        z_ref0=sc.z_ref0,
+        quasi_static=False,
+        **_option_args(sc),
+    )
+    travel = sc.front_travel(steps)[0]
+    best_whole, best_runs, best_modes = np.inf, np.inf, np.inf
+    for _ in range(repeat):
+        _window._CB_CACHE.clear()
+        with one_thread():
+            t0 = time.process_time()
+            structure = _window.Structure(beam, sc.window_span_modes, sc.window_pier_modes)
+            t1 = time.process_time()
+            _, info = _window.run_windows(
+                structure,
+                kw,
+                tt.z_offset,
+                sc.z_ref0,
+                travel,
+                sc.window_margin,
+                probes,
+                vr,
+                vs,
+                True,
+            )
+            t2 = time.process_time()
+        best_modes = min(best_modes, t1 - t0)
+        best_whole = min(best_whole, t2 - t1)
+        best_runs = min(best_runs, sum(info["run_cpu_s"]))
+    wins = info["windows"]
+    return {
+        "n_dof": max(w[3] for w in wins),
+        "kd": max(w[4] for w in wins),
+        "windows": len(wins),
+        "modes_s": best_modes,
+        "per_step_us": 1e6 * best_whole / steps,
+        "runs_us": 1e6 * best_runs / steps,
+    }
+
+
+def crossing_steps(beam, train) -> int:
+    sc = Scenario(beam, train=train, reference=False, tail=0.5)
+    return sc.n_steps
+
+
+def crossings(args) -> None:
+    """Whole crossings, per step over the run: exact single span, exact and window n spans."""
+    print("\n## Whole crossings (approach, every span, 0.5 s tail), per step over the run\n")
+    print(
+        "| train | spans | steps | exact [us] | window [us] | window runs [us] | "
+        "windows | exact / exact 1 span | window / exact 1 span |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for cars in args.cars:
+        train = ms.Train.hitachi_large(cars=cars)
+        base = None
+        for n in args.spans:
+            beam = beams(n)["viaduct"]
+            steps = crossing_steps(beam, train)
+            ex = case(beam, train, steps, 1, dict(tail=0.5)) if n <= args.exact_up_to else None
+            w = window_case(beam, train, steps, args.repeat, dict(tail=0.5))
+            if base is None:
+                base = ex["per_step_us"] if ex else np.nan
+            exs = f"{ex['per_step_us']:.0f}" if ex else "–"
+            exr = f"{ex['per_step_us'] / base:.2f}" if ex else "–"
+            print(
+                f"| {cars}-car | {n} | {steps} | {exs} | {w['per_step_us']:.0f} | "
+                f"{w['runs_us']:.0f} | {w['windows']} | {exr} | "
+                f"{w['per_step_us'] / base:.2f} |",
+                flush=True,
+            )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spans", type=int, nargs="+", default=[1, 3, 5, 10])
     ap.add_argument("--steps", type=int, default=2500)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--crossing", action="store_true", help="also whole crossings")
+    ap.add_argument("--cars", type=int, nargs="+", default=[1, 4])
+    ap.add_argument(
+        "--exact-up-to", type=int, default=10, help="largest span count run exactly (crossing)"
+    )
     args = ap.parse_args(argv)
     print(
         f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
@@ -98,6 +196,9 @@ def main(argv=None):
             r = case(beam, train, args.steps, args.repeat)
             rows.append((n, name, r))
             print(f"  {n:2d} spans {name:8s} done", flush=True)
+        r = window_case(beams(n)["viaduct"], train, args.steps, args.repeat)
+        rows.append((n, "window", r))
+        print(f"  {n:2d} spans window   done", flush=True)
     base = next(r["per_step_us"] for n, name, r in rows if name == "rigid" and n == args.spans[0])
     print(
         f"\n| spans | supports | free DOFs | half-band | segments (largest) | setup [s] | "
@@ -105,11 +206,21 @@ def main(argv=None):
     )
     print("|---|---|---|---|---|---|---|---|")
     for n, name, r in rows:
+        if name == "window":
+            print(
+                f"| {n} | window | {r['n_dof']} (largest window) | {r['kd']} | "
+                f"{r['windows']} windows | {r['modes_s']:.2f} (modes) | "
+                f"{r['per_step_us']:.0f} (runs {r['runs_us']:.0f}) | "
+                f"{r['per_step_us'] / base:.2f} |"
+            )
+            continue
         print(
             f"| {n} | {name} | {r['n_dof']} | {r['kd']} | {r['segments']} "
             f"({r['largest_segment']}) | {r['setup_s']:.2f} | {r['per_step_us']:.0f} | "
             f"{r['per_step_us'] / base:.2f} |"
         )
+    if args.crossing:
+        crossings(args)
 
 
 if __name__ == "__main__":

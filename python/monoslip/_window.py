@@ -1,5 +1,5 @@
 """The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section 9.6):
-the spans the train is on, or within ``window_margin`` of, in full; every other span and
+the spans the train is on, or has left less than ``window_margin`` ago, in full; every other span and
 every pier column in fixed-interface modes plus static constraint modes on the DOFs that tie
 it to the rest (Craig-Bampton), so that a step costs what the train touches.
 
@@ -524,13 +524,17 @@ class WindowModel:
 
 def window_schedule(beam: TrackBeam, lo: np.ndarray, hi: np.ndarray, margin: float):
     """The windows of a run: [(first step, last step, full spans)], steps 1 .. n, where at
-    step k the spans overlapping [lo[k] - margin, hi[k] + margin] are full (lo, hi: the
-    smallest and largest station of the tyres or loads [m], n + 1 entries)."""
+    step k the spans overlapping [lo[k] - margin, hi[k]] are full (lo, hi: the smallest and
+    largest station of the tyres or loads [m], n + 1 entries).
+
+    A span becomes full when the first tyre reaches it: that switch (modes to full) is
+    exact.  It stays full until the last tyre is ``margin`` [m] past it, so that the
+    wheels' local, high-frequency content has decayed before the span goes back to modes
+    (the projection drops what the modes do not hold)."""
     starts = beam.span_starts
     ends = starts + np.asarray(beam.spans, dtype=np.float64)
     a = lo - margin
-    b = hi + margin
-    full = (starts[None, :] <= b[:, None]) & (ends[None, :] >= a[:, None])
+    full = (starts[None, :] <= hi[:, None]) & (ends[None, :] >= a[:, None])
     out = []
     k = 1
     n = lo.size - 1
@@ -571,7 +575,7 @@ def run_windows(
     travel : ndarray
         Travel of the front at every step [m], n_steps + 1 entries.
     margin : float
-        A span is full while a tyre or load is within this distance of it [m].
+        A span stays full until the last tyre or load is this far past it [m].
     beam_probes, veh_rows, veh_src, tyre_forces
         The outputs, as simulate gives them.
 

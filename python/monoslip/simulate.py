@@ -86,7 +86,7 @@ class Scenario:
         to ``modal_cutoff``) plus a static correction.  'partitioned': beam and train solved
         in turn within each step until the tyre forces change by less than ``tol``.
         'window' (spans in series, Newmark): the exact step on the spans the train is on or
-        within ``window_margin`` of; every other span and every pier column in
+        left less than ``window_margin`` ago; every other span and every pier column in
         fixed-interface modes plus static constraint modes (Craig-Bampton; docs/theory.md
         section 9.6), so a long viaduct costs per step about what one span does.
     n_modes : int or None
@@ -105,8 +105,8 @@ class Scenario:
     window_pier_modes : int
         Window: fixed-interface modes kept per pier column [-], >= 0 (default 8).
     window_margin : float
-        Window: a span is carried in full while a tyre is within this distance of it [m],
-        >= 0 (default 5 m).
+        Window: a span stays in full until the last tyre is this far past it [m], >= 0
+        (default 5 m; a span becomes full when the first tyre reaches it, an exact switch).
     integrator : {'newmark', 'generalized-alpha'}
         Time integrator: Newmark (``gamma``, ``beta``; default) or Chung-Hulbert
         generalised-alpha with spectral radius ``rho_inf`` at infinite frequency (then
