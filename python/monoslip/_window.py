@@ -1,4 +1,4 @@
-"""The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section 9.6):
+"""The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section 9.4):
 the spans the train is on, or has left less than ``window_margin`` ago, in full; every other span and
 every pier column in fixed-interface modes plus static constraint modes on the DOFs that tie
 it to the rest (Craig-Bampton), so that a step costs what the train touches.

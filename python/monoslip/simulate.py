@@ -88,7 +88,7 @@ class Scenario:
         'window' (spans in series, Newmark): the exact step on the spans the train is on or
         left less than ``window_margin`` ago; every other span and every pier column in
         fixed-interface modes plus static constraint modes (Craig-Bampton; docs/theory.md
-        section 9.6), so a long viaduct costs per step about what one span does.
+        section 9.4), so a long viaduct costs per step about what one span does.
     n_modes : int or None
         Modal: number of beam modes kept, 1 <= n_modes <= number of beam DOFs.
     modal_cutoff : float or None
