@@ -14,11 +14,16 @@ simply supported 30 m spans in series, 30 elements each:
   every support node.
 
 ``--quick`` runs one car at 10 elements per span (a smoke run, not the table).
+``--window`` (with ``--no-table``: only this) compares ``method='window'`` (defaults) with
+the exact step on the pot and elastomeric viaducts: every response of the table, the
+largest error of each channel group (``error_vs_exact``) and the wall time of each run;
+written to docs/viaduct_window.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import time
 
@@ -104,6 +109,51 @@ def speed_study(spec, speeds_kmh) -> str:
     return "\n".join(lines) + "\n"
 
 
+def window_study(spec) -> str:
+    """method='window' against the exact step on the flexible viaducts: a Markdown table."""
+    from monoslip.simulate import error_vs_exact
+
+    lines = []
+    groups = {}
+    for name, sub in variants().items():
+        if sub is None:
+            continue
+        sc = spec.with_values(substructure=sub).build()
+        t0 = time.perf_counter()
+        ex = simulate(sc)
+        t1 = time.perf_counter()
+        win = simulate(dataclasses.replace(sc, method="window"))
+        t2 = time.perf_counter()
+        a, b = responses(ex, sc.beam), responses(win, sc.beam)
+        errs = error_vs_exact(win, ex)
+        groups[name] = (errs, t1 - t0, t2 - t1, len(win.meta["window"]["windows"]))
+        for key in a:
+            if "frequency" in key:
+                continue
+            rel = abs(b[key] - a[key]) / abs(a[key]) if a[key] else float("nan")
+            lines.append(f"| {name} | {key} | {a[key]:.6g} | {b[key]:.6g} | {rel:.1e} |")
+        print(f"{name}: exact {t1 - t0:.1f} s, window {t2 - t1:.1f} s", flush=True)
+    head = [
+        "| viaduct | response | exact | window | relative difference |",
+        "|---|---|---|---|---|",
+    ]
+    text = "\n".join(head + lines) + "\n\n"
+    text += "| viaduct | windows | exact run [s] | window run [s] | largest error (channel) |\n"
+    text += "|---|---|---|---|---|\n"
+    for name, (errs, te, tw, nw) in groups.items():
+        worst = max(errs, key=errs.get)
+        text += f"| {name} | {nw} | {te:.1f} | {tw:.1f} | {errs[worst]:.1e} ({worst}) |\n"
+    text += "\n| viaduct | channel group | largest error against exact |\n|---|---|---|\n"
+    for name, (errs, *_rest) in groups.items():
+        kinds = {}
+        for ch, e in errs.items():
+            kind = ch.split(".")[0] if not ch.startswith("beam.") else "beam " + ch.split(".")[-1]
+            kinds[kind] = max(kinds.get(kind, 0.0), e)
+        for kind, e in sorted(kinds.items()):
+            text += f"| {name} | {kind} | {e:.1e} |\n"
+    return text
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
@@ -115,6 +165,7 @@ def main(argv=None):
         help="also (or only, with --no-table) the speed study at these km/h",
     )
     ap.add_argument("--no-table", action="store_true")
+    ap.add_argument("--window", action="store_true", help="method='window' against exact")
     args = ap.parse_args(argv)
     spec = ScenarioSpec(spans=SPANS)
     if args.quick:
@@ -124,6 +175,12 @@ def main(argv=None):
         print(text)
         if not args.quick:
             with open(os.path.join(HERE, "viaduct_speeds.md"), "w") as fh:
+                fh.write(text)
+    if args.window:
+        text = window_study(spec)
+        print(text)
+        if not args.quick:
+            with open(os.path.join(HERE, "viaduct_window.md"), "w") as fh:
                 fh.write(text)
     if args.no_table:
         return

@@ -314,7 +314,7 @@ class WindowModel:
         {component number: reduced indices of its modal coordinates}.
     """
 
-    def __init__(self, structure: Structure, full: frozenset):
+    def __init__(self, structure: Structure, full: frozenset, far_modes: int | None = None):
         self.structure = structure
         beam, comps = structure.beam, structure.comps
         self.beam, self.comps, self.full = beam, comps, full
@@ -322,6 +322,17 @@ class WindowModel:
         self.reduced = [
             c for c, comp in enumerate(comps) if not (comp.kind == "span" and comp.index in full)
         ]
+        # modes kept per reduced component: all of its own next to a full span (a span one
+        # span away, a pier under a full span or under that neighbour), at most far_modes
+        # further away; all of them with no span full (approach and tail)
+        self.m = {}
+        for c in self.reduced:
+            comp = comps[c]
+            spans = [comp.index] if comp.kind == "span" else [comp.index - 1, comp.index]
+            near = (
+                not full or far_modes is None or any(abs(s - f) <= 1 for s in spans for f in full)
+            )
+            self.m[c] = comp.n_modes if near else min(comp.n_modes, far_modes)
         kept = np.ones(n_full, dtype=bool)
         for c in self.reduced:
             kept[comps[c].interior] = False
@@ -330,7 +341,7 @@ class WindowModel:
         # band stays narrow: the modes sit between the kept DOFs they couple to)
         keys = [np.flatnonzero(kept).astype(np.float64)]
         for c in self.reduced:
-            m = comps[c].n_modes
+            m = self.m[c]
             keys.append(comps[c].interior[0] + (np.arange(m) + 1.0) / (m + 1.0))
         order = np.argsort(np.concatenate(keys), kind="stable")
         n = order.size
@@ -342,8 +353,8 @@ class WindowModel:
         self.mode_pos = {}
         at = n_kept
         for c in self.reduced:
-            self.mode_pos[c] = rank[at : at + comps[c].n_modes]
-            at += comps[c].n_modes
+            self.mode_pos[c] = rank[at : at + self.m[c]]
+            at += self.m[c]
         self.n = n
         self.kd = None
 
@@ -374,8 +385,13 @@ class WindowModel:
         out = np.zeros((self.n, kd + 1))
         out[kept_entries[:2]] = kept_entries[2]  # distinct (row, col) pairs
         for c in self.reduced:
-            self._scatter(out, c, self.comps[c].blocks[key])
+            self._scatter(out, c, self._block(c, key))
         return out
+
+    def _block(self, c: int, key: str) -> np.ndarray:
+        """Component c's reduced block over (boundary, its first m[c] modes)."""
+        k = self.comps[c].boundary.size + self.m[c]
+        return self.comps[c].blocks[key][:k, :k]
 
     def _scatter(self, out: np.ndarray, c: int, block: np.ndarray) -> None:
         loc = self._local(c)
@@ -413,7 +429,7 @@ class WindowModel:
             Cb = np.zeros((self.n, kd + 1))
             np.add.at(Cb, (np.minimum(pi, pj), np.abs(pi - pj)), cd_val[keep])
             for c in self.reduced:
-                self._scatter(Cb, c, self.comps[c].blocks["C"])
+                self._scatter(Cb, c, self._block(c, "C"))
             jj, dd = np.nonzero(Cb)
             order = np.lexsort((jj, jj + dd))
             cd_index = np.ascontiguousarray(
@@ -444,22 +460,26 @@ class WindowModel:
         x[self.kept] = y[self.pos[self.kept]]
         for c in self.reduced:
             comp = self.comps[c]
-            x[comp.interior] = comp.psi @ x[comp.boundary] + comp.phi @ y[self.mode_pos[c]]
+            phi = comp.phi[:, : self.m[c]]
+            x[comp.interior] = comp.psi @ x[comp.boundary] + phi @ y[self.mode_pos[c]]
         return x
 
     def carry(self, prev: WindowModel, y_prev: np.ndarray) -> np.ndarray:
         """This window's coordinates of the state ``y_prev`` of window ``prev``: kept DOFs
-        copied, modal coordinates of a component reduced in both copied, those of a
-        component full before projected, q = Phi^T M_II (x_I - Psi x_B)."""
+        copied; a component reduced in both keeps its modal coordinates (the modes it
+        drops are projected out, those it gains start at zero: the modes are M-orthonormal);
+        one full before is projected, q = Phi^T M_II (x_I - Psi x_B)."""
         x = prev.expand(y_prev)
         y = np.zeros(self.n)
         y[self.pos[self.kept]] = x[self.kept]
         for c, mp in self.mode_pos.items():
             if c in prev.mode_pos:
-                y[mp] = y_prev[prev.mode_pos[c]]
+                k = min(mp.size, prev.mode_pos[c].size)
+                y[mp[:k]] = y_prev[prev.mode_pos[c][:k]]
                 continue
             comp = self.comps[c]
-            y[mp] = comp.projector @ (x[comp.interior] - comp.psi @ x[comp.boundary])
+            rest = x[comp.interior] - comp.psi @ x[comp.boundary]
+            y[mp] = comp.projector[: mp.size] @ rest
         return y
 
     # -- outputs -------------------------------------------------------------------------
@@ -486,7 +506,7 @@ class WindowModel:
             cc = [self.pos[np.flatnonzero(self.kept)][Pk.col]]
             vv = [Pk.data]
             for c in self.reduced:
-                block = through[c][pend]
+                block = through[c][pend][:, : self.comps[c].boundary.size + self.m[c]]
                 r, k = np.nonzero(block)
                 rr.append(r)
                 cc.append(self._local(c)[k])
@@ -558,6 +578,7 @@ def run_windows(
     veh_rows: np.ndarray,
     veh_src: np.ndarray,
     tyre_forces: bool,
+    far_modes: int | None = None,
 ):
     """Run the crossing window after window.
 
@@ -578,6 +599,9 @@ def run_windows(
         A span stays full until the last tyre or load is this far past it [m].
     beam_probes, veh_rows, veh_src, tyre_forces
         The outputs, as simulate gives them.
+    far_modes : int or None
+        Modes kept by the components more than one span from every full span [-] (None:
+        all of their own).
 
     Returns
     -------
@@ -595,7 +619,7 @@ def run_windows(
     pieces, windows, run_s = [], [], []
     prev = prev_st = f0 = None
     for k0, k1, full in sched:
-        model = WindowModel(structure, full)
+        model = WindowModel(structure, full, far_modes)
         st = _core.Stepper(**model.stepper_args(), **stepper_kw)
         if prev is None:
             f0 = st.state()[6]
