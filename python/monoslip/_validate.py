@@ -261,7 +261,7 @@ PARAMS: dict = {
     "window_span_modes": (integer, None, dict(low=0, high=1000)),
     "window_pier_modes": (integer, None, dict(low=0, high=1000)),
     "window_margin": (real, "m", dict(low=0.0)),
-    "window_far_modes": (integer, None, dict(low=0, high=1000)),
+    "window_far_cutoff": (real, "Hz", dict(low=0.0)),
     "integrator": (choice, None, dict(allowed=("newmark", "generalized-alpha"))),
     "element": (choice, None, dict(allowed=("conforming", "paper"))),
 }

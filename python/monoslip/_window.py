@@ -314,7 +314,7 @@ class WindowModel:
         {component number: reduced indices of its modal coordinates}.
     """
 
-    def __init__(self, structure: Structure, full: frozenset, far_modes: int | None = None):
+    def __init__(self, structure: Structure, full: frozenset, far_cutoff: float | None = None):
         self.structure = structure
         beam, comps = structure.beam, structure.comps
         self.beam, self.comps, self.full = beam, comps, full
@@ -322,17 +322,23 @@ class WindowModel:
         self.reduced = [
             c for c, comp in enumerate(comps) if not (comp.kind == "span" and comp.index in full)
         ]
-        # modes kept per reduced component: all of its own next to a full span (a span one
-        # span away, a pier under a full span or under that neighbour), at most far_modes
-        # further away; all of them with no span full (approach and tail)
+        # modes kept per reduced component: a pier column all of its own (its modes carry the
+        # cap's acceleration), a span all of its own next to a full span and those up to
+        # far_cutoff [Hz] further away; all of them with no span full (approach and tail)
         self.m = {}
         for c in self.reduced:
             comp = comps[c]
             spans = [comp.index] if comp.kind == "span" else [comp.index - 1, comp.index]
             near = (
-                not full or far_modes is None or any(abs(s - f) <= 1 for s in spans for f in full)
+                comp.kind == "pier"
+                or not full
+                or far_cutoff is None
+                or any(abs(s - f) <= 1 for s in spans for f in full)
             )
-            self.m[c] = comp.n_modes if near else min(comp.n_modes, far_modes)
+            if near:
+                self.m[c] = comp.n_modes
+            else:
+                self.m[c] = int(np.count_nonzero(comp.omega2 <= (2.0 * np.pi * far_cutoff) ** 2))
         kept = np.ones(n_full, dtype=bool)
         for c in self.reduced:
             kept[comps[c].interior] = False
@@ -578,7 +584,7 @@ def run_windows(
     veh_rows: np.ndarray,
     veh_src: np.ndarray,
     tyre_forces: bool,
-    far_modes: int | None = None,
+    far_cutoff: float | None = None,
 ):
     """Run the crossing window after window.
 
@@ -599,9 +605,9 @@ def run_windows(
         A span stays full until the last tyre or load is this far past it [m].
     beam_probes, veh_rows, veh_src, tyre_forces
         The outputs, as simulate gives them.
-    far_modes : int or None
-        Modes kept by the components more than one span from every full span [-] (None:
-        all of their own).
+    far_cutoff : float or None
+        The components more than one span from every full span keep their modes up to this
+        frequency [Hz] (None: all of their own).
 
     Returns
     -------
@@ -619,7 +625,7 @@ def run_windows(
     pieces, windows, run_s = [], [], []
     prev = prev_st = f0 = None
     for k0, k1, full in sched:
-        model = WindowModel(structure, full, far_modes)
+        model = WindowModel(structure, full, far_cutoff)
         st = _core.Stepper(**model.stepper_args(), **stepper_kw)
         if prev is None:
             f0 = st.state()[6]
