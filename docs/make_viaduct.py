@@ -109,6 +109,23 @@ def speed_study(spec, speeds_kmh) -> str:
     return "\n".join(lines) + "\n"
 
 
+def substructure_errors(res, ex) -> dict:
+    """max |x - x_exact| of the pier and bearing channels over the largest exact peak of
+    their group (as error_vs_exact: 'pier <quantity>', 'bearing <direction>')."""
+    group = {}
+    for ch in ex.channels:
+        if ch.startswith("beam.pier"):
+            group.setdefault("pier " + ch.split(".")[-1], []).append(ch)
+        elif ch.startswith("beam.bearing"):
+            group.setdefault("bearing " + ch.split(".")[-1], []).append(ch)
+    out = {}
+    for kind, chans in group.items():
+        peak = max(float(np.abs(ex.channels[c]).max()) for c in chans)
+        diff = max(float(np.abs(res.channels[c] - ex.channels[c]).max()) for c in chans)
+        out[kind] = diff / peak if peak > 0.0 else 0.0
+    return out
+
+
 def window_study(spec) -> str:
     """method='window' against the exact step on the flexible viaducts: a Markdown table."""
     from monoslip.simulate import error_vs_exact
@@ -126,6 +143,7 @@ def window_study(spec) -> str:
         t2 = time.perf_counter()
         a, b = responses(ex, sc.beam), responses(win, sc.beam)
         errs = error_vs_exact(win, ex)
+        errs.update(substructure_errors(win, ex))
         groups[name] = (errs, t1 - t0, t2 - t1, len(win.meta["window"]["windows"]))
         for key in a:
             if "frequency" in key:
@@ -141,13 +159,19 @@ def window_study(spec) -> str:
     text += "| viaduct | windows | exact run [s] | window run [s] | largest error (channel) |\n"
     text += "|---|---|---|---|---|\n"
     for name, (errs, te, tw, nw) in groups.items():
-        worst = max(errs, key=errs.get)
-        text += f"| {name} | {nw} | {te:.1f} | {tw:.1f} | {errs[worst]:.1e} ({worst}) |\n"
+        main = {k: v for k, v in errs.items() if not k.startswith(("pier ", "bearing "))}
+        worst = max(main, key=main.get)
+        text += f"| {name} | {nw} | {te:.1f} | {tw:.1f} | {main[worst]:.1e} ({worst}) |\n"
     text += "\n| viaduct | channel group | largest error against exact |\n|---|---|---|\n"
     for name, (errs, *_rest) in groups.items():
         kinds = {}
         for ch, e in errs.items():
-            kind = ch.split(".")[0] if not ch.startswith("beam.") else "beam " + ch.split(".")[-1]
+            if ch.startswith(("pier ", "bearing ")):
+                kind = ch
+            elif ch.startswith("beam."):
+                kind = "beam " + ch.split(".")[-1]
+            else:
+                kind = ch.split(".")[0]
             kinds[kind] = max(kinds.get(kind, 0.0), e)
         for kind, e in sorted(kinds.items()):
             text += f"| {name} | {kind} | {e:.1e} |\n"

@@ -107,9 +107,10 @@ class Scenario:
     window_margin : float
         Window: a span stays in full until the last tyre is this far past it [m], >= 0
         (default 5 m; a span becomes full when the first tyre reaches it, an exact switch).
-    window_far_cutoff : float
-        Window: a span or pier column more than one span from every full span keeps only
-        its modes up to this frequency [Hz], >= 0 (default 20 Hz; at most its own count).
+    window_far_cutoff : float or None
+        Window: a span more than one span from every full span keeps only its modes up to
+        this frequency [Hz], >= 0 (default None: all ``window_span_modes``; a cheaper,
+        coarser far field, see docs/viaduct.md).
     integrator : {'newmark', 'generalized-alpha'}
         Time integrator: Newmark (``gamma``, ``beta``; default) or Chung-Hulbert
         generalised-alpha with spectral radius ``rho_inf`` at infinite frequency (then
@@ -161,7 +162,7 @@ class Scenario:
     window_span_modes: int = 12
     window_pier_modes: int = 8
     window_margin: float = 5.0
-    window_far_cutoff: float = 20.0
+    window_far_cutoff: float | None = None
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
@@ -1059,7 +1060,7 @@ def _window_meta(sc: Scenario, info: dict) -> dict:
         "span_modes": int(sc.window_span_modes),
         "pier_modes": int(sc.window_pier_modes),
         "margin_m": float(sc.window_margin),
-        "far_cutoff_hz": float(sc.window_far_cutoff),
+        "far_cutoff_hz": None if sc.window_far_cutoff is None else float(sc.window_far_cutoff),
         "components": comps,
         "windows": [
             {
@@ -1104,7 +1105,7 @@ def _run_scenario(sc: Scenario, kw: dict, offsets, n_steps: int, beam_probes, ve
             veh_rows,
             veh_src,
             forces,
-            float(sc.window_far_cutoff),
+            None if sc.window_far_cutoff is None else float(sc.window_far_cutoff),
         )
     info["components"] = structure.comps
     return None, out, info["f0"], info
