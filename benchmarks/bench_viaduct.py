@@ -125,6 +125,7 @@ def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
                 vr,
                 vs,
                 True,
+                sc.window_far_cutoff,
             )
             t2 = time.process_time()
         best_modes = min(best_modes, t1 - t0)
