@@ -89,11 +89,27 @@ def _columns() -> dict:
     return {"connection_stiffness": k, "m": 1.0 + 1.0 / k}
 
 
+class Along(NamedTuple):
+    """A bad value that is bad only together with other (valid) arguments: ``value`` for the
+    row's parameter, ``others`` set too (e.g. an integrator that method 'window' refuses)."""
+
+    value: Any
+    others: dict
+
+    def __repr__(self) -> str:
+        extra = ", ".join(f"{k}={v!r}" for k, v in self.others.items())
+        return f"{self.value!r} with {extra}"
+
+
 def _call(fn: Callable, base: Callable[[], dict] = dict) -> Callable:
-    """``fn`` called with ``base()`` and one parameter replaced."""
+    """``fn`` called with ``base()`` and one parameter replaced (and, for an ``Along``
+    value, its other arguments too)."""
 
     def call(param, value):
         kw = base()
+        if isinstance(value, Along):
+            kw.update(value.others)
+            value = value.value
         kw[param] = value
         return fn(**kw)
 
@@ -833,7 +849,7 @@ def _rows() -> list[Rule]:
     add("Scenario", "g", "m/s^2", NONNEG, V, -9.81)
     add("Scenario", "floor_height", "m", "finite, in [0, 5]", V, 6.0)
     add("Scenario", "reference", "-", "a bool", T, "yes")
-    add("Scenario", "method", "-", "'exact', 'modal' or 'partitioned'", V, "implicit")
+    add("Scenario", "method", "-", "'exact', 'modal', 'partitioned' or 'window'", V, "implicit")
     add(
         "Scenario",
         "n_modes",
@@ -849,7 +865,31 @@ def _rows() -> list[Rule]:
     add("Scenario", "static_correction", "-", "a bool", T, 0)
     add("Scenario", "tol", "-", "finite, in (0, 0.1]", V, 0.0, 0.5)
     add("Scenario", "max_iter", "-", "integer in [1, 100000]", V, 0)
+    for p in ("window_span_modes", "window_pier_modes"):
+        add("Scenario", p, "-", "integer in [0, 1000]", V, -1, 1001)
+        add("Scenario", p, "-", "an integer", T, 4.0)
+    add("Scenario", "window_margin", "m", NONNEG, V, -1.0, NAN, INF)
     add("Scenario", "integrator", "-", "'newmark' or 'generalized-alpha'", V, "explicit")
+    add(
+        "Scenario",
+        "integrator",
+        "-",
+        "'newmark' with method 'window'",
+        V,
+        Along("generalized-alpha", dict(method="window")),
+    )
+    add(
+        "Scenario",
+        "beam",
+        "-",
+        "spans in series (continuous=False) with method 'window'",
+        V,
+        Along(
+            ms.TrackBeam(spans=(10.0, 10.0), elements_per_span=2, continuous=True),
+            {"method": "window"},
+        ),
+        match="continuous",
+    )
     add("Scenario", "rho_inf", "-", "finite, in [0, 1]", V, 1.5)
     add("Scenario", "park", "-", "a bool", T, "no")
     add("Scenario", "vehicle_dofs", "-", "a bool", T, "all")
@@ -900,6 +940,7 @@ def _rows() -> list[Rule]:
         ("damping_ratio", "-", "finite, in [0, 1)", V, 1.0),
         ("damping_frequency", "Hz", POS, V, 0.0),
         ("continuous", "-", "a bool", T, "no"),
+        ("continuous", "-", "False with method 'window'", V, Along(True, {"method": "window"})),
         ("nonstructural_mass", "kg/m", NONNEG, V, -1.0),
         ("axial_inertia", "-", "a bool", T, "yes"),
         ("rotary_inertia", "-", "a bool", T, 2),
@@ -925,13 +966,25 @@ def _rows() -> list[Rule]:
         ("floor_height", "m", "finite, in [0, 5]", V, -1.0),
         ("reference", "-", "a bool", T, "yes"),
         ("stations", "m", "as Scenario.stations", V, {"far": 50.0}),
-        ("method", "-", "'exact', 'modal' or 'partitioned'", V, "fast"),
+        ("method", "-", "'exact', 'modal', 'partitioned' or 'window'", V, "fast"),
         ("n_modes", "-", "None or integer in [1, beam n_dof]", V, 0),
         ("modal_cutoff", "Hz", "None or finite > 0", V, -1.0),
         ("static_correction", "-", "a bool", T, "yes"),
         ("tol", "-", "finite, in (0, 0.1]", V, 1.0),
         ("max_iter", "-", "integer in [1, 100000]", V, 0),
+        ("window_span_modes", "-", "integer in [0, 1000]", V, -1),
+        ("window_span_modes", "-", "an integer", T, 2.5),
+        ("window_pier_modes", "-", "integer in [0, 1000]", V, 1001),
+        ("window_pier_modes", "-", "an integer", T, "8"),
+        ("window_margin", "m", NONNEG, V, -5.0),
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
+        (
+            "integrator",
+            "-",
+            "'newmark' with method 'window'",
+            V,
+            Along("generalized-alpha", {"method": "window"}),
+        ),
         ("rho_inf", "-", "finite, in [0, 1]", V, -0.5),
         ("park", "-", "a bool", T, "yes"),
         ("element", "-", "'conforming' or 'paper'", V, "hermite"),
@@ -1285,6 +1338,11 @@ def _rows() -> list[Rule]:
         {"run": {"speed_kmh": 50.0, "speed_profile": [[0.0, 5.0]]}},
         {"run": {"speed_profile": [[0.0, 5.0], [1.0, -1.0]]}},
         {"run": {"speed_profile_duration": 5.0}},
+        {"run": {"method": "windowed"}},
+        {"run": {"window_margin": -1.0}},
+        {"run": {"window_span_modes": 2.5}},
+        {"run": {"method": "window", "integrator": "generalized-alpha"}},
+        {"run": {"method": "window"}, "beam": {"spans": [10.0, 10.0], "continuous": True}},
         match=r"\[|tol|stiffness|unknown",
     )
     add(

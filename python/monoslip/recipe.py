@@ -101,9 +101,14 @@ class ScenarioSpec:
         free-vibration tail [s], Newmark parameters [-], output decimation [-], gravity
         [m/s^2], floor height [m], quasi-static reference run, stations {name: z [m]}.
     method, n_modes, modal_cutoff, static_correction, tol, max_iter, integrator, rho_inf, park
-        Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned', modes kept
-        [-] or cut-off [Hz], static correction, partitioned tolerance [-] and iterations,
-        'newmark' | 'generalized-alpha', spectral radius [-], parked train.
+        Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned' | 'window',
+        modes kept [-] or cut-off [Hz], static correction, partitioned tolerance [-] and
+        iterations, 'newmark' | 'generalized-alpha', spectral radius [-], parked train.
+    window_span_modes, window_pier_modes, window_margin
+        Method 'window' as in ``Scenario``: fixed-interface modes kept per reduced span [-]
+        and per pier column [-], each an integer in [0, 1000] (defaults 12 and 8), and the
+        distance [m], >= 0, within which a tyre keeps a span in full (default 5 m).  In
+        :meth:`describe` (and so the key) only with method 'window' or off their defaults.
     studs : Studs or None
         The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
         its row spacing is the one that gives ``connection_stiffness``
@@ -155,6 +160,9 @@ class ScenarioSpec:
     static_correction: bool = True
     tol: float = 1e-9
     max_iter: int = 50
+    window_span_modes: int = 12
+    window_pier_modes: int = 8
+    window_margin: float = 5.0
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
@@ -207,6 +215,9 @@ class ScenarioSpec:
             "integrator",
             "tol",
             "max_iter",
+            "window_span_modes",
+            "window_pier_modes",
+            "window_margin",
             "rho_inf",
             "element",
         ):
@@ -335,6 +346,9 @@ class ScenarioSpec:
             static_correction=bool(self.static_correction),
             tol=float(self.tol),
             max_iter=int(self.max_iter),
+            window_span_modes=int(self.window_span_modes),
+            window_pier_modes=int(self.window_pier_modes),
+            window_margin=float(self.window_margin),
             integrator=self.integrator,
             rho_inf=float(self.rho_inf),
             park=bool(self.park),
@@ -452,6 +466,9 @@ class ScenarioSpec:
             static_correction=sc.static_correction,
             tol=sc.tol,
             max_iter=sc.max_iter,
+            window_span_modes=sc.window_span_modes,
+            window_pier_modes=sc.window_pier_modes,
+            window_margin=sc.window_margin,
             integrator=sc.integrator,
             rho_inf=sc.rho_inf,
             park=sc.park,
@@ -481,13 +498,22 @@ class ScenarioSpec:
     # -- identity --------------------------------------------------------------------------
     def describe(self) -> dict:
         """A canonical JSON-able description (arrays by shape, dtype and SHA-256).  The
-        speed-profile fields appear only when set, so a constant-speed recipe keeps the key
-        it had before they existed."""
+        speed-profile fields appear only when set, and the window options only with method
+        'window' or off their defaults, so a recipe that uses neither keeps the key it had
+        before they existed."""
         return {
             f.name: canonical(getattr(self, f.name))
             for f in dataclasses.fields(self)
-            if f.name not in _NEW_OPTIONAL or getattr(self, f.name) is not None
+            if self._described(f)
         }
+
+    def _described(self, f: dataclasses.Field) -> bool:
+        v = getattr(self, f.name)
+        if f.name in _NEW_OPTIONAL:
+            return v is not None
+        if f.name in _WINDOW_OPTIONS:
+            return self.method == "window" or v != f.default
+        return True
 
     def key(self) -> str:
         """SHA-256 of :meth:`describe` (hex)."""
@@ -496,6 +522,8 @@ class ScenarioSpec:
 
 #: fields added after recipes were first stored: left out of the description when None
 _NEW_OPTIONAL = ("speed_profile", "speed_profile_duration")
+#: options of method 'window' (added later too): described with that method or off default
+_WINDOW_OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin")
 
 
 def _field_values(values: Mapping, n_spans: int) -> dict:

@@ -198,7 +198,13 @@ KEYS = {
             "floor_height", "m", 1.1, "floor points above the running surface, [0, 5]"
         ),
         "reference": Key("reference", "-", True, "also run the quasi-static reference"),
-        "method": Key("method", "-", "exact", "'exact', 'modal' or 'partitioned'"),
+        "method": Key(
+            "method",
+            "-",
+            "exact",
+            "'exact', 'modal', 'partitioned' or 'window' (spans in series, newmark: the spans "
+            "under the train exact, the others and the piers in fixed-interface modes)",
+        ),
         "n_modes": Key("n_modes", "-", None, "modal: beam modes kept, >= 1"),
         "modal_cutoff": Key("modal_cutoff", "Hz", None, "modal: keep modes up to this, > 0"),
         "static_correction": Key(
@@ -206,6 +212,18 @@ KEYS = {
         ),
         "tol": Key("tol", "-", 1e-9, "partitioned: tyre-force tolerance, > 0"),
         "max_iter": Key("max_iter", "-", 50, "partitioned: iterations per step, >= 1"),
+        "window_span_modes": Key(
+            "window_span_modes", "-", 12, "window: fixed-interface modes per reduced span, 0..1000"
+        ),
+        "window_pier_modes": Key(
+            "window_pier_modes", "-", 8, "window: fixed-interface modes per pier column, 0..1000"
+        ),
+        "window_margin": Key(
+            "window_margin",
+            "m",
+            5.0,
+            "window: a span is run in full while a tyre is within this distance of it, >= 0",
+        ),
         "integrator": Key("integrator", "-", "newmark", "'newmark' or 'generalized-alpha'"),
         "rho_inf": Key("rho_inf", "-", 0.8, "generalised-alpha spectral radius, [0, 1]"),
         "park": Key("park", "-", False, "a train parked on the beam (no crossing)"),
@@ -437,11 +455,22 @@ def _objects(tables: dict, values: dict, source: str) -> None:
         )
 
 
+def _file_key(field_name: str) -> str | None:
+    """'[section] key' of the file key that sets ScenarioSpec field ``field_name``."""
+    for sec, keys in KEYS.items():
+        for name, k in keys.items():
+            if k.field == field_name and name != "speed_kmh":
+                return f"[{sec}] {name}"
+    return None
+
+
 def _in_file_words(msg: str, source: str) -> str:
     """An error of ScenarioSpec or Scenario named by the file's section and key: 'Scenario.
     approach [m] = ...' -> '[run] approach [m] = ...', 'connection_lines = 3' -> '[beam]
-    stud_lines = 3'."""
-    msg = msg.removeprefix("ScenarioSpec.").removeprefix("Scenario.")
+    stud_lines = 3', "Scenario: method='window' ... (Scenario.integrator = 'newmark')" ->
+    "[run] method='window' ... ([run] integrator = 'newmark')"."""
+    msg = msg.removeprefix("ScenarioSpec.").removeprefix("Scenario.").removeprefix("Scenario: ")
+    msg = re.sub(r"\bScenario(?:Spec)?\.(\w+)", lambda m: _file_key(m.group(1)) or m.group(0), msg)
     for sec, keys in KEYS.items():
         for name, k in keys.items():
             if k.field and re.match(rf"{re.escape(k.field)}\b", msg) and not (name == "speed_kmh"):
