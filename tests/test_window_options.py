@@ -283,3 +283,25 @@ def test_run_command_on_a_window_scenario_file(tmp_path):
     assert meta["method"] == "window"
     w = meta["window"]
     assert (w["span_modes"], w["pier_modes"], w["margin_m"]) == (4, 3, 2.5)
+
+
+def test_a_window_run_that_blows_up_names_the_window_options():
+    """The run guard's error carries every option of the run, the window ones included."""
+    sc = small_spec(**WINDOW).build()
+    with pytest.raises(ms.RunawayError, match=r"^simulate: the solution blew up") as info:
+        ms.simulate(sc, moving_forces=[(0.0, -1e16)])  # 1e16 N: absurd
+    msg = str(info.value)
+    assert "method='window'" in msg and "moving forces" in msg
+    assert "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m" in msg
+
+
+def test_compare_exact_of_a_window_run_reports_its_error():
+    """compare_exact runs the exact method beside the window one: the error is reported,
+    nonzero (the far span and the pier are reduced) and small (measured 6.5e-4 with 4 modes
+    per far span and 3 per pier on this 2 x 10 m viaduct; the bound 1e-2 is loose, the
+    window method's accuracy is tested against its own oracles elsewhere)."""
+    res = ms.simulate(small_spec(**WINDOW).build(), compare_exact=True)
+    err = res.meta["error_vs_exact"]
+    assert 0.0 < err < 1e-2
+    assert res.summary()["error_vs_exact"] == err
+    assert res.meta["window"]["margin_m"] == 2.5

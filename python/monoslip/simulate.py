@@ -918,6 +918,12 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
         f"method={sc.method!r}, integrator={sc.integrator!r}, dt={sc.dt:g} s, "
         f"speed={sc.top_speed:g} m/s (highest), gamma={sc.gamma:g}, beta={sc.beta:g}"
         + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
+        + (
+            f", window_span_modes={sc.window_span_modes}, window_pier_modes="
+            f"{sc.window_pier_modes}, window_margin={sc.window_margin:g} m"
+            if sc.method == "window"
+            else ""
+        )
         + (", moving forces" if moving_forces is not None else "")
     )
     err = _core.RunawayError(f"simulate: {exc} [{what}; scenario: {context}]")
