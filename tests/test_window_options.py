@@ -1,5 +1,5 @@
-"""method='window' and its three options (window_span_modes, window_pier_modes,
-window_margin) travel everywhere the other solution options do: ScenarioSpec (build,
+"""method='window' and its four options (window_span_modes, window_pier_modes,
+window_margin, window_far_modes) travel everywhere the other solution options do: ScenarioSpec (build,
 from_scenario, describe/key), scenario files ([run] keys), sweeps and their stores, the saved
 result (Result.save/load) and ``monoslip run``.  A short run on a small viaduct (2 x 10 m
 spans, 5 elements each, reference piers under the interior support) checks that what arrives
@@ -24,8 +24,15 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-WINDOW = dict(method="window", window_span_modes=4, window_pier_modes=3, window_margin=2.5)
-OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin")
+WINDOW = dict(
+    method="window",
+    window_span_modes=4,
+    window_pier_modes=3,
+    window_margin=2.5,
+    window_far_modes=2,
+)
+OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_modes")
+SET = ("window", 4, 3, 2.5, 2)
 
 
 def small_spec(**kw) -> ScenarioSpec:
@@ -63,7 +70,8 @@ kind = "none"
 """
 
 WINDOW_TOML = SMALL_TOML.format(
-    run='method = "window"\nwindow_span_modes = 4\nwindow_pier_modes = 3\nwindow_margin = 2.5'
+    run='method = "window"\nwindow_span_modes = 4\nwindow_pier_modes = 3\nwindow_margin = 2.5\n'
+    "window_far_modes = 2"
 )
 
 
@@ -77,9 +85,9 @@ def options(obj) -> tuple:
 def test_spec_carries_the_window_options_to_the_scenario_and_back():
     spec = small_spec(**WINDOW)
     sc = spec.build()
-    assert options(sc) == ("window", 4, 3, 2.5)
+    assert options(sc) == SET
     back = ScenarioSpec.from_scenario(sc)
-    assert options(back) == ("window", 4, 3, 2.5)
+    assert options(back) == SET
     assert isinstance(back.window_span_modes, int) and isinstance(back.window_margin, float)
     # the recipe of the rebuilt scenario is the same recipe: same key, same scenario data
     again = ScenarioSpec.from_scenario(back.build())
@@ -96,6 +104,7 @@ def test_spec_numbers_of_either_kind_give_one_key():
         window_span_modes=np.int64(4),
         window_pier_modes=np.int32(3),
         window_margin=np.float64(2.5),
+        window_far_modes=np.uint8(2),
     )
     assert a.key() == b.key()
     assert small_spec(method="window", window_margin=2).key() == (
@@ -113,12 +122,17 @@ def test_window_options_are_in_the_key_with_method_window_or_off_their_defaults(
     assert set(OPTIONS) <= set(win.describe())
     assert win.describe()["window_margin"] == 5.0 and win.key() != plain.key()
     keys = {win.key()}
-    for name, value in (("window_span_modes", 6), ("window_pier_modes", 2), ("window_margin", 1.0)):
+    for name, value in (
+        ("window_span_modes", 6),
+        ("window_pier_modes", 2),
+        ("window_margin", 1.0),
+        ("window_far_modes", 1),
+    ):
         keys.add(win.with_values(**{name: value}).key())
         # off its default, an option is described (and keyed) whatever the method
         off = plain.with_values(**{name: value})
         assert off.describe()[name] == value and off.key() != plain.key()
-    assert len(keys) == 4
+    assert len(keys) == 5
 
 
 @pytest.mark.parametrize(
@@ -129,6 +143,7 @@ def test_window_options_are_in_the_key_with_method_window_or_off_their_defaults(
         (dict(window_pier_modes=2.5), TypeError, "ScenarioSpec.window_pier_modes [-]"),
         (dict(window_margin=-1.0), ValueError, "ScenarioSpec.window_margin [m]"),
         (dict(window_margin=float("nan")), ValueError, "window_margin [m]"),
+        (dict(window_far_modes=-1), ValueError, "ScenarioSpec.window_far_modes [-] = -1"),
         (dict(method="windowed"), ValueError, "'window'"),
     ],
 )
@@ -159,13 +174,13 @@ def test_scenario_file_window_keys_build_the_scenario_and_it_runs(tmp_path):
     path.write_text(WINDOW_TOML)
     sf = scenario_file.load(path)
     sc = sf.spec.build()
-    assert options(sc) == ("window", 4, 3, 2.5)
-    # nothing but the four options differs from the same file without them
+    assert options(sc) == SET
+    # nothing but the method and its four options differs from the same file without them
     exact = scenario_file.parse(tomllib.loads(SMALL_TOML.format(run=""))).spec.build()
     assert to_data(dataclasses.replace(exact, **WINDOW)) == to_data(sc)
     res = ms.simulate(sc)
     w = res.meta["window"]
-    assert (w["span_modes"], w["pier_modes"], w["margin_m"]) == (4, 3, 2.5)
+    assert (w["span_modes"], w["pier_modes"], w["margin_m"], w["far_modes"]) == (4, 3, 2.5, 2)
     assert w["components"]["pier1"]["modes"] == 3
     assert w["components"]["span0"]["modes"] == 4
     assert len(w["windows"]) >= 2  # the train crosses from one window to the next
@@ -175,13 +190,12 @@ def test_scenario_file_window_keys_build_the_scenario_and_it_runs(tmp_path):
 def test_default_file_states_the_window_keys_at_their_defaults():
     text = scenario_file.default_file_text()
     assert "window_span_modes = 12\n" in text and "window_pier_modes = 8\n" in text
-    assert "window_margin = 5.0\n" in text and "'window'" in text
+    assert "window_margin = 5.0\n" in text and "window_far_modes = 4\n" in text
+    assert "'window'" in text
     sc = ms.Scenario(ms.TrackBeam(spans=[10.0], elements_per_span=4))
-    assert (sc.window_span_modes, sc.window_pier_modes, sc.window_margin) == (
-        scenario_file.KEYS["run"]["window_span_modes"].default,
-        scenario_file.KEYS["run"]["window_pier_modes"].default,
-        scenario_file.KEYS["run"]["window_margin"].default,
-    )
+    spec = ScenarioSpec()
+    for name in OPTIONS:  # one default in the Scenario, the recipe and the file
+        assert getattr(sc, name) == getattr(spec, name) == scenario_file.KEYS["run"][name].default
 
 
 @pytest.mark.parametrize(
@@ -191,6 +205,7 @@ def test_default_file_states_the_window_keys_at_their_defaults():
         ("window_margin = -1.0", ["[run] window_margin [m] = -1"]),
         ("window_span_modes = 2.5", ["[run] window_span_modes [-] must be an integer"]),
         ("window_pier_modes = 1001", ["[run] window_pier_modes [-] = 1001", "[0, 1000]"]),
+        ("window_far_modes = -3", ["[run] window_far_modes [-] = -3", "[0, 1000]"]),
         ("window_modes = 4", ["unknown key 'window_modes' in [run]", "window_span_modes"]),
         (
             'method = "window"\nintegrator = "generalized-alpha"',
@@ -233,9 +248,10 @@ def test_saved_window_run_records_its_options_and_reruns_bit_for_bit(tmp_path):
     assert meta["method"] == "window"
     assert meta["window"] == res.meta["window"]
     assert (meta["window"]["span_modes"], meta["window"]["margin_m"]) == (4, 2.5)
+    assert meta["window"]["far_modes"] == 2
     back = ms.Result.load(tmp_path / "run")
     sc = back.scenario()
-    assert options(sc) == ("window", 4, 3, 2.5)
+    assert options(sc) == SET
     again = ms.simulate(sc)
     assert again.meta["window"] == res.meta["window"]
     assert again.channels.keys() == res.channels.keys()
@@ -282,7 +298,7 @@ def test_run_command_on_a_window_scenario_file(tmp_path):
     meta = json.loads((out / "run.json").read_text())["meta"]
     assert meta["method"] == "window"
     w = meta["window"]
-    assert (w["span_modes"], w["pier_modes"], w["margin_m"]) == (4, 3, 2.5)
+    assert (w["span_modes"], w["pier_modes"], w["margin_m"], w["far_modes"]) == (4, 3, 2.5, 2)
 
 
 def test_a_window_run_that_blows_up_names_the_window_options():
@@ -292,7 +308,9 @@ def test_a_window_run_that_blows_up_names_the_window_options():
         ms.simulate(sc, moving_forces=[(0.0, -1e16)])  # 1e16 N: absurd
     msg = str(info.value)
     assert "method='window'" in msg and "moving forces" in msg
-    assert "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m" in msg
+    assert (
+        "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m, window_far_modes=2" in msg
+    )
 
 
 def test_compare_exact_of_a_window_run_reports_its_error():
@@ -305,3 +323,20 @@ def test_compare_exact_of_a_window_run_reports_its_error():
     assert 0.0 < err < 1e-2
     assert res.summary()["error_vs_exact"] == err
     assert res.meta["window"]["margin_m"] == 2.5
+
+
+def test_far_modes_reach_the_window_model():
+    """On three spans the span two away from the full one is 'far': window_far_modes from the
+    recipe sets its modes, so the window where only span 0 is full shrinks by the modes cut
+    (span modes 4 -> far modes 1: 3 DOFs fewer; the piers are within one span)."""
+    runs = {
+        far: ms.simulate(
+            small_spec(spans=(10.0, 10.0, 10.0), **{**WINDOW, "window_far_modes": far}).build()
+        )
+        for far in (1, 4)
+    }
+    dofs = {}
+    for far, res in runs.items():
+        assert res.meta["window"]["far_modes"] == far
+        dofs[far] = {tuple(w["full_spans"]): w["dofs"] for w in res.meta["window"]["windows"]}
+    assert dofs[4][(0,)] - dofs[1][(0,)] == 3

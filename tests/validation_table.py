@@ -865,7 +865,7 @@ def _rows() -> list[Rule]:
     add("Scenario", "static_correction", "-", "a bool", T, 0)
     add("Scenario", "tol", "-", "finite, in (0, 0.1]", V, 0.0, 0.5)
     add("Scenario", "max_iter", "-", "integer in [1, 100000]", V, 0)
-    for p in ("window_span_modes", "window_pier_modes"):
+    for p in ("window_span_modes", "window_pier_modes", "window_far_modes"):
         add("Scenario", p, "-", "integer in [0, 1000]", V, -1, 1001)
         add("Scenario", p, "-", "an integer", T, 4.0)
     add("Scenario", "window_margin", "m", NONNEG, V, -1.0, NAN, INF)
@@ -977,6 +977,8 @@ def _rows() -> list[Rule]:
         ("window_pier_modes", "-", "integer in [0, 1000]", V, 1001),
         ("window_pier_modes", "-", "an integer", T, "8"),
         ("window_margin", "m", NONNEG, V, -5.0),
+        ("window_far_modes", "-", "integer in [0, 1000]", V, -2),
+        ("window_far_modes", "-", "an integer", T, None),
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
         (
             "integrator",
@@ -1341,6 +1343,7 @@ def _rows() -> list[Rule]:
         {"run": {"method": "windowed"}},
         {"run": {"window_margin": -1.0}},
         {"run": {"window_span_modes": 2.5}},
+        {"run": {"window_far_modes": -1}},
         {"run": {"method": "window", "integrator": "generalized-alpha"}},
         {"run": {"method": "window"}, "beam": {"spans": [10.0, 10.0], "continuous": True}},
         match=r"\[|tol|stiffness|unknown",

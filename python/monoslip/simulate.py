@@ -924,7 +924,8 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
         + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
         + (
             f", window_span_modes={sc.window_span_modes}, window_pier_modes="
-            f"{sc.window_pier_modes}, window_margin={sc.window_margin:g} m"
+            f"{sc.window_pier_modes}, window_margin={sc.window_margin:g} m, "
+            f"window_far_modes={sc.window_far_modes}"
             if sc.method == "window"
             else ""
         )
