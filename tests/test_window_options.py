@@ -1,5 +1,5 @@
 """method='window' and its four options (window_span_modes, window_pier_modes,
-window_margin, window_far_modes) travel everywhere the other solution options do: ScenarioSpec (build,
+window_margin, window_far_cutoff) travel everywhere the other solution options do: ScenarioSpec (build,
 from_scenario, describe/key), scenario files ([run] keys), sweeps and their stores, the saved
 result (Result.save/load) and ``monoslip run``.  A short run on a small viaduct (2 x 10 m
 spans, 5 elements each, reference piers under the interior support) checks that what arrives
@@ -29,10 +29,10 @@ WINDOW = dict(
     window_span_modes=4,
     window_pier_modes=3,
     window_margin=2.5,
-    window_far_modes=2,
+    window_far_cutoff=30.0,
 )
-OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_modes")
-SET = ("window", 4, 3, 2.5, 2)
+OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_cutoff")
+SET = ("window", 4, 3, 2.5, 30.0)
 
 
 def small_spec(**kw) -> ScenarioSpec:
@@ -71,7 +71,7 @@ kind = "none"
 
 WINDOW_TOML = SMALL_TOML.format(
     run='method = "window"\nwindow_span_modes = 4\nwindow_pier_modes = 3\nwindow_margin = 2.5\n'
-    "window_far_modes = 2"
+    "window_far_cutoff = 30.0"
 )
 
 
@@ -104,7 +104,7 @@ def test_spec_numbers_of_either_kind_give_one_key():
         window_span_modes=np.int64(4),
         window_pier_modes=np.int32(3),
         window_margin=np.float64(2.5),
-        window_far_modes=np.uint8(2),
+        window_far_cutoff=np.float32(30.0),
     )
     assert a.key() == b.key()
     assert small_spec(method="window", window_margin=2).key() == (
@@ -126,7 +126,7 @@ def test_window_options_are_in_the_key_with_method_window_or_off_their_defaults(
         ("window_span_modes", 6),
         ("window_pier_modes", 2),
         ("window_margin", 1.0),
-        ("window_far_modes", 1),
+        ("window_far_cutoff", 25.0),
     ):
         keys.add(win.with_values(**{name: value}).key())
         # off its default, an option is described (and keyed) whatever the method
@@ -143,7 +143,7 @@ def test_window_options_are_in_the_key_with_method_window_or_off_their_defaults(
         (dict(window_pier_modes=2.5), TypeError, "ScenarioSpec.window_pier_modes [-]"),
         (dict(window_margin=-1.0), ValueError, "ScenarioSpec.window_margin [m]"),
         (dict(window_margin=float("nan")), ValueError, "window_margin [m]"),
-        (dict(window_far_modes=-1), ValueError, "ScenarioSpec.window_far_modes [-] = -1"),
+        (dict(window_far_cutoff=-1.0), ValueError, "ScenarioSpec.window_far_cutoff [Hz] = -1"),
         (dict(method="windowed"), ValueError, "'window'"),
     ],
 )
@@ -180,7 +180,12 @@ def test_scenario_file_window_keys_build_the_scenario_and_it_runs(tmp_path):
     assert to_data(dataclasses.replace(exact, **WINDOW)) == to_data(sc)
     res = ms.simulate(sc)
     w = res.meta["window"]
-    assert (w["span_modes"], w["pier_modes"], w["margin_m"], w["far_modes"]) == (4, 3, 2.5, 2)
+    assert (w["span_modes"], w["pier_modes"], w["margin_m"], w["far_cutoff_hz"]) == (
+        4,
+        3,
+        2.5,
+        30.0,
+    )
     assert w["components"]["pier1"]["modes"] == 3
     assert w["components"]["span0"]["modes"] == 4
     assert len(w["windows"]) >= 2  # the train crosses from one window to the next
@@ -190,7 +195,7 @@ def test_scenario_file_window_keys_build_the_scenario_and_it_runs(tmp_path):
 def test_default_file_states_the_window_keys_at_their_defaults():
     text = scenario_file.default_file_text()
     assert "window_span_modes = 12\n" in text and "window_pier_modes = 8\n" in text
-    assert "window_margin = 5.0\n" in text and "window_far_modes = 4\n" in text
+    assert "window_margin = 5.0\n" in text and "window_far_cutoff" in text
     assert "'window'" in text
     sc = ms.Scenario(ms.TrackBeam(spans=[10.0], elements_per_span=4))
     spec = ScenarioSpec()
@@ -205,7 +210,7 @@ def test_default_file_states_the_window_keys_at_their_defaults():
         ("window_margin = -1.0", ["[run] window_margin [m] = -1"]),
         ("window_span_modes = 2.5", ["[run] window_span_modes [-] must be an integer"]),
         ("window_pier_modes = 1001", ["[run] window_pier_modes [-] = 1001", "[0, 1000]"]),
-        ("window_far_modes = -3", ["[run] window_far_modes [-] = -3", "[0, 1000]"]),
+        ("window_far_cutoff = -3.0", ["[run] window_far_cutoff [Hz] = -3"]),
         ("window_modes = 4", ["unknown key 'window_modes' in [run]", "window_span_modes"]),
         (
             'method = "window"\nintegrator = "generalized-alpha"',
@@ -248,7 +253,7 @@ def test_saved_window_run_records_its_options_and_reruns_bit_for_bit(tmp_path):
     assert meta["method"] == "window"
     assert meta["window"] == res.meta["window"]
     assert (meta["window"]["span_modes"], meta["window"]["margin_m"]) == (4, 2.5)
-    assert meta["window"]["far_modes"] == 2
+    assert meta["window"]["far_cutoff_hz"] == 30.0
     back = ms.Result.load(tmp_path / "run")
     sc = back.scenario()
     assert options(sc) == SET
@@ -298,7 +303,12 @@ def test_run_command_on_a_window_scenario_file(tmp_path):
     meta = json.loads((out / "run.json").read_text())["meta"]
     assert meta["method"] == "window"
     w = meta["window"]
-    assert (w["span_modes"], w["pier_modes"], w["margin_m"], w["far_modes"]) == (4, 3, 2.5, 2)
+    assert (w["span_modes"], w["pier_modes"], w["margin_m"], w["far_cutoff_hz"]) == (
+        4,
+        3,
+        2.5,
+        30.0,
+    )
 
 
 def test_a_window_run_that_blows_up_names_the_window_options():
@@ -309,7 +319,8 @@ def test_a_window_run_that_blows_up_names_the_window_options():
     msg = str(info.value)
     assert "method='window'" in msg and "moving forces" in msg
     assert (
-        "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m, window_far_modes=2" in msg
+        "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m, window_far_cutoff=30.0 Hz"
+        in msg
     )
 
 
@@ -325,18 +336,19 @@ def test_compare_exact_of_a_window_run_reports_its_error():
     assert res.meta["window"]["margin_m"] == 2.5
 
 
-def test_far_modes_reach_the_window_model():
-    """On three spans the span two away from the full one is 'far': window_far_modes from the
-    recipe sets its modes, so the window where only span 0 is full shrinks by the modes cut
-    (span modes 4 -> far modes 1: 3 DOFs fewer; the piers are within one span)."""
+def test_far_cutoff_reaches_the_window_model():
+    """On three spans the span two away from the full one is 'far': window_far_cutoff from
+    the recipe sets its modes, so the window where only span 0 is full shrinks by the modes
+    above the cut-off (0 Hz keeps none of the far span's 4 modes: 4 DOFs fewer than with no
+    cut-off; the piers are within one span and keep theirs)."""
     runs = {
         far: ms.simulate(
-            small_spec(spans=(10.0, 10.0, 10.0), **{**WINDOW, "window_far_modes": far}).build()
+            small_spec(spans=(10.0, 10.0, 10.0), **{**WINDOW, "window_far_cutoff": far}).build()
         )
-        for far in (1, 4)
+        for far in (0.0, None)
     }
     dofs = {}
     for far, res in runs.items():
-        assert res.meta["window"]["far_modes"] == far
+        assert res.meta["window"]["far_cutoff_hz"] == far
         dofs[far] = {tuple(w["full_spans"]): w["dofs"] for w in res.meta["window"]["windows"]}
-    assert dofs[4][(0,)] - dofs[1][(0,)] == 3
+    assert dofs[None][(0,)] - dofs[0.0][(0,)] == 4

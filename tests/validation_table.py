@@ -865,9 +865,11 @@ def _rows() -> list[Rule]:
     add("Scenario", "static_correction", "-", "a bool", T, 0)
     add("Scenario", "tol", "-", "finite, in (0, 0.1]", V, 0.0, 0.5)
     add("Scenario", "max_iter", "-", "integer in [1, 100000]", V, 0)
-    for p in ("window_span_modes", "window_pier_modes", "window_far_modes"):
+    for p in ("window_span_modes", "window_pier_modes"):
         add("Scenario", p, "-", "integer in [0, 1000]", V, -1, 1001)
         add("Scenario", p, "-", "an integer", T, 4.0)
+    add("Scenario", "window_far_cutoff", "Hz", "None or " + NONNEG, V, -1.0, NAN, INF)
+    add("Scenario", "window_far_cutoff", "Hz", "None or a real number", T, "20")
     add("Scenario", "window_margin", "m", NONNEG, V, -1.0, NAN, INF)
     add("Scenario", "integrator", "-", "'newmark' or 'generalized-alpha'", V, "explicit")
     add(
@@ -977,8 +979,8 @@ def _rows() -> list[Rule]:
         ("window_pier_modes", "-", "integer in [0, 1000]", V, 1001),
         ("window_pier_modes", "-", "an integer", T, "8"),
         ("window_margin", "m", NONNEG, V, -5.0),
-        ("window_far_modes", "-", "integer in [0, 1000]", V, -2),
-        ("window_far_modes", "-", "an integer", T, None),
+        ("window_far_cutoff", "Hz", "None or " + NONNEG, V, -2.0),
+        ("window_far_cutoff", "Hz", "None or a real number", T, "20"),
         ("integrator", "-", "'newmark' or 'generalized-alpha'", V, "euler"),
         (
             "integrator",
@@ -1343,7 +1345,7 @@ def _rows() -> list[Rule]:
         {"run": {"method": "windowed"}},
         {"run": {"window_margin": -1.0}},
         {"run": {"window_span_modes": 2.5}},
-        {"run": {"window_far_modes": -1}},
+        {"run": {"window_far_cutoff": -1.0}},
         {"run": {"method": "window", "integrator": "generalized-alpha"}},
         {"run": {"method": "window"}, "beam": {"spans": [10.0, 10.0], "continuous": True}},
         match=r"\[|tol|stiffness|unknown",

@@ -573,6 +573,20 @@ def window_schedule(beam: TrackBeam, lo: np.ndarray, hi: np.ndarray, margin: flo
     return out
 
 
+def _in_window(exc, k0: int, full: frozenset):
+    """The run guard's error of one window, with the step counted over the whole run (the
+    stepper counts from the window's start) and the window named."""
+    step = int(exc.step) + k0 - 1
+    err = _core.RunawayError(
+        f"{exc} [in the window of steps from {k0} with full spans {sorted(full)}: step "
+        f"{step} of the run; a beam index counts that window's reduced DOFs]"
+    )
+    for a in ("time", "quantity", "index", "value", "bound"):
+        setattr(err, a, getattr(exc, a))
+    err.step = step
+    return err
+
+
 def run_windows(
     structure: Structure,
     stepper_kw: dict,
@@ -645,7 +659,10 @@ def run_windows(
             )
         arrays, fold = model.probe_plan(beam_probes)
         t_run = time.process_time()
-        out = st.run(k1 - k0 + 1, 1, *arrays, veh_rows, veh_src, tyre_forces)
+        try:
+            out = st.run(k1 - k0 + 1, 1, *arrays, veh_rows, veh_src, tyre_forces)
+        except _core.RunawayError as exc:
+            raise _in_window(exc, k0, full) from exc
         run_s.append(time.process_time() - t_run)
         out["beam"] = fold(out["beam"])
         pieces.append(out)

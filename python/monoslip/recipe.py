@@ -104,12 +104,13 @@ class ScenarioSpec:
         Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned' | 'window',
         modes kept [-] or cut-off [Hz], static correction, partitioned tolerance [-] and
         iterations, 'newmark' | 'generalized-alpha', spectral radius [-], parked train.
-    window_span_modes, window_pier_modes, window_margin, window_far_modes
+    window_span_modes, window_pier_modes, window_margin, window_far_cutoff
         Method 'window' as in ``Scenario``: fixed-interface modes kept per reduced span [-]
         and per pier column [-] (defaults 12 and 8), the distance [m], >= 0, the last tyre
-        must be past a span before it is reduced again (default 5 m), and the modes kept by
-        a component more than one span from every full span [-] (default 4); the mode
-        counts are integers in [0, 1000].  In :meth:`describe` (and so the key) only with
+        must be past a span before it is reduced again (default 5 m), and, optionally, the
+        frequency [Hz], >= 0, up to which a span more than one span from every full span
+        keeps its modes (default None: all of them); the mode counts are integers in
+        [0, 1000].  In :meth:`describe` (and so the key) only with
         method 'window' or off their defaults.
     studs : Studs or None
         The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
@@ -165,7 +166,7 @@ class ScenarioSpec:
     window_span_modes: int = 12
     window_pier_modes: int = 8
     window_margin: float = 5.0
-    window_far_modes: int = 4
+    window_far_cutoff: float | None = None
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
@@ -221,11 +222,14 @@ class ScenarioSpec:
             "window_span_modes",
             "window_pier_modes",
             "window_margin",
-            "window_far_modes",
             "rho_inf",
             "element",
         ):
             check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
+        if self.window_far_cutoff is not None:
+            check.param(
+                "window_far_cutoff", self.window_far_cutoff, "ScenarioSpec.window_far_cutoff"
+            )
         if self.substructure is not None:
             check.instance(
                 "ScenarioSpec.substructure",
@@ -353,7 +357,9 @@ class ScenarioSpec:
             window_span_modes=int(self.window_span_modes),
             window_pier_modes=int(self.window_pier_modes),
             window_margin=float(self.window_margin),
-            window_far_modes=int(self.window_far_modes),
+            window_far_cutoff=(
+                None if self.window_far_cutoff is None else float(self.window_far_cutoff)
+            ),
             integrator=self.integrator,
             rho_inf=float(self.rho_inf),
             park=bool(self.park),
@@ -474,7 +480,7 @@ class ScenarioSpec:
             window_span_modes=sc.window_span_modes,
             window_pier_modes=sc.window_pier_modes,
             window_margin=sc.window_margin,
-            window_far_modes=sc.window_far_modes,
+            window_far_cutoff=sc.window_far_cutoff,
             integrator=sc.integrator,
             rho_inf=sc.rho_inf,
             park=sc.park,
@@ -529,7 +535,7 @@ class ScenarioSpec:
 #: fields added after recipes were first stored: left out of the description when None
 _NEW_OPTIONAL = ("speed_profile", "speed_profile_duration")
 #: options of method 'window' (added later too): described with that method or off default
-_WINDOW_OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_modes")
+_WINDOW_OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_cutoff")
 
 
 def _field_values(values: Mapping, n_spans: int) -> dict:

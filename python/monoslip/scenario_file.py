@@ -224,12 +224,12 @@ KEYS = {
             5.0,
             "window: a span stays full until the last tyre is this far past it, >= 0",
         ),
-        "window_far_modes": Key(
-            "window_far_modes",
-            "-",
-            4,
-            "window: modes kept by a span or pier column more than one span from every full "
-            "span (at most its own count), 0..1000",
+        "window_far_cutoff": Key(
+            "window_far_cutoff",
+            "Hz",
+            None,
+            "window: a span more than one span from every full span keeps its modes up to "
+            "this, >= 0 (default: all of them)",
         ),
         "integrator": Key("integrator", "-", "newmark", "'newmark' or 'generalized-alpha'"),
         "rho_inf": Key("rho_inf", "-", 0.8, "generalised-alpha spectral radius, [0, 1]"),

@@ -313,13 +313,10 @@ class Scenario:
                 )
         check.param("tol", self.tol, "Scenario.tol")
         check.param("max_iter", self.max_iter, "Scenario.max_iter")
-        for name in (
-            "window_span_modes",
-            "window_pier_modes",
-            "window_margin",
-            "window_far_cutoff",
-        ):
+        for name in ("window_span_modes", "window_pier_modes", "window_margin"):
             check.param(name, getattr(self, name), f"Scenario.{name}")
+        if self.window_far_cutoff is not None:
+            check.param("window_far_cutoff", self.window_far_cutoff, "Scenario.window_far_cutoff")
         if self.method == "window":
             if self.integrator != "newmark":
                 raise ValueError(
@@ -931,7 +928,11 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
         + (
             f", window_span_modes={sc.window_span_modes}, window_pier_modes="
             f"{sc.window_pier_modes}, window_margin={sc.window_margin:g} m, "
-            f"window_far_modes={sc.window_far_modes}"
+            + (
+                "window_far_cutoff=None"
+                if sc.window_far_cutoff is None
+                else f"window_far_cutoff={sc.window_far_cutoff:g} Hz"
+            )
             if sc.method == "window"
             else ""
         )
