@@ -317,9 +317,11 @@ def test_a_window_run_that_blows_up_names_the_window_options():
     with pytest.raises(ms.RunawayError, match=r"^simulate: the solution blew up") as info:
         ms.simulate(sc, moving_forces=[(0.0, -1e16)])  # 1e16 N: absurd
     msg = str(info.value)
+    # the step is counted over the whole run, the window named (its own count starts at 1)
+    assert f"step {info.value.step} of the run" in msg and "full spans" in msg
     assert "method='window'" in msg and "moving forces" in msg
     assert (
-        "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m, window_far_cutoff=30.0 Hz"
+        "window_span_modes=4, window_pier_modes=3, window_margin=2.5 m, window_far_cutoff=30 Hz"
         in msg
     )
 
