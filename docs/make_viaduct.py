@@ -18,6 +18,10 @@ simply supported 30 m spans in series, 30 elements each:
 the exact step on the pot and elastomeric viaducts: every response of the table, the
 largest error of each channel group (``error_vs_exact``) and the wall time of each run;
 written to docs/viaduct_window.md.
+``--slip`` (with ``--no-table``: only this) runs the slip study (``slip_search``, the
+default 61-point stiffness grid and metrics) on the rigid 5-span beam (exact) and on the
+pot-bearing viaduct (``method='window'``): the critical connection stiffness of every
+metric, written to docs/viaduct_slip.md.
 """
 
 from __future__ import annotations
@@ -178,6 +182,40 @@ def window_study(spec) -> str:
     return text
 
 
+def slip_on_viaduct(spec) -> str:
+    """The slip study, rigid supports against the pot-bearing viaduct: a Markdown table."""
+    from monoslip.regions import DEFAULT_SLIP_METRICS
+
+    cases = {
+        "rigid (exact)": spec,
+        "pot viaduct (window)": spec.with_values(substructure=variants()["pot"], method="window"),
+    }
+    found = {}
+    for name, sp in cases.items():
+        t0 = time.perf_counter()
+        sw = ms.slip_search(sp, metrics=list(DEFAULT_SLIP_METRICS), progress=False)
+        reg = sw.slip_regions(metrics=list(DEFAULT_SLIP_METRICS))
+        found[name] = (reg, len(sw), time.perf_counter() - t0)
+        print(f"{name}: {len(sw)} cases, {found[name][2]:.0f} s", flush=True)
+    names = list(found)
+    head = "| metric | " + " | ".join(f"{n}: k_c [N/m^2] (alpha L)" for n in names) + " |"
+    lines = [head, "|---" * (len(names) + 1) + "|"]
+    metrics = list(found[names[0]][0].critical_stiffness)
+    for m in metrics:
+        cells = []
+        for n in names:
+            reg = found[n][0]
+            kc, al = reg.critical_stiffness.get(m, float("nan")), reg.alpha_L.get(m, float("nan"))
+            cells.append(f"{kc:.3g} ({al:.3g})")
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    lines.append(
+        "| cases run / wall [s] | "
+        + " | ".join(f"{found[n][1]} / {found[n][2]:.0f}" for n in names)
+        + " |"
+    )
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
@@ -190,6 +228,7 @@ def main(argv=None):
     )
     ap.add_argument("--no-table", action="store_true")
     ap.add_argument("--window", action="store_true", help="method='window' against exact")
+    ap.add_argument("--slip", action="store_true", help="the slip study, rigid against pot")
     args = ap.parse_args(argv)
     spec = ScenarioSpec(spans=SPANS)
     if args.quick:
@@ -205,6 +244,12 @@ def main(argv=None):
         print(text)
         if not args.quick:
             with open(os.path.join(HERE, "viaduct_window.md"), "w") as fh:
+                fh.write(text)
+    if args.slip:
+        text = slip_on_viaduct(spec)
+        print(text)
+        if not args.quick:
+            with open(os.path.join(HERE, "viaduct_slip.md"), "w") as fh:
                 fh.write(text)
     if args.no_table:
         return
