@@ -1,7 +1,8 @@
-"""The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section 9.4):
-the spans the train is on, or has left less than ``window_margin`` ago, in full; every other span and
-every pier column in fixed-interface modes plus static constraint modes on the DOFs that tie
-it to the rest (Craig-Bampton), so that a step costs what the train touches.
+"""The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section
+9.4): the spans the train is on, or has left less than ``window_margin`` ago, in full;
+every other span and every pier column in fixed-interface modes plus static constraint
+modes on the DOFs that tie it to the rest (Craig-Bampton), so that a step costs what the
+train touches.
 
 The run is a sequence of windows.  In each the model is the Ritz reduction x = T y of the
 full free DOFs x onto y = (kept DOFs, modal coordinates of the reduced components); the
@@ -23,7 +24,7 @@ import numpy as np
 from . import _core
 from .beam import ELEM_NDOF, TrackBeam
 
-__all__ = ["WindowModel", "components", "window_schedule"]
+__all__ = ["Structure", "WindowModel", "components", "run_windows", "window_schedule"]
 
 # Component models by content (the matrices that define them): identical spans on
 # identical bearings and piers share one eigenproblem.
@@ -196,10 +197,12 @@ def components(beam: TrackBeam, span_modes: int, pier_modes: int) -> list[Compon
         C_II = C[inner][:, inner].toarray() if C is not None else None
         C_IB = C[inner][:, B].toarray() if C is not None else None
         m = span_modes if kind == "span" else pier_modes
-        # the band rows of the interior and the relative places fix the component's
-        # matrices: a cheap key (identical spans on identical piers share one eigenproblem)
+        K_IB, M_IB = _band_block(beam.Kb, inner, B), _band_block(beam.Mb, inner, B)
+        # the band rows of the interior, its coupling to the boundary and the relative
+        # places fix the component's matrices: a cheap key (identical spans on identical
+        # piers share one eigenproblem)
         h = hashlib.sha1()
-        for a in (inner - inner[0], B - inner[0], beam.Kb[inner], beam.Mb[inner]):
+        for a in (inner - inner[0], B - inner[0], beam.Kb[inner], beam.Mb[inner], K_IB, M_IB):
             h.update(np.ascontiguousarray(a).tobytes())
         if C is not None:
             h.update(C_II.tobytes())
@@ -208,7 +211,6 @@ def components(beam: TrackBeam, span_modes: int, pier_modes: int) -> list[Compon
         hit = _CB_CACHE.get(key)
         if hit is None:
             K_II, M_II = _band_block(beam.Kb, inner, inner), _band_block(beam.Mb, inner, inner)
-            K_IB, M_IB = _band_block(beam.Kb, inner, B), _band_block(beam.Mb, inner, B)
             cf = sla.cho_factor(K_II, lower=True)
             psi = -sla.cho_solve(cf, K_IB) if B.size else np.zeros((inner.size, 0))
             phi, w2 = _fixed_interface_modes(K_II, M_II, m)
