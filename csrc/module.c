@@ -1735,10 +1735,12 @@ static PyObject *Stepper_set_state(StepperObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "set_state: t must be finite and >= 0 [s]");
         return NULL;
     }
-    if (k_done < 0 || (self->n_front > 0 && k_done >= self->n_front)) {
+    /* at most 2^62: the step counter k_done + 1 (and + n_steps <= 2^40 of a run) must not
+     * overflow int64 (the constructor starts it at 0, so no run reaches that) */
+    if (k_done < 0 || k_done > (1LL << 62) || (self->n_front > 0 && k_done >= self->n_front)) {
         PyErr_Format(PyExc_ValueError,
-                     "set_state: k_done must be >= 0 and, under a speed profile, below its %lld "
-                     "steps, got %lld",
+                     "set_state: k_done must be in [0, 2^62] and, under a speed profile, below "
+                     "its %lld steps, got %lld",
                      (long long)self->n_front, k_done);
         return NULL;
     }

@@ -623,6 +623,20 @@ def test_set_state_refuses_bad_arguments_and_keeps_its_state(monkeypatch):
     st.run(10, 10, *no_probes(kw["Mv"].shape[0]))
 
 
+def test_set_state_bounds_k_done_without_a_speed_profile():
+    # no profile bounds k_done, but k_done + 1 (and + the steps of a run) must stay an int64:
+    # set_state(k_done = 2^63 - 1) then run() overflowed the step counter silently
+    kw = _fuzz_model()["stepper"]
+    st = _core.Stepper(**kw)
+    args = _state_args(st)
+    for k in (2**62 + 1, 2**63 - 1):
+        with pytest.raises(ValueError, match=r"k_done must be in \[0, 2\^62\]"):
+            st.set_state(*_bad(args, 1, k))
+    st.set_state(*_bad(args, 1, 2**62))
+    out = st.run(3, 1, *no_probes(kw["Mv"].shape[0]))
+    assert np.all(np.isfinite(out["forces"]))
+
+
 # -- 8. the result describes the run ---------------------------------------------------------
 
 
