@@ -140,11 +140,21 @@ def _tiny_quasi_static_stepper():
 
 def test_every_method_is_refused_while_another_thread_runs():
     st, nb = _tiny_quasi_static_stepper()
+    state = [st.time, 0, *st.state(), st.active()]
+
+    def set_state():
+        try:
+            st.set_state(*state)
+        except ValueError:  # served: a quasi-static stepper takes no state (not in use)
+            pass
+
     attempts = {
         "time": lambda: st.time,
         "state": st.state,
         "stats": st.stats,
         "set_velocity": lambda: st.set_velocity(np.zeros(nb), np.zeros(0)),
+        "active": st.active,
+        "set_state": set_state,
         "run": lambda: st.run(1, 1, *NO_PROBES),
     }
     outcome = {}

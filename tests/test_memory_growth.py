@@ -115,6 +115,14 @@ def error_cases(name: str):
                 TypeError,
             )
             add("too much output", set_arg(0, 2**39), MemoryError)
+        elif name == "Stepper.set_state":
+            add("wrong shape", set_arg(2, np.zeros(3)), ValueError)
+            add("nan", nan_first(3), ValueError)
+            # the last check, after every array was taken
+            add("active not 0/1", lambda a, k: a[9].__setitem__(0, 2), ValueError)
+            add("k_done past 2^62", set_arg(1, 2**62 + 1), ValueError)
+        elif name == "Stepper.active":
+            pass  # no arguments to get wrong
         else:
             add("wrong shape", set_arg(0, np.zeros(3)), ValueError)
         return out

@@ -246,6 +246,28 @@ def test_set_state_round_trip_on_a_window_stepper_with_moving_forces(monkeypatch
     _round_trip(kw, 300, 200, no_probes(0))
 
 
+def test_a_band_wider_than_the_elements_steps_like_the_narrow_one():
+    # the window's reduced band is wider than any element (modal coordinates couple across
+    # a span), so the stepper takes a band wider than elem_dofs span.  Zero diagonals added
+    # to an exact model leave the matrices as they are, but the band factorisation orders its
+    # sums by the band width: round-off apart, measured 5e-14 (displacements), 3e-12
+    # (velocities), 6.4e-11 (accelerations: the round-off of this stiff model's highest
+    # modes), 7e-15 (train), 5e-14 (tyre forces) of each group's peak.  Bound 1e-9: 15x above
+    # the largest, far below a wrong coupling (O(1)).
+    kw = _fuzz_model()["stepper"]
+    wide = dict(kw)
+    for key in ("Kb", "Mb"):
+        wide[key] = np.ascontiguousarray(np.hstack([kw[key], np.zeros((kw[key].shape[0], 3))]))
+    beam = _fuzz_model()["beam"]
+    probes = beam_probes(beam, kw["Mv"].shape[0])
+    a = _core.Stepper(**kw).run(200, 1, *probes)
+    b = _core.Stepper(**wide).run(200, 1, *probes)
+    groups = [("beam", probes[2] == s) for s in range(3)] + [("vehicle", None), ("forces", None)]
+    for key, cols in groups:
+        x, y = (a[key], b[key]) if cols is None else (a[key][:, cols], b[key][:, cols])
+        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x)), key
+
+
 # -- 3. convergence with the span modes -----------------------------------------------------
 
 

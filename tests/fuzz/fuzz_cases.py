@@ -46,6 +46,8 @@ ENTRY_POINTS = (
     "Stepper",
     "Stepper.run",
     "Stepper.set_velocity",
+    "Stepper.set_state",
+    "Stepper.active",
 )
 
 
@@ -245,9 +247,12 @@ def base_case(name: str, variant: int = 0):
             [-1.0, 0.25, rng.standard_normal((2, 12)), np.linspace(-2.0, 3.0, 7)],
             {},
         )
-    kw = {
-        k: _copy(v) for k, v in m[("stepper", "modal", "partitioned", "quasi")[variant % 4]].items()
-    }
+    flavour = ("stepper", "modal", "partitioned", "quasi")[variant % 4]
+    if name == "Stepper.set_state":
+        # only exact Newmark steppers take a state (the others refuse: tests/test_window.py);
+        # variants 1 and 3 carry the state of a stepper that has run 2 steps
+        flavour = "stepper"
+    kw = {k: _copy(v) for k, v in m[flavour].items()}
     if name == "Stepper":
         return _core.Stepper, [], kw
     st = _core.Stepper(**kw)
@@ -255,6 +260,18 @@ def base_case(name: str, variant: int = 0):
         return st.run, _run_args(kw), {}
     if name == "Stepper.set_velocity":
         return st.set_velocity, [np.full(b.n_dof, 1e-3), np.full(kw["Mv"].shape[0], 0.01)], {}
+    if name == "Stepper.set_state":
+        k_done = 0
+        if variant % 2:
+            src = _core.Stepper(**kw)
+            src.run(*_run_args(kw, 2))
+            k_done = 2
+        else:
+            src = st
+        qb, vb, ab, qv, vv, av, f = src.state()
+        return st.set_state, [src.time, k_done, qb, vb, ab, qv, vv, av, f, src.active()], {}
+    if name == "Stepper.active":
+        return st.active, [], {}
     raise KeyError(name)
 
 
@@ -550,9 +567,12 @@ STEPPER_CROSS = {
             else {}
         ),
     ),
-    # the band against elem_dofs
-    "band wider than the elements span": lambda kw: _set(
-        kw, Kb=_pad_band(kw["Kb"], 0, 1), Mb=_pad_band(kw["Mb"], 0, 1)
+    # the band against elem_dofs (a band wider than the elements span is a valid model since
+    # method 'window': its modal coordinates couple wider than any element)
+    "band narrower than the elements span": lambda kw: _set(
+        kw,
+        Kb=np.ascontiguousarray(kw["Kb"][:, :-1]),
+        Mb=np.ascontiguousarray(kw["Mb"][:, :-1]),
     ),
     "Mb one DOF shorter than Kb": lambda kw: _set(kw, Mb=np.ascontiguousarray(kw["Mb"][:-1])),
     "elem_dofs shifted past n": lambda kw: _set(
@@ -647,10 +667,21 @@ SET_VELOCITY_CROSS = {
     "vv one DOF past nv": lambda a, nb, nv: [a[0], np.zeros(nv + 1)],
 }
 
+# Stepper.set_state(t, k_done, qb, vb, ab, qv, vv, av, f, active)
+SET_STATE_CROSS = {
+    "qb one DOF past n": lambda a, nb, nv: a[:2] + [np.zeros(nb + 1)] + a[3:],
+    "ab one DOF short of n": lambda a, nb, nv: a[:4] + [np.zeros(nb - 1)] + a[5:],
+    "qv one DOF past nv": lambda a, nb, nv: a[:5] + [np.zeros(nv + 1)] + a[6:],
+    "av one DOF short of nv": lambda a, nb, nv: a[:7] + [np.zeros(max(nv - 1, 0))] + a[8:],
+    "f one tyre more": lambda a, nb, nv: a[:8] + [np.append(a[8], 0.0)] + a[9:],
+    "active one tyre short": lambda a, nb, nv: a[:9] + [a[9][:-1].copy()],
+}
+
 CROSS = {
     "Stepper": STEPPER_CROSS,
     "Stepper.run": RUN_CROSS,
     "Stepper.set_velocity": SET_VELOCITY_CROSS,
+    "Stepper.set_state": SET_STATE_CROSS,
 }
 
 
@@ -666,7 +697,8 @@ def cross_case(name: str, label: str, variant: int = 0):
     if name == "Stepper.run":
         n_elem = len(model()["beam"].elem_length)
         return call, RUN_CROSS[label](list(args), n_elem, nv), kwargs
-    return call, SET_VELOCITY_CROSS[label](list(args), nb, nv), kwargs
+    table = SET_STATE_CROSS if name == "Stepper.set_state" else SET_VELOCITY_CROSS
+    return call, table[label](list(args), nb, nv), kwargs
 
 
 def _snapshot(x):
