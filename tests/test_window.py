@@ -57,6 +57,17 @@ def viaduct(n_spans=4, damping_ratio=0.02):
 
 
 BEAM = viaduct()
+# the same on elastomeric bearings with dashpots (bearing C_d: the reduced dashpot blocks)
+DAMPED_BEARING = replace(
+    Bearing.elastomeric(), damping={"vertical": 2e6, "longitudinal": 5e5, "lateral": 1e5}
+)
+DASHPOTS = Viaduct(
+    spans=(8.0,) * 4,
+    elements_per_span=4,
+    damping_ratio=0.02,
+    piers=[Pier(height=6.0, elements=2, cap_mass=2e4, cap_inertia=(1e5, 1e5, 1e5))] * 5,
+    bearings=DAMPED_BEARING,
+)
 TRAIN = ms.Train.hitachi_large(cars=1, load="AW2")
 
 
@@ -145,10 +156,11 @@ def beam_probes(beam, nv):
 # -- 1. a complete basis is a change of basis ----------------------------------------------
 
 
-@pytest.mark.parametrize("load", ["train", "moving_forces"])
+@pytest.mark.parametrize("load", ["train", "moving_forces", "train_on_dashpots"])
 def test_complete_basis_equals_exact_through_several_windows(load):
     forces = FORCES if load == "moving_forces" else None
-    sc = scenario(window_span_modes=COMPLETE, window_pier_modes=COMPLETE, window_margin=0.5)
+    beam = DASHPOTS if load == "train_on_dashpots" else BEAM
+    sc = scenario(beam, window_span_modes=COMPLETE, window_pier_modes=COMPLETE, window_margin=0.5)
     res = simulate(sc, forces)
     ex = exact_of(sc, forces)
     windows = res.meta["window"]["windows"]
@@ -321,31 +333,55 @@ def transformation(model) -> np.ndarray:
     return np.column_stack([model.expand(eye[j]) for j in range(model.n)])
 
 
-@pytest.mark.parametrize("span_modes,pier_modes", [(6, 4), (0, 0)])
-def test_reduced_matrices_are_the_ritz_projection_and_statics_exact(span_modes, pier_modes):
-    structure = _window.Structure(BEAM, span_modes, pier_modes)
-    model = _window.WindowModel(structure, frozenset({1}))
+def dashpot_dense(cd_index, cd_val, n) -> np.ndarray:
+    C = np.zeros((n, n))
+    np.add.at(C, (cd_index[:, 0], cd_index[:, 1]), cd_val)
+    off = cd_index[:, 0] != cd_index[:, 1]
+    np.add.at(C, (cd_index[off, 1], cd_index[off, 0]), cd_val[off])
+    return C
+
+
+@pytest.mark.parametrize(
+    "span_modes,pier_modes,full,beam",
+    [(6, 4, {1}, BEAM), (0, 0, {1}, BEAM), (6, 4, {1}, DASHPOTS), (6, 4, set(), DASHPOTS)],
+    ids=["pot", "pot-no-modes", "dashpots", "dashpots-all-reduced"],
+)
+def test_reduced_matrices_are_the_ritz_projection_and_statics_exact(
+    span_modes, pier_modes, full, beam
+):
+    structure = _window.Structure(beam, span_modes, pier_modes)
+    model = _window.WindowModel(structure, frozenset(full))
     args = model.stepper_args()
     T = transformation(model)
-    K, M = band_to_dense(BEAM.Kb), band_to_dense(BEAM.Mb)
+    K, M = band_to_dense(beam.Kb), band_to_dense(beam.Mb)
     Kr, Mr = band_to_dense(args["Kb"]), band_to_dense(args["Mb"])
+    pairs = [(Kr, K), (Mr, M)]
+    if beam is DASHPOTS:
+        C = dashpot_dense(*beam.dashpot_entries(), beam.n_dof)
+        Cr = dashpot_dense(args["cd_index"], args["cd_val"], model.n)
+        assert np.all(np.diag(Cr) >= 0.0)  # the stepper's check (round-off clipped at 0)
+        pairs.append((Cr, C))
     # the band assembly of the reduced matrices against the dense triple product: the same
-    # sums in another order, 1e-12 of the largest entry (measured 1e-16 for K, 1.5e-15 for M)
-    for A_r, A in ((Kr, K), (Mr, M)):
+    # sums in another order, 1e-12 of the largest entry (measured 1e-16 for K, 1.5e-15 for
+    # M, 1.2e-16 for the bearing dashpots)
+    for A_r, A in pairs:
         ref = T.T @ A @ T
         assert np.max(np.abs(A_r - ref)) <= 1e-12 * np.max(np.abs(ref))
+    if not full:
+        return
     # a load on span 1 (full): vertical and lateral nodal forces on its DOFs
     rng = np.random.default_rng(1)
     span1 = structure.comps[1].interior
     assert structure.comps[1].kind == "span" and model.kept[span1].all()
-    F = np.zeros(BEAM.n_dof)
+    F = np.zeros(beam.n_dof)
     F[span1] = rng.standard_normal(span1.size) * 1e5
     x_full = np.linalg.solve(K, F)
     x_red = T @ np.linalg.solve(Kr, T.T @ F)
     # Craig-Bampton holds every static state with no interior load exactly (the constraint
     # modes are the interiors' static responses to their boundaries): equal to the dense
-    # solves' round-off, cond(K) = 1.5e4 here, measured 8e-15 (6 span modes) and 2e-14 (no
-    # modes); bound 1e-10 of the peak, four decades of slack
+    # solves' round-off: cond(K) = 1.5e4 on pot bearings, measured 8e-15 (6 span modes) and
+    # 2e-14 (no modes), 3.8e5 on elastomeric ones, measured 7.8e-13; bound 1e-10 of the
+    # peak, two decades of slack
     assert np.max(np.abs(x_red - x_full)) <= 1e-10 * np.max(np.abs(x_full))
 
 

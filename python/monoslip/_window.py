@@ -414,6 +414,12 @@ class WindowModel:
             np.add.at(Cb, (np.minimum(pi, pj), np.abs(pi - pj)), cd_val[keep])
             for c in self.reduced:
                 self._scatter(Cb, c, self.comps[c].blocks["C"])
+            # T^T C_d T is positive semi-definite, so its diagonal is >= 0; a kept DOF that
+            # carries a reduced component rigidly through its dashpots (a pier cap under a
+            # reduced span) sums to 0 by cancellation, C_bb - c - c + c, and may land a few
+            # ulps below it (-6e-12 N s/m beside 5e5 measured), which the stepper refuses
+            diag = Cb[:, 0]
+            diag[(diag < 0.0) & (diag >= -1e-12 * np.max(np.abs(Cb)))] = 0.0
             jj, dd = np.nonzero(Cb)
             order = np.lexsort((jj, jj + dd))
             cd_index = np.ascontiguousarray(
