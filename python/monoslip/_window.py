@@ -1,5 +1,5 @@
-"""The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section 9.6):
-the spans the train is on, or within ``window_margin`` of, in full; every other span and
+"""The moving window of a viaduct (``Scenario(method='window')``, docs/theory.md section 9.4):
+the spans the train is on, or has left less than ``window_margin`` ago, in full; every other span and
 every pier column in fixed-interface modes plus static constraint modes on the DOFs that tie
 it to the rest (Craig-Bampton), so that a step costs what the train touches.
 
@@ -314,7 +314,7 @@ class WindowModel:
         {component number: reduced indices of its modal coordinates}.
     """
 
-    def __init__(self, structure: Structure, full: frozenset):
+    def __init__(self, structure: Structure, full: frozenset, far_cutoff: float | None = None):
         self.structure = structure
         beam, comps = structure.beam, structure.comps
         self.beam, self.comps, self.full = beam, comps, full
@@ -322,6 +322,23 @@ class WindowModel:
         self.reduced = [
             c for c, comp in enumerate(comps) if not (comp.kind == "span" and comp.index in full)
         ]
+        # modes kept per reduced component: a pier column all of its own (its modes carry the
+        # cap's acceleration), a span all of its own next to a full span and those up to
+        # far_cutoff [Hz] further away; all of them with no span full (approach and tail)
+        self.m = {}
+        for c in self.reduced:
+            comp = comps[c]
+            spans = [comp.index] if comp.kind == "span" else [comp.index - 1, comp.index]
+            near = (
+                comp.kind == "pier"
+                or not full
+                or far_cutoff is None
+                or any(abs(s - f) <= 1 for s in spans for f in full)
+            )
+            if near:
+                self.m[c] = comp.n_modes
+            else:
+                self.m[c] = int(np.count_nonzero(comp.omega2 <= (2.0 * np.pi * far_cutoff) ** 2))
         kept = np.ones(n_full, dtype=bool)
         for c in self.reduced:
             kept[comps[c].interior] = False
@@ -330,7 +347,7 @@ class WindowModel:
         # band stays narrow: the modes sit between the kept DOFs they couple to)
         keys = [np.flatnonzero(kept).astype(np.float64)]
         for c in self.reduced:
-            m = comps[c].n_modes
+            m = self.m[c]
             keys.append(comps[c].interior[0] + (np.arange(m) + 1.0) / (m + 1.0))
         order = np.argsort(np.concatenate(keys), kind="stable")
         n = order.size
@@ -342,8 +359,8 @@ class WindowModel:
         self.mode_pos = {}
         at = n_kept
         for c in self.reduced:
-            self.mode_pos[c] = rank[at : at + comps[c].n_modes]
-            at += comps[c].n_modes
+            self.mode_pos[c] = rank[at : at + self.m[c]]
+            at += self.m[c]
         self.n = n
         self.kd = None
 
@@ -374,8 +391,13 @@ class WindowModel:
         out = np.zeros((self.n, kd + 1))
         out[kept_entries[:2]] = kept_entries[2]  # distinct (row, col) pairs
         for c in self.reduced:
-            self._scatter(out, c, self.comps[c].blocks[key])
+            self._scatter(out, c, self._block(c, key))
         return out
+
+    def _block(self, c: int, key: str) -> np.ndarray:
+        """Component c's reduced block over (boundary, its first m[c] modes)."""
+        k = self.comps[c].boundary.size + self.m[c]
+        return self.comps[c].blocks[key][:k, :k]
 
     def _scatter(self, out: np.ndarray, c: int, block: np.ndarray) -> None:
         loc = self._local(c)
@@ -413,7 +435,7 @@ class WindowModel:
             Cb = np.zeros((self.n, kd + 1))
             np.add.at(Cb, (np.minimum(pi, pj), np.abs(pi - pj)), cd_val[keep])
             for c in self.reduced:
-                self._scatter(Cb, c, self.comps[c].blocks["C"])
+                self._scatter(Cb, c, self._block(c, "C"))
             # T^T C_d T is positive semi-definite, so its diagonal is >= 0; a kept DOF that
             # carries a reduced component rigidly through its dashpots (a pier cap under a
             # reduced span) sums to 0 by cancellation, C_bb - c - c + c, and may land a few
@@ -450,22 +472,26 @@ class WindowModel:
         x[self.kept] = y[self.pos[self.kept]]
         for c in self.reduced:
             comp = self.comps[c]
-            x[comp.interior] = comp.psi @ x[comp.boundary] + comp.phi @ y[self.mode_pos[c]]
+            phi = comp.phi[:, : self.m[c]]
+            x[comp.interior] = comp.psi @ x[comp.boundary] + phi @ y[self.mode_pos[c]]
         return x
 
     def carry(self, prev: WindowModel, y_prev: np.ndarray) -> np.ndarray:
         """This window's coordinates of the state ``y_prev`` of window ``prev``: kept DOFs
-        copied, modal coordinates of a component reduced in both copied, those of a
-        component full before projected, q = Phi^T M_II (x_I - Psi x_B)."""
+        copied; a component reduced in both keeps its modal coordinates (the modes it
+        drops are projected out, those it gains start at zero: the modes are M-orthonormal);
+        one full before is projected, q = Phi^T M_II (x_I - Psi x_B)."""
         x = prev.expand(y_prev)
         y = np.zeros(self.n)
         y[self.pos[self.kept]] = x[self.kept]
         for c, mp in self.mode_pos.items():
             if c in prev.mode_pos:
-                y[mp] = y_prev[prev.mode_pos[c]]
+                k = min(mp.size, prev.mode_pos[c].size)
+                y[mp[:k]] = y_prev[prev.mode_pos[c][:k]]
                 continue
             comp = self.comps[c]
-            y[mp] = comp.projector @ (x[comp.interior] - comp.psi @ x[comp.boundary])
+            rest = x[comp.interior] - comp.psi @ x[comp.boundary]
+            y[mp] = comp.projector[: mp.size] @ rest
         return y
 
     # -- outputs -------------------------------------------------------------------------
@@ -492,7 +518,7 @@ class WindowModel:
             cc = [self.pos[np.flatnonzero(self.kept)][Pk.col]]
             vv = [Pk.data]
             for c in self.reduced:
-                block = through[c][pend]
+                block = through[c][pend][:, : self.comps[c].boundary.size + self.m[c]]
                 r, k = np.nonzero(block)
                 rr.append(r)
                 cc.append(self._local(c)[k])
@@ -530,13 +556,17 @@ class WindowModel:
 
 def window_schedule(beam: TrackBeam, lo: np.ndarray, hi: np.ndarray, margin: float):
     """The windows of a run: [(first step, last step, full spans)], steps 1 .. n, where at
-    step k the spans overlapping [lo[k] - margin, hi[k] + margin] are full (lo, hi: the
-    smallest and largest station of the tyres or loads [m], n + 1 entries)."""
+    step k the spans overlapping [lo[k] - margin, hi[k]] are full (lo, hi: the smallest and
+    largest station of the tyres or loads [m], n + 1 entries).
+
+    A span becomes full when the first tyre reaches it: that switch (modes to full) is
+    exact.  It stays full until the last tyre is ``margin`` [m] past it, so that the
+    wheels' local, high-frequency content has decayed before the span goes back to modes
+    (the projection drops what the modes do not hold)."""
     starts = beam.span_starts
     ends = starts + np.asarray(beam.spans, dtype=np.float64)
     a = lo - margin
-    b = hi + margin
-    full = (starts[None, :] <= b[:, None]) & (ends[None, :] >= a[:, None])
+    full = (starts[None, :] <= hi[:, None]) & (ends[None, :] >= a[:, None])
     out = []
     k = 1
     n = lo.size - 1
@@ -547,6 +577,20 @@ def window_schedule(beam: TrackBeam, lo: np.ndarray, hi: np.ndarray, margin: flo
         out.append((k, j, frozenset(int(s) for s in np.flatnonzero(full[k]))))
         k = j + 1
     return out
+
+
+def _in_window(exc, k0: int, full: frozenset):
+    """The run guard's error of one window, with the step counted over the whole run (the
+    stepper counts from the window's start) and the window named."""
+    step = int(exc.step) + k0 - 1
+    err = _core.RunawayError(
+        f"{exc} [in the window of steps from {k0} with full spans {sorted(full)}: step "
+        f"{step} of the run; a beam index counts that window's reduced DOFs]"
+    )
+    for a in ("time", "quantity", "index", "value", "bound"):
+        setattr(err, a, getattr(exc, a))
+    err.step = step
+    return err
 
 
 def run_windows(
@@ -560,6 +604,7 @@ def run_windows(
     veh_rows: np.ndarray,
     veh_src: np.ndarray,
     tyre_forces: bool,
+    far_cutoff: float | None = None,
 ):
     """Run the crossing window after window.
 
@@ -577,9 +622,12 @@ def run_windows(
     travel : ndarray
         Travel of the front at every step [m], n_steps + 1 entries.
     margin : float
-        A span is full while a tyre or load is within this distance of it [m].
+        A span stays full until the last tyre or load is this far past it [m].
     beam_probes, veh_rows, veh_src, tyre_forces
         The outputs, as simulate gives them.
+    far_cutoff : float or None
+        The components more than one span from every full span keep their modes up to this
+        frequency [Hz] (None: all of their own).
 
     Returns
     -------
@@ -597,7 +645,7 @@ def run_windows(
     pieces, windows, run_s = [], [], []
     prev = prev_st = f0 = None
     for k0, k1, full in sched:
-        model = WindowModel(structure, full)
+        model = WindowModel(structure, full, far_cutoff)
         st = _core.Stepper(**model.stepper_args(), **stepper_kw)
         if prev is None:
             f0 = st.state()[6]
@@ -617,7 +665,10 @@ def run_windows(
             )
         arrays, fold = model.probe_plan(beam_probes)
         t_run = time.process_time()
-        out = st.run(k1 - k0 + 1, 1, *arrays, veh_rows, veh_src, tyre_forces)
+        try:
+            out = st.run(k1 - k0 + 1, 1, *arrays, veh_rows, veh_src, tyre_forces)
+        except _core.RunawayError as exc:
+            raise _in_window(exc, k0, full) from exc
         run_s.append(time.process_time() - t_run)
         out["beam"] = fold(out["beam"])
         pieces.append(out)

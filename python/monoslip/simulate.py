@@ -86,9 +86,9 @@ class Scenario:
         to ``modal_cutoff``) plus a static correction.  'partitioned': beam and train solved
         in turn within each step until the tyre forces change by less than ``tol``.
         'window' (spans in series, Newmark): the exact step on the spans the train is on or
-        within ``window_margin`` of; every other span and every pier column in
+        left less than ``window_margin`` ago; every other span and every pier column in
         fixed-interface modes plus static constraint modes (Craig-Bampton; docs/theory.md
-        section 9.6), so a long viaduct costs per step about what one span does.
+        section 9.4), so a long viaduct costs per step about what one span does.
     n_modes : int or None
         Modal: number of beam modes kept, 1 <= n_modes <= number of beam DOFs.
     modal_cutoff : float or None
@@ -105,8 +105,12 @@ class Scenario:
     window_pier_modes : int
         Window: fixed-interface modes kept per pier column [-], >= 0 (default 8).
     window_margin : float
-        Window: a span is carried in full while a tyre is within this distance of it [m],
-        >= 0 (default 5 m).
+        Window: a span stays in full until the last tyre is this far past it [m], >= 0
+        (default 5 m; a span becomes full when the first tyre reaches it, an exact switch).
+    window_far_cutoff : float or None
+        Window: a span more than one span from every full span keeps only its modes up to
+        this frequency [Hz], >= 0 (default None: all ``window_span_modes``; a cheaper,
+        coarser far field, see docs/viaduct.md).
     integrator : {'newmark', 'generalized-alpha'}
         Time integrator: Newmark (``gamma``, ``beta``; default) or Chung-Hulbert
         generalised-alpha with spectral radius ``rho_inf`` at infinite frequency (then
@@ -158,6 +162,7 @@ class Scenario:
     window_span_modes: int = 12
     window_pier_modes: int = 8
     window_margin: float = 5.0
+    window_far_cutoff: float | None = None
     integrator: str = "newmark"
     rho_inf: float = 0.8
     park: bool = False
@@ -310,6 +315,8 @@ class Scenario:
         check.param("max_iter", self.max_iter, "Scenario.max_iter")
         for name in ("window_span_modes", "window_pier_modes", "window_margin"):
             check.param(name, getattr(self, name), f"Scenario.{name}")
+        if self.window_far_cutoff is not None:
+            check.param("window_far_cutoff", self.window_far_cutoff, "Scenario.window_far_cutoff")
         if self.method == "window":
             if self.integrator != "newmark":
                 raise ValueError(
@@ -918,6 +925,17 @@ def _blowup_error(exc: RuntimeError, sc: Scenario, moving_forces) -> RuntimeErro
         f"method={sc.method!r}, integrator={sc.integrator!r}, dt={sc.dt:g} s, "
         f"speed={sc.top_speed:g} m/s (highest), gamma={sc.gamma:g}, beta={sc.beta:g}"
         + (f", rho_inf={sc.rho_inf:g}" if sc.integrator == "generalized-alpha" else "")
+        + (
+            f", window_span_modes={sc.window_span_modes}, window_pier_modes="
+            f"{sc.window_pier_modes}, window_margin={sc.window_margin:g} m, "
+            + (
+                "window_far_cutoff=None"
+                if sc.window_far_cutoff is None
+                else f"window_far_cutoff={sc.window_far_cutoff:g} Hz"
+            )
+            if sc.method == "window"
+            else ""
+        )
         + (", moving forces" if moving_forces is not None else "")
     )
     err = _core.RunawayError(f"simulate: {exc} [{what}; scenario: {context}]")
@@ -1050,6 +1068,7 @@ def _window_meta(sc: Scenario, info: dict) -> dict:
         "span_modes": int(sc.window_span_modes),
         "pier_modes": int(sc.window_pier_modes),
         "margin_m": float(sc.window_margin),
+        "far_cutoff_hz": None if sc.window_far_cutoff is None else float(sc.window_far_cutoff),
         "components": comps,
         "windows": [
             {
@@ -1094,6 +1113,7 @@ def _run_scenario(sc: Scenario, kw: dict, offsets, n_steps: int, beam_probes, ve
             veh_rows,
             veh_src,
             forces,
+            None if sc.window_far_cutoff is None else float(sc.window_far_cutoff),
         )
     info["components"] = structure.comps
     return None, out, info["f0"], info
