@@ -176,7 +176,7 @@ def test_complete_basis_equals_exact_through_several_windows(load):
     # Displacements, slips, tyre forces: 1e-9 of each group's peak.  T is a change of basis
     # built from M-orthonormal modes and static constraint modes (well conditioned), the
     # window's band solve is the same factorisation of a congruent matrix: the difference is
-    # the band solves' round-off, measured 5e-13 .. 8e-13; 1e-9 leaves three decades for
+    # the band solves' round-off, measured 1e-13 .. 6e-13; 1e-9 leaves three decades for
     # other BLAS/LAPACK builds and is still seven decades below the truncation errors of
     # oracle 3 (1e-6 .. 1e-3).
     for kind in ("displacement", "slip", "force"):
@@ -292,10 +292,10 @@ def test_error_falls_with_the_modes_and_is_bounded_at_the_defaults():
         errs.append(max(error_vs_exact(res, ex).values()))
         accs.append(floor_acc_error(res, ex))
     # More span modes: a larger Ritz space, a smaller error.  Max over the channels (the
-    # slip at the supports leads), measured 2.8e-3, 6.7e-4, 1.6e-4, 2.0e-5: strictly
-    # decreasing, each step a factor 4 or more, far above round-off (1e-12).
+    # slip at the supports leads), measured 1.9e-3, 6.7e-4, 1.6e-4, 2.0e-5: strictly
+    # decreasing, each step a factor 2.8 or more, far above round-off (1e-12).
     assert all(b < a for a, b in zip(errs, errs[1:])), errs
-    # Floor accelerations [m/s^2], measured 3.4e-8, 4.9e-9, 9.0e-10, 8.4e-10: strictly
+    # Floor accelerations [m/s^2], measured 4.0e-8, 5.9e-9, 1.2e-9, 8.7e-10: strictly
     # decreasing while above the channel's round-off floor, then at it.  Its differences
     # come in steps of 2^-35 m/s^2 (the last bit of the ~1e5 terms it is summed from; a
     # complete basis gives 1.2e-10, oracle 1), so from 12 modes on it may only not grow
@@ -313,15 +313,15 @@ def test_error_falls_with_the_modes_and_is_bounded_at_the_defaults():
     # Bounds at the defaults (12 span modes, 8 pier modes = every mode of these piers,
     # margin 5 m): 10x or more the errors measured on this model, which are truncation
     # errors (not round-off: stable across machines to several digits).  Measured: max
-    # 1.6e-4 (slip), displacements 9.5e-6, tyre forces 1.9e-8 of their peaks, floor
-    # accelerations 9.0e-10 m/s^2.
+    # 1.6e-4 (slip), displacements 9.5e-6, tyre forces 2.0e-8 of their peaks, floor
+    # accelerations 1.2e-9 m/s^2 (at the channel's round-off floor: bound 2e-8, 17x).
     res = simulate(sc0)
     kinds = group_errors(res, ex)
     assert max(kinds.values()) <= 2e-3, kinds
     assert kinds["slip"] <= 2e-3, kinds
     assert kinds["displacement"] <= 1e-4, kinds
     assert kinds["force"] <= 5e-7, kinds
-    assert floor_acc_error(res, ex) <= 1e-8
+    assert floor_acc_error(res, ex) <= 2e-8
 
 
 # -- 4. statics ----------------------------------------------------------------------------
@@ -529,9 +529,11 @@ def test_full_to_reduced_carry_can_raise_the_total_kinetic_energy():
 
 
 def _spans_near(beam, z, margin):
+    """(steps, spans): a span is full from when the first tyre reaches it until the last
+    tyre is ``margin`` [m] past it (z: tyre stations, steps x tyres)."""
     starts = beam.span_starts
     ends = starts + np.asarray(beam.spans, dtype=np.float64)
-    return (starts[None, :] <= z.max(axis=1)[:, None] + margin) & (
+    return (starts[None, :] <= z.max(axis=1)[:, None]) & (
         ends[None, :] >= z.min(axis=1)[:, None] - margin
     )
 
@@ -560,7 +562,7 @@ def test_every_tyre_of_a_window_is_on_a_full_span_or_off_the_beam(margin, speed)
                 on_beam_steps += 1
                 on = (starts <= zt) & (zt <= ends)
                 assert np.any(on & full_mask), (k, zt, sorted(full))
-            # and exactly the spans within the margin of a tyre are full
+            # and exactly the spans a tyre is on or the last tyre left less than margin ago
             np.testing.assert_array_equal(full_mask, near[k])
     assert on_beam_steps > 0
     # the run uses that schedule
