@@ -569,16 +569,17 @@ def window_schedule(beam: TrackBeam, lo: np.ndarray, hi: np.ndarray, margin: flo
     ends = starts + np.asarray(beam.spans, dtype=np.float64)
     a = lo - margin
     full = (starts[None, :] <= hi[:, None]) & (ends[None, :] >= a[:, None])
-    out = []
-    k = 1
     n = lo.size - 1
-    while k <= n:
-        j = k
-        while j + 1 <= n and np.array_equal(full[j + 1], full[k]):
-            j += 1
-        out.append((k, j, frozenset(int(s) for s in np.flatnonzero(full[k]))))
-        k = j + 1
-    return out
+    if n < 1:
+        return []
+    # a window starts at step 1 and wherever the set of full spans changes
+    change = np.flatnonzero(np.any(full[2:] != full[1:-1], axis=1)) + 2
+    firsts = np.concatenate([[1], change])
+    lasts = np.concatenate([change - 1, [n]])
+    return [
+        (int(a_), int(b_), frozenset(int(s) for s in np.flatnonzero(full[a_])))
+        for a_, b_ in zip(firsts, lasts)
+    ]
 
 
 def _in_window(exc, k0: int, full: frozenset):
