@@ -233,23 +233,18 @@ def main(argv=None):
     spec = ScenarioSpec(spans=SPANS)
     if args.quick:
         spec = spec.with_values(cars=1, elements_per_span=10, tail=0.5)
-    if args.speeds:
-        text = speed_study(spec, args.speeds)
+    studies = (
+        (args.speeds, lambda: speed_study(spec, args.speeds), "viaduct_speeds.md"),
+        (args.window, lambda: window_study(spec), "viaduct_window.md"),
+        (args.slip, lambda: slip_on_viaduct(spec), "viaduct_slip.md"),
+    )
+    for wanted, study, name in studies:
+        if not wanted:
+            continue
+        text = study()
         print(text)
-        if not args.quick:
-            with open(os.path.join(HERE, "viaduct_speeds.md"), "w") as fh:
-                fh.write(text)
-    if args.window:
-        text = window_study(spec)
-        print(text)
-        if not args.quick:
-            with open(os.path.join(HERE, "viaduct_window.md"), "w") as fh:
-                fh.write(text)
-    if args.slip:
-        text = slip_on_viaduct(spec)
-        print(text)
-        if not args.quick:
-            with open(os.path.join(HERE, "viaduct_slip.md"), "w") as fh:
+        if not args.quick:  # a smoke run does not overwrite the committed tables
+            with open(os.path.join(HERE, name), "w") as fh:
                 fh.write(text)
     if args.no_table:
         return
