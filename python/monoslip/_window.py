@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .beam import ELEM_NDOF, TrackBeam
+from .beam import ELEM_NDOF, TrackBeam, _condensed_modes
 
 __all__ = ["Structure", "WindowModel", "components", "run_windows", "window_schedule"]
 
@@ -112,27 +112,18 @@ def _dof_sets(beam: TrackBeam) -> list[tuple[str, int, np.ndarray]]:
 
 
 def _fixed_interface_modes(K_II, M_II, m: int):
-    """The m lowest modes of (K_II, M_II) with massless DOFs condensed out, M-orthonormal."""
-    import scipy.linalg as sla
-
+    """The m lowest modes of (K_II, M_II) with massless DOFs condensed out (as
+    ``TrackBeam.modes``), M-orthonormal."""
     n = K_II.shape[0]
     massless = np.all(M_II == 0.0, axis=0)
-    r = ~massless
-    m = min(m, int(np.count_nonzero(r)))
+    m = min(m, int(np.count_nonzero(~massless)))
     if m == 0:
         return np.zeros((n, 0)), np.zeros(0)
-    if not massless.any():
-        lam, z = _core.eig_dense(np.ascontiguousarray(K_II), np.ascontiguousarray(M_II), m)
-        phi = np.ascontiguousarray(z.T)
+    if massless.any():
+        lam, shapes = _condensed_modes(K_II, M_II, massless, m)
     else:
-        Krm = K_II[np.ix_(r, massless)]
-        X = sla.solve(K_II[np.ix_(massless, massless)], Krm.T, assume_a="pos")
-        Kred = K_II[np.ix_(r, r)] - Krm @ X
-        Kred = np.ascontiguousarray(0.5 * (Kred + Kred.T))
-        lam, z = _core.eig_dense(Kred, np.ascontiguousarray(M_II[np.ix_(r, r)]), m)
-        phi = np.zeros((n, m))
-        phi[r] = z.T
-        phi[massless] = -(X @ z.T)
+        lam, shapes = _core.eig_dense(np.ascontiguousarray(K_II), np.ascontiguousarray(M_II), m)
+    phi = np.ascontiguousarray(shapes.T)
     scale = np.sqrt(np.einsum("im,ij,jm->m", phi, M_II, phi))
     return phi / scale, np.asarray(lam, dtype=np.float64)
 
