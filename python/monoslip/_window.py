@@ -356,6 +356,7 @@ class WindowModel:
             at += self.m[c]
         self.n = n
         self.kd = None
+        self.elem_full = np.isin(beam.elem_span, sorted(full))  # elements of full spans
 
     def _local(self, c: int) -> np.ndarray:
         """Reduced indices of component c's (boundary, modes)."""
@@ -364,10 +365,9 @@ class WindowModel:
     def _elem_dofs(self) -> np.ndarray:
         beam = self.beam
         ed = beam.elem_free_dofs
-        in_full = np.isin(beam.elem_span, sorted(self.full))
         out = np.full(ed.shape, -1, dtype=np.int64)
         mapped = np.where(ed >= 0, self.pos[np.maximum(ed, 0)], -1)
-        out[in_full] = mapped[in_full]
+        out[self.elem_full] = mapped[self.elem_full]
         return out
 
     def _kept_entries(self, key: str):
@@ -411,9 +411,8 @@ class WindowModel:
         beam, stc = self.beam, self.structure
         elem_dofs = self._elem_dofs()
         kd = self._block_kd()
-        in_full = np.isin(beam.elem_span, sorted(self.full))
-        if in_full.any():  # the stepper's band holds every element's DOFs
-            lo, hi = stc.elem_lo[in_full], stc.elem_hi[in_full]
+        if self.elem_full.any():  # the stepper's band holds every element's DOFs
+            lo, hi = stc.elem_lo[self.elem_full], stc.elem_hi[self.elem_full]
             kd = max(kd, int(np.max(self.pos[hi] - self.pos[lo])))
         cd_index, cd_val = stc.cd_index, stc.cd_val
         if cd_val.size:
