@@ -505,6 +505,12 @@ def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0)
         )
 
 
+def _vehicle_probe_arrays(veh_probes, nv: int):
+    """The stepper's vehicle probe rows (n, nv) and sources (n,) of ``veh_probes``."""
+    rows = np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes), nv))
+    return rows, np.array([p[2] for p in veh_probes], dtype=np.int64)
+
+
 def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols):
     combined = any(p[1] is None for p in beam_probes)
     if combined:  # substructure channels: sums of single-DOF probes
@@ -516,14 +522,7 @@ def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces
             np.array([p[3] for p in beam_probes], dtype=np.int64),
         )
     out = stepper.run(
-        n_steps,
-        decimate,
-        *beam_arrays,
-        np.ascontiguousarray(
-            np.array([p[1] for p in veh_probes]).reshape(len(veh_probes), nv_cols)
-        ),
-        np.array([p[2] for p in veh_probes], dtype=np.int64),
-        tyre_forces,
+        n_steps, decimate, *beam_arrays, *_vehicle_probe_arrays(veh_probes, nv_cols), tyre_forces
     )
     if combined:
         out["beam"] = fold(out["beam"])
@@ -1094,11 +1093,7 @@ def _run_scenario(sc: Scenario, kw: dict, offsets, n_steps: int, beam_probes, ve
         return st, _run(st, n_steps, 1, beam_probes, veh_probes, forces), f0, None
     from . import _window
 
-    nv = kw["Mv"].shape[0]
-    veh_rows = np.ascontiguousarray(
-        np.array([p[1] for p in veh_probes]).reshape(len(veh_probes), nv)
-    )
-    veh_src = np.array([p[2] for p in veh_probes], dtype=np.int64)
+    veh_rows, veh_src = _vehicle_probe_arrays(veh_probes, kw["Mv"].shape[0])
     travel = sc.front_travel(n_steps)[0]
     with one_thread():
         structure = _window.Structure(sc.beam, int(sc.window_span_modes), int(sc.window_pier_modes))
