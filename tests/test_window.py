@@ -324,6 +324,35 @@ def test_error_falls_with_the_modes_and_is_bounded_at_the_defaults():
     assert floor_acc_error(res, ex) <= 2e-8
 
 
+def test_far_cutoff_converges_to_the_untrimmed_window():
+    """window_far_cutoff trims the spans more than one span from every full one to their
+    modes up to it [Hz]; the modes they drop are zeroed when they come nearer.  Oracles: a
+    cut-off above every span mode is the untrimmed run bit for bit (the same modes, the same
+    arithmetic), and the error against the exact method does not grow as the cut-off rises
+    (a larger Ritz space for the far spans); at 0 Hz the far spans keep only their static
+    constraint modes, measurably worse."""
+    sc0 = replace(scenario(), window_span_modes=6, window_pier_modes=COMPLETE)
+    ex = exact_of(sc0)
+    top = max(
+        float(np.sqrt(c.omega2[-1]) / (2 * np.pi))
+        for c in _window.Structure(BEAM, 6, COMPLETE).comps
+        if c.kind == "span"
+    )
+    untrimmed = simulate(sc0)
+    above = simulate(replace(sc0, window_far_cutoff=2.0 * top))
+    for name, x in untrimmed.channels.items():
+        assert np.array_equal(above.channels[name], x), name
+    errs = [
+        max(error_vs_exact(simulate(replace(sc0, window_far_cutoff=f)), ex).values())
+        for f in (0.0, 0.3 * top)
+    ] + [max(error_vs_exact(untrimmed, ex).values())]
+    # measured on this model (6 span modes, the highest at 198 Hz; far spans while span 0
+    # or 3 is full): 1.8e-3 at 0 Hz, 6.76e-4 at 59 Hz, 6.72e-4 untrimmed; truncation errors,
+    # far above round-off, so the order cannot flip on another machine
+    assert errs[0] > 2.0 * errs[2] and errs[1] <= errs[0] * (1 + 1e-9), errs
+    assert errs[2] <= errs[1] * (1 + 1e-9), errs
+
+
 # -- 4. statics ----------------------------------------------------------------------------
 
 
