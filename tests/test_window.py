@@ -353,6 +353,48 @@ def test_far_cutoff_converges_to_the_untrimmed_window():
     assert errs[2] <= errs[1] * (1 + 1e-9), errs
 
 
+RIGID_SERIES = ms.TrackBeam(spans=(8.0,) * 4, elements_per_span=4)
+
+
+def test_window_on_rigid_spans_in_series():
+    """On rigid (fork) supports the spans in series do not couple: a reduced span has no
+    boundary DOFs (its component is its own modes) and the train, always on full spans,
+    cannot feel it.  Oracles: with every mode kept the window is the exact step (a change
+    of basis); at any mode count the train's responses (tyre forces, floor accelerations)
+    are the exact step's to round-off, and only the spans the train has left carry the
+    truncation, which falls with the modes."""
+    sc = scenario(
+        RIGID_SERIES, window_span_modes=COMPLETE, window_pier_modes=COMPLETE, window_margin=0.5
+    )
+    res = simulate(sc)
+    ex = exact_of(sc)
+    fulls = [set(w["full_spans"]) for w in res.meta["window"]["windows"]]
+    assert len(fulls) >= 6 and any(a - b for a, b in zip(fulls, fulls[1:])), fulls
+    assert all(c["boundary_dofs"] == 0 for c in res.meta["window"]["components"].values())
+    err = group_errors(res, ex)
+    # Bounds as in the complete-basis oracle on the viaduct (round-off of congruent band
+    # solves): measured 2.9e-13 (displacement), 3.5e-13 (slip), 5.8e-13 (force), floor
+    # accelerations 1.2e-10 m/s^2.
+    for kind in ("displacement", "slip", "force"):
+        assert err[kind] <= 1e-9, (kind, err)
+    assert floor_acc_error(res, ex) <= 1e-9 * G
+    errs = []
+    for m in (2, 6, 12):
+        res = simulate(replace(sc, window_span_modes=m, window_margin=5.0))
+        err = group_errors(res, ex)
+        # the train: measured 1.0e-12 .. 1.3e-12 of the tyre-force peak and 8.7e-11 m/s^2 on
+        # the floors for 2, 6 and 12 modes alike (round-off; bounds as above)
+        assert err["force"] <= 1e-9, (m, err)
+        assert floor_acc_error(res, ex) <= 1e-9 * G, m
+        errs.append(max(err["displacement"], err["slip"]))
+    # the spans behind the train, slip leading: measured 8.4e-6, 7.4e-8, 6.3e-8 with 2, 6,
+    # 12 modes (from 6 modes on the projection at the switch back to modes, whose dropped
+    # part the margin has let decay, is what remains); truncation errors, far above
+    # round-off.  Bounds: 2 -> 6 modes falls by 10x or more (measured 114x), 12 no worse than
+    # 6 (within 10 %), and 1e-6 at 12 modes (16x the measured).
+    assert errs[1] < errs[0] / 10 and errs[2] <= 1.1 * errs[1] and errs[2] <= 1e-6, errs
+
+
 # -- 4. statics ----------------------------------------------------------------------------
 
 
