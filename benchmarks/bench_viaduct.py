@@ -17,8 +17,10 @@ length; on rigid supports each span is its own segment.  Window (``Scenario(meth
 a tyre in full, the others and every pier column in modes), timed whole (models, steppers,
 state transfers and runs) and as the steppers' runs alone.  ``--crossing``: whole crossings
 (approach, every span, 0.5 s tail) of ``--cars`` trains, per step over the run, exact and
-window, against the exact single span with the same train.  Best of ``--repeat`` (process
-CPU time, BLAS on one thread).
+window, on rigid supports and on the viaduct, against the exact single span with the same
+train and supports; then the window's runs on the most spans split by the number of spans
+they carry in full, against the exact single span's steps with a tyre on it.  Best of
+``--repeat`` (process CPU time, BLAS on one thread; the exact crossings run once).
 """
 
 from __future__ import annotations
@@ -50,7 +52,9 @@ def beams(n_spans: int) -> dict:
     }
 
 
-def case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
+def case(beam, train, steps: int, repeat: int, sc_kw=None, split=None) -> dict:
+    """The exact stepper over ``steps`` steps; ``split``: also the CPU time of the steps
+    with a tyre on the beam (the run cut at the first and last such step)."""
     sc = Scenario(beam, train=train, reference=False, **(sc_kw or {}))
     tt = sc.tyre_table
     probes = _beam_probes(beam, sc.stations)
@@ -58,7 +62,13 @@ def case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
     veh = _vehicle_probes(train, sc.floor_height)
     vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
     vs = np.array([p[2] for p in veh], dtype=np.int64)
-    best_setup, best_run = np.inf, np.inf
+    # cut points: the run whole, or before / while / after a tyre is on the beam
+    if split:
+        on = np.flatnonzero(tyres_on_beam(sc, steps))
+        cuts = [0, int(on[0]) - 1, int(on[-1]), steps]
+    else:
+        cuts = [0, steps]
+    best_setup, best_run = np.inf, np.full(len(cuts) - 1, np.inf)
     for _ in range(repeat):
         with one_thread():
             t0 = time.process_time()
@@ -73,18 +83,32 @@ def case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
                 **_option_args(sc),
             )
             t1 = time.process_time()
-            st.run(steps, 10, be, br, bs, vr, vs, True)
-            t2 = time.process_time()
-        best_setup, best_run = min(best_setup, t1 - t0), min(best_run, t2 - t1)
+            parts = []
+            for a, b in zip(cuts, cuts[1:]):
+                tp = time.process_time()
+                st.run(b - a, 10, be, br, bs, vr, vs, True)
+                parts.append(time.process_time() - tp)
+        best_setup = min(best_setup, t1 - t0)
+        best_run = np.minimum(best_run, parts)
     seg = beam.stepper_segments()[1]
-    return {
+    out = {
         "n_dof": beam.n_dof,
         "kd": beam.kd,
         "segments": len(seg),
         "largest_segment": int(np.max(seg[:, 1] - seg[:, 0])),
         "setup_s": best_setup,
-        "per_step_us": 1e6 * best_run / steps,
+        "per_step_us": 1e6 * float(np.sum(best_run)) / steps,
     }
+    if split:
+        out["on_beam_us"] = 1e6 * best_run[1] / (cuts[2] - cuts[1])
+    return out
+
+
+def tyres_on_beam(sc, steps: int) -> np.ndarray:
+    """Whether a tyre is on the beam at steps 1 .. steps (bool, ``steps`` entries)."""
+    travel = sc.front_travel(steps)[0][1:]
+    z = sc.z_ref0 + travel[:, None] + sc.tyre_table.z_offset[None, :]
+    return np.any((z >= 0.0) & (z <= sc.beam.length), axis=1)
 
 
 def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
@@ -107,7 +131,7 @@ def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
         **_option_args(sc),
     )
     travel = sc.front_travel(steps)[0]
-    best_whole, best_runs, best_modes = np.inf, np.inf, np.inf
+    best_whole, best_runs, best_modes, best_info = np.inf, np.inf, np.inf, None
     for _ in range(repeat):
         _window._CB_CACHE.clear()
         with one_thread():
@@ -130,8 +154,14 @@ def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
             t2 = time.process_time()
         best_modes = min(best_modes, t1 - t0)
         best_whole = min(best_whole, t2 - t1)
-        best_runs = min(best_runs, sum(info["run_cpu_s"]))
-    wins = info["windows"]
+        if sum(info["run_cpu_s"]) < best_runs:
+            best_runs, best_info = sum(info["run_cpu_s"]), info
+    wins = best_info["windows"]
+    # the runs by the number of spans in full: steps and CPU time
+    by_full: dict = {}
+    for (k0, k1, full, _, _), cpu in zip(wins, best_info["run_cpu_s"]):
+        n_st, c = by_full.get(len(full), (0, 0.0))
+        by_full[len(full)] = (n_st + k1 - k0 + 1, c + cpu)
     return {
         "n_dof": max(w[3] for w in wins),
         "kd": max(w[4] for w in wins),
@@ -139,6 +169,8 @@ def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
         "modes_s": best_modes,
         "per_step_us": 1e6 * best_whole / steps,
         "runs_us": 1e6 * best_runs / steps,
+        "by_full": by_full,
+        "dofs_by_full": {len(w[2]): w[3] for w in wins},
     }
 
 
@@ -148,31 +180,63 @@ def crossing_steps(beam, train) -> int:
 
 
 def crossings(args) -> None:
-    """Whole crossings, per step over the run: exact single span, exact and window n spans."""
+    """Whole crossings, per step over the run: exact single span, exact and window n spans,
+    on rigid supports (spans in series) and on the viaduct; then the window's runs by the
+    number of spans in full against the exact single span's steps with a tyre on it."""
     print("\n## Whole crossings (approach, every span, 0.5 s tail), per step over the run\n")
     print(
-        "| train | spans | steps | exact [us] | window [us] | window runs [us] | "
+        "| train | supports | spans | steps | exact [us] | window [us] | window runs [us] | "
         "windows | exact / exact 1 span | window / exact 1 span |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    phases = []
     for cars in args.cars:
         train = ms.Train.hitachi_large(cars=cars)
-        base = None
-        for n in args.spans:
-            beam = beams(n)["viaduct"]
-            steps = crossing_steps(beam, train)
-            ex = case(beam, train, steps, 1, dict(tail=0.5)) if n <= args.exact_up_to else None
-            w = window_case(beam, train, steps, args.repeat, dict(tail=0.5))
-            if base is None:
-                base = ex["per_step_us"] if ex else np.nan
-            exs = f"{ex['per_step_us']:.0f}" if ex else "–"
-            exr = f"{ex['per_step_us'] / base:.2f}" if ex else "–"
-            print(
-                f"| {cars}-car | {n} | {steps} | {exs} | {w['per_step_us']:.0f} | "
-                f"{w['runs_us']:.0f} | {w['windows']} | {exr} | "
-                f"{w['per_step_us'] / base:.2f} |",
-                flush=True,
-            )
+        for supports in ("rigid", "viaduct"):
+            base = None
+            for n in args.spans:
+                beam = beams(n)[supports]
+                steps = crossing_steps(beam, train)
+                ex = (
+                    case(beam, train, steps, 1, dict(tail=0.5), split=n == args.spans[0])
+                    if n <= args.exact_up_to
+                    else None
+                )
+                w = window_case(beam, train, steps, args.repeat, dict(tail=0.5))
+                if base is None:
+                    base = ex if ex else {"per_step_us": np.nan, "on_beam_us": np.nan}
+                b = base["per_step_us"]
+                exs = f"{ex['per_step_us']:.0f}" if ex else "–"
+                exr = f"{ex['per_step_us'] / b:.2f}" if ex else "–"
+                print(
+                    f"| {cars}-car | {supports} | {n} | {steps} | {exs} | "
+                    f"{w['per_step_us']:.0f} | {w['runs_us']:.0f} | {w['windows']} | {exr} | "
+                    f"{w['per_step_us'] / b:.2f} |",
+                    flush=True,
+                )
+            phases.append((cars, supports, n, base, w))
+    print(
+        f"\n## The window's runs on {args.spans[-1]} spans by the number of spans in full "
+        f"(per step, and share of the run's steps), against the exact single span's steps "
+        f"with a tyre on it\n"
+    )
+    counts = sorted({k for *_, w in phases for k in w["by_full"]})
+    print(
+        "| train | supports | exact 1 span, tyres on it [us] | "
+        + " | ".join(f"{k} full [us] (DOFs, share)" for k in counts)
+        + " |"
+    )
+    print("|---|---|---|" + "---|" * len(counts))
+    for cars, supports, _, base, w in phases:
+        total = sum(st for st, _ in w["by_full"].values())
+        cells = []
+        for k in counts:
+            if k not in w["by_full"]:
+                cells.append("–")
+                continue
+            st, cpu = w["by_full"][k]
+            cells.append(f"{1e6 * cpu / st:.0f} ({w['dofs_by_full'][k]}, {100 * st / total:.0f} %)")
+        print(f"| {cars}-car | {supports} | {base['on_beam_us']:.0f} | " + " | ".join(cells) + " |")
 
 
 def main(argv=None):
