@@ -232,6 +232,12 @@ def test_sweep_metric_typo_is_refused_before_the_first_case(tmp_path):
         ("[run]\napproach = -100.0", ["[run] approach [m] = -100", "-30 m"]),
         ("[beam]\nspans = [30.0, 0.0]", ["[beam] spans[1] [m] must be > 0, got 0"]),
         ("[section]\nwidth = 850.0", ["width = 850 m", "millimetres", "0.85 m"]),
+        # a key of the wrong type, and the checks made while the tables are read, carry
+        # the file's path like every other refusal
+        ("[run]\nmethod = 3", ["[run] method must be a string, got 3"]),
+        ('[run]\nwindow_margin = "x"', ["[run] window_margin must be a number, got 'x'"]),
+        ('[train]\npreset = "x"', ["[train] preset = 'x': only 'hitachi_large'"]),
+        ("[run]\nspeed = 10.0\nspeed_kmh = 36.0", ["[run]: give speed (m/s) or speed_kmh"]),
     ],
 )
 def test_file_errors_in_the_files_words_and_units(text, words, tmp_path):

@@ -485,12 +485,10 @@ def _in_file_words(msg: str, source: str) -> str:
     return f"{source}: {msg}"
 
 
-def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
-    """Scenario from the parsed TOML tables ``data``."""
-    values: dict = {}
-    sweep: dict = {}
-    sub: dict = {}
-    fat: dict = {}
+def _read_tables(data: dict, source: str, values: dict, sweep: dict, sub: dict, fat: dict):
+    """The keys of every table, checked for their type, into ``values`` (ScenarioSpec
+    fields) and the [sweep], [substructure] and [fatigue] keys into ``sweep``, ``sub`` and
+    ``fat``."""
     for section, table in data.items():
         if section not in KEYS:
             raise ValueError(
@@ -551,6 +549,19 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
                 }
             else:
                 values[k.field] = value
+
+
+def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
+    """Scenario from the parsed TOML tables ``data``."""
+    values: dict = {}
+    sweep: dict = {}
+    sub: dict = {}
+    fat: dict = {}
+    try:
+        _read_tables(data, source, values, sweep, sub, fat)
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
     if sub:
         values["substructure"] = _substructure(sub, len(values.get("spans", (30.0,))))
     try:
