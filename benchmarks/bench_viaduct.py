@@ -52,16 +52,31 @@ def beams(n_spans: int) -> dict:
     }
 
 
+def stepper_inputs(sc) -> tuple:
+    """simulate's probes of ``sc`` (beam list, vehicle rows and sources) and every
+    ``_core.Stepper`` keyword but the beam's."""
+    probes = _beam_probes(sc.beam, sc.stations)
+    veh = _vehicle_probes(sc.train, sc.floor_height)
+    vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
+    vs = np.array([p[2] for p in veh], dtype=np.int64)
+    kw = dict(
+        **sa.vehicle_args(sc.train, sc.tyre_table, 9.81, False),
+        load=np.zeros((0, 6)),
+        **sa.no_profiles(),
+        dt=sc.dt,
+        z_ref0=sc.z_ref0,
+        quasi_static=False,
+        **_option_args(sc),
+    )
+    return probes, vr, vs, kw
+
+
 def case(beam, train, steps: int, repeat: int, sc_kw=None, split=None) -> dict:
     """The exact stepper over ``steps`` steps; ``split``: also the CPU time of the steps
     with a tyre on the beam (the run cut at the first and last such step)."""
     sc = Scenario(beam, train=train, reference=False, **(sc_kw or {}))
-    tt = sc.tyre_table
-    probes = _beam_probes(beam, sc.stations)
+    probes, vr, vs, kw = stepper_inputs(sc)
     (be, br, bs), _ = stepper_probes(probes)
-    veh = _vehicle_probes(train, sc.floor_height)
-    vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
-    vs = np.array([p[2] for p in veh], dtype=np.int64)
     # cut points: the run whole, or before / while / after a tyre is on the beam
     if split:
         on = np.flatnonzero(tyres_on_beam(sc, steps))
@@ -72,16 +87,7 @@ def case(beam, train, steps: int, repeat: int, sc_kw=None, split=None) -> dict:
     for _ in range(repeat):
         with one_thread():
             t0 = time.process_time()
-            st = _core.Stepper(
-                **sa.beam_args(beam),
-                **sa.vehicle_args(train, tt, 9.81, False),
-                load=np.zeros((0, 6)),
-                **sa.no_profiles(),
-                dt=sc.dt,
-                z_ref0=sc.z_ref0,
-                quasi_static=False,
-                **_option_args(sc),
-            )
+            st = _core.Stepper(**sa.beam_args(beam), **kw)
             t1 = time.process_time()
             parts = []
             for a, b in zip(cuts, cuts[1:]):
@@ -116,20 +122,8 @@ def window_case(beam, train, steps: int, repeat: int, sc_kw=None) -> dict:
     per-step cost (models, steppers, transfers, runs; the components' modes apart) and the
     steppers' runs alone."""
     sc = Scenario(beam, train=train, reference=False, method="window", **(sc_kw or {}))
+    probes, vr, vs, kw = stepper_inputs(sc)
     tt = sc.tyre_table
-    probes = _beam_probes(beam, sc.stations)
-    veh = _vehicle_probes(train, sc.floor_height)
-    vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
-    vs = np.array([p[2] for p in veh], dtype=np.int64)
-    kw = dict(
-        **sa.vehicle_args(train, tt, 9.81, False),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=sc.dt,
-        z_ref0=sc.z_ref0,
-        quasi_static=False,
-        **_option_args(sc),
-    )
     travel = sc.front_travel(steps)[0]
     best_whole, best_runs, best_modes, best_info = np.inf, np.inf, np.inf, None
     for _ in range(repeat):
