@@ -22,6 +22,12 @@ written to docs/viaduct_window.md.
 default 61-point stiffness grid and metrics) on the rigid 5-span beam (exact) and on the
 pot-bearing viaduct (``method='window'``): the critical connection stiffness of every
 metric, written to docs/viaduct_slip.md.
+``--band`` (with ``--no-table``: only this) looks into the beam's midspan vertical
+acceleration, the metric whose critical stiffness moves on the pot viaduct: its peak on
+span 1 unfiltered and low-passed at 30 and 40 Hz (zero-phase 4th-order Butterworth,
+``scipy.signal.sosfiltfilt``), with the peak of the span's left-support acceleration, at
+two connection stiffnesses on rigid supports (dt = 1 ms) and on the pot viaduct (dt = 1 ms
+and 0.25 ms, exact step); written to docs/viaduct_acc_band.md.
 """
 
 from __future__ import annotations
@@ -216,6 +222,44 @@ def slip_on_viaduct(spec) -> str:
     return "\n".join(lines) + "\n"
 
 
+def acceleration_band(spec) -> str:
+    """Span 1's midspan vertical acceleration peak [m/s^2] unfiltered and low-passed, rigid
+    against pot bearings, at two stiffnesses and (pot) two time steps: a Markdown table."""
+    from scipy.signal import butter, sosfiltfilt
+
+    cases = {
+        "rigid, dt = 1 ms": (spec, 1e-3),
+        "pot viaduct, dt = 1 ms": (spec.with_values(substructure=variants()["pot"]), 1e-3),
+        "pot viaduct, dt = 0.25 ms": (spec.with_values(substructure=variants()["pot"]), 2.5e-4),
+    }
+    stiffness = (3.16e9, 3.16e10)
+    cut_hz = (30.0, 40.0)
+    head = (
+        "| supports, time step | k [N/m^2] | midspan peak [m/s^2] | at t [s] | "
+        + " | ".join(f"low-passed {f:g} Hz [m/s^2]" for f in cut_hz)
+        + " | left-support peak [m/s^2] |"
+    )
+    lines = [head, "|---" * (5 + len(cut_hz)) + "|"]
+    for name, (sp, dt) in cases.items():
+        for k in stiffness:
+            sc = dataclasses.replace(sp.with_values(connection_stiffness=k).build(), dt=dt)
+            res = simulate(sc)
+            t, a = res.time, res.channel("beam.midspan.v_acc")
+            fs = 1.0 / (t[1] - t[0])
+            low = [
+                np.max(np.abs(sosfiltfilt(butter(4, f, fs=fs, output="sos"), a))) for f in cut_hz
+            ]
+            sup = np.max(np.abs(res.channels.get("beam.left_support.v_acc", 0.0)))
+            sup_peak = f"{sup:.3g}" if sup > 0.0 else "0 (fork support)"
+            lines.append(
+                f"| {name} | {k:.3g} | {np.max(np.abs(a)):.4f} | {t[np.argmax(np.abs(a))]:.2f} | "
+                + " | ".join(f"{x:.4f}" for x in low)
+                + f" | {sup_peak} |"
+            )
+            print(lines[-1], flush=True)
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
@@ -229,6 +273,7 @@ def main(argv=None):
     ap.add_argument("--no-table", action="store_true")
     ap.add_argument("--window", action="store_true", help="method='window' against exact")
     ap.add_argument("--slip", action="store_true", help="the slip study, rigid against pot")
+    ap.add_argument("--band", action="store_true", help="midspan acceleration by frequency band")
     args = ap.parse_args(argv)
     spec = ScenarioSpec(spans=SPANS)
     if args.quick:
@@ -237,6 +282,7 @@ def main(argv=None):
         (args.speeds, lambda: speed_study(spec, args.speeds), "viaduct_speeds.md"),
         (args.window, lambda: window_study(spec), "viaduct_window.md"),
         (args.slip, lambda: slip_on_viaduct(spec), "viaduct_slip.md"),
+        (args.band, lambda: acceleration_band(spec), "viaduct_acc_band.md"),
     )
     for wanted, study, name in studies:
         if not wanted:
