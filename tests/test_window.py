@@ -388,9 +388,9 @@ def test_window_on_rigid_spans_in_series():
         assert floor_acc_error(res, ex) <= 1e-9 * G, m
         errs.append(max(err["displacement"], err["slip"]))
     # the spans behind the train, slip leading: measured 8.4e-6, 7.4e-8, 6.3e-8 with 2, 6,
-    # 12 modes (from 6 modes on the projection at the switch back to modes, whose dropped
-    # part the margin has let decay, is what remains); truncation errors, far above
-    # round-off.  Bounds: 2 -> 6 modes falls by 10x or more (measured 114x), 12 no worse than
+    # 12 modes (from 6 modes on it hardly falls: what remains is the method's other
+    # approximation, the part of a span's state outside its modes dropped at the switch
+    # back to modes); far above round-off.  Bounds: 2 -> 6 modes falls by 10x or more (measured 114x), 12 no worse than
     # 6 (within 10 %), and 1e-6 at 12 modes (16x the measured).
     assert errs[1] < errs[0] / 10 and errs[2] <= 1.1 * errs[1] and errs[2] <= 1e-6, errs
 
