@@ -324,6 +324,42 @@ def test_error_falls_with_the_modes_and_is_bounded_at_the_defaults():
     assert floor_acc_error(res, ex) <= 2e-8
 
 
+def _bearing_errors(res, ex) -> dict:
+    """{direction: max |f - f_exact| over the bearings / the largest exact peak}."""
+    out = {}
+    for d in ("vertical", "longitudinal"):
+        names = [c for c in ex.channels if c.startswith("beam.bearing") and c.endswith(d)]
+        peak = max(float(np.max(np.abs(ex.channel(c)))) for c in names)
+        out[d] = max(float(np.max(np.abs(res.channel(c) - ex.channel(c)))) for c in names) / peak
+    return out
+
+
+def test_mode_acceleration_outputs_beat_the_displacement_recovery(monkeypatch):
+    """A displacement output on a reduced component adds r R (F_M a_B + F_V v_B + D v_q),
+    the dropped modes' quasi-static answer to the inertia and damping the moving caps put
+    on it (theory.md section 9.4).  Oracle: the exact step.  The bearing forces (a support
+    reaction: what the displacement recovery r T gets worst) come nearer to it than with
+    r T alone at every mode count tried, and nearer with more modes."""
+    sc0 = scenario()
+    ex = exact_of(sc0)
+    mode_acc, disp = [], []
+    for m in (6, 12):
+        sc = replace(sc0, window_span_modes=m, window_pier_modes=COMPLETE)
+        mode_acc.append(_bearing_errors(simulate(sc), ex))
+        with monkeypatch.context() as mp:  # the displacement recovery: no correction rows
+            mp.setattr(_window.WindowModel, "_recovery_rows", lambda *a, **k: [])
+            disp.append(_bearing_errors(simulate(sc), ex))
+    # measured (6, 12 modes): vertical 2.2e-4, 1.2e-4 against 1.5e-3, 9.8e-4 (6.8x, 8x);
+    # longitudinal 1.4e-3, 4.2e-4 against 3.2e-3, 1.4e-3 (2.3x, 3.3x).  Truncation errors,
+    # stable across machines to several digits; bounds: at least 2x (vertical) and 1.5x
+    # (longitudinal) better, and falling from 6 to 12 modes.
+    for ma, d in zip(mode_acc, disp):
+        assert ma["vertical"] <= d["vertical"] / 2, (mode_acc, disp)
+        assert ma["longitudinal"] <= d["longitudinal"] / 1.5, (mode_acc, disp)
+    for k in ("vertical", "longitudinal"):
+        assert mode_acc[1][k] < mode_acc[0][k], mode_acc
+
+
 def test_far_cutoff_converges_to_the_untrimmed_window():
     """window_far_cutoff trims the spans more than one span from every full one to their
     modes up to it [Hz]; the modes they drop are zeroed when they come nearer.  Oracles: a

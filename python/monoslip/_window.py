@@ -41,7 +41,11 @@ class Component:
     static constraint modes -K_II^-1 K_IB; ``phi`` (|I| x m) the fixed-interface modes,
     M_II-orthonormal, with squared circular frequencies ``omega2`` [rad^2/s^2];
     ``projector`` Phi^T M_II (m x |I|); ``blocks`` {'K', 'M', 'C'}: its contribution to the
-    reduced matrices over (boundary, modes), T_c^T [[0, A_BI], [A_IB, A_II]] T_c."""
+    reduced matrices over (boundary, modes), T_c^T [[0, A_BI], [A_IB, A_II]] T_c;
+    ``recovery`` the pieces of the mode-acceleration output (theory.md section 9.4): with
+    F_M = M_II Psi + M_IB, F_C = C_II Psi + C_IB and D = C_II Phi of the dashpots C_d,
+    {'KF_M', 'KF_C', 'KD'}: K_II^-1 times each, {'PF_M', 'PF_C', 'PD'}: Phi^T times each
+    (None without dashpots for the C ones)."""
 
     kind: str
     index: int
@@ -52,6 +56,7 @@ class Component:
     omega2: np.ndarray
     projector: np.ndarray
     blocks: dict
+    recovery: dict
 
     @property
     def n_modes(self) -> int:
@@ -140,6 +145,22 @@ def _reduced_blocks(A_II, A_IB, psi, phi) -> np.ndarray:
     return 0.5 * (out + out.T)
 
 
+def _recovery(cf, phi, F_M, C_II, C_IB, psi) -> dict:
+    """The solves the mode-acceleration output of a component needs (Component.recovery):
+    K_II^-1 and Phi^T times F_M = M_II Psi + M_IB, and with dashpots times
+    F_C = C_II Psi + C_IB and D = C_II Phi (C: the dashpots only; the Rayleigh part is
+    added per run, it scales F_M and cancels in D)."""
+    import scipy.linalg as sla
+
+    out = {"KF_M": sla.cho_solve(cf, F_M), "PF_M": phi.T @ F_M}
+    if C_II is None:
+        out.update(KF_C=None, PF_C=None, KD=None, PD=None)
+        return out
+    F_C, D = C_II @ psi + C_IB, C_II @ phi
+    out.update(KF_C=sla.cho_solve(cf, F_C), PF_C=phi.T @ F_C, KD=sla.cho_solve(cf, D), PD=phi.T @ D)
+    return out
+
+
 def components(beam: TrackBeam, span_modes: int, pier_modes: int) -> list[Component]:
     """Every span and pier column of ``beam`` as a Craig-Bampton component.
 
@@ -211,7 +232,14 @@ def components(beam: TrackBeam, span_modes: int, pier_modes: int) -> list[Compon
             }
             if C is not None:
                 blocks["C"] = _reduced_blocks(C_II, C_IB, psi, phi)
-            hit = (psi, phi, w2, np.ascontiguousarray(phi.T @ M_II), blocks)
+            hit = (
+                psi,
+                phi,
+                w2,
+                np.ascontiguousarray(phi.T @ M_II),
+                blocks,
+                _recovery(cf, phi, M_II @ psi + M_IB, C_II, C_IB, psi),
+            )
             if len(_CB_CACHE) >= _CB_CACHE_SIZE:
                 _CB_CACHE.pop(next(iter(_CB_CACHE)))
             _CB_CACHE[key] = hit
@@ -254,7 +282,8 @@ class Structure:
 
     def probe_rows(self, probes: list):
         """The probes (simulate's list) over the full free DOFs, once per run: (CSR rows,
-        sources, span of an element probe or -1, {component: rows times its (Psi, Phi)})."""
+        sources, span of an element probe or -1, {component: rows times its (Psi, Phi)},
+        {component: rows times its recovery solves K_II^-1 F_M, K_II^-1 F_C, K_II^-1 D})."""
         import scipy.sparse as sp
 
         if self._probes is not None and self._probes[0] is probes:
@@ -282,11 +311,16 @@ class Structure:
             shape=(n_p, beam.n_dof),
         )
         Pc = P.tocsc()
-        through = {}
+        through, solves = {}, {}
         for c, comp in enumerate(self.comps):
             V = np.concatenate([comp.psi, comp.phi], axis=1)
-            through[c] = np.asarray(Pc[:, comp.interior] @ V)
-        out = (P, np.array(src, dtype=np.int64), np.array(span, dtype=np.int64), through)
+            Pi = Pc[:, comp.interior]
+            through[c] = np.asarray(Pi @ V)
+            rec = comp.recovery
+            solves[c] = tuple(
+                None if rec[k] is None else np.asarray(Pi @ rec[k]) for k in ("KF_M", "KF_C", "KD")
+            )
+        out = (P, np.array(src, dtype=np.int64), np.array(span, dtype=np.int64), through, solves)
         self._probes = (probes, out)
         return out
 
@@ -491,10 +525,13 @@ class WindowModel:
         """Stepper probe arrays for ``probes`` (simulate's list: (name, element, row, source)
         or (name, None, terms, source)) in this window, and the fold back to one column per
         probe.  Element probes on a full span stay element probes (the exact step's own
-        arithmetic); the others become reduced rows r T, read as single reduced DOFs."""
+        arithmetic); the others become reduced rows r T, read as single reduced DOFs, and a
+        displacement probe on a reduced component adds the mode-acceleration correction
+        r R (F_M a_B + F_V v_B + D v_q) (theory.md section 9.4) read from the velocities and
+        accelerations of the DOFs it needs."""
         import scipy.sparse as sp
 
-        P, src, span, through = self.structure.probe_rows(probes)
+        P, src, span, through, solves = self.structure.probe_rows(probes)
         n_p = len(probes)
         as_elem = np.isin(span, sorted(self.full)) & (span >= 0)
         elem_p = np.flatnonzero(as_elem)
@@ -504,34 +541,59 @@ class WindowModel:
         W_rows, W_cols, W_vals = list(range(len(elem_p))), elem_p.tolist(), [1.0] * len(elem_p)
         pend = np.flatnonzero(~as_elem)
         if pend.size:
+            # what each pending probe reads, by the source it is read from: (pending row,
+            # reduced DOF, coefficient)
+            reads: dict = {s_: ([], [], []) for s_ in range(3)}
+
+            def add(source, r, k, v):
+                reads[source][0].append(r)
+                reads[source][1].append(k)
+                reads[source][2].append(v)
+
             # r T: the kept DOFs where they are, each reduced component through (Psi, Phi)
-            Pk = P[pend][:, np.flatnonzero(self.kept)].tocoo()
-            rr = [Pk.row]
-            cc = [self.pos[np.flatnonzero(self.kept)][Pk.col]]
-            vv = [Pk.data]
+            kept_dofs = np.flatnonzero(self.kept)
+            Pk = P[pend][:, kept_dofs].tocoo()
+            own = src[pend]
+            for s_ in range(3):
+                at = own[Pk.row] == s_
+                add(s_, Pk.row[at], self.pos[kept_dofs][Pk.col[at]], Pk.data[at])
+            a0 = float(self.structure.rayleigh[0])
+            disp = np.flatnonzero(own == 0)
             for c in self.reduced:
-                block = through[c][pend][:, : self.comps[c].boundary.size + self.m[c]]
+                comp, m = self.comps[c], self.m[c]
+                n_b = comp.boundary.size
+                block = through[c][pend][:, : n_b + m]
                 r, k = np.nonzero(block)
-                rr.append(r)
-                cc.append(self._local(c)[k])
-                vv.append(block[r, k])
-            R = sp.csr_matrix(
-                (np.concatenate(vv), (np.concatenate(rr), np.concatenate(cc))),
-                shape=(pend.size, self.n),
-            )
-            for s_ in np.unique(src[pend]):
-                sel = np.flatnonzero(src[pend] == s_)
-                Rs = R[sel].tocoo()
+                add_src = own[r]
+                for s_ in range(3):
+                    at = add_src == s_
+                    add(s_, r[at], self._local(c)[k[at]], block[r[at], k[at]])
+                if not disp.size:
+                    continue
+                for source, dofs, coef in self._recovery_rows(c, through, solves, pend[disp], a0):
+                    rr, kk = np.nonzero(coef)
+                    add(source, disp[rr], dofs[kk], coef[rr, kk])
+            for s_, (rr, kk, vv) in reads.items():
+                if not rr:
+                    continue
+                Rs = sp.coo_matrix(
+                    (np.concatenate(vv), (np.concatenate(rr), np.concatenate(kk))),
+                    shape=(pend.size, self.n),
+                ).tocsr()
+                Rs.sum_duplicates()
+                Rs = Rs.tocoo()
                 nz = Rs.data != 0.0
+                if not np.any(nz):
+                    continue
                 used = np.unique(Rs.col[nz])
                 first = len(elems)
                 elems.extend((-1 - used).tolist())
                 one = np.zeros((used.size, ELEM_NDOF))
                 one[:, 0] = 1.0
                 rows.extend(one)
-                srcs.extend([int(s_)] * used.size)
+                srcs.extend([s_] * used.size)
                 W_rows.extend((first + np.searchsorted(used, Rs.col[nz])).tolist())
-                W_cols.extend(pend[sel[Rs.row[nz]]].tolist())
+                W_cols.extend(pend[Rs.row[nz]].tolist())
                 W_vals.extend(Rs.data[nz].tolist())
         arrays = (
             np.array(elems, dtype=np.int64),
@@ -544,6 +606,28 @@ class WindowModel:
             return np.asarray((W.T @ columns.T).T)
 
         return arrays, fold
+
+    def _recovery_rows(self, c: int, through: dict, solves: dict, rows: np.ndarray, a0: float):
+        """The mode-acceleration correction of the probe ``rows`` (displacement probes) on
+        component c with its first m modes: [(source, reduced DOFs, coefficients)], with
+        R = Phi_m Omega_m^-2 Phi_m^T - K_II^-1 the truncated modes' flexibility (negated):
+        r R F_M on the boundary accelerations, r R (a0 F_M + F_C) on their velocities and
+        r R D_m on the modal velocities (zero when every mode is kept)."""
+        comp, m = self.comps[c], self.m[c]
+        n_b = comp.boundary.size
+        rec = comp.recovery
+        kf_m, kf_c, kd = solves[c]
+        # r Phi_m Omega_m^-2: the rows through the kept modes, each over its omega^2
+        phi_w = through[c][rows][:, n_b : n_b + m] / comp.omega2[:m]
+        bound = self.pos[comp.boundary]
+        acc = phi_w @ rec["PF_M"][:m] - kf_m[rows]
+        out = [(2, bound, acc)]
+        vel = a0 * acc
+        if kf_c is not None:
+            vel = vel + phi_w @ rec["PF_C"][:m] - kf_c[rows]
+            out.append((1, self.mode_pos[c], phi_w @ rec["PD"][:m, :m] - kd[rows][:, :m]))
+        out.append((1, bound, vel))
+        return out
 
 
 def window_schedule(beam: TrackBeam, lo: np.ndarray, hi: np.ndarray, margin: float):
