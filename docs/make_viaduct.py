@@ -28,6 +28,10 @@ span 1 unfiltered and low-passed at 30 and 40 Hz (zero-phase 4th-order Butterwor
 ``scipy.signal.sosfiltfilt``), with the peak of the span's left-support acceleration, at
 two connection stiffnesses on rigid supports (dt = 1 ms) and on the pot viaduct (dt = 1 ms
 and 0.25 ms, exact step); written to docs/viaduct_acc_band.md.
+``--recovery`` (with ``--no-table``: only this) measures the window's bearing-force errors
+against the exact step on the pot viaduct at 10 elements per span, with 12 to 96 span modes
+(pier modes at their default), read through T alone and with the mode-acceleration
+correction; written to docs/viaduct_recovery.md.
 """
 
 from __future__ import annotations
@@ -260,6 +264,31 @@ def acceleration_band(spec) -> str:
     return "\n".join(lines) + "\n"
 
 
+def recovery_study(spec) -> str:
+    """Bearing-force errors of the window against the exact step, r T alone against the
+    mode-acceleration outputs, against the span modes: a Markdown table."""
+    from monoslip import _window
+
+    sc = spec.with_values(substructure=variants()["pot"], elements_per_span=10).build()
+    ex = simulate(sc)
+    kinds = ("lateral", "longitudinal", "torsion", "vertical")
+    head = "| outputs | span modes | " + " | ".join(f"bearing {k}" for k in kinds) + " |"
+    lines = [head, "|---" * (2 + len(kinds)) + "|"]
+    recovery = _window.WindowModel._recovery_rows
+    for label, rows in (("r T alone", lambda *a, **k: []), ("mode acceleration", recovery)):
+        _window.WindowModel._recovery_rows = rows
+        try:
+            for m in (12, 24, 48, 96):
+                win = simulate(dataclasses.replace(sc, method="window", window_span_modes=m))
+                err = substructure_errors(win, ex)
+                cells = " | ".join(f"{err['bearing ' + k]:.1e}" for k in kinds)
+                lines.append(f"| {label} | {m} | {cells} |")
+                print(lines[-1], flush=True)
+        finally:
+            _window.WindowModel._recovery_rows = recovery
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
@@ -274,6 +303,7 @@ def main(argv=None):
     ap.add_argument("--window", action="store_true", help="method='window' against exact")
     ap.add_argument("--slip", action="store_true", help="the slip study, rigid against pot")
     ap.add_argument("--band", action="store_true", help="midspan acceleration by frequency band")
+    ap.add_argument("--recovery", action="store_true", help="window bearing-force recovery")
     args = ap.parse_args(argv)
     spec = ScenarioSpec(spans=SPANS)
     if args.quick:
@@ -283,6 +313,7 @@ def main(argv=None):
         (args.window, lambda: window_study(spec), "viaduct_window.md"),
         (args.slip, lambda: slip_on_viaduct(spec), "viaduct_slip.md"),
         (args.band, lambda: acceleration_band(spec), "viaduct_acc_band.md"),
+        (args.recovery, lambda: recovery_study(spec), "viaduct_recovery.md"),
     )
     for wanted, study, name in studies:
         if not wanted:
