@@ -31,7 +31,7 @@ and 0.25 ms, exact step); written to docs/viaduct_acc_band.md.
 ``--recovery`` (with ``--no-table``: only this) measures the window's bearing-force errors
 against the exact step on the pot viaduct at 10 elements per span, with 12 to 96 span modes
 (pier modes at their default), read through T alone and with the mode-acceleration
-correction; written to docs/viaduct_recovery.md.
+correction, and once with 40 pier modes; written to docs/viaduct_recovery.md.
 """
 
 from __future__ import annotations
@@ -286,6 +286,13 @@ def recovery_study(spec) -> str:
                 print(lines[-1], flush=True)
         finally:
             _window.WindowModel._recovery_rows = recovery
+    # the floor the span modes leave: the pier columns' modes
+    win = simulate(
+        dataclasses.replace(sc, method="window", window_span_modes=48, window_pier_modes=40)
+    )
+    err = substructure_errors(win, ex)
+    cells = " | ".join(f"{err['bearing ' + k]:.1e}" for k in kinds)
+    lines.append(f"| mode acceleration, 40 pier modes | 48 | {cells} |")
     return "\n".join(lines) + "\n"
 
 
