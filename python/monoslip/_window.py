@@ -579,9 +579,8 @@ class WindowModel:
                 Rs = sp.coo_matrix(
                     (np.concatenate(vv), (np.concatenate(rr), np.concatenate(kk))),
                     shape=(pend.size, self.n),
-                ).tocsr()
-                Rs.sum_duplicates()
-                Rs = Rs.tocoo()
+                )
+                Rs.sum_duplicates()  # a kept DOF read directly and through a component
                 nz = Rs.data != 0.0
                 if not np.any(nz):
                     continue
