@@ -43,9 +43,11 @@ import scipy.linalg.lapack as lapack
 # directory, which Python puts first on sys.path.
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
+from monoslip.crossing import stepper as sa
 
-S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
+S = importlib.import_module(
+    "monoslip.crossing.run"
+)  # the module; monoslip.simulate is the function
 
 import numpy_reference  # noqa: E402
 

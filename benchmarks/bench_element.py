@@ -24,7 +24,7 @@ import numpy as np
 # is found in this script's directory, which Python puts first on sys.path.
 import bench_crossing as bc
 import monoslip as ms
-from monoslip import _blas
+from monoslip.foundation import blas as _blas
 
 ELEMENTS = ("conforming", "paper")
 

@@ -22,7 +22,7 @@ import numpy as np
 
 import monoslip as ms
 
-sim = importlib.import_module("monoslip.simulate")  # the module; ms.simulate is the function
+sim = importlib.import_module("monoslip.crossing.run")  # the module; ms.simulate is the function
 
 
 def machine() -> str:

@@ -41,15 +41,15 @@ import numpy as np
 import monoslip as ms
 from bench_crossing import crossing_stepper  # a sibling script: this directory
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip import indices as ix
-from monoslip._blas import one_thread
-from monoslip.beam import rayleigh_pair
-from monoslip.regions import DEFAULT_SLIP_METRICS
-from monoslip.search import excursion_margin
-from monoslip.sweep import DEFAULT_STIFFNESSES, ScenarioSpec
+from monoslip.assessment import indices as ix
+from monoslip.crossing import stepper as sa
+from monoslip.foundation.blas import one_thread
+from monoslip.model.beam import rayleigh_pair
+from monoslip.studies.regions import DEFAULT_SLIP_METRICS
+from monoslip.studies.search import excursion_margin
+from monoslip.studies.sweep import DEFAULT_STIFFNESSES, ScenarioSpec
 
-S = importlib.import_module("monoslip.simulate")
+S = importlib.import_module("monoslip.crossing.run")
 TARGET_WALL_S = 12.0
 
 
@@ -84,7 +84,7 @@ def per_car_comfort(res) -> dict:
 def refinement_time(beam, repeat: int) -> float:
     """CPU time [s] of the eigenpair refinement alone (two compensated Rayleigh quotients and
     one band solve, ``monoslip.beam._refined_eigenvalue``) on the Lanczos pair of ``beam``."""
-    from monoslip import beam as mb
+    from monoslip.model import beam as mb
 
     M = mb.band_to_sparse(beam.Mb)
     K_inv = mb._stiffness_inverse(beam.Kb)

@@ -33,11 +33,12 @@ import time
 import numpy as np
 
 import monoslip as ms
-from monoslip import _core, _window
-from monoslip import _stepper_args as sa
-from monoslip._blas import one_thread
-from monoslip.simulate import Scenario, _beam_probes, _option_args, _vehicle_probes
-from monoslip.substructure import stepper_probes
+from monoslip import _core
+from monoslip.crossing import stepper as sa
+from monoslip.crossing import window as _window
+from monoslip.crossing.run import Scenario, _beam_probes, _option_args, _vehicle_probes
+from monoslip.foundation.blas import one_thread
+from monoslip.model.substructure import stepper_probes
 
 
 def beams(n_spans: int) -> dict:

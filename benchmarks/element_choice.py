@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 
 import monoslip as ms
-from monoslip.recipe import ScenarioSpec
-from monoslip.simulate import GUIDE, STABILIZING
-from monoslip.sweep import DEFAULT_SLIP_METRICS, slip_study
+from monoslip.crossing.run import GUIDE, STABILIZING
+from monoslip.studies.recipe import ScenarioSpec
+from monoslip.studies.sweep import DEFAULT_SLIP_METRICS, slip_study
 
 ELEMENTS = ("conforming", "paper")
 NS = (15, 30, 60, 120)

@@ -40,7 +40,9 @@ import scipy.sparse.linalg as spla
 
 from monoslip import _core
 
-S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
+S = importlib.import_module(
+    "monoslip.crossing.run"
+)  # the module; monoslip.simulate is the function
 
 MAX_ACTIVE_SET_ITER = 50
 

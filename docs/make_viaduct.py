@@ -44,8 +44,8 @@ import time
 import numpy as np
 
 import monoslip as ms
-from monoslip.recipe import ScenarioSpec
-from monoslip.simulate import GUIDE, simulate
+from monoslip.crossing.run import GUIDE, simulate
+from monoslip.studies.recipe import ScenarioSpec
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SPANS = (30.0,) * 5
@@ -142,7 +142,7 @@ def substructure_errors(res, ex) -> dict:
 
 def window_study(spec) -> str:
     """method='window' against the exact step on the flexible viaducts: a Markdown table."""
-    from monoslip.simulate import error_vs_exact
+    from monoslip.crossing.run import error_vs_exact
 
     lines = []
     groups = {}
@@ -194,7 +194,7 @@ def window_study(spec) -> str:
 
 def slip_on_viaduct(spec) -> str:
     """The slip study, rigid supports against the pot-bearing viaduct: a Markdown table."""
-    from monoslip.regions import DEFAULT_SLIP_METRICS
+    from monoslip.studies.regions import DEFAULT_SLIP_METRICS
 
     cases = {
         "rigid (exact)": spec,
@@ -267,7 +267,7 @@ def acceleration_band(spec) -> str:
 def recovery_study(spec) -> str:
     """Bearing-force errors of the window against the exact step, r T alone against the
     mode-acceleration outputs, against the span modes: a Markdown table."""
-    from monoslip import _window
+    from monoslip.crossing import window as _window
 
     sc = spec.with_values(substructure=variants()["pot"], elements_per_span=10).build()
     ex = simulate(sc)

@@ -15,9 +15,9 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip.simulate import Scenario, simulate
-from monoslip.substructure import Bearing, Pier, Viaduct
+from monoslip.crossing import stepper as sa
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.model.substructure import Bearing, Pier, Viaduct
 
 NOPROBE = (
     np.zeros(0, np.int64),
@@ -339,7 +339,7 @@ def test_zero_dashpots_are_bit_identical_to_no_dashpots():
     assert a.dashpot_entries()[1].size == 0 and b.dashpot_entries()[1].size == 0
     assert np.array_equal(a.Kb, b.Kb) and np.array_equal(a.Cb, b.Cb)
     ra = simulate(Scenario(b, train=ms.Train.hitachi_large(), speed=15.0))
-    import monoslip._stepper_args as sam
+    import monoslip.crossing.stepper as sam
 
     orig = sam.beam_args
 
@@ -428,8 +428,8 @@ def test_dashpot_keys_travel_from_file_to_viaduct_and_back():
     """[substructure] bearing_loss_factor and bearing_damping_frequency build elastomeric
     bearings with the dashpots; from_scenario gives them back; a loss factor with other
     bearings is refused naming the key."""
-    from monoslip import scenario_file
-    from monoslip.recipe import ScenarioSpec
+    from monoslip.interfaces import scenario_file
+    from monoslip.studies.recipe import ScenarioSpec
 
     data = {
         "beam": {"spans": [20.0, 20.0], "elements_per_span": 4},
@@ -471,7 +471,7 @@ def test_dashpot_force_channels_are_minus_c_times_the_relative_velocity():
     q_{n+1} - q_n = dt (v_n + v_{n+1}) / 2 then ties the two histories exactly: bound 1e-9
     of the dashpot channel's peak (round-off; measured below).  Channels are named only for
     the directions with a dashpot, with their unit."""
-    from monoslip.simulate import channel_unit
+    from monoslip.crossing.run import channel_unit
 
     v = damped_viaduct()
     r = simulate(Scenario(v, train=ms.Train.hitachi_large(), speed=15.0))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import cli, scenario_file
+from monoslip.interfaces import cli, scenario_file
 
 SMALL = """
 [beam]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from monoslip import indices as ix
+from monoslip.assessment import indices as ix
 
 DT = 1e-3
 

@@ -36,8 +36,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip._stepper_args import beam_args, empty_vehicle, no_profiles
-from monoslip.simulate import Scenario, simulate
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.stepper import beam_args, empty_vehicle, no_profiles
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "fuzz"))
 import fuzz_cases as fc  # noqa: E402

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 import monoslip
-from monoslip import scenario_file
+from monoslip.interfaces import scenario_file
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -121,12 +121,21 @@ def _check_citation(cite: str) -> list[str]:
 
 
 def _submodules() -> dict:
+    """Every module of the package by its dotted path below ``monoslip`` (``crossing.run``)
+    and, where no other module has the same file name, by its file name alone (``beam``)."""
     import importlib
+    from collections import Counter
 
+    pkg = ROOT / "python" / "monoslip"
+    paths = [p for p in pkg.rglob("*.py") if p.stem not in ("__init__", "__main__")]
+    stems = Counter(p.stem for p in paths)
     out = {}
-    for p in (ROOT / "python" / "monoslip").glob("*.py"):
-        if p.stem != "__init__":
-            out[p.stem] = importlib.import_module(f"monoslip.{p.stem}")
+    for p in paths:
+        dotted = ".".join(p.relative_to(pkg).with_suffix("").parts)
+        mod = importlib.import_module(f"monoslip.{dotted}")
+        out[dotted] = mod
+        if stems[p.stem] == 1:
+            out[p.stem] = mod
     return out
 
 
@@ -252,7 +261,7 @@ GUIDE_TASKS = {
     "build a beam": ("TrackBeam(", "CompositeSection", "Connection("),
     "run": ("Scenario(", "simulate(", "Result"),
     "sweep": ("sweep(", "slip_study("),
-    "plot": (".plot(", "plotting"),
+    "plot": (".plot(", "interfaces.plots"),
     "use a Dask cluster": ("dask", "Client"),
     "interpret the slip-region plot": (
         "slip_regions(",
@@ -308,8 +317,10 @@ def _resolve_api(name: str):
     head, *rest = name.split(".")
     try:
         obj = (
-            importlib.import_module(f"monoslip.{head}")
-            if head in _SUBMODULES or not hasattr(monoslip, head)
+            _SUBMODULES[head]
+            if head in _SUBMODULES
+            else importlib.import_module(f"monoslip.{head}")
+            if not hasattr(monoslip, head)
             else getattr(monoslip, head)
         )
     except ImportError:

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import fatigue as fat
+from monoslip.assessment import fatigue as fat
 from monoslip.verification import oracles as orc
 
 fatpack = pytest.importorskip("fatpack")
@@ -158,7 +158,7 @@ def _probe_values(beam, probes, q):
 
 @pytest.mark.parametrize("a", [15.0, 7.3])
 def test_static_stud_and_flange_stress_from_newmark(a):
-    from monoslip.simulate import SRC_DISP, _station_rows
+    from monoslip.crossing.run import SRC_DISP, _station_rows
 
     conn = ms.Connection.reference_studs()
     beam = ms.TrackBeam(spans=[30.0], connection=conn, elements_per_span=30)
@@ -282,7 +282,7 @@ def test_result_fatigue_survives_save_and_load(tmp_path):
 
 
 def test_recipe_studs_follow_the_stiffness():
-    from monoslip.sweep import ScenarioSpec
+    from monoslip.studies.sweep import ScenarioSpec
 
     stud = ms.Studs(diameter=0.019, spacing=1.0, per_row=3)
     spec = ScenarioSpec(
@@ -307,7 +307,7 @@ def test_recipe_studs_follow_the_stiffness():
 
 
 def test_scenario_file_fatigue_section():
-    from monoslip import scenario_file
+    from monoslip.interfaces import scenario_file
 
     f = scenario_file.parse(
         {
@@ -336,7 +336,7 @@ def test_scenario_file_fatigue_section():
 
 
 def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
-    from monoslip import cli
+    from monoslip.interfaces import cli
 
     f = tmp_path / "studs.toml"
     f.write_text(
@@ -358,8 +358,8 @@ def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
 def test_stud_fatigue_crossing_and_panel():
     import matplotlib.pyplot as plt
 
-    from monoslip.fatigue import _crossing
-    from monoslip.plotting_sweep import _fatigue_panel
+    from monoslip.assessment.fatigue import _crossing
+    from monoslip.studies.figures import _fatigue_panel
 
     k = np.logspace(6, 10, 5)
     d = 1e2 / (k / 1e6) ** 2  # 100, 1, 1e-2, ...: crosses 1 at the second point

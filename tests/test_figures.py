@@ -17,8 +17,9 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import monoslip as ms  # noqa: E402
-from monoslip import plotting, plotting_sweep  # noqa: E402
-from monoslip._figstyle import PALETTE, save, si_scale  # noqa: E402
+from monoslip.foundation.figstyle import PALETTE, save, si_scale  # noqa: E402
+from monoslip.interfaces import plots as plotting  # noqa: E402
+from monoslip.studies import figures as plotting_sweep  # noqa: E402
 
 UNIT = re.compile(r"\[[^\]]+\]")
 
@@ -199,7 +200,7 @@ def test_save_in_parallel_writes_the_same_files(sweep, tmp_path, monkeypatch):
     """save(parallel=True) writes the PDF in a forked child: the three files are byte for
     byte those of save(parallel=False) (dates pinned by SOURCE_DATE_EPOCH, SVG ids by
     svg.hashsalt), and a child that cannot write leaves the PDF to the parent."""
-    from monoslip import _figstyle
+    from monoslip.foundation import figstyle as _figstyle
 
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
     fork, pids = _figstyle._fork_savefig, []

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from monoslip import _core
-from monoslip.sweep import ScenarioSpec
+from monoslip.studies.sweep import ScenarioSpec
 
-sim = importlib.import_module("monoslip.simulate")
-sa = importlib.import_module("monoslip._stepper_args")
+sim = importlib.import_module("monoslip.crossing.run")
+sa = importlib.import_module("monoslip.crossing.stepper")
 
 
 def _run(sc, extra_load: bool):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from monoslip import indices as ix
+from monoslip.assessment import indices as ix
 from monoslip.verification.published import SPERLING_CASES, WD_10HZ_PRINTED, iso2631_table3
 from monoslip.verification.published import sperling_by_hand as _w_by_hand
 

@@ -8,7 +8,7 @@ import scipy.signal
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.irregularity import HarmonicProfile
+from monoslip.model.irregularity import HarmonicProfile
 
 G0 = 16e-6
 N_LO, N_HI = 1.0 / 80.0, 1.0 / 0.5
@@ -314,7 +314,7 @@ def test_sample_cache_gives_the_fft_samples_bit_for_bit_and_stays_bounded(monkey
     a hit returns exactly the uncached FFT samples (bitwise equal, a fresh writable copy),
     an equal profile built anew hits, a changed phase misses, and the cache holds at most
     SAMPLE_CACHE_SIZE entries.  Bitwise: the hit is a copy of the same computation."""
-    from monoslip import irregularity as irm
+    from monoslip.model import irregularity as irm
 
     irm._clear_sample_cache()
     p = ms.Irregularity.iso8608(seed=5, n_harmonics=256).surfaces[0]
@@ -342,7 +342,7 @@ def test_sample_cache_gives_the_fft_samples_bit_for_bit_and_stays_bounded(monkey
 def test_a_case_runs_the_same_with_a_cold_and_a_warm_sample_cache():
     """The same case with the sample cache empty (every profile by FFT) and warm (every
     profile from the cache): identical channels and summary, bit for bit."""
-    from monoslip import irregularity as irm
+    from monoslip.model import irregularity as irm
 
     spec = ms.ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3)
     irm._clear_sample_cache()

@@ -19,7 +19,9 @@ import pytest
 
 import monoslip as ms
 
-S = importlib.import_module("monoslip.simulate")  # the module; monoslip.simulate is the function
+S = importlib.import_module(
+    "monoslip.crossing.run"
+)  # the module; monoslip.simulate is the function
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import numpy_reference as NR  # noqa: E402

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.sweep import ScenarioSpec
+from monoslip.studies.sweep import ScenarioSpec
 
-sim = importlib.import_module("monoslip.simulate")
-sa = importlib.import_module("monoslip._stepper_args")
+sim = importlib.import_module("monoslip.crossing.run")
+sa = importlib.import_module("monoslip.crossing.stepper")
 
 
 def _running_table(sc, f0):

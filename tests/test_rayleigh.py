@@ -14,7 +14,7 @@ import scipy.linalg as sla
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.beam import rayleigh_pair
+from monoslip.model.beam import rayleigh_pair
 
 ZETA = 0.02
 
@@ -151,7 +151,7 @@ def mp_eigenvalue(beam: ms.TrackBeam, estimate: float, rel: float = 1e-6, dps: i
 def soft_viaduct():
     """A span on soft vertical bearings (1e5 N/m), the vertical mode a bounce at 0.36 Hz:
     dsygvx's vector is poor there (its f1 2e-7 off), and the refinement takes two steps."""
-    from monoslip.substructure import Bearing, Viaduct
+    from monoslip.model.substructure import Bearing, Viaduct
 
     return Viaduct(
         spans=(30.0,),

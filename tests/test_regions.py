@@ -10,8 +10,8 @@ import pytest
 from scipy.optimize import brentq
 
 import monoslip as ms
-from monoslip.regions import slip_regions
-from monoslip.sweep import ScenarioSpec, sweep
+from monoslip.studies.regions import slip_regions
+from monoslip.studies.sweep import ScenarioSpec, sweep
 
 K = np.logspace(5.0, 11.0, 61)  # the default grid [N/m^2]
 C_AL = 5.0e-4  # alpha L per sqrt(k) of the synthetic studies [m/N^0.5]
@@ -183,7 +183,7 @@ def test_reduced_study_critical_matches_partial_interaction_theory():
 
 
 def test_slip_regions_figure_axes_and_alpha_L_axis():
-    from monoslip.plotting_sweep import plot_slip_regions
+    from monoslip.studies.figures import plot_slip_regions
 
     ka, kb = K[20], K[44]
     cols = _cols(
@@ -222,8 +222,8 @@ def test_slip_regions_figure_axes_and_alpha_L_axis():
 
 
 def test_speed_envelope_figure():
-    from monoslip.plotting_sweep import plot_speed_envelopes
-    from monoslip.sweep import ScenarioSpec, SweepResult
+    from monoslip.studies.figures import plot_speed_envelopes
+    from monoslip.studies.sweep import ScenarioSpec, SweepResult
 
     v = np.repeat([10.0, 20.0, 30.0], 3)
     seed = np.tile([1, 2, 3], 3)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.plotting import plot_mode_shapes
+from monoslip.model.figures import plot_mode_shapes
 
 
 @pytest.fixture(scope="module")

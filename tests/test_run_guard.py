@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.vehicle import Train
+from monoslip.model.vehicle import Train
 from monoslip.verification.cases.dynamics import quarter_car, run_quiet
 from monoslip.verification.cases.dynamics import train_stepper as stepper_for
 from test_stepper_numerics import make_beam

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import scenario_file
-from monoslip._describe import to_data
+from monoslip.foundation.describe import to_data
+from monoslip.interfaces import scenario_file
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -204,7 +204,7 @@ def test_bad_keys_name_the_table():
 def test_sweep_metric_typo_is_refused_before_the_first_case(tmp_path):
     import argparse
 
-    from monoslip.cli import sweep_main
+    from monoslip.interfaces.cli import sweep_main
 
     spec = ms.ScenarioSpec(
         spans=(10.0,), elements_per_span=4, cars=1, dt=4e-3, tail=0.3, speed=20.0, n_harmonics=128

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.regions import slip_regions
-from monoslip.search import excursion_margin, search_grid
-from monoslip.sweep import ScenarioSpec, sweep
+from monoslip.studies.regions import slip_regions
+from monoslip.studies.search import excursion_margin, search_grid
+from monoslip.studies.sweep import ScenarioSpec, sweep
 
 GRID = np.logspace(5.0, 11.0, 61)
 X = np.log10(GRID)

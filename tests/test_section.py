@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.section import _single_cell_box
+from monoslip.model.section import _single_cell_box
 
 B, TS, D, TF, TB, TW = 0.85, 0.30, 1.30, 0.020, 0.025, 0.016
 
@@ -123,7 +123,7 @@ def test_box_torsion_and_shear_centre(tf, tb):
     """Bredt's J exact (same mid-line formula, 1e-12); the shear centre, I_w, I_s and the
     warping at the stud lines come from a 400-points-per-wall midpoint discretisation in the
     code: agreement 1e-5 (midpoint rule, O(n^-2) ~ 1e-6 measured)."""
-    layer, omega_at = _single_cell_box(ms.section.Q345, B, D, tf, tb, TW)
+    layer, omega_at = _single_cell_box(ms.model.section.Q345, B, D, tf, tb, TW)
     cf = box_closed_form(B, D, tf, tb, TW)
     assert layer.J == pytest.approx(cf["J"], rel=1e-12)
     assert layer.ys == pytest.approx(cf["ys"], rel=1e-5)
@@ -153,7 +153,7 @@ def test_uniform_thickness_box_matches_published_warping_constant():
     # one thickness for all walls: I_w = bm^2 d^2 t (bm - d)^2 / (24 (bm + d)); code
     # discretisation 1e-5 (measured ~1e-6)
     t = 0.018
-    layer, _ = _single_cell_box(ms.section.Q345, B, D, t, t, t)
+    layer, _ = _single_cell_box(ms.model.section.Q345, B, D, t, t, t)
     bm, d = B - t, D - t
     assert layer.Iw == pytest.approx(bm**2 * d**2 * t * (bm - d) ** 2 / (24 * (bm + d)), rel=1e-5)
     assert layer.J == pytest.approx(4 * (bm * d) ** 2 / (2 * (bm + d) / t), rel=1e-12)

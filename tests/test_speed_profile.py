@@ -146,7 +146,7 @@ def test_profile_that_stops_on_the_beam_needs_a_duration():
 )
 def test_core_checks_the_profile_arrays(bad, match):
     from monoslip import _core
-    from monoslip import _stepper_args as sa
+    from monoslip.crossing import stepper as sa
 
     beam = make_beam(elements=4)
     kw = dict(front=np.arange(5.0), front_speed=np.ones(5))
@@ -170,7 +170,7 @@ def test_core_checks_the_profile_arrays(bad, match):
 
 def test_core_refuses_to_run_past_the_profile():
     from monoslip import _core
-    from monoslip import _stepper_args as sa
+    from monoslip.crossing import stepper as sa
 
     beam = make_beam(elements=4)
     table = sa.moving_load_table([0.0], [-P], beam.section.x_ref, beam.section.y_ref, 0.0, 1.0)
@@ -190,7 +190,7 @@ def test_core_refuses_to_run_past_the_profile():
     )
     args = (
         np.zeros(0, np.int64),
-        np.zeros((0, ms.beam.ELEM_NDOF)),
+        np.zeros((0, ms.model.beam.ELEM_NDOF)),
         np.zeros(0, np.int64),
         np.zeros((0, 0)),
         np.zeros(0, np.int64),

@@ -24,7 +24,7 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import Scenario, simulate
+from monoslip.crossing.run import Scenario, simulate
 from monoslip.verification.oracles import fryba_midspan as fryba_series
 from monoslip.verification.oracles import ss_bending_omega
 

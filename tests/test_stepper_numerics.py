@@ -19,8 +19,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.simulate import Scenario, simulate
-from monoslip.vehicle import Train
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.model.vehicle import Train
 from monoslip.verification.cases.dynamics import crossing_energy_balance, quarter_car
 from monoslip.verification.cases.dynamics import train_stepper as stepper_for
 
@@ -239,7 +239,7 @@ def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continu
     1e-13 of each history's peak allows a LAPACK that blocks the right-hand sides."""
     import importlib
 
-    from monoslip.sweep import ScenarioSpec
+    from monoslip.studies.sweep import ScenarioSpec
 
     # a start on the beam (static equilibrium through the lazy static inverse too)
     sc = ScenarioSpec(
@@ -250,7 +250,7 @@ def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continu
         reference=False,
     ).build()
     lazy = simulate(sc)
-    sim = importlib.import_module("monoslip.simulate")
+    sim = importlib.import_module("monoslip.crossing.run")
     option_args = sim._option_args
 
     def eager(*args, **kwargs):

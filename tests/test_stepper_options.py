@@ -23,9 +23,9 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip.simulate import Scenario, genalpha_parameters, simulate
-from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
+from monoslip.crossing import stepper as sa
+from monoslip.crossing.run import Scenario, genalpha_parameters, simulate
+from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
 from monoslip.verification.cases.dynamics import quarter_car
 
 

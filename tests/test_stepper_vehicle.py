@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 import monoslip as ms
-from monoslip.simulate import Scenario, simulate
-from monoslip.vehicle import Train
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.model.vehicle import Train
 from monoslip.verification.cases import dynamics as dyn
 from monoslip.verification.cases.dynamics import midspan_probe
 from monoslip.verification.cases.dynamics import train_stepper as stepper_for
@@ -216,7 +216,7 @@ def test_slow_crossing_is_static_at_every_instant():
             n,
             n,
             np.zeros(0, np.int64),
-            np.zeros((0, ms.beam.ELEM_NDOF)),
+            np.zeros((0, ms.model.beam.ELEM_NDOF)),
             np.zeros(0, np.int64),
             np.zeros((0, 2)),
             np.zeros(0, np.int64),
@@ -290,9 +290,9 @@ def test_vehicle_blocks_against_one_dense_block():
     import importlib
 
     from monoslip import _core
-    from monoslip import _stepper_args as sa
+    from monoslip.crossing import stepper as sa
 
-    simulate_module = importlib.import_module("monoslip.simulate")  # the module
+    simulate_module = importlib.import_module("monoslip.crossing.run")  # the module
 
     beam = ms.TrackBeam()
     irr = ms.Irregularity.iso8608(g0=16e-6, seed=3, alignment_g0=400e-6)

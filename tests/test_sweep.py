@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import _executors
-from monoslip.simulate import Scenario, simulate
-from monoslip.sweep import ScenarioSpec, derive_seeds, sweep
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.studies import executors as _executors
+from monoslip.studies.sweep import ScenarioSpec, derive_seeds, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 # a tiny crossing: 10 m span of 4 elements, one car, coarse dt (a few tens of ms per run)
@@ -176,7 +176,7 @@ def test_store_refuses_a_different_scenario(tmp_path):
 _KILL_SCRIPT = textwrap.dedent("""
     import sys
     import numpy as np
-    from monoslip.sweep import ScenarioSpec, sweep
+    from monoslip import ScenarioSpec, sweep
     spec = ScenarioSpec(spans=(10.0,), elements_per_span=4, cars=1, dt=2e-3, tail=0.3,
                         speed=20.0, n_harmonics=128)
     if __name__ == "__main__":
@@ -397,7 +397,7 @@ def test_sweep_main_with_a_scheduler(tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
     import argparse
 
-    from monoslip.cli import sweep_main
+    from monoslip.interfaces.cli import sweep_main
 
     k = np.logspace(6.0, 11.0, 8)
     with distributed.LocalCluster(
@@ -436,7 +436,7 @@ def test_sweep_main_with_a_scheduler(tmp_path, capsys):
     assert "overall" in text
     # the printed table is the one written: same results as a serial sweep of the recipe
     ser = sweep(TINY, connection_stiffness=k, executor="serial", progress=False)
-    from monoslip.regions import slip_regions
+    from monoslip.studies.regions import slip_regions
 
     reg = slip_regions(ser)
     for r in doc["regions"][:-1]:
@@ -478,7 +478,7 @@ def test_recipe_defaults_equal_the_scenario_defaults():
     'iso8608', and an Irregularity object or None in the Scenario)."""
     import dataclasses
 
-    from monoslip.simulate import Scenario
+    from monoslip.crossing.run import Scenario
 
     spec = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
     shared = [
@@ -515,7 +515,7 @@ def test_store_takes_new_values_on_its_axes_and_refuses_other_axes(tmp_path):
 def test_element_choice_travels_through_recipe_file_and_result():
     """TrackBeam(element=...) is carried by ScenarioSpec (build, from_scenario, the recipe
     key), by scenario files ([beam] element) and into Result.meta."""
-    from monoslip import scenario_file
+    from monoslip.interfaces import scenario_file
 
     spec = ScenarioSpec(**{**TINY.__dict__, "element": "paper"})
     sc = spec.build()

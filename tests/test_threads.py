@@ -11,8 +11,8 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip._blas import one_thread
+from monoslip.crossing import stepper as sa
+from monoslip.foundation.blas import one_thread
 
 
 def _case(k):

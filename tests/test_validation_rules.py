@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import monoslip as ms
-from monoslip import indices as ix
+from monoslip.assessment import indices as ix
 from validation_table import EXEMPT, RULES, SIGNATURES, TARGETS, markdown
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -14,7 +14,7 @@ import scipy.linalg
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.vehicle import AirSpring, Body, Car, Coupler, Train, Tyre
+from monoslip.model.vehicle import AirSpring, Body, Car, Coupler, Train, Tyre
 
 DOF = ("surge", "sway", "bounce", "roll", "pitch", "yaw")
 

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import cli
-from monoslip import indices as ix
-from monoslip.beam import BeamResponse
-from monoslip.verification import FAMILIES, Check, Convergence, _framework, verify
+from monoslip.assessment import indices as ix
+from monoslip.interfaces import cli
+from monoslip.model.beam import BeamResponse
+from monoslip.verification import FAMILIES, Check, Convergence, _framework, runner, verify
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +101,7 @@ def test_a_case_that_raises_is_a_failed_row_not_a_lost_report(monkeypatch):
         raise RuntimeError("oracle exploded")
 
     cases = [_framework.CaseDef("comfort", "broken case", broken)]
-    monkeypatch.setattr(_framework, "registered_cases", lambda: cases)
+    monkeypatch.setattr(runner, "registered_cases", lambda: cases)
     report = verify(quick=True)
     assert not report.passed and len(report.checks) == 1
     assert "RuntimeError: oracle exploded" in report.checks[0].quantity

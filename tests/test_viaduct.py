@@ -1,4 +1,4 @@
-"""The viaduct (python/monoslip/substructure.py, csrc/pier.c; docs/theory.md section 4a)
+"""The viaduct (python/monoslip/model/substructure.py, csrc/pier.c; docs/theory.md section 4a)
 against independent oracles: the TrackBeam it must reproduce with rigid bearings on rigid
 ground, the cantilever pier with a tip mass and rotary inertia (transcendental frequency
 equations, static tip flexibility), a simply supported span on two vertical springs
@@ -15,9 +15,9 @@ from scipy.optimize import brentq
 
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip.simulate import Scenario, simulate
-from monoslip.substructure import Bearing, Pier, PierSection, Viaduct
+from monoslip.crossing import stepper as sa
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.model.substructure import Bearing, Pier, PierSection, Viaduct
 from monoslip.verification.oracles import newmark_point
 
 SEC = ms.CompositeSection.reference()
@@ -417,8 +417,8 @@ def test_undamped_free_vibration_conserves_energy_over_10000_steps():
 def test_substructure_travels_from_file_to_viaduct_and_back():
     """[substructure] builds a Viaduct with the file's piers and bearings; from_scenario
     gives the recipe back; the default (no section) is the TrackBeam."""
-    from monoslip import scenario_file
-    from monoslip.recipe import ScenarioSpec
+    from monoslip.interfaces import scenario_file
+    from monoslip.studies.recipe import ScenarioSpec
 
     data = {
         "beam": {"spans": [20.0, 20.0], "elements_per_span": 4},

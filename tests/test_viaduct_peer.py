@@ -32,7 +32,7 @@ except RuntimeError as exc:  # pragma: no cover - depends on the machine
     pytest.skip(f"openseespy cannot load: {exc}", allow_module_level=True)
 
 import monoslip as ms
-from monoslip.simulate import Scenario, simulate
+from monoslip.crossing.run import Scenario, simulate
 
 L = 20.0  # m, each span
 H = 10.0  # m, each pier

@@ -1,4 +1,4 @@
-"""The oracles of ``Scenario(method='window')`` (python/monoslip/_window.py) and of the C
+"""The oracles of ``Scenario(method='window')`` (python/monoslip/crossing/window.py) and of the C
 boundary it uses (``Stepper.set_state`` / ``Stepper.active``).
 
 Every model here is small (spans of 8 m in 4 elements on piers of 2 elements, a 1-car train
@@ -29,17 +29,18 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import _core, _window
-from monoslip import _stepper_args as sa
-from monoslip.beam import band_to_dense
-from monoslip.simulate import Scenario, _channel_kind, error_vs_exact, simulate
-from monoslip.speed_profile import SpeedProfile
-from monoslip.substructure import Bearing, Pier, Viaduct
+from monoslip import _core
+from monoslip.crossing import stepper as sa
+from monoslip.crossing import window as _window
+from monoslip.crossing.run import Scenario, _channel_kind, error_vs_exact, simulate
+from monoslip.model.beam import band_to_dense
+from monoslip.model.speed_profile import SpeedProfile
+from monoslip.model.substructure import Bearing, Pier, Viaduct
 
 # every component of the models below has fewer DOFs with mass than this: the basis is complete
 COMPLETE = 1000
 G = 9.81
-sim_mod = importlib.import_module("monoslip.simulate")  # the module, not the function
+sim_mod = importlib.import_module("monoslip.crossing.run")  # the module, not the function
 FORCES = [(0.0, -1.2e5), (3.0, -1.0e5, 2.0e4)]  # (offset [m], Fy [N][, Fx [N]])
 
 

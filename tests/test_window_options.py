@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip import cli, scenario_file
-from monoslip._describe import to_data
-from monoslip.recipe import ScenarioSpec
+from monoslip.foundation.describe import to_data
+from monoslip.interfaces import cli, scenario_file
+from monoslip.studies.recipe import ScenarioSpec
 
 if sys.version_info >= (3, 11):
     import tomllib

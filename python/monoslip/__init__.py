@@ -5,22 +5,25 @@ All quantities are SI: N, m, kg, s, rad; connection stiffness is per unit length
 N/m^2.
 """
 
-from . import fatigue, indices
-from ._blas import one_thread as one_blas_thread
+from . import _aliases
 from ._core import EigenproblemError, RunawayError, SingularMatrixError
 from ._version import __version__ as __version__
-from .beam import BeamResponse, Connection, Modes, Studs, TrackBeam
-from .fatigue import FatigueCheck, SNCurve
-from .irregularity import Irregularity, ProfileGrid
-from .regions import SlipRegions, slip_regions
-from .search import slip_search
-from .section import CompositeSection, LayerProperties, Material, StudLine
-from .simulate import Result, Scenario, simulate
-from .speed_profile import SpeedProfile
-from .substructure import Bearing, Pier, PierSection, Viaduct
-from .sweep import ScenarioSpec, SweepResult, slip_study, sweep
-from .vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
+from .assessment import fatigue, indices
+from .assessment.fatigue import FatigueCheck, SNCurve
+from .crossing.run import Result, Scenario, simulate
+from .foundation.blas import one_thread as one_blas_thread
+from .model.beam import BeamResponse, Connection, Modes, Studs, TrackBeam
+from .model.irregularity import Irregularity, ProfileGrid
+from .model.section import CompositeSection, LayerProperties, Material, StudLine
+from .model.speed_profile import SpeedProfile
+from .model.substructure import Bearing, Pier, PierSection, Viaduct
+from .model.vehicle import AirSpring, Body, Car, Coupler, Train, Tyre, TyreTable
+from .studies.regions import SlipRegions, slip_regions
+from .studies.search import slip_search
+from .studies.sweep import ScenarioSpec, SweepResult, slip_study, sweep
 from .verification import verify
+
+_aliases.install()
 
 __all__ = [
     "CompositeSection",

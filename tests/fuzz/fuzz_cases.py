@@ -23,8 +23,8 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
+from monoslip.crossing import stepper as sa
+from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
 
 ALLOWED = (TypeError, ValueError, ArithmeticError, RuntimeError, MemoryError)
 

@@ -12,9 +12,8 @@ from ._framework import (
     VerificationReport,
     case,
     observed_order,
-    registered_cases,
-    verify,
 )
+from .runner import registered_cases, verify
 
 __all__ = [
     "FAMILIES",

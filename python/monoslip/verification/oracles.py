@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.integrate import solve_bvp
 
-from ..section import CompositeSection, LayerProperties, Material
+from ..model.section import CompositeSection, LayerProperties, Material
 
 # =============================================================================================
 # beam oracles

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...beam import BeamResponse, Connection, TrackBeam
-from ...section import CompositeSection
+from ...model.beam import BeamResponse, Connection, TrackBeam
+from ...model.section import CompositeSection
 from .._framework import Check, Convergence, case, observed_order
 from ..oracles import (
     benscoter_twist,

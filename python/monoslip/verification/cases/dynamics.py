@@ -13,9 +13,9 @@ import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip import _stepper_args as sa
-from monoslip.simulate import Scenario, simulate
-from monoslip.vehicle import AirSpring, Body, Car, Train, Tyre
+from monoslip.crossing import stepper as sa
+from monoslip.crossing.run import Scenario, simulate
+from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
 
 from .. import oracles
 from .._framework import Check, Convergence, case, observed_order

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import fatigue as fat
-from ...beam import Connection, TrackBeam
-from ...simulate import Scenario, simulate
+from ...assessment import fatigue as fat
+from ...crossing.run import Scenario, simulate
+from ...model.beam import Connection, TrackBeam
 from .._framework import Check, case
 from ..oracles import ASTM_E1049_COUNTS, ASTM_E1049_HISTORY, miner_by_hand, newmark_point_load
 

@@ -15,8 +15,8 @@ import numpy as np
 import scipy.integrate
 import scipy.signal
 
-from ... import indices as ix
-from ...irregularity import Irregularity
+from ...assessment import indices as ix
+from ...model.irregularity import Irregularity
 from .._framework import Check, Convergence, case, observed_order
 from ..published import SPERLING_CASES, WD_10HZ_PRINTED, iso2631_table3, sperling_by_hand
 

@@ -1,0 +1,836 @@
+"""Scenario files (TOML): sections ``[beam]``, ``[substructure]``, ``[train]``, ``[run]``,
+``[irregularity]``, ``[fatigue]``, ``[sweep]``.  Every key has a unit and a default (the
+embedded default scenario, docs/scenario_file.md); an unknown section or key, or an
+out-of-range value, is an error that names the key.
+
+The table :data:`KEYS` is the reference: ``docs/scenario_file.md`` and the shipped
+``monoslip/data/default_scenario.toml`` (``monoslip run --print-scenario``) are generated
+from it.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..foundation import validate as check
+from ..studies.recipe import ScenarioSpec
+from ..studies.regions import DEFAULT_SLIP_METRICS
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+@dataclass(frozen=True)
+class Key:
+    """One scenario-file key: where it goes, its unit, default and meaning."""
+
+    field: str
+    unit: str
+    default: object
+    help: str
+
+
+KEYS = {
+    "beam": {
+        "spans": Key("spans", "m", [30.0], "span lengths, each > 0"),
+        "elements_per_span": Key("elements_per_span", "-", 30, "elements per span, 1..2000"),
+        "connection_stiffness": Key(
+            "connection_stiffness",
+            "N/m^2",
+            1.3e9,
+            "connection stiffness per unit length (all stud lines), >= 0",
+        ),
+        "stud_lines": Key("connection_lines", "-", 2, "1 (smeared line) or 2 (over the webs)"),
+        "damping_ratio": Key("damping_ratio", "-", 0.02, "Rayleigh damping ratio, [0, 1)"),
+        "damping_frequency": Key(
+            "damping_frequency", "Hz", 20.0, "second Rayleigh anchor frequency, > 0"
+        ),
+        "continuous": Key("continuous", "-", False, "one beam continuous over the spans"),
+        "nonstructural_mass": Key("nonstructural_mass", "kg/m", 0.0, "equipment mass, >= 0"),
+        "axial_inertia": Key("axial_inertia", "-", True, "include the layers' axial inertia"),
+        "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
+        "element": Key(
+            "element",
+            "-",
+            "conforming",
+            "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)",
+        ),
+    },
+    "substructure": {
+        "piers": Key(
+            "",
+            "-",
+            "none",
+            "support lines on piers: 'none' (rigid supports), "
+            "'interior' (abutments rigid) or 'all'",
+        ),
+        "pier_height": Key("", "m", 12.0, "foundation to bearing plane, > 0"),
+        "pier_shape": Key("", "-", "rectangle", "'rectangle' or 'circle'"),
+        "pier_width": Key("", "m", 2.0, "side across the line (circle: diameter), > 0"),
+        "pier_depth": Key("", "m", 2.5, "side along the line (rectangle), > 0"),
+        "pier_wall": Key(
+            "", "m", 0.0, "wall of a hollow section, (0, half the smaller side); 0: solid"
+        ),
+        "pier_material": Key("", "-", "concrete", "'concrete' (C40/50) or 'steel'"),
+        "pier_elements": Key("", "-", 4, "beam-column elements per pier, 1..200"),
+        "cap_mass": Key("", "kg", 33750.0, "pier-cap mass, >= 0"),
+        "cap_inertia": Key(
+            "",
+            "kg m^2",
+            [31640.625, 50625.0, 31640.625],
+            "cap rotary inertia about x, y, z, each >= 0",
+        ),
+        "bearings": Key(
+            "",
+            "-",
+            "fork",
+            "'fork' (rigid; on a pier the held directions are "
+            "1e10 N/m springs), 'pot' (fixed / guided pot pairs) or 'elastomeric'",
+        ),
+        "bearing_loss_factor": Key(
+            "",
+            "-",
+            0.0,
+            "elastomeric bearings: loss factor in [0, 1] made equivalent viscous dashpots "
+            "c = eta k / (2 pi f) in each spring direction; 0: none (other bearings: 0 only)",
+        ),
+        "bearing_damping_frequency": Key("", "Hz", 2.0, "the frequency f of that equivalence, > 0"),
+    },
+    "section": {
+        "preset": Key(
+            "",
+            "-",
+            "reference",
+            "'reference' (the 0.85 x 0.30 m slab on a 1.30 m "
+            "box) or 'box' (the dimensions below; any of them implies 'box')",
+        ),
+        "width": Key("width", "m", 0.85, "slab width = box width, > 0"),
+        "slab_thickness": Key("slab_thickness", "m", 0.30, "slab thickness, > 0"),
+        "box_depth": Key("box_depth", "m", 1.30, "steel box depth, > 0"),
+        "top_flange": Key("top_flange", "m", 0.020, "top flange thickness, > 0"),
+        "bottom_flange": Key("bottom_flange", "m", 0.025, "bottom flange thickness, > 0"),
+        "web": Key("web", "m", 0.016, "web thickness, > 0"),
+        "concrete": Key(
+            "concrete",
+            "-",
+            None,
+            "slab material table {E = Pa, nu = -, rho = kg/m^3} (default C50: 3.45e10, 0.2, 2600)",
+        ),
+        "steel": Key(
+            "steel",
+            "-",
+            None,
+            "steel material table {E = Pa, nu = -, rho = kg/m^3} "
+            "(default Q345: 2.06e11, 0.3, 7850)",
+        ),
+    },
+    "train": {
+        "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large'; see car)"),
+        "cars": Key("cars", "-", 4, "number of cars, 1..100"),
+        "load": Key("load", "-", "AW2", "load case: 'AW0', 'AW2' or 'AW3'"),
+        "pitch": Key(
+            "pitch", "m", None, "distance between car centres, > 0 (default: the car length)"
+        ),
+        "couplers": Key(
+            "couplers",
+            "-",
+            False,
+            "true (Coupler defaults) or a table of Coupler "
+            "fields (k_longitudinal = N/m, c_longitudinal = N s/m, ..., height = m)",
+        ),
+        "car": Key(
+            "car",
+            "-",
+            None,
+            "your own car instead of the preset: a table {bodies = "
+            "[{name, mass, cg, roll_inertia, ...}], air_springs = [{lower, position, "
+            "k_vertical, c_vertical, ...}], tyres = [{body, kind, position, k, c, "
+            "preload}], length = m, ...} with the fields of Body, AirSpring, Tyre, Car",
+        ),
+        "moving_forces": Key(
+            "moving_forces",
+            "m, N",
+            None,
+            "[[offset behind the front [m], "
+            "Fy [N]], ...]: constant moving forces instead of the train",
+        ),
+    },
+    "run": {
+        "speed": Key(
+            "speed", "m/s", 60.0 / 3.6, "train speed, > 0; speed dt <= shortest element / 2"
+        ),
+        "speed_kmh": Key("speed", "km/h", 60.0, "train speed in km/h (instead of speed), > 0"),
+        "speed_profile": Key(
+            "speed_profile",
+            "s, m/s",
+            None,
+            "[[t [s], v [m/s]], ...]: piecewise-linear speed table instead of speed/speed_kmh; "
+            "t from 0, non-decreasing (a time twice: a jump), v >= 0",
+        ),
+        "speed_profile_duration": Key(
+            "speed_profile_duration",
+            "s",
+            None,
+            "run length with a speed_profile, > 0 (needed if the train stops on the beam); "
+            "default: clearing time plus tail",
+        ),
+        "dt": Key("dt", "s", 1e-3, "time step, (0, 0.05]"),
+        "approach": Key(
+            "approach",
+            "m",
+            None,
+            "rigid approach run (default: one car length); "
+            "negative: the train starts that far onto the beam; >= -beam length",
+        ),
+        "tail": Key("tail", "s", 2.0, "free-vibration time after the train has left, >= 0"),
+        "gamma": Key("gamma", "-", 0.5, "Newmark gamma, [0.5, 1]"),
+        "beta": Key("beta", "-", 0.25, "Newmark beta, [(gamma + 1/2)^2 / 4, 1/2]"),
+        "decimate": Key("decimate", "-", 1, "keep every n-th step in the outputs, >= 1"),
+        "g": Key("g", "m/s^2", 9.81, "gravity, >= 0"),
+        "floor_height": Key(
+            "floor_height", "m", 1.1, "floor points above the running surface, [0, 5]"
+        ),
+        "reference": Key("reference", "-", True, "also run the quasi-static reference"),
+        "method": Key(
+            "method",
+            "-",
+            "exact",
+            "'exact', 'modal', 'partitioned' or 'window' (spans in series, newmark: the spans "
+            "under the train exact, the others and the piers in fixed-interface modes)",
+        ),
+        "n_modes": Key("n_modes", "-", None, "modal: beam modes kept, >= 1"),
+        "modal_cutoff": Key("modal_cutoff", "Hz", None, "modal: keep modes up to this, > 0"),
+        "static_correction": Key(
+            "static_correction", "-", True, "modal: static correction of the truncated modes"
+        ),
+        "tol": Key("tol", "-", 1e-9, "partitioned: tyre-force tolerance, > 0"),
+        "max_iter": Key("max_iter", "-", 50, "partitioned: iterations per step, >= 1"),
+        "window_span_modes": Key(
+            "window_span_modes", "-", 12, "window: fixed-interface modes per reduced span, 0..1000"
+        ),
+        "window_pier_modes": Key(
+            "window_pier_modes", "-", 8, "window: fixed-interface modes per pier column, 0..1000"
+        ),
+        "window_margin": Key(
+            "window_margin",
+            "m",
+            5.0,
+            "window: a span stays full until the last tyre is this far past it, >= 0",
+        ),
+        "window_far_cutoff": Key(
+            "window_far_cutoff",
+            "Hz",
+            None,
+            "window: a span more than one span from every full span keeps its modes up to "
+            "this, >= 0 (default: all of them)",
+        ),
+        "integrator": Key("integrator", "-", "newmark", "'newmark' or 'generalized-alpha'"),
+        "rho_inf": Key("rho_inf", "-", 0.8, "generalised-alpha spectral radius, [0, 1]"),
+        "park": Key("park", "-", False, "a train parked on the beam (no crossing)"),
+        "stations": Key(
+            "stations",
+            "m",
+            None,
+            "table {name = z [m] or [z [m], span index]} "
+            "of beam stations (default midspan and supports of every span)",
+        ),
+    },
+    "irregularity": {
+        "kind": Key(
+            "irregularity",
+            "-",
+            "iso8608",
+            "'iso8608', 'none', 'file' (a measured "
+            "profile: path), 'sine' (amplitude, wavelength, phase) or 'step' (height, "
+            "z_joint, ramp)",
+        ),
+        "path": Key("", "-", "", "file: two columns z [m], r [m] (relative to this file)"),
+        "surface": Key("", "-", "running", "file, sine, step: 'running', 'left' or 'right'"),
+        "amplitude": Key("", "m", None, "sine: amplitude, finite, in (-inf, inf)"),
+        "wavelength": Key("", "m", None, "sine: wavelength, > 0"),
+        "phase": Key("", "rad", 0.0, "sine: phase, finite, in (-inf, inf)"),
+        "height": Key(
+            "", "m", None, "step: height, finite, in (-inf, inf) (r = 0 before the joint)"
+        ),
+        "z_joint": Key("", "m", None, "step: station of the joint, finite, in (-inf, inf)"),
+        "ramp": Key("", "m", 0.0, "step: ramp length, >= 0"),
+        "faces": Key("", "-", "independent", "iso8608: 'independent' or 'alignment' side faces"),
+        "g0": Key("g0", "m^3", 16e-6, "ISO 8608 G0 of the running surface, >= 0"),
+        "alignment_g0": Key("alignment_g0", "m^3", 4e-6, "ISO 8608 G0 of the side faces, >= 0"),
+        "seed": Key("seed", "-", 1, "random seed, integer >= 0"),
+        "wavelengths": Key("wavelengths", "m", [0.5, 80.0], "band (shortest, longest), > 0"),
+        "n_harmonics": Key("n_harmonics", "-", 2048, "harmonics per profile, >= 1"),
+    },
+    "fatigue": {
+        "stud_diameter": Key(
+            "",
+            "m",
+            None,
+            "stud shank diameter, [0.010, 0.030]; gives the "
+            "connection a stud layout (fatigue is then checked)",
+        ),
+        "stud_spacing": Key(
+            "",
+            "m",
+            None,
+            "row spacing, > 0; sets the connection stiffness "
+            "(instead of [beam] connection_stiffness)",
+        ),
+        "studs_per_row": Key("", "-", 2, "studs per row in each line, 1..10"),
+        "stud_stiffness": Key("", "N/m", 1e8, "slip modulus of one stud, > 0 (EN 1994-1-1 A.3(4))"),
+        "stud_fu": Key("", "Pa", 450e6, "stud steel ultimate strength, [300e6, 600e6]"),
+        "trains_per_day": Key("", "1/day", 360.0, "passages per day, > 0"),
+        "years": Key("", "years", 100.0, "design life, > 0"),
+        "bottom_flange_category": Key(
+            "", "Pa", 80e6, "EN 1993-1-9 detail category of the bottom flange, [36e6, 160e6]"
+        ),
+        "top_flange_category": Key(
+            "", "Pa", 80e6, "detail category of the top flange (stud welds), [36e6, 160e6]"
+        ),
+        "stud_category": Key("", "Pa", 90e6, "stud reference strength dtau_c, > 0"),
+        "gamma_Ff": Key("", "-", 1.0, "partial factor on fatigue loads, [1, 2]"),
+        "gamma_Mf": Key("", "-", 1.35, "partial factor on steel details, [1, 2]"),
+        "gamma_Mf_s": Key("", "-", 1.0, "partial factor on studs, [1, 2]"),
+        "response": Key("", "-", "dynamic", "'dynamic' or 'quasi-static' histories"),
+    },
+    "sweep": {
+        "stiffness_min": Key("", "N/m^2", 1e5, "smallest connection stiffness, > 0"),
+        "stiffness_max": Key("", "N/m^2", 1e11, "largest connection stiffness, > min"),
+        "stiffness_count": Key("", "-", 61, "log-spaced stiffnesses, 2..10000"),
+        "stiffness": Key(
+            "",
+            "N/m^2",
+            None,
+            "explicit stiffness list (instead of min/max/count), >= 2 values >= 0",
+        ),
+        "metrics": Key("", "-", list(DEFAULT_SLIP_METRICS), "summary keys of the slip study"),
+        "tol": Key("", "-", 0.01, "relative tolerance of the smooth region, (0, 1)"),
+        "full_grid": Key(
+            "",
+            "-",
+            False,
+            "run every grid point (true) instead of the adaptive "
+            "search for the critical stiffness (false)",
+        ),
+    },
+}
+
+
+@dataclass
+class ScenarioFile:
+    """A parsed scenario file: the scenario recipe and the sweep settings."""
+
+    spec: ScenarioSpec
+    stiffness: np.ndarray
+    metrics: list = field(default_factory=lambda: list(DEFAULT_SLIP_METRICS))
+    tol: float = 0.01
+    source: str = "<default>"
+    full_grid: bool = False
+
+
+#: keys whose value is a table or a list of tables (checked by the objects they build)
+_STRUCTURED = {
+    ("section", "concrete"),
+    ("section", "steel"),
+    ("train", "couplers"),
+    ("train", "car"),
+    ("train", "moving_forces"),
+    ("run", "stations"),
+    ("run", "speed_profile"),
+}
+
+
+def _type_check(section: str, key: str, value, default):
+    where = f"[{section}] {key}"
+    if (section, key) in _STRUCTURED:
+        return
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ValueError(f"{where} must be true or false, got {value!r}")
+    elif isinstance(default, (int, float)) or default is None:
+        if key in ("spans", "wavelengths", "stiffness"):
+            pass
+        elif isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"{where} must be a number, got {value!r}")
+    elif isinstance(default, str) and not isinstance(value, str):
+        raise ValueError(f"{where} must be a string, got {value!r}")
+    elif isinstance(default, list) and not isinstance(value, list):
+        raise ValueError(f"{where} must be a list, got {value!r}")
+
+
+def _objects(tables: dict, values: dict, source: str) -> None:
+    """The model objects the [section], [train] and [irregularity] keys describe, into
+    ``values`` (ScenarioSpec fields)."""
+    from ..model.irregularity import Irregularity
+    from ..model.section import CompositeSection, Material
+    from ..model.vehicle import AirSpring, Body, Car, Coupler, Train, Tyre
+
+    def build(where, cls, table):
+        if not isinstance(table, dict):
+            raise ValueError(f"{source}: {where} must be a table of {cls.__name__} fields")
+        try:
+            return cls(**table)
+        except TypeError as exc:
+            raise ValueError(f"{source}: {where}: {exc}") from None
+
+    sec = tables.get("section", {})
+    if sec:
+        dims = {k: v for k, v in sec.items() if k not in ("preset", "concrete", "steel")}
+        preset = sec.get("preset", "box" if len(sec) > ("preset" in sec) else "reference")
+        if preset not in ("reference", "box"):
+            raise ValueError(f"{source}: [section] preset = {preset!r}: 'reference' or 'box'")
+        if preset == "reference" and len(sec) > 1:
+            raise ValueError(
+                f"{source}: [section] preset = 'reference' takes no dimensions "
+                "or materials (use preset = 'box')"
+            )
+        for m in ("concrete", "steel"):
+            if m in sec:
+                dims[m] = build(f"[section] {m}", Material, sec[m])
+        if preset == "box":  # 'reference' is the spec's default section (None)
+            values["section"] = CompositeSection.box(**dims)
+    tr = tables.get("train", {})
+    if "moving_forces" in tr:
+        values["moving_forces"] = tuple(tuple(f) for f in tr["moving_forces"])
+    if any(k in tr for k in ("pitch", "couplers", "car")):
+        if "car" in tr:
+            c = dict(tr["car"]) if isinstance(tr["car"], dict) else tr["car"]
+            if not isinstance(c, dict):
+                raise ValueError(f"{source}: [train] car must be a table of Car fields")
+            for key, cls in (("bodies", Body), ("air_springs", AirSpring), ("tyres", Tyre)):
+                c[key] = [
+                    build(f"[train] car.{key}[{i}]", cls, t) for i, t in enumerate(c.get(key, []))
+                ]
+            car = build("[train] car", Car, c)
+        else:
+            car = Car.hitachi_large(tr.get("load", "AW2"))
+        cp = tr.get("couplers", False)
+        couplers = (
+            (Coupler() if cp else None)
+            if isinstance(cp, bool)
+            else build("[train] couplers", Coupler, cp)
+        )
+        values["train"] = Train(
+            [car] * int(tr.get("cars", 4)), pitch=tr.get("pitch"), couplers=couplers
+        )
+    irr = tables.get("irregularity", {})
+    kind = irr.get("kind", "iso8608")
+    extra = {k: v for k, v in irr.items() if KEYS["irregularity"][k].field == ""}
+    surface = extra.pop("surface", "running")
+    if kind == "iso8608":
+        if set(extra) - {"faces"}:
+            raise ValueError(
+                f"{source}: [irregularity] {sorted(set(extra) - {'faces'})} belong to another kind"
+            )
+        if "faces" in extra:
+            values["irregularity"] = Irregularity.iso8608(
+                g0=irr.get("g0", 16e-6),
+                seed=irr.get("seed", 1),
+                wavelengths=tuple(irr.get("wavelengths", (0.5, 80.0))),
+                alignment_g0=irr.get("alignment_g0", 4e-6),
+                n_harmonics=irr.get("n_harmonics", 2048),
+                faces=extra["faces"],
+            )
+    elif kind == "file":
+        if "path" not in extra:
+            raise ValueError(f"{source}: [irregularity] kind = 'file' needs path")
+        path = Path(extra["path"])
+        if not path.is_absolute() and source not in ("<dict>", "<default>"):
+            path = Path(source).parent / path
+        values["irregularity"] = Irregularity.from_file(path, surface=surface)
+    elif kind == "sine":
+        values["irregularity"] = Irregularity.sine(
+            extra.get("amplitude"),
+            extra.get("wavelength"),
+            extra.get("phase", 0.0),
+            surface=surface,
+        )
+    elif kind == "step":
+        values["irregularity"] = Irregularity.step(
+            extra.get("height"), extra.get("z_joint"), extra.get("ramp", 0.0), surface=surface
+        )
+    elif kind != "none":
+        raise ValueError(
+            f"{source}: [irregularity] kind = {kind!r}: 'iso8608', 'none', 'file', 'sine' or 'step'"
+        )
+
+
+def _file_key(field_name: str) -> str | None:
+    """'[section] key' of the file key that sets ScenarioSpec field ``field_name``."""
+    for sec, keys in KEYS.items():
+        for name, k in keys.items():
+            if k.field == field_name and name != "speed_kmh":
+                return f"[{sec}] {name}"
+    return None
+
+
+def _in_file_words(msg: str, source: str) -> str:
+    """An error of ScenarioSpec or Scenario named by the file's section and key: 'Scenario.
+    approach [m] = ...' -> '[run] approach [m] = ...', 'connection_lines = 3' -> '[beam]
+    stud_lines = 3', "Scenario: method='window' ... (Scenario.integrator = 'newmark')" ->
+    "[run] method='window' ... ([run] integrator = 'newmark')"."""
+    msg = msg.removeprefix("ScenarioSpec.").removeprefix("Scenario.").removeprefix("Scenario: ")
+    msg = re.sub(r"\bScenario(?:Spec)?\.(\w+)", lambda m: _file_key(m.group(1)) or m.group(0), msg)
+    for sec, keys in KEYS.items():
+        for name, k in keys.items():
+            if k.field and re.match(rf"{re.escape(k.field)}\b", msg) and not (name == "speed_kmh"):
+                return f"{source}: [{sec}] {name}{msg[len(k.field) :]}"
+    return f"{source}: {msg}"
+
+
+def _read_tables(data: dict, source: str, values: dict, sweep: dict, sub: dict, fat: dict):
+    """The keys of every table, checked for their type, into ``values`` (ScenarioSpec
+    fields) and the [sweep], [substructure] and [fatigue] keys into ``sweep``, ``sub`` and
+    ``fat``."""
+    for section, table in data.items():
+        if section not in KEYS:
+            raise ValueError(
+                f"{source}: unknown section [{section}] (allowed: "
+                f"{', '.join('[' + s + ']' for s in KEYS)})"
+            )
+        if not isinstance(table, dict):
+            raise ValueError(f"{source}: [{section}] must be a table")
+        for key, value in table.items():
+            if key not in KEYS[section]:
+                raise ValueError(
+                    f"{source}: unknown key {key!r} in [{section}] (allowed: "
+                    f"{', '.join(KEYS[section])})"
+                )
+            k = KEYS[section][key]
+            _type_check(section, key, value, k.default)
+            if section == "sweep":
+                sweep[key] = value
+            elif section == "substructure":
+                sub[key] = value
+            elif section == "fatigue":
+                fat[key] = value
+            elif (
+                section == "section"
+                or k.field == ""
+                and section == "irregularity"
+                or (section == "train" and key in ("pitch", "couplers", "car", "moving_forces"))
+            ):
+                pass  # model objects, built by _objects below
+            elif section == "irregularity" and key == "kind" and value not in ("iso8608", "none"):
+                pass
+            elif section == "train" and key == "preset":
+                if value != "hitachi_large":
+                    raise ValueError(f"[train] preset = {value!r}: only 'hitachi_large'")
+            elif section == "run" and key == "speed_kmh":
+                if "speed" in table:
+                    raise ValueError("[run]: give speed (m/s) or speed_kmh (km/h), not both")
+                if not 0.0 < float(value) <= 1080.0:
+                    raise ValueError(
+                        f"{source}: [run] speed_kmh = {value:g} km/h is outside "
+                        "the allowed range (0, 1080] km/h"
+                    )
+                values["speed"] = float(value) / 3.6
+            elif section == "run" and key == "speed_profile":
+                both = [c for c in ("speed", "speed_kmh") if c in table]
+                if both:
+                    raise ValueError(
+                        f"{source}: [run] give speed_profile [[t [s], v [m/s]], ...] or "
+                        f"{' / '.join(both)}, not both"
+                    )
+                values["speed"] = None
+                values["speed_profile"] = value
+            elif key in ("spans", "wavelengths"):
+                values[k.field] = tuple(value)
+            elif key == "stations":
+                values[k.field] = {
+                    n: tuple(z) if isinstance(z, list) else z for n, z in value.items()
+                }
+            else:
+                values[k.field] = value
+
+
+def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
+    """Scenario from the parsed TOML tables ``data``."""
+    values: dict = {}
+    sweep: dict = {}
+    sub: dict = {}
+    fat: dict = {}
+    try:
+        _read_tables(data, source, values, sweep, sub, fat)
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+    if sub:
+        values["substructure"] = _substructure(sub, len(values.get("spans", (30.0,))))
+    try:
+        _objects(data, values, source)
+        values.update(_fatigue_values(fat, values))
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+    try:
+        spec = ScenarioSpec(**values)
+        # the scenario's own checks (approach against the beam length, dt against the
+        # speed, stations on the beam) in the file's words too
+        spec.build()
+    except (TypeError, ValueError) as exc:
+        raise ValueError(_in_file_words(str(exc), source)) from None
+    if "stiffness" in sweep:
+        if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
+            raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
+        stiff = check.real_array(
+            "[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1, low=0.0, min_len=2
+        )
+    else:
+        lo, hi = check.band(
+            "[sweep] (stiffness_min, stiffness_max)",
+            (sweep.get("stiffness_min", 1e5), sweep.get("stiffness_max", 1e11)),
+            "N/m^2",
+        )
+        n = check.integer(
+            "[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2, high=10000
+        )
+        stiff = np.logspace(np.log10(lo), np.log10(hi), n)
+    tol = check.real(
+        "[sweep] tol", sweep.get("tol", 0.01), "-", low=0.0, high=1.0, low_open=True, high_open=True
+    )
+    metrics = list(sweep.get("metrics", DEFAULT_SLIP_METRICS))
+    if not metrics or not all(isinstance(m, str) for m in metrics):
+        raise ValueError("[sweep] metrics must be a non-empty list of summary keys")
+    return ScenarioFile(
+        spec=spec,
+        stiffness=stiff,
+        metrics=metrics,
+        tol=tol,
+        source=source,
+        full_grid=bool(sweep.get("full_grid", False)),
+    )
+
+
+def _substructure(sub: dict, n_spans: int) -> dict | None:
+    """ScenarioSpec.substructure from the [substructure] keys (docs/scenario_file.md)."""
+    from ..model.substructure import PIER_CONCRETE, PIER_STEEL, Bearing, Pier, PierSection
+
+    k = {name: sub.get(name, key.default) for name, key in KEYS["substructure"].items()}
+    where = "[substructure]"
+    if k["piers"] not in ("none", "interior", "all"):
+        raise ValueError(f"{where} piers = {k['piers']!r} must be 'none', 'interior' or 'all'")
+    if k["pier_material"] not in ("concrete", "steel"):
+        raise ValueError(
+            f"{where} pier_material = {k['pier_material']!r} must be 'concrete' or 'steel'"
+        )
+    if k["bearings"] not in ("fork", "pot", "elastomeric"):
+        raise ValueError(
+            f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or 'elastomeric'"
+        )
+    eta, f = float(k["bearing_loss_factor"]), float(k["bearing_damping_frequency"])
+    if eta != 0.0 and k["bearings"] != "elastomeric":
+        raise ValueError(
+            f"{where} bearing_loss_factor = {eta:g} needs bearings = 'elastomeric' "
+            f"(fork and pot bearings have no dashpots), got {k['bearings']!r}"
+        )
+    try:
+        elastomeric = Bearing.elastomeric(loss_factor=eta, frequency=f)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"{where} bearing_loss_factor / bearing_damping_frequency: {exc}"
+        ) from None
+    bearings = {
+        "fork": None,
+        "pot": (Bearing.pot(), Bearing.pot(guided=True)),
+        "elastomeric": elastomeric,
+    }
+    if k["piers"] == "none":
+        return None if k["bearings"] == "fork" else {"bearings": bearings[k["bearings"]]}
+    try:
+        section = PierSection(
+            k["pier_shape"],
+            width=float(k["pier_width"]),
+            depth=float(k["pier_depth"]),
+            wall=float(k["pier_wall"]) if k["pier_wall"] else None,
+            material=PIER_CONCRETE if k["pier_material"] == "concrete" else PIER_STEEL,
+        )
+        pier = Pier(
+            section,
+            height=float(k["pier_height"]),
+            elements=k["pier_elements"],
+            cap_mass=float(k["cap_mass"]),
+            cap_inertia=tuple(k["cap_inertia"]),
+        )
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    piers = [pier] * (n_spans + 1)
+    if k["piers"] == "interior":
+        piers[0] = piers[-1] = None
+    return {"piers": piers, "bearings": bearings[k["bearings"]]}
+
+
+_STUD_KEYS = {
+    "stud_diameter": "diameter",
+    "stud_spacing": "spacing",
+    "studs_per_row": "per_row",
+    "stud_stiffness": "stud_stiffness",
+    "stud_fu": "fu",
+}
+
+
+def _fatigue_values(fat: dict, values: dict) -> dict:
+    """ScenarioSpec fields of the [fatigue] table: studs (and the stiffness they give) and a
+    FatigueCheck."""
+    from ..assessment.fatigue import FatigueCheck
+    from ..model.beam import Studs
+
+    out: dict = {}
+    studs = {_STUD_KEYS[k]: v for k, v in fat.items() if k in _STUD_KEYS}
+    if studs and "diameter" not in studs:
+        changed = [k for k in fat if k in _STUD_KEYS and fat[k] != KEYS["fatigue"][k].default]
+        if changed:
+            raise ValueError(
+                f"[fatigue] {', '.join(changed)}: the stud keys need stud_diameter [m]"
+            )
+        studs = {}  # the defaults of the shipped file: no stud layout
+    if studs:
+        if "spacing" in studs and "connection_stiffness" in values:
+            raise ValueError(
+                "[fatigue] stud_spacing and [beam] connection_stiffness both set "
+                "the connection stiffness: give one"
+            )
+        lines = int(values.get("connection_lines", 2))
+        try:
+            st = Studs(**{"spacing": 1.0, **studs}, lines=lines)
+        except (TypeError, ValueError) as exc:
+            name = str(exc).split(" ")[0].removeprefix("Studs.")
+            key = next((k for k, f in _STUD_KEYS.items() if f == name), name)
+            raise ValueError(f"[fatigue] {key}: {exc}") from None
+        if "spacing" in studs:
+            out["connection_stiffness"] = st.stiffness
+        out["studs"] = st
+    rest = {k: v for k, v in fat.items() if k not in _STUD_KEYS}
+    if rest:
+        try:
+            fc = FatigueCheck(**rest)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"[fatigue] {str(exc).removeprefix('FatigueCheck.')}") from None
+        if fc != FatigueCheck():  # the defaults are no setting (as no [fatigue] at all)
+            out["fatigue"] = fc
+    return out
+
+
+def load(path) -> ScenarioFile:
+    """Read a scenario file (TOML); None gives the embedded default scenario."""
+    if path is None:
+        return parse({}, "<default>")
+    path = check.path("path", path, exists=True)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    return parse(data, str(path))
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(value)
+
+
+#: Keys the default file leaves commented out: an alternative to another key.
+_ALTERNATIVES = {
+    ("run", "speed_kmh"),
+    ("sweep", "stiffness"),
+    ("train", "couplers"),
+    *(
+        ("section", k)
+        for k in ("width", "slab_thickness", "box_depth", "top_flange", "bottom_flange", "web")
+    ),
+    *(("irregularity", k) for k in ("path", "surface", "phase", "ramp", "faces")),
+}
+
+
+def default_toml() -> str:
+    """The embedded default scenario as a TOML scenario file: every key at its default with
+    its unit and meaning as a comment; keys without a default (None) and alternatives to
+    another key are commented out. ``monoslip/data/default_scenario.toml`` holds this text."""
+    lines = [
+        "# monoslip default scenario: every key at its default (units SI; see",
+        "# docs/scenario_file.md). Copy, edit, and pass the file to `monoslip run` or",
+        "# `monoslip sweep`. Generated by monoslip.interfaces.scenario_file.default_toml().",
+    ]
+    for section, keys in KEYS.items():
+        lines += ["", f"[{section}]"]
+        for name, k in keys.items():
+            lines.append(f"# {k.help} [{k.unit}]")
+            if k.default is None:
+                lines.append(f"# {name} = ")
+            elif (section, name) in _ALTERNATIVES:
+                lines.append(f"# {name} = {_toml_value(k.default)}")
+            else:
+                lines.append(f"{name} = {_toml_value(k.default)}")
+    return "\n".join(lines) + "\n"
+
+
+def default_file_text() -> str:
+    """The shipped default scenario file (``monoslip/data/default_scenario.toml``)."""
+    from importlib.resources import files
+
+    return files("monoslip").joinpath("data", "default_scenario.toml").read_text()
+
+
+def reference_markdown() -> str:
+    """Markdown table of every key (docs/scenario_file.md)."""
+    lines = [
+        "# Scenario file reference",
+        "",
+        "TOML; every key is optional, defaults give the embedded default scenario. "
+        "Units are SI. Tables build the model objects of the Python API: `[section]` a "
+        "`CompositeSection.box` (materials as inline tables), `[train] couplers` a "
+        "`Coupler`, `[train.car]` your own `Car` (lists of `Body`, `AirSpring`, `Tyre` "
+        "tables with the classes' field names), `[irregularity] kind = 'file' | 'sine' | "
+        "'step'` a measured or deterministic profile, `[run] stations` the beam stations. "
+        "Example:",
+        "",
+        "```toml",
+        "[section]",
+        "box_depth = 1.5",
+        "concrete = {E = 3.45e10, nu = 0.2, rho = 2600.0}",
+        "",
+        "[train]",
+        "cars = 2",
+        'load = "AW3"',
+        "couplers = {k_longitudinal = 1e7}",
+        "",
+        "[run]",
+        "speed_kmh = 80.0",
+        "stations = {quarter = 7.5, joint = [30.0, 0]}",
+        "",
+        "[irregularity]",
+        'kind = "file"',
+        'path = "profile.txt"',
+        "",
+        "[sweep]",
+        'metrics = ["beam.midspan.v.peak", "car0.aw_v"]',
+        "```",
+        "",
+        "Every case of the guide is written both ways in `tests/test_scenario_file_guide.py`"
+        " and must build the same scenario. `[sweep] metrics` are checked against the "
+        "summary keys of the scenario before the first case runs (an unknown name is an "
+        "error listing the closest keys).",
+        "",
+    ]
+    for section, keys in KEYS.items():
+        lines += [
+            f"## [{section}]",
+            "",
+            "| key | unit | default | meaning |",
+            "| --- | --- | --- | --- |",
+        ]
+        for name, k in keys.items():
+            lines.append(f"| `{name}` | {k.unit} | `{k.default!r}` | {k.help} |")
+        lines.append("")
+    return "\n".join(lines)

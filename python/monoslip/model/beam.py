@@ -1,0 +1,1263 @@
+"""The composite track beam: mesh, supports, assembly, static and modal analysis.
+
+The beam is a row of spans along z (m).  Spans are either a line of simply supported spans
+in series (each its own beam; a train passes from one to the next) or one continuous beam.
+Fork bearings: v = w = theta_z = 0 at every support, warping free; the steel's axial
+displacement is held at the first support of each beam (free elsewhere); the concrete is
+held only by the connectors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _core
+from ..foundation import validate as check
+from ..foundation.blas import one_thread
+from .section import CompositeSection
+
+END_NODE_DOFS = 9  # the paper's end node; the conforming element adds tz' (offset DTZ)
+MID_NODE_DOFS = 14
+ELEM_NDOF = _core.ELEM_NDOF
+# local DOF offsets at an end node
+U1, U2, V, W, TX, TY, TZ, B1, B2, DTZ = range(END_NODE_DOFS + 1)
+_END_KIND = (
+    "axial",
+    "axial",
+    "vertical",
+    "lateral",
+    "vertical",
+    "lateral",
+    "torsion",
+    "torsion",
+    "torsion",
+    "torsion",
+)
+ELEMENTS = ("conforming", "paper")
+_ELEMENT_KIND = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
+_MID_KIND = ("axial",) * 4 + ("vertical", "lateral", "vertical", "lateral") + ("torsion",) * 6
+MODE_KINDS = ("vertical bending", "lateral bending", "torsion", "axial")
+_GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
+
+# element_fields column indices (csrc/element.h)
+F_V, F_DV, F_D2V, F_W, F_DW, F_D2W, F_TZ, F_DTZ, F_B1, F_B2, F_U1, F_U2, F_DU1, F_DU2 = range(14)
+F_SLIP0 = _core.NFIELD_BASE
+
+
+#: slip modulus of one headed stud when none is given [N/m]: EN 1994-1-1 Annex A.3(4),
+#: k_sc = 100 kN/mm "in the absence of tests" (stated for a 19 mm stud in a solid slab)
+DEFAULT_STUD_STIFFNESS = 1.0e8
+
+
+@dataclass(frozen=True)
+class Studs:
+    """A layout of headed shear studs: rows at a constant spacing along the beam, ``per_row``
+    studs in each row of each stud line.
+
+    Parameters
+    ----------
+    diameter : float
+        Shank diameter d [m], in [0.010, 0.030] (EN 1994-2 covers 16-25 mm studs).
+    spacing : float
+        Distance between rows along the beam [m], > 0.
+    per_row : int
+        Studs per row in each stud line [-], 1..10.
+    lines : int
+        Stud lines [-]: 1 (one line, the smeared model) or 2 (one over each web).
+    stud_stiffness : float
+        Slip modulus of one stud k_sc [N/m], > 0 (default ``DEFAULT_STUD_STIFFNESS``,
+        100 kN/mm of EN 1994-1-1 Annex A.3(4)).
+    fu : float
+        Ultimate tensile strength of the stud steel [Pa], in [300e6, 600e6] (EN 1994-1-1
+        6.6.3.1 takes fu <= 500 N/mm^2 in the resistance).
+    """
+
+    diameter: float
+    spacing: float
+    per_row: int = 2
+    lines: int = 2
+    stud_stiffness: float = DEFAULT_STUD_STIFFNESS
+    fu: float = 450e6
+
+    def __post_init__(self):
+        check.fields(
+            self, ("diameter",), "m", lambda n, v, u: check.real(n, v, u, low=0.010, high=0.030)
+        )
+        check.fields(self, ("spacing",), "m", check.positive)
+        object.__setattr__(
+            self, "per_row", check.integer("Studs.per_row", self.per_row, low=1, high=10)
+        )
+        check.param("connection_lines", self.lines, "Studs.lines")
+        check.fields(self, ("stud_stiffness",), "N/m", check.positive)
+        check.fields(
+            self, ("fu",), "Pa", lambda n, v, u: check.real(n, v, u, low=300e6, high=600e6)
+        )
+
+    @property
+    def area(self) -> float:
+        """Shank area pi d^2 / 4 [m^2]."""
+        return float(np.pi * self.diameter**2 / 4.0)
+
+    @property
+    def per_metre(self) -> float:
+        """Studs per metre of beam in one stud line [1/m]: per_row / spacing."""
+        return self.per_row / self.spacing
+
+    @property
+    def stiffness(self) -> float:
+        """Connection stiffness per unit length, all lines [N/m^2]:
+        lines * per_row * k_sc / spacing."""
+        return self.lines * self.per_row * self.stud_stiffness / self.spacing
+
+    @property
+    def resistance(self) -> float:
+        """Characteristic shear resistance of one stud by its shank [N]:
+        0.8 fu pi d^2 / 4 (EN 1994-1-1 Eq. 6.18 without gamma_V)."""
+        return 0.8 * min(self.fu, 500e6) * self.area
+
+    def spacing_for(self, stiffness: float) -> float:
+        """Row spacing that gives a connection stiffness with this stud, per_row and lines.
+
+        Parameters
+        ----------
+        stiffness : float
+            Connection stiffness per unit length, all lines [N/m^2], > 0.
+
+        Returns
+        -------
+        float
+            lines * per_row * k_sc / stiffness [m].
+        """
+        k = check.positive("stiffness", stiffness, "N/m^2")
+        return self.lines * self.per_row * self.stud_stiffness / k
+
+
+@dataclass(frozen=True)
+class Connection:
+    """Shear connection between slab and girder.
+
+    Parameters
+    ----------
+    stiffness : float
+        Total connection stiffness per unit length of beam, summed over stud lines [N/m^2]
+        (force per metre of slip per metre of beam), >= 0.
+    lines : int
+        1: one smeared line on the reference axis (Newmark's classic model); 2: the section's
+        stud lines (one over each web), stiffness split by their shares.
+    studs : Studs or None
+        The stud layout behind ``stiffness`` (see :meth:`from_studs`); needed by the fatigue
+        check (force per stud).  None: a smeared connection of unknown studs.
+    """
+
+    stiffness: float = 1.3e9
+    lines: int = 2
+    studs: Studs | None = None
+
+    def __post_init__(self):
+        check.param("connection_stiffness", self.stiffness, "Connection.stiffness")
+        check.param("connection_lines", self.lines, "Connection.lines")
+        check.instance("Connection.studs", self.studs, Studs, "a Studs", optional=True)
+        if self.studs is not None:
+            k = self.studs.stiffness
+            if abs(self.stiffness - k) > 1e-12 * k or self.lines != self.studs.lines:
+                raise ValueError(
+                    f"Connection.studs: the layout gives stiffness {k:.6g} N/m^2 on "
+                    f"{self.studs.lines} line(s), not {self.stiffness:.6g} N/m^2 on "
+                    f"{self.lines}; build it with Connection.from_studs"
+                )
+
+    @classmethod
+    def from_studs(
+        cls,
+        diameter: float,
+        spacing: float,
+        per_row: int = 2,
+        lines: int = 2,
+        stud_stiffness: float | None = None,
+        fu: float = 450e6,
+    ) -> Connection:
+        """The connection of a stud layout: stiffness lines * per_row * k_sc / spacing.
+
+        Parameters
+        ----------
+        diameter : float
+            Stud shank diameter [m], in [0.010, 0.030].
+        spacing : float
+            Row spacing along the beam [m], > 0.
+        per_row : int
+            Studs per row in each line [-], 1..10.
+        lines : int
+            Stud lines [-], 1 or 2 (the model's lines, see ``lines`` above).
+        stud_stiffness : float or None
+            Slip modulus of one stud k_sc [N/m], > 0; None: ``DEFAULT_STUD_STIFFNESS``
+            (100 kN/mm, EN 1994-1-1 Annex A.3(4)).
+        fu : float
+            Stud steel ultimate strength [Pa], in [300e6, 600e6].
+
+        Returns
+        -------
+        Connection
+            With ``studs`` set; e.g. 22 mm studs, 2 per row at 0.30 m on 2 lines give
+            4 x 1e8 / 0.3 = 1.333e9 N/m^2 (the reference layout).
+
+        Raises
+        ------
+        ValueError
+            A parameter is outside its range.
+        """
+        studs = Studs(
+            diameter=diameter,
+            spacing=spacing,
+            per_row=per_row,
+            lines=lines,
+            stud_stiffness=DEFAULT_STUD_STIFFNESS if stud_stiffness is None else stud_stiffness,
+            fu=fu,
+        )
+        return cls(stiffness=studs.stiffness, lines=studs.lines, studs=studs)
+
+    @classmethod
+    def reference_studs(cls) -> Connection:
+        """The reference stud layout: 22 mm studs, 2 per row on each of the 2 web lines,
+        rows every 0.30 m, k_sc = 100 kN/mm: 1.333e9 N/m^2 (the default 1.3e9 within 3 %)."""
+        return cls.from_studs(diameter=0.022, spacing=0.30, per_row=2, lines=2)
+
+    def line_array(self, section: CompositeSection) -> np.ndarray:
+        """Stud-line table passed to the C core, one row per line.
+
+        Parameters
+        ----------
+        section : CompositeSection
+            Cross-section whose stud lines (``lines == 2``) or reference axis and layer
+            centroids (``lines == 1``) give the line positions.
+
+        Returns
+        -------
+        ndarray
+            (n_lines, 5) rows (k [N/m^2], x [m], y [m], omega_concrete [m^2],
+            omega_steel [m^2]); with ``lines == 1`` one row on the reference axis x_ref,
+            at the first stud line's height (or midway between the layer centroids),
+            zero sectorial coordinates.
+
+        Raises
+        ------
+        ValueError
+            ``lines == 2`` and the section has fewer than two stud lines.
+        """
+        if self.lines == 2:
+            if len(section.stud_lines) < 2:
+                raise ValueError(
+                    "Connection.lines = 2 needs a section with stud lines "
+                    "(CompositeSection.stud_lines); use lines = 1"
+                )
+            return np.array(
+                [
+                    [self.stiffness * s.share, s.x, s.y, s.omega_concrete, s.omega_steel]
+                    for s in section.stud_lines
+                ],
+                dtype=np.float64,
+            )
+        y = (
+            section.stud_lines[0].y
+            if section.stud_lines
+            else 0.5 * (section.concrete.yc + section.steel.yc)
+        )
+        return np.array([[self.stiffness, section.x_ref, y, 0.0, 0.0]], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Natural modes of the beam.
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        Natural frequencies [Hz], ascending.
+    shapes : ndarray
+        (n_modes, n_dof) mass-normalised mode shapes over the free DOFs.
+    kind : list of str
+        Classification of each mode by where its kinetic energy lies: 'vertical bending',
+        'lateral bending', 'torsion' or 'axial'.
+    energy_fractions : ndarray
+        (n_modes, 4) share of each group in that order.
+    beam : TrackBeam
+        The beam the modes belong to (used by :meth:`field` to evaluate the shapes).
+    """
+
+    frequencies: np.ndarray
+    shapes: np.ndarray
+    kind: list
+    energy_fractions: np.ndarray
+    beam: TrackBeam = field(repr=False)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Circular frequencies [rad/s]."""
+        return 2.0 * np.pi * self.frequencies
+
+    def field(self, i: int, z, name: str = "v") -> np.ndarray:
+        """Mode ``i`` evaluated at stations ``z``.
+
+        Parameters
+        ----------
+        i : int
+            Mode index, 0 for the lowest frequency.
+        z : float or array_like
+            Stations along the beam [m], within [0, beam.length].
+        name : {'v', 'w', 'twist', 'slip', 'connector'}
+            Field: vertical 'v' or lateral 'w' displacement [m], 'twist' theta_z [rad],
+            mean interface 'slip' [m], connector force per length [N/m].  Mass-normalised
+            shapes: the values are per unit modal amplitude (kg^-1/2 times these units).
+
+        Returns
+        -------
+        ndarray
+            The field, same shape as ``z``.
+
+        Raises
+        ------
+        ValueError
+            A station lies off the beam, or ``name`` is unknown.
+        """
+        return self.beam._field(self.shapes[i], z, name)
+
+
+class BeamResponse:
+    """A displacement state of the beam (static solution or a time step).
+
+    All outputs are evaluated with the element shape functions at stations ``z`` [m].
+    Every method takes ``z`` as a float or array_like of stations [m] within
+    [0, beam.length], returns an array of the same shape, and raises ``ValueError`` for a
+    station off the beam.
+
+    Parameters
+    ----------
+    beam : TrackBeam
+        The beam whose mesh and section interpret ``q``.
+    q : ndarray
+        (beam.n_dof,) displacement vector over the free DOFs, SI units (m, rad).
+    """
+
+    def __init__(self, beam: TrackBeam, q: np.ndarray):
+        self.beam = beam
+        self.q = q  #: free-DOF displacement vector
+
+    def deflection(self, z) -> np.ndarray:
+        """Vertical displacement v of the reference axis, positive up [m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            v(z) [m], same shape as ``z``.
+        """
+        return self.beam._field(self.q, z, "v")
+
+    def lateral(self, z) -> np.ndarray:
+        """Lateral displacement w of the reference axis, positive to the left (+x) [m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            w(z) [m], same shape as ``z``.
+        """
+        return self.beam._field(self.q, z, "w")
+
+    def twist(self, z) -> np.ndarray:
+        """Twist theta_z about the beam axis, positive x towards y [rad].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            theta_z(z) [rad], same shape as ``z``.
+        """
+        return self.beam._field(self.q, z, "twist")
+
+    def slip(self, z, line: int | None = None, span: int | None = None) -> np.ndarray:
+        """Interface slip s = (steel - concrete) longitudinal displacement at a stud line [m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+        line : int, optional
+            Stud line index, 0 <= line < number of lines; None (default) gives the mean
+            over the lines.
+        span : int, optional
+            Read the stations inside this span (index, 0-based).  At a joint between
+            simply supported spans in series the two spans' slips differ; without ``span``
+            a station on the joint reads the span that starts there (``locate``).
+
+        Returns
+        -------
+        ndarray
+            s(z) [m], same shape as ``z``.
+
+        Raises
+        ------
+        ValueError
+            ``line`` or ``span`` is out of range, or a station lies off the beam (or off
+            ``span``).
+        """
+        return self.beam._field(self.q, z, "slip", line=line, span=span)
+
+    def axial_force(self, z, layer) -> np.ndarray:
+        """Axial force N = EA du/dz in one layer, tension positive [N].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+        layer : {'concrete', 1, 'steel', 2}
+            The layer: the slab ('concrete' or 1) or the girder ('steel' or 2).
+
+        Returns
+        -------
+        ndarray
+            N(z) [N], same shape as ``z``.
+
+        Raises
+        ------
+        ValueError
+            ``layer`` is none of the four accepted values.
+        """
+        return self.beam._field(self.q, z, "axial", layer=layer)
+
+    def connector_force(self, z) -> np.ndarray:
+        """Connector shear force per unit length, sum of k_I s_I over the lines [N/m].
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations along the beam [m].
+
+        Returns
+        -------
+        ndarray
+            Shear flow q(z) [N/m], same shape as ``z``.
+        """
+        return self.beam._field(self.q, z, "connector")
+
+
+class TrackBeam:
+    """Steel-concrete composite track beam with interface slip.
+
+    Parameters
+    ----------
+    spans : sequence of float
+        Span lengths [m], each > 0.
+    section : CompositeSection, optional
+        Cross-section; default :meth:`CompositeSection.reference`.
+    connection : Connection, optional
+        Shear connection; default two stud lines, 1.3e9 N/m^2 in total.
+    elements_per_span : int
+        Elements per span, >= 1 (about 1 m elements are converged to 1e-3 or better).
+    damping_ratio : float
+        Rayleigh damping ratio [-] in [0, 1) at the first vertical bending mode and at
+        ``damping_frequency`` [Hz].
+    damping_frequency : float
+        Second Rayleigh anchor frequency [Hz], default 20 Hz.
+    continuous : bool
+        False: simply supported spans in series; True: one beam continuous over the spans.
+    nonstructural_mass : float
+        Guideway equipment mass on the reference axis [kg/m], >= 0.
+    axial_inertia : bool
+        Include the layers' axial inertia (default True).
+    rotary_inertia : bool
+        Include the rotary inertia of bending (default False).
+    element : {'conforming', 'paper'}
+        Element layout (docs/theory.md section 2).  'conforming' (default): 34 DOFs, the
+        twist theta_z quintic Hermite with theta_z' at every node, so every term of the
+        energy is conforming and refinement converges to the continuum solution.  'paper':
+        the seed paper's 32-DOF element (theta_z cubic, C0), kept to reproduce the paper; its
+        torsion converges to a limit a few per cent off when the layers' shear centres lie
+        off the reference axis (section 2.8).
+    """
+
+    def __init__(
+        self,
+        spans: Sequence[float] = (30.0,),
+        section: CompositeSection | None = None,
+        connection: Connection | None = None,
+        elements_per_span: int = 30,
+        damping_ratio: float = 0.02,
+        damping_frequency: float = 20.0,
+        continuous: bool = False,
+        nonstructural_mass: float = 0.0,
+        axial_inertia: bool = True,
+        rotary_inertia: bool = False,
+        element: str = "conforming",
+    ):
+        spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True, min_len=1)
+        self.spans = spans
+        self.section = section if section is not None else CompositeSection.reference()
+        check.instance("section", self.section, CompositeSection, "a CompositeSection")
+        self.connection = connection if connection is not None else Connection()
+        check.instance("connection", self.connection, Connection, "a Connection")
+        for name, flag in (
+            ("continuous", continuous),
+            ("axial_inertia", axial_inertia),
+            ("rotary_inertia", rotary_inertia),
+        ):
+            check.boolean(name, flag)
+        self.elements_per_span = check.param("elements_per_span", elements_per_span)
+        self.damping_ratio = check.param("damping_ratio", damping_ratio)
+        self.damping_frequency = check.param("damping_frequency", damping_frequency)
+        self.continuous = bool(continuous)
+        self.nonstructural_mass = check.param("nonstructural_mass", nonstructural_mass)
+        self.inertia = (_core.INERTIA_AXIAL if axial_inertia else 0) | (
+            _core.INERTIA_ROTARY if rotary_inertia else 0
+        )
+        self.element = check.param("element", element)
+        self.element_kind = _ELEMENT_KIND[self.element]
+        self.props = self.section.flat(self.nonstructural_mass, self.element)
+        self.lines = self.connection.line_array(self.section)
+        self._build_mesh()
+        self.Kb, self.Mb = self._assemble()
+        self.kd = self.Kb.shape[1] - 1
+        self._rayleigh = None
+
+    # -- mesh and DOFs ---------------------------------------------------------------------
+    def _build_mesh(self):
+        """Global numbering node by node (end node, middle node, end node, ...), so the band
+        stays narrow.  The conforming element's end node carries tz' as its 10th DOF, numbered
+        with the node; the paper element has no tz' at the end nodes, and its local DOFs 32
+        and 33 (whose rows are zero) get no global DOF (index -1)."""
+        n_e = self.elements_per_span
+        n_end = END_NODE_DOFS + (self.element == "conforming")
+        starts, lengths, elem_dofs, span_of = [], [], [], []
+        supports = []  # (full DOF base of the node, hold steel axial)
+        next_dof, z0 = 0, 0.0
+
+        def end_slopes(left, right):
+            if n_end == END_NODE_DOFS:
+                return [-1, -1]
+            return [left + DTZ, right + DTZ]
+
+        block_start = [next_dof]  # DOFs of the substructure under support line 0, first
+        next_dof += self._block_size(0)
+        for s, L in enumerate(self.spans):
+            if s == 0 or not self.continuous:
+                left = next_dof
+                next_dof += n_end
+                supports.append((left, True, s))
+            le = L / n_e
+            for e in range(n_e):
+                mid, right = next_dof, next_dof + MID_NODE_DOFS
+                next_dof = right + n_end
+                elem_dofs.append(
+                    np.concatenate(
+                        [
+                            np.arange(left, left + END_NODE_DOFS),
+                            np.arange(mid, mid + MID_NODE_DOFS),
+                            np.arange(right, right + END_NODE_DOFS),
+                            end_slopes(left, right),
+                        ]
+                    )
+                )
+                starts.append(z0 + e * le)
+                lengths.append(le)
+                span_of.append(s)
+                left = right
+            supports.append((left, False, s + 1))
+            block_start.append(next_dof)  # the substructure under line s + 1, beside it
+            next_dof += self._block_size(s + 1)
+            z0 += L
+        self.support_nodes = supports  #: (full DOF base, first of its beam, support line)
+        self.block_start = block_start  #: first full DOF of each support line's substructure
+        fixed = np.zeros(next_dof + 1, dtype=bool)  # the last entry: "no DOF" (index -1)
+        fixed[-1] = True
+        for k, (base, hold_axial, _) in enumerate(supports):
+            fixed[self._support_held_dofs(k, base, hold_axial)] = True
+        free_index = np.full(next_dof + 1, -1, dtype=np.int64)
+        free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
+        self.n_full = next_dof
+        self.n_dof = int(np.count_nonzero(~fixed))
+        self.elem_start = np.array(starts)
+        self.elem_length = np.array(lengths)
+        self.elem_span = np.array(span_of)
+        self.elem_full_dofs = np.array(elem_dofs, dtype=np.int64)
+        self.elem_free_dofs = np.ascontiguousarray(free_index[self.elem_full_dofs])
+        self.free_index = free_index[:-1]
+        self.length = float(np.sum(self.spans))
+        kinds = np.empty(next_dof + 1, dtype=object)
+        ends = list(range(END_NODE_DOFS)) + list(
+            range(END_NODE_DOFS + MID_NODE_DOFS, 2 * END_NODE_DOFS + MID_NODE_DOFS)
+        )
+        for dofs in self.elem_full_dofs:
+            kinds[dofs[ends]] = _END_KIND[:END_NODE_DOFS] * 2
+            kinds[dofs[END_NODE_DOFS : END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
+            kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS :]] = _END_KIND[DTZ]
+        self._block_kinds(kinds)
+        self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
+
+    # hooks of the substructure (python/monoslip/model/substructure.py: Viaduct); a TrackBeam has
+    # fork bearings on rigid ground and no substructure DOFs
+    def _block_size(self, line: int) -> int:
+        """Number of substructure DOFs numbered beside support line ``line``."""
+        return 0
+
+    def _support_held_dofs(self, k: int, base: int, hold_axial: bool) -> list:
+        """Full DOFs held at support node ``k``: the fork bearing v = w = tz = 0 (tz' and
+        the warping free) and the steel's axial u2 at the first support of each beam."""
+        return [base + V, base + W, base + TZ] + ([base + U2] if hold_axial else [])
+
+    def _block_kinds(self, kinds: np.ndarray) -> None:
+        """Fill the DOF kinds (vertical, lateral, torsion, axial) of substructure DOFs."""
+
+    def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
+        """Band stiffness and mass (lower band storage) over the free DOFs."""
+        return _core.assemble(
+            self.props, self.lines, self.elem_length, self.elem_free_dofs, self.n_dof, self.inertia
+        )
+
+    def stepper_segments(self) -> tuple[np.ndarray, np.ndarray]:
+        """The independent beams the stepper solves apart: the segment of each element and
+        the free-DOF range [first, last + 1) of each segment (one segment when continuous,
+        else one per span)."""
+        if self.continuous:
+            seg_of_elem = np.zeros(self.n_elements, dtype=np.int64)
+        else:
+            seg_of_elem = self.elem_span.astype(np.int64)
+        n_seg = int(seg_of_elem.max()) + 1
+        seg_range = np.zeros((n_seg, 2), dtype=np.int64)
+        for s in range(n_seg):
+            d = self.elem_free_dofs[seg_of_elem == s]
+            d = d[d >= 0]
+            seg_range[s] = (d.min(), d.max() + 1)
+        return seg_of_elem, seg_range
+
+    @property
+    def n_elements(self) -> int:
+        """Number of elements."""
+        return len(self.elem_length)
+
+    @property
+    def span_starts(self) -> np.ndarray:
+        """Station of the left support of each span [m]."""
+        return np.concatenate([[0.0], np.cumsum(self.spans)[:-1]])
+
+    def locate(self, z, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
+        """Element index and local coordinate of stations along the beam.
+
+        Parameters
+        ----------
+        z : float or array_like
+            Stations [m], within [0, length] (a relative 1e-12 past the end is accepted).
+        name : str
+            The parameter an error names (default ``"z"``; the load methods pass e.g.
+            ``"point_loads[0]"``).
+
+        Returns
+        -------
+        e : ndarray of int
+            Element index of each station (flattened); a station on an element boundary
+            belongs to the element on its right, the beam's end to the last element.
+        xi : ndarray
+            Local coordinate in [-1, 1] within that element (flattened).
+
+        Raises
+        ------
+        ValueError
+            A station lies off the beam.
+        """
+        z = check.real_array(name, z, "m")
+        if np.any(z < 0.0) or np.any(z > self.length * (1 + 1e-12)):
+            bad = z[(z < 0.0) | (z > self.length * (1 + 1e-12))].ravel()[0]
+            raise ValueError(f"{name}: station z = {bad} m is off the beam [0, {self.length}] m")
+        flat = z.ravel()
+        e = np.clip(
+            np.searchsorted(self.elem_start, flat, side="right") - 1, 0, self.n_elements - 1
+        )
+        xi = np.clip(2.0 * (flat - self.elem_start[e]) / self.elem_length[e] - 1.0, -1.0, 1.0)
+        return e, xi
+
+    # -- connection parameter ----------------------------------------------------------------
+    @property
+    def alpha(self) -> float:
+        """Connection parameter alpha [1/m] (docs/theory.md §3.3)."""
+        return self.section.alpha(self.connection.stiffness)
+
+    @property
+    def alpha_L(self) -> float:
+        """Dimensionless connection parameter alpha * L of the longest span [-]."""
+        return self.alpha * float(np.max(self.spans))
+
+    # -- matrices ------------------------------------------------------------------------
+    def rayleigh_coefficients(self) -> tuple[float, float]:
+        """(a0 [1/s], a1 [s]) of C = a0 M + a1 K, giving ``damping_ratio`` at the first
+        vertical bending frequency and at ``damping_frequency`` (mass-proportional,
+        a0 = 2 zeta omega1 and a1 = 0, when the two coincide)."""
+        if self._rayleigh is None:
+            if self.damping_ratio == 0.0:
+                self._rayleigh = (0.0, 0.0)
+            else:
+                self._rayleigh = rayleigh_pair(
+                    self.damping_ratio,
+                    2 * np.pi * self.first_vertical_frequency(),
+                    2 * np.pi * self.damping_frequency,
+                )
+        return self._rayleigh
+
+    @property
+    def Cb(self) -> np.ndarray:
+        """Damping in band storage (n_dof, kd + 1) [N s/m]: Rayleigh a0 M + a1 K plus the
+        bearing dashpots C_d of a Viaduct (:meth:`dashpot_entries`)."""
+        a0, a1 = self.rayleigh_coefficients()
+        C = a0 * self.Mb + a1 * self.Kb
+        idx, val = self.dashpot_entries()
+        if val.size:
+            np.add.at(C, (idx[:, 1], idx[:, 0] - idx[:, 1]), val)
+        return C
+
+    def dashpot_entries(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bearing dashpots C_d of C = a0 M + a1 K + C_d as lower entries: (index
+        (n, 2) int64 of (row, col) free DOFs with row >= col, value (n,) [N s/m, N m s/rad]).
+        A TrackBeam has none (``Viaduct`` with ``Bearing.damping``)."""
+        return np.zeros((0, 2), dtype=np.int64), np.zeros(0)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Dense (M, K, C) over the free DOFs, SI units, for outside checks."""
+        return band_to_dense(self.Mb), band_to_dense(self.Kb), band_to_dense(self.Cb)
+
+    # -- loads and static analysis ---------------------------------------------------------
+    def _rows(self, z: float, name: str = "z") -> tuple[np.ndarray, np.ndarray]:
+        """Free-DOF indices and (6, 34) shape rows (v, v', w, w', tz, tz') at station z."""
+        e, xi = self.locate([z], name)
+        return self.elem_free_dofs[e[0]], _core.shape_rows(
+            self.elem_length[e[0]], xi[0], self.element_kind
+        )
+
+    def _scatter(self, F: np.ndarray, dofs: np.ndarray, row: np.ndarray, value: float):
+        keep = dofs >= 0
+        np.add.at(F, dofs[keep], value * row[keep])
+
+    def load_vector(
+        self,
+        point_loads=(),
+        lateral_loads=(),
+        torques=(),
+        distributed_load: float = 0.0,
+        distributed_lateral_load: float = 0.0,
+        distributed_torque: float = 0.0,
+    ) -> np.ndarray:
+        """Consistent load vector over the free DOFs [N, N m].
+
+        Parameters
+        ----------
+        point_loads : sequence of (z, Fy) or (z, Fy, x)
+            Vertical forces Fy [N] (positive up) at station z [m], applied at lateral
+            position x [m] (default: the reference axis), so that x != x_ref also twists.
+        lateral_loads : sequence of (z, Fx) or (z, Fx, y)
+            Lateral forces Fx [N] (positive left) at height y [m] (default: y_ref).
+        torques : sequence of (z, T)
+            Torques about the beam axis T [N m] (positive x towards y).
+        distributed_load : float
+            Uniform vertical load over the whole beam [N/m] (positive up), on the reference
+            axis.
+        distributed_lateral_load : float
+            Uniform lateral load over the whole beam [N/m] (positive left), at y_ref.
+        distributed_torque : float
+            Uniform torque about the beam axis over the whole beam [N m/m] (positive x
+            towards y).
+        """
+        s = self.section
+        F = np.zeros(self.n_dof)
+        for i, load in enumerate(point_loads):
+            z, fy, x = _unpack_load(f"point_loads[{i}]", load, s.x_ref, "Fy [N]", "x [m]")
+            dofs, R = self._rows(z, f"point_loads[{i}]")
+            self._scatter(F, dofs, R[0] + (x - s.x_ref) * R[4], fy)
+        for i, load in enumerate(lateral_loads):
+            z, fx, y = _unpack_load(f"lateral_loads[{i}]", load, s.y_ref, "Fx [N]", "y [m]")
+            dofs, R = self._rows(z, f"lateral_loads[{i}]")
+            self._scatter(F, dofs, R[2] - (y - s.y_ref) * R[4], fx)
+        for i, load in enumerate(torques):
+            z, t, _ = _unpack_load(f"torques[{i}]", load, 0.0, "T [N m]", None)
+            dofs, R = self._rows(z, f"torques[{i}]")
+            self._scatter(F, dofs, R[4], t)
+        q = np.array(
+            [
+                check.real("distributed_load", distributed_load, "N/m"),
+                check.real("distributed_lateral_load", distributed_lateral_load, "N/m"),
+                check.real("distributed_torque", distributed_torque, "N m/m"),
+            ]
+        )
+        if np.any(q != 0.0):
+            gx, gw = np.polynomial.legendre.leggauss(6)  # exact for the quintic shapes
+            for e in range(self.n_elements):
+                le = self.elem_length[e]
+                for x, w in zip(gx, gw):
+                    R = _core.shape_rows(le, float(x), self.element_kind)
+                    for qi, row in zip(q, R[[0, 2, 4]]):  # v, w, tz rows
+                        if qi != 0.0:
+                            self._scatter(F, self.elem_free_dofs[e], row, qi * w * 0.5 * le)
+        return F
+
+    def solve(self, F: np.ndarray) -> np.ndarray:
+        """Static displacements K q = F over the free DOFs (LAPACK banded Cholesky).
+
+        Parameters
+        ----------
+        F : ndarray
+            (n_dof,) load vector over the free DOFs [N, N m], e.g. from
+            :meth:`load_vector`.
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) displacements q [m, rad].
+        """
+        F = np.ascontiguousarray(F, dtype=np.float64)
+        return _core.band_solve(self.Kb, F)
+
+    def static(
+        self,
+        point_loads=(),
+        lateral_loads=(),
+        torques=(),
+        distributed_load: float = 0.0,
+        distributed_lateral_load: float = 0.0,
+        distributed_torque: float = 0.0,
+    ) -> BeamResponse:
+        """Static response to point, lateral, torque and distributed loads.
+
+        Parameters
+        ----------
+        point_loads : sequence of (z, Fy) or (z, Fy, x)
+            Vertical forces Fy [N] (positive up) at station z [m] and lateral position
+            x [m] (default: the reference axis).
+        lateral_loads : sequence of (z, Fx) or (z, Fx, y)
+            Lateral forces Fx [N] (positive left) at height y [m] (default: y_ref).
+        torques : sequence of (z, T)
+            Torques about the beam axis T [N m] (positive x towards y).
+        distributed_load : float
+            Uniform vertical load over the whole beam [N/m] (positive up).
+        distributed_lateral_load : float
+            Uniform lateral load over the whole beam [N/m] (positive left), at y_ref.
+        distributed_torque : float
+            Uniform torque about the beam axis over the whole beam [N m/m].
+
+        Returns
+        -------
+        BeamResponse
+            The displacement state; evaluate it with its methods at stations [m].
+
+        Raises
+        ------
+        TypeError, ValueError
+            A load is not a tuple of the stated length of finite reals, or a station lies
+            off the beam (see :meth:`load_vector`).
+        """
+        F = self.load_vector(
+            point_loads,
+            lateral_loads,
+            torques,
+            distributed_load,
+            distributed_lateral_load,
+            distributed_torque,
+        )
+        return BeamResponse(self, self.solve(F))
+
+    def self_weight_load(self, g: float = 9.81) -> np.ndarray:
+        """Load vector of the beam's own weight, gravity acting along -y.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration [m/s^2], >= 0 (default 9.81).
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) consistent load vector [N, N m] of the uniform load
+            -(section mass + nonstructural mass) g [N/m].
+
+        Raises
+        ------
+        ValueError
+            ``g`` is negative or not finite.
+        """
+        g = check.nonnegative("g", g, "m/s^2")
+        m = self.section.mass_per_length + self.nonstructural_mass
+        return self.load_vector(distributed_load=-m * g)
+
+    # -- modal analysis ------------------------------------------------------------------
+    def modes(self, n: int = 10, method: str = "dense") -> Modes:
+        """Lowest ``n`` natural modes.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes, 1 <= n <= n_dof ('lanczos': n < n_dof).
+        method : {'dense', 'banded', 'lanczos'}
+            'dense' (default): LAPACK dsygvx on dense matrices (measured faster than
+            'banded' here, 0.06 s against 0.20 s for 10 modes of the default beam, because
+            dsbgvx forms the full n x n reduction matrix); massless DOFs (axial inertia off)
+            are condensed out statically (exact) and the dense path is used.  'banded':
+            dsbgvx on the band matrices.  'lanczos': shift-invert Lanczos (ARPACK through
+            ``scipy.sparse.linalg.eigsh``, shift 0) on the band Cholesky factor of K: work
+            and memory grow with n_dof kd^2, not n_dof^3 (a massless DOF needs no
+            condensation: K^-1 M keeps the exact static relation).
+        """
+        check.choice("method", method, ("banded", "dense", "lanczos"))
+        if method == "lanczos":
+            n = check.integer("n", n, low=1, high=self.n_dof - 1)
+            M = band_to_sparse(self.Mb)
+            with one_thread():
+                lam, shapes = _lanczos_lowest(_stiffness_inverse(self.Kb), M, n)
+        else:
+            n = check.integer("n", n, low=1, high=self.n_dof)
+            K, M = band_to_dense(self.Kb), band_to_dense(self.Mb)
+            massless = ~M.any(axis=1)
+            with one_thread():
+                if np.any(massless):
+                    lam, shapes = _condensed_modes(K, M, massless, n)
+                elif method == "banded":
+                    lam, shapes = _core.eig_banded(self.Kb, self.Mb, n)
+                else:
+                    lam, shapes = _core.eig_dense(K, M, n)
+        freqs = np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi)
+        fractions = self._energy_fractions(M, shapes)
+        kinds = [MODE_KINDS[int(np.argmax(f))] for f in fractions]
+        return Modes(
+            frequencies=freqs, shapes=shapes, kind=kinds, energy_fractions=fractions, beam=self
+        )
+
+    def _energy_fractions(self, M, shapes: np.ndarray) -> np.ndarray:
+        return _kinetic_fractions(M, shapes, self._dof_group)
+
+    def first_vertical_frequency(self, method: str = "lanczos") -> float:
+        """Frequency of the lowest vertical bending mode [Hz].
+
+        Parameters
+        ----------
+        method : {'lanczos', 'dense', 'banded'}
+            Eigensolver (see :meth:`modes`).  'lanczos' (default) asks for the lowest 4
+            modes, then twice as many until one is a vertical bending mode; spans in series
+            are independent beams (block-diagonal K and M), so each distinct span is solved
+            once, on its own DOFs, and the lowest of their frequencies returned.  Its cost
+            grows with the DOFs of the distinct spans, not with the cube of the whole.
+            Every method's eigenpair is then refined (compensated Rayleigh quotient and
+            residual, iterative refinement on the factor of K, docs/theory.md §5), so all
+            three give the eigenvalue of the stored K, M to ~1e-16 relative, the same to the
+            last bit here, where the solvers alone carry 1e-11 (Lanczos) to 1e-8 (dense).
+        """
+        check.choice("method", method, ("banded", "dense", "lanczos"))
+        if method != "lanczos":
+            for n in (6, 12, 24):
+                m = self.modes(min(n, self.n_dof), method=method)
+                hit = [i for i, k in enumerate(m.kind) if k == "vertical bending"]
+                if hit:
+                    with one_thread():
+                        lam = _refined_eigenvalue(
+                            self.Kb,
+                            self.Mb,
+                            band_to_sparse(self.Mb),
+                            _stiffness_inverse(self.Kb),
+                            m.shapes[hit[0]],
+                            m.shapes[: hit[0]],
+                        )
+                    return float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
+            raise ArithmeticError("no vertical bending mode among the lowest 24 modes")
+        if self.continuous or len(self.spans) == 1:
+            blocks = [(0, self.n_dof)]
+        else:
+            blocks = [
+                (int(d[d >= 0].min()), int(d[d >= 0].max()) + 1)
+                for d in (self.elem_free_dofs[self.elem_span == s] for s in range(len(self.spans)))
+            ]
+        found = {}
+        for lo, hi in blocks:
+            key = (self.Kb[lo:hi].tobytes(), self.Mb[lo:hi].tobytes())
+            if key not in found:
+                found[key] = _first_vertical_lanczos(
+                    self.Kb[lo:hi], self.Mb[lo:hi], self._dof_group[lo:hi]
+                )
+        return min(found.values())
+
+    # -- field evaluation ------------------------------------------------------------------
+    def element_vectors(self, q: np.ndarray, elems: np.ndarray) -> np.ndarray:
+        """Element DOF vectors of a free-DOF vector (held DOFs are zero).
+
+        Parameters
+        ----------
+        q : ndarray
+            (n_dof,) vector over the free DOFs [m, rad].
+        elems : ndarray of int
+            Element indices, 0 <= e < n_elements.
+
+        Returns
+        -------
+        ndarray
+            (len(elems), 34) element vectors in the C core's local DOF order (the paper
+            element's local DOFs 32 and 33 are zero).
+        """
+        q_full = np.zeros(self.n_full + 1)  # index -1: a local DOF with no global DOF, 0
+        q_full[:-1][self.free_index >= 0] = q
+        return np.ascontiguousarray(q_full[self.elem_full_dofs[elems]])
+
+    def _locate_in_span(self, z, span: int | None):
+        """``locate``, with the stations read inside span ``span`` (index) where one lies on
+        that span's end: a joint between spans belongs to both, and there the two spans'
+        slips and axial forces differ (spans in series)."""
+        e, xi = self.locate(z)
+        if span is None:
+            return e, xi
+        span = check.integer("span", span, low=0, high=len(self.spans) - 1)
+        cand = np.nonzero(self.elem_span == span)[0]
+        z0 = float(self.span_starts[span])
+        z1 = z0 + float(self.spans[span])
+        zf = np.asarray(z, dtype=np.float64).ravel()
+        if np.any((zf < z0 - 1e-12 * self.length) | (zf > z1 + 1e-12 * self.length)):
+            raise ValueError(
+                f"span = {span}: a station z lies outside that span [{z0:g}, {z1:g}] m"
+            )
+        other = self.elem_span[e] != span
+        last = zf >= self.elem_start[cand[-1]]
+        e = np.where(other, np.where(last, cand[-1], cand[0]), e)
+        xi = np.where(
+            other, np.clip(2 * (zf - self.elem_start[e]) / self.elem_length[e] - 1, -1, 1), xi
+        )
+        return e, xi
+
+    def _field(
+        self,
+        q: np.ndarray,
+        z,
+        name: str,
+        line: int | None = None,
+        layer=None,
+        span: int | None = None,
+    ):
+        z_arr = np.asarray(z, dtype=np.float64)
+        e, xi = self._locate_in_span(z_arr, span)
+        F = _core.element_fields(
+            self.props,
+            self.lines,
+            np.ascontiguousarray(self.elem_length[e]),
+            self.element_vectors(q, e),
+            np.ascontiguousarray(xi),
+        )
+        n_lines = self.lines.shape[0]
+        if name == "v":
+            out = F[:, F_V]
+        elif name == "w":
+            out = F[:, F_W]
+        elif name == "twist":
+            out = F[:, F_TZ]
+        elif name == "slip":
+            if line is None:
+                out = F[:, F_SLIP0 : F_SLIP0 + n_lines].mean(axis=1)
+            else:
+                line = check.integer("line", line, low=0, high=n_lines - 1)
+                out = F[:, F_SLIP0 + line]
+        elif name == "connector":
+            out = F[:, F_SLIP0 : F_SLIP0 + n_lines] @ self.lines[:, 0]
+        elif name == "axial":
+            layer_index = {"concrete": 0, 1: 0, "steel": 1, 2: 1}.get(layer)
+            if layer_index is None:
+                raise ValueError(f"layer = {layer!r} must be 'concrete' (1) or 'steel' (2)")
+            EA = self.section.concrete.EA if layer_index == 0 else self.section.steel.EA
+            out = EA * F[:, F_DU1 + layer_index]
+        else:
+            raise ValueError(
+                f"unknown field {name!r}: one of 'v', 'w', 'twist', 'slip', 'connector', 'axial'"
+            )
+        return out.reshape(z_arr.shape)
+
+
+def _condensed_modes(K: np.ndarray, M: np.ndarray, massless: np.ndarray, n: int):
+    """Modes with the massless DOFs condensed out: K_red = K_rr - K_rm K_mm^-1 K_mr."""
+    import scipy.linalg as sla
+
+    r, m = ~massless, massless
+    Krm = K[np.ix_(r, m)]
+    Kmm_inv_Kmr = sla.solve(K[np.ix_(m, m)], Krm.T, assume_a="pos")
+    Kred = K[np.ix_(r, r)] - Krm @ Kmm_inv_Kmr
+    Kred = np.ascontiguousarray(0.5 * (Kred + Kred.T))
+    n = min(n, int(np.count_nonzero(r)))
+    lam, zr = _core.eig_dense(Kred, np.ascontiguousarray(M[np.ix_(r, r)]), n)
+    shapes = np.zeros((n, K.shape[0]))
+    shapes[:, r] = zr
+    shapes[:, m] = -(Kmm_inv_Kmr @ zr.T).T
+    return lam, shapes
+
+
+def rayleigh_pair(zeta: float, w1: float, w2: float) -> tuple[float, float]:
+    """(a0 [1/s], a1 [s]) of Rayleigh damping with ratio ``zeta`` [-] at the circular
+    frequencies ``w1`` and ``w2`` [rad/s] (either order): zeta(w) = a0/(2 w) + a1 w/2.
+    Coincident anchors (within 1e-9 relative) give mass-proportional damping a0 = 2 zeta w1,
+    a1 = 0, which has the ratio zeta at w1."""
+    if abs(w2 - w1) <= 1e-9 * w1:
+        return 2.0 * zeta * w1, 0.0
+    return 2.0 * zeta * w1 * w2 / (w1 + w2), 2.0 * zeta / (w1 + w2)
+
+
+def _stiffness_inverse(Kb: np.ndarray):
+    """K^-1 as a LinearOperator through the band Cholesky factor of K (band storage)."""
+    import scipy.sparse.linalg as spla
+    from scipy.linalg import lapack
+
+    factor, info = lapack.dpbtrf(np.asfortranarray(Kb.T), lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(
+            f"stiffness matrix not positive definite (dpbtrf info "
+            f"{info}): a rigid-body motion is not held"
+        )
+
+    def solve(x):
+        return lapack.dpbtrs(factor, x, lower=1)[0]
+
+    return spla.LinearOperator((Kb.shape[0],) * 2, dtype=np.float64, matvec=solve)
+
+
+def _lanczos_lowest(K_inv, M, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``n`` eigenpairs of K x = lam M x (K positive definite, given by ``K_inv`` from
+    :func:`_stiffness_inverse`; M sparse, positive semi-definite) by shift-invert Lanczos at
+    shift 0: ARPACK iterates with K^-1 M, each step one band Cholesky solve.  The start
+    vector is fixed (seeded), so every run gives the same result; tol=0 asks for machine
+    precision.  Shapes are M-normalised, sorted by eigenvalue, largest component positive."""
+    import scipy.sparse.linalg as spla
+
+    n_dof = K_inv.shape[0]
+    v0 = np.random.default_rng(20240601).standard_normal(n_dof)
+    lam, vec = spla.eigsh(K_inv, k=n, M=M, sigma=0.0, which="LM", OPinv=K_inv, v0=v0, tol=0.0)
+    order = np.argsort(lam)
+    lam, shapes = lam[order], vec[:, order].T
+    shapes /= np.sqrt(np.einsum("mi,im->m", shapes, M @ shapes.T))[:, None]
+    big = np.argmax(np.abs(shapes), axis=1)
+    shapes *= np.sign(shapes[np.arange(n), big])[:, None]
+    return lam, np.ascontiguousarray(shapes)
+
+
+def _kinetic_fractions(M, shapes: np.ndarray, groups: np.ndarray) -> np.ndarray:
+    """Share of each DOF group (``MODE_KINDS`` order) in each mode's kinetic energy, M dense
+    or sparse.  Kinetic, not strain, energy: at full interaction half of a bending mode's
+    strain energy sits in the layers' axial strains, while its motion is transverse."""
+    out = np.zeros((shapes.shape[0], len(MODE_KINDS)))
+    for g in range(len(MODE_KINDS)):
+        part = np.where(groups == g, shapes, 0.0)  # the group's block of M
+        out[:, g] = np.einsum("mi,im->m", part, M @ part.T)
+    out = np.abs(out)
+    return out / out.sum(axis=1, keepdims=True)
+
+
+def _first_vertical_lanczos(Kb: np.ndarray, Mb: np.ndarray, groups: np.ndarray) -> float:
+    """Lowest vertical bending frequency [Hz] of one beam (band K, M; DOF groups)."""
+    M = band_to_sparse(Mb)
+    n_dof, n = Kb.shape[0], 4
+    with one_thread():
+        K_inv = _stiffness_inverse(Kb)
+        while True:
+            n = min(n, n_dof - 1)
+            lam, shapes = _lanczos_lowest(K_inv, M, n)
+            kind = np.argmax(_kinetic_fractions(M, shapes, groups), axis=1)
+            hit = np.nonzero(kind == MODE_KINDS.index("vertical bending"))[0]
+            if hit.size:
+                j = int(hit[0])
+                lam = _refined_eigenvalue(Kb, Mb, M, K_inv, shapes[j], shapes[:j])
+                return float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
+            if n == n_dof - 1:
+                raise ArithmeticError(f"no vertical bending mode among the lowest {n} modes")
+            n *= 2
+
+
+_REFINE_STEPS = 4  # iterative-refinement steps of _refined_eigenvalue, at most
+
+
+def _refined_eigenvalue(Kb, Mb, M, K_inv, x: np.ndarray, lower: np.ndarray) -> float:
+    """Eigenvalue [1/s^2] of the pair (lam, x) of K x = lam M x, refined to ~1e-16 relative.
+
+    A float64 eigensolver places lam to eps |x|^T |K| |x| / x^T K x or worse (the large
+    stiffness entries of the layers and the connection cancel in a smooth mode: ~1e-10 for
+    Lanczos, ~1e-9 for dsygvx on the default beam).  Here the Rayleigh quotient and the
+    residual r = K x - lam M x are formed with compensated products (``_core.rayleigh_dd``,
+    error ~ eps^2 |x|^T |K| |x|), and one step of iterative refinement x <- x - K^-1 r (the
+    double Cholesky factor of K suffices: the correction is small, so its own relative
+    error does not matter) with ``lower`` projected out M-orthogonally (the modes below, whose
+    components K^-1 M would amplify) precedes the next Rayleigh quotient, whose error is
+    second order in the error of x; steps repeat (at most ``_REFINE_STEPS``) until the
+    quotient moves by <= 4 eps (one step on the beams measured: the solvers' vectors are
+    already good to second order; a poor start, such as dsygvx's on a viaduct on soft
+    bearings, 2e-7 off, takes two).
+
+    Parameters
+    ----------
+    Kb, Mb : ndarray
+        Stiffness [N/m] and mass [kg] in lower band storage (n_dof, kd + 1).
+    M : sparse matrix
+        The mass, from :func:`band_to_sparse` [kg].
+    K_inv : LinearOperator
+        K^-1 from :func:`_stiffness_inverse` [m/N].
+    x : ndarray
+        Approximate eigenvector (n_dof,) [m or rad].
+    lower : ndarray
+        M-orthonormal approximate eigenvectors of the modes below, (j, n_dof) [m or rad].
+    """
+    lam, r = _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
+    for _ in range(_REFINE_STEPS):
+        x = x - K_inv.matvec(r)
+        if len(lower):
+            x = x - lower.T @ (lower @ (M @ x))
+        prev, (lam, r) = lam, _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
+        if abs(lam - prev) <= 4 * np.finfo(float).eps * abs(lam):
+            break
+    return lam
+
+
+def band_to_sparse(ab: np.ndarray):
+    """scipy.sparse CSR symmetric matrix from lower band storage ab[j, d] = A[j + d, j]."""
+    import scipy.sparse as sp
+
+    n, kd1 = ab.shape
+    diags = [ab[: n - d, d] for d in range(kd1)]
+    lower = sp.diags(diags, [-d for d in range(kd1)], shape=(n, n), format="csr")
+    return (lower + sp.diags(diags[1:], list(range(1, kd1)), shape=(n, n), format="csr")).tocsr()
+
+
+def band_to_dense(ab: np.ndarray) -> np.ndarray:
+    """Dense symmetric matrix from lower band storage ab[j, d] = A[j + d, j]."""
+    n, kd1 = ab.shape
+    A = np.zeros((n, n))
+    for d in range(kd1):
+        idx = np.arange(n - d)
+        A[idx + d, idx] = ab[: n - d, d]
+        if d:
+            A[idx, idx + d] = ab[: n - d, d]
+    return A
+
+
+def _unpack_load(name, load, default_pos, value_desc, pos_desc):
+    try:
+        items = [float(v) for v in load]
+    except (TypeError, ValueError) as exc:
+        raise TypeError(
+            f"{name} must be a tuple (z [m], {value_desc}"
+            + (f"[, {pos_desc}])" if pos_desc else ")")
+        ) from exc
+    if len(items) not in ((2, 3) if pos_desc else (2,)):
+        raise ValueError(
+            f"{name} must be (z [m], {value_desc}"
+            + (f"[, {pos_desc}])" if pos_desc else ")")
+            + f", got {len(items)} items"
+        )
+    z = check.real(f"{name} station z", items[0], "m")
+    value = check.real(f"{name} {value_desc.split()[0]}", items[1], value_desc.split()[1][1:-1])
+    pos = check.real(f"{name} position", items[2], "m") if len(items) == 3 else default_pos
+    return z, value, pos

@@ -1,0 +1,351 @@
+"""Figures of sweeps (matplotlib), sized for a journal column
+(3.5 in wide): the slip-regions figure and envelopes / comfort against speed."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..foundation.figstyle import PALETTE, add_caption, sci, style
+
+COLUMN_WIDTH = 3.5  # [in]
+
+#: axis label (quantity, unit, factor from SI to the plotted unit) of summary keys
+_LABELS = (
+    (".v.impact_factor", ("impact factor of v", "-", 1.0)),
+    (".slip.impact_factor", ("impact factor of slip", "-", 1.0)),
+    (".v.peak", ("peak deflection", "mm", 1e3)),
+    (".v.dynamic", ("dynamic amplitude of v", "mm", 1e3)),
+    (".w.peak", ("peak lateral displ.", "mm", 1e3)),
+    (".slip.peak", ("peak slip", "µm", 1e6)),
+    (".slip.dynamic", ("dynamic slip", "µm", 1e6)),
+    (".v_acc.peak", ("peak beam vert. acc.", "mm/s$^2$", 1e3)),
+    (".ay.peak", ("peak floor vert. acc.", "mm/s$^2$", 1e3)),
+    (".ax.peak", ("peak floor lat. acc.", "mm/s$^2$", 1e3)),
+    (".sperling_v", ("Sperling W$_z$ vertical", "-", 1.0)),
+    (".sperling_l", ("Sperling W$_z$ lateral", "-", 1.0)),
+    (".aw_v", ("a$_w$ vertical (W$_k$)", "mm/s$^2$", 1e3)),
+    (".aw_l", ("a$_w$ lateral (W$_d$)", "mm/s$^2$", 1e3)),
+    (".av", ("a$_v$", "mm/s$^2$", 1e3)),
+    (".connector_force.peak", ("peak connector force", "kN/m", 1e-3)),
+    (".N_concrete.peak", ("peak slab axial force", "kN", 1e-3)),
+    (".N_steel.peak", ("peak steel axial force", "kN", 1e-3)),
+)
+
+
+def metric_label(name: str) -> tuple[str, str, float]:
+    """(quantity, unit, factor SI -> plotted unit) for a summary key."""
+    from ..crossing.run import summary_unit
+    from ..foundation.figstyle import math_unit
+
+    for suffix, lab in _LABELS:
+        if name.endswith(suffix):
+            return lab
+    try:
+        unit = math_unit(summary_unit(name))
+    except KeyError:
+        unit = "-"
+    return (name, unit, 1.0)
+
+
+def _panel_label(name: str, values) -> tuple[str, str, float]:
+    """metric_label with the SI prefix chosen from the values drawn (mm or µm, kN or MN)."""
+    from ..crossing.run import summary_unit
+    from ..foundation.figstyle import si_scale
+
+    label, unit, f = metric_label(name)
+    try:
+        base = summary_unit(name)
+    except KeyError:
+        return label, unit, f
+    if base in ("m", "N", "N/m", "m/s^2"):
+        f, unit = si_scale(np.asarray(values, dtype=float), base)
+    return label, unit, f
+
+
+def _where(name: str) -> str:
+    parts = name.split(".")
+    if parts[0] == "beam" and len(parts) > 2:
+        return parts[1].replace("_", " ")
+    if parts[0].startswith("car"):
+        return parts[0] + (f" {parts[2]}" if len(parts) > 3 and parts[1] == "floor" else "")
+    return ""
+
+
+def plot_slip_regions(
+    regions,
+    metrics: Sequence[str] | None = None,
+    width: float = COLUMN_WIDTH,
+    caption: str | None = None,
+    fatigue: dict | None = None,
+):
+    """Responses against connection stiffness (log axis), one panel per metric, and, with
+    ``fatigue`` ({'k', 'studs', 'bottom_flange', 'k_damage_1', 'k_governs'}: stiffnesses
+    [N/m^2], design-life damages [-] and the stiffnesses where the stud damage reaches 1
+    and passes the bottom flange's), a last panel of stud fatigue over the stiffness.
+
+    The fluctuating region (below the overall critical stiffness) is shaded, the smooth
+    region left clear; each metric's own critical value is a solid vertical line, the
+    overall one dashed; the tolerance band about the limit is the grey strip; where several
+    cases share a stiffness (seeds) their range is drawn around their median (with one case
+    per stiffness the curve is that case).  The top axis shows alpha L = alpha(k) L.  The
+    markers are the stiffnesses run (an adaptive search runs only some grid points).  The
+    legend sits above the panels and each panel's critical value in its title, clear of the
+    curves.  ``caption``: a line under the panels (the scenario, and which points ran).
+    """
+    ms = list(regions.metrics if metrics is None else metrics)
+    n = len(ms) + (fatigue is not None)
+    k = regions.stiffness
+    kpos = k > 0
+    kc_all = regions.critical_stiffness["overall"]
+    c = regions.alpha_per_sqrt_k
+    several = any(np.any(regions.spread[m][1] > regions.spread[m][0]) for m in ms)
+    with style():
+        fig, axes = plt.subplots(
+            n,
+            1,
+            figsize=(width, 1.3 + 1.45 * n),
+            sharex=True,
+            squeeze=False,
+            constrained_layout=True,
+        )
+        for i, (ax, m) in enumerate(zip(axes[:, 0], ms)):
+            label, unit, f = _panel_label(m, regions.curves[m])
+            y = regions.curves[m] * f
+            lo, hi = (s * f for s in regions.spread[m])
+            if np.any(hi > lo):
+                ax.fill_between(
+                    k[kpos],
+                    lo[kpos],
+                    hi[kpos],
+                    color=PALETTE[0],
+                    alpha=0.25,
+                    lw=0,
+                    label="range over the cases (seeds)",
+                )
+            ax.plot(
+                k[kpos],
+                y[kpos],
+                "o-",
+                color=PALETTE[0],
+                ms=2.2,
+                lw=0.9,
+                label="median over the cases" if several else "response",
+            )
+            lim, band = regions.limit[m] * f, regions.band[m] * f
+            ax.axhspan(
+                lim - band,
+                lim + band,
+                color="0.6",
+                alpha=0.35,
+                lw=0,
+                label=f"limit $\\pm$ {regions.tol:g}"
+                + (" of the max" if regions.absolute[m] else ""),
+            )
+            if math.isfinite(kc_all):
+                ax.axvspan(
+                    k[kpos].min(),
+                    kc_all,
+                    color=PALETTE[1],
+                    alpha=0.08,
+                    lw=0,
+                    label="fluctuating region",
+                )
+                ax.axvline(kc_all, color="k", ls="--", lw=0.8, label="critical k (overall)")
+            kc = regions.critical_stiffness[m]
+            where = _where(m)
+            note = f"{where}: " if where else ""
+            if math.isfinite(kc):
+                ax.axvline(kc, color=PALETTE[1], lw=1.0, label="critical k (this metric)")
+                note += f"$k_c$ = {sci(kc)} N/m$^2$, $\\alpha L$ = {regions.alpha_L[m]:.1f}"
+            else:
+                note += "not settled inside the sweep"
+            ax.set_title(note, loc="left", fontsize=6.5)
+            ax.set_xscale("log")
+            ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
+            ax.grid(True)
+            if i == 0 and math.isfinite(c) and c > 0:
+                sec = ax.secondary_xaxis(
+                    "top",
+                    functions=(
+                        lambda x: np.sqrt(np.maximum(x, 0)) * c,
+                        lambda a: (np.asarray(a) / c) ** 2,
+                    ),
+                )
+                sec.set_xscale("log")
+                sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
+        if fatigue is not None:
+            _fatigue_panel(axes[-1, 0], fatigue, kc_all)
+        axes[-1, 0].set_xlabel("connection stiffness $k$ [N/m$^2$]", fontsize=7)
+        title = "Slip regions"
+        if math.isfinite(kc_all):
+            title += (
+                f": critical $k$ = {sci(kc_all)} N/m$^2$, "
+                f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
+            )
+        # the headline heads the legend: the layout keeps both clear of the panels
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        fig.legend(
+            handles,
+            labels,
+            loc="outside upper center",
+            ncol=2,
+            fontsize=6,
+            title=title,
+            title_fontsize=8,
+        )
+        add_caption(fig, caption or "")
+    return fig
+
+
+def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
+    """Design-life damage of the studs and of the bottom flange over the stiffness."""
+    k = fat["k"]
+    ax.loglog(k, fat["studs"], "o-", color=PALETTE[2], ms=2.2, lw=0.9, label="studs")
+    ax.loglog(
+        k, fat["bottom_flange"], "s-", color=PALETTE[4], ms=2.0, lw=0.9, label="bottom flange"
+    )
+    ax.axhline(1.0, color="k", lw=0.7, ls=":")
+    if math.isfinite(kc_all):
+        ax.axvline(kc_all, color="k", ls="--", lw=0.8)
+    b = fat.get("buildable")
+    label = "rows not 5d-0.8 m apart"
+    for lo, hi in ((k.min(), b[0]), (b[1], k.max())) if b else ((k.min(), k.max()),):
+        if hi > lo:
+            ax.axvspan(
+                lo, hi, facecolor="0.85", edgecolor="0.6", hatch="///", lw=0, alpha=0.5, label=label
+            )
+            label = None
+    notes = []
+    if math.isfinite(fat["k_governs"]):
+        ax.axvline(fat["k_governs"], color=PALETTE[2], lw=1.0)
+        notes.append(f"studs govern below {sci(fat['k_governs'])} N/m$^2$")
+    if math.isfinite(fat["k_damage_1"]):
+        notes.append(f"stud $D$ = 1 at {sci(fat['k_damage_1'])} N/m$^2$")
+    ax.set_title("; ".join(notes) or "studs never govern in the sweep", fontsize=6, pad=2)
+    top = max(np.nanmax(fat["studs"]), np.nanmax(fat["bottom_flange"]), 1.0)
+    ax.set_ylim(1e-6, top * 30.0)
+    ax.set_ylabel("fatigue damage\nover design life [-]", fontsize=7)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3, lw=0.4)
+    ax.legend(fontsize=5.5, loc="upper right", framealpha=0.9, edgecolor="none")
+
+
+def plot_speed_envelopes(
+    sweep,
+    metrics: Sequence[str] = (
+        "beam.midspan.v.peak",
+        "beam.midspan.v.impact_factor",
+        "car0.floor.mid.ay.peak",
+        "car0.sperling_v",
+    ),
+    group: str | None = "auto",
+    width: float = COLUMN_WIDTH,
+    sperling_limits: bool = True,
+):
+    """Envelopes and comfort against speed.
+
+    One panel per metric over the sweep's ``speed`` axis (plotted in km/h): the median over
+    the other cases at each speed and, when there are several, their min-max envelope.
+    ``group`` names an axis (e.g. ``load``) drawn as separate lines; "auto" (default) groups
+    by ``load`` when it varies, else by the first other varying axis that is not ``seed``
+    (different load cases are never merged into one median); None merges every case.
+    Sperling panels carry the GB 5599 grade limits (2.5 excellent, 2.75 good, 3.0
+    acceptable).
+    """
+    if "speed" not in sweep.params:
+        raise ValueError(
+            f"plot_speed_envelopes needs a 'speed' axis [m/s]; this sweep has {list(sweep.params)}"
+        )
+    varying = [
+        a
+        for a in sweep.params
+        if a not in ("speed", "seed") and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
+    if group == "auto":
+        group = "load" if "load" in varying else (varying[0] if varying else None)
+    if group is not None and group not in sweep.params:
+        raise ValueError(f"group {group!r} is not an axis of the sweep ({list(sweep.params)})")
+    v = np.asarray(sweep.params["speed"], dtype=float)
+    groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
+    over = [
+        a
+        for a in sweep.params
+        if a not in ("speed", group) and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
+    ms = [m for m in metrics if m in sweep.summary]
+    if not ms:
+        raise ValueError(f"none of {list(metrics)} is in the sweep summaries")
+    speeds = np.unique(v)
+    with style():
+        fig, axes = plt.subplots(
+            len(ms),
+            1,
+            figsize=(width, 1.0 + 1.4 * len(ms)),
+            sharex=True,
+            squeeze=False,
+            constrained_layout=True,
+        )
+        for ax, m in zip(axes[:, 0], ms):
+            label, unit, f = _panel_label(m, sweep.summary[m])
+            y = sweep.summary[m] * f
+            for gi, g in enumerate(groups):
+                sel_g = np.ones(v.size, bool) if g is None else (sweep.params[group] == g)
+                med, lo, hi = [], [], []
+                for sp in speeds:
+                    yy = y[sel_g & (v == sp)]
+                    yy = yy[np.isfinite(yy)]
+                    med.append(np.median(yy) if yy.size else np.nan)
+                    lo.append(yy.min() if yy.size else np.nan)
+                    hi.append(yy.max() if yy.size else np.nan)
+                med, lo, hi = map(np.asarray, (med, lo, hi))
+                col = PALETTE[gi % len(PALETTE)]
+                what = (
+                    ("median" if np.any(hi > lo) else "response") if g is None else f"{group} {g}"
+                )
+                ax.plot(speeds * 3.6, med, "o-", ms=2.5, lw=0.9, color=col, label=what)
+                if np.any(hi > lo):
+                    ax.fill_between(
+                        speeds * 3.6,
+                        lo,
+                        hi,
+                        color=col,
+                        alpha=0.2,
+                        lw=0,
+                        label=f"min-max over {', '.join(over) or 'the cases'}" if gi == 0 else None,
+                    )
+            if sperling_limits and ".sperling" in m:
+                for val, txt in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
+                    ax.axhline(val, color="0.4", ls=":", lw=0.7)
+                    ax.annotate(
+                        f"{txt} < {val}",
+                        (1.0, val),
+                        xycoords=("axes fraction", "data"),
+                        xytext=(2, 0),
+                        textcoords="offset points",
+                        fontsize=5.5,
+                        va="center",
+                        ha="left",
+                        color="0.3",
+                        annotation_clip=False,
+                    )
+            where = _where(m)
+            ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
+            if where:
+                ax.set_title(where, fontsize=7, loc="left", pad=2)
+            ax.grid(True)
+        axes[-1, 0].set_xlabel("speed [km/h]", fontsize=7)
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        fig.legend(
+            handles,
+            labels,
+            loc="outside upper center",
+            ncol=2,
+            fontsize=6,
+            title="Envelopes and comfort against speed",
+            title_fontsize=8,
+        )
+    return fig

@@ -1,0 +1,105 @@
+"""The resumable store of a sweep: one JSON file per finished case, written atomically,
+under a manifest that names the sweep, and an exclusive lock (see :mod:`monoslip.studies.sweep`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+STORE_FORMAT = "monoslip-sweep/1"
+
+
+def atomic_write(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file next to ``path``, flush it to disk and rename it over
+    ``path``: the file is either absent or complete."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".part")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+class Store:
+    """The case files of one sweep under ``root``, locked for this process until
+    :meth:`close`; a manifest of another sweep is a ValueError naming what differs."""
+
+    def __init__(self, root, sweep_key: str, manifest: dict):
+        self.root = Path(root)
+        self.cases = self.root / "cases"
+        self.cases.mkdir(parents=True, exist_ok=True)
+        self._lock = open(self.root / ".lock", "a+")
+        try:
+            import fcntl
+
+            fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # no flock on this platform: no guard
+            pass
+        except OSError as exc:
+            self._lock.close()
+            raise RuntimeError(f"store {str(self.root)!r} is in use by another sweep") from exc
+        for p in self.cases.glob(".tmp-*.part"):  # left by a killed run (we hold the lock)
+            p.unlink(missing_ok=True)
+        mpath = self.root / "sweep.json"
+        if mpath.exists():
+            old = json.loads(mpath.read_text())
+            if old.get("sweep_key") != sweep_key:
+                self.close()
+                raise ValueError(_mismatch_message(self.root, old, manifest))
+        else:
+            atomic_write(mpath, json.dumps(manifest, indent=1, sort_keys=True))
+
+    def read(self, key: str, sweep_key: str):
+        p = self.cases / f"{key}.json"
+        if not p.exists():
+            return None
+        try:
+            rec = json.loads(p.read_text())
+        except (OSError, ValueError):
+            warnings.warn(
+                f"unreadable case file {p} is recomputed", RuntimeWarning, stacklevel=3
+            )  # the caller of sweep()
+            return None
+        if rec.get("key") != key or rec.get("sweep_key") != sweep_key:
+            warnings.warn(
+                f"case file {p} does not belong to this sweep; recomputed",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+            return None
+        return rec
+
+    def write(self, rec: dict) -> None:
+        atomic_write(self.cases / f"{rec['key']}.json", json.dumps(rec, allow_nan=True))
+
+    def close(self):
+        if not self._lock.closed:
+            self._lock.close()
+
+
+def _mismatch_message(root, old: dict, new: dict) -> str:
+    diffs = []
+    ob, nb = old.get("base", {}), new.get("base", {})
+    for k in sorted(set(ob) | set(nb)):
+        if ob.get(k) != nb.get(k):
+            diffs.append(k)
+    if old.get("axes") != new.get("axes"):
+        diffs.append(f"axes {old.get('axes')} -> {new.get('axes')}")
+    if old.get("version") != new.get("version"):
+        diffs.append(f"version {old.get('version')} -> {new.get('version')}")
+    return (
+        f"store {str(root)!r} holds a different sweep (key {old.get('sweep_key', '?')[:12]}, "
+        f"this one {new['sweep_key'][:12]}; differing: {', '.join(diffs) or 'unknown'}); "
+        "use another store directory or delete it"
+    )
