@@ -22,7 +22,10 @@ import numpy as np
 
 import monoslip as ms
 
-sim = importlib.import_module("monoslip.crossing.run")  # the module; ms.simulate is the function
+result_mod = importlib.import_module("monoslip.crossing.result")
+run_mod = importlib.import_module("monoslip.crossing.run")
+scenario_mod = importlib.import_module("monoslip.crossing.scenario")
+stepper_mod = importlib.import_module("monoslip.crossing.stepper")
 
 
 def machine() -> str:
@@ -40,14 +43,14 @@ def machine() -> str:
     )
 
 
-def timed_run(sc: sim.Scenario, repeat: int):
+def timed_run(sc: scenario_mod.Scenario, repeat: int):
     """Best wall time of simulate(): set-up (factor, inverse or residual flexibility) and
     stepping; the modes come from the cache."""
     best = np.inf
     res = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        res = sim.simulate(sc)
+        res = run_mod.simulate(sc)
         best = min(best, time.perf_counter() - t0)
     return res, best
 
@@ -76,16 +79,16 @@ def main(argv=None):
     exact = None
     rows = []
     for label, kw in cases:
-        sc = sim.Scenario(beam, **base, **kw)
+        sc = scenario_mod.Scenario(beam, **base, **kw)
         t_modes = 0.0
         if kw.get("method") == "modal":
             t0 = time.perf_counter()
-            sim.beam_modes_for(beam, kw.get("n_modes"), kw.get("modal_cutoff"))
+            stepper_mod.beam_modes_for(beam, kw.get("n_modes"), kw.get("modal_cutoff"))
             t_modes = time.perf_counter() - t0
         res, t = timed_run(sc, args.repeat)
         if exact is None:
             exact, t_exact = res, t
-        err = max(sim.error_vs_exact(res, exact).values())
+        err = max(result_mod.error_vs_exact(res, exact).values())
         extra = ""
         if kw.get("method") == "partitioned":
             it = res.meta["partitioned"]

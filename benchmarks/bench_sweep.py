@@ -49,7 +49,9 @@ from monoslip.studies.regions import DEFAULT_SLIP_METRICS
 from monoslip.studies.search import excursion_margin
 from monoslip.studies.sweep import DEFAULT_STIFFNESSES, ScenarioSpec
 
-S = importlib.import_module("monoslip.crossing.run")
+channels_mod = importlib.import_module("monoslip.crossing.channels")
+reference_mod = importlib.import_module("monoslip.crossing.reference")
+stepper_mod = importlib.import_module("monoslip.crossing.stepper")
 TARGET_WALL_S = 12.0
 
 
@@ -130,19 +132,20 @@ def phases(repeat: int) -> dict:
         )
         res = ms.simulate(sc)
         tt = sc.tyre_table
-        run = tt.kind == S.RUNNING
+        run = tt.kind == channels_mod.RUNNING
         f0 = res.events["static_tyre_force"]
         table = sa.moving_load_table(
             tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run], tt.nx[run], tt.ny[run]
         )
-        probes = S._beam_probes(beam, sc.stations)
+        probes = channels_mod._beam_probes(beam, sc.stations)
         t_step, ref_a = cpu_best(
-            lambda: S._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes), repeat
+            lambda: reference_mod._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes),
+            repeat,
         )
         t_il, ref_b = cpu_best(
-            lambda: S._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes), repeat
+            lambda: reference_mod._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes), repeat
         )
-        disp = [j for j, p in enumerate(probes) if p[3] == S.SRC_DISP]
+        disp = [j for j, p in enumerate(probes) if p[3] == channels_mod.SRC_DISP]
         scale = np.abs(ref_a["beam"][:, disp]).max(axis=0)
         diff = np.abs(ref_a["beam"][:, disp] - ref_b["beam"][:, disp]).max(axis=0)
         out["quasi-static: band solve per step [s]"] = t_step
@@ -171,7 +174,9 @@ def phases(repeat: int) -> dict:
                 else sc.n_steps
             )
             t = time.process_time()
-            S._run(st, n, 1, probes, S._vehicle_probes(sc.train, sc.floor_height), True)
+            stepper_mod._run(
+                st, n, 1, probes, channels_mod._vehicle_probes(sc.train, sc.floor_height), True
+            )
             return (time.process_time() - t) / n
 
         out["stepper per step, whole crossing [us]"] = 1e6 * min(bare() for _ in range(repeat))
@@ -193,7 +198,7 @@ def phases(repeat: int) -> dict:
         )
         n = 4000
         t = time.process_time()
-        S._run(floor_st, n, 1, [], [], False)
+        stepper_mod._run(floor_st, n, 1, [], [], False)
         floor = (time.process_time() - t) / n
         out["floor: one band solve pair per step in C [us]"] = 1e6 * floor
         out["crossing / floor"] = out["stepper per step, whole crossing [us]"] / (1e6 * floor)
@@ -288,7 +293,7 @@ def _per_step(spec: ScenarioSpec, steps: int, repeat: int) -> dict:
         t1 = time.process_time()
         st = stepper(False)
         t2 = time.process_time()
-        S._run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
+        stepper_mod._run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
         t3 = time.process_time()
         best = min(best, (t3 - t2) / steps)
         setup = min(setup, (t1b - t0, t2 - t1))

@@ -36,7 +36,9 @@ import monoslip as ms
 from monoslip import _core
 from monoslip.crossing import stepper as sa
 from monoslip.crossing import window as _window
-from monoslip.crossing.run import Scenario, _beam_probes, _option_args, _vehicle_probes
+from monoslip.crossing.channels import _beam_probes, _vehicle_probes
+from monoslip.crossing.scenario import Scenario
+from monoslip.crossing.stepper import _option_args
 from monoslip.foundation.blas import one_thread
 from monoslip.model.substructure import stepper_probes
 

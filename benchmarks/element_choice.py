@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import monoslip as ms
-from monoslip.crossing.run import GUIDE, STABILIZING
+from monoslip.crossing.channels import GUIDE, STABILIZING
 from monoslip.studies.recipe import ScenarioSpec
 from monoslip.studies.sweep import DEFAULT_SLIP_METRICS, slip_study
 

@@ -44,7 +44,8 @@ import time
 import numpy as np
 
 import monoslip as ms
-from monoslip.crossing.run import GUIDE, simulate
+from monoslip.crossing.channels import GUIDE
+from monoslip.crossing.run import simulate
 from monoslip.studies.recipe import ScenarioSpec
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -142,7 +143,7 @@ def substructure_errors(res, ex) -> dict:
 
 def window_study(spec) -> str:
     """method='window' against the exact step on the flexible viaducts: a Markdown table."""
-    from monoslip.crossing.run import error_vs_exact
+    from monoslip.crossing.result import error_vs_exact
 
     lines = []
     groups = {}

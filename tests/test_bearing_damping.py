@@ -16,7 +16,8 @@ import pytest
 import monoslip as ms
 from monoslip import _core
 from monoslip.crossing import stepper as sa
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.model.substructure import Bearing, Pier, Viaduct
 
 NOPROBE = (
@@ -471,7 +472,7 @@ def test_dashpot_force_channels_are_minus_c_times_the_relative_velocity():
     q_{n+1} - q_n = dt (v_n + v_{n+1}) / 2 then ties the two histories exactly: bound 1e-9
     of the dashpot channel's peak (round-off; measured below).  Channels are named only for
     the directions with a dashpot, with their unit."""
-    from monoslip.crossing.run import channel_unit
+    from monoslip.crossing.channels import channel_unit
 
     v = damped_viaduct()
     r = simulate(Scenario(v, train=ms.Train.hitachi_large(), speed=15.0))

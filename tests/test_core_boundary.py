@@ -36,7 +36,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.crossing.stepper import beam_args, empty_vehicle, no_profiles
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "fuzz"))

@@ -158,7 +158,7 @@ def _probe_values(beam, probes, q):
 
 @pytest.mark.parametrize("a", [15.0, 7.3])
 def test_static_stud_and_flange_stress_from_newmark(a):
-    from monoslip.crossing.run import SRC_DISP, _station_rows
+    from monoslip.crossing.channels import SRC_DISP, _station_rows
 
     conn = ms.Connection.reference_studs()
     beam = ms.TrackBeam(spans=[30.0], connection=conn, elements_per_span=30)

@@ -14,7 +14,8 @@ import pytest
 from monoslip import _core
 from monoslip.studies.sweep import ScenarioSpec
 
-sim = importlib.import_module("monoslip.crossing.run")
+channels_mod = importlib.import_module("monoslip.crossing.channels")
+stepper_mod = importlib.import_module("monoslip.crossing.stepper")
 sa = importlib.import_module("monoslip.crossing.stepper")
 
 
@@ -42,10 +43,12 @@ def _run(sc, extra_load: bool):
         dt=sc.dt,
         z_ref0=sc.z_ref0,
         quasi_static=False,
-        **sim._option_args(sc),
+        **stepper_mod._option_args(sc),
     )
-    probes = sim._beam_probes(beam, sc.stations)
-    return sim._run(st, sc.n_steps, 1, probes, sim._vehicle_probes(train, sc.floor_height), True)
+    probes = channels_mod._beam_probes(beam, sc.stations)
+    return stepper_mod._run(
+        st, sc.n_steps, 1, probes, channels_mod._vehicle_probes(train, sc.floor_height), True
+    )
 
 
 @pytest.mark.parametrize(
@@ -69,7 +72,7 @@ def test_skipping_the_idle_beam_is_bit_identical(kw):
     # a later span in series until the train reaches it
     first = np.argmax(np.any(a["beam"] != 0.0, axis=1))
     assert first > 100 and np.all(a["beam"][:first] == 0.0)
-    probes = sim._beam_probes(sc.beam, sc.stations)
+    probes = channels_mod._beam_probes(sc.beam, sc.stations)
     last = [j for j, p in enumerate(probes) if p[0].startswith(f"beam.span{len(sc.beam.spans)}_")]
     if last and not sc.beam.continuous:
         assert np.argmax(np.any(a["beam"][:, last] != 0.0, axis=1)) > first + 100

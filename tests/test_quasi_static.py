@@ -11,13 +11,14 @@ import pytest
 import monoslip as ms
 from monoslip.studies.sweep import ScenarioSpec
 
-sim = importlib.import_module("monoslip.crossing.run")
+channels_mod = importlib.import_module("monoslip.crossing.channels")
+reference_mod = importlib.import_module("monoslip.crossing.reference")
 sa = importlib.import_module("monoslip.crossing.stepper")
 
 
 def _running_table(sc, f0):
     tt = sc.tyre_table
-    run = tt.kind == sim.RUNNING
+    run = tt.kind == channels_mod.RUNNING
     return sa.moving_load_table(
         tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run], tt.nx[run], tt.ny[run]
     )
@@ -40,9 +41,9 @@ def _worst(a, b, probes):
 
 
 def _compare(sc, table, z_ref0, n_steps):
-    probes = sim._beam_probes(sc.beam, sc.stations)
-    a = sim._quasi_static(sc, table, z_ref0, n_steps, probes)
-    b = sim._quasi_static_stepped(sc, table, z_ref0, n_steps, probes)
+    probes = channels_mod._beam_probes(sc.beam, sc.stations)
+    a = reference_mod._quasi_static(sc, table, z_ref0, n_steps, probes)
+    b = reference_mod._quasi_static_stepped(sc, table, z_ref0, n_steps, probes)
     assert np.array_equal(a["time"], b["time"])
     return _worst(a["beam"], b["beam"], probes)
 
@@ -87,10 +88,10 @@ def test_moving_forces_and_lateral_kinds():
 def test_simulated_reference_is_the_influence_line_one():
     sc = ScenarioSpec(tail=0.3).build()
     res = ms.simulate(sc)
-    probes = sim._beam_probes(sc.beam, sc.stations)
+    probes = channels_mod._beam_probes(sc.beam, sc.stations)
     table = _running_table(sc, res.events["static_tyre_force"])
-    b = sim._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)
-    disp = [j for j, p in enumerate(probes) if p[3] == sim.SRC_DISP]
+    b = reference_mod._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)
+    disp = [j for j, p in enumerate(probes) if p[3] == channels_mod.SRC_DISP]
     a = np.column_stack([res.reference[probes[j][0]] for j in disp])
     assert _worst(a, b["beam"][:, disp], [probes[j] for j in disp]) < 1e-8
 
@@ -111,13 +112,13 @@ def test_viaduct_probes_match_per_step_solve():
         irregularity="none",
         substructure=sub,
     ).build()
-    probes = sim._beam_probes(sc.beam, sc.stations)
+    probes = channels_mod._beam_probes(sc.beam, sc.stations)
     assert any(p[1] is None for p in probes)
     tt = sc.tyre_table
     f0 = 4e4 + 1e3 * np.arange(len(tt))
     table = _running_table(sc, f0)
-    a = sim._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
-    b = sim._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
+    a = reference_mod._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
+    b = reference_mod._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
 
     # a vertical load leaves the lateral bearing forces and the pier's uz at round-off
     # (~1e-12 N, ~1e-17 m), so the bearing forces and the pier-top displacements are each
@@ -128,7 +129,7 @@ def test_viaduct_probes_match_per_step_solve():
         return part if part in ("bearing", "pier") else name.rsplit(".", 1)[1]
 
     family = np.array([family(p[0]) for p in probes])
-    disp = np.array([p[3] == sim.SRC_DISP for p in probes])
+    disp = np.array([p[3] == channels_mod.SRC_DISP for p in probes])
     for f in np.unique(family[disp]):
         cols = (family == f) & disp
         scale = np.abs(b[:, cols]).max()

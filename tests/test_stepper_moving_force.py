@@ -24,7 +24,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.verification.oracles import fryba_midspan as fryba_series
 from monoslip.verification.oracles import ss_bending_omega
 

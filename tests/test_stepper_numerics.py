@@ -19,7 +19,8 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.model.vehicle import Train
 from monoslip.verification.cases.dynamics import crossing_energy_balance, quarter_car
 from monoslip.verification.cases.dynamics import train_stepper as stepper_for
@@ -250,8 +251,8 @@ def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continu
         reference=False,
     ).build()
     lazy = simulate(sc)
-    sim = importlib.import_module("monoslip.crossing.run")
-    option_args = sim._option_args
+    run_mod = importlib.import_module("monoslip.crossing.run")
+    option_args = run_mod._option_args
 
     def eager(*args, **kwargs):
         kw = option_args(*args, **kwargs)
@@ -259,7 +260,7 @@ def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continu
             kw["eager_inverse"] = True
         return kw
 
-    monkeypatch.setattr(sim, "_option_args", eager)
+    monkeypatch.setattr(run_mod, "_option_args", eager)
     ref = simulate(sc)
     assert set(ref.channels) == set(lazy.channels) and len(ref.channels) > 10
     for name, y in ref.channels.items():

@@ -24,7 +24,9 @@ import pytest
 import monoslip as ms
 from monoslip import _core
 from monoslip.crossing import stepper as sa
-from monoslip.crossing.run import Scenario, genalpha_parameters, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
+from monoslip.crossing.stepper import genalpha_parameters
 from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
 from monoslip.verification.cases.dynamics import quarter_car
 

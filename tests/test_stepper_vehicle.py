@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 import monoslip as ms
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.model.vehicle import Train
 from monoslip.verification.cases import dynamics as dyn
 from monoslip.verification.cases.dynamics import midspan_probe
@@ -292,7 +293,7 @@ def test_vehicle_blocks_against_one_dense_block():
     from monoslip import _core
     from monoslip.crossing import stepper as sa
 
-    simulate_module = importlib.import_module("monoslip.crossing.run")  # the module
+    stepper_mod = importlib.import_module("monoslip.crossing.stepper")
 
     beam = ms.TrackBeam()
     irr = ms.Irregularity.iso8608(g0=16e-6, seed=3, alignment_g0=400e-6)
@@ -327,7 +328,7 @@ def test_vehicle_blocks_against_one_dense_block():
             z_ref0=sc.z_ref0,
             quasi_static=False,
         )
-        out = simulate_module._run(st, n_steps, 1, [], [], True, nv=nv)
+        out = stepper_mod._run(st, n_steps, 1, [], [], True, nv=nv)
         states.append(st.state())
         forces.append(out["forces"])
         assert np.sum(out["loss_count"]) > 0  # the active set did change

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 import monoslip as ms
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.studies import executors as _executors
 from monoslip.studies.sweep import ScenarioSpec, derive_seeds, sweep
 
@@ -478,7 +479,7 @@ def test_recipe_defaults_equal_the_scenario_defaults():
     'iso8608', and an Irregularity object or None in the Scenario)."""
     import dataclasses
 
-    from monoslip.crossing.run import Scenario
+    from monoslip.crossing.scenario import Scenario
 
     spec = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
     shared = [

@@ -16,7 +16,8 @@ from scipy.optimize import brentq
 import monoslip as ms
 from monoslip import _core
 from monoslip.crossing import stepper as sa
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.model.substructure import Bearing, Pier, PierSection, Viaduct
 from monoslip.verification.oracles import newmark_point
 

@@ -32,7 +32,8 @@ except RuntimeError as exc:  # pragma: no cover - depends on the machine
     pytest.skip(f"openseespy cannot load: {exc}", allow_module_level=True)
 
 import monoslip as ms
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 
 L = 20.0  # m, each span
 H = 10.0  # m, each pier

@@ -21,7 +21,6 @@ or two moving forces, short tails) so that the file runs in a few seconds.  Orac
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import replace
 
@@ -30,9 +29,13 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
+from monoslip.crossing import run as run_mod
 from monoslip.crossing import stepper as sa
 from monoslip.crossing import window as _window
-from monoslip.crossing.run import Scenario, _channel_kind, error_vs_exact, simulate
+from monoslip.crossing.channels import _channel_kind
+from monoslip.crossing.result import error_vs_exact
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.model.beam import band_to_dense
 from monoslip.model.speed_profile import SpeedProfile
 from monoslip.model.substructure import Bearing, Pier, Viaduct
@@ -40,7 +43,6 @@ from monoslip.model.substructure import Bearing, Pier, Viaduct
 # every component of the models below has fewer DOFs with mass than this: the basis is complete
 COMPLETE = 1000
 G = 9.81
-sim_mod = importlib.import_module("monoslip.crossing.run")  # the module, not the function
 FORCES = [(0.0, -1.2e5), (3.0, -1.0e5, 2.0e4)]  # (offset [m], Fy [N][, Fx [N]])
 
 
@@ -120,7 +122,7 @@ def stepper_kw(sc, monkeypatch, forces=None) -> dict:
         got.update(sa.beam_args(sc_.beam), **kw)
         raise _Captured
 
-    monkeypatch.setattr(sim_mod, "_run_scenario", capture)
+    monkeypatch.setattr(run_mod, "_run_scenario", capture)
     with pytest.raises(_Captured):
         simulate(replace(sc, method="exact"), forces)
     monkeypatch.undo()

@@ -24,7 +24,7 @@ import numpy as np
 
 import monoslip as ms
 from monoslip.assessment import indices as ix
-from monoslip.crossing.run import Result
+from monoslip.crossing.result import Result
 from monoslip.interfaces import scenario_file
 from monoslip.model.beam import BeamResponse
 from monoslip.studies.sweep import ScenarioSpec

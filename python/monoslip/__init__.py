@@ -10,7 +10,9 @@ from ._core import EigenproblemError, RunawayError, SingularMatrixError
 from ._version import __version__ as __version__
 from .assessment import fatigue, indices
 from .assessment.fatigue import FatigueCheck, SNCurve
-from .crossing.run import Result, Scenario, simulate
+from .crossing.result import Result
+from .crossing.run import simulate
+from .crossing.scenario import Scenario
 from .foundation.blas import one_thread as one_blas_thread
 from .model.beam import BeamResponse, Connection, Modes, Studs, TrackBeam
 from .model.irregularity import Irregularity, ProfileGrid

@@ -24,7 +24,7 @@ def _classes() -> dict:
         "model.beam",
         "model.irregularity",
         "model.section",
-        "crossing.run",
+        "crossing.scenario",
         "model.speed_profile",
         "model.substructure",
         "model.vehicle",

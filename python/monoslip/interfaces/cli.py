@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from ..assessment.fatigue import stiffness_trade_off
-from ..crossing.run import simulate, summary_unit
+from ..crossing.channels import summary_unit
+from ..crossing.run import simulate
 from ..foundation.figstyle import save, scenario_caption, sci
 from ..model.beam import Connection, TrackBeam
 from ..model.section import CompositeSection
@@ -185,7 +186,7 @@ def _print_fatigue(res, summary: dict) -> None:
 
 def _scenario_of(scenario):
     """(Scenario, moving forces or None) of a sweep's scenario argument."""
-    from ..crossing.run import Scenario
+    from ..crossing.scenario import Scenario
     from ..studies.recipe import ScenarioSpec
 
     if isinstance(scenario, Scenario):
@@ -198,7 +199,8 @@ def _check_metrics(scenario, metrics, explicit: bool) -> None:
     first case, naming the unknown ones with the closest keys."""
     if not explicit:
         return
-    from ..crossing.run import summary_keys, unknown_name_message
+    from ..crossing.result import unknown_name_message
+    from ..crossing.run import summary_keys
 
     known = summary_keys(_scenario_of(scenario), getattr(scenario, "moving_forces", None))
     bad = [m for m in metrics if m not in known]

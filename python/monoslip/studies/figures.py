@@ -38,7 +38,7 @@ _LABELS = (
 
 def metric_label(name: str) -> tuple[str, str, float]:
     """(quantity, unit, factor SI -> plotted unit) for a summary key."""
-    from ..crossing.run import summary_unit
+    from ..crossing.channels import summary_unit
     from ..foundation.figstyle import math_unit
 
     for suffix, lab in _LABELS:
@@ -53,7 +53,7 @@ def metric_label(name: str) -> tuple[str, str, float]:
 
 def _panel_label(name: str, values) -> tuple[str, str, float]:
     """metric_label with the SI prefix chosen from the values drawn (mm or µm, kN or MN)."""
-    from ..crossing.run import summary_unit
+    from ..crossing.channels import summary_unit
     from ..foundation.figstyle import si_scale
 
     label, unit, f = metric_label(name)

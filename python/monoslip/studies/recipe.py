@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from ..crossing.run import Scenario, default_stations, simulate
+from ..crossing.run import simulate
+from ..crossing.scenario import Scenario, default_stations
 from ..foundation import validate as check
 from ..foundation.identity import canonical, content_hash, plain
 from ..model.beam import Connection, Studs, TrackBeam

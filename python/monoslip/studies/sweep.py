@@ -57,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
-from ..crossing.run import Scenario
+from ..crossing.scenario import Scenario
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
 from ..foundation.identity import content_hash, plain

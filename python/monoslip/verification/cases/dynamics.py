@@ -14,7 +14,8 @@ import numpy as np
 import monoslip as ms
 from monoslip import _core
 from monoslip.crossing import stepper as sa
-from monoslip.crossing.run import Scenario, simulate
+from monoslip.crossing.run import simulate
+from monoslip.crossing.scenario import Scenario
 from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
 
 from .. import oracles

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from ...assessment import fatigue as fat
-from ...crossing.run import Scenario, simulate
+from ...crossing.run import simulate
+from ...crossing.scenario import Scenario
 from ...model.beam import Connection, TrackBeam
 from .._framework import Check, case
 from ..oracles import ASTM_E1049_COUNTS, ASTM_E1049_HISTORY, miner_by_hand, newmark_point_load

@@ -1,0 +1,538 @@
+"""The result of one run (:class:`Result`): histories, events, meta data and its provenance,
+the summary, fatigue, persistence and plots; and the error of one result against another."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..assessment.fatigue import FatigueCheck
+from ..foundation import validate as check
+from .channels import (
+    COMFORT_KEYS,
+    COUPLER_DELTA,
+    COUPLER_RATE,
+    RUNNING,
+    SRC_ACC,
+    _channel_kind,
+    channel_unit,
+    summary_unit,
+)
+from .scenario import Scenario, _validate_instance
+
+
+def error_vs_exact(res: Result, exact: Result) -> dict:
+    """Relative differences of the main channels of ``res`` against ``exact``:
+    {channel: max|x - x_exact| / scale}.  Main channels: beam deflections v and w and slip at
+    every station, mid-car floor accelerations (ay, ax) and tyre forces; the scale is the
+    largest exact peak of the channel's group (displacements v and w together, slips,
+    accelerations, tyre forces), so that a response that is zero by symmetry (lateral ones of
+    a symmetric train) is measured against the size of its kind, not against its round-off."""
+    groups: dict = {}
+    for name, ref in exact.channels.items():
+        kind = _channel_kind(name)
+        if kind is not None and ref.size:
+            groups[kind] = max(groups.get(kind, 0.0), float(np.max(np.abs(ref))))
+    out = {}
+    for name, x in res.channels.items():
+        kind = _channel_kind(name)
+        if kind is None or name not in exact.channels or groups.get(kind, 0.0) <= 0.0:
+            continue
+        out[name] = float(np.max(np.abs(x - exact.channels[name])) / groups[kind])
+    return out
+
+
+def unknown_name_message(what: str, name: str, known) -> str:
+    """'unknown <what> <name>' with the closest known names, or all of them when few."""
+    import difflib
+
+    known = sorted(known)
+    close = difflib.get_close_matches(name, known, n=8, cutoff=0.6)
+    if len(known) <= 40:
+        return f"unknown {what} {name!r}; the {len(known)} available: {', '.join(known)}"
+    hint = f"closest: {', '.join(close)}" if close else "no close match"
+    same_root = [k for k in known if k.split(".")[0] == name.split(".")[0]]
+    listed = (
+        f"; with the prefix {name.split('.')[0]!r}: {', '.join(same_root[:60])}"
+        if same_root and len(same_root) <= 60
+        else ""
+    )
+    return f"unknown {what} {name!r} ({len(known)} available; {hint}{listed})"
+
+
+def _describe_run(sc: Scenario, mode: str) -> dict:
+    """The choices behind a run, for Result.meta: package version, load case, irregularity
+    recipe, section, damping, mesh, element and the whole scenario (rebuildable)."""
+    from .. import __version__
+    from ..foundation.describe import to_data
+
+    beam, sec = sc.beam, sc.beam.section
+    a0, a1 = beam.rayleigh_coefficients()
+    irr = sc.irregularity
+    out = {
+        "monoslip_version": __version__,
+        "irregularity": {"kind": "none"} if irr is None else dict(irr.recipe),
+        "section": {
+            "name": getattr(sec, "name", type(sec).__name__),
+            "h_m": float(sec.h),
+            "mass_per_length_kg_per_m": float(sec.mass_per_length),
+            "EA_concrete_N": float(sec.concrete.EA),
+            "EA_steel_N": float(sec.steel.EA),
+        },
+        "damping": {
+            "ratio": float(beam.damping_ratio),
+            "frequency_hz": float(beam.damping_frequency),
+            "a0_per_s": float(a0),
+            "a1_s": float(a1),
+        },
+        "mesh": {
+            "elements_per_span": int(beam.elements_per_span),
+            "n_elements": int(beam.n_elements),
+            "n_dof": int(beam.n_dof),
+            "continuous": bool(beam.continuous),
+        },
+        "element": str(getattr(beam, "element", "32-DOF composite")),
+        "stations": {k: list(v) if isinstance(v, tuple) else v for k, v in sc.stations.items()},
+        "scenario": to_data(sc),
+    }
+    if mode == "train":
+        out["load_case"] = [c.name for c in sc.train.cars]
+        out["couplers"] = None if sc.train.couplers is None else to_data(sc.train.couplers)
+    return out
+
+
+@dataclass(eq=False)  # histories are arrays: equality is identity
+class Result:
+    """Time histories and summary of one run.
+
+    Attributes
+    ----------
+    time : ndarray
+        Output times [s].
+    channels : dict
+        Name -> ndarray of the time history, SI units: beam displacements [m], twist [rad],
+        accelerations [m/s^2], slip [m], connector force [N/m], axial forces [N], tyre
+        forces [N].
+    reference : dict
+        Quasi-static reference histories of the beam channels (same names), if run.
+    events : dict
+        Contact-loss counts per tyre ('loss_count'), steps with tension in a bilateral
+        (running) tyre ('tension_count').
+    meta : dict
+        Scenario parameters that produced the result.
+    """
+
+    time: np.ndarray
+    channels: dict
+    reference: dict
+    events: dict
+    meta: dict
+
+    def __post_init__(self):
+        # the summary, computed once from the full-rate histories, and why entries are NaN
+        self._summary: dict | None = None
+        self._reasons: dict = {}
+
+    def __repr__(self) -> str:
+        t_end = float(self.time[-1]) if self.time.size else 0.0
+        return (
+            f"Result({self.time.size} times to {t_end:g} s, {len(self.channels)} channels, "
+            f"mode={self.meta.get('mode')!r})"
+        )
+
+    def _with_summary(self, summary, reasons) -> Result:
+        self._summary, self._reasons = summary, dict(reasons or {})
+        return self
+
+    def _decimated(self, every: int) -> Result:
+        """Keep every ``every``-th output sample (the run itself is at every step); the
+        summary is computed first, from the full-rate histories, and kept."""
+        if every == 1:
+            return self
+        full = self.summary()
+        ch = {k: v[::every].copy() for k, v in self.channels.items()}
+        ref = {k: v[::every].copy() for k, v in self.reference.items()}
+        out = Result(self.time[::every].copy(), ch, ref, self.events, self.meta)._with_summary(
+            full, self._reasons
+        )
+        # the fatigue check of the summary counted every step's cycles: keep it, not one
+        # recounted from the thinned samples
+        if "_fatigue_cache" in self.__dict__:
+            out.__dict__["_fatigue_cache"] = self.__dict__["_fatigue_cache"]
+        return out
+
+    def scenario(self) -> Scenario:
+        """The scenario that produced this result, rebuilt from ``meta['scenario']`` (the
+        same objects and numbers: running it again gives this result bit for bit).
+
+        Raises
+        ------
+        ValueError
+            The result carries no scenario (a file written before scenarios were saved).
+        """
+        from ..foundation.describe import from_data
+
+        if "scenario" not in self.meta:
+            raise ValueError("this result carries no scenario (meta['scenario'] is missing)")
+        return from_data(self.meta["scenario"])
+
+    @classmethod
+    def _build(cls, sc, out, ref, beam_probes, veh_probes, tyres, mode):
+        ch = {}
+        for j, p in enumerate(beam_probes):
+            ch[p[0]] = out["beam"][:, j].copy()
+        for j, p in enumerate(veh_probes):
+            ch[p[0]] = out["vehicle"][:, j].copy()
+        if mode == "train" and sc.train.couplers is not None:
+            cp = sc.train.couplers
+            for j in range(len(sc.train.cars) - 1):
+                pre = f"coupler{j}"
+                ch[f"{pre}.force"] = cp.k_longitudinal * ch.pop(
+                    pre + COUPLER_DELTA
+                ) + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE)
+        events = {}
+        meta = {
+            "mode": mode,
+            "speed_m_per_s": sc.top_speed,
+            "dt_s": float(sc.dt),
+            "spans_m": [float(x) for x in sc.beam.spans],
+            "connection_stiffness_N_per_m2": float(sc.beam.connection.stiffness),
+            "alpha_L": float(sc.beam.alpha_L),
+            "decimate": int(sc.decimate),
+            "beam_element": sc.beam.element,
+            "substructure": getattr(sc.beam, "describe", lambda: None)(),
+        }
+        meta.update(_describe_run(sc, mode))
+        if tyres is not None:
+            tt, f0 = tyres
+            ch["tyres.force"] = out["forces"].copy()
+            events["loss_count"] = out["loss_count"].copy()
+            events["tension_count"] = out["tension_count"].copy()
+            events["tyre_kind"] = tt.kind.copy()
+            events["tyre_car"] = tt.car.copy()
+            events["tyre_preload"] = tt.preload.copy()
+            events["static_tyre_force"] = f0.copy()
+            meta["cars"] = len(sc.train.cars)
+            meta["train_mass_kg"] = float(sc.train.total_mass)
+        reference = {}
+        if ref is not None:  # a quasi-static run has no accelerations
+            for j, p in enumerate(beam_probes):
+                if p[3] != SRC_ACC:
+                    reference[p[0]] = ref["beam"][:, j].copy()
+        return cls(out["time"].copy(), ch, reference, events, meta)
+
+    def channel(self, name: str) -> np.ndarray:
+        """Time history of a named channel.
+
+        Parameters
+        ----------
+        name : str
+            Channel name, e.g. ``"beam.midspan.v"`` [m], ``"beam.left_support.slip"`` [m],
+            ``"car0.floor.mid.ay"`` [m/s^2] or ``"tyres.force"`` [N] (see :attr:`channels`
+            for the units).
+
+        Returns
+        -------
+        ndarray
+            The history, one row per output time (``tyres.force``: one column per tyre).
+
+        Raises
+        ------
+        KeyError
+            No channel of that name.
+        """
+        if name not in self.channels:
+            raise KeyError(unknown_name_message("channel", name, self.channels))
+        return self.channels[name]
+
+    @property
+    def dt(self) -> float:
+        """Output time step [s]."""
+        return float(self.time[1] - self.time[0]) if self.time.size > 1 else float("nan")
+
+    def summary(self) -> dict:
+        """Named scalar metrics (SI): peaks of every beam channel ('<channel>.peak', max
+        |x|), dynamic amplitudes ('<channel>.dynamic', max |x - x_quasi-static|), impact
+        factors ('<channel>.impact_factor'), vehicle peak accelerations and comfort indices
+        per car, tyre unloading margins and contact events, and alpha_L.
+
+        Computed from the full-rate histories: with ``Scenario.decimate`` > 1 (and after
+        :meth:`load`) it is the summary of the run, not of the thinned output samples."""
+        if self._summary is None:
+            self._summary, self._reasons = self._summarize()
+        return dict(self._summary)
+
+    @property
+    def nan_reasons(self) -> dict:
+        """Why a summary entry is NaN: {summary key: reason} (an index without meaning here,
+        e.g. a peak of a channel a support holds at zero, or an impact factor over a
+        quasi-static reference that is ~0 at the station)."""
+        self.summary()
+        return dict(self._reasons)
+
+    @property
+    def units(self) -> dict:
+        """Unit of every summary entry and channel: {name: unit string} (SI; '-' for ratios
+        and counts)."""
+        out = {k: summary_unit(k) for k in self.summary()}
+        out.update({k: channel_unit(k) for k in self.channels})
+        return out
+
+    def _summarize(self) -> tuple[dict, dict]:
+        from ..assessment import indices
+
+        why: dict = {}
+        nan = float("nan")
+        s = {"alpha_L": self.meta["alpha_L"]}
+        if "error_vs_exact" in self.meta:
+            s["error_vs_exact"] = float(self.meta["error_vs_exact"])
+        # the largest quasi-static peak of each quantity over the stations: an impact factor
+        # over a reference below 1e-2 of it divides discretisation noise and is NaN
+        ref_scale: dict = {}
+        for name, r in self.reference.items():
+            q = name.rsplit(".", 1)[-1]
+            ref_scale[q] = max(ref_scale.get(q, 0.0), float(np.max(np.abs(r))))
+        for name, x in self.channels.items():
+            if not name.startswith("beam."):
+                continue
+            peak = float(np.max(np.abs(x)))
+            keys = [f"{name}.peak"]
+            s[keys[0]] = peak
+            if name in self.reference:
+                r = self.reference[name]
+                keys.append(f"{name}.dynamic")
+                s[keys[1]] = float(np.max(np.abs(x - r)))
+                if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")):
+                    key = f"{name}.impact_factor"
+                    keys.append(key)
+                    r_peak = float(np.max(np.abs(r)))
+                    q = name.rsplit(".", 1)[-1]
+                    if r_peak > 1e-2 * ref_scale[q]:
+                        s[key] = float(indices.impact_factor(x, r))
+                    else:
+                        s[key] = nan
+                        why[key] = (
+                            f"quasi-static reference ~0 at this station (max |ref| = "
+                            f"{r_peak:.3g} {channel_unit(name)}, below 1 % of the "
+                            f"largest over the stations, {ref_scale[q]:.3g})"
+                        )
+            if peak == 0.0:  # a support holds this quantity: nothing to report
+                for key in keys:
+                    s[key] = nan
+                    why[key] = "the channel is identically zero here (held by a support)"
+        cars = sorted({n.split(".")[0] for n in self.channels if n.startswith("car")})
+        rated = [
+            c
+            for c in cars
+            if f"{c}.floor.mid.ay" in self.channels and f"{c}.floor.mid.ax" in self.channels
+        ]
+        comfort, reason = {}, None
+        if rated and not (self.dt > 0 and self.time[-1] >= 2.5):
+            reason = (
+                f"the run ({self.time[-1]:.3g} s) is shorter than the 2.5 s the "
+                "comfort filters need"
+            )
+        elif rated:
+            try:  # every car's mid-floor point at once: one filter pass per direction
+                comfort = indices._comfort_rows(
+                    [self.channels[f"{c}.floor.mid.ay"] for c in rated],
+                    [self.channels[f"{c}.floor.mid.ax"] for c in rated],
+                    self.dt,
+                )
+            except ValueError as exc:
+                reason = f"comfort indices not computable: {exc}"
+        for car in cars:
+            for where in ("front", "mid", "rear"):
+                for axis in ("ay", "ax"):
+                    key = f"{car}.floor.{where}.{axis}"
+                    if key in self.channels:
+                        s[f"{key}.peak"] = float(np.max(np.abs(self.channels[key])))
+            if car in rated and reason is not None:
+                for k in COMFORT_KEYS:
+                    s[f"{car}.{k}"] = nan
+                    why[f"{car}.{k}"] = reason
+            elif car in rated:
+                for k, v in comfort.items():
+                    s[f"{car}.{k}"] = float(v[rated.index(car)])
+        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
+            s.update(self.fatigue().summary())
+        if "tyres.force" in self.channels:
+            f = self.channels["tyres.force"]
+            kind = self.events["tyre_kind"]
+            side = kind != RUNNING
+            pre = self.events["tyre_preload"]
+            if np.any(side):
+                s["tyres.side.min_force"] = float(f[:, side].min())
+                s["tyres.side.unloading_margin"] = float(
+                    indices.unloading_margin(f[:, side], pre[side])
+                )
+                car_of = self.events["tyre_car"]
+                for ci in np.unique(car_of):
+                    sel = side & (car_of == ci)
+                    if np.any(sel):
+                        s[f"car{ci}.side_tyre_unloading_margin"] = float(
+                            indices.unloading_margin(f[:, sel], pre[sel])
+                        )
+            run = kind == RUNNING
+            s["tyres.running.min_force"] = float(f[:, run].min())
+            s["tyres.running.max_force"] = float(f[:, run].max())
+            s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
+            s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
+        return s, why
+
+    def fatigue(self, check: FatigueCheck | None = None, studs=None):
+        """Fatigue of the studs and of the steel flanges at every element end of the beam,
+        for this train at the check's traffic (EN 1994-2 6.8, EN 1993-1-9).
+
+        Parameters
+        ----------
+        check : FatigueCheck or None
+            Traffic (trains per day, years), detail categories, partial factors and the
+            response counted; None: the scenario's ``fatigue`` (or the defaults).
+        studs : Studs or None
+            Stud layout when the run's connection has none (a plain
+            ``Connection(stiffness)``).
+
+        Returns
+        -------
+        FatigueResult
+            Per-station damage, life [years], damage-equivalent ranges at 2e6 cycles [Pa]
+            and the governing station of each detail (``.summary()`` for the scalars,
+            ``.plot()`` for the damage along the beam).
+
+        Raises
+        ------
+        ValueError
+            The run has no fatigue channels, or the stud geometry is unknown.
+        """
+        from ..assessment import fatigue as fat
+
+        if check is None:
+            saved = self.meta.get("fatigue")
+            check = fat.FatigueCheck(**saved) if saved else fat.FatigueCheck()
+        _validate_instance("check", check, fat.FatigueCheck, "a FatigueCheck")
+        key = (repr(check), repr(studs))
+        cache = self.__dict__.setdefault("_fatigue_cache", {})
+        if key not in cache:
+            cache[key] = fat.traffic([(self, check.trains_per_day)], check.years, check, studs)
+        return cache[key]
+
+    # -- persistence -----------------------------------------------------------------------
+    def save(self, path) -> Path:
+        """Write the result to two files next to each other.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Base path; its suffix is replaced: ``<path>.npz`` gets time, channels, reference
+            and events (compressed), ``<path>.json`` the meta data and :meth:`summary`.
+            Missing parent directories are created.
+
+        Returns
+        -------
+        pathlib.Path
+            The .npz path.
+
+        Raises
+        ------
+        TypeError
+            ``path`` is not a str or os.PathLike.
+        """
+        path = check.path("path", path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays = {"time": self.time}
+        arrays.update({f"ch:{k}": v for k, v in self.channels.items()})
+        arrays.update({f"ref:{k}": v for k, v in self.reference.items()})
+        arrays.update({f"ev:{k}": v for k, v in self.events.items()})
+        npz = path.with_suffix(".npz")
+        np.savez_compressed(npz, **arrays)
+        summary = self.summary()
+        path.with_suffix(".json").write_text(
+            json.dumps(
+                {
+                    "meta": self.meta,
+                    "summary": summary,
+                    "units": self.units,
+                    "nan_reasons": self.nan_reasons,
+                },
+                indent=1,
+                sort_keys=True,
+            )
+        )
+        return npz
+
+    @classmethod
+    def load(cls, path) -> Result:
+        """Read a result written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The base path given to :meth:`save` (or either of its two files); both the
+            .npz and the .json file must exist.
+
+        Returns
+        -------
+        Result
+
+        Raises
+        ------
+        TypeError
+            ``path`` is not a str or os.PathLike.
+        ValueError
+            The .npz file does not exist.
+        OSError
+            A file is unreadable (or the .json file is missing).
+        """
+        path = check.path("path", path).with_suffix(".npz")
+        check.path("path", path, exists=True)
+        with np.load(path) as z:
+            time = z["time"]
+            ch = {k[3:]: z[k] for k in z.files if k.startswith("ch:")}
+            ref = {k[4:]: z[k] for k in z.files if k.startswith("ref:")}
+            ev = {k[3:]: z[k] for k in z.files if k.startswith("ev:")}
+        saved = json.loads(path.with_suffix(".json").read_text())
+        return cls(time, ch, ref, ev, saved["meta"])._with_summary(
+            saved.get("summary"), saved.get("nan_reasons")
+        )
+
+    def plot(self, channels: Sequence[str] | None = None):
+        """Figure of the chosen channels against time, one panel each, with the
+        quasi-static reference where it was run.
+
+        Parameters
+        ----------
+        channels : sequence of str or None
+            Channel names (see :attr:`channels`); None: midspan deflection [m], slip at the
+            left support [m] and the first car's mid-floor vertical and lateral
+            accelerations [m/s^2], those that exist.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .figures import plot_time_histories
+
+        if channels is None:
+            channels = [
+                c
+                for c in (
+                    "beam.midspan.v",
+                    "beam.left_support.slip",
+                    "car0.floor.mid.ay",
+                    "car0.floor.mid.ax",
+                )
+                if c in self.channels
+            ]
+        if isinstance(channels, str):
+            channels = [channels]
+        for c in channels:
+            if c not in self.channels:
+                raise ValueError(
+                    f"channels: {c!r} is not a channel of this result (see Result.channels)"
+                )
+        return plot_time_histories(self, list(channels))
