@@ -38,8 +38,8 @@ static module_state *get_state(PyObject *module)
 
 /* Borrowed view of obj as a float64 (or int64) array of the given ndim; dims[i] < 0 means any
  * length.  Sets an exception naming the argument and returns NULL on mismatch. */
-static PyArrayObject *checked_array(PyObject *obj, const char *name, int typenum, int ndim,
-                                    const npy_intp *dims)
+static PyArrayObject *ms_py_checked_array(PyObject *obj, const char *name, int typenum, int ndim,
+                                          const npy_intp *dims)
 {
     if (!PyArray_Check(obj)) {
         PyErr_Format(PyExc_TypeError, "%s must be a numpy array, not %.100s", name,
@@ -75,7 +75,7 @@ static PyArrayObject *checked_array(PyObject *obj, const char *name, int typenum
     return a;
 }
 
-static int check_finite(PyArrayObject *a, const char *name)
+static int ms_py_check_finite(PyArrayObject *a, const char *name)
 {
     const double *p = (const double *)PyArray_DATA(a);
     npy_intp n = PyArray_SIZE(a);
@@ -90,7 +90,7 @@ static int check_finite(PyArrayObject *a, const char *name)
 
 /* 0, or -1 with ArithmeticError when a float64 result holds inf or NaN: finite but extreme
  * inputs (lengths of 1e-300 m, stiffnesses of 1e300) overflow instead of returning silently. */
-static int check_result(PyObject *obj, const char *what)
+static int ms_py_check_result(PyObject *obj, const char *what)
 {
     PyArrayObject *a = (PyArrayObject *)obj;
     const double *p = (const double *)PyArray_DATA(a);
@@ -108,14 +108,14 @@ static int check_result(PyObject *obj, const char *what)
 }
 
 /* Unpack and check the flat section description shared by several entry points. */
-static int section_from_args(PyObject *props_obj, PyObject *lines_obj, ms_section *s)
+static int ms_py_section_from_args(PyObject *props_obj, PyObject *lines_obj, ms_section *s)
 {
     npy_intp pdims[1] = {MS_SECTION_NPROP}, ldims[2] = {-1, MS_LINE_NPROP};
-    PyArrayObject *props = checked_array(props_obj, "props", NPY_FLOAT64, 1, pdims);
-    if (!props || check_finite(props, "props"))
+    PyArrayObject *props = ms_py_checked_array(props_obj, "props", NPY_FLOAT64, 1, pdims);
+    if (!props || ms_py_check_finite(props, "props"))
         return -1;
-    PyArrayObject *lines = checked_array(lines_obj, "lines", NPY_FLOAT64, 2, ldims);
-    if (!lines || check_finite(lines, "lines"))
+    PyArrayObject *lines = ms_py_checked_array(lines_obj, "lines", NPY_FLOAT64, 2, ldims);
+    if (!lines || ms_py_check_finite(lines, "lines"))
         return -1;
     int n_lines = (int)PyArray_DIM(lines, 0);
     const int status = ms_section_unpack(s, PyArray_DATA(props), PyArray_DATA(lines), n_lines);
@@ -146,7 +146,7 @@ static int inertia_from_int(int inertia)
     return 0;
 }
 
-static PyObject *new_array(int ndim, const npy_intp *dims)
+static PyObject *ms_py_new_array(int ndim, const npy_intp *dims)
 {
     return PyArray_ZEROS(ndim, (npy_intp *)dims, NPY_FLOAT64, 0);
 }
@@ -162,7 +162,7 @@ static PyObject *lapack_error(const char *what, int info)
 
 /* Raises type(msg) with the (name, value) pairs of attrs (a dict, stolen; NULL on a failed
  * build) set as attributes of the exception.  Returns -1. */
-static int raise_with_attributes(PyObject *type, const char *msg, PyObject *attrs)
+static int ms_py_raise_with_attributes(PyObject *type, const char *msg, PyObject *attrs)
 {
     PyObject *exc = attrs ? PyObject_CallFunction(type, "s", msg) : NULL;
     PyObject *key, *value;
@@ -179,16 +179,16 @@ static int raise_with_attributes(PyObject *type, const char *msg, PyObject *attr
 
 /* SingularMatrixError: the factorisation of `matrix` (order n; 0: not stated) stopped at
  * pivot `pivot` (1-based) with the given fault. */
-static int singular_error(const module_state *st, const char *matrix, const char *fault, int pivot,
-                          Py_ssize_t n, const char *hint)
+static int ms_py_singular_error(const module_state *st, const char *matrix, const char *fault,
+                                int pivot, Py_ssize_t n, const char *hint)
 {
     char msg[400], of[48] = "";
     if (n > 0)
         PyOS_snprintf(of, sizeof of, " of %zd", n);
     PyOS_snprintf(msg, sizeof msg, "%s matrix is %s (pivot %d%s): %s", matrix, fault, pivot, of,
                   hint);
-    return raise_with_attributes(st->singular_error, msg,
-                                 Py_BuildValue("{sssi}", "matrix", matrix, "pivot", pivot));
+    return ms_py_raise_with_attributes(st->singular_error, msg,
+                                       Py_BuildValue("{sssi}", "matrix", matrix, "pivot", pivot));
 }
 
 /* ---- entry points ----------------------------------------------------------------------- */
@@ -205,20 +205,20 @@ static PyObject *py_element_matrices(PyObject *Py_UNUSED(module), PyObject *args
     ms_section s;
     if (!PyArg_ParseTuple(args, "OOdi:element_matrices", &props, &lines, &length, &inertia))
         goto fail;
-    if (section_from_args(props, lines, &s) || inertia_from_int(inertia))
+    if (ms_py_section_from_args(props, lines, &s) || inertia_from_int(inertia))
         goto fail;
     if (!(length > 0.0) || !isfinite(length)) {
         PyErr_SetString(PyExc_ValueError, "length must be a finite positive number of metres");
         goto fail;
     }
     npy_intp dims[2] = {MS_ELEM_NDOF, MS_ELEM_NDOF};
-    K = new_array(2, dims);
-    M = new_array(2, dims);
+    K = ms_py_new_array(2, dims);
+    M = ms_py_new_array(2, dims);
     if (!K || !M)
         goto fail;
     ms_element_matrices(&s, length, inertia, PyArray_DATA((PyArrayObject *)K),
                         PyArray_DATA((PyArrayObject *)M));
-    if (check_result(K, "element_matrices") || check_result(M, "element_matrices"))
+    if (ms_py_check_result(K, "element_matrices") || ms_py_check_result(M, "element_matrices"))
         goto fail;
     result = PyTuple_Pack(2, K, M);
 fail:
@@ -239,12 +239,12 @@ static PyObject *py_pier_matrices(PyObject *Py_UNUSED(module), PyObject *args)
     if (!PyArg_ParseTuple(args, "Od:pier_matrices", &props_obj, &length))
         goto fail;
     const npy_intp pdims[1] = {MS_PIER_NPROP};
-    PyArrayObject *props = checked_array(props_obj, "props", NPY_FLOAT64, 1, pdims);
+    PyArrayObject *props = ms_py_checked_array(props_obj, "props", NPY_FLOAT64, 1, pdims);
     if (!props)
         goto fail;
     npy_intp dims[2] = {MS_PIER_NDOF, MS_PIER_NDOF};
-    K = new_array(2, dims);
-    M = new_array(2, dims);
+    K = ms_py_new_array(2, dims);
+    M = ms_py_new_array(2, dims);
     if (!K || !M)
         goto fail;
     if (ms_pier_matrices(PyArray_DATA(props), length, PyArray_DATA((PyArrayObject *)K),
@@ -274,11 +274,11 @@ static PyObject *py_assemble(PyObject *Py_UNUSED(module), PyObject *args)
     if (!PyArg_ParseTuple(args, "OOOOni:assemble", &props, &lines, &lengths_obj, &map_obj, &n_free,
                           &inertia))
         goto fail;
-    if (section_from_args(props, lines, &s) || inertia_from_int(inertia))
+    if (ms_py_section_from_args(props, lines, &s) || inertia_from_int(inertia))
         goto fail;
     npy_intp ldims[1] = {-1};
-    PyArrayObject *lengths = checked_array(lengths_obj, "lengths", NPY_FLOAT64, 1, ldims);
-    if (!lengths || check_finite(lengths, "lengths"))
+    PyArrayObject *lengths = ms_py_checked_array(lengths_obj, "lengths", NPY_FLOAT64, 1, ldims);
+    if (!lengths || ms_py_check_finite(lengths, "lengths"))
         goto fail;
     npy_intp n_elem = PyArray_DIM(lengths, 0);
     const double *len = PyArray_DATA(lengths);
@@ -289,7 +289,7 @@ static PyObject *py_assemble(PyObject *Py_UNUSED(module), PyObject *args)
         }
     }
     npy_intp mdims[2] = {n_elem, MS_ELEM_NDOF};
-    PyArrayObject *map = checked_array(map_obj, "dofmap", NPY_INT64, 2, mdims);
+    PyArrayObject *map = ms_py_checked_array(map_obj, "dofmap", NPY_INT64, 2, mdims);
     if (!map)
         goto fail;
     if (n_free < 1 || n_free > INT_MAX / (MS_ELEM_NDOF + 1)) {
@@ -303,15 +303,15 @@ static PyObject *py_assemble(PyObject *Py_UNUSED(module), PyObject *args)
         goto fail;
     }
     npy_intp bdims[2] = {n_free, (npy_intp)kd + 1};
-    Kb = new_array(2, bdims);
-    Mb = new_array(2, bdims);
+    Kb = ms_py_new_array(2, bdims);
+    Mb = ms_py_new_array(2, bdims);
     if (!Kb || !Mb)
         goto fail;
     Py_BEGIN_ALLOW_THREADS;
     ms_assemble_banded(&s, n_elem, len, PyArray_DATA(map), inertia, kd,
                        PyArray_DATA((PyArrayObject *)Kb), PyArray_DATA((PyArrayObject *)Mb));
     Py_END_ALLOW_THREADS;
-    if (check_result(Kb, "assemble") || check_result(Mb, "assemble"))
+    if (ms_py_check_result(Kb, "assemble") || ms_py_check_result(Mb, "assemble"))
         goto fail;
     result = PyTuple_Pack(2, Kb, Mb);
 fail:
@@ -324,8 +324,8 @@ fail:
 static PyArrayObject *band_copy(PyObject *obj, const char *name, npy_intp n, npy_intp kd1)
 {
     npy_intp dims[2] = {n, kd1};
-    PyArrayObject *a = checked_array(obj, name, NPY_FLOAT64, 2, dims);
-    if (!a || check_finite(a, name))
+    PyArrayObject *a = ms_py_checked_array(obj, name, NPY_FLOAT64, 2, dims);
+    if (!a || ms_py_check_finite(a, name))
         return NULL;
     return (PyArrayObject *)PyArray_NewCopy(a, NPY_CORDER);
 }
@@ -360,8 +360,8 @@ static PyObject *py_band_solve(module_state *st, PyObject *args)
     int bnd = PyArray_NDIM((PyArrayObject *)b_obj);
     npy_intp bd1[1] = {n}, bd2[2] = {-1, n};
     PyArrayObject *b =
-        checked_array(b_obj, "B", NPY_FLOAT64, bnd == 1 ? 1 : 2, bnd == 1 ? bd1 : bd2);
-    if (!b || check_finite(b, "B"))
+        ms_py_checked_array(b_obj, "B", NPY_FLOAT64, bnd == 1 ? 1 : 2, bnd == 1 ? bd1 : bd2);
+    if (!b || ms_py_check_finite(b, "B"))
         goto fail;
     int nrhs = bnd == 1 ? 1 : (int)PyArray_DIM(b, 0);
     x = (PyArrayObject *)PyArray_NewCopy(b, NPY_CORDER);
@@ -376,13 +376,13 @@ static PyObject *py_band_solve(module_state *st, PyObject *args)
     }
     if (info != 0) {
         if (info > 0)
-            singular_error(st, "stiffness", "not positive definite", info, (Py_ssize_t)n,
-                           "the structure is a mechanism or a support is missing");
+            ms_py_singular_error(st, "stiffness", "not positive definite", info, (Py_ssize_t)n,
+                                 "the structure is a mechanism or a support is missing");
         else
             lapack_error("dpbtrs", info);
         goto fail;
     }
-    if (check_result((PyObject *)x, "band_solve"))
+    if (ms_py_check_result((PyObject *)x, "band_solve"))
         goto fail;
     result = (PyObject *)x;
     x = NULL;
@@ -435,8 +435,8 @@ static PyObject *eig_common(module_state *st, PyObject *args, int banded)
     if (!m)
         goto fail;
     npy_intp wd[1] = {n_modes}, zd[2] = {n_modes, n};
-    w = new_array(1, wd);
-    z = new_array(2, zd);
+    w = ms_py_new_array(1, wd);
+    z = ms_py_new_array(2, zd);
     if (!w || !z)
         goto fail;
     int info, bad_mode = 0;
@@ -457,8 +457,8 @@ static PyObject *eig_common(module_state *st, PyObject *args, int banded)
         const char *solver = banded ? "dsbgvx" : "dsygvx";
         char msg[200];
         if (info > (int)n) {
-            singular_error(st, "mass", "not positive definite", info - (int)n, (Py_ssize_t)n,
-                           "a DOF has no inertia");
+            ms_py_singular_error(st, "mass", "not positive definite", info - (int)n, (Py_ssize_t)n,
+                                 "a DOF has no inertia");
         } else if (info > 0 || info == MS_EIG_SHORT) {
             if (info > 0)
                 PyOS_snprintf(msg, sizeof msg,
@@ -468,14 +468,14 @@ static PyObject *eig_common(module_state *st, PyObject *args, int banded)
             else
                 PyOS_snprintf(msg, sizeof msg, "%s found fewer than the %zd modes asked for",
                               solver, n_modes);
-            raise_with_attributes(st->eigen_error, msg,
-                                  Py_BuildValue("{si}", "mode", info > 0 ? bad_mode : 0));
+            ms_py_raise_with_attributes(st->eigen_error, msg,
+                                        Py_BuildValue("{si}", "mode", info > 0 ? bad_mode : 0));
         } else {
             lapack_error(solver, info);
         }
         goto fail;
     }
-    if (check_result(w, "eigensolver") || check_result(z, "eigensolver"))
+    if (ms_py_check_result(w, "eigensolver") || ms_py_check_result(z, "eigensolver"))
         goto fail;
     result = PyTuple_Pack(2, w, z);
 fail:
@@ -513,19 +513,19 @@ static PyObject *py_element_fields(PyObject *Py_UNUSED(module), PyObject *args)
     ms_section s;
     if (!PyArg_ParseTuple(args, "OOOOO:element_fields", &props, &lines, &len_obj, &qe_obj, &xi_obj))
         return NULL;
-    if (section_from_args(props, lines, &s))
+    if (ms_py_section_from_args(props, lines, &s))
         return NULL;
     npy_intp d1[1] = {-1};
-    PyArrayObject *len = checked_array(len_obj, "lengths", NPY_FLOAT64, 1, d1);
-    if (!len || check_finite(len, "lengths"))
+    PyArrayObject *len = ms_py_checked_array(len_obj, "lengths", NPY_FLOAT64, 1, d1);
+    if (!len || ms_py_check_finite(len, "lengths"))
         return NULL;
     npy_intp p = PyArray_DIM(len, 0);
     npy_intp dq[2] = {p, MS_ELEM_NDOF}, dx[1] = {p};
-    PyArrayObject *qe = checked_array(qe_obj, "qe", NPY_FLOAT64, 2, dq);
-    if (!qe || check_finite(qe, "qe"))
+    PyArrayObject *qe = ms_py_checked_array(qe_obj, "qe", NPY_FLOAT64, 2, dq);
+    if (!qe || ms_py_check_finite(qe, "qe"))
         return NULL;
-    PyArrayObject *xi = checked_array(xi_obj, "xi", NPY_FLOAT64, 1, dx);
-    if (!xi || check_finite(xi, "xi"))
+    PyArrayObject *xi = ms_py_checked_array(xi_obj, "xi", NPY_FLOAT64, 1, dx);
+    if (!xi || ms_py_check_finite(xi, "xi"))
         return NULL;
     const double *l = PyArray_DATA(len), *x = PyArray_DATA(xi), *q = PyArray_DATA(qe);
     for (npy_intp i = 0; i < p; ++i) {
@@ -537,13 +537,13 @@ static PyObject *py_element_fields(PyObject *Py_UNUSED(module), PyObject *args)
     }
     npy_intp nf = MS_NFIELD_BASE + s.n_lines;
     npy_intp od[2] = {p, nf};
-    out = new_array(2, od);
+    out = ms_py_new_array(2, od);
     if (!out)
         return NULL;
     double *o = PyArray_DATA((PyArrayObject *)out);
     for (npy_intp i = 0; i < p; ++i)
         ms_element_fields(&s, l[i], q + i * MS_ELEM_NDOF, x[i], o + i * nf);
-    if (check_result(out, "element_fields"))
+    if (ms_py_check_result(out, "element_fields"))
         Py_CLEAR(out);
     return out;
 }
@@ -570,14 +570,14 @@ static PyObject *py_shape_rows(PyObject *Py_UNUSED(module), PyObject *args)
         return NULL;
     }
     npy_intp dims[2] = {6, MS_ELEM_NDOF};
-    PyObject *out = new_array(2, dims);
+    PyObject *out = ms_py_new_array(2, dims);
     if (!out)
         return NULL;
     double *r = PyArray_DATA((PyArrayObject *)out);
     ms_shape_v(xi, length, r, r + MS_ELEM_NDOF, NULL);
     ms_shape_w(xi, length, r + 2 * MS_ELEM_NDOF, r + 3 * MS_ELEM_NDOF, NULL);
     ms_shape_tz(kind, xi, length, r + 4 * MS_ELEM_NDOF, r + 5 * MS_ELEM_NDOF, NULL);
-    if (check_result(out, "shape_rows"))
+    if (ms_py_check_result(out, "shape_rows"))
         Py_CLEAR(out);
     return out;
 }
@@ -622,14 +622,14 @@ static PyObject *py_vehicle_matrices(PyObject *Py_UNUSED(module), PyObject *args
         goto fail;
     npy_intp bd[2] = {-1, MS_BODY_NPROP}, sd[2] = {-1, MS_SPRING_NPROP};
     npy_intp td[2] = {-1, MS_TYRE_NPROP};
-    PyArrayObject *body = checked_array(bo, "body", NPY_FLOAT64, 2, bd);
-    if (!body || check_finite(body, "body"))
+    PyArrayObject *body = ms_py_checked_array(bo, "body", NPY_FLOAT64, 2, bd);
+    if (!body || ms_py_check_finite(body, "body"))
         goto fail;
-    PyArrayObject *spring = checked_array(so, "spring", NPY_FLOAT64, 2, sd);
-    if (!spring || check_finite(spring, "spring"))
+    PyArrayObject *spring = ms_py_checked_array(so, "spring", NPY_FLOAT64, 2, sd);
+    if (!spring || ms_py_check_finite(spring, "spring"))
         goto fail;
-    PyArrayObject *tyre = checked_array(to, "tyre", NPY_FLOAT64, 2, td);
-    if (!tyre || check_finite(tyre, "tyre"))
+    PyArrayObject *tyre = ms_py_checked_array(to, "tyre", NPY_FLOAT64, 2, td);
+    if (!tyre || ms_py_check_finite(tyre, "tyre"))
         goto fail;
     npy_intp nb = PyArray_DIM(body, 0), ns = PyArray_DIM(spring, 0), nt = PyArray_DIM(tyre, 0);
     if (nb < 1 || nb > 10000) {
@@ -637,13 +637,13 @@ static PyObject *py_vehicle_matrices(PyObject *Py_UNUSED(module), PyObject *args
         goto fail;
     }
     npy_intp sbd[2] = {ns, 2}, tbd[1] = {nt}, kd[1] = {MS_BODY_NDOF * nb};
-    PyArrayObject *sb = checked_array(sbo, "spring_bodies", NPY_INT64, 2, sbd);
+    PyArrayObject *sb = ms_py_checked_array(sbo, "spring_bodies", NPY_INT64, 2, sbd);
     if (!sb)
         goto fail;
-    PyArrayObject *tb = checked_array(tbo, "tyre_body", NPY_INT64, 1, tbd);
+    PyArrayObject *tb = ms_py_checked_array(tbo, "tyre_body", NPY_INT64, 1, tbd);
     if (!tb)
         goto fail;
-    PyArrayObject *keep = checked_array(ko, "keep", NPY_INT64, 1, kd);
+    PyArrayObject *keep = ms_py_checked_array(ko, "keep", NPY_INT64, 1, kd);
     if (!keep)
         goto fail;
     ms_vehicle v = {.n_body = (int)nb,
@@ -667,11 +667,11 @@ static PyObject *py_vehicle_matrices(PyObject *Py_UNUSED(module), PyObject *args
     }
     npy_intp dm[2] = {nd, nd}, dg[1] = {nd}, dr[2] = {nt, nd};
     for (int i = 0; i < 5; ++i)
-        if (!(out[i] = new_array(2, dm)))
+        if (!(out[i] = ms_py_new_array(2, dm)))
             goto fail;
     npy_intp dsr[2] = {ns, nd};
-    if (!(out[5] = new_array(1, dg)) || !(out[6] = new_array(2, dr)) ||
-        !(out[7] = new_array(2, dsr)))
+    if (!(out[5] = ms_py_new_array(1, dg)) || !(out[6] = ms_py_new_array(2, dr)) ||
+        !(out[7] = ms_py_new_array(2, dsr)))
         goto fail;
     work = PyMem_Malloc(2 * (size_t)kd[0] * sizeof(double));
     if (!work) {
@@ -685,7 +685,7 @@ static PyObject *py_vehicle_matrices(PyObject *Py_UNUSED(module), PyObject *args
     ms_vehicle_matrices(&v, kp, work, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]);
     Py_END_ALLOW_THREADS;
     for (int i = 0; i < 8; ++i)
-        if (check_result(out[i], "vehicle_matrices"))
+        if (ms_py_check_result(out[i], "vehicle_matrices"))
             goto fail;
     result = PyTuple_Pack(8, out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]);
 fail:
@@ -722,20 +722,21 @@ static PyObject *py_contact_beam_rows(PyObject *Py_UNUSED(module), PyObject *arg
     if (!PyArg_ParseTuple(args, "OOdddddd:contact_beam_rows", &props, &lines, &l, &xi, &xp, &yp,
                           &nx, &ny))
         goto fail;
-    if (section_from_args(props, lines, &s) || check_contact_point(l, xi, nx, ny, 0))
+    if (ms_py_section_from_args(props, lines, &s) || check_contact_point(l, xi, nx, ny, 0))
         goto fail;
     if (!isfinite(xp) || !isfinite(yp)) {
         PyErr_SetString(PyExc_ValueError, "x_p and y_p must be finite (m)");
         goto fail;
     }
     npy_intp d[1] = {MS_ELEM_NDOF};
-    row = new_array(1, d);
-    drow = new_array(1, d);
+    row = ms_py_new_array(1, d);
+    drow = ms_py_new_array(1, d);
     if (!row || !drow)
         goto fail;
     ms_contact_beam_row(&s, l, xi, xp, yp, nx, ny, PyArray_DATA((PyArrayObject *)row),
                         PyArray_DATA((PyArrayObject *)drow));
-    if (check_result(row, "contact_beam_rows") || check_result(drow, "contact_beam_rows"))
+    if (ms_py_check_result(row, "contact_beam_rows") ||
+        ms_py_check_result(drow, "contact_beam_rows"))
         goto fail;
     result = PyTuple_Pack(2, row, drow);
 fail:
@@ -759,12 +760,12 @@ static PyObject *py_contact_beam_rows_batch(PyObject *Py_UNUSED(module), PyObjec
     if (!PyArg_ParseTuple(args, "OOOOOOOO:contact_beam_rows_batch", &props, &lines, &obj[0],
                           &obj[1], &obj[2], &obj[3], &obj[4], &obj[5]))
         goto fail;
-    if (section_from_args(props, lines, &s))
+    if (ms_py_section_from_args(props, lines, &s))
         goto fail;
     npy_intp d[1] = {-1};
     for (int i = 0; i < 6; ++i) {
-        PyArrayObject *arr = checked_array(obj[i], names[i], NPY_FLOAT64, 1, d);
-        if (!arr || check_finite(arr, names[i]))
+        PyArrayObject *arr = ms_py_checked_array(obj[i], names[i], NPY_FLOAT64, 1, d);
+        if (!arr || ms_py_check_finite(arr, names[i]))
             goto fail;
         d[0] = PyArray_DIM(arr, 0);
         a[i] = PyArray_DATA(arr);
@@ -774,8 +775,8 @@ static PyObject *py_contact_beam_rows_batch(PyObject *Py_UNUSED(module), PyObjec
         if (check_contact_point(a[0][i], a[1][i], a[4][i], a[5][i], (Py_ssize_t)i))
             goto fail;
     npy_intp od[2] = {p, MS_ELEM_NDOF};
-    rows = new_array(2, od);
-    drows = new_array(2, od);
+    rows = ms_py_new_array(2, od);
+    drows = ms_py_new_array(2, od);
     if (!rows || !drows)
         goto fail;
     double *r = PyArray_DATA((PyArrayObject *)rows), *dr = PyArray_DATA((PyArrayObject *)drows);
@@ -784,8 +785,8 @@ static PyObject *py_contact_beam_rows_batch(PyObject *Py_UNUSED(module), PyObjec
         ms_contact_beam_row(&s, a[0][i], a[1][i], a[2][i], a[3][i], a[4][i], a[5][i],
                             r + i * MS_ELEM_NDOF, dr + i * MS_ELEM_NDOF);
     Py_END_ALLOW_THREADS;
-    if (check_result(rows, "contact_beam_rows_batch") ||
-        check_result(drows, "contact_beam_rows_batch"))
+    if (ms_py_check_result(rows, "contact_beam_rows_batch") ||
+        ms_py_check_result(drows, "contact_beam_rows_batch"))
         goto fail;
     result = PyTuple_Pack(2, rows, drows);
 fail:
@@ -811,19 +812,19 @@ static PyObject *py_tyre_forces(PyObject *Py_UNUSED(module), PyObject *args)
     npy_intp d[1] = {-1};
     for (int i = 0; i < 6; ++i) {
         const int type = i == 3 ? NPY_INT64 : NPY_FLOAT64;
-        PyArrayObject *arr = checked_array(obj[i], names[i], type, 1, d);
-        if (!arr || (type == NPY_FLOAT64 && check_finite(arr, names[i])))
+        PyArrayObject *arr = ms_py_checked_array(obj[i], names[i], type, 1, d);
+        if (!arr || (type == NPY_FLOAT64 && ms_py_check_finite(arr, names[i])))
             goto fail;
         d[0] = PyArray_DIM(arr, 0);
         a[i] = PyArray_DATA(arr);
     }
-    f = new_array(1, d);
+    f = ms_py_new_array(1, d);
     lost = PyArray_ZEROS(1, d, NPY_INT64, 0);
     if (!f || !lost)
         goto fail;
     ms_tyre_forces((int)d[0], a[0], a[1], a[2], a[3], a[4], a[5], PyArray_DATA((PyArrayObject *)f),
                    PyArray_DATA((PyArrayObject *)lost));
-    if (check_result(f, "tyre_forces"))
+    if (ms_py_check_result(f, "tyre_forces"))
         goto fail;
     result = PyTuple_Pack(2, f, lost);
 fail:
@@ -850,11 +851,11 @@ static PyObject *py_profile_eval(PyObject *Py_UNUSED(module), PyObject *args)
         goto fail;
     }
     npy_intp sd[2] = {-1, -1}, zd[1] = {-1};
-    PyArrayObject *samples = checked_array(so, "samples", NPY_FLOAT64, 2, sd);
-    if (!samples || check_finite(samples, "samples"))
+    PyArrayObject *samples = ms_py_checked_array(so, "samples", NPY_FLOAT64, 2, sd);
+    if (!samples || ms_py_check_finite(samples, "samples"))
         goto fail;
-    PyArrayObject *z = checked_array(zo, "z", NPY_FLOAT64, 1, zd);
-    if (!z || check_finite(z, "z"))
+    PyArrayObject *z = ms_py_checked_array(zo, "z", NPY_FLOAT64, 1, zd);
+    if (!z || ms_py_check_finite(z, "z"))
         goto fail;
     npy_intp np_ = PyArray_DIM(samples, 0), n = PyArray_DIM(samples, 1), m = PyArray_DIM(z, 0);
     if (np_ < 1 || n < 4) {
@@ -862,8 +863,8 @@ static PyObject *py_profile_eval(PyObject *Py_UNUSED(module), PyObject *args)
         goto fail;
     }
     npy_intp od[2] = {np_, m};
-    r = new_array(2, od);
-    dr = new_array(2, od);
+    r = ms_py_new_array(2, od);
+    dr = ms_py_new_array(2, od);
     rb = PyMem_Malloc(2 * (size_t)np_ * sizeof(double));
     if (!r || !dr || !rb) {
         if (!rb)
@@ -882,7 +883,7 @@ static PyObject *py_profile_eval(PyObject *Py_UNUSED(module), PyObject *args)
         }
     }
     Py_END_ALLOW_THREADS;
-    if (check_result(r, "profile_eval") || check_result(dr, "profile_eval"))
+    if (ms_py_check_result(r, "profile_eval") || ms_py_check_result(dr, "profile_eval"))
         goto fail;
     result = PyTuple_Pack(2, r, dr);
 fail:
@@ -941,8 +942,9 @@ static int set_stepper_error(const module_state *mst, int status, int detail)
     if (status == MS_STEP_NOMEM)
         PyErr_NoMemory();
     else if (status == MS_STEP_LAPACK)
-        singular_error(mst, "effective (coupled)", "singular or not positive definite", detail, 0,
-                       "the beam is a mechanism, a mass is missing or the time step is absurd");
+        ms_py_singular_error(
+            mst, "effective (coupled)", "singular or not positive definite", detail, 0,
+            "the beam is a mechanism, a mass is missing or the time step is absurd");
     else
         PyErr_Format(PyExc_RuntimeError, stepper_error_text(status), detail);
     return -1;
@@ -969,17 +971,18 @@ static int set_blowup_error(const module_state *mst, const ms_stepper *st)
                   "chosen integrator, or absurd parameters)",
                   (long long)b.step, b.t, names[q], what[q], b.index, b.value,
                   isfinite(b.value) ? "a runaway" : "non-finite", b.bound);
-    return raise_with_attributes(mst->runaway_error, msg,
-                                 Py_BuildValue("{sLsdsssisdsd}", "step", (long long)b.step, "time",
-                                               b.t, "quantity", names[q], "index", b.index, "value",
-                                               b.value, "bound", b.bound));
+    return ms_py_raise_with_attributes(mst->runaway_error, msg,
+                                       Py_BuildValue("{sLsdsssisdsd}", "step", (long long)b.step,
+                                                     "time", b.t, "quantity", names[q], "index",
+                                                     b.index, "value", b.value, "bound", b.bound));
 }
 
 /* A checked float64 array with given dims whose values are all finite. */
-static PyArrayObject *finite_array(PyObject *obj, const char *name, int ndim, const npy_intp *dims)
+static PyArrayObject *ms_py_finite_array(PyObject *obj, const char *name, int ndim,
+                                         const npy_intp *dims)
 {
-    PyArrayObject *a = checked_array(obj, name, NPY_FLOAT64, ndim, dims);
-    if (!a || check_finite(a, name))
+    PyArrayObject *a = ms_py_checked_array(obj, name, NPY_FLOAT64, ndim, dims);
+    if (!a || ms_py_check_finite(a, name))
         return NULL;
     return a;
 }
@@ -1059,8 +1062,8 @@ static int convert_arrays(PyObject *const obj[], int count, PyArrayObject *arr[]
         for (int a = 0; a < sp->ndim; ++a)
             dims[a] = sp->dims[a] >= 0 ? sp->dims[a] : size[-1 - sp->dims[a]];
         arr[i] = sp->typenum == NPY_FLOAT64
-                     ? finite_array(obj[i], sp->name, sp->ndim, dims)
-                     : checked_array(obj[i], sp->name, sp->typenum, sp->ndim, dims);
+                     ? ms_py_finite_array(obj[i], sp->name, sp->ndim, dims)
+                     : ms_py_checked_array(obj[i], sp->name, sp->typenum, sp->ndim, dims);
         if (!arr[i])
             return -1;
         for (int a = 0; a < sp->ndim; ++a)
@@ -1300,11 +1303,11 @@ static int speed_profile(PyObject *o_front, PyObject *o_speed, ms_stepper_desc *
         return -1;
     }
     npy_intp any1[1] = {-1};
-    PyArrayObject *fr = finite_array(o_front, "front", 1, any1);
+    PyArrayObject *fr = ms_py_finite_array(o_front, "front", 1, any1);
     if (!fr)
         return -1;
     npy_intp n[1] = {PyArray_DIM(fr, 0)};
-    PyArrayObject *fs = finite_array(o_speed, "front_speed", 1, n);
+    PyArrayObject *fs = ms_py_finite_array(o_speed, "front_speed", 1, n);
     if (!fs)
         return -1;
     const double *x = PyArray_DATA(fr), *v = PyArray_DATA(fs);
@@ -1341,11 +1344,11 @@ static int bearing_dashpots(PyObject *o_idx, PyObject *o_val, PyArrayObject *con
         return -1;
     }
     npy_intp any2[2] = {-1, 2};
-    PyArrayObject *ix = checked_array(o_idx, "cd_index", NPY_INT64, 2, any2);
+    PyArrayObject *ix = ms_py_checked_array(o_idx, "cd_index", NPY_INT64, 2, any2);
     if (!ix)
         return -1;
     npy_intp n[1] = {PyArray_DIM(ix, 0)};
-    PyArrayObject *va = finite_array(o_val, "cd_val", 1, n);
+    PyArrayObject *va = ms_py_finite_array(o_val, "cd_val", 1, n);
     if (!va)
         return -1;
     const npy_intp nb = size[SZ_NB], kd = size[SZ_KD1] - 1, n_seg = size[SZ_NSEG];
@@ -1450,7 +1453,7 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     for (int k = 0; k < SZ_COUNT; ++k)
         size[k] = -1;
     const int modal = a.method == MS_METHOD_MODAL;
-    if (check_scalars(&a, 0, 0, 0) || section_from_args(o_props, o_lines, &sec) ||
+    if (check_scalars(&a, 0, 0, 0) || ms_py_section_from_args(o_props, o_lines, &sec) ||
         convert_arrays(o, modal ? A_COUNT : A_MODES, arr, size) || check_beam_tables(arr, size) ||
         check_segments(arr, size) || check_train_tables(arr, size, modal) ||
         check_scalars(&a, size[SZ_NPROF], size[SZ_NSAMP], size[SZ_NT]))
@@ -1503,18 +1506,18 @@ PyDoc_STRVAR(stepper_run_doc,
 static int run_probes(const StepperObject *self, PyObject *const o[5], ms_stepper_output *out)
 {
     npy_intp any1[1] = {-1};
-    PyArrayObject *be = checked_array(o[0], "beam_elem", NPY_INT64, 1, any1);
+    PyArrayObject *be = ms_py_checked_array(o[0], "beam_elem", NPY_INT64, 1, any1);
     if (!be)
         return -1;
     npy_intp np_b = PyArray_DIM(be, 0), brd[2] = {np_b, MS_ELEM_NDOF}, bsd[1] = {np_b};
-    PyArrayObject *br = finite_array(o[1], "beam_row", 2, brd);
-    PyArrayObject *bs = br ? checked_array(o[2], "beam_src", NPY_INT64, 1, bsd) : NULL;
+    PyArrayObject *br = ms_py_finite_array(o[1], "beam_row", 2, brd);
+    PyArrayObject *bs = br ? ms_py_checked_array(o[2], "beam_src", NPY_INT64, 1, bsd) : NULL;
     npy_intp vrd[2] = {-1, self->nv};
-    PyArrayObject *vr = bs ? finite_array(o[3], "veh_row", 2, vrd) : NULL;
+    PyArrayObject *vr = bs ? ms_py_finite_array(o[3], "veh_row", 2, vrd) : NULL;
     if (!vr)
         return -1;
     npy_intp np_v = PyArray_DIM(vr, 0), vsd[1] = {np_v};
-    PyArrayObject *vs = checked_array(o[4], "veh_src", NPY_INT64, 1, vsd);
+    PyArrayObject *vs = ms_py_checked_array(o[4], "veh_src", NPY_INT64, 1, vsd);
     if (!vs)
         return -1;
     const int64_t *bel = PyArray_DATA(be), *bsrc = PyArray_DATA(bs), *vsrc = PyArray_DATA(vs);
@@ -1580,10 +1583,10 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
     self->busy = 1; /* before the first allocation: nothing else may enter from here */
     npy_intp td[1] = {n_out}, bo[2] = {n_out, out.n_beam}, vo[2] = {n_out, out.n_veh},
              fo[2] = {n_out, tyre_forces ? self->nt : 0}, nd[1] = {self->nt};
-    time = new_array(1, td);
-    bout = time ? new_array(2, bo) : NULL;
-    vout = bout ? new_array(2, vo) : NULL;
-    fout = vout ? new_array(2, fo) : NULL;
+    time = ms_py_new_array(1, td);
+    bout = time ? ms_py_new_array(2, bo) : NULL;
+    vout = bout ? ms_py_new_array(2, vo) : NULL;
+    fout = vout ? ms_py_new_array(2, fo) : NULL;
     loss = fout ? PyArray_ZEROS(1, nd, NPY_INT64, 0) : NULL;
     tens = loss ? PyArray_ZEROS(1, nd, NPY_INT64, 0) : NULL;
     if (!tens)
@@ -1607,8 +1610,8 @@ static PyObject *Stepper_run(StepperObject *self, PyObject *args)
         set_stepper_error(mst, status, detail);
         goto fail;
     }
-    if (check_result(time, "Stepper.run") || check_result(bout, "Stepper.run") ||
-        check_result(vout, "Stepper.run") || check_result(fout, "Stepper.run"))
+    if (ms_py_check_result(time, "Stepper.run") || ms_py_check_result(bout, "Stepper.run") ||
+        ms_py_check_result(vout, "Stepper.run") || ms_py_check_result(fout, "Stepper.run"))
         goto fail;
     result = Py_BuildValue("{sOsOsOsOsOsO}", "time", time, "beam", bout, "vehicle", vout, "forces",
                            fout, "loss_count", loss, "tension_count", tens);
@@ -1633,7 +1636,7 @@ static PyObject *Stepper_state(StepperObject *self, PyObject *Py_UNUSED(ignored)
     if (stepper_in_use(self))
         return NULL;
     for (int i = 0; i < 7; ++i)
-        if (!(a[i] = new_array(1, dims[i])))
+        if (!(a[i] = ms_py_new_array(1, dims[i])))
             goto fail;
     /* again after the allocations (they can run the garbage collector, whose finalizers may
      * release the GIL): no Python code runs between this check and the read */
@@ -1680,8 +1683,8 @@ static PyObject *Stepper_set_velocity(StepperObject *self, PyObject *args)
     if (stepper_in_use(self))
         return NULL;
     npy_intp bd[1] = {self->nb}, vd[1] = {self->nv};
-    PyArrayObject *vb = finite_array(o_vb, "vb", 1, bd);
-    PyArrayObject *vv = vb ? finite_array(o_vv, "vv", 1, vd) : NULL;
+    PyArrayObject *vb = ms_py_finite_array(o_vb, "vb", 1, bd);
+    PyArrayObject *vv = vb ? ms_py_finite_array(o_vv, "vv", 1, vd) : NULL;
     if (!vv)
         return NULL;
     ms_stepper_set_velocity(self->st, PyArray_DATA(vb), PyArray_DATA(vv));
@@ -1747,9 +1750,9 @@ static PyObject *Stepper_set_state(StepperObject *self, PyObject *args)
     npy_intp nb[1] = {self->nb}, nv[1] = {self->nv}, nt[1] = {self->nt};
     const npy_intp *dims[8] = {nb, nb, nb, nv, nv, nv, nt, nt};
     for (int i = 0; i < 7; ++i)
-        if (!(a[i] = finite_array(o[i], names[i], 1, dims[i])))
+        if (!(a[i] = ms_py_finite_array(o[i], names[i], 1, dims[i])))
             return NULL;
-    if (!(a[7] = checked_array(o[7], names[7], NPY_INT64, 1, dims[7])))
+    if (!(a[7] = ms_py_checked_array(o[7], names[7], NPY_INT64, 1, dims[7])))
         return NULL;
     const int64_t *act = PyArray_DATA(a[7]);
     for (npy_intp i = 0; i < self->nt; ++i)
@@ -1819,18 +1822,18 @@ static PyObject *py_field_rows(PyObject *Py_UNUSED(module), PyObject *args)
     ms_section s;
     if (!PyArg_ParseTuple(args, "OOdd:field_rows", &props, &lines, &length, &xi))
         return NULL;
-    if (section_from_args(props, lines, &s))
+    if (ms_py_section_from_args(props, lines, &s))
         return NULL;
     if (!(length > 0.0) || !isfinite(length) || !(xi >= -1.0 && xi <= 1.0)) {
         PyErr_SetString(PyExc_ValueError, "length must be > 0 m and xi in [-1, 1]");
         return NULL;
     }
     npy_intp dims[2] = {MS_NFIELD_BASE + s.n_lines, MS_ELEM_NDOF};
-    PyObject *out = new_array(2, dims);
+    PyObject *out = ms_py_new_array(2, dims);
     if (!out)
         return NULL;
     ms_element_field_rows(&s, length, xi, PyArray_DATA((PyArrayObject *)out));
-    if (check_result(out, "field_rows"))
+    if (ms_py_check_result(out, "field_rows"))
         Py_CLEAR(out);
     return out;
 }
@@ -1847,7 +1850,7 @@ static PyObject *py_rayleigh_dd(PyObject *Py_UNUSED(module), PyObject *args)
     if (!PyArg_ParseTuple(args, "OOO:rayleigh_dd", &kb_obj, &mb_obj, &x_obj))
         goto fail;
     npy_intp kdims[2] = {-1, -1};
-    PyArrayObject *kb = finite_array(kb_obj, "Kb", 2, kdims);
+    PyArrayObject *kb = ms_py_finite_array(kb_obj, "Kb", 2, kdims);
     if (!kb)
         goto fail;
     npy_intp n = PyArray_DIM(kb, 0), kd1 = PyArray_DIM(kb, 1);
@@ -1856,8 +1859,8 @@ static PyObject *py_rayleigh_dd(PyObject *Py_UNUSED(module), PyObject *args)
         goto fail;
     }
     npy_intp mdims[2] = {n, kd1}, xdims[1] = {n};
-    PyArrayObject *mb = finite_array(mb_obj, "Mb", 2, mdims);
-    PyArrayObject *x = mb ? finite_array(x_obj, "x", 1, xdims) : NULL;
+    PyArrayObject *mb = ms_py_finite_array(mb_obj, "Mb", 2, mdims);
+    PyArrayObject *x = mb ? ms_py_finite_array(x_obj, "x", 1, xdims) : NULL;
     if (!x)
         goto fail;
     r = (PyArrayObject *)PyArray_SimpleNew(1, xdims, NPY_FLOAT64);
@@ -1877,7 +1880,7 @@ static PyObject *py_rayleigh_dd(PyObject *Py_UNUSED(module), PyObject *args)
         PyErr_SetString(PyExc_ArithmeticError, "rayleigh_dd: x^T M x is zero or not finite");
         goto fail;
     }
-    if (check_result((PyObject *)r, "rayleigh_dd"))
+    if (ms_py_check_result((PyObject *)r, "rayleigh_dd"))
         goto fail;
     result = Py_BuildValue("(dO)", lam, (PyObject *)r);
 fail:
