@@ -158,13 +158,13 @@ def _probe_values(beam, probes, q):
 
 @pytest.mark.parametrize("a", [15.0, 7.3])
 def test_static_stud_and_flange_stress_from_newmark(a):
-    from monoslip.crossing.channels import SRC_DISP, _station_rows
+    from monoslip.crossing.channels import _station_rows
 
     conn = ms.Connection.reference_studs()
     beam = ms.TrackBeam(spans=[30.0], connection=conn, elements_per_span=30)
     P = 2e5
     res = beam.static(point_loads=[(a, -P)])
-    probes, inputs = fat.along_probes(beam, _station_rows, SRC_DISP)
+    probes, inputs = fat.along_probes(beam, _station_rows)
     vals = _probe_values(beam, probes, res.q)
     z = np.asarray(inputs["stations_m"])
     ch = {k: np.array([v]) for k, v in vals.items()}  # one "time step"
@@ -389,8 +389,8 @@ def test_every_fatigue_key_has_a_unit():
     conn = ms.Connection.reference_studs()
     beam = ms.TrackBeam(spans=[10.0], connection=conn, elements_per_span=4)
     res = ms.simulate(ms.Scenario(beam=beam, speed=20.0, tail=0.0), moving_forces=[(0.0, -1e5)])
+    units = res.units
     for k in res.fatigue().summary():
-        assert k.rsplit(".", 1)[-1] in fat.SUMMARY_UNITS, k
-    for k in res.channels:
-        if k.startswith("along."):
-            assert k.rsplit(".", 1)[-1] in fat.CHANNEL_UNITS, k
+        assert k in units, k
+    along = [k for k in res.channels if k.startswith("along.")]
+    assert along and all(k in units for k in along)

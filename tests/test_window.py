@@ -32,11 +32,11 @@ from monoslip import _core
 from monoslip.crossing import run as run_mod
 from monoslip.crossing import stepper as sa
 from monoslip.crossing import window as _window
-from monoslip.crossing.channels import _channel_kind
 from monoslip.crossing.result import error_vs_exact
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
 from monoslip.model.beam import band_to_dense
+from monoslip.model.channels import error_group
 from monoslip.model.speed_profile import SpeedProfile
 from monoslip.model.substructure import Bearing, Pier, Viaduct
 
@@ -97,14 +97,14 @@ def group_errors(res, ex) -> dict:
     """{channel kind: max over its channels of error_vs_exact}."""
     out: dict = {}
     for name, e in error_vs_exact(res, ex).items():
-        kind = _channel_kind(name)
+        kind = error_group(name)
         out[kind] = max(out.get(kind, 0.0), e)
     return out
 
 
 def floor_acc_error(res, ex) -> float:
     """max over the floor acceleration channels of max |a - a_exact| [m/s^2]."""
-    names = [n for n in ex.channels if _channel_kind(n) == "acceleration"]
+    names = [n for n in ex.channels if error_group(n) == "acceleration"]
     assert names
     return max(float(np.max(np.abs(res.channel(n) - ex.channel(n)))) for n in names)
 

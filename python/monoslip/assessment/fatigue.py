@@ -24,6 +24,7 @@ import numpy as np
 import rainflow
 
 from ..foundation import validate as check
+from ..model import channels as cat
 
 #: cycles at the reference strength (Eurocode detail category) [-]
 N_C = 2.0e6
@@ -35,21 +36,6 @@ N_L = 1.0e8
 DAYS_PER_YEAR = 365.0
 DETAILS = ("studs", "bottom_flange", "top_flange")
 
-#: units of the fatigue summary keys, by their last part ('fatigue.studs.damage' -> '-')
-SUMMARY_UNITS = {
-    "damage": "-",
-    "damage_per_passage": "-",
-    "life_years": "years",
-    "equivalent_range": "Pa",
-    "max_range": "Pa",
-    "station": "m",
-    "passages": "-",
-    "spacing": "m",
-    "diameter": "m",
-    "peak_force_ratio": "-",
-}
-#: units of the fatigue channels, by their last part ('along.M_steel' -> 'N m')
-CHANNEL_UNITS = {"connector_force": "N/m", "N_steel": "N", "M_steel": "N m"}
 
 __all__ = [
     "DetailFatigue",
@@ -430,31 +416,44 @@ def along_stations(beam) -> tuple[np.ndarray, np.ndarray]:
     return np.array(z), np.array(span, dtype=np.int64)
 
 
-def along_probes(beam, station_rows, src_disp: int) -> tuple[list, dict]:
+def _per_station() -> list:
+    """The along quantities probed once per station (the connector force is per line)."""
+    return [q for key, q in cat.ALONG.items() if key != "connector_force"]
+
+
+def along_probes(beam, station_rows) -> tuple[list, dict]:
     """Probes of the fatigue channels and the inputs kept in ``Result.meta['fatigue_inputs']``.
 
-    ``station_rows(beam, z, span)`` gives (element, field rows) at a station.  Probes:
+    ``station_rows(beam, z, span)`` gives (element, field rows) at a station.  Probes: the
+    catalogue's along quantities at every station j (``monoslip.model.channels.ALONG``):
     'along.<j>.q<I>' (connector force of line I [N/m]), 'along.<j>.N_steel' [N],
     'along.<j>.M_steel' (E I_2 v'' [N m]).
     """
-    from ..model.beam import F_D2V, F_DU2, F_SLIP0
-
     z, span = along_stations(beam)
     s = beam.section
     steel = s.steel
-    k_lines = beam.lines[:, 0]
+    n_lines = beam.lines.shape[0]
+    per_line = cat.ALONG["connector_force"]
     probes = []
     for j, (zz, sp) in enumerate(zip(z, span)):
         e, R = station_rows(beam, float(zz), int(sp))
-        for i, k in enumerate(k_lines):
-            probes.append((f"along.{j}.q{i}", e, k * R[F_SLIP0 + i], src_disp))
-        probes.append((f"along.{j}.N_steel", e, steel.EA * R[F_DU2], src_disp))
-        probes.append((f"along.{j}.M_steel", e, steel.EI_x * R[F_D2V], src_disp))
+        fields = cat.FieldTable(R, 0, n_lines)
+        for i in range(n_lines):
+            probes.append(
+                (
+                    cat.along_probe(j, per_line, i),
+                    e,
+                    per_line.field(fields, beam, i),
+                    per_line.source,
+                )
+            )
+        for q in _per_station():
+            probes.append((cat.along_probe(j, q), e, q.field(fields, beam), q.source))
     studs = beam.connection.studs
     inputs = {
         "stations_m": z.tolist(),
         "station_span": span.tolist(),
-        "lines": int(k_lines.size),
+        "lines": int(n_lines),
         "studs": None if studs is None else asdict(studs),
         "steel": {
             "A": float(steel.A),
@@ -468,22 +467,30 @@ def along_probes(beam, station_rows, src_disp: int) -> tuple[list, dict]:
 
 
 def collect_along(channels: dict, n_stations: int, n_lines: int) -> None:
-    """Replace the 'along.<j>.*' channels by 'along.connector_force' (n_t, n_z, n_lines)
-    [N/m], 'along.N_steel' and 'along.M_steel' (n_t, n_z) [N, N m], in place."""
-    if "along.0.N_steel" not in channels:
+    """Replace the 'along.<j>.*' channels by the catalogue's along channels:
+    'along.connector_force' (n_t, n_z, n_lines) [N/m], 'along.N_steel' and 'along.M_steel'
+    (n_t, n_z) [N, N m], in place."""
+    per_line, per_station = cat.ALONG["connector_force"], _per_station()
+    if cat.along_probe(0, per_station[0]) not in channels:
         return
-    q = np.stack(
-        [
-            np.stack([channels.pop(f"along.{j}.q{i}") for i in range(n_lines)], axis=-1)
-            for j in range(n_stations)
-        ],
-        axis=1,
-    )
-    N = np.stack([channels.pop(f"along.{j}.N_steel") for j in range(n_stations)], axis=1)
-    M = np.stack([channels.pop(f"along.{j}.M_steel") for j in range(n_stations)], axis=1)
-    channels["along.connector_force"] = q
-    channels["along.N_steel"] = N
-    channels["along.M_steel"] = M
+    stacked = {
+        per_line: np.stack(
+            [
+                np.stack(
+                    [channels.pop(cat.along_probe(j, per_line, i)) for i in range(n_lines)],
+                    axis=-1,
+                )
+                for j in range(n_stations)
+            ],
+            axis=1,
+        )
+    }
+    for q in per_station:
+        stacked[q] = np.stack(
+            [channels.pop(cat.along_probe(j, q)) for j in range(n_stations)], axis=1
+        )
+    for q, history in stacked.items():
+        channels[cat.along_channel(q)] = history
 
 
 # -- damage of one passage --------------------------------------------------------------------

@@ -10,71 +10,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..foundation.figstyle import PALETTE, add_caption, caption, legend_above, si_scale, style
-
-_QUANTITY = {
-    "v": ("vertical deflection", "v", "m"),
-    "w": ("lateral displacement", "w", "m"),
-    "twist": ("twist", r"\theta", "rad"),
-    "v_acc": ("vertical acceleration", r"\ddot v", "m/s^2"),
-    "w_acc": ("lateral acceleration", r"\ddot w", "m/s^2"),
-    "slip": ("interface slip", "s", "m"),
-    "connector_force": ("connector force", "q", "N/m"),
-    "N_concrete": ("slab axial force", "N_c", "N"),
-    "N_steel": ("steel axial force", "N_s", "N"),
-    "ay": ("floor vertical acceleration", "a_y", "m/s^2"),
-    "ax": ("floor lateral acceleration", "a_x", "m/s^2"),
-    "force": ("force", "F", "N"),
-    # a Viaduct's pier caps and bearings (docs/theory.md section 11.1)
-    "ux": ("pier-top lateral displacement", "u_x", "m"),
-    "uy": ("pier-top vertical displacement", "u_y", "m"),
-    "uz": ("pier-top longitudinal displacement", "u_z", "m"),
-    "rz": ("pier-top rotation", r"\varphi_z", "rad"),
-    "ux_acc": ("pier-top lateral acceleration", r"\ddot u_x", "m/s^2"),
-    "uy_acc": ("pier-top vertical acceleration", r"\ddot u_y", "m/s^2"),
-    "uz_acc": ("pier-top longitudinal acceleration", r"\ddot u_z", "m/s^2"),
-    "vertical": ("vertical bearing force", "F_y", "N"),
-    "lateral": ("lateral bearing force", "F_x", "N"),
-    "longitudinal": ("longitudinal bearing force", "F_z", "N"),
-    "torsion": ("bearing torsional moment", "M_z", "N m"),
-    "rotation_x": ("bearing moment about x", "M_x", "N m"),
-    "rotation_y": ("bearing moment about y", "M_y", "N m"),
-    "vertical_dashpot": ("vertical bearing dashpot force", "F_{d,y}", "N"),
-    "lateral_dashpot": ("lateral bearing dashpot force", "F_{d,x}", "N"),
-    "longitudinal_dashpot": ("longitudinal bearing dashpot force", "F_{d,z}", "N"),
-    "torsion_dashpot": ("bearing dashpot torsional moment", "M_{d,z}", "N m"),
-    "rotation_x_dashpot": ("bearing dashpot moment about x", "M_{d,x}", "N m"),
-    "rotation_y_dashpot": ("bearing dashpot moment about y", "M_{d,y}", "N m"),
-}
-_DOF_UNIT = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
+from ..model.channels import parse
 
 
 def channel_label(name: str) -> tuple[str, str, str]:
     """(where, quantity with its symbol, SI unit) of a channel name, e.g.
-    ('beam, midspan', 'vertical deflection $v$', 'm') for 'beam.midspan.v'."""
-    parts = name.split(".")
-    if parts[0] == "beam" and len(parts) == 3 and parts[2] in _QUANTITY:
-        q, sym, unit = _QUANTITY[parts[2]]
-        return f"beam, {parts[1].replace('_', ' ')}", f"{q} ${sym}$", unit
-    if parts[0].startswith("car") and len(parts) == 4 and parts[1] == "floor":
-        q, sym, unit = _QUANTITY[parts[3]]
-        return f"car {parts[0][3:]}, floor {parts[2]}", f"{q} ${sym}$", unit
-    if parts[0].startswith("car") and len(parts) == 4 and parts[2] in _DOF_UNIT:
-        base = _DOF_UNIT[parts[2]]
-        q, unit = {
-            "q": (parts[2], base),
-            "v": (f"{parts[2]} velocity", base + "/s"),
-            "a": (f"{parts[2]} acceleration", base + "/s^2"),
-        }[parts[3]]
-        return f"car {parts[0][3:]}, {parts[1].replace('_', ' ')}", q, unit
-    if parts[0].startswith("coupler") and parts[-1] == "force":
-        return f"coupler {parts[0][7:]}", "longitudinal force (tension +)", "N"
-    if name == "train.position":
-        return "train", "position of the front $z$", "m"
-    if name == "train.speed":
-        return "train", "speed of the train $V$", "m/s"
-    if name == "tyres.force":
-        return "tyres", "tyre force (compression +)", "N"
-    return name, name, "-"
+    ('beam, midspan', 'vertical deflection $v$', 'm') for 'beam.midspan.v' (from the
+    catalogue, :mod:`monoslip.model.channels`); (name, name, '-') for a channel the figures
+    have no words for."""
+    channel = parse(name)
+    if channel is None or channel.place is None:
+        return name, name, "-"
+    return channel.place, channel.quantity.axis_label, channel.quantity.unit
 
 
 def plot_time_histories(result, channels, caption_line: bool = True):

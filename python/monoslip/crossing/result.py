@@ -12,16 +12,9 @@ import numpy as np
 
 from ..assessment.fatigue import FatigueCheck
 from ..foundation import validate as check
-from .channels import (
-    COMFORT_KEYS,
-    COUPLER_DELTA,
-    COUPLER_RATE,
-    RUNNING,
-    SRC_ACC,
-    _channel_kind,
-    channel_unit,
-    summary_unit,
-)
+from ..model import channels as cat
+from ..model.channels import SRC_ACC, channel_unit, error_group, summary_unit
+from .channels import RUNNING
 from .scenario import Scenario, _validate_instance
 
 
@@ -34,12 +27,12 @@ def error_vs_exact(res: Result, exact: Result) -> dict:
     a symmetric train) is measured against the size of its kind, not against its round-off."""
     groups: dict = {}
     for name, ref in exact.channels.items():
-        kind = _channel_kind(name)
+        kind = error_group(name)
         if kind is not None and ref.size:
             groups[kind] = max(groups.get(kind, 0.0), float(np.max(np.abs(ref))))
     out = {}
     for name, x in res.channels.items():
-        kind = _channel_kind(name)
+        kind = error_group(name)
         if kind is None or name not in exact.channels or groups.get(kind, 0.0) <= 0.0:
             continue
         out[name] = float(np.max(np.abs(x - exact.channels[name])) / groups[kind])
@@ -190,10 +183,11 @@ class Result:
         if mode == "train" and sc.train.couplers is not None:
             cp = sc.train.couplers
             for j in range(len(sc.train.cars) - 1):
-                pre = f"coupler{j}"
-                ch[f"{pre}.force"] = cp.k_longitudinal * ch.pop(
-                    pre + COUPLER_DELTA
-                ) + cp.c_longitudinal * ch.pop(pre + COUPLER_RATE)
+                elongation = ch.pop(cat.coupler_channel(j, cat.COUPLER_ELONGATION))
+                rate = ch.pop(cat.coupler_channel(j, cat.COUPLER_ELONGATION_RATE))
+                ch[cat.coupler_channel(j)] = (
+                    cp.k_longitudinal * elongation + cp.c_longitudinal * rate
+                )
         events = {}
         meta = {
             "mode": mode,
@@ -283,21 +277,35 @@ class Result:
         return out
 
     def _summarize(self) -> tuple[dict, dict]:
-        from ..assessment import indices
-
-        why: dict = {}
-        nan = float("nan")
+        """The summary and why its NaN entries are NaN: the run's scalars, then the beam
+        channels' statistics, the cars', the fatigue check's and the tyres'."""
         s = {"alpha_L": self.meta["alpha_L"]}
         if "error_vs_exact" in self.meta:
             s["error_vs_exact"] = float(self.meta["error_vs_exact"])
+        why: dict = {}
+        self._summarize_beam(s, why)
+        self._summarize_cars(s, why)
+        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
+            s.update(self.fatigue().summary())
+        if "tyres.force" in self.channels:
+            self._summarize_tyres(s)
+        return s, why
+
+    def _summarize_beam(self, s: dict, why: dict) -> None:
+        """Peak, dynamic amplitude and impact factor of every beam channel (station, pier,
+        bearing), NaN where a support holds the channel or the reference is ~0."""
+        from ..assessment import indices
+
+        nan = float("nan")
         # the largest quasi-static peak of each quantity over the stations: an impact factor
         # over a reference below 1e-2 of it divides discretisation noise and is NaN
         ref_scale: dict = {}
         for name, r in self.reference.items():
-            q = name.rsplit(".", 1)[-1]
+            q = cat.parse(name).quantity.key
             ref_scale[q] = max(ref_scale.get(q, 0.0), float(np.max(np.abs(r))))
         for name, x in self.channels.items():
-            if not name.startswith("beam."):
+            channel = cat.parse(name)
+            if channel is None or channel.family not in ("station", "pier", "bearing"):
                 continue
             peak = float(np.max(np.abs(x)))
             keys = [f"{name}.peak"]
@@ -306,83 +314,94 @@ class Result:
                 r = self.reference[name]
                 keys.append(f"{name}.dynamic")
                 s[keys[1]] = float(np.max(np.abs(x - r)))
-                if name.endswith((".v", ".slip", ".N_concrete", ".N_steel")):
+                if channel.quantity.impact_factor:
                     key = f"{name}.impact_factor"
                     keys.append(key)
                     r_peak = float(np.max(np.abs(r)))
-                    q = name.rsplit(".", 1)[-1]
-                    if r_peak > 1e-2 * ref_scale[q]:
+                    scale = ref_scale[channel.quantity.key]
+                    if r_peak > 1e-2 * scale:
                         s[key] = float(indices.impact_factor(x, r))
                     else:
                         s[key] = nan
                         why[key] = (
                             f"quasi-static reference ~0 at this station (max |ref| = "
-                            f"{r_peak:.3g} {channel_unit(name)}, below 1 % of the "
-                            f"largest over the stations, {ref_scale[q]:.3g})"
+                            f"{r_peak:.3g} {channel.quantity.unit}, below 1 % of the "
+                            f"largest over the stations, {scale:.3g})"
                         )
             if peak == 0.0:  # a support holds this quantity: nothing to report
                 for key in keys:
                     s[key] = nan
                     why[key] = "the channel is identically zero here (held by a support)"
-        cars = sorted({n.split(".")[0] for n in self.channels if n.startswith("car")})
-        rated = [
-            c
-            for c in cars
-            if f"{c}.floor.mid.ay" in self.channels and f"{c}.floor.mid.ax" in self.channels
-        ]
-        comfort, reason = {}, None
-        if rated and not (self.dt > 0 and self.time[-1] >= 2.5):
-            reason = (
+
+    def _comfort(self, rated: list) -> tuple[dict, str | None]:
+        """Comfort indices of the rated cars' mid-floor points ({index: one value per rated
+        car}), or why there are none."""
+        from ..assessment import indices
+
+        if not rated:
+            return {}, None
+        if not (self.dt > 0 and self.time[-1] >= 2.5):
+            return {}, (
                 f"the run ({self.time[-1]:.3g} s) is shorter than the 2.5 s the "
                 "comfort filters need"
             )
-        elif rated:
-            try:  # every car's mid-floor point at once: one filter pass per direction
-                comfort = indices._comfort_rows(
-                    [self.channels[f"{c}.floor.mid.ay"] for c in rated],
-                    [self.channels[f"{c}.floor.mid.ax"] for c in rated],
-                    self.dt,
-                )
-            except ValueError as exc:
-                reason = f"comfort indices not computable: {exc}"
-        for car in cars:
-            for where in ("front", "mid", "rear"):
-                for axis in ("ay", "ax"):
-                    key = f"{car}.floor.{where}.{axis}"
+        mid, vertical, lateral = cat.COMFORT_POINT, cat.FLOOR["ay"], cat.FLOOR["ax"]
+        try:  # every car's mid-floor point at once: one filter pass per direction
+            return indices._comfort_rows(
+                [self.channels[cat.floor_channel(c, mid, vertical)] for c in rated],
+                [self.channels[cat.floor_channel(c, mid, lateral)] for c in rated],
+                self.dt,
+            ), None
+        except ValueError as exc:
+            return {}, f"comfort indices not computable: {exc}"
+
+    def _summarize_cars(self, s: dict, why: dict) -> None:
+        """Every car's floor-point peak accelerations and its comfort indices (NaN, with the
+        reason, when they cannot be computed)."""
+        floor = [c for c in map(cat.parse, self.channels) if c is not None and c.family == "floor"]
+        cars = sorted({c.owner for c in floor})  # as the names sort: car0, car1, car10, car2
+        mid = {(c.owner, c.quantity.key) for c in floor if c.where == cat.COMFORT_POINT}
+        rated = [i for i in cars if all((i, q) in mid for q in cat.FLOOR)]
+        comfort, reason = self._comfort(rated)
+        for i in cars:
+            for where in cat.FLOOR_POINTS:
+                for q in cat.FLOOR.values():
+                    key = cat.floor_channel(i, where, q)
                     if key in self.channels:
                         s[f"{key}.peak"] = float(np.max(np.abs(self.channels[key])))
-            if car in rated and reason is not None:
-                for k in COMFORT_KEYS:
-                    s[f"{car}.{k}"] = nan
-                    why[f"{car}.{k}"] = reason
-            elif car in rated:
+            if i in rated and reason is not None:
+                for k in cat.COMFORT_KEYS:
+                    s[f"car{i}.{k}"] = float("nan")
+                    why[f"car{i}.{k}"] = reason
+            elif i in rated:
                 for k, v in comfort.items():
-                    s[f"{car}.{k}"] = float(v[rated.index(car)])
-        if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
-            s.update(self.fatigue().summary())
-        if "tyres.force" in self.channels:
-            f = self.channels["tyres.force"]
-            kind = self.events["tyre_kind"]
-            side = kind != RUNNING
-            pre = self.events["tyre_preload"]
-            if np.any(side):
-                s["tyres.side.min_force"] = float(f[:, side].min())
-                s["tyres.side.unloading_margin"] = float(
-                    indices.unloading_margin(f[:, side], pre[side])
-                )
-                car_of = self.events["tyre_car"]
-                for ci in np.unique(car_of):
-                    sel = side & (car_of == ci)
-                    if np.any(sel):
-                        s[f"car{ci}.side_tyre_unloading_margin"] = float(
-                            indices.unloading_margin(f[:, sel], pre[sel])
-                        )
-            run = kind == RUNNING
-            s["tyres.running.min_force"] = float(f[:, run].min())
-            s["tyres.running.max_force"] = float(f[:, run].max())
-            s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
-            s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
-        return s, why
+                    s[f"car{i}.{k}"] = float(v[rated.index(i)])
+
+    def _summarize_tyres(self, s: dict) -> None:
+        """Tyre force extremes, unloading margins (side tyres, per car) and contact events."""
+        from ..assessment import indices
+
+        f = self.channels["tyres.force"]
+        kind = self.events["tyre_kind"]
+        side = kind != RUNNING
+        pre = self.events["tyre_preload"]
+        if np.any(side):
+            s["tyres.side.min_force"] = float(f[:, side].min())
+            s["tyres.side.unloading_margin"] = float(
+                indices.unloading_margin(f[:, side], pre[side])
+            )
+            car_of = self.events["tyre_car"]
+            for ci in np.unique(car_of):
+                sel = side & (car_of == ci)
+                if np.any(sel):
+                    s[f"car{ci}.side_tyre_unloading_margin"] = float(
+                        indices.unloading_margin(f[:, sel], pre[sel])
+                    )
+        run = kind == RUNNING
+        s["tyres.running.min_force"] = float(f[:, run].min())
+        s["tyres.running.max_force"] = float(f[:, run].max())
+        s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
+        s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
 
     def fatigue(self, check: FatigueCheck | None = None, studs=None):
         """Fatigue of the studs and of the steel flanges at every element end of the beam,

@@ -17,6 +17,7 @@ import numpy as np
 from .. import _core
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
+from .channels import AXIAL_OF_LAYER, BEAM_FIELDS, FieldTable
 from .section import CompositeSection
 
 END_NODE_DOFS = 9  # the paper's end node; the conforming element adds tz' (offset DTZ)
@@ -41,10 +42,6 @@ _ELEMENT_KIND = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 _MID_KIND = ("axial",) * 4 + ("vertical", "lateral", "vertical", "lateral") + ("torsion",) * 6
 MODE_KINDS = ("vertical bending", "lateral bending", "torsion", "axial")
 _GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
-
-# element_fields column indices (csrc/element.h)
-F_V, F_DV, F_D2V, F_W, F_DW, F_D2W, F_TZ, F_DTZ, F_B1, F_B2, F_U1, F_U2, F_DU1, F_DU2 = range(14)
-F_SLIP0 = _core.NFIELD_BASE
 
 
 #: slip modulus of one headed stud when none is given [N/m]: EN 1994-1-1 Annex A.3(4),
@@ -1054,30 +1051,19 @@ class TrackBeam:
             self.element_vectors(q, e),
             np.ascontiguousarray(xi),
         )
-        n_lines = self.lines.shape[0]
-        if name == "v":
-            out = F[:, F_V]
-        elif name == "w":
-            out = F[:, F_W]
-        elif name == "twist":
-            out = F[:, F_TZ]
-        elif name == "slip":
-            if line is None:
-                out = F[:, F_SLIP0 : F_SLIP0 + n_lines].mean(axis=1)
-            else:
-                line = check.integer("line", line, low=0, high=n_lines - 1)
-                out = F[:, F_SLIP0 + line]
-        elif name == "connector":
-            out = F[:, F_SLIP0 : F_SLIP0 + n_lines] @ self.lines[:, 0]
+        fields = FieldTable(F, 1, self.lines.shape[0])
+        if name == "slip" and line is not None:
+            line = check.integer("line", line, low=0, high=self.lines.shape[0] - 1)
+            out = fields.line_slip(line)
         elif name == "axial":
-            layer_index = {"concrete": 0, 1: 0, "steel": 1, 2: 1}.get(layer)
-            if layer_index is None:
+            if layer not in AXIAL_OF_LAYER:
                 raise ValueError(f"layer = {layer!r} must be 'concrete' (1) or 'steel' (2)")
-            EA = self.section.concrete.EA if layer_index == 0 else self.section.steel.EA
-            out = EA * F[:, F_DU1 + layer_index]
+            out = AXIAL_OF_LAYER[layer].field(fields, self)
+        elif name in BEAM_FIELDS:
+            out = BEAM_FIELDS[name].field(fields, self)
         else:
             raise ValueError(
-                f"unknown field {name!r}: one of 'v', 'w', 'twist', 'slip', 'connector', 'axial'"
+                f"unknown field {name!r}: one of {', '.join(map(repr, [*BEAM_FIELDS, 'axial']))}"
             )
         return out.reshape(z_arr.shape)
 

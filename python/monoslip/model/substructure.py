@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import _core
 from ..foundation import validate as check
+from . import channels as cat
 from .beam import TX, TY, TZ, U2, TrackBeam, V, W
 from .section import Material
 
@@ -25,7 +26,6 @@ __all__ = ["PIER_CONCRETE", "PIER_STEEL", "Bearing", "Pier", "PierSection", "Via
 # pier node components (csrc/pier.h)
 UX, UY, UZ, RX, RY, RZ = range(6)
 NODE_DOFS = 6
-SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2  # the stepper's probe sources (simulate.SRC_*)
 _NODE_KIND = ("lateral", "vertical", "axial", "vertical", "torsion", "lateral")
 #: stiffness [N/m, N m/rad] standing for a direction a bearing holds, where a pier is
 #: flexible: 1e10 N/m is about 100 times the lateral tip stiffness 3 EI / H^3 of the
@@ -824,21 +824,23 @@ def channel_probes(beam: TrackBeam) -> list:
     if not isinstance(beam, Viaduct):
         return []
     out = []
+    cap_component = {"ux": UX, "uy": UY, "uz": UZ, "rz": RZ}  # what a catalogue row reads
     for line, pier in enumerate(beam.piers):
         if pier is None:
             continue
         cap = beam.pier_top_dofs(line)
-        for name, comp in (("ux", UX), ("uy", UY), ("uz", UZ), ("rz", RZ)):
-            out.append((f"beam.pier{line}.{name}", None, [(int(cap[comp]), 1.0)], SRC_DISP))
-        for name, comp in (("ux", UX), ("uy", UY), ("uz", UZ)):
-            out.append((f"beam.pier{line}.{name}_acc", None, [(int(cap[comp]), 1.0)], SRC_ACC))
+        for q in cat.PIER.values():
+            terms = [(int(cap[cap_component[q.reads]]), 1.0)]
+            out.append((cat.pier_channel(line, q), None, terms, q.source))
     for k in range(len(beam.support_nodes)):
         for d, (idx, coef, kval) in beam.bearing_rows(k).items():
             terms = [(int(i), float(-kval * c)) for i, c in zip(idx, coef)]
-            out.append((f"beam.bearing{k}.{d}", None, terms, SRC_DISP))
+            q = cat.BEARING[d]
+            out.append((cat.bearing_channel(k, q), None, terms, q.source))
         for d, (idx, coef, c) in beam.dashpot_rows(k).items():
             terms = [(int(i), float(-c * a)) for i, a in zip(idx, coef)]
-            out.append((f"beam.bearing{k}.{d}_dashpot", None, terms, SRC_VEL))
+            q = cat.BEARING_DASHPOT[d]
+            out.append((cat.bearing_channel(k, q), None, terms, q.source))
     return out
 
 

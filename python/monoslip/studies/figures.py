@@ -10,42 +10,21 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..foundation.figstyle import PALETTE, add_caption, sci, style
+from ..model import channels
 
 COLUMN_WIDTH = 3.5  # [in]
 
-#: axis label (quantity, unit, factor from SI to the plotted unit) of summary keys
-_LABELS = (
-    (".v.impact_factor", ("impact factor of v", "-", 1.0)),
-    (".slip.impact_factor", ("impact factor of slip", "-", 1.0)),
-    (".v.peak", ("peak deflection", "mm", 1e3)),
-    (".v.dynamic", ("dynamic amplitude of v", "mm", 1e3)),
-    (".w.peak", ("peak lateral displ.", "mm", 1e3)),
-    (".slip.peak", ("peak slip", "µm", 1e6)),
-    (".slip.dynamic", ("dynamic slip", "µm", 1e6)),
-    (".v_acc.peak", ("peak beam vert. acc.", "mm/s$^2$", 1e3)),
-    (".ay.peak", ("peak floor vert. acc.", "mm/s$^2$", 1e3)),
-    (".ax.peak", ("peak floor lat. acc.", "mm/s$^2$", 1e3)),
-    (".sperling_v", ("Sperling W$_z$ vertical", "-", 1.0)),
-    (".sperling_l", ("Sperling W$_z$ lateral", "-", 1.0)),
-    (".aw_v", ("a$_w$ vertical (W$_k$)", "mm/s$^2$", 1e3)),
-    (".aw_l", ("a$_w$ lateral (W$_d$)", "mm/s$^2$", 1e3)),
-    (".av", ("a$_v$", "mm/s$^2$", 1e3)),
-    (".connector_force.peak", ("peak connector force", "kN/m", 1e-3)),
-    (".N_concrete.peak", ("peak slab axial force", "kN", 1e-3)),
-    (".N_steel.peak", ("peak steel axial force", "kN", 1e-3)),
-)
-
 
 def metric_label(name: str) -> tuple[str, str, float]:
-    """(quantity, unit, factor SI -> plotted unit) for a summary key."""
-    from ..crossing.channels import summary_unit
+    """(quantity, unit, factor SI -> plotted unit) for a summary key (the catalogue's
+    label, :mod:`monoslip.model.channels`; else the key itself with its SI unit)."""
     from ..foundation.figstyle import math_unit
 
-    for suffix, lab in _LABELS:
-        if name.endswith(suffix):
-            return lab
+    label = channels.metric_label(name)
+    if label is not None:
+        return label
     try:
-        unit = math_unit(summary_unit(name))
+        unit = math_unit(channels.summary_unit(name))
     except KeyError:
         unit = "-"
     return (name, unit, 1.0)
@@ -53,12 +32,11 @@ def metric_label(name: str) -> tuple[str, str, float]:
 
 def _panel_label(name: str, values) -> tuple[str, str, float]:
     """metric_label with the SI prefix chosen from the values drawn (mm or µm, kN or MN)."""
-    from ..crossing.channels import summary_unit
     from ..foundation.figstyle import si_scale
 
     label, unit, f = metric_label(name)
     try:
-        base = summary_unit(name)
+        base = channels.summary_unit(name)
     except KeyError:
         return label, unit, f
     if base in ("m", "N", "N/m", "m/s^2"):
@@ -67,11 +45,16 @@ def _panel_label(name: str, values) -> tuple[str, str, float]:
 
 
 def _where(name: str) -> str:
-    parts = name.split(".")
-    if parts[0] == "beam" and len(parts) > 2:
-        return parts[1].replace("_", " ")
-    if parts[0].startswith("car"):
-        return parts[0] + (f" {parts[2]}" if len(parts) > 3 and parts[1] == "floor" else "")
+    """Where a summary key's channel is, for a legend: the station or the car (and floor
+    point); '' for the other keys."""
+    parsed = channels.parse_summary(name)
+    channel = None if parsed is None else parsed.channel
+    if channel is None:
+        return "" if parsed is None or parsed.car is None else f"car{parsed.car}"
+    if channel.family in ("station", "pier", "bearing"):
+        return channel.owner.replace("_", " ")
+    if channel.family == "floor":
+        return f"car{channel.owner} {channel.where}"
     return ""
 
 

@@ -1,0 +1,537 @@
+"""The catalogue of channels: every quantity a run records and every summary key, declared
+once.
+
+A channel is a named time history of a :class:`~monoslip.crossing.result.Result`.  Each row
+below says, for one quantity, the last part of its channel names, its SI unit, what it
+measures (the words and symbol the figures write), the stepper's probe source it reads
+(displacement, velocity or acceleration of the state) and how it is computed (the element
+field row or combination of rows, the pier-cap component, the bearing direction, or the
+vehicle DOFs).  The families give the name patterns:
+
+=========================================  ================================================
+``beam.<station>.<quantity>``              :data:`STATION` (element fields at a station)
+``beam.pier<j>.<quantity>``                :data:`PIER` (a Viaduct's pier caps)
+``beam.bearing<k>.<direction>[_dashpot]``  :data:`BEARING` (a Viaduct's bearing forces)
+``along.<quantity>``                       :data:`ALONG` (the fatigue channels along the
+                                           beam, probed per station as ``along.<j>.*``)
+``car<i>.<body>.<dof>.<q|v|a>``            :data:`DOF_UNITS`, :data:`DOF_STATES`
+``car<i>.floor.<front|mid|rear>.<ay|ax>``  :data:`FLOOR`
+``coupler<j>.force``                       :data:`COUPLER_FORCE`
+``tyres.force``, ``train.position|speed``  :data:`TYRES`, :data:`TRAIN`
+=========================================  ================================================
+
+:func:`parse` is the one place a channel name is read back into its family, owner and
+quantity, :func:`parse_summary` the one place a summary key is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from .. import _core
+
+#: the stepper's probe sources: a probe reads the displacement, velocity or acceleration
+SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
+
+# element_fields / field_rows column indices (csrc/element.h)
+F_V, F_DV, F_D2V, F_W, F_DW, F_D2W, F_TZ, F_DTZ, F_B1, F_B2, F_U1, F_U2, F_DU1, F_DU2 = range(14)
+F_SLIP0 = _core.NFIELD_BASE
+
+
+class FieldTable:
+    """Element fields with the field index on ``axis``: the (n_field, n_element_dof) shape
+    rows of a probe (axis 0: a field is a row over the element DOFs) or the (n_point,
+    n_field) values at points (axis 1: a field is a column); the recipes of :data:`STATION`
+    and :data:`ALONG` read both the same way."""
+
+    def __init__(self, values, axis: int, n_lines: int):
+        self.values, self.axis, self.n_lines = values, axis, n_lines
+
+    def __getitem__(self, i: int):
+        return self.values[i] if self.axis == 0 else self.values[:, i]
+
+    def line_slip(self, line: int):
+        """Slip of stud line ``line`` [m]."""
+        return self[F_SLIP0 + line]
+
+    def _lines(self):
+        lines = slice(F_SLIP0, F_SLIP0 + self.n_lines)
+        return self.values[lines] if self.axis == 0 else self.values[:, lines]
+
+    def mean_slip(self):
+        """Slip averaged over the stud lines [m]."""
+        return self._lines().mean(axis=self.axis)
+
+    def connector_force(self, k_lines):
+        """Sum of k_I s_I over the stud lines [N/m]."""
+        return k_lines @ self._lines() if self.axis == 0 else self._lines() @ k_lines
+
+
+@dataclass(frozen=True, eq=False)
+class Quantity:
+    """One quantity: the last part of its channel names and everything about it.
+
+    Attributes
+    ----------
+    key : str
+        Last part of the channel name ('v', 'ay', 'vertical_dashpot', ...).
+    unit : str
+        SI unit.
+    label : str
+        What it measures, as the figures write it ('' when the figures draw none).
+    symbol : str or None
+        Mathtext symbol after the label in a figure.
+    source : int
+        Probe source: SRC_DISP, SRC_VEL or SRC_ACC.
+    field : callable or None
+        How it is computed.  A beam quantity: ``field(table, beam)`` (``field(table, beam,
+        line)`` for a per-line one), its value from the element fields of a
+        :class:`FieldTable`; a floor point: ``field(dy, dz)``, the car-body DOF kinds and
+        coefficients of its displacement.
+    reads : str or None
+        What a substructure channel reads: the pier-cap component or the bearing direction.
+    error_group : str or None
+        Group of the main channels of ``error_vs_exact`` sharing one scale.
+    impact_factor : bool
+        The summary has '<channel>.impact_factor' for it.
+    metric_labels : tuple
+        ((statistic, (label, plotted unit, factor from SI)), ...): the study figures' axis
+        labels of its summary keys '<channel>.<statistic>'.
+    """
+
+    key: str
+    unit: str
+    label: str = ""
+    symbol: str | None = None
+    source: int = SRC_DISP
+    field: Callable | None = None
+    reads: str | None = None
+    error_group: str | None = None
+    impact_factor: bool = False
+    metric_labels: tuple = ()
+
+    @property
+    def axis_label(self) -> str:
+        """Label with its symbol, e.g. 'vertical deflection $v$'."""
+        return f"{self.label} ${self.symbol}$" if self.symbol else self.label
+
+
+def _rows(*quantities: Quantity) -> dict[str, Quantity]:
+    return {q.key: q for q in quantities}
+
+
+def _n_steel(f: FieldTable, beam):
+    return beam.section.steel.EA * f[F_DU2]
+
+
+#: beam.<station>.<quantity>: element fields at a named station (probe order)
+STATION = _rows(
+    Quantity(
+        "v",
+        "m",
+        "vertical deflection",
+        "v",
+        field=lambda f, beam: f[F_V],
+        error_group="displacement",
+        impact_factor=True,
+        metric_labels=(
+            ("impact_factor", ("impact factor of v", "-", 1.0)),
+            ("peak", ("peak deflection", "mm", 1e3)),
+            ("dynamic", ("dynamic amplitude of v", "mm", 1e3)),
+        ),
+    ),
+    Quantity(
+        "w",
+        "m",
+        "lateral displacement",
+        "w",
+        field=lambda f, beam: f[F_W],
+        error_group="displacement",
+        metric_labels=(("peak", ("peak lateral displ.", "mm", 1e3)),),
+    ),
+    Quantity("twist", "rad", "twist", r"\theta", field=lambda f, beam: f[F_TZ]),
+    Quantity(
+        "v_acc",
+        "m/s^2",
+        "vertical acceleration",
+        r"\ddot v",
+        SRC_ACC,
+        field=lambda f, beam: f[F_V],
+        metric_labels=(("peak", ("peak beam vert. acc.", "mm/s$^2$", 1e3)),),
+    ),
+    Quantity("w_acc", "m/s^2", "lateral acceleration", r"\ddot w", SRC_ACC, lambda f, beam: f[F_W]),
+    Quantity(
+        "slip",
+        "m",
+        "interface slip",
+        "s",
+        field=lambda f, beam: f.mean_slip(),
+        error_group="slip",
+        impact_factor=True,
+        metric_labels=(
+            ("impact_factor", ("impact factor of slip", "-", 1.0)),
+            ("peak", ("peak slip", "µm", 1e6)),
+            ("dynamic", ("dynamic slip", "µm", 1e6)),
+        ),
+    ),
+    Quantity(
+        "connector_force",
+        "N/m",
+        "connector force",
+        "q",
+        field=lambda f, beam: f.connector_force(beam.lines[:, 0]),
+        metric_labels=(("peak", ("peak connector force", "kN/m", 1e-3)),),
+    ),
+    Quantity(
+        "N_concrete",
+        "N",
+        "slab axial force",
+        "N_c",
+        field=lambda f, beam: beam.section.concrete.EA * f[F_DU1],
+        impact_factor=True,
+        metric_labels=(("peak", ("peak slab axial force", "kN", 1e-3)),),
+    ),
+    Quantity(
+        "N_steel",
+        "N",
+        "steel axial force",
+        "N_s",
+        field=_n_steel,
+        impact_factor=True,
+        metric_labels=(("peak", ("peak steel axial force", "kN", 1e-3)),),
+    ),
+)
+#: the names ``BeamResponse`` and ``ModeShapes.field`` know the station fields by
+#: ('axial' is N_concrete or N_steel by layer, see :data:`AXIAL_OF_LAYER`)
+BEAM_FIELDS = {
+    "v": STATION["v"],
+    "w": STATION["w"],
+    "twist": STATION["twist"],
+    "slip": STATION["slip"],
+    "connector": STATION["connector_force"],
+}
+AXIAL_OF_LAYER = {
+    "concrete": STATION["N_concrete"],
+    1: STATION["N_concrete"],
+    "steel": STATION["N_steel"],
+    2: STATION["N_steel"],
+}
+
+#: along.<quantity>: the fatigue channels at every element end (n_t, n_z[, n_lines]),
+#: probed per station j as 'along.<j>.q<I>' (line I) and 'along.<j>.<quantity>'
+ALONG = _rows(
+    Quantity(
+        "connector_force",
+        "N/m",
+        "connector force of each stud line",
+        field=lambda f, beam, line: beam.lines[line, 0] * f.line_slip(line),
+    ),
+    Quantity("N_steel", "N", "steel axial force", field=_n_steel),
+    Quantity(
+        "M_steel",
+        "N m",
+        "steel bending moment E I_2 v''",
+        field=lambda f, beam: beam.section.steel.EI_x * f[F_D2V],
+    ),
+)
+ALONG_LINE_PREFIX = "q"  # 'along.<j>.q<I>': the per-line probe of along.connector_force
+
+#: beam.pier<j>.<quantity>: a pier cap's motion (docs/theory.md section 11.1), probe order
+PIER = _rows(
+    Quantity("ux", "m", "pier-top lateral displacement", "u_x", reads="ux"),
+    Quantity("uy", "m", "pier-top vertical displacement", "u_y", reads="uy"),
+    Quantity("uz", "m", "pier-top longitudinal displacement", "u_z", reads="uz"),
+    Quantity("rz", "rad", "pier-top rotation", r"\varphi_z", reads="rz"),
+    Quantity("ux_acc", "m/s^2", "pier-top lateral acceleration", r"\ddot u_x", SRC_ACC, reads="ux"),
+    Quantity(
+        "uy_acc", "m/s^2", "pier-top vertical acceleration", r"\ddot u_y", SRC_ACC, reads="uy"
+    ),
+    Quantity(
+        "uz_acc", "m/s^2", "pier-top longitudinal acceleration", r"\ddot u_z", SRC_ACC, reads="uz"
+    ),
+)
+
+_BEARING_DIRECTIONS = (  # direction, unit, spring label and symbol, dashpot label and symbol
+    ("vertical", "N", "vertical bearing force", "F_y", "vertical bearing dashpot force"),
+    ("lateral", "N", "lateral bearing force", "F_x", "lateral bearing dashpot force"),
+    (
+        "longitudinal",
+        "N",
+        "longitudinal bearing force",
+        "F_z",
+        "longitudinal bearing dashpot force",
+    ),
+    ("torsion", "N m", "bearing torsional moment", "M_z", "bearing dashpot torsional moment"),
+    ("rotation_x", "N m", "bearing moment about x", "M_x", "bearing dashpot moment about x"),
+    ("rotation_y", "N m", "bearing moment about y", "M_y", "bearing dashpot moment about y"),
+)
+#: beam.bearing<k>.<direction>: a bearing's spring force on the beam, by direction
+BEARING = _rows(*(Quantity(d, u, lab, s, reads=d) for d, u, lab, s, _ in _BEARING_DIRECTIONS))
+#: beam.bearing<k>.<direction>_dashpot: a bearing's dashpot force on the beam, by direction
+BEARING_DASHPOT = {
+    d: Quantity(f"{d}_dashpot", u, lab, s.replace("_", "_{d,") + "}", SRC_VEL, reads=d)
+    for d, u, _, s, lab in _BEARING_DIRECTIONS
+}
+
+#: car<i>.<body>.<dof>.<state>: unit of each vehicle DOF's displacement
+DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
+#: the states of a DOF channel: (last part, unit suffix, label format, probe source)
+DOF_STATES = (
+    ("q", "", "{}", SRC_DISP),
+    ("v", "/s", "{} velocity", SRC_VEL),
+    ("a", "/s^2", "{} acceleration", SRC_ACC),
+)
+_DOF = {
+    (dof, state): Quantity(state, base + suffix, label.format(dof), source=src)
+    for dof, base in DOF_UNITS.items()
+    for state, suffix, label, src in DOF_STATES
+}
+
+#: car<i>.floor.<point>.<quantity>: floor points above the outer bogies and at mid-car
+FLOOR_POINTS = ("front", "mid", "rear")
+COMFORT_POINT = "mid"  # the floor point rated for comfort and compared by error_vs_exact
+#: the floor-point accelerations; ``dofs(dy, dz)`` gives the car-body DOFs and coefficients
+#: of the point's displacement t + w x d, w = (pitch, yaw, roll), d = (0, dy, dz)
+FLOOR = _rows(
+    Quantity(
+        "ay",
+        "m/s^2",
+        "floor vertical acceleration",
+        "a_y",
+        SRC_ACC,
+        field=lambda dy, dz: (("bounce", 1.0), ("pitch", -dz)),
+        error_group="acceleration",
+        metric_labels=(("peak", ("peak floor vert. acc.", "mm/s$^2$", 1e3)),),
+    ),
+    Quantity(
+        "ax",
+        "m/s^2",
+        "floor lateral acceleration",
+        "a_x",
+        SRC_ACC,
+        field=lambda dy, dz: (("sway", 1.0), ("yaw", dz), ("roll", -dy)),
+        error_group="acceleration",
+        metric_labels=(("peak", ("peak floor lat. acc.", "mm/s$^2$", 1e3)),),
+    ),
+)
+
+#: coupler<j>.force = k elongation + c elongation rate, from two internal probes
+COUPLER_FORCE = Quantity("force", "N", "longitudinal force (tension +)")
+COUPLER_ELONGATION = Quantity("elongation", "m", source=SRC_DISP)
+COUPLER_ELONGATION_RATE = Quantity("elongation_rate", "m/s", source=SRC_VEL)
+#: tyres.force: every tyre's force (time x tyre), compression positive
+TYRES = _rows(Quantity("force", "N", "tyre force (compression +)", error_group="force"))
+#: train.position (the front's station) and train.speed, as the stepper placed the train
+TRAIN = _rows(
+    Quantity("position", "m", "position of the front", "z"),
+    Quantity("speed", "m/s", "speed of the train", "V"),
+)
+
+
+class Channel(NamedTuple):
+    """A channel name read back: its family, owner (station, pier j, bearing k, car i,
+    coupler j), where on the owner (body, floor point) and quantity."""
+
+    family: str
+    owner: str
+    where: str
+    quantity: Quantity
+
+    @property
+    def place(self) -> str | None:
+        """Where the channel is, as a figure's title writes it (None: no figure label)."""
+        if self.family in ("station", "pier", "bearing"):
+            return f"beam, {self.owner.replace('_', ' ')}"
+        if self.family == "floor":
+            return f"car {self.owner}, floor {self.where}"
+        if self.family == "dof" and self.owner:
+            return f"car {self.owner}, {self.where.replace('_', ' ')}"
+        return {"coupler": f"coupler {self.owner}", "train": "train", "tyres": "tyres"}.get(
+            self.family
+        )
+
+
+def station_channel(station: str, q: Quantity) -> str:
+    return f"beam.{station}.{q.key}"
+
+
+def pier_channel(j: int, q: Quantity) -> str:
+    return f"beam.pier{j}.{q.key}"
+
+
+def bearing_channel(k: int, q: Quantity) -> str:
+    return f"beam.bearing{k}.{q.key}"
+
+
+def floor_channel(car: int, point: str, q: Quantity) -> str:
+    return f"car{car}.floor.{point}.{q.key}"
+
+
+def coupler_channel(j: int, q: Quantity = COUPLER_FORCE) -> str:
+    return f"coupler{j}.{q.key}"
+
+
+def along_probe(j: int, q: Quantity, line: int | None = None) -> str:
+    """Per-station probe name of an along channel ('along.<j>.q<I>' for line I)."""
+    return f"along.{j}.{ALONG_LINE_PREFIX}{line}" if line is not None else f"along.{j}.{q.key}"
+
+
+def along_channel(q: Quantity) -> str:
+    return f"along.{q.key}"
+
+
+_NAMED = {"tyres": TYRES, "train": TRAIN}
+_BEARING_ALL = {**BEARING, **{q.key: q for q in BEARING_DASHPOT.values()}}
+
+
+def parse(name: str) -> Channel | None:
+    """The family, owner, place and quantity of a channel name, or None for a name of no
+    family (the one function that reads channel names back)."""
+    parts = name.split(".")
+    last, head = parts[-1], parts[0]
+    if len(parts) >= 2 and (parts[-2], last) in _DOF:  # car<i>.<body>.<dof>.<q|v|a>
+        car = head[3:] if len(parts) == 4 and head.startswith("car") else ""
+        return Channel("dof", car, ".".join(parts[1:-2]), _DOF[(parts[-2], last)])
+    if head == "along":
+        return Channel("along", "", "", ALONG[last]) if last in ALONG else None
+    if len(parts) == 3 and head == "beam":
+        owner = parts[1]
+        if last in STATION:
+            return Channel("station", owner, "", STATION[last])
+        if last in PIER and owner.startswith("pier"):
+            return Channel("pier", owner, "", PIER[last])
+        if last in _BEARING_ALL and owner.startswith("bearing"):
+            return Channel("bearing", owner, "", _BEARING_ALL[last])
+        return None
+    if len(parts) == 4 and head.startswith("car") and parts[1] == "floor" and last in FLOOR:
+        return Channel("floor", head[3:], parts[2], FLOOR[last])
+    if len(parts) == 2 and head.startswith("coupler") and last == COUPLER_FORCE.key:
+        return Channel("coupler", head[7:], "", COUPLER_FORCE)
+    if len(parts) == 2 and head in _NAMED and last in _NAMED[head]:
+        return Channel(head, "", "", _NAMED[head][last])
+    return None
+
+
+def channel_unit(name: str) -> str:
+    """SI unit of a channel, e.g. 'm' for 'beam.midspan.v', 'rad/s^2' for
+    'car0.body.pitch.a'."""
+    channel = parse(name)
+    if channel is None:
+        raise KeyError(f"no unit known for channel {name!r}")
+    return channel.quantity.unit
+
+
+def error_group(name: str) -> str | None:
+    """Group of a main channel of ``error_vs_exact`` (the channels sharing one scale), or
+    None: beam v and w ('displacement'), slip, mid-car floor accelerations, tyre forces."""
+    channel = parse(name)
+    if channel is None or channel.family not in ("station", "floor", "tyres"):
+        return None
+    if channel.family == "floor" and channel.where != COMFORT_POINT:
+        return None
+    return channel.quantity.error_group
+
+
+# -- summary keys ------------------------------------------------------------------------------
+
+#: statistics of a channel in the summary, '<channel>.<statistic>', with their unit (None:
+#: the channel's)
+STATISTICS = {"peak": None, "dynamic": None, "impact_factor": "-"}
+#: the run's own scalars
+RUN_METRICS = {"alpha_L": "-", "error_vs_exact": "-"}
+#: comfort indices per car, 'car<i>.<index>' (assessment.indices), with their unit and
+#: their study-figure label (label, plotted unit, factor from SI)
+COMFORT = {
+    "sperling_v": ("-", ("Sperling W$_z$ vertical", "-", 1.0)),
+    "sperling_l": ("-", ("Sperling W$_z$ lateral", "-", 1.0)),
+    "aw_v": ("m/s^2", ("a$_w$ vertical (W$_k$)", "mm/s$^2$", 1e3)),
+    "aw_l": ("m/s^2", ("a$_w$ lateral (W$_d$)", "mm/s$^2$", 1e3)),
+    "av": ("m/s^2", ("a$_v$", "mm/s$^2$", 1e3)),
+    "vdv_v": ("m/s^1.75", None),
+    "vdv_l": ("m/s^1.75", None),
+    "mtvv_v": ("m/s^2", None),
+    "mtvv_l": ("m/s^2", None),
+}
+COMFORT_KEYS = tuple(COMFORT)
+#: tyre metrics: 'tyres.side.min_force', 'tyres.side.unloading_margin',
+#: 'car<i>.side_tyre_unloading_margin', 'tyres.running.min_force' / '.max_force',
+#: 'tyres.contact_losses', 'tyres.running_liftoff_steps'
+TYRE_METRICS = {
+    "unloading_margin": "-",
+    "side_tyre_unloading_margin": "-",
+    "min_force": "N",
+    "max_force": "N",
+    "contact_losses": "-",
+    "running_liftoff_steps": "-",
+}
+#: units of the fatigue summary keys 'fatigue.<...>.<metric>' (FatigueResult.summary)
+FATIGUE_METRICS = {
+    "damage": "-",
+    "damage_per_passage": "-",
+    "life_years": "years",
+    "equivalent_range": "Pa",
+    "max_range": "Pa",
+    "station": "m",
+    "passages": "-",
+    "spacing": "m",
+    "diameter": "m",
+    "peak_force_ratio": "-",
+}
+_METRIC_UNITS = {
+    **RUN_METRICS,
+    **{k: unit for k, (unit, _) in COMFORT.items()},
+    **TYRE_METRICS,
+    "impact_factor": STATISTICS["impact_factor"],
+}
+
+
+class SummaryKey(NamedTuple):
+    """A summary key read back: the channel it is a statistic of (None for the other
+    metrics), its last part (the statistic or metric), its unit and, for a per-car metric
+    ('car<i>.<index>'), the car."""
+
+    channel: Channel | None
+    metric: str
+    unit: str
+    car: str | None = None
+
+
+def parse_summary(key: str) -> SummaryKey | None:
+    """The channel, metric and unit of a summary key, or None for an unknown key (the one
+    function that reads summary keys back)."""
+    prefix, _, last = key.rpartition(".")
+    if key.startswith("fatigue.") and last in FATIGUE_METRICS:
+        return SummaryKey(None, last, FATIGUE_METRICS[last])
+    channel = parse(prefix) if last in STATISTICS else None
+    if channel is not None and last in _METRIC_UNITS:
+        return SummaryKey(channel, last, _METRIC_UNITS[last])
+    if last in _METRIC_UNITS:
+        car = prefix[3:] if prefix.startswith("car") and "." not in prefix else None
+        return SummaryKey(None, last, _METRIC_UNITS[last], car)
+    if channel is not None:
+        return SummaryKey(channel, last, channel.quantity.unit)
+    return None
+
+
+def summary_unit(key: str) -> str:
+    """SI unit of a summary entry ('-' for ratios and counts), e.g. 'm' for
+    'beam.midspan.v.peak'."""
+    parsed = parse_summary(key)
+    if parsed is None:
+        raise KeyError(f"no unit known for summary key {key!r}")
+    return parsed.unit
+
+
+def metric_label(key: str) -> tuple[str, str, float] | None:
+    """The study figures' (label, plotted unit, factor from SI) of a summary key, or None
+    when the catalogue declares none."""
+    parsed = parse_summary(key)
+    if parsed is None:
+        return None
+    if parsed.channel is not None:
+        return dict(parsed.channel.quantity.metric_labels).get(parsed.metric)
+    if parsed.metric in COMFORT:
+        return COMFORT[parsed.metric][1]
+    return None
