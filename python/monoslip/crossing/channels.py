@@ -66,7 +66,7 @@ def _vehicle_probes(train: Train, floor_height: float, dofs: bool = True):
         row = np.zeros(train.n_dof)
         row[i] = 1.0
         for state, _, _, src in cat.DOF_STATES:
-            probes.append((f"{name}.{state}", row, src))
+            probes.append((cat.dof_channel(name, state), row, src))
     for ci, car in enumerate(train.cars):
         body = car.bodies[0]
         pre = f"car{ci}."

@@ -305,7 +305,7 @@ class Result:
             ref_scale[q] = max(ref_scale.get(q, 0.0), float(np.max(np.abs(r))))
         for name, x in self.channels.items():
             channel = cat.parse(name)
-            if channel is None or channel.family not in ("station", "pier", "bearing"):
+            if channel is None or channel.family.key not in ("station", "pier", "bearing"):
                 continue
             peak = float(np.max(np.abs(x)))
             keys = [f"{name}.peak"]
@@ -358,7 +358,9 @@ class Result:
     def _summarize_cars(self, s: dict, why: dict) -> None:
         """Every car's floor-point peak accelerations and its comfort indices (NaN, with the
         reason, when they cannot be computed)."""
-        floor = [c for c in map(cat.parse, self.channels) if c is not None and c.family == "floor"]
+        floor = [
+            c for c in map(cat.parse, self.channels) if c is not None and c.family.key == "floor"
+        ]
         cars = sorted({c.owner for c in floor})  # as the names sort: car0, car1, car10, car2
         mid = {(c.owner, c.quantity.key) for c in floor if c.where == cat.COMFORT_POINT}
         rated = [i for i in cars if all((i, q) in mid for q in cat.FLOOR)]

@@ -6,7 +6,7 @@ below says, for one quantity, the last part of its channel names, its SI unit, w
 measures (the words and symbol the figures write), the stepper's probe source it reads
 (displacement, velocity or acceleration of the state) and how it is computed (the element
 field row or combination of rows, the pier-cap component, the bearing direction, or the
-vehicle DOFs).  The families give the name patterns:
+vehicle DOFs).  The families (:data:`FAMILIES`, one pattern each) give the names:
 
 =========================================  ================================================
 ``beam.<station>.<quantity>``              :data:`STATION` (element fields at a station)
@@ -14,7 +14,8 @@ vehicle DOFs).  The families give the name patterns:
 ``beam.bearing<k>.<direction>[_dashpot]``  :data:`BEARING` (a Viaduct's bearing forces)
 ``along.<quantity>``                       :data:`ALONG` (the fatigue channels along the
                                            beam, probed per station as ``along.<j>.*``)
-``car<i>.<body>.<dof>.<q|v|a>``            :data:`DOF_UNITS`, :data:`DOF_STATES`
+``car<i>.<body>.<dof>.<q|v|a>``            :data:`DOF_UNITS`, :data:`DOF_STATES` (DOF names
+                                           of ``Train.dof_names``)
 ``car<i>.floor.<front|mid|rear>.<ay|ax>``  :data:`FLOOR`
 ``coupler<j>.force``                       :data:`COUPLER_FORCE`
 ``tyres.force``, ``train.position|speed``  :data:`TYRES`, :data:`TRAIN`
@@ -26,8 +27,11 @@ quantity, :func:`parse_summary` the one place a summary key is.
 
 from __future__ import annotations
 
+import re
+import string
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 from .. import _core
@@ -71,12 +75,13 @@ class FieldTable:
 
 @dataclass(frozen=True, eq=False)
 class Quantity:
-    """One quantity: the last part of its channel names and everything about it.
+    """One quantity: the quantity part of its channel names and everything about it.
 
     Attributes
     ----------
     key : str
-        Last part of the channel name ('v', 'ay', 'vertical_dashpot', ...).
+        The quantity part of the channel name, its last part ('v', 'ay',
+        'vertical_dashpot', ...; a vehicle DOF's '<dof>.<state>', e.g. 'pitch.a').
     unit : str
         SI unit.
     label : str
@@ -284,7 +289,7 @@ DOF_STATES = (
     ("a", "/s^2", "{} acceleration", SRC_ACC),
 )
 _DOF = {
-    (dof, state): Quantity(state, base + suffix, label.format(dof), source=src)
+    f"{dof}.{state}": Quantity(f"{dof}.{state}", base + suffix, label.format(dof), source=src)
     for dof, base in DOF_UNITS.items()
     for state, suffix, label, src in DOF_STATES
 }
@@ -330,87 +335,152 @@ TRAIN = _rows(
 )
 
 
-class Channel(NamedTuple):
-    """A channel name read back: its family, owner (station, pier j, bearing k, car i,
-    coupler j), where on the owner (body, floor point) and quantity."""
+@dataclass(frozen=True, eq=False)
+class Family:
+    """A pattern of channel names and the quantities it takes.
 
-    family: str
+    Attributes
+    ----------
+    key : str
+        The family ('station', 'pier', ...).
+    pattern : str
+        The names, with the fields {owner} (station, pier j, bearing k, car i, coupler j),
+        {where} (body, floor point) and {quantity} (the quantity's key).
+    quantities : dict
+        {key: Quantity} of the family, in probe order.
+    place : str or None
+        Where a channel is, as a figure's title writes it ({owner} and {where} with their
+        underscores as spaces); None: the figures have no words for the family.
+    legend : str
+        Where a channel is, shorter, as the study figures' legends write it ('' for none).
+    """
+
+    key: str
+    pattern: str
+    quantities: dict
+    place: str | None = None
+    legend: str = ""
+
+    def name(self, q: Quantity, owner="", where="") -> str:
+        """The channel name of quantity ``q`` at ``owner`` (and ``where``)."""
+        return self.pattern.format(owner=owner, where=where, quantity=q.key)
+
+    @cached_property
+    def _regex(self) -> re.Pattern:
+        out = ""
+        for literal, part, _, _ in string.Formatter().parse(self.pattern):
+            out += re.escape(literal)
+            if part:  # a DOF quantity is '<dof>.<state>': only the quantity holds a dot
+                out += f"(?P<{part}>{'.+' if part == 'quantity' else '[^.]*'})"
+        return re.compile(out)
+
+    def match(self, name: str) -> Channel | None:
+        m = self._regex.fullmatch(name)
+        if m is None or m["quantity"] not in self.quantities:
+            return None
+        parts = m.groupdict()
+        owner, where = parts.get("owner", ""), parts.get("where", "")
+        return Channel(self, owner, where, self.quantities[m["quantity"]])
+
+
+class Channel(NamedTuple):
+    """A channel name read back: its family, owner, where on the owner and quantity."""
+
+    family: Family
     owner: str
     where: str
     quantity: Quantity
 
+    def _words(self, template: str) -> str:
+        return template.format(
+            owner=self.owner.replace("_", " "), where=self.where.replace("_", " ")
+        )
+
     @property
     def place(self) -> str | None:
         """Where the channel is, as a figure's title writes it (None: no figure label)."""
-        if self.family in ("station", "pier", "bearing"):
-            return f"beam, {self.owner.replace('_', ' ')}"
-        if self.family == "floor":
-            return f"car {self.owner}, floor {self.where}"
-        if self.family == "dof" and self.owner:
-            return f"car {self.owner}, {self.where.replace('_', ' ')}"
-        return {"coupler": f"coupler {self.owner}", "train": "train", "tyres": "tyres"}.get(
-            self.family
-        )
+        return None if self.family.place is None else self._words(self.family.place)
+
+    @property
+    def legend(self) -> str:
+        """Where the channel is, as a study figure's legend writes it."""
+        return self._words(self.family.legend)
+
+
+#: the channel families, in the order :func:`parse` tries them
+FAMILIES = {
+    f.key: f
+    for f in (
+        Family("dof", "car{owner}.{where}.{quantity}", _DOF, "car {owner}, {where}"),
+        Family("along", "along.{quantity}", ALONG),
+        Family("station", "beam.{owner}.{quantity}", STATION, "beam, {owner}", "{owner}"),
+        Family("pier", "beam.pier{owner}.{quantity}", PIER, "beam, pier{owner}", "pier{owner}"),
+        Family(
+            "bearing",
+            "beam.bearing{owner}.{quantity}",
+            {**BEARING, **{q.key: q for q in BEARING_DASHPOT.values()}},
+            "beam, bearing{owner}",
+            "bearing{owner}",
+        ),
+        Family(
+            "floor",
+            "car{owner}.floor.{where}.{quantity}",
+            FLOOR,
+            "car {owner}, floor {where}",
+            "car{owner} {where}",
+        ),
+        Family("coupler", "coupler{owner}.{quantity}", {"force": COUPLER_FORCE}, "coupler {owner}"),
+        Family("tyres", "tyres.{quantity}", TYRES, "tyres"),
+        Family("train", "train.{quantity}", TRAIN, "train"),
+    )
+}
+#: the per-station probes of the along channels ('along.<j>.q<I>' for stud line I)
+ALONG_PROBE = "along.{station}.{quantity}"
 
 
 def station_channel(station: str, q: Quantity) -> str:
-    return f"beam.{station}.{q.key}"
+    return FAMILIES["station"].name(q, station)
 
 
 def pier_channel(j: int, q: Quantity) -> str:
-    return f"beam.pier{j}.{q.key}"
+    return FAMILIES["pier"].name(q, j)
 
 
 def bearing_channel(k: int, q: Quantity) -> str:
-    return f"beam.bearing{k}.{q.key}"
+    return FAMILIES["bearing"].name(q, k)
 
 
 def floor_channel(car: int, point: str, q: Quantity) -> str:
-    return f"car{car}.floor.{point}.{q.key}"
+    return FAMILIES["floor"].name(q, car, point)
 
 
 def coupler_channel(j: int, q: Quantity = COUPLER_FORCE) -> str:
-    return f"coupler{j}.{q.key}"
+    """'coupler<j>.force' (or one of the two internal probes it is combined from)."""
+    return FAMILIES["coupler"].name(q, j)
+
+
+def dof_channel(dof_name: str, state: str) -> str:
+    """'<dof name>.<q|v|a>' of a vehicle DOF named by ``Train.dof_names``."""
+    return f"{dof_name}.{state}"
 
 
 def along_probe(j: int, q: Quantity, line: int | None = None) -> str:
     """Per-station probe name of an along channel ('along.<j>.q<I>' for line I)."""
-    return f"along.{j}.{ALONG_LINE_PREFIX}{line}" if line is not None else f"along.{j}.{q.key}"
+    key = q.key if line is None else f"{ALONG_LINE_PREFIX}{line}"
+    return ALONG_PROBE.format(station=j, quantity=key)
 
 
 def along_channel(q: Quantity) -> str:
-    return f"along.{q.key}"
-
-
-_NAMED = {"tyres": TYRES, "train": TRAIN}
-_BEARING_ALL = {**BEARING, **{q.key: q for q in BEARING_DASHPOT.values()}}
+    return FAMILIES["along"].name(q)
 
 
 def parse(name: str) -> Channel | None:
     """The family, owner, place and quantity of a channel name, or None for a name of no
     family (the one function that reads channel names back)."""
-    parts = name.split(".")
-    last, head = parts[-1], parts[0]
-    if len(parts) >= 2 and (parts[-2], last) in _DOF:  # car<i>.<body>.<dof>.<q|v|a>
-        car = head[3:] if len(parts) == 4 and head.startswith("car") else ""
-        return Channel("dof", car, ".".join(parts[1:-2]), _DOF[(parts[-2], last)])
-    if head == "along":
-        return Channel("along", "", "", ALONG[last]) if last in ALONG else None
-    if len(parts) == 3 and head == "beam":
-        owner = parts[1]
-        if last in STATION:
-            return Channel("station", owner, "", STATION[last])
-        if last in PIER and owner.startswith("pier"):
-            return Channel("pier", owner, "", PIER[last])
-        if last in _BEARING_ALL and owner.startswith("bearing"):
-            return Channel("bearing", owner, "", _BEARING_ALL[last])
-        return None
-    if len(parts) == 4 and head.startswith("car") and parts[1] == "floor" and last in FLOOR:
-        return Channel("floor", head[3:], parts[2], FLOOR[last])
-    if len(parts) == 2 and head.startswith("coupler") and last == COUPLER_FORCE.key:
-        return Channel("coupler", head[7:], "", COUPLER_FORCE)
-    if len(parts) == 2 and head in _NAMED and last in _NAMED[head]:
-        return Channel(head, "", "", _NAMED[head][last])
+    for family in FAMILIES.values():
+        channel = family.match(name)
+        if channel is not None:
+            return channel
     return None
 
 
@@ -427,9 +497,9 @@ def error_group(name: str) -> str | None:
     """Group of a main channel of ``error_vs_exact`` (the channels sharing one scale), or
     None: beam v and w ('displacement'), slip, mid-car floor accelerations, tyre forces."""
     channel = parse(name)
-    if channel is None or channel.family not in ("station", "floor", "tyres"):
+    if channel is None or channel.family.key not in ("station", "floor", "tyres"):
         return None
-    if channel.family == "floor" and channel.where != COMFORT_POINT:
+    if channel.family.key == "floor" and channel.where != COMFORT_POINT:
         return None
     return channel.quantity.error_group
 

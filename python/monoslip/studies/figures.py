@@ -45,17 +45,13 @@ def _panel_label(name: str, values) -> tuple[str, str, float]:
 
 
 def _where(name: str) -> str:
-    """Where a summary key's channel is, for a legend: the station or the car (and floor
-    point); '' for the other keys."""
+    """Where a summary key's channel (or car) is, for a legend; '' for the other keys."""
     parsed = channels.parse_summary(name)
-    channel = None if parsed is None else parsed.channel
-    if channel is None:
-        return "" if parsed is None or parsed.car is None else f"car{parsed.car}"
-    if channel.family in ("station", "pier", "bearing"):
-        return channel.owner.replace("_", " ")
-    if channel.family == "floor":
-        return f"car{channel.owner} {channel.where}"
-    return ""
+    if parsed is None:
+        return ""
+    if parsed.channel is not None:
+        return parsed.channel.legend
+    return "" if parsed.car is None else f"car{parsed.car}"
 
 
 def plot_slip_regions(
