@@ -85,15 +85,16 @@ def per_car_comfort(res) -> dict:
 
 def refinement_time(beam, repeat: int) -> float:
     """CPU time [s] of the eigenpair refinement alone (two compensated Rayleigh quotients and
-    one band solve, ``monoslip.beam._refined_eigenvalue``) on the Lanczos pair of ``beam``."""
-    from monoslip.model import beam as mb
+    one band solve, ``monoslip.model.eigen.refined_eigenvalue``) on the Lanczos pair of ``beam``."""
+    from monoslip.model.band import band_to_sparse
+    from monoslip.model.eigen import refined_eigenvalue, stiffness_inverse
 
-    M = mb.band_to_sparse(beam.Mb)
-    K_inv = mb._stiffness_inverse(beam.Kb)
+    M = band_to_sparse(beam.Mb)
+    K_inv = stiffness_inverse(beam.Kb)
     m = beam.modes(6, method="lanczos")
     j = m.kind.index("vertical bending")
     t, _ = cpu_best(
-        lambda: mb._refined_eigenvalue(beam.Kb, beam.Mb, M, K_inv, m.shapes[j], m.shapes[:j]),
+        lambda: refined_eigenvalue(beam.Kb, beam.Mb, M, K_inv, m.shapes[j], m.shapes[:j]),
         repeat,
     )
     return t

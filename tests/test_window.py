@@ -36,7 +36,7 @@ from monoslip.crossing.channels import _channel_kind
 from monoslip.crossing.result import error_vs_exact
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
-from monoslip.model.beam import band_to_dense
+from monoslip.model.band import band_to_dense
 from monoslip.model.speed_profile import SpeedProfile
 from monoslip.model.substructure import Bearing, Pier, Viaduct
 

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
-from ..model.beam import ELEM_NDOF, TrackBeam, _condensed_modes
+from ..model.beam import ELEM_NDOF, TrackBeam
+from ..model.eigen import condensed_modes
 
 __all__ = ["Structure", "WindowModel", "components", "run_windows", "window_schedule"]
 
@@ -125,7 +126,7 @@ def _fixed_interface_modes(K_II, M_II, m: int):
     if m == 0:
         return np.zeros((n, 0)), np.zeros(0)
     if massless.any():
-        lam, shapes = _condensed_modes(K_II, M_II, massless, m)
+        lam, shapes = condensed_modes(K_II, M_II, massless, m)
     else:
         lam, shapes = _core.eig_dense(np.ascontiguousarray(K_II), np.ascontiguousarray(M_II), m)
     phi = np.ascontiguousarray(shapes.T)

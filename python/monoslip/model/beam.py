@@ -17,6 +17,13 @@ import numpy as np
 from .. import _core
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
+from .band import band_to_dense, band_to_sparse
+from .eigen import (
+    condensed_modes,
+    lanczos_lowest,
+    refined_eigenvalue,
+    stiffness_inverse,
+)
 from .section import CompositeSection
 
 END_NODE_DOFS = 9  # the paper's end node; the conforming element adds tz' (offset DTZ)
@@ -920,14 +927,14 @@ class TrackBeam:
             n = check.integer("n", n, low=1, high=self.n_dof - 1)
             M = band_to_sparse(self.Mb)
             with one_thread():
-                lam, shapes = _lanczos_lowest(_stiffness_inverse(self.Kb), M, n)
+                lam, shapes = lanczos_lowest(stiffness_inverse(self.Kb), M, n)
         else:
             n = check.integer("n", n, low=1, high=self.n_dof)
             K, M = band_to_dense(self.Kb), band_to_dense(self.Mb)
             massless = ~M.any(axis=1)
             with one_thread():
                 if np.any(massless):
-                    lam, shapes = _condensed_modes(K, M, massless, n)
+                    lam, shapes = condensed_modes(K, M, massless, n)
                 elif method == "banded":
                     lam, shapes = _core.eig_banded(self.Kb, self.Mb, n)
                 else:
@@ -965,11 +972,11 @@ class TrackBeam:
                 hit = [i for i, k in enumerate(m.kind) if k == "vertical bending"]
                 if hit:
                     with one_thread():
-                        lam = _refined_eigenvalue(
+                        lam = refined_eigenvalue(
                             self.Kb,
                             self.Mb,
                             band_to_sparse(self.Mb),
-                            _stiffness_inverse(self.Kb),
+                            stiffness_inverse(self.Kb),
                             m.shapes[hit[0]],
                             m.shapes[: hit[0]],
                         )
@@ -1082,23 +1089,6 @@ class TrackBeam:
         return out.reshape(z_arr.shape)
 
 
-def _condensed_modes(K: np.ndarray, M: np.ndarray, massless: np.ndarray, n: int):
-    """Modes with the massless DOFs condensed out: K_red = K_rr - K_rm K_mm^-1 K_mr."""
-    import scipy.linalg as sla
-
-    r, m = ~massless, massless
-    Krm = K[np.ix_(r, m)]
-    Kmm_inv_Kmr = sla.solve(K[np.ix_(m, m)], Krm.T, assume_a="pos")
-    Kred = K[np.ix_(r, r)] - Krm @ Kmm_inv_Kmr
-    Kred = np.ascontiguousarray(0.5 * (Kred + Kred.T))
-    n = min(n, int(np.count_nonzero(r)))
-    lam, zr = _core.eig_dense(Kred, np.ascontiguousarray(M[np.ix_(r, r)]), n)
-    shapes = np.zeros((n, K.shape[0]))
-    shapes[:, r] = zr
-    shapes[:, m] = -(Kmm_inv_Kmr @ zr.T).T
-    return lam, shapes
-
-
 def rayleigh_pair(zeta: float, w1: float, w2: float) -> tuple[float, float]:
     """(a0 [1/s], a1 [s]) of Rayleigh damping with ratio ``zeta`` [-] at the circular
     frequencies ``w1`` and ``w2`` [rad/s] (either order): zeta(w) = a0/(2 w) + a1 w/2.
@@ -1107,43 +1097,6 @@ def rayleigh_pair(zeta: float, w1: float, w2: float) -> tuple[float, float]:
     if abs(w2 - w1) <= 1e-9 * w1:
         return 2.0 * zeta * w1, 0.0
     return 2.0 * zeta * w1 * w2 / (w1 + w2), 2.0 * zeta / (w1 + w2)
-
-
-def _stiffness_inverse(Kb: np.ndarray):
-    """K^-1 as a LinearOperator through the band Cholesky factor of K (band storage)."""
-    import scipy.sparse.linalg as spla
-    from scipy.linalg import lapack
-
-    factor, info = lapack.dpbtrf(np.asfortranarray(Kb.T), lower=1)
-    if info != 0:
-        raise np.linalg.LinAlgError(
-            f"stiffness matrix not positive definite (dpbtrf info "
-            f"{info}): a rigid-body motion is not held"
-        )
-
-    def solve(x):
-        return lapack.dpbtrs(factor, x, lower=1)[0]
-
-    return spla.LinearOperator((Kb.shape[0],) * 2, dtype=np.float64, matvec=solve)
-
-
-def _lanczos_lowest(K_inv, M, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest ``n`` eigenpairs of K x = lam M x (K positive definite, given by ``K_inv`` from
-    :func:`_stiffness_inverse`; M sparse, positive semi-definite) by shift-invert Lanczos at
-    shift 0: ARPACK iterates with K^-1 M, each step one band Cholesky solve.  The start
-    vector is fixed (seeded), so every run gives the same result; tol=0 asks for machine
-    precision.  Shapes are M-normalised, sorted by eigenvalue, largest component positive."""
-    import scipy.sparse.linalg as spla
-
-    n_dof = K_inv.shape[0]
-    v0 = np.random.default_rng(20240601).standard_normal(n_dof)
-    lam, vec = spla.eigsh(K_inv, k=n, M=M, sigma=0.0, which="LM", OPinv=K_inv, v0=v0, tol=0.0)
-    order = np.argsort(lam)
-    lam, shapes = lam[order], vec[:, order].T
-    shapes /= np.sqrt(np.einsum("mi,im->m", shapes, M @ shapes.T))[:, None]
-    big = np.argmax(np.abs(shapes), axis=1)
-    shapes *= np.sign(shapes[np.arange(n), big])[:, None]
-    return lam, np.ascontiguousarray(shapes)
 
 
 def _kinetic_fractions(M, shapes: np.ndarray, groups: np.ndarray) -> np.ndarray:
@@ -1163,84 +1116,19 @@ def _first_vertical_lanczos(Kb: np.ndarray, Mb: np.ndarray, groups: np.ndarray) 
     M = band_to_sparse(Mb)
     n_dof, n = Kb.shape[0], 4
     with one_thread():
-        K_inv = _stiffness_inverse(Kb)
+        K_inv = stiffness_inverse(Kb)
         while True:
             n = min(n, n_dof - 1)
-            lam, shapes = _lanczos_lowest(K_inv, M, n)
+            lam, shapes = lanczos_lowest(K_inv, M, n)
             kind = np.argmax(_kinetic_fractions(M, shapes, groups), axis=1)
             hit = np.nonzero(kind == MODE_KINDS.index("vertical bending"))[0]
             if hit.size:
                 j = int(hit[0])
-                lam = _refined_eigenvalue(Kb, Mb, M, K_inv, shapes[j], shapes[:j])
+                lam = refined_eigenvalue(Kb, Mb, M, K_inv, shapes[j], shapes[:j])
                 return float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
             if n == n_dof - 1:
                 raise ArithmeticError(f"no vertical bending mode among the lowest {n} modes")
             n *= 2
-
-
-_REFINE_STEPS = 4  # iterative-refinement steps of _refined_eigenvalue, at most
-
-
-def _refined_eigenvalue(Kb, Mb, M, K_inv, x: np.ndarray, lower: np.ndarray) -> float:
-    """Eigenvalue [1/s^2] of the pair (lam, x) of K x = lam M x, refined to ~1e-16 relative.
-
-    A float64 eigensolver places lam to eps |x|^T |K| |x| / x^T K x or worse (the large
-    stiffness entries of the layers and the connection cancel in a smooth mode: ~1e-10 for
-    Lanczos, ~1e-9 for dsygvx on the default beam).  Here the Rayleigh quotient and the
-    residual r = K x - lam M x are formed with compensated products (``_core.rayleigh_dd``,
-    error ~ eps^2 |x|^T |K| |x|), and one step of iterative refinement x <- x - K^-1 r (the
-    double Cholesky factor of K suffices: the correction is small, so its own relative
-    error does not matter) with ``lower`` projected out M-orthogonally (the modes below, whose
-    components K^-1 M would amplify) precedes the next Rayleigh quotient, whose error is
-    second order in the error of x; steps repeat (at most ``_REFINE_STEPS``) until the
-    quotient moves by <= 4 eps (one step on the beams measured: the solvers' vectors are
-    already good to second order; a poor start, such as dsygvx's on a viaduct on soft
-    bearings, 2e-7 off, takes two).
-
-    Parameters
-    ----------
-    Kb, Mb : ndarray
-        Stiffness [N/m] and mass [kg] in lower band storage (n_dof, kd + 1).
-    M : sparse matrix
-        The mass, from :func:`band_to_sparse` [kg].
-    K_inv : LinearOperator
-        K^-1 from :func:`_stiffness_inverse` [m/N].
-    x : ndarray
-        Approximate eigenvector (n_dof,) [m or rad].
-    lower : ndarray
-        M-orthonormal approximate eigenvectors of the modes below, (j, n_dof) [m or rad].
-    """
-    lam, r = _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
-    for _ in range(_REFINE_STEPS):
-        x = x - K_inv.matvec(r)
-        if len(lower):
-            x = x - lower.T @ (lower @ (M @ x))
-        prev, (lam, r) = lam, _core.rayleigh_dd(Kb, Mb, np.ascontiguousarray(x))
-        if abs(lam - prev) <= 4 * np.finfo(float).eps * abs(lam):
-            break
-    return lam
-
-
-def band_to_sparse(ab: np.ndarray):
-    """scipy.sparse CSR symmetric matrix from lower band storage ab[j, d] = A[j + d, j]."""
-    import scipy.sparse as sp
-
-    n, kd1 = ab.shape
-    diags = [ab[: n - d, d] for d in range(kd1)]
-    lower = sp.diags(diags, [-d for d in range(kd1)], shape=(n, n), format="csr")
-    return (lower + sp.diags(diags[1:], list(range(1, kd1)), shape=(n, n), format="csr")).tocsr()
-
-
-def band_to_dense(ab: np.ndarray) -> np.ndarray:
-    """Dense symmetric matrix from lower band storage ab[j, d] = A[j + d, j]."""
-    n, kd1 = ab.shape
-    A = np.zeros((n, n))
-    for d in range(kd1):
-        idx = np.arange(n - d)
-        A[idx + d, idx] = ab[: n - d, d]
-        if d:
-            A[idx, idx + d] = ab[: n - d, d]
-    return A
 
 
 def _unpack_load(name, load, default_pos, value_desc, pos_desc):
