@@ -358,7 +358,7 @@ def test_run_command_prints_the_fatigue_summary(tmp_path, capsys):
 def test_stud_fatigue_crossing_and_panel():
     import matplotlib.pyplot as plt
 
-    from monoslip.assessment.fatigue import _crossing
+    from monoslip.studies.fatigue_study import _crossing
     from monoslip.studies.figures import _fatigue_panel
 
     k = np.logspace(6, 10, 5)

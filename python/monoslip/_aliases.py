@@ -2,7 +2,9 @@
 ``monoslip.fatigue``, ...), kept importable after the package was grouped by layer
 (docs/architecture.md): each old path is the module that now holds its contents, imported
 when first asked for.  ``monoslip.simulate`` and ``monoslip.sweep`` are not among them:
-those names are the functions ``ms.simulate`` and ``ms.sweep``."""
+those names are the functions ``ms.simulate`` and ``ms.sweep``.  A name that moved up a
+floor out of its module (``monoslip.fatigue.stiffness_trade_off``, now in the studies) is
+put back on the old module (``MOVED_NAMES``): the lower floor cannot import it."""
 
 from __future__ import annotations
 
@@ -32,6 +34,11 @@ OLD_PATHS = {
     "_figstyle": "foundation.figstyle",
 }
 
+#: module (under monoslip) -> {name it exported in 0.1: the module above that holds it now}
+MOVED_NAMES = {
+    "assessment.fatigue": {"stiffness_trade_off": "studies.fatigue_study"},
+}
+
 
 class _OldPathFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     def find_spec(self, fullname, path=None, target=None):
@@ -48,6 +55,13 @@ class _OldPathFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
 
 def install() -> None:
-    """Put the finder on ``sys.meta_path`` (once)."""
+    """Put the finder on ``sys.meta_path`` (once) and the moved names back on their old
+    modules (in their ``__all__`` too)."""
     if not any(isinstance(f, _OldPathFinder) for f in sys.meta_path):
         sys.meta_path.append(_OldPathFinder())
+    for old, names in MOVED_NAMES.items():
+        module = importlib.import_module(f"monoslip.{old}")
+        for name, home in names.items():
+            setattr(module, name, getattr(importlib.import_module(f"monoslip.{home}"), name))
+            if name not in module.__all__:
+                module.__all__.append(name)

@@ -16,7 +16,6 @@ curve divided by gamma_Mf.  Theory, sources and what is left out: docs/theory.md
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 
@@ -58,7 +57,6 @@ __all__ = [
     "SNCurve",
     "rainflow_cycles",
     "steel_fibre_stress",
-    "stiffness_trade_off",
     "stud_shear_stress",
     "traffic",
     "turning_points",
@@ -742,75 +740,3 @@ def traffic(
         peak_stud_force=max(p["peak_stud_force"] for p, _ in parts),
         check=fc,
     )
-
-
-# -- stud fatigue over the connection stiffness (the slip study) ---------------------------
-
-#: the fatigue columns of the slip study's table
-FATIGUE_METRICS = (
-    "fatigue.studs.spacing",
-    "fatigue.studs.diameter",
-    "fatigue.studs.damage",
-    "fatigue.studs.max_range",
-    "fatigue.studs.equivalent_range",
-    "fatigue.studs.station",
-    "fatigue.bottom_flange.damage",
-    "fatigue.top_flange.damage",
-)
-
-
-def _crossing(k, y, level) -> float:
-    """Largest k where log y crosses log level, going down in k (log-linear between cases);
-    NaN if it does not cross."""
-    with np.errstate(divide="ignore"):
-        d = np.log(np.maximum(y, 1e-300)) - np.log(np.maximum(level, 1e-300))
-    idx = np.nonzero((d[:-1] > 0) != (d[1:] > 0))[0]
-    if idx.size == 0:
-        return math.nan
-    i = idx[-1]
-    t = d[i] / (d[i] - d[i + 1])
-    return float(np.exp(np.log(k[i]) + t * (np.log(k[i + 1]) - np.log(k[i]))))
-
-
-def stiffness_trade_off(sw) -> dict | None:
-    """Stud fatigue over the connection stiffness of a slip study (the fatigue panel of
-    ``plotting_sweep.plot_slip_regions``).
-
-    Parameters
-    ----------
-    sw : SweepResult
-        A sweep over ``connection_stiffness`` [N/m^2] whose recipe has a stud type.
-
-    Returns
-    -------
-    dict or None
-        {'k': stiffnesses [N/m^2], 'studs', 'bottom_flange': median design-life damage [-],
-        'k_damage_1': stiffness where the stud damage reaches 1 [N/m^2],
-        'k_governs': below it the studs' damage exceeds the bottom flange's [N/m^2],
-        'buildable': (k_min, k_max) [N/m^2] of rows 5 d to 0.8 m apart or None,
-        'diameter': stud diameter [m]}; None when the runs have no fatigue keys.
-    """
-    if "fatigue.studs.damage" not in sw.summary:
-        return None
-    k_all = np.asarray(sw.params["connection_stiffness"], dtype=float)
-    k = np.unique(k_all[k_all > 0])
-    med = {}
-    for name in ("studs", "bottom_flange"):
-        y = np.asarray(sw.summary[f"fatigue.{name}.damage"], dtype=float)
-        med[name] = np.array([np.nanmedian(y[k_all == kk]) for kk in k])
-    # the layouts EN 1994-1-1 allows: rows 5 d (6.6.5.7(4)) to 800 mm (6.6.5.5(3)) apart
-    spacing = np.array(
-        [np.nanmedian(np.asarray(sw.summary["fatigue.studs.spacing"])[k_all == kk]) for kk in k]
-    )
-    d = float(np.nanmedian(sw.summary["fatigue.studs.diameter"]))
-    ok = (spacing >= 5 * d) & (spacing <= 0.8)
-    buildable = (float(k[ok].min()), float(k[ok].max())) if np.any(ok) else None
-    return {
-        "k": k,
-        "studs": med["studs"],
-        "bottom_flange": med["bottom_flange"],
-        "buildable": buildable,
-        "diameter": d,
-        "k_damage_1": _crossing(k, med["studs"], np.ones_like(k)),
-        "k_governs": _crossing(k, med["studs"], med["bottom_flange"]),
-    }

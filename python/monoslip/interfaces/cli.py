@@ -12,13 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..assessment.fatigue import stiffness_trade_off
 from ..crossing.channels import summary_unit
 from ..crossing.run import simulate
 from ..foundation.figstyle import save, scenario_caption, sci
 from ..model.beam import Connection, TrackBeam
 from ..model.section import CompositeSection
 from ..model.speed_profile import SpeedProfile
+from ..studies.fatigue_study import stiffness_trade_off
 from ..studies.regions import DEFAULT_SLIP_METRICS
 from ..studies.search import slip_search
 from ..studies.sweep import slip_study
