@@ -28,6 +28,7 @@ def _classes() -> dict:
         "model.speed_profile",
         "model.substructure",
         "model.vehicle",
+        "model.vehicle_parts",
     ):
         mod = importlib.import_module(f"monoslip.{name}")
         for name in dir(mod):

@@ -15,11 +15,14 @@ Mass, suspension stiffness and damping are built in C (``csrc/vehicle.c``) by La
 equations from the kinetic energy, the spring energies and the dissipation function of the
 flat description this module produces.  Tyres are not part of the suspension matrices: they
 couple the vehicle to the beam and are returned as a :class:`TyreTable` of contacts.
+
+The parts are :mod:`~monoslip.model.vehicle_parts`'s, the preset car
+:mod:`~monoslip.model.vehicle_presets`'s, the car's JSON file
+:mod:`~monoslip.model.vehicle_io`'s; :class:`Car` and :class:`Train` are the entry points.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -29,261 +32,17 @@ import scipy.linalg
 
 from .. import _core
 from ..foundation import validate as check
+from . import vehicle_io, vehicle_presets
+from .vehicle_parts import (
+    DOF_NAMES,
+    KIND_CODES,
+    AirSpring,
+    Body,
+    Coupler,
+    Tyre,
+)
 
-DOF_NAMES = ("surge", "sway", "bounce", "roll", "pitch", "yaw")
-KIND_CODES = {"running": 0, "guide": 1, "stabilizing": 2}
-KIND_NAMES = {v: k for k, v in KIND_CODES.items()}
 _TOL = 1e-6  # m; how close a tyre's contact point must be to the beam envelope
-
-
-def _body_index(name: str, value, unit: str) -> int:
-    """An index into ``Car.bodies`` (range against the car is checked by :class:`Car`)."""
-    return check.integer(name, value, low=0)
-
-
-def _spring_dashpots(obj) -> None:
-    """The three stiffnesses [N/m] and dampings [N s/m] of an AirSpring or a Coupler, >= 0."""
-    axes = ("vertical", "lateral", "longitudinal")
-    check.fields(obj, [f"k_{a}" for a in axes], "N/m", check.nonnegative)
-    check.fields(obj, [f"c_{a}" for a in axes], "N s/m", check.nonnegative)
-
-
-# ---- building blocks ------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Body:
-    """A rigid body of the vehicle.
-
-    Parameters
-    ----------
-    name : str
-        Label used in DOF names (``"body"``, ``"bogie_front"``, ...).
-    mass : float
-        Mass [kg], > 0.
-    cg : tuple of 3 floats
-        Centre of gravity (x, y, z) [m] in car coordinates (y above the running surface).
-    roll_inertia, pitch_inertia, yaw_inertia : float
-        Moments of inertia about the centre of gravity [kg·m²] about z, x and y, >= 0
-        (default 0).  Only the rotations kept need one: a rotation with zero inertia is
-        left out of the car's DOFs by default (see :class:`Car` ``keep``).
-    products : tuple of 3 floats
-        Off-diagonal entries (xy, yz, xz) of the inertia tensor [kg·m²] (tensor entries, i.e.
-        minus the products of inertia); default 0.  The tensor on the axes with a positive
-        moment must be positive definite; an axis with zero moment has no products.
-    """
-
-    name: str
-    mass: float
-    cg: tuple[float, float, float]
-    roll_inertia: float = 0.0
-    pitch_inertia: float = 0.0
-    yaw_inertia: float = 0.0
-    products: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        check.instance("Body.name", self.name, str, "a str")
-        p = f"Body {self.name!r}"
-        object.__setattr__(self, "mass", check.positive(f"{p}.mass", self.mass, "kg"))
-        object.__setattr__(self, "cg", check.vector(f"{p}.cg", self.cg, 3, "m"))
-        check.fields(
-            self,
-            ("roll_inertia", "pitch_inertia", "yaw_inertia"),
-            "kg m^2",
-            check.nonnegative,
-            prefix=p,
-        )
-        object.__setattr__(
-            self, "products", check.vector(f"{p}.products", self.products, 3, "kg m^2")
-        )
-        J = self.inertia_tensor()
-        on = np.diag(J) > 0.0
-        if np.any(J[~on, :] != 0.0) or (
-            np.any(on) and np.linalg.eigvalsh(J[np.ix_(on, on)]).min() <= 0.0
-        ):
-            raise ValueError(
-                f"{p}: inertia tensor (roll_inertia, pitch_inertia, yaw_inertia, products) "
-                "must be positive definite on the axes with a positive moment, with no "
-                "products on an axis of zero moment (kg m^2)"
-            )
-
-    def rotation_inertia(self, dof: str) -> float:
-        """Inertia of one of the body's DOFs.
-
-        Parameters
-        ----------
-        dof : str
-            A DOF kind of ``DOF_NAMES`` ('surge' ... 'yaw').
-
-        Returns
-        -------
-        float
-            The moment of inertia [kg·m²] of a rotation; the mass [kg] of a translation.
-        """
-        return {
-            "roll": self.roll_inertia,
-            "pitch": self.pitch_inertia,
-            "yaw": self.yaw_inertia,
-        }.get(dof, self.mass)
-
-    def inertia_tensor(self) -> np.ndarray:
-        """Inertia tensor about the centre of gravity in (x, y, z) [kg·m²]."""
-        ixy, iyz, ixz = self.products
-        return np.array(
-            [
-                [self.pitch_inertia, ixy, ixz],
-                [ixy, self.yaw_inertia, iyz],
-                [ixz, iyz, self.roll_inertia],
-            ]
-        )
-
-
-@dataclass(frozen=True)
-class AirSpring:
-    """Secondary suspension: spring–dashpots in three directions at one point.
-
-    Parameters
-    ----------
-    lower : int
-        Index of the body below (a bogie) in ``Car.bodies``.
-    position : tuple of 3 floats
-        Point (x, y, z) [m] in car coordinates where both bodies' displacements are taken.
-    k_vertical, k_lateral, k_longitudinal : float
-        Stiffness [N/m] along y, x and z, >= 0 (lateral and longitudinal default 0).
-    c_vertical, c_lateral, c_longitudinal : float
-        Damping [N·s/m] along y, x and z, >= 0 (lateral and longitudinal default 0).
-    upper : int
-        Index of the body above (default 0, the car body).
-    """
-
-    lower: int
-    position: tuple[float, float, float]
-    k_vertical: float
-    c_vertical: float
-    k_lateral: float = 0.0
-    c_lateral: float = 0.0
-    k_longitudinal: float = 0.0
-    c_longitudinal: float = 0.0
-    upper: int = 0
-
-    def __post_init__(self) -> None:
-        check.fields(self, ("lower", "upper"), "-", _body_index)
-        object.__setattr__(
-            self, "position", check.vector("AirSpring.position", self.position, 3, "m")
-        )
-        _spring_dashpots(self)
-
-    def elements(self) -> list[tuple[tuple[float, ...], float, float]]:
-        """(direction, k, c) of the three directional spring–dashpots."""
-        return [
-            ((0.0, 1.0, 0.0), self.k_vertical, self.c_vertical),
-            ((1.0, 0.0, 0.0), self.k_lateral, self.c_lateral),
-            ((0.0, 0.0, 1.0), self.k_longitudinal, self.c_longitudinal),
-        ]
-
-
-@dataclass(frozen=True)
-class Tyre:
-    """A pneumatic tyre: massless linear spring–dashpot along the beam surface normal.
-
-    Parameters
-    ----------
-    body : int
-        Index of the body (a bogie) carrying the tyre in ``Car.bodies``.
-    kind : {"running", "guide", "stabilizing"}
-        Running tyres roll on the beam top (normal (0, 1)); guide tyres on the upper side
-        faces, stabilizing tyres on the lower side faces (normal (±1, 0): +1 on the left
-        face x > 0, −1 on the right face).
-    position : tuple of 3 floats
-        Contact point (x, y, z) [m] in car coordinates: y = 0 on the running surface,
-        |x| = half-width of the beam envelope on a side face.
-    k : float
-        Radial stiffness [N/m], >= 0.
-    c : float
-        Radial damping [N·s/m], >= 0.
-    preload : float
-        Force in the static, undeformed position [N], >= 0 (guide and stabilizing tyres are
-        pressed against the beam; running tyres carry their load by deflection, preload 0).
-    unilateral : bool or None
-        Contact is lost (force 0) when the force would become tensile.  Default: True for
-        guide and stabilizing tyres, False for running tyres (a running-tyre lift-off is still
-        flagged).
-    """
-
-    body: int
-    kind: str
-    position: tuple[float, float, float]
-    k: float
-    c: float
-    preload: float = 0.0
-    unilateral: bool | None = None
-
-    def __post_init__(self) -> None:
-        check.choice("Tyre.kind", self.kind, KIND_CODES)
-        check.fields(self, ("body",), "-", _body_index)
-        object.__setattr__(self, "position", check.vector("Tyre.position", self.position, 3, "m"))
-        check.fields(self, ("k",), "N/m", check.nonnegative)
-        check.fields(self, ("c",), "N s/m", check.nonnegative)
-        check.fields(self, ("preload",), "N", check.nonnegative)
-        if self.unilateral is None:
-            object.__setattr__(self, "unilateral", self.kind != "running")
-        object.__setattr__(self, "unilateral", check.boolean("Tyre.unilateral", self.unilateral))
-
-    @property
-    def normal(self) -> tuple[float, float, float]:
-        """Unit outward normal of the beam surface at the contact (x, y, z)."""
-        if self.kind == "running":
-            return (0.0, 1.0, 0.0)
-        return (math.copysign(1.0, self.position[0]), 0.0, 0.0)
-
-    @property
-    def profile(self) -> int:
-        """Irregularity followed: 0 running surface, 1 left face, 2 right face."""
-        if self.kind == "running":
-            return 0
-        return 1 if self.position[0] > 0 else 2
-
-
-@dataclass(frozen=True)
-class Coupler:
-    """Spring–dashpot between the bodies of consecutive cars.
-
-    Parameters
-    ----------
-    k_longitudinal, k_lateral, k_vertical : float
-        Stiffness [N/m] along z, x, y, >= 0.
-    c_longitudinal, c_lateral, c_vertical : float
-        Damping [N·s/m] along z, x, y, >= 0.
-    height : float
-        Height of the coupling point above the running surface [m].
-    """
-
-    k_longitudinal: float = 5.0e6
-    c_longitudinal: float = 5.0e4
-    k_lateral: float = 1.0e5
-    c_lateral: float = 1.0e4
-    k_vertical: float = 1.0e5
-    c_vertical: float = 1.0e4
-    height: float = 1.0
-
-    def __post_init__(self) -> None:
-        _spring_dashpots(self)
-        object.__setattr__(self, "height", check.real("Coupler.height", self.height, "m"))
-
-    def elements(self) -> list[tuple[tuple[float, ...], float, float]]:
-        """(direction, k, c) of the three directional spring–dashpots.
-
-        Returns
-        -------
-        list of (tuple of float, float, float)
-            Unit direction (x, y, z), stiffness k [N/m] and damping c [N·s/m]: longitudinal
-            (along z), lateral (x) and vertical (y), in that order.
-        """
-        return [
-            ((0.0, 0.0, 1.0), self.k_longitudinal, self.c_longitudinal),
-            ((1.0, 0.0, 0.0), self.k_lateral, self.c_lateral),
-            ((0.0, 1.0, 0.0), self.k_vertical, self.c_vertical),
-        ]
 
 
 # ---- outputs --------------------------------------------------------------------------------
@@ -741,13 +500,7 @@ class Car:
         -------
         pathlib.Path
         """
-        import json
-
-        from ..foundation.describe import to_data
-
-        path = check.path("path", path)
-        path.write_text(json.dumps(to_data(self), indent=1))
-        return path
+        return vehicle_io.save(self, path)
 
     @classmethod
     def load(cls, path) -> Car:
@@ -768,15 +521,7 @@ class Car:
         ValueError
             The file does not exist or does not describe a Car.
         """
-        import json
-
-        from ..foundation.describe import from_data
-
-        path = check.path("path", path, exists=True)
-        car = from_data(json.loads(path.read_text()))
-        if not isinstance(car, Car):
-            raise ValueError(f"path: {path} describes a {type(car).__name__}, not a Car")
-        return car
+        return vehicle_io.load(path, cls)
 
     # -- presets --
 
@@ -792,158 +537,7 @@ class Car:
 
         Every value and its provenance is in the returned car's ``provenance``.
         """
-        return _hitachi_large(load)
-
-
-# ---- the Hitachi large-type preset ----------------------------------------------------------
-
-# No complete published parameter set of this car is available: the values are assumed,
-# chosen to be representative of the type (docs/theory.md §6.3).
-_A = "assumed (representative of the Hitachi large type; no published parameter set)"
-_HITACHI = {
-    "length": (15.0, "m", f"{_A}: car pitch 15.0 m"),
-    "bogie_spacing": (9.6, "m", f"{_A}: bogie centres 9.6 m apart"),
-    "wheelbase": (1.5, "m", f"{_A}: running-tyre wheelbase"),
-    "running_tyre_x": (0.20, "m", f"{_A}: running tyres ±0.20 m lateral"),
-    "air_spring_x": (0.9, "m", f"{_A}: air springs ±0.9 m lateral"),
-    "air_spring_y": (0.9, "m", f"{_A}: air springs 0.9 m above the running surface"),
-    "guide_tyre_z": (1.25, "m", f"{_A}: guide tyres ±1.25 m fore and aft of the bogie centre"),
-    "guide_tyre_y": (-0.35, "m", f"{_A}: guide tyres 0.35 m below the running surface"),
-    "stabilizing_tyre_y": (-1.10, "m", f"{_A}: stabilizing tyres 1.10 m below it"),
-    "stabilizing_tyre_z": (0.0, "m", "assumed: one per side at the bogie centre"),
-    "envelope_half_width": (0.425, "m", "assumed: Hitachi large-type beam envelope 0.85 m wide"),
-    "envelope_depth": (1.6, "m", "assumed: beam envelope 1.6 m total depth"),
-    "body_mass_AW0": (18000.0, "kg", f"{_A}: car body tare"),
-    "passengers_AW2": (13800.0, "kg", f"{_A}: 230 passengers x 60 kg"),
-    "standing_density_ratio_AW3": (
-        1.5,
-        "-",
-        "assumed: crush load AW3 at 9 standing passengers/m^2 against 6/m^2 at AW2 "
-        "(the usual AW2/AW3 densities of metro design loads), i.e. 1.5 x the AW2 passengers; "
-        "no axle-load cap applied (AW3 is an overload check: 12.4 t per axle)",
-    ),
-    "body_roll_inertia_AW2": (4.5e4, "kg m^2", f"{_A}: at AW2"),
-    "body_pitch_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
-    "body_yaw_inertia_AW2": (6.0e5, "kg m^2", f"{_A}: at AW2"),
-    "body_inertia_scaling": (1.0, "-", "assumed: body inertias scale with body mass off AW2"),
-    "body_cg_y": (2.0, "m", f"{_A}: car-body CG 2.0 m above the running surface"),
-    "bogie_mass": (5500.0, "kg", _A),
-    "bogie_roll_inertia": (3.0e3, "kg m^2", _A),
-    "bogie_pitch_inertia": (5.0e3, "kg m^2", _A),
-    "bogie_yaw_inertia": (6.0e3, "kg m^2", _A),
-    "bogie_cg_y": (0.2, "m", f"{_A}: bogie CG 0.2 m above the running surface"),
-    "air_spring_k_vertical": (4.0e5, "N/m", f"{_A}: per spring"),
-    "air_spring_c_vertical": (2.0e4, "N s/m", f"{_A}: per spring"),
-    "air_spring_k_lateral": (1.5e5, "N/m", f"{_A}: per spring"),
-    "air_spring_c_lateral": (1.5e4, "N s/m", f"{_A}: per spring"),
-    "air_spring_k_longitudinal": (
-        0.0,
-        "N/m",
-        "assumed 0: no longitudinal suspension value is available; surge couples only "
-        "through this stiffness and couplers, so it is a free (zero-frequency) motion "
-        "on a rigid track",
-    ),
-    "air_spring_c_longitudinal": (0.0, "N s/m", "assumed 0 (see air_spring_k_longitudinal)"),
-    "running_tyre_k": (1.5e6, "N/m", _A),
-    "running_tyre_c": (3.0e3, "N s/m", _A),
-    "side_tyre_k": (1.0e6, "N/m", f"{_A}: guide and stabilizing tyres"),
-    "side_tyre_c": (2.0e3, "N s/m", f"{_A}: guide and stabilizing tyres"),
-    "side_tyre_preload": (1.0e4, "N", f"{_A}: guide and stabilizing pre-load 10 kN"),
-}
-
-
-def _hitachi_large(load: str) -> Car:
-    check.choice("load", load, ("AW0", "AW2", "AW3"))
-    P = {k: v[0] for k, v in _HITACHI.items()}
-    prov = dict(_HITACHI)
-    m_aw2 = P["body_mass_AW0"] + P["passengers_AW2"]
-    if load == "AW0":
-        m_body = P["body_mass_AW0"]
-    elif load == "AW2":
-        m_body = m_aw2
-    else:
-        m_body = P["body_mass_AW0"] + P["standing_density_ratio_AW3"] * P["passengers_AW2"]
-    prov["body_mass"] = (
-        m_body,
-        "kg",
-        {
-            "AW0": "tare",
-            "AW2": "tare + 230 x 60 kg",
-            "AW3": "tare + 1.5 x 230 x 60 kg (9 instead of 6 standing passengers/m^2)",
-        }[load],
-    )
-    scale = m_body / m_aw2
-    body = Body(
-        "body",
-        m_body,
-        (0.0, P["body_cg_y"], 0.0),
-        roll_inertia=P["body_roll_inertia_AW2"] * scale,
-        pitch_inertia=P["body_pitch_inertia_AW2"] * scale,
-        yaw_inertia=P["body_yaw_inertia_AW2"] * scale,
-    )
-    half = 0.5 * P["bogie_spacing"]
-    bogies = [
-        Body(
-            name,
-            P["bogie_mass"],
-            (0.0, P["bogie_cg_y"], zc),
-            P["bogie_roll_inertia"],
-            P["bogie_pitch_inertia"],
-            P["bogie_yaw_inertia"],
-        )
-        for name, zc in (("bogie_front", half), ("bogie_rear", -half))
-    ]
-    springs, tyres = [], []
-    hw = P["envelope_half_width"]
-    for bi, zc in ((1, half), (2, -half)):
-        for side in (1.0, -1.0):
-            springs.append(
-                AirSpring(
-                    bi,
-                    (side * P["air_spring_x"], P["air_spring_y"], zc),
-                    P["air_spring_k_vertical"],
-                    P["air_spring_c_vertical"],
-                    P["air_spring_k_lateral"],
-                    P["air_spring_c_lateral"],
-                    P["air_spring_k_longitudinal"],
-                    P["air_spring_c_longitudinal"],
-                )
-            )
-        for dz in (0.5 * P["wheelbase"], -0.5 * P["wheelbase"]):
-            for side in (1.0, -1.0):
-                tyres.append(
-                    Tyre(
-                        bi,
-                        "running",
-                        (side * P["running_tyre_x"], 0.0, zc + dz),
-                        P["running_tyre_k"],
-                        P["running_tyre_c"],
-                    )
-                )
-        side_tyre = dict(k=P["side_tyre_k"], c=P["side_tyre_c"], preload=P["side_tyre_preload"])
-        for dz in (P["guide_tyre_z"], -P["guide_tyre_z"]):
-            for side in (1.0, -1.0):
-                pos = (side * hw, P["guide_tyre_y"], zc + dz)
-                tyres.append(Tyre(bi, "guide", pos, **side_tyre))
-        for side in (1.0, -1.0):
-            tyres.append(
-                Tyre(
-                    bi,
-                    "stabilizing",
-                    (side * hw, P["stabilizing_tyre_y"], zc + P["stabilizing_tyre_z"]),
-                    **side_tyre,
-                )
-            )
-    return Car(
-        bodies=(body, *bogies),
-        air_springs=tuple(springs),
-        tyres=tuple(tyres),
-        length=P["length"],
-        envelope_half_width=hw,
-        envelope_depth=P["envelope_depth"],
-        name=f"hitachi_large_{load}",
-        provenance=prov,
-    )
+        return cls(**vehicle_presets.hitachi_large(load))
 
 
 # ---- train ----------------------------------------------------------------------------------
