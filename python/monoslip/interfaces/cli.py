@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import re
@@ -264,84 +265,16 @@ def sweep_main(args) -> int:
     every summary key), ``slip_regions.csv``/``slip_regions.json``, the store ``store/`` and
     ``slip_regions.png`` under ``out``.
     """
-    from ..studies.figures import plot_slip_regions  # matplotlib: after main() picks the backend
-
     out = Path(getattr(args, "out", None) or "out")
     out.mkdir(parents=True, exist_ok=True)
     chosen = getattr(args, "metrics", None)
     metrics = list(chosen or DEFAULT_SLIP_METRICS)
     tol = float(getattr(args, "tol", None) or 0.01)
-    stiffness = getattr(args, "stiffness", None)
-    progress = bool(getattr(args, "progress", True))
-    workers = getattr(args, "workers", None)
-    scheduler = getattr(args, "scheduler", None)
     _check_metrics(getattr(args, "scenario", None), metrics, explicit=bool(chosen))
-    client = None
-    if scheduler:
-        try:
-            from distributed import Client
-        except ImportError as exc:
-            raise ValueError(
-                "--scheduler needs dask.distributed (pip install 'dask[distributed]')"
-            ) from exc
-        client = Client(scheduler)
-        executor = client
-    else:
-        executor = None
-    full_grid = bool(getattr(args, "full_grid", False))
-    try:
-        t0 = time.perf_counter()
-        if full_grid:
-            sw = slip_study(
-                getattr(args, "scenario", None),
-                stiffness=stiffness,
-                executor=executor,
-                workers=workers,
-                store=out / "store",
-                progress=progress,
-            )
-        else:
-            sw = slip_search(
-                getattr(args, "scenario", None),
-                stiffness=stiffness,
-                metrics=chosen,
-                tol=tol,
-                executor=executor,
-                workers=workers,
-                store=out / "store",
-                progress=progress,
-            )
-            metrics = list(sw.search["metrics"])
-        wall = time.perf_counter() - t0
-    finally:
-        if client is not None:
-            client.close()
-
-    def computed(m):
-        return m in sw.summary and np.isfinite(np.asarray(sw.summary[m], dtype=float)).any()
-
-    missing = [m for m in metrics if not computed(m)]
-    if missing and not chosen:  # e.g. Sperling needs runs of 2.5 s or longer
-        print(f"monoslip sweep: the runs give no {', '.join(missing)}; left out")
-        metrics = [m for m in metrics if computed(m)]
-        missing = [] if metrics else missing
-    if missing:
-        raise ValueError(f"metrics {missing} were not computed by the runs (NaN in every case)")
+    sw, metrics, wall = _run_slip_study(args, out / "store", chosen, tol, metrics)
+    metrics = _computed_metrics(sw, metrics, chosen)
     reg = sw.slip_regions(metrics=metrics, tol=tol)
-    sw.to_csv(out / "sweep.csv")  # every summary key of every case, not only the metrics
-    sw.to_json(out / "sweep.json")
-    reg.to_csv(out / "slip_regions.csv")
-    reg.to_json(out / "slip_regions.json")
-    fat = stiffness_trade_off(sw)
-    sc0 = _scenario_of(getattr(args, "scenario", None))
-    caption = scenario_caption(sc0, with_stiffness=False)
-    if sw.search is not None:
-        caption += (
-            f"; {sw.search['cases_run']} of {sw.search['grid_points']} grid points "
-            "run (adaptive search)"
-        )
-    fig = plot_slip_regions(reg, caption=caption, fatigue=fat)
-    save(fig, out / "slip_regions.png", parallel=True)
+    fat = _write_slip_study(sw, reg, out, getattr(args, "scenario", None))
     print(f"monoslip sweep: {len(sw)} cases in {wall:.1f} s, tolerance {tol:g}")
     if sw.search is not None:
         s = sw.search
@@ -350,6 +283,98 @@ def sweep_main(args) -> int:
             f"  adaptive search: {s['cases_run']} of the {s['grid_points']} grid points run "
             f"in {n} round{'s' if n != 1 else ''} (--full-grid runs all)"
         )
+    _print_critical_stiffness(reg, metrics)
+    if fat is not None:
+        _print_trade_off(fat)
+    print(
+        f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
+        f"{out / 'slip_regions.png'} and the store {out / 'store'}"
+    )
+    return 0
+
+
+@contextlib.contextmanager
+def _executor(scheduler: str | None):
+    """The Dask client of the scheduler at ``scheduler`` (closed on leaving), or None (the
+    studies' own executor)."""
+    if not scheduler:
+        yield None
+        return
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise ValueError(
+            "--scheduler needs dask.distributed (pip install 'dask[distributed]')"
+        ) from exc
+    client = Client(scheduler)
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def _run_slip_study(args, store: Path, chosen, tol: float, metrics: list) -> tuple:
+    """(SweepResult, metrics, wall time [s]) of the study of ``monoslip sweep``: the adaptive
+    search (whose metrics are the ones it located), or every grid point with ``.full_grid``."""
+    kw = dict(
+        stiffness=getattr(args, "stiffness", None),
+        workers=getattr(args, "workers", None),
+        store=store,
+        progress=bool(getattr(args, "progress", True)),
+    )
+    scenario = getattr(args, "scenario", None)
+    with _executor(getattr(args, "scheduler", None)) as executor:
+        t0 = time.perf_counter()
+        if getattr(args, "full_grid", False):
+            sw = slip_study(scenario, executor=executor, **kw)
+        else:
+            sw = slip_search(scenario, metrics=chosen, tol=tol, executor=executor, **kw)
+            metrics = list(sw.search["metrics"])
+        wall = time.perf_counter() - t0
+    return sw, metrics, wall
+
+
+def _computed_metrics(sw, metrics: list, chosen) -> list:
+    """The metrics the runs computed: a default one they give no value of is left out (e.g.
+    Sperling needs runs of 2.5 s or longer), a chosen one is an error."""
+
+    def computed(m):
+        return m in sw.summary and np.isfinite(np.asarray(sw.summary[m], dtype=float)).any()
+
+    missing = [m for m in metrics if not computed(m)]
+    if missing and not chosen:
+        print(f"monoslip sweep: the runs give no {', '.join(missing)}; left out")
+        metrics = [m for m in metrics if computed(m)]
+        missing = [] if metrics else missing
+    if missing:
+        raise ValueError(f"metrics {missing} were not computed by the runs (NaN in every case)")
+    return metrics
+
+
+def _write_slip_study(sw, reg, out: Path, scenario) -> dict | None:
+    """Write the tables and the slip-regions figure of a slip study under ``out``; returns
+    the stud-fatigue trade-off (None without studs)."""
+    from ..studies.figures import plot_slip_regions  # matplotlib: after main() picks the backend
+
+    sw.to_csv(out / "sweep.csv")  # every summary key of every case, not only the metrics
+    sw.to_json(out / "sweep.json")
+    reg.to_csv(out / "slip_regions.csv")
+    reg.to_json(out / "slip_regions.json")
+    fat = stiffness_trade_off(sw)
+    caption = scenario_caption(_scenario_of(scenario), with_stiffness=False)
+    if sw.search is not None:
+        caption += (
+            f"; {sw.search['cases_run']} of {sw.search['grid_points']} grid points "
+            "run (adaptive search)"
+        )
+    fig = plot_slip_regions(reg, caption=caption, fatigue=fat)
+    save(fig, out / "slip_regions.png", parallel=True)
+    return fat
+
+
+def _print_critical_stiffness(reg, metrics: list) -> None:
+    """The table of ``monoslip sweep``: each metric's limit and critical stiffness with its
+    alpha L, then the overall one."""
     print(
         f"  {'metric':34s} {'limit':>12s} {'unit':9s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}"
     )
@@ -372,24 +397,22 @@ def sweep_main(args) -> int:
             "  (a response has not settled inside the sweep: extend the stiffness range "
             "or refine it)"
         )
-    if fat is not None:
-        k1, kx = fat["k_damage_1"], fat["k_governs"]
-        b = fat["buildable"]
-        print(
-            f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
-            f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
-            f" N/m^2; damage 1 at k = "
-            + (f"{k1:.3g}" if math.isfinite(k1) else "-")
-            + " N/m^2; studs govern over the bottom flange below k = "
-            + (f"{kx:.3g}" if math.isfinite(kx) else "-")
-            + " N/m^2; rows 5d..0.8 m apart: "
-            + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep")
-        )
+
+
+def _print_trade_off(fat: dict) -> None:
+    """One line of stud fatigue over the stiffness (``stiffness_trade_off``)."""
+    k1, kx = fat["k_damage_1"], fat["k_governs"]
+    b = fat["buildable"]
     print(
-        f"  wrote {out / 'sweep.csv'}, {out / 'slip_regions.csv'}, "
-        f"{out / 'slip_regions.png'} and the store {out / 'store'}"
+        f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
+        f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
+        f" N/m^2; damage 1 at k = "
+        + (f"{k1:.3g}" if math.isfinite(k1) else "-")
+        + " N/m^2; studs govern over the bottom flange below k = "
+        + (f"{kx:.3g}" if math.isfinite(kx) else "-")
+        + " N/m^2; rows 5d..0.8 m apart: "
+        + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep")
     )
-    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
