@@ -98,8 +98,6 @@ def plot_slip_regions(
     """
     ms = list(regions.metrics if metrics is None else metrics)
     n = len(ms) + (fatigue is not None)
-    k = regions.stiffness
-    kpos = k > 0
     kc_all = regions.critical_stiffness["overall"]
     c = regions.alpha_per_sqrt_k
     several = any(np.any(regions.spread[m][1] > regions.spread[m][0]) for m in ms)
@@ -113,92 +111,107 @@ def plot_slip_regions(
             constrained_layout=True,
         )
         for i, (ax, m) in enumerate(zip(axes[:, 0], ms)):
-            label, unit, f = _panel_label(m, regions.curves[m])
-            y = regions.curves[m] * f
-            lo, hi = (s * f for s in regions.spread[m])
-            if np.any(hi > lo):
-                ax.fill_between(
-                    k[kpos],
-                    lo[kpos],
-                    hi[kpos],
-                    color=PALETTE[0],
-                    alpha=0.25,
-                    lw=0,
-                    label="range over the cases (seeds)",
-                )
-            ax.plot(
-                k[kpos],
-                y[kpos],
-                "o-",
-                color=PALETTE[0],
-                ms=2.2,
-                lw=0.9,
-                label="median over the cases" if several else "response",
-            )
-            lim, band = regions.limit[m] * f, regions.band[m] * f
-            ax.axhspan(
-                lim - band,
-                lim + band,
-                color="0.6",
-                alpha=0.35,
-                lw=0,
-                label=f"limit $\\pm$ {regions.tol:g}"
-                + (" of the max" if regions.absolute[m] else ""),
-            )
-            if math.isfinite(kc_all):
-                ax.axvspan(
-                    k[kpos].min(),
-                    kc_all,
-                    color=PALETTE[1],
-                    alpha=0.08,
-                    lw=0,
-                    label="fluctuating region",
-                )
-                ax.axvline(kc_all, color="k", ls="--", lw=0.8, label="critical k (overall)")
-            kc = regions.critical_stiffness[m]
-            where = _where(m)
-            note = f"{where}: " if where else ""
-            if math.isfinite(kc):
-                ax.axvline(kc, color=PALETTE[1], lw=1.0, label="critical k (this metric)")
-                note += f"$k_c$ = {sci(kc)} N/m$^2$, $\\alpha L$ = {regions.alpha_L[m]:.1f}"
-            else:
-                note += "not settled inside the sweep"
-            ax.set_title(note, loc="left", fontsize=6.5)
-            ax.set_xscale("log")
-            ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
-            ax.grid(True)
+            _metric_panel(ax, regions, m, several)
             if i == 0 and math.isfinite(c) and c > 0:
-                sec = ax.secondary_xaxis(
-                    "top",
-                    functions=(
-                        lambda x: np.sqrt(np.maximum(x, 0)) * c,
-                        lambda a: (np.asarray(a) / c) ** 2,
-                    ),
-                )
-                sec.set_xscale("log")
-                sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
+                _alpha_L_axis(ax, c)
         if fatigue is not None:
             _fatigue_panel(axes[-1, 0], fatigue, kc_all)
         axes[-1, 0].set_xlabel("connection stiffness $k$ [N/m$^2$]", fontsize=7)
-        title = "Slip regions"
-        if math.isfinite(kc_all):
-            title += (
-                f": critical $k$ = {sci(kc_all)} N/m$^2$, "
-                f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
-            )
-        # the headline heads the legend: the layout keeps both clear of the panels
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(
-            handles,
-            labels,
-            loc="outside upper center",
-            ncol=2,
-            fontsize=6,
-            title=title,
-            title_fontsize=8,
-        )
+        _headline(fig, axes[0, 0], regions)
         add_caption(fig, caption or "")
     return fig
+
+
+def _metric_panel(ax, regions, m: str, several: bool) -> None:
+    """One metric of the slip-regions figure: its curve (and the range over the cases), the
+    limit band, the fluctuating region and the critical stiffnesses."""
+    k = regions.stiffness
+    kpos = k > 0
+    kc_all = regions.critical_stiffness["overall"]
+    label, unit, f = _panel_label(m, regions.curves[m])
+    y = regions.curves[m] * f
+    lo, hi = (s * f for s in regions.spread[m])
+    if np.any(hi > lo):
+        ax.fill_between(
+            k[kpos],
+            lo[kpos],
+            hi[kpos],
+            color=PALETTE[0],
+            alpha=0.25,
+            lw=0,
+            label="range over the cases (seeds)",
+        )
+    ax.plot(
+        k[kpos],
+        y[kpos],
+        "o-",
+        color=PALETTE[0],
+        ms=2.2,
+        lw=0.9,
+        label="median over the cases" if several else "response",
+    )
+    lim, band = regions.limit[m] * f, regions.band[m] * f
+    ax.axhspan(
+        lim - band,
+        lim + band,
+        color="0.6",
+        alpha=0.35,
+        lw=0,
+        label=f"limit $\\pm$ {regions.tol:g}" + (" of the max" if regions.absolute[m] else ""),
+    )
+    if math.isfinite(kc_all):
+        ax.axvspan(
+            k[kpos].min(), kc_all, color=PALETTE[1], alpha=0.08, lw=0, label="fluctuating region"
+        )
+        ax.axvline(kc_all, color="k", ls="--", lw=0.8, label="critical k (overall)")
+    kc = regions.critical_stiffness[m]
+    where = _where(m)
+    note = f"{where}: " if where else ""
+    if math.isfinite(kc):
+        ax.axvline(kc, color=PALETTE[1], lw=1.0, label="critical k (this metric)")
+        note += f"$k_c$ = {sci(kc)} N/m$^2$, $\\alpha L$ = {regions.alpha_L[m]:.1f}"
+    else:
+        note += "not settled inside the sweep"
+    ax.set_title(note, loc="left", fontsize=6.5)
+    ax.set_xscale("log")
+    ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
+    ax.grid(True)
+
+
+def _alpha_L_axis(ax, c: float) -> None:
+    """Top axis of ``ax`` in alpha L = c sqrt(k) [-] (``c``: alpha L per sqrt(k) [m/N^0.5])."""
+    sec = ax.secondary_xaxis(
+        "top",
+        functions=(
+            lambda x: np.sqrt(np.maximum(x, 0)) * c,
+            lambda a: (np.asarray(a) / c) ** 2,
+        ),
+    )
+    sec.set_xscale("log")
+    sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
+
+
+def _headline(fig, ax, regions) -> None:
+    """The legend of the panels (from ``ax``, the first) above them, headed by the overall
+    critical stiffness."""
+    kc_all = regions.critical_stiffness["overall"]
+    title = "Slip regions"
+    if math.isfinite(kc_all):
+        title += (
+            f": critical $k$ = {sci(kc_all)} N/m$^2$, "
+            f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
+        )
+    # the headline heads the legend: the layout keeps both clear of the panels
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(
+        handles,
+        labels,
+        loc="outside upper center",
+        ncol=2,
+        fontsize=6,
+        title=title,
+        title_fontsize=8,
+    )
 
 
 def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
