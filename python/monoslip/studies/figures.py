@@ -192,8 +192,7 @@ def _alpha_L_axis(ax, c: float) -> None:
 
 
 def _headline(fig, ax, regions) -> None:
-    """The legend of the panels (from ``ax``, the first) above them, headed by the overall
-    critical stiffness."""
+    """The legend of the panels above them, headed by the overall critical stiffness."""
     kc_all = regions.critical_stiffness["overall"]
     title = "Slip regions"
     if math.isfinite(kc_all):
@@ -201,7 +200,12 @@ def _headline(fig, ax, regions) -> None:
             f": critical $k$ = {sci(kc_all)} N/m$^2$, "
             f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
         )
-    # the headline heads the legend: the layout keeps both clear of the panels
+    _legend_above(fig, ax, title)
+
+
+def _legend_above(fig, ax, title: str) -> None:
+    """The legend of ``ax`` (the first panel; the others share its entries) above the
+    panels, headed by ``title``: the layout keeps both clear of the panels."""
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(
         handles,
@@ -351,14 +355,5 @@ def plot_speed_envelopes(
                 ax.set_title(where, fontsize=7, loc="left", pad=2)
             ax.grid(True)
         axes[-1, 0].set_xlabel("speed [km/h]", fontsize=7)
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(
-            handles,
-            labels,
-            loc="outside upper center",
-            ncol=2,
-            fontsize=6,
-            title="Envelopes and comfort against speed",
-            title_fontsize=8,
-        )
+        _legend_above(fig, axes[0, 0], "Envelopes and comfort against speed")
     return fig
