@@ -277,26 +277,10 @@ def plot_speed_envelopes(
         raise ValueError(
             f"plot_speed_envelopes needs a 'speed' axis [m/s]; this sweep has {list(sweep.params)}"
         )
-    varying = [
-        a
-        for a in sweep.params
-        if a not in ("speed", "seed") and len(set(np.asarray(sweep.params[a]).tolist())) > 1
-    ]
-    if group == "auto":
-        group = "load" if "load" in varying else (varying[0] if varying else None)
-    if group is not None and group not in sweep.params:
-        raise ValueError(f"group {group!r} is not an axis of the sweep ({list(sweep.params)})")
-    v = np.asarray(sweep.params["speed"], dtype=float)
-    groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
-    over = [
-        a
-        for a in sweep.params
-        if a not in ("speed", group) and len(set(np.asarray(sweep.params[a]).tolist())) > 1
-    ]
+    group, over = _speed_grouping(sweep, group)
     ms = [m for m in metrics if m in sweep.summary]
     if not ms:
         raise ValueError(f"none of {list(metrics)} is in the sweep summaries")
-    speeds = np.unique(v)
     with style():
         fig, axes = plt.subplots(
             len(ms),
@@ -307,48 +291,9 @@ def plot_speed_envelopes(
             constrained_layout=True,
         )
         for ax, m in zip(axes[:, 0], ms):
-            label, unit, f = _panel_label(m, sweep.summary[m])
-            y = sweep.summary[m] * f
-            for gi, g in enumerate(groups):
-                sel_g = np.ones(v.size, bool) if g is None else (sweep.params[group] == g)
-                med, lo, hi = [], [], []
-                for sp in speeds:
-                    yy = y[sel_g & (v == sp)]
-                    yy = yy[np.isfinite(yy)]
-                    med.append(np.median(yy) if yy.size else np.nan)
-                    lo.append(yy.min() if yy.size else np.nan)
-                    hi.append(yy.max() if yy.size else np.nan)
-                med, lo, hi = map(np.asarray, (med, lo, hi))
-                col = PALETTE[gi % len(PALETTE)]
-                what = (
-                    ("median" if np.any(hi > lo) else "response") if g is None else f"{group} {g}"
-                )
-                ax.plot(speeds * 3.6, med, "o-", ms=2.5, lw=0.9, color=col, label=what)
-                if np.any(hi > lo):
-                    ax.fill_between(
-                        speeds * 3.6,
-                        lo,
-                        hi,
-                        color=col,
-                        alpha=0.2,
-                        lw=0,
-                        label=f"min-max over {', '.join(over) or 'the cases'}" if gi == 0 else None,
-                    )
+            label, unit = _speed_panel(ax, sweep, m, group, over)
             if sperling_limits and ".sperling" in m:
-                for val, txt in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
-                    ax.axhline(val, color="0.4", ls=":", lw=0.7)
-                    ax.annotate(
-                        f"{txt} < {val}",
-                        (1.0, val),
-                        xycoords=("axes fraction", "data"),
-                        xytext=(2, 0),
-                        textcoords="offset points",
-                        fontsize=5.5,
-                        va="center",
-                        ha="left",
-                        color="0.3",
-                        annotation_clip=False,
-                    )
+                _sperling_grades(ax)
             where = _where(m)
             ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
             if where:
@@ -357,3 +302,75 @@ def plot_speed_envelopes(
         axes[-1, 0].set_xlabel("speed [km/h]", fontsize=7)
         _legend_above(fig, axes[0, 0], "Envelopes and comfort against speed")
     return fig
+
+
+def _speed_grouping(sweep, group: str | None) -> tuple[str | None, list[str]]:
+    """(the axis drawn as separate lines, the other varying axes a line's envelope spans) of
+    :func:`plot_speed_envelopes`'s ``group``."""
+    varying = [
+        a
+        for a in sweep.params
+        if a not in ("speed", "seed") and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
+    if group == "auto":
+        group = "load" if "load" in varying else (varying[0] if varying else None)
+    if group is not None and group not in sweep.params:
+        raise ValueError(f"group {group!r} is not an axis of the sweep ({list(sweep.params)})")
+    over = [
+        a
+        for a in sweep.params
+        if a not in ("speed", group) and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
+    return group, over
+
+
+def _speed_panel(ax, sweep, m: str, group: str | None, over: list[str]) -> tuple[str, str]:
+    """One metric against speed [km/h]: per group the median and the min-max envelope over
+    the other cases at each speed; returns the panel's (quantity, unit)."""
+    v = np.asarray(sweep.params["speed"], dtype=float)
+    speeds = np.unique(v)
+    groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
+    label, unit, f = _panel_label(m, sweep.summary[m])
+    y = sweep.summary[m] * f
+    for gi, g in enumerate(groups):
+        sel_g = np.ones(v.size, bool) if g is None else (sweep.params[group] == g)
+        med, lo, hi = [], [], []
+        for sp in speeds:
+            yy = y[sel_g & (v == sp)]
+            yy = yy[np.isfinite(yy)]
+            med.append(np.median(yy) if yy.size else np.nan)
+            lo.append(yy.min() if yy.size else np.nan)
+            hi.append(yy.max() if yy.size else np.nan)
+        med, lo, hi = map(np.asarray, (med, lo, hi))
+        col = PALETTE[gi % len(PALETTE)]
+        what = ("median" if np.any(hi > lo) else "response") if g is None else f"{group} {g}"
+        ax.plot(speeds * 3.6, med, "o-", ms=2.5, lw=0.9, color=col, label=what)
+        if np.any(hi > lo):
+            ax.fill_between(
+                speeds * 3.6,
+                lo,
+                hi,
+                color=col,
+                alpha=0.2,
+                lw=0,
+                label=f"min-max over {', '.join(over) or 'the cases'}" if gi == 0 else None,
+            )
+    return label, unit
+
+
+def _sperling_grades(ax) -> None:
+    """The GB 5599 Sperling grade limits as dotted lines, named at the right edge."""
+    for val, txt in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
+        ax.axhline(val, color="0.4", ls=":", lw=0.7)
+        ax.annotate(
+            f"{txt} < {val}",
+            (1.0, val),
+            xycoords=("axes fraction", "data"),
+            xytext=(2, 0),
+            textcoords="offset points",
+            fontsize=5.5,
+            va="center",
+            ha="left",
+            color="0.3",
+            annotation_clip=False,
+        )
