@@ -588,12 +588,7 @@ class TrackBeam:
             z0 += L
         self.support_nodes = supports  #: (full DOF base, first of its beam, support line)
         self.block_start = block_start  #: first full DOF of each support line's substructure
-        fixed = np.zeros(next_dof + 1, dtype=bool)  # the last entry: "no DOF" (index -1)
-        fixed[-1] = True
-        for k, (base, hold_axial, _) in enumerate(supports):
-            fixed[self._support_held_dofs(k, base, hold_axial)] = True
-        free_index = np.full(next_dof + 1, -1, dtype=np.int64)
-        free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
+        fixed, free_index = self._free_numbering(next_dof)
         self.n_full = next_dof
         self.n_dof = int(np.count_nonzero(~fixed))
         self.elem_start = np.array(starts)
@@ -603,7 +598,23 @@ class TrackBeam:
         self.elem_free_dofs = np.ascontiguousarray(free_index[self.elem_full_dofs])
         self.free_index = free_index[:-1]
         self.length = float(np.sum(self.spans))
-        kinds = np.empty(next_dof + 1, dtype=object)
+        self._dof_group = self._dof_groups(fixed)
+
+    def _free_numbering(self, n_full: int) -> tuple[np.ndarray, np.ndarray]:
+        """(held, free index) over the ``n_full`` DOFs of the mesh and one entry more, "no
+        DOF" (index -1, held): the supports hold DOFs, the others are numbered in order."""
+        fixed = np.zeros(n_full + 1, dtype=bool)
+        fixed[-1] = True
+        for k, (base, hold_axial, _) in enumerate(self.support_nodes):
+            fixed[self._support_held_dofs(k, base, hold_axial)] = True
+        free_index = np.full(n_full + 1, -1, dtype=np.int64)
+        free_index[~fixed] = np.arange(np.count_nonzero(~fixed))
+        return fixed, free_index
+
+    def _dof_groups(self, fixed: np.ndarray) -> np.ndarray:
+        """``MODE_KINDS`` group of each free DOF (the motion it carries), from the element
+        DOF kinds and the substructure's (``fixed`` as from :meth:`_free_numbering`)."""
+        kinds = np.empty(fixed.size, dtype=object)
         ends = list(range(END_NODE_DOFS)) + list(
             range(END_NODE_DOFS + MID_NODE_DOFS, 2 * END_NODE_DOFS + MID_NODE_DOFS)
         )
@@ -612,7 +623,7 @@ class TrackBeam:
             kinds[dofs[END_NODE_DOFS : END_NODE_DOFS + MID_NODE_DOFS]] = _MID_KIND
             kinds[dofs[2 * END_NODE_DOFS + MID_NODE_DOFS :]] = _END_KIND[DTZ]
         self._block_kinds(kinds)
-        self._dof_group = np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
+        return np.array([_GROUP_OF_KIND[k] for k in kinds[:-1][~fixed[:-1]]])
 
     # hooks of the substructure (python/monoslip/model/substructure.py: Viaduct); a TrackBeam has
     # fork bearings on rigid ground and no substructure DOFs
