@@ -28,6 +28,8 @@ from . import scenario_file
 
 
 def _beam_report(args) -> int:
+    """``monoslip beam``: one span of the reference section under its self weight and a
+    midspan load; prints and writes its static state and modes and draws them."""
     sec = CompositeSection.reference()
     beam = TrackBeam(
         spans=[args.span],
@@ -44,39 +46,8 @@ def _beam_report(args) -> int:
     modes = beam.modes(args.modes)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    summary = {
-        "span_m": L,
-        "connection_stiffness_N_per_m2": beam.connection.stiffness,
-        "alpha_L": beam.alpha_L,
-        "h_m": sec.h,
-        "mass_per_length_kg_per_m": sec.mass_per_length,
-        "EI0_N_m2": sec.EI0,
-        "EI_inf_N_m2": sec.EI_inf,
-        "load_case": f"self weight + Fy = {args.load:g} N (up positive) at midspan",
-        "midspan_deflection_m": float(state.deflection(0.5 * L)),
-        "slip_left_support_m": float(state.slip(0.0)),
-        "slip_right_support_m": float(state.slip(L)),
-        "slab_axial_force_midspan_N": float(state.axial_force(0.5 * L, "concrete")),
-        "steel_axial_force_midspan_N": float(state.axial_force(0.5 * L, "steel")),
-        "modes": [
-            {"frequency_Hz": float(f), "kind": k} for f, k in zip(modes.frequencies, modes.kind)
-        ],
-    }
-    print(
-        f"monoslip beam: {L:g} m simply supported span, reference section, "
-        f"k = {beam.connection.stiffness:.3g} N/m^2, alpha L = {beam.alpha_L:.2f}"
-    )
-    print(f"  load: {summary['load_case']}")
-    print(f"  midspan deflection      {summary['midspan_deflection_m'] * 1e3:10.3f} mm")
-    print(f"  slip at left support    {summary['slip_left_support_m'] * 1e3:10.4f} mm")
-    print(
-        f"  slab / steel axial force at midspan "
-        f"{summary['slab_axial_force_midspan_N'] / 1e3:.1f} / "
-        f"{summary['steel_axial_force_midspan_N'] / 1e3:.1f} kN"
-    )
-    print("  modes:")
-    for i, m in enumerate(summary["modes"], 1):
-        print(f"    {i:2d}  {m['frequency_Hz']:8.3f} Hz  {m['kind']}")
+    summary = _beam_summary(beam, state, modes, args.load)
+    _print_beam_summary(beam, summary)
     (out / "beam_summary.json").write_text(json.dumps(summary, indent=2))
 
     from ..model.figures import plot_beam_state  # matplotlib: after main() picks the backend
@@ -95,6 +66,49 @@ def _beam_report(args) -> int:
     save(fig, out / "beam.png", parallel=True)
     print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
+
+
+def _beam_summary(beam, state, modes, load: float) -> dict:
+    """The ``beam_summary.json`` of ``monoslip beam`` (SI; ``load``: the midspan force [N],
+    up positive)."""
+    sec, L = beam.section, beam.length
+    return {
+        "span_m": L,
+        "connection_stiffness_N_per_m2": beam.connection.stiffness,
+        "alpha_L": beam.alpha_L,
+        "h_m": sec.h,
+        "mass_per_length_kg_per_m": sec.mass_per_length,
+        "EI0_N_m2": sec.EI0,
+        "EI_inf_N_m2": sec.EI_inf,
+        "load_case": f"self weight + Fy = {load:g} N (up positive) at midspan",
+        "midspan_deflection_m": float(state.deflection(0.5 * L)),
+        "slip_left_support_m": float(state.slip(0.0)),
+        "slip_right_support_m": float(state.slip(L)),
+        "slab_axial_force_midspan_N": float(state.axial_force(0.5 * L, "concrete")),
+        "steel_axial_force_midspan_N": float(state.axial_force(0.5 * L, "steel")),
+        "modes": [
+            {"frequency_Hz": float(f), "kind": k} for f, k in zip(modes.frequencies, modes.kind)
+        ],
+    }
+
+
+def _print_beam_summary(beam, summary: dict) -> None:
+    """The printed report of ``monoslip beam``."""
+    print(
+        f"monoslip beam: {summary['span_m']:g} m simply supported span, reference section, "
+        f"k = {beam.connection.stiffness:.3g} N/m^2, alpha L = {beam.alpha_L:.2f}"
+    )
+    print(f"  load: {summary['load_case']}")
+    print(f"  midspan deflection      {summary['midspan_deflection_m'] * 1e3:10.3f} mm")
+    print(f"  slip at left support    {summary['slip_left_support_m'] * 1e3:10.4f} mm")
+    print(
+        f"  slab / steel axial force at midspan "
+        f"{summary['slab_axial_force_midspan_N'] / 1e3:.1f} / "
+        f"{summary['steel_axial_force_midspan_N'] / 1e3:.1f} kN"
+    )
+    print("  modes:")
+    for i, m in enumerate(summary["modes"], 1):
+        print(f"    {i:2d}  {m['frequency_Hz']:8.3f} Hz  {m['kind']}")
 
 
 PRINT_SCENARIO_HELP = (
