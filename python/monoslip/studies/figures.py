@@ -77,8 +77,6 @@ def plot_slip_regions(
     """
     ms = list(regions.metrics if metrics is None else metrics)
     n = len(ms) + (fatigue is not None)
-    k = regions.stiffness
-    kpos = k > 0
     kc_all = regions.critical_stiffness["overall"]
     c = regions.alpha_per_sqrt_k
     several = any(np.any(regions.spread[m][1] > regions.spread[m][0]) for m in ms)
@@ -92,92 +90,111 @@ def plot_slip_regions(
             constrained_layout=True,
         )
         for i, (ax, m) in enumerate(zip(axes[:, 0], ms)):
-            label, unit, f = _panel_label(m, regions.curves[m])
-            y = regions.curves[m] * f
-            lo, hi = (s * f for s in regions.spread[m])
-            if np.any(hi > lo):
-                ax.fill_between(
-                    k[kpos],
-                    lo[kpos],
-                    hi[kpos],
-                    color=PALETTE[0],
-                    alpha=0.25,
-                    lw=0,
-                    label="range over the cases (seeds)",
-                )
-            ax.plot(
-                k[kpos],
-                y[kpos],
-                "o-",
-                color=PALETTE[0],
-                ms=2.2,
-                lw=0.9,
-                label="median over the cases" if several else "response",
-            )
-            lim, band = regions.limit[m] * f, regions.band[m] * f
-            ax.axhspan(
-                lim - band,
-                lim + band,
-                color="0.6",
-                alpha=0.35,
-                lw=0,
-                label=f"limit $\\pm$ {regions.tol:g}"
-                + (" of the max" if regions.absolute[m] else ""),
-            )
-            if math.isfinite(kc_all):
-                ax.axvspan(
-                    k[kpos].min(),
-                    kc_all,
-                    color=PALETTE[1],
-                    alpha=0.08,
-                    lw=0,
-                    label="fluctuating region",
-                )
-                ax.axvline(kc_all, color="k", ls="--", lw=0.8, label="critical k (overall)")
-            kc = regions.critical_stiffness[m]
-            where = _where(m)
-            note = f"{where}: " if where else ""
-            if math.isfinite(kc):
-                ax.axvline(kc, color=PALETTE[1], lw=1.0, label="critical k (this metric)")
-                note += f"$k_c$ = {sci(kc)} N/m$^2$, $\\alpha L$ = {regions.alpha_L[m]:.1f}"
-            else:
-                note += "not settled inside the sweep"
-            ax.set_title(note, loc="left", fontsize=6.5)
-            ax.set_xscale("log")
-            ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
-            ax.grid(True)
+            _metric_panel(ax, regions, m, several)
             if i == 0 and math.isfinite(c) and c > 0:
-                sec = ax.secondary_xaxis(
-                    "top",
-                    functions=(
-                        lambda x: np.sqrt(np.maximum(x, 0)) * c,
-                        lambda a: (np.asarray(a) / c) ** 2,
-                    ),
-                )
-                sec.set_xscale("log")
-                sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
+                _alpha_L_axis(ax, c)
         if fatigue is not None:
             _fatigue_panel(axes[-1, 0], fatigue, kc_all)
         axes[-1, 0].set_xlabel("connection stiffness $k$ [N/m$^2$]", fontsize=7)
-        title = "Slip regions"
-        if math.isfinite(kc_all):
-            title += (
-                f": critical $k$ = {sci(kc_all)} N/m$^2$, "
-                f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
-            )
-        # the headline heads the legend: the layout keeps both clear of the panels
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(
-            handles,
-            labels,
-            loc="outside upper center",
-            ncol=2,
-            fontsize=6,
-            title=title,
-            title_fontsize=8,
-        )
+        _headline(fig, axes[0, 0], regions)
         add_caption(fig, caption or "")
     return fig
+
+
+def _metric_panel(ax, regions, m: str, several: bool) -> None:
+    """One metric of the slip-regions figure: its curve (and the range over the cases), the
+    limit band, the fluctuating region and the critical stiffnesses."""
+    k = regions.stiffness
+    kpos = k > 0
+    kc_all = regions.critical_stiffness["overall"]
+    label, unit, f = _panel_label(m, regions.curves[m])
+    y = regions.curves[m] * f
+    lo, hi = (s * f for s in regions.spread[m])
+    if np.any(hi > lo):
+        ax.fill_between(
+            k[kpos],
+            lo[kpos],
+            hi[kpos],
+            color=PALETTE[0],
+            alpha=0.25,
+            lw=0,
+            label="range over the cases (seeds)",
+        )
+    ax.plot(
+        k[kpos],
+        y[kpos],
+        "o-",
+        color=PALETTE[0],
+        ms=2.2,
+        lw=0.9,
+        label="median over the cases" if several else "response",
+    )
+    lim, band = regions.limit[m] * f, regions.band[m] * f
+    ax.axhspan(
+        lim - band,
+        lim + band,
+        color="0.6",
+        alpha=0.35,
+        lw=0,
+        label=f"limit $\\pm$ {regions.tol:g}" + (" of the max" if regions.absolute[m] else ""),
+    )
+    if math.isfinite(kc_all):
+        ax.axvspan(
+            k[kpos].min(), kc_all, color=PALETTE[1], alpha=0.08, lw=0, label="fluctuating region"
+        )
+        ax.axvline(kc_all, color="k", ls="--", lw=0.8, label="critical k (overall)")
+    kc = regions.critical_stiffness[m]
+    where = _where(m)
+    note = f"{where}: " if where else ""
+    if math.isfinite(kc):
+        ax.axvline(kc, color=PALETTE[1], lw=1.0, label="critical k (this metric)")
+        note += f"$k_c$ = {sci(kc)} N/m$^2$, $\\alpha L$ = {regions.alpha_L[m]:.1f}"
+    else:
+        note += "not settled inside the sweep"
+    ax.set_title(note, loc="left", fontsize=6.5)
+    ax.set_xscale("log")
+    ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
+    ax.grid(True)
+
+
+def _alpha_L_axis(ax, c: float) -> None:
+    """Top axis of ``ax`` in alpha L = c sqrt(k) [-] (``c``: alpha L per sqrt(k) [m/N^0.5])."""
+    sec = ax.secondary_xaxis(
+        "top",
+        functions=(
+            lambda x: np.sqrt(np.maximum(x, 0)) * c,
+            lambda a: (np.asarray(a) / c) ** 2,
+        ),
+    )
+    sec.set_xscale("log")
+    sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
+
+
+def _headline(fig, ax, regions) -> None:
+    """The legend of the panels above them, headed by the overall critical stiffness."""
+    kc_all = regions.critical_stiffness["overall"]
+    title = "Slip regions"
+    if math.isfinite(kc_all):
+        title += (
+            f": critical $k$ = {sci(kc_all)} N/m$^2$, "
+            f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
+        )
+    _legend_above(fig, ax, title)
+
+
+def _legend_above(fig, ax, title: str) -> None:
+    """The legend of ``ax`` (the first panel; the others share its entries) above the
+    panels, headed by ``title``: the layout keeps both clear of the panels."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(
+        handles,
+        labels,
+        loc="outside upper center",
+        ncol=2,
+        fontsize=6,
+        title=title,
+        title_fontsize=8,
+    )
 
 
 def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
@@ -239,26 +256,10 @@ def plot_speed_envelopes(
         raise ValueError(
             f"plot_speed_envelopes needs a 'speed' axis [m/s]; this sweep has {list(sweep.params)}"
         )
-    varying = [
-        a
-        for a in sweep.params
-        if a not in ("speed", "seed") and len(set(np.asarray(sweep.params[a]).tolist())) > 1
-    ]
-    if group == "auto":
-        group = "load" if "load" in varying else (varying[0] if varying else None)
-    if group is not None and group not in sweep.params:
-        raise ValueError(f"group {group!r} is not an axis of the sweep ({list(sweep.params)})")
-    v = np.asarray(sweep.params["speed"], dtype=float)
-    groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
-    over = [
-        a
-        for a in sweep.params
-        if a not in ("speed", group) and len(set(np.asarray(sweep.params[a]).tolist())) > 1
-    ]
+    group, over = _speed_grouping(sweep, group)
     ms = [m for m in metrics if m in sweep.summary]
     if not ms:
         raise ValueError(f"none of {list(metrics)} is in the sweep summaries")
-    speeds = np.unique(v)
     with style():
         fig, axes = plt.subplots(
             len(ms),
@@ -269,62 +270,86 @@ def plot_speed_envelopes(
             constrained_layout=True,
         )
         for ax, m in zip(axes[:, 0], ms):
-            label, unit, f = _panel_label(m, sweep.summary[m])
-            y = sweep.summary[m] * f
-            for gi, g in enumerate(groups):
-                sel_g = np.ones(v.size, bool) if g is None else (sweep.params[group] == g)
-                med, lo, hi = [], [], []
-                for sp in speeds:
-                    yy = y[sel_g & (v == sp)]
-                    yy = yy[np.isfinite(yy)]
-                    med.append(np.median(yy) if yy.size else np.nan)
-                    lo.append(yy.min() if yy.size else np.nan)
-                    hi.append(yy.max() if yy.size else np.nan)
-                med, lo, hi = map(np.asarray, (med, lo, hi))
-                col = PALETTE[gi % len(PALETTE)]
-                what = (
-                    ("median" if np.any(hi > lo) else "response") if g is None else f"{group} {g}"
-                )
-                ax.plot(speeds * 3.6, med, "o-", ms=2.5, lw=0.9, color=col, label=what)
-                if np.any(hi > lo):
-                    ax.fill_between(
-                        speeds * 3.6,
-                        lo,
-                        hi,
-                        color=col,
-                        alpha=0.2,
-                        lw=0,
-                        label=f"min-max over {', '.join(over) or 'the cases'}" if gi == 0 else None,
-                    )
+            label, unit = _speed_panel(ax, sweep, m, group, over)
             if sperling_limits and ".sperling" in m:
-                for val, txt in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
-                    ax.axhline(val, color="0.4", ls=":", lw=0.7)
-                    ax.annotate(
-                        f"{txt} < {val}",
-                        (1.0, val),
-                        xycoords=("axes fraction", "data"),
-                        xytext=(2, 0),
-                        textcoords="offset points",
-                        fontsize=5.5,
-                        va="center",
-                        ha="left",
-                        color="0.3",
-                        annotation_clip=False,
-                    )
+                _sperling_grades(ax)
             where = _where(m)
             ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
             if where:
                 ax.set_title(where, fontsize=7, loc="left", pad=2)
             ax.grid(True)
         axes[-1, 0].set_xlabel("speed [km/h]", fontsize=7)
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(
-            handles,
-            labels,
-            loc="outside upper center",
-            ncol=2,
-            fontsize=6,
-            title="Envelopes and comfort against speed",
-            title_fontsize=8,
-        )
+        _legend_above(fig, axes[0, 0], "Envelopes and comfort against speed")
     return fig
+
+
+def _speed_grouping(sweep, group: str | None) -> tuple[str | None, list[str]]:
+    """(the axis drawn as separate lines, the other varying axes a line's envelope spans) of
+    :func:`plot_speed_envelopes`'s ``group``."""
+    varying = [
+        a
+        for a in sweep.params
+        if a not in ("speed", "seed") and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
+    if group == "auto":
+        group = "load" if "load" in varying else (varying[0] if varying else None)
+    if group is not None and group not in sweep.params:
+        raise ValueError(f"group {group!r} is not an axis of the sweep ({list(sweep.params)})")
+    over = [
+        a
+        for a in sweep.params
+        if a not in ("speed", group) and len(set(np.asarray(sweep.params[a]).tolist())) > 1
+    ]
+    return group, over
+
+
+def _speed_panel(ax, sweep, m: str, group: str | None, over: list[str]) -> tuple[str, str]:
+    """One metric against speed [km/h]: per group the median and the min-max envelope over
+    the other cases at each speed; returns the panel's (quantity, unit)."""
+    v = np.asarray(sweep.params["speed"], dtype=float)
+    speeds = np.unique(v)
+    groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
+    label, unit, f = _panel_label(m, sweep.summary[m])
+    y = sweep.summary[m] * f
+    for gi, g in enumerate(groups):
+        sel_g = np.ones(v.size, bool) if g is None else (sweep.params[group] == g)
+        med, lo, hi = [], [], []
+        for sp in speeds:
+            yy = y[sel_g & (v == sp)]
+            yy = yy[np.isfinite(yy)]
+            med.append(np.median(yy) if yy.size else np.nan)
+            lo.append(yy.min() if yy.size else np.nan)
+            hi.append(yy.max() if yy.size else np.nan)
+        med, lo, hi = map(np.asarray, (med, lo, hi))
+        col = PALETTE[gi % len(PALETTE)]
+        what = ("median" if np.any(hi > lo) else "response") if g is None else f"{group} {g}"
+        ax.plot(speeds * 3.6, med, "o-", ms=2.5, lw=0.9, color=col, label=what)
+        if np.any(hi > lo):
+            ax.fill_between(
+                speeds * 3.6,
+                lo,
+                hi,
+                color=col,
+                alpha=0.2,
+                lw=0,
+                label=f"min-max over {', '.join(over) or 'the cases'}" if gi == 0 else None,
+            )
+    return label, unit
+
+
+def _sperling_grades(ax) -> None:
+    """The GB 5599 Sperling grade limits as dotted lines, named at the right edge."""
+    for val, txt in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
+        ax.axhline(val, color="0.4", ls=":", lw=0.7)
+        ax.annotate(
+            f"{txt} < {val}",
+            (1.0, val),
+            xycoords=("axes fraction", "data"),
+            xytext=(2, 0),
+            textcoords="offset points",
+            fontsize=5.5,
+            va="center",
+            ha="left",
+            color="0.3",
+            annotation_clip=False,
+        )
