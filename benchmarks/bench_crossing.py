@@ -42,7 +42,6 @@ import scipy.linalg.lapack as lapack
 # The sibling modules (numpy_reference, opensees_moving_force) are found in this script's
 # directory, which Python puts first on sys.path.
 import monoslip as ms
-from monoslip import _core
 from monoslip.crossing import stepper as sa
 
 S = importlib.import_module(
@@ -115,17 +114,11 @@ def now() -> np.ndarray:
 def crossing_stepper(sc: S.Scenario):
     """The C stepper of ``simulate(sc)`` (train mode, smooth track) and its probes."""
     beam, train, tt = sc.beam, sc.train, sc.tyre_table
-    st = _core.Stepper(
-        **sa.beam_args(beam),
-        **sa.vehicle_args(train, tt, sc.g, profiled=False),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=sc.dt,
-        gamma=sc.gamma,
-        beta=sc.beta,
-        speed=sc.speed,
-        z_ref0=sc.z_ref0,
-        quasi_static=False,
+    st = sa.build(
+        beam,
+        sa.Integration(dt=sc.dt, gamma=sc.gamma, beta=sc.beta),
+        sa.Motion(sc.z_ref0, speed=sc.speed),
+        vehicle=sa.VehicleTables.of(train, tt, sc.g, profiled=False),
     )
     return st, S._beam_probes(beam, sc.stations), S._vehicle_probes(train, sc.floor_height)
 
@@ -159,20 +152,9 @@ def solve_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     """The stepper's own solve pair, one per step inside C: a quasi-static stepper with no
     load (its matrix is K, of the same size and band as Kb^; its solve is whatever the
     stepper uses: LAPACK dpbtrs, or since 53c33a0 blocked level-2 BLAS)."""
-    st = _core.Stepper(
-        **sa.beam_args(sc.beam),
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=sc.dt,
-        gamma=0.5,
-        beta=0.25,
-        speed=sc.speed,
-        z_ref0=-1.0,
-        quasi_static=True,
-    )
+    st = sa.quasi_static(sc.beam, sc.dt, sa.Motion(-1.0, speed=sc.speed))
     t = now()
-    S._run(st, n_steps, 1, [], [], False)
+    sa.run(st, n_steps, 1, [], [], False)
     return now() - t
 
 
@@ -182,20 +164,14 @@ def beam_newmark_c(sc: S.Scenario, n_steps: int) -> np.ndarray:
     starts on the beam, so the stepper never takes the beam for idle (it skips the update
     of a beam at rest that nothing has reached)."""
     zero_force = sa.moving_load_table([1.0], [0.0], 0.0, sc.beam.section.y_ref, 0.0, 1.0)
-    st = _core.Stepper(
-        **sa.beam_args(sc.beam),
-        **sa.empty_vehicle(),
-        load=zero_force,
-        **sa.no_profiles(),
-        dt=sc.dt,
-        gamma=sc.gamma,
-        beta=sc.beta,
-        speed=sc.speed,
-        z_ref0=-1.0,
-        quasi_static=False,
+    st = sa.build(
+        sc.beam,
+        sa.Integration(dt=sc.dt, gamma=sc.gamma, beta=sc.beta),
+        sa.Motion(-1.0, speed=sc.speed),
+        loads=zero_force,
     )
     t = now()
-    S._run(st, n_steps, 1, [], [], False)
+    sa.run(st, n_steps, 1, [], [], False)
     return now() - t
 
 
@@ -232,19 +208,13 @@ def moving_force_run(sc: S.Scenario, forces: list) -> tuple[np.ndarray, np.ndarr
     t = now()
     z_ref0, n_steps, table = moving_force_setup(sc, forces)
     probes = S._beam_probes(sc.beam, sc.stations)
-    st = _core.Stepper(
-        **sa.beam_args(sc.beam),
-        **sa.empty_vehicle(),
-        load=table,
-        **sa.no_profiles(),
-        dt=sc.dt,
-        gamma=sc.gamma,
-        beta=sc.beta,
-        speed=sc.speed,
-        z_ref0=z_ref0,
-        quasi_static=False,
+    st = sa.build(
+        sc.beam,
+        sa.Integration(dt=sc.dt, gamma=sc.gamma, beta=sc.beta),
+        sa.Motion(z_ref0, speed=sc.speed),
+        loads=table,
     )
-    out = S._run(st, n_steps, sc.decimate, probes, [], False)
+    out = sa.run(st, n_steps, sc.decimate, probes, [], False)
     names = [p[0] for p in probes]
     return (now() - t, out["beam"][:, names.index("beam.midspan.v")], "Stepper (simulate raised)")
 
@@ -373,13 +343,13 @@ def main(argv=None) -> dict:
         st, bp, vp = crossing_stepper(sc)
         keep("Stepper construction", now() - t)
         t = now()
-        S._run(st, n, sc.decimate, bp, vp, True)
+        sa.run(st, n, sc.decimate, bp, vp, True)
         keep("Stepper.run", now() - t)
         # the same run in three phases: approach (no tyre on the beam), crossing, tail
         st, bp, vp = crossing_stepper(sc)
         for name, steps in phases.items():
             t = now()
-            S._run(st, steps, sc.decimate, bp, vp, True)
+            sa.run(st, steps, sc.decimate, bp, vp, True)
             keep(f"Stepper.run, {name}", now() - t)
         keep("floor: dpbtrs loop from Python", floor_python(cfac, n))
         keep("trivial dpbtrs (1 x 1) loop", trivial_call(n))

@@ -33,7 +33,7 @@ def run_once(sc) -> float:
     """Process CPU seconds of one bare stepper run over the crossing."""
     st, bp, vp = bc.crossing_stepper(sc)
     t = bc.now()
-    bc.S._run(st, sc.n_steps, 1, bp, vp, True)
+    bc.sa.run(st, sc.n_steps, 1, bp, vp, True)
     return float((bc.now() - t)[1])
 
 

@@ -40,7 +40,6 @@ import numpy as np
 # The installed package (pip install .), never the source tree: python/ has no built _core.
 import monoslip as ms
 from bench_crossing import crossing_stepper  # a sibling script: this directory
-from monoslip import _core
 from monoslip.assessment import indices as ix
 from monoslip.crossing import stepper as sa
 from monoslip.foundation.blas import one_thread
@@ -138,13 +137,12 @@ def phases(repeat: int) -> dict:
             tt.z_offset[run], -f0[run], tt.x_beam[run], tt.y_beam[run], tt.nx[run], tt.ny[run]
         )
         probes = channels_mod._beam_probes(beam, sc.stations)
+        kin = sa.kinematics_of(sc)
         t_step, ref_a = cpu_best(
-            lambda: reference_mod._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes),
+            lambda: reference_mod._quasi_static_stepped(sc, table, kin, probes),
             repeat,
         )
-        t_il, ref_b = cpu_best(
-            lambda: reference_mod._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes), repeat
-        )
+        t_il, ref_b = cpu_best(lambda: reference_mod._quasi_static(sc, table, kin, probes), repeat)
         disp = [j for j, p in enumerate(probes) if p[3] == channels_mod.SRC_DISP]
         scale = np.abs(ref_a["beam"][:, disp]).max(axis=0)
         diff = np.abs(ref_a["beam"][:, disp] - ref_b["beam"][:, disp]).max(axis=0)
@@ -174,7 +172,7 @@ def phases(repeat: int) -> dict:
                 else sc.n_steps
             )
             t = time.process_time()
-            stepper_mod._run(
+            stepper_mod.run(
                 st, n, 1, probes, channels_mod._vehicle_probes(sc.train, sc.floor_height), True
             )
             return (time.process_time() - t) / n
@@ -184,21 +182,10 @@ def phases(repeat: int) -> dict:
             bare(True) for _ in range(repeat)
         )
         out["simulate() default case [s]"], _ = cpu_best(lambda: ms.simulate(spec.build()), repeat)
-        floor_st = _core.Stepper(
-            **sa.beam_args(beam),
-            **sa.empty_vehicle(),
-            load=np.zeros((0, 6)),
-            **sa.no_profiles(),
-            dt=sc.dt,
-            gamma=0.5,
-            beta=0.25,
-            speed=sc.speed,
-            z_ref0=-1.0,
-            quasi_static=True,
-        )
+        floor_st = sa.quasi_static(beam, sc.dt, sa.Motion(-1.0, speed=sc.speed))
         n = 4000
         t = time.process_time()
-        stepper_mod._run(floor_st, n, 1, [], [], False)
+        stepper_mod.run(floor_st, n, 1, [], [], False)
         floor = (time.process_time() - t) / n
         out["floor: one band solve pair per step in C [us]"] = 1e6 * floor
         out["crossing / floor"] = out["stepper per step, whole crossing [us]"] / (1e6 * floor)
@@ -271,19 +258,13 @@ def _per_step(spec: ScenarioSpec, steps: int, repeat: int) -> dict:
         t1b = time.process_time()
 
         def stepper(eager, beam=beam, sc=sc):
-            return _core.Stepper(
-                **sa.beam_args(beam),
-                **sa.vehicle_args(sc.train, sc.tyre_table, sc.g, profiled=False),
-                load=np.zeros((0, 6)),
-                **sa.no_profiles(),
-                dt=sc.dt,
-                gamma=sc.gamma,
-                beta=sc.beta,
-                speed=sc.speed,
-                z_ref0=sc.z_ref0,
-                quasi_static=False,
-                allow_on_beam=True,
-                eager_inverse=eager,
+            return sa.build(
+                beam,
+                sa.Integration(
+                    dt=sc.dt, gamma=sc.gamma, beta=sc.beta, allow_on_beam=True, eager_inverse=eager
+                ),
+                sa.Motion(sc.z_ref0, speed=sc.speed),
+                vehicle=sa.VehicleTables.of(sc.train, sc.tyre_table, sc.g, profiled=False),
             )
 
         # before: every column of the inverse of Kb^ at set-up
@@ -293,7 +274,7 @@ def _per_step(spec: ScenarioSpec, steps: int, repeat: int) -> dict:
         t1 = time.process_time()
         st = stepper(False)
         t2 = time.process_time()
-        stepper_mod._run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
+        stepper_mod.run(st, steps, steps, [], [], False, nv=sc.train.n_dof)
         t3 = time.process_time()
         best = min(best, (t3 - t2) / steps)
         setup = min(setup, (t1b - t0, t2 - t1))

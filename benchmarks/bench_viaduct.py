@@ -33,12 +33,10 @@ import time
 import numpy as np
 
 import monoslip as ms
-from monoslip import _core
 from monoslip.crossing import stepper as sa
 from monoslip.crossing import window as _window
 from monoslip.crossing.channels import _beam_probes, _vehicle_probes
 from monoslip.crossing.scenario import Scenario
-from monoslip.crossing.stepper import _option_args
 from monoslip.foundation.blas import one_thread
 from monoslip.model.substructure import stepper_probes
 
@@ -56,20 +54,16 @@ def beams(n_spans: int) -> dict:
 
 
 def stepper_inputs(sc) -> tuple:
-    """simulate's probes of ``sc`` (beam list, vehicle rows and sources) and every
-    ``_core.Stepper`` keyword but the beam's."""
+    """simulate's probes of ``sc`` (beam list, vehicle rows and sources) and every input of
+    ``stepper.build`` but the beam."""
     probes = _beam_probes(sc.beam, sc.stations)
     veh = _vehicle_probes(sc.train, sc.floor_height)
     vr = np.ascontiguousarray(np.array([p[1] for p in veh]))
     vs = np.array([p[2] for p in veh], dtype=np.int64)
     kw = dict(
-        **sa.vehicle_args(sc.train, sc.tyre_table, 9.81, False),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=sc.dt,
-        z_ref0=sc.z_ref0,
-        quasi_static=False,
-        **_option_args(sc),
+        integration=sa.integration_of(sc),
+        motion=sa.Motion.of(sa.kinematics_of(sc)),
+        vehicle=sa.VehicleTables.of(sc.train, sc.tyre_table, 9.81, False),
     )
     return probes, vr, vs, kw
 
@@ -90,7 +84,7 @@ def case(beam, train, steps: int, repeat: int, sc_kw=None, split=None) -> dict:
     for _ in range(repeat):
         with one_thread():
             t0 = time.process_time()
-            st = _core.Stepper(**sa.beam_args(beam), **kw)
+            st = sa.build(beam, **kw)
             t1 = time.process_time()
             parts = []
             for a, b in zip(cuts, cuts[1:]):

@@ -80,18 +80,23 @@ int ms_py_check_result(PyObject *obj, const char *what)
     return 0;
 }
 
-/* Unpack and check the flat section description shared by several entry points. */
+/* Unpack and check the flat section description shared by several entry points; lines_obj
+ * NULL: no stud lines (the Stepper, whose connection is in its band matrices). */
 int ms_py_section_from_args(PyObject *props_obj, PyObject *lines_obj, ms_section *s)
 {
     npy_intp pdims[1] = {MS_SECTION_NPROP}, ldims[2] = {-1, MS_LINE_NPROP};
     PyArrayObject *props = ms_py_checked_array(props_obj, "props", NPY_FLOAT64, 1, pdims);
     if (!props || ms_py_check_finite(props, "props"))
         return -1;
-    PyArrayObject *lines = ms_py_checked_array(lines_obj, "lines", NPY_FLOAT64, 2, ldims);
-    if (!lines || ms_py_check_finite(lines, "lines"))
-        return -1;
-    int n_lines = (int)PyArray_DIM(lines, 0);
-    const int status = ms_section_unpack(s, PyArray_DATA(props), PyArray_DATA(lines), n_lines);
+    PyArrayObject *lines = NULL;
+    if (lines_obj) {
+        lines = ms_py_checked_array(lines_obj, "lines", NPY_FLOAT64, 2, ldims);
+        if (!lines || ms_py_check_finite(lines, "lines"))
+            return -1;
+    }
+    int n_lines = lines ? (int)PyArray_DIM(lines, 0) : 0;
+    const int status =
+        ms_section_unpack(s, PyArray_DATA(props), lines ? PyArray_DATA(lines) : NULL, n_lines);
     if (status == -1) {
         PyErr_Format(PyExc_ValueError, "lines must have 0 to %d rows, got %d", MS_MAX_LINES,
                      n_lines);

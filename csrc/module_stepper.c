@@ -503,7 +503,6 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "elem_seg",
                              "seg_range",
                              "props",
-                             "lines",
                              "Mv",
                              "Kv",
                              "Cv",
@@ -517,7 +516,6 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "dt",
                              "gamma",
                              "beta",
-                             "speed",
                              "z_ref0",
                              "quasi_static",
                              "method",
@@ -534,29 +532,31 @@ static PyObject *Stepper_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
                              "eager_inverse",
                              "cd_index",
                              "cd_val",
+                             "speed",
                              NULL};
-    PyObject *o[A_COUNT] = {[A_MODES] = Py_None, [A_OMEGA2] = Py_None}, *o_props, *o_lines;
+    PyObject *o[A_COUNT] = {[A_MODES] = Py_None, [A_OMEGA2] = Py_None}, *o_props;
     PyObject *o_front = Py_None, *o_front_speed = Py_None, *o_cd_index = Py_None,
              *o_cd_val = Py_None;
-    /* options (csrc/stepper.h): keyword-only, defaults give the exact Newmark stepper */
+    /* options (csrc/stepper.h): keyword-only, defaults give the exact Newmark stepper; speed
+     * only without a profile (front, front_speed), which carries its own speed */
     stepper_scalars a = {
         .method = MS_METHOD_EXACT, .static_correction = 1, .max_iter = 50, .tol = 1e-10};
     PyArrayObject *arr[A_COUNT] = {NULL};
     npy_intp size[SZ_COUNT];
     ms_section sec;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwds, "OOddOOOOOOOOOOOOOOddOdddddp|$iOOpdiddpOOpOO:Stepper", kwlist, &o[A_KB],
+            args, kwds, "OOddOOOOOOOOOOOOOddOddddp|$iOOpdiddpOOpOOd:Stepper", kwlist, &o[A_KB],
             &o[A_MB], &a.a0, &a.a1, &o[A_ES], &o[A_EL], &o[A_ED], &o[A_ESEG], &o[A_SEG], &o_props,
-            &o_lines, &o[A_MV], &o[A_KV], &o[A_CV], &o[A_FV], &o[A_TYRE], &o[A_TROW], &o[A_LOAD],
-            &a.prof_z0, &a.prof_dz, &o[A_PROF], &a.dt, &a.gamma, &a.beta, &a.speed, &a.z_ref0,
-            &a.quasi_static, &a.method, &o[A_MODES], &o[A_OMEGA2], &a.static_correction, &a.tol,
-            &a.max_iter, &a.alpha_m, &a.alpha_f, &a.allow_on_beam, &o_front, &o_front_speed,
-            &a.eager_inverse, &o_cd_index, &o_cd_val))
+            &o[A_MV], &o[A_KV], &o[A_CV], &o[A_FV], &o[A_TYRE], &o[A_TROW], &o[A_LOAD], &a.prof_z0,
+            &a.prof_dz, &o[A_PROF], &a.dt, &a.gamma, &a.beta, &a.z_ref0, &a.quasi_static, &a.method,
+            &o[A_MODES], &o[A_OMEGA2], &a.static_correction, &a.tol, &a.max_iter, &a.alpha_m,
+            &a.alpha_f, &a.allow_on_beam, &o_front, &o_front_speed, &a.eager_inverse, &o_cd_index,
+            &o_cd_val, &a.speed))
         return NULL;
     for (int k = 0; k < SZ_COUNT; ++k)
         size[k] = -1;
     const int modal = a.method == MS_METHOD_MODAL;
-    if (check_scalars(&a, 0, 0, 0) || ms_py_section_from_args(o_props, o_lines, &sec) ||
+    if (check_scalars(&a, 0, 0, 0) || ms_py_section_from_args(o_props, NULL, &sec) ||
         convert_arrays(o, modal ? A_COUNT : A_MODES, arr, size) || check_beam_tables(arr, size) ||
         check_segments(arr, size) || check_train_tables(arr, size, modal) ||
         check_scalars(&a, size[SZ_NPROF], size[SZ_NSAMP], size[SZ_NT]))

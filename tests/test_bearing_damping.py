@@ -9,6 +9,7 @@ the modal method's refusal; the scenario-file keys and their round trip."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -30,26 +31,15 @@ NOPROBE = (
 )
 
 
-def free_stepper(beam, dt=1e-3, **kw):
-    """A stepper of the beam alone (no train, no loads) at rest."""
-    return bare_stepper(sa.beam_args(beam), dt, **kw)
+def free_stepper(beam, dt=1e-3, **integration):
+    """A stepper of the beam alone (no train, no loads) at rest; ``integration``: fields of
+    ``stepper.Integration``."""
+    return bare_stepper(sa.BeamTables.of(beam), dt, **integration)
 
 
-def bare_stepper(beam_kw, dt=1e-3, **kw):
-    """The same from the stepper's beam arrays ``beam_kw`` (as sa.beam_args gives them)."""
-    return _core.Stepper(
-        **beam_kw,
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=dt,
-        gamma=kw.pop("gamma", 0.5),
-        beta=kw.pop("beta", 0.25),
-        speed=0.0,
-        z_ref0=0.0,
-        quasi_static=False,
-        **kw,
-    )
+def bare_stepper(tables, dt=1e-3, **integration):
+    """The same from the stepper's beam tables (``stepper.BeamTables``)."""
+    return sa.build(tables, sa.Integration(dt=dt, **integration), sa.Motion(0.0))
 
 
 def probe_run(st, n, dofs):
@@ -342,18 +332,18 @@ def test_zero_dashpots_are_bit_identical_to_no_dashpots():
     ra = simulate(Scenario(b, train=ms.Train.hitachi_large(), speed=15.0))
     import monoslip.crossing.stepper as sam
 
-    orig = sam.beam_args
+    orig = sam.keywords
 
-    def old_args(beam):
-        kw = orig(beam)
+    def old_args(*args, **kw):
+        kw = orig(*args, **kw)
         del kw["cd_index"], kw["cd_val"]
         return kw
 
-    sam.beam_args = old_args
+    sam.keywords = old_args
     try:
         rb = simulate(Scenario(a, train=ms.Train.hitachi_large(), speed=15.0))
     finally:
-        sam.beam_args = orig
+        sam.keywords = orig
     for name in ra.channels:
         assert np.array_equal(ra.channel(name), rb.channel(name)), name
 
@@ -457,13 +447,14 @@ def test_c_core_refuses_a_dashpot_across_independent_beams():
     """Spans in series are independent beams (stepper segments); a C_d entry coupling two of
     them describes no bearing and would break the per-beam inverse: refused."""
     beam = ms.TrackBeam(spans=(9.0, 9.0), elements_per_span=3)
-    kw = dict(sa.beam_args(beam))
-    m = int(kw["seg_range"][1, 0])
-    kw.update(cd_index=np.array([[m, m - 1]], dtype=np.int64), cd_val=np.array([1.0]))
+    tables = sa.BeamTables.of(beam)
+    m = int(tables.seg_range[1, 0])
+    across = replace(
+        tables, cd_index=np.array([[m, m - 1]], dtype=np.int64), cd_val=np.array([1.0])
+    )
     with pytest.raises(ValueError, match="seg_range"):
-        bare_stepper(kw)
-    kw.update(cd_index=np.array([[m, m]], dtype=np.int64))  # inside one beam: accepted
-    bare_stepper(kw)
+        bare_stepper(across)
+    bare_stepper(replace(across, cd_index=np.array([[m, m]], dtype=np.int64)))  # one beam: accepted
 
 
 def test_dashpot_force_channels_are_minus_c_times_the_relative_velocity():

@@ -36,9 +36,9 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
+from monoslip.crossing import stepper as door
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
-from monoslip.crossing.stepper import beam_args, empty_vehicle, no_profiles
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "fuzz"))
 import fuzz_cases as fc  # noqa: E402
@@ -124,18 +124,7 @@ def _tiny_quasi_static_stepper():
     beam = ms.TrackBeam(
         spans=[3.0], connection=ms.Connection(1e9, lines=2), elements_per_span=1, damping_ratio=0.02
     )
-    st = _core.Stepper(
-        **beam_args(beam),
-        **empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=10.0,
-        z_ref0=-1.0,
-        quasi_static=True,
-    )
+    st = door.quasi_static(beam, 1e-3, door.Motion(-1.0, speed=10.0))
     return st, beam.n_dof
 
 

@@ -11,11 +11,9 @@ import importlib
 import numpy as np
 import pytest
 
-from monoslip import _core
 from monoslip.studies.sweep import ScenarioSpec
 
 channels_mod = importlib.import_module("monoslip.crossing.channels")
-stepper_mod = importlib.import_module("monoslip.crossing.stepper")
 sa = importlib.import_module("monoslip.crossing.stepper")
 
 
@@ -33,20 +31,16 @@ def _run(sc, extra_load: bool):
         sc.z_ref0 + float(tt.z_offset.min()) - 1.0,
         sc.z_ref0 + float(tt.z_offset.max()) + sc.speed * sc.duration + 1,
     )
-    st = _core.Stepper(
-        **sa.beam_args(beam),
-        **sa.vehicle_args(train, tt, sc.g, profiled=True),
-        load=load,
-        prof_z0=float(grid.z0),
-        prof_dz=float(grid.dz),
-        prof=np.ascontiguousarray(grid.samples),
-        dt=sc.dt,
-        z_ref0=sc.z_ref0,
-        quasi_static=False,
-        **stepper_mod._option_args(sc),
+    st = sa.build(
+        beam,
+        sa.integration_of(sc),
+        sa.Motion.of(sa.kinematics_of(sc)),
+        vehicle=sa.VehicleTables.of(train, tt, sc.g, profiled=True),
+        loads=load,
+        profile=sa.TrackProfile.of(grid),
     )
     probes = channels_mod._beam_probes(beam, sc.stations)
-    return stepper_mod._run(
+    return sa.run(
         st, sc.n_steps, 1, probes, channels_mod._vehicle_probes(train, sc.floor_height), True
     )
 

@@ -14,6 +14,7 @@ from monoslip.studies.sweep import ScenarioSpec
 channels_mod = importlib.import_module("monoslip.crossing.channels")
 reference_mod = importlib.import_module("monoslip.crossing.reference")
 sa = importlib.import_module("monoslip.crossing.stepper")
+kinematics = importlib.import_module("monoslip.crossing.kinematics")
 
 
 def _running_table(sc, f0):
@@ -40,10 +41,17 @@ def _worst(a, b, probes):
     return worst
 
 
+def _kinematics(sc, z_ref0, n_steps):
+    """The scenario's motion from the reference station ``z_ref0`` [m] over ``n_steps``."""
+    travel, speed = kinematics.front_travel(sc.speed, sc.park, sc.dt, n_steps)
+    return kinematics.Kinematics(np.zeros(0), z_ref0, n_steps, travel, speed, False)
+
+
 def _compare(sc, table, z_ref0, n_steps):
     probes = channels_mod._beam_probes(sc.beam, sc.stations)
-    a = reference_mod._quasi_static(sc, table, z_ref0, n_steps, probes)
-    b = reference_mod._quasi_static_stepped(sc, table, z_ref0, n_steps, probes)
+    kin = _kinematics(sc, z_ref0, n_steps)
+    a = reference_mod._quasi_static(sc, table, kin, probes)
+    b = reference_mod._quasi_static_stepped(sc, table, kin, probes)
     assert np.array_equal(a["time"], b["time"])
     return _worst(a["beam"], b["beam"], probes)
 
@@ -90,7 +98,7 @@ def test_simulated_reference_is_the_influence_line_one():
     res = ms.simulate(sc)
     probes = channels_mod._beam_probes(sc.beam, sc.stations)
     table = _running_table(sc, res.events["static_tyre_force"])
-    b = reference_mod._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)
+    b = reference_mod._quasi_static_stepped(sc, table, sa.kinematics_of(sc), probes)
     disp = [j for j, p in enumerate(probes) if p[3] == channels_mod.SRC_DISP]
     a = np.column_stack([res.reference[probes[j][0]] for j in disp])
     assert _worst(a, b["beam"][:, disp], [probes[j] for j in disp]) < 1e-8
@@ -117,8 +125,8 @@ def test_viaduct_probes_match_per_step_solve():
     tt = sc.tyre_table
     f0 = 4e4 + 1e3 * np.arange(len(tt))
     table = _running_table(sc, f0)
-    a = reference_mod._quasi_static(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
-    b = reference_mod._quasi_static_stepped(sc, table, sc.z_ref0, sc.n_steps, probes)["beam"]
+    a = reference_mod._quasi_static(sc, table, sa.kinematics_of(sc), probes)["beam"]
+    b = reference_mod._quasi_static_stepped(sc, table, sa.kinematics_of(sc), probes)["beam"]
 
     # a vertical load leaves the lateral bearing forces and the pier's uz at round-off
     # (~1e-12 N, ~1e-17 m), so the bearing forces and the pier-top displacements are each

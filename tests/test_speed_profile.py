@@ -153,41 +153,18 @@ def test_core_checks_the_profile_arrays(bad, match):
     kw.update(bad)
     table = sa.moving_load_table([0.0], [-P], beam.section.x_ref, beam.section.y_ref, 0.0, 1.0)
     with pytest.raises((TypeError, ValueError), match=match):
-        _core.Stepper(
-            **sa.beam_args(beam),
-            **sa.empty_vehicle(),
-            load=table,
-            **sa.no_profiles(),
-            dt=1e-3,
-            gamma=0.5,
-            beta=0.25,
-            speed=1.0,
-            z_ref0=-1.0,
-            quasi_static=False,
-            **kw,
+        _core.Stepper(  # raw: the C keyword contract of the profile arrays
+            **sa.keywords(beam, sa.Integration(dt=1e-3), sa.Motion(-1.0), loads=table), **kw
         )
 
 
 def test_core_refuses_to_run_past_the_profile():
-    from monoslip import _core
     from monoslip.crossing import stepper as sa
 
     beam = make_beam(elements=4)
     table = sa.moving_load_table([0.0], [-P], beam.section.x_ref, beam.section.y_ref, 0.0, 1.0)
-    st = _core.Stepper(
-        **sa.beam_args(beam),
-        **sa.empty_vehicle(),
-        load=table,
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=1.0,
-        z_ref0=-1.0,
-        quasi_static=False,
-        front=np.arange(5.0) * 1e-3,
-        front_speed=np.ones(5),
-    )
+    motion = sa.Motion(-1.0, travel=np.arange(5.0) * 1e-3, front_speed=np.ones(5))
+    st = sa.build(beam, sa.Integration(dt=1e-3), motion, loads=table)
     args = (
         np.zeros(0, np.int64),
         np.zeros((0, ms.model.beam.ELEM_NDOF)),

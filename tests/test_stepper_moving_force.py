@@ -24,6 +24,7 @@ import pytest
 
 import monoslip as ms
 from monoslip import _core
+from monoslip.crossing import stepper as sa
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
 from monoslip.verification.oracles import fryba_midspan as fryba_series
@@ -187,40 +188,9 @@ def test_resonant_speed_above_300_m_s_is_accepted_and_matches_fryba():
 
 def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
     """A C stepper with one constant vertical force P at station z [m], lateral position x
-    [m], speed 0, applied from rest at t = 0 (keywords as csrc/stepper.h)."""
-    s = beam.section
-    seg = np.zeros(beam.n_elements, dtype=np.int64)
-    a0, a1 = beam.rayleigh_coefficients()
-    load = np.array([[0.0, x, s.y_ref, 0.0, 1.0, P]])
-    return _core.Stepper(
-        Kb=beam.Kb,
-        Mb=beam.Mb,
-        a0=float(a0),
-        a1=float(a1),
-        elem_start=np.ascontiguousarray(beam.elem_start),
-        elem_length=np.ascontiguousarray(beam.elem_length),
-        elem_dofs=beam.elem_free_dofs,
-        elem_seg=seg,
-        seg_range=np.array([[0, beam.n_dof]], dtype=np.int64),
-        props=beam.props,
-        lines=beam.lines,
-        Mv=np.zeros((0, 0)),
-        Kv=np.zeros((0, 0)),
-        Cv=np.zeros((0, 0)),
-        Fv=np.zeros(0),
-        tyre=np.zeros((0, 10)),
-        tyre_row=np.zeros((0, 0)),
-        load=load,
-        prof_z0=0.0,
-        prof_dz=1.0,
-        prof=np.zeros((0, 4)),
-        dt=dt,
-        gamma=gamma,
-        beta=beta,
-        speed=0.0,
-        z_ref0=z,
-        quasi_static=False,
-    )
+    [m], speed 0, applied from rest at t = 0."""
+    load = np.array([[0.0, x, beam.section.y_ref, 0.0, 1.0, P]])
+    return sa.build(beam, sa.Integration(dt=dt, gamma=gamma, beta=beta), sa.Motion(z), loads=load)
 
 
 def advance(st, n):

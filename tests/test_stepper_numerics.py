@@ -14,6 +14,8 @@ train's matrices and contact rows, independently of the stepper's Schur-compleme
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -251,16 +253,13 @@ def test_lazy_inverse_columns_match_the_all_columns_inverse(monkeypatch, continu
         reference=False,
     ).build()
     lazy = simulate(sc)
-    run_mod = importlib.import_module("monoslip.crossing.run")
-    option_args = run_mod._option_args
+    door = importlib.import_module("monoslip.crossing.stepper")
+    integration_of = door.integration_of
 
-    def eager(*args, **kwargs):
-        kw = option_args(*args, **kwargs)
-        if "method" in kw:
-            kw["eager_inverse"] = True
-        return kw
+    def eager(sc_):
+        return dataclasses.replace(integration_of(sc_), eager_inverse=True)
 
-    monkeypatch.setattr(run_mod, "_option_args", eager)
+    monkeypatch.setattr(door, "integration_of", eager)
     ref = simulate(sc)
     assert set(ref.channels) == set(lazy.channels) and len(ref.channels) > 10
     for name, y in ref.channels.items():

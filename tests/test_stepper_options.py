@@ -18,6 +18,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -225,22 +227,16 @@ def test_genalpha_converges_at_order_two():
 def sdof_stepper(k, m, dt, **opts):
     """A beam at rest and a one-DOF oscillator (no tyres): free vibration of k, m."""
     beam = small_beam(elements=2, span=6.0, damping_ratio=0.0)
-    z = np.zeros((0, 10))
-    st = _core.Stepper(
-        **sa.beam_args(beam),
+    vehicle = sa.VehicleTables(
         Mv=np.array([[m]]),
         Kv=np.array([[k]]),
         Cv=np.zeros((1, 1)),
         Fv=np.zeros(1),
-        tyre=z,
+        tyre=np.zeros((0, 10)),
         tyre_row=np.zeros((0, 1)),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=dt,
-        z_ref0=-100.0,
-        speed=1.0,
-        quasi_static=False,
-        **opts,
+    )
+    st = sa.build(
+        beam, sa.Integration(dt=dt, **opts), sa.Motion(-100.0, speed=1.0), vehicle=vehicle
     )
     return st, beam
 
@@ -357,8 +353,8 @@ def test_parked_undamped_train_released_conserves_energy(method, element):
     train = Train([bounce_car(damped=False)])
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    veh = sa.vehicle_args(train, tt, 9.81, profiled=False)
-    veh["Cv"] = np.zeros_like(veh["Mv"])  # undamped: the energy is conserved
+    veh = sa.VehicleTables.of(train, tt, 9.81, profiled=False)
+    veh = replace(veh, Cv=np.zeros_like(veh.Mv))  # undamped: the energy is conserved
     opts = dict(
         method={"exact": 0, "modal": 1, "partitioned": 2}[method], allow_on_beam=True, tol=1e-12
     )
@@ -367,20 +363,8 @@ def test_parked_undamped_train_released_conserves_energy(method, element):
         opts.update(
             modes=np.ascontiguousarray(modes.shapes), omega2=np.ascontiguousarray(modes.omega**2)
         )
-    Mv, Kv = veh["Mv"], veh["Kv"]
-    st = _core.Stepper(
-        **sa.beam_args(beam),
-        **veh,
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=0.0,
-        z_ref0=beam.length / 2,
-        quasi_static=False,
-        **opts,
-    )
+    Mv, Kv = veh.Mv, veh.Kv
+    st = sa.build(beam, sa.Integration(dt=1e-3, **opts), sa.Motion(beam.length / 2), vehicle=veh)
     qb0, _, _, qv0, _, _, f0 = st.state()
     assert np.sum(f0) == pytest.approx(train.total_mass * 9.81, rel=1e-10)
     M, K, _ = beam.matrices()
@@ -536,25 +520,17 @@ def test_modal_cutoff_below_first_mode_is_refused():
 
 def test_core_refuses_bad_option_arrays():
     beam = small_beam(elements=2, span=6.0)
-    base = dict(
-        **sa.beam_args(beam),
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=1.0,
-        z_ref0=-1.0,
-        quasi_static=False,
-    )
+    # raw: the C keyword contract of the option arrays
+    base = sa.keywords(beam, sa.Integration(dt=1e-3), sa.Motion(-1.0, speed=1.0))
     with pytest.raises(ValueError, match="modes"):
-        _core.Stepper(**base, method=1, modes=np.zeros((2, beam.n_dof + 1)), omega2=np.ones(2))
+        _core.Stepper(
+            **dict(base, method=1, modes=np.zeros((2, beam.n_dof + 1)), omega2=np.ones(2))
+        )
     with pytest.raises(ValueError, match="omega2"):
         _core.Stepper(
-            **base, method=1, modes=np.zeros((2, beam.n_dof)), omega2=np.array([1.0, -1.0])
+            **dict(base, method=1, modes=np.zeros((2, beam.n_dof)), omega2=np.array([1.0, -1.0]))
         )
     with pytest.raises(ValueError, match="method"):
-        _core.Stepper(**base, method=7)
+        _core.Stepper(**dict(base, method=7))
     with pytest.raises(ValueError, match="generalised alpha"):
-        _core.Stepper(**base, alpha_m=0.6, alpha_f=0.1)
+        _core.Stepper(**dict(base, alpha_m=0.6, alpha_f=0.1))

@@ -16,6 +16,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 import monoslip as ms
@@ -288,47 +290,41 @@ def test_vehicle_blocks_against_one_dense_block():
     1e-9: velocities and accelerations carry Newmark's undamped round-off (c2 = 4/dt^2 times
     that of the displacements), and over a whole crossing the unchanged code's floor
     accelerations move by ~2e-9 between two OpenBLAS kernels."""
-    import importlib
 
-    from monoslip import _core
     from monoslip.crossing import stepper as sa
-
-    stepper_mod = importlib.import_module("monoslip.crossing.stepper")
 
     beam = ms.TrackBeam()
     irr = ms.Irregularity.iso8608(g0=16e-6, seed=3, alignment_g0=400e-6)
     sc = Scenario(beam, irregularity=irr, reference=False)
     tt, n_steps = sc.tyre_table, 2500  # the approach and the first 1600 steps on the beam
-    va = sa.vehicle_args(sc.train, tt, sc.g, profiled=True)
-    nv = va["Mv"].shape[0]
+    va = sa.VehicleTables.of(sc.train, tt, sc.g, profiled=True)
+    nv = va.n_dof
     cars = len(sc.train.cars)
     per = nv // cars
     assert per * cars == nv
     perm = np.array([c * per + j for j in range(per) for c in range(cars)])  # new k <- old
-    vp = dict(va)
-    for key in ("Mv", "Kv", "Cv"):
-        vp[key] = np.ascontiguousarray(va[key][np.ix_(perm, perm)])
-    vp["Fv"] = np.ascontiguousarray(va["Fv"][perm])
-    vp["tyre_row"] = np.ascontiguousarray(va["tyre_row"][:, perm])
+    vp = replace(
+        va,
+        **{
+            key: np.ascontiguousarray(getattr(va, key)[np.ix_(perm, perm)])
+            for key in ("Mv", "Kv", "Cv")
+        },
+        Fv=np.ascontiguousarray(va.Fv[perm]),
+        tyre_row=np.ascontiguousarray(va.tyre_row[:, perm]),
+    )
     z_lo = sc.z_ref0 + float(tt.z_offset.min()) - 1.0
     z_hi = sc.z_ref0 + float(tt.z_offset.max()) + sc.speed * n_steps * sc.dt + 1.0
     grid = irr.grid(z_lo, z_hi)
-    prof = dict(prof_z0=float(grid.z0), prof_dz=float(grid.dz), prof=grid.samples)
     states, forces = [], []
-    for args in (va, vp):
-        st = _core.Stepper(
-            **sa.beam_args(beam),
-            **args,
-            load=np.zeros((0, 6)),
-            **prof,
-            dt=sc.dt,
-            gamma=sc.gamma,
-            beta=sc.beta,
-            speed=sc.speed,
-            z_ref0=sc.z_ref0,
-            quasi_static=False,
+    for vehicle in (va, vp):
+        st = sa.build(
+            beam,
+            sa.Integration(dt=sc.dt, gamma=sc.gamma, beta=sc.beta),
+            sa.Motion(sc.z_ref0, speed=sc.speed),
+            vehicle=vehicle,
+            profile=sa.TrackProfile.of(grid),
         )
-        out = stepper_mod._run(st, n_steps, 1, [], [], True, nv=nv)
+        out = sa.run(st, n_steps, 1, [], [], True, nv=nv)
         states.append(st.state())
         forces.append(out["forces"])
         assert np.sum(out["loss_count"]) > 0  # the active set did change

@@ -48,18 +48,7 @@ def test_threads_give_the_serial_results_bit_for_bit():
 
 def test_one_stepper_from_two_threads_is_refused():
     beam = ms.TrackBeam(spans=[30.0], elements_per_span=30)
-    st = _core.Stepper(
-        **sa.beam_args(beam),
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=1.0,
-        z_ref0=-10.0,
-        quasi_static=False,
-    )
+    st = sa.build(beam, sa.Integration(dt=1e-3), sa.Motion(-10.0, speed=1.0))
     e = np.zeros(0, dtype=np.int64)
     args = (e, np.zeros((0, _core.ELEM_NDOF)), e, np.zeros((0, 0)), e, False)
     started = threading.Event()

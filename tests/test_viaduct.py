@@ -370,18 +370,7 @@ def test_undamped_free_vibration_conserves_energy_over_10000_steps():
     system exactly; over 10 000 steps of a 2-span viaduct on a pier, released from a random
     velocity, the relative drift stays at round-off (bound 1e-9; measured below)."""
     v = small_viaduct()
-    st = _core.Stepper(
-        **sa.beam_args(v),
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=0.0,
-        z_ref0=0.0,
-        quasi_static=False,
-    )
+    st = sa.build(v, sa.Integration(dt=1e-3), sa.Motion(0.0))
     M, K, _ = v.matrices()
     rng = np.random.default_rng(7)
     st.set_velocity(1e-3 * rng.standard_normal(v.n_dof), np.zeros(0))
@@ -487,18 +476,7 @@ def test_c_boundary_of_the_pier_and_the_dof_probes():
     with pytest.raises(ValueError, match="EA"):
         _core.pier_matrices(bad, 1.0)
     v = small_viaduct()
-    st = _core.Stepper(
-        **sa.beam_args(v),
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=1e-3,
-        gamma=0.5,
-        beta=0.25,
-        speed=0.0,
-        z_ref0=0.0,
-        quasi_static=False,
-    )
+    st = sa.build(v, sa.Integration(dt=1e-3), sa.Motion(0.0))
     rows = np.zeros((1, _core.ELEM_NDOF))
     rows[0, 0] = 1.0
     for e in (-1 - v.n_dof, v.n_elements):

@@ -118,8 +118,8 @@ def stepper_kw(sc, monkeypatch, forces=None) -> dict:
     from its own code path: simulate is stopped where it would build the stepper."""
     got = {}
 
-    def capture(sc_, kw, *a, **k):
-        got.update(sa.beam_args(sc_.beam), **kw)
+    def capture(sc_, kin, inputs, *a, **k):
+        got.update(sa.keywords(sc_.beam, **inputs))
         raise _Captured
 
     monkeypatch.setattr(run_mod, "_run_scenario", capture)
@@ -257,7 +257,7 @@ def test_set_state_round_trip_on_a_window_stepper_with_moving_forces(monkeypatch
     sc = scenario(method="exact")
     kw = stepper_kw(sc, monkeypatch, FORCES)
     model = _window.WindowModel(_window.Structure(BEAM, 6, 4), frozenset({1}))
-    kw.update(model.stepper_args())
+    kw.update(vars(model.stepper_args()))
     _round_trip(kw, 300, 200, no_probes(0))
 
 
@@ -464,11 +464,11 @@ def test_reduced_matrices_are_the_ritz_projection_and_statics_exact(
     args = model.stepper_args()
     T = transformation(model)
     K, M = band_to_dense(beam.Kb), band_to_dense(beam.Mb)
-    Kr, Mr = band_to_dense(args["Kb"]), band_to_dense(args["Mb"])
+    Kr, Mr = band_to_dense(args.Kb), band_to_dense(args.Mb)
     pairs = [(Kr, K), (Mr, M)]
     if beam is DASHPOTS:
         C = dashpot_dense(*beam.dashpot_entries(), beam.n_dof)
-        Cr = dashpot_dense(args["cd_index"], args["cd_val"], model.n)
+        Cr = dashpot_dense(args.cd_index, args.cd_val, model.n)
         assert np.all(np.diag(Cr) >= 0.0)  # the stepper's check (round-off clipped at 0)
         pairs.append((Cr, C))
     # the band assembly of the reduced matrices against the dense triple product: the same
@@ -500,18 +500,7 @@ def test_reduced_matrices_are_the_ritz_projection_and_statics_exact(
 
 def bare_stepper(model, dt=2e-3):
     """A stepper of the window model with no train and no loads."""
-    return _core.Stepper(
-        **model.stepper_args(),
-        **sa.empty_vehicle(),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=dt,
-        gamma=0.5,
-        beta=0.25,
-        speed=0.0,
-        z_ref0=-100.0,
-        quasi_static=False,
-    )
+    return sa.build(model.stepper_args(), sa.Integration(dt=dt), sa.Motion(-100.0))
 
 
 def test_undamped_reduced_model_conserves_energy():
@@ -519,8 +508,8 @@ def test_undamped_reduced_model_conserves_energy():
     model = _window.WindowModel(_window.Structure(beam, 6, 4), frozenset({1}))
     st = bare_stepper(model)
     args = model.stepper_args()
-    assert args["a0"] == 0.0 and args["a1"] == 0.0 and args["cd_val"].size == 0
-    Kr, Mr = band_to_dense(args["Kb"]), band_to_dense(args["Mb"])
+    assert args.a0 == 0.0 and args.a1 == 0.0 and args.cd_val.size == 0
+    Kr, Mr = band_to_dense(args.Kb), band_to_dense(args.Mb)
     # start from the static deflection under a load on span 1 released at t = 0, plus a
     # velocity in every coordinate; the acceleration consistent with no load
     rng = np.random.default_rng(2)
@@ -588,7 +577,7 @@ def test_full_to_reduced_carry_of_a_run_state_loses_kinetic_energy(monkeypatch):
     A = _window.WindowModel(structure, frozenset({0, 1, 2, 3}))
     B = _window.WindowModel(structure, frozenset({2, 3}))
     kw = stepper_kw(scenario(method="exact"), monkeypatch)
-    kw.update(A.stepper_args())
+    kw.update(vars(A.stepper_args()))
     st = _core.Stepper(**kw)
     M = band_to_dense(BEAM.Mb)
     done = 0

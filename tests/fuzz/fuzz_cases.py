@@ -5,8 +5,9 @@ campaign), tests/test_memory_growth.py and scripts/fuzz_campaign.py (long campai
 processes, so a crash is counted rather than ending the run).
 
 A *case* is ``(name, call, args, kwargs)``; ``call(*args, **kwargs)`` is a valid call built
-from a small beam exactly as ``monoslip.simulate`` builds its Stepper arguments
-(``monoslip._stepper_args``: ``beam_args``, ``empty_vehicle``, ``no_profiles``).
+from a small beam; the Stepper's keywords are raw (the C boundary under test), its beam and
+empty vehicle tables those of the door (``monoslip.crossing.stepper``: ``BeamTables``,
+``VehicleTables``).
 ``mutate_case`` perturbs it (dtype, byte order, contiguity, alignment, read-only, shape, empty,
 special values, wrong types, missing or extra arguments); ``cross_case`` builds tables that are
 each valid but inconsistent with one another (``CROSS``); ``check_call`` runs it and reports
@@ -94,7 +95,7 @@ def model():
         cd_val=np.array([2e4, -1e4, 2e4, 5e3]),
     )
     stepper = dict(
-        **dict(sa.beam_args(beam), **dashpots),
+        **dict(vars(sa.BeamTables.of(beam)), **dashpots),
         Mv=np.ascontiguousarray(Mv),
         Kv=np.ascontiguousarray(Kv),
         Cv=np.ascontiguousarray(0.01 * Kv),
@@ -114,10 +115,12 @@ def model():
         allow_on_beam=True,
     )
     quasi = dict(
-        **dict(sa.beam_args(beam), **dashpots),
-        **sa.empty_vehicle(),
+        **dict(vars(sa.BeamTables.of(beam)), **dashpots),
+        **vars(sa.VehicleTables.none()),
         load=np.array([[0.0, 0.0, s.y_top, 0.0, -1.0, 1e4]]),
-        **sa.no_profiles(),
+        prof_z0=0.0,
+        prof_dz=1.0,
+        prof=np.zeros((0, 4)),
         dt=2e-3,
         gamma=0.5,
         beta=0.25,

@@ -8,15 +8,13 @@ from scipy import sparse
 
 from .. import _core
 from ..model.beam import TrackBeam
-from . import stepper as sa
+from . import stepper as door
 from .channels import SRC_DISP
+from .kinematics import Kinematics
 from .scenario import Scenario
-from .stepper import _run, _speed_args
 
 
-def _quasi_static(
-    sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int, probes
-) -> dict:
+def _quasi_static(sc: Scenario, load_table: np.ndarray, kin: Kinematics, probes) -> dict:
     """Quasi-static reference histories of the probes by influence lines (Maxwell-Betti).
 
     A displacement-type probe reads r_p . q = r_p . K^-1 F(t) = g_p . F(t) with the influence
@@ -30,6 +28,7 @@ def _quasi_static(
     :func:`_quasi_static_stepped` is the per-step solve this replaces.
     """
     beam = sc.beam
+    n_steps = kin.n_steps
     n_out = n_steps + 1  # full rate: simulate thins every history after the summary
     t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(sc.dt)))])
     disp = np.array([p[3] == SRC_DISP for p in probes], dtype=bool)
@@ -41,8 +40,8 @@ def _quasi_static(
         beam, kinds, _influence_on_elements(beam, [p for p, d in zip(probes, disp) if d])
     )  # (n_elem, n_kind, terms, n_probe)
     n_terms = coef.shape[2]
-    travel = sc.front_travel(n_steps)[0]  # the stepper's own stations
-    z = z_ref0 + load_table[None, :, 0] + travel[:, None]  # (n_out, n_load)
+    # the stepper's own stations
+    z = kin.z_ref0 + load_table[None, :, 0] + kin.travel[:, None]  # (n_out, n_load)
     on = (z >= beam.elem_start[0]) & (z <= beam.elem_start[-1] + beam.elem_length[-1])
     z = z[on]
     if z.size == 0:
@@ -130,22 +129,8 @@ def _influence_series(beam: TrackBeam, kinds: np.ndarray, ge: np.ndarray) -> np.
     return np.matmul(row_series[length_of][:, :, :n_terms], ge[:, None])
 
 
-def _quasi_static_stepped(
-    sc: Scenario, load_table: np.ndarray, z_ref0: float, n_steps: int, probes
-) -> dict:
+def _quasi_static_stepped(sc: Scenario, load_table: np.ndarray, kin: Kinematics, probes) -> dict:
     """The quasi-static reference by a band solve K q = F(t) at every step (C stepper,
     ``quasi_static=1``): the second method against which :func:`_quasi_static` is tested."""
-    beam = sc.beam
-    st = _core.Stepper(
-        **sa.beam_args(beam),
-        **sa.empty_vehicle(),
-        load=load_table,
-        **sa.no_profiles(),
-        dt=sc.dt,
-        gamma=0.5,
-        beta=0.25,
-        z_ref0=z_ref0,
-        quasi_static=True,
-        **_speed_args(sc, n_steps),
-    )
-    return _run(st, n_steps, 1, probes, [], False)
+    st = door.quasi_static(sc.beam, sc.dt, door.Motion.of(kin), load_table)
+    return door.run(st, kin.n_steps, 1, probes, [], False)

@@ -10,7 +10,6 @@ loads moved over the beam with no inertia) gives the dynamic amplitudes and impa
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -19,13 +18,12 @@ from .. import _core
 from ..assessment.fatigue import FatigueCheck
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
-from ..model.speed_profile import SpeedProfile
-from . import stepper as sa
+from . import stepper as door
 from .channels import RUNNING, _beam_probes, _fatigue_probes, _vehicle_probes
+from .kinematics import Kinematics
 from .reference import _quasi_static
 from .result import Result, error_vs_exact
 from .scenario import Scenario
-from .stepper import _option_args, _run, _speed_args, _vehicle_probe_arrays
 
 
 def _attach_fatigue(res: Result, sc: Scenario) -> None:
@@ -45,15 +43,21 @@ def _attach_fatigue(res: Result, sc: Scenario) -> None:
 
 
 def _attach_options(
-    res: Result, sc: Scenario, st, opts: dict, compare_exact: bool, moving_forces, window=None
+    res: Result,
+    sc: Scenario,
+    st,
+    integration: door.Integration,
+    compare_exact: bool,
+    moving_forces,
+    window=None,
 ) -> Result:
     _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
     if sc.integrator == "generalized-alpha":
         res.meta["rho_inf"] = float(sc.rho_inf)
     if sc.method == "modal":
-        res.meta["n_modes_used"] = int(opts["modes"].shape[0])
-        res.meta["highest_mode_hz"] = float(np.sqrt(opts["omega2"][-1]) / (2 * np.pi))
+        res.meta["n_modes_used"] = int(integration.modes.shape[0])
+        res.meta["highest_mode_hz"] = float(np.sqrt(integration.omega2[-1]) / (2 * np.pi))
         res.meta["static_correction"] = bool(sc.static_correction)
     if window is not None:
         res.meta["window"] = _window_meta(sc, window)
@@ -180,79 +184,67 @@ def _moving_force_rows(moving_forces) -> np.ndarray:
 
 
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
-    beam = sc.beam
-    beam_probes = _beam_probes(beam, sc.stations) + _fatigue_probes(sc)[0]
-    s = beam.section
-    opts = _option_args(sc)
+    beam_probes = _beam_probes(sc.beam, sc.stations) + _fatigue_probes(sc)[0]
+    integration = door.integration_of(sc)
     if moving_forces is not None:
-        mf = _moving_force_rows(moving_forces)
-        z_ref0 = -float(sc.approach) - float(mf[:, 0].max()) - 1e-9
-        duration = sc._run_time(beam.length - z_ref0 - float(mf[:, 0].min()))
-        n_steps = int(math.ceil(duration / sc.dt - 1e-9))
-        table = sa.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
-        lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
-        if lat.size or tor.size:
-            # a lateral force along +x at y_ref; a torque T as the couple of two vertical
-            # forces +-T / (1 m) at x_ref +- 0.5 m, whose bending rows cancel exactly
-            table = np.concatenate(
-                [
-                    table,
-                    sa.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
-                    sa.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
-                    sa.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0),
-                ]
-            )
-        if sc.park:
-            n_steps = sc.n_steps
-        opts.update(_speed_args(sc, n_steps))
-        kw = dict(
-            **sa.empty_vehicle(),
-            load=table,
-            **sa.no_profiles(),
-            dt=sc.dt,
-            z_ref0=z_ref0,
-            quasi_static=False,
-            **opts,
-        )
-        st, out, _, win = _run_scenario(sc, kw, table[:, 0], n_steps, beam_probes, [], False)
-        ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes) if sc.reference else None
-        res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
-        _add_train_motion(res, sc, z_ref0, n_steps)
-        return _attach_options(res, sc, st, opts, compare_exact, moving_forces, win)
-
-    train = sc.train
-    tt = sc.tyre_table
-    z_ref0 = sc.z_ref0
-    n_steps = sc.n_steps
-    opts.update(_speed_args(sc, n_steps))
-    smooth = sc.irregularity is None or sc.irregularity.is_smooth
-    if smooth:
-        prof = sa.no_profiles()
+        res, st, win = _moving_force_run(sc, moving_forces, integration, beam_probes)
     else:
-        z_lo = z_ref0 + float(tt.z_offset.min()) - 1.0
-        z_hi = z_ref0 + float(tt.z_offset.max()) + float(sc.front_travel(n_steps)[0][-1]) + 1.0
-        grid = sc.irregularity.grid(z_lo, z_hi)
-        prof = dict(
-            prof_z0=float(grid.z0), prof_dz=float(grid.dz), prof=np.ascontiguousarray(grid.samples)
+        res, st, win = _train_run(sc, integration, beam_probes)
+    return _attach_options(res, sc, st, integration, compare_exact, moving_forces, win)
+
+
+def _moving_force_run(sc: Scenario, moving_forces, integration, beam_probes):
+    """The run of constant moving forces instead of the train: (Result, stepper, window)."""
+    s = sc.beam.section
+    mf = _moving_force_rows(moving_forces)
+    kin = door.kinematics_of(sc, mf[:, 0])
+    table = door.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
+    lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
+    if lat.size or tor.size:
+        # a lateral force along +x at y_ref; a torque T as the couple of two vertical
+        # forces +-T / (1 m) at x_ref +- 0.5 m, whose bending rows cancel exactly
+        table = np.concatenate(
+            [
+                table,
+                door.moving_load_table(lat[:, 0], lat[:, 2], s.x_ref, s.y_ref, 1.0, 0.0),
+                door.moving_load_table(tor[:, 0], tor[:, 3], s.x_ref + 0.5, s.y_ref, 0.0, 1.0),
+                door.moving_load_table(tor[:, 0], -tor[:, 3], s.x_ref - 0.5, s.y_ref, 0.0, 1.0),
+            ]
         )
+    inputs = dict(integration=integration, motion=door.Motion.of(kin), loads=table)
+    st, out, _, win = _run_scenario(sc, kin, inputs, table[:, 0], beam_probes, [], False)
+    ref = _quasi_static(sc, table, kin, beam_probes) if sc.reference else None
+    res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
+    _add_train_motion(res, sc, kin)
+    return res, st, win
+
+
+def _train_run(sc: Scenario, integration, beam_probes):
+    """The run of the train: (Result, stepper, window)."""
+    train = sc.train
+    kin = door.kinematics_of(sc)
+    tt = kin.tyres
+    smooth = sc.irregularity is None or sc.irregularity.is_smooth
+    profile = None
+    if not smooth:
+        z_lo = kin.z_ref0 + float(tt.z_offset.min()) - 1.0
+        z_hi = kin.z_ref0 + float(tt.z_offset.max()) + float(kin.travel[-1]) + 1.0
+        profile = door.TrackProfile.of(sc.irregularity.grid(z_lo, z_hi))
     veh_probes = _vehicle_probes(train, sc.floor_height, sc.vehicle_dofs)
     T = train._rigid_surge_transform()
     if T is not None:  # the stepper's vehicle DOFs are p, q = T p
         veh_probes = [(name, row @ T, src) for name, row, src in veh_probes]
-    kw = dict(
-        **sa.vehicle_args(train, tt, sc.g, profiled=not smooth),
-        load=np.zeros((0, 6)),
-        **prof,
-        dt=sc.dt,
-        z_ref0=z_ref0,
-        quasi_static=False,
-        **opts,
+    inputs = dict(
+        integration=integration,
+        motion=door.Motion.of(kin),
+        vehicle=door.VehicleTables.of(train, tt, sc.g, profiled=not smooth),
+        profile=profile,
     )
-    st, out, f0, win = _run_scenario(sc, kw, tt.z_offset, n_steps, beam_probes, veh_probes, True)
+    st, out, f0, win = _run_scenario(sc, kin, inputs, tt.z_offset, beam_probes, veh_probes, True)
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
-        table = sa.moving_load_table(
+        table = door.moving_load_table(
             tt.z_offset[run_sel],
             -f0[run_sel],
             tt.x_beam[run_sel],
@@ -260,10 +252,10 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
             tt.nx[run_sel],
             tt.ny[run_sel],
         )
-        ref = _quasi_static(sc, table, z_ref0, n_steps, beam_probes)
+        ref = _quasi_static(sc, table, kin, beam_probes)
     res = Result._build(sc, out, ref, beam_probes, veh_probes, (tt, f0), "train")
-    _add_train_motion(res, sc, z_ref0, n_steps)
-    return _attach_options(res, sc, st, opts, compare_exact, None, win)
+    _add_train_motion(res, sc, kin)
+    return res, st, win
 
 
 def _window_meta(sc: Scenario, info: dict) -> dict:
@@ -297,27 +289,34 @@ def _window_meta(sc: Scenario, info: dict) -> dict:
     }
 
 
-def _run_scenario(sc: Scenario, kw: dict, offsets, n_steps: int, beam_probes, veh_probes, forces):
-    """Build the stepper(s) from ``kw`` (every keyword but the beam's) and run ``n_steps``:
-    one exact stepper on the whole beam, or (method 'window') the windows of
-    ``_window.run_windows``.  Returns (the last stepper, the run's outputs, the tyre forces at
-    t = 0 [N]) and the window run's description (None for one stepper)."""
-    if sc.method != "window":
-        st = _core.Stepper(**sa.beam_args(sc.beam), **kw)
-        f0 = st.state()[6]
-        return st, _run(st, n_steps, 1, beam_probes, veh_probes, forces), f0, None
-    from . import window as _window
-
-    veh_rows, veh_src = _vehicle_probe_arrays(veh_probes, kw["Mv"].shape[0])
-    travel = sc.front_travel(n_steps)[0]
+def _run_scenario(
+    sc: Scenario, kin: Kinematics, inputs: dict, offsets, beam_probes, veh_probes, forces
+):
+    """Build the stepper(s) from ``inputs`` (the keywords of ``door.build`` but the beam's)
+    and run the crossing: one exact stepper on the whole beam, or (method 'window') the
+    windows of ``window.run_windows``, each a leg of ``door.drive``.  Returns (the stepper of
+    a one-stepper run, the run's outputs, the tyre forces at t = 0 [N]) and the window
+    run's description (None for one stepper)."""
+    vehicle = inputs.get("vehicle")
+    nv = 0 if vehicle is None else vehicle.n_dof
+    veh_rows, veh_src = door.vehicle_probe_arrays(veh_probes, nv)
     with one_thread():
+        if sc.method != "window":
+            st = door.build(sc.beam, **inputs)
+            f0 = st.state()[6]
+            arrays, fold = door.beam_probe_plan(beam_probes)
+            legs = [door.Leg(st, kin.n_steps, arrays, fold)]
+            out, _ = door.drive(legs, veh_rows, veh_src, forces)
+            return st, out, f0, None
+        from . import window as _window
+
         structure = _window.Structure(sc.beam, int(sc.window_span_modes), int(sc.window_pier_modes))
         out, info = _window.run_windows(
             structure,
-            kw,
+            inputs,
             np.asarray(offsets, dtype=np.float64),
-            float(kw["z_ref0"]),
-            travel,
+            kin.z_ref0,
+            kin.travel,
             float(sc.window_margin),
             beam_probes,
             veh_rows,
@@ -329,13 +328,12 @@ def _run_scenario(sc: Scenario, kw: dict, offsets, n_steps: int, beam_probes, ve
     return None, out, info["f0"], info
 
 
-def _add_train_motion(res: Result, sc: Scenario, z_ref0: float, n_steps: int) -> None:
+def _add_train_motion(res: Result, sc: Scenario, kin: Kinematics) -> None:
     """Channels ``train.position`` (station of the front, the train's reference point [m])
     and ``train.speed`` [m/s] at every step, as the stepper placed the train; the profile in
     meta."""
-    travel, speed = sc.front_travel(n_steps)
-    if isinstance(sc.speed, SpeedProfile) and not sc.park:
-        res.channels["train.position"] = float(z_ref0) + travel
+    if kin.profiled:
+        res.channels["train.position"] = float(kin.z_ref0) + kin.travel
         res.meta["speed_profile"] = {
             "t_s": [float(x) for x in sc.speed.t],
             "v_m_per_s": [float(x) for x in sc.speed.v],
@@ -343,8 +341,8 @@ def _add_train_motion(res: Result, sc: Scenario, z_ref0: float, n_steps: int) ->
         }
     else:  # constant speed: as before, speed x the run's own times
         v = 0.0 if sc.park else float(sc.speed)
-        res.channels["train.position"] = float(z_ref0) + v * res.time
-    res.channels["train.speed"] = speed
+        res.channels["train.position"] = float(kin.z_ref0) + v * res.time
+    res.channels["train.speed"] = kin.front_speed
 
 
 def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> list[str]:

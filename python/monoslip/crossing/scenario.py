@@ -3,7 +3,6 @@ run protocol's times (duration, steps, the front's travel) and the beam stations
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +13,7 @@ from ..model.beam import TrackBeam
 from ..model.irregularity import Irregularity
 from ..model.speed_profile import SpeedProfile
 from ..model.vehicle import Train
+from . import kinematics
 
 _validate_instance = check.instance
 
@@ -268,7 +268,7 @@ class Scenario:
     def z_ref0(self) -> float:
         """Station of the train reference point at t = 0 [m]: the leading tyre is
         ``approach`` metres before the beam."""
-        return -float(self.approach) - float(np.max(self.tyre_table.z_offset)) - 1e-9
+        return kinematics.start_station(self.approach, self.tyre_table.z_offset)
 
     def _check_options(self):
         check.param("method", self.method, "Scenario.method")
@@ -316,8 +316,9 @@ class Scenario:
         tail."""
         if self.park:
             return float(self.tail)
-        last = float(np.min(self.tyre_table.z_offset))
-        return self._run_time(self.beam.length - self.z_ref0 - last)
+        offsets = self.tyre_table.z_offset
+        z_ref0 = kinematics.start_station(self.approach, offsets)
+        return self._run_time(self.beam.length - z_ref0 - float(np.min(offsets)))
 
     @property
     def top_speed(self) -> float:
@@ -329,22 +330,7 @@ class Scenario:
     def _run_time(self, distance: float) -> float:
         """Run length [s]: the time to travel ``distance`` [m] (the last tyre clears the
         beam) plus the tail, or a profile's own ``duration``."""
-        prof = self.speed
-        if self.park:
-            return float(self.tail)
-        if not isinstance(prof, SpeedProfile):
-            return distance / self.speed + self.tail
-        if prof.duration is not None:
-            return float(prof.duration)
-        t_clear = prof.time_to_travel(distance)
-        if not math.isfinite(t_clear):
-            raise ValueError(
-                f"Scenario.speed [m/s]: the SpeedProfile stops the train after "
-                f"{float(prof.position(prof.t[-1])):g} m, before its last tyre clears the beam "
-                f"({distance:g} m from the start); give SpeedProfile duration [s] (> 0) for a "
-                "run that ends with the train standing on the beam"
-            )
-        return t_clear + self.tail
+        return kinematics.run_time(self.speed, self.park, self.tail, distance)
 
     def front_travel(self, n_steps: int) -> tuple[np.ndarray, np.ndarray]:
         """Travel and speed of the train's front at the stepper's times t_k (dt accumulated).
@@ -360,16 +346,12 @@ class Scenario:
             Distance run since t = 0 [m] (speed t_k at constant speed, zero when parked;
             the profile's exact integral otherwise) and the speed [m/s], n_steps + 1 each.
         """
-        t = np.concatenate([[0.0], np.cumsum(np.full(n_steps, float(self.dt)))])
-        if isinstance(self.speed, SpeedProfile) and not self.park:
-            return self.speed.sampled(t)
-        v = 0.0 if self.park else float(self.speed)
-        return v * t, np.full(n_steps + 1, v)
+        return kinematics.front_travel(self.speed, self.park, self.dt, n_steps)
 
     @property
     def n_steps(self) -> int:
         """Number of time steps, ceil(duration / dt) (before decimation)."""
-        return int(math.ceil(self.duration / self.dt - 1e-9))
+        return kinematics.steps(self.duration, self.dt)
 
 
 def default_stations(beam: TrackBeam) -> dict:

@@ -1,12 +1,22 @@
-"""Arguments of the C stepper (``_core.Stepper``) built from the model objects: the one
-place that turns a TrackBeam, a Train and its tyre table, a smooth track or a list of moving
-loads into the arrays the C core takes.  Used by ``simulate``, the verification cases, the
-benchmarks and the tests that drive the stepper directly.
+"""The door to the C stepper: the one place that builds ``_core.Stepper`` and drives it.
+
+The stepper's inputs come in groups, each a small dataclass built from the model objects:
+the beam (:class:`BeamTables`, from a TrackBeam or one window of a viaduct), the train
+(:class:`VehicleTables`; none for moving loads), the moving loads (:func:`moving_load_table`),
+the track profile (:class:`TrackProfile`), the motion (:class:`Motion`: start station and a
+constant speed or a speed profile) and the integration (:class:`Integration`: time step,
+Newmark or generalised alpha, solution method).  :func:`build` hands the C stepper exactly
+what it reads; :func:`drive` runs one stepper, or a sequence of them (the windows of a
+viaduct), as legs of one run.  ``simulate``, the moving window, the quasi-static reference,
+the verification cases, the benchmarks and the tests all build their steppers here.
 """
 
 from __future__ import annotations
 
+import time
 import weakref
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -14,85 +24,140 @@ from .. import _core
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
 from ..model.beam import ELEM_NDOF, TrackBeam
-from ..model.speed_profile import SpeedProfile
 from ..model.substructure import stepper_probes
-from ..model.vehicle import Train
+from ..model.vehicle import Train, TyreTable
+from .kinematics import Kinematics
 from .scenario import Scenario
 
-__all__ = ["beam_args", "vehicle_args", "empty_vehicle", "no_profiles", "moving_load_table"]
+__all__ = [
+    "BeamTables",
+    "Integration",
+    "Leg",
+    "Motion",
+    "TrackProfile",
+    "VehicleTables",
+    "build",
+    "drive",
+    "integration_of",
+    "keywords",
+    "kinematics_of",
+    "moving_load_table",
+    "quasi_static",
+    "run",
+]
 
 
-def beam_args(beam: TrackBeam) -> dict:
-    """The beam's stepper arguments: band matrices, Rayleigh coefficients, element tables,
-    the DOF range of each beam segment (``TrackBeam.stepper_segments``) and the bearing
-    dashpots (``TrackBeam.dashpot_entries``, none on a TrackBeam)."""
-    seg_of_elem, seg_range = beam.stepper_segments()
-    a0, a1 = beam.rayleigh_coefficients()
-    cd_index, cd_val = beam.dashpot_entries()
-    return dict(
-        Kb=beam.Kb,
-        Mb=beam.Mb,
-        a0=float(a0),
-        a1=float(a1),
-        elem_start=np.ascontiguousarray(beam.elem_start),
-        elem_length=np.ascontiguousarray(beam.elem_length),
-        elem_dofs=beam.elem_free_dofs,
-        elem_seg=seg_of_elem,
-        seg_range=seg_range,
-        props=beam.props,
-        lines=beam.lines,
-        cd_index=cd_index,
-        cd_val=cd_val,
-    )
+@dataclass(frozen=True)
+class BeamTables:
+    """The beam as the stepper reads it: band matrices Kb, Mb [N/m, kg] (lower band storage),
+    Rayleigh coefficients a0 [1/s], a1 [s], the element tables (start station [m], length
+    [m], free DOFs, segment), the DOF range of each independent beam segment, the section
+    properties ``props`` (contact rows; the stud lines are not the stepper's: they live in
+    Kb) and the bearing dashpots (lower entries ``cd_index``, values ``cd_val`` [N s/m])."""
+
+    Kb: np.ndarray
+    Mb: np.ndarray
+    a0: float
+    a1: float
+    elem_start: np.ndarray
+    elem_length: np.ndarray
+    elem_dofs: np.ndarray
+    elem_seg: np.ndarray
+    seg_range: np.ndarray
+    props: np.ndarray
+    cd_index: np.ndarray
+    cd_val: np.ndarray
+
+    @classmethod
+    def of(cls, beam: TrackBeam) -> BeamTables:
+        """The tables of ``beam``: its segments (``TrackBeam.stepper_segments``) and dashpots
+        (``TrackBeam.dashpot_entries``, none on a TrackBeam)."""
+        seg_of_elem, seg_range = beam.stepper_segments()
+        a0, a1 = beam.rayleigh_coefficients()
+        cd_index, cd_val = beam.dashpot_entries()
+        return cls(
+            Kb=beam.Kb,
+            Mb=beam.Mb,
+            a0=float(a0),
+            a1=float(a1),
+            elem_start=np.ascontiguousarray(beam.elem_start),
+            elem_length=np.ascontiguousarray(beam.elem_length),
+            elem_dofs=beam.elem_free_dofs,
+            elem_seg=seg_of_elem,
+            seg_range=seg_range,
+            props=beam.props,
+            cd_index=cd_index,
+            cd_val=cd_val,
+        )
 
 
-def empty_vehicle() -> dict:
-    """Vehicle arguments of a run without a train (moving forces, quasi-static reference)."""
-    z = np.zeros((0, 0))
-    return dict(Mv=z, Kv=z, Cv=z, Fv=np.zeros(0), tyre=np.zeros((0, 10)), tyre_row=np.zeros((0, 0)))
+@dataclass(frozen=True)
+class VehicleTables:
+    """The train as the stepper reads it: mass, stiffness and damping matrices Mv [kg], Kv
+    [N/m], Cv [N s/m] of its DOFs, the gravity load Fv [N], the tyre table (one row per tyre:
+    z offset [m], x, y on the beam [m], normal nx, ny, k [N/m], c [N s/m], preload [N],
+    unilateral, profile index) and each tyre's row on the vehicle DOFs."""
 
+    Mv: np.ndarray
+    Kv: np.ndarray
+    Cv: np.ndarray
+    Fv: np.ndarray
+    tyre: np.ndarray
+    tyre_row: np.ndarray
 
-def vehicle_args(train: Train, tt, g: float, profiled: bool) -> dict:
-    """The train's stepper arguments: M, K, C, the gravity load for ``g`` [m/s^2] and the tyre
-    table ``tt`` with each tyre's profile index (-1, no profile, unless ``profiled``)."""
-    profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
-    tyre = np.column_stack(
-        [
-            tt.z_offset,
-            tt.x_beam,
-            tt.y_beam,
-            tt.nx,
-            tt.ny,
-            tt.k,
-            tt.c,
-            tt.preload,
-            tt.unilateral.astype(float),
-            profile,
-        ]
-    )
-    M, K, C = train.mass_matrix(), train.stiffness_matrix(), train.damping_matrix()
-    F, rows = train.gravity_force(g), tt.vehicle_row
-    T = train._rigid_surge_transform()
-    if T is not None:  # the stepper's DOFs are p, q = T p (see Train._rigid_surge_transform)
-        M, K, C, F, rows = T.T @ M @ T, T.T @ K @ T, T.T @ C @ T, T.T @ F, rows @ T
-        rigid = np.count_nonzero(T, axis=0) > 1
-        scale = max(float(np.abs(K).max()), 1.0)
-        if np.abs(K[:, rigid]).max() > 1e-9 * scale:  # a tie the grouping did not see
-            raise RuntimeError("rigid surge transform: the grouped surges are not free")
-        # zero in exact arithmetic (no spring is stretched); round-off must not make the
-        # static start see a tiny stiffness on a free motion
-        K[:, rigid] = K[rigid, :] = 0.0
-        F[rigid] = 0.0
-        rows[:, rigid] = 0.0
-    _check_static_stiffness(train, K, F, rows, tt.k)
-    return dict(
-        Mv=np.ascontiguousarray(M),
-        Kv=np.ascontiguousarray(K),
-        Cv=np.ascontiguousarray(C),
-        Fv=np.ascontiguousarray(F),
-        tyre=np.ascontiguousarray(tyre),
-        tyre_row=np.ascontiguousarray(rows),
-    )
+    @property
+    def n_dof(self) -> int:
+        """Vehicle DOFs the stepper carries [-]."""
+        return self.Mv.shape[0]
+
+    @classmethod
+    def none(cls) -> VehicleTables:
+        """No train (moving loads, the quasi-static reference)."""
+        z = np.zeros((0, 0))
+        return cls(z, z, z, np.zeros(0), np.zeros((0, 10)), np.zeros((0, 0)))
+
+    @classmethod
+    def of(cls, train: Train, tt: TyreTable, g: float, profiled: bool) -> VehicleTables:
+        """The tables of ``train`` with the tyre table ``tt`` under gravity ``g`` [m/s^2];
+        each tyre's profile index is -1 (no profile) unless ``profiled``."""
+        profile = tt.profile.astype(float) if profiled else -np.ones(len(tt))
+        tyre = np.column_stack(
+            [
+                tt.z_offset,
+                tt.x_beam,
+                tt.y_beam,
+                tt.nx,
+                tt.ny,
+                tt.k,
+                tt.c,
+                tt.preload,
+                tt.unilateral.astype(float),
+                profile,
+            ]
+        )
+        M, K, C = train.mass_matrix(), train.stiffness_matrix(), train.damping_matrix()
+        F, rows = train.gravity_force(g), tt.vehicle_row
+        T = train._rigid_surge_transform()
+        if T is not None:  # the stepper's DOFs are p, q = T p (see Train._rigid_surge_transform)
+            M, K, C, F, rows = T.T @ M @ T, T.T @ K @ T, T.T @ C @ T, T.T @ F, rows @ T
+            rigid = np.count_nonzero(T, axis=0) > 1
+            scale = max(float(np.abs(K).max()), 1.0)
+            if np.abs(K[:, rigid]).max() > 1e-9 * scale:  # a tie the grouping did not see
+                raise RuntimeError("rigid surge transform: the grouped surges are not free")
+            # zero in exact arithmetic (no spring is stretched); round-off must not make the
+            # static start see a tiny stiffness on a free motion
+            K[:, rigid] = K[rigid, :] = 0.0
+            F[rigid] = 0.0
+            rows[:, rigid] = 0.0
+        _check_static_stiffness(train, K, F, rows, tt.k)
+        return cls(
+            Mv=np.ascontiguousarray(M),
+            Kv=np.ascontiguousarray(K),
+            Cv=np.ascontiguousarray(C),
+            Fv=np.ascontiguousarray(F),
+            tyre=np.ascontiguousarray(tyre),
+            tyre_row=np.ascontiguousarray(rows),
+        )
 
 
 def _check_static_stiffness(train: Train, K, F, rows, k_tyre) -> None:
@@ -119,9 +184,143 @@ def _check_static_stiffness(train: Train, K, F, rows, k_tyre) -> None:
     raise err
 
 
-def no_profiles() -> dict:
-    """Profile arguments of a smooth track (no irregularity profile)."""
-    return dict(prof_z0=0.0, prof_dz=1.0, prof=np.zeros((0, 4)))
+@dataclass(frozen=True)
+class TrackProfile:
+    """The irregularity profiles under the tyres, sampled every ``dz`` [m] from station
+    ``z0`` [m]: ``samples`` (n, 4) [m] (a smooth track: no samples)."""
+
+    z0: float = 0.0
+    dz: float = 1.0
+    samples: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+
+    @classmethod
+    def of(cls, grid) -> TrackProfile:
+        """The profile of an irregularity's ``grid`` (``Irregularity.grid``)."""
+        return cls(float(grid.z0), float(grid.dz), np.ascontiguousarray(grid.samples))
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Where the train reference point starts, ``z_ref0`` [m], and how it moves: a constant
+    ``speed`` [m/s] (>= 0), or the front's ``travel`` [m] (from 0) and ``front_speed``
+    [m/s] at every step (a speed profile; ``speed`` is then not used)."""
+
+    z_ref0: float
+    speed: float = 0.0
+    travel: np.ndarray | None = None
+    front_speed: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, kin: Kinematics) -> Motion:
+        """The motion of a run's kinematics: a profile's travel and speed at every step, or
+        the constant speed."""
+        if kin.profiled:
+            return cls(kin.z_ref0, travel=kin.travel, front_speed=kin.front_speed)
+        return cls(kin.z_ref0, speed=float(kin.front_speed[0]))
+
+
+@dataclass(frozen=True)
+class Integration:
+    """How the stepper integrates: time step ``dt`` [s]; Newmark ``gamma``, ``beta`` [-] (or
+    the generalised-alpha set with ``alpha_m``, ``alpha_f`` [-], non-zero); a quasi-static
+    band solve per step instead (``quasi_static``: moving loads only); the method code
+    (``METHOD_CODES``) with the modal shapes ``modes`` and squared circular frequencies
+    ``omega2`` [rad^2/s^2], the modal static correction, the partitioned tolerance ``tol``
+    [-] and ``max_iter``; ``allow_on_beam``: tyres may stand on the beam at t = 0 (the
+    coupled static start); ``eager_inverse``: the benchmarks' switch of the contact
+    solve."""
+
+    dt: float
+    gamma: float = 0.5
+    beta: float = 0.25
+    alpha_m: float = 0.0
+    alpha_f: float = 0.0
+    quasi_static: bool = False
+    method: int = 0
+    modes: np.ndarray | None = None
+    omega2: np.ndarray | None = None
+    static_correction: bool = True
+    tol: float = 1e-10
+    max_iter: int = 50
+    allow_on_beam: bool = False
+    eager_inverse: bool = False
+
+
+def keywords(
+    beam: TrackBeam | BeamTables,
+    integration: Integration,
+    motion: Motion,
+    vehicle: VehicleTables | None = None,
+    loads: np.ndarray | None = None,
+    profile: TrackProfile | None = None,
+) -> dict:
+    """The ``_core.Stepper`` keywords of a beam (or one window's :class:`BeamTables`)
+    carrying a train (``vehicle``) and/or moving ``loads`` (rows of
+    :func:`moving_load_table`; None: none) on a track ``profile`` (None: smooth), moving as
+    ``motion``, integrated as ``integration``: each fact the stepper reads, once (the tests
+    of the C keyword contract call the stepper with them raw)."""
+    b = beam if isinstance(beam, BeamTables) else BeamTables.of(beam)
+    v = VehicleTables.none() if vehicle is None else vehicle
+    p = TrackProfile() if profile is None else profile
+    i = integration
+    kw = dict(
+        Kb=b.Kb,
+        Mb=b.Mb,
+        a0=b.a0,
+        a1=b.a1,
+        elem_start=b.elem_start,
+        elem_length=b.elem_length,
+        elem_dofs=b.elem_dofs,
+        elem_seg=b.elem_seg,
+        seg_range=b.seg_range,
+        props=b.props,
+        cd_index=b.cd_index,
+        cd_val=b.cd_val,
+        Mv=v.Mv,
+        Kv=v.Kv,
+        Cv=v.Cv,
+        Fv=v.Fv,
+        tyre=v.tyre,
+        tyre_row=v.tyre_row,
+        load=np.zeros((0, 6)) if loads is None else loads,
+        prof_z0=p.z0,
+        prof_dz=p.dz,
+        prof=p.samples,
+        dt=i.dt,
+        gamma=i.gamma,
+        beta=i.beta,
+        alpha_m=i.alpha_m,
+        alpha_f=i.alpha_f,
+        quasi_static=i.quasi_static,
+        method=i.method,
+        static_correction=i.static_correction,
+        tol=i.tol,
+        max_iter=i.max_iter,
+        allow_on_beam=i.allow_on_beam,
+        eager_inverse=i.eager_inverse,
+        z_ref0=motion.z_ref0,
+    )
+    if i.modes is not None:
+        kw.update(modes=i.modes, omega2=i.omega2)
+    if motion.travel is None:
+        kw.update(speed=motion.speed)
+    else:  # the stepper reads the speed from the profile
+        kw.update(front=motion.travel, front_speed=motion.front_speed)
+    return kw
+
+
+def build(*inputs, **named) -> _core.Stepper:
+    """The C stepper of the inputs of :func:`keywords` (same arguments).  The only
+    constructor of ``_core.Stepper`` in the package."""
+    return _core.Stepper(**keywords(*inputs, **named))
+
+
+def quasi_static(
+    beam: TrackBeam, dt: float, motion: Motion, loads: np.ndarray | None = None
+) -> _core.Stepper:
+    """A stepper that solves K q = F(t) at every step for moving ``loads`` (None: no load,
+    one band solve pair per step: the benchmarks' floor), no inertia."""
+    return build(beam, Integration(dt=dt, quasi_static=True), motion, loads=loads)
 
 
 def moving_load_table(offsets, forces, x, y, nx, ny) -> np.ndarray:
@@ -132,48 +331,109 @@ def moving_load_table(offsets, forces, x, y, nx, ny) -> np.ndarray:
     return np.ascontiguousarray(np.column_stack(cols)).reshape(-1, 6)
 
 
-def _run(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv=0):
-    nv_cols = veh_probes[0][1].size if veh_probes else nv
-    with one_thread():
-        return _run_probes(
-            stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols
-        )
+# -- driving: one run loop for one stepper or the windows of a viaduct ----------------------
 
 
-def _vehicle_probe_arrays(veh_probes, nv: int):
+@dataclass
+class Leg:
+    """One stepper of a run and the steps it takes: ``n_steps`` [-], the beam probe arrays
+    (element, row, source) it reads and the ``fold`` of its output columns into one per
+    probe (None: as read); ``context`` turns its run-guard error into the run's (None: as
+    raised)."""
+
+    stepper: _core.Stepper
+    n_steps: int
+    beam_probes: tuple
+    fold: Callable | None = None
+    context: Callable | None = None
+
+
+def beam_probe_plan(beam_probes: list) -> tuple[tuple, Callable | None]:
+    """The stepper's beam probe arrays of ``beam_probes`` (simulate's list) and the fold of
+    combination probes (substructure channels: sums of single-DOF probes; None without)."""
+    if any(p[1] is None for p in beam_probes):
+        return stepper_probes(beam_probes)
+    arrays = (
+        np.array([p[1] for p in beam_probes], dtype=np.int64),
+        np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
+        np.array([p[3] for p in beam_probes], dtype=np.int64),
+    )
+    return arrays, None
+
+
+def vehicle_probe_arrays(veh_probes: list, nv: int) -> tuple[np.ndarray, np.ndarray]:
     """The stepper's vehicle probe rows (n, nv) and sources (n,) of ``veh_probes``."""
     rows = np.ascontiguousarray(np.array([p[1] for p in veh_probes]).reshape(len(veh_probes), nv))
     return rows, np.array([p[2] for p in veh_probes], dtype=np.int64)
 
 
-def _run_probes(stepper, n_steps, decimate, beam_probes, veh_probes, tyre_forces, nv_cols):
-    combined = any(p[1] is None for p in beam_probes)
-    if combined:  # substructure channels: sums of single-DOF probes
-        beam_arrays, fold = stepper_probes(beam_probes)
-    else:
-        beam_arrays = (
-            np.array([p[1] for p in beam_probes], dtype=np.int64),
-            np.ascontiguousarray(np.array([p[2] for p in beam_probes]).reshape(-1, ELEM_NDOF)),
-            np.array([p[3] for p in beam_probes], dtype=np.int64),
+def drive(
+    legs: Iterable[Leg],
+    veh_rows: np.ndarray,
+    veh_src: np.ndarray,
+    tyre_forces: bool,
+    decimate: int = 1,
+) -> tuple[dict, list[float]]:
+    """Run the legs one after the other (a leg may be built from the state the previous one
+    left: ``legs`` is read lazily) and join their outputs into one run's.
+
+    Returns
+    -------
+    out : dict
+        As ``Stepper.run`` (time, beam, vehicle, forces, loss_count, tension_count) over the
+        whole run; each later leg's first row (the previous leg's last) is dropped.
+    cpu_s : list of float
+        Process CPU time of each leg's ``Stepper.run`` [s] (for the benchmarks).
+    """
+    pieces, cpu_s = [], []
+    for leg in legs:
+        t0 = time.process_time()
+        try:
+            out = leg.stepper.run(
+                leg.n_steps, decimate, *leg.beam_probes, veh_rows, veh_src, tyre_forces
+            )
+        except _core.RunawayError as exc:
+            if leg.context is None:
+                raise
+            raise leg.context(exc) from exc
+        cpu_s.append(time.process_time() - t0)
+        if leg.fold is not None:
+            out["beam"] = leg.fold(out["beam"])
+        pieces.append(out)
+    if len(pieces) == 1:
+        return pieces[0], cpu_s
+    first, rest = pieces[0], pieces[1:]
+    cat = {
+        key: np.concatenate([first[key]] + [p[key][1:] for p in rest])
+        for key in ("time", "beam", "vehicle", "forces")
+    }
+    for key in ("loss_count", "tension_count"):
+        cat[key] = sum(p[key] for p in pieces)
+    return cat, cpu_s
+
+
+def run(
+    stepper: _core.Stepper,
+    n_steps: int,
+    decimate: int,
+    beam_probes: list,
+    veh_probes: list,
+    tyre_forces: bool,
+    nv: int = 0,
+) -> dict:
+    """Run one stepper ``n_steps`` steps on one BLAS thread, recording ``beam_probes`` and
+    ``veh_probes`` (simulate's lists; ``nv`` vehicle DOFs when there are none) every
+    ``decimate`` steps, and the tyre forces if ``tyre_forces``."""
+    nv_cols = veh_probes[0][1].size if veh_probes else nv
+    arrays, fold = beam_probe_plan(beam_probes)
+    with one_thread():
+        out, _ = drive(
+            [Leg(stepper, n_steps, arrays, fold)],
+            *vehicle_probe_arrays(veh_probes, nv_cols),
+            tyre_forces,
+            decimate,
         )
-    out = stepper.run(
-        n_steps, decimate, *beam_arrays, *_vehicle_probe_arrays(veh_probes, nv_cols), tyre_forces
-    )
-    if combined:
-        out["beam"] = fold(out["beam"])
     return out
-
-
-def _speed_args(sc: Scenario, n_steps: int | None) -> dict:
-    """Stepper keywords of the train's motion: a constant ``speed`` [m/s] (the old path, bit
-    for bit), or the profile's front travel and speed at every step (none while the run's
-    ``n_steps`` is not known)."""
-    if sc.park or not isinstance(sc.speed, SpeedProfile):
-        return dict(speed=0.0 if sc.park else float(sc.speed))
-    if n_steps is None:
-        return {}
-    front, front_speed = sc.front_travel(n_steps)
-    return dict(speed=float(front_speed[0]), front=front, front_speed=front_speed)
 
 
 # -- stepper options: method, integrator, start on the beam, error against exact ----------
@@ -246,22 +506,45 @@ def _beam_modes_uncached(beam, n_modes, cutoff):
     return np.ascontiguousarray(m.shapes), np.ascontiguousarray(m.omega**2)
 
 
-def _option_args(sc: Scenario, with_method: bool = True) -> dict:
-    """Stepper keywords of the integrator and the solution method."""
-    kw = dict(gamma=float(sc.gamma), beta=float(sc.beta), **_speed_args(sc, None))
+def kinematics_of(sc: Scenario, offsets: np.ndarray | None = None) -> Kinematics:
+    """The kinematics of a run of ``sc``, once per run: of the train's tyres (its tyre
+    table, built here once), or of moving loads at ``offsets`` [m]."""
+    tyres = None
+    if offsets is None:
+        tyres = sc.tyre_table
+        offsets = tyres.z_offset
+    return Kinematics.of(
+        offsets,
+        approach=sc.approach,
+        beam_length=sc.beam.length,
+        speed=sc.speed,
+        park=sc.park,
+        tail=sc.tail,
+        dt=sc.dt,
+        tyres=tyres,
+    )
+
+
+def integration_of(sc: Scenario) -> Integration:
+    """The integration of a scenario: its time step, Newmark pair or generalised-alpha set,
+    and its method with the method's options (a window run steps exact, window by window)."""
+    gamma, beta, am, af = float(sc.gamma), float(sc.beta), 0.0, 0.0
     if sc.integrator == "generalized-alpha":
-        am, af, g, b = genalpha_parameters(sc.rho_inf)
-        kw.update(gamma=g, beta=b, alpha_m=am, alpha_f=af)
-    if not with_method:
-        return kw
-    kw.update(
+        am, af, gamma, beta = genalpha_parameters(sc.rho_inf)
+    modes = omega2 = None
+    if sc.method == "modal":
+        modes, omega2 = beam_modes_for(sc.beam, sc.n_modes, sc.modal_cutoff)
+    return Integration(
+        dt=sc.dt,
+        gamma=gamma,
+        beta=beta,
+        alpha_m=am,
+        alpha_f=af,
         method=METHOD_CODES[sc.method],
-        allow_on_beam=True,
+        modes=modes,
+        omega2=omega2,
+        static_correction=bool(sc.static_correction),
         tol=float(sc.tol),
         max_iter=int(sc.max_iter),
-        static_correction=bool(sc.static_correction),
+        allow_on_beam=True,
     )
-    if sc.method == "modal":
-        shapes, w2 = beam_modes_for(sc.beam, sc.n_modes, sc.modal_cutoff)
-        kw.update(modes=shapes, omega2=w2)
-    return kw

@@ -16,13 +16,13 @@ the exact step in tests/test_window.py and docs/viaduct.md).
 from __future__ import annotations
 
 import hashlib
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import _core
 from ..model.beam import ELEM_NDOF, TrackBeam, _condensed_modes
+from .stepper import BeamTables, Leg, build, drive
 
 __all__ = ["Structure", "WindowModel", "components", "run_windows", "window_schedule"]
 
@@ -440,8 +440,8 @@ class WindowModel:
                 kd = max(kd, int(loc.max() - loc.min()))
         return kd
 
-    def stepper_args(self) -> dict:
-        """The stepper's beam arguments for this window (as ``_stepper_args.beam_args``)."""
+    def stepper_args(self) -> BeamTables:
+        """The stepper's beam for this window (as ``BeamTables.of`` for a whole beam)."""
         beam, stc = self.beam, self.structure
         elem_dofs = self._elem_dofs()
         kd = self._block_kd()
@@ -475,7 +475,7 @@ class WindowModel:
             )
             cd_val = np.ascontiguousarray(Cb[jj, dd][order])
         a0, a1 = stc.rayleigh
-        return dict(
+        return BeamTables(
             Kb=Kb,
             Mb=Mb,
             a0=float(a0),
@@ -486,7 +486,6 @@ class WindowModel:
             elem_seg=np.zeros(beam.n_elements, dtype=np.int64),
             seg_range=np.array([[0, self.n]], dtype=np.int64),
             props=beam.props,
-            lines=beam.lines,
             cd_index=cd_index,
             cd_val=cd_val,
         )
@@ -671,7 +670,7 @@ def _in_window(exc, k0: int, full: frozenset):
 
 def run_windows(
     structure: Structure,
-    stepper_kw: dict,
+    inputs: dict,
     offsets: np.ndarray,
     z_ref0: float,
     travel: np.ndarray,
@@ -682,15 +681,17 @@ def run_windows(
     tyre_forces: bool,
     far_cutoff: float | None = None,
 ):
-    """Run the crossing window after window.
+    """Run the crossing window after window: one stepper per window (``stepper.build``),
+    each starting from the state the previous one left, driven as the legs of one run
+    (``stepper.drive``).
 
     Parameters
     ----------
     structure : Structure
         The beam and its components.
-    stepper_kw : dict
-        Every ``_core.Stepper`` keyword except the beam's (train or loads, profiles, dt,
-        z_ref0, integration options).
+    inputs : dict
+        The keywords of ``stepper.build`` but the beam (integration, motion, vehicle or
+        loads, profile).
     offsets : ndarray
         Stations of the tyres or loads relative to the train reference [m].
     z_ref0 : float
@@ -718,13 +719,22 @@ def run_windows(
     lo = z_ref0 + travel + float(np.min(offsets)) if offsets.size else z_ref0 + travel
     hi = z_ref0 + travel + float(np.max(offsets)) if offsets.size else z_ref0 + travel
     sched = window_schedule(structure.beam, lo, hi, margin)
-    pieces, windows, run_s = [], [], []
-    prev = prev_st = f0 = None
+    info: dict = {"f0": None, "windows": []}
+    legs = _window_legs(structure, sched, inputs, beam_probes, far_cutoff, info)
+    out, info["run_cpu_s"] = drive(legs, veh_rows, veh_src, tyre_forces)
+    return out, info
+
+
+def _window_legs(structure, sched, inputs, beam_probes, far_cutoff, info):
+    """The legs of a window run, each built when the previous one has run: its stepper
+    carries the state over (x = T y into the new window's coordinates); ``info`` gathers
+    the start's tyre forces and the windows."""
+    prev = prev_st = None
     for k0, k1, full in sched:
         model = WindowModel(structure, full, far_cutoff)
-        st = _core.Stepper(**model.stepper_args(), **stepper_kw)
+        st = build(model.stepper_args(), **inputs)
         if prev is None:
-            f0 = st.state()[6]
+            info["f0"] = st.state()[6]
         else:
             qb, vb, ab, qv, vv, av, f = prev_st.state()
             st.set_state(
@@ -740,21 +750,8 @@ def run_windows(
                 prev_st.active(),
             )
         arrays, fold = model.probe_plan(beam_probes)
-        t_run = time.process_time()
-        try:
-            out = st.run(k1 - k0 + 1, 1, *arrays, veh_rows, veh_src, tyre_forces)
-        except _core.RunawayError as exc:
-            raise _in_window(exc, k0, full) from exc
-        run_s.append(time.process_time() - t_run)
-        out["beam"] = fold(out["beam"])
-        pieces.append(out)
-        windows.append((k0, k1, sorted(full), model.n, model.kd))
+        yield Leg(
+            st, k1 - k0 + 1, arrays, fold, lambda exc, k0=k0, full=full: _in_window(exc, k0, full)
+        )
+        info["windows"].append((k0, k1, sorted(full), model.n, model.kd))
         prev, prev_st = model, st
-    first, rest = pieces[0], pieces[1:]
-    cat = {
-        key: np.concatenate([first[key]] + [p[key][1:] for p in rest])
-        for key in ("time", "beam", "vehicle", "forces")
-    }
-    for key in ("loss_count", "tension_count"):
-        cat[key] = sum(p[key] for p in pieces)
-    return cat, {"f0": f0, "windows": windows, "run_cpu_s": run_s}

@@ -9,11 +9,13 @@ contact rows, the bounce-only quarter car) are public here.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 import monoslip as ms
 from monoslip import _core
-from monoslip.crossing import stepper as sa
+from monoslip.crossing import stepper as door
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
 from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
@@ -93,23 +95,26 @@ def sprung_mass_car(mass: float = 10_000.0, k: float = 3.55e6, c: float = 1.2e4)
 def train_stepper(beam, train, speed, dt, z_ref0, gamma=0.5, beta=0.25, **override):
     """A C stepper (exact method) for ``train`` on ``beam`` at ``speed`` [m/s], time step
     ``dt`` [s], reference point at ``z_ref0`` [m] at t = 0, Newmark ``gamma``, ``beta``;
-    ``override`` replaces any keyword of ``_core.Stepper``.  Returns (stepper, tyre table)."""
+    ``override`` replaces fields of its ``BeamTables`` or ``VehicleTables``, or gives its
+    moving loads (``load``).  Returns (stepper, tyre table)."""
     s = beam.section
     tt = train.tyres(y_top=s.y_top, x_ref=s.x_ref, y_ref=s.y_ref)
-    kw = dict(
-        **sa.beam_args(beam),
-        **sa.vehicle_args(train, tt, G, profiled=False),
-        load=np.zeros((0, 6)),
-        **sa.no_profiles(),
-        dt=dt,
-        gamma=gamma,
-        beta=beta,
-        speed=speed,
-        z_ref0=z_ref0,
-        quasi_static=False,
+    loads = override.pop("load", None)
+    tables = door.BeamTables.of(beam), door.VehicleTables.of(train, tt, G, profiled=False)
+    tables = [
+        replace(t, **{k: override.pop(k) for k in list(override) if k in t.__dataclass_fields__})
+        for t in tables
+    ]
+    if override:
+        raise TypeError(f"train_stepper: no stepper table has {sorted(override)}")
+    st = door.build(
+        tables[0],
+        door.Integration(dt=dt, gamma=gamma, beta=beta),
+        door.Motion(z_ref0, speed=speed),
+        vehicle=tables[1],
+        loads=loads,
     )
-    kw.update(override)
-    return _core.Stepper(**kw), tt
+    return st, tt
 
 
 def run_quiet(st, n, nv):
@@ -238,23 +243,8 @@ def parked_stepper(beam, z, x, dt, gamma=0.5, beta=0.25):
     """A C stepper with the constant vertical force P at station z [m], lateral position x
     [m], speed 0, applied from rest at t = 0."""
     load = np.array([[0.0, x, beam.section.y_ref, 0.0, 1.0, P]])
-    z0 = np.zeros((0, 0))
-    return _core.Stepper(
-        **sa.beam_args(beam),
-        Mv=z0,
-        Kv=z0,
-        Cv=z0,
-        Fv=np.zeros(0),
-        tyre=np.zeros((0, 10)),
-        tyre_row=z0,
-        load=load,
-        **sa.no_profiles(),
-        dt=dt,
-        gamma=gamma,
-        beta=beta,
-        speed=0.0,
-        z_ref0=z,
-        quasi_static=False,
+    return door.build(
+        beam, door.Integration(dt=dt, gamma=gamma, beta=beta), door.Motion(z), loads=load
     )
 
 
