@@ -22,6 +22,8 @@ from numbers import Integral, Real
 
 import numpy as np
 
+from . import parameters as _parameters
+
 _REAL_TYPES = (Real, np.floating, np.integer)
 
 
@@ -233,19 +235,22 @@ def fields(obj, names: Sequence[str], unit: str, rule=real, prefix: str | None =
 # ---- named rules shared by several entry points ---------------------------------------------
 # A parameter that several public objects take (Scenario and ScenarioSpec, TrackBeam and
 # ScenarioSpec, Irregularity and ScenarioSpec, ...) has its rule here once; each of them calls
-# ``param(key, value, name)``.  key -> (helper, unit, bounds).
+# ``param(key, value, name)``.  key -> (helper, unit, bounds).  The run parameters' rules are
+# their rows in ``parameters.RUN``.
+_HELPERS = {"real": real, "integer": integer, "choice": choice, "seed": seed}
+
+
+def _run_rule(p: _parameters.Parameter) -> tuple:
+    helper = _HELPERS[p.rule.kind]
+    return helper, (p.unit if helper is real else None), p.rule.bounds()
+
+
 PARAMS: dict = {
-    "speed": (real, "m/s", dict(low=0.0, low_open=True)),  # dt bounds it (Scenario)
-    "dt": (real, "s", dict(low=0.0, high=0.05, low_open=True)),
-    "tail": (real, "s", dict(low=0.0)),
-    "gamma": (real, "-", dict(low=0.5, high=1.0)),
-    "decimate": (integer, None, dict(low=1)),
-    "g": (real, "m/s^2", dict(low=0.0)),
-    "floor_height": (real, "m", dict(low=0.0, high=5.0)),
-    "tol": (real, "-", dict(low=0.0, high=0.1, low_open=True)),
-    "max_iter": (integer, None, dict(low=1, high=100_000)),
-    "rho_inf": (real, "-", dict(low=0.0, high=1.0)),
-    "modal_cutoff": (real, "Hz", dict(low=0.0, low_open=True)),
+    **{
+        p.name: _run_rule(p)
+        for p in _parameters.RUN
+        if p.rule is not None and p.rule.kind != "bool"
+    },
     "elements_per_span": (integer, None, dict(low=1, high=2000)),
     "damping_ratio": (real, "-", dict(low=0.0, high=1.0, high_open=True)),
     "damping_frequency": (real, "Hz", dict(low=0.0, low_open=True)),
@@ -257,12 +262,6 @@ PARAMS: dict = {
     "alignment_g0": (real, "m^3", dict(low=0.0)),
     "n_harmonics": (integer, None, dict(low=1, high=1_000_000)),
     "seed": (seed, None, {}),
-    "method": (choice, None, dict(allowed=("exact", "modal", "partitioned", "window"))),
-    "window_span_modes": (integer, None, dict(low=0, high=1000)),
-    "window_pier_modes": (integer, None, dict(low=0, high=1000)),
-    "window_margin": (real, "m", dict(low=0.0)),
-    "window_far_cutoff": (real, "Hz", dict(low=0.0)),
-    "integrator": (choice, None, dict(allowed=("newmark", "generalized-alpha"))),
     "element": (choice, None, dict(allowed=("conforming", "paper"))),
 }
 
@@ -277,3 +276,20 @@ def param(key: str, value, name: str | None = None):
     if unit is None:
         return helper(name, value, **bounds)
     return helper(name, value, unit, **bounds)
+
+
+def run_parameters(obj, where: str, label: str, skip: Sequence[str] = ()) -> None:
+    """Check every run parameter of ``obj`` (a Scenario or a ScenarioSpec: ``where`` =
+    'scenario' or 'recipe') that has a context-free rule in ``parameters.RUN``, except those
+    in ``skip``; the error names ``<label>.<name>``.  None passes where the row is
+    optional."""
+    for p in _parameters.RUN:
+        if not getattr(p, where) or p.rule is None or p.name in skip:
+            continue
+        value = getattr(obj, p.name)
+        if p.optional and value is None:
+            continue
+        if p.rule.kind == "bool":
+            boolean(f"{label}.{p.name}", value)
+        else:
+            param(p.name, value, f"{label}.{p.name}")
