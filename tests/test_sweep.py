@@ -473,23 +473,6 @@ def test_cases_are_batched_for_generic_executors(serial):
     _same(serial, res)
 
 
-def test_recipe_defaults_equal_the_scenario_defaults():
-    """ScenarioSpec mirrors Scenario's run options as plain fields (a picklable recipe);
-    the shared fields must keep the same defaults (irregularity is a kind name in the recipe,
-    'iso8608', and an Irregularity object or None in the Scenario)."""
-    import dataclasses
-
-    from monoslip.crossing.scenario import Scenario
-
-    spec = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
-    shared = [
-        f for f in dataclasses.fields(Scenario) if f.name in spec and f.name != "irregularity"
-    ]
-    assert len(shared) >= 20
-    for f in shared:
-        assert spec[f.name] == f.default, f.name
-
-
 def test_store_takes_new_values_on_its_axes_and_refuses_other_axes(tmp_path):
     """As the guide says: a store extends along its own axes (finished cases are read back,
     bit for bit) and refuses another axis or another base scenario."""

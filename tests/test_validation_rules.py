@@ -94,3 +94,63 @@ def test_exemptions_name_real_parameters():
 def test_docs_table_is_generated_from_the_rules():
     text = (ROOT / "docs" / "validation.md").read_text()
     assert text == markdown(), "docs/validation.md is stale: run python docs/make_validation.py"
+
+
+# -- the run parameters' rows (monoslip.foundation.parameters.RUN) ------------------------------
+
+
+def _outside(rule):
+    """A value just outside each finite bound of a real or integer rule."""
+    step = 1 if rule.kind == "integer" else max(1e-3, 1e-3 * abs(rule.high))
+    out = []
+    if rule.low > -float("inf"):
+        out.append(rule.low if rule.low_open else rule.low - step)
+    if rule.high < float("inf"):
+        out.append(rule.high if rule.high_open else rule.high + step)
+    return out
+
+
+def _run_rows(where):
+    from monoslip.foundation import parameters
+
+    return [
+        p
+        for p in parameters.RUN
+        if getattr(p, where) and p.rule is not None and p.rule.kind in ("real", "integer")
+    ]
+
+
+@pytest.mark.parametrize("where,make", [("scenario", "Scenario"), ("recipe", "ScenarioSpec")])
+def test_run_parameter_rows_are_the_checks(where, make):
+    """Each row's stated range is the check: a value just outside a bound is refused with a
+    message naming the parameter and its unit, and the defaults pass."""
+    from monoslip.studies.recipe import ScenarioSpec
+
+    beam = ms.TrackBeam(spans=[10.0], elements_per_span=4)
+    cls = ms.Scenario if make == "Scenario" else ScenarioSpec
+    base = {"beam": beam, "speed": 5.0} if make == "Scenario" else {"spans": (10.0,)}
+    for p in _run_rows(where):
+        for bad in _outside(p.rule):
+            if p.rule.kind == "integer":
+                bad = int(bad)
+            with pytest.raises(ValueError, match=rf"\b{p.name} \["):
+                cls(**{**base, p.name: bad})
+    cls(**base)
+
+
+def test_a_recipe_checks_its_run_parameters_once(monkeypatch):
+    """ScenarioSpec checks the run parameters' rules when it is made; the Scenario it builds
+    does not check them again (only what relates them to the model)."""
+    from monoslip.foundation import validate
+    from monoslip.studies.recipe import ScenarioSpec
+
+    calls = []
+    real = validate.run_parameters
+    monkeypatch.setattr(
+        validate,
+        "run_parameters",
+        lambda obj, *a, **k: calls.append(type(obj)) or real(obj, *a, **k),
+    )
+    spec = ScenarioSpec(spans=(10.0,), elements_per_span=4)
+    spec.build()
+    assert calls == [ScenarioSpec]

@@ -3,12 +3,14 @@ run protocol's times (duration, steps, the front's travel) and the beam stations
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..assessment.fatigue import FatigueCheck
+from ..foundation import parameters
 from ..foundation import validate as check
 from ..model.beam import TrackBeam
 from ..model.irregularity import Irregularity
@@ -16,8 +18,10 @@ from ..model.speed_profile import SpeedProfile
 from ..model.vehicle import Train
 
 _validate_instance = check.instance
+_RUN = parameters.defaults("scenario")
 
 
+@parameters.with_run_parameters_documented("scenario")
 @dataclass
 class Scenario:
     """One train crossing.
@@ -28,128 +32,103 @@ class Scenario:
         The composite track beam the train crosses.
     train : Train, optional
         Default ``Train.hitachi_large(cars=4, load="AW2")``.
-    speed : float or SpeedProfile
-        Train speed [m/s], finite, > 0 (default 60 km/h), or a :class:`SpeedProfile` v(t)
-        [m/s] (accelerating or braking; kinematics only, see docs/theory.md); ``dt`` must
-        resolve the passage at the highest speed: a tyre crosses the shortest element in at
-        least two steps (speed dt <= shortest element length / 2, the Nyquist rule for the
-        element-passing frequency).
     irregularity : Irregularity or None
         Surface irregularity; None is a smooth track.
-    dt : float
-        Time step [s], in (0, 0.05] (default 1 ms); it must resolve the run's content:
-        speed / (shortest irregularity wavelength) and modal_cutoff [Hz] at most the
-        Nyquist frequency 1 / (2 dt).
-    approach : float or None
-        Distance the leading tyre runs on the rigid track before the beam [m]; default one
-        car length (parked: the first car centred on the first span); >= -(beam length).
-        Negative: the leading tyre stands -approach metres on the beam at t = 0 (see Notes).
-    tail : float
-        Free-vibration time after the last tyre leaves the beam [s], >= 0 (default 2 s).
-    stations : dict or None
-        Named beam stations {name: z [m] or (z [m], span index)} for beam channels; default
-        the midspan and both supports of every span.
-    gamma, beta : float
-        Newmark parameters (default average acceleration 1/2, 1/4); any unconditionally
-        stable pair (gamma >= 1/2, beta >= (gamma + 1/2)^2 / 4) is accepted.
-    decimate : int
-        Keep every n-th step in the outputs, >= 1.
-    g : float
-        Gravity [m/s^2] (default 9.81).
-    floor_height : float
-        Height of the floor points above the running surface [m] (default 1.1).
-    reference : bool
-        Also run the quasi-static reference (impact factors, dynamic amplitudes).
-    method : {'exact', 'modal', 'partitioned', 'window'}
-        Beam-train solution (see the module section "Stepper options").  'exact' (default):
-        monolithic, exact at every step.  'modal': beam in ``n_modes`` modes (or all modes up
-        to ``modal_cutoff``) plus a static correction.  'partitioned': beam and train solved
-        in turn within each step until the tyre forces change by less than ``tol``.
-        'window' (spans in series, Newmark): the exact step on the spans the train is on or
-        left less than ``window_margin`` ago; every other span and every pier column in
-        fixed-interface modes plus static constraint modes (Craig-Bampton; docs/theory.md
-        section 9.4), so a long viaduct costs per step about what one span does.
-    n_modes : int or None
-        Modal: number of beam modes kept, 1 <= n_modes <= number of beam DOFs.
-    modal_cutoff : float or None
-        Modal: keep every mode up to this frequency [Hz], > 0 (instead of ``n_modes``).
-    static_correction : bool
-        Modal: add the residual flexibility of the truncated modes (default True).
-    tol : float
-        Partitioned: relative tolerance on the tyre-force change [-], in (0, 0.1]
-        (default 1e-9; the change is measured against max(max |f|, 1 N)).
-    max_iter : int
-        Partitioned: iterations per step, >= 1 (default 50).
-    window_span_modes : int
-        Window: fixed-interface modes kept per reduced span [-], >= 0 (default 12).
-    window_pier_modes : int
-        Window: fixed-interface modes kept per pier column [-], >= 0 (default 8).
-    window_margin : float
-        Window: a span stays in full until the last tyre is this far past it [m], >= 0
-        (default 5 m; a span becomes full when the first tyre reaches it, an exact switch).
-    window_far_cutoff : float or None
-        Window: a span more than one span from every full span keeps only its modes up to
-        this frequency [Hz], >= 0 (default None: all ``window_span_modes``; a cheaper,
-        coarser far field, see docs/viaduct.md).
-    integrator : {'newmark', 'generalized-alpha'}
-        Time integrator: Newmark (``gamma``, ``beta``; default) or Chung-Hulbert
-        generalised-alpha with spectral radius ``rho_inf`` at infinite frequency (then
-        ``gamma`` and ``beta`` are derived and the values given here are ignored).
-    rho_inf : float
-        Generalised-alpha: spectral radius at infinite frequency [-], in [0, 1] (default
-        0.8; 1 reproduces Newmark average acceleration).
-    park : bool
-        The train stands still (speed 0) for ``tail`` seconds.  ``speed`` is ignored.  By
-        default (``approach`` None) the first car stands centred on the first span.
     fatigue : FatigueCheck or None
         Settings of the fatigue check in ``Result.summary()`` and ``Result.fatigue()``
         (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
         The run records the fatigue channels (connector force, steel N and M at every
         element end) when this is given or the connection has a stud layout.
-    vehicle_dofs : bool
-        Record every vehicle DOF's displacement, velocity and acceleration channels
-        (default True).  False leaves them out (the summary is the same, bit for bit): a
-        4-car run is then about 20 % faster, as in sweeps, which keep only summaries.
+    {run parameters}
 
     Notes
     -----
-    A negative ``approach`` puts the train on the beam at t = 0: the leading tyre stands
-    ``-approach`` metres onto the beam, and the run starts from the coupled static
-    equilibrium of beam and train under gravity, at rest (with speed > 0 the dashpots see
-    the convective rate from t = 0 on, a small start transient).
+    The run parameters' units, defaults and ranges are their rows in
+    ``monoslip.foundation.parameters.RUN``.
     """
 
     beam: TrackBeam
     train: Train | None = None
-    speed: float | SpeedProfile = 60.0 / 3.6
+    speed: float | SpeedProfile = _RUN["speed"]
     irregularity: Irregularity | None = None
-    dt: float = 1e-3
-    approach: float | None = None
-    tail: float = 2.0
-    stations: dict | None = None
-    gamma: float = 0.5
-    beta: float = 0.25
-    decimate: int = 1
-    g: float = 9.81
-    floor_height: float = 1.1
-    reference: bool = True
-    method: str = "exact"
-    n_modes: int | None = None
-    modal_cutoff: float | None = None
-    static_correction: bool = True
-    tol: float = 1e-9
-    max_iter: int = 50
-    window_span_modes: int = 12
-    window_pier_modes: int = 8
-    window_margin: float = 5.0
-    window_far_cutoff: float | None = None
-    integrator: str = "newmark"
-    rho_inf: float = 0.8
-    park: bool = False
+    dt: float = _RUN["dt"]
+    approach: float | None = _RUN["approach"]
+    tail: float = _RUN["tail"]
+    stations: dict | None = _RUN["stations"]
+    gamma: float = _RUN["gamma"]
+    beta: float = _RUN["beta"]
+    decimate: int = _RUN["decimate"]
+    g: float = _RUN["g"]
+    floor_height: float = _RUN["floor_height"]
+    reference: bool = _RUN["reference"]
+    method: str = _RUN["method"]
+    n_modes: int | None = _RUN["n_modes"]
+    modal_cutoff: float | None = _RUN["modal_cutoff"]
+    static_correction: bool = _RUN["static_correction"]
+    tol: float = _RUN["tol"]
+    max_iter: int = _RUN["max_iter"]
+    window_span_modes: int = _RUN["window_span_modes"]
+    window_pier_modes: int = _RUN["window_pier_modes"]
+    window_margin: float = _RUN["window_margin"]
+    window_far_cutoff: float | None = _RUN["window_far_cutoff"]
+    integrator: str = _RUN["integrator"]
+    rho_inf: float = _RUN["rho_inf"]
+    park: bool = _RUN["park"]
     fatigue: FatigueCheck | None = None
-    vehicle_dofs: bool = True
+    vehicle_dofs: bool = _RUN["vehicle_dofs"]
 
     def __post_init__(self):
+        # the run parameters' own rules (their rows in parameters.RUN), then the rest
+        skip = ("speed",) if isinstance(self.speed, SpeedProfile) else ()
+        check.run_parameters(self, "scenario", "Scenario", skip=skip)
+        self._complete()
+
+    @classmethod
+    def _of_checked_parameters(cls, **values) -> Scenario:
+        """The Scenario of run parameters that have passed their rows' rules already (a
+        ScenarioSpec checks them when it is made): only the checks that relate them to the
+        model and to each other run here, so each input is checked once."""
+        sc = cls.__new__(cls)
+        for f in dataclasses.fields(cls):
+            setattr(sc, f.name, values.pop(f.name) if f.name in values else f.default)
+        if values:
+            raise TypeError(f"Scenario: unknown fields {sorted(values)}")
+        if sc.beam is dataclasses.MISSING:
+            raise TypeError("Scenario: beam is required")
+        sc._complete()
+        return sc
+
+    def _complete(self):
+        """The model objects' checks, the defaults that depend on them (train, approach,
+        stations) and every check that relates the parameters to the model or to each
+        other."""
+        self._check_objects()
+        if isinstance(self.speed, SpeedProfile) and self.speed.max_speed <= 0.0:
+            raise ValueError(
+                "Scenario.speed [m/s]: the SpeedProfile never moves (all v = 0); "
+                "a standing train is park=True"
+            )
+        self._check_options()
+        if self.approach is None and self.park:
+            tt = self.tyre_table
+            z0 = tt.z_offset[tt.car == 0]
+            centre = 0.5 * (float(z0.max()) + float(z0.min()))
+            self.approach = -(0.5 * float(self.beam.spans[0]) - centre + float(tt.z_offset.max()))
+        if self.approach is None:
+            self.approach = max(c.length for c in self.train.cars)
+        check.real("Scenario.approach", self.approach, "m", low=-float(self.beam.length))
+        check.real(
+            "Scenario.beta", self.beta, "-", low=0.25 * (self.gamma + 0.5) ** 2 - 1e-12, high=0.5
+        )
+        self._check_stations()
+        self._check_resolution()
+        n = self.n_steps
+        if n > 50_000_000:
+            raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
+
+    def _check_objects(self):
+        """The model objects' types, the default train, and the fatigue check's need of the
+        reference run."""
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
         check.instance(
             "Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck", optional=True
@@ -172,31 +151,9 @@ class Scenario:
             "an Irregularity",
             optional=True,
         )
-        if not isinstance(self.speed, SpeedProfile):
-            check.param("speed", self.speed, "Scenario.speed")
-        elif self.speed.max_speed <= 0.0:
-            raise ValueError(
-                "Scenario.speed [m/s]: the SpeedProfile never moves (all v = 0); "
-                "a standing train is park=True"
-            )
-        check.param("dt", self.dt, "Scenario.dt")
-        self._check_options()
-        if self.approach is None and self.park:
-            tt = self.tyre_table
-            z0 = tt.z_offset[tt.car == 0]
-            centre = 0.5 * (float(z0.max()) + float(z0.min()))
-            self.approach = -(0.5 * float(self.beam.spans[0]) - centre + float(tt.z_offset.max()))
-        if self.approach is None:
-            self.approach = max(c.length for c in self.train.cars)
-        check.real("Scenario.approach", self.approach, "m", low=-float(self.beam.length))
-        check.param("tail", self.tail, "Scenario.tail")
-        check.param("gamma", self.gamma, "Scenario.gamma")
-        check.real(
-            "Scenario.beta", self.beta, "-", low=0.25 * (self.gamma + 0.5) ** 2 - 1e-12, high=0.5
-        )
-        check.param("decimate", self.decimate, "Scenario.decimate")
-        check.param("g", self.g, "Scenario.g")
-        check.param("floor_height", self.floor_height, "Scenario.floor_height")
+
+    def _check_stations(self):
+        """The stations (default: midspan and supports of every span) lie on the beam."""
         if self.stations is None:
             self.stations = default_stations(self.beam)
         check.instance("Scenario.stations", self.stations, dict, "a dict {name: z [m]}")
@@ -216,10 +173,6 @@ class Scenario:
                 check.integer(
                     f"Scenario.stations[{name!r}] span", span, low=0, high=len(self.beam.spans) - 1
                 )
-        self._check_resolution()
-        n = self.n_steps
-        if n > 50_000_000:
-            raise ValueError(f"Scenario: {n} time steps is too many; increase dt (s) or speed")
 
     def _check_resolution(self):
         """dt must resolve what the run is asked to carry: a tyre passes elements at
@@ -271,14 +224,10 @@ class Scenario:
         return -float(self.approach) - float(np.max(self.tyre_table.z_offset)) - 1e-9
 
     def _check_options(self):
-        check.param("method", self.method, "Scenario.method")
-        check.param("integrator", self.integrator, "Scenario.integrator")
-        for name in ("static_correction", "park", "reference", "vehicle_dofs"):
-            check.boolean(f"Scenario.{name}", getattr(self, name))
+        """The solution options against the beam and each other (their own ranges are
+        checked by their rows)."""
         if self.n_modes is not None:
             check.integer("Scenario.n_modes", self.n_modes, low=1, high=self.beam.n_dof)
-        if self.modal_cutoff is not None:
-            check.param("modal_cutoff", self.modal_cutoff, "Scenario.modal_cutoff")
         if self.method == "modal":
             if (self.n_modes is None) == (self.modal_cutoff is None):
                 raise ValueError(
@@ -291,12 +240,6 @@ class Scenario:
                     "(Bearing.damping [N s/m, N m s/rad] > 0: not diagonal in the modes); "
                     "use method='exact' or 'partitioned', or Bearing.damping = 0"
                 )
-        check.param("tol", self.tol, "Scenario.tol")
-        check.param("max_iter", self.max_iter, "Scenario.max_iter")
-        for name in ("window_span_modes", "window_pier_modes", "window_margin"):
-            check.param(name, getattr(self, name), f"Scenario.{name}")
-        if self.window_far_cutoff is not None:
-            check.param("window_far_cutoff", self.window_far_cutoff, "Scenario.window_far_cutoff")
         if self.method == "window":
             if self.integrator != "newmark":
                 raise ValueError(
@@ -308,7 +251,6 @@ class Scenario:
                     "Scenario: method='window' needs spans in series (TrackBeam/Viaduct "
                     "continuous = False): a continuous beam's spans share support nodes"
                 )
-        check.param("rho_inf", self.rho_inf, "Scenario.rho_inf")
 
     @property
     def duration(self) -> float:

@@ -15,6 +15,7 @@ import numpy as np
 from .. import _core
 from ..crossing.run import simulate
 from ..crossing.scenario import Scenario, default_stations
+from ..foundation import parameters
 from ..foundation import validate as check
 from ..foundation.identity import canonical, content_hash, plain
 from ..model.beam import Connection, Studs, TrackBeam
@@ -26,10 +27,41 @@ from ..model.vehicle import Car, Train
 __all__ = ["ScenarioSpec", "derive_seeds"]
 
 _LOADS = ("AW0", "AW2", "AW3")
+_RUN = parameters.defaults("recipe")
+#: the run parameters that ScenarioSpec and Scenario hold alike (build and from_scenario
+#: copy them; speed and stations have their own translation)
+_SAME_IN_SCENARIO = tuple(
+    p.name for p in parameters.RUN if p.scenario and p.recipe and p.same_in_both
+)
+#: the beam parameters that ScenarioSpec and TrackBeam hold alike
+_SAME_IN_BEAM = (
+    "elements_per_span",
+    "damping_ratio",
+    "damping_frequency",
+    "continuous",
+    "nonstructural_mass",
+    "element",
+)
+#: the recipe's model parameters checked by their shared rules (validate.PARAMS)
+_SHARED_RULES = (
+    "elements_per_span",
+    "connection_stiffness",
+    "connection_lines",
+    "damping_ratio",
+    "damping_frequency",
+    "nonstructural_mass",
+    "cars",
+    "g0",
+    "alignment_g0",
+    "seed",
+    "n_harmonics",
+    "element",
+)
 #: sweep-axis aliases: ``span`` sets every span
 AXIS_ALIASES = {"span": "spans"}
 
 
+@parameters.with_run_parameters_documented("recipe")
 @dataclass(frozen=True)
 class ScenarioSpec:
     """Plain parameters of a scenario; :meth:`build` makes the :class:`Scenario`.
@@ -73,16 +105,6 @@ class ScenarioSpec:
         A custom train; None builds ``Train.hitachi_large(cars, load)``.
     moving_forces : tuple of (offset [m], Fy [N]) or None
         Run constant moving forces (``simulate(..., moving_forces=...)``) instead of the train.
-    speed : float or None
-        Train speed [m/s], finite, > 0; a tyre may cross at most half the shortest element
-        per time step (speed dt <= shortest element length / 2).  None with a
-        ``speed_profile`` (the two are exclusive).
-    speed_profile : tuple of (t [s], v [m/s]) pairs or None
-        A piecewise-linear speed table (``SpeedProfile.table``) instead of ``speed``: t
-        from 0, non-decreasing, v finite, >= 0.  None (default): the constant ``speed``.
-    speed_profile_duration : float or None
-        Run length [s], > 0, of the ``speed_profile`` (``SpeedProfile.duration``); None:
-        clearing time plus tail.
     irregularity : {'iso8608', 'none'} or Irregularity
         'iso8608': ``Irregularity.iso8608(g0, seed, wavelengths, alignment_g0, n_harmonics)``;
         'none': smooth track; an Irregularity object is used as it is (then ``seed`` is not
@@ -97,22 +119,7 @@ class ScenarioSpec:
         Roughness band (shortest, longest) [m].
     n_harmonics : int
         Harmonics per roughness profile, >= 1.
-    dt, approach, tail, gamma, beta, decimate, g, floor_height, reference, stations
-        As in ``Scenario``: time step [s], approach length [m] (None: one car length),
-        free-vibration tail [s], Newmark parameters [-], output decimation [-], gravity
-        [m/s^2], floor height [m], quasi-static reference run, stations {name: z [m]}.
-    method, n_modes, modal_cutoff, static_correction, tol, max_iter, integrator, rho_inf, park
-        Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned' | 'window',
-        modes kept [-] or cut-off [Hz], static correction, partitioned tolerance [-] and
-        iterations, 'newmark' | 'generalized-alpha', spectral radius [-], parked train.
-    window_span_modes, window_pier_modes, window_margin, window_far_cutoff
-        Method 'window' as in ``Scenario``: fixed-interface modes kept per reduced span [-]
-        and per pier column [-] (defaults 12 and 8), the distance [m], >= 0, the last tyre
-        must be past a span before it is reduced again (default 5 m), and, optionally, the
-        frequency [Hz], >= 0, up to which a span more than one span from every full span
-        keeps its modes (default None: all of them); the mode counts are integers in
-        [0, 1000].  In :meth:`describe` (and so the key) only with
-        method 'window' or off their defaults.
+    {run parameters}
     studs : Studs or None
         The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
         its row spacing is the one that gives ``connection_stiffness``
@@ -120,6 +127,13 @@ class ScenarioSpec:
         stud.  None: a plain connection (no fatigue of the studs).
     fatigue : FatigueCheck or None
         Settings of the fatigue check (``Scenario.fatigue``).
+
+    Notes
+    -----
+    The run parameters are ``Scenario``'s (their rows in
+    ``monoslip.foundation.parameters.RUN``).  In :meth:`describe` (and so the key) the
+    speed-profile fields appear only when set, and the window options only with method
+    'window' or off their defaults.
     """
 
     spans: tuple = (30.0,)
@@ -139,43 +153,53 @@ class ScenarioSpec:
     load: str = "AW2"
     train: Any = None
     moving_forces: tuple | None = None
-    speed: float | None = 60.0 / 3.6
-    speed_profile: tuple | None = None
-    speed_profile_duration: float | None = None
+    speed: float | None = _RUN["speed"]
+    speed_profile: tuple | None = _RUN["speed_profile"]
+    speed_profile_duration: float | None = _RUN["speed_profile_duration"]
     irregularity: Any = "iso8608"
     g0: float = 16e-6
     alignment_g0: float = 4e-6
     seed: int = 1
     wavelengths: tuple = (0.5, 80.0)
     n_harmonics: int = 2048
-    dt: float = 1e-3
-    approach: float | None = None
-    tail: float = 2.0
-    gamma: float = 0.5
-    beta: float = 0.25
-    decimate: int = 1
-    g: float = 9.81
-    floor_height: float = 1.1
-    reference: bool = True
-    stations: Any = None
-    method: str = "exact"
-    n_modes: int | None = None
-    modal_cutoff: float | None = None
-    static_correction: bool = True
-    tol: float = 1e-9
-    max_iter: int = 50
-    window_span_modes: int = 12
-    window_pier_modes: int = 8
-    window_margin: float = 5.0
-    window_far_cutoff: float | None = None
-    integrator: str = "newmark"
-    rho_inf: float = 0.8
-    park: bool = False
+    dt: float = _RUN["dt"]
+    approach: float | None = _RUN["approach"]
+    tail: float = _RUN["tail"]
+    gamma: float = _RUN["gamma"]
+    beta: float = _RUN["beta"]
+    decimate: int = _RUN["decimate"]
+    g: float = _RUN["g"]
+    floor_height: float = _RUN["floor_height"]
+    reference: bool = _RUN["reference"]
+    stations: dict | tuple | None = _RUN["stations"]
+    method: str = _RUN["method"]
+    n_modes: int | None = _RUN["n_modes"]
+    modal_cutoff: float | None = _RUN["modal_cutoff"]
+    static_correction: bool = _RUN["static_correction"]
+    tol: float = _RUN["tol"]
+    max_iter: int = _RUN["max_iter"]
+    window_span_modes: int = _RUN["window_span_modes"]
+    window_pier_modes: int = _RUN["window_pier_modes"]
+    window_margin: float = _RUN["window_margin"]
+    window_far_cutoff: float | None = _RUN["window_far_cutoff"]
+    integrator: str = _RUN["integrator"]
+    rho_inf: float = _RUN["rho_inf"]
+    park: bool = _RUN["park"]
     studs: Any = None
     fatigue: Any = None
 
     def __post_init__(self):
-        # numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key
+        self._normalise_numbers()
+        self._check_beam()
+        # the run parameters' own rules; the speed pair is checked together (_check_speed)
+        check.run_parameters(
+            self, "recipe", "ScenarioSpec", skip=("speed", "speed_profile_duration")
+        )
+        self._check_speed()
+        self._check_train_and_track()
+
+    def _normalise_numbers(self) -> None:
+        """Numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key."""
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if (
@@ -186,7 +210,11 @@ class ScenarioSpec:
                 object.__setattr__(self, f.name, float(v))
             elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
                 object.__setattr__(self, f.name, int(v))
-        # cheap checks of the plain parameters; the model objects check the rest in build()
+            elif f.type == "bool" and isinstance(v, np.bool_):
+                object.__setattr__(self, f.name, bool(v))
+
+    def _check_beam(self) -> None:
+        """The beam's plain parameters (the model objects check the rest in build())."""
         one = isinstance(self.spans, (Real, np.number))  # a single span length
         spans = check.real_array(
             "spans",
@@ -198,39 +226,10 @@ class ScenarioSpec:
             min_len=1,
         )
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
-        for key in (
-            "elements_per_span",
-            "connection_stiffness",
-            "connection_lines",
-            "damping_ratio",
-            "damping_frequency",
-            "nonstructural_mass",
-            "cars",
-            "g0",
-            "alignment_g0",
-            "seed",
-            "n_harmonics",
-            "dt",
-            "tail",
-            "decimate",
-            "g",
-            "floor_height",
-            "gamma",
-            "method",
-            "integrator",
-            "tol",
-            "max_iter",
-            "window_span_modes",
-            "window_pier_modes",
-            "window_margin",
-            "rho_inf",
-            "element",
-        ):
+        for key in _SHARED_RULES:
             check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
-        if self.window_far_cutoff is not None:
-            check.param(
-                "window_far_cutoff", self.window_far_cutoff, "ScenarioSpec.window_far_cutoff"
-            )
+        for key in ("continuous", "axial_inertia", "rotary_inertia"):
+            check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
         if self.substructure is not None:
             check.instance(
                 "ScenarioSpec.substructure",
@@ -244,7 +243,9 @@ class ScenarioSpec:
                     f"ScenarioSpec.substructure: unknown keys {sorted(bad)} "
                     "(allowed: 'piers', 'bearings')"
                 )
-        self._check_speed()
+
+    def _check_train_and_track(self) -> None:
+        """The train preset's load, the moving forces, the irregularity kind and band."""
         if self.train is None:
             check.choice("ScenarioSpec.load", self.load, _LOADS)
         if isinstance(self.irregularity, str):
@@ -255,15 +256,6 @@ class ScenarioSpec:
         object.__setattr__(
             self, "wavelengths", check.band("ScenarioSpec.wavelengths", self.wavelengths, "m")
         )
-        for key in (
-            "continuous",
-            "axial_inertia",
-            "rotary_inertia",
-            "reference",
-            "static_correction",
-            "park",
-        ):
-            check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
 
     def _check_speed(self) -> None:
         """One of a constant speed and a speed table, the table as plain float pairs."""
@@ -306,65 +298,39 @@ class ScenarioSpec:
             section=self.section,
             **extra,
             connection=self._connection(),
-            elements_per_span=int(self.elements_per_span),
-            damping_ratio=float(self.damping_ratio),
-            damping_frequency=float(self.damping_frequency),
-            continuous=bool(self.continuous),
-            nonstructural_mass=float(self.nonstructural_mass),
-            axial_inertia=bool(self.axial_inertia),
-            rotary_inertia=bool(self.rotary_inertia),
-            element=self.element,
+            **{name: getattr(self, name) for name in _SAME_IN_BEAM},
+            axial_inertia=self.axial_inertia,
+            rotary_inertia=self.rotary_inertia,
         )
         train = (
             self.train
             if self.train is not None
-            else Train.hitachi_large(cars=int(self.cars), load=self.load)
+            else Train.hitachi_large(cars=self.cars, load=self.load)
         )
         if isinstance(self.irregularity, str):
             irr = (
                 None
                 if self.irregularity == "none"
                 else Irregularity.iso8608(
-                    g0=float(self.g0),
-                    seed=int(self.seed),
+                    g0=self.g0,
+                    seed=self.seed,
                     wavelengths=self.wavelengths,
-                    alignment_g0=float(self.alignment_g0),
-                    n_harmonics=int(self.n_harmonics),
+                    alignment_g0=self.alignment_g0,
+                    n_harmonics=self.n_harmonics,
                 )
             )
         else:
             irr = self.irregularity
-        return Scenario(
+        # the run parameters passed their rules in __post_init__: Scenario checks only
+        # what relates them to the model
+        return Scenario._of_checked_parameters(
             beam=beam,
             train=train,
-            speed=float(self.speed) if self.speed_profile is None else self._profile(),
+            speed=self.speed if self.speed_profile is None else self._profile(),
             irregularity=irr,
-            dt=float(self.dt),
-            approach=self.approach,
-            tail=float(self.tail),
             stations=None if self.stations is None else dict(self.stations),
-            gamma=float(self.gamma),
-            beta=float(self.beta),
-            decimate=int(self.decimate),
-            g=float(self.g),
-            floor_height=float(self.floor_height),
-            reference=bool(self.reference),
-            method=self.method,
-            n_modes=self.n_modes,
-            modal_cutoff=self.modal_cutoff,
-            static_correction=bool(self.static_correction),
-            tol=float(self.tol),
-            max_iter=int(self.max_iter),
-            window_span_modes=int(self.window_span_modes),
-            window_pier_modes=int(self.window_pier_modes),
-            window_margin=float(self.window_margin),
-            window_far_cutoff=(
-                None if self.window_far_cutoff is None else float(self.window_far_cutoff)
-            ),
-            integrator=self.integrator,
-            rho_inf=float(self.rho_inf),
-            park=bool(self.park),
             fatigue=self.fatigue,
+            **{name: getattr(self, name) for name in _SAME_IN_SCENARIO},
         )
 
     def _connection(self) -> Connection:
@@ -445,16 +411,11 @@ class ScenarioSpec:
         b = sc.beam
         kw: dict = dict(
             spans=tuple(float(s) for s in b.spans),
-            elements_per_span=b.elements_per_span,
+            **{name: getattr(b, name) for name in _SAME_IN_BEAM},
             connection_stiffness=float(b.connection.stiffness),
             connection_lines=b.connection.lines,
-            damping_ratio=b.damping_ratio,
-            damping_frequency=b.damping_frequency,
-            continuous=b.continuous,
-            nonstructural_mass=b.nonstructural_mass,
             axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
             rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
-            element=b.element,
             section=b.section,
             **speed,
             substructure=(
@@ -462,29 +423,8 @@ class ScenarioSpec:
                 if isinstance(b, Viaduct)
                 else None
             ),
-            dt=float(sc.dt),
-            approach=float(sc.approach),
-            tail=float(sc.tail),
-            gamma=sc.gamma,
-            beta=sc.beta,
-            decimate=sc.decimate,
-            g=sc.g,
-            floor_height=sc.floor_height,
-            reference=sc.reference,
             moving_forces=moving_forces,
-            method=sc.method,
-            n_modes=sc.n_modes,
-            modal_cutoff=sc.modal_cutoff,
-            static_correction=sc.static_correction,
-            tol=sc.tol,
-            max_iter=sc.max_iter,
-            window_span_modes=sc.window_span_modes,
-            window_pier_modes=sc.window_pier_modes,
-            window_margin=sc.window_margin,
-            window_far_cutoff=sc.window_far_cutoff,
-            integrator=sc.integrator,
-            rho_inf=sc.rho_inf,
-            park=sc.park,
+            **{name: getattr(sc, name) for name in _SAME_IN_SCENARIO},
             studs=b.connection.studs,
             fatigue=sc.fatigue,
         )
