@@ -3,10 +3,10 @@
 * ``docs/theory.md``: every code name it cites in backticks — C names ``ms_*`` / ``MS_*``,
   file paths, ``file: name`` pairs, Python ``Class.attr`` / ``module.name`` and private
   helpers ``_name`` — is found in the tree, and each energy term names its implementation.
-* ``docs/scenario_file.md``: the committed file carries the row of every key of
-  ``monoslip.scenario_file.KEYS`` (unit and default as in the table), and every numeric
-  key states its allowed range.  (``tests/test_cli.py`` checks the generator's output; this
-  checks the committed file against the table.)
+* ``docs/scenario_file.md``: the committed file is the generator's output
+  (``scenario_file.reference_markdown()``, from ``KEYS`` and the run parameters' rows), and
+  every numeric key states its allowed range.  (``tests/test_cli.py`` checks that the
+  generator lists every key.)
 * ``docs/guide.md``: covers the Python API by task and the verification command.
 """
 
@@ -230,16 +230,12 @@ def _doc_rows() -> dict:
 _RANGE = re.compile(r"[<>]=?|[\[(].*,.*[\])]|\d\.\.\d|\bor\b")
 
 
-def test_scenario_file_doc_lists_every_key_with_unit_and_default():
-    rows = _doc_rows()
-    for section, keys in scenario_file.KEYS.items():
-        for name, key in keys.items():
-            assert (section, name) in rows, f"docs/scenario_file.md lacks [{section}] {name}"
-            unit, default, meaning = rows[(section, name)]
-            assert unit == key.unit, (section, name)
-            assert default == repr(key.default), (section, name)
-            assert meaning == key.help, (section, name)
-    assert len(rows) == sum(len(k) for k in scenario_file.KEYS.values())  # nothing stale
+def test_scenario_file_doc_is_generated():
+    """docs/scenario_file.md is reference_markdown()'s text (the KEYS table and the run
+    parameters' rows); regenerate with ``python -m monoslip.interfaces.scenario_file .``."""
+    assert (DOCS / "scenario_file.md").read_text() == scenario_file.reference_markdown(), (
+        "regenerate docs/scenario_file.md: python -m monoslip.interfaces.scenario_file ."
+    )
 
 
 def test_scenario_file_doc_states_the_range_of_numeric_keys():

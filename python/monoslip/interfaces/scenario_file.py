@@ -10,6 +10,7 @@ from it.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import sys
 from dataclasses import dataclass, field
@@ -17,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..foundation import parameters
 from ..foundation import validate as check
 from ..studies.recipe import ScenarioSpec
 from ..studies.regions import DEFAULT_SLIP_METRICS
@@ -37,29 +39,42 @@ class Key:
     help: str
 
 
+_SPEC_DEFAULTS = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
+
+
+def _spec_key(spec_field: str, unit: str, help: str) -> Key:
+    """The key of a ScenarioSpec field, at the field's default (a tuple as a TOML list)."""
+    default = _SPEC_DEFAULTS[spec_field]
+    return Key(spec_field, unit, list(default) if isinstance(default, tuple) else default, help)
+
+
+def _run_key(p: parameters.Parameter) -> Key:
+    """The [run] key of a run parameter (a key that sets no ScenarioSpec field, such as
+    speed_kmh, has field '')."""
+    return Key(p.name if p.recipe else "", p.unit, p.default, p.help())
+
+
 KEYS = {
     "beam": {
-        "spans": Key("spans", "m", [30.0], "span lengths, each > 0"),
-        "elements_per_span": Key("elements_per_span", "-", 30, "elements per span, 1..2000"),
-        "connection_stiffness": Key(
+        "spans": _spec_key("spans", "m", "span lengths, each > 0"),
+        "elements_per_span": _spec_key("elements_per_span", "-", "elements per span, 1..2000"),
+        "connection_stiffness": _spec_key(
             "connection_stiffness",
             "N/m^2",
-            1.3e9,
             "connection stiffness per unit length (all stud lines), >= 0",
         ),
-        "stud_lines": Key("connection_lines", "-", 2, "1 (smeared line) or 2 (over the webs)"),
-        "damping_ratio": Key("damping_ratio", "-", 0.02, "Rayleigh damping ratio, [0, 1)"),
-        "damping_frequency": Key(
-            "damping_frequency", "Hz", 20.0, "second Rayleigh anchor frequency, > 0"
+        "stud_lines": _spec_key("connection_lines", "-", "1 (smeared line) or 2 (over the webs)"),
+        "damping_ratio": _spec_key("damping_ratio", "-", "Rayleigh damping ratio, [0, 1)"),
+        "damping_frequency": _spec_key(
+            "damping_frequency", "Hz", "second Rayleigh anchor frequency, > 0"
         ),
-        "continuous": Key("continuous", "-", False, "one beam continuous over the spans"),
-        "nonstructural_mass": Key("nonstructural_mass", "kg/m", 0.0, "equipment mass, >= 0"),
-        "axial_inertia": Key("axial_inertia", "-", True, "include the layers' axial inertia"),
-        "rotary_inertia": Key("rotary_inertia", "-", False, "include rotary inertia"),
-        "element": Key(
+        "continuous": _spec_key("continuous", "-", "one beam continuous over the spans"),
+        "nonstructural_mass": _spec_key("nonstructural_mass", "kg/m", "equipment mass, >= 0"),
+        "axial_inertia": _spec_key("axial_inertia", "-", "include the layers' axial inertia"),
+        "rotary_inertia": _spec_key("rotary_inertia", "-", "include rotary inertia"),
+        "element": _spec_key(
             "element",
             "-",
-            "conforming",
             "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)",
         ),
     },
@@ -133,8 +148,8 @@ KEYS = {
     },
     "train": {
         "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large'; see car)"),
-        "cars": Key("cars", "-", 4, "number of cars, 1..100"),
-        "load": Key("load", "-", "AW2", "load case: 'AW0', 'AW2' or 'AW3'"),
+        "cars": _spec_key("cars", "-", "number of cars, 1..100"),
+        "load": _spec_key("load", "-", "load case: 'AW0', 'AW2' or 'AW3'"),
         "pitch": Key(
             "pitch", "m", None, "distance between car centres, > 0 (default: the car length)"
         ),
@@ -154,99 +169,18 @@ KEYS = {
             "k_vertical, c_vertical, ...}], tyres = [{body, kind, position, k, c, "
             "preload}], length = m, ...} with the fields of Body, AirSpring, Tyre, Car",
         ),
-        "moving_forces": Key(
+        "moving_forces": _spec_key(
             "moving_forces",
             "m, N",
-            None,
             "[[offset behind the front [m], "
             "Fy [N]], ...]: constant moving forces instead of the train",
         ),
     },
-    "run": {
-        "speed": Key(
-            "speed", "m/s", 60.0 / 3.6, "train speed, > 0; speed dt <= shortest element / 2"
-        ),
-        "speed_kmh": Key("speed", "km/h", 60.0, "train speed in km/h (instead of speed), > 0"),
-        "speed_profile": Key(
-            "speed_profile",
-            "s, m/s",
-            None,
-            "[[t [s], v [m/s]], ...]: piecewise-linear speed table instead of speed/speed_kmh; "
-            "t from 0, non-decreasing (a time twice: a jump), v >= 0",
-        ),
-        "speed_profile_duration": Key(
-            "speed_profile_duration",
-            "s",
-            None,
-            "run length with a speed_profile, > 0 (needed if the train stops on the beam); "
-            "default: clearing time plus tail",
-        ),
-        "dt": Key("dt", "s", 1e-3, "time step, (0, 0.05]"),
-        "approach": Key(
-            "approach",
-            "m",
-            None,
-            "rigid approach run (default: one car length); "
-            "negative: the train starts that far onto the beam; >= -beam length",
-        ),
-        "tail": Key("tail", "s", 2.0, "free-vibration time after the train has left, >= 0"),
-        "gamma": Key("gamma", "-", 0.5, "Newmark gamma, [0.5, 1]"),
-        "beta": Key("beta", "-", 0.25, "Newmark beta, [(gamma + 1/2)^2 / 4, 1/2]"),
-        "decimate": Key("decimate", "-", 1, "keep every n-th step in the outputs, >= 1"),
-        "g": Key("g", "m/s^2", 9.81, "gravity, >= 0"),
-        "floor_height": Key(
-            "floor_height", "m", 1.1, "floor points above the running surface, [0, 5]"
-        ),
-        "reference": Key("reference", "-", True, "also run the quasi-static reference"),
-        "method": Key(
-            "method",
-            "-",
-            "exact",
-            "'exact', 'modal', 'partitioned' or 'window' (spans in series, newmark: the spans "
-            "under the train exact, the others and the piers in fixed-interface modes)",
-        ),
-        "n_modes": Key("n_modes", "-", None, "modal: beam modes kept, >= 1"),
-        "modal_cutoff": Key("modal_cutoff", "Hz", None, "modal: keep modes up to this, > 0"),
-        "static_correction": Key(
-            "static_correction", "-", True, "modal: static correction of the truncated modes"
-        ),
-        "tol": Key("tol", "-", 1e-9, "partitioned: tyre-force tolerance, > 0"),
-        "max_iter": Key("max_iter", "-", 50, "partitioned: iterations per step, >= 1"),
-        "window_span_modes": Key(
-            "window_span_modes", "-", 12, "window: fixed-interface modes per reduced span, 0..1000"
-        ),
-        "window_pier_modes": Key(
-            "window_pier_modes", "-", 8, "window: fixed-interface modes per pier column, 0..1000"
-        ),
-        "window_margin": Key(
-            "window_margin",
-            "m",
-            5.0,
-            "window: a span stays full until the last tyre is this far past it, >= 0",
-        ),
-        "window_far_cutoff": Key(
-            "window_far_cutoff",
-            "Hz",
-            None,
-            "window: a span more than one span from every full span keeps its modes up to "
-            "this, >= 0 (default: all of them)",
-        ),
-        "integrator": Key("integrator", "-", "newmark", "'newmark' or 'generalized-alpha'"),
-        "rho_inf": Key("rho_inf", "-", 0.8, "generalised-alpha spectral radius, [0, 1]"),
-        "park": Key("park", "-", False, "a train parked on the beam (no crossing)"),
-        "stations": Key(
-            "stations",
-            "m",
-            None,
-            "table {name = z [m] or [z [m], span index]} "
-            "of beam stations (default midspan and supports of every span)",
-        ),
-    },
+    "run": {p.key: _run_key(p) for p in parameters.RUN if p.key is not None},
     "irregularity": {
-        "kind": Key(
+        "kind": _spec_key(
             "irregularity",
             "-",
-            "iso8608",
             "'iso8608', 'none', 'file' (a measured "
             "profile: path), 'sine' (amplitude, wavelength, phase) or 'step' (height, "
             "z_joint, ramp)",
@@ -262,11 +196,11 @@ KEYS = {
         "z_joint": Key("", "m", None, "step: station of the joint, finite, in (-inf, inf)"),
         "ramp": Key("", "m", 0.0, "step: ramp length, >= 0"),
         "faces": Key("", "-", "independent", "iso8608: 'independent' or 'alignment' side faces"),
-        "g0": Key("g0", "m^3", 16e-6, "ISO 8608 G0 of the running surface, >= 0"),
-        "alignment_g0": Key("alignment_g0", "m^3", 4e-6, "ISO 8608 G0 of the side faces, >= 0"),
-        "seed": Key("seed", "-", 1, "random seed, integer >= 0"),
-        "wavelengths": Key("wavelengths", "m", [0.5, 80.0], "band (shortest, longest), > 0"),
-        "n_harmonics": Key("n_harmonics", "-", 2048, "harmonics per profile, >= 1"),
+        "g0": _spec_key("g0", "m^3", "ISO 8608 G0 of the running surface, >= 0"),
+        "alignment_g0": _spec_key("alignment_g0", "m^3", "ISO 8608 G0 of the side faces, >= 0"),
+        "seed": _spec_key("seed", "-", "random seed, integer >= 0"),
+        "wavelengths": _spec_key("wavelengths", "m", "band (shortest, longest), > 0"),
+        "n_harmonics": _spec_key("n_harmonics", "-", "harmonics per profile, >= 1"),
     },
     "fatigue": {
         "stud_diameter": Key(
@@ -368,60 +302,16 @@ def _type_check(section: str, key: str, value, default):
 def _objects(tables: dict, values: dict, source: str) -> None:
     """The model objects the [section], [train] and [irregularity] keys describe, into
     ``values`` (ScenarioSpec fields)."""
-    from ..model.irregularity import Irregularity
-    from ..model.section import CompositeSection, Material
-    from ..model.vehicle import AirSpring, Body, Car, Coupler, Train, Tyre
-
-    def build(where, cls, table):
-        if not isinstance(table, dict):
-            raise ValueError(f"{source}: {where} must be a table of {cls.__name__} fields")
-        try:
-            return cls(**table)
-        except TypeError as exc:
-            raise ValueError(f"{source}: {where}: {exc}") from None
-
-    sec = tables.get("section", {})
-    if sec:
-        dims = {k: v for k, v in sec.items() if k not in ("preset", "concrete", "steel")}
-        preset = sec.get("preset", "box" if len(sec) > ("preset" in sec) else "reference")
-        if preset not in ("reference", "box"):
-            raise ValueError(f"{source}: [section] preset = {preset!r}: 'reference' or 'box'")
-        if preset == "reference" and len(sec) > 1:
-            raise ValueError(
-                f"{source}: [section] preset = 'reference' takes no dimensions "
-                "or materials (use preset = 'box')"
-            )
-        for m in ("concrete", "steel"):
-            if m in sec:
-                dims[m] = build(f"[section] {m}", Material, sec[m])
-        if preset == "box":  # 'reference' is the spec's default section (None)
-            values["section"] = CompositeSection.box(**dims)
+    section = _section(tables.get("section", {}), source)
+    if section is not None:
+        values["section"] = section
     tr = tables.get("train", {})
     if "moving_forces" in tr:
         values["moving_forces"] = tuple(tuple(f) for f in tr["moving_forces"])
     if any(k in tr for k in ("pitch", "couplers", "car")):
-        if "car" in tr:
-            c = dict(tr["car"]) if isinstance(tr["car"], dict) else tr["car"]
-            if not isinstance(c, dict):
-                raise ValueError(f"{source}: [train] car must be a table of Car fields")
-            for key, cls in (("bodies", Body), ("air_springs", AirSpring), ("tyres", Tyre)):
-                c[key] = [
-                    build(f"[train] car.{key}[{i}]", cls, t) for i, t in enumerate(c.get(key, []))
-                ]
-            car = build("[train] car", Car, c)
-        else:
-            car = Car.hitachi_large(tr.get("load", "AW2"))
-        cp = tr.get("couplers", False)
-        couplers = (
-            (Coupler() if cp else None)
-            if isinstance(cp, bool)
-            else build("[train] couplers", Coupler, cp)
-        )
-        values["train"] = Train(
-            [car] * int(tr.get("cars", 4)), pitch=tr.get("pitch"), couplers=couplers
-        )
+        values["train"] = _train(tr, source)
     irr = tables.get("irregularity", {})
-    kind = irr.get("kind", "iso8608")
+    kind = irr.get("kind", _SPEC_DEFAULTS["irregularity"])
     extra = {k: v for k, v in irr.items() if KEYS["irregularity"][k].field == ""}
     surface = extra.pop("surface", "running")
     if kind == "iso8608":
@@ -429,44 +319,115 @@ def _objects(tables: dict, values: dict, source: str) -> None:
             raise ValueError(
                 f"{source}: [irregularity] {sorted(set(extra) - {'faces'})} belong to another kind"
             )
-        if "faces" in extra:
-            values["irregularity"] = Irregularity.iso8608(
-                g0=irr.get("g0", 16e-6),
-                seed=irr.get("seed", 1),
-                wavelengths=tuple(irr.get("wavelengths", (0.5, 80.0))),
-                alignment_g0=irr.get("alignment_g0", 4e-6),
-                n_harmonics=irr.get("n_harmonics", 2048),
-                faces=extra["faces"],
-            )
-    elif kind == "file":
+        if "faces" in extra:  # the recipe's own iso8608 has independent faces
+            values["irregularity"] = _iso8608(irr, extra["faces"])
+    elif kind != "none":
+        values["irregularity"] = _profile(kind, extra, surface, source)
+
+
+def _built(source: str, where: str, cls, table):
+    """``cls(**table)``, its errors named by the file's ``where``."""
+    if not isinstance(table, dict):
+        raise ValueError(f"{source}: {where} must be a table of {cls.__name__} fields")
+    try:
+        return cls(**table)
+    except TypeError as exc:
+        raise ValueError(f"{source}: {where}: {exc}") from None
+
+
+def _section(sec: dict, source: str):
+    """The [section] box, or None for the reference section (the recipe's default)."""
+    from ..model.section import CompositeSection, Material
+
+    if not sec:
+        return None
+    dims = {k: v for k, v in sec.items() if k not in ("preset", "concrete", "steel")}
+    preset = sec.get("preset", "box" if len(sec) > ("preset" in sec) else "reference")
+    if preset not in ("reference", "box"):
+        raise ValueError(f"{source}: [section] preset = {preset!r}: 'reference' or 'box'")
+    if preset == "reference" and len(sec) > 1:
+        raise ValueError(
+            f"{source}: [section] preset = 'reference' takes no dimensions "
+            "or materials (use preset = 'box')"
+        )
+    for m in ("concrete", "steel"):
+        if m in sec:
+            dims[m] = _built(source, f"[section] {m}", Material, sec[m])
+    return CompositeSection.box(**dims) if preset == "box" else None
+
+
+def _train(tr: dict, source: str):
+    """The [train] of its own car, pitch or couplers."""
+    from ..model.vehicle import AirSpring, Body, Car, Coupler, Train, Tyre
+
+    if "car" in tr:
+        c = dict(tr["car"]) if isinstance(tr["car"], dict) else tr["car"]
+        if not isinstance(c, dict):
+            raise ValueError(f"{source}: [train] car must be a table of Car fields")
+        for key, cls in (("bodies", Body), ("air_springs", AirSpring), ("tyres", Tyre)):
+            c[key] = [
+                _built(source, f"[train] car.{key}[{i}]", cls, t)
+                for i, t in enumerate(c.get(key, []))
+            ]
+        car = _built(source, "[train] car", Car, c)
+    else:
+        car = Car.hitachi_large(tr.get("load", _SPEC_DEFAULTS["load"]))
+    cp = tr.get("couplers", False)
+    couplers = (
+        (Coupler() if cp else None)
+        if isinstance(cp, bool)
+        else _built(source, "[train] couplers", Coupler, cp)
+    )
+    cars = int(tr.get("cars", _SPEC_DEFAULTS["cars"]))
+    return Train([car] * cars, pitch=tr.get("pitch"), couplers=couplers)
+
+
+def _iso8608(irr: dict, faces: str):
+    """The [irregularity] ISO 8608 roughness with the given side faces (the recipe's
+    defaults for the keys not given)."""
+    from ..model.irregularity import Irregularity
+
+    k = {name: irr.get(name, _SPEC_DEFAULTS[name]) for name in _ISO8608_FIELDS}
+    k["wavelengths"] = tuple(k["wavelengths"])
+    return Irregularity.iso8608(**k, faces=faces)
+
+
+_ISO8608_FIELDS = ("g0", "seed", "wavelengths", "alignment_g0", "n_harmonics")
+
+
+def _profile(kind: str, extra: dict, surface: str, source: str):
+    """The [irregularity] measured ('file') or deterministic ('sine', 'step') profile of
+    ``surface``."""
+    from ..model.irregularity import Irregularity
+
+    if kind == "file":
         if "path" not in extra:
             raise ValueError(f"{source}: [irregularity] kind = 'file' needs path")
         path = Path(extra["path"])
         if not path.is_absolute() and source not in ("<dict>", "<default>"):
             path = Path(source).parent / path
-        values["irregularity"] = Irregularity.from_file(path, surface=surface)
-    elif kind == "sine":
-        values["irregularity"] = Irregularity.sine(
+        return Irregularity.from_file(path, surface=surface)
+    if kind == "sine":
+        return Irregularity.sine(
             extra.get("amplitude"),
             extra.get("wavelength"),
             extra.get("phase", 0.0),
             surface=surface,
         )
-    elif kind == "step":
-        values["irregularity"] = Irregularity.step(
+    if kind == "step":
+        return Irregularity.step(
             extra.get("height"), extra.get("z_joint"), extra.get("ramp", 0.0), surface=surface
         )
-    elif kind != "none":
-        raise ValueError(
-            f"{source}: [irregularity] kind = {kind!r}: 'iso8608', 'none', 'file', 'sine' or 'step'"
-        )
+    raise ValueError(
+        f"{source}: [irregularity] kind = {kind!r}: 'iso8608', 'none', 'file', 'sine' or 'step'"
+    )
 
 
 def _file_key(field_name: str) -> str | None:
     """'[section] key' of the file key that sets ScenarioSpec field ``field_name``."""
     for sec, keys in KEYS.items():
         for name, k in keys.items():
-            if k.field == field_name and name != "speed_kmh":
+            if k.field == field_name:
                 return f"[{sec}] {name}"
     return None
 
@@ -480,7 +441,7 @@ def _in_file_words(msg: str, source: str) -> str:
     msg = re.sub(r"\bScenario(?:Spec)?\.(\w+)", lambda m: _file_key(m.group(1)) or m.group(0), msg)
     for sec, keys in KEYS.items():
         for name, k in keys.items():
-            if k.field and re.match(rf"{re.escape(k.field)}\b", msg) and not (name == "speed_kmh"):
+            if k.field and re.match(rf"{re.escape(k.field)}\b", msg):
                 return f"{source}: [{sec}] {name}{msg[len(k.field) :]}"
     return f"{source}: {msg}"
 
@@ -489,6 +450,7 @@ def _read_tables(data: dict, source: str, values: dict, sweep: dict, sub: dict, 
     """The keys of every table, checked for their type, into ``values`` (ScenarioSpec
     fields) and the [sweep], [substructure] and [fatigue] keys into ``sweep``, ``sub`` and
     ``fat``."""
+    aside = {"sweep": sweep, "substructure": sub, "fatigue": fat}
     for section, table in data.items():
         if section not in KEYS:
             raise ValueError(
@@ -503,52 +465,61 @@ def _read_tables(data: dict, source: str, values: dict, sweep: dict, sub: dict, 
                     f"{source}: unknown key {key!r} in [{section}] (allowed: "
                     f"{', '.join(KEYS[section])})"
                 )
-            k = KEYS[section][key]
-            _type_check(section, key, value, k.default)
-            if section == "sweep":
-                sweep[key] = value
-            elif section == "substructure":
-                sub[key] = value
-            elif section == "fatigue":
-                fat[key] = value
-            elif (
-                section == "section"
-                or k.field == ""
-                and section == "irregularity"
-                or (section == "train" and key in ("pitch", "couplers", "car", "moving_forces"))
-            ):
-                pass  # model objects, built by _objects below
-            elif section == "irregularity" and key == "kind" and value not in ("iso8608", "none"):
-                pass
-            elif section == "train" and key == "preset":
-                if value != "hitachi_large":
-                    raise ValueError(f"[train] preset = {value!r}: only 'hitachi_large'")
-            elif section == "run" and key == "speed_kmh":
-                if "speed" in table:
-                    raise ValueError("[run]: give speed (m/s) or speed_kmh (km/h), not both")
-                if not 0.0 < float(value) <= 1080.0:
-                    raise ValueError(
-                        f"{source}: [run] speed_kmh = {value:g} km/h is outside "
-                        "the allowed range (0, 1080] km/h"
-                    )
-                values["speed"] = float(value) / 3.6
-            elif section == "run" and key == "speed_profile":
-                both = [c for c in ("speed", "speed_kmh") if c in table]
-                if both:
-                    raise ValueError(
-                        f"{source}: [run] give speed_profile [[t [s], v [m/s]], ...] or "
-                        f"{' / '.join(both)}, not both"
-                    )
-                values["speed"] = None
-                values["speed_profile"] = value
-            elif key in ("spans", "wavelengths"):
-                values[k.field] = tuple(value)
-            elif key == "stations":
-                values[k.field] = {
-                    n: tuple(z) if isinstance(z, list) else z for n, z in value.items()
-                }
+            _type_check(section, key, value, KEYS[section][key].default)
+            if section in aside:
+                aside[section][key] = value
             else:
-                values[k.field] = value
+                _read_key(section, key, value, table, values, source)
+
+
+#: keys that describe model objects, built by _objects
+_OBJECT_KEYS = {("train", k) for k in ("pitch", "couplers", "car", "moving_forces")}
+
+
+def _read_key(section: str, key: str, value, table: dict, values: dict, source: str):
+    """One key of [beam], [section], [train], [run] or [irregularity] into ``values``."""
+    k = KEYS[section][key]
+    if (
+        section == "section"
+        or (section == "irregularity" and k.field == "")
+        or (section, key) in _OBJECT_KEYS
+    ):
+        pass  # model objects, built by _objects
+    elif section == "irregularity" and key == "kind" and value not in ("iso8608", "none"):
+        pass
+    elif section == "train" and key == "preset":
+        if value != "hitachi_large":
+            raise ValueError(f"[train] preset = {value!r}: only 'hitachi_large'")
+    elif section == "run" and key == "speed_kmh":
+        if "speed" in table:
+            raise ValueError("[run]: give speed (m/s) or speed_kmh (km/h), not both")
+        values["speed"] = _speed_kmh(value, source) / 3.6
+    elif section == "run" and key == "speed_profile":
+        both = [c for c in ("speed", "speed_kmh") if c in table]
+        if both:
+            raise ValueError(
+                f"{source}: [run] give speed_profile [[t [s], v [m/s]], ...] or "
+                f"{' / '.join(both)}, not both"
+            )
+        values["speed"] = None
+        values["speed_profile"] = value
+    elif key in ("spans", "wavelengths"):
+        values[k.field] = tuple(value)
+    elif key == "stations":
+        values[k.field] = {n: tuple(z) if isinstance(z, list) else z for n, z in value.items()}
+    else:
+        values[k.field] = value
+
+
+def _speed_kmh(value, source: str) -> float:
+    """[run] speed_kmh [km/h] in its row's range."""
+    try:
+        return float(check.param("speed_kmh", value))
+    except ValueError:
+        rng = parameters.by_name("speed_kmh").range_text()
+        raise ValueError(
+            f"{source}: [run] speed_kmh = {value:g} km/h is outside the allowed range {rng} km/h"
+        ) from None
 
 
 def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
@@ -577,6 +548,11 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
         spec.build()
     except (TypeError, ValueError) as exc:
         raise ValueError(_in_file_words(str(exc), source)) from None
+    return _with_sweep(spec, sweep, source)
+
+
+def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
+    """The scenario file of ``spec`` and the [sweep] keys ``sweep``."""
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
@@ -782,47 +758,52 @@ def default_file_text() -> str:
     return files("monoslip").joinpath("data", "default_scenario.toml").read_text()
 
 
+#: the head of docs/scenario_file.md, before the tables of keys
+_REFERENCE_HEAD = [
+    "# Scenario file reference",
+    "",
+    "TOML; every key is optional, defaults give the embedded default scenario. "
+    "Units are SI. Tables build the model objects of the Python API: `[section]` a "
+    "`CompositeSection.box` (materials as inline tables), `[train] couplers` a "
+    "`Coupler`, `[train.car]` your own `Car` (lists of `Body`, `AirSpring`, `Tyre` "
+    "tables with the classes' field names), `[irregularity] kind = 'file' | 'sine' | "
+    "'step'` a measured or deterministic profile, `[run] stations` the beam stations. "
+    "Example:",
+    "",
+    "```toml",
+    "[section]",
+    "box_depth = 1.5",
+    "concrete = {E = 3.45e10, nu = 0.2, rho = 2600.0}",
+    "",
+    "[train]",
+    "cars = 2",
+    'load = "AW3"',
+    "couplers = {k_longitudinal = 1e7}",
+    "",
+    "[run]",
+    "speed_kmh = 80.0",
+    "stations = {quarter = 7.5, joint = [30.0, 0]}",
+    "",
+    "[irregularity]",
+    'kind = "file"',
+    'path = "profile.txt"',
+    "",
+    "[sweep]",
+    'metrics = ["beam.midspan.v.peak", "car0.aw_v"]',
+    "```",
+    "",
+    "Every case of the guide is written both ways in `tests/test_scenario_file_guide.py`"
+    " and must build the same scenario. `[sweep] metrics` are checked against the "
+    "summary keys of the scenario before the first case runs (an unknown name is an "
+    "error listing the closest keys).",
+    "",
+]
+
+
 def reference_markdown() -> str:
-    """Markdown table of every key (docs/scenario_file.md)."""
-    lines = [
-        "# Scenario file reference",
-        "",
-        "TOML; every key is optional, defaults give the embedded default scenario. "
-        "Units are SI. Tables build the model objects of the Python API: `[section]` a "
-        "`CompositeSection.box` (materials as inline tables), `[train] couplers` a "
-        "`Coupler`, `[train.car]` your own `Car` (lists of `Body`, `AirSpring`, `Tyre` "
-        "tables with the classes' field names), `[irregularity] kind = 'file' | 'sine' | "
-        "'step'` a measured or deterministic profile, `[run] stations` the beam stations. "
-        "Example:",
-        "",
-        "```toml",
-        "[section]",
-        "box_depth = 1.5",
-        "concrete = {E = 3.45e10, nu = 0.2, rho = 2600.0}",
-        "",
-        "[train]",
-        "cars = 2",
-        'load = "AW3"',
-        "couplers = {k_longitudinal = 1e7}",
-        "",
-        "[run]",
-        "speed_kmh = 80.0",
-        "stations = {quarter = 7.5, joint = [30.0, 0]}",
-        "",
-        "[irregularity]",
-        'kind = "file"',
-        'path = "profile.txt"',
-        "",
-        "[sweep]",
-        'metrics = ["beam.midspan.v.peak", "car0.aw_v"]',
-        "```",
-        "",
-        "Every case of the guide is written both ways in `tests/test_scenario_file_guide.py`"
-        " and must build the same scenario. `[sweep] metrics` are checked against the "
-        "summary keys of the scenario before the first case runs (an unknown name is an "
-        "error listing the closest keys).",
-        "",
-    ]
+    """Markdown table of every key: the text of docs/scenario_file.md (which
+    ``python -m monoslip.interfaces.scenario_file`` writes)."""
+    lines = list(_REFERENCE_HEAD)
     for section, keys in KEYS.items():
         lines += [
             f"## [{section}]",
@@ -834,3 +815,14 @@ def reference_markdown() -> str:
             lines.append(f"| `{name}` | {k.unit} | `{k.default!r}` | {k.help} |")
         lines.append("")
     return "\n".join(lines)
+
+
+def write_generated(root: Path) -> None:
+    """Write the generated files under the repository ``root``: the shipped default scenario
+    (python/monoslip/data/default_scenario.toml) and docs/scenario_file.md."""
+    (root / "python" / "monoslip" / "data" / "default_scenario.toml").write_text(default_toml())
+    (root / "docs" / "scenario_file.md").write_text(reference_markdown())
+
+
+if __name__ == "__main__":  # regenerate: python -m monoslip.interfaces.scenario_file <repo>
+    write_generated(Path(sys.argv[1] if len(sys.argv) > 1 else "."))
