@@ -587,8 +587,6 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
 
 def _substructure(sub: dict, n_spans: int) -> dict | None:
     """ScenarioSpec.substructure from the [substructure] keys (docs/scenario_file.md)."""
-    from ..model.substructure import PIER_CONCRETE, PIER_STEEL, Bearing, Pier, PierSection
-
     k = {name: sub.get(name, key.default) for name, key in KEYS["substructure"].items()}
     where = "[substructure]"
     if k["piers"] not in ("none", "interior", "all"):
@@ -597,6 +595,19 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
         raise ValueError(
             f"{where} pier_material = {k['pier_material']!r} must be 'concrete' or 'steel'"
         )
+    bearings = _bearings(k, where)
+    if k["piers"] == "none":
+        return None if k["bearings"] == "fork" else {"bearings": bearings}
+    piers = [_pier(k, where)] * (n_spans + 1)
+    if k["piers"] == "interior":
+        piers[0] = piers[-1] = None
+    return {"piers": piers, "bearings": bearings}
+
+
+def _bearings(k: dict, where: str):
+    """The Viaduct bearings of the [substructure] keys ``k`` (None: fork supports)."""
+    from ..model.substructure import Bearing
+
     if k["bearings"] not in ("fork", "pot", "elastomeric"):
         raise ValueError(
             f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or 'elastomeric'"
@@ -613,13 +624,15 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
         raise ValueError(
             f"{where} bearing_loss_factor / bearing_damping_frequency: {exc}"
         ) from None
-    bearings = {
-        "fork": None,
-        "pot": (Bearing.pot(), Bearing.pot(guided=True)),
-        "elastomeric": elastomeric,
-    }
-    if k["piers"] == "none":
-        return None if k["bearings"] == "fork" else {"bearings": bearings[k["bearings"]]}
+    if k["bearings"] == "fork":
+        return None
+    return (Bearing.pot(), Bearing.pot(guided=True)) if k["bearings"] == "pot" else elastomeric
+
+
+def _pier(k: dict, where: str):
+    """The Pier of the [substructure] keys ``k``."""
+    from ..model.substructure import PIER_CONCRETE, PIER_STEEL, Pier, PierSection
+
     try:
         section = PierSection(
             k["pier_shape"],
@@ -628,7 +641,7 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
             wall=float(k["pier_wall"]) if k["pier_wall"] else None,
             material=PIER_CONCRETE if k["pier_material"] == "concrete" else PIER_STEEL,
         )
-        pier = Pier(
+        return Pier(
             section,
             height=float(k["pier_height"]),
             elements=k["pier_elements"],
@@ -637,10 +650,6 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
         )
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
-    piers = [pier] * (n_spans + 1)
-    if k["piers"] == "interior":
-        piers[0] = piers[-1] = None
-    return {"piers": piers, "bearings": bearings[k["bearings"]]}
 
 
 _STUD_KEYS = {

@@ -400,14 +400,6 @@ class ScenarioSpec:
             ``sc`` is not a Scenario.
         """
         check.instance("sc", sc, Scenario, "a Scenario")
-        if isinstance(sc.speed, SpeedProfile):  # braking/from_function ones are tables too
-            speed = dict(
-                speed=None,
-                speed_profile=tuple(zip(sc.speed.t.tolist(), sc.speed.v.tolist())),
-                speed_profile_duration=sc.speed.duration,
-            )
-        else:
-            speed = dict(speed=float(sc.speed))
         b = sc.beam
         kw: dict = dict(
             spans=tuple(float(s) for s in b.spans),
@@ -417,7 +409,7 @@ class ScenarioSpec:
             axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
             rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
             section=b.section,
-            **speed,
+            **_speed_fields(sc.speed),
             substructure=(
                 dict(piers=tuple(b.piers), bearings=tuple(b.bearings))
                 if isinstance(b, Viaduct)
@@ -425,27 +417,13 @@ class ScenarioSpec:
             ),
             moving_forces=moving_forces,
             **{name: getattr(sc, name) for name in _SAME_IN_SCENARIO},
+            **_train_fields(sc.train),
+            irregularity="none" if sc.irregularity is None else sc.irregularity,
             studs=b.connection.studs,
             fatigue=sc.fatigue,
         )
         if sc.stations != default_stations(b):
             kw["stations"] = tuple(sorted(sc.stations.items()))
-        tr = sc.train
-        preset = None
-        for load in _LOADS:
-            car = Car.hitachi_large(load)
-            if (
-                tr.couplers is None
-                and all(c == car for c in tr.cars)
-                and all(abs(p - car.length) < 1e-12 for p in tr.pitch)
-            ):
-                preset = load
-                break
-        if preset is not None:
-            kw.update(cars=len(tr.cars), load=preset)
-        else:
-            kw["train"] = tr
-        kw["irregularity"] = "none" if sc.irregularity is None else sc.irregularity
         return cls(**kw)
 
     # -- identity --------------------------------------------------------------------------
@@ -477,6 +455,32 @@ class ScenarioSpec:
 _NEW_OPTIONAL = ("speed_profile", "speed_profile_duration")
 #: options of method 'window' (added later too): described with that method or off default
 _WINDOW_OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_cutoff")
+
+
+def _speed_fields(speed) -> dict:
+    """The recipe's speed fields of a Scenario's speed: a constant, or a profile as its table
+    (braking and from_function profiles are tables too)."""
+    if isinstance(speed, SpeedProfile):
+        return dict(
+            speed=None,
+            speed_profile=tuple(zip(speed.t.tolist(), speed.v.tolist())),
+            speed_profile_duration=speed.duration,
+        )
+    return dict(speed=float(speed))
+
+
+def _train_fields(tr: Train) -> dict:
+    """The recipe's train fields: the ``hitachi_large`` preset (cars, load) when the train is
+    one, so load and cars stay sweepable, else the train itself."""
+    for load in _LOADS:
+        car = Car.hitachi_large(load)
+        if (
+            tr.couplers is None
+            and all(c == car for c in tr.cars)
+            and all(abs(p - car.length) < 1e-12 for p in tr.pitch)
+        ):
+            return dict(cars=len(tr.cars), load=load)
+    return dict(train=tr)
 
 
 def _field_values(values: Mapping, n_spans: int) -> dict:
