@@ -96,7 +96,7 @@ def test_docs_table_is_generated_from_the_rules():
     assert text == markdown(), "docs/validation.md is stale: run python docs/make_validation.py"
 
 
-# -- the run parameters' rows (monoslip.foundation.parameters.RUN) ------------------------------
+# -- the parameters' rows (monoslip.foundation.parameters.PARAMETERS) ---------------------------
 
 
 def _outside(rule):
@@ -110,18 +110,18 @@ def _outside(rule):
     return out
 
 
-def _run_rows(where):
+def _rows(where):
     from monoslip.foundation import parameters
 
     return [
         p
-        for p in parameters.RUN
+        for p in parameters.PARAMETERS
         if getattr(p, where) and p.rule is not None and p.rule.kind in ("real", "integer")
     ]
 
 
 @pytest.mark.parametrize("where,make", [("scenario", "Scenario"), ("recipe", "ScenarioSpec")])
-def test_run_parameter_rows_are_the_checks(where, make):
+def test_parameter_rows_are_the_checks(where, make):
     """Each row's stated range is the check: a value just outside a bound is refused with a
     message naming the parameter and its unit, and the defaults pass."""
     from monoslip.studies.recipe import ScenarioSpec
@@ -129,7 +129,7 @@ def test_run_parameter_rows_are_the_checks(where, make):
     beam = ms.TrackBeam(spans=[10.0], elements_per_span=4)
     cls = ms.Scenario if make == "Scenario" else ScenarioSpec
     base = {"beam": beam, "speed": 5.0} if make == "Scenario" else {"spans": (10.0,)}
-    for p in _run_rows(where):
+    for p in _rows(where):
         for bad in _outside(p.rule):
             if p.rule.kind == "integer":
                 bad = int(bad)
@@ -138,17 +138,17 @@ def test_run_parameter_rows_are_the_checks(where, make):
     cls(**base)
 
 
-def test_a_recipe_checks_its_run_parameters_once(monkeypatch):
+def test_a_recipe_checks_its_parameters_once(monkeypatch):
     """ScenarioSpec checks the run parameters' rules when it is made; the Scenario it builds
     does not check them again (only what relates them to the model)."""
     from monoslip.foundation import validate
     from monoslip.studies.recipe import ScenarioSpec
 
     calls = []
-    real = validate.run_parameters
+    real = validate.parameters
     monkeypatch.setattr(
         validate,
-        "run_parameters",
+        "parameters",
         lambda obj, *a, **k: calls.append(type(obj)) or real(obj, *a, **k),
     )
     spec = ScenarioSpec(spans=(10.0,), elements_per_span=4)

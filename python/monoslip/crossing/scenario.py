@@ -21,7 +21,7 @@ _validate_instance = check.instance
 _RUN = parameters.defaults("scenario")
 
 
-@parameters.with_run_parameters_documented("scenario")
+@parameters.with_parameters_documented("scenario")
 @dataclass
 class Scenario:
     """One train crossing.
@@ -39,7 +39,7 @@ class Scenario:
         (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
         The run records the fatigue channels (connector force, steel N and M at every
         element end) when this is given or the connection has a stud layout.
-    {run parameters}
+    {parameters}
 
     Notes
     -----
@@ -80,7 +80,7 @@ class Scenario:
     def __post_init__(self):
         # the run parameters' own rules (their rows in parameters.RUN), then the rest
         skip = ("speed",) if isinstance(self.speed, SpeedProfile) else ()
-        check.run_parameters(self, "scenario", "Scenario", skip=skip)
+        check.parameters(self, "scenario", "Scenario", skip=skip)
         self._complete()
 
     @classmethod

@@ -1,14 +1,17 @@
-"""The run parameters of a crossing, declared once.
+"""The parameters of a crossing's recipe, declared once.
 
-One :class:`Parameter` row per run parameter (time step, speed, tail, solution method,
-stations, ...) holds its unit, default, allowed range, meaning and scenario-file key.
-Everything else is derived from :data:`RUN`: the defaults and the context-free checks of
-``Scenario`` and ``ScenarioSpec`` (``validate.PARAMS``), the mapping between the two, the
-``[run]`` keys of scenario files, ``monoslip run --print-scenario``, the shipped default
-scenario file, docs/scenario_file.md and the parameter entries of the two classes'
-docstrings.  A rule that relates a parameter to other inputs (the approach against the beam
-length, beta against gamma, n_modes against the beam's DOFs, dt against the speed) is
-checked where that relation is known, and its row states it in words (``range``).
+One :class:`Parameter` row per parameter holds its unit, default, allowed range, meaning and
+scenario-file section and key: the run parameters (:data:`RUN`: time step, speed, tail,
+solution method, stations, ...) that ``Scenario`` and ``ScenarioSpec`` share, and the
+plain model parameters of ``ScenarioSpec`` (:data:`BEAM`, :data:`TRAIN`,
+:data:`IRREGULARITY`).  Everything else is derived from these rows: the fields' defaults
+and context-free checks in ``Scenario`` and ``ScenarioSpec`` (``validate.PARAMS``,
+``validate.parameters``), the mapping between the two, the scenario-file keys, ``monoslip
+run --print-scenario``, the shipped default scenario file, docs/scenario_file.md and the
+parameter entries of the two classes' docstrings.  A rule that relates a parameter to other
+inputs (the approach against the beam length, beta against gamma, n_modes against the beam's
+DOFs, dt against the speed) is checked where that relation is known, and its row states it
+in words (``range``).
 """
 
 from __future__ import annotations
@@ -16,7 +19,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-__all__ = ["RUN", "Parameter", "Rule", "by_name", "defaults", "with_run_parameters_documented"]
+__all__ = [
+    "BEAM",
+    "IRREGULARITY",
+    "PARAMETERS",
+    "RUN",
+    "TRAIN",
+    "Parameter",
+    "Rule",
+    "by_name",
+    "defaults",
+    "section",
+    "with_parameters_documented",
+]
 
 
 @dataclass(frozen=True)
@@ -70,7 +85,7 @@ class Rule:
             return ""
         lo, hi = self.low, self.high
         if self.kind == "integer":
-            return f">= {lo:g}" if hi == math.inf else f"{lo:g}..{hi:g}"
+            return f">= {int(lo)}" if hi == math.inf else f"{int(lo)}..{int(hi)}"
         if hi == math.inf:
             return f"{'>' if self.low_open else '>='} {lo:g}"
         if lo == -math.inf:
@@ -95,7 +110,7 @@ _BOOL = Rule("bool")
 
 @dataclass(frozen=True)
 class Parameter:
-    """One run parameter: a field of ``Scenario`` and/or ``ScenarioSpec`` and a scenario-file
+    """One parameter: a field of ``Scenario`` and/or ``ScenarioSpec`` and a scenario-file
     key.
 
     Parameters
@@ -122,7 +137,9 @@ class Parameter:
     default_text : str
         The default in words for the docstring (default: its repr).
     key : str or None
-        The ``[run]`` key of scenario files; None: not in the file.
+        The scenario-file key; None: not in the file.
+    section : str
+        The scenario-file section (``run``, ``beam``, ``train``, ``irregularity``).
     scenario, recipe : bool
         A field of ``Scenario``, of ``ScenarioSpec``.
     same_in_both : bool
@@ -141,6 +158,7 @@ class Parameter:
     detail: str = ""
     default_text: str = ""
     key: str | None = field(default=None)
+    section: str = "run"
     scenario: bool = True
     recipe: bool = True
     same_in_both: bool = True
@@ -150,10 +168,6 @@ class Parameter:
         if self.range:
             return self.range
         return self.rule.text() if self.rule is not None else ""
-
-    def file_key(self) -> str | None:
-        """The scenario-file key ([run] section)."""
-        return self.key
 
     def help(self) -> str:
         """The scenario file's help text: meaning, range, note."""
@@ -167,9 +181,10 @@ class Parameter:
         unit = f" [{self.unit}]" if self.unit != "-" or numeric else ""
         rng = self.range_text()
         text = self.meaning[0].upper() + self.meaning[1:] + unit
-        text += (
-            f", {rng}" if rng else ""
-        ) + f" (default {self.default_text or repr(self.default)})"
+        default = self.default_text or (
+            f"{self.default:g}" if isinstance(self.default, float) else repr(self.default)
+        )
+        text += (f", {rng}" if rng else "") + f" (default {default})"
         text += f"; {self.note}" if self.note else ""
         return text + (f". {self.detail}." if self.detail else ".")
 
@@ -178,8 +193,112 @@ def _run(name, unit, default, meaning, rule=None, **kw) -> Parameter:
     return Parameter(name, unit, default, meaning, rule, key=kw.pop("key", name), **kw)
 
 
+def _model(section):
+    """Rows of a recipe parameter of the model (a ScenarioSpec field, not a Scenario one)."""
+
+    def row(name, unit, default, meaning, rule=None, **kw) -> Parameter:
+        key = kw.pop("key", name)
+        return Parameter(
+            name, unit, default, meaning, rule, key=key, section=section, scenario=False, **kw
+        )
+
+    return row
+
+
 _NONNEG = _real(0.0)
 _POS = _real(0.0, low_open=True)
+
+_beam = _model("beam")
+_train = _model("train")
+_irregularity = _model("irregularity")
+
+#: The beam's recipe parameters, in the order of the ``[beam]`` section.
+BEAM: tuple[Parameter, ...] = (
+    _beam(
+        "spans",
+        "m",
+        (30.0,),
+        "span lengths",
+        range="each > 0",
+        detail="The sweep axis span sets every span",
+    ),
+    _beam("elements_per_span", "-", 30, "elements per span", _integer(1, 2000)),
+    _beam(
+        "connection_stiffness",
+        "N/m^2",
+        1.3e9,
+        "connection stiffness per unit length (all stud lines)",
+        _NONNEG,
+    ),
+    _beam(
+        "connection_lines",
+        "-",
+        2,
+        "stud lines",
+        _choice(1, 2),
+        note="1: one smeared line, 2: the section's lines over the webs",
+        key="stud_lines",
+    ),
+    _beam("damping_ratio", "-", 0.02, "Rayleigh damping ratio", _real(0.0, 1.0, high_open=True)),
+    _beam("damping_frequency", "Hz", 20.0, "second Rayleigh anchor frequency", _POS),
+    _beam(
+        "continuous",
+        "-",
+        False,
+        "one beam continuous over the spans",
+        _BOOL,
+        detail="False: simply supported spans in series",
+    ),
+    _beam("nonstructural_mass", "kg/m", 0.0, "equipment mass on the beam axis", _NONNEG),
+    _beam("axial_inertia", "-", True, "include the layers' axial inertia", _BOOL),
+    _beam("rotary_inertia", "-", False, "include rotary inertia", _BOOL),
+    _beam(
+        "element",
+        "-",
+        "conforming",
+        "beam element layout",
+        _choice("conforming", "paper"),
+        note="'conforming': 34 DOFs, C1 twist; 'paper': the seed's 32 DOFs",
+    ),
+)
+
+#: The train's recipe parameters of the ``[train]`` section.
+TRAIN: tuple[Parameter, ...] = (
+    _train(
+        "cars",
+        "-",
+        4,
+        "number of hitachi_large cars",
+        _integer(1, 100),
+        detail="Ignored when train is given",
+    ),
+    _train("load", "-", "AW2", "load case of the hitachi_large cars", _choice("AW0", "AW2", "AW3")),
+    _train(
+        "moving_forces",
+        "m, N",
+        None,
+        "[[offset behind the front [m], Fy [N]], ...]: constant moving forces instead of the train",
+        optional=True,
+        detail="As simulate(..., moving_forces=...)",
+    ),
+)
+
+#: The ISO 8608 roughness parameters of the recipe, in the ``[irregularity]`` section.
+IRREGULARITY: tuple[Parameter, ...] = (
+    _irregularity("g0", "m^3", 16e-6, "ISO 8608 G0 of the running surface", _NONNEG),
+    _irregularity(
+        "alignment_g0", "m^3", 4e-6, "ISO 8608 G0 of the side faces", _NONNEG, note="0: smooth"
+    ),
+    _irregularity("seed", "-", 1, "random seed of the roughness", Rule("seed")),
+    _irregularity(
+        "wavelengths",
+        "m",
+        (0.5, 80.0),
+        "roughness band (shortest, longest)",
+        range="0 < shortest < longest",
+    ),
+    _irregularity("n_harmonics", "-", 2048, "harmonics per profile", _integer(1, 1_000_000)),
+)
 
 #: The run parameters, in the order of the ``[run]`` section.
 RUN: tuple[Parameter, ...] = (
@@ -408,26 +527,34 @@ RUN: tuple[Parameter, ...] = (
     ),
 )
 
-_BY_NAME = {p.name: p for p in RUN}
+#: Every row: the recipe's model parameters and the run parameters.
+PARAMETERS: tuple[Parameter, ...] = (*BEAM, *TRAIN, *RUN, *IRREGULARITY)
+
+_BY_NAME = {p.name: p for p in PARAMETERS}
 
 
 def by_name(name: str) -> Parameter:
-    """The row of run parameter ``name``."""
+    """The row of parameter ``name``."""
     return _BY_NAME[name]
 
 
 def defaults(where: str) -> dict:
-    """{name: default} of the run parameters of ``where`` ('scenario' or 'recipe')."""
-    return {p.name: p.default for p in RUN if getattr(p, where)}
+    """{name: default} of the parameters of ``where`` ('scenario' or 'recipe')."""
+    return {p.name: p.default for p in PARAMETERS if getattr(p, where)}
 
 
-#: the line of a class docstring that the run parameters' entries replace
-RUN_PARAMETERS_HERE = "{run parameters}"
+def section(name: str) -> tuple[Parameter, ...]:
+    """The rows of scenario-file section ``name`` that have a key, in order."""
+    return tuple(p for p in PARAMETERS if p.section == name and p.key is not None)
 
 
-def with_run_parameters_documented(where: str):
-    """Class decorator (above ``@dataclass``): the line ``{run parameters}`` of the class
-    docstring becomes the numpy-style entries of the run parameters of ``where``
+#: the line of a class docstring that the parameters' entries replace
+PARAMETERS_HERE = "{parameters}"
+
+
+def with_parameters_documented(where: str):
+    """Class decorator (above ``@dataclass``): the line ``{parameters}`` of the class
+    docstring becomes the numpy-style entries of the parameters of ``where``
     ('scenario' or 'recipe'), typed by the class's own annotations."""
     import dataclasses
     import textwrap
@@ -435,14 +562,14 @@ def with_run_parameters_documented(where: str):
     def document(cls):
         types = {f.name: f.type for f in dataclasses.fields(cls)}
         lines = []
-        for p in RUN:
+        for p in PARAMETERS:
             if getattr(p, where):
                 kind = str(types[p.name]).replace(" | None", " or None").replace(" | ", " or ")
                 lines.append(f"    {p.name} : {kind}")
                 lines += textwrap.wrap(
                     p.doc(), 88, initial_indent=" " * 8, subsequent_indent=" " * 8
                 )
-        here = f"    {RUN_PARAMETERS_HERE}"
+        here = f"    {PARAMETERS_HERE}"
         assert here in cls.__doc__, f"{cls.__name__}'s docstring has no {here!r} line"
         cls.__doc__ = cls.__doc__.replace(here, "\n".join(lines))
         return cls

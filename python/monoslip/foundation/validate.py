@@ -234,35 +234,21 @@ def fields(obj, names: Sequence[str], unit: str, rule=real, prefix: str | None =
 
 # ---- named rules shared by several entry points ---------------------------------------------
 # A parameter that several public objects take (Scenario and ScenarioSpec, TrackBeam and
-# ScenarioSpec, Irregularity and ScenarioSpec, ...) has its rule here once; each of them calls
-# ``param(key, value, name)``.  key -> (helper, unit, bounds).  The run parameters' rules are
-# their rows in ``parameters.RUN``.
+# ScenarioSpec, Irregularity and ScenarioSpec, ...) has its rule once, in its row of
+# ``parameters.PARAMETERS``; each of them calls ``param(key, value, name)``.
+# key -> (helper, unit, bounds).
 _HELPERS = {"real": real, "integer": integer, "choice": choice, "seed": seed}
 
 
-def _run_rule(p: _parameters.Parameter) -> tuple:
+def _shared_rule(p: _parameters.Parameter) -> tuple:
     helper = _HELPERS[p.rule.kind]
     return helper, (p.unit if helper is real else None), p.rule.bounds()
 
 
 PARAMS: dict = {
-    **{
-        p.name: _run_rule(p)
-        for p in _parameters.RUN
-        if p.rule is not None and p.rule.kind != "bool"
-    },
-    "elements_per_span": (integer, None, dict(low=1, high=2000)),
-    "damping_ratio": (real, "-", dict(low=0.0, high=1.0, high_open=True)),
-    "damping_frequency": (real, "Hz", dict(low=0.0, low_open=True)),
-    "nonstructural_mass": (real, "kg/m", dict(low=0.0)),
-    "connection_stiffness": (real, "N/m^2", dict(low=0.0)),
-    "connection_lines": (choice, None, dict(allowed=(1, 2))),
-    "cars": (integer, None, dict(low=1, high=100)),
-    "g0": (real, "m^3", dict(low=0.0)),
-    "alignment_g0": (real, "m^3", dict(low=0.0)),
-    "n_harmonics": (integer, None, dict(low=1, high=1_000_000)),
-    "seed": (seed, None, {}),
-    "element": (choice, None, dict(allowed=("conforming", "paper"))),
+    p.name: _shared_rule(p)
+    for p in _parameters.PARAMETERS
+    if p.rule is not None and p.rule.kind != "bool"
 }
 
 
@@ -278,12 +264,12 @@ def param(key: str, value, name: str | None = None):
     return helper(name, value, unit, **bounds)
 
 
-def run_parameters(obj, where: str, label: str, skip: Sequence[str] = ()) -> None:
-    """Check every run parameter of ``obj`` (a Scenario or a ScenarioSpec: ``where`` =
-    'scenario' or 'recipe') that has a context-free rule in ``parameters.RUN``, except those
-    in ``skip``; the error names ``<label>.<name>``.  None passes where the row is
+def parameters(obj, where: str, label: str, skip: Sequence[str] = ()) -> None:
+    """Check every parameter of ``obj`` (a Scenario or a ScenarioSpec: ``where`` =
+    'scenario' or 'recipe') that has a context-free rule in ``parameters.PARAMETERS``, except
+    those in ``skip``; the error names ``<label>.<name>``.  None passes where the row is
     optional."""
-    for p in _parameters.RUN:
+    for p in _parameters.PARAMETERS:
         if not getattr(p, where) or p.rule is None or p.name in skip:
             continue
         value = getattr(obj, p.name)

@@ -42,42 +42,23 @@ class Key:
 _SPEC_DEFAULTS = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
 
 
-def _spec_key(spec_field: str, unit: str, help: str) -> Key:
-    """The key of a ScenarioSpec field, at the field's default (a tuple as a TOML list)."""
-    default = _SPEC_DEFAULTS[spec_field]
-    return Key(spec_field, unit, list(default) if isinstance(default, tuple) else default, help)
-
-
-def _run_key(p: parameters.Parameter) -> Key:
-    """The [run] key of a run parameter (a key that sets no ScenarioSpec field, such as
-    speed_kmh, has field '')."""
-    return Key(p.name if p.recipe else "", p.unit, p.default, p.help())
+def _row_keys(section: str, *names: str) -> dict:
+    """The keys of the parameters' rows of ``section`` (only ``names`` if given), in order; a
+    key that sets no ScenarioSpec field (speed_kmh) has field ''."""
+    rows = [p for p in parameters.section(section) if not names or p.name in names]
+    return {
+        p.key: Key(
+            p.name if p.recipe else "",
+            p.unit,
+            list(p.default) if isinstance(p.default, tuple) else p.default,
+            p.help(),
+        )
+        for p in rows
+    }
 
 
 KEYS = {
-    "beam": {
-        "spans": _spec_key("spans", "m", "span lengths, each > 0"),
-        "elements_per_span": _spec_key("elements_per_span", "-", "elements per span, 1..2000"),
-        "connection_stiffness": _spec_key(
-            "connection_stiffness",
-            "N/m^2",
-            "connection stiffness per unit length (all stud lines), >= 0",
-        ),
-        "stud_lines": _spec_key("connection_lines", "-", "1 (smeared line) or 2 (over the webs)"),
-        "damping_ratio": _spec_key("damping_ratio", "-", "Rayleigh damping ratio, [0, 1)"),
-        "damping_frequency": _spec_key(
-            "damping_frequency", "Hz", "second Rayleigh anchor frequency, > 0"
-        ),
-        "continuous": _spec_key("continuous", "-", "one beam continuous over the spans"),
-        "nonstructural_mass": _spec_key("nonstructural_mass", "kg/m", "equipment mass, >= 0"),
-        "axial_inertia": _spec_key("axial_inertia", "-", "include the layers' axial inertia"),
-        "rotary_inertia": _spec_key("rotary_inertia", "-", "include rotary inertia"),
-        "element": _spec_key(
-            "element",
-            "-",
-            "'conforming' (34 DOFs, C1 twist) or 'paper' (the seed's 32 DOFs)",
-        ),
-    },
+    "beam": _row_keys("beam"),
     "substructure": {
         "piers": Key(
             "",
@@ -148,8 +129,7 @@ KEYS = {
     },
     "train": {
         "preset": Key("", "-", "hitachi_large", "car preset (only 'hitachi_large'; see car)"),
-        "cars": _spec_key("cars", "-", "number of cars, 1..100"),
-        "load": _spec_key("load", "-", "load case: 'AW0', 'AW2' or 'AW3'"),
+        **_row_keys("train", "cars", "load"),
         "pitch": Key(
             "pitch", "m", None, "distance between car centres, > 0 (default: the car length)"
         ),
@@ -169,18 +149,14 @@ KEYS = {
             "k_vertical, c_vertical, ...}], tyres = [{body, kind, position, k, c, "
             "preload}], length = m, ...} with the fields of Body, AirSpring, Tyre, Car",
         ),
-        "moving_forces": _spec_key(
-            "moving_forces",
-            "m, N",
-            "[[offset behind the front [m], "
-            "Fy [N]], ...]: constant moving forces instead of the train",
-        ),
+        **_row_keys("train", "moving_forces"),
     },
-    "run": {p.key: _run_key(p) for p in parameters.RUN if p.key is not None},
+    "run": _row_keys("run"),
     "irregularity": {
-        "kind": _spec_key(
+        "kind": Key(
             "irregularity",
             "-",
+            _SPEC_DEFAULTS["irregularity"],
             "'iso8608', 'none', 'file' (a measured "
             "profile: path), 'sine' (amplitude, wavelength, phase) or 'step' (height, "
             "z_joint, ramp)",
@@ -196,11 +172,7 @@ KEYS = {
         "z_joint": Key("", "m", None, "step: station of the joint, finite, in (-inf, inf)"),
         "ramp": Key("", "m", 0.0, "step: ramp length, >= 0"),
         "faces": Key("", "-", "independent", "iso8608: 'independent' or 'alignment' side faces"),
-        "g0": _spec_key("g0", "m^3", "ISO 8608 G0 of the running surface, >= 0"),
-        "alignment_g0": _spec_key("alignment_g0", "m^3", "ISO 8608 G0 of the side faces, >= 0"),
-        "seed": _spec_key("seed", "-", "random seed, integer >= 0"),
-        "wavelengths": _spec_key("wavelengths", "m", "band (shortest, longest), > 0"),
-        "n_harmonics": _spec_key("n_harmonics", "-", "harmonics per profile, >= 1"),
+        **_row_keys("irregularity"),
     },
     "fatigue": {
         "stud_diameter": Key(

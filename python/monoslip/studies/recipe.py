@@ -26,8 +26,9 @@ from ..model.vehicle import Car, Train
 
 __all__ = ["ScenarioSpec", "derive_seeds"]
 
-_LOADS = ("AW0", "AW2", "AW3")
-_RUN = parameters.defaults("recipe")
+#: the load cases of the hitachi_large preset
+_LOADS = parameters.by_name("load").rule.allowed
+_DEFAULT = parameters.defaults("recipe")
 #: the run parameters that ScenarioSpec and Scenario hold alike (build and from_scenario
 #: copy them; speed and stations have their own translation)
 _SAME_IN_SCENARIO = tuple(
@@ -42,26 +43,11 @@ _SAME_IN_BEAM = (
     "nonstructural_mass",
     "element",
 )
-#: the recipe's model parameters checked by their shared rules (validate.PARAMS)
-_SHARED_RULES = (
-    "elements_per_span",
-    "connection_stiffness",
-    "connection_lines",
-    "damping_ratio",
-    "damping_frequency",
-    "nonstructural_mass",
-    "cars",
-    "g0",
-    "alignment_g0",
-    "seed",
-    "n_harmonics",
-    "element",
-)
 #: sweep-axis aliases: ``span`` sets every span
 AXIS_ALIASES = {"span": "spans"}
 
 
-@parameters.with_run_parameters_documented("recipe")
+@parameters.with_parameters_documented("recipe")
 @dataclass(frozen=True)
 class ScenarioSpec:
     """Plain parameters of a scenario; :meth:`build` makes the :class:`Scenario`.
@@ -72,54 +58,18 @@ class ScenarioSpec:
 
     Parameters
     ----------
-    spans : tuple of float
-        Span lengths [m], each > 0.  The sweep axis ``span`` sets every span.
-    elements_per_span : int
-        Elements per span, >= 1.
-    connection_stiffness : float
-        Connection stiffness per unit length, summed over stud lines [N/m^2], >= 0.
-    connection_lines : int
-        1 (one smeared line) or 2 (the section's stud lines).
-    damping_ratio : float
-        Rayleigh damping ratio [-] in [0, 1).
-    damping_frequency : float
-        Second Rayleigh anchor frequency [Hz], > 0.
-    continuous : bool
-        One beam continuous over the spans (True) or simply supported spans (False).
-    nonstructural_mass : float
-        Equipment mass on the beam axis [kg/m], >= 0.
-    axial_inertia, rotary_inertia : bool
-        Inertia terms of the beam (see ``TrackBeam``).
-    element : {'conforming', 'paper'}
-        Beam element layout (see ``TrackBeam``; default 'conforming').
     substructure : dict or None
         None: the spans on rigid fork supports (a ``TrackBeam``); else the keyword arguments
         ``piers`` and ``bearings`` of a ``Viaduct`` (docs/viaduct.md).
     section : CompositeSection or None
         Cross-section; None is ``CompositeSection.reference()``.
-    cars : int
-        Number of ``hitachi_large`` cars, >= 1 (ignored when ``train`` is given).
-    load : str
-        Load case of the ``hitachi_large`` cars: 'AW0', 'AW2' or 'AW3'.
     train : Train or None
         A custom train; None builds ``Train.hitachi_large(cars, load)``.
-    moving_forces : tuple of (offset [m], Fy [N]) or None
-        Run constant moving forces (``simulate(..., moving_forces=...)``) instead of the train.
     irregularity : {'iso8608', 'none'} or Irregularity
         'iso8608': ``Irregularity.iso8608(g0, seed, wavelengths, alignment_g0, n_harmonics)``;
         'none': smooth track; an Irregularity object is used as it is (then ``seed`` is not
         a sweep axis).
-    g0 : float
-        ISO 8608 G0 of the running surface [m^3], >= 0.
-    alignment_g0 : float
-        ISO 8608 G0 of the side faces [m^3], >= 0 (0: smooth faces).
-    seed : int
-        Seed of the roughness, a non-negative integer.
-    wavelengths : (float, float)
-        Roughness band (shortest, longest) [m].
-    n_harmonics : int
-        Harmonics per roughness profile, >= 1.
-    {run parameters}
+    {parameters}
     studs : Studs or None
         The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
         its row spacing is the one that gives ``connection_stiffness``
@@ -130,71 +80,71 @@ class ScenarioSpec:
 
     Notes
     -----
-    The run parameters are ``Scenario``'s (their rows in
-    ``monoslip.foundation.parameters.RUN``).  In :meth:`describe` (and so the key) the
+    The run parameters are ``Scenario``'s; every parameter above with a unit and range is a
+    row of ``monoslip.foundation.parameters.PARAMETERS``.  In :meth:`describe` (and so the key) the
     speed-profile fields appear only when set, and the window options only with method
     'window' or off their defaults.
     """
 
-    spans: tuple = (30.0,)
-    elements_per_span: int = 30
-    connection_stiffness: float = 1.3e9
-    connection_lines: int = 2
-    damping_ratio: float = 0.02
-    damping_frequency: float = 20.0
-    continuous: bool = False
-    nonstructural_mass: float = 0.0
-    axial_inertia: bool = True
-    rotary_inertia: bool = False
-    element: str = "conforming"
+    spans: tuple = _DEFAULT["spans"]
+    elements_per_span: int = _DEFAULT["elements_per_span"]
+    connection_stiffness: float = _DEFAULT["connection_stiffness"]
+    connection_lines: int = _DEFAULT["connection_lines"]
+    damping_ratio: float = _DEFAULT["damping_ratio"]
+    damping_frequency: float = _DEFAULT["damping_frequency"]
+    continuous: bool = _DEFAULT["continuous"]
+    nonstructural_mass: float = _DEFAULT["nonstructural_mass"]
+    axial_inertia: bool = _DEFAULT["axial_inertia"]
+    rotary_inertia: bool = _DEFAULT["rotary_inertia"]
+    element: str = _DEFAULT["element"]
     substructure: Any = None
     section: Any = None
-    cars: int = 4
-    load: str = "AW2"
+    cars: int = _DEFAULT["cars"]
+    load: str = _DEFAULT["load"]
     train: Any = None
-    moving_forces: tuple | None = None
-    speed: float | None = _RUN["speed"]
-    speed_profile: tuple | None = _RUN["speed_profile"]
-    speed_profile_duration: float | None = _RUN["speed_profile_duration"]
+    moving_forces: tuple | None = _DEFAULT["moving_forces"]
+    speed: float | None = _DEFAULT["speed"]
+    speed_profile: tuple | None = _DEFAULT["speed_profile"]
+    speed_profile_duration: float | None = _DEFAULT["speed_profile_duration"]
     irregularity: Any = "iso8608"
-    g0: float = 16e-6
-    alignment_g0: float = 4e-6
-    seed: int = 1
-    wavelengths: tuple = (0.5, 80.0)
-    n_harmonics: int = 2048
-    dt: float = _RUN["dt"]
-    approach: float | None = _RUN["approach"]
-    tail: float = _RUN["tail"]
-    gamma: float = _RUN["gamma"]
-    beta: float = _RUN["beta"]
-    decimate: int = _RUN["decimate"]
-    g: float = _RUN["g"]
-    floor_height: float = _RUN["floor_height"]
-    reference: bool = _RUN["reference"]
-    stations: dict | tuple | None = _RUN["stations"]
-    method: str = _RUN["method"]
-    n_modes: int | None = _RUN["n_modes"]
-    modal_cutoff: float | None = _RUN["modal_cutoff"]
-    static_correction: bool = _RUN["static_correction"]
-    tol: float = _RUN["tol"]
-    max_iter: int = _RUN["max_iter"]
-    window_span_modes: int = _RUN["window_span_modes"]
-    window_pier_modes: int = _RUN["window_pier_modes"]
-    window_margin: float = _RUN["window_margin"]
-    window_far_cutoff: float | None = _RUN["window_far_cutoff"]
-    integrator: str = _RUN["integrator"]
-    rho_inf: float = _RUN["rho_inf"]
-    park: bool = _RUN["park"]
+    g0: float = _DEFAULT["g0"]
+    alignment_g0: float = _DEFAULT["alignment_g0"]
+    seed: int = _DEFAULT["seed"]
+    wavelengths: tuple = _DEFAULT["wavelengths"]
+    n_harmonics: int = _DEFAULT["n_harmonics"]
+    dt: float = _DEFAULT["dt"]
+    approach: float | None = _DEFAULT["approach"]
+    tail: float = _DEFAULT["tail"]
+    gamma: float = _DEFAULT["gamma"]
+    beta: float = _DEFAULT["beta"]
+    decimate: int = _DEFAULT["decimate"]
+    g: float = _DEFAULT["g"]
+    floor_height: float = _DEFAULT["floor_height"]
+    reference: bool = _DEFAULT["reference"]
+    stations: dict | tuple | None = _DEFAULT["stations"]
+    method: str = _DEFAULT["method"]
+    n_modes: int | None = _DEFAULT["n_modes"]
+    modal_cutoff: float | None = _DEFAULT["modal_cutoff"]
+    static_correction: bool = _DEFAULT["static_correction"]
+    tol: float = _DEFAULT["tol"]
+    max_iter: int = _DEFAULT["max_iter"]
+    window_span_modes: int = _DEFAULT["window_span_modes"]
+    window_pier_modes: int = _DEFAULT["window_pier_modes"]
+    window_margin: float = _DEFAULT["window_margin"]
+    window_far_cutoff: float | None = _DEFAULT["window_far_cutoff"]
+    integrator: str = _DEFAULT["integrator"]
+    rho_inf: float = _DEFAULT["rho_inf"]
+    park: bool = _DEFAULT["park"]
     studs: Any = None
     fatigue: Any = None
 
     def __post_init__(self):
         self._normalise_numbers()
         self._check_beam()
-        # the run parameters' own rules; the speed pair is checked together (_check_speed)
-        check.run_parameters(
-            self, "recipe", "ScenarioSpec", skip=("speed", "speed_profile_duration")
-        )
+        # every parameter's own rule; the speed pair is checked together (_check_speed), the
+        # preset's load only when there is no train of one's own
+        skip = ("speed", "speed_profile_duration") + (("load",) if self.train is not None else ())
+        check.parameters(self, "recipe", "ScenarioSpec", skip=skip)
         self._check_speed()
         self._check_train_and_track()
 
@@ -214,7 +164,7 @@ class ScenarioSpec:
                 object.__setattr__(self, f.name, bool(v))
 
     def _check_beam(self) -> None:
-        """The beam's plain parameters (the model objects check the rest in build())."""
+        """The spans and the substructure (the model objects check the rest in build())."""
         one = isinstance(self.spans, (Real, np.number))  # a single span length
         spans = check.real_array(
             "spans",
@@ -226,10 +176,6 @@ class ScenarioSpec:
             min_len=1,
         )
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
-        for key in _SHARED_RULES:
-            check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
-        for key in ("continuous", "axial_inertia", "rotary_inertia"):
-            check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
         if self.substructure is not None:
             check.instance(
                 "ScenarioSpec.substructure",
@@ -245,9 +191,7 @@ class ScenarioSpec:
                 )
 
     def _check_train_and_track(self) -> None:
-        """The train preset's load, the moving forces, the irregularity kind and band."""
-        if self.train is None:
-            check.choice("ScenarioSpec.load", self.load, _LOADS)
+        """The moving forces, the irregularity kind and band."""
         if isinstance(self.irregularity, str):
             check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
