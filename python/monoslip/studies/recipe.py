@@ -204,9 +204,7 @@ class ScenarioSpec:
     def _check_speed(self) -> None:
         """One of a constant speed and a speed table, the table as plain float pairs."""
         if self.speed_profile_duration is not None:
-            check.real(
-                "speed_profile_duration", self.speed_profile_duration, "s", low=0.0, low_open=True
-            )
+            check.param("speed_profile_duration", self.speed_profile_duration)
         if self.speed_profile is None:
             if self.speed_profile_duration is not None:
                 raise ValueError(
