@@ -15,6 +15,7 @@ import numpy as np
 from .. import _core
 from ..crossing.run import simulate
 from ..crossing.scenario import Scenario, default_stations
+from ..foundation import parameters
 from ..foundation import validate as check
 from ..foundation.identity import canonical, content_hash, plain
 from ..model.beam import Connection, Studs, TrackBeam
@@ -25,11 +26,28 @@ from ..model.vehicle import Car, Train
 
 __all__ = ["ScenarioSpec", "derive_seeds"]
 
-_LOADS = ("AW0", "AW2", "AW3")
+#: the load cases of the hitachi_large preset
+_LOADS = parameters.by_name("load").rule.allowed
+_DEFAULT = parameters.defaults("recipe")
+#: the run parameters that ScenarioSpec and Scenario hold alike (build and from_scenario
+#: copy them; speed and stations have their own translation)
+_SAME_IN_SCENARIO = tuple(
+    p.name for p in parameters.RUN if p.scenario and p.recipe and p.same_in_both
+)
+#: the beam parameters that ScenarioSpec and TrackBeam hold alike
+_SAME_IN_BEAM = (
+    "elements_per_span",
+    "damping_ratio",
+    "damping_frequency",
+    "continuous",
+    "nonstructural_mass",
+    "element",
+)
 #: sweep-axis aliases: ``span`` sets every span
 AXIS_ALIASES = {"span": "spans"}
 
 
+@parameters.with_parameters_documented("recipe")
 @dataclass(frozen=True)
 class ScenarioSpec:
     """Plain parameters of a scenario; :meth:`build` makes the :class:`Scenario`.
@@ -40,79 +58,18 @@ class ScenarioSpec:
 
     Parameters
     ----------
-    spans : tuple of float
-        Span lengths [m], each > 0.  The sweep axis ``span`` sets every span.
-    elements_per_span : int
-        Elements per span, >= 1.
-    connection_stiffness : float
-        Connection stiffness per unit length, summed over stud lines [N/m^2], >= 0.
-    connection_lines : int
-        1 (one smeared line) or 2 (the section's stud lines).
-    damping_ratio : float
-        Rayleigh damping ratio [-] in [0, 1).
-    damping_frequency : float
-        Second Rayleigh anchor frequency [Hz], > 0.
-    continuous : bool
-        One beam continuous over the spans (True) or simply supported spans (False).
-    nonstructural_mass : float
-        Equipment mass on the beam axis [kg/m], >= 0.
-    axial_inertia, rotary_inertia : bool
-        Inertia terms of the beam (see ``TrackBeam``).
-    element : {'conforming', 'paper'}
-        Beam element layout (see ``TrackBeam``; default 'conforming').
     substructure : dict or None
         None: the spans on rigid fork supports (a ``TrackBeam``); else the keyword arguments
         ``piers`` and ``bearings`` of a ``Viaduct`` (docs/viaduct.md).
     section : CompositeSection or None
         Cross-section; None is ``CompositeSection.reference()``.
-    cars : int
-        Number of ``hitachi_large`` cars, >= 1 (ignored when ``train`` is given).
-    load : str
-        Load case of the ``hitachi_large`` cars: 'AW0', 'AW2' or 'AW3'.
     train : Train or None
         A custom train; None builds ``Train.hitachi_large(cars, load)``.
-    moving_forces : tuple of (offset [m], Fy [N]) or None
-        Run constant moving forces (``simulate(..., moving_forces=...)``) instead of the train.
-    speed : float or None
-        Train speed [m/s], finite, > 0; a tyre may cross at most half the shortest element
-        per time step (speed dt <= shortest element length / 2).  None with a
-        ``speed_profile`` (the two are exclusive).
-    speed_profile : tuple of (t [s], v [m/s]) pairs or None
-        A piecewise-linear speed table (``SpeedProfile.table``) instead of ``speed``: t
-        from 0, non-decreasing, v finite, >= 0.  None (default): the constant ``speed``.
-    speed_profile_duration : float or None
-        Run length [s], > 0, of the ``speed_profile`` (``SpeedProfile.duration``); None:
-        clearing time plus tail.
     irregularity : {'iso8608', 'none'} or Irregularity
         'iso8608': ``Irregularity.iso8608(g0, seed, wavelengths, alignment_g0, n_harmonics)``;
         'none': smooth track; an Irregularity object is used as it is (then ``seed`` is not
         a sweep axis).
-    g0 : float
-        ISO 8608 G0 of the running surface [m^3], >= 0.
-    alignment_g0 : float
-        ISO 8608 G0 of the side faces [m^3], >= 0 (0: smooth faces).
-    seed : int
-        Seed of the roughness, a non-negative integer.
-    wavelengths : (float, float)
-        Roughness band (shortest, longest) [m].
-    n_harmonics : int
-        Harmonics per roughness profile, >= 1.
-    dt, approach, tail, gamma, beta, decimate, g, floor_height, reference, stations
-        As in ``Scenario``: time step [s], approach length [m] (None: one car length),
-        free-vibration tail [s], Newmark parameters [-], output decimation [-], gravity
-        [m/s^2], floor height [m], quasi-static reference run, stations {name: z [m]}.
-    method, n_modes, modal_cutoff, static_correction, tol, max_iter, integrator, rho_inf, park
-        Solution options as in ``Scenario``: 'exact' | 'modal' | 'partitioned' | 'window',
-        modes kept [-] or cut-off [Hz], static correction, partitioned tolerance [-] and
-        iterations, 'newmark' | 'generalized-alpha', spectral radius [-], parked train.
-    window_span_modes, window_pier_modes, window_margin, window_far_cutoff
-        Method 'window' as in ``Scenario``: fixed-interface modes kept per reduced span [-]
-        and per pier column [-] (defaults 12 and 8), the distance [m], >= 0, the last tyre
-        must be past a span before it is reduced again (default 5 m), and, optionally, the
-        frequency [Hz], >= 0, up to which a span more than one span from every full span
-        keeps its modes (default None: all of them); the mode counts are integers in
-        [0, 1000].  In :meth:`describe` (and so the key) only with
-        method 'window' or off their defaults.
+    {parameters}
     studs : Studs or None
         The stud (diameter [m], per_row, lines, k_sc [N/m], fu [Pa]) behind the connection;
         its row spacing is the one that gives ``connection_stiffness``
@@ -120,62 +77,79 @@ class ScenarioSpec:
         stud.  None: a plain connection (no fatigue of the studs).
     fatigue : FatigueCheck or None
         Settings of the fatigue check (``Scenario.fatigue``).
+
+    Notes
+    -----
+    The run parameters are ``Scenario``'s; every parameter above with a unit and range is a
+    row of ``monoslip.foundation.parameters.PARAMETERS``.  In :meth:`describe` (and so the key) the
+    speed-profile fields appear only when set, and the window options only with method
+    'window' or off their defaults.
     """
 
-    spans: tuple = (30.0,)
-    elements_per_span: int = 30
-    connection_stiffness: float = 1.3e9
-    connection_lines: int = 2
-    damping_ratio: float = 0.02
-    damping_frequency: float = 20.0
-    continuous: bool = False
-    nonstructural_mass: float = 0.0
-    axial_inertia: bool = True
-    rotary_inertia: bool = False
-    element: str = "conforming"
+    spans: tuple = _DEFAULT["spans"]
+    elements_per_span: int = _DEFAULT["elements_per_span"]
+    connection_stiffness: float = _DEFAULT["connection_stiffness"]
+    connection_lines: int = _DEFAULT["connection_lines"]
+    damping_ratio: float = _DEFAULT["damping_ratio"]
+    damping_frequency: float = _DEFAULT["damping_frequency"]
+    continuous: bool = _DEFAULT["continuous"]
+    nonstructural_mass: float = _DEFAULT["nonstructural_mass"]
+    axial_inertia: bool = _DEFAULT["axial_inertia"]
+    rotary_inertia: bool = _DEFAULT["rotary_inertia"]
+    element: str = _DEFAULT["element"]
     substructure: Any = None
     section: Any = None
-    cars: int = 4
-    load: str = "AW2"
+    cars: int = _DEFAULT["cars"]
+    load: str = _DEFAULT["load"]
     train: Any = None
-    moving_forces: tuple | None = None
-    speed: float | None = 60.0 / 3.6
-    speed_profile: tuple | None = None
-    speed_profile_duration: float | None = None
+    moving_forces: tuple | None = _DEFAULT["moving_forces"]
+    speed: float | None = _DEFAULT["speed"]
+    speed_profile: tuple | None = _DEFAULT["speed_profile"]
+    speed_profile_duration: float | None = _DEFAULT["speed_profile_duration"]
     irregularity: Any = "iso8608"
-    g0: float = 16e-6
-    alignment_g0: float = 4e-6
-    seed: int = 1
-    wavelengths: tuple = (0.5, 80.0)
-    n_harmonics: int = 2048
-    dt: float = 1e-3
-    approach: float | None = None
-    tail: float = 2.0
-    gamma: float = 0.5
-    beta: float = 0.25
-    decimate: int = 1
-    g: float = 9.81
-    floor_height: float = 1.1
-    reference: bool = True
-    stations: Any = None
-    method: str = "exact"
-    n_modes: int | None = None
-    modal_cutoff: float | None = None
-    static_correction: bool = True
-    tol: float = 1e-9
-    max_iter: int = 50
-    window_span_modes: int = 12
-    window_pier_modes: int = 8
-    window_margin: float = 5.0
-    window_far_cutoff: float | None = None
-    integrator: str = "newmark"
-    rho_inf: float = 0.8
-    park: bool = False
+    g0: float = _DEFAULT["g0"]
+    alignment_g0: float = _DEFAULT["alignment_g0"]
+    seed: int = _DEFAULT["seed"]
+    wavelengths: tuple = _DEFAULT["wavelengths"]
+    n_harmonics: int = _DEFAULT["n_harmonics"]
+    dt: float = _DEFAULT["dt"]
+    approach: float | None = _DEFAULT["approach"]
+    tail: float = _DEFAULT["tail"]
+    gamma: float = _DEFAULT["gamma"]
+    beta: float = _DEFAULT["beta"]
+    decimate: int = _DEFAULT["decimate"]
+    g: float = _DEFAULT["g"]
+    floor_height: float = _DEFAULT["floor_height"]
+    reference: bool = _DEFAULT["reference"]
+    stations: dict | tuple | None = _DEFAULT["stations"]
+    method: str = _DEFAULT["method"]
+    n_modes: int | None = _DEFAULT["n_modes"]
+    modal_cutoff: float | None = _DEFAULT["modal_cutoff"]
+    static_correction: bool = _DEFAULT["static_correction"]
+    tol: float = _DEFAULT["tol"]
+    max_iter: int = _DEFAULT["max_iter"]
+    window_span_modes: int = _DEFAULT["window_span_modes"]
+    window_pier_modes: int = _DEFAULT["window_pier_modes"]
+    window_margin: float = _DEFAULT["window_margin"]
+    window_far_cutoff: float | None = _DEFAULT["window_far_cutoff"]
+    integrator: str = _DEFAULT["integrator"]
+    rho_inf: float = _DEFAULT["rho_inf"]
+    park: bool = _DEFAULT["park"]
     studs: Any = None
     fatigue: Any = None
 
     def __post_init__(self):
-        # numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key
+        self._normalise_numbers()
+        self._check_beam()
+        # every parameter's own rule; the speed pair is checked together (_check_speed), the
+        # preset's load only when there is no train of one's own
+        skip = ("speed", "speed_profile_duration") + (("load",) if self.train is not None else ())
+        check.parameters(self, "recipe", "ScenarioSpec", skip=skip)
+        self._check_speed()
+        self._check_train_and_track()
+
+    def _normalise_numbers(self) -> None:
+        """Numbers to their declared kind, so 1e9 and 10**9 give the same recipe and key."""
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if (
@@ -186,7 +160,11 @@ class ScenarioSpec:
                 object.__setattr__(self, f.name, float(v))
             elif f.type == "int" and isinstance(v, (int, np.integer)) and not isinstance(v, bool):
                 object.__setattr__(self, f.name, int(v))
-        # cheap checks of the plain parameters; the model objects check the rest in build()
+            elif f.type == "bool" and isinstance(v, np.bool_):
+                object.__setattr__(self, f.name, bool(v))
+
+    def _check_beam(self) -> None:
+        """The spans and the substructure (the model objects check the rest in build())."""
         one = isinstance(self.spans, (Real, np.number))  # a single span length
         spans = check.real_array(
             "spans",
@@ -198,39 +176,6 @@ class ScenarioSpec:
             min_len=1,
         )
         object.__setattr__(self, "spans", tuple(float(s) for s in spans))
-        for key in (
-            "elements_per_span",
-            "connection_stiffness",
-            "connection_lines",
-            "damping_ratio",
-            "damping_frequency",
-            "nonstructural_mass",
-            "cars",
-            "g0",
-            "alignment_g0",
-            "seed",
-            "n_harmonics",
-            "dt",
-            "tail",
-            "decimate",
-            "g",
-            "floor_height",
-            "gamma",
-            "method",
-            "integrator",
-            "tol",
-            "max_iter",
-            "window_span_modes",
-            "window_pier_modes",
-            "window_margin",
-            "rho_inf",
-            "element",
-        ):
-            check.param(key, getattr(self, key), f"ScenarioSpec.{key}")
-        if self.window_far_cutoff is not None:
-            check.param(
-                "window_far_cutoff", self.window_far_cutoff, "ScenarioSpec.window_far_cutoff"
-            )
         if self.substructure is not None:
             check.instance(
                 "ScenarioSpec.substructure",
@@ -244,9 +189,9 @@ class ScenarioSpec:
                     f"ScenarioSpec.substructure: unknown keys {sorted(bad)} "
                     "(allowed: 'piers', 'bearings')"
                 )
-        self._check_speed()
-        if self.train is None:
-            check.choice("ScenarioSpec.load", self.load, _LOADS)
+
+    def _check_train_and_track(self) -> None:
+        """The moving forces, the irregularity kind and band."""
         if isinstance(self.irregularity, str):
             check.choice("ScenarioSpec.irregularity", self.irregularity, ("iso8608", "none"))
         if self.moving_forces is not None:
@@ -255,22 +200,11 @@ class ScenarioSpec:
         object.__setattr__(
             self, "wavelengths", check.band("ScenarioSpec.wavelengths", self.wavelengths, "m")
         )
-        for key in (
-            "continuous",
-            "axial_inertia",
-            "rotary_inertia",
-            "reference",
-            "static_correction",
-            "park",
-        ):
-            check.boolean(f"ScenarioSpec.{key}", getattr(self, key))
 
     def _check_speed(self) -> None:
         """One of a constant speed and a speed table, the table as plain float pairs."""
         if self.speed_profile_duration is not None:
-            check.real(
-                "speed_profile_duration", self.speed_profile_duration, "s", low=0.0, low_open=True
-            )
+            check.param("speed_profile_duration", self.speed_profile_duration)
         if self.speed_profile is None:
             if self.speed_profile_duration is not None:
                 raise ValueError(
@@ -306,65 +240,39 @@ class ScenarioSpec:
             section=self.section,
             **extra,
             connection=self._connection(),
-            elements_per_span=int(self.elements_per_span),
-            damping_ratio=float(self.damping_ratio),
-            damping_frequency=float(self.damping_frequency),
-            continuous=bool(self.continuous),
-            nonstructural_mass=float(self.nonstructural_mass),
-            axial_inertia=bool(self.axial_inertia),
-            rotary_inertia=bool(self.rotary_inertia),
-            element=self.element,
+            **{name: getattr(self, name) for name in _SAME_IN_BEAM},
+            axial_inertia=self.axial_inertia,
+            rotary_inertia=self.rotary_inertia,
         )
         train = (
             self.train
             if self.train is not None
-            else Train.hitachi_large(cars=int(self.cars), load=self.load)
+            else Train.hitachi_large(cars=self.cars, load=self.load)
         )
         if isinstance(self.irregularity, str):
             irr = (
                 None
                 if self.irregularity == "none"
                 else Irregularity.iso8608(
-                    g0=float(self.g0),
-                    seed=int(self.seed),
+                    g0=self.g0,
+                    seed=self.seed,
                     wavelengths=self.wavelengths,
-                    alignment_g0=float(self.alignment_g0),
-                    n_harmonics=int(self.n_harmonics),
+                    alignment_g0=self.alignment_g0,
+                    n_harmonics=self.n_harmonics,
                 )
             )
         else:
             irr = self.irregularity
-        return Scenario(
+        # the run parameters passed their rules in __post_init__: Scenario checks only
+        # what relates them to the model
+        return Scenario._of_checked_parameters(
             beam=beam,
             train=train,
-            speed=float(self.speed) if self.speed_profile is None else self._profile(),
+            speed=self.speed if self.speed_profile is None else self._profile(),
             irregularity=irr,
-            dt=float(self.dt),
-            approach=self.approach,
-            tail=float(self.tail),
             stations=None if self.stations is None else dict(self.stations),
-            gamma=float(self.gamma),
-            beta=float(self.beta),
-            decimate=int(self.decimate),
-            g=float(self.g),
-            floor_height=float(self.floor_height),
-            reference=bool(self.reference),
-            method=self.method,
-            n_modes=self.n_modes,
-            modal_cutoff=self.modal_cutoff,
-            static_correction=bool(self.static_correction),
-            tol=float(self.tol),
-            max_iter=int(self.max_iter),
-            window_span_modes=int(self.window_span_modes),
-            window_pier_modes=int(self.window_pier_modes),
-            window_margin=float(self.window_margin),
-            window_far_cutoff=(
-                None if self.window_far_cutoff is None else float(self.window_far_cutoff)
-            ),
-            integrator=self.integrator,
-            rho_inf=float(self.rho_inf),
-            park=bool(self.park),
             fatigue=self.fatigue,
+            **{name: getattr(self, name) for name in _SAME_IN_SCENARIO},
         )
 
     def _connection(self) -> Connection:
@@ -434,78 +342,30 @@ class ScenarioSpec:
             ``sc`` is not a Scenario.
         """
         check.instance("sc", sc, Scenario, "a Scenario")
-        if isinstance(sc.speed, SpeedProfile):  # braking/from_function ones are tables too
-            speed = dict(
-                speed=None,
-                speed_profile=tuple(zip(sc.speed.t.tolist(), sc.speed.v.tolist())),
-                speed_profile_duration=sc.speed.duration,
-            )
-        else:
-            speed = dict(speed=float(sc.speed))
         b = sc.beam
         kw: dict = dict(
             spans=tuple(float(s) for s in b.spans),
-            elements_per_span=b.elements_per_span,
+            **{name: getattr(b, name) for name in _SAME_IN_BEAM},
             connection_stiffness=float(b.connection.stiffness),
             connection_lines=b.connection.lines,
-            damping_ratio=b.damping_ratio,
-            damping_frequency=b.damping_frequency,
-            continuous=b.continuous,
-            nonstructural_mass=b.nonstructural_mass,
             axial_inertia=bool(b.inertia & _core.INERTIA_AXIAL),
             rotary_inertia=bool(b.inertia & _core.INERTIA_ROTARY),
-            element=b.element,
             section=b.section,
-            **speed,
+            **_speed_fields(sc.speed),
             substructure=(
                 dict(piers=tuple(b.piers), bearings=tuple(b.bearings))
                 if isinstance(b, Viaduct)
                 else None
             ),
-            dt=float(sc.dt),
-            approach=float(sc.approach),
-            tail=float(sc.tail),
-            gamma=sc.gamma,
-            beta=sc.beta,
-            decimate=sc.decimate,
-            g=sc.g,
-            floor_height=sc.floor_height,
-            reference=sc.reference,
             moving_forces=moving_forces,
-            method=sc.method,
-            n_modes=sc.n_modes,
-            modal_cutoff=sc.modal_cutoff,
-            static_correction=sc.static_correction,
-            tol=sc.tol,
-            max_iter=sc.max_iter,
-            window_span_modes=sc.window_span_modes,
-            window_pier_modes=sc.window_pier_modes,
-            window_margin=sc.window_margin,
-            window_far_cutoff=sc.window_far_cutoff,
-            integrator=sc.integrator,
-            rho_inf=sc.rho_inf,
-            park=sc.park,
+            **{name: getattr(sc, name) for name in _SAME_IN_SCENARIO},
+            **_train_fields(sc.train),
+            irregularity="none" if sc.irregularity is None else sc.irregularity,
             studs=b.connection.studs,
             fatigue=sc.fatigue,
         )
         if sc.stations != default_stations(b):
             kw["stations"] = tuple(sorted(sc.stations.items()))
-        tr = sc.train
-        preset = None
-        for load in _LOADS:
-            car = Car.hitachi_large(load)
-            if (
-                tr.couplers is None
-                and all(c == car for c in tr.cars)
-                and all(abs(p - car.length) < 1e-12 for p in tr.pitch)
-            ):
-                preset = load
-                break
-        if preset is not None:
-            kw.update(cars=len(tr.cars), load=preset)
-        else:
-            kw["train"] = tr
-        kw["irregularity"] = "none" if sc.irregularity is None else sc.irregularity
         return cls(**kw)
 
     # -- identity --------------------------------------------------------------------------
@@ -537,6 +397,32 @@ class ScenarioSpec:
 _NEW_OPTIONAL = ("speed_profile", "speed_profile_duration")
 #: options of method 'window' (added later too): described with that method or off default
 _WINDOW_OPTIONS = ("window_span_modes", "window_pier_modes", "window_margin", "window_far_cutoff")
+
+
+def _speed_fields(speed) -> dict:
+    """The recipe's speed fields of a Scenario's speed: a constant, or a profile as its table
+    (braking and from_function profiles are tables too)."""
+    if isinstance(speed, SpeedProfile):
+        return dict(
+            speed=None,
+            speed_profile=tuple(zip(speed.t.tolist(), speed.v.tolist())),
+            speed_profile_duration=speed.duration,
+        )
+    return dict(speed=float(speed))
+
+
+def _train_fields(tr: Train) -> dict:
+    """The recipe's train fields: the ``hitachi_large`` preset (cars, load) when the train is
+    one, so load and cars stay sweepable, else the train itself."""
+    for load in _LOADS:
+        car = Car.hitachi_large(load)
+        if (
+            tr.couplers is None
+            and all(c == car for c in tr.cars)
+            and all(abs(p - car.length) < 1e-12 for p in tr.pitch)
+        ):
+            return dict(cars=len(tr.cars), load=load)
+    return dict(train=tr)
 
 
 def _field_values(values: Mapping, n_spans: int) -> dict:
