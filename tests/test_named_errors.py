@@ -71,7 +71,7 @@ def test_runaway_error_is_exported_and_a_runtime_error():
 
 def test_stepper_with_a_dof_without_stiffness_or_mass_names_the_effective_pivot():
     from monoslip.model.vehicle import Train
-    from monoslip.verification.cases.dynamics import quarter_car, train_stepper
+    from monoslip.verification.cases.harness import quarter_car, train_stepper
 
     beam = ms.TrackBeam(
         spans=[30.0],

@@ -22,8 +22,8 @@ import pytest
 
 import monoslip as ms
 from monoslip.model.vehicle import Train
-from monoslip.verification.cases.dynamics import quarter_car, run_quiet
-from monoslip.verification.cases.dynamics import train_stepper as stepper_for
+from monoslip.verification.cases.harness import quarter_car, run_quiet
+from monoslip.verification.cases.harness import train_stepper as stepper_for
 from test_stepper_numerics import make_beam
 
 DT = 1e-3

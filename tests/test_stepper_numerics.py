@@ -24,8 +24,9 @@ from monoslip import _core
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
 from monoslip.model.vehicle import Train
-from monoslip.verification.cases.dynamics import crossing_energy_balance, quarter_car
-from monoslip.verification.cases.dynamics import train_stepper as stepper_for
+from monoslip.verification.cases.harness import quarter_car
+from monoslip.verification.cases.harness import train_stepper as stepper_for
+from monoslip.verification.cases.time_step import crossing_energy_balance
 
 L = 30.0
 P = -100e3

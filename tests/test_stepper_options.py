@@ -30,7 +30,7 @@ from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
 from monoslip.crossing.stepper import genalpha_parameters
 from monoslip.model.vehicle import AirSpring, Body, Car, Train, Tyre
-from monoslip.verification.cases.dynamics import quarter_car
+from monoslip.verification.cases.harness import quarter_car
 
 
 def small_beam(elements=6, span=12.0, damping_ratio=0.02, element="conforming"):

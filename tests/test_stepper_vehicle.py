@@ -24,9 +24,9 @@ import monoslip as ms
 from monoslip.crossing.run import simulate
 from monoslip.crossing.scenario import Scenario
 from monoslip.model.vehicle import Train
-from monoslip.verification.cases import dynamics as dyn
-from monoslip.verification.cases.dynamics import midspan_probe
-from monoslip.verification.cases.dynamics import train_stepper as stepper_for
+from monoslip.verification.cases import harness
+from monoslip.verification.cases.harness import midspan_probe
+from monoslip.verification.cases.harness import train_stepper as stepper_for
 from monoslip.verification.oracles import modal_vehicle_ode
 
 L = 30.0
@@ -59,13 +59,13 @@ QC_KT, QC_CT = 1.5e6, 3.0e3  # per running tyre, four tyres (two axles at +-0.75
 
 def sprung_mass_car():
     """One mass on one running tyre on the beam centreline (the car body masked)."""
-    return dyn.sprung_mass_car(SM_MASS, SM_K, SM_C)
+    return harness.sprung_mass_car(SM_MASS, SM_K, SM_C)
 
 
 def quarter_car():
     """Body share on two air springs over the bogie on four running tyres, bounce only (the
     data QC_* restate for the hand-written reference)."""
-    return dyn.quarter_car(damped=True)
+    return harness.quarter_car(damped=True)
 
 
 # -- the reference: modal-coupled ODEs (monoslip.verification.oracles) -----------------------

@@ -1,3 +1,12 @@
-"""The verification cases; importing this package registers them (one module per area)."""
+"""The verification cases; importing this package registers them (one module per family or
+area; the runner orders them by family, each module's cases in the order they are defined)."""
 
-from . import beam, dynamics, fatigue, signals  # noqa: F401
+from . import (  # noqa: F401
+    beam,
+    fatigue,
+    modal_vs_exact,
+    moving_force,
+    signals,
+    sprung_mass,
+    time_step,
+)
