@@ -178,8 +178,6 @@ def components(beam: TrackBeam, span_modes: int, pier_modes: int) -> list[Compon
     ValueError
         A continuous beam, or two components coupled directly.
     """
-    import scipy.linalg as sla
-
     if beam.continuous:
         raise ValueError(
             "Scenario.method = 'window' needs spans in series (continuous = False): the "
@@ -190,62 +188,82 @@ def components(beam: TrackBeam, span_modes: int, pier_modes: int) -> list[Compon
     owner = np.full(beam.n_dof, -1)
     for c, (_, _, d) in enumerate(sets):
         owner[d] = c
-    kd = beam.kd
     out = []
     for c, (kind, index, inner) in enumerate(sets):
-        # the DOFs within the band of the component, then those it really couples to
-        near = np.arange(max(int(inner[0]) - kd, 0), min(int(inner[-1]) + kd + 1, beam.n_dof))
-        near = near[owner[near] != c]
-        A = np.abs(_band_block(beam.Kb, inner, near)) + np.abs(_band_block(beam.Mb, inner, near))
-        touched = near[np.any(A != 0.0, axis=0)]
-        if C is not None:
-            touched = np.union1d(touched, np.setdiff1d(C[inner].indices, inner))
-        if np.any(owner[touched] >= 0):
-            other = sets[int(owner[touched][owner[touched] >= 0][0])]
-            raise ValueError(
-                f"Scenario.method = 'window': {kind} {index} couples directly to "
-                f"{other[0]} {other[1]}; the window needs them joined through kept DOFs"
-            )
-        B = touched
-        C_II = C[inner][:, inner].toarray() if C is not None else None
-        C_IB = C[inner][:, B].toarray() if C is not None else None
+        B = _boundary(beam, C, sets, owner, c)
         m = span_modes if kind == "span" else pier_modes
         K_IB, M_IB = _band_block(beam.Kb, inner, B), _band_block(beam.Mb, inner, B)
-        # the band rows of the interior, its coupling to the boundary and the relative
-        # places fix the component's matrices: a cheap key (identical spans on identical
-        # piers share one eigenproblem)
-        h = hashlib.sha1()
-        for a in (inner - inner[0], B - inner[0], beam.Kb[inner], beam.Mb[inner], K_IB, M_IB):
-            h.update(np.ascontiguousarray(a).tobytes())
-        if C is not None:
-            h.update(C_II.tobytes())
-            h.update(C_IB.tobytes())
-        key = (h.hexdigest(), inner.size, B.size, m)
+        C_II = C[inner][:, inner].toarray() if C is not None else None
+        C_IB = C[inner][:, B].toarray() if C is not None else None
+        key = _component_key(beam, inner, B, m, K_IB, M_IB, C_II, C_IB)
         hit = _CB_CACHE.get(key)
         if hit is None:
-            K_II, M_II = _band_block(beam.Kb, inner, inner), _band_block(beam.Mb, inner, inner)
-            cf = sla.cho_factor(K_II, lower=True)
-            psi = -sla.cho_solve(cf, K_IB) if B.size else np.zeros((inner.size, 0))
-            phi, w2 = _fixed_interface_modes(K_II, M_II, m)
-            blocks = {
-                "K": _reduced_blocks(K_II, K_IB, psi, phi),
-                "M": _reduced_blocks(M_II, M_IB, psi, phi),
-            }
-            if C is not None:
-                blocks["C"] = _reduced_blocks(C_II, C_IB, psi, phi)
-            hit = (
-                psi,
-                phi,
-                w2,
-                np.ascontiguousarray(phi.T @ M_II),
-                blocks,
-                _recovery(cf, phi, M_II @ psi + M_IB, C_II, C_IB, psi),
-            )
+            hit = _craig_bampton(beam, inner, B, m, K_IB, M_IB, C_II, C_IB)
             if len(_CB_CACHE) >= _CB_CACHE_SIZE:
                 _CB_CACHE.pop(next(iter(_CB_CACHE)))
             _CB_CACHE[key] = hit
         out.append(Component(kind, index, inner, B, *hit))
     return out
+
+
+def _boundary(beam: TrackBeam, C, sets: list, owner: np.ndarray, c: int) -> np.ndarray:
+    """The boundary of component c: the DOFs outside it its interior couples to (stiffness,
+    mass or dashpots), all of them kept DOFs (``owner`` -1), else a ValueError."""
+    kind, index, inner = sets[c]
+    kd = beam.kd
+    # the DOFs within the band of the component, then those it really couples to
+    near = np.arange(max(int(inner[0]) - kd, 0), min(int(inner[-1]) + kd + 1, beam.n_dof))
+    near = near[owner[near] != c]
+    A = np.abs(_band_block(beam.Kb, inner, near)) + np.abs(_band_block(beam.Mb, inner, near))
+    touched = near[np.any(A != 0.0, axis=0)]
+    if C is not None:
+        touched = np.union1d(touched, np.setdiff1d(C[inner].indices, inner))
+    if np.any(owner[touched] >= 0):
+        other = sets[int(owner[touched][owner[touched] >= 0][0])]
+        raise ValueError(
+            f"Scenario.method = 'window': {kind} {index} couples directly to "
+            f"{other[0]} {other[1]}; the window needs them joined through kept DOFs"
+        )
+    return touched
+
+
+def _component_key(beam: TrackBeam, inner, B, m: int, K_IB, M_IB, C_II, C_IB) -> tuple:
+    """The cache key of a component's reduction: the band rows of the interior, its coupling
+    to the boundary and the relative places fix the component's matrices, a cheap key
+    (identical spans on identical piers share one eigenproblem)."""
+    h = hashlib.sha1()
+    for a in (inner - inner[0], B - inner[0], beam.Kb[inner], beam.Mb[inner], K_IB, M_IB):
+        h.update(np.ascontiguousarray(a).tobytes())
+    if C_II is not None:
+        h.update(C_II.tobytes())
+        h.update(C_IB.tobytes())
+    return (h.hexdigest(), inner.size, B.size, m)
+
+
+def _craig_bampton(beam: TrackBeam, inner, B, m: int, K_IB, M_IB, C_II, C_IB) -> tuple:
+    """The Craig-Bampton reduction of the interior ``inner`` on the boundary ``B`` with m
+    fixed-interface modes: the fields of :class:`Component` after its DOF sets (psi, phi,
+    w2, projector, blocks, recovery)."""
+    import scipy.linalg as sla
+
+    K_II, M_II = _band_block(beam.Kb, inner, inner), _band_block(beam.Mb, inner, inner)
+    cf = sla.cho_factor(K_II, lower=True)
+    psi = -sla.cho_solve(cf, K_IB) if B.size else np.zeros((inner.size, 0))
+    phi, w2 = _fixed_interface_modes(K_II, M_II, m)
+    blocks = {
+        "K": _reduced_blocks(K_II, K_IB, psi, phi),
+        "M": _reduced_blocks(M_II, M_IB, psi, phi),
+    }
+    if C_II is not None:
+        blocks["C"] = _reduced_blocks(C_II, C_IB, psi, phi)
+    return (
+        psi,
+        phi,
+        w2,
+        np.ascontiguousarray(phi.T @ M_II),
+        blocks,
+        _recovery(cf, phi, M_II @ psi + M_IB, C_II, C_IB, psi),
+    )
 
 
 class Structure:
@@ -541,39 +559,7 @@ class WindowModel:
         W_rows, W_cols, W_vals = list(range(len(elem_p))), elem_p.tolist(), [1.0] * len(elem_p)
         pend = np.flatnonzero(~as_elem)
         if pend.size:
-            # what each pending probe reads, by the source it is read from: (pending row,
-            # reduced DOF, coefficient)
-            reads: dict = {s_: ([], [], []) for s_ in range(3)}
-
-            def add(source, r, k, v):
-                reads[source][0].append(r)
-                reads[source][1].append(k)
-                reads[source][2].append(v)
-
-            # r T: the kept DOFs where they are, each reduced component through (Psi, Phi)
-            kept_dofs = np.flatnonzero(self.kept)
-            Pk = P[pend][:, kept_dofs].tocoo()
-            own = src[pend]
-            for s_ in range(3):
-                at = own[Pk.row] == s_
-                add(s_, Pk.row[at], self.pos[kept_dofs][Pk.col[at]], Pk.data[at])
-            a0 = float(self.structure.rayleigh[0])
-            disp = np.flatnonzero(own == 0)
-            for c in self.reduced:
-                comp, m = self.comps[c], self.m[c]
-                n_b = comp.boundary.size
-                block = through[c][pend][:, : n_b + m]
-                r, k = np.nonzero(block)
-                add_src = own[r]
-                for s_ in range(3):
-                    at = add_src == s_
-                    add(s_, r[at], self._local(c)[k[at]], block[r[at], k[at]])
-                if not disp.size:
-                    continue
-                for source, dofs, coef in self._recovery_rows(c, through, solves, pend[disp], a0):
-                    rr, kk = np.nonzero(coef)
-                    add(source, disp[rr], dofs[kk], coef[rr, kk])
-            for s_, (rr, kk, vv) in reads.items():
+            for s_, (rr, kk, vv) in self._pending_reads(P, src, through, solves, pend).items():
                 if not rr:
                     continue
                 Rs = sp.coo_matrix(
@@ -584,6 +570,7 @@ class WindowModel:
                 nz = Rs.data != 0.0
                 if not np.any(nz):
                     continue
+                # each reduced DOF read becomes one probe of it (element -1 - DOF, row e_0)
                 used = np.unique(Rs.col[nz])
                 first = len(elems)
                 elems.extend((-1 - used).tolist())
@@ -605,6 +592,42 @@ class WindowModel:
             return np.asarray((W.T @ columns.T).T)
 
         return arrays, fold
+
+    def _pending_reads(self, P, src, through: dict, solves: dict, pend: np.ndarray) -> dict:
+        """What each pending probe (``pend``: the probes not read as element probes) reads,
+        by the source it is read from: {source: (pending rows, reduced DOFs, coefficients)},
+        lists of arrays; r T (the kept DOFs where they are, each reduced component through
+        (Psi, Phi)) and, for a displacement probe, the mode-acceleration correction."""
+        reads: dict = {s_: ([], [], []) for s_ in range(3)}
+
+        def add(source, r, k, v):
+            reads[source][0].append(r)
+            reads[source][1].append(k)
+            reads[source][2].append(v)
+
+        kept_dofs = np.flatnonzero(self.kept)
+        Pk = P[pend][:, kept_dofs].tocoo()
+        own = src[pend]
+        for s_ in range(3):
+            at = own[Pk.row] == s_
+            add(s_, Pk.row[at], self.pos[kept_dofs][Pk.col[at]], Pk.data[at])
+        a0 = float(self.structure.rayleigh[0])
+        disp = np.flatnonzero(own == 0)
+        for c in self.reduced:
+            comp, m = self.comps[c], self.m[c]
+            n_b = comp.boundary.size
+            block = through[c][pend][:, : n_b + m]
+            r, k = np.nonzero(block)
+            add_src = own[r]
+            for s_ in range(3):
+                at = add_src == s_
+                add(s_, r[at], self._local(c)[k[at]], block[r[at], k[at]])
+            if not disp.size:
+                continue
+            for source, dofs, coef in self._recovery_rows(c, through, solves, pend[disp], a0):
+                rr, kk = np.nonzero(coef)
+                add(source, disp[rr], dofs[kk], coef[rr, kk])
+        return reads
 
     def _recovery_rows(self, c: int, through: dict, solves: dict, rows: np.ndarray, a0: float):
         """The mode-acceleration correction of the probe ``rows`` (displacement probes) on

@@ -370,23 +370,7 @@ def slip_regions(
     tol = check.real("tol", tol, "-", low=0.0, high=1.0, low_open=True, high_open=True)
     min_plateau = check.integer("min_plateau", min_plateau, low=1)
     cols, c = _columns(sweep)
-    if metrics is None:
-        # a default metric the runs could not compute (NaN everywhere, e.g. comfort
-        # indices of runs shorter than their filters) is left out, not an error
-        metrics = [
-            m
-            for m in DEFAULT_SLIP_METRICS
-            if m in cols and np.isfinite(np.asarray(cols[m], dtype=float)).any()
-        ]
-        if not metrics:
-            raise ValueError(
-                "slip_regions: none of the default metrics "
-                f"{list(DEFAULT_SLIP_METRICS)} is in the sweep; name metrics="
-            )
-    metrics = list(metrics)
-    for m in metrics:
-        if m not in cols or m == STIFFNESS:
-            raise ValueError(f"slip_regions: metrics: {m!r} is not a column of the sweep")
+    metrics = _chosen_metrics(cols, metrics)
     k_all = check.real_array(STIFFNESS, cols[STIFFNESS], "N/m^2", ndim=1, low=0.0)
     ks, inverse = np.unique(k_all, return_inverse=True)
     if ks.size < min_plateau + 1:
@@ -401,36 +385,16 @@ def slip_regions(
             raise ValueError(f"slip_regions: absolute: {m!r} is not one of the metrics {metrics}")
     curves, spread, limit, band, absd, kc, aL, idx = {}, {}, {}, {}, {}, {}, {}, {}
     for m in metrics:
-        y_all = np.asarray(cols[m], dtype=float)
-        if y_all.shape != k_all.shape:
-            raise ValueError(
-                f"slip_regions: metric {m!r} has {y_all.size} values for {k_all.size} stiffnesses"
-            )
-        y = np.empty(ks.size)
-        lo = np.empty(ks.size)
-        hi = np.empty(ks.size)
-        for j in range(ks.size):
-            v = y_all[inverse == j]
-            v = v[np.isfinite(v)]
-            if v.size == 0:
-                raise ValueError(
-                    f"slip_regions: metric {m!r} has no finite value at "
-                    f"connection_stiffness = {ks[j]:g} N/m^2"
-                )
-            y[j], lo[j], hi[j] = np.median(v), v.min(), v.max()
+        y, lo, hi = _median_curve(m, np.asarray(cols[m], dtype=float), k_all, ks, inverse)
         lim = float(y[-1])
         is_abs = m in absolute
         scale = float(np.max(np.abs(y))) if is_abs else abs(lim)
         half = tol * scale
-        within = np.abs(y - lim) <= half
-        # first index of the final run of points within the band
-        outside = np.nonzero(~within)[0]
-        first = int(outside[-1]) + 1 if outside.size else 0
-        settled = ks.size - first >= min_plateau
+        first = _plateau_start(np.abs(y - lim) <= half, min_plateau)
         curves[m], spread[m], limit[m], band[m], absd[m] = y, (lo, hi), lim, half, is_abs
-        idx[m] = first if settled else -1
-        kc[m] = float(ks[first]) if settled else math.nan
-        aL[m] = kc[m] ** 0.5 * c if settled else math.nan
+        idx[m] = first
+        kc[m] = float(ks[first]) if first >= 0 else math.nan
+        aL[m] = kc[m] ** 0.5 * c if first >= 0 else math.nan
     kc["overall"] = (
         float(max(kc[m] for m in metrics)) if all(idx[m] >= 0 for m in metrics) else math.nan
     )
@@ -449,3 +413,55 @@ def slip_regions(
         critical_index=idx,
         alpha_per_sqrt_k=float(c),
     )
+
+
+def _chosen_metrics(cols: dict, metrics: Sequence[str] | None) -> list[str]:
+    """The metrics to analyse: those named, each a column, or the default ones present."""
+    if metrics is None:
+        # a default metric the runs could not compute (NaN everywhere, e.g. comfort
+        # indices of runs shorter than their filters) is left out, not an error
+        metrics = [
+            m
+            for m in DEFAULT_SLIP_METRICS
+            if m in cols and np.isfinite(np.asarray(cols[m], dtype=float)).any()
+        ]
+        if not metrics:
+            raise ValueError(
+                "slip_regions: none of the default metrics "
+                f"{list(DEFAULT_SLIP_METRICS)} is in the sweep; name metrics="
+            )
+    metrics = list(metrics)
+    for m in metrics:
+        if m not in cols or m == STIFFNESS:
+            raise ValueError(f"slip_regions: metrics: {m!r} is not a column of the sweep")
+    return metrics
+
+
+def _median_curve(m: str, y_all, k_all, ks, inverse) -> tuple:
+    """Rule 1: the median (y), minimum and maximum of metric ``m``'s finite values at each
+    distinct stiffness ``ks`` (``inverse`` maps each case to its stiffness)."""
+    if y_all.shape != k_all.shape:
+        raise ValueError(
+            f"slip_regions: metric {m!r} has {y_all.size} values for {k_all.size} stiffnesses"
+        )
+    y = np.empty(ks.size)
+    lo = np.empty(ks.size)
+    hi = np.empty(ks.size)
+    for j in range(ks.size):
+        v = y_all[inverse == j]
+        v = v[np.isfinite(v)]
+        if v.size == 0:
+            raise ValueError(
+                f"slip_regions: metric {m!r} has no finite value at "
+                f"connection_stiffness = {ks[j]:g} N/m^2"
+            )
+        y[j], lo[j], hi[j] = np.median(v), v.min(), v.max()
+    return y, lo, hi
+
+
+def _plateau_start(within, min_plateau: int) -> int:
+    """Rule 4: index of the first point of the final run within the band, or -1 when that
+    run holds fewer than ``min_plateau`` points (the curve has not settled)."""
+    outside = np.nonzero(~within)[0]
+    first = int(outside[-1]) + 1 if outside.size else 0
+    return first if within.size - first >= min_plateau else -1

@@ -243,8 +243,58 @@ def slip_search(
         The points run (with every other axis), ``search`` holding the grid [N/m^2], the
         stiffnesses of each round [N/m^2] and the search settings.
     """
-    from .regions import DEFAULT_SLIP_METRICS, slip_regions
-    from .sweep import DEFAULT_STIFFNESSES, sweep
+    from .sweep import sweep
+
+    grid = _stiffness_grid(stiffness)
+    settings = _search_settings(tol, coarse, quiet, spread, min_plateau, slots, sweep_kw)
+    loop = {k: v for k, v in settings.items() if k != "tol"}  # the keywords of search_grid
+    if store is not None:
+        store = check.path("store", store)
+    tmp = tempfile.TemporaryDirectory(prefix="monoslip-search-") if store is None else None
+    root = tmp.name if tmp is not None else store
+    try:
+        sw, reg, rounds = search_grid(
+            grid,
+            lambda idx: sweep(scenario, connection_stiffness=grid[idx], store=root, **sweep_kw),
+            _regions_reader(metrics, settings["tol"], absolute, settings["min_plateau"]),
+            **loop,
+        )
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    if tmp is not None:
+        sw.store = None
+    sw.search = {
+        "grid": grid.tolist(),
+        "rounds": [grid[r].tolist() for r in rounds],
+        "metrics": list(reg.metrics),
+        **settings,
+        "cases_run": int(sum(len(r) for r in rounds)),
+        "grid_points": int(grid.size),
+    }
+    return sw
+
+
+def _search_settings(tol, coarse, quiet, spread, min_plateau, slots, sweep_kw: dict) -> dict:
+    """The checked settings of :func:`slip_search`, in the order its record lists them
+    (``slots`` None: the workers of the sweep's ``executor``)."""
+    tol = check.real("tol", tol, "-", low=0.0, high=1.0, low_open=True, high_open=True)
+    coarse = check.integer("coarse", coarse, low=3)
+    quiet = check.real("quiet", quiet, "-", low=0.0, high=1.0, low_open=True)
+    spread = check.real("spread", spread, "-", low=0.0, low_open=True)
+    min_plateau = check.integer("min_plateau", min_plateau, low=1)
+    if slots is None:
+        slots = slots_of(sweep_kw.get("executor"), sweep_kw.get("workers"))
+    slots = check.integer("slots", slots, low=1, high=1024)
+    return dict(
+        tol=tol, coarse=coarse, quiet=quiet, spread=spread, min_plateau=min_plateau, slots=slots
+    )
+
+
+def _stiffness_grid(stiffness) -> np.ndarray:
+    """The sorted distinct grid [N/m^2] of ``stiffness`` (None: the default grid), >= 3
+    values."""
+    from .sweep import DEFAULT_STIFFNESSES
 
     grid = (
         DEFAULT_STIFFNESSES
@@ -256,18 +306,13 @@ def slip_search(
         raise ValueError(
             f"stiffness: the search needs a grid of >= 3 distinct values [N/m^2], got {grid.size}"
         )
-    tol = check.real("tol", tol, "-", low=0.0, high=1.0, low_open=True, high_open=True)
-    coarse = check.integer("coarse", coarse, low=3)
-    quiet = check.real("quiet", quiet, "-", low=0.0, high=1.0, low_open=True)
-    spread = check.real("spread", spread, "-", low=0.0, low_open=True)
-    min_plateau = check.integer("min_plateau", min_plateau, low=1)
-    if slots is None:
-        slots = slots_of(sweep_kw.get("executor"), sweep_kw.get("workers"))
-    slots = check.integer("slots", slots, low=1, high=1024)
-    if store is not None:
-        store = check.path("store", store)
-    tmp = tempfile.TemporaryDirectory(prefix="monoslip-search-") if store is None else None
-    root = tmp.name if tmp is not None else store
+    return grid
+
+
+def _regions_reader(metrics, tol: float, absolute, min_plateau: int):
+    """``regions_of(sweep_result)`` of :func:`search_grid`: :func:`slip_regions` of the points
+    run, on ``metrics`` or (None) on the default metrics the runs gave a finite value."""
+    from .regions import DEFAULT_SLIP_METRICS, slip_regions
 
     def regions_of(sw):
         chosen = metrics
@@ -279,36 +324,7 @@ def slip_search(
             ]
         return slip_regions(sw, metrics=chosen, tol=tol, absolute=absolute, min_plateau=min_plateau)
 
-    try:
-        sw, reg, rounds = search_grid(
-            grid,
-            lambda idx: sweep(scenario, connection_stiffness=grid[idx], store=root, **sweep_kw),
-            regions_of,
-            min_plateau=min_plateau,
-            coarse=coarse,
-            quiet=quiet,
-            spread=spread,
-            slots=slots,
-        )
-    finally:
-        if tmp is not None:
-            tmp.cleanup()
-    if tmp is not None:
-        sw.store = None
-    sw.search = {
-        "grid": grid.tolist(),
-        "rounds": [grid[r].tolist() for r in rounds],
-        "metrics": list(reg.metrics),
-        "tol": tol,
-        "coarse": coarse,
-        "quiet": quiet,
-        "spread": spread,
-        "min_plateau": min_plateau,
-        "slots": slots,
-        "cases_run": int(sum(len(r) for r in rounds)),
-        "grid_points": int(grid.size),
-    }
-    return sw
+    return regions_of
 
 
 def excursion_margin(full, found) -> dict:
