@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..foundation import validate as check
+from ..model.channels import COMFORT_KEYS
 
 
 def _signal():
@@ -788,5 +789,4 @@ def _comfort_rows(
         out[f"vdv_{key}"] = (np.sum(aw[:, i0:] ** 4, axis=1) * dt) ** 0.25
         out[f"mtvv_{key}"] = np.max(_running_rms_rows(aw, dt, 1.0, "linear"), axis=1)
     out["av"] = np.asarray(point_vibration_total(0.0, out["aw_l"], out["aw_v"], k), dtype=float)
-    order = ("sperling_v", "sperling_l", "aw_v", "aw_l", "av", "vdv_v", "vdv_l", "mtvv_v", "mtvv_l")
-    return {key: out[key] for key in order}
+    return {key: out[key] for key in COMFORT_KEYS}

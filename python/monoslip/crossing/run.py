@@ -18,6 +18,7 @@ from .. import _core
 from ..assessment.fatigue import FatigueCheck
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
+from ..model import channels as cat
 from . import stepper as door
 from .channels import RUNNING, _beam_probes, _fatigue_probes, _vehicle_probes
 from .kinematics import Kinematics
@@ -332,8 +333,9 @@ def _add_train_motion(res: Result, sc: Scenario, kin: Kinematics) -> None:
     """Channels ``train.position`` (station of the front, the train's reference point [m])
     and ``train.speed`` [m/s] at every step, as the stepper placed the train; the profile in
     meta."""
+    position, speed = (cat.train_channel(cat.TRAIN[q]) for q in ("position", "speed"))
     if kin.profiled:
-        res.channels["train.position"] = float(kin.z_ref0) + kin.travel
+        res.channels[position] = float(kin.z_ref0) + kin.travel
         res.meta["speed_profile"] = {
             "t_s": [float(x) for x in sc.speed.t],
             "v_m_per_s": [float(x) for x in sc.speed.v],
@@ -341,8 +343,8 @@ def _add_train_motion(res: Result, sc: Scenario, kin: Kinematics) -> None:
         }
     else:  # constant speed: as before, speed x the run's own times
         v = 0.0 if sc.park else float(sc.speed)
-        res.channels["train.position"] = float(kin.z_ref0) + v * res.time
-    res.channels["train.speed"] = kin.front_speed
+        res.channels[position] = float(kin.z_ref0) + v * res.time
+    res.channels[speed] = kin.front_speed
 
 
 def summary_keys(scenario: Scenario, moving_forces: Sequence | None = None) -> list[str]:

@@ -35,6 +35,7 @@ from functools import cached_property
 from typing import NamedTuple
 
 from .. import _core
+from .vehicle_parts import DOF_NAMES
 
 #: the stepper's probe sources: a probe reads the displacement, velocity or acceleration
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
@@ -280,8 +281,9 @@ BEARING_DASHPOT = {
     for d, u, _, s, lab in _BEARING_DIRECTIONS
 }
 
-#: car<i>.<body>.<dof>.<state>: unit of each vehicle DOF's displacement
-DOF_UNITS = {"surge": "m", "sway": "m", "bounce": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
+#: car<i>.<body>.<dof>.<state>: unit of each vehicle DOF's displacement, by DOF kind in the
+#: body's DOF order (vehicle_parts.DOF_NAMES: three translations, then three rotations)
+DOF_UNITS = dict(zip(DOF_NAMES, ("m", "m", "m", "rad", "rad", "rad"), strict=True))
 #: the states of a DOF channel: (last part, unit suffix, label format, probe source)
 DOF_STATES = (
     ("q", "", "{}", SRC_DISP),
@@ -457,6 +459,11 @@ def floor_channel(car: int, point: str, q: Quantity) -> str:
 def coupler_channel(j: int, q: Quantity = COUPLER_FORCE) -> str:
     """'coupler<j>.force' (or one of the two internal probes it is combined from)."""
     return FAMILIES["coupler"].name(q, j)
+
+
+def train_channel(q: Quantity) -> str:
+    """'train.position' or 'train.speed' (``q`` a row of :data:`TRAIN`)."""
+    return FAMILIES["train"].name(q)
 
 
 def dof_channel(dof_name: str, state: str) -> str:
