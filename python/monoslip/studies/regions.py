@@ -379,10 +379,7 @@ def slip_regions(
             f"{min_plateau + 1} distinct connection stiffnesses (N/m^2), got "
             f"{ks.size}"
         )
-    absolute = {m for m in metrics if _ABSOLUTE.search(m)} if absolute is None else set(absolute)
-    for m in absolute:
-        if m not in metrics:
-            raise ValueError(f"slip_regions: absolute: {m!r} is not one of the metrics {metrics}")
+    absolute = _absolute_metrics(metrics, absolute)
     curves, spread, limit, band, absd, kc, aL, idx = {}, {}, {}, {}, {}, {}, {}, {}
     for m in metrics:
         y, lo, hi = _median_curve(m, np.asarray(cols[m], dtype=float), k_all, ks, inverse)
@@ -435,6 +432,16 @@ def _chosen_metrics(cols: dict, metrics: Sequence[str] | None) -> list[str]:
         if m not in cols or m == STIFFNESS:
             raise ValueError(f"slip_regions: metrics: {m!r} is not a column of the sweep")
     return metrics
+
+
+def _absolute_metrics(metrics: list[str], absolute: Iterable[str] | None) -> set[str]:
+    """Rule 3: the metrics whose band scale is their largest |value|, each one of
+    ``metrics`` (None: the slip peaks and dynamic amplitudes)."""
+    absolute = {m for m in metrics if _ABSOLUTE.search(m)} if absolute is None else set(absolute)
+    for m in absolute:
+        if m not in metrics:
+            raise ValueError(f"slip_regions: absolute: {m!r} is not one of the metrics {metrics}")
+    return absolute
 
 
 def _median_curve(m: str, y_all, k_all, ks, inverse) -> tuple:
