@@ -171,7 +171,7 @@ class Result:
 
         if "scenario" not in self.meta:
             raise ValueError("this result carries no scenario (meta['scenario'] is missing)")
-        return from_data(self.meta["scenario"])
+        return from_data(self.meta["scenario"], Scenario)
 
     @classmethod
     def _build(cls, sc, out, ref, beam_probes, veh_probes, tyres, mode):

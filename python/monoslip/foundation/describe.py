@@ -11,31 +11,65 @@ dict with its class under ``"type"`` and its constructor arguments.
 from __future__ import annotations
 
 import dataclasses
-import importlib
+import typing
 
 import numpy as np
 
 _ARRAY, _TUPLE = "ndarray", "tuple"
 
 
-def _classes() -> dict:
-    out = {}
-    for name in (
-        "model.beam",
-        "model.irregularity",
-        "model.section",
-        "crossing.scenario",
-        "model.speed_profile",
-        "model.substructure",
-        "model.vehicle",
-        "model.vehicle_parts",
-    ):
-        mod = importlib.import_module(f"monoslip.{name}")
-        for name in dir(mod):
-            obj = getattr(mod, name)
-            if isinstance(obj, type) and obj.__module__ == mod.__name__:
-                out[name] = obj
-    return out
+def classes(*roots: type) -> dict[str, type]:
+    """The classes an object of the ``roots`` can hold, by name: the roots, the monoslip
+    classes their constructors' type hints name (unions, optionals and containers
+    unwrapped), their subclasses, and so on down.  Derived from the hints, not listed, so a
+    part added to a Scenario (with its hint) comes back from its data without a change
+    here.
+
+    Raises
+    ------
+    TypeError
+        Two such classes share a name (the data names a class by its name alone).
+    """
+    return dict(_classes(roots))
+
+
+def _classes(roots: tuple) -> tuple:
+    found: dict[str, type] = {}
+    todo = list(roots)
+    while todo:
+        cls = todo.pop()
+        if not (isinstance(cls, type) and cls.__module__.startswith("monoslip.")):
+            continue
+        if found.get(cls.__name__) is cls:
+            continue
+        if cls.__name__ in found:
+            raise TypeError(
+                f"scenario data: two classes named {cls.__name__!r} "
+                f"({found[cls.__name__].__module__}, {cls.__module__})"
+            )
+        found[cls.__name__] = cls
+        todo.extend(cls.__subclasses__())
+        todo.extend(_held_types(cls))
+    return tuple(found.items())
+
+
+def _held_types(cls: type):
+    """The types named by the hints of ``cls``'s constructor arguments."""
+    if dataclasses.is_dataclass(cls):
+        init = {f.name for f in dataclasses.fields(cls) if f.init}
+        hints = {k: v for k, v in typing.get_type_hints(cls).items() if k in init}
+    else:
+        hints = typing.get_type_hints(cls.__init__)
+    for hint in hints.values():
+        yield from _leaves(hint)
+
+
+def _leaves(hint):
+    args = typing.get_args(hint)
+    if not args:
+        yield hint
+    for a in args:
+        yield from _leaves(a)
 
 
 def _beam_args(b) -> dict:
@@ -120,24 +154,38 @@ def to_data(obj):
     return out
 
 
-def from_data(data, _classes_cache: dict | None = None):
-    """The object :func:`to_data` described."""
-    classes = _classes_cache if _classes_cache is not None else _classes()
+def from_data(data, *roots: type):
+    """The object :func:`to_data` described, of a class that ``roots`` can hold (see
+    :func:`classes`; e.g. ``from_data(meta["scenario"], Scenario)``).
+
+    Raises
+    ------
+    ValueError
+        The data names a class that no root can hold.
+    """
+    if not roots:
+        raise TypeError("from_data: name the root class(es) the data describes")
+    return _rebuild(data, dict(_classes(roots)))
+
+
+def _rebuild(data, classes: dict):
     if isinstance(data, list):
-        return [from_data(x, classes) for x in data]
+        return [_rebuild(x, classes) for x in data]
     if not isinstance(data, dict):
         return data
     kind = data["type"]
     if kind == _ARRAY:
         return np.array(data["data"], dtype=np.dtype(data["dtype"])).reshape(data["shape"])
     if kind == _TUPLE:
-        return tuple(from_data(x, classes) for x in data["items"])
+        return tuple(_rebuild(x, classes) for x in data["items"])
     if kind == "dict":
-        return {k: from_data(v, classes) for k, v in data["items"].items()}
+        return {k: _rebuild(v, classes) for k, v in data["items"].items()}
     if kind not in classes:
-        raise ValueError(f"scenario data: unknown type {kind!r}")
-    args = {k: from_data(v, classes) for k, v in data.items() if k not in ("type", "recipe")}
+        raise ValueError(
+            f"scenario data: unknown type {kind!r} (known: {', '.join(sorted(classes))})"
+        )
+    args = {k: _rebuild(v, classes) for k, v in data.items() if k not in ("type", "recipe")}
     obj = classes[kind](**args)
     if "recipe" in data:
-        obj.recipe = from_data(data["recipe"], classes)
+        obj.recipe = _rebuild(data["recipe"], classes)
     return obj

@@ -18,6 +18,7 @@ a uniform grid interpolated by the C kernel ``ms_profile_eval`` (4-point cubic L
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -240,7 +241,7 @@ class SampledProfile(Profile):
 class SumProfile(Profile):
     """The sum of several profiles."""
 
-    parts: tuple
+    parts: tuple[Profile, ...]
 
     @property
     def shortest_wavelength(self) -> float:  # type: ignore[override]
@@ -652,9 +653,11 @@ class Irregularity:
     def _on(cls, surface: str, p: Profile) -> Irregularity:
         s = [None, None, None]
         s[_surface(surface)] = p
+        # the profile's own fields (not what it derives from them, e.g. a spline)
+        fields = {f.name: getattr(p, f.name) for f in dataclasses.fields(p)}
         recipe = {
             k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 3 else v)
-            for k, v in vars(p).items()
+            for k, v in fields.items()
             if not isinstance(v, np.ndarray) or v.size <= 3
         }
         return cls(*s)._with_recipe(kind=type(p).__name__, surface=surface, **recipe)

@@ -219,7 +219,7 @@ class CompositeSection:
 
     concrete: LayerProperties
     steel: LayerProperties
-    stud_lines: tuple = field(default_factory=tuple)
+    stud_lines: tuple[StudLine, ...] = field(default_factory=tuple)
     width: float = 0.85
     y_top: float = 1.6
     x_ref: float | None = None

@@ -462,7 +462,13 @@ class Viaduct(TrackBeam):
     the substructure too.
     """
 
-    def __init__(self, spans: Sequence[float] = (30.0,), piers=None, bearings=None, **beam):
+    def __init__(
+        self,
+        spans: Sequence[float] = (30.0,),
+        piers: Pier | Sequence[Pier | None] | None = None,
+        bearings: Bearing | Sequence[Bearing] | None = None,
+        **beam,
+    ):
         self.piers = _pier_list(piers, len(np.atleast_1d(np.asarray(spans, dtype=object))))
         self._bearing_spec = bearings
         super().__init__(spans, **beam)

@@ -28,7 +28,7 @@ def load(path, cls: type):
         The file does not exist or describes no ``cls``.
     """
     path = check.path("path", path, exists=True)
-    obj = from_data(json.loads(path.read_text()))
+    obj = from_data(json.loads(path.read_text()), cls)
     if not isinstance(obj, cls):
         raise ValueError(f"path: {path} describes a {type(obj).__name__}, not a {cls.__name__}")
     return obj
