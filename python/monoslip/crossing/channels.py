@@ -14,7 +14,8 @@ from ..model.substructure import channel_probes
 from ..model.vehicle import Train
 from .scenario import Scenario, _station
 
-RUNNING, GUIDE, STABILIZING = 0, 1, 2
+#: the tyre kinds' codes (``Result.events['tyre_kind']``), as the model declares them
+RUNNING, GUIDE, STABILIZING = (cat.KIND_CODES[k] for k in ("running", "guide", "stabilizing"))
 
 
 # -- channels ------------------------------------------------------------------------------

@@ -203,13 +203,14 @@ class Result:
         meta.update(_describe_run(sc, mode))
         if tyres is not None:
             tt, f0 = tyres
-            ch["tyres.force"] = out["forces"].copy()
+            ch[cat.tyre_channel()] = out["forces"].copy()
             events["loss_count"] = out["loss_count"].copy()
             events["tension_count"] = out["tension_count"].copy()
             events["tyre_kind"] = tt.kind.copy()
             events["tyre_car"] = tt.car.copy()
             events["tyre_preload"] = tt.preload.copy()
             events["static_tyre_force"] = f0.copy()
+            meta["tyre_kind_names"] = list(cat.TYRE_KIND_NAMES)
             meta["cars"] = len(sc.train.cars)
             meta["train_mass_kg"] = float(sc.train.total_mass)
         reference = {}
@@ -287,7 +288,7 @@ class Result:
         self._summarize_cars(s, why)
         if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
             s.update(self.fatigue().summary())
-        if "tyres.force" in self.channels:
+        if cat.tyre_channel() in self.channels:
             self._summarize_tyres(s)
         return s, why
 
@@ -380,30 +381,34 @@ class Result:
                     s[f"car{i}.{k}"] = float(v[rated.index(i)])
 
     def _summarize_tyres(self, s: dict) -> None:
-        """Tyre force extremes, unloading margins (side tyres, per car) and contact events."""
+        """Force extremes of every tyre kind and of the side tyres, the side tyres'
+        unloading margins (all, per car) and contact events (keys and units: the
+        catalogue's tyre rows)."""
         from ..assessment import indices
 
-        f = self.channels["tyres.force"]
+        f = self.channels[cat.tyre_channel()]
         kind = self.events["tyre_kind"]
-        side = kind != RUNNING
+        extreme = {"min_force": np.min, "max_force": np.max}
+        for group, (kinds, metrics) in cat.TYRE_FORCE_GROUPS.items():
+            sel = np.isin(kind, [cat.KIND_CODES[k] for k in kinds])
+            for metric in metrics if np.any(sel) else ():
+                s[cat.tyre_key(group, metric)] = float(extreme[metric](f[:, sel]))
+        side = np.isin(kind, [cat.KIND_CODES[k] for k in cat.SIDE_KINDS])
         pre = self.events["tyre_preload"]
         if np.any(side):
-            s["tyres.side.min_force"] = float(f[:, side].min())
-            s["tyres.side.unloading_margin"] = float(
+            s[cat.tyre_key("side", cat.SIDE_MARGIN)] = float(
                 indices.unloading_margin(f[:, side], pre[side])
             )
             car_of = self.events["tyre_car"]
             for ci in np.unique(car_of):
                 sel = side & (car_of == ci)
                 if np.any(sel):
-                    s[f"car{ci}.side_tyre_unloading_margin"] = float(
+                    s[cat.car_key(ci, cat.CAR_SIDE_MARGIN)] = float(
                         indices.unloading_margin(f[:, sel], pre[sel])
                     )
         run = kind == RUNNING
-        s["tyres.running.min_force"] = float(f[:, run].min())
-        s["tyres.running.max_force"] = float(f[:, run].max())
-        s["tyres.contact_losses"] = int(self.events["loss_count"].sum())
-        s["tyres.running_liftoff_steps"] = int(self.events["tension_count"][run].sum())
+        s[cat.tyre_key(cat.CONTACT_LOSSES)] = int(self.events["loss_count"].sum())
+        s[cat.tyre_key(cat.RUNNING_LIFTOFF_STEPS)] = int(self.events["tension_count"][run].sum())
 
     def fatigue(self, check: FatigueCheck | None = None, studs=None):
         """Fatigue of the studs and of the steel flanges at every element end of the beam,

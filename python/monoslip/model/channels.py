@@ -35,6 +35,7 @@ from functools import cached_property
 from typing import NamedTuple
 
 from .. import _core
+from .vehicle_parts import KIND_CODES, KIND_NAMES
 
 #: the stepper's probe sources: a probe reads the displacement, velocity or acceleration
 SRC_DISP, SRC_VEL, SRC_ACC = 0, 1, 2
@@ -328,6 +329,10 @@ COUPLER_ELONGATION = Quantity("elongation", "m", source=SRC_DISP)
 COUPLER_ELONGATION_RATE = Quantity("elongation_rate", "m/s", source=SRC_VEL)
 #: tyres.force: every tyre's force (time x tyre), compression positive
 TYRES = _rows(Quantity("force", "N", "tyre force (compression +)", error_group="force"))
+TYRES_PREFIX = "tyres"
+#: the tyre kinds by code (``Result.events['tyre_kind']``), as ``Tyre.kind`` names them:
+#: ``TYRE_KIND_NAMES[code]`` (``Result.meta['tyre_kind_names']``)
+TYRE_KIND_NAMES = tuple(KIND_NAMES[code] for code in range(len(KIND_NAMES)))
 #: train.position (the front's station) and train.speed, as the stepper placed the train
 TRAIN = _rows(
     Quantity("position", "m", "position of the front", "z"),
@@ -430,7 +435,7 @@ FAMILIES = {
             "car{owner} {where}",
         ),
         Family("coupler", "coupler{owner}.{quantity}", {"force": COUPLER_FORCE}, "coupler {owner}"),
-        Family("tyres", "tyres.{quantity}", TYRES, "tyres"),
+        Family("tyres", TYRES_PREFIX + ".{quantity}", TYRES, "tyres"),
         Family("train", "train.{quantity}", TRAIN, "train"),
     )
 }
@@ -457,6 +462,24 @@ def floor_channel(car: int, point: str, q: Quantity) -> str:
 def coupler_channel(j: int, q: Quantity = COUPLER_FORCE) -> str:
     """'coupler<j>.force' (or one of the two internal probes it is combined from)."""
     return FAMILIES["coupler"].name(q, j)
+
+
+def tyre_channel() -> str:
+    """'tyres.force', every tyre's force (time x tyre)."""
+    return FAMILIES["tyres"].name(TYRES["force"])
+
+
+def tyre_key(group_or_event: str, metric: str | None = None) -> str:
+    """Summary key of a tyre group's metric ('tyres.guide.max_force', see
+    :data:`TYRE_FORCE_GROUPS`) or of a tyre event ('tyres.contact_losses')."""
+    if metric is None:
+        return f"{TYRES_PREFIX}.{group_or_event}"
+    return f"{TYRES_PREFIX}.{group_or_event}.{metric}"
+
+
+def car_key(car, metric: str) -> str:
+    """Summary key of a per-car metric, 'car<i>.<metric>'."""
+    return f"car{car}.{metric}"
 
 
 def dof_channel(dof_name: str, state: str) -> str:
@@ -525,16 +548,28 @@ COMFORT = {
     "mtvv_l": ("m/s^2", None),
 }
 COMFORT_KEYS = tuple(COMFORT)
-#: tyre metrics: 'tyres.side.min_force', 'tyres.side.unloading_margin',
-#: 'car<i>.side_tyre_unloading_margin', 'tyres.running.min_force' / '.max_force',
-#: 'tyres.contact_losses', 'tyres.running_liftoff_steps'
+#: the tyre groups of the summary's force extremes, 'tyres.<group>.<min_force|max_force>':
+#: {group: (its tyre kinds, its extremes)}: each tyre kind with both, and 'side' (every
+#: kind but the running tyres: those pressed against the side faces) with its minimum
+SIDE_KINDS = tuple(k for k in KIND_CODES if k != "running")
+TYRE_FORCE_GROUPS = {
+    **{kind: ((kind,), ("min_force", "max_force")) for kind in KIND_CODES},
+    "side": (SIDE_KINDS, ("min_force",)),
+}
+#: the side tyres' unloading margin, 'tyres.side.unloading_margin' and per car
+#: 'car<i>.side_tyre_unloading_margin'
+SIDE_MARGIN, CAR_SIDE_MARGIN = "unloading_margin", "side_tyre_unloading_margin"
+#: the tyre events, 'tyres.<event>': contact losses of all tyres, steps with a running tyre
+#: in tension
+CONTACT_LOSSES, RUNNING_LIFTOFF_STEPS = "contact_losses", "running_liftoff_steps"
+#: units of the tyre metrics
 TYRE_METRICS = {
-    "unloading_margin": "-",
-    "side_tyre_unloading_margin": "-",
+    SIDE_MARGIN: "-",
+    CAR_SIDE_MARGIN: "-",
     "min_force": "N",
     "max_force": "N",
-    "contact_losses": "-",
-    "running_liftoff_steps": "-",
+    CONTACT_LOSSES: "-",
+    RUNNING_LIFTOFF_STEPS: "-",
 }
 #: units of the fatigue summary keys 'fatigue.<...>.<metric>' (FatigueResult.summary)
 FATIGUE_METRICS = {
