@@ -4,7 +4,7 @@ the summary, fatigue, persistence and plots; and the error of one result against
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +37,19 @@ def error_vs_exact(res: Result, exact: Result) -> dict:
             continue
         out[name] = float(np.max(np.abs(x - exact.channels[name])) / groups[kind])
     return out
+
+
+def optional_import(module: str, what: str):
+    """Import an optional dependency of the exports, or say which extra holds it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise ImportError(
+            f"{what} needs {module}, which is in monoslip's 'test' extra: "
+            f"pip install 'monoslip[test]' (or pip install {module})"
+        ) from exc
 
 
 def unknown_name_message(what: str, name: str, known) -> str:
@@ -525,6 +538,114 @@ class Result:
         return cls(time, ch, ref, ev, saved["meta"])._with_summary(
             saved.get("summary"), saved.get("nan_reasons")
         )
+
+    # -- exports -------------------------------------------------------------------------
+    def provenance(self) -> dict:
+        """What the histories are and how to make them again, as flat attributes (nested
+        parts as JSON text, so an exported Dataset still writes to netCDF): the package
+        version, ``scenario`` (``meta['scenario']``: ``from_data(json.loads(...),
+        Scenario)`` of :mod:`monoslip.foundation.describe` rebuilds it, a bit-for-bit
+        rerun) and ``meta`` (the rest of :attr:`meta`).
+
+        Returns
+        -------
+        dict
+            Name -> str.
+        """
+        rest = {k: v for k, v in self.meta.items() if k != "scenario"}
+        return {
+            "monoslip_version": str(self.meta.get("monoslip_version", "")),
+            "scenario": json.dumps(self.meta.get("scenario")),
+            "meta": json.dumps(rest),
+        }
+
+    def _export_channels(self, channels) -> list:
+        names = list(self.channels) if channels is None else list(channels)
+        if isinstance(channels, str):
+            names = [channels]
+        for name in names:
+            self.channel(name)  # KeyError naming the close matches
+        return names
+
+    def to_pandas(self, channels: Iterable[str] | None = None):
+        """The time histories as a ``pandas.DataFrame``, one row per output time.
+
+        Parameters
+        ----------
+        channels : iterable of str or None
+            Channel names (see :attr:`channels`); None (default): every channel.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``time`` [s]; one column per 1-D channel and per column of a channel of
+            more dimensions (``tyres.force[i]`` for tyre i, ``along.N_steel[j]``,
+            ``along.connector_force[j,I]``); ``attrs['units']`` the SI unit of every
+            column (:attr:`units`), the other ``attrs`` :meth:`provenance`.
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed (it is in the 'test' extra).
+        KeyError
+            A name is not a channel.
+        """
+        pd = optional_import("pandas", "Result.to_pandas()")
+        columns, units = {}, {}
+        for name in self._export_channels(channels):
+            x = self.channels[name]
+            unit = channel_unit(name)
+            for idx in np.ndindex(*x.shape[1:]):
+                col = name if not idx else f"{name}[{','.join(map(str, idx))}]"
+                columns[col] = x[(slice(None), *idx)]
+                units[col] = unit
+        df = pd.DataFrame(columns, index=pd.Index(self.time, name="time"))
+        df.attrs.update(self.provenance())
+        df.attrs["units"] = {"time": "s", **units}
+        return df
+
+    def to_xarray(self, channels: Iterable[str] | None = None):
+        """The time histories as an ``xarray.Dataset``.
+
+        Parameters
+        ----------
+        channels : iterable of str or None
+            Channel names (see :attr:`channels`); None (default): every channel.
+
+        Returns
+        -------
+        xarray.Dataset
+            One variable per channel over ``time`` [s]; ``tyres.force`` also over ``tyre``
+            (coordinates ``tyre_kind``, the kind's name, and ``tyre_car``), the fatigue
+            channels over ``element_end`` (coordinate ``element_end_z`` [m]) and
+            ``stud_line``.  Every variable and coordinate has ``attrs['units']``
+            (:attr:`units`); the Dataset's ``attrs`` are :meth:`provenance`.
+
+        Raises
+        ------
+        ImportError
+            xarray is not installed (it is in the 'test' extra).
+        KeyError
+            A name is not a channel.
+        """
+        xr = optional_import("xarray", "Result.to_xarray()")
+        coords = {"time": ("time", self.time, {"units": "s"})}
+        if "tyre_kind" in self.events:
+            names = np.array(self.meta.get("tyre_kind_names", cat.TYRE_KIND_NAMES))
+            coords["tyre_kind"] = ("tyre", names[self.events["tyre_kind"]], {"units": "-"})
+            coords["tyre_car"] = ("tyre", self.events["tyre_car"], {"units": "-"})
+        z_ends = (self.meta.get("fatigue_inputs") or {}).get("stations_m")
+        data = {}
+        for name in self._export_channels(channels):
+            x = self.channels[name]
+            family = cat.parse(name).family.key
+            extra = {"tyres": ("tyre",), "along": ("element_end", "stud_line")}.get(family, ())
+            dims = ("time", *extra[: x.ndim - 1])
+            dims += tuple(f"{name}_dim{i}" for i in range(len(dims), x.ndim))
+            data[name] = (dims, x, {"units": channel_unit(name)})
+            if "element_end" in dims and z_ends is not None:
+                coords["element_end_z"] = ("element_end", np.asarray(z_ends), {"units": "m"})
+        return xr.Dataset(data, coords=coords, attrs=self.provenance())
 
     def plot(self, channels: Sequence[str] | None = None):
         """Figure of the chosen channels against time, one panel each, with the

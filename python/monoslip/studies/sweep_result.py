@@ -11,7 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .recipe import ScenarioSpec
+from ..crossing.result import optional_import
+from ..foundation import parameters
+from ..model.channels import summary_unit
+from .recipe import AXIS_ALIASES, ScenarioSpec
 from .regions import SlipRegions, slip_regions
 
 
@@ -122,6 +125,67 @@ class SweepResult:
             out[m] = self[m]
         return out
 
+    def units(self, metrics: Iterable[str] | None = None) -> dict:
+        """The SI unit of every column of :meth:`columns`: an axis's from its parameter row
+        (``foundation.parameters``), a metric's from the channel catalogue
+        (``summary_unit``); '-' for ratios, counts and options, '' where none is known.
+
+        Parameters
+        ----------
+        metrics : iterable of str or None
+            As in :meth:`columns`.
+
+        Returns
+        -------
+        dict
+            Column name -> unit string.
+        """
+        out = {}
+        for name in self.columns(metrics):
+            if name in self.params:
+                row = AXIS_ALIASES.get(name, name)
+                out[name] = parameters.by_name(row).unit if row in _PARAMETER_NAMES else ""
+            else:
+                try:
+                    out[name] = summary_unit(name)
+                except KeyError:
+                    out[name] = ""
+        return out
+
+    def provenance(self) -> dict:
+        """What the table is and how to make it again, as JSON-able data: the package
+        version, the base recipe's canonical description (``scenario``, what its key
+        hashes) and key, the recipe itself (``recipe``: every field, model objects
+        included, exact; :func:`spec_from_provenance` rebuilds it), the axes with their
+        values (``axes``) and the grid ``shape`` (None: an explicit case list), and for a
+        :func:`~monoslip.studies.search.slip_search` its ``search`` settings and rounds.
+        ``ms.sweep(spec, **axes)`` (a Cartesian sweep) or ``ms.sweep(spec, cases=...)``
+        with the table's parameter columns reruns it.
+
+        Returns
+        -------
+        dict
+        """
+        from .._version import __version__
+        from ..foundation.describe import to_data
+
+        return {
+            "monoslip_version": __version__,
+            "recipe_key": self.spec.key(),
+            "scenario": self.spec.describe(),
+            "recipe": to_data(self.spec),
+            "axes": {
+                k: [_json_value(x) for x in np.asarray(v).tolist()] for k, v in self.axes.items()
+            },
+            "shape": None if self.shape is None else [int(n) for n in self.shape],
+            "search": None if self.search is None else _plain(self.search),
+        }
+
+    def _attrs(self) -> dict:
+        """:meth:`provenance` as flat attributes (nested parts as JSON text), so that an
+        exported Dataset still writes to netCDF."""
+        return {k: v if isinstance(v, str) else json.dumps(v) for k, v in self.provenance().items()}
+
     def slip_regions(
         self,
         metrics: Sequence[str] | None = None,
@@ -170,18 +234,20 @@ class SweepResult:
         Returns
         -------
         pandas.DataFrame
-            One row per case, axis columns then metric columns.
+            One row per case, axis columns then metric columns; ``attrs['units']`` the unit
+            of every column (:meth:`units`) and the other ``attrs`` the table's provenance
+            (:meth:`provenance`; nested parts as JSON text).
 
         Raises
         ------
         ImportError
             pandas is not installed.
         """
-        try:
-            import pandas as pd
-        except ImportError as exc:
-            raise ImportError("to_pandas() needs pandas (pip install pandas)") from exc
-        return pd.DataFrame(self.columns(metrics))
+        pd = optional_import("pandas", "SweepResult.to_pandas()")
+        df = pd.DataFrame(self.columns(metrics))
+        df.attrs.update(self._attrs())
+        df.attrs["units"] = self.units(metrics)
+        return df
 
     def to_xarray(self, metrics: Iterable[str] | None = None):
         """The table as an ``xarray.Dataset``.
@@ -195,24 +261,28 @@ class SweepResult:
         -------
         xarray.Dataset
             One variable per metric over the axes (Cartesian sweeps) or over a 'case'
-            dimension with the axes as coordinates (case lists).
+            dimension with the axes as coordinates (case lists); every variable and
+            coordinate has ``attrs['units']`` (:meth:`units`), the Dataset's ``attrs`` the
+            table's provenance (:meth:`provenance`; nested parts as JSON text).
 
         Raises
         ------
         ImportError
             xarray is not installed.
         """
-        try:
-            import xarray as xr
-        except ImportError as exc:
-            raise ImportError("to_xarray() needs xarray (pip install xarray)") from exc
+        xr = optional_import("xarray", "SweepResult.to_xarray()")
         names = self.metrics if metrics is None else list(metrics)
+        units = self.units(names)
         if self.shape is not None:
             dims = list(self.axes)
-            coords = {k: np.asarray(v) for k, v in self.axes.items()}
-            return xr.Dataset({m: (dims, self.grid(m)) for m in names}, coords=coords)
-        coords = {k: ("case", np.asarray(v)) for k, v in self.params.items()}
-        return xr.Dataset({m: ("case", self.summary[m]) for m in names}, coords=coords)
+            coords = {k: (k, np.asarray(v), {"units": units[k]}) for k, v in self.axes.items()}
+            data = {m: (dims, self.grid(m), {"units": units[m]}) for m in names}
+        else:
+            coords = {
+                k: ("case", np.asarray(v), {"units": units[k]}) for k, v in self.params.items()
+            }
+            data = {m: ("case", self.summary[m], {"units": units[m]}) for m in names}
+        return xr.Dataset(data, coords=coords, attrs=self._attrs())
 
     def to_csv(self, path, metrics: Iterable[str] | None = None) -> Path:
         """Write the table as CSV, one row per case.
@@ -228,6 +298,12 @@ class SweepResult:
         -------
         pathlib.Path
             ``path``.
+
+        Notes
+        -----
+        The table's units and provenance go beside it, to ``<path>.json`` (e.g.
+        ``sweep.csv.json``: ``{"units": {column: unit}, ...}`` and :meth:`provenance`), so
+        that the CSV itself stays one header row and one row per case for any reader.
         """
         cols = self.columns(metrics)
         path = Path(path)
@@ -236,10 +312,14 @@ class SweepResult:
             w.writerow(list(cols))
             for i in range(len(self)):
                 w.writerow([_csv_value(cols[c][i]) for c in cols])
+        about = {"units": self.units(metrics), **self.provenance()}
+        path.with_name(path.name + ".json").write_text(json.dumps(about, indent=1))
         return path
 
     def to_json(self, path, metrics: Iterable[str] | None = None) -> Path:
-        """Write the table as JSON: ``{"axes": [...], "cases": [{axis..., metric...}]}``.
+        """Write the table as JSON: ``{"axes": [...], "cases": [{axis..., metric...}],
+        "units": {column: unit}, "provenance": {...}}`` (:meth:`units`,
+        :meth:`provenance`).
 
         Parameters
         ----------
@@ -256,8 +336,62 @@ class SweepResult:
         cols = self.columns(metrics)
         rows = [{c: _json_value(cols[c][i]) for c in cols} for i in range(len(self))]
         path = Path(path)
-        path.write_text(json.dumps({"axes": list(self.axes), "cases": rows}, indent=1))
+        doc = {
+            "axes": list(self.axes),
+            "cases": rows,
+            "units": self.units(metrics),
+            "provenance": self.provenance(),
+        }
+        path.write_text(json.dumps(doc, indent=1))
         return path
+
+
+def spec_from_provenance(provenance) -> ScenarioSpec:
+    """The base recipe of an exported sweep table, rebuilt exactly (its ``key()`` is the
+    exported ``recipe_key``).
+
+    Parameters
+    ----------
+    provenance : dict or str
+        :meth:`SweepResult.provenance`, a sweep JSON file's ``provenance``, a CSV's
+        ``<path>.json``, or the ``attrs`` of an exported Dataset or DataFrame (its
+        ``recipe`` as JSON text).
+
+    Returns
+    -------
+    ScenarioSpec
+
+    Raises
+    ------
+    ValueError
+        ``provenance`` holds no recipe.
+    """
+    from ..crossing.scenario import Scenario
+    from ..foundation.describe import from_data
+
+    recipe = provenance.get("recipe") if isinstance(provenance, dict) else None
+    if recipe is None:
+        raise ValueError("provenance: no 'recipe' (see SweepResult.provenance())")
+    if isinstance(recipe, str):
+        recipe = json.loads(recipe)
+    spec = from_data(recipe, ScenarioSpec, Scenario)
+    if not isinstance(spec, ScenarioSpec):
+        raise ValueError(f"provenance: the recipe describes a {type(spec).__name__}")
+    return spec
+
+
+_PARAMETER_NAMES = {p.name for p in parameters.PARAMETERS}
+
+
+def _plain(obj):
+    """JSON-able copy: arrays to lists, NumPy scalars to Python ones, non-finite to None."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _plain(obj.tolist())
+    return _json_value(obj)
 
 
 def _csv_value(v):
