@@ -610,7 +610,7 @@ class Result:
         Parameters
         ----------
         channels : iterable of str or None
-            Channel names (see :attr:`channels`); None (default): every channel.
+            As in :meth:`to_pandas`.
 
         Returns
         -------
@@ -626,7 +626,7 @@ class Result:
         ImportError
             xarray is not installed (it is in the 'test' extra).
         KeyError
-            A name is not a channel.
+            See :meth:`to_pandas`.
         """
         xr = optional_import("xarray", "Result.to_xarray()")
         coords = {"time": ("time", self.time, {"units": "s"})}

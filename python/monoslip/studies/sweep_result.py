@@ -360,11 +360,12 @@ def spec_from_provenance(provenance) -> ScenarioSpec:
     Returns
     -------
     ScenarioSpec
+        The recipe, field for field.
 
     Raises
     ------
     ValueError
-        ``provenance`` holds no recipe.
+        ``provenance`` holds no recipe, or its recipe is not a ScenarioSpec's.
     """
     from ..crossing.scenario import Scenario
     from ..foundation.describe import from_data
