@@ -414,18 +414,24 @@ def _print_critical_stiffness(reg, metrics: list) -> None:
 
 
 def _print_trade_off(fat: dict) -> None:
-    """One line of stud fatigue over the stiffness (``stiffness_trade_off``)."""
+    """One line of stud fatigue over the stiffness (``stiffness_trade_off``): the stud
+    damage over the stiffnesses a layout of the stud type gives."""
     k1, kx = fat["k_damage_1"], fat["k_governs"]
     b = fat["buildable"]
+    sel = np.nonzero(fat["layout"])[0]
+    span = (
+        f"damage {fat['studs'][sel[0]]:.3g} at k = {fat['k'][sel[0]]:.3g} N/m^2 down to "
+        f"{fat['studs'][sel[-1]]:.3g} at {fat['k'][sel[-1]]:.3g} N/m^2"
+        if sel.size
+        else "no stiffness of the sweep has a layout"
+    )
     print(
-        f"  stud fatigue over the design life: damage {fat['studs'][0]:.3g} at k = "
-        f"{fat['k'][0]:.3g} N/m^2 down to {fat['studs'][-1]:.3g} at {fat['k'][-1]:.3g}"
-        f" N/m^2; damage 1 at k = "
+        f"  stud fatigue over the design life: {span}; damage 1 at k = "
         + (f"{k1:.3g}" if math.isfinite(k1) else "-")
         + " N/m^2; studs govern over the bottom flange below k = "
         + (f"{kx:.3g}" if math.isfinite(kx) else "-")
         + " N/m^2; rows 5d..0.8 m apart: "
-        + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "none in the sweep")
+        + (f"k = {b[0]:.3g} ... {b[1]:.3g} N/m^2" if b else "stud type varies")
     )
 
 
