@@ -598,8 +598,16 @@ class DetailFatigue:
 
     @property
     def governing(self) -> int:
-        """Index of the station with the largest damage."""
+        """Index of the station with the largest damage; where no station takes damage
+        (every cycle below the cut-off), the station of the largest range."""
+        if not np.any(self.damage > 0):
+            return self.max_range_station
         return int(np.argmax(self.damage))
+
+    @property
+    def max_range_station(self) -> int:
+        """Index of the station with the largest stress range, whatever its damage."""
+        return int(np.argmax(self.max_range))
 
 
 @dataclass
@@ -640,9 +648,12 @@ class FatigueResult:
         return self.details[name]
 
     def summary(self, prefix: str = "fatigue") -> dict:
-        """Scalars at each detail's governing station: '<prefix>.<detail>.damage' (design
-        life) [-], '.damage_per_passage' [-], '.life_years' [years], '.equivalent_range'
-        [Pa], '.max_range' [Pa], '.station' [m]; '<prefix>.passages' [-],
+        """Scalars of each detail: at its governing station (``DetailFatigue.governing``)
+        '<prefix>.<detail>.damage' (design life) [-], '.damage_per_passage' [-],
+        '.life_years' [years], '.equivalent_range' [Pa] and '.station' [m]; the largest
+        stress range anywhere along the beam '.max_range' [Pa] and its station
+        '.max_range_station' [m], whatever the damage (a detail whose cycles all fall
+        below the cut-off still reports its real largest range); '<prefix>.passages' [-],
         '<prefix>.studs.spacing' and '.diameter' [m], '<prefix>.studs.peak_force_ratio'
         (largest force on a stud over 0.8 fu pi d^2/4 [-])."""
         s = {
@@ -653,15 +664,12 @@ class FatigueResult:
         }
         for name, d in self.details.items():
             g = d.governing
-            for key in (
-                "damage",
-                "damage_per_passage",
-                "life_years",
-                "equivalent_range",
-                "max_range",
-            ):
+            for key in ("damage", "damage_per_passage", "life_years", "equivalent_range"):
                 s[f"{prefix}.{name}.{key}"] = float(getattr(d, key)[g])
             s[f"{prefix}.{name}.station"] = float(self.z[g])
+            r = d.max_range_station
+            s[f"{prefix}.{name}.max_range"] = float(d.max_range[r])
+            s[f"{prefix}.{name}.max_range_station"] = float(self.z[r])
         return s
 
     def plot(self):

@@ -543,6 +543,7 @@ FATIGUE_METRICS = {
     "life_years": "years",
     "equivalent_range": "Pa",
     "max_range": "Pa",
+    "max_range_station": "m",
     "station": "m",
     "passages": "-",
     "spacing": "m",
