@@ -394,3 +394,94 @@ def test_every_fatigue_key_has_a_unit():
         assert k in units, k
     along = [k for k in res.channels if k.startswith("along.")]
     assert along and all(k in units for k in along)
+
+
+# -- issue 25: the slip study's layouts and the largest range of an undamaged detail --------
+
+
+def _stud_sweep(stiffnesses):
+    """A small stud-layout sweep over the connection stiffness (22 mm studs, 2 per row on 2
+    lines, k_sc 100 kN/mm)."""
+    spec = ms.ScenarioSpec(
+        spans=(10.0,),
+        elements_per_span=4,
+        cars=1,
+        dt=4e-3,
+        tail=0.0,
+        irregularity="none",
+        studs=ms.Studs(diameter=0.022, spacing=0.3, per_row=2, lines=2),
+    )
+    return ms.sweep(spec, connection_stiffness=stiffnesses, executor="serial", progress=False)
+
+
+def test_buildable_layouts_come_from_the_layout_formula_not_the_grid():
+    """Issue 25 A1: the 'buildable' stiffness range is the layout formula's, whatever grid
+    points ran (it was the range of the grid points whose spacing fell in 5d..0.8 m: a
+    grid of 1e5, 1e7, 1e9, 1e11 printed 1e9 ... 1e9), and the slip-regions figure neither
+    draws stud damage where no layout exists nor hatches the layouts that exist."""
+    import matplotlib.pyplot as plt
+
+    from monoslip.studies.fatigue_study import stiffness_trade_off
+    from monoslip.studies.figures import _fatigue_panel
+
+    k = np.array([1e5, 1e7, 1e9, 1e11])
+    out = stiffness_trade_off(_stud_sweep(k))
+    # by hand: k = lines * per_row * k_sc / s = 2 * 2 * 1e8 / s for s = 0.8 m and 5 d
+    k_min, k_max = 4e8 / 0.8, 4e8 / (5 * 0.022)
+    assert out["buildable"] == pytest.approx((k_min, k_max), rel=1e-12)  # rounding only
+    assert out["layout"].tolist() == [False, False, True, False]
+    fig, ax = plt.subplots()
+    _fatigue_panel(ax, out, float("nan"))
+    for line in ax.lines:  # no stud damage drawn at a stiffness without a layout
+        x, y = (np.asarray(v, dtype=float) for v in line.get_data())
+        for kk, d in zip(k, out["studs"]):
+            if not k_min <= kk <= k_max:
+                assert not np.any((x == kk) & np.isclose(y, d, rtol=1e-12, atol=0.0)), kk
+    spans = sorted(
+        (float(p.get_bbox().x0), float(p.get_bbox().x1))  # x in data, y in axes fraction
+        for p in ax.patches
+        if p.get_hatch()
+    )
+    assert np.ravel(spans) == pytest.approx([1e5, k_min, k_max, 1e11], rel=1e-12)
+    plt.close(fig)
+
+
+def test_undamaged_detail_reports_its_largest_range_and_station():
+    """Issue 25 A3: a detail whose cycles all fall below the cut-off (the top flange under
+    one empty car) reported station 0 and the range there (0.5 MPa) as its 'max range';
+    it must report the largest range along the beam and its station, whatever the
+    damage.  Oracle: the steel fibre stress at the stud-line height, built here from the
+    channels and the section (sigma = N/A - M (y - yc)/I), whose largest rainflow range
+    at a station is max - min of its history (the global extremes always pair)."""
+    sec = ms.CompositeSection.reference()
+    beam = ms.TrackBeam(
+        spans=[30.0],
+        section=sec,
+        elements_per_span=12,
+        connection=ms.Connection.from_studs(diameter=0.022, spacing=0.30, per_row=2, lines=2),
+    )
+    res = ms.simulate(
+        ms.Scenario(beam=beam, train=ms.Train.hitachi_large(cars=1, load="AW0"), tail=0.3)
+    )
+    f = res.fatigue()
+    s = f.summary()
+    y = sec.stud_lines[0].y
+    sigma = (
+        res.channels["along.N_steel"] / sec.steel.A
+        - res.channels["along.M_steel"] * (y - sec.steel.yc) / sec.steel.Ix
+    )
+    per_station = sigma.max(axis=0) - sigma.min(axis=0)
+    j = int(np.argmax(per_station))
+    z = np.linspace(0.0, 30.0, 13)  # every element end of the 12 elements
+    # by hand: below the cut-off 80 (2/5)^(1/3) (5/100)^(1/5) / 1.35 = 24.0 MPa, no damage
+    cut_off = 80e6 * 0.4 ** (1 / 3) * 0.05**0.2 / 1.35
+    assert per_station.max() < cut_off and s["fatigue.top_flange.damage"] == 0.0
+    assert 0.0 < z[j] < 30.0 and per_station.max() > 10e6  # a real range, mid-beam
+    # rel 1e-9: the same stress by a second sum order (float rounding of ~1e7 Pa values)
+    assert s["fatigue.top_flange.max_range"] == pytest.approx(per_station.max(), rel=1e-9)
+    assert s["fatigue.top_flange.max_range_station"] == z[j]
+    assert s["fatigue.top_flange.station"] == z[j]  # the governing station: no damage
+    # a damaged detail keeps its governing station by damage, its largest range anywhere
+    d = f["bottom_flange"]
+    assert s["fatigue.bottom_flange.station"] == f.z[int(np.argmax(d.damage))]
+    assert s["fatigue.bottom_flange.max_range"] == d.max_range.max()

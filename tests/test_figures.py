@@ -19,6 +19,7 @@ import pytest  # noqa: E402
 import monoslip as ms  # noqa: E402
 from monoslip.foundation.figstyle import PALETTE, save, si_scale  # noqa: E402
 from monoslip.interfaces import plots as plotting  # noqa: E402
+from monoslip.model.channels import summary_unit  # noqa: E402
 from monoslip.studies import figures as plotting_sweep  # noqa: E402
 
 UNIT = re.compile(r"\[[^\]]+\]")
@@ -88,6 +89,7 @@ def figures(run, sweep):
         "speed_envelopes": lambda: plotting_sweep.plot_speed_envelopes(
             sweep, metrics=["beam.midspan.v.peak", "car0.floor.mid.ay.peak"]
         ),
+        "fatigue_along": lambda: _undamaged_flange_run().fatigue().plot(),
     }
 
 
@@ -108,6 +110,7 @@ def texts(fig):
         "time_histories",
         "slip_regions",
         "speed_envelopes",
+        "fatigue_along",
     ],
 )
 def test_figure_draws_cleanly_with_units_and_legends_clear(name, run, sweep, tmp_path):
@@ -235,3 +238,105 @@ def test_save_in_parallel_writes_the_same_files(sweep, tmp_path, monkeypatch):
         paths = save(fig, tmp_path / "fallback" / "fig", parallel=True)
         plt.close(fig)
     assert [p.read_bytes() for p in paths] == out[False]
+
+
+# -- issue 25 B10: fatigue plot, one unit per quantity, band legends -------------------------
+
+
+def _undamaged_flange_run():
+    """A crossing whose top flange takes no damage (one empty car: every cycle below the
+    cut-off) and whose bottom flange is damaged mid-span only."""
+    beam = ms.TrackBeam(
+        spans=[30.0],
+        elements_per_span=12,
+        connection=ms.Connection.from_studs(diameter=0.022, spacing=0.30, per_row=2, lines=2),
+    )
+    return ms.simulate(
+        ms.Scenario(beam=beam, train=ms.Train.hitachi_large(cars=1, load="AW0"), tail=0.3)
+    )
+
+
+def test_fatigue_plot_keeps_stress_kinds_apart_and_zero_damage_unjoined():
+    """Issue 25 B10: the fatigue figure drew stud shear and flange normal stress ranges on
+    one axis, joined the zero ranges of stations below the cut-off to the rest (while the
+    damage panel gapped them, and left a detail with no damage out altogether), and drew
+    two limit lines at the same 59.3 MPa, with no legend entry.  Now: one stress kind per
+    axis, no line through a station of zero damage, every such station a hollow marker,
+    every limit line named in its axis's legend and no two alike."""
+    f = _undamaged_flange_run().fatigue()
+    fig = f.plot()
+    fig.canvas.draw()
+    zero = {name: f.z[d.damage <= 0] for name, d in f.details.items()}
+    assert zero["top_flange"].size == f.z.size and 0 < zero["bottom_flange"].size < f.z.size
+    for ax in fig.axes:
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        limits = [ln for ln in ax.lines if ln.get_label().startswith("limit")]
+        looks = [(ln.get_color(), str(ln.get_linestyle()), ln.get_ydata()[0]) for ln in limits]
+        assert len(set(looks)) == len(looks)  # distinguishable
+        assert len({y for *_, y in looks}) == len(looks)  # no two drawn on top of each other
+        assert all(ln.get_label() in legend for ln in limits)
+        for ln in ax.lines:  # a line never runs through a station of zero damage
+            if ln.get_linestyle() != "-" or ln.get_marker() != "o":
+                continue
+            x, y = (np.asarray(v, dtype=float) for v in ln.get_data())
+            name = next(n for n in f.details if ln.get_label().startswith(_label(n)))
+            assert np.all(np.isnan(y[np.isin(x, zero[name])])), ln.get_label()
+    damage_ax = fig.axes[0]
+    hollow = [ln for ln in damage_ax.lines if ln.get_markerfacecolor() == "none"]
+    for name in ("top_flange", "bottom_flange"):  # every zero-damage station is drawn
+        xs = np.concatenate([ln.get_xdata() for ln in hollow])
+        assert np.all(np.isin(zero[name], xs)), name
+    stress_axes = [ax for ax in fig.axes if "stress" in ax.get_ylabel()]
+    assert len(stress_axes) == 2
+    assert "shear" in stress_axes[0].get_ylabel() and "normal" in stress_axes[1].get_ylabel()
+    for ax, kind in zip(stress_axes, ({"studs"}, {"bottom_flange", "top_flange"})):
+        owners = {n for ln in ax.lines for n in f.details if ln.get_label().startswith(_label(n))}
+        assert owners == kind, (ax.get_ylabel(), owners)  # one stress kind per axis
+    plt.close(fig)
+
+
+def _label(name):
+    from monoslip.assessment.figures import _DETAIL_LABELS
+
+    return _DETAIL_LABELS[name]
+
+
+def _slip_mapping():
+    """Columns of a synthetic slip study: a floor acceleration peaking at 0.30 m/s^2 and a
+    beam acceleration at 3.0 m/s^2 (closed-form curves over k), a support slip whose limit
+    is zero (an absolute band) and a deflection (a relative one)."""
+    k = np.logspace(6, 11, 11)
+    settle = 1.0 / (1.0 + k / 1e8)
+    return {
+        "connection_stiffness": k,
+        "car0.floor.mid.ay.peak": 0.25 + 0.05 * settle,
+        "beam.midspan.v_acc.peak": 2.5 + 0.5 * settle,
+        "beam.left_support.slip.peak": 1.5e-3 * settle,
+        "beam.midspan.v.peak": 6e-3 + 6e-3 * settle,
+    }
+
+
+def _bracket_unit(label):
+    return UNIT.findall(label)[-1]
+
+
+def test_slip_figure_draws_one_unit_per_quantity_and_names_the_band():
+    """Issue 25 B10: each panel of the slip-regions figure chose its own prefix, so one
+    figure drew the floor acceleration in mm/s^2 and the beam's in m/s^2; and the legend
+    said 'limit ± 0.01' for the first panel's band only, not whether a band is relative to
+    the limit or absolute (a fraction of the largest value).  Oracle: by hand, 3.0 m/s^2
+    reads 3 in m/s^2 (between 1 and 1000), so both accelerations are in m/s^2; the slip
+    (limit zero) has the absolute band, the deflection the relative one."""
+    cols = _slip_mapping()
+    reg = ms.slip_regions(cols, metrics=[m for m in cols if m != "connection_stiffness"])
+    fig = plotting_sweep.plot_slip_regions(reg)
+    fig.canvas.draw()
+    units = {}
+    for ax, m in zip(fig.axes, reg.metrics):
+        units.setdefault(summary_unit(m), set()).add(_bracket_unit(ax.get_ylabel()))
+    assert units["m/s^2"] == {"[m/s$^{2}$]"}
+    assert all(len(u) == 1 for u in units.values()), units
+    legend = " | ".join(t.get_text() for leg in fig.legends for t in leg.get_texts())
+    assert "of limit (relative)" in legend and "of max (absolute)" in legend, legend
+    assert "1 %" in legend  # tol = 0.01, said as a percentage
+    plt.close(fig)

@@ -30,18 +30,50 @@ def metric_label(name: str) -> tuple[str, str, float]:
     return (name, unit, 1.0)
 
 
-def _panel_label(name: str, values) -> tuple[str, str, float]:
-    """metric_label with the SI prefix chosen from the values drawn (mm or µm, kN or MN)."""
+def _panel_label(name: str, values, scales: dict | None = None) -> tuple[str, str, float]:
+    """metric_label with the SI prefix chosen from the values drawn (mm or µm, kN or MN), or
+    taken from ``scales`` ({quantity: (factor, prefixed unit)}, :func:`_shared_scales`) so
+    that every panel of a figure draws one quantity in one unit."""
     from ..foundation.figstyle import si_scale
 
     label, unit, f = metric_label(name)
-    try:
-        base = channels.summary_unit(name)
-    except KeyError:
+    quantity = _quantity(name)
+    if quantity is None:
         return label, unit, f
-    if base in ("m", "N", "N/m", "m/s^2"):
-        f, unit = si_scale(np.asarray(values, dtype=float), base)
+    if scales is not None and quantity in scales:
+        f, unit = scales[quantity]
+    else:
+        f, unit = si_scale(np.asarray(values, dtype=float), quantity[0])
     return label, unit, f
+
+
+#: the SI units the study figures draw with a prefix chosen from the data
+_PREFIXED = ("m", "N", "N/m", "m/s^2")
+
+
+def _quantity(name: str) -> tuple[str, bool] | None:
+    """The quantity a summary key draws, for one prefix per quantity: its SI unit, with the
+    interface slip (micrometres beside millimetres of deflection) a quantity of its own;
+    None for a key drawn without a prefix."""
+    parsed = channels.parse_summary(name)
+    if parsed is None or parsed.unit not in _PREFIXED:
+        return None
+    return parsed.unit, parsed.channel is not None and parsed.channel.quantity.key == "slip"
+
+
+def _shared_scales(values_of: dict) -> dict:
+    """{quantity: (factor, prefixed unit)}: one prefix per quantity (:func:`_quantity`) for
+    all the panels of a figure, chosen from the values of every panel of that quantity
+    (``values_of``: summary key -> the values its panel draws), so that no figure draws one
+    panel's acceleration in mm/s^2 and another's in m/s^2."""
+    from ..foundation.figstyle import si_scale
+
+    by_quantity: dict = {}
+    for name, values in values_of.items():
+        quantity = _quantity(name)
+        if quantity is not None:
+            by_quantity.setdefault(quantity, []).append(np.ravel(np.asarray(values, float)))
+    return {q: si_scale(np.concatenate(v), q[0]) for q, v in by_quantity.items()}
 
 
 def _where(name: str) -> str:
@@ -80,6 +112,7 @@ def plot_slip_regions(
     kc_all = regions.critical_stiffness["overall"]
     c = regions.alpha_per_sqrt_k
     several = any(np.any(regions.spread[m][1] > regions.spread[m][0]) for m in ms)
+    scales = _shared_scales({m: regions.curves[m] for m in ms})
     with style():
         fig, axes = plt.subplots(
             n,
@@ -90,24 +123,25 @@ def plot_slip_regions(
             constrained_layout=True,
         )
         for i, (ax, m) in enumerate(zip(axes[:, 0], ms)):
-            _metric_panel(ax, regions, m, several)
+            _metric_panel(ax, regions, m, several, scales)
             if i == 0 and math.isfinite(c) and c > 0:
                 _alpha_L_axis(ax, c)
         if fatigue is not None:
             _fatigue_panel(axes[-1, 0], fatigue, kc_all)
         axes[-1, 0].set_xlabel("connection stiffness $k$ [N/m$^2$]", fontsize=7)
-        _headline(fig, axes[0, 0], regions)
+        _headline(fig, axes[:, 0], regions)
         add_caption(fig, caption or "")
     return fig
 
 
-def _metric_panel(ax, regions, m: str, several: bool) -> None:
+def _metric_panel(ax, regions, m: str, several: bool, scales: dict | None = None) -> None:
     """One metric of the slip-regions figure: its curve (and the range over the cases), the
-    limit band, the fluctuating region and the critical stiffnesses."""
+    limit band, the fluctuating region and the critical stiffnesses (``scales``: the
+    figure's unit of each quantity, :func:`_shared_scales`)."""
     k = regions.stiffness
     kpos = k > 0
     kc_all = regions.critical_stiffness["overall"]
-    label, unit, f = _panel_label(m, regions.curves[m])
+    label, unit, f = _panel_label(m, regions.curves[m], scales)
     y = regions.curves[m] * f
     lo, hi = (s * f for s in regions.spread[m])
     if np.any(hi > lo):
@@ -136,7 +170,7 @@ def _metric_panel(ax, regions, m: str, several: bool) -> None:
         color="0.6",
         alpha=0.35,
         lw=0,
-        label=f"limit $\\pm$ {regions.tol:g}" + (" of the max" if regions.absolute[m] else ""),
+        label=band_label(regions.tol, regions.absolute[m]),
     )
     if math.isfinite(kc_all):
         ax.axvspan(
@@ -170,7 +204,17 @@ def _alpha_L_axis(ax, c: float) -> None:
     sec.set_xlabel(r"$\alpha L$ [-]", fontsize=7)
 
 
-def _headline(fig, ax, regions) -> None:
+def band_label(tol: float, absolute: bool) -> str:
+    """The legend entry of a tolerance band: its half-width and whether it is relative (a
+    fraction of the limit) or absolute (a fraction of the largest value, for responses
+    whose limit is near zero; ``monoslip.studies.regions``)."""
+    pct = f"{100 * tol:g} %"
+    if absolute:
+        return f"limit $\\pm$ {pct} of max (absolute)"
+    return f"limit $\\pm$ {pct} of limit (relative)"
+
+
+def _headline(fig, axes, regions) -> None:
     """The legend of the panels above them, headed by the overall critical stiffness."""
     kc_all = regions.critical_stiffness["overall"]
     title = "Slip regions"
@@ -179,16 +223,20 @@ def _headline(fig, ax, regions) -> None:
             f": critical $k$ = {sci(kc_all)} N/m$^2$, "
             f"$\\alpha L$ = {regions.alpha_L['overall']:.1f}"
         )
-    _legend_above(fig, ax, title)
+    _legend_above(fig, axes, title)
 
 
-def _legend_above(fig, ax, title: str) -> None:
-    """The legend of ``ax`` (the first panel; the others share its entries) above the
-    panels, headed by ``title``: the layout keeps both clear of the panels."""
-    handles, labels = ax.get_legend_handles_labels()
+def _legend_above(fig, axes, title: str) -> None:
+    """One legend for the panels ``axes`` (an Axes or a sequence of them) above the panels,
+    headed by ``title``: every entry of every panel, once (panels share most entries; a
+    relative and an absolute band both appear); the layout keeps it clear of the panels."""
+    entries: dict = {}
+    for ax in np.ravel(np.asarray(axes, dtype=object)):
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(label, handle)
     fig.legend(
-        handles,
-        labels,
+        list(entries.values()),
+        list(entries),
         loc="outside upper center",
         ncol=2,
         fontsize=6,
@@ -198,36 +246,58 @@ def _legend_above(fig, ax, title: str) -> None:
 
 
 def _fatigue_panel(ax, fat: dict, kc_all: float) -> None:
-    """Design-life damage of the studs and of the bottom flange over the stiffness."""
+    """Design-life damage of the studs and of the bottom flange over the stiffness; the
+    studs' only where a layout of the stud type gives the stiffness (``fat['layout']``),
+    the stiffnesses no layout gives hatched.  Its entries go to the figure's legend."""
     k = fat["k"]
-    ax.loglog(k, fat["studs"], "o-", color=PALETTE[2], ms=2.2, lw=0.9, label="studs")
+    layout = np.asarray(fat.get("layout", np.ones(k.shape, dtype=bool)), dtype=bool)
     ax.loglog(
-        k, fat["bottom_flange"], "s-", color=PALETTE[4], ms=2.0, lw=0.9, label="bottom flange"
+        k,
+        np.where(layout, fat["studs"], np.nan),
+        "o-",
+        color=PALETTE[2],
+        ms=2.2,
+        lw=0.9,
+        label="stud damage (where buildable)",
+    )
+    ax.loglog(
+        k,
+        fat["bottom_flange"],
+        "s-",
+        color=PALETTE[4],
+        ms=2.0,
+        lw=0.9,
+        label="bottom-flange damage",
     )
     ax.axhline(1.0, color="k", lw=0.7, ls=":")
     if math.isfinite(kc_all):
         ax.axvline(kc_all, color="k", ls="--", lw=0.8)
     b = fat.get("buildable")
-    label = "rows not 5d-0.8 m apart"
-    for lo, hi in ((k.min(), b[0]), (b[1], k.max())) if b else ((k.min(), k.max()),):
+    label = "rows not 5d-0.8 m: no layout"
+    for lo, hi in ((k.min(), b[0]), (b[1], k.max())) if b else ():
+        lo, hi = max(lo, k.min()), min(hi, k.max())
         if hi > lo:
             ax.axvspan(
                 lo, hi, facecolor="0.85", edgecolor="0.6", hatch="///", lw=0, alpha=0.5, label=label
             )
             label = None
     notes = []
+
+    def where(x: float) -> str:
+        return "" if b is None or b[0] <= x <= b[1] else " (no layout)"
+
     if math.isfinite(fat["k_governs"]):
         ax.axvline(fat["k_governs"], color=PALETTE[2], lw=1.0)
-        notes.append(f"studs govern below {sci(fat['k_governs'])} N/m$^2$")
+        notes.append(f"studs govern below {sci(fat['k_governs'])} N/m$^2${where(fat['k_governs'])}")
     if math.isfinite(fat["k_damage_1"]):
-        notes.append(f"stud $D$ = 1 at {sci(fat['k_damage_1'])} N/m$^2$")
-    ax.set_title("; ".join(notes) or "studs never govern in the sweep", fontsize=6, pad=2)
-    top = max(np.nanmax(fat["studs"]), np.nanmax(fat["bottom_flange"]), 1.0)
+        notes.append(f"stud $D$ = 1 at {sci(fat['k_damage_1'])} N/m$^2${where(fat['k_damage_1'])}")
+    ax.set_title("\n".join(notes) or "studs never govern in the sweep", fontsize=6, pad=2)
+    drawn = np.concatenate([np.asarray(fat["studs"])[layout], fat["bottom_flange"], [1.0]])
+    top = np.nanmax(drawn)
     ax.set_ylim(1e-6, top * 30.0)
     ax.set_ylabel("fatigue damage\nover design life [-]", fontsize=7)
     ax.tick_params(labelsize=7)
     ax.grid(alpha=0.3, lw=0.4)
-    ax.legend(fontsize=5.5, loc="upper right", framealpha=0.9, edgecolor="none")
 
 
 def plot_speed_envelopes(
@@ -269,8 +339,9 @@ def plot_speed_envelopes(
             squeeze=False,
             constrained_layout=True,
         )
+        scales = _shared_scales({m: sweep.summary[m] for m in ms})
         for ax, m in zip(axes[:, 0], ms):
-            label, unit = _speed_panel(ax, sweep, m, group, over)
+            label, unit = _speed_panel(ax, sweep, m, group, over, scales)
             if sperling_limits and ".sperling" in m:
                 _sperling_grades(ax)
             where = _where(m)
@@ -279,7 +350,7 @@ def plot_speed_envelopes(
                 ax.set_title(where, fontsize=7, loc="left", pad=2)
             ax.grid(True)
         axes[-1, 0].set_xlabel("speed [km/h]", fontsize=7)
-        _legend_above(fig, axes[0, 0], "Envelopes and comfort against speed")
+        _legend_above(fig, axes[:, 0], "Envelopes and comfort against speed")
     return fig
 
 
@@ -303,13 +374,16 @@ def _speed_grouping(sweep, group: str | None) -> tuple[str | None, list[str]]:
     return group, over
 
 
-def _speed_panel(ax, sweep, m: str, group: str | None, over: list[str]) -> tuple[str, str]:
+def _speed_panel(
+    ax, sweep, m: str, group: str | None, over: list[str], scales: dict | None = None
+) -> tuple[str, str]:
     """One metric against speed [km/h]: per group the median and the min-max envelope over
-    the other cases at each speed; returns the panel's (quantity, unit)."""
+    the other cases at each speed; returns the panel's (quantity, unit) (``scales``: the
+    figure's unit of each quantity, :func:`_shared_scales`)."""
     v = np.asarray(sweep.params["speed"], dtype=float)
     speeds = np.unique(v)
     groups = [None] if group is None else list(dict.fromkeys(sweep.params[group].tolist()))
-    label, unit, f = _panel_label(m, sweep.summary[m])
+    label, unit, f = _panel_label(m, sweep.summary[m], scales)
     y = sweep.summary[m] * f
     for gi, g in enumerate(groups):
         sel_g = np.ones(v.size, bool) if g is None else (sweep.params[group] == g)
