@@ -152,7 +152,7 @@ def test_citation_checker_tells_stale_names():
         "sweep.DEFAULT_SLIP_METRICS",
         "_single_cell_box",
         "Result.channels",
-        "beam.py: Connection.line_array",
+        "connection.py: Connection.line_array",
         "Result.channel(name)",
         "MS_INERTIA_AXIAL",
     ]

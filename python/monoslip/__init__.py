@@ -14,7 +14,8 @@ from .crossing.result import Result
 from .crossing.run import simulate
 from .crossing.scenario import Scenario
 from .foundation.blas import one_thread as one_blas_thread
-from .model.beam import BeamResponse, Connection, Modes, Studs, TrackBeam
+from .model.beam import BeamResponse, Modes, TrackBeam
+from .model.connection import Connection, Studs
 from .model.irregularity import Irregularity, ProfileGrid
 from .model.section import CompositeSection, LayerProperties, Material, StudLine
 from .model.speed_profile import SpeedProfile

@@ -22,6 +22,7 @@ def _classes() -> dict:
     out = {}
     for name in (
         "model.beam",
+        "model.connection",
         "model.irregularity",
         "model.section",
         "crossing.scenario",

@@ -637,7 +637,7 @@ def _fatigue_values(fat: dict, values: dict) -> dict:
     """ScenarioSpec fields of the [fatigue] table: studs (and the stiffness they give) and a
     FatigueCheck."""
     from ..assessment.fatigue import FatigueCheck
-    from ..model.beam import Studs
+    from ..model.connection import Studs
 
     out: dict = {}
     studs = {_STUD_KEYS[k]: v for k, v in fat.items() if k in _STUD_KEYS}

@@ -18,7 +18,8 @@ from ..crossing.scenario import Scenario, default_stations
 from ..foundation import parameters
 from ..foundation import validate as check
 from ..foundation.identity import canonical, content_hash, plain
-from ..model.beam import Connection, Studs, TrackBeam
+from ..model.beam import TrackBeam
+from ..model.connection import Connection, Studs
 from ..model.irregularity import Irregularity
 from ..model.speed_profile import SpeedProfile
 from ..model.substructure import Viaduct
