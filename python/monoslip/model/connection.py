@@ -8,6 +8,7 @@ over the webs).  :class:`Studs` is an optional layout of headed studs behind tha
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,8 +100,20 @@ class Studs:
         float
             lines * per_row * k_sc / stiffness [m].
         """
-        k = check.positive("stiffness", stiffness, "N/m^2")
-        return self.lines * self.per_row * self.stud_stiffness / k
+        return self._spacing_of(check.positive("stiffness", stiffness, "N/m^2"))
+
+    def _spacing_of(self, stiffness: float) -> float:
+        """Row spacing [m] of a stiffness [N/m^2] > 0 that has passed its check already."""
+        return self.lines * self.per_row * self.stud_stiffness / stiffness
+
+    def _at_stiffness(self, stiffness: float) -> Studs:
+        """This stud type at the row spacing that gives ``stiffness`` [N/m^2] (checked > 0
+        already): the spacing is derived from the stiffness, so nothing is checked again
+        (the type passed its checks when it was made, and the spacing of a finite
+        stiffness > 0 is > 0)."""
+        out = copy.copy(self)
+        object.__setattr__(out, "spacing", self._spacing_of(stiffness))
+        return out
 
 
 @dataclass(frozen=True)
@@ -136,6 +149,18 @@ class Connection:
                     f"{self.studs.lines} line(s), not {self.stiffness:.6g} N/m^2 on "
                     f"{self.lines}; build it with Connection.from_studs"
                 )
+
+    @classmethod
+    def _of_checked(cls, stiffness: float, lines: int, studs: Studs | None = None) -> Connection:
+        """The connection of a stiffness [N/m^2] and lines that have passed their rules
+        already (a ScenarioSpec checks them when it is made; :meth:`from_studs` derives the
+        stiffness from a checked layout), with ``studs`` taken as they are: the stiffness is
+        the fact, validated once, and reaches the assembly unchanged.  With a stud type,
+        give ``studs._at_stiffness(stiffness)`` (the spacing derived from the stiffness)."""
+        out = cls.__new__(cls)
+        for name, value in (("stiffness", stiffness), ("lines", lines), ("studs", studs)):
+            object.__setattr__(out, name, value)
+        return out
 
     @classmethod
     def from_studs(
@@ -184,7 +209,10 @@ class Connection:
             stud_stiffness=DEFAULT_STUD_STIFFNESS if stud_stiffness is None else stud_stiffness,
             fu=fu,
         )
-        return cls(stiffness=studs.stiffness, lines=studs.lines, studs=studs)
+        # the layout is the fact here: its stiffness is derived, checked once (a tiny spacing
+        # can overflow it), and agrees with the layout by construction
+        k = check.param("connection_stiffness", studs.stiffness, "Connection.from_studs stiffness")
+        return cls._of_checked(k, studs.lines, studs)
 
     @classmethod
     def reference_studs(cls) -> Connection:

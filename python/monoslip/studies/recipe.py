@@ -277,18 +277,19 @@ class ScenarioSpec:
         )
 
     def _connection(self) -> Connection:
-        """The connection: from the stud type at the spacing that gives the stiffness."""
-        k, lines = float(self.connection_stiffness), int(self.connection_lines)
+        """The connection of ``connection_stiffness`` (the fact, checked in __post_init__);
+        with a stud type, the studs at the row spacing derived from it (for the fatigue
+        check)."""
+        k, lines = self.connection_stiffness, self.connection_lines
         if self.studs is None or k == 0.0:
-            return Connection(k, lines)
+            return Connection._of_checked(k, lines)
         check.instance("ScenarioSpec.studs", self.studs, Studs, "a Studs")
         if self.studs.lines != lines:
             raise ValueError(
                 f"ScenarioSpec.studs: {self.studs.lines} stud line(s) but "
                 f"connection_lines = {lines}"
             )
-        st = dataclasses.replace(self.studs, spacing=self.studs.spacing_for(k))
-        return Connection(k, lines, studs=st)
+        return Connection._of_checked(k, lines, self.studs._at_stiffness(k))
 
     def run(self) -> dict:
         """Build, simulate and return ``Result.summary()`` (the run records no vehicle DOF
