@@ -36,3 +36,92 @@ def test_recipe_checks_the_stiffness_once(monkeypatch):
     assert list(beam.lines[:, 0]) == [3e8, 3e8]
     # by hand: spacing = lines per_row k_sc / k = 2 * 3 * 1e8 / 6e8 = 1 m (one rounding)
     assert beam.connection.studs.spacing == pytest.approx(1.0, rel=1e-15)
+
+
+# -- defaults declared once (issue 23) -------------------------------------------------------
+
+
+def _signature_defaults():
+    import monoslip.model.beam as beam
+    import monoslip.model.substructure as sub
+
+    beam_rows = (
+        "spans",
+        "elements_per_span",
+        "damping_ratio",
+        "damping_frequency",
+        "continuous",
+        "nonstructural_mass",
+        "axial_inertia",
+        "rotary_inertia",
+        "element",
+    )
+    irr_rows = ("g0", "seed", "wavelengths", "alignment_g0", "n_harmonics")
+    yield from ((beam.TrackBeam.__init__, name, name) for name in beam_rows)
+    yield sub.Viaduct.__init__, "spans", "spans"
+    yield from ((ms.Irregularity.iso8608, name, name) for name in irr_rows)
+    yield ms.Train.hitachi_large, "cars", "cars"
+    yield ms.Train.hitachi_large, "load", "load"
+    yield ms.Car.hitachi_large, "load", "load"
+
+
+def test_model_defaults_are_the_table_rows():
+    """Guards issue 23: the model signatures' defaults are the rows of
+    foundation/parameters.py themselves (the same objects), not copies that could drift
+    (on main TrackBeam, Irregularity.iso8608 and the presets wrote their own literals)."""
+    import inspect
+
+    from monoslip.foundation import parameters
+
+    for fn, arg, row in _signature_defaults():
+        default = inspect.signature(fn).parameters[arg].default
+        assert default is parameters.by_name(row).default, (fn.__qualname__, arg)
+    for cls, name in ((ms.Connection, "stiffness"), (ms.Connection, "lines"), (ms.Studs, "lines")):
+        row = "connection_stiffness" if name == "stiffness" else "connection_lines"
+        field = cls.__dataclass_fields__[name]
+        assert field.default is parameters.by_name(row).default, (cls.__name__, name)
+
+
+def test_scenario_file_defaults_are_the_dataclass_fields():
+    """Guards issue 23: the [fatigue] and [substructure] keys that set a model field take
+    its default from that field (FatigueCheck, Studs, Pier, PierSection, the elastomeric
+    preset), so the file and the model cannot disagree (on main KEYS wrote literals)."""
+    import inspect
+
+    from monoslip.interfaces.scenario_file import KEYS
+
+    fatigue = {
+        "studs_per_row": (ms.Studs, "per_row"),
+        "stud_stiffness": (ms.Studs, "stud_stiffness"),
+        "stud_fu": (ms.Studs, "fu"),
+        **{
+            name: (ms.FatigueCheck, name)
+            for name in (
+                "trains_per_day",
+                "years",
+                "bottom_flange_category",
+                "top_flange_category",
+                "stud_category",
+                "gamma_Ff",
+                "gamma_Mf",
+                "gamma_Mf_s",
+                "response",
+            )
+        },
+    }
+    substructure = {
+        "pier_height": (ms.Pier, "height"),
+        "pier_elements": (ms.Pier, "elements"),
+        "pier_shape": (ms.PierSection, "shape"),
+        "pier_width": (ms.PierSection, "width"),
+        "pier_depth": (ms.PierSection, "depth"),
+    }
+    for section, table in (("fatigue", fatigue), ("substructure", substructure)):
+        for key, (cls, name) in table.items():
+            assert KEYS[section][key].default is cls.__dataclass_fields__[name].default, key
+    elastomeric = inspect.signature(ms.Bearing.elastomeric).parameters
+    for key, arg in (
+        ("bearing_loss_factor", "loss_factor"),
+        ("bearing_damping_frequency", "frequency"),
+    ):
+        assert KEYS["substructure"][key].default is elastomeric[arg].default, key

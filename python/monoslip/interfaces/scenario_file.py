@@ -18,8 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..assessment.fatigue import FatigueCheck
 from ..foundation import parameters
 from ..foundation import validate as check
+from ..model.connection import Studs
+from ..model.substructure import Bearing, Pier, PierSection
 from ..studies.recipe import ScenarioSpec
 from ..studies.regions import DEFAULT_SLIP_METRICS
 
@@ -42,6 +45,20 @@ class Key:
 _SPEC_DEFAULTS = {f.name: f.default for f in dataclasses.fields(ScenarioSpec)}
 
 
+def _default_of(cls, name: str):
+    """The default of field ``name`` of dataclass ``cls``: a key that sets a model field takes
+    its default from there, so the file and the model cannot disagree."""
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    return f.default_factory() if f.default is dataclasses.MISSING else f.default
+
+
+def _signature_default(function, name: str):
+    """The default of keyword ``name`` of ``function`` (a preset constructor)."""
+    import inspect
+
+    return inspect.signature(function).parameters[name].default
+
+
 def _row_keys(section: str, *names: str) -> dict:
     """The keys of the parameters' rows of ``section`` (only ``names`` if given), in order; a
     key that sets no ScenarioSpec field (speed_kmh) has field ''."""
@@ -57,6 +74,11 @@ def _row_keys(section: str, *names: str) -> dict:
     }
 
 
+def _fc(name: str):
+    """The default of FatigueCheck field ``name`` (the [fatigue] key of the same name)."""
+    return _default_of(FatigueCheck, name)
+
+
 KEYS = {
     "beam": _row_keys("beam"),
     "substructure": {
@@ -67,15 +89,26 @@ KEYS = {
             "support lines on piers: 'none' (rigid supports), "
             "'interior' (abutments rigid) or 'all'",
         ),
-        "pier_height": Key("", "m", 12.0, "foundation to bearing plane, > 0"),
-        "pier_shape": Key("", "-", "rectangle", "'rectangle' or 'circle'"),
-        "pier_width": Key("", "m", 2.0, "side across the line (circle: diameter), > 0"),
-        "pier_depth": Key("", "m", 2.5, "side along the line (rectangle), > 0"),
+        "pier_height": Key(
+            "", "m", _default_of(Pier, "height"), "foundation to bearing plane, > 0"
+        ),
+        "pier_shape": Key("", "-", _default_of(PierSection, "shape"), "'rectangle' or 'circle'"),
+        "pier_width": Key(
+            "",
+            "m",
+            _default_of(PierSection, "width"),
+            "side across the line (circle: diameter), > 0",
+        ),
+        "pier_depth": Key(
+            "", "m", _default_of(PierSection, "depth"), "side along the line (rectangle), > 0"
+        ),
         "pier_wall": Key(
             "", "m", 0.0, "wall of a hollow section, (0, half the smaller side); 0: solid"
         ),
         "pier_material": Key("", "-", "concrete", "'concrete' (C40/50) or 'steel'"),
-        "pier_elements": Key("", "-", 4, "beam-column elements per pier, 1..200"),
+        "pier_elements": Key(
+            "", "-", _default_of(Pier, "elements"), "beam-column elements per pier, 1..200"
+        ),
         "cap_mass": Key("", "kg", 33750.0, "pier-cap mass, >= 0"),
         "cap_inertia": Key(
             "",
@@ -93,11 +126,16 @@ KEYS = {
         "bearing_loss_factor": Key(
             "",
             "-",
-            0.0,
+            _signature_default(Bearing.elastomeric, "loss_factor"),
             "elastomeric bearings: loss factor in [0, 1] made equivalent viscous dashpots "
             "c = eta k / (2 pi f) in each spring direction; 0: none (other bearings: 0 only)",
         ),
-        "bearing_damping_frequency": Key("", "Hz", 2.0, "the frequency f of that equivalence, > 0"),
+        "bearing_damping_frequency": Key(
+            "",
+            "Hz",
+            _signature_default(Bearing.elastomeric, "frequency"),
+            "the frequency f of that equivalence, > 0",
+        ),
     },
     "section": {
         "preset": Key(
@@ -189,22 +227,37 @@ KEYS = {
             "row spacing, > 0; sets the connection stiffness "
             "(instead of [beam] connection_stiffness)",
         ),
-        "studs_per_row": Key("", "-", 2, "studs per row in each line, 1..10"),
-        "stud_stiffness": Key("", "N/m", 1e8, "slip modulus of one stud, > 0 (EN 1994-1-1 A.3(4))"),
-        "stud_fu": Key("", "Pa", 450e6, "stud steel ultimate strength, [300e6, 600e6]"),
-        "trains_per_day": Key("", "1/day", 360.0, "passages per day, > 0"),
-        "years": Key("", "years", 100.0, "design life, > 0"),
+        "studs_per_row": Key(
+            "", "-", _default_of(Studs, "per_row"), "studs per row in each line, 1..10"
+        ),
+        "stud_stiffness": Key(
+            "",
+            "N/m",
+            _default_of(Studs, "stud_stiffness"),
+            "slip modulus of one stud, > 0 (EN 1994-1-1 A.3(4))",
+        ),
+        "stud_fu": Key(
+            "", "Pa", _default_of(Studs, "fu"), "stud steel ultimate strength, [300e6, 600e6]"
+        ),
+        "trains_per_day": Key("", "1/day", _fc("trains_per_day"), "passages per day, > 0"),
+        "years": Key("", "years", _fc("years"), "design life, > 0"),
         "bottom_flange_category": Key(
-            "", "Pa", 80e6, "EN 1993-1-9 detail category of the bottom flange, [36e6, 160e6]"
+            "",
+            "Pa",
+            _fc("bottom_flange_category"),
+            "EN 1993-1-9 detail category of the bottom flange, [36e6, 160e6]",
         ),
         "top_flange_category": Key(
-            "", "Pa", 80e6, "detail category of the top flange (stud welds), [36e6, 160e6]"
+            "",
+            "Pa",
+            _fc("top_flange_category"),
+            "detail category of the top flange (stud welds), [36e6, 160e6]",
         ),
-        "stud_category": Key("", "Pa", 90e6, "stud reference strength dtau_c, > 0"),
-        "gamma_Ff": Key("", "-", 1.0, "partial factor on fatigue loads, [1, 2]"),
-        "gamma_Mf": Key("", "-", 1.35, "partial factor on steel details, [1, 2]"),
-        "gamma_Mf_s": Key("", "-", 1.0, "partial factor on studs, [1, 2]"),
-        "response": Key("", "-", "dynamic", "'dynamic' or 'quasi-static' histories"),
+        "stud_category": Key("", "Pa", _fc("stud_category"), "stud reference strength dtau_c, > 0"),
+        "gamma_Ff": Key("", "-", _fc("gamma_Ff"), "partial factor on fatigue loads, [1, 2]"),
+        "gamma_Mf": Key("", "-", _fc("gamma_Mf"), "partial factor on steel details, [1, 2]"),
+        "gamma_Mf_s": Key("", "-", _fc("gamma_Mf_s"), "partial factor on studs, [1, 2]"),
+        "response": Key("", "-", _fc("response"), "'dynamic' or 'quasi-static' histories"),
     },
     "sweep": {
         "stiffness_min": Key("", "N/m^2", 1e5, "smallest connection stiffness, > 0"),
@@ -578,8 +631,6 @@ def _substructure(sub: dict, n_spans: int) -> dict | None:
 
 def _bearings(k: dict, where: str):
     """The Viaduct bearings of the [substructure] keys ``k`` (None: fork supports)."""
-    from ..model.substructure import Bearing
-
     if k["bearings"] not in ("fork", "pot", "elastomeric"):
         raise ValueError(
             f"{where} bearings = {k['bearings']!r} must be 'fork', 'pot' or 'elastomeric'"
@@ -603,7 +654,7 @@ def _bearings(k: dict, where: str):
 
 def _pier(k: dict, where: str):
     """The Pier of the [substructure] keys ``k``."""
-    from ..model.substructure import PIER_CONCRETE, PIER_STEEL, Pier, PierSection
+    from ..model.substructure import PIER_CONCRETE, PIER_STEEL
 
     try:
         section = PierSection(
@@ -636,9 +687,6 @@ _STUD_KEYS = {
 def _fatigue_values(fat: dict, values: dict) -> dict:
     """ScenarioSpec fields of the [fatigue] table: studs (and the stiffness they give) and a
     FatigueCheck."""
-    from ..assessment.fatigue import FatigueCheck
-    from ..model.connection import Studs
-
     out: dict = {}
     studs = {_STUD_KEYS[k]: v for k, v in fat.items() if k in _STUD_KEYS}
     if studs and "diameter" not in studs:

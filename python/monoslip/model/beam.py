@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _core
+from ..foundation import parameters
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
 from .band import band_to_dense, band_to_sparse
@@ -54,6 +55,8 @@ _ELEMENT_KIND = {"conforming": _core.ELEM_CONFORMING, "paper": _core.ELEM_PAPER}
 _MID_KIND = ("axial",) * 4 + ("vertical", "lateral", "vertical", "lateral") + ("torsion",) * 6
 MODE_KINDS = ("vertical bending", "lateral bending", "torsion", "axial")
 _GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
+#: the beam's defaults: the rows of the one table of recipe parameters
+_DEFAULT = parameters.defaults("recipe")
 
 
 @dataclass(frozen=True)
@@ -281,17 +284,17 @@ class TrackBeam:
 
     def __init__(
         self,
-        spans: Sequence[float] = (30.0,),
+        spans: Sequence[float] = _DEFAULT["spans"],
         section: CompositeSection | None = None,
         connection: Connection | None = None,
-        elements_per_span: int = 30,
-        damping_ratio: float = 0.02,
-        damping_frequency: float = 20.0,
-        continuous: bool = False,
-        nonstructural_mass: float = 0.0,
-        axial_inertia: bool = True,
-        rotary_inertia: bool = False,
-        element: str = "conforming",
+        elements_per_span: int = _DEFAULT["elements_per_span"],
+        damping_ratio: float = _DEFAULT["damping_ratio"],
+        damping_frequency: float = _DEFAULT["damping_frequency"],
+        continuous: bool = _DEFAULT["continuous"],
+        nonstructural_mass: float = _DEFAULT["nonstructural_mass"],
+        axial_inertia: bool = _DEFAULT["axial_inertia"],
+        rotary_inertia: bool = _DEFAULT["rotary_inertia"],
+        element: str = _DEFAULT["element"],
     ):
         spans = check.real_array("spans", spans, "m", ndim=1, low=0.0, low_open=True, min_len=1)
         self.spans = spans

@@ -9,10 +9,12 @@ over the webs).  :class:`Studs` is an optional layout of headed studs behind tha
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..foundation import parameters
 from ..foundation import validate as check
 from .section import CompositeSection
 
@@ -47,7 +49,7 @@ class Studs:
     diameter: float
     spacing: float
     per_row: int = 2
-    lines: int = 2
+    lines: int = parameters.by_name("connection_lines").default
     stud_stiffness: float = DEFAULT_STUD_STIFFNESS
     fu: float = 450e6
 
@@ -116,6 +118,12 @@ class Studs:
         return out
 
 
+#: the defaults of a stud layout (Studs' fields), which Connection.from_studs takes too
+_STUD_DEFAULT = {
+    f.name: f.default for f in dataclasses.fields(Studs) if f.default is not dataclasses.MISSING
+}
+
+
 @dataclass(frozen=True)
 class Connection:
     """Shear connection between slab and girder.
@@ -133,8 +141,8 @@ class Connection:
         check (force per stud).  None: a smeared connection of unknown studs.
     """
 
-    stiffness: float = 1.3e9
-    lines: int = 2
+    stiffness: float = parameters.by_name("connection_stiffness").default
+    lines: int = parameters.by_name("connection_lines").default
     studs: Studs | None = None
 
     def __post_init__(self):
@@ -167,10 +175,10 @@ class Connection:
         cls,
         diameter: float,
         spacing: float,
-        per_row: int = 2,
-        lines: int = 2,
+        per_row: int = _STUD_DEFAULT["per_row"],
+        lines: int = _STUD_DEFAULT["lines"],
         stud_stiffness: float | None = None,
-        fu: float = 450e6,
+        fu: float = _STUD_DEFAULT["fu"],
     ) -> Connection:
         """The connection of a stud layout: stiffness lines * per_row * k_sc / spacing.
 

@@ -30,7 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
+from ..foundation import parameters
 from ..foundation import validate as check
+
+#: the recipe parameters' defaults (foundation/parameters.py), which the presets take too
+_DEFAULT = parameters.defaults("recipe")
 
 SURFACES = {"running": 0, "left": 1, "right": 2}
 PSD = Callable[[np.ndarray], np.ndarray] | tuple | np.ndarray
@@ -376,11 +380,11 @@ class Irregularity:
     @classmethod
     def iso8608(
         cls,
-        g0: float = 16e-6,
-        seed: int = 1,
-        wavelengths: tuple[float, float] = (0.5, 80.0),
-        alignment_g0: float | None = 4e-6,
-        n_harmonics: int = 2048,
+        g0: float = _DEFAULT["g0"],
+        seed: int = _DEFAULT["seed"],
+        wavelengths: tuple[float, float] = _DEFAULT["wavelengths"],
+        alignment_g0: float | None = _DEFAULT["alignment_g0"],
+        n_harmonics: int = _DEFAULT["n_harmonics"],
         faces: str = "independent",
     ) -> Irregularity:
         """Random profiles with the ISO 8608 form ``G(n) = G0 (n/0.1)^-2``.

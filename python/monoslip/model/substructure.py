@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _core
+from ..foundation import parameters
 from ..foundation import validate as check
 from . import channels as cat
 from .beam import TX, TY, TZ, U2, TrackBeam, V, W
@@ -462,7 +463,13 @@ class Viaduct(TrackBeam):
     the substructure too.
     """
 
-    def __init__(self, spans: Sequence[float] = (30.0,), piers=None, bearings=None, **beam):
+    def __init__(
+        self,
+        spans: Sequence[float] = parameters.by_name("spans").default,
+        piers=None,
+        bearings=None,
+        **beam,
+    ):
         self.piers = _pier_list(piers, len(np.atleast_1d(np.asarray(spans, dtype=object))))
         self._bearing_spec = bearings
         super().__init__(spans, **beam)

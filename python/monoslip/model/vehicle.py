@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from .. import _core
+from ..foundation import parameters
 from ..foundation import validate as check
 from . import vehicle_io, vehicle_presets
 from .vehicle_parts import (
@@ -41,6 +42,9 @@ from .vehicle_parts import (
     Coupler,
     Tyre,
 )
+
+#: the recipe parameters' defaults (foundation/parameters.py), which the presets take too
+_DEFAULT = parameters.defaults("recipe")
 
 _TOL = 1e-6  # m; how close a tyre's contact point must be to the beam envelope
 
@@ -526,7 +530,7 @@ class Car:
     # -- presets --
 
     @classmethod
-    def hitachi_large(cls, load: str = "AW2") -> Car:
+    def hitachi_large(cls, load: str = _DEFAULT["load"]) -> Car:
         """Hitachi large-type straddle monorail car (Chongqing lines 2 and 3), docs/theory.md §6.3.
 
         Parameters
@@ -595,7 +599,10 @@ class Train:
 
     @classmethod
     def hitachi_large(
-        cls, cars: int = 4, load: str = "AW2", couplers: Coupler | None = None
+        cls,
+        cars: int = _DEFAULT["cars"],
+        load: str = _DEFAULT["load"],
+        couplers: Coupler | None = None,
     ) -> Train:
         """A train of identical Hitachi large-type cars at the 15.0 m pitch (docs/theory.md §6.3).
 
