@@ -125,3 +125,65 @@ def test_scenario_file_defaults_are_the_dataclass_fields():
         ("bearing_damping_frequency", "frequency"),
     ):
         assert KEYS["substructure"][key].default is elastomeric[arg].default, key
+
+
+# -- k = 0 refused, the no-interaction limit at a tiny k (issue 25 A4) -----------------------
+
+
+def test_zero_stiffness_is_refused_naming_the_key(tmp_path):
+    """Guards issue 25 A4: k = 0 leaves the slab's axial translation a mechanism (the slab is
+    held along the beam only by the studs; tests/test_element.py counts the seventh zero
+    mode), so the factorisation succeeded or failed on rounding (a 25 m span: numpy
+    LinAlgError, no key named).  It is refused up front, naming the key and the range."""
+    from monoslip.interfaces import scenario_file
+
+    for make in (
+        lambda: ms.Connection(0.0),
+        lambda: ms.Connection(stiffness=0.0, lines=1),
+        lambda: ms.TrackBeam(connection=ms.Connection(-0.0)),
+    ):
+        with pytest.raises(ValueError, match=r"Connection.stiffness \[N/m\^2\].*> 0"):
+            make()
+    with pytest.raises(ValueError, match=r"ScenarioSpec.connection_stiffness.*> 0"):
+        ScenarioSpec(connection_stiffness=0.0)
+    with pytest.raises(ValueError, match=r"stiffness\[0\] \[N/m\^2\] must be > 0"):
+        ms.slip_study(_spec(), stiffness=[0.0, 1e9], executor="serial", progress=False)
+    path = tmp_path / "k0.toml"
+    path.write_text("[beam]\nconnection_stiffness = 0.0\n")
+    with pytest.raises(ValueError, match="connection_stiffness"):
+        scenario_file.load(path)
+    path.write_text("[sweep]\nstiffness = [0.0, 1e9]\n")
+    with pytest.raises(ValueError, match=r"\[sweep\] stiffness.*> 0"):
+        scenario_file.load(path)
+
+
+@pytest.mark.parametrize("lines", [1, 2])
+def test_tiny_stiffness_is_the_no_interaction_limit(lines):
+    """The no-interaction limit the refusal points to: at k = 1e-2 N/m^2 the two layers bend
+    apart, midspan deflection P L^3 / (48 (E1I1 + E2I2)) of a simply supported span under a
+    midspan point load (closed form, EI0 from the layers' own bending stiffnesses).  The
+    interaction term is O((alpha L)^2) ~ 1e-11 here; tolerance 1e-8 covers the rounding of
+    the ill-conditioned solve (measured 1.1e-10 on one line, 1.7e-9 on two)."""
+    sec = ms.CompositeSection.reference()
+    P, L = 1e5, 30.0
+    ei0 = sec.concrete.EI_x + sec.steel.EI_x
+    beam = ms.TrackBeam(spans=[L], connection=ms.Connection(1e-2, lines))
+    v = -beam.static(point_loads=[(L / 2, -P)]).deflection(L / 2)
+    assert v == pytest.approx(P * L**3 / (48 * ei0), rel=1e-8)
+
+
+def test_sweep_checks_every_case_before_the_first_runs(tmp_path):
+    """Guards issue 25 A4: a bad case in a list aborts the sweep before anything is computed
+    (nothing in the store), and the error names the case.  On main a recipe error gave no
+    case, and an error of the model (here an approach past the beam's length, a relation
+    only the built Scenario knows) came from a worker after the cases before it ran."""
+    base = _spec(tail=0.0)
+    for bad, match in (
+        ({"connection_stiffness": 0.0}, r"sweep case 1 \(connection_stiffness=0\.0\).*> 0"),
+        ({"connection_stiffness": 1e9, "approach": -1e3}, r"sweep case 1 \(.*approach=-1000"),
+    ):
+        first = {"connection_stiffness": 1e9} | ({"approach": 0.0} if len(bad) == 2 else {})
+        store = tmp_path / f"store{len(bad)}"
+        with pytest.raises(ValueError, match=match):
+            ms.sweep(base, cases=[first, bad], store=store, executor="serial", progress=False)
+        assert not list(store.glob("cases/*.json"))

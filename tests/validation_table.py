@@ -438,7 +438,7 @@ def _rows() -> list[Rule]:
     add("CompositeSection.box", "concrete", "-", "a Material", T, "C50")
     add("CompositeSection.box", "steel", "-", "a Material", T, 345.0)
     # -- beam ------------------------------------------------------------------------------
-    add("Connection", "stiffness", "N/m^2", NONNEG, V, -1.0, NAN)
+    add("Connection", "stiffness", "N/m^2", POS, V, -1.0, NAN, 0.0)
     add("Connection", "lines", "-", "1 or 2", V, 3)
     add("Connection", "studs", "-", "None or a Studs", T, 0.022)
     add(
@@ -937,7 +937,7 @@ def _rows() -> list[Rule]:
     spec_rows = [
         ("spans", "m", "non-empty 1-D, finite, > 0", V, (10.0, 0.0)),
         ("elements_per_span", "-", "integer in [1, 2000]", V, 0),
-        ("connection_stiffness", "N/m^2", NONNEG, V, -1.0),
+        ("connection_stiffness", "N/m^2", POS, V, 0.0),
         ("connection_lines", "-", "1 or 2", V, 3),
         ("damping_ratio", "-", "finite, in [0, 1)", V, 1.0),
         ("damping_frequency", "Hz", POS, V, 0.0),
@@ -1035,6 +1035,15 @@ def _rows() -> list[Rule]:
     add("sweep", "cases", "-", "non-empty list of dicts naming the same axes", V, [])
     add(
         "sweep",
+        "cases",
+        "-",
+        "every case valid, checked before the first runs (the error names the case)",
+        V,
+        Along([{"connection_stiffness": 1e9}, {"connection_stiffness": 0.0}], {"axes": {}}),
+        match="sweep case 1",
+    )
+    add(
+        "sweep",
         "executor",
         "-",
         "None, 'serial', 'threads', 'processes', an Executor or a dask Client",
@@ -1064,10 +1073,11 @@ def _rows() -> list[Rule]:
         {"stifness": [1e9]},
         {},
         {"connection_stiffness": [-1.0]},
+        {"connection_stiffness": [1e9, 0.0]},
         match="stifness|axis|connection_stiffness",
     )
     add("slip_study", "scenario", "-", "as sweep", T, 42)
-    add("slip_study", "stiffness", "N/m^2", "finite, >= 0", V, [-1.0])
+    add("slip_study", "stiffness", "N/m^2", POS, V, [-1.0], [0.0, 1e9])
     add("slip_search", "scenario", "-", "as sweep", T, 42)
     add(
         "slip_search",
@@ -1332,6 +1342,8 @@ def _rows() -> list[Rule]:
         {"beam": {"damping_ratio": 2.0}},
         {"sweep": {"tol": 2.0}},
         {"sweep": {"stiffness": [1.0]}},
+        {"sweep": {"stiffness": [0.0, 1e9]}},
+        {"beam": {"connection_stiffness": 0.0}},
         {"sweep": {"stiffness_count": 1}},
         {"substructure": {"piers": "some"}},
         {"substructure": {"piers": "all", "pier_height": -1.0}},

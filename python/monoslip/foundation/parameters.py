@@ -228,7 +228,9 @@ BEAM: tuple[Parameter, ...] = (
         "N/m^2",
         1.3e9,
         "connection stiffness per unit length (all stud lines)",
-        _NONNEG,
+        _POS,
+        note="0 is refused: the slab, held only by the studs, would slide freely; the "
+        "no-interaction limit is a tiny k (1e-2 sits on EI0 = E1I1 + E2I2 to 2e-9)",
     ),
     _beam(
         "connection_lines",

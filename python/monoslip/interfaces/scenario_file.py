@@ -267,7 +267,7 @@ KEYS = {
             "",
             "N/m^2",
             None,
-            "explicit stiffness list (instead of min/max/count), >= 2 values >= 0",
+            "explicit stiffness list (instead of min/max/count), >= 2 values > 0",
         ),
         "metrics": Key("", "-", list(DEFAULT_SLIP_METRICS), "summary keys of the slip study"),
         "tol": Key("", "-", 0.01, "relative tolerance of the smooth region, (0, 1)"),
@@ -582,7 +582,13 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
         stiff = check.real_array(
-            "[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1, low=0.0, min_len=2
+            "[sweep] stiffness",
+            sweep["stiffness"],
+            "N/m^2",
+            ndim=1,
+            low=0.0,
+            low_open=True,
+            min_len=2,
         )
     else:
         lo, hi = check.band(

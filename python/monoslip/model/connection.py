@@ -132,7 +132,10 @@ class Connection:
     ----------
     stiffness : float
         Total connection stiffness per unit length of beam, summed over stud lines [N/m^2]
-        (force per metre of slip per metre of beam), >= 0.
+        (force per metre of slip per metre of beam), > 0.  Zero is refused: the slab is
+        held along the beam only by the connection, so at k = 0 its axial translation is a
+        mechanism (a singular stiffness matrix); the no-interaction limit is a tiny k (at
+        1e-2 N/m^2 the reference beam's deflection sits on EI0 = E1I1 + E2I2 to 2e-9).
     lines : int
         1: one smeared line on the reference axis (Newmark's classic model); 2: the section's
         stud lines (one over each web), stiffness split by their shares.

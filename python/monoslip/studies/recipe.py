@@ -281,7 +281,7 @@ class ScenarioSpec:
         with a stud type, the studs at the row spacing derived from it (for the fatigue
         check)."""
         k, lines = self.connection_stiffness, self.connection_lines
-        if self.studs is None or k == 0.0:
+        if self.studs is None:
             return Connection._of_checked(k, lines)
         check.instance("ScenarioSpec.studs", self.studs, Studs, "a Studs")
         if self.studs.lines != lines:

@@ -195,7 +195,7 @@ def sweep(
     if store is not None:
         store = check.path("store", store)
 
-    specs = [spec.with_values(**c) for c in combos]
+    specs = [_case(i, c, spec.with_values, **c) for i, c in enumerate(combos)]
     keys = [s.key() for s in specs]
     base_desc = {k: v for k, v in spec.describe().items() if k not in swept}
     manifest = {"format": STORE_FORMAT, "version": __version__, "axes": list(ax), "base": base_desc}
@@ -211,8 +211,9 @@ def sweep(
                 if rec is not None:
                     records[k] = rec
         todo: dict[str, tuple] = {}
-        for k, s, c in zip(keys, specs, combos):
+        for i, (k, s, c) in enumerate(zip(keys, specs, combos)):
             if k not in records and k not in todo:
+                _case(i, c, s.build)  # every model and relation check, before any case runs
                 todo[k] = (s, c)
         _compute(
             todo,
@@ -231,6 +232,18 @@ def sweep(
     return _assemble(
         spec, ax, shape, combos, keys, records, Path(store) if store is not None else None
     )
+
+
+def _case(index: int, values: Mapping, make, /, **kwargs):
+    """``make(**kwargs)`` (a case's recipe or its scenario), a bad input's error naming the
+    case: every case is checked before the first one runs, so a bad case aborts the sweep
+    with nothing computed (not after the cases before it, or in a worker)."""
+    try:
+        return make(**kwargs)
+    except (TypeError, ValueError) as exc:
+        kind = TypeError if isinstance(exc, TypeError) else ValueError
+        where = ", ".join(f"{n}={v!r}" for n, v in values.items())
+        raise kind(f"sweep case {index} ({where}): {exc}") from exc
 
 
 class _NoBar:
@@ -342,7 +355,7 @@ def slip_study(scenario=None, stiffness=None, **kw) -> SweepResult:
     scenario : ScenarioSpec, Scenario or None
         The base case (see :func:`sweep`); None: the default scenario.
     stiffness : array_like or None
-        1-D connection stiffnesses per unit length [N/m^2], >= 0; None (default): 61
+        1-D connection stiffnesses per unit length [N/m^2], > 0; None (default): 61
         log-spaced values from 1e5 to 1e11.
     **kw
         Further keywords of :func:`sweep` (``executor``, ``store``, ``replicates``, other
@@ -356,11 +369,11 @@ def slip_study(scenario=None, stiffness=None, **kw) -> SweepResult:
     Raises
     ------
     ValueError
-        ``stiffness`` is not a 1-D array of finite values >= 0.
+        ``stiffness`` is not a 1-D array of finite values > 0.
     """
     k = (
         DEFAULT_STIFFNESSES
         if stiffness is None
-        else check.real_array("stiffness", stiffness, "N/m^2", ndim=1, low=0.0)
+        else check.real_array("stiffness", stiffness, "N/m^2", ndim=1, low=0.0, low_open=True)
     )
     return sweep(scenario, connection_stiffness=k, **kw)
