@@ -48,7 +48,10 @@ def twist(sec, lines, n, load, element="conforming", k=1.3e9):
 
 def oracle(sec, lines, load, k=1.3e9):
     kw = {"torque": T} if load == "point" else {"distributed_torque": T / L}
-    return fork_span_twist(sec, ms.Connection(k, lines).line_array(sec), L, **kw)
+    table = ms.Connection(k or 1.0, lines).line_array(sec)
+    if k == 0.0:  # the series at k = 0 (a Connection refuses it: the slab would slide)
+        table[:, 0] = 0.0
+    return fork_span_twist(sec, table, L, **kw)
 
 
 @pytest.mark.parametrize("ys_equal", [False, True])

@@ -3,6 +3,7 @@ checked once, and the stud spacing derived from it; the inputs it refuses."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import monoslip as ms
@@ -187,3 +188,40 @@ def test_sweep_checks_every_case_before_the_first_runs(tmp_path):
         with pytest.raises(ValueError, match=match):
             ms.sweep(base, cases=[first, bad], store=store, executor="serial", progress=False)
         assert not list(store.glob("cases/*.json"))
+
+
+# -- the integers 1 or 2 (issue 25 C19) -------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", [True, False, complex(2, 0), np.array([2.0]), 2.0, "2"])
+def test_lines_are_the_integers_one_or_two(bad):
+    """Guards issue 25 C19: ``lines`` is the integer 1 or 2 (on main True, complex(2, 0) and
+    np.array([2.0]) passed, since each compares equal to a choice of 1 or 2); the error
+    names the parameter."""
+    for make, name in (
+        (lambda: ms.Connection(lines=bad), "Connection.lines"),
+        (lambda: ms.Studs(0.022, 0.3, lines=bad), "Studs.lines"),
+        (lambda: ScenarioSpec(connection_lines=bad), "ScenarioSpec.connection_lines"),
+    ):
+        with pytest.raises((TypeError, ValueError), match=name):
+            make()
+    with pytest.raises(ValueError, match=r"Connection.lines \[-\] = 3 .*\[1, 2\]"):
+        ms.Connection(lines=3)
+
+
+def test_lines_of_a_numpy_integer_are_stored_as_int():
+    """A NumPy integer is an integer: accepted, stored as the int it equals."""
+    assert type(ms.Connection(lines=np.int64(1)).lines) is int
+    assert ms.Studs(0.022, 0.3, lines=np.int32(2)) == ms.Studs(0.022, 0.3, lines=2)
+
+
+@pytest.mark.parametrize("bad", [True, np.True_])
+def test_stiffness_refuses_bools(bad):
+    """Issue 25 C19: a stiffness is a real number, not a bool (True would be 1 N/m^2).
+    Already refused on main; kept as a guard with the rule's new lower bound."""
+    with pytest.raises(TypeError, match=r"Connection.stiffness \[N/m\^2\] must be a real"):
+        ms.Connection(stiffness=bad)
+    with pytest.raises(TypeError, match="ScenarioSpec.connection_stiffness"):
+        ScenarioSpec(connection_stiffness=bad)
+    with pytest.raises(TypeError, match="stiffness"):
+        ms.Studs(0.022, 0.3).spacing_for(bad)

@@ -44,8 +44,10 @@ def matrices(
     k=1.3e9, lines=2, inertia=_core.INERTIA_AXIAL, length=LE, sec=SEC, element="conforming"
 ):
     """K, M over the element's live DOFs (the paper element's columns 32, 33 must be 0)."""
-    conn = ms.Connection(stiffness=k, lines=lines)
-    K, M = _core.element_matrices(sec.flat(0.0, element), conn.line_array(sec), length, inertia)
+    table = ms.Connection(stiffness=k or 1.0, lines=lines).line_array(sec)
+    if k == 0.0:  # the element at k = 0, which Connection refuses: this mechanism is why
+        table[:, 0] = 0.0
+    K, M = _core.element_matrices(sec.flat(0.0, element), table, length, inertia)
     n = N_LIVE[element]
     assert not K[n:].any() and not K[:, n:].any() and not M[n:].any() and not M[:, n:].any()
     return K[:n, :n], M[:n, :n]

@@ -228,7 +228,7 @@ def test_sweep_metric_typo_is_refused_before_the_first_case(tmp_path):
     "text,words",
     [
         ("[run]\nspeed_kmh = -60.0", ["[run] speed_kmh = -60 km/h", "(0, 1080] km/h"]),
-        ("[beam]\nstud_lines = 3", ["[beam] stud_lines = 3"]),
+        ("[beam]\nstud_lines = 3", ["[beam] stud_lines [-] = 3", "[1, 2]"]),
         ("[run]\napproach = -100.0", ["[run] approach [m] = -100", "-30 m"]),
         ("[beam]\nspans = [30.0, 0.0]", ["[beam] spans[1] [m] must be > 0, got 0"]),
         ("[section]\nwidth = 850.0", ["width = 850 m", "millimetres", "0.85 m"]),

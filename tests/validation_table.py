@@ -440,6 +440,17 @@ def _rows() -> list[Rule]:
     # -- beam ------------------------------------------------------------------------------
     add("Connection", "stiffness", "N/m^2", POS, V, -1.0, NAN, 0.0)
     add("Connection", "lines", "-", "1 or 2", V, 3)
+    add(
+        "Connection",
+        "lines",
+        "-",
+        "the integer 1 or 2",
+        T,
+        True,
+        complex(2, 0),
+        np.array([2.0]),
+        2.0,
+    )
     add("Connection", "studs", "-", "None or a Studs", T, 0.022)
     add(
         "Connection",
@@ -462,6 +473,7 @@ def _rows() -> list[Rule]:
         for p, u, rule, exc, *bads in studs_rules:
             add(target, p, u, rule, exc, *bads)
     add("Studs", "per_row", "-", "integer in [1, 10]", T, 2.0)
+    add("Studs", "lines", "-", "the integer 1 or 2", T, True, 2.0)
     add("Connection.from_studs", "stud_stiffness", "N/m", "None or finite > 0", T, "1e8")
     # -- fatigue ---------------------------------------------------------------------------
     add("FatigueCheck", "trains_per_day", "1/day", POS, V, 0.0)
@@ -999,6 +1011,7 @@ def _rows() -> list[Rule]:
     ]
     for p, u, rule, exc, bad in spec_rows:
         add("ScenarioSpec", p, u, rule, exc, bad)
+    add("ScenarioSpec", "connection_lines", "-", "the integer 1 or 2", T, True, complex(2, 0))
     prof = "None or (t [s], v [m/s]) pairs: t from 0, non-decreasing, v finite >= 0"
     add("ScenarioSpec", "speed_profile", "s", prof, V, "fast", match="pairs")
     add("ScenarioSpec", "speed_profile", "s", prof, V, [[1.0, 5.0]], match="start at 0")

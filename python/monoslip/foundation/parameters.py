@@ -41,7 +41,9 @@ class Rule:
     Parameters
     ----------
     kind : {'real', 'integer', 'choice', 'bool', 'seed'}
-        The check (``validate.real``, ``integer``, ``choice``, ``boolean``, ``seed``).
+        The check (``validate.real``, ``integer``, ``choice``, ``boolean``, ``seed``).  A
+        choice of numbers is an integer range (``integer`` refuses a bool, a float, a complex
+        and an array, which compare equal to an integer choice).
     low, high : float
         Bounds of a real or an integer, in the parameter's unit.
     low_open, high_open : bool
@@ -85,6 +87,8 @@ class Rule:
             return ""
         lo, hi = self.low, self.high
         if self.kind == "integer":
+            if hi == lo + 1:
+                return f"{int(lo)} or {int(hi)}"
             return f">= {int(lo)}" if hi == math.inf else f"{int(lo)}..{int(hi)}"
         if hi == math.inf:
             return f"{'>' if self.low_open else '>='} {lo:g}"
@@ -237,7 +241,7 @@ BEAM: tuple[Parameter, ...] = (
         "-",
         2,
         "stud lines",
-        _choice(1, 2),
+        _integer(1, 2),
         note="1: one smeared line, 2: the section's lines over the webs",
         key="stud_lines",
     ),

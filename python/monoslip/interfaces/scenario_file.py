@@ -708,7 +708,7 @@ def _fatigue_values(fat: dict, values: dict) -> dict:
                 "[fatigue] stud_spacing and [beam] connection_stiffness both set "
                 "the connection stiffness: give one"
             )
-        lines = int(values.get("connection_lines", 2))
+        lines = values.get("connection_lines", _SPEC_DEFAULTS["connection_lines"])
         try:
             st = Studs(**{"spacing": 1.0, **studs}, lines=lines)
         except (TypeError, ValueError) as exc:

@@ -61,7 +61,9 @@ class Studs:
         object.__setattr__(
             self, "per_row", check.integer("Studs.per_row", self.per_row, low=1, high=10)
         )
-        check.param("connection_lines", self.lines, "Studs.lines")
+        object.__setattr__(
+            self, "lines", check.param("connection_lines", self.lines, "Studs.lines")
+        )
         check.fields(self, ("stud_stiffness",), "N/m", check.positive)
         check.fields(
             self, ("fu",), "Pa", lambda n, v, u: check.real(n, v, u, low=300e6, high=600e6)
@@ -150,7 +152,9 @@ class Connection:
 
     def __post_init__(self):
         check.param("connection_stiffness", self.stiffness, "Connection.stiffness")
-        check.param("connection_lines", self.lines, "Connection.lines")
+        object.__setattr__(
+            self, "lines", check.param("connection_lines", self.lines, "Connection.lines")
+        )
         check.instance("Connection.studs", self.studs, Studs, "a Studs", optional=True)
         if self.studs is not None:
             k = self.studs.stiffness
