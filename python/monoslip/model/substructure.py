@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _core
+from ..foundation import parameters
 from ..foundation import validate as check
 from . import channels as cat
 from .beam import TX, TY, TZ, U2, TrackBeam, V, W
@@ -464,7 +465,7 @@ class Viaduct(TrackBeam):
 
     def __init__(
         self,
-        spans: Sequence[float] = (30.0,),
+        spans: Sequence[float] = parameters.by_name("spans").default,
         piers: Pier | Sequence[Pier | None] | None = None,
         bearings: Bearing | Sequence[Bearing] | None = None,
         **beam,
