@@ -111,6 +111,31 @@ def _describe_run(sc: Scenario, mode: str) -> dict:
     return out
 
 
+def _vertical_frequencies(beam) -> tuple[float, float]:
+    """The first and third vertical bending frequencies of the beam [Hz] (EN 1990
+    A2.4.4.2.1's fundamental and third mode of the member; NaN for a third the lowest
+    48 modes do not hold)."""
+    n_dof = beam.n_dof
+    for n in (12, 24, 48):
+        m = beam.modes(min(n, n_dof), method="dense" if n_dof <= 3000 else "lanczos")
+        f = [fr for fr, k in zip(m.frequencies, m.kind, strict=True) if k == "vertical bending"]
+        if len(f) >= 3 or n >= n_dof:
+            break
+    f = [float(x) for x in f] + [float("nan")] * 3
+    return f[0], f[2] if np.isfinite(f[2]) else f[0]
+
+
+def _station_span(sc, owner: str) -> float:
+    """Length of the span a station lies in [m]."""
+    from .scenario import _station
+
+    z, span = _station(sc.stations[owner])
+    if span is None:
+        e, _ = sc.beam._locate_in_span([float(z)], None)
+        span = int(sc.beam.elem_span[int(e[0])])
+    return float(sc.beam.spans[int(span)])
+
+
 @dataclass(eq=False)  # histories are arrays: equality is identity
 class Result:
     """Time histories and summary of one run.
@@ -298,6 +323,7 @@ class Result:
             s["error_vs_exact"] = float(self.meta["error_vs_exact"])
         why: dict = {}
         self._summarize_beam(s, why)
+        self._summarize_design(s, why)
         self._summarize_cars(s, why)
         if (self.meta.get("fatigue_inputs") or {}).get("studs") is not None:
             s.update(self.fatigue().summary())
@@ -345,6 +371,66 @@ class Result:
             if peak == 0.0:  # a support holds this quantity: nothing to report
                 for key in keys:
                     s[key] = nan
+                    why[key] = "the channel is identically zero here (held by a support)"
+
+    def _summarize_design(self, s: dict, why: dict) -> None:
+        """The design checks at every station (keys: the catalogue's ``DESIGN_CHECKS``):
+        the deck acceleration over the EN 1990 A2.4.4.2.1 band (its band, f1 and f3 put in
+        ``meta['en1990_band']``) and the utilisations of the scenario's ``design_limits``
+        (deck acceleration, deflection of the station's span)."""
+        from ..assessment import indices
+        from ..assessment.limits import DesignLimits
+
+        stations = {}
+        for name in self.channels:
+            c = cat.parse(name)
+            if c is not None and c.family.key == "station":
+                stations.setdefault(c.owner, set()).add(c.quantity.key)
+        if not stations:
+            return
+        try:
+            sc = self.scenario()
+        except ValueError as exc:  # a hand-made or old result: no beam to take modes of
+            for owner, qs in stations.items():
+                for metric, quantities in cat.DESIGN_CHECKS.items():
+                    for q in set(quantities) & qs:
+                        key = f"beam.{owner}.{q}.{metric}"
+                        s[key], why[key] = float("nan"), f"no scenario in the result: {exc}"
+            return
+        limits = sc.design_limits if sc.design_limits is not None else DesignLimits()
+        band = self.meta.get("en1990_band")
+        if band is None:
+            f1, f3 = _vertical_frequencies(sc.beam)
+            band = {
+                "f1_hz": f1,
+                "f3_hz": f3,
+                "f_max_hz": indices.en1990_band(f1, f3),
+                "modes": "first and third vertical bending modes of TrackBeam.modes",
+                "filter": f"Butterworth order {indices.EN1990_FILTER_ORDER}, zero phase, "
+                "-3 dB at f_max",
+            }
+            self.meta["en1990_band"] = band
+        for owner, qs in stations.items():
+            acc = cat.station_channel(owner, cat.STATION["v_acc"])
+            if "v_acc" in qs:
+                key = f"{acc}.{cat.EN1990_PEAK}"
+                x = self.channels[acc]
+                if not np.any(x):  # a support holds it
+                    s[key] = float("nan")
+                    why[key] = "the channel is identically zero here (held by a support)"
+                elif self.dt > 0 and band["f_max_hz"] < 0.5 / self.dt and x.size >= 32:
+                    s[key] = float(indices.band_limited_peak(x, self.dt, band["f_max_hz"]))
+                else:  # the sampled band is inside the EN 1990 band: nothing to take away
+                    s[key] = float(np.max(np.abs(x)))
+                s[f"{acc}.{cat.UTILISATION}"] = s[key] / limits.deck_acceleration
+            v = cat.station_channel(owner, cat.STATION["v"])
+            if "v" in qs:
+                span = _station_span(sc, owner)
+                peak = s.get(f"{v}.peak", float("nan"))
+                s[f"{v}.{cat.UTILISATION}"] = peak * limits.span_over_deflection / span
+            for q in ("v_acc", "v"):
+                key = f"{cat.station_channel(owner, cat.STATION[q])}.{cat.UTILISATION}"
+                if key in s and not np.isfinite(s[key]):
                     why[key] = "the channel is identically zero here (held by a support)"
 
     def _comfort(self, rated: list) -> tuple[dict, str | None]:

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..assessment.fatigue import FatigueCheck
+from ..assessment.limits import DesignLimits
 from ..foundation import parameters
 from ..foundation import validate as check
 from ..model.beam import TrackBeam
@@ -39,6 +40,9 @@ class Scenario:
         (traffic, detail categories, partial factors); None: ``FatigueCheck()`` defaults.
         The run records the fatigue channels (connector force, steel N and M at every
         element end) when this is given or the connection has a stud layout.
+    design_limits : DesignLimits or None
+        Limits of the design checks in ``Result.summary()`` (deck acceleration, deflection,
+        deck twist, each with its source); None: ``DesignLimits()`` defaults.
     {parameters}
 
     Notes
@@ -76,6 +80,7 @@ class Scenario:
     park: bool = _RUN["park"]
     fatigue: FatigueCheck | None = None
     vehicle_dofs: bool = _RUN["vehicle_dofs"]
+    design_limits: DesignLimits | None = None
 
     def __post_init__(self):
         # the run parameters' own rules (their rows in parameters.RUN), then the rest
@@ -132,6 +137,13 @@ class Scenario:
         check.instance("Scenario.beam", self.beam, TrackBeam, "a TrackBeam")
         check.instance(
             "Scenario.fatigue", self.fatigue, FatigueCheck, "a FatigueCheck", optional=True
+        )
+        check.instance(
+            "Scenario.design_limits",
+            self.design_limits,
+            DesignLimits,
+            "a DesignLimits",
+            optional=True,
         )
         if (
             self.fatigue is not None

@@ -132,6 +132,17 @@ def _n_steel(f: FieldTable, beam):
     return beam.section.steel.EA * f[F_DU2]
 
 
+#: the peak of a deck acceleration over the EN 1990 A2.4.4.2.1 band,
+#: 'beam.<station>.v_acc.peak_en1990' (assessment.indices.band_limited_peak; the band in
+#: ``Result.meta['en1990_band']``)
+EN1990_PEAK = "peak_en1990"
+#: a design check's value / limit (assessment.limits.DesignLimits), '<channel>.utilisation':
+#: the deck acceleration ('beam.<station>.v_acc.utilisation', of the band-limited peak),
+#: and deflection ('beam.<station>.v.utilisation', of L / ratio)
+UTILISATION = "utilisation"
+#: the quantities each design check reads: {statistic: quantity keys}
+DESIGN_CHECKS = {EN1990_PEAK: ("v_acc",), UTILISATION: ("v_acc", "v")}
+
 #: beam.<station>.<quantity>: element fields at a named station (probe order)
 STATION = _rows(
     Quantity(
@@ -165,7 +176,10 @@ STATION = _rows(
         r"\ddot v",
         SRC_ACC,
         field=lambda f, beam: f[F_V],
-        metric_labels=(("peak", ("peak beam vert. acc.", "mm/s$^2$", 1e3)),),
+        metric_labels=(
+            ("peak", ("peak beam vert. acc.", "mm/s$^2$", 1e3)),
+            (EN1990_PEAK, ("peak beam vert. acc., EN 1990 band", "mm/s$^2$", 1e3)),
+        ),
     ),
     Quantity("w_acc", "m/s^2", "lateral acceleration", r"\ddot w", SRC_ACC, lambda f, beam: f[F_W]),
     Quantity(
@@ -537,7 +551,13 @@ def error_group(name: str) -> str | None:
 
 #: statistics of a channel in the summary, '<channel>.<statistic>', with their unit (None:
 #: the channel's)
-STATISTICS = {"peak": None, "dynamic": None, "impact_factor": "-"}
+STATISTICS = {
+    "peak": None,
+    "dynamic": None,
+    "impact_factor": "-",
+    EN1990_PEAK: None,
+    UTILISATION: "-",
+}
 #: the run's own scalars
 RUN_METRICS = {"alpha_L": "-", "error_vs_exact": "-"}
 #: comfort indices per car, 'car<i>.<index>' (assessment.indices), with their unit and
@@ -596,6 +616,7 @@ _METRIC_UNITS = {
     **{k: unit for k, (unit, _) in COMFORT.items()},
     **TYRE_METRICS,
     "impact_factor": STATISTICS["impact_factor"],
+    UTILISATION: STATISTICS[UTILISATION],
 }
 
 

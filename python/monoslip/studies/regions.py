@@ -51,6 +51,8 @@ DEFAULT_SLIP_METRICS = (
     "car0.sperling_v",
     "beam.midspan.v.impact_factor",
     "beam.midspan.v_acc.peak",
+    # beside the raw peak: over the EN 1990 A2.4.4.2.1 band, independent of dt
+    "beam.midspan.v_acc.peak_en1990",
 )
 
 _ABSOLUTE = re.compile(r"\.slip\.(peak|dynamic)$")
