@@ -275,6 +275,10 @@ TARGETS: dict[str, Callable] = {
     "indices.unloading_margin": _call(
         ix.unloading_margin, lambda: dict(forces=[1.0, 2.0], preload=1.0)
     ),
+    "indices.band_limited_peak": _call(
+        ix.band_limited_peak, lambda: dict(acc=np.zeros(100), dt=1e-3, f_max=30.0)
+    ),
+    "indices.en1990_band": _call(ix.en1990_band, lambda: dict(f1=4.0, f3=36.0)),
     "indices.comfort_summary": _call(
         ix.comfort_summary,
         lambda: dict(acc_vertical=np.zeros(3000), acc_lateral=np.zeros(3000), dt=1e-3),
@@ -361,6 +365,7 @@ EXEMPT: dict[tuple[str, str], str] = {
     ("slip_search", "absolute"): "checked by slip_regions after the first round",
     ("Irregularity.none", "-"): "no parameters",
     ("Viaduct", "beam"): "forwarded to TrackBeam, whose rows check each keyword",
+    ("indices.band_limited_peak", "axis"): "numpy's axis: numpy names a bad one (AxisError)",
 }
 
 V, T = ValueError, TypeError
@@ -525,6 +530,20 @@ def _rows() -> list[Rule]:
     add("TrackBeam", "section", "-", "a CompositeSection", T, "box")
     add("TrackBeam", "connection", "-", "a Connection", T, 1e9)
     add("Scenario", "fatigue", "-", "None or a FatigueCheck", T, "EN 1993-1-9")
+    add("Scenario", "design_limits", "-", "None or a DesignLimits", T, {"deck_acceleration": 5})
+    add(
+        "indices.band_limited_peak",
+        "acc",
+        "m/s²",
+        "finite, >= 32 samples",
+        V,
+        [0.0] * 31,
+        [NAN] * 40,
+    )
+    add("indices.band_limited_peak", "dt", "s", POS, V, 0.0)
+    add("indices.band_limited_peak", "f_max", "Hz", "in (0, 1 / (2 dt))", V, 0.0, 500.0)
+    add("indices.en1990_band", "f1", "Hz", POS, V, 0.0)
+    add("indices.en1990_band", "f3", "Hz", "finite, >= f1", V, 3.0)
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", V, 0, 2001)
     add("TrackBeam", "elements_per_span", "-", "integer in [1, 2000]", T, 4.0)
     add("TrackBeam", "damping_ratio", "-", "finite, in [0, 1)", V, 1.0, -0.01)
