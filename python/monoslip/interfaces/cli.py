@@ -6,22 +6,28 @@ import argparse
 import contextlib
 import json
 import math
+import os
 import re
 import sys
+import tempfile
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
 
+from .._core import RunawayError
 from ..crossing.channels import summary_unit
 from ..crossing.run import simulate
 from ..foundation.figstyle import save, scenario_caption, sci
 from ..model.beam import Connection, TrackBeam
 from ..model.section import CompositeSection
 from ..model.speed_profile import SpeedProfile
+from ..studies.executors import DASK_CONNECT_TIMEOUT, connect_dask
 from ..studies.fatigue_study import stiffness_trade_off
 from ..studies.regions import DEFAULT_SLIP_METRICS
 from ..studies.search import slip_search
+from ..studies.store import StoreInUseError
 from ..studies.sweep import slip_study
 from ..verification import verify
 from . import scenario_file
@@ -37,6 +43,7 @@ def _beam_report(args) -> int:
         connection=Connection(args.stiffness),
         elements_per_span=args.elements,
     )
+    out = _output_directory(args.out)
     L = args.span
     g = 9.81
     state = beam.static(
@@ -44,8 +51,6 @@ def _beam_report(args) -> int:
     )
     z = np.linspace(0.0, L, 301)
     modes = beam.modes(args.modes)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     summary = _beam_summary(beam, state, modes, args.load)
     _print_beam_summary(beam, summary)
     (out / "beam_summary.json").write_text(json.dumps(summary, indent=2))
@@ -66,6 +71,24 @@ def _beam_report(args) -> int:
     save(fig, out / "beam.png", parallel=True)
     print(f"  wrote {out / 'beam_summary.json'} and {out / 'beam.png'} (with .pdf, .svg)")
     return 0
+
+
+def _output_directory(out) -> Path:
+    """The ``--out`` directory, created, after checking that a file can be written in it: an
+    unwritable directory is refused before anything is computed (``PermissionError`` naming
+    it), a file in its place is ``FileExistsError``."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"--out {str(out)!r} is a file, not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise PermissionError(
+            f"--out {str(out)!r}: cannot write there ({exc.strerror or exc}); nothing was computed"
+        ) from None
+    return out
 
 
 def _beam_summary(beam, state, modes, load: float) -> dict:
@@ -125,8 +148,7 @@ def _run(args) -> int:
         return 0
     sf = scenario_file.load(args.scenario)
     sc = sf.spec.build()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output_directory(args.out)
     res = simulate(sc)
     summary = res.summary()
     res.save(out / "run")
@@ -235,6 +257,7 @@ def _sweep(args) -> int:
         scenario=sf.spec,
         out=args.out,
         scheduler=args.scheduler,
+        scheduler_timeout=args.scheduler_timeout,
         workers=args.workers,
         stiffness=sf.stiffness,
         metrics=sf.metrics if args.scenario else None,
@@ -271,7 +294,7 @@ def sweep_main(args) -> int:
 
     ``args`` has ``.scenario`` (Scenario, ScenarioSpec or None for the default), ``.out``
     (directory), ``.scheduler`` (Dask scheduler address or None), ``.workers`` (int or
-    None); optional ``.stiffness`` (sequence [N/m^2]), ``.metrics``, ``.tol``,
+    None); optional ``.scheduler_timeout`` [s], ``.stiffness`` (sequence [N/m^2]), ``.metrics``, ``.tol``,
     ``.progress``, ``.full_grid``.  Runs the slip study (by default the adaptive search of
     :func:`~monoslip.studies.search.slip_search`, which runs only the grid points that locate each
     metric's critical stiffness; ``.full_grid`` runs every point), prints the critical
@@ -279,8 +302,7 @@ def sweep_main(args) -> int:
     every summary key), ``slip_regions.csv``/``slip_regions.json``, the store ``store/`` and
     ``slip_regions.png`` under ``out``.
     """
-    out = Path(getattr(args, "out", None) or "out")
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output_directory(getattr(args, "out", None) or "out")
     chosen = getattr(args, "metrics", None)
     metrics = list(chosen or DEFAULT_SLIP_METRICS)
     tol = float(getattr(args, "tol", None) or 0.01)
@@ -308,19 +330,13 @@ def sweep_main(args) -> int:
 
 
 @contextlib.contextmanager
-def _executor(scheduler: str | None):
-    """The Dask client of the scheduler at ``scheduler`` (closed on leaving), or None (the
-    studies' own executor)."""
+def _executor(scheduler: str | None, timeout: float = DASK_CONNECT_TIMEOUT):
+    """The Dask client of the scheduler at ``scheduler`` (closed on leaving; ``OSError`` if
+    none answers within ``timeout`` [s]), or None (the studies' own executor)."""
     if not scheduler:
         yield None
         return
-    try:
-        from distributed import Client
-    except ImportError as exc:
-        raise ValueError(
-            "--scheduler needs dask.distributed (pip install 'dask[distributed]')"
-        ) from exc
-    client = Client(scheduler)
+    client = connect_dask(scheduler, timeout=timeout)
     try:
         yield client
     finally:
@@ -337,7 +353,8 @@ def _run_slip_study(args, store: Path, chosen, tol: float, metrics: list) -> tup
         progress=bool(getattr(args, "progress", True)),
     )
     scenario = getattr(args, "scenario", None)
-    with _executor(getattr(args, "scheduler", None)) as executor:
+    timeout = getattr(args, "scheduler_timeout", None) or DASK_CONNECT_TIMEOUT
+    with _executor(getattr(args, "scheduler", None), timeout) as executor:
         t0 = time.perf_counter()
         if getattr(args, "full_grid", False):
             sw = slip_study(scenario, executor=executor, **kw)
@@ -431,6 +448,11 @@ def _print_trade_off(fat: dict) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="monoslip", description=__doc__)
+    p.add_argument(
+        "--traceback",
+        action="store_true",
+        help=f"show the Python traceback of an error (also: {TRACEBACK_ENV}=1)",
+    )
     sub = p.add_subparsers(dest="command", required=True)
     b = sub.add_parser("beam", help="static deflection, slip, alpha L and modes of a beam")
     b.add_argument("--span", type=float, default=30.0, help="span [m] (default 30)")
@@ -473,6 +495,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--scheduler",
         default=None,
         help="Dask scheduler address (tcp://host:port) to run the cases on",
+    )
+    w.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=DASK_CONNECT_TIMEOUT,
+        help=f"seconds to wait for the scheduler to answer (default {DASK_CONNECT_TIMEOUT:g})",
     )
     w.add_argument(
         "--workers", type=int, default=None, help="local worker count (default: all cores)"
@@ -521,11 +549,72 @@ def main(argv=None) -> int:
         ):
             argv[i - 1 : i + 1] = [f"{argv[i - 1]}={argv[i]}"]
     args = parser.parse_args(argv)
+    if args.traceback or os.environ.get(TRACEBACK_ENV, "") not in ("", "0"):
+        return args.func(args)  # the full traceback of any error
     try:
         return args.func(args)
-    except (ValueError, TypeError) as exc:
-        print(f"monoslip: error: {exc}", file=sys.stderr)
+    except INPUT_ERRORS as exc:
+        print(f"monoslip: error: {_error_line(args, exc)}", file=sys.stderr)
         return 2
+    except Exception as exc:  # noqa: BLE001 - a bug: say so in one line and how to see it
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        print(
+            f"monoslip: internal error: {_error_line(args, exc)} (at "
+            f"{Path(where.filename).name}:{where.lineno}); please report it; rerun with "
+            f"--traceback (or {TRACEBACK_ENV}=1) for the traceback",
+            file=sys.stderr,
+        )
+        return 3
+
+
+#: environment variable that makes every error show its traceback (as ``--traceback``)
+TRACEBACK_ENV = "MONOSLIP_TRACEBACK"
+
+#: the package's documented errors (docs/guide.md, Errors): one line naming the input, exit
+#: status 2.  OSError covers the output directory (PermissionError, IsADirectoryError,
+#: FileExistsError) and the Dask scheduler; RecursionError a file nested too deeply.
+INPUT_ERRORS = (
+    ValueError,
+    TypeError,
+    ArithmeticError,
+    RunawayError,
+    StoreInUseError,
+    MemoryError,
+    RecursionError,
+    OSError,
+)
+
+#: the longest error line printed (a message that echoes a huge input is cut)
+MAX_ERROR_CHARS = 2000
+
+
+def _input_words(args) -> str:
+    """The input of the command, to name in an error: the scenario file, or the beam's
+    options."""
+    if args.command == "beam":
+        return (
+            f"monoslip beam --span {args.span:g} --stiffness {args.stiffness:g} "
+            f"--elements {args.elements} --load {args.load:g} --modes {args.modes}"
+        )
+    if args.command == "verify":
+        return "monoslip verify"
+    return str(args.scenario) if args.scenario else "the default scenario"
+
+
+def _error_line(args, exc: BaseException) -> str:
+    """One line: the input, the error's kind (unless a ValueError/TypeError, whose message
+    names the parameter) and its message, cut to MAX_ERROR_CHARS."""
+    msg = " ".join(str(exc).split()) or "(no message)"
+    if isinstance(exc, MemoryError) and not str(exc):
+        msg = "out of memory: reduce the run (tail, dt, decimate, stations) or the sweep"
+    if isinstance(exc, RecursionError):
+        msg = f"nested too deeply to read ({msg})"
+    kind = "" if type(exc) in (ValueError, TypeError) else f"{type(exc).__name__}: "
+    where = _input_words(args)
+    line = msg if msg.startswith(where) else f"{where}: {kind}{msg}"
+    if len(line) > MAX_ERROR_CHARS:
+        line = line[: MAX_ERROR_CHARS - 30] + f"... ({len(line)} characters)"
+    return line
 
 
 def _speed_words(speed) -> str:

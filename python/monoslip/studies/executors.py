@@ -18,6 +18,9 @@ from ..foundation import validate as check
 from ..foundation.blas import one_thread
 from .recipe import ScenarioSpec
 
+#: how long [s] :func:`connect_dask` waits for a Dask scheduler to answer by default
+DASK_CONNECT_TIMEOUT = 30.0
+
 _PROCESS_LIMITED = False
 _BLAS_HOLD: list = []  # keeps the worker process's limit object alive
 
@@ -130,3 +133,55 @@ def dispatch(todo, finish, executor, workers, batch_size):
     finally:
         if owned:
             ex.shutdown(wait=True, cancel_futures=True)
+
+
+def connect_dask(address: str, timeout: float = DASK_CONNECT_TIMEOUT):
+    """A ``distributed.Client`` of the Dask scheduler at ``address`` (``tcp://host:port``),
+    after checking within ``timeout`` [s] that a Dask scheduler answers there.
+
+    ``distributed.Client(address)`` waits forever on a listener that accepts and stays
+    silent, and reads another protocol's bytes (an HTTP server) as a frame length; here the
+    scheduler must answer an ``identity`` request within ``timeout``, else ``OSError``
+    naming the address.  Needs ``dask.distributed`` (``ValueError`` naming the extra without).
+    """
+    timeout = check.positive("scheduler timeout", timeout, "s")
+    if not isinstance(address, str) or not address:
+        raise TypeError(f"scheduler address must be a non-empty str, got {address!r}")
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise ValueError(
+            "a Dask scheduler needs dask.distributed (pip install 'dask[distributed]')"
+        ) from exc
+    with cf.ThreadPoolExecutor(1) as pool:  # its own event loop, also under a running one
+        fault = pool.submit(_probe_scheduler, address, timeout).result()
+    if fault:
+        raise OSError(f"Dask scheduler {address!r}: {fault} (timeout {timeout:g} s)")
+    return Client(address, timeout=timeout)
+
+
+def _probe_scheduler(address: str, timeout: float) -> str | None:
+    """None if a Dask scheduler at ``address`` answers ``identity`` within ``timeout`` [s],
+    else what went wrong."""
+    import asyncio
+
+    async def probe():
+        from distributed.comm import connect
+
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            reply = await comm.read()
+        finally:
+            comm.abort()
+        return reply
+
+    try:
+        reply = asyncio.run(asyncio.wait_for(probe(), timeout))
+    except (asyncio.TimeoutError, TimeoutError):
+        return "no Dask scheduler answered"
+    except Exception as exc:  # noqa: BLE001 - any fault of the peer is "not a scheduler"
+        return f"cannot connect ({type(exc).__name__}: {' '.join(str(exc).split())[:200]})"
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        return "the peer is not a Dask scheduler"
+    return None

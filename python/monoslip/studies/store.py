@@ -31,6 +31,10 @@ def atomic_write(path: Path, text: str) -> None:
         raise
 
 
+class StoreInUseError(RuntimeError):
+    """The store is locked by another sweep (a RuntimeError, as before it had its own type)."""
+
+
 class Store:
     """The case files of one sweep under ``root``, locked for this process until
     :meth:`close`; a manifest of another sweep is a ValueError naming what differs."""
@@ -48,7 +52,7 @@ class Store:
             pass
         except OSError as exc:
             self._lock.close()
-            raise RuntimeError(f"store {str(self.root)!r} is in use by another sweep") from exc
+            raise StoreInUseError(f"store {str(self.root)!r} is in use by another sweep") from exc
         for p in self.cases.glob(".tmp-*.part"):  # left by a killed run (we hold the lock)
             p.unlink(missing_ok=True)
         mpath = self.root / "sweep.json"

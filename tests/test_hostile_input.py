@@ -1,0 +1,250 @@
+"""Hostile input (issue 25, part C): every documented package error reaches the command line
+as one line naming the input with exit status 2, an unexpected one says how to see its
+traceback, a silent Dask address does not hang.  Each test guards an input that ended in a
+Python traceback or a hang before."""
+
+from __future__ import annotations
+
+import http.server
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from monoslip.interfaces import cli
+from monoslip.studies.executors import connect_dask
+from monoslip.studies.store import Store
+from test_cli import SMALL  # the fast one-car scenario of the command-line tests
+
+
+def _with(text: str, section: str, lines: str) -> str:
+    """SMALL with ``lines`` put at the head of ``[section]`` (replacing keys they name)."""
+    names = {ln.split("=")[0].strip() for ln in lines.splitlines() if "=" in ln}
+    kept = [ln for ln in text.splitlines() if ln.split("=")[0].strip() not in names]
+    i = kept.index(f"[{section}]")
+    return "\n".join(kept[: i + 1] + lines.splitlines() + kept[i + 1 :]) + "\n"
+
+
+def _one_error_line(capsys, *words) -> str:
+    """The stderr of a failed command: exactly one line, naming every one of ``words``."""
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("monoslip: error: "), err
+    assert "Traceback" not in err
+    for w in words:
+        assert w in lines[0], (w, err)
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    "section,lines,words",
+    [
+        # g = 1e300 makes the first step non-finite (RunawayError)
+        ("run", "g = 1e300", ["RunawayError", "blew up"]),
+        # a sine of amplitude 1e300 m: the first step non-finite (RunawayError)
+        (
+            "irregularity",
+            'kind = "sine"\namplitude = 1e300\nwavelength = 5.0',
+            ["RunawayError"],
+        ),
+        # a 1e300 m span overflows the assembly (ArithmeticError)
+        ("beam", "spans = [1e300]", ["ArithmeticError", "not finite"]),
+    ],
+)
+def test_run_errors_are_one_line_naming_the_file(tmp_path, capsys, section, lines, words):
+    """RunawayError and ArithmeticError of `monoslip run` (tracebacks before)."""
+    f = tmp_path / "bad.toml"
+    f.write_text(_with(SMALL, section, lines))
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    _one_error_line(capsys, str(f), *words)
+
+
+def test_run_output_beyond_memory_is_one_line(tmp_path, capsys):
+    """The default train with 45000 s of tail: > 4e9 output values, a MemoryError (refused
+    before the run) that was a traceback before."""
+    f = tmp_path / "bad.toml"
+    f.write_text('[run]\ntail = 45000\n[irregularity]\nkind = "none"\n')
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    _one_error_line(capsys, str(f), "MemoryError", "exceeds")
+
+
+def test_nested_stations_are_a_named_error(tmp_path, capsys):
+    """`[run] stations` nested 3000 deep: a RecursionError traceback of the TOML reader
+    before; now one line naming the file."""
+    f = tmp_path / "nest.toml"
+    f.write_text(SMALL + "\n[run.stations]\na = " + "[" * 3000 + "1" + "]" * 3000 + "\n")
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    _one_error_line(capsys, str(f), "nested")
+
+
+def test_beam_span_overflow_is_one_line(tmp_path, capsys):
+    """`monoslip beam --span 1e300`: an ArithmeticError traceback before."""
+    assert cli.main(["beam", "--span", "1e300", "--out", str(tmp_path)]) == 2
+    _one_error_line(capsys, "--span 1e+300", "ArithmeticError")
+
+
+def _unwritable_directory(tmp_path: Path) -> Path | None:
+    """A directory this process cannot write in: a read-only one (not for root, whom the mode
+    does not stop), else /sys (read-only to root too); None if neither is."""
+    d = tmp_path / "ro"
+    d.mkdir()
+    d.chmod(0o555)
+    for cand in (d, Path("/sys")):
+        try:
+            with tempfile.TemporaryFile(dir=cand):
+                pass
+        except OSError:
+            return cand
+    return None
+
+
+def test_unwritable_out_is_refused_before_simulating(tmp_path, capsys, monkeypatch):
+    """A read-only --out: PermissionError after the whole run before; now refused before
+    anything is computed (simulate is not called)."""
+    out = _unwritable_directory(tmp_path)
+    if out is None:
+        pytest.skip("no unwritable directory on this machine")
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+
+    def must_not_run(*a, **k):
+        raise AssertionError("simulated before checking --out")
+
+    monkeypatch.setattr(cli, "simulate", must_not_run)
+    assert cli.main(["run", str(f), "--out", str(out)]) == 2
+    _one_error_line(capsys, "PermissionError", str(out), "nothing was computed")
+    monkeypatch.setattr(cli.TrackBeam, "static", must_not_run)
+    assert cli.main(["beam", "--out", str(out)]) == 2
+    _one_error_line(capsys, "PermissionError", str(out))
+
+
+def test_out_is_a_file_and_scenario_is_a_directory(tmp_path, capsys):
+    """--out naming a file (FileExistsError) and a scenario path naming a directory
+    (IsADirectoryError): tracebacks before."""
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    (tmp_path / "afile").write_text("x")
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "afile")]) == 2
+    _one_error_line(capsys, "FileExistsError", "afile")
+    assert cli.main(["run", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    _one_error_line(capsys, "IsADirectoryError", str(tmp_path))
+
+
+def test_store_in_use_is_one_line(tmp_path, capsys):
+    """A sweep on a store another sweep holds: a RuntimeError traceback before."""
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    out = tmp_path / "out"
+    holder = Store(out / "store", "another sweep", {"sweep_key": "another sweep"})
+    try:
+        assert cli.main(["sweep", str(f), "--out", str(out), "--quiet", "--workers", "1"]) == 2
+    finally:
+        holder.close()
+    _one_error_line(capsys, "in use by another sweep", str(f))
+
+
+def test_unexpected_error_says_how_to_get_the_traceback(tmp_path, capsys, monkeypatch):
+    """A bug (here a KeyError planted in simulate) is one line saying how to see the
+    traceback; --traceback shows it."""
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+
+    def bug(*a, **k):
+        raise KeyError("planted")
+
+    monkeypatch.setattr(cli, "simulate", bug)
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 3
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "internal error" in err and "--traceback" in err and cli.TRACEBACK_ENV in err
+    with pytest.raises(KeyError, match="planted"):
+        cli.main(["--traceback", "run", str(f), "--out", str(tmp_path / "o")])
+    monkeypatch.setenv(cli.TRACEBACK_ENV, "1")
+    with pytest.raises(KeyError, match="planted"):
+        cli.main(["run", str(f), "--out", str(tmp_path / "o")])
+
+
+def test_long_messages_are_cut(tmp_path, capsys):
+    """A 10 MB string in a scenario file (100 MB in the issue; the same path): echoed whole before; the line stays short."""
+    f = tmp_path / "long.toml"
+    f.write_text(_with(SMALL, "train", 'load = "' + "A" * 10_000_000 + '"'))
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    line = _one_error_line(capsys, str(f), "load")
+    assert len(line) <= len("monoslip: error: ") + cli.MAX_ERROR_CHARS
+
+
+# -- Dask: a bounded connection (C16) --------------------------------------------------------
+
+
+@pytest.fixture
+def silent_listener():
+    """tcp://127.0.0.1:PORT of a socket that accepts and never says a word."""
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen(16)
+    held = []
+
+    def accept():
+        while True:
+            try:
+                held.append(s.accept()[0])
+            except OSError:
+                return
+
+    threading.Thread(target=accept, daemon=True).start()
+    yield f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    s.close()
+    for c in held:
+        c.close()
+
+
+@pytest.fixture
+def http_server():
+    """tcp://127.0.0.1:PORT of an HTTP server (another protocol)."""
+    h = http.server.HTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    h.RequestHandlerClass.log_message = lambda *a: None
+    threading.Thread(target=h.serve_forever, daemon=True).start()
+    yield f"tcp://127.0.0.1:{h.server_address[1]}"
+    h.shutdown()
+    h.server_close()
+
+
+@pytest.mark.parametrize("peer", ["silent_listener", "http_server"])
+def test_dask_connect_is_bounded(request, peer):
+    """A listener that accepts and stays silent hung distributed.Client forever, an HTTP
+    server gave 'Unable to allocate 3.07 EiB'; connect_dask is an OSError within its timeout
+    (0.5 s; the bound 10 s is generous for a loaded 2-core machine, the hang was unbounded)."""
+    pytest.importorskip("distributed")
+    address = request.getfixturevalue(peer)
+    t0 = time.perf_counter()
+    with pytest.raises(OSError, match="Dask scheduler"):
+        connect_dask(address, timeout=0.5)
+    assert time.perf_counter() - t0 < 10.0
+
+
+def test_dask_timeout_is_checked():
+    """The timeout is a positive number of seconds, named."""
+    with pytest.raises(ValueError, match="scheduler timeout"):
+        connect_dask("tcp://127.0.0.1:1", timeout=0.0)
+
+
+def test_sweep_scheduler_timeout_from_the_command_line(tmp_path, silent_listener):
+    """`monoslip sweep --scheduler <silent> --scheduler-timeout 0.5`: one line, status 2, in
+    seconds (hung forever before; subprocess with a 120 s guard so a hang fails the test)."""
+    pytest.importorskip("distributed")
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    args = ["sweep", str(f), "--out", str(tmp_path / "o"), "--quiet"]
+    args += ["--scheduler", silent_listener, "--scheduler-timeout", "0.5"]
+    p = subprocess.run(
+        [sys.executable, "-m", "monoslip", *args], capture_output=True, text=True, timeout=120
+    )
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "OSError" in lines[0] and silent_listener in lines[0], p.stderr
