@@ -248,3 +248,97 @@ def test_sweep_scheduler_timeout_from_the_command_line(tmp_path, silent_listener
     assert p.returncode == 2, p.stderr
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and "OSError" in lines[0] and silent_listener in lines[0], p.stderr
+
+
+# -- Result.load of damaged or foreign files (C18) -------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def saved_result(tmp_path_factory):
+    """The .npz and .json of a small saved run."""
+    import monoslip as ms
+
+    d = tmp_path_factory.mktemp("saved")
+    sc = ms.ScenarioSpec(
+        cars=1, spans=(12.0,), elements_per_span=12, tail=0.3, dt=2e-3, irregularity="none"
+    ).build()
+    ms.simulate(sc).save(d / "run")
+    return d / "run.npz", d / "run.json"
+
+
+def _npz_with(src: Path, dst: Path, **replace) -> None:
+    """A copy of the archive ``src`` with members replaced (None: removed)."""
+    import numpy as np
+
+    with np.load(src) as z:
+        arrays = {k: z[k] for k in z.files}
+    for k, v in replace.items():
+        k = k.replace("__", ":")
+        if v is None:
+            arrays.pop(k)
+        else:
+            arrays[k] = v
+    np.savez(dst, **arrays)
+
+
+@pytest.mark.parametrize(
+    "damage,words",
+    [
+        ("truncated", ["damaged archive"]),  # BadZipFile before
+        ("empty", ["damaged archive"]),  # BadZipFile / EOFError before
+        ("no_time", ["no 'time'"]),  # KeyError before
+        ("text_member", ["not a numeric array"]),
+        ("short_channel", ["channel 'beam.midspan.v'", "time"]),
+        ("single_array", ["single array"]),
+        ("meta_list", ["'meta' is not a table"]),
+        ("json_list", ["'meta' is not a table"]),
+        ("json_garbage", ["not JSON"]),
+        ("summary_number", ["'summary' is not a table"]),
+    ],
+)
+def test_result_load_names_the_file_and_the_fault(tmp_path, saved_result, damage, words):
+    """Result.load raises only its documented ValueError, naming the file and the fault, for
+    a damaged archive, a member that is no numeric array, a channel whose length is not the
+    time's, a `meta` that is not a table (BadZipFile, EOFError, KeyError or silent garbage
+    before)."""
+    import shutil
+
+    import numpy as np
+
+    import monoslip as ms
+
+    npz, js = saved_result
+    dst = tmp_path / "run.npz"
+    shutil.copy(npz, dst)
+    shutil.copy(js, tmp_path / "run.json")
+    with np.load(npz) as z:
+        v = z["ch:beam.midspan.v"]
+    meta = __import__("json").loads(js.read_text())
+    if damage == "truncated":
+        dst.write_bytes(npz.read_bytes()[: npz.stat().st_size // 2])
+    elif damage == "empty":
+        dst.write_bytes(b"")
+    elif damage == "no_time":
+        _npz_with(npz, dst, time=None)
+    elif damage == "text_member":
+        _npz_with(npz, dst, **{"ch:beam.midspan.v": np.array(["a"])})
+    elif damage == "short_channel":
+        _npz_with(npz, dst, **{"ch:beam.midspan.v": v[:-1]})
+    elif damage == "single_array":
+        np.save(tmp_path / "one.npy", v)
+        (tmp_path / "one.npy").replace(dst)
+    elif damage == "meta_list":
+        (tmp_path / "run.json").write_text(__import__("json").dumps({**meta, "meta": [1]}))
+    elif damage == "json_list":
+        (tmp_path / "run.json").write_text("[]")
+    elif damage == "json_garbage":
+        (tmp_path / "run.json").write_bytes(b"\xff\xfe{")
+    elif damage == "summary_number":
+        (tmp_path / "run.json").write_text(__import__("json").dumps({**meta, "summary": 42}))
+    with pytest.raises(ValueError) as info:
+        ms.Result.load(dst)
+    msg = str(info.value)
+    assert "not a saved monoslip result" in msg
+    assert str(tmp_path) in msg, msg
+    for w in words:
+        assert w in msg, (w, msg)

@@ -505,21 +505,63 @@ class Result:
         TypeError
             ``path`` is not a str or os.PathLike.
         ValueError
-            The .npz file does not exist.
+            The .npz file does not exist, or a file is not a saved result (not a zip or
+            JSON file, truncated, no ``time``, a member that is not a numeric array, a
+            channel whose length is not that of ``time``, ``meta`` not a table); the message
+            names the file and the fault.
         OSError
             A file is unreadable (or the .json file is missing).
         """
+        import zipfile
+
         path = check.path("path", path).with_suffix(".npz")
         check.path("path", path, exists=True)
-        with np.load(path) as z:
-            time = z["time"]
-            ch = {k[3:]: z[k] for k in z.files if k.startswith("ch:")}
-            ref = {k[4:]: z[k] for k in z.files if k.startswith("ref:")}
-            ev = {k[3:]: z[k] for k in z.files if k.startswith("ev:")}
-        saved = json.loads(path.with_suffix(".json").read_text())
-        return cls(time, ch, ref, ev, saved["meta"])._with_summary(
-            saved.get("summary"), saved.get("nan_reasons")
-        )
+        jpath = path.with_suffix(".json")
+
+        def fault(file, what: str) -> ValueError:
+            return ValueError(f"path: {str(file)!r} is not a saved monoslip result: {what}")
+
+        try:
+            z = np.load(path)
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise fault(path, "a single array, not the .npz archive of Result.save")
+            with z:
+                if "time" not in z.files:
+                    raise fault(path, "no 'time' array")
+                arrays = {k: z[k] for k in z.files}
+        except (zipfile.BadZipFile, EOFError, KeyError, zipfile.LargeZipFile) as exc:
+            raise fault(path, f"damaged archive ({type(exc).__name__}: {exc})") from None
+        except ValueError as exc:
+            if str(exc).startswith("path:"):
+                raise
+            raise fault(path, f"unreadable member ({exc})") from None
+        time = arrays["time"]
+        for k, a in arrays.items():
+            if a.dtype.kind not in "biuf":
+                raise fault(path, f"member {k!r} is not a numeric array (dtype {a.dtype})")
+        if time.ndim != 1:
+            raise fault(path, f"'time' has shape {time.shape}, not a 1-D array")
+        for k, a in arrays.items():
+            if k.startswith("ch:") and (a.ndim < 1 or a.shape[0] != time.size):
+                raise fault(path, f"channel {k[3:]!r} has shape {a.shape}, time {time.size}")
+        ch = {k[3:]: a for k, a in arrays.items() if k.startswith("ch:")}
+        ref = {k[4:]: a for k, a in arrays.items() if k.startswith("ref:")}
+        ev = {k[3:]: a for k, a in arrays.items() if k.startswith("ev:")}
+        try:
+            saved = json.loads(jpath.read_text())
+        except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+            raise fault(jpath, f"not JSON ({type(exc).__name__})") from None
+        if not isinstance(saved, dict) or not isinstance(saved.get("meta"), dict):
+            raise fault(jpath, "'meta' is not a table")
+        for k in ("summary", "nan_reasons"):
+            if not isinstance(saved.get(k) or {}, dict):
+                raise fault(jpath, f"{k!r} is not a table")
+        try:
+            return cls(time, ch, ref, ev, saved["meta"])._with_summary(
+                saved.get("summary"), saved.get("nan_reasons")
+            )
+        except (KeyError, TypeError, AttributeError, IndexError) as exc:
+            raise fault(path, f"inconsistent contents ({type(exc).__name__}: {exc})") from None
 
     def plot(self, channels: Sequence[str] | None = None):
         """Figure of the chosen channels against time, one panel each, with the
