@@ -342,3 +342,98 @@ def test_result_load_names_the_file_and_the_fault(tmp_path, saved_result, damage
     assert str(tmp_path) in msg, msg
     for w in words:
         assert w in msg, (w, msg)
+
+
+# -- the sweep store (C17) ------------------------------------------------------------------
+
+
+def _small_sweep(store: Path):
+    import monoslip as ms
+
+    spec = ms.ScenarioSpec(
+        cars=1, spans=(12.0,), elements_per_span=12, tail=0.3, dt=2e-3, irregularity="none"
+    )
+    return ms.sweep(
+        spec, connection_stiffness=[1e8, 1e10], store=store, executor="serial", progress=False
+    )
+
+
+@pytest.fixture(scope="module")
+def stored_sweep(tmp_path_factory):
+    """A finished two-case store and the peaks it gave."""
+    d = tmp_path_factory.mktemp("store") / "store"
+    sw = _small_sweep(d)
+    return d, list(sw["beam.midspan.v.peak"])
+
+
+def _copy_store(stored_sweep, tmp_path) -> tuple[Path, list[Path]]:
+    import shutil
+
+    src, _ = stored_sweep
+    dst = tmp_path / "store"
+    shutil.copytree(src, dst)
+    (dst / ".lock").unlink()
+    (dst / ".lock").touch()
+    return dst, sorted((dst / "cases").glob("*.json"))
+
+
+@pytest.mark.parametrize("content", ["[]", "null", "42", '"x"', "{}", "SUMMARY", "EDITED"])
+def test_store_case_of_the_wrong_shape_or_edited_is_recomputed(tmp_path, stored_sweep, content):
+    """A case file `[]`, `null`, `42`, a summary that is no table (AttributeError before) or
+    an edited value (used silently before): warned about and recomputed; the sweep gives the
+    values of the first, untouched run (the same deterministic cases)."""
+    import json
+
+    store, files = _copy_store(stored_sweep, tmp_path)
+    rec = json.loads(files[0].read_text())
+    if content == "SUMMARY":
+        content = json.dumps({**rec, "summary": [1, 2]})
+    elif content == "EDITED":
+        rec["summary"]["beam.midspan.v.peak"] = 999.0
+        content = json.dumps(rec)
+    files[0].write_text(content)
+    with pytest.warns(RuntimeWarning, match="recomputed"):
+        sw = _small_sweep(store)
+    assert list(sw["beam.midspan.v.peak"]) == stored_sweep[1]
+
+
+def test_store_legacy_case_without_checksum_is_read(tmp_path, stored_sweep):
+    """A case file of a store written before checksums (no `checksum`) is accepted as it is:
+    no warning, and its value is used (here marked 999 to see it is read, not recomputed)."""
+    import json
+    import warnings
+
+    store, files = _copy_store(stored_sweep, tmp_path)
+    for f in files:
+        rec = json.loads(f.read_text())
+        rec.pop("checksum")
+        rec["summary"]["beam.midspan.v.peak"] = 999.0
+        f.write_text(json.dumps(rec))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sw = _small_sweep(store)
+    assert list(sw["beam.midspan.v.peak"]) == [999.0, 999.0]
+
+
+@pytest.mark.parametrize("damage", ["manifest_garbage", "manifest_list", "lock_dir", "cases_file"])
+def test_damaged_store_names_the_file(tmp_path, stored_sweep, damage):
+    """A damaged sweep.json, .lock or cases/: a ValueError naming the file (JSONDecodeError,
+    AttributeError, IsADirectoryError or FileExistsError tracebacks before)."""
+    import shutil
+
+    store, _ = _copy_store(stored_sweep, tmp_path)
+    name = {"lock_dir": ".lock", "cases_file": "cases"}.get(damage, "sweep.json")
+    target = store / name
+    if damage == "manifest_garbage":
+        target.write_bytes(b"\x00{not json")
+    elif damage == "manifest_list":
+        target.write_text("[1, 2]")
+    elif damage == "lock_dir":
+        target.unlink()
+        target.mkdir()
+    else:
+        shutil.rmtree(target)
+        target.write_text("x")
+    with pytest.raises(ValueError, match="damaged") as info:
+        _small_sweep(store)
+    assert str(target) in str(info.value)

@@ -1,9 +1,15 @@
 """The resumable store of a sweep: one JSON file per finished case, written atomically,
 under a manifest that names the sweep, and an exclusive lock (see :mod:`monoslip.studies.sweep`).
+
+Each case file carries a ``checksum`` (SHA-256 of its other contents as canonical JSON): a
+case file edited by hand, of the wrong shape or truncated is warned about and recomputed,
+never used.  Case files of stores written before checksums (none in the file) are legacy
+and accepted as they are.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -42,8 +48,16 @@ class Store:
     def __init__(self, root, sweep_key: str, manifest: dict):
         self.root = Path(root)
         self.cases = self.root / "cases"
-        self.cases.mkdir(parents=True, exist_ok=True)
-        self._lock = open(self.root / ".lock", "a+")
+        try:
+            self.cases.mkdir(parents=True, exist_ok=True)
+            self._lock = open(self.root / ".lock", "a+")
+        except OSError as exc:
+            bad = exc.filename or self.root
+            raise ValueError(
+                f"store {str(self.root)!r}: {str(bad)!r} is damaged ({exc.strerror or exc}): "
+                "cases/ must be a directory and .lock a file; use another store directory "
+                "or delete it"
+            ) from None
         try:
             import fcntl
 
@@ -57,7 +71,13 @@ class Store:
             p.unlink(missing_ok=True)
         mpath = self.root / "sweep.json"
         if mpath.exists():
-            old = json.loads(mpath.read_text())
+            old = _manifest(mpath)
+            if old is None:
+                self.close()
+                raise ValueError(
+                    f"store {str(self.root)!r}: the manifest {str(mpath)!r} is damaged (not "
+                    "the JSON table of a sweep); use another store directory or delete it"
+                )
             if old.get("sweep_key") != sweep_key:
                 self.close()
                 raise ValueError(_mismatch_message(self.root, old, manifest))
@@ -65,31 +85,55 @@ class Store:
             atomic_write(mpath, json.dumps(manifest, indent=1, sort_keys=True))
 
     def read(self, key: str, sweep_key: str):
+        """The record of case ``key``, or None (recompute) if absent, unreadable, of the
+        wrong shape, of another sweep or edited (its checksum does not match)."""
         p = self.cases / f"{key}.json"
         if not p.exists():
             return None
+
+        def recompute(why: str):
+            warnings.warn(
+                f"case file {p} {why}; recomputed", RuntimeWarning, stacklevel=4
+            )  # the caller of sweep()
+
         try:
             rec = json.loads(p.read_text())
-        except (OSError, ValueError):
-            warnings.warn(
-                f"unreadable case file {p} is recomputed", RuntimeWarning, stacklevel=3
-            )  # the caller of sweep()
-            return None
+        except (OSError, ValueError, RecursionError):
+            return recompute("is unreadable")
+        if not isinstance(rec, dict) or not all(
+            isinstance(rec.get(k), dict) for k in ("summary", "params")
+        ):
+            return recompute("is not a case record (a table with summary and params tables)")
         if rec.get("key") != key or rec.get("sweep_key") != sweep_key:
-            warnings.warn(
-                f"case file {p} does not belong to this sweep; recomputed",
-                RuntimeWarning,
-                stacklevel=3,
-            )
-            return None
+            return recompute("does not belong to this sweep")
+        if "checksum" in rec and rec["checksum"] != _checksum(rec):
+            return recompute("was changed after it was written (checksum mismatch)")
+        rec.pop("checksum", None)  # absent: a legacy store, accepted
         return rec
 
     def write(self, rec: dict) -> None:
-        atomic_write(self.cases / f"{rec['key']}.json", json.dumps(rec, allow_nan=True))
+        signed = {**rec, "checksum": _checksum(rec)}
+        atomic_write(self.cases / f"{rec['key']}.json", json.dumps(signed, allow_nan=True))
 
     def close(self):
         if not self._lock.closed:
             self._lock.close()
+
+
+def _checksum(rec: dict) -> str:
+    """SHA-256 of a case record without its checksum, as canonical JSON."""
+    body = {k: v for k, v in rec.items() if k != "checksum"}
+    text = json.dumps(body, sort_keys=True, allow_nan=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _manifest(path: Path) -> dict | None:
+    """The manifest table at ``path``, or None if it is not one."""
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError, RecursionError):
+        return None
+    return old if isinstance(old, dict) else None
 
 
 def _mismatch_message(root, old: dict, new: dict) -> str:
