@@ -437,3 +437,60 @@ def test_damaged_store_names_the_file(tmp_path, stored_sweep, damage):
     with pytest.raises(ValueError, match="damaged") as info:
         _small_sweep(store)
     assert str(target) in str(info.value)
+
+
+# -- scenario files check types before use (C14) --------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        ("[run]\nstations = 5\n", ["[run] stations", "table", "integer"]),  # AttributeError
+        ('[run]\nstations = "mid"\n', ["[run] stations", "string"]),  # AttributeError
+        ("[run]\nstations = [1, 2]\n", ["[run] stations", "list"]),  # AttributeError
+        ("[train]\nmoving_forces = 5\n", ["[train] moving_forces", "rows"]),  # "'int' ..."
+        ("[train]\nmoving_forces = [5]\n", ["[train] moving_forces", "rows"]),
+        ("[train]\ncar = {bodies = 5}\n", ["[train] car.bodies", "Body"]),  # "'int' ..."
+        ("[run]\nspeed_profile = 3\n", ["[run] speed_profile", "rows"]),
+        ('[substructure]\npiers = "all"\npier_height = -1.0\n', ["[substructure]", "height"]),
+    ],
+)
+def test_scenario_file_types_are_checked_naming_file_and_key(tmp_path, text, words):
+    """Structured keys of the wrong type are a ValueError naming the file and the key
+    (AttributeError, or a message without the key or the file, before)."""
+    from monoslip.interfaces import scenario_file
+
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ValueError) as info:
+        scenario_file.load(f)
+    msg = str(info.value)
+    assert msg.startswith(str(f)), msg
+    for w in words:
+        assert w in msg, (w, msg)
+
+
+@pytest.mark.parametrize(
+    "raw", [b"\x89PNG\r\n\x1a\n\xff\xfe", '[train]\nload = "caf\xe9"\n'.encode("latin-1")]
+)
+def test_binary_and_latin1_files_name_the_file(tmp_path, raw):
+    """A binary or latin-1 file: a bare UnicodeDecodeError (no file named) before."""
+    from monoslip.interfaces import scenario_file
+
+    f = tmp_path / "enc.toml"
+    f.write_bytes(raw)
+    with pytest.raises(ValueError, match="not a UTF-8 text file") as info:
+        scenario_file.load(f)
+    assert str(f) in str(info.value)
+
+
+def test_long_values_are_cut_in_scenario_messages(tmp_path):
+    """A 1 MB string value is not echoed whole (it was, in full)."""
+    from monoslip.interfaces import scenario_file
+
+    f = tmp_path / "long.toml"
+    f.write_text('[run]\nmethod = "' + "x" * 1_000_000 + '"\n')
+    with pytest.raises(ValueError) as info:
+        scenario_file.load(f)
+    msg = str(info.value)
+    assert len(msg) <= scenario_file.MAX_MESSAGE_CHARS and "[run] method" in msg

@@ -253,9 +253,44 @@ _STRUCTURED = {
 }
 
 
+#: the outer type of each structured key: (allowed types, what the message asks for)
+_STRUCTURED_TYPES = {
+    ("section", "concrete"): (dict, "a table {E = Pa, nu = -, rho = kg/m^3}"),
+    ("section", "steel"): (dict, "a table {E = Pa, nu = -, rho = kg/m^3}"),
+    ("train", "couplers"): ((bool, dict), "true, false or a table of Coupler fields"),
+    ("train", "car"): (dict, "a table of Car fields"),
+    ("train", "moving_forces"): (list, "a list of [offset [m], Fy [N], ...] rows"),
+    ("run", "stations"): (dict, "a table {name = z [m] or [z [m], y [m]]}"),
+    ("run", "speed_profile"): (list, "a list of [t [s], v [m/s]] rows"),
+}
+
+#: the longest error message of a scenario file (a message echoing a huge value is cut)
+MAX_MESSAGE_CHARS = 1000
+
+
+def _cut(msg: str) -> str:
+    """``msg``, cut to MAX_MESSAGE_CHARS with the length it had."""
+    if len(msg) <= MAX_MESSAGE_CHARS:
+        return msg
+    return msg[: MAX_MESSAGE_CHARS - 40] + f"... (message of {len(msg)} characters cut)"
+
+
+def _kind(value) -> str:
+    """The TOML kind of ``value`` for a message (never the value itself: it may be huge)."""
+    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
+    kinds.update({list: "a list", dict: "a table"})
+    return kinds.get(type(value), type(value).__name__)
+
+
 def _type_check(section: str, key: str, value, default):
     where = f"[{section}] {key}"
     if (section, key) in _STRUCTURED:
+        types, wanted = _STRUCTURED_TYPES[(section, key)]
+        if not isinstance(value, types) or (
+            key in ("moving_forces", "speed_profile")
+            and not all(isinstance(row, list) for row in value)
+        ):
+            raise ValueError(f"{where} must be {wanted}, got {_kind(value)}")
         return
     if isinstance(default, bool):
         if not isinstance(value, bool):
@@ -337,6 +372,11 @@ def _train(tr: dict, source: str):
         if not isinstance(c, dict):
             raise ValueError(f"{source}: [train] car must be a table of Car fields")
         for key, cls in (("bodies", Body), ("air_springs", AirSpring), ("tyres", Tyre)):
+            if not isinstance(c.get(key, []), list):
+                raise ValueError(
+                    f"{source}: [train] car.{key} must be a list of {cls.__name__} tables, "
+                    f"got {_kind(c[key])}"
+                )
             c[key] = [
                 _built(source, f"[train] car.{key}[{i}]", cls, t)
                 for i, t in enumerate(c.get(key, []))
@@ -502,25 +542,24 @@ def parse(data: dict, source: str = "<dict>") -> ScenarioFile:
     fat: dict = {}
     try:
         _read_tables(data, source, values, sweep, sub, fat)
-    except (TypeError, ValueError) as exc:
-        msg = str(exc)
-        raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
-    if sub:
-        values["substructure"] = _substructure(sub, len(values.get("spans", (30.0,))))
-    try:
+        if sub:
+            values["substructure"] = _substructure(sub, len(values.get("spans", (30.0,))))
         _objects(data, values, source)
         values.update(_fatigue_values(fat, values))
     except (TypeError, ValueError) as exc:
         msg = str(exc)
-        raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+        raise ValueError(_cut(msg if msg.startswith(source) else f"{source}: {msg}")) from None
     try:
         spec = ScenarioSpec(**values)
         # the scenario's own checks (approach against the beam length, dt against the
         # speed, stations on the beam) in the file's words too
         spec.build()
     except (TypeError, ValueError) as exc:
-        raise ValueError(_in_file_words(str(exc), source)) from None
-    return _with_sweep(spec, sweep, source)
+        raise ValueError(_cut(_in_file_words(str(exc), source))) from None
+    try:
+        return _with_sweep(spec, sweep, source)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(_cut(f"{source}: {exc}")) from None
 
 
 def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
@@ -680,10 +719,20 @@ def load(path) -> ScenarioFile:
     if path is None:
         return parse({}, "<default>")
     path = check.path("path", path, exists=True)
+    raw = path.read_bytes()
     try:
-        data = tomllib.loads(path.read_text())
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"{path}: not a UTF-8 text file (byte 0x{raw[exc.start]:02x} at offset "
+            f"{exc.start}); TOML files are UTF-8"
+        ) from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+        raise ValueError(_cut(f"{path}: not valid TOML: {exc}")) from None
+    except RecursionError:
+        raise ValueError(f"{path}: not valid TOML: arrays or tables nested too deeply") from None
     return parse(data, str(path))
 
 
