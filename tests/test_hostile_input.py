@@ -494,3 +494,21 @@ def test_long_values_are_cut_in_scenario_messages(tmp_path):
         scenario_file.load(f)
     msg = str(info.value)
     assert len(msg) <= scenario_file.MAX_MESSAGE_CHARS and "[run] method" in msg
+
+
+# -- the sweep table names its columns and the axes (B8, command-line part) ---------------------
+
+
+def test_sweep_table_names_the_stiffest_value_and_the_axes(tmp_path, capsys):
+    """The printed sweep table's 'limit' column (read as a design limit) is 'value at
+    stiffest k', and a table or run summary showing ay/ax states the axis convention (x
+    lateral, y vertical, z along), since engineers read ax as longitudinal."""
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL.replace('"beam.left_support.slip.peak"]', '"car0.floor.mid.ay.peak"]'))
+    assert cli.main(["sweep", str(f), "--out", str(tmp_path / "s"), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    header = next(ln for ln in out.splitlines() if ln.strip().startswith("metric"))
+    assert "value at stiffest k" in header and " limit " not in header
+    assert "x lateral, y vertical, z along" in out
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "r")]) == 0
+    assert "x lateral, y vertical, z along" in capsys.readouterr().out

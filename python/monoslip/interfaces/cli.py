@@ -134,6 +134,16 @@ def _print_beam_summary(beam, summary: dict) -> None:
         print(f"    {i:2d}  {m['frequency_Hz']:8.3f} Hz  {m['kind']}")
 
 
+#: the axis convention, stated wherever a table or figure shows ``ax``/``ay`` (engineers
+#: read ``ax`` as longitudinal; here it is lateral)
+AXES_NOTE = "axes: x lateral, y vertical, z along the beam (ax lateral, ay vertical)"
+
+
+def _uses_axes(names) -> bool:
+    """True if any name is an ``ax``/``ay`` channel or summary key."""
+    return any(re.search(r"\.a[xy](\.|$)", n) for n in names)
+
+
 PRINT_SCENARIO_HELP = (
     "print the default scenario file (TOML, every key at its default) and "
     "exit; save it, edit it and pass it back"
@@ -174,6 +184,8 @@ def _run(args) -> int:
         "tyres.contact_losses",
     ]
     units = res.units
+    if _uses_axes(k for k in keys if k in summary):
+        print(f"  ({AXES_NOTE})")
     for k in keys:
         if k in summary:
             why = res.nan_reasons.get(k)
@@ -183,7 +195,10 @@ def _run(args) -> int:
         ["car0.floor.mid.ay", "car0.floor.mid.ax", "tyres.force"],
     ]
     for i, g in enumerate(groups):
-        fig = plot_time_histories(res, [c for c in g if c in res.channels])
+        shown = [c for c in g if c in res.channels]
+        fig = plot_time_histories(res, shown)
+        if _uses_axes(shown):
+            fig.text(0.01, 0.003, AXES_NOTE, fontsize=7, va="bottom")
         save(fig, out / f"run_{'beam' if i == 0 else 'vehicle'}.png", parallel=True)
     written = [out / "run_beam.png", out / "run_vehicle.png"]
     if "fatigue.studs.damage" in summary:
@@ -398,20 +413,26 @@ def _write_slip_study(sw, reg, out: Path, scenario) -> dict | None:
             f"; {sw.search['cases_run']} of {sw.search['grid_points']} grid points "
             "run (adaptive search)"
         )
+    if _uses_axes(reg.metrics):
+        caption += f"; {AXES_NOTE}"
     fig = plot_slip_regions(reg, caption=caption, fatigue=fat)
     save(fig, out / "slip_regions.png", parallel=True)
     return fat
 
 
 def _print_critical_stiffness(reg, metrics: list) -> None:
-    """The table of ``monoslip sweep``: each metric's limit and critical stiffness with its
-    alpha L, then the overall one."""
+    """The table of ``monoslip sweep``: each metric's value at the stiffest connection (the
+    full-interaction limit of its band) and critical stiffness with its alpha L, then the
+    overall one."""
+    if _uses_axes(metrics):
+        print(f"  ({AXES_NOTE})")
     print(
-        f"  {'metric':34s} {'limit':>12s} {'unit':9s} {'critical k [N/m^2]':>19s} {'alpha L':>8s}"
+        f"  {'metric':34s} {'value at stiffest k':>19s} {'unit':9s} "
+        f"{'critical k [N/m^2]':>19s} {'alpha L':>8s}"
     )
     for m in metrics:
         kc = reg.critical_stiffness[m]
-        lim = f"{reg.limit[m]:12.4g} {summary_unit(m):9s}"
+        lim = f"{reg.limit[m]:19.4g} {summary_unit(m):9s}"
         if math.isfinite(kc):
             print(f"  {m:34s} {lim} {kc:19.3g} {reg.alpha_L[m]:8.2f}")
         else:
@@ -419,11 +440,11 @@ def _print_critical_stiffness(reg, metrics: list) -> None:
     kc = reg.critical_stiffness["overall"]
     if math.isfinite(kc):
         print(
-            f"  {'overall (max over metrics)':34s} {'':22s} {kc:19.3g} "
+            f"  {'overall (max over metrics)':34s} {'':29s} {kc:19.3g} "
             f"{reg.alpha_L['overall']:8.2f}"
         )
     else:
-        print(f"  {'overall (max over metrics)':34s} {'':22s} {'not settled':>19s} {'-':>8s}")
+        print(f"  {'overall (max over metrics)':34s} {'':29s} {'not settled':>19s} {'-':>8s}")
         print(
             "  (a response has not settled inside the sweep: extend the stiffness range "
             "or refine it)"
