@@ -27,6 +27,7 @@ from monoslip.assessment import indices as ix
 from monoslip.crossing.result import Result
 from monoslip.interfaces import scenario_file
 from monoslip.model.beam import BeamResponse
+from monoslip.studies.executors import connect_dask
 from monoslip.studies.sweep import ScenarioSpec
 
 NAN, INF = math.nan, math.inf
@@ -235,6 +236,7 @@ TARGETS: dict[str, Callable] = {
     ),
     "Result.plot": _call(lambda **kw: _result().plot(**kw)),
     "ScenarioSpec": _call(lambda **kw: ScenarioSpec(**kw).build(), _spec_base),
+    "connect_dask": _call(connect_dask, lambda: dict(address="tcp://127.0.0.1:1")),
     "sweep": _call(
         _sweep,
         lambda: dict(scenario=ScenarioSpec(**_spec_base()), executor="serial", progress=False),
@@ -342,6 +344,7 @@ SIGNATURES: dict[str, Callable] = {
     "Result.plot": Result.plot,
     "ScenarioSpec": ScenarioSpec,
     "sweep": ms.sweep,
+    "connect_dask": connect_dask,
     "slip_study": ms.slip_study,
     "slip_regions": ms.slip_regions,
     "slip_search": ms.slip_search,
@@ -1044,6 +1047,8 @@ def _rows() -> list[Rule]:
     add("sweep", "executor", "-", "as above", T, 3)
     add("sweep", "workers", "-", "None or integer in [1, 1024]", V, 0)
     add("sweep", "store", "-", "None or a path", T, 3.0)
+    add("connect_dask", "timeout", "s", POS, V, 0.0, -1.0, NAN)
+    add("connect_dask", "address", "-", "a non-empty str", T, 3, "")  # checked before connecting
     add("sweep", "progress", "-", "a bool", T, "yes")
     add("sweep", "batch_size", "-", "None or integer >= 1", V, 0)
     add("sweep", "replicates", "-", "None or integer >= 1", V, 0)
@@ -1333,6 +1338,10 @@ def _rows() -> list[Rule]:
         {"sweep": {"tol": 2.0}},
         {"sweep": {"stiffness": [1.0]}},
         {"sweep": {"stiffness_count": 1}},
+        {"run": {"stations": 5}},
+        {"run": {"stations": [1.0, 2.0]}},
+        {"train": {"moving_forces": 5}},
+        {"train": {"car": {"bodies": 5}}},
         {"substructure": {"piers": "some"}},
         {"substructure": {"piers": "all", "pier_height": -1.0}},
         {"substructure": {"bearings": "rollers"}},
