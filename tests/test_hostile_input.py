@@ -512,3 +512,33 @@ def test_sweep_table_names_the_stiffest_value_and_the_axes(tmp_path, capsys):
     assert "x lateral, y vertical, z along" in out
     assert cli.main(["run", str(f), "--out", str(tmp_path / "r")]) == 0
     assert "x lateral, y vertical, z along" in capsys.readouterr().out
+
+
+# -- sizes checked before anything is allocated (C15, the scenario-file part) -----------------
+
+
+def test_car_count_is_checked_before_the_train_is_built():
+    """`[train] cars = 1000000000` with couplers built a list of 1e9 cars (8 GB) before the
+    range check; now refused with the key named and no such allocation (peak well under
+    100 MB: the list alone would be 8e9 bytes)."""
+    import tracemalloc
+
+    from monoslip.interfaces import scenario_file
+
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=r"\[train\] cars .*\[1, 100\]"):
+            scenario_file.parse({"train": {"cars": 1_000_000_000, "couplers": True}})
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 100e6
+
+
+def test_explicit_stiffness_list_is_capped():
+    """`[sweep] stiffness` had no length cap (stiffness_count has 10000); 10001 values are
+    refused naming the key."""
+    from monoslip.interfaces import scenario_file
+
+    with pytest.raises(ValueError, match=r"\[sweep\] stiffness .*10000"):
+        scenario_file.parse({"sweep": {"stiffness": [1e9] * (scenario_file.MAX_STIFFNESSES + 1)}})

@@ -214,7 +214,7 @@ KEYS = {
             "",
             "N/m^2",
             None,
-            "explicit stiffness list (instead of min/max/count), >= 2 values >= 0",
+            "explicit stiffness list (instead of min/max/count), 2..10000 values >= 0",
         ),
         "metrics": Key("", "-", list(DEFAULT_SLIP_METRICS), "summary keys of the slip study"),
         "tol": Key("", "-", 0.01, "relative tolerance of the smooth region, (0, 1)"),
@@ -263,6 +263,9 @@ _STRUCTURED_TYPES = {
     ("run", "stations"): (dict, "a table {name = z [m] or [z [m], y [m]]}"),
     ("run", "speed_profile"): (list, "a list of [t [s], v [m/s]] rows"),
 }
+
+#: the most stiffnesses a [sweep] runs (stiffness_count, or an explicit stiffness list)
+MAX_STIFFNESSES = 10000
 
 #: the longest error message of a scenario file (a message echoing a huge value is cut)
 MAX_MESSAGE_CHARS = 1000
@@ -390,7 +393,8 @@ def _train(tr: dict, source: str):
         if isinstance(cp, bool)
         else _built(source, "[train] couplers", Coupler, cp)
     )
-    cars = int(tr.get("cars", _SPEC_DEFAULTS["cars"]))
+    # checked before [car] * cars is built: cars = 1e9 allocated 8 GB before the range check
+    cars = check.param("cars", tr.get("cars", _SPEC_DEFAULTS["cars"]), "[train] cars")
     return Train([car] * cars, pitch=tr.get("pitch"), couplers=couplers)
 
 
@@ -567,6 +571,11 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
+        if isinstance(sweep["stiffness"], list) and len(sweep["stiffness"]) > MAX_STIFFNESSES:
+            raise ValueError(
+                f"[sweep] stiffness [N/m^2] has {len(sweep['stiffness'])} values: at most "
+                f"{MAX_STIFFNESSES} (as stiffness_count)"
+            )
         stiff = check.real_array(
             "[sweep] stiffness", sweep["stiffness"], "N/m^2", ndim=1, low=0.0, min_len=2
         )
@@ -577,7 +586,7 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
             "N/m^2",
         )
         n = check.integer(
-            "[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2, high=10000
+            "[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2, high=MAX_STIFFNESSES
         )
         stiff = np.logspace(np.log10(lo), np.log10(hi), n)
     tol = check.real(
