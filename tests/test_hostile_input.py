@@ -22,6 +22,15 @@ from monoslip.studies.store import Store
 from test_cli import SMALL  # the fast one-car scenario of the command-line tests
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """The commands draw figures; close them so later tests do not pile them up."""
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
 def _with(text: str, section: str, lines: str) -> str:
     """SMALL with ``lines`` put at the head of ``[section]`` (replacing keys they name)."""
     names = {ln.split("=")[0].strip() for ln in lines.splitlines() if "=" in ln}
