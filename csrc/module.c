@@ -8,6 +8,7 @@
 
 #include "element.h"
 #include "lapack.h"
+#include "stepper.h"
 #include "vehicle.h"
 
 /* ---- module initialisation --------------------------------------------------------------- */
@@ -116,7 +117,10 @@ static int core_exec(PyObject *module)
         PyModule_AddIntConstant(module, "INERTIA_ROTARY", MS_INERTIA_ROTARY) ||
         PyModule_AddIntConstant(module, "BODY_NPROP", MS_BODY_NPROP) ||
         PyModule_AddIntConstant(module, "SPRING_NPROP", MS_SPRING_NPROP) ||
-        PyModule_AddIntConstant(module, "TYRE_NPROP", MS_TYRE_NPROP))
+        PyModule_AddIntConstant(module, "TYRE_NPROP", MS_TYRE_NPROP) ||
+        PyModule_AddIntConstant(module, "STEP_MAX_BEAM_DOF", MS_STEP_MAX_BEAM_DOF) ||
+        PyModule_AddIntConstant(module, "STEP_MAX_VEHICLE_DOF", MS_STEP_MAX_VEHICLE_DOF) ||
+        PyModule_AddIntConstant(module, "STEP_MAX_TYRES", MS_STEP_MAX_TYRES))
         return -1;
     return 0;
 }

@@ -268,10 +268,13 @@ static int check_train_tables(PyArrayObject *const arr[], const npy_intp size[],
             return -1;
         }
     }
-    if (size[SZ_NB] > 20000 || size[SZ_NV] > 5000 || nt > 5000 || n_prof > 16) {
-        PyErr_SetString(PyExc_ValueError, "model too large for the exact stepper "
-                                          "(beam DOFs <= 20000, train DOFs and tyres <= 5000, "
-                                          "profiles <= 16)");
+    if (size[SZ_NB] > MS_STEP_MAX_BEAM_DOF || size[SZ_NV] > MS_STEP_MAX_VEHICLE_DOF ||
+        nt > MS_STEP_MAX_TYRES || n_prof > MS_STEP_MAX_PROFILES) {
+        PyErr_Format(PyExc_ValueError,
+                     "model too large for the exact stepper (beam DOFs <= %d, train DOFs <= %d, "
+                     "tyres <= %d, profiles <= %d)",
+                     MS_STEP_MAX_BEAM_DOF, MS_STEP_MAX_VEHICLE_DOF, MS_STEP_MAX_TYRES,
+                     MS_STEP_MAX_PROFILES);
         return -1;
     }
     if (!modal)

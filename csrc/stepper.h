@@ -35,6 +35,15 @@ enum {
  * train reference [m], point (x, y) [m], direction (nx, ny), magnitude [N] along it. */
 enum { MS_L_Z, MS_L_X, MS_L_Y, MS_L_NX, MS_L_NY, MS_L_F, MS_STEP_LOAD_NPROP };
 
+/* The largest model the exact stepper accepts (Python reads them as _core.STEP_MAX_*, so that a
+ * train or beam is refused before its matrices are built). */
+enum {
+    MS_STEP_MAX_BEAM_DOF = 20000,
+    MS_STEP_MAX_VEHICLE_DOF = 5000,
+    MS_STEP_MAX_TYRES = 5000,
+    MS_STEP_MAX_PROFILES = 16
+};
+
 enum { MS_SRC_DISP = 0, MS_SRC_VEL = 1, MS_SRC_ACC = 2 };
 
 enum {

@@ -10,6 +10,7 @@ loads moved over the beam with no inertia) gives the dynamic amplitudes and impa
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 
 import numpy as np
@@ -186,6 +187,10 @@ def _moving_force_rows(moving_forces) -> np.ndarray:
 
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
     beam_probes = _beam_probes(sc.beam, sc.stations) + _fatigue_probes(sc)[0]
+    n_beam = len(beam_probes) * (2 if sc.reference else 1)  # the reference's columns too
+    if moving_forces is None:  # before the kinematics, the profile grid and the stepper
+        n_vehicle = len(_vehicle_probes(sc.train, sc.floor_height, sc.vehicle_dofs))
+        _check_output_size(sc, sc.n_steps, 1 + n_beam + n_vehicle + len(sc.tyre_table))
     integration = door.integration_of(sc)
     if moving_forces is not None:
         res, st, win = _moving_force_run(sc, moving_forces, integration, beam_probes)
@@ -199,6 +204,9 @@ def _moving_force_run(sc: Scenario, moving_forces, integration, beam_probes):
     s = sc.beam.section
     mf = _moving_force_rows(moving_forces)
     kin = door.kinematics_of(sc, mf[:, 0])
+    # the load stations set the run's length (its kinematics: 2 of the columns checked)
+    n_beam = len(beam_probes) * (2 if sc.reference else 1)
+    _check_output_size(sc, kin.n_steps, 1 + n_beam)
     table = door.moving_load_table(mf[:, 0], mf[:, 1], s.x_ref, s.y_ref, 0.0, 1.0)
     lat, tor = mf[mf[:, 2] != 0.0], mf[mf[:, 3] != 0.0]
     if lat.size or tor.size:
@@ -288,6 +296,51 @@ def _window_meta(sc: Scenario, info: dict) -> dict:
             for a, b, f, n, kd in info["windows"]
         ],
     }
+
+
+#: the environment variable that sets the largest output a run may allocate [bytes]
+OUTPUT_LIMIT_VARIABLE = "MONOSLIP_MAX_OUTPUT_BYTES"
+#: without it, the limit is this fraction of the physical memory
+OUTPUT_LIMIT_FRACTION = 0.5
+
+
+def output_limit() -> int:
+    """The largest output a run may allocate [bytes]: ``$MONOSLIP_MAX_OUTPUT_BYTES`` when set,
+    else half the physical memory (``os.sysconf``; no limit where that is unknown)."""
+    text = os.environ.get(OUTPUT_LIMIT_VARIABLE)
+    if text is not None:
+        try:
+            limit = int(float(text))
+        except ValueError:
+            limit = -1
+        if limit <= 0:
+            raise ValueError(
+                f"${OUTPUT_LIMIT_VARIABLE} must be a number of bytes > 0, got {text[:40]!r}"
+            )
+        return limit
+    try:
+        total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return 2**63 - 1
+    return int(OUTPUT_LIMIT_FRACTION * total)
+
+
+def _check_output_size(sc: Scenario, n_steps: int, n_columns: int) -> None:
+    """Refuse, before the stepper is built, a run whose recorded outputs ((n_steps + 1)
+    rows of ``n_columns`` float64 channels, and the quasi-static reference's beam columns)
+    would not fit under :func:`output_limit`."""
+    need = (n_steps + 1) * n_columns * 8
+    limit = output_limit()
+    if need <= limit:
+        return
+    raise MemoryError(
+        f"simulate: the run's outputs need about {need / 1e9:.3g} GB ({n_steps + 1} steps x "
+        f"{n_columns} channels x 8 bytes), over the limit of {limit / 1e9:.3g} GB (half the "
+        f"physical memory, or ${OUTPUT_LIMIT_VARIABLE}); shorten tail ({sc.tail:g} s), "
+        f"increase dt ({sc.dt:g} s), shorten the approach or record fewer stations "
+        f"(decimate = {int(sc.decimate)} thins the outputs only after the run, so it does "
+        f"not lower this peak)"
+    )
 
 
 def _run_scenario(

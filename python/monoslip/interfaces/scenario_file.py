@@ -25,6 +25,7 @@ from ..model.connection import Studs
 from ..model.substructure import Bearing, Pier, PierSection
 from ..studies.recipe import ScenarioSpec
 from ..studies.regions import DEFAULT_SLIP_METRICS
+from ..studies.sweep import MAX_STIFFNESSES, stiffness_list
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -403,8 +404,8 @@ def _train(tr: dict, source: str):
         if isinstance(cp, bool)
         else _built(source, "[train] couplers", Coupler, cp)
     )
-    cars = int(tr.get("cars", _SPEC_DEFAULTS["cars"]))
-    return Train([car] * cars, pitch=tr.get("pitch"), couplers=couplers)
+    cars = tr.get("cars", _SPEC_DEFAULTS["cars"])
+    return Train.repeated(car, cars, pitch=tr.get("pitch"), couplers=couplers)
 
 
 def _iso8608(irr: dict, faces: str):
@@ -581,15 +582,7 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
-        stiff = check.real_array(
-            "[sweep] stiffness",
-            sweep["stiffness"],
-            "N/m^2",
-            ndim=1,
-            low=0.0,
-            low_open=True,
-            min_len=2,
-        )
+        stiff = stiffness_list("[sweep] stiffness", sweep["stiffness"], min_len=2)
     else:
         lo, hi = check.band(
             "[sweep] (stiffness_min, stiffness_max)",
@@ -597,7 +590,7 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
             "N/m^2",
         )
         n = check.integer(
-            "[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2, high=10000
+            "[sweep] stiffness_count", sweep.get("stiffness_count", 61), low=2, high=MAX_STIFFNESSES
         )
         stiff = np.logspace(np.log10(lo), np.log10(hi), n)
     tol = check.real(

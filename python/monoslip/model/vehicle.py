@@ -340,6 +340,7 @@ class Car:
         object.__setattr__(self, "envelope_half_width", hw)
         object.__setattr__(self, "envelope_depth", depth)
         nb = len(self.bodies)
+        _check_size("Car", 6 * nb, len(self.tyres), "bodies x 6 DOFs")
         for i, s in enumerate(self.air_springs):
             check.instance(f"Car.air_springs[{i}]", s, AirSpring, "an AirSpring")
             if not (0 <= s.upper < nb and 0 <= s.lower < nb and s.upper != s.lower):
@@ -544,6 +545,16 @@ class Car:
         return cls(**vehicle_presets.hitachi_large(load))
 
 
+def _check_size(what: str, n_dof: int, n_tyres: int, dof_words: str) -> None:
+    """Refuse a vehicle larger than the stepper accepts (``_core.STEP_MAX_VEHICLE_DOF``
+    DOFs, ``_core.STEP_MAX_TYRES`` tyres) before any of its matrices is allocated."""
+    if n_dof > _core.STEP_MAX_VEHICLE_DOF or n_tyres > _core.STEP_MAX_TYRES:
+        raise ValueError(
+            f"{what}: {n_dof} DOFs ({dof_words}) and {n_tyres} tyres; the stepper takes at "
+            f"most {_core.STEP_MAX_VEHICLE_DOF} vehicle DOFs and {_core.STEP_MAX_TYRES} tyres"
+        )
+
+
 # ---- train ----------------------------------------------------------------------------------
 
 
@@ -576,6 +587,14 @@ class Train:
             raise ValueError("cars must hold at least one Car")
         for i, c in enumerate(cars):
             check.instance(f"cars[{i}]", c, Car, "a Car")
+        # before the dense (n_dof, n_dof) matrices are built: 300 cars took a minute and
+        # 3.6 GB to reach the stepper's own refusal
+        _check_size(
+            f"Train of {len(cars)} cars",
+            sum(c.n_dof for c in cars),
+            sum(len(c.tyres) for c in cars),
+            "kept DOFs",
+        )
         n_gap = len(cars) - 1
         if pitch is None:
             gaps = [0.5 * (cars[i].length + cars[i + 1].length) for i in range(n_gap)]
@@ -626,9 +645,36 @@ class Train:
         ValueError
             ``cars`` is not in [1, 100] or ``load`` is not one of the three.
         """
-        cars = check.param("cars", cars)
         car = Car.hitachi_large(load)
-        return cls([car] * int(cars), pitch=car.length, couplers=couplers)
+        return cls.repeated(car, cars, pitch=car.length, couplers=couplers)
+
+    @classmethod
+    def repeated(
+        cls,
+        car: Car,
+        cars: int,
+        pitch: float | Sequence[float] | None = None,
+        couplers: Coupler | None = None,
+    ) -> Train:
+        """``cars`` copies of one car, the count checked before the list is made.
+
+        Parameters
+        ----------
+        car : Car
+            The car repeated.
+        cars : int
+            Number of cars, in [1, 100] (the ``cars`` run parameter).
+        pitch, couplers
+            As for :class:`Train`.
+
+        Returns
+        -------
+        Train (a TypeError if ``cars`` is not an integer, a ValueError outside [1, 100])
+        """
+        # checked first: [car] * 1e9 is an 8 GB list before any Train check could run
+        n = int(check.param("cars", cars))
+        check.instance("car", car, Car, "a Car")
+        return cls([car] * n, pitch=pitch, couplers=couplers)
 
     # -- the stepper's contract --
 

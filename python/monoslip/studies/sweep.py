@@ -80,6 +80,19 @@ __all__ = [
 
 #: the default slip study: 61 log-spaced connection stiffnesses [N/m^2]
 DEFAULT_STIFFNESSES = np.logspace(5.0, 11.0, 61)
+#: the most stiffnesses one slip study runs (a list or a log-spaced count)
+MAX_STIFFNESSES = 10_000
+
+
+def stiffness_list(name: str, values, min_len: int = 1) -> np.ndarray:
+    """The slip study's stiffnesses ``values`` [N/m^2] checked: 1-D, finite, > 0, between
+    ``min_len`` and :data:`MAX_STIFFNESSES` long (the length checked before the copy)."""
+    n = len(values) if hasattr(values, "__len__") and np.ndim(values) == 1 else None
+    if n is not None and n > MAX_STIFFNESSES:
+        raise ValueError(
+            f"{name} [N/m^2] has {n} values; a slip study takes at most {MAX_STIFFNESSES}"
+        )
+    return check.real_array(name, values, "N/m^2", ndim=1, low=0.0, low_open=True, min_len=min_len)
 
 
 def _cases_from(axes: dict, cases) -> tuple[dict, tuple | None, list]:
@@ -369,11 +382,8 @@ def slip_study(scenario=None, stiffness=None, **kw) -> SweepResult:
     Raises
     ------
     ValueError
-        ``stiffness`` is not a 1-D array of finite values > 0.
+        ``stiffness`` is not a 1-D array of finite values > 0, at most
+        :data:`MAX_STIFFNESSES` (10000) long.
     """
-    k = (
-        DEFAULT_STIFFNESSES
-        if stiffness is None
-        else check.real_array("stiffness", stiffness, "N/m^2", ndim=1, low=0.0, low_open=True)
-    )
+    k = DEFAULT_STIFFNESSES if stiffness is None else stiffness_list("stiffness", stiffness)
     return sweep(scenario, connection_stiffness=k, **kw)
