@@ -94,6 +94,9 @@ static PyObject *py_pier_matrices(PyObject *Py_UNUSED(module), PyObject *args)
                                           "must be finite and > 0, rhoIp finite and >= 0");
         goto fail;
     }
+    /* finite inputs can still overflow (EA / length with length 1e-300) */
+    if (ms_py_check_result(K, "pier_matrices") || ms_py_check_result(M, "pier_matrices"))
+        goto fail;
     result = PyTuple_Pack(2, K, M);
 fail:
     Py_XDECREF(K);

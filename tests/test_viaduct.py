@@ -502,3 +502,23 @@ def test_c_boundary_of_the_pier_and_the_dof_probes():
         False,
     )
     assert out["beam"].shape == (2, 1)
+
+
+@pytest.mark.parametrize(
+    "preset, kw, direction",
+    [
+        ("elastomeric", dict(area=1e300), "vertical"),
+        ("elastomeric", dict(area=1e10, shear_modulus=1e300), "horizontal"),
+        ("elastomeric", dict(spacing=1e200), "torsion"),
+        ("pot", dict(diameter=1e200), "vertical"),
+        ("pot", dict(pad=1e-300), "vertical"),
+        ("pot", dict(spacing=1e200), "torsion"),
+    ],
+)
+def test_bearing_presets_refuse_overflowing_inputs(preset, kw, direction):
+    """A preset whose stiffness overflows raised OverflowError (spacing**2) or silently made
+    a finite bearing rigid (inf); now a ValueError naming the preset, the direction and the
+    inputs (issue 25 C19).  By hand: e.g. 2 x 3 G (1 + 2 S^2) A / t = 2 x 3 x 0.9e6 x 201 x
+    1e300 / 0.05 > 1.8e308."""
+    with pytest.raises(ValueError, match=rf"Bearing\.{preset}: the {direction} stiffness"):
+        getattr(ms.Bearing, preset)(**kw)

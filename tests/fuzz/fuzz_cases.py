@@ -31,6 +31,7 @@ ALLOWED = (TypeError, ValueError, ArithmeticError, RuntimeError, MemoryError)
 
 ENTRY_POINTS = (
     "element_matrices",
+    "pier_matrices",
     "assemble",
     "band_solve",
     "eig_banded",
@@ -185,6 +186,8 @@ def base_case(name: str, variant: int = 0):
     rng = np.random.default_rng(variant)
     if name == "element_matrices":
         return _core.element_matrices, [P, L, le, b.inertia], {}
+    if name == "pier_matrices":
+        return _core.pier_matrices, [ms.PierSection("circle", 1.5).flat(), 4.0 + variant], {}
     if name == "assemble":
         return (
             _core.assemble,

@@ -122,3 +122,30 @@ def test_every_array_argument_every_perturbation(name):
         if isinstance(v, np.ndarray):
             v.setflags(write=False)
     assert assert_contract(name, call, args, kwargs) == "ok", "read-only inputs rejected"
+
+
+def test_every_core_function_is_in_the_harness():
+    """Every function of ``monoslip._core`` is fuzzed (issue 25 C19: pier_matrices was not)."""
+    import types
+
+    from monoslip import _core
+
+    functions = {
+        n
+        for n in dir(_core)
+        if not n.startswith("_") and isinstance(getattr(_core, n), types.BuiltinFunctionType)
+    }
+    assert functions <= set(fc.ENTRY_POINTS), sorted(functions - set(fc.ENTRY_POINTS))
+
+
+@pytest.mark.parametrize("length", [1e-300, 1e300])
+def test_pier_matrices_checks_its_result(length):
+    """Finite inputs whose matrices overflow (EA / L with L = 1e-300 m; the consistent mass's
+    rhoA L^3 with L = 1e300 m) are an ArithmeticError, as from every other entry point,
+    instead of a matrix of inf returned silently."""
+    import monoslip as ms
+    from monoslip import _core
+
+    props = ms.PierSection("circle", 1.5).flat()
+    with pytest.raises(ArithmeticError, match="pier_matrices: the result is not finite"):
+        _core.pier_matrices(props, length)

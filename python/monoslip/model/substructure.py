@@ -358,12 +358,15 @@ class Bearing:
             ("spacing", spacing),
         ):
             check.positive(name, v, "m" if name != "bulk_modulus" else "Pa")
-        k1 = bulk_modulus * math.pi * diameter**2 / 4.0 / pad
+        inputs = dict(diameter=diameter, pad=pad, bulk_modulus=bulk_modulus, spacing=spacing)
+        k1 = _preset_stiffness(
+            "pot", "vertical", inputs, lambda: bulk_modulus * math.pi * diameter**2 / 4.0 / pad
+        )
         return cls(
-            vertical=2.0 * k1,
+            vertical=_preset_stiffness("pot", "vertical", inputs, lambda: 2.0 * k1),
             lateral=0.0 if free else math.inf,
             longitudinal=0.0 if (free or guided) else math.inf,
-            torsion=k1 * spacing**2 / 2.0,
+            torsion=_preset_stiffness("pot", "torsion", inputs, lambda: k1 * spacing**2 / 2.0),
         )
 
     @classmethod
@@ -422,18 +425,45 @@ class Bearing:
         ):
             check.positive(name, v, unit)
         check.real("loss_factor", loss_factor, "-", low=0.0, high=1.0)
-        kh = shear_modulus * area / thickness
-        kv = 3.0 * shear_modulus * (1.0 + 2.0 * S**2) * area / thickness
+        inputs = dict(
+            area=area, thickness=thickness, shear_modulus=shear_modulus, shape_factor=S,
+            spacing=spacing,
+        )  # fmt: skip
+
+        def stiffness(direction, formula):
+            return _preset_stiffness("elastomeric", direction, inputs, formula)
+
+        kh = stiffness("horizontal", lambda: 2.0 * shear_modulus * area / thickness)
+        kv = stiffness(
+            "vertical", lambda: 3.0 * shear_modulus * (1.0 + 2.0 * S**2) * area / thickness
+        )
         k = dict(
-            vertical=2.0 * kv,
-            lateral=2.0 * kh,
-            longitudinal=2.0 * kh,
-            torsion=kv * spacing**2 / 2.0,
+            vertical=stiffness("vertical", lambda: 2.0 * kv),
+            lateral=kh,
+            longitudinal=kh,
+            torsion=stiffness("torsion", lambda: kv * spacing**2 / 2.0),
         )
         if loss_factor == 0.0:
             return cls(**k)
         w = 2.0 * math.pi * frequency
         return cls(**k, damping={d: loss_factor * v / w for d, v in k.items()})
+
+
+def _preset_stiffness(preset: str, direction: str, inputs: dict, formula) -> float:
+    """``formula()``, a bearing preset's stiffness, refused when it is not a finite number:
+    an overflow would otherwise turn a finite bearing into a rigid one (inf) silently."""
+    try:
+        k = float(formula())
+    except OverflowError:
+        k = math.inf
+    if not math.isfinite(k):
+        given = ", ".join(f"{n}={v:g}" for n, v in inputs.items())
+        raise ValueError(
+            f"Bearing.{preset}: the {direction} stiffness of {given} overflows (not a finite "
+            f"number of N/m or N m/rad below 1.8e308); give inputs of a real bearing, or "
+            f"Bearing(...) with math.inf for a rigid direction"
+        )
+    return k
 
 
 class Viaduct(TrackBeam):
