@@ -522,3 +522,63 @@ def test_bearing_presets_refuse_overflowing_inputs(preset, kw, direction):
     1e300 / 0.05 > 1.8e308."""
     with pytest.raises(ValueError, match=rf"Bearing\.{preset}: the {direction} stiffness"):
         getattr(ms.Bearing, preset)(**kw)
+
+
+def _floating_viaduct(**kw):
+    """Two spans in series on guided pots only: a guided pot slides along the line
+    (longitudinal 0, by its definition), so no bearing holds either span longitudinally."""
+    return Viaduct(
+        spans=(20.0, 20.0),
+        piers=ms.Pier.reference(),
+        bearings=ms.Bearing.pot(guided=True),
+        elements_per_span=4,
+        **kw,
+    )
+
+
+MISSING_LONGITUDINAL = (
+    r"no bearing holds the longitudinal direction of span 0 \(z = 0 to 20 m.*"
+    r"finite longitudinal stiffness > 0 or math.inf"
+)
+
+
+@pytest.mark.parametrize(
+    "what",
+    ["static", "lanczos", "dense", "exact-run", "reference", "window-run", "modal-run"],
+)
+def test_a_mechanism_names_the_missing_bearing_direction(what):
+    """A viaduct with no bearing holding the longitudinal direction reported "pivot 719 of
+    724" (SingularMatrixError) or numpy's LinAlgError ("722-th leading minor not positive
+    definite"); every path now names the span and the direction (issue 25 B12)."""
+    damped = what in ("lanczos", "dense", "exact-run")  # Rayleigh damping needs f1
+    v = _floating_viaduct(damping_ratio=0.02 if damped else 0.0)
+    forces = [(0.0, -1e5)]
+
+    def scenario(**kw):
+        return Scenario(v, ms.Train.hitachi_large(cars=1), speed=20.0, **kw)
+
+    calls = {
+        "static": lambda: v.static(point_loads=[(10.0, -1e5)]),
+        "lanczos": lambda: v.first_vertical_frequency(),
+        "dense": lambda: v.first_vertical_frequency("dense"),
+        "exact-run": lambda: simulate(scenario(reference=False), forces),
+        "reference": lambda: simulate(scenario(reference=True), forces),
+        "window-run": lambda: simulate(scenario(method="window", reference=False), forces),
+        "modal-run": lambda: simulate(scenario(method="modal", n_modes=6, reference=False), forces),
+    }
+    with pytest.raises(ms.SingularMatrixError, match=MISSING_LONGITUDINAL) as info:
+        calls[what]()
+    assert info.value.matrix == "stiffness"
+
+
+def test_a_span_on_one_vertical_bearing_is_named():
+    """One span whose second bearing carries nothing vertically (vertical = 0) pitches about
+    the first: named as such, not as a pivot number."""
+    v = Viaduct(
+        spans=(20.0,),
+        bearings=(ms.Bearing(longitudinal=math.inf), ms.Bearing(vertical=0.0)),
+        elements_per_span=4,
+        damping_ratio=0.0,
+    )
+    with pytest.raises(ms.SingularMatrixError, match=r"only one bearing holds the vertical"):
+        v.static(point_loads=[(10.0, -1e5)])

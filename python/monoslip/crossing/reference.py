@@ -92,7 +92,7 @@ def _influence_on_elements(beam: TrackBeam, probes) -> np.ndarray:
         else:
             np.add.at(rhs[j], beam.elem_free_dofs[p[1]], p[2])
     g = np.zeros((beam.n_dof + 1, len(probes)))
-    g[:-1] = _core.band_solve(beam.Kb, np.ascontiguousarray(rhs[:, :-1])).T
+    g[:-1] = beam.solve(rhs[:, :-1]).T  # a mechanism named by the beam
     return g[beam.elem_free_dofs]
 
 

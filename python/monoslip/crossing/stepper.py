@@ -312,7 +312,11 @@ def keywords(
 def build(*inputs, **named) -> _core.Stepper:
     """The C stepper of the inputs of :func:`keywords` (same arguments).  The only
     constructor of ``_core.Stepper`` in the package."""
-    return _core.Stepper(**keywords(*inputs, **named))
+    beam = inputs[0] if inputs else named.get("beam")
+    if not isinstance(beam, TrackBeam):  # a window's tables: its components named theirs
+        return _core.Stepper(**keywords(*inputs, **named))
+    with beam._named_mechanism():
+        return _core.Stepper(**keywords(*inputs, **named))
 
 
 def quasi_static(

@@ -247,7 +247,8 @@ def _craig_bampton(beam: TrackBeam, inner, B, m: int, K_IB, M_IB, C_II, C_IB) ->
     import scipy.linalg as sla
 
     K_II, M_II = _band_block(beam.Kb, inner, inner), _band_block(beam.Mb, inner, inner)
-    cf = sla.cho_factor(K_II, lower=True)
+    with beam._named_mechanism():
+        cf = sla.cho_factor(K_II, lower=True)
     psi = -sla.cho_solve(cf, K_IB) if B.size else np.zeros((inner.size, 0))
     phi, w2 = _fixed_interface_modes(K_II, M_II, m)
     blocks = {

@@ -9,7 +9,8 @@ held only by the connectors.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -502,6 +503,29 @@ class TrackBeam:
         """Dimensionless connection parameter alpha * L of the longest span [-]."""
         return self.alpha * float(np.max(self.spans))
 
+    # -- mechanisms ----------------------------------------------------------------------
+    def unheld_motion(self) -> str | None:
+        """What rigid-body motion no support holds, in words, or None when the supports hold
+        every one (a TrackBeam's fork supports always do; :class:`Viaduct` checks its
+        bearings)."""
+        return None
+
+    @contextmanager
+    def _named_mechanism(self) -> Iterator[None]:
+        """Guard a factorisation of K (or of a matrix K is part of): refuse up front, with a
+        ``SingularMatrixError`` saying which support direction is missing, when
+        :meth:`unheld_motion` finds one.  Checked before, not caught after: round-off can
+        leave a tiny positive pivot where the motion is free, and the solve then returns
+        displacements of 1e8 m instead of failing."""
+        missing = self.unheld_motion()
+        if missing is not None:
+            err = _core.SingularMatrixError(
+                f"the stiffness matrix is singular: the beam is a mechanism, {missing}"
+            )
+            err.matrix, err.pivot = "stiffness", None
+            raise err
+        yield
+
     # -- matrices ------------------------------------------------------------------------
     def rayleigh_coefficients(self) -> tuple[float, float]:
         """(a0 [1/s], a1 [s]) of C = a0 M + a1 K, giving ``damping_ratio`` at the first
@@ -627,7 +651,8 @@ class TrackBeam:
             (n_dof,) displacements q [m, rad].
         """
         F = np.ascontiguousarray(F, dtype=np.float64)
-        return _core.band_solve(self.Kb, F)
+        with self._named_mechanism():
+            return _core.band_solve(self.Kb, F)
 
     def static(
         self,
@@ -722,7 +747,7 @@ class TrackBeam:
         if method == "lanczos":
             n = check.integer("n", n, low=1, high=self.n_dof - 1)
             M = band_to_sparse(self.Mb)
-            with one_thread():
+            with one_thread(), self._named_mechanism():
                 lam, shapes = lanczos_lowest(stiffness_inverse(self.Kb), M, n)
         else:
             n = check.integer("n", n, low=1, high=self.n_dof)
@@ -767,7 +792,7 @@ class TrackBeam:
                 m = self.modes(min(n, self.n_dof), method=method)
                 hit = [i for i, k in enumerate(m.kind) if k == "vertical bending"]
                 if hit:
-                    with one_thread():
+                    with one_thread(), self._named_mechanism():
                         lam = refined_eigenvalue(
                             self.Kb,
                             self.Mb,
@@ -789,9 +814,10 @@ class TrackBeam:
         for lo, hi in blocks:
             key = (self.Kb[lo:hi].tobytes(), self.Mb[lo:hi].tobytes())
             if key not in found:
-                found[key] = _first_vertical_lanczos(
-                    self.Kb[lo:hi], self.Mb[lo:hi], self._dof_group[lo:hi]
-                )
+                with self._named_mechanism():
+                    found[key] = _first_vertical_lanczos(
+                        self.Kb[lo:hi], self.Mb[lo:hi], self._dof_group[lo:hi]
+                    )
         return min(found.values())
 
     # -- field evaluation ------------------------------------------------------------------

@@ -521,6 +521,54 @@ class Viaduct(TrackBeam):
         }
 
     # -- the hooks of TrackBeam --------------------------------------------------------
+    def unheld_motion(self) -> str | None:
+        """The first rigid-body motion of a beam (a span, or the continuous beam) that its
+        bearings leave free, in words naming the beam and the direction, or None.
+
+        Each beam needs a bearing with a stiffness > 0 longitudinally and in torsion, and
+        vertically and laterally two of them (one also holding rotation_x, resp.
+        rotation_y, will do): the piers under the bearings stand on the ground."""
+        starts = [k for k, node in enumerate(self.support_nodes) if node[1]]
+        ends = starts[1:] + [len(self.support_nodes)]
+        edges = np.concatenate([[0.0], np.cumsum(self.spans)])
+        for first, end in zip(starts, ends):
+            nodes = range(first, end)
+            lines = [self.support_nodes[k][2] for k in nodes]
+            span_words = (
+                f"span {lines[0]}"
+                if lines[-1] - lines[0] == 1
+                else f"the continuous beam over spans {lines[0]} to {lines[-1] - 1}"
+            )
+            where = (
+                f"{span_words} (z = {edges[lines[0]]:g} to {edges[lines[-1]]:g} m, support "
+                f"nodes {first} to {end - 1})"
+            )
+
+            def holding(direction, nodes=nodes):
+                return [k for k in nodes if self.bearings[k].stiffness(direction) > 0.0]
+
+            for direction, needed, partner in (
+                ("longitudinal", 1, None),
+                ("torsion", 1, None),
+                ("vertical", 2, "rotation_x"),
+                ("lateral", 2, "rotation_y"),
+            ):
+                held = holding(direction)
+                if len(held) >= needed or (held and partner and holding(partner)):
+                    continue
+                how = (
+                    f"no bearing holds the {direction} direction"
+                    if not held
+                    else f"only one bearing holds the {direction} direction (and none "
+                    f"{partner}), so it turns about that bearing"
+                )
+                return (
+                    f"{how} of {where}; give "
+                    + ("one Bearing" if not held else "a second Bearing")
+                    + f" a finite {direction} stiffness > 0 or math.inf"
+                )
+        return None
+
     def _block_size(self, line: int) -> int:
         pier = self.piers[line]
         return 0 if pier is None else NODE_DOFS * pier.n_nodes
