@@ -120,7 +120,8 @@ static int core_exec(PyObject *module)
         PyModule_AddIntConstant(module, "TYRE_NPROP", MS_TYRE_NPROP) ||
         PyModule_AddIntConstant(module, "STEP_MAX_BEAM_DOF", MS_STEP_MAX_BEAM_DOF) ||
         PyModule_AddIntConstant(module, "STEP_MAX_VEHICLE_DOF", MS_STEP_MAX_VEHICLE_DOF) ||
-        PyModule_AddIntConstant(module, "STEP_MAX_TYRES", MS_STEP_MAX_TYRES))
+        PyModule_AddIntConstant(module, "STEP_MAX_TYRES", MS_STEP_MAX_TYRES) ||
+        PyModule_AddIntConstant(module, "STEP_CYCLE", MS_STEP_CYCLE))
         return -1;
     return 0;
 }

@@ -44,6 +44,11 @@ enum {
     MS_STEP_MAX_PROFILES = 16
 };
 
+/* Steps of the stepper's periodic work (the run guard's full scan, the resync of the carried
+ * products, every step counted from the start of a run): runs of a multiple of it steps, one
+ * after the other, give one run's results bit for bit (Python: _core.STEP_CYCLE). */
+enum { MS_STEP_CYCLE = 64 };
+
 enum { MS_SRC_DISP = 0, MS_SRC_VEL = 1, MS_SRC_ACC = 2 };
 
 enum {

@@ -17,7 +17,8 @@
 
 #define MAX_ACTIVE_SET_ITER 50
 #define RESYNC_STEPS 16
-#define GUARD_STEPS 64 /* steps between full scans of the state by the run guard */
+#define GUARD_STEPS MS_STEP_CYCLE /* steps between full scans of the state by the run guard */
+_Static_assert(MS_STEP_CYCLE % RESYNC_STEPS == 0, "a run cycle holds whole resync periods");
 
 /* A tyre's beam rows compressed to the free DOFs they touch. */
 typedef struct {

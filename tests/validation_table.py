@@ -640,6 +640,15 @@ def _rows() -> list[Rule]:
     add("Car.hitachi_large", "load", "-", "'AW0', 'AW2' or 'AW3'", V, "AW9")
     add("Train", "cars", "-", "non-empty sequence of Car", V, [])
     add("Train", "cars", "-", "non-empty sequence of Car", T, ["car"])
+    add(
+        "Train",
+        "cars",
+        "-",
+        "at most 5000 DOFs and 5000 tyres in all (the stepper's limits)",
+        V,
+        [ms.Car.hitachi_large()] * 300,
+        match="at most 5000 vehicle DOFs",
+    )
     add("Train", "pitch", "m", "None, or finite > 0 (one per gap)", V, -15.0, [15.0, 15.0])
     add("Train", "couplers", "-", "None or a Coupler", T, "coupler")
     add("Train.hitachi_large", "cars", "-", "integer in [1, 100]", V, 0)
@@ -920,6 +929,7 @@ def _rows() -> list[Rule]:
         [(0.0, 1.0, 0.0, np.inf)],
     )
     add("simulate", "compare_exact", "-", "a bool", T, "yes")
+    add("simulate", "progress", "-", "True, False or 'auto'", V, "yes", 1.5)
     add("Result.save", "path", "-", "a path (str or os.PathLike)", T, 3)
     add("Result.load", "path", "-", "a path to an existing result", V, "/nonexistent/run")
     add("Result.load", "path", "-", "a path", T, None)

@@ -19,6 +19,7 @@ from .. import _core
 from ..assessment.fatigue import FatigueCheck
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
+from ..foundation.progress import bar
 from ..model import channels as cat
 from . import stepper as door
 from .channels import RUNNING, _beam_probes, _fatigue_probes, _vehicle_probes
@@ -52,6 +53,7 @@ def _attach_options(
     compare_exact: bool,
     moving_forces,
     window=None,
+    progress: bool | str = False,
 ) -> Result:
     _attach_fatigue(res, sc)
     res.meta.update({"method": sc.method, "integrator": sc.integrator, "park": bool(sc.park)})
@@ -85,6 +87,7 @@ def _attach_options(
                     decimate=1,
                 ),
                 moving_forces,
+                progress=progress,
             )
             errs = error_vs_exact(res, ex)
             res.meta["error_vs_exact_channels"] = errs
@@ -93,7 +96,10 @@ def _attach_options(
 
 
 def simulate(
-    scenario: Scenario, moving_forces: Sequence | None = None, compare_exact: bool = False
+    scenario: Scenario,
+    moving_forces: Sequence | None = None,
+    compare_exact: bool = False,
+    progress: bool | str = False,
 ) -> Result:
     """Run a scenario.
 
@@ -110,6 +116,12 @@ def simulate(
     compare_exact : bool
         Also run the exact monolithic Newmark solution of the same scenario and report
         ``error_vs_exact`` (see :func:`error_vs_exact`) in ``Result.meta`` and the summary.
+    progress : bool or 'auto'
+        Show a progress bar of the time steps with the estimated time remaining (tqdm, on
+        stderr): False (default) never, True always, 'auto' when the run is expected to
+        step for more than ``AUTO_PROGRESS_S`` (3 s; estimate n_steps x beam DOFs x
+        ``stepper.SECONDS_PER_STEP_DOF``), as ``monoslip run`` does.  The stepper then runs
+        in pieces between the updates; the results are the same bit for bit.
 
     Returns
     -------
@@ -123,12 +135,14 @@ def simulate(
     """
     check.instance("scenario", scenario, Scenario, "a Scenario")
     check.boolean("compare_exact", compare_exact)
+    if not (isinstance(progress, bool) or progress == "auto"):
+        raise ValueError(f"progress must be True, False or 'auto', got {progress!r}")
     # every factorisation, eigenproblem and solve of the run on one BLAS thread: the results
     # then do not depend on how many runs share the process (threads give serial results
     # bit for bit)
     try:
         with one_thread():
-            return _simulate(scenario, moving_forces, compare_exact)
+            return _simulate(scenario, moving_forces, compare_exact, progress)
     except _core.RunawayError as exc:
         raise _blowup_error(exc, scenario, moving_forces) from exc
 
@@ -185,7 +199,32 @@ def _moving_force_rows(moving_forces) -> np.ndarray:
     return out
 
 
-def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
+#: simulate(progress='auto') shows the bar of a run expected to step longer than this [s]
+AUTO_PROGRESS_S = 3.0
+
+
+class _StepBar:
+    """The progress bar of one run's steps, opened only when ``progress`` asks for it (for
+    'auto': when n_steps x DOFs x ``SECONDS_PER_STEP_DOF`` exceeds ``AUTO_PROGRESS_S``)."""
+
+    def __init__(self, progress: bool | str, n_steps: int, n_dof: int, desc: str):
+        expected = n_steps * n_dof * door.SECONDS_PER_STEP_DOF
+        show = progress is True or (progress == "auto" and expected > AUTO_PROGRESS_S)
+        self.bar = bar(n_steps, desc, "step", smoothing=0.1) if show else None
+        self.chunk = door.progress_chunk(n_dof)
+
+    def progress(self) -> door.Progress | None:
+        return None if self.bar is None else door.Progress(self.bar.update, self.chunk)
+
+    def __enter__(self) -> _StepBar:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _simulate(sc: Scenario, moving_forces, compare_exact: bool, progress=False) -> Result:
     beam_probes = _beam_probes(sc.beam, sc.stations) + _fatigue_probes(sc)[0]
     n_beam = len(beam_probes) * (2 if sc.reference else 1)  # the reference's columns too
     if moving_forces is None:  # before the kinematics, the profile grid and the stepper
@@ -193,13 +232,13 @@ def _simulate(sc: Scenario, moving_forces, compare_exact: bool) -> Result:
         _check_output_size(sc, sc.n_steps, 1 + n_beam + n_vehicle + len(sc.tyre_table))
     integration = door.integration_of(sc)
     if moving_forces is not None:
-        res, st, win = _moving_force_run(sc, moving_forces, integration, beam_probes)
+        res, st, win = _moving_force_run(sc, moving_forces, integration, beam_probes, progress)
     else:
-        res, st, win = _train_run(sc, integration, beam_probes)
-    return _attach_options(res, sc, st, integration, compare_exact, moving_forces, win)
+        res, st, win = _train_run(sc, integration, beam_probes, progress)
+    return _attach_options(res, sc, st, integration, compare_exact, moving_forces, win, progress)
 
 
-def _moving_force_run(sc: Scenario, moving_forces, integration, beam_probes):
+def _moving_force_run(sc: Scenario, moving_forces, integration, beam_probes, progress=False):
     """The run of constant moving forces instead of the train: (Result, stepper, window)."""
     s = sc.beam.section
     mf = _moving_force_rows(moving_forces)
@@ -221,14 +260,14 @@ def _moving_force_run(sc: Scenario, moving_forces, integration, beam_probes):
             ]
         )
     inputs = dict(integration=integration, motion=door.Motion.of(kin), loads=table)
-    st, out, _, win = _run_scenario(sc, kin, inputs, table[:, 0], beam_probes, [], False)
+    st, out, _, win = _run_scenario(sc, kin, inputs, table[:, 0], beam_probes, [], False, progress)
     ref = _quasi_static(sc, table, kin, beam_probes) if sc.reference else None
     res = Result._build(sc, out, ref, beam_probes, [], None, "moving_forces")
     _add_train_motion(res, sc, kin)
     return res, st, win
 
 
-def _train_run(sc: Scenario, integration, beam_probes):
+def _train_run(sc: Scenario, integration, beam_probes, progress=False):
     """The run of the train: (Result, stepper, window)."""
     train = sc.train
     kin = door.kinematics_of(sc)
@@ -249,7 +288,9 @@ def _train_run(sc: Scenario, integration, beam_probes):
         vehicle=door.VehicleTables.of(train, tt, sc.g, profiled=not smooth),
         profile=profile,
     )
-    st, out, f0, win = _run_scenario(sc, kin, inputs, tt.z_offset, beam_probes, veh_probes, True)
+    st, out, f0, win = _run_scenario(
+        sc, kin, inputs, tt.z_offset, beam_probes, veh_probes, True, progress
+    )
     ref = None
     if sc.reference:
         run_sel = tt.kind == RUNNING
@@ -344,7 +385,14 @@ def _check_output_size(sc: Scenario, n_steps: int, n_columns: int) -> None:
 
 
 def _run_scenario(
-    sc: Scenario, kin: Kinematics, inputs: dict, offsets, beam_probes, veh_probes, forces
+    sc: Scenario,
+    kin: Kinematics,
+    inputs: dict,
+    offsets,
+    beam_probes,
+    veh_probes,
+    forces,
+    progress: bool | str = False,
 ):
     """Build the stepper(s) from ``inputs`` (the keywords of ``door.build`` but the beam's)
     and run the crossing: one exact stepper on the whole beam, or (method 'window') the
@@ -354,13 +402,14 @@ def _run_scenario(
     vehicle = inputs.get("vehicle")
     nv = 0 if vehicle is None else vehicle.n_dof
     veh_rows, veh_src = door.vehicle_probe_arrays(veh_probes, nv)
-    with one_thread():
+    steps = _StepBar(progress, kin.n_steps, sc.beam.n_dof, f"simulate ({sc.method})")
+    with one_thread(), steps:
         if sc.method != "window":
             st = door.build(sc.beam, **inputs)
             f0 = st.state()[6]
             arrays, fold = door.beam_probe_plan(beam_probes)
             legs = [door.Leg(st, kin.n_steps, arrays, fold)]
-            out, _ = door.drive(legs, veh_rows, veh_src, forces)
+            out, _ = door.drive(legs, veh_rows, veh_src, forces, progress=steps.progress())
             return st, out, f0, None
         from . import window as _window
 
@@ -377,6 +426,7 @@ def _run_scenario(
             veh_src,
             forces,
             None if sc.window_far_cutoff is None else float(sc.window_far_cutoff),
+            steps.progress(),
         )
     info["components"] = structure.comps
     return None, out, info["f0"], info

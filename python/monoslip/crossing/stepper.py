@@ -13,6 +13,7 @@ the verification cases, the benchmarks and the tests all build their steppers he
 
 from __future__ import annotations
 
+import math
 import time
 import weakref
 from collections.abc import Callable, Iterable
@@ -371,15 +372,93 @@ def vehicle_probe_arrays(veh_probes: list, nv: int) -> tuple[np.ndarray, np.ndar
     return rows, np.array([p[2] for p in veh_probes], dtype=np.int64)
 
 
+@dataclass
+class Progress:
+    """Where :func:`drive` reports the steps it has taken: ``update(n)`` (a tqdm bar's
+    method) after every ``chunk`` steps [-] or fewer; the stepper then runs in pieces of a
+    multiple of ``_core.STEP_CYCLE`` steps, which give one call's results bit for bit."""
+
+    update: Callable[[int], object]
+    chunk: int
+
+
+#: the stepper's cost per time step and beam DOF [s], for the progress bar's estimate:
+#: measured on the 2-core reference machine, one BLAS thread, 3.3e-8 s (modal, 20 modes)
+#: to 6.8e-8 s (exact, the default 4-car crossing: 8127 steps x 723 DOFs in 0.40 s); the
+#: window method's reduced DOFs and the partitioned iterations are not modelled
+SECONDS_PER_STEP_DOF = 6e-8
+#: a progress report about every this many seconds of stepping [s]
+PROGRESS_INTERVAL_S = 0.25
+
+
+def progress_chunk(n_dof: int) -> int:
+    """Steps between progress reports for a beam of ``n_dof`` DOFs [-]: about
+    :data:`PROGRESS_INTERVAL_S` of stepping, a multiple of ``_core.STEP_CYCLE``."""
+    steps = PROGRESS_INTERVAL_S / (SECONDS_PER_STEP_DOF * max(int(n_dof), 1))
+    return _core.STEP_CYCLE * max(1, int(steps) // _core.STEP_CYCLE)
+
+
+def _joined(pieces: list[dict]) -> dict:
+    """One run's output of runs one after the other: every later piece's first row (the
+    previous one's last) dropped, the counts summed."""
+    if len(pieces) == 1:
+        return pieces[0]
+    first, rest = pieces[0], pieces[1:]
+    cat = {
+        key: np.concatenate([first[key]] + [p[key][1:] for p in rest])
+        for key in ("time", "beam", "vehicle", "forces")
+    }
+    for key in ("loss_count", "tension_count"):
+        cat[key] = sum(p[key] for p in pieces)
+    return cat
+
+
+def _shifted(exc: _core.RunawayError, steps_before: int) -> _core.RunawayError:
+    """The run guard's error of a piece of a run that started ``steps_before`` steps into
+    it, with the step counted from the run's start."""
+    if steps_before == 0:
+        return exc
+    step = exc.step + steps_before
+    err = _core.RunawayError(str(exc).replace(f"step {exc.step} (", f"step {step} (", 1))
+    for a in ("time", "quantity", "index", "value", "bound"):
+        setattr(err, a, getattr(exc, a))
+    err.step = step
+    return err
+
+
+def _run_leg(leg: Leg, decimate: int, rest: tuple, progress: Progress | None) -> dict:
+    """``leg.stepper.run`` over the leg's steps: one call, or (``progress``) pieces of a
+    multiple of both ``_core.STEP_CYCLE`` and ``decimate`` steps, reported after each."""
+    if progress is None:
+        return leg.stepper.run(leg.n_steps, decimate, *leg.beam_probes, *rest)
+    cycle = math.lcm(_core.STEP_CYCLE, decimate)
+    chunk = cycle * max(1, progress.chunk // cycle)
+    pieces, done = [], 0
+    while True:
+        n = min(chunk, leg.n_steps - done)
+        try:
+            pieces.append(leg.stepper.run(n, decimate, *leg.beam_probes, *rest))
+        except _core.RunawayError as exc:
+            raise _shifted(exc, done) from exc
+        done += n
+        progress.update(n)
+        if done >= leg.n_steps:
+            return _joined(pieces)
+
+
 def drive(
     legs: Iterable[Leg],
     veh_rows: np.ndarray,
     veh_src: np.ndarray,
     tyre_forces: bool,
     decimate: int = 1,
+    progress: Progress | None = None,
 ) -> tuple[dict, list[float]]:
     """Run the legs one after the other (a leg may be built from the state the previous one
     left: ``legs`` is read lazily) and join their outputs into one run's.
+
+    ``progress`` (None: each leg in one call) drives every leg in pieces and reports the
+    steps taken between them (:class:`Progress`); the outputs are the same bit for bit.
 
     Returns
     -------
@@ -393,9 +472,7 @@ def drive(
     for leg in legs:
         t0 = time.process_time()
         try:
-            out = leg.stepper.run(
-                leg.n_steps, decimate, *leg.beam_probes, veh_rows, veh_src, tyre_forces
-            )
+            out = _run_leg(leg, decimate, (veh_rows, veh_src, tyre_forces), progress)
         except _core.RunawayError as exc:
             if leg.context is None:
                 raise
@@ -404,16 +481,7 @@ def drive(
         if leg.fold is not None:
             out["beam"] = leg.fold(out["beam"])
         pieces.append(out)
-    if len(pieces) == 1:
-        return pieces[0], cpu_s
-    first, rest = pieces[0], pieces[1:]
-    cat = {
-        key: np.concatenate([first[key]] + [p[key][1:] for p in rest])
-        for key in ("time", "beam", "vehicle", "forces")
-    }
-    for key in ("loss_count", "tension_count"):
-        cat[key] = sum(p[key] for p in pieces)
-    return cat, cpu_s
+    return _joined(pieces), cpu_s
 
 
 def run(

@@ -705,6 +705,7 @@ def run_windows(
     veh_src: np.ndarray,
     tyre_forces: bool,
     far_cutoff: float | None = None,
+    progress=None,
 ):
     """Run the crossing window after window: one stepper per window (``stepper.build``),
     each starting from the state the previous one left, driven as the legs of one run
@@ -730,6 +731,8 @@ def run_windows(
     far_cutoff : float or None
         The components more than one span from every full span keep their modes up to this
         frequency [Hz] (None: all of their own).
+    progress : stepper.Progress or None
+        Where the steps taken are reported (``stepper.drive``); None: not reported.
 
     Returns
     -------
@@ -746,7 +749,7 @@ def run_windows(
     sched = window_schedule(structure.beam, lo, hi, margin)
     info: dict = {"f0": None, "windows": []}
     legs = _window_legs(structure, sched, inputs, beam_probes, far_cutoff, info)
-    out, info["run_cpu_s"] = drive(legs, veh_rows, veh_src, tyre_forces)
+    out, info["run_cpu_s"] = drive(legs, veh_rows, veh_src, tyre_forces, progress=progress)
     return out, info
 
 

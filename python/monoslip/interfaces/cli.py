@@ -127,7 +127,7 @@ def _run(args) -> int:
     sc = sf.spec.build()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    res = simulate(sc)
+    res = simulate(sc, progress=False if args.quiet else "auto")
     summary = res.summary()
     res.save(out / "run")
     print(
@@ -466,6 +466,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--out", default="out", help="output directory (default ./out)")
     r.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
+    r.add_argument("--quiet", action="store_true", help="no progress bar (shown for runs > 3 s)")
     r.set_defaults(func=_run)
     w = sub.add_parser("sweep", help="the slip study over connection stiffness")
     w.add_argument(

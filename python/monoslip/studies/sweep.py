@@ -61,6 +61,7 @@ from ..crossing.scenario import Scenario
 from ..foundation import validate as check
 from ..foundation.blas import one_thread
 from ..foundation.identity import content_hash, plain
+from ..foundation.progress import bar as progress_bar
 from .executors import dispatch
 from .recipe import AXIS_ALIASES, ScenarioSpec, derive_seeds
 from .regions import DEFAULT_SLIP_METRICS
@@ -279,19 +280,7 @@ class _NoBar:
 def _progress_bar(progress: bool, n_total: int, n_todo: int):
     if not progress or not n_todo:
         return _NoBar()
-    try:  # the notebook widget bar needs ipywidgets; without it tqdm.auto warns
-        import ipywidgets  # noqa: F401
-        from tqdm.auto import tqdm
-    except ImportError:
-        from tqdm import tqdm  # the text bar, quietly
-
-    return tqdm(
-        total=n_total,
-        initial=n_total - n_todo,
-        desc="sweep",
-        unit="case",
-        smoothing=0.1,
-    )
+    return progress_bar(n_total, "sweep", "case", initial=n_total - n_todo, smoothing=0.1)
 
 
 def _compute(todo, records, st, sweep_key, executor, workers, batch_size, progress, n_total):
