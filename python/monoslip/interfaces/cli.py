@@ -159,7 +159,7 @@ def _run(args) -> int:
     sf = scenario_file.load(args.scenario)
     sc = sf.spec.build()
     out = _output_directory(args.out)
-    res = simulate(sc)
+    res = simulate(sc, progress=False if args.quiet else "auto")
     summary = res.summary()
     res.save(out / "run")
     print(
@@ -511,6 +511,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--out", default="out", help="output directory (default ./out)")
     r.add_argument("--print-scenario", action="store_true", help=PRINT_SCENARIO_HELP)
+    r.add_argument("--quiet", action="store_true", help="no progress bar (shown for runs > 3 s)")
     r.set_defaults(func=_run)
     w = sub.add_parser("sweep", help="the slip study over connection stiffness")
     w.add_argument(

@@ -25,6 +25,7 @@ from ..model.connection import Studs
 from ..model.substructure import Bearing, Pier, PierSection
 from ..studies.recipe import ScenarioSpec
 from ..studies.regions import DEFAULT_SLIP_METRICS
+from ..studies.sweep import MAX_STIFFNESSES, stiffness_list
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -317,9 +318,6 @@ _STRUCTURED_TYPES = {
     ("run", "speed_profile"): (list, "a list of [t [s], v [m/s]] rows"),
 }
 
-#: the most stiffnesses a [sweep] runs (stiffness_count, or an explicit stiffness list)
-MAX_STIFFNESSES = 10000
-
 #: the longest error message of a scenario file (a message echoing a huge value is cut)
 MAX_MESSAGE_CHARS = 1000
 
@@ -446,9 +444,8 @@ def _train(tr: dict, source: str):
         if isinstance(cp, bool)
         else _built(source, "[train] couplers", Coupler, cp)
     )
-    # checked before [car] * cars is built: cars = 1e9 allocated 8 GB before the range check
-    cars = check.param("cars", tr.get("cars", _SPEC_DEFAULTS["cars"]), "[train] cars")
-    return Train([car] * cars, pitch=tr.get("pitch"), couplers=couplers)
+    cars = tr.get("cars", _SPEC_DEFAULTS["cars"])
+    return Train.repeated(car, cars, pitch=tr.get("pitch"), couplers=couplers)
 
 
 def _iso8608(irr: dict, faces: str):
@@ -624,20 +621,7 @@ def _with_sweep(spec: ScenarioSpec, sweep: dict, source: str) -> ScenarioFile:
     if "stiffness" in sweep:
         if any(s in sweep for s in ("stiffness_min", "stiffness_max", "stiffness_count")):
             raise ValueError("[sweep]: give stiffness or stiffness_min/max/count, not both")
-        if isinstance(sweep["stiffness"], list) and len(sweep["stiffness"]) > MAX_STIFFNESSES:
-            raise ValueError(
-                f"[sweep] stiffness [N/m^2] has {len(sweep['stiffness'])} values: at most "
-                f"{MAX_STIFFNESSES} (as stiffness_count)"
-            )
-        stiff = check.real_array(
-            "[sweep] stiffness",
-            sweep["stiffness"],
-            "N/m^2",
-            ndim=1,
-            low=0.0,
-            low_open=True,
-            min_len=2,
-        )
+        stiff = stiffness_list("[sweep] stiffness", sweep["stiffness"], min_len=2)
     else:
         lo, hi = check.band(
             "[sweep] (stiffness_min, stiffness_max)",

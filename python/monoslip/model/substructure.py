@@ -358,12 +358,15 @@ class Bearing:
             ("spacing", spacing),
         ):
             check.positive(name, v, "m" if name != "bulk_modulus" else "Pa")
-        k1 = bulk_modulus * math.pi * diameter**2 / 4.0 / pad
+        inputs = dict(diameter=diameter, pad=pad, bulk_modulus=bulk_modulus, spacing=spacing)
+        k1 = _preset_stiffness(
+            "pot", "vertical", inputs, lambda: bulk_modulus * math.pi * diameter**2 / 4.0 / pad
+        )
         return cls(
-            vertical=2.0 * k1,
+            vertical=_preset_stiffness("pot", "vertical", inputs, lambda: 2.0 * k1),
             lateral=0.0 if free else math.inf,
             longitudinal=0.0 if (free or guided) else math.inf,
-            torsion=k1 * spacing**2 / 2.0,
+            torsion=_preset_stiffness("pot", "torsion", inputs, lambda: k1 * spacing**2 / 2.0),
         )
 
     @classmethod
@@ -422,18 +425,45 @@ class Bearing:
         ):
             check.positive(name, v, unit)
         check.real("loss_factor", loss_factor, "-", low=0.0, high=1.0)
-        kh = shear_modulus * area / thickness
-        kv = 3.0 * shear_modulus * (1.0 + 2.0 * S**2) * area / thickness
+        inputs = dict(
+            area=area, thickness=thickness, shear_modulus=shear_modulus, shape_factor=S,
+            spacing=spacing,
+        )  # fmt: skip
+
+        def stiffness(direction, formula):
+            return _preset_stiffness("elastomeric", direction, inputs, formula)
+
+        kh = stiffness("horizontal", lambda: 2.0 * shear_modulus * area / thickness)
+        kv = stiffness(
+            "vertical", lambda: 3.0 * shear_modulus * (1.0 + 2.0 * S**2) * area / thickness
+        )
         k = dict(
-            vertical=2.0 * kv,
-            lateral=2.0 * kh,
-            longitudinal=2.0 * kh,
-            torsion=kv * spacing**2 / 2.0,
+            vertical=stiffness("vertical", lambda: 2.0 * kv),
+            lateral=kh,
+            longitudinal=kh,
+            torsion=stiffness("torsion", lambda: kv * spacing**2 / 2.0),
         )
         if loss_factor == 0.0:
             return cls(**k)
         w = 2.0 * math.pi * frequency
         return cls(**k, damping={d: loss_factor * v / w for d, v in k.items()})
+
+
+def _preset_stiffness(preset: str, direction: str, inputs: dict, formula) -> float:
+    """``formula()``, a bearing preset's stiffness, refused when it is not a finite number:
+    an overflow would otherwise turn a finite bearing into a rigid one (inf) silently."""
+    try:
+        k = float(formula())
+    except OverflowError:
+        k = math.inf
+    if not math.isfinite(k):
+        given = ", ".join(f"{n}={v:g}" for n, v in inputs.items())
+        raise ValueError(
+            f"Bearing.{preset}: the {direction} stiffness of {given} overflows (not a finite "
+            f"number of N/m or N m/rad below 1.8e308); give inputs of a real bearing, or "
+            f"Bearing(...) with math.inf for a rigid direction"
+        )
+    return k
 
 
 class Viaduct(TrackBeam):
@@ -491,6 +521,54 @@ class Viaduct(TrackBeam):
         }
 
     # -- the hooks of TrackBeam --------------------------------------------------------
+    def unheld_motion(self) -> str | None:
+        """The first rigid-body motion of a beam (a span, or the continuous beam) that its
+        bearings leave free, in words naming the beam and the direction, or None.
+
+        Each beam needs a bearing with a stiffness > 0 longitudinally and in torsion, and
+        vertically and laterally two of them (one also holding rotation_x, resp.
+        rotation_y, will do): the piers under the bearings stand on the ground."""
+        starts = [k for k, node in enumerate(self.support_nodes) if node[1]]
+        ends = starts[1:] + [len(self.support_nodes)]
+        edges = np.concatenate([[0.0], np.cumsum(self.spans)])
+        for first, end in zip(starts, ends):
+            nodes = range(first, end)
+            lines = [self.support_nodes[k][2] for k in nodes]
+            span_words = (
+                f"span {lines[0]}"
+                if lines[-1] - lines[0] == 1
+                else f"the continuous beam over spans {lines[0]} to {lines[-1] - 1}"
+            )
+            where = (
+                f"{span_words} (z = {edges[lines[0]]:g} to {edges[lines[-1]]:g} m, support "
+                f"nodes {first} to {end - 1})"
+            )
+
+            def holding(direction, nodes=nodes):
+                return [k for k in nodes if self.bearings[k].stiffness(direction) > 0.0]
+
+            for direction, needed, partner in (
+                ("longitudinal", 1, None),
+                ("torsion", 1, None),
+                ("vertical", 2, "rotation_x"),
+                ("lateral", 2, "rotation_y"),
+            ):
+                held = holding(direction)
+                if len(held) >= needed or (held and partner and holding(partner)):
+                    continue
+                how = (
+                    f"no bearing holds the {direction} direction"
+                    if not held
+                    else f"only one bearing holds the {direction} direction (and none "
+                    f"{partner}), so it turns about that bearing"
+                )
+                return (
+                    f"{how} of {where}; give "
+                    + ("one Bearing" if not held else "a second Bearing")
+                    + f" a finite {direction} stiffness > 0 or math.inf"
+                )
+        return None
+
     def _block_size(self, line: int) -> int:
         pier = self.piers[line]
         return 0 if pier is None else NODE_DOFS * pier.n_nodes
