@@ -75,12 +75,12 @@ def test_run_errors_are_one_line_naming_the_file(tmp_path, capsys, section, line
 
 
 def test_run_output_beyond_memory_is_one_line(tmp_path, capsys):
-    """The default train with 45000 s of tail: > 4e9 output values, a MemoryError (refused
-    before the run) that was a traceback before."""
+    """The default train with 45000 s of tail: outputs beyond the memory limit, a
+    MemoryError naming tail (refused before the run) that was a traceback before."""
     f = tmp_path / "bad.toml"
     f.write_text('[run]\ntail = 45000\n[irregularity]\nkind = "none"\n')
     assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
-    _one_error_line(capsys, str(f), "MemoryError", "exceeds")
+    _one_error_line(capsys, str(f), "MemoryError", "tail")
 
 
 def test_nested_stations_are_a_named_error(tmp_path, capsys):

@@ -444,7 +444,7 @@ def _train(tr: dict, source: str):
         if isinstance(cp, bool)
         else _built(source, "[train] couplers", Coupler, cp)
     )
-    cars = tr.get("cars", _SPEC_DEFAULTS["cars"])
+    cars = check.param("cars", tr.get("cars", _SPEC_DEFAULTS["cars"]), "[train] cars")
     return Train.repeated(car, cars, pitch=tr.get("pitch"), couplers=couplers)
 
 
