@@ -178,7 +178,7 @@ STATION = _rows(
         field=lambda f, beam: f[F_V],
         metric_labels=(
             ("peak", ("peak beam vert. acc.", "mm/s$^2$", 1e3)),
-            (EN1990_PEAK, ("peak beam vert. acc., EN 1990 band", "mm/s$^2$", 1e3)),
+            (EN1990_PEAK, ("peak beam vert. acc.\n(EN 1990 band)", "mm/s$^2$", 1e3)),
         ),
     ),
     Quantity("w_acc", "m/s^2", "lateral acceleration", r"\ddot w", SRC_ACC, lambda f, beam: f[F_W]),
