@@ -566,18 +566,22 @@ def with_parameters_documented(where: str):
     import textwrap
 
     def document(cls):
+        # the line's own indentation: Python 3.13 dedents docstrings, earlier ones keep it
+        doc_lines = cls.__doc__.splitlines()
+        at = [i for i, line in enumerate(doc_lines) if line.strip() == PARAMETERS_HERE]
+        if len(at) != 1:
+            raise TypeError(f"{cls.__name__}'s docstring needs one {PARAMETERS_HERE!r} line")
+        indent = doc_lines[at[0]][: len(doc_lines[at[0]]) - len(doc_lines[at[0]].lstrip())]
         types = {f.name: f.type for f in dataclasses.fields(cls)}
         lines = []
         for p in PARAMETERS:
             if getattr(p, where):
                 kind = str(types[p.name]).replace(" | None", " or None").replace(" | ", " or ")
-                lines.append(f"    {p.name} : {kind}")
+                lines.append(f"{indent}{p.name} : {kind}")
                 lines += textwrap.wrap(
-                    p.doc(), 88, initial_indent=" " * 8, subsequent_indent=" " * 8
+                    p.doc(), 88, initial_indent=indent + " " * 4, subsequent_indent=indent + " " * 4
                 )
-        here = f"    {PARAMETERS_HERE}"
-        assert here in cls.__doc__, f"{cls.__name__}'s docstring has no {here!r} line"
-        cls.__doc__ = cls.__doc__.replace(here, "\n".join(lines))
+        cls.__doc__ = "\n".join(doc_lines[: at[0]] + lines + doc_lines[at[0] + 1 :])
         return cls
 
     return document
