@@ -1433,7 +1433,7 @@ def worker(name: str, first: int, end: int, a) -> None:
     fam = make_family(name, a)
     end = min(end, len(fam))
     for i in range(first, end):
-        print(json.dumps({"start": i}), file=proto, flush=True)
+        print(json.dumps({"start": i, "input": label_of(fam, i)}), file=proto, flush=True)
         with tempfile.TemporaryDirectory(prefix="hostile-") as tmp:
             try:
                 rec = fam.run(i, Path(tmp))
@@ -1444,6 +1444,19 @@ def worker(name: str, first: int, end: int, a) -> None:
                     "input": f"#{i}",
                 }
         print(json.dumps(dict(rec, done=i), default=str), file=proto, flush=True)
+
+
+def label_of(fam, i: int) -> str:
+    """The input's name before it runs (so a crash or a hang is recorded with it)."""
+    if isinstance(fam, HandFamily):
+        return f"{fam.files[i // 2][0]} ({('run', 'sweep')[i % 2]})"
+    if isinstance(fam, FuzzFamily):
+        return f"fuzz input {i} (seed {fam.seed})"
+    if isinstance(fam, ApiFamily):
+        return fam.cases()[i][0]
+    if isinstance(fam, _DamageFamily):
+        return fam.damage[i][0]
+    return DASK_ADDRESSES[i][0]
 
 
 def family_size(name: str, a) -> int:
@@ -1466,11 +1479,12 @@ def run_family(name: str, a, limit: int | None = None):
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
         sel = selectors.DefaultSelector()
         sel.register(p.stdout, selectors.EVENT_READ)
-        current, started = None, time.monotonic()
+        current, started, label = None, time.monotonic(), None
         hung = False
         while True:
-            # a CLI input in a subprocess has its own timeout: allow it and a little more
-            limit_s = a.timeout * 1.5 + 30
+            # a CLI input in a subprocess has its own timeout (the worker reports the hang):
+            # allow it and a little more
+            limit_s = a.timeout * 1.5 + 30 if name in ("hand", "dask") else a.timeout
             if not sel.select(timeout=max(0.1, limit_s - (time.monotonic() - started))):
                 if time.monotonic() - started > limit_s:
                     hung = True
@@ -1485,7 +1499,7 @@ def run_family(name: str, a, limit: int | None = None):
             except ValueError:  # not a record (cannot happen with the private stdout)
                 continue
             if "start" in rec:
-                current, started = rec["start"], time.monotonic()
+                current, started, label = rec["start"], time.monotonic(), rec.get("input")
                 continue
             counts[rec["outcome"]] += 1
             if rec["outcome"] not in ("clean", "success"):
@@ -1500,6 +1514,7 @@ def run_family(name: str, a, limit: int | None = None):
                 {
                     "family": name,
                     "index": current,
+                    "input": label,
                     "outcome": kind,
                     "note": f"exit status {p.returncode}",
                 }

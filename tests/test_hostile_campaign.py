@@ -1,10 +1,11 @@
 """A fast slice of the hostile-input campaign (scripts/hostile_campaign.py, issue 25).
 
 What it guards: bad input ends in a clean, one-line, documented error or in a success with
-finite, physical outputs; never a traceback, crash, hang or silent garbage.  About 300
-inputs with a fixed seed in well under 30 s: a sample of the hand-written scenario files
-through the CLI, the random scenario fuzzer, every hostile API argument, 100 calls of the C
-boundary, and the classifier itself against synthetic outcomes.
+finite, physical outputs; never a traceback, crash, hang or silent garbage.  About 400
+inputs with a fixed seed in about 10 s: every 40th hand-written scenario file through run and
+sweep, 20 random scenario files, every hostile API argument, every damaged store and saved
+result, 100 calls of the C boundary, and the classifier itself against synthetic outcomes.
+(The Dask family needs a 60 s timeout per silent listener: it stays in the campaign only.)
 
 How it stays honest and green: every family asserts that *no* input lands in the last four
 columns, except the inputs listed in KNOWN below, each tied to the item of issue 25 that
