@@ -1479,7 +1479,7 @@ def run_family(name: str, a, limit: int | None = None):
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
         sel = selectors.DefaultSelector()
         sel.register(p.stdout, selectors.EVENT_READ)
-        current, started, label = None, time.monotonic(), None
+        current, started, label, last_done = None, time.monotonic(), None, i - 1
         hung = False
         while True:
             # a CLI input in a subprocess has its own timeout (the worker reports the hang):
@@ -1501,6 +1501,7 @@ def run_family(name: str, a, limit: int | None = None):
             if "start" in rec:
                 current, started, label = rec["start"], time.monotonic(), rec.get("input")
                 continue
+            last_done = rec["done"]
             counts[rec["outcome"]] += 1
             if rec["outcome"] not in ("clean", "success"):
                 bad.append(dict(rec, family=name, index=rec["done"]))
@@ -1520,6 +1521,13 @@ def run_family(name: str, a, limit: int | None = None):
                 }
             )
             i = current + 1
+        elif last_done + 1 < n:  # the worker died between two inputs: go on after the last
+            if last_done + 1 == i:  # no progress at all: count the input it never started
+                counts["crash"] += 1
+                bad.append({"family": name, "index": i, "outcome": "crash", "note": "worker died"})
+                i += 1
+            else:
+                i = last_done + 1
         else:
             i = n
     return counts, bad
