@@ -29,80 +29,27 @@ import hostile_campaign as hc  # noqa: E402
 
 # input label -> the item of issue 25 whose fix makes it clean (fails on main today)
 KNOWN = {
-    # C19: bearing presets refuse overflowing inputs with a named error
+    # C13: the API's ArithmeticError of spans = [1e300] is not a documented error type (the
+    # command line turns it into one line; the Python call does not name the input)
     "api": {
-        "Bearing.pot(**{'diameter': 1e+300})": "C19",
-        "Bearing.elastomeric(**{'area': 1e+300})": "C19",
-        "Bearing.elastomeric(**{'area': 1e+200, 'shear_modulus': 1e+200})": "C19",
-        "Bearing.elastomeric(**{'thickness': 1e-320})": "C19",
-        # C13: ArithmeticError of spans = [1e300] is not a documented error type
         "TrackBeam({'spans': [1e+300]}).static(...)": "C13",
         "TrackBeam({'spans': [1e-300]}).static(...)": "C13",
-        # C18: Result.load raises only documented exceptions naming the file
-        "Result.load(empty file)": "C18",
-        "Result.load(text file)": "C18",
-        "Result.load(binary junk)": "C18",
-        "Result.load(zip magic only)": "C18",
     },
-    # C14: scenario files check types before use; C13: the CLI turns ArithmeticError into a line
-    "hand": {
-        "[run] stations = zero": "C14",
-        "spans = [1e300]": "C13",
-    },
-    # C17: a case file of the wrong shape is recomputed, a checksum catches an edited value,
-    # a damaged sweep.json names the file; C13: the lock's RuntimeError is not documented
+    # C17: a sweep.json whose key is a number; C13: the lock's error (StoreInUseError, a
+    # RuntimeError) is not among the types the campaign counts as documented
     "store": {
-        "case file []": "C17",
-        "case file null": "C17",
-        "case file 42": "C17",
-        "case file a string": "C17",
-        "case summary not a table": "C17",
-        "case summary a list": "C17",
-        "case summary missing": "C17",
-        "case summary value a string": "C17",
-        "case summary value edited": "C17",
-        "case summary value NaN": "C17",
-        "sweep.json truncated": "C17",
-        "sweep.json empty": "C17",
-        "sweep.json []": "C17",
-        "sweep.json null": "C17",
-        "sweep.json binary": "C17",
         "sweep.json sweep_key a number": "C17",
         ".lock held by another sweep": "C13",
     },
-    # C18: Result.load raises only its documented exceptions, naming the file and the fault,
-    # and refuses what isn't a result
+    # C18: Result.load refuses what isn't a result: these still load (a string summary value,
+    # NaN or decreasing times, NaN or bool channels, no channels at all)
     "results": {
-        "npz truncated to half": "C18",
-        "npz truncated to 10 bytes": "C18",
-        "npz empty": "C18",
-        "npz text": "C18",
-        "npz one byte flipped in the middle": "C18",
-        "json truncated": "C18",
-        "json empty": "C18",
-        "json []": "C18",
-        "json null": "C18",
-        "json binary": "C18",
-        "meta missing": "C18",
-        "meta not a table": "C18",
-        "meta a list": "C18",
-        "summary not a table": "C18",
         "summary value a string": "C18",
-        "nan_reasons a list": "C18",
-        "time missing": "C18",
-        "time 2-D": "C18",
-        "time of strings": "C18",
         "time NaN": "C18",
         "time decreasing": "C18",
-        "channel one shorter than time": "C18",
-        "channel empty": "C18",
-        "channel of strings": "C18",
-        "channel complex": "C18",
-        "channel 0-d": "C18",
         "channel NaN": "C18",
         "channel bool": "C18",
         "all channels removed": "C18",
-        "member an object array": "C18",
     },
 }
 
