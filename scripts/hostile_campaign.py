@@ -80,6 +80,11 @@ import traceback
 import warnings
 from pathlib import Path
 
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the declared minimum, 3.10: tomli (an install requirement there)
+    import tomli as tomllib
+
 ROOT = Path(__file__).resolve().parent.parent
 FAMILIES = ("hand", "fuzz", "api", "store", "results", "dask", "core")
 OUTCOMES = ("clean", "success", "traceback", "crash", "hang", "garbage")
@@ -420,7 +425,6 @@ def cli_in_process(argv: list[str]) -> tuple[str, str]:
 
 # -- families: each returns the number of its inputs and runs input i -------------------------
 def _cli_case(tmp: Path, data: bytes, command: str, run_cli) -> dict:
-    import tomllib
 
     path = _write_scenario(tmp, data)
     out = tmp / f"out_{command}"
