@@ -4,8 +4,9 @@ the summary, fatigue, persistence and plots; and the error of one result against
 from __future__ import annotations
 
 import json
+import weakref
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -125,6 +126,41 @@ def _vertical_frequencies(beam) -> tuple[float, float]:
     return f[0], f[2] if np.isfinite(f[2]) else f[0]
 
 
+#: the EN 1990 band of each beam a run was made on (its modes are the costly part: a beam
+#: run again, as compare_exact does, takes them from here)
+_BAND_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _en1990_band(beam) -> dict:
+    """The EN 1990 A2.4.4.2.1 band of ``beam`` for ``meta['en1990_band']``: f1, f3 and
+    f_max = max(30 Hz, 1.5 f1, f3) [Hz], the modes and the filter used."""
+    from ..assessment import indices
+
+    if beam not in _BAND_CACHE:
+        f1, f3 = _vertical_frequencies(beam)
+        _BAND_CACHE[beam] = {
+            "f1_hz": f1,
+            "f3_hz": f3,
+            "f_max_hz": indices.en1990_band(f1, f3),
+            "modes": "first and third vertical bending modes of TrackBeam.modes",
+            "filter": f"Butterworth order {indices.EN1990_FILTER_ORDER}, zero phase, "
+            "-3 dB at f_max",
+        }
+    return dict(_BAND_CACHE[beam])
+
+
+def _design_check_inputs(sc) -> dict:
+    """What the summary's design checks read besides the histories, for
+    ``meta['design_checks']``: the limits in force and the span of every station [m]."""
+    from ..assessment.limits import DesignLimits
+
+    limits = sc.design_limits if sc.design_limits is not None else DesignLimits()
+    return {
+        "limits": asdict(limits),
+        "station_span_m": {name: _station_span(sc, name) for name in sc.stations},
+    }
+
+
 def _station_span(sc, owner: str) -> float:
     """Length of the span a station lies in [m]."""
     from .scenario import _station
@@ -239,6 +275,8 @@ class Result:
             "substructure": getattr(sc.beam, "describe", lambda: None)(),
         }
         meta.update(_describe_run(sc, mode))
+        meta["en1990_band"] = _en1990_band(sc.beam)
+        meta["design_checks"] = _design_check_inputs(sc)
         if tyres is not None:
             tt, f0 = tyres
             ch[cat.tyre_channel()] = out["forces"].copy()
@@ -374,10 +412,11 @@ class Result:
                     why[key] = "the channel is identically zero here (held by a support)"
 
     def _summarize_design(self, s: dict, why: dict) -> None:
-        """The design checks at every station (keys: the catalogue's ``DESIGN_CHECKS``):
-        the deck acceleration over the EN 1990 A2.4.4.2.1 band (its band, f1 and f3 put in
-        ``meta['en1990_band']``) and the utilisations of the scenario's ``design_limits``
-        (deck acceleration, deflection of the station's span)."""
+        """The design checks at every station (keys: the catalogue's ``LIMIT_CHECKS``):
+        the deck acceleration over the EN 1990 A2.4.4.2.1 band (``meta['en1990_band']``)
+        and the utilisations of the limits in ``meta['design_checks']`` (deck
+        acceleration, deflection of the station's span), both recorded when the run was
+        built."""
         from ..assessment import indices
         from ..assessment.limits import DesignLimits
 
@@ -388,28 +427,19 @@ class Result:
                 stations.setdefault(c.owner, set()).add(c.quantity.key)
         if not stations:
             return
-        try:
-            sc = self.scenario()
-        except ValueError as exc:  # a hand-made or old result: no beam to take modes of
+        band, inputs = self.meta.get("en1990_band"), self.meta.get("design_checks")
+        if band is None or inputs is None:  # a hand-made or old result
             for owner, qs in stations.items():
-                for metric, quantities in cat.DESIGN_CHECKS.items():
+                for metric, quantities in cat.LIMIT_CHECKS.items():
                     for q in set(quantities) & qs:
-                        key = f"beam.{owner}.{q}.{metric}"
-                        s[key], why[key] = float("nan"), f"no scenario in the result: {exc}"
+                        key = f"{cat.station_channel(owner, cat.STATION[q])}.{metric}"
+                        s[key] = float("nan")
+                        why[key] = (
+                            "the result carries no design-check inputs "
+                            "(meta['en1990_band'], meta['design_checks'])"
+                        )
             return
-        limits = sc.design_limits if sc.design_limits is not None else DesignLimits()
-        band = self.meta.get("en1990_band")
-        if band is None:
-            f1, f3 = _vertical_frequencies(sc.beam)
-            band = {
-                "f1_hz": f1,
-                "f3_hz": f3,
-                "f_max_hz": indices.en1990_band(f1, f3),
-                "modes": "first and third vertical bending modes of TrackBeam.modes",
-                "filter": f"Butterworth order {indices.EN1990_FILTER_ORDER}, zero phase, "
-                "-3 dB at f_max",
-            }
-            self.meta["en1990_band"] = band
+        limits = DesignLimits(**inputs["limits"])
         for owner, qs in stations.items():
             acc = cat.station_channel(owner, cat.STATION["v_acc"])
             if "v_acc" in qs:
@@ -425,7 +455,7 @@ class Result:
                 s[f"{acc}.{cat.UTILISATION}"] = s[key] / limits.deck_acceleration
             v = cat.station_channel(owner, cat.STATION["v"])
             if "v" in qs:
-                span = _station_span(sc, owner)
+                span = inputs["station_span_m"][owner]
                 peak = s.get(f"{v}.peak", float("nan"))
                 s[f"{v}.{cat.UTILISATION}"] = peak * limits.span_over_deflection / span
             for q in ("v_acc", "v"):

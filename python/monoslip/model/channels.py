@@ -141,7 +141,7 @@ EN1990_PEAK = "peak_en1990"
 #: and deflection ('beam.<station>.v.utilisation', of L / ratio)
 UTILISATION = "utilisation"
 #: the quantities each design check reads: {statistic: quantity keys}
-DESIGN_CHECKS = {EN1990_PEAK: ("v_acc",), UTILISATION: ("v_acc", "v")}
+LIMIT_CHECKS = {EN1990_PEAK: ("v_acc",), UTILISATION: ("v_acc", "v")}
 
 #: beam.<station>.<quantity>: element fields at a named station (probe order)
 STATION = _rows(
