@@ -19,6 +19,7 @@ import numpy as np
 from .._core import RunawayError
 from ..crossing.channels import summary_unit
 from ..crossing.run import simulate
+from ..foundation import parameters
 from ..foundation.figstyle import save, scenario_caption, sci
 from ..model.beam import Connection, TrackBeam
 from ..model.section import CompositeSection
@@ -45,7 +46,7 @@ def _beam_report(args) -> int:
     )
     out = _output_directory(args.out)
     L = args.span
-    g = 9.81
+    g = parameters.by_name("g").default  # [m/s^2]
     state = beam.static(
         point_loads=[(0.5 * L, args.load)], distributed_load=-sec.mass_per_length * g
     )

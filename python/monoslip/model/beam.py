@@ -58,6 +58,8 @@ MODE_KINDS = ("vertical bending", "lateral bending", "torsion", "axial")
 _GROUP_OF_KIND = {"vertical": 0, "lateral": 1, "torsion": 2, "axial": 3}
 #: the beam's defaults: the rows of the one table of recipe parameters
 _DEFAULT = parameters.defaults("recipe")
+#: gravity [m/s^2]: the g row of the same table
+_G = parameters.by_name("g").default
 
 
 @dataclass(frozen=True)
@@ -702,7 +704,7 @@ class TrackBeam:
         )
         return BeamResponse(self, self.solve(F))
 
-    def self_weight_load(self, g: float = 9.81) -> np.ndarray:
+    def self_weight_load(self, g: float = _G) -> np.ndarray:
         """Load vector of the beam's own weight, gravity acting along -y.
 
         Parameters

@@ -45,6 +45,8 @@ from .vehicle_parts import (
 
 #: the recipe parameters' defaults (foundation/parameters.py), which the presets take too
 _DEFAULT = parameters.defaults("recipe")
+#: gravity [m/s^2]: the g row of the same table
+_G = parameters.by_name("g").default
 
 _TOL = 1e-6  # m; how close a tyre's contact point must be to the beam envelope
 
@@ -468,7 +470,7 @@ class Car:
         """Undamped natural frequencies on a rigid track [Hz], ascending."""
         return self.modes().frequencies
 
-    def static(self, g: float = 9.81) -> StaticState:
+    def static(self, g: float = _G) -> StaticState:
         """Static equilibrium of the car alone on a rigid, smooth track under gravity.
 
         Parameters
@@ -755,7 +757,7 @@ class Train:
         """Suspension damping [N·s/m] (air springs, couplers; tyres excluded)."""
         return self._mat_cache.C.copy()
 
-    def gravity_force(self, g: float = 9.81) -> np.ndarray:
+    def gravity_force(self, g: float = _G) -> np.ndarray:
         """Generalised gravity force on the train's DOFs.
 
         Parameters
@@ -838,7 +840,7 @@ class Train:
         """Undamped modes of the whole train on a rigid track."""
         return _modes(self._mat_cache, self.dof_names())
 
-    def static(self, g: float = 9.81) -> StaticState:
+    def static(self, g: float = _G) -> StaticState:
         """Static equilibrium on a rigid, smooth track under gravity: tyre and air-spring
         pre-deflections with the side-tyre pre-loads.
 
