@@ -84,8 +84,9 @@ def test_output_limit_variable_is_checked(monkeypatch):
     """A limit that is not a positive number of bytes is named, not ignored."""
     from monoslip.crossing.run import output_limit
 
-    monkeypatch.setenv("MONOSLIP_MAX_OUTPUT_BYTES", "lots")
-    with pytest.raises(ValueError, match="MONOSLIP_MAX_OUTPUT_BYTES"):
-        output_limit()
+    for bad in ("lots", "inf", "nan", "-5"):  # inf overflowed int() past the check before
+        monkeypatch.setenv("MONOSLIP_MAX_OUTPUT_BYTES", bad)
+        with pytest.raises(ValueError, match="MONOSLIP_MAX_OUTPUT_BYTES"):
+            output_limit()
     monkeypatch.setenv("MONOSLIP_MAX_OUTPUT_BYTES", "2e9")
     assert output_limit() == 2_000_000_000

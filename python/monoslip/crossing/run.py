@@ -352,7 +352,7 @@ def output_limit() -> int:
     if text is not None:
         try:
             limit = int(float(text))
-        except ValueError:
+        except (ValueError, OverflowError):  # not a number, NaN or inf
             limit = -1
         if limit <= 0:
             raise ValueError(
