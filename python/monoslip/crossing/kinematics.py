@@ -15,7 +15,7 @@ import numpy as np
 from ..model.speed_profile import SpeedProfile
 from ..model.vehicle import TyreTable
 
-__all__ = ["Kinematics", "front_travel", "run_time", "start_station", "steps"]
+__all__ = ["Kinematics", "front_travel", "run_steps", "run_time", "start_station", "steps"]
 
 
 def start_station(approach: float, offsets: np.ndarray) -> float:
@@ -47,6 +47,24 @@ def run_time(speed: float | SpeedProfile, park: bool, tail: float, distance: flo
 def steps(duration: float, dt: float) -> int:
     """Number of time steps of ``duration`` [s] at ``dt`` [s], ceil(duration / dt)."""
     return int(math.ceil(duration / dt - 1e-9))
+
+
+def run_steps(
+    offsets: np.ndarray,
+    *,
+    approach: float,
+    beam_length: float,
+    speed: float | SpeedProfile,
+    park: bool,
+    tail: float,
+    dt: float,
+) -> tuple[float, int]:
+    """The start station [m] of the reference point and the number of steps of a run of
+    tyres or loads at ``offsets`` [m] (as :meth:`Kinematics.of`, before any history is
+    allocated: a run's size can be checked on it)."""
+    z_ref0 = start_station(approach, offsets)
+    last = float(np.min(offsets))
+    return z_ref0, steps(run_time(speed, park, tail, beam_length - z_ref0 - last), dt)
 
 
 def front_travel(
@@ -108,9 +126,15 @@ class Kinematics:
         """The kinematics of tyres or loads at ``offsets`` [m] whose leader starts
         ``approach`` [m] before a beam of ``beam_length`` [m], at ``speed`` [m/s] (or
         parked for ``tail`` [s]), stepped at ``dt`` [s]."""
-        z_ref0 = start_station(approach, offsets)
-        last = float(np.min(offsets))
-        n_steps = steps(run_time(speed, park, tail, beam_length - z_ref0 - last), dt)
+        z_ref0, n_steps = run_steps(
+            offsets,
+            approach=approach,
+            beam_length=beam_length,
+            speed=speed,
+            park=park,
+            tail=tail,
+            dt=dt,
+        )
         travel, v = front_travel(speed, park, dt, n_steps)
         profiled = isinstance(speed, SpeedProfile) and not park
         return cls(offsets, z_ref0, n_steps, travel, v, profiled, tyres)

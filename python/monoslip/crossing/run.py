@@ -23,7 +23,7 @@ from ..foundation.progress import bar
 from ..model import channels as cat
 from . import stepper as door
 from .channels import RUNNING, _beam_probes, _fatigue_probes, _vehicle_probes
-from .kinematics import Kinematics
+from .kinematics import Kinematics, run_steps
 from .reference import _quasi_static
 from .result import Result, error_vs_exact
 from .scenario import Scenario
@@ -227,14 +227,15 @@ class _StepBar:
 def _simulate(sc: Scenario, moving_forces, compare_exact: bool, progress=False) -> Result:
     beam_probes = _beam_probes(sc.beam, sc.stations) + _fatigue_probes(sc)[0]
     n_beam = len(beam_probes) * (2 if sc.reference else 1)  # the reference's columns too
-    if moving_forces is None:  # before the kinematics, the profile grid and the stepper
-        n_vehicle = len(_vehicle_probes(sc.train, sc.floor_height, sc.vehicle_dofs))
-        _check_output_size(sc, sc.n_steps, 1 + n_beam + n_vehicle + len(sc.tyre_table))
     integration = door.integration_of(sc)
     if moving_forces is not None:
         res, st, win = _moving_force_run(sc, moving_forces, integration, beam_probes, progress)
-    else:
-        res, st, win = _train_run(sc, integration, beam_probes, progress)
+    else:  # the size checked before the kinematics, the profile grid and the stepper
+        tt = sc.tyre_table
+        n_steps = run_steps(tt.z_offset, **door.run_protocol(sc))[1]
+        n_vehicle = len(_vehicle_probes(sc.train, sc.floor_height, sc.vehicle_dofs))
+        _check_output_size(sc, n_steps, 1 + n_beam + n_vehicle + len(tt))
+        res, st, win = _train_run(sc, integration, beam_probes, progress, tt)
     return _attach_options(res, sc, st, integration, compare_exact, moving_forces, win, progress)
 
 
@@ -267,10 +268,11 @@ def _moving_force_run(sc: Scenario, moving_forces, integration, beam_probes, pro
     return res, st, win
 
 
-def _train_run(sc: Scenario, integration, beam_probes, progress=False):
-    """The run of the train: (Result, stepper, window)."""
+def _train_run(sc: Scenario, integration, beam_probes, progress=False, tyres=None):
+    """The run of the train (its tyre table ``tyres``, built if not given): (Result,
+    stepper, window)."""
     train = sc.train
-    kin = door.kinematics_of(sc)
+    kin = door.kinematics_of(sc, tyres=tyres)
     tt = kin.tyres
     smooth = sc.irregularity is None or sc.irregularity.is_smooth
     profile = None

@@ -578,22 +578,27 @@ def _beam_modes_uncached(beam, n_modes, cutoff):
     return np.ascontiguousarray(m.shapes), np.ascontiguousarray(m.omega**2)
 
 
-def kinematics_of(sc: Scenario, offsets: np.ndarray | None = None) -> Kinematics:
+def kinematics_of(
+    sc: Scenario, offsets: np.ndarray | None = None, tyres: TyreTable | None = None
+) -> Kinematics:
     """The kinematics of a run of ``sc``, once per run: of the train's tyres (its tyre
-    table, built here once), or of moving loads at ``offsets`` [m]."""
-    tyres = None
+    table ``tyres``, built here if not given), or of moving loads at ``offsets`` [m]."""
     if offsets is None:
-        tyres = sc.tyre_table
+        tyres = sc.tyre_table if tyres is None else tyres
         offsets = tyres.z_offset
-    return Kinematics.of(
-        offsets,
+    return Kinematics.of(offsets, tyres=tyres, **run_protocol(sc))
+
+
+def run_protocol(sc: Scenario) -> dict:
+    """The keywords of :meth:`Kinematics.of` and :func:`kinematics.run_steps` that ``sc``
+    fixes (approach, beam length, speed, parking, tail, dt)."""
+    return dict(
         approach=sc.approach,
         beam_length=sc.beam.length,
         speed=sc.speed,
         park=sc.park,
         tail=sc.tail,
         dt=sc.dt,
-        tyres=tyres,
     )
 
 
